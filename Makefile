@@ -1,0 +1,143 @@
+# TraceMove — one entry point: build, run, test, bench.
+#
+#   make            the app (build/tracemove) and its tools
+#   make run        build and open the app (installs missing Debian packages as root)
+#   make test       build and run every test (unit, golden-image, emulated input)
+#   make bench      print the speed figures (medians; aarch64 counts where available)
+#   make clean
+#
+# Variables: PLATFORM (sdl | headless), CROSS_COMPILE (e.g. aarch64-linux-gnu-),
+# BUILD (output folder), CONFIG_FLAGS (-DTM_...=... overrides of app/tm_config.h),
+# GOLDEN_UPDATE=1 (make test regenerates the golden images instead of comparing).
+
+PLATFORM      ?= sdl
+CROSS_COMPILE ?=
+BUILD         ?= build
+CC            := $(CROSS_COMPILE)gcc
+CXX           := $(CROSS_COMPILE)g++
+AR            := $(CROSS_COMPILE)ar
+PKG_CONFIG    ?= pkg-config
+OPT           ?= -O2 -g
+CONFIG_FLAGS  ?=
+
+# Debian packages by name: what building, running and testing need.
+DEB_BUILD := gcc make pkg-config libsdl2-dev libevdev-dev libevemu-dev \
+             libfreetype-dev fonts-dejavu-core libpng-dev zlib1g-dev libgif-dev
+DEB_TEST  := libcmocka-dev
+DEB_RUN   := xauth
+
+PKGS      := sdl2 libevdev evemu freetype2 libpng zlib
+PKG_CFLAGS = $(shell $(PKG_CONFIG) --cflags $(PKGS) 2>/dev/null)
+PKG_LIBS   = $(shell $(PKG_CONFIG) --libs $(PKGS) 2>/dev/null)
+
+CFLAGS  := -std=c11 $(OPT) -Wall -Wextra -Wshadow -Wno-unused-parameter \
+           -D_GNU_SOURCE -Iapp -Iplatform $(CONFIG_FLAGS) $(EXTRA_CFLAGS)
+LDLIBS   = $(PKG_LIBS) -lm $(EXTRA_LDLIBS)
+
+CORE_SRC   := $(wildcard app/*.c)
+CORE_OBJ   := $(CORE_SRC:%.c=$(BUILD)/%.o)
+INPUT_SRC  := $(wildcard platform/evdev/*.c platform/replay/*.c)
+INPUT_OBJ  := $(INPUT_SRC:%.c=$(BUILD)/%.o)
+DISP_SRC   := $(wildcard platform/$(PLATFORM)/*.c)
+DISP_OBJ   := $(DISP_SRC:%.c=$(BUILD)/%.o)
+HEADLESS_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(wildcard platform/headless/*.c))
+MAIN_OBJ   := $(BUILD)/platform/main.o
+SUPPORT_SRC := $(filter-out tests/support/fake_evdev.c,$(wildcard tests/support/*.c))
+SUPPORT_OBJ := $(SUPPORT_SRC:%.c=$(BUILD)/%.o)
+FAKE_OBJ   := $(BUILD)/tests/support/fake_evdev.o
+
+CORE_LIB   := $(BUILD)/libtmcore.a
+INPUT_LIB  := $(BUILD)/libtminput.a
+APP        := $(BUILD)/tracemove
+
+UNIT_TESTS := $(patsubst tests/unit/%.c,$(BUILD)/tests/%,$(wildcard tests/unit/test_*.c))
+E2E_TESTS  := $(patsubst tests/e2e/%.c,$(BUILD)/tests/%,$(wildcard tests/e2e/test_*.c))
+BENCHES    := $(patsubst tests/bench/%.c,$(BUILD)/bench/%,$(wildcard tests/bench/bench_*.c))
+FUZZERS    := $(patsubst tests/fuzz/%.c,$(BUILD)/fuzz/%,$(wildcard tests/fuzz/fuzz_*.c))
+
+DEPS_STAMP := $(BUILD)/.deps-ok
+
+.PHONY: all run test bench clean deps deps-test fuzz-replay
+all: $(APP)
+
+# ---- dependencies: check, install as root, or print the exact line -------
+define check_debs
+	@missing=""; for p in $(1); do \
+	  dpkg-query -W -f='$${Status}\n' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  if [ "$$(id -u)" = 0 ]; then \
+	    echo "Installing missing Debian packages:$$missing"; \
+	    (apt-get install -y -q $$missing || (apt-get update -q && apt-get install -y -q $$missing)) >/dev/null || exit 1; \
+	  else \
+	    echo "Missing Debian packages. Run:"; echo "  sudo apt-get install -y$$missing"; exit 1; \
+	  fi; \
+	fi
+endef
+
+$(DEPS_STAMP): Makefile
+	$(call check_debs,$(DEB_BUILD))
+	@mkdir -p $(BUILD) && touch $@
+
+deps: $(DEPS_STAMP)
+deps-test: $(DEPS_STAMP)
+	$(call check_debs,$(DEB_TEST))
+
+# ---- objects ---------------------------------------------------------------
+$(BUILD)/%.o: %.c | $(DEPS_STAMP)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -MMD -MP -c $< -o $@
+
+$(CORE_LIB): $(CORE_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(INPUT_LIB): $(INPUT_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(APP): $(MAIN_OBJ) $(DISP_OBJ) $(INPUT_LIB) $(CORE_LIB)
+	$(CC) $(CFLAGS) -o $@ $(MAIN_OBJ) $(DISP_OBJ) $(INPUT_LIB) $(CORE_LIB) $(LDLIBS)
+
+# ---- run -------------------------------------------------------------------
+RUN_ARGS ?=
+run: $(APP)
+	@if [ -z "$$DISPLAY$$WAYLAND_DISPLAY" ] && [ ! -e /dev/dri/card0 ] && [ -z "$$SDL_VIDEODRIVER" ]; then \
+	  echo "make run: no display here (no DISPLAY, WAYLAND_DISPLAY or /dev/dri)."; \
+	  echo "  On a desktop run it from a graphical session; on a server try: xvfb-run -s '-screen 0 1280x800x24' make run"; \
+	  exit 1; fi
+	$(APP) $(RUN_ARGS)
+
+# ---- tests -----------------------------------------------------------------
+TEST_LIBS = $(LDLIBS) $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null)
+
+$(BUILD)/tests/%: tests/unit/%.c $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) | deps-test
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/support -MMD -MP -o $@ $< $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) $(TEST_LIBS)
+
+$(BUILD)/tests/%: tests/e2e/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) | deps-test
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/support -MMD -MP -o $@ $< $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) $(TEST_LIBS)
+
+# Each test program runs from the repository root; tests/run-tests prints
+# every program's cmocka report and a closing "N passed, N failed" line.
+test: $(UNIT_TESTS) $(E2E_TESTS) $(FUZZ_REPLAYS)
+	@BUILD=$(BUILD) sh tests/run-tests $(UNIT_TESTS) $(E2E_TESTS)
+
+# ---- benchmarks --------------------------------------------------------------
+$(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/support -o $@ $< $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) $(LDLIBS)
+
+bench: $(BENCHES)
+	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; done
+
+# ---- fuzz targets built as plain replay programs over tests/fuzz/corpus ------
+$(BUILD)/fuzz/%: tests/fuzz/%.c tests/fuzz/replay_main.c $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/support -o $@ $< tests/fuzz/replay_main.c $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) $(LDLIBS)
+
+clean:
+	rm -rf $(BUILD)
+
+-include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -1,0 +1,110 @@
+/* tm_config.h — every capacity and every feature default of TraceMove, in one
+ * place (style.md §5, §15).
+ *
+ * The app allocates all of its memory once, at start-up, from the sizes
+ * below; nothing grows after that.  A pool that fills is a condition the
+ * person sees ("this drawing is full"), never a crash.  Change a size here
+ * and every pool, buffer and test follows.
+ *
+ * Override any value with -DNAME=value (the Makefile passes CONFIG_FLAGS). */
+#ifndef TM_CONFIG_H
+#define TM_CONFIG_H
+
+/* ---- document ---------------------------------------------------------- */
+/* The document lives in a resolution-independent square space of
+ * TM_DOC_SIZE × TM_DOC_SIZE units (the paper's canvas was 600×600 pixels;
+ * the static-hint query scales it to 300×300). */
+#ifndef TM_DOC_SIZE
+#define TM_DOC_SIZE 600.0f
+#endif
+
+#ifndef TM_MAX_FRAMES
+#define TM_MAX_FRAMES 240            /* frames in one animation             */
+#endif
+#ifndef TM_MAX_STROKES
+#define TM_MAX_STROKES 8192          /* live strokes (all frames + undo)    */
+#endif
+#ifndef TM_MAX_FRAME_STROKES
+#define TM_MAX_FRAME_STROKES 1024    /* strokes in one frame                */
+#endif
+#ifndef TM_MAX_SAMPLES
+#define TM_MAX_SAMPLES (1u << 20)    /* raw pen samples, all strokes        */
+#endif
+#ifndef TM_MAX_STROKE_SAMPLES
+#define TM_MAX_STROKE_SAMPLES 4096   /* samples in one stroke (longer: split)*/
+#endif
+#ifndef TM_MAX_CURVE_POINTS
+#define TM_MAX_CURVE_POINTS (1u << 19) /* Bézier control points, all strokes */
+#endif
+#ifndef TM_UNDO_DEPTH
+#define TM_UNDO_DEPTH 64             /* undo steps kept (oldest dropped)    */
+#endif
+
+/* ---- ink --------------------------------------------------------------- */
+#ifndef TM_INK_WIDTH
+#define TM_INK_WIDTH 4.0f            /* stroke width at full pressure, doc units */
+#endif
+#ifndef TM_INK_MIN_WIDTH
+#define TM_INK_MIN_WIDTH 0.8f        /* width at the lightest touch         */
+#endif
+#ifndef TM_ERASER_RADIUS
+#define TM_ERASER_RADIUS 10.0f       /* eraser radius, doc units            */
+#endif
+#ifndef TM_SAMPLE_MIN_DIST
+#define TM_SAMPLE_MIN_DIST 0.35f     /* closer pen samples are merged       */
+#endif
+#ifndef TM_BEZIER_TOLERANCE
+#define TM_BEZIER_TOLERANCE 0.75f    /* max distance sample→curve, doc units */
+#endif
+
+/* ---- animation --------------------------------------------------------- */
+#ifndef TM_DEFAULT_FPS
+#define TM_DEFAULT_FPS 12
+#endif
+#ifndef TM_ONION_DEFAULT
+#define TM_ONION_DEFAULT 1           /* onion skin on at start              */
+#endif
+
+/* ---- screen ------------------------------------------------------------ */
+#ifndef TM_MAX_SCREEN_W
+#define TM_MAX_SCREEN_W 1920
+#endif
+#ifndef TM_MAX_SCREEN_H
+#define TM_MAX_SCREEN_H 1200
+#endif
+#ifndef TM_MAX_DIRTY
+#define TM_MAX_DIRTY 32              /* dirty rectangles per presented frame */
+#endif
+#ifndef TM_THUMB_SIZE
+#define TM_THUMB_SIZE 72             /* frame-strip thumbnail, pixels       */
+#endif
+#ifndef TM_MAX_EVENTS
+#define TM_MAX_EVENTS 512            /* input events taken per display frame */
+#endif
+
+/* ---- session file ------------------------------------------------------ */
+#ifndef TM_AUTOSAVE_MS
+#define TM_AUTOSAVE_MS 1500          /* save this long after the last change */
+#endif
+#ifndef TM_IO_BUFFER
+#define TM_IO_BUFFER (64 * 1024)     /* streaming buffer for save and load  */
+#endif
+#ifndef TM_PATH_MAX
+#define TM_PATH_MAX 512
+#endif
+
+/* ---- fonts ------------------------------------------------------------- */
+#ifndef TM_FONT_PATH
+#define TM_FONT_PATH "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
+#endif
+#ifndef TM_FONT_BOLD_PATH
+#define TM_FONT_BOLD_PATH "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf"
+#endif
+#ifndef TM_GLYPH_ATLAS_W
+#define TM_GLYPH_ATLAS_W 1024
+#endif
+#ifndef TM_GLYPH_ATLAS_H
+#define TM_GLYPH_ATLAS_H 512
+#endif
+
+#endif
