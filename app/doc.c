@@ -1,0 +1,866 @@
+/* doc.c — the document model: pools, arenas, frames, eraser, undo.
+ * See doc.h for the contract.  Nothing here allocates. */
+#include "doc.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "bezier.h"
+
+/* ---- handles ------------------------------------------------------------ */
+#define ID_SLOT(id) ((id) & 0xffffu)
+#define ID_GEN(id) ((id) >> 16)
+#define MAKE_ID(gen, slot) (((uint32_t)(gen) << 16) | (uint32_t)(slot))
+
+static uint16_t next_gen(uint16_t g) { g++; return g ? g : 1; }
+
+const char *tm_doc_status_message(tm_doc_status_t s)
+{
+    switch (s) {
+    case TM_DOC_OK: return "";
+    case TM_DOC_FULL_STROKES: return "This drawing is full: it has as many strokes as it can hold. Delete a frame or erase to go on.";
+    case TM_DOC_FULL_SAMPLES: return "This drawing is full: the pen strokes use all the memory they have. Delete a frame or erase to go on.";
+    case TM_DOC_FULL_CURVES: return "This drawing is full: the stroke curves use all the memory they have. Delete a frame or erase to go on.";
+    case TM_DOC_FULL_FRAME: return "This frame is full: it has as many strokes as a frame can hold. Erase some, or draw on a new frame.";
+    case TM_DOC_FULL_FRAMES: return "This animation is full: it has as many frames as it can hold.";
+    case TM_DOC_NOTHING: return "Nothing to do.";
+    case TM_DOC_BAD_ARG: return "That cannot be done here.";
+    }
+    return "";
+}
+
+float tm_doc_ink_width(float width, float p)
+{
+    if (p < 0) p = 0;
+    if (p > 1) p = 1;
+    /* A slight curve: light touches stay thin, as with a real pen. */
+    float k = sqrtf(p);
+    float min = TM_INK_MIN_WIDTH < width ? TM_INK_MIN_WIDTH : width;
+    return min + (width - min) * k;
+}
+
+/* ---- stroke pool and arenas -------------------------------------------- */
+tm_stroke_t *tm_doc_stroke(tm_doc_t *doc, tm_stroke_id_t id)
+{
+    uint32_t slot = ID_SLOT(id);
+    if (slot >= TM_MAX_STROKES || id == 0) return NULL;
+    tm_stroke_t *s = &doc->strokes[slot];
+    return s->gen == ID_GEN(id) && s->gen != 0 ? s : NULL;
+}
+
+const tm_stroke_t *tm_doc_stroke_c(const tm_doc_t *doc, tm_stroke_id_t id)
+{
+    return tm_doc_stroke((tm_doc_t *)doc, id);
+}
+
+static void arena_link_tail(tm_doc_t *doc, uint16_t slot)
+{
+    tm_stroke_t *s = &doc->strokes[slot];
+    s->prev = doc->arena_tail;
+    s->next = 0;
+    if (doc->arena_tail) doc->strokes[doc->arena_tail - 1].next = (uint16_t)(slot + 1);
+    else doc->arena_head = (uint16_t)(slot + 1);
+    doc->arena_tail = (uint16_t)(slot + 1);
+}
+
+static void arena_unlink(tm_doc_t *doc, uint16_t slot)
+{
+    tm_stroke_t *s = &doc->strokes[slot];
+    if (s->prev) doc->strokes[s->prev - 1].next = s->next;
+    else doc->arena_head = s->next;
+    if (s->next) doc->strokes[s->next - 1].prev = s->prev;
+    else doc->arena_tail = s->prev;
+    s->prev = s->next = 0;
+}
+
+/* Moves every live stroke's samples and curve points down over the holes
+ * left by freed strokes, in arena order, so the free space is at the end.
+ * The stroke being drawn is the arena's last run and moves with it. */
+static void arena_compact(tm_doc_t *doc)
+{
+    uint32_t so = 0, co = 0;
+    for (uint16_t s1 = doc->arena_head; s1; s1 = doc->strokes[s1 - 1].next) {
+        tm_stroke_t *s = &doc->strokes[s1 - 1];
+        if (s->sample_off != so)
+            memmove(doc->samples + so, doc->samples + s->sample_off,
+                    s->n_samples * sizeof *doc->samples);
+        s->sample_off = so;
+        so += s->n_samples;
+        if (s->curve_off != co)
+            memmove(doc->curve + co, doc->curve + s->curve_off,
+                    s->n_curve * sizeof *doc->curve);
+        s->curve_off = co;
+        co += s->n_curve;
+    }
+    if (doc->drawing) {
+        if (doc->draw_off != so)
+            memmove(doc->samples + so, doc->samples + doc->draw_off,
+                    doc->draw_n * sizeof *doc->samples);
+        doc->draw_off = so;
+        so += doc->draw_n;
+    }
+    doc->samples_used = so;
+    doc->curve_used = co;
+}
+
+/* Room for n more samples at the arena's end (compacting if that helps). */
+static int samples_reserve(tm_doc_t *doc, uint32_t n)
+{
+    if (doc->samples_used + n <= TM_MAX_SAMPLES) return 1;
+    arena_compact(doc);
+    return doc->samples_used + n <= TM_MAX_SAMPLES;
+}
+
+static int curve_reserve(tm_doc_t *doc, uint32_t n)
+{
+    if (doc->curve_used + n <= TM_MAX_CURVE_POINTS) return 1;
+    arena_compact(doc);
+    return doc->curve_used + n <= TM_MAX_CURVE_POINTS;
+}
+
+static void stroke_free(tm_doc_t *doc, uint16_t slot)
+{
+    tm_stroke_t *s = &doc->strokes[slot];
+    doc->samples_live -= s->n_samples;
+    doc->curve_live -= s->n_curve;
+    arena_unlink(doc, slot);
+    s->gen = next_gen(s->gen);
+    s->refs = 0;
+    s->n_samples = s->n_curve = 0;
+    doc->stroke_free[doc->n_stroke_free++] = slot;
+}
+
+static void stroke_ref(tm_doc_t *doc, tm_stroke_id_t id)
+{
+    tm_stroke_t *s = tm_doc_stroke(doc, id);
+    if (s) s->refs++;
+}
+
+static void stroke_unref(tm_doc_t *doc, tm_stroke_id_t id)
+{
+    tm_stroke_t *s = tm_doc_stroke(doc, id);
+    if (!s || s->refs == 0) return;
+    if (--s->refs == 0) stroke_free(doc, (uint16_t)ID_SLOT(id));
+}
+
+static void bbox_of(const tm_sample_t *p, uint32_t n, float width, float *bb)
+{
+    bb[0] = bb[1] = INFINITY;
+    bb[2] = bb[3] = -INFINITY;
+    for (uint32_t i = 0; i < n; i++) {
+        if (p[i].x < bb[0]) bb[0] = p[i].x;
+        if (p[i].y < bb[1]) bb[1] = p[i].y;
+        if (p[i].x > bb[2]) bb[2] = p[i].x;
+        if (p[i].y > bb[3]) bb[3] = p[i].y;
+    }
+    float h = width * 0.5f + 1.0f;
+    bb[0] -= h; bb[1] -= h; bb[2] += h; bb[3] += h;
+}
+
+/* Forward declaration: the undo ring gives memory back when pools fill. */
+static int undo_drop_oldest(tm_doc_t *doc);
+
+/* Turns the pending run — the samples at the arena's end described by
+ * draw_off/draw_n with doc->drawing set, so that a compaction moves them —
+ * into a stroke, fitting its curves (or copying the given chain).  On a full
+ * pool the oldest undo steps are given up first.  The run is no longer
+ * pending afterwards, whatever the outcome; on failure its samples are
+ * released. */
+static tm_doc_status_t stroke_finish(tm_doc_t *doc, const tm_vec2_t *curve,
+                                     uint32_t n_curve, float width, tm_stroke_id_t *out)
+{
+    tm_doc_status_t st = TM_DOC_OK;
+    uint32_t n = doc->draw_n;
+    /* Worst case of a fit: 3 points per sample pair, plus one. */
+    uint32_t need = curve ? n_curve : 3 * (n > 1 ? n - 1 : 1) + 1;
+    *out = 0;
+    while (doc->n_stroke_free == 0 && st == TM_DOC_OK)
+        if (!undo_drop_oldest(doc)) st = TM_DOC_FULL_STROKES;
+    while (st == TM_DOC_OK && !curve_reserve(doc, need))
+        if (!undo_drop_oldest(doc)) st = TM_DOC_FULL_CURVES;
+    doc->drawing = 0;
+    if (st != TM_DOC_OK) {
+        doc->samples_used = doc->draw_off;
+        return doc->last_full = st;
+    }
+    uint16_t slot = doc->stroke_free[--doc->n_stroke_free];
+    tm_stroke_t *s = &doc->strokes[slot];
+    uint16_t gen = s->gen ? s->gen : 1;
+    memset(s, 0, sizeof *s);
+    s->gen = gen;
+    s->bone = TM_STROKE_RIG_AUTO;
+    s->sample_off = doc->draw_off;
+    s->n_samples = n;
+    s->width = width;
+    s->curve_off = doc->curve_used;
+    if (curve) {
+        memcpy(doc->curve + s->curve_off, curve, n_curve * sizeof *curve);
+        s->n_curve = n_curve;
+    } else {
+        int k = tm_bezier_fit(doc->samples + s->sample_off, n, TM_BEZIER_TOLERANCE,
+                              doc->curve + s->curve_off, need, doc->fit_u);
+        s->n_curve = k > 0 ? (uint32_t)k : 0;
+    }
+    doc->curve_used += s->n_curve;
+    doc->curve_live += s->n_curve;
+    doc->samples_live += n;
+    bbox_of(doc->samples + s->sample_off, n, width, s->bbox);
+    arena_link_tail(doc, slot);
+    *out = MAKE_ID(s->gen, slot);
+    return TM_DOC_OK;
+}
+
+tm_doc_status_t tm_doc_stroke_create(tm_doc_t *doc, const tm_sample_t *p, uint32_t n,
+                                     const tm_vec2_t *curve, uint32_t n_curve,
+                                     float width, tm_stroke_id_t *out)
+{
+    *out = 0;
+    if (n == 0 || n > TM_MAX_STROKE_SAMPLES || (curve && n_curve < 4))
+        return TM_DOC_BAD_ARG;
+    if (doc->drawing) return TM_DOC_BAD_ARG;
+    while (!samples_reserve(doc, n))
+        if (!undo_drop_oldest(doc)) return doc->last_full = TM_DOC_FULL_SAMPLES;
+    doc->draw_off = doc->samples_used;
+    doc->draw_n = n;
+    memcpy(doc->samples + doc->draw_off, p, n * sizeof *p);
+    doc->samples_used += n;
+    doc->drawing = 1;
+    return stroke_finish(doc, curve, n_curve, width, out);
+}
+
+/* ---- frames -------------------------------------------------------------- */
+static tm_frame_t *frame_get(tm_doc_t *doc, tm_frame_id_t id)
+{
+    uint32_t slot = ID_SLOT(id);
+    if (id == 0 || slot >= TM_FRAME_SLOTS) return NULL;
+    tm_frame_t *f = &doc->frames[slot];
+    return f->gen == ID_GEN(id) && f->gen ? f : NULL;
+}
+
+tm_frame_t *tm_doc_frame_at(tm_doc_t *doc, uint32_t index)
+{
+    return index < doc->n_frames ? frame_get(doc, doc->order[index]) : NULL;
+}
+
+const tm_frame_t *tm_doc_frame_at_c(const tm_doc_t *doc, uint32_t index)
+{
+    return tm_doc_frame_at((tm_doc_t *)doc, index);
+}
+
+static tm_frame_id_t frame_new(tm_doc_t *doc)
+{
+    while (doc->n_frame_free == 0)
+        if (!undo_drop_oldest(doc)) return 0;
+    uint16_t slot = doc->frame_free[--doc->n_frame_free];
+    tm_frame_t *f = &doc->frames[slot];
+    uint16_t gen = f->gen ? f->gen : 1;
+    f->gen = gen;
+    f->refs = 0;
+    f->n = 0;
+    f->version++;
+    return MAKE_ID(gen, slot);
+}
+
+static void frame_ref(tm_doc_t *doc, tm_frame_id_t id)
+{
+    tm_frame_t *f = frame_get(doc, id);
+    if (f) f->refs++;
+}
+
+static void frame_unref(tm_doc_t *doc, tm_frame_id_t id)
+{
+    tm_frame_t *f = frame_get(doc, id);
+    if (!f || f->refs == 0) return;
+    if (--f->refs) return;
+    for (uint32_t i = 0; i < f->n; i++) stroke_unref(doc, f->strokes[i]);
+    f->n = 0;
+    f->gen = next_gen(f->gen);
+    doc->frame_free[doc->n_frame_free++] = (uint16_t)ID_SLOT(id);
+}
+
+static int frame_index_of(const tm_doc_t *doc, tm_frame_id_t id)
+{
+    for (uint32_t i = 0; i < doc->n_frames; i++)
+        if (doc->order[i] == id) return (int)i;
+    return -1;
+}
+
+/* ---- undo ---------------------------------------------------------------- */
+static tm_undo_entry_t *undo_slot(tm_doc_t *doc, uint32_t k)
+{
+    return &doc->undo[(doc->undo_head + k) % TM_UNDO_DEPTH];
+}
+
+static void entry_release(tm_doc_t *doc, tm_undo_entry_t *e)
+{
+    if (e->kind == TM_UNDO_CONTENT) {
+        for (uint32_t i = 0; i < e->n; i++) stroke_unref(doc, e->ids[i]);
+        frame_unref(doc, e->frame);
+    } else if (e->kind == TM_UNDO_ORDER) {
+        for (uint32_t i = 0; i < e->n; i++) frame_unref(doc, e->ids[i]);
+    }
+    e->kind = 0;
+    e->n = 0;
+}
+
+static void redo_clear(tm_doc_t *doc)
+{
+    while (doc->n_redo) {
+        entry_release(doc, undo_slot(doc, doc->n_undo + doc->n_redo - 1));
+        doc->n_redo--;
+    }
+}
+
+static int undo_drop_oldest(tm_doc_t *doc)
+{
+    /* Never drop the entry a gesture is still filling. */
+    if (doc->n_undo == 0 || (doc->change_open && doc->n_undo == 1)) return 0;
+    entry_release(doc, undo_slot(doc, 0));
+    doc->undo_head = (doc->undo_head + 1) % TM_UNDO_DEPTH;
+    doc->n_undo--;
+    return 1;
+}
+
+/* A new entry at the top of the undo stack (the redo branch is given up). */
+static tm_undo_entry_t *undo_push(tm_doc_t *doc)
+{
+    redo_clear(doc);
+    if (doc->n_undo == TM_UNDO_DEPTH) undo_drop_oldest(doc);
+    tm_undo_entry_t *e = undo_slot(doc, doc->n_undo++);
+    e->kind = 0;
+    e->n = 0;
+    e->cur = (uint16_t)doc->cur;
+    return e;
+}
+
+static void snapshot_content(tm_doc_t *doc, tm_undo_entry_t *e, tm_frame_id_t fid)
+{
+    tm_frame_t *f = frame_get(doc, fid);
+    e->kind = TM_UNDO_CONTENT;
+    e->frame = fid;
+    frame_ref(doc, fid);
+    e->n = f->n;
+    for (uint32_t i = 0; i < f->n; i++) {
+        e->ids[i] = f->strokes[i];
+        stroke_ref(doc, f->strokes[i]);
+    }
+}
+
+static void snapshot_order(tm_doc_t *doc, tm_undo_entry_t *e)
+{
+    e->kind = TM_UNDO_ORDER;
+    e->n = (uint16_t)doc->n_frames;
+    for (uint32_t i = 0; i < doc->n_frames; i++) {
+        e->ids[i] = doc->order[i];
+        frame_ref(doc, doc->order[i]);
+    }
+}
+
+/* Exchanges the document's state with the entry's: undo and redo alike. */
+static void entry_swap(tm_doc_t *doc, tm_undo_entry_t *e)
+{
+    uint16_t cur = e->cur;
+    e->cur = (uint16_t)doc->cur;
+    if (e->kind == TM_UNDO_CONTENT) {
+        tm_frame_t *f = frame_get(doc, e->frame);
+        if (!f) return;
+        uint32_t n = f->n > e->n ? f->n : e->n;
+        for (uint32_t i = 0; i < n; i++) {
+            uint32_t t = f->strokes[i];
+            f->strokes[i] = e->ids[i];
+            e->ids[i] = t;
+        }
+        uint16_t tn = f->n;
+        f->n = e->n;
+        e->n = tn;
+        f->version++;
+        int idx = frame_index_of(doc, e->frame);
+        doc->cur = idx >= 0 ? (uint32_t)idx : cur;
+    } else {
+        uint32_t n = doc->n_frames > e->n ? doc->n_frames : e->n;
+        for (uint32_t i = 0; i < n; i++) {
+            uint32_t t = doc->order[i];
+            doc->order[i] = e->ids[i];
+            e->ids[i] = t;
+        }
+        uint32_t tn = doc->n_frames;
+        doc->n_frames = e->n;
+        e->n = (uint16_t)tn;
+        doc->cur = cur;
+    }
+    if (doc->cur >= doc->n_frames) doc->cur = doc->n_frames - 1;
+    doc->changes++;
+}
+
+tm_doc_status_t tm_doc_undo(tm_doc_t *doc)
+{
+    if (doc->drawing || doc->change_open || doc->n_undo == 0) return TM_DOC_NOTHING;
+    doc->n_undo--;
+    doc->n_redo++;
+    entry_swap(doc, undo_slot(doc, doc->n_undo));
+    return TM_DOC_OK;
+}
+
+tm_doc_status_t tm_doc_redo(tm_doc_t *doc)
+{
+    if (doc->drawing || doc->change_open || doc->n_redo == 0) return TM_DOC_NOTHING;
+    entry_swap(doc, undo_slot(doc, doc->n_undo));
+    doc->n_undo++;
+    doc->n_redo--;
+    return TM_DOC_OK;
+}
+
+void tm_doc_forget_history(tm_doc_t *doc)
+{
+    redo_clear(doc);
+    while (doc->n_undo) {
+        entry_release(doc, undo_slot(doc, 0));
+        doc->undo_head = (doc->undo_head + 1) % TM_UNDO_DEPTH;
+        doc->n_undo--;
+    }
+    doc->change_open = 0;
+}
+
+/* ---- generic frame edits -------------------------------------------------- */
+void tm_doc_change_begin(tm_doc_t *doc, uint32_t frame_index)
+{
+    if (frame_index >= doc->n_frames || doc->change_open) return;
+    tm_undo_entry_t *e = undo_push(doc);
+    snapshot_content(doc, e, doc->order[frame_index]);
+    doc->change_open = 1;
+}
+
+static int entry_equals_frame(tm_doc_t *doc, const tm_undo_entry_t *e)
+{
+    tm_frame_t *f = frame_get(doc, e->frame);
+    if (!f || f->n != e->n) return 0;
+    return memcmp(f->strokes, e->ids, f->n * sizeof f->strokes[0]) == 0;
+}
+
+void tm_doc_change_end(tm_doc_t *doc)
+{
+    if (!doc->change_open) return;
+    doc->change_open = 0;
+    tm_undo_entry_t *top = undo_slot(doc, doc->n_undo - 1);
+    /* A gesture that changed nothing leaves no undo step. */
+    if (entry_equals_frame(doc, top)) {
+        entry_release(doc, top);
+        doc->n_undo--;
+    }
+}
+
+tm_doc_status_t tm_doc_frame_append(tm_doc_t *doc, uint32_t frame_index, tm_stroke_id_t id)
+{
+    tm_frame_t *f = tm_doc_frame_at(doc, frame_index);
+    if (!f || !tm_doc_stroke(doc, id)) return TM_DOC_BAD_ARG;
+    if (f->n >= TM_MAX_FRAME_STROKES) return doc->last_full = TM_DOC_FULL_FRAME;
+    f->strokes[f->n++] = id;
+    stroke_ref(doc, id);
+    f->version++;
+    doc->changes++;
+    return TM_DOC_OK;
+}
+
+void tm_doc_frame_remove(tm_doc_t *doc, uint32_t frame_index, uint32_t pos)
+{
+    tm_frame_t *f = tm_doc_frame_at(doc, frame_index);
+    if (!f || pos >= f->n) return;
+    tm_stroke_id_t id = f->strokes[pos];
+    memmove(f->strokes + pos, f->strokes + pos + 1, (f->n - pos - 1) * sizeof f->strokes[0]);
+    f->n--;
+    f->version++;
+    doc->changes++;
+    stroke_unref(doc, id);
+}
+
+/* ---- life ------------------------------------------------------------------ */
+void tm_doc_clear(tm_doc_t *doc)
+{
+    memset(doc->strokes, 0, sizeof doc->strokes);
+    for (uint32_t i = 0; i < TM_MAX_STROKES; i++)
+        doc->stroke_free[i] = (uint16_t)(TM_MAX_STROKES - 1 - i);
+    doc->n_stroke_free = TM_MAX_STROKES;
+    doc->arena_head = doc->arena_tail = 0;
+    doc->samples_used = doc->samples_live = 0;
+    doc->curve_used = doc->curve_live = 0;
+    for (uint32_t i = 0; i < TM_FRAME_SLOTS; i++) {
+        uint32_t v = doc->frames[i].version;
+        doc->frames[i].gen = 0;
+        doc->frames[i].refs = 0;
+        doc->frames[i].n = 0;
+        doc->frames[i].version = v + 1;
+        doc->frame_free[i] = (uint16_t)(TM_FRAME_SLOTS - 1 - i);
+    }
+    doc->n_frame_free = TM_FRAME_SLOTS;
+    memset(doc->undo, 0, sizeof doc->undo);
+    doc->undo_head = doc->n_undo = doc->n_redo = 0;
+    doc->change_open = 0;
+    doc->drawing = 0;
+    doc->n_frames = 0;
+    doc->cur = 0;
+    doc->last_full = TM_DOC_OK;
+    doc->changes++;
+    tm_doc_frame_push(doc);
+}
+
+void tm_doc_init(tm_doc_t *doc)
+{
+    memset(doc, 0, offsetof(tm_doc_t, samples));
+    doc->fps = TM_DEFAULT_FPS;
+    tm_doc_clear(doc);
+    doc->changes = 0;
+}
+
+tm_doc_status_t tm_doc_frame_push(tm_doc_t *doc)
+{
+    if (doc->n_frames >= TM_MAX_FRAMES) return doc->last_full = TM_DOC_FULL_FRAMES;
+    tm_frame_id_t id = frame_new(doc);
+    if (!id) return doc->last_full = TM_DOC_FULL_FRAMES;
+    frame_ref(doc, id);
+    doc->order[doc->n_frames++] = id;
+    return TM_DOC_OK;
+}
+
+/* ---- frame operations (one ORDER undo step each) -------------------------- */
+static tm_doc_status_t frame_insert_after_cur(tm_doc_t *doc, int copy)
+{
+    if (doc->drawing || doc->change_open) return TM_DOC_BAD_ARG;
+    if (doc->n_frames >= TM_MAX_FRAMES) return doc->last_full = TM_DOC_FULL_FRAMES;
+    tm_undo_entry_t *e = undo_push(doc);
+    snapshot_order(doc, e);
+    tm_frame_id_t id = frame_new(doc);
+    if (!id) {
+        entry_release(doc, e);
+        doc->n_undo--;
+        return doc->last_full = TM_DOC_FULL_FRAMES;
+    }
+    tm_frame_t *nf = frame_get(doc, id);
+    if (copy) {
+        tm_frame_t *src = tm_doc_frame_at(doc, doc->cur);
+        for (uint32_t i = 0; i < src->n; i++) {
+            nf->strokes[i] = src->strokes[i];
+            stroke_ref(doc, src->strokes[i]);
+        }
+        nf->n = src->n;
+    }
+    frame_ref(doc, id);
+    uint32_t at = doc->cur + 1;
+    memmove(doc->order + at + 1, doc->order + at, (doc->n_frames - at) * sizeof doc->order[0]);
+    doc->order[at] = id;
+    doc->n_frames++;
+    doc->cur = at;
+    doc->changes++;
+    return TM_DOC_OK;
+}
+
+tm_doc_status_t tm_doc_frame_add(tm_doc_t *doc) { return frame_insert_after_cur(doc, 0); }
+tm_doc_status_t tm_doc_frame_duplicate(tm_doc_t *doc) { return frame_insert_after_cur(doc, 1); }
+
+tm_doc_status_t tm_doc_frame_delete(tm_doc_t *doc)
+{
+    if (doc->drawing || doc->change_open) return TM_DOC_BAD_ARG;
+    if (doc->n_frames == 1) {
+        /* The last frame stays; deleting it empties it (one undo step). */
+        tm_frame_t *f = tm_doc_frame_at(doc, 0);
+        if (f->n == 0) return TM_DOC_NOTHING;
+        tm_doc_change_begin(doc, 0);
+        while (f->n) tm_doc_frame_remove(doc, 0, f->n - 1);
+        tm_doc_change_end(doc);
+        return TM_DOC_OK;
+    }
+    tm_undo_entry_t *e = undo_push(doc);
+    snapshot_order(doc, e);
+    tm_frame_id_t id = doc->order[doc->cur];
+    memmove(doc->order + doc->cur, doc->order + doc->cur + 1,
+            (doc->n_frames - doc->cur - 1) * sizeof doc->order[0]);
+    doc->n_frames--;
+    if (doc->cur >= doc->n_frames) doc->cur = doc->n_frames - 1;
+    frame_unref(doc, id);
+    doc->changes++;
+    return TM_DOC_OK;
+}
+
+void tm_doc_frame_goto(tm_doc_t *doc, uint32_t index)
+{
+    if (doc->drawing || doc->change_open) return;
+    if (index < doc->n_frames) doc->cur = index;
+}
+
+/* ---- drawing --------------------------------------------------------------- */
+tm_doc_status_t tm_doc_draw_begin(tm_doc_t *doc, tm_sample_t first, float width)
+{
+    if (doc->drawing || doc->change_open) return TM_DOC_BAD_ARG;
+    tm_frame_t *f = tm_doc_frame_at(doc, doc->cur);
+    if (f->n >= TM_MAX_FRAME_STROKES) return doc->last_full = TM_DOC_FULL_FRAME;
+    while (!samples_reserve(doc, 1))
+        if (!undo_drop_oldest(doc)) return doc->last_full = TM_DOC_FULL_SAMPLES;
+    doc->drawing = 1;
+    doc->draw_off = doc->samples_used;
+    doc->draw_n = 1;
+    doc->draw_width = width;
+    doc->draw_t0 = first.t;
+    first.t = 0;
+    doc->samples[doc->draw_off] = first;
+    doc->samples_used++;
+    return TM_DOC_OK;
+}
+
+/* Ends the stroke in progress, keeping it (one undo step). */
+static tm_doc_status_t draw_commit(tm_doc_t *doc, tm_stroke_id_t *out)
+{
+    *out = 0;
+    tm_undo_entry_t *e = undo_push(doc);
+    snapshot_content(doc, e, doc->order[doc->cur]);
+    doc->change_open = 1;
+    tm_doc_status_t st = stroke_finish(doc, NULL, 0, doc->draw_width, out);
+    if (st == TM_DOC_OK) {
+        st = tm_doc_frame_append(doc, doc->cur, *out);
+        if (st != TM_DOC_OK) {
+            stroke_free(doc, (uint16_t)ID_SLOT(*out));
+            *out = 0;
+        }
+    }
+    tm_doc_change_end(doc);
+    return st;
+}
+
+tm_doc_status_t tm_doc_draw_add(tm_doc_t *doc, tm_sample_t s, int *added)
+{
+    *added = 0;
+    if (!doc->drawing) return TM_DOC_BAD_ARG;
+    uint32_t t_abs = s.t;
+    s.t -= doc->draw_t0;
+    tm_sample_t *last = &doc->samples[doc->draw_off + doc->draw_n - 1];
+    float dx = s.x - last->x, dy = s.y - last->y;
+    if (dx * dx + dy * dy < TM_SAMPLE_MIN_DIST * TM_SAMPLE_MIN_DIST) {
+        /* Too close to matter for the line; keep the heavier pressure so a
+         * press in place still shows. */
+        if (s.p > last->p) last->p = s.p;
+        return TM_DOC_OK;
+    }
+    if (doc->draw_n >= TM_MAX_STROKE_SAMPLES) {
+        /* A very long stroke goes on as a new stroke from the same point. */
+        tm_sample_t prev = *last;
+        prev.t += doc->draw_t0;
+        float w = doc->draw_width;
+        tm_stroke_id_t id;
+        tm_doc_status_t st = draw_commit(doc, &id);
+        if (st != TM_DOC_OK) return st;
+        st = tm_doc_draw_begin(doc, prev, w);
+        if (st != TM_DOC_OK) return st;
+        s.t = t_abs - doc->draw_t0;
+    }
+    if (!samples_reserve(doc, 1)) {
+        tm_stroke_id_t id;
+        draw_commit(doc, &id);
+        return doc->last_full = TM_DOC_FULL_SAMPLES;
+    }
+    doc->samples[doc->samples_used++] = s;
+    doc->draw_n++;
+    *added = 1;
+    return TM_DOC_OK;
+}
+
+tm_doc_status_t tm_doc_draw_end(tm_doc_t *doc, tm_stroke_id_t *id)
+{
+    *id = 0;
+    if (!doc->drawing) return TM_DOC_NOTHING;
+    return draw_commit(doc, id);
+}
+
+/* ---- eraser ----------------------------------------------------------------- */
+void tm_doc_erase_begin(tm_doc_t *doc)
+{
+    if (doc->drawing) return;
+    tm_doc_change_begin(doc, doc->cur);
+}
+
+void tm_doc_erase_end(tm_doc_t *doc) { tm_doc_change_end(doc); }
+
+static int disc_hits_box(const float *bb, float x, float y, float r)
+{
+    float cx = x < bb[0] ? bb[0] : x > bb[2] ? bb[2] : x;
+    float cy = y < bb[1] ? bb[1] : y > bb[3] ? bb[3] : y;
+    return (cx - x) * (cx - x) + (cy - y) * (cy - y) <= r * r;
+}
+
+static tm_sample_t lerp_sample(tm_sample_t a, tm_sample_t b, float t)
+{
+    tm_sample_t s = { a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t,
+                      a.p + (b.p - a.p) * t, a.t + (uint32_t)((float)(b.t - a.t) * t) };
+    return s;
+}
+
+/* Parameter in (0,1) where the segment a→b crosses the circle, entering
+ * (sign -1: the root nearer a) or leaving (+1). */
+static float circle_cross(tm_sample_t a, tm_sample_t b, float x, float y, float r, int sign)
+{
+    float dx = b.x - a.x, dy = b.y - a.y, fx = a.x - x, fy = a.y - y;
+    float A = dx * dx + dy * dy, B = 2 * (fx * dx + fy * dy), C = fx * fx + fy * fy - r * r;
+    float disc = B * B - 4 * A * C;
+    if (A <= 0 || disc < 0) return 0.5f;
+    float sq = sqrtf(disc);
+    float t = (-B + sign * sq) / (2 * A);
+    return t < 0 ? 0 : t > 1 ? 1 : t;
+}
+
+/* Cuts one stroke by the disc; writes the kept pieces as new strokes into
+ * out[] (at most max).  Returns the number of pieces, or -1 on a full pool
+ * (then nothing changed). */
+static int erase_stroke(tm_doc_t *doc, const tm_stroke_t *s, float x, float y, float r,
+                        tm_stroke_id_t *out, int max, tm_doc_status_t *status)
+{
+    const tm_sample_t *p = doc->samples + s->sample_off;
+    const uint32_t n = s->n_samples;
+    float r_ink = r + s->width * 0.25f;  /* the disc erases ink it touches */
+    float r2 = r_ink * r_ink;
+    int pieces = 0;
+    uint32_t i = 0;
+    tm_sample_t *buf = doc->scratch;
+    while (i < n) {
+        /* skip samples inside the disc */
+        while (i < n && (p[i].x - x) * (p[i].x - x) + (p[i].y - y) * (p[i].y - y) <= r2) i++;
+        if (i >= n) break;
+        uint32_t m = 0;
+        if (i > 0) buf[m++] = lerp_sample(p[i - 1], p[i], circle_cross(p[i - 1], p[i], x, y, r_ink, +1));
+        while (i < n && (p[i].x - x) * (p[i].x - x) + (p[i].y - y) * (p[i].y - y) > r2) {
+            if (m < TM_MAX_STROKE_SAMPLES - 1) buf[m++] = p[i];
+            i++;
+        }
+        if (i < n) buf[m++] = lerp_sample(p[i - 1], p[i], circle_cross(p[i - 1], p[i], x, y, r_ink, -1));
+        float len = 0;
+        for (uint32_t k = 1; k < m; k++)
+            len += hypotf(buf[k].x - buf[k - 1].x, buf[k].y - buf[k - 1].y);
+        if (m >= 2 && len >= 0.5f) {
+            if (pieces >= max) break;
+            /* buf is doc scratch; tm_doc_stroke_create copies from it */
+            tm_doc_status_t st = tm_doc_stroke_create(doc, buf, m, NULL, 0, s->width, &out[pieces]);
+            if (st != TM_DOC_OK) {
+                for (int k = 0; k < pieces; k++) {
+                    tm_stroke_t *q = tm_doc_stroke(doc, out[k]);
+                    if (q && q->refs == 0) stroke_free(doc, (uint16_t)ID_SLOT(out[k]));
+                }
+                *status = st;
+                return -1;
+            }
+            tm_doc_stroke(doc, out[pieces])->bone = s->bone;
+            pieces++;
+            p = doc->samples + s->sample_off;  /* the arena may have moved */
+        }
+    }
+    return pieces;
+}
+
+int tm_doc_erase_at(tm_doc_t *doc, float x, float y, float r, float bbox[4],
+                    tm_doc_status_t *status)
+{
+    *status = TM_DOC_OK;
+    if (!doc->change_open) return 0;
+    tm_frame_t *f = tm_doc_frame_at(doc, doc->cur);
+    int touched = 0;
+    bbox[0] = bbox[1] = INFINITY;
+    bbox[2] = bbox[3] = -INFINITY;
+    for (uint32_t i = 0; i < f->n; i++) {
+        tm_stroke_t *s = tm_doc_stroke(doc, f->strokes[i]);
+        if (!s || !disc_hits_box(s->bbox, x, y, r + s->width)) continue;
+        /* Does the disc touch this stroke's ink at all? */
+        const tm_sample_t *p = doc->samples + s->sample_off;
+        float rr = (r + s->width * 0.25f) * (r + s->width * 0.25f);
+        uint32_t k;
+        for (k = 0; k < s->n_samples; k++)
+            if ((p[k].x - x) * (p[k].x - x) + (p[k].y - y) * (p[k].y - y) <= rr) break;
+        if (k == s->n_samples) continue;
+        tm_stroke_id_t pieces[32];
+        int np = erase_stroke(doc, s, x, y, r, pieces, 32, status);
+        if (np < 0) return touched;
+        s = tm_doc_stroke(doc, f->strokes[i]);  /* the arena may have moved */
+        for (int c = 0; c < 4; c++)
+            bbox[c] = c < 2 ? fminf(bbox[c], s->bbox[c]) : fmaxf(bbox[c], s->bbox[c]);
+        if (f->n - 1 + (uint32_t)np > TM_MAX_FRAME_STROKES) {
+            for (int c = 0; c < np; c++) stroke_free(doc, (uint16_t)ID_SLOT(pieces[c]));
+            *status = doc->last_full = TM_DOC_FULL_FRAME;
+            return touched;
+        }
+        /* Replace the stroke by its pieces, in place, keeping the order. */
+        tm_stroke_id_t old = f->strokes[i];
+        memmove(f->strokes + i + np, f->strokes + i + 1, (f->n - i - 1) * sizeof f->strokes[0]);
+        for (int c = 0; c < np; c++) {
+            f->strokes[i + c] = pieces[c];
+            stroke_ref(doc, pieces[c]);
+        }
+        f->n = (uint16_t)(f->n - 1 + np);
+        stroke_unref(doc, old);
+        i += (uint32_t)np;
+        i--;  /* the loop's i++ moves past the last piece */
+        touched = 1;
+        f->version++;
+        doc->changes++;
+    }
+    return touched;
+}
+
+/* ---- accounting --------------------------------------------------------------- */
+void tm_doc_usage(const tm_doc_t *doc, tm_doc_usage_t *u)
+{
+    u->strokes_used = TM_MAX_STROKES - doc->n_stroke_free;
+    u->samples_live = doc->samples_live;
+    u->samples_used = doc->samples_used;
+    u->curve_live = doc->curve_live;
+    u->curve_used = doc->curve_used;
+    u->frames_used = TM_FRAME_SLOTS - doc->n_frame_free;
+    u->undo_entries = doc->n_undo;
+    u->redo_entries = doc->n_redo;
+}
+
+int tm_doc_check(const tm_doc_t *doc, char *why, size_t len)
+{
+    static uint32_t stroke_refs[TM_MAX_STROKES];
+    static uint32_t frame_refs[TM_FRAME_SLOTS];
+    memset(stroke_refs, 0, sizeof stroke_refs);
+    memset(frame_refs, 0, sizeof frame_refs);
+    for (uint32_t i = 0; i < doc->n_frames; i++) frame_refs[ID_SLOT(doc->order[i])]++;
+    for (uint32_t k = 0; k < doc->n_undo + doc->n_redo; k++) {
+        const tm_undo_entry_t *e = &doc->undo[(doc->undo_head + k) % TM_UNDO_DEPTH];
+        if (e->kind == TM_UNDO_CONTENT) {
+            frame_refs[ID_SLOT(e->frame)]++;
+            for (uint32_t i = 0; i < e->n; i++) stroke_refs[ID_SLOT(e->ids[i])]++;
+        } else if (e->kind == TM_UNDO_ORDER) {
+            for (uint32_t i = 0; i < e->n; i++) frame_refs[ID_SLOT(e->ids[i])]++;
+        }
+    }
+    for (uint32_t s = 0; s < TM_FRAME_SLOTS; s++) {
+        const tm_frame_t *f = &doc->frames[s];
+        if (f->refs != frame_refs[s]) {
+            snprintf(why, len, "frame slot %u has %u references, expected %u", s, f->refs, frame_refs[s]);
+            return -1;
+        }
+        if (f->refs)
+            for (uint32_t i = 0; i < f->n; i++) stroke_refs[ID_SLOT(f->strokes[i])]++;
+    }
+    uint32_t live = 0, samples = 0, curves = 0;
+    for (uint32_t s = 0; s < TM_MAX_STROKES; s++) {
+        const tm_stroke_t *st = &doc->strokes[s];
+        if (st->refs != stroke_refs[s]) {
+            snprintf(why, len, "stroke slot %u has %u references, expected %u", s, st->refs, stroke_refs[s]);
+            return -1;
+        }
+        if (st->refs) { live++; samples += st->n_samples; curves += st->n_curve; }
+    }
+    if (live != TM_MAX_STROKES - doc->n_stroke_free) {
+        snprintf(why, len, "%u live strokes but %u slots in use", live, TM_MAX_STROKES - doc->n_stroke_free);
+        return -1;
+    }
+    if (samples != doc->samples_live || curves != doc->curve_live) {
+        snprintf(why, len, "arena accounting: %u/%u samples, %u/%u curve points",
+                 samples, doc->samples_live, curves, doc->curve_live);
+        return -1;
+    }
+    uint32_t walked = 0;
+    for (uint16_t s1 = doc->arena_head; s1 && walked <= TM_MAX_STROKES; s1 = doc->strokes[s1 - 1].next) walked++;
+    if (walked != live) {
+        snprintf(why, len, "arena list has %u strokes, %u are live", walked, live);
+        return -1;
+    }
+    return 0;
+}

@@ -1,0 +1,194 @@
+/* doc.h — the document: an animation of frames, each an ordered list of
+ * strokes; bounded undo and redo.
+ *
+ * Memory: a tm_doc_t is one fixed block (sizes in tm_config.h); it never
+ * allocates.  Strokes are immutable once finished and shared by handle and
+ * reference count, so duplicating a frame or keeping a deleted stroke for
+ * undo copies no samples.  Pen samples and Bézier control points live in two
+ * arenas that are compacted in place when they fill; a stroke's data are
+ * contiguous.  Every full condition returns TM_DOC_FULL_* and leaves the
+ * document as it was (the stroke being drawn is finished, not dropped).
+ *
+ * Coordinates are document units in [0, TM_DOC_SIZE) (design §3); the
+ * renderer maps them to the screen. */
+#ifndef TM_DOC_H
+#define TM_DOC_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "tm_config.h"
+
+typedef uint32_t tm_stroke_id_t;     /* generation << 16 | slot; 0 = none  */
+typedef uint32_t tm_frame_id_t;      /* generation << 16 | slot; 0 = none  */
+
+typedef struct { float x, y; } tm_vec2_t;
+
+typedef struct {
+    float x, y;         /* document units                                  */
+    float p;            /* pressure 0..1                                   */
+    uint32_t t;         /* milliseconds since the stroke began             */
+} tm_sample_t;
+
+enum { TM_STROKE_RIG_AUTO = -1 };
+
+typedef struct {
+    uint32_t sample_off, n_samples;
+    uint32_t curve_off, n_curve;   /* cubic Bézier chain: 3·segments + 1 points */
+    float bbox[4];                 /* x0, y0, x1, y1 including the ink width */
+    float width;                   /* width at full pressure, doc units     */
+    uint16_t gen, refs;
+    int16_t bone;                  /* manual rig: bone index, or TM_STROKE_RIG_AUTO */
+    uint16_t prev, next;           /* arena order list (slot + 1; 0 = end)  */
+} tm_stroke_t;
+
+typedef struct {
+    uint16_t gen, refs;
+    uint16_t n;
+    uint32_t version;              /* bumps on every change (thumbnails)    */
+    tm_stroke_id_t strokes[TM_MAX_FRAME_STROKES];
+} tm_frame_t;
+
+typedef enum {
+    TM_DOC_OK = 0,
+    TM_DOC_FULL_STROKES,    /* stroke pool                                  */
+    TM_DOC_FULL_SAMPLES,    /* sample arena                                 */
+    TM_DOC_FULL_CURVES,     /* control-point arena                          */
+    TM_DOC_FULL_FRAME,      /* strokes in one frame                         */
+    TM_DOC_FULL_FRAMES,     /* frames in the animation                      */
+    TM_DOC_NOTHING,         /* nothing to undo / redo / erase               */
+    TM_DOC_BAD_ARG
+} tm_doc_status_t;
+
+/* Pools sized so that undo can hold deleted frames beside the live ones. */
+#define TM_FRAME_SLOTS (TM_MAX_FRAMES + TM_UNDO_DEPTH + 2)
+
+typedef enum { TM_UNDO_CONTENT = 1, TM_UNDO_ORDER } tm_undo_kind_t;
+
+typedef struct {
+    uint8_t kind;
+    tm_frame_id_t frame;           /* CONTENT: the frame that changed       */
+    uint16_t cur;                  /* current frame index to go back to     */
+    uint16_t n;
+    uint32_t ids[TM_MAX_FRAME_STROKES > TM_MAX_FRAMES ? TM_MAX_FRAME_STROKES
+                                                      : TM_MAX_FRAMES];
+} tm_undo_entry_t;
+
+typedef struct {
+    /* stroke pool and the two arenas */
+    tm_stroke_t strokes[TM_MAX_STROKES];
+    uint16_t stroke_free[TM_MAX_STROKES];
+    uint32_t n_stroke_free;
+    uint16_t arena_head, arena_tail;   /* strokes in arena order (slot + 1) */
+    tm_sample_t samples[TM_MAX_SAMPLES];
+    uint32_t samples_used, samples_live;
+    tm_vec2_t curve[TM_MAX_CURVE_POINTS];
+    uint32_t curve_used, curve_live;
+
+    /* frames */
+    tm_frame_t frames[TM_FRAME_SLOTS];
+    uint16_t frame_free[TM_FRAME_SLOTS];
+    uint32_t n_frame_free;
+    tm_frame_id_t order[TM_MAX_FRAMES];
+    uint32_t n_frames, cur;
+
+    /* undo: entries [0, n_undo) are undoable (oldest first in ring order),
+     * then n_redo redoable ones */
+    tm_undo_entry_t undo[TM_UNDO_DEPTH];
+    uint32_t undo_head, n_undo, n_redo;
+    int change_open;                   /* a begin_change not yet ended     */
+
+    /* the stroke being drawn (its samples are the arena's last) */
+    int drawing;
+    uint32_t draw_off, draw_n;
+    float draw_width;
+    uint32_t draw_t0;
+
+    int fps;
+    uint32_t changes;                  /* bumps on every edit (autosave)   */
+    tm_doc_status_t last_full;         /* the last full condition met      */
+
+    /* scratch for curve fitting and the eraser (fixed, no allocation) */
+    float fit_u[TM_MAX_STROKE_SAMPLES];
+    tm_sample_t scratch[TM_MAX_STROKE_SAMPLES * 2];
+} tm_doc_t;
+
+/* ---- life ------------------------------------------------------------- */
+void tm_doc_init(tm_doc_t *doc);          /* one empty frame, TM_DEFAULT_FPS */
+void tm_doc_clear(tm_doc_t *doc);         /* back to one empty frame, no undo */
+const char *tm_doc_status_message(tm_doc_status_t s); /* a sentence for the person */
+
+/* ---- strokes ----------------------------------------------------------- */
+tm_stroke_t *tm_doc_stroke(tm_doc_t *doc, tm_stroke_id_t id);   /* NULL if stale */
+const tm_stroke_t *tm_doc_stroke_c(const tm_doc_t *doc, tm_stroke_id_t id);
+static inline const tm_sample_t *tm_doc_stroke_samples(const tm_doc_t *doc,
+                                                       const tm_stroke_t *s)
+{ return doc->samples + s->sample_off; }
+static inline const tm_vec2_t *tm_doc_stroke_curve(const tm_doc_t *doc,
+                                                   const tm_stroke_t *s)
+{ return doc->curve + s->curve_off; }
+/* Width of the ink at pressure p. */
+float tm_doc_ink_width(float width, float p);
+
+/* Creates a finished stroke from samples (and a Bézier chain, or NULL to
+ * fit one).  The stroke is in no frame yet and has no reference; add it with
+ * tm_doc_frame_append or it is freed at the next tm_doc_collect. */
+tm_doc_status_t tm_doc_stroke_create(tm_doc_t *doc, const tm_sample_t *s, uint32_t n,
+                                     const tm_vec2_t *curve, uint32_t n_curve,
+                                     float width, tm_stroke_id_t *out);
+
+/* ---- drawing (the current frame) --------------------------------------- */
+tm_doc_status_t tm_doc_draw_begin(tm_doc_t *doc, tm_sample_t first, float width);
+/* Adds a sample; returns TM_DOC_OK, or a full status (the stroke so far was
+ * kept as a finished stroke).  *added is 0 when the sample was merged. */
+tm_doc_status_t tm_doc_draw_add(tm_doc_t *doc, tm_sample_t s, int *added);
+/* Finishes the stroke: fits its curves, adds it to the current frame as one
+ * undo step.  *id gets the new stroke (0 if nothing was kept). */
+tm_doc_status_t tm_doc_draw_end(tm_doc_t *doc, tm_stroke_id_t *id);
+static inline const tm_sample_t *tm_doc_draw_samples(const tm_doc_t *doc, uint32_t *n)
+{ *n = doc->drawing ? doc->draw_n : 0; return doc->samples + doc->draw_off; }
+
+/* ---- erasing (the current frame) -------------------------------------- */
+/* One eraser gesture is one undo step: begin, erase at each pen position,
+ * end.  tm_doc_erase_at cuts the strokes the disc touches (removing the
+ * covered parts, keeping the rest as new strokes) and returns in bbox the
+ * document area that changed; 0 when nothing was touched. */
+void tm_doc_erase_begin(tm_doc_t *doc);
+int  tm_doc_erase_at(tm_doc_t *doc, float x, float y, float r, float bbox[4],
+                     tm_doc_status_t *status);
+void tm_doc_erase_end(tm_doc_t *doc);
+
+/* ---- frames ------------------------------------------------------------ */
+static inline uint32_t tm_doc_frame_count(const tm_doc_t *doc) { return doc->n_frames; }
+tm_frame_t *tm_doc_frame_at(tm_doc_t *doc, uint32_t index);
+const tm_frame_t *tm_doc_frame_at_c(const tm_doc_t *doc, uint32_t index);
+tm_doc_status_t tm_doc_frame_add(tm_doc_t *doc);        /* empty, after current */
+tm_doc_status_t tm_doc_frame_duplicate(tm_doc_t *doc);  /* copy, after current  */
+tm_doc_status_t tm_doc_frame_delete(tm_doc_t *doc);     /* last one: cleared    */
+void tm_doc_frame_goto(tm_doc_t *doc, uint32_t index);
+
+/* Generic edits of one frame's stroke list as one undo step (for tools
+ * beyond pen and eraser, e.g. deformation, rigging). */
+void tm_doc_change_begin(tm_doc_t *doc, uint32_t frame_index);
+tm_doc_status_t tm_doc_frame_append(tm_doc_t *doc, uint32_t frame_index, tm_stroke_id_t id);
+void tm_doc_frame_remove(tm_doc_t *doc, uint32_t frame_index, uint32_t pos);
+void tm_doc_change_end(tm_doc_t *doc);
+/* Appends an empty frame at the end without an undo step (loading). */
+tm_doc_status_t tm_doc_frame_push(tm_doc_t *doc);
+
+/* ---- undo -------------------------------------------------------------- */
+tm_doc_status_t tm_doc_undo(tm_doc_t *doc);
+tm_doc_status_t tm_doc_redo(tm_doc_t *doc);
+static inline int tm_doc_can_undo(const tm_doc_t *doc) { return doc->n_undo > 0; }
+static inline int tm_doc_can_redo(const tm_doc_t *doc) { return doc->n_redo > 0; }
+void tm_doc_forget_history(tm_doc_t *doc);
+
+/* ---- accounting (tests, the soak, the on-screen meter) ----------------- */
+typedef struct {
+    uint32_t strokes_used, samples_live, samples_used, curve_live, curve_used;
+    uint32_t frames_used, undo_entries, redo_entries;
+} tm_doc_usage_t;
+void tm_doc_usage(const tm_doc_t *doc, tm_doc_usage_t *u);
+/* Checks every reference count and list; returns 0 when consistent (tests). */
+int tm_doc_check(const tm_doc_t *doc, char *why, size_t len);
+
+#endif
