@@ -1,0 +1,157 @@
+/* edgemap.c — see edgemap.h.  Edge strength and orientation (design §4.1).
+ *
+ * Every stage is computed only over the pixels the requested output
+ * rectangle depends on (the σ 3 average reaches 9 px, the gradient 1 px, the
+ * σ 0.5 blur 1 px), with clamp-to-edge borders, so a rectangle update equals
+ * the same pixels of a full computation bit for bit. */
+#include "edgemap.h"
+
+#include <math.h>
+#include <string.h>
+
+#define W TM_EDGE_SIZE
+
+static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
+
+static tm_edgemap_rect_t rect_grow(tm_edgemap_rect_t r, int d)
+{
+    tm_edgemap_rect_t g = { r.x0 - d, r.y0 - d, r.x1 + d, r.y1 + d };
+    g.x0 = clampi(g.x0, 0, W); g.y0 = clampi(g.y0, 0, W);
+    g.x1 = clampi(g.x1, 0, W); g.y1 = clampi(g.y1, 0, W);
+    return g;
+}
+
+void tm_edgemap_work_init(tm_edgemap_work_t *work)
+{
+    float sum = 0.0f;
+    for (int i = -TM_EDGE_AVG_RADIUS; i <= TM_EDGE_AVG_RADIUS; i++) {
+        float k = expf(-(float)(i * i) / (2.0f * TM_EDGE_AVG_SIGMA * TM_EDGE_AVG_SIGMA));
+        work->kernel[i + TM_EDGE_AVG_RADIUS] = k;
+        sum += k;
+    }
+    for (int i = 0; i < 2 * TM_EDGE_AVG_RADIUS + 1; i++) work->kernel[i] /= sum;
+    /* σ 0.5: taps beyond ±1 weigh e^-8 ≈ 3e-4 and are dropped. */
+    float e = expf(-1.0f / (2.0f * TM_EDGE_BLUR_SIGMA * TM_EDGE_BLUR_SIGMA));
+    work->blur_k0 = 1.0f / (1.0f + 2.0f * e);
+    work->blur_k1 = e / (1.0f + 2.0f * e);
+    work->ready = 1;
+}
+
+/* Orientation of the gradient (gx, gy) modulo π, quantised to
+ * TM_EDGE_ORI_LEVELS.  A polynomial atan (max error ≈ 0.004 rad, well under
+ * the 0.049 rad level width) replaces atan2f, which is ~10× dearer on the
+ * board and is called for every edge pixel of every query. */
+static uint8_t orientation_quantise(float gx, float gy)
+{
+    /* fold into gy >= 0: θ and θ+π are the same orientation */
+    if (gy < 0.0f || (gy == 0.0f && gx < 0.0f)) { gx = -gx; gy = -gy; }
+    float ax = fabsf(gx), ay = gy;
+    float t;                                   /* angle in [0, π/2] from +x */
+    if (ax >= ay) {
+        float z = ay / (ax > 0.0f ? ax : 1.0f);
+        t = z * (0.7853982f + 0.273f * (1.0f - z));
+    } else {
+        float z = ax / ay;
+        t = 1.5707963f - z * (0.7853982f + 0.273f * (1.0f - z));
+    }
+    float theta = gx >= 0.0f ? t : 3.1415927f - t;          /* [0, π] */
+    /* level q is centred on q·π/64, so axis-aligned edges are exact levels */
+    int q = (int)(theta * ((float)TM_EDGE_ORI_LEVELS / 3.1415927f) + 0.5f);
+    if (q >= TM_EDGE_ORI_LEVELS) q -= TM_EDGE_ORI_LEVELS;   /* θ ≈ π is 0 */
+    return (uint8_t)q;
+}
+
+void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
+                             tm_edgemap_work_t *work, tm_edgemap_rect_t rect)
+{
+    if (!work->ready) tm_edgemap_work_init(work);
+    tm_edgemap_rect_t r = rect_grow(rect, 0);
+    if (r.x0 >= r.x1 || r.y0 >= r.y1) return;
+    tm_edgemap_rect_t ra = rect_grow(r, TM_EDGE_AVG_RADIUS); /* grad needed */
+    tm_edgemap_rect_t rb = rect_grow(ra, 1);                 /* blur needed */
+    float *blur = work->blur, *grad = work->grad, *tmp = work->tmp;
+    const float k0 = work->blur_k0, k1 = work->blur_k1;
+
+    /* σ 0.5 blur over rb: horizontal into tmp (rows rb grown by 1), then
+     * vertical into blur. */
+    tm_edgemap_rect_t rh = rect_grow(rb, 1);
+    for (int y = rh.y0; y < rh.y1; y++) {
+        const uint8_t *g = grey + y * W;
+        for (int x = rb.x0; x < rb.x1; x++) {
+            int xl = x > 0 ? x - 1 : 0, xr = x < W - 1 ? x + 1 : W - 1;
+            tmp[y * W + x] = k0 * g[x] + k1 * (float)(g[xl] + g[xr]);
+        }
+    }
+    for (int y = rb.y0; y < rb.y1; y++) {
+        int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
+        for (int x = rb.x0; x < rb.x1; x++)
+            blur[y * W + x] = k0 * tmp[y * W + x] + k1 * (tmp[yu * W + x] + tmp[yd * W + x]);
+    }
+
+    /* gradient magnitude over ra (central differences, grey levels / px) */
+    for (int y = ra.y0; y < ra.y1; y++) {
+        int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
+        for (int x = ra.x0; x < ra.x1; x++) {
+            int xl = x > 0 ? x - 1 : 0, xr = x < W - 1 ? x + 1 : W - 1;
+            float gx = 0.5f * (blur[y * W + xr] - blur[y * W + xl]);
+            float gy = 0.5f * (blur[yd * W + x] - blur[yu * W + x]);
+            grad[y * W + x] = sqrtf(gx * gx + gy * gy);
+        }
+    }
+
+    /* local average, σ 3: horizontal pass over rows of ra, columns of r */
+    const float *kern = work->kernel + TM_EDGE_AVG_RADIUS;
+    for (int y = ra.y0; y < ra.y1; y++) {
+        const float *gr = grad + y * W;
+        for (int x = r.x0; x < r.x1; x++) {
+            float s = 0.0f;
+            if (x - TM_EDGE_AVG_RADIUS >= 0 && x + TM_EDGE_AVG_RADIUS < W) {
+                for (int i = -TM_EDGE_AVG_RADIUS; i <= TM_EDGE_AVG_RADIUS; i++)
+                    s += kern[i] * gr[x + i];
+            } else {
+                for (int i = -TM_EDGE_AVG_RADIUS; i <= TM_EDGE_AVG_RADIUS; i++)
+                    s += kern[i] * gr[clampi(x + i, 0, W - 1)];
+            }
+            tmp[y * W + x] = s;
+        }
+    }
+    /* vertical pass, normalisation, threshold, orientation */
+    for (int y = r.y0; y < r.y1; y++) {
+        int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
+        for (int x = r.x0; x < r.x1; x++) {
+            float s = 0.0f;
+            for (int j = -TM_EDGE_AVG_RADIUS; j <= TM_EDGE_AVG_RADIUS; j++)
+                s += kern[j] * tmp[clampi(y + j, 0, W - 1) * W + x];
+            float avg = s > TM_EDGE_AVG_FLOOR ? s : TM_EDGE_AVG_FLOOR;
+            float m = grad[y * W + x] / avg;
+            int i = y * W + x;
+            if (m < TM_EDGE_MIN_STRENGTH) {
+                out->mag[i] = 0;
+                out->ori[i] = 0;
+                continue;
+            }
+            float q = m * TM_EDGE_MAG_SCALE + 0.5f;
+            out->mag[i] = (uint8_t)(q >= 255.0f ? 255 : q < 1.0f ? 1 : (int)q);
+            int xl = x > 0 ? x - 1 : 0, xr = x < W - 1 ? x + 1 : W - 1;
+            out->ori[i] = orientation_quantise(blur[y * W + xr] - blur[y * W + xl],
+                                               blur[yd * W + x] - blur[yu * W + x]);
+        }
+    }
+}
+
+void tm_edgemap_compute(tm_edgemap_t *out, const uint8_t *grey,
+                        tm_edgemap_work_t *work)
+{
+    tm_edgemap_rect_t all = { 0, 0, W, W };
+    tm_edgemap_compute_rect(out, grey, work, all);
+}
+
+int tm_edgemap_count_rect(const tm_edgemap_t *em, tm_edgemap_rect_t rect)
+{
+    tm_edgemap_rect_t r = rect_grow(rect, 0);
+    int n = 0;
+    for (int y = r.y0; y < r.y1; y++)
+        for (int x = r.x0; x < r.x1; x++)
+            n += em->mag[y * W + x] != 0;
+    return n;
+}
