@@ -1,0 +1,731 @@
+/* app.c — the drawing station: layout, tools, frames, playback, saving,
+ * and the composition of the screen from dirty rectangles.
+ *
+ * Pixels: the canvas is composed into a cache (paper, onion skins, the
+ * current frame's finished strokes); the framebuffer gets the cache plus the
+ * stroke being drawn plus the interface.  A pen move therefore redraws only
+ * the rectangle around its new segment (style.md §3).  Finishing a stroke
+ * blends just that stroke into the cache; undo, frame changes and playback
+ * re-compose the cache. */
+#include "app.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* ---- colours ------------------------------------------------------------ */
+#define COL_BG        0xe9e5ddu
+#define COL_PAPER     0xffffffu
+#define COL_INK       0x1b1b1fu
+#define COL_ONION_PREV 0xd9453bu
+#define COL_ONION_NEXT 0x2f7fd6u
+#define COL_BUTTON    0xfbfaf7u
+#define COL_BUTTON_ON 0x2f5f96u
+#define COL_BUTTON_DOWN 0xc9d6e6u
+#define COL_BORDER    0xa8a39au
+#define COL_TEXT      0x26262bu
+#define COL_TEXT_OFF  0xa5a29cu
+#define COL_MSG_BG    0xfff3c4u
+#define ONION_ALPHA   80u
+
+static const char *const button_labels[TM_BTN_COUNT] = {
+    [TM_BTN_PEN] = "Pen", [TM_BTN_ERASER] = "Eraser", [TM_BTN_UNDO] = "Undo",
+    [TM_BTN_REDO] = "Redo", [TM_BTN_ONION] = "Onion skin", [TM_BTN_PLAY] = "\xe2\x96\xb6 Play",
+    [TM_BTN_ADD] = "+ New frame", [TM_BTN_DUP] = "Copy frame", [TM_BTN_DEL] = "Delete frame",
+    [TM_BTN_PREV] = "\xe2\x97\x80 Previous", [TM_BTN_NEXT] = "Next \xe2\x96\xb6",
+};
+
+static tm_image_t fb_image(tm_app_t *app)
+{
+    return (tm_image_t){ app->fb, app->w, app->h, app->w };
+}
+
+static tm_image_t cache_image(tm_app_t *app)
+{
+    return (tm_image_t){ app->cache, app->canvas.w, app->canvas.h, app->canvas.w };
+}
+
+/* ---- dirty rectangles ------------------------------------------------------ */
+static void dirty_add(tm_app_t *app, tm_rect_t r)
+{
+    r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, app->w, app->h });
+    if (tm_rect_empty(r)) return;
+    /* Merge with an overlapping rectangle when the union wastes little. */
+    for (int i = 0; i < app->n_dirty; i++) {
+        tm_rect_t u = tm_rect_union(app->dirty[i], r);
+        long area = (long)u.w * u.h;
+        long sum = (long)app->dirty[i].w * app->dirty[i].h + (long)r.w * r.h;
+        if (!tm_rect_empty(tm_rect_intersect(app->dirty[i], r)) || area <= sum * 5 / 4) {
+            app->dirty[i] = u;
+            return;
+        }
+    }
+    if (app->n_dirty < TM_MAX_DIRTY) {
+        app->dirty[app->n_dirty++] = r;
+        return;
+    }
+    /* Too many: fold everything into one. */
+    for (int i = 1; i < app->n_dirty; i++) app->dirty[0] = tm_rect_union(app->dirty[0], app->dirty[i]);
+    app->dirty[0] = tm_rect_union(app->dirty[0], r);
+    app->n_dirty = 1;
+}
+
+void tm_app_invalidate(tm_app_t *app)
+{
+    app->n_dirty = 0;
+    dirty_add(app, (tm_rect_t){ 0, 0, app->w, app->h });
+    app->canvas_stale = 1;
+    app->strip_stale = 1;
+}
+
+static void canvas_invalidate(tm_app_t *app)
+{
+    app->canvas_stale = 1;
+    dirty_add(app, app->canvas);
+}
+
+static void strip_invalidate(tm_app_t *app)
+{
+    app->strip_stale = 1;
+    dirty_add(app, app->strip);
+}
+
+static void buttons_invalidate(tm_app_t *app)
+{
+    for (int i = 0; i < TM_BTN_COUNT; i++) dirty_add(app, app->buttons[i].r);
+}
+
+void tm_app_say(tm_app_t *app, const char *sentence)
+{
+    size_t n = strlen(sentence);
+    if (n >= sizeof app->message) n = sizeof app->message - 1;
+    memcpy(app->message, sentence, n);
+    app->message[n] = 0;
+    app->message_until = 0;   /* the next tick starts its time */
+    dirty_add(app, app->message_bar);
+}
+
+/* ---- layout ------------------------------------------------------------------ */
+static void layout(tm_app_t *app)
+{
+    int W = app->w, H = app->h;
+    float u = (float)H / 800.0f;
+    if ((float)W / 1280.0f < u) u = (float)W / 1280.0f;
+    if (u < 0.6f) u = 0.6f;
+    app->ui = u;
+    int m = (int)(12 * u), col = (int)(180 * u), bh = (int)(70 * u), gap = (int)(10 * u);
+    int title_h = (int)(56 * u);
+    int strip_h = TM_THUMB_SIZE + (int)(40 * u);
+    app->title = (tm_rect_t){ 0, 0, W, title_h };
+    app->message_bar = (tm_rect_t){ col + 2 * m, 0, W - 2 * col - 4 * m, title_h };
+    int side_w = W - 2 * col - 4 * m;
+    int side_h = H - title_h - strip_h - 2 * m;
+    int side = side_w < side_h ? side_w : side_h;
+    if (side > TM_MAX_SCREEN_H) side = TM_MAX_SCREEN_H;
+    if (side < 64) side = 64;
+    app->canvas = (tm_rect_t){ (W - side) / 2, title_h + (side_h - side) / 2, side, side };
+    app->strip = (tm_rect_t){ m, H - strip_h - m / 2, W - 2 * m, strip_h };
+    float scale = (float)side / TM_DOC_SIZE;
+    app->to_screen = (tm_xform_t){ scale, (float)app->canvas.x, (float)app->canvas.y };
+    app->to_cache = (tm_xform_t){ scale, 0, 0 };
+
+    const int left[] = { TM_BTN_PEN, TM_BTN_ERASER, TM_BTN_UNDO, TM_BTN_REDO, TM_BTN_ONION, TM_BTN_PLAY };
+    const int right[] = { TM_BTN_PREV, TM_BTN_NEXT, TM_BTN_ADD, TM_BTN_DUP, TM_BTN_DEL };
+    int y0 = title_h + m;
+    for (unsigned i = 0; i < sizeof left / sizeof left[0]; i++)
+        app->buttons[left[i]].r = (tm_rect_t){ m, y0 + (int)i * (bh + gap), col, bh };
+    for (unsigned i = 0; i < sizeof right / sizeof right[0]; i++)
+        app->buttons[right[i]].r = (tm_rect_t){ W - m - col, y0 + (int)i * (bh + gap), col, bh };
+    for (int i = 0; i < TM_BTN_COUNT; i++) app->buttons[i].label = button_labels[i];
+}
+
+void tm_app_resize(tm_app_t *app, int w, int h)
+{
+    if (w > TM_MAX_SCREEN_W) w = TM_MAX_SCREEN_W;
+    if (h > TM_MAX_SCREEN_H) h = TM_MAX_SCREEN_H;
+    if (w < 320) w = 320;
+    if (h < 240) h = 240;
+    app->w = w;
+    app->h = h;
+    layout(app);
+    memset(app->mask, 0, sizeof app->mask);
+    memset(app->cache_mask, 0, sizeof app->cache_mask);
+    for (int i = 0; i < TM_THUMB_CACHE; i++) app->thumbs[i].id = 0;
+    tm_app_invalidate(app);
+}
+
+/* ---- button states ------------------------------------------------------------- */
+static void buttons_update(tm_app_t *app)
+{
+    tm_doc_t *d = &app->doc;
+    tm_button_t *b = app->buttons;
+    int idle = !app->playing;
+    uint8_t want[TM_BTN_COUNT][2] = {
+        [TM_BTN_PEN] = { idle, app->tool == TM_TOOL_MODE_PEN },
+        [TM_BTN_ERASER] = { idle, app->tool == TM_TOOL_MODE_ERASER },
+        [TM_BTN_UNDO] = { idle && tm_doc_can_undo(d), 0 },
+        [TM_BTN_REDO] = { idle && tm_doc_can_redo(d), 0 },
+        [TM_BTN_ONION] = { idle, (uint8_t)app->onion },
+        [TM_BTN_PLAY] = { tm_doc_frame_count(d) > 1 || app->playing, (uint8_t)app->playing },
+        [TM_BTN_ADD] = { idle && tm_doc_frame_count(d) < TM_MAX_FRAMES, 0 },
+        [TM_BTN_DUP] = { idle && tm_doc_frame_count(d) < TM_MAX_FRAMES, 0 },
+        [TM_BTN_DEL] = { idle && (tm_doc_frame_count(d) > 1 || tm_doc_frame_at(d, 0)->n > 0), 0 },
+        [TM_BTN_PREV] = { idle && d->cur > 0, 0 },
+        [TM_BTN_NEXT] = { idle && d->cur + 1 < tm_doc_frame_count(d), 0 },
+    };
+    for (int i = 0; i < TM_BTN_COUNT; i++) {
+        if (b[i].enabled != want[i][0] || b[i].toggled != want[i][1]) {
+            b[i].enabled = want[i][0];
+            b[i].toggled = want[i][1];
+            dirty_add(app, b[i].r);
+        }
+    }
+    b[TM_BTN_PLAY].label = app->playing ? "\xe2\x96\xa0 Stop" : "\xe2\x96\xb6 Play";
+}
+
+/* ---- the canvas cache -------------------------------------------------------------- */
+static void canvas_compose(tm_app_t *app, tm_rect_t r)
+{
+    tm_image_t img = cache_image(app);
+    r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, img.w, img.h });
+    if (tm_rect_empty(r)) return;
+    tm_render_fill(&img, r, COL_PAPER);
+    tm_doc_t *d = &app->doc;
+    if (app->onion && !app->playing) {
+        if (d->cur > 0)
+            tm_render_frame_strokes(&img, app->cache_mask, d, tm_doc_frame_at(d, d->cur - 1),
+                                    app->to_cache, r, COL_ONION_PREV, ONION_ALPHA);
+        if (d->cur + 1 < d->n_frames)
+            tm_render_frame_strokes(&img, app->cache_mask, d, tm_doc_frame_at(d, d->cur + 1),
+                                    app->to_cache, r, COL_ONION_NEXT, ONION_ALPHA);
+    }
+    tm_render_frame_strokes(&img, app->cache_mask, d, tm_doc_frame_at(d, d->cur),
+                            app->to_cache, r, COL_INK, 255);
+}
+
+static void canvas_dirty_doc(tm_app_t *app, const float *bb)
+{
+    tm_rect_t r = tm_render_doc_rect(bb, app->to_cache, 2);
+    app->canvas_dirty = tm_rect_union(app->canvas_dirty, r);
+}
+
+static void canvas_update(tm_app_t *app)
+{
+    if (app->canvas_stale) {
+        canvas_compose(app, (tm_rect_t){ 0, 0, app->canvas.w, app->canvas.h });
+        app->canvas_stale = 0;
+        app->canvas_dirty = (tm_rect_t){ 0, 0, 0, 0 };
+        dirty_add(app, app->canvas);
+    } else if (!tm_rect_empty(app->canvas_dirty)) {
+        canvas_compose(app, app->canvas_dirty);
+        tm_rect_t s = app->canvas_dirty;
+        s.x += app->canvas.x;
+        s.y += app->canvas.y;
+        dirty_add(app, s);
+        app->canvas_dirty = (tm_rect_t){ 0, 0, 0, 0 };
+    }
+}
+
+/* ---- frame strip ------------------------------------------------------------------------ */
+static int strip_slots(const tm_app_t *app)
+{
+    int cell = TM_THUMB_SIZE + (int)(10 * app->ui);
+    int n = (app->strip.w - (int)(150 * app->ui)) / cell;
+    return n < 1 ? 1 : n;
+}
+
+static tm_rect_t strip_cell(const tm_app_t *app, int slot)
+{
+    int cell = TM_THUMB_SIZE + (int)(10 * app->ui);
+    int x0 = app->strip.x + (int)(150 * app->ui);
+    return (tm_rect_t){ x0 + slot * cell, app->strip.y + (app->strip.h - TM_THUMB_SIZE) / 2,
+                        TM_THUMB_SIZE, TM_THUMB_SIZE };
+}
+
+static void strip_scroll(tm_app_t *app)
+{
+    int slots = strip_slots(app), cur = (int)app->doc.cur, first = app->strip_first;
+    if (cur < first) first = cur;
+    if (cur >= first + slots) first = cur - slots + 1;
+    int n = (int)tm_doc_frame_count(&app->doc);
+    if (first > n - slots) first = n - slots;
+    if (first < 0) first = 0;
+    if (first != app->strip_first) {
+        app->strip_first = first;
+        strip_invalidate(app);
+    }
+}
+
+/* The thumbnail of a frame, drawn on demand and cached by frame version. */
+static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
+{
+    tm_frame_t *f = tm_doc_frame_at(&app->doc, index);
+    tm_frame_id_t id = app->doc.order[index];
+    tm_thumb_t *free_slot = &app->thumbs[0];
+    uint32_t oldest = UINT32_MAX;
+    for (int i = 0; i < TM_THUMB_CACHE; i++) {
+        tm_thumb_t *t = &app->thumbs[i];
+        if (t->id == id && t->version == f->version) {
+            t->n_frames_seen = (int)++app->thumb_clock;
+            return t->px;
+        }
+        if ((uint32_t)t->n_frames_seen < oldest) { oldest = (uint32_t)t->n_frames_seen; free_slot = t; }
+    }
+    tm_thumb_t *t = free_slot;
+    t->id = id;
+    t->version = f->version;
+    t->n_frames_seen = (int)++app->thumb_clock;
+    tm_image_t img = { t->px, TM_THUMB_SIZE, TM_THUMB_SIZE, TM_THUMB_SIZE };
+    tm_rect_t all = { 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE };
+    tm_render_fill(&img, all, COL_PAPER);
+    /* Strokes at thumbnail scale, a little heavier so they stay visible. */
+    tm_xform_t xf = { (float)TM_THUMB_SIZE / TM_DOC_SIZE, 0, 0 };
+    for (uint32_t i = 0; i < f->n; i++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+        if (s) tm_render_stroke(&img, app->cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
+                                s->width * 2.0f, xf, all, COL_INK, 255);
+    }
+    return t->px;
+}
+
+static void strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    tm_rect_t r = tm_rect_intersect(app->strip, clip);
+    if (tm_rect_empty(r)) return;
+    char label[64];
+    snprintf(label, sizeof label, "Frame %u of %u", app->doc.cur + 1, tm_doc_frame_count(&app->doc));
+    tm_rect_t lab = { app->strip.x, app->strip.y, (int)(140 * app->ui), app->strip.h };
+    tm_text_draw_centred(&app->text, TM_FONT_LABEL, label, lab, COL_TEXT, img->px, img->stride, clip);
+    int slots = strip_slots(app), n = (int)tm_doc_frame_count(&app->doc);
+    for (int s = 0; s < slots && app->strip_first + s < n; s++) {
+        uint32_t index = (uint32_t)(app->strip_first + s);
+        tm_rect_t c = strip_cell(app, s);
+        tm_rect_t outer = { c.x - 4, c.y - 4, c.w + 8, c.h + 8 };
+        if (tm_rect_empty(tm_rect_intersect(outer, clip))) continue;
+        const uint32_t *px = thumb_get(app, index);
+        tm_rect_t ci = tm_rect_intersect(c, clip);
+        for (int y = ci.y; y < ci.y + ci.h; y++)
+            memcpy(img->px + (size_t)y * img->stride + ci.x,
+                   px + (size_t)(y - c.y) * TM_THUMB_SIZE + (ci.x - c.x), (size_t)ci.w * 4);
+        int cur = index == app->doc.cur;
+        tm_render_frame_rect(img, outer, cur ? 4 : 1, cur ? COL_BUTTON_ON : COL_BORDER, clip);
+    }
+}
+
+/* ---- composition of one screen rectangle ------------------------------------------- */
+static void button_draw(tm_app_t *app, tm_image_t *img, const tm_button_t *b, tm_rect_t clip)
+{
+    if (tm_rect_empty(tm_rect_intersect(b->r, clip))) return;
+    int rad = (int)(12 * app->ui);
+    tm_render_round_rect(img, b->r, rad, COL_BORDER, clip);
+    tm_rect_t in = { b->r.x + 2, b->r.y + 2, b->r.w - 4, b->r.h - 4 };
+    uint32_t fill = b->toggled ? COL_BUTTON_ON : b->pressed ? COL_BUTTON_DOWN : COL_BUTTON;
+    tm_render_round_rect(img, in, rad - 2, fill, clip);
+    uint32_t tc = !b->enabled ? COL_TEXT_OFF : b->toggled ? 0xffffffu : COL_TEXT;
+    tm_text_draw_centred(&app->text, TM_FONT_LABEL, b->label, b->r, tc, img->px, img->stride, clip);
+}
+
+static void compose(tm_app_t *app, tm_rect_t r)
+{
+    tm_image_t img = fb_image(app);
+    tm_render_fill(&img, r, COL_BG);
+    /* title and message */
+    tm_rect_t brand = { (int)(12 * app->ui), 0, (int)(180 * app->ui), app->title.h };
+    tm_text_draw_centred(&app->text, TM_FONT_TITLE, "TraceMove", brand, COL_TEXT, img.px, img.stride, r);
+    if (app->message[0]) {
+        tm_rect_t mb = { app->message_bar.x, app->message_bar.y + 4, app->message_bar.w, app->message_bar.h - 8 };
+        tm_render_round_rect(&img, mb, 8, COL_MSG_BG, r);
+        tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->message, mb, COL_TEXT, img.px, img.stride, r);
+    }
+    for (int i = 0; i < TM_BTN_COUNT; i++) button_draw(app, &img, &app->buttons[i], r);
+    /* the canvas: cache, then the stroke being drawn, then the eraser ring */
+    tm_rect_t c = tm_rect_intersect(app->canvas, r);
+    if (!tm_rect_empty(c)) {
+        for (int y = c.y; y < c.y + c.h; y++)
+            memcpy(img.px + (size_t)y * img.stride + c.x,
+                   app->cache + (size_t)(y - app->canvas.y) * app->canvas.w + (c.x - app->canvas.x),
+                   (size_t)c.w * 4);
+        uint32_t n;
+        const tm_sample_t *s = tm_doc_draw_samples(&app->doc, &n);
+        if (n) tm_render_stroke(&img, app->mask, s, n, app->doc.draw_width, app->to_screen, c, COL_INK, 255);
+        if (app->hover_valid && app->tool == TM_TOOL_MODE_ERASER) {
+            float rr = TM_ERASER_RADIUS * app->to_screen.scale;
+            tm_sample_t ring[33];
+            for (int k = 0; k <= 32; k++) {
+                float a = (float)k * 6.2831853f / 32.0f;
+                ring[k] = (tm_sample_t){ (app->hover_x + rr * cosf(a) - app->to_screen.ox) / app->to_screen.scale,
+                                         (app->hover_y + rr * sinf(a) - app->to_screen.oy) / app->to_screen.scale, 0, 0 };
+            }
+            tm_render_stroke(&img, app->mask, ring, 33, TM_INK_MIN_WIDTH * 1.2f, app->to_screen, c, 0x808080u, 200);
+        }
+    }
+    tm_rect_t border = { app->canvas.x - 1, app->canvas.y - 1, app->canvas.w + 2, app->canvas.h + 2 };
+    tm_render_frame_rect(&img, border, 1, COL_BORDER, r);
+    strip_draw(app, &img, r);
+}
+
+int tm_app_render(tm_app_t *app, tm_rect_t *rects, int max)
+{
+    buttons_update(app);
+    strip_scroll(app);
+    canvas_update(app);
+    if (app->strip_stale) { dirty_add(app, app->strip); app->strip_stale = 0; }
+    int n = 0;
+    for (int i = 0; i < app->n_dirty; i++) {
+        compose(app, app->dirty[i]);
+        if (n < max) rects[n++] = app->dirty[i];
+        else rects[max - 1] = tm_rect_union(rects[max - 1], app->dirty[i]);
+    }
+    app->n_dirty = 0;
+    if (n) app->frames_rendered++;
+    return n;
+}
+
+/* ---- saving ------------------------------------------------------------------------------ */
+static void save_now(tm_app_t *app)
+{
+    if (!app->cfg.session_path) return;
+    char err[400];
+    if (tm_session_save(app->cfg.session_path, &app->doc, &tm_fs_posix, &app->io, err, sizeof err)
+        == TM_SESSION_OK)
+        app->saved_changes = app->doc.changes;
+    else {
+        tm_app_say(app, err);
+        /* try again later, not every frame */
+        app->saved_changes = app->doc.changes;
+        app->last_seen_changes = app->doc.changes - 1;
+    }
+}
+
+void tm_app_shutdown(tm_app_t *app)
+{
+    tm_stroke_id_t id;
+    if (app->doc.drawing) tm_doc_draw_end(&app->doc, &id);
+    if (app->doc.change_open) tm_doc_change_end(&app->doc);
+    if (app->doc.changes != app->saved_changes) save_now(app);
+}
+
+/* ---- actions --------------------------------------------------------------------------------- */
+static void report(tm_app_t *app, tm_doc_status_t st)
+{
+    if (st != TM_DOC_OK && st != TM_DOC_NOTHING) tm_app_say(app, tm_doc_status_message(st));
+}
+
+static void frame_changed(tm_app_t *app)
+{
+    canvas_invalidate(app);
+    strip_invalidate(app);
+}
+
+static void play_stop(tm_app_t *app)
+{
+    if (!app->playing) return;
+    app->playing = 0;
+    app->doc.cur = app->play_return;
+    frame_changed(app);
+}
+
+static void button_activate(tm_app_t *app, int id)
+{
+    tm_doc_t *d = &app->doc;
+    if (!app->buttons[id].enabled) return;
+    if (app->playing && id != TM_BTN_PLAY) return;
+    switch ((tm_button_id_t)id) {
+    case TM_BTN_PEN: app->tool = TM_TOOL_MODE_PEN; break;
+    case TM_BTN_ERASER: app->tool = TM_TOOL_MODE_ERASER; break;
+    case TM_BTN_UNDO: report(app, tm_doc_undo(d)); frame_changed(app); break;
+    case TM_BTN_REDO: report(app, tm_doc_redo(d)); frame_changed(app); break;
+    case TM_BTN_ONION: app->onion = !app->onion; canvas_invalidate(app); break;
+    case TM_BTN_PLAY:
+        if (app->playing) play_stop(app);
+        else if (tm_doc_frame_count(d) > 1) {
+            app->playing = 1;
+            app->play_return = d->cur;
+            d->cur = 0;
+            app->play_next_ms = app->now + 1000u / (uint32_t)d->fps;
+            frame_changed(app);
+        }
+        break;
+    case TM_BTN_ADD: report(app, tm_doc_frame_add(d)); frame_changed(app); break;
+    case TM_BTN_DUP: report(app, tm_doc_frame_duplicate(d)); frame_changed(app); break;
+    case TM_BTN_DEL: report(app, tm_doc_frame_delete(d)); frame_changed(app); break;
+    case TM_BTN_PREV: if (d->cur > 0) { tm_doc_frame_goto(d, d->cur - 1); frame_changed(app); } break;
+    case TM_BTN_NEXT: tm_doc_frame_goto(d, d->cur + 1); frame_changed(app); break;
+    case TM_BTN_COUNT: break;
+    }
+    buttons_invalidate(app);
+}
+
+static void key_action(tm_app_t *app, int key)
+{
+    static const int map[][2] = {
+        { TM_KEY_UNDO, TM_BTN_UNDO }, { TM_KEY_REDO, TM_BTN_REDO }, { TM_KEY_NEXT_FRAME, TM_BTN_NEXT },
+        { TM_KEY_PREV_FRAME, TM_BTN_PREV }, { TM_KEY_ADD_FRAME, TM_BTN_ADD }, { TM_KEY_DUP_FRAME, TM_BTN_DUP },
+        { TM_KEY_DELETE_FRAME, TM_BTN_DEL }, { TM_KEY_PLAY, TM_BTN_PLAY }, { TM_KEY_ERASER, TM_BTN_ERASER },
+        { TM_KEY_PEN, TM_BTN_PEN }, { TM_KEY_ONION, TM_BTN_ONION },
+    };
+    buttons_update(app);
+    for (unsigned i = 0; i < sizeof map / sizeof map[0]; i++)
+        if (map[i][0] == key) button_activate(app, map[i][1]);
+    if (key == TM_KEY_SAVE) save_now(app);
+    if (key == TM_KEY_ESCAPE && !app->cfg.kiosk) app->quit = 1;
+}
+
+/* ---- pen ----------------------------------------------------------------------------------------- */
+static tm_sample_t to_doc(const tm_app_t *app, const tm_event_t *ev)
+{
+    tm_sample_t s;
+    s.x = (ev->x - app->to_screen.ox) / app->to_screen.scale;
+    s.y = (ev->y - app->to_screen.oy) / app->to_screen.scale;
+    s.p = ev->pressure < 0 ? 0 : ev->pressure > 1 ? 1 : ev->pressure;
+    s.t = ev->time_ms;
+    return s;
+}
+
+static void dirty_segment(tm_app_t *app, tm_sample_t a, tm_sample_t b, float width)
+{
+    float bb[4] = { fminf(a.x, b.x), fminf(a.y, b.y), fmaxf(a.x, b.x), fmaxf(a.y, b.y) };
+    int pad = (int)ceilf(width * 0.5f * app->to_screen.scale) + 2;
+    dirty_add(app, tm_rect_intersect(tm_render_doc_rect(bb, app->to_screen, pad), app->canvas));
+}
+
+static void ring_update(tm_app_t *app, const tm_event_t *ev, int show)
+{
+    if (!tm_rect_empty(app->ring_drawn)) dirty_add(app, app->ring_drawn);
+    app->hover_valid = show && tm_rect_contains(app->canvas, (int)ev->x, (int)ev->y);
+    app->hover_x = ev->x;
+    app->hover_y = ev->y;
+    if (app->hover_valid && app->tool == TM_TOOL_MODE_ERASER) {
+        int rr = (int)ceilf(TM_ERASER_RADIUS * app->to_screen.scale) + 3;
+        app->ring_drawn = (tm_rect_t){ (int)ev->x - rr, (int)ev->y - rr, 2 * rr, 2 * rr };
+        dirty_add(app, app->ring_drawn);
+    } else {
+        app->ring_drawn = (tm_rect_t){ 0, 0, 0, 0 };
+    }
+}
+
+static void erase_at(tm_app_t *app, tm_sample_t s)
+{
+    float bb[4];
+    tm_doc_status_t st;
+    if (tm_doc_erase_at(&app->doc, s.x, s.y, TM_ERASER_RADIUS, bb, &st)) {
+        canvas_dirty_doc(app, bb);
+        strip_invalidate(app);
+    }
+    report(app, st);
+}
+
+static int hit_button(const tm_app_t *app, float x, float y)
+{
+    for (int i = 0; i < TM_BTN_COUNT; i++)
+        if (tm_rect_contains(app->buttons[i].r, (int)x, (int)y)) return i;
+    return -1;
+}
+
+static int hit_strip(const tm_app_t *app, float x, float y)
+{
+    int slots = strip_slots(app);
+    for (int s = 0; s < slots; s++) {
+        tm_rect_t c = strip_cell(app, s);
+        tm_rect_t grow = { c.x - 5, c.y - 8, c.w + 10, c.h + 16 };
+        if (tm_rect_contains(grow, (int)x, (int)y)) {
+            int index = app->strip_first + s;
+            return index < (int)tm_doc_frame_count(&app->doc) ? index : -1;
+        }
+    }
+    return -1;
+}
+
+static void pen_down(tm_app_t *app, const tm_event_t *ev)
+{
+    app->pen_down = 1;
+    app->last_pen = *ev;
+    int b = hit_button(app, ev->x, ev->y);
+    if (b >= 0) {
+        app->press = PRESS_BUTTON;
+        app->press_button = b;
+        app->buttons[b].pressed = 1;
+        dirty_add(app, app->buttons[b].r);
+        return;
+    }
+    int f = hit_strip(app, ev->x, ev->y);
+    if (f >= 0 && !app->playing) {
+        app->press = PRESS_STRIP;
+        tm_doc_frame_goto(&app->doc, (uint32_t)f);
+        frame_changed(app);
+        return;
+    }
+    if (!tm_rect_contains(app->canvas, (int)ev->x, (int)ev->y)) { app->press = PRESS_NONE; return; }
+    if (app->playing) { play_stop(app); app->press = PRESS_NONE; return; }
+    tm_sample_t s = to_doc(app, ev);
+    int erasing = ev->tool == TM_TOOL_ERASER || app->tool == TM_TOOL_MODE_ERASER;
+    if (erasing) {
+        app->press = PRESS_ERASE;
+        tm_doc_erase_begin(&app->doc);
+        erase_at(app, s);
+        return;
+    }
+    tm_doc_status_t st = tm_doc_draw_begin(&app->doc, s, TM_INK_WIDTH);
+    if (st != TM_DOC_OK) { report(app, st); app->press = PRESS_NONE; return; }
+    app->press = PRESS_DRAW;
+    dirty_segment(app, s, s, TM_INK_WIDTH);
+}
+
+static void pen_move(tm_app_t *app, const tm_event_t *ev)
+{
+    if (!app->pen_down) return;
+    tm_sample_t s = to_doc(app, ev);
+    switch (app->press) {
+    case PRESS_DRAW: {
+        uint32_t n;
+        const tm_sample_t *p = tm_doc_draw_samples(&app->doc, &n);
+        tm_sample_t last = n ? p[n - 1] : s;
+        int added;
+        tm_doc_status_t st = tm_doc_draw_add(&app->doc, s, &added);
+        if (st != TM_DOC_OK) {
+            /* The pool filled: the stroke so far was kept; stop here. */
+            report(app, st);
+            app->press = PRESS_NONE;
+            canvas_invalidate(app);
+            strip_invalidate(app);
+            break;
+        }
+        if (added || s.p > last.p) dirty_segment(app, last, s, TM_INK_WIDTH);
+        break;
+    }
+    case PRESS_ERASE:
+        erase_at(app, s);
+        ring_update(app, ev, 1);
+        break;
+    case PRESS_BUTTON: {
+        int inside = tm_rect_contains(app->buttons[app->press_button].r, (int)ev->x, (int)ev->y);
+        if (inside != app->buttons[app->press_button].pressed) {
+            app->buttons[app->press_button].pressed = (uint8_t)inside;
+            dirty_add(app, app->buttons[app->press_button].r);
+        }
+        break;
+    }
+    default: break;
+    }
+    app->last_pen = *ev;
+}
+
+static void pen_up(tm_app_t *app, const tm_event_t *ev)
+{
+    if (!app->pen_down) return;
+    app->pen_down = 0;
+    switch (app->press) {
+    case PRESS_DRAW: {
+        tm_stroke_id_t id;
+        tm_doc_status_t st = tm_doc_draw_end(&app->doc, &id);
+        report(app, st);
+        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, id);
+        if (s) {
+            /* Blend just the new stroke into the cache: it is on top. */
+            tm_image_t img = cache_image(app);
+            tm_rect_t all = { 0, 0, img.w, img.h };
+            tm_render_stroke(&img, app->cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
+                             s->width, app->to_cache, all, COL_INK, 255);
+            tm_rect_t r = tm_render_doc_rect(s->bbox, app->to_screen, 2);
+            dirty_add(app, tm_rect_intersect(r, app->canvas));
+        } else {
+            canvas_invalidate(app);
+        }
+        strip_invalidate(app);
+        break;
+    }
+    case PRESS_ERASE:
+        tm_doc_erase_end(&app->doc);
+        break;
+    case PRESS_BUTTON: {
+        tm_button_t *b = &app->buttons[app->press_button];
+        int inside = tm_rect_contains(b->r, (int)ev->x, (int)ev->y) && !(ev->flags & TM_EVF_CANCELLED);
+        b->pressed = 0;
+        dirty_add(app, b->r);
+        if (inside) button_activate(app, app->press_button);
+        break;
+    }
+    default: break;
+    }
+    app->press = PRESS_NONE;
+}
+
+void tm_app_event(tm_app_t *app, const tm_event_t *ev)
+{
+    switch (ev->type) {
+    case TM_EV_PEN_DOWN: pen_down(app, ev); break;
+    case TM_EV_PEN_MOVE: pen_move(app, ev); break;
+    case TM_EV_PEN_UP: pen_up(app, ev); ring_update(app, ev, 0); break;
+    case TM_EV_HOVER: if (!app->pen_down) ring_update(app, ev, ev->tool == TM_TOOL_ERASER || app->tool == TM_TOOL_MODE_ERASER); break;
+    case TM_EV_KEY: if (!app->pen_down) key_action(app, ev->key); break;
+    case TM_EV_RESIZE: tm_app_resize(app, ev->key, ev->key2); break;
+    case TM_EV_QUIT: app->quit = 1; break;
+    case TM_EV_DEVICE:
+        tm_app_say(app, ev->flags & TM_EVF_ADDED ? "The pen is connected." : "The pen was disconnected; what you drew is kept.");
+        break;
+    default: break;
+    }
+}
+
+void tm_app_tick(tm_app_t *app, uint32_t now_ms)
+{
+    app->now = now_ms;
+    tm_doc_t *d = &app->doc;
+    if (app->playing && (int32_t)(now_ms - app->play_next_ms) >= 0) {
+        d->cur = (d->cur + 1) % d->n_frames;
+        app->play_next_ms += 1000u / (uint32_t)d->fps;
+        if ((int32_t)(now_ms - app->play_next_ms) > 1000) app->play_next_ms = now_ms;
+        frame_changed(app);
+    }
+    if (app->message[0] && app->message_until == 0) app->message_until = now_ms + 8000u;
+    if (app->message[0] && (int32_t)(now_ms - app->message_until) >= 0) {
+        app->message[0] = 0;
+        dirty_add(app, app->message_bar);
+    }
+    if (d->changes != app->last_seen_changes) {
+        app->last_seen_changes = d->changes;
+        app->last_change_ms = now_ms;
+    }
+    if (app->cfg.autosave && d->changes != app->saved_changes && !d->drawing && !d->change_open &&
+        now_ms - app->last_change_ms >= TM_AUTOSAVE_MS)
+        save_now(app);
+}
+
+/* ---- start-up ---------------------------------------------------------------------------------------- */
+int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t errlen)
+{
+    memset(app, 0, offsetof(tm_app_t, fb));
+    app->cfg = *cfg;
+    err[0] = 0;
+    tm_doc_init(&app->doc);
+    app->onion = TM_ONION_DEFAULT;
+    app->tool = TM_TOOL_MODE_PEN;
+    char terr[256];
+    int scale = (int)(20.0f * (cfg->height > 0 ? (float)cfg->height / 800.0f : 1.0f));
+    if (scale < 12) scale = 12;
+    if (scale > 30) scale = 30;
+    if (tm_text_init(&app->text, cfg->font_path ? cfg->font_path : TM_FONT_PATH,
+                     cfg->font_bold_path ? cfg->font_bold_path : TM_FONT_BOLD_PATH, scale, terr, sizeof terr) != 0)
+        snprintf(err, errlen, "%s", terr);
+    tm_app_resize(app, cfg->width, cfg->height);
+    if (cfg->session_path) {
+        char lerr[400];
+        tm_session_status_t st = tm_session_load(cfg->session_path, &app->doc, &tm_fs_posix, &app->io,
+                                                 lerr, sizeof lerr);
+        if (st != TM_SESSION_OK && st != TM_SESSION_MISSING) {
+            char moved[TM_PATH_MAX + 16], msg[sizeof lerr + sizeof moved + 64];
+            if (st != TM_SESSION_UNREADABLE &&
+                tm_session_quarantine(cfg->session_path, &tm_fs_posix, moved, sizeof moved) == 0)
+                snprintf(msg, sizeof msg, "%s It was kept as %s; starting a new animation.", lerr, moved);
+            else
+                snprintf(msg, sizeof msg, "%s Starting a new animation; the file was left where it is.", lerr);
+            tm_app_say(app, msg);
+            snprintf(err, errlen, "%s", msg);
+            /* Do not overwrite a file we could not read with an empty one. */
+            if (st == TM_SESSION_UNREADABLE) app->cfg.autosave = 0;
+        }
+    }
+    app->saved_changes = app->last_seen_changes = app->doc.changes;
+    tm_app_invalidate(app);
+    return 0;
+}

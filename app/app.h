@@ -1,0 +1,124 @@
+/* app.h — the TraceMove core as the platform sees it: events in, a
+ * framebuffer and its dirty rectangles out (style.md §1).
+ *
+ * The whole app is one tm_app_t: the caller provides it (static storage or
+ * one allocation at start-up) and tm_app_init fills it; nothing allocates
+ * after that.  One thread: the platform calls tm_app_event for each input
+ * event, tm_app_tick once a display frame, then tm_app_render, and presents
+ * the rectangles it returns. */
+#ifndef TM_APP_H
+#define TM_APP_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "doc.h"
+#include "render.h"
+#include "session.h"
+#include "text.h"
+#include "tm_config.h"
+#include "tm_event.h"
+#include "tm_rect.h"
+
+typedef enum {
+    TM_BTN_PEN, TM_BTN_ERASER, TM_BTN_UNDO, TM_BTN_REDO, TM_BTN_ONION, TM_BTN_PLAY,
+    TM_BTN_ADD, TM_BTN_DUP, TM_BTN_DEL, TM_BTN_PREV, TM_BTN_NEXT,
+    TM_BTN_COUNT
+} tm_button_id_t;
+
+typedef struct {
+    tm_rect_t r;
+    const char *label;
+    uint8_t enabled, toggled, pressed;
+} tm_button_t;
+
+typedef enum { TM_TOOL_MODE_PEN = 0, TM_TOOL_MODE_ERASER } tm_tool_mode_t;
+
+typedef struct {
+    int width, height;          /* framebuffer size (≤ TM_MAX_SCREEN_*)       */
+    const char *session_path;   /* NULL: no saving                           */
+    const char *font_path, *font_bold_path;
+    int kiosk;
+    int autosave;               /* 1: save TM_AUTOSAVE_MS after each change  */
+} tm_app_config_t;
+
+typedef struct {
+    tm_frame_id_t id;
+    uint32_t version;
+    int n_frames_seen;          /* thumbnail of a frame is stale if order changed */
+    uint32_t px[TM_THUMB_SIZE * TM_THUMB_SIZE];
+} tm_thumb_t;
+
+#define TM_THUMB_CACHE 48
+
+typedef struct {
+    tm_app_config_t cfg;
+    tm_doc_t doc;
+    tm_text_t text;
+    tm_session_scratch_t io;
+
+    /* layout */
+    int w, h;
+    float ui;                   /* layout scale: 1.0 at 800 px tall           */
+    tm_rect_t canvas;           /* the square drawing area on screen          */
+    tm_rect_t strip, message_bar, title;
+    tm_xform_t to_screen;       /* doc → framebuffer                          */
+    tm_xform_t to_cache;        /* doc → canvas cache                         */
+    tm_button_t buttons[TM_BTN_COUNT];
+
+    /* pixels */
+    uint32_t fb[TM_MAX_SCREEN_W * TM_MAX_SCREEN_H];
+    uint8_t mask[TM_MAX_SCREEN_W * TM_MAX_SCREEN_H];
+    uint32_t cache[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];   /* composed canvas   */
+    uint8_t cache_mask[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
+    tm_thumb_t thumbs[TM_THUMB_CACHE];
+    uint32_t thumb_clock;
+    int strip_first;            /* first frame shown in the strip             */
+
+    /* what must be redrawn */
+    tm_rect_t dirty[TM_MAX_DIRTY];
+    int n_dirty;
+    int canvas_stale;           /* re-compose the whole canvas cache          */
+    tm_rect_t canvas_dirty;     /* or just this part of it (cache pixels)     */
+    int strip_stale;
+
+    /* tools and pen */
+    tm_tool_mode_t tool;
+    int pen_down;               /* 0, or what the press started:              */
+    enum { PRESS_NONE, PRESS_DRAW, PRESS_ERASE, PRESS_BUTTON, PRESS_STRIP } press;
+    int press_button;
+    tm_event_t last_pen;
+    int onion;
+    int playing;
+    uint32_t play_next_ms;
+    uint32_t play_return;       /* frame to go back to when playback stops    */
+    int hover_valid;
+    float hover_x, hover_y;     /* eraser ring                                */
+    tm_rect_t ring_drawn;
+
+    /* time, saving, messages */
+    uint32_t now;
+    uint32_t saved_changes;
+    uint32_t last_change_ms, last_seen_changes;
+    char message[1024];
+    uint32_t message_until;
+    int quit;
+    uint64_t frames_rendered;
+} tm_app_t;
+
+int  tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t errlen);
+void tm_app_event(tm_app_t *app, const tm_event_t *ev);
+void tm_app_tick(tm_app_t *app, uint32_t now_ms);
+/* Redraws what changed; returns the number of rectangles to present. */
+int  tm_app_render(tm_app_t *app, tm_rect_t *rects, int max);
+/* Saves now if anything changed (on exit). */
+void tm_app_shutdown(tm_app_t *app);
+/* Shows a sentence in the message bar for a while. */
+void tm_app_say(tm_app_t *app, const char *sentence);
+void tm_app_resize(tm_app_t *app, int w, int h);
+void tm_app_invalidate(tm_app_t *app);      /* redraw everything */
+
+static inline const uint32_t *tm_app_framebuffer(const tm_app_t *app, int *w, int *h)
+{ *w = app->w; *h = app->h; return app->fb; }
+
+#endif

@@ -1,0 +1,160 @@
+/* render.c — see render.h. */
+#include "render.h"
+
+#include <math.h>
+#include <string.h>
+
+uint32_t tm_render_blend(uint32_t dst, uint32_t src, unsigned a)
+{
+    /* (x·a + y·(255 − a)) / 255 with exact rounding, per channel. */
+    unsigned ia = 255 - a;
+    unsigned rb = ((src & 0xff00ffu) * a + (dst & 0xff00ffu) * ia) + 0x800080u;
+    unsigned g = ((src & 0x00ff00u) * a + (dst & 0x00ff00u) * ia) + 0x008000u;
+    rb = ((rb + ((rb >> 8) & 0xff00ffu)) >> 8) & 0xff00ffu;
+    g = ((g + ((g >> 8) & 0x00ff00u)) >> 8) & 0x00ff00u;
+    return rb | g;
+}
+
+void tm_render_fill(tm_image_t *img, tm_rect_t r, uint32_t color)
+{
+    r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, img->w, img->h });
+    for (int y = r.y; y < r.y + r.h; y++) {
+        uint32_t *row = img->px + (size_t)y * img->stride + r.x;
+        for (int x = 0; x < r.w; x++) row[x] = color;
+    }
+}
+
+void tm_render_round_rect(tm_image_t *img, tm_rect_t r, int radius, uint32_t color,
+                          tm_rect_t clip)
+{
+    tm_rect_t c = tm_rect_intersect(tm_rect_intersect(r, clip), (tm_rect_t){ 0, 0, img->w, img->h });
+    float rad = (float)radius;
+    for (int y = c.y; y < c.y + c.h; y++) {
+        uint32_t *row = img->px + (size_t)y * img->stride;
+        float py = (float)y + 0.5f;
+        for (int x = c.x; x < c.x + c.w; x++) {
+            float px = (float)x + 0.5f;
+            /* distance into the corner circle, when in a corner square */
+            float cx = px < r.x + rad ? r.x + rad : px > r.x + r.w - rad ? r.x + r.w - rad : px;
+            float cy = py < r.y + rad ? r.y + rad : py > r.y + r.h - rad ? r.y + r.h - rad : py;
+            float d = hypotf(px - cx, py - cy);
+            float cov = rad + 0.5f - d;
+            if (cov >= 1.0f) row[x] = color;
+            else if (cov > 0.0f) row[x] = tm_render_blend(row[x], color, (unsigned)(cov * 255.0f));
+        }
+    }
+}
+
+void tm_render_frame_rect(tm_image_t *img, tm_rect_t r, int t, uint32_t color, tm_rect_t clip)
+{
+    tm_rect_t sides[4] = { { r.x, r.y, r.w, t }, { r.x, r.y + r.h - t, r.w, t },
+                           { r.x, r.y, t, r.h }, { r.x + r.w - t, r.y, t, r.h } };
+    for (int i = 0; i < 4; i++) tm_render_fill(img, tm_rect_intersect(sides[i], clip), color);
+}
+
+tm_rect_t tm_render_doc_rect(const float *bb, tm_xform_t xf, int pad)
+{
+    int x0 = (int)floorf(xf.ox + bb[0] * xf.scale) - pad;
+    int y0 = (int)floorf(xf.oy + bb[1] * xf.scale) - pad;
+    int x1 = (int)ceilf(xf.ox + bb[2] * xf.scale) + pad;
+    int y1 = (int)ceilf(xf.oy + bb[3] * xf.scale) + pad;
+    return (tm_rect_t){ x0, y0, x1 - x0, y1 - y0 };
+}
+
+/* Coverage of one tapered capsule from (ax, ay, ra) to (bx, by, rb). */
+static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra,
+                         float bx, float by, float rb, tm_rect_t clip)
+{
+    float rmax = ra > rb ? ra : rb;
+    int x0 = (int)floorf(fminf(ax, bx) - rmax - 1), x1 = (int)ceilf(fmaxf(ax, bx) + rmax + 1);
+    int y0 = (int)floorf(fminf(ay, by) - rmax - 1), y1 = (int)ceilf(fmaxf(ay, by) + rmax + 1);
+    tm_rect_t box = tm_rect_intersect((tm_rect_t){ x0, y0, x1 - x0, y1 - y0 }, clip);
+    if (tm_rect_empty(box)) return box;
+    float dx = bx - ax, dy = by - ay;
+    float len2 = dx * dx + dy * dy;
+    float inv = len2 > 1e-12f ? 1.0f / len2 : 0.0f;
+    for (int y = box.y; y < box.y + box.h; y++) {
+        uint8_t *row = mask + (size_t)y * stride;
+        float py = (float)y + 0.5f - ay;
+        for (int x = box.x; x < box.x + box.w; x++) {
+            float px = (float)x + 0.5f - ax;
+            float t = (px * dx + py * dy) * inv;
+            t = t < 0 ? 0 : t > 1 ? 1 : t;
+            float ex = px - t * dx, ey = py - t * dy;
+            float r = ra + (rb - ra) * t;
+            float d2 = ex * ex + ey * ey;
+            float lim = r + 0.5f;
+            if (d2 >= lim * lim) continue;
+            float cov = lim - sqrtf(d2);
+            /* a hairline never covers a pixel fully */
+            float full = r < 0.5f ? 2.0f * r : 1.0f;
+            if (cov > full) cov = full;
+            unsigned a = (unsigned)(cov * 255.0f + 0.5f);
+            if (a > row[x]) row[x] = (uint8_t)a;
+        }
+    }
+    return box;
+}
+
+tm_rect_t tm_render_stroke_mask(uint8_t *mask, int stride, const tm_sample_t *s, uint32_t n,
+                                float width, tm_xform_t xf, tm_rect_t clip)
+{
+    tm_rect_t touched = { 0, 0, 0, 0 };
+    if (n == 0) return touched;
+    float half = 0.5f * xf.scale;
+    float ax = xf.ox + s[0].x * xf.scale, ay = xf.oy + s[0].y * xf.scale;
+    float ra = tm_doc_ink_width(width, s[0].p) * half;
+    if (n == 1) return capsule(mask, stride, ax, ay, ra, ax, ay, ra, clip);
+    for (uint32_t i = 1; i < n; i++) {
+        float bx = xf.ox + s[i].x * xf.scale, by = xf.oy + s[i].y * xf.scale;
+        float rb = tm_doc_ink_width(width, s[i].p) * half;
+        /* cheap reject before the per-pixel loop */
+        float rm = (ra > rb ? ra : rb) + 1.0f;
+        if (fmaxf(ax, bx) + rm >= clip.x && fminf(ax, bx) - rm <= clip.x + clip.w &&
+            fmaxf(ay, by) + rm >= clip.y && fminf(ay, by) - rm <= clip.y + clip.h)
+            touched = tm_rect_union(touched, capsule(mask, stride, ax, ay, ra, bx, by, rb, clip));
+        ax = bx; ay = by; ra = rb;
+    }
+    return touched;
+}
+
+void tm_render_mask_blend(tm_image_t *img, uint8_t *mask, tm_rect_t r, uint32_t color,
+                          unsigned alpha)
+{
+    r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, img->w, img->h });
+    for (int y = r.y; y < r.y + r.h; y++) {
+        uint32_t *row = img->px + (size_t)y * img->stride;
+        uint8_t *m = mask + (size_t)y * img->stride;
+        for (int x = r.x; x < r.x + r.w; x++) {
+            unsigned a = m[x];
+            if (!a) continue;
+            m[x] = 0;
+            a = alpha == 255 ? a : (a * alpha + 127) / 255;
+            row[x] = a == 255 ? color : tm_render_blend(row[x], color, a);
+        }
+    }
+}
+
+void tm_render_stroke(tm_image_t *img, uint8_t *mask, const tm_sample_t *s, uint32_t n,
+                      float width, tm_xform_t xf, tm_rect_t clip, uint32_t color,
+                      unsigned alpha)
+{
+    clip = tm_rect_intersect(clip, (tm_rect_t){ 0, 0, img->w, img->h });
+    tm_rect_t r = tm_render_stroke_mask(mask, img->stride, s, n, width, xf, clip);
+    tm_render_mask_blend(img, mask, r, color, alpha);
+}
+
+void tm_render_frame_strokes(tm_image_t *img, uint8_t *mask, const tm_doc_t *doc,
+                             const tm_frame_t *f, tm_xform_t xf, tm_rect_t clip,
+                             uint32_t color, unsigned alpha)
+{
+    if (!f) return;
+    for (uint32_t i = 0; i < f->n; i++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(doc, f->strokes[i]);
+        if (!s) continue;
+        tm_rect_t sr = tm_render_doc_rect(s->bbox, xf, 2);
+        if (tm_rect_empty(tm_rect_intersect(sr, clip))) continue;
+        tm_render_stroke(img, mask, tm_doc_stroke_samples(doc, s), s->n_samples, s->width,
+                         xf, clip, color, alpha);
+    }
+}

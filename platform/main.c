@@ -1,0 +1,141 @@
+/* main.c — the tracemove program: opens the display and the pens, restores
+ * the session, and runs the one loop of design §3:
+ *   poll → events → core → (tick) → render dirty rectangles → present.
+ * The core is one static block (app.h); this file allocates nothing of its
+ * own after start-up.
+ *
+ * Usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk]
+ *                  [--replay FILE.evemu] [--exit-after MS] [--no-evdev] */
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "app.h"
+#include "evdev/input_evdev.h"
+#include "platform.h"
+#include "replay/input_replay.h"
+
+static tm_app_t app;
+static volatile sig_atomic_t stop_requested;
+
+static void on_signal(int sig) { (void)sig; stop_requested = 1; }
+
+static void usage(void)
+{
+    fprintf(stderr,
+            "usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk]\n"
+            "                 [--replay FILE.evemu] [--exit-after MS] [--no-evdev]\n");
+}
+
+/* $TRACEMOVE_STATE_DIR, $STATE_DIRECTORY (systemd), $XDG_STATE_HOME/tracemove
+ * or ~/.local/state/tracemove; created if missing. */
+static void default_session_path(char *out, size_t len)
+{
+    const char *dir = getenv("TRACEMOVE_STATE_DIR");
+    char buf[TM_PATH_MAX];
+    if (!dir || !*dir) dir = getenv("STATE_DIRECTORY");
+    if (!dir || !*dir) {
+        const char *xdg = getenv("XDG_STATE_HOME"), *home = getenv("HOME");
+        if (xdg && *xdg) snprintf(buf, sizeof buf, "%s/tracemove", xdg);
+        else snprintf(buf, sizeof buf, "%s/.local/state/tracemove", home && *home ? home : "/tmp");
+        dir = buf;
+    }
+    /* mkdir -p */
+    char path[TM_PATH_MAX];
+    snprintf(path, sizeof path, "%s", dir);
+    for (char *p = path + 1; *p; p++)
+        if (*p == '/') { *p = 0; mkdir(path, 0755); *p = '/'; }
+    mkdir(path, 0755);
+    snprintf(out, len, "%s/session.tmsn", path);
+}
+
+int main(int argc, char **argv)
+{
+    tm_display_config_t dc = { 1280, 800, 0, "TraceMove" };
+    static char session[TM_PATH_MAX + 32];
+    const char *replay_path = NULL;
+    int kiosk = 0, use_evdev = 1;
+    long exit_after = -1;
+    session[0] = 0;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--fullscreen")) dc.fullscreen = 1;
+        else if (!strcmp(a, "--kiosk")) { kiosk = 1; dc.fullscreen = 1; }
+        else if (!strcmp(a, "--no-evdev")) use_evdev = 0;
+        else if (!strcmp(a, "--size") && i + 1 < argc) {
+            if (sscanf(argv[++i], "%dx%d", &dc.width, &dc.height) != 2) { usage(); return 2; }
+        } else if (!strcmp(a, "--session") && i + 1 < argc) snprintf(session, sizeof session, "%s", argv[++i]);
+        else if (!strcmp(a, "--replay") && i + 1 < argc) replay_path = argv[++i];
+        else if (!strcmp(a, "--exit-after") && i + 1 < argc) exit_after = atol(argv[++i]);
+        else if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
+        else { fprintf(stderr, "tracemove: unknown option %s\n", a); usage(); return 2; }
+    }
+    if (!session[0]) default_session_path(session, sizeof session);
+
+    char err[1024];
+    tm_display_t *disp;
+    if (tm_display_open(&disp, &dc, err, sizeof err) != 0) {
+        fprintf(stderr, "tracemove: %s\n", err);
+        return 1;
+    }
+    int w, h;
+    tm_display_size(disp, &w, &h);
+    tm_app_config_t ac = { w, h, session, NULL, NULL, kiosk, 1 };
+    tm_app_init(&app, &ac, err, sizeof err);
+    if (err[0]) fprintf(stderr, "tracemove: %s\n", err);
+
+    tm_evdev_t *pens = NULL;
+    tm_evdev_config_t ec;
+    memset(&ec, 0, sizeof ec);
+    ec.dir = "/dev/input";
+    tm_pen_map_default(&ec.map, w, h);
+    if (use_evdev && tm_evdev_open(&pens, &ec) != 0) pens = NULL;
+    tm_replay_t *rep = NULL;
+    if (replay_path && tm_replay_open(&rep, replay_path, &ec.map, err, sizeof err) != 0) {
+        fprintf(stderr, "tracemove: %s\n", err);
+        tm_app_say(&app, err);
+        rep = NULL;
+    }
+    fprintf(stderr, "tracemove: %s %dx%d, %d pen device(s), session %s\n", tm_display_name(disp), w, h,
+            pens ? tm_evdev_count(pens) : 0, session);
+
+    signal(SIGTERM, on_signal);
+    signal(SIGINT, on_signal);
+    static tm_event_t evs[TM_MAX_EVENTS];
+    static tm_rect_t rects[TM_MAX_DIRTY];
+    uint32_t start = tm_clock_ms();
+    while (!app.quit && !stop_requested) {
+        uint32_t now = tm_clock_ms();
+        int n = tm_display_poll(disp, evs, TM_MAX_EVENTS);
+        for (int i = 0; i < n; i++) {
+            tm_app_event(&app, &evs[i]);
+            if (evs[i].type == TM_EV_RESIZE) {
+                tm_pen_map_default(&ec.map, evs[i].key, evs[i].key2);
+                if (pens) tm_evdev_set_map(pens, &ec.map);
+                if (rep) tm_replay_set_map(rep, &ec.map);
+            }
+        }
+        if (pens) {
+            n = tm_evdev_poll(pens, now, evs, TM_MAX_EVENTS);
+            for (int i = 0; i < n; i++) tm_app_event(&app, &evs[i]);
+        }
+        if (rep) {
+            n = tm_replay_poll(rep, now, evs, TM_MAX_EVENTS);
+            for (int i = 0; i < n; i++) tm_app_event(&app, &evs[i]);
+        }
+        tm_app_tick(&app, now);
+        int nr = tm_app_render(&app, rects, TM_MAX_DIRTY);
+        if (nr) tm_display_present(disp, app.fb, app.w, rects, nr);
+        else tm_display_wait_frame(disp, 8);
+        if (exit_after >= 0 && (long)(now - start) >= exit_after) break;
+    }
+    tm_app_shutdown(&app);
+    if (rep) tm_replay_close(rep);
+    if (pens) tm_evdev_close(pens);
+    tm_display_close(disp);
+    return 0;
+}
