@@ -112,6 +112,15 @@ static void skip_space(lexer_t *lx, int stop_at_eol)
     }
 }
 
+/* The line to name when the data ends: the last line, not the empty one
+ * after a final newline. */
+static int eof_line(const lexer_t *lx, const char *start)
+{
+    if (lx->line > 1 && lx->end > start && lx->end[-1] == '\n')
+        return lx->line - 1;
+    return lx->line;
+}
+
 /* Next token; braces are tokens of their own.  Returns 0 at end of data. */
 static int next_token(lexer_t *lx, token_t *t)
 {
@@ -119,7 +128,7 @@ static int next_token(lexer_t *lx, token_t *t)
     if (lx->p >= lx->end) {
         t->s = lx->end;
         t->len = 0;
-        t->line = lx->line;
+        t->line = eof_line(lx, lx->end - 1);
         return 0;
     }
     t->s = lx->p;
@@ -482,7 +491,8 @@ static tm_bvh_status_t parse_motion(parser_t *ps)
     for (long f = 0; f < n; f++) {
         skip_space(&ps->lx, 0); /* blank lines between frames are fine */
         if (ps->lx.p >= ps->lx.end)
-            return PFAIL(ps, TM_BVH_ERR_TRUNCATED, ps->lx.line,
+            return PFAIL(ps, TM_BVH_ERR_TRUNCATED,
+                         eof_line(&ps->lx, ps->lx.end - 1),
                          "file ends after %ld of %ld frames", f, n);
         if ((size_t)f >= cap) /* cannot happen: see "fit" above */
             return PFAIL(ps, TM_BVH_ERR_TRUNCATED, ps->lx.line,
@@ -514,11 +524,27 @@ static tm_bvh_status_t parse_motion(parser_t *ps)
                          b->n_channels);
         b->n_frames = (int)f + 1;
     }
-    skip_space(&ps->lx, 0);
-    if (ps->lx.p < ps->lx.end)
-        return PFAIL(ps, TM_BVH_ERR_COUNT, ps->lx.line,
-                     "more data after the %ld frames that 'Frames:' "
-                     "declares", n);
+    /* After the declared frames: only whole frames (ignored), see bvh.h. */
+    for (;;) {
+        skip_space(&ps->lx, 0);
+        if (ps->lx.p >= ps->lx.end) break;
+        int line = ps->lx.line;
+        long count = 0;
+        int numbers = 1;
+        for (;;) {
+            skip_space(&ps->lx, 1);
+            if (ps->lx.p >= ps->lx.end || *ps->lx.p == '\n') break;
+            next_token(&ps->lx, &t);
+            double v;
+            if (tok_number(&t, &v)) numbers = 0;
+            count++;
+        }
+        if (!numbers || count != b->n_channels)
+            return PFAIL(ps, TM_BVH_ERR_COUNT, line,
+                         "unexpected data after the %ld frames that "
+                         "'Frames:' declares", n);
+        if (b->extra_frames < 0x7fffffff) b->extra_frames++;
+    }
     return TM_BVH_OK;
 }
 

@@ -78,6 +78,10 @@ typedef struct {
     int n_frames;
     double frame_time;          /* seconds                                 */
     float *values;              /* [n_frames][n_channels]                  */
+    /* Complete frame lines after the declared count, ignored: some
+     * exporters write one more frame than "Frames:" says (Debian's
+     * assimp Boxing_Toes.bvh). Anything else after the frames is an error. */
+    int extra_frames;
 } tm_bvh_t;
 
 /* Parses a BVH file held in memory.  name is used in error messages.

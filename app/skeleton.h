@@ -73,8 +73,9 @@ tm_joint_t tm_skeleton_joint_mirror(tm_joint_t joint);
  * Returns 0 for a degenerate pose. */
 float tm_skeleton_height(const float *joints, int dim);
 
-/* Measured on the CMU, Bandai and Daz clips: stature / (leg + trunk chain);
- * the chain misses the ankle-to-floor and head-centre-to-crown parts. */
-#define TM_SKELETON_STATURE_RATIO 1.1f
+/* Drillis & Contini segment proportions (fractions of stature H): hip
+ * joint 0.53 H, ankle 0.04 H, so the leg chain is ~0.49 H; pelvis centre
+ * ~0.56 H to head centre ~0.93 H is ~0.37 H; the chain is ~0.86 H. */
+#define TM_SKELETON_STATURE_RATIO 1.16f
 
 #endif
