@@ -1,0 +1,295 @@
+/* test_app.c — the drawing station driven like a person: tools, buttons,
+ * frames, playback, dirty-rectangle rendering against a full redraw, the
+ * session across a restart, a corrupt session kept aside, a pen that
+ * vanishes mid-stroke, and the full-pool message. */
+#include "tm_test.h"
+
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "app.h"
+#include "pen_script.h"
+
+static tm_app_t app, app2;
+static uint32_t snapshot[TM_MAX_SCREEN_W * TM_MAX_SCREEN_H];
+
+static void start(tm_app_t *a, const char *session)
+{
+    tm_app_config_t cfg = { 1280, 800, session, NULL, NULL, 0, 1 };
+    char err[1024];
+    assert_int_equal(tm_app_init(a, &cfg, err, sizeof err), 0);
+}
+
+static const tm_frame_t *cur_frame(tm_app_t *a) { return tm_doc_frame_at(&a->doc, a->doc.cur); }
+
+static void test_draw_undo_redo_buttons(void **st)
+{
+    (void)st;
+    pen_script_t ps;
+    start(&app, NULL);
+    ps_init(&ps, &app, 1000);
+    ps_line(&ps, 100, 100, 400, 120);
+    ps_line(&ps, 100, 200, 400, 260);
+    ps_line(&ps, 300, 50, 320, 500);
+    assert_int_equal(cur_frame(&app)->n, 3);
+    ps_tap_button(&ps, TM_BTN_UNDO);
+    assert_int_equal(cur_frame(&app)->n, 2);
+    ps_tap_button(&ps, TM_BTN_UNDO);
+    ps_tap_button(&ps, TM_BTN_REDO);
+    assert_int_equal(cur_frame(&app)->n, 2);
+    /* pressure made it into the samples */
+    const tm_stroke_t *s = tm_doc_stroke(&app.doc, cur_frame(&app)->strokes[0]);
+    const tm_sample_t *p = tm_doc_stroke_samples(&app.doc, s);
+    assert_true(p[0].p < 0.4f && p[s->n_samples - 1].p > 0.8f);
+    /* a press that starts on a button and ends off it does nothing */
+    tm_rect_t r = app.buttons[TM_BTN_UNDO].r;
+    tm_event_t ev = { .type = TM_EV_PEN_DOWN, .x = (float)r.x + 5, .y = (float)r.y + 5, .pressure = 1 };
+    tm_app_event(&app, &ev);
+    ev.type = TM_EV_PEN_UP; ev.x = 640; ev.y = 400;
+    tm_app_event(&app, &ev);
+    assert_int_equal(cur_frame(&app)->n, 2);
+}
+
+static void test_eraser_tool_and_pen_end(void **st)
+{
+    (void)st;
+    pen_script_t ps;
+    start(&app, NULL);
+    ps_init(&ps, &app, 1000);
+    ps_line(&ps, 100, 300, 500, 300);
+    /* the pen's eraser end erases whatever tool is chosen */
+    float cut[4] = { 300, 250, 300, 350 };
+    ps_stroke(&ps, TM_TOOL_ERASER, cut, 2, 2.0f, 1, 1);
+    assert_int_equal(cur_frame(&app)->n, 2);
+    assert_int_equal(app.tool, TM_TOOL_MODE_PEN);
+    /* the Eraser button turns the tip into an eraser */
+    ps_tap_button(&ps, TM_BTN_ERASER);
+    assert_int_equal(app.tool, TM_TOOL_MODE_ERASER);
+    float cut2[4] = { 150, 250, 150, 350 };
+    ps_stroke(&ps, TM_TOOL_PEN, cut2, 2, 2.0f, 1, 1);
+    assert_int_equal(cur_frame(&app)->n, 3);
+    ps_tap_button(&ps, TM_BTN_UNDO);
+    assert_int_equal(cur_frame(&app)->n, 2);
+}
+
+static void test_frames_and_strip(void **st)
+{
+    (void)st;
+    pen_script_t ps;
+    start(&app, NULL);
+    ps_init(&ps, &app, 1000);
+    ps_line(&ps, 100, 100, 200, 200);
+    ps_tap_button(&ps, TM_BTN_DUP);
+    ps_tap_button(&ps, TM_BTN_ADD);
+    ps_line(&ps, 300, 300, 400, 400);
+    assert_int_equal(tm_doc_frame_count(&app.doc), 3);
+    assert_int_equal(app.doc.cur, 2);
+    ps_tap_button(&ps, TM_BTN_PREV);
+    assert_int_equal(app.doc.cur, 1);
+    assert_int_equal(cur_frame(&app)->n, 1);
+    ps_tap_button(&ps, TM_BTN_DEL);
+    assert_int_equal(tm_doc_frame_count(&app.doc), 2);
+    ps_tap_button(&ps, TM_BTN_UNDO);
+    assert_int_equal(tm_doc_frame_count(&app.doc), 3);
+    /* tapping a thumbnail goes to its frame */
+    tm_rect_t c = { 0 };
+    int cell = TM_THUMB_SIZE + (int)(10 * app.ui);
+    c.x = app.strip.x + (int)(150 * app.ui) + 2 * cell + TM_THUMB_SIZE / 2;
+    c.y = app.strip.y + app.strip.h / 2;
+    tm_event_t ev = { .type = TM_EV_PEN_DOWN, .x = (float)c.x, .y = (float)c.y, .pressure = 1 };
+    tm_app_event(&app, &ev);
+    ev.type = TM_EV_PEN_UP;
+    tm_app_event(&app, &ev);
+    assert_int_equal(app.doc.cur, 2);
+    ps_tap_button(&ps, TM_BTN_NEXT);   /* disabled at the last frame */
+    assert_int_equal(app.doc.cur, 2);
+}
+
+static void test_playback_rate(void **st)
+{
+    (void)st;
+    pen_script_t ps;
+    start(&app, NULL);
+    ps_init(&ps, &app, 1000);
+    for (int i = 0; i < 3; i++) {
+        ps_line(&ps, 100 + 50 * i, 100, 150 + 50 * i, 200);
+        ps_tap_button(&ps, TM_BTN_ADD);
+    }
+    assert_int_equal(tm_doc_frame_count(&app.doc), 4);
+    ps_tap_button(&ps, TM_BTN_PLAY);
+    assert_true(app.playing);
+    assert_int_equal(app.doc.cur, 0);
+    /* 12 fps: one frame every 83 ms; after 1 s, 12 steps = 3 loops of 4 */
+    uint32_t t0 = ps.now;
+    int steps = 0;
+    uint32_t last = app.doc.cur;
+    while (ps.now - t0 < 1000) {
+        ps.now += 1;
+        tm_app_tick(&app, ps.now);
+        if (app.doc.cur != last) { steps++; last = app.doc.cur; }
+    }
+    assert_in_range(steps, 11, 12);
+    /* editing is blocked while playing; Stop returns to the frame we left */
+    ps_tap_button(&ps, TM_BTN_ADD);
+    assert_int_equal(tm_doc_frame_count(&app.doc), 4);
+    ps_tap_button(&ps, TM_BTN_PLAY);
+    assert_false(app.playing);
+    assert_int_equal(app.doc.cur, 3);
+}
+
+static void test_dirty_rects_match_full_redraw(void **st)
+{
+    (void)st;
+    pen_script_t ps;
+    start(&app, NULL);
+    ps_init(&ps, &app, 1000);
+    ps_line(&ps, 50, 50, 550, 80);
+    ps_tap_button(&ps, TM_BTN_DUP);
+    float wave[] = { 50, 300, 150, 250, 250, 350, 350, 250, 450, 350, 550, 300 };
+    ps_stroke(&ps, TM_TOOL_PEN, wave, 6, 2.0f, 0.1f, 1.0f);
+    float cut[4] = { 250, 200, 260, 400 };
+    ps_stroke(&ps, TM_TOOL_ERASER, cut, 2, 2.0f, 1, 1);
+    /* and a stroke still being drawn */
+    ps_event(&ps, TM_EV_PEN_DOWN, TM_TOOL_PEN, 100, 500, 0.5f);
+    ps_event(&ps, TM_EV_PEN_MOVE, TM_TOOL_PEN, 200, 520, 0.7f);
+    ps_event(&ps, TM_EV_PEN_MOVE, TM_TOOL_PEN, 300, 500, 0.9f);
+    memcpy(snapshot, app.fb, sizeof(uint32_t) * (size_t)app.w * app.h);
+    tm_app_invalidate(&app);
+    ps_render(&ps);
+    long differ = 0;
+    for (long i = 0; i < (long)app.w * app.h; i++) differ += snapshot[i] != app.fb[i];
+    if (differ) fail_msg("%ld pixels differ between incremental and full rendering", differ);
+    /* a pen move redraws a small rectangle, not the screen */
+    tm_rect_t rects[TM_MAX_DIRTY];
+    tm_event_t ev = { .type = TM_EV_PEN_MOVE, .pressure = 0.9f };
+    ev.x = app.to_screen.ox + 310 * app.to_screen.scale;
+    ev.y = app.to_screen.oy + 505 * app.to_screen.scale;
+    tm_app_event(&app, &ev);
+    int n = tm_app_render(&app, rects, TM_MAX_DIRTY);
+    assert_int_equal(n, 1);
+    assert_true(rects[0].w * rects[0].h < 40 * 40);
+}
+
+static void test_session_survives_restart(void **st)
+{
+    (void)st;
+    const char *dir = tm_test_tmpdir("app");
+    char path[600];
+    snprintf(path, sizeof path, "%s/session.tmsn", dir);
+    pen_script_t ps;
+    start(&app, path);
+    ps_init(&ps, &app, 1000);
+    ps_line(&ps, 100, 100, 300, 300);
+    ps_tap_button(&ps, TM_BTN_ADD);
+    ps_line(&ps, 300, 100, 100, 300);
+    ps_line(&ps, 200, 50, 200, 550);
+    ps_advance(&ps, TM_AUTOSAVE_MS + 100);   /* autosave after a pause */
+    assert_int_equal(app.saved_changes, app.doc.changes);
+    start(&app2, path);
+    assert_int_equal(tm_doc_frame_count(&app2.doc), 2);
+    assert_int_equal(tm_doc_frame_at(&app2.doc, 0)->n, 1);
+    assert_int_equal(tm_doc_frame_at(&app2.doc, 1)->n, 2);
+    assert_int_equal(app2.doc.cur, 1);
+    const tm_stroke_t *a = tm_doc_stroke(&app.doc, tm_doc_frame_at(&app.doc, 1)->strokes[1]);
+    const tm_stroke_t *b = tm_doc_stroke(&app2.doc, tm_doc_frame_at(&app2.doc, 1)->strokes[1]);
+    assert_int_equal(a->n_samples, b->n_samples);
+    assert_int_equal(a->n_curve, b->n_curve);
+    assert_memory_equal(tm_doc_stroke_samples(&app.doc, a), tm_doc_stroke_samples(&app2.doc, b),
+                        a->n_samples * sizeof(tm_sample_t));
+    /* and shutdown saves what the pause did not */
+    pen_script_t ps2;
+    ps_init(&ps2, &app2, 5000);
+    ps_line(&ps2, 10, 10, 20, 20);
+    tm_app_shutdown(&app2);
+    start(&app, path);
+    assert_int_equal(tm_doc_frame_at(&app.doc, 1)->n, 3);
+}
+
+static void test_corrupt_session_kept_aside(void **st)
+{
+    (void)st;
+    const char *dir = tm_test_tmpdir("corrupt");
+    char path[600], moved[620];
+    snprintf(path, sizeof path, "%s/session.tmsn", dir);
+    FILE *f = fopen(path, "wb");
+    fputs("TMSESS\r\nthis is not what a session looks like", f);
+    fclose(f);
+    start(&app, path);
+    assert_true(strstr(app.message, path) != NULL);
+    assert_true(strstr(app.message, "kept as") != NULL);
+    snprintf(moved, sizeof moved, "%s.bad-1", path);
+    assert_int_equal(access(moved, F_OK), 0);        /* kept, not deleted */
+    assert_int_not_equal(access(path, F_OK), 0);
+    assert_int_equal(tm_doc_frame_count(&app.doc), 1);
+    assert_int_equal(tm_doc_frame_at(&app.doc, 0)->n, 0);
+    /* the app runs on */
+    pen_script_t ps;
+    ps_init(&ps, &app, 1000);
+    ps_line(&ps, 100, 100, 200, 100);
+    assert_int_equal(cur_frame(&app)->n, 1);
+    ps_advance(&ps, TM_AUTOSAVE_MS + 100);
+    assert_int_equal(access(path, F_OK), 0);
+}
+
+static void test_pen_vanishes_mid_stroke(void **st)
+{
+    (void)st;
+    pen_script_t ps;
+    start(&app, NULL);
+    ps_init(&ps, &app, 1000);
+    ps_event(&ps, TM_EV_PEN_DOWN, TM_TOOL_PEN, 100, 100, 0.5f);
+    for (int i = 1; i <= 20; i++) ps_event(&ps, TM_EV_PEN_MOVE, TM_TOOL_PEN, 100 + 10.0f * i, 100, 0.5f);
+    tm_event_t up = { .type = TM_EV_PEN_UP, .flags = TM_EVF_CANCELLED, .pressure = 0 };
+    up.x = app.to_screen.ox + 300 * app.to_screen.scale;
+    up.y = app.to_screen.oy + 100 * app.to_screen.scale;
+    tm_app_event(&app, &up);
+    tm_event_t gone = { .type = TM_EV_DEVICE };
+    tm_app_event(&app, &gone);
+    ps_render(&ps);
+    assert_int_equal(cur_frame(&app)->n, 1);
+    const tm_stroke_t *s = tm_doc_stroke(&app.doc, cur_frame(&app)->strokes[0]);
+    const tm_sample_t *p = tm_doc_stroke_samples(&app.doc, s);
+    assert_float_equal(p[s->n_samples - 1].x, 300, 0.01);
+    assert_true(s->n_curve >= 4);
+    assert_false(app.doc.drawing);
+    assert_true(strstr(app.message, "disconnected") != NULL);
+    ps_line(&ps, 100, 200, 300, 200);
+    assert_int_equal(cur_frame(&app)->n, 2);
+}
+
+static void test_full_frame_is_told(void **st)
+{
+    (void)st;
+    pen_script_t ps;
+    start(&app, NULL);
+    ps_init(&ps, &app, 1000);
+    ps.render_each = 0;
+    for (int i = 0; i < TM_MAX_FRAME_STROKES + 3; i++) {
+        float x = (float)(20 + (i % 50) * 11), y = (float)(20 + (i / 50) * 25);
+        ps_line(&ps, x, y, x + 6, y + 12);
+    }
+    ps_render(&ps);
+    assert_int_equal(cur_frame(&app)->n, TM_MAX_FRAME_STROKES);
+    assert_true(strstr(app.message, "full") != NULL);
+    char why[200];
+    assert_int_equal(tm_doc_check(&app.doc, why, sizeof why), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_draw_undo_redo_buttons),
+        cmocka_unit_test(test_eraser_tool_and_pen_end),
+        cmocka_unit_test(test_frames_and_strip),
+        cmocka_unit_test(test_playback_rate),
+        cmocka_unit_test(test_dirty_rects_match_full_redraw),
+        cmocka_unit_test(test_session_survives_restart),
+        cmocka_unit_test(test_corrupt_session_kept_aside),
+        cmocka_unit_test(test_pen_vanishes_mid_stroke),
+        cmocka_unit_test(test_full_frame_is_told),
+    };
+    return cmocka_run_group_tests_name("app", tests, NULL, NULL);
+}
