@@ -5,7 +5,8 @@
  * one line; crashes, leaks and out-of-bounds reads are what the sanitizers
  * catch.  Built as a replay program with tests/fuzz/replay_main.c by
  * `make BUILD=... BUILD/fuzz/fuzz_bvh`, or with
- *   clang -fsanitize=fuzzer,address -Iapp tests/fuzz/fuzz_bvh.c app/bvh.c
+ *   clang -std=c11 -D_GNU_SOURCE -fsanitize=fuzzer,address -Iapp
+ *         tests/fuzz/fuzz_bvh.c app/bvh.c
  *         app/motion.c app/skeleton.c -lm
  * Seeds: tests/fuzz/corpus/bvh/. */
 #include <stdint.h>
