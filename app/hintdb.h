@@ -1,0 +1,318 @@
+/* hintdb.h — the hint database file (design §5): writer and loader.
+ *
+ * One file, built offline by tracemove-db (db-builder/), opened by the app
+ * with mmap(PROT_READ).  A fixed little-endian header with the build
+ * parameters, a section table (kind, offset, size, CRC-32), 64-byte aligned
+ * sections, offsets never pointers.  The byte layout, every field and the
+ * versioning rules are in db-builder/FORMAT.md; keep the two in step.
+ *
+ * Loader: tm_db_open validates everything before the first use — magic,
+ * version, byte order, parameters against this build's descriptor, every
+ * offset and size against the file, every count against its section size,
+ * every CRC, every posting, string offset, edge-image stream and float — and
+ * on failure leaves one sentence naming the file and the problem
+ * (tm_db_message) plus an error code (tm_db_err_t) a test can assert on.
+ * After a successful open, the accessors return pointers into the mapping
+ * that cannot point outside it.  open/fstat/mmap/munmap/close go through a
+ * tm_db_ops_t so tests can fail them on purpose (style.md §18).  The loader
+ * does not allocate.
+ *
+ * Writer (db-builder only; allocates): images, clips, views and skeleton are
+ * added in any number, streamed to temporary files, and laid out at
+ * tm_db_writer_finish.  Output is deterministic: the same calls in the same
+ * order give a byte-identical file.  Memory stays bounded by one sketch
+ * table's postings (8 bytes each) plus the string table and clip records.
+ *
+ * Depends on bice.h / minhash.h (parameters), zlib (crc32), POSIX mmap. */
+#ifndef TM_HINTDB_H
+#define TM_HINTDB_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <sys/stat.h>
+#include <sys/types.h>
+
+#include "bice.h"
+#include "edgemap.h"
+#include "minhash.h"
+
+#define TM_DB_MAGIC          "TMHINTDB"
+#define TM_DB_VERSION        1u
+#define TM_DB_BYTE_ORDER     0x01020304u
+#define TM_DB_HEADER_SIZE    128u
+#define TM_DB_SECTION_ENTRY  32u
+#define TM_DB_ALIGN          64u
+#define TM_DB_POSE_JOINTS    16       /* canonical skeleton, app/skeleton.h */
+#define TM_DB_NO_CLIP        0xFFFFFFFFu
+#define TM_DB_EDGE_RLE4      1u       /* edge image encoding, FORMAT.md §6 */
+#define TM_DB_IMAGE_RECORD   160u
+#define TM_DB_CLIP_RECORD    64u
+#define TM_DB_MAX_IMAGES     (1u << 24)   /* posting: 24-bit image id */
+#define TM_DB_MAX_DIR_BITS   16
+#define TM_DB_MESSAGE_MAX    512
+
+/* Section kinds (FORMAT.md §4). */
+enum {
+    TM_DB_SEC_VIEWS = 1,
+    TM_DB_SEC_SKELETON = 2,
+    TM_DB_SEC_STRINGS = 3,
+    TM_DB_SEC_IMAGES = 4,
+    TM_DB_SEC_CLIPS = 5,
+    TM_DB_SEC_CLIP_DATA = 6,
+    TM_DB_SEC_EDGES = 7,
+    TM_DB_SEC_SKETCH = 8,         /* n of them, index = table number */
+    TM_DB_SEC_KIND_MAX = 8
+};
+#define TM_DB_SECTION_FLAG_OPTIONAL 1u
+#define TM_DB_MAX_SECTIONS (7 + TM_MINHASH_N)
+
+/* Error identifiers (style.md §10): name, and what the user should do. */
+#define TM_DB_ERR_LIST(X)                                                    \
+    X(TM_DB_OK,              "is fine")                                      \
+    X(TM_DB_ERR_ARGUMENT,    "was given a bad argument")                     \
+    X(TM_DB_ERR_OPEN,        "cannot be opened")                             \
+    X(TM_DB_ERR_STAT,        "cannot be examined")                           \
+    X(TM_DB_ERR_MMAP,        "cannot be mapped into memory")                 \
+    X(TM_DB_ERR_TRUNCATED,   "is truncated")                                 \
+    X(TM_DB_ERR_MAGIC,       "is not a TraceMove hint database")             \
+    X(TM_DB_ERR_BYTE_ORDER,  "has the wrong byte order")                     \
+    X(TM_DB_ERR_VERSION_OLD, "is an older format version")                   \
+    X(TM_DB_ERR_VERSION_NEW, "is a newer format version")                    \
+    X(TM_DB_ERR_HEADER,      "has a damaged header")                         \
+    X(TM_DB_ERR_HEADER_CRC,  "has a header checksum mismatch")               \
+    X(TM_DB_ERR_PARAMS,      "was built with other descriptor parameters")   \
+    X(TM_DB_ERR_SECTION,     "has a bad section table")                      \
+    X(TM_DB_ERR_SECTION_CRC, "has a section checksum mismatch")              \
+    X(TM_DB_ERR_COUNT,       "has counts that do not match its sizes")       \
+    X(TM_DB_ERR_STRING,      "has a bad string reference")                   \
+    X(TM_DB_ERR_IMAGE,       "has a bad image record")                       \
+    X(TM_DB_ERR_EDGES,       "has a damaged edge image")                     \
+    X(TM_DB_ERR_TABLE,       "has a damaged sketch table")                   \
+    X(TM_DB_ERR_POSTING,     "has a posting out of range")                   \
+    X(TM_DB_ERR_SKELETON,    "has a bad skeleton")                           \
+    X(TM_DB_ERR_CLIP,        "has a bad motion clip")                        \
+    X(TM_DB_ERR_VALUE,       "holds a value that is not a finite number")    \
+    X(TM_DB_ERR_NOMEM,       "cannot be built: out of memory")               \
+    X(TM_DB_ERR_WRITE,       "cannot be written")
+
+typedef enum {
+#define TM_DB_X(name, text) name,
+    TM_DB_ERR_LIST(TM_DB_X)
+#undef TM_DB_X
+    TM_DB_ERR_COUNT_
+} tm_db_err_t;
+
+const char *tm_db_err_name(tm_db_err_t e);    /* "TM_DB_ERR_MAGIC" */
+
+/* ---- on-disk records (little-endian, naturally aligned) ----------------- */
+
+typedef struct {
+    char magic[8];
+    uint32_t version, byte_order, header_size, section_count;
+    uint64_t file_size;
+    uint32_t header_crc;          /* CRC-32 of header (this field 0) + table */
+    uint32_t desc_variant;        /* TM_BICE_ORIENT_BLUR                    */
+    uint32_t image_size, patch_size, db_stride, query_stride;
+    uint32_t sketch_n, sketch_k, desc_bits;
+    uint32_t desc_across, desc_along, desc_orient, desc_set_bits;
+    uint32_t blank_db_permille, blank_query_permille;
+    uint32_t fps, view_count, joint_count, image_count, clip_count;
+    uint64_t minhash_seed;
+    uint32_t edge_format, reserved;
+} tm_db_header_t;
+
+typedef struct {
+    uint32_t kind, index;
+    uint64_t offset, size;
+    uint32_t crc, flags;
+} tm_db_section_t;
+
+typedef struct {
+    uint32_t source;              /* string offset                          */
+    uint32_t clip;                /* clip index or TM_DB_NO_CLIP            */
+    uint32_t frame;
+    uint16_t view;
+    uint8_t mirrored, pose_known;
+    uint32_t edge_offset, edge_size;   /* inside the EDGES section          */
+    uint32_t patch_count;         /* database patches indexed               */
+    uint32_t reserved;
+    float pose[TM_DB_POSE_JOINTS][2];  /* image pixels; 0 when not known    */
+} tm_db_image_rec_t;
+
+typedef struct {
+    uint32_t name, label;         /* string offsets                         */
+    float fps;
+    uint32_t frame_count, view_count, joint_count, root_dim, reserved;
+    uint64_t joints_offset;       /* byte offsets into CLIP_DATA            */
+    uint64_t bones_offset, root_offset, views_offset;
+} tm_db_clip_rec_t;
+
+/* ---- loader ---------------------------------------------------------------- */
+
+typedef struct {
+    int (*open_fn)(const char *path, int flags);
+    int (*fstat_fn)(int fd, struct stat *st);
+    void *(*mmap_fn)(void *addr, size_t len, int prot, int flags, int fd, off_t off);
+    int (*munmap_fn)(void *addr, size_t len);
+    int (*close_fn)(int fd);
+} tm_db_ops_t;
+
+/* The real system calls. */
+extern const tm_db_ops_t tm_db_ops_default;
+
+/* One sketch table, pointing into the mapping. */
+typedef struct {
+    uint32_t key_count, posting_count, dir_bits;
+    const uint32_t *dir;          /* (1 << dir_bits) + 1 entries            */
+    const uint32_t *keys;         /* key_count, strictly increasing         */
+    const uint32_t *starts;       /* key_count + 1                          */
+    const uint32_t *postings;     /* posting_count                          */
+} tm_db_table_t;
+
+typedef struct {
+    const uint8_t *map;
+    size_t size;
+    const tm_db_ops_t *ops;
+    const tm_db_header_t *header;
+    const tm_db_section_t *sections;
+    const tm_db_section_t *sec_views, *sec_skeleton, *sec_strings, *sec_images,
+                          *sec_clips, *sec_clip_data, *sec_edges;
+    const char *strings;
+    const tm_db_image_rec_t *images;
+    const tm_db_clip_rec_t *clips;
+    const uint8_t *clip_data;
+    const uint8_t *edges;
+    const float *views;
+    uint32_t joint_count;         /* skeleton section: 0 or 16              */
+    const uint32_t *joints;       /* joint_count × (name, parent)           */
+    tm_db_table_t tables[TM_MINHASH_N];
+    tm_db_err_t err;
+    char message[TM_DB_MESSAGE_MAX];
+} tm_db_t;
+
+/* Opens, maps and validates `path`.  ops NULL = tm_db_ops_default.  On
+ * failure nothing stays mapped or open and tm_db_message(db) says why. */
+tm_db_err_t tm_db_open(tm_db_t *db, const char *path, const tm_db_ops_t *ops);
+
+/* Validates an in-memory image of a file (used by tm_db_open; the fuzz
+ * target and tests may call it on a buffer).  `name` is used in messages.
+ * The buffer must stay alive while db is used; tm_db_close does not free it. */
+tm_db_err_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data,
+                              size_t size);
+
+void tm_db_close(tm_db_t *db);
+const char *tm_db_message(const tm_db_t *db);
+
+/* Posting = image id << 8 | patch y << 4 | patch x (patch grid ≤ 16×16). */
+static inline uint32_t tm_db_posting_make(uint32_t image, unsigned px, unsigned py)
+{
+    return image << 8 | (uint32_t)(py & 15u) << 4 | (uint32_t)(px & 15u);
+}
+static inline uint32_t tm_db_posting_image(uint32_t p) { return p >> 8; }
+static inline unsigned tm_db_posting_px(uint32_t p) { return p & 15u; }
+static inline unsigned tm_db_posting_py(uint32_t p) { return (p >> 4) & 15u; }
+
+/* Postings of `key` in table t (count returned; *out NULL when none). */
+uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **out);
+
+/* Image metadata, decoded (source points into the mapping). */
+typedef struct {
+    const char *source;
+    uint32_t clip, frame, patch_count;
+    unsigned view, mirrored, pose_known;
+    float pose[TM_DB_POSE_JOINTS][2];
+} tm_db_image_t;
+
+uint32_t tm_db_image_count(const tm_db_t *db);
+int tm_db_image_get(const tm_db_t *db, uint32_t i, tm_db_image_t *out); /* 0 ok */
+/* Decodes image i's stored edge image (darkness 0 = paper .. 255 = ink,
+ * 16 levels) into out[TM_EDGE_PIXELS]; 0 ok, -1 for a bad index. */
+int tm_db_image_edges(const tm_db_t *db, uint32_t i, uint8_t *out);
+
+uint32_t tm_db_view_count(const tm_db_t *db);
+float tm_db_view_yaw(const tm_db_t *db, uint32_t v);
+
+uint32_t tm_db_joint_count(const tm_db_t *db);   /* 0 or TM_DB_POSE_JOINTS */
+const char *tm_db_joint_name(const tm_db_t *db, uint32_t j);
+int tm_db_joint_parent(const tm_db_t *db, uint32_t j);  /* −1 root */
+
+/* A motion clip, pointing into the mapping. */
+typedef struct {
+    const char *name, *label;
+    float fps;
+    uint32_t frame_count, view_count, joint_count, root_dim;
+    const float *joints;   /* [frame][view][joint][2] */
+    const float *bones;    /* [joint]                 */
+    const float *root;     /* [frame][root_dim]       */
+    const float *view_yaw; /* [view]                  */
+} tm_db_clip_t;
+
+uint32_t tm_db_clip_count(const tm_db_t *db);
+int tm_db_clip_get(const tm_db_t *db, uint32_t c, tm_db_clip_t *out);  /* 0 ok */
+
+/* ---- writer ---------------------------------------------------------------- */
+
+typedef struct tm_db_writer tm_db_writer_t;
+
+/* One image to add.  pose is read only when pose_known. */
+typedef struct {
+    const char *source;           /* e.g. "tracemove-edges/ml-00_2-001.png" */
+    uint32_t clip;                /* TM_DB_NO_CLIP when not from a clip     */
+    uint32_t frame;
+    unsigned view, mirrored, pose_known;
+    float pose[TM_DB_POSE_JOINTS][2];
+} tm_db_image_in_t;
+
+/* One described database patch: grid position and its 20 sketches. */
+typedef struct {
+    uint8_t px, py;
+    uint32_t sketch[TM_MINHASH_N];
+} tm_db_patch_t;
+
+/* Input of tm_db_writer_add_clip (motion.h's tm_clip2d_t maps onto it). */
+typedef tm_db_clip_t tm_db_clip_in_t;
+
+typedef struct {
+    uint32_t fps;                 /* project frame rate (TM_DEFAULT_FPS)    */
+} tm_db_writer_params_t;
+
+tm_db_err_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
+                              const tm_db_writer_params_t *params);
+const char *tm_db_writer_message(const tm_db_writer_t *w);
+
+/* The projection views (yaw in degrees); call at most once. */
+tm_db_err_t tm_db_writer_set_views(tm_db_writer_t *w, const float *yaw, uint32_t n);
+/* The canonical skeleton: n must be TM_DB_POSE_JOINTS; parents[j] < j or −1. */
+tm_db_err_t tm_db_writer_set_skeleton(tm_db_writer_t *w, const char *const *names,
+                                      const int *parents, uint32_t n);
+tm_db_err_t tm_db_writer_add_clip(tm_db_writer_t *w, const tm_db_clip_in_t *clip,
+                                  uint32_t *out_index);
+/* darkness: 300×300, 0 = paper .. 255 = ink (stored with 16 levels).
+ * Patches whose sketches are TM_MINHASH_EMPTY are skipped. */
+tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *img,
+                                   const uint8_t *darkness,
+                                   const tm_db_patch_t *patches, uint32_t patch_count,
+                                   uint32_t *out_id);
+/* Lays the file out, writes it and frees w (also on failure; the message is
+ * copied to msg when msg is not NULL). */
+tm_db_err_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len);
+/* Frees w and removes the partial output. */
+void tm_db_writer_abort(tm_db_writer_t *w);
+
+/* The database side of the descriptor (design §4.1): every 60×60 patch on
+ * the 30 px grid of an edge map that is not blank (< 3 %) and whose
+ * descriptor has a set bit, with its 20 sketches.  Returns the number of
+ * patches written to out.  The query side calls the same
+ * tm_bice_describe_patch + tm_minhash_sketch on its 15 px grid. */
+uint32_t tm_db_describe_image(const tm_edgemap_t *em, tm_bice_work_t *bwork,
+                              const tm_minhash_t *mh,
+                              tm_db_patch_t out[TM_BICE_DB_GRID * TM_BICE_DB_GRID]);
+
+/* RLE4 codec of edge images (FORMAT.md §6), exposed for tests. */
+size_t tm_db_rle4_encode(const uint8_t *darkness, uint8_t *out, size_t cap);
+int tm_db_rle4_decode(const uint8_t *in, size_t len, uint8_t *out); /* 0 ok */
+
+/* Name of a section kind ("sketch", "images", …). */
+const char *tm_db_section_name(uint32_t kind);
+
+#endif
