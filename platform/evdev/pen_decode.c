@@ -215,10 +215,12 @@ static int decode_frame(tm_pen_decoder_t *d, uint32_t t, tm_event_t *out, int ma
     uint8_t tool = current_tool(d);
     int prox = d->caps.has_tool ? d->tools != 0 : touching;
 
+    int lifted = 0;
     if (d->down && (!touching || tool != d->down_tool) && n < max) {
         fill(d, &out[n], TM_EV_PEN_UP, d->down_tool, t);
         d->last = out[n++];
         d->down = 0;
+        lifted = 1;
     }
     if (touching && !d->down && n < max) {
         fill(d, &out[n], TM_EV_PEN_DOWN, tool, t);
@@ -228,7 +230,8 @@ static int decode_frame(tm_pen_decoder_t *d, uint32_t t, tm_event_t *out, int ma
     } else if (touching && d->down && d->changed && n < max) {
         fill(d, &out[n], TM_EV_PEN_MOVE, tool, t);
         d->last = out[n++];
-    } else if (!touching && prox && d->changed && n < max) {
+    } else if (!touching && !lifted && prox && d->changed && n < max) {
+        /* (the PEN_UP already says where the pen is) */
         fill(d, &out[n], TM_EV_HOVER, tool, t);
         out[n].pressure = 0.0f;
         d->last = out[n++];
