@@ -1,0 +1,269 @@
+/* test_replay_session.c — end to end through the real libevdev read path
+ * (design §7, §9): evemu recordings of a pen session are written, played
+ * into a fake evdev device frame by frame, read by platform/evdev with
+ * libevdev, handed to the core, rendered and presented by the headless
+ * backend.  Asserts on the document and on pixels (a golden image), and
+ * counts heap allocations over a replay of more than 10,000 pen events. */
+#include "tm_test.h"
+
+#include <linux/input.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "alloc_count.h"
+#include "app.h"
+#include "headless/display_headless.h"
+#include "evdev/input_evdev.h"
+#include "evemu_write.h"
+#include "fake_evdev.h"
+#include "golden.h"
+#include "platform.h"
+
+#define W 1280
+#define H 800
+
+static tm_app_t app;
+
+typedef struct {
+    tm_display_t *disp;
+    tm_evdev_t *pens;
+    fake_evdev_t *fake;
+    uint32_t now;
+    long events;
+} rig_t;
+
+static void rig_open(rig_t *r, const char *session)
+{
+    memset(r, 0, sizeof *r);
+    char err[1024];
+    tm_display_config_t dc = { W, H, 0, "test" };
+    assert_int_equal(tm_display_open(&r->disp, &dc, err, sizeof err), 0);
+    tm_app_config_t ac = { W, H, session, NULL, NULL, 0, session != NULL };
+    assert_int_equal(tm_app_init(&app, &ac, err, sizeof err), 0);
+    tm_evdev_config_t ec;
+    memset(&ec, 0, sizeof ec);
+    ec.dir = "/nonexistent-input-dir";  /* only the fake device */
+    tm_pen_map_default(&ec.map, W, H);
+    assert_int_equal(tm_evdev_open(&r->pens, &ec), 0);
+    r->fake = fake_evdev_new_pen();
+    assert_non_null(r->fake);
+    assert_int_equal(tm_evdev_add_fd(r->pens, fake_evdev_fd(r->fake), "fake pen"), 0);
+    r->now = 10000;
+}
+
+static void rig_close(rig_t *r)
+{
+    tm_evdev_close(r->pens);
+    fake_evdev_free(r->fake);
+    tm_display_close(r->disp);
+}
+
+/* One display frame of the real loop. */
+static void rig_frame(rig_t *r)
+{
+    static tm_event_t evs[TM_MAX_EVENTS];
+    static tm_rect_t rects[TM_MAX_DIRTY];
+    int n = tm_evdev_poll(r->pens, r->now, evs, TM_MAX_EVENTS);
+    for (int i = 0; i < n; i++) tm_app_event(&app, &evs[i]);
+    r->events += n;
+    tm_app_tick(&app, r->now);
+    int nr = tm_app_render(&app, rects, TM_MAX_DIRTY);
+    tm_display_present(r->disp, app.fb, app.w, rects, nr);
+    r->now += 16;
+}
+
+static void rig_load(rig_t *r, const char *recording)
+{
+    assert_int_equal(fake_evdev_load_recording(r->fake, recording), 0);
+}
+
+static void rig_play(rig_t *r)
+{
+    uint32_t dur = fake_evdev_play_duration(r->fake);
+    for (uint32_t t = 0; t <= dur + 32; t += 16) {
+        fake_evdev_play(r->fake, t);
+        rig_frame(r);
+    }
+    for (int i = 0; i < 200; i++) rig_frame(r);   /* let autosave happen */
+}
+
+/* ---- writing recordings in screen terms ----------------------------------- */
+static float fx_of(float doc_x) { return (app.to_screen.ox + doc_x * app.to_screen.scale) / W; }
+static float fy_of(float doc_y) { return (app.to_screen.oy + doc_y * app.to_screen.scale) / H; }
+
+/* A stroke along a polyline in document units, pressure from p0 to p1. */
+static void rec_poly(evemu_writer_t *w, const float *xy, int n, float p0, float p1)
+{
+    evemu_writer_hover_f(w, fx_of(xy[0]), fy_of(xy[1]));
+    evemu_writer_down_f(w, fx_of(xy[0]), fy_of(xy[1]), p0);
+    for (int i = 1; i < n; i++) {
+        float ax = xy[2 * i - 2], ay = xy[2 * i - 1], bx = xy[2 * i], by = xy[2 * i + 1];
+        int steps = (int)ceilf(hypotf(bx - ax, by - ay) / 3.0f);
+        for (int k = 1; k <= steps; k++) {
+            float t = (float)k / (float)steps, along = ((float)(i - 1) + t) / (float)(n - 1);
+            evemu_writer_move_f(w, fx_of(ax + (bx - ax) * t), fy_of(ay + (by - ay) * t),
+                                p0 + (p1 - p0) * along);
+        }
+    }
+    evemu_writer_up(w);
+    evemu_writer_leave(w);
+    evemu_writer_wait(w, 40);
+}
+
+static void rec_circle(evemu_writer_t *w, float cx, float cy, float r, float p0, float p1)
+{
+    float xy[2 * 41];
+    for (int i = 0; i <= 40; i++) {
+        xy[2 * i] = cx + r * cosf((float)i * 6.2831853f / 40.0f);
+        xy[2 * i + 1] = cy + r * sinf((float)i * 6.2831853f / 40.0f);
+    }
+    rec_poly(w, xy, 41, p0, p1);
+}
+
+static void rec_tap(evemu_writer_t *w, int button)
+{
+    tm_rect_t b = app.buttons[button].r;
+    float fx = ((float)b.x + (float)b.w / 2) / W, fy = ((float)b.y + (float)b.h / 2) / H;
+    evemu_writer_hover_f(w, fx, fy);
+    evemu_writer_down_f(w, fx, fy, 0.6f);
+    evemu_writer_up(w);
+    evemu_writer_leave(w);
+    evemu_writer_wait(w, 60);
+}
+
+static void rec_erase(evemu_writer_t *w, const float *xy, int n)
+{
+    evemu_writer_tool(w, BTN_TOOL_RUBBER);
+    rec_poly(w, xy, n, 0.7f, 0.7f);
+    evemu_writer_tool(w, BTN_TOOL_PEN);
+}
+
+/* A stick figure walking: frame 1 drawn, frames 2 and 3 copied and edited
+ * with the eraser end of the pen. */
+static void write_walk(const char *path)
+{
+    evemu_writer_t *w = evemu_writer_open(path, evemu_desc_pen());
+    assert_non_null(w);
+    evemu_writer_set_frame_ms(w, 5);
+    float ground[] = { 60, 520, 540, 520 };
+    float body[] = { 300, 190, 300, 340 };
+    float arm_l[] = { 300, 220, 250, 290 }, arm_r[] = { 300, 220, 350, 290 };
+    float leg_l[] = { 300, 340, 260, 450 }, leg_r[] = { 300, 340, 340, 450 };
+    rec_circle(w, 300, 150, 40, 0.2f, 0.9f);       /* head: pressure rises */
+    rec_poly(w, body, 2, 1.0f, 0.4f);
+    rec_poly(w, arm_l, 2, 0.5f, 0.5f);
+    rec_poly(w, arm_r, 2, 0.5f, 0.5f);
+    rec_poly(w, leg_l, 2, 0.8f, 0.3f);
+    rec_poly(w, leg_r, 2, 0.8f, 0.3f);
+    rec_poly(w, ground, 2, 0.3f, 0.3f);
+    /* frame 2: the right arm swings forward, the ground is cut in two */
+    rec_tap(w, TM_BTN_DUP);
+    float wipe_arm[] = { 318, 245, 335, 270, 352, 293 };  /* clear of the body */
+    rec_erase(w, wipe_arm, 3);
+    float arm_r2[] = { 300, 220, 370, 250 };
+    rec_poly(w, arm_r2, 2, 0.5f, 0.9f);
+    float wipe_ground[] = { 150, 515, 150, 525 };
+    rec_erase(w, wipe_ground, 2);
+    /* frame 3: the left leg steps forward */
+    rec_tap(w, TM_BTN_DUP);
+    float wipe_leg[] = { 292, 362, 278, 400, 262, 448 };
+    rec_erase(w, wipe_leg, 3);
+    float leg_l2[] = { 300, 340, 230, 430 };
+    rec_poly(w, leg_l2, 2, 0.9f, 0.2f);
+    assert_int_equal(evemu_writer_close(w), 0);
+}
+
+static void test_three_frame_session(void **st)
+{
+    (void)st;
+    rig_t r;
+    const char *dir = tm_test_tmpdir("replay");
+    char rec[600], session[600];
+    snprintf(rec, sizeof rec, "%s/walk.evemu", dir);
+    snprintf(session, sizeof session, "%s/session.tmsn", dir);
+    rig_open(&r, session);
+    write_walk(rec);
+    rig_load(&r, rec);
+    rig_play(&r);
+    for (uint32_t f = 0; f < tm_doc_frame_count(&app.doc); f++)
+        print_message("frame %u: %u strokes\n", f + 1, tm_doc_frame_at(&app.doc, f)->n);
+    if (getenv("REPLAY_DUMP")) golden_write_png(getenv("REPLAY_DUMP"), app.fb, W, H, W);
+
+    tm_doc_t *d = &app.doc;
+    assert_int_equal(tm_doc_frame_count(d), 3);
+    assert_int_equal(tm_doc_frame_at(d, 0)->n, 7);
+    /* frame 2: the arm's hand end erased (a stub stays at the shoulder), a
+     * new arm, the ground cut in two; frame 3: the leg likewise */
+    assert_int_equal(tm_doc_frame_at(d, 1)->n, 9);
+    assert_int_equal(tm_doc_frame_at(d, 2)->n, 10);
+    /* pressure came through libevdev: the head's samples rise from light to firm */
+    const tm_stroke_t *head = tm_doc_stroke(d, tm_doc_frame_at(d, 0)->strokes[0]);
+    const tm_sample_t *p = tm_doc_stroke_samples(d, head);
+    assert_true(p[1].p < 0.35f);
+    assert_true(p[head->n_samples - 2].p > 0.8f);
+    /* frame 1 keeps the first pose: undo history and duplicates are separate */
+    const tm_stroke_t *arm1 = tm_doc_stroke(d, tm_doc_frame_at(d, 0)->strokes[3]);
+    assert_float_equal(tm_doc_stroke_samples(d, arm1)[arm1->n_samples - 1].x, 350, 2.0);
+    char why[256];
+    assert_int_equal(tm_doc_check(d, why, sizeof why), 0);
+    /* the autosave wrote it */
+    assert_int_equal(app.saved_changes, d->changes);
+
+    int w, h;
+    const uint32_t *px = tm_headless_pixels(r.disp, &w, &h);
+    golden_diff_t diff;
+    if (golden_check("replay-walk-3frames", px, w, h, w, 24, 40, &diff, why, sizeof why) != 0)
+        fail_msg("%s", why);
+    rig_close(&r);
+}
+
+static void test_ten_thousand_events_no_allocation(void **st)
+{
+    (void)st;
+    if (!alloc_count_available()) skip();
+    rig_t r;
+    const char *dir = tm_test_tmpdir("alloc");
+    char rec[600], session[600];
+    snprintf(rec, sizeof rec, "%s/scribble.evemu", dir);
+    snprintf(session, sizeof session, "%s/session.tmsn", dir);
+    rig_open(&r, session);
+    /* scribbles, frame changes, erasing: > 10,000 pen events */
+    evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    for (int s = 0; s < 60; s++) {
+        float xy[2 * 30];
+        for (int i = 0; i < 30; i++) {
+            xy[2 * i] = 60 + (float)((s * 37 + i * 17) % 480);
+            xy[2 * i + 1] = 60 + (float)((s * 53 + i * 29) % 480);
+        }
+        if (s % 7 == 6) rec_erase(w, xy, 8);
+        else rec_poly(w, xy, 30, 0.2f + 0.01f * (float)(s % 50), 0.9f);
+        if (s % 15 == 14) rec_tap(w, TM_BTN_DUP);
+        if (s % 20 == 19) rec_tap(w, TM_BTN_UNDO);
+    }
+    long lines = evemu_writer_count(w);
+    assert_int_equal(evemu_writer_close(w), 0);
+    assert_true(lines > 10000);
+
+    rig_load(&r, rec);
+    alloc_count_arm();
+    rig_play(&r);
+    alloc_count_disarm();
+    assert_true(r.events > 3000);          /* pen events after decoding (SYN frames) */
+    long allocs = alloc_count_get();
+    if (allocs) fail_msg("%ld heap allocations (%zu bytes) after start-up", allocs, alloc_count_bytes());
+    assert_true(tm_doc_frame_count(&app.doc) >= 4);
+    assert_int_equal(app.saved_changes, app.doc.changes);   /* autosave ran, without malloc */
+    rig_close(&r);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_three_frame_session),
+        cmocka_unit_test(test_ten_thousand_events_no_allocation),
+    };
+    return cmocka_run_group_tests_name("replay_session", tests, NULL, NULL);
+}
