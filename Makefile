@@ -121,8 +121,12 @@ $(BUILD)/tests/%: tests/e2e/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INP
 
 # Each test program runs from the repository root; tests/run-tests prints
 # every program's cmocka report and a closing "N passed, N failed" line.
-test: $(UNIT_TESTS) $(E2E_TESTS) $(FUZZ_REPLAYS)
-	@BUILD=$(BUILD) sh tests/run-tests $(UNIT_TESTS) $(E2E_TESTS)
+# Fuzz targets also run, as plain replays over their seed corpus
+# (tests/fuzz/corpus/<name>/), one test case each.
+FUZZ_CASES = $(foreach f,$(FUZZERS),fuzz:$(f):tests/fuzz/corpus/$(patsubst fuzz_%,%,$(notdir $(f))))
+
+test: $(UNIT_TESTS) $(E2E_TESTS) $(FUZZERS)
+	@BUILD=$(BUILD) sh tests/run-tests $(UNIT_TESTS) $(E2E_TESTS) $(FUZZ_CASES)
 
 # ---- benchmarks --------------------------------------------------------------
 $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB)
@@ -133,11 +137,13 @@ bench: $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; done
 
 # ---- fuzz targets built as plain replay programs over tests/fuzz/corpus ------
-$(BUILD)/fuzz/%: tests/fuzz/%.c tests/fuzz/replay_main.c $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB)
+$(BUILD)/fuzz/%: tests/fuzz/%.c tests/fuzz/replay_main.c $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) | deps-test
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/support -o $@ $< tests/fuzz/replay_main.c $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) $(LDLIBS)
 
 clean:
 	rm -rf $(BUILD)
+
+include db-builder/db.mk
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -5,7 +5,8 @@
  * own after start-up.
  *
  * Usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk]
- *                  [--replay FILE.evemu] [--exit-after MS] [--no-evdev] */
+ *                  [--replay FILE.evemu] [--exit-after MS] [--no-evdev]
+ *                  [--pen-rotation 0|90|180|270] [--pen-area X0,Y0,X1,Y1] */
 #include <errno.h>
 #include <signal.h>
 #include <stdio.h>
@@ -28,7 +29,9 @@ static void usage(void)
 {
     fprintf(stderr,
             "usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk]\n"
-            "                 [--replay FILE.evemu] [--exit-after MS] [--no-evdev]\n");
+            "                 [--replay FILE.evemu] [--exit-after MS] [--no-evdev]\n"
+            "                 [--pen-rotation 0|90|180|270] [--pen-area X0,Y0,X1,Y1]\n"
+            "  --pen-area: the part of the screen the pen covers, as fractions (default 0,0,1,1)\n");
 }
 
 /* $TRACEMOVE_STATE_DIR, $STATE_DIRECTORY (systemd), $XDG_STATE_HOME/tracemove
@@ -60,6 +63,8 @@ int main(int argc, char **argv)
     const char *replay_path = NULL;
     int kiosk = 0, use_evdev = 1;
     long exit_after = -1;
+    int pen_rotation = 0;
+    float pen_area[4] = { 0, 0, 1, 1 };
     session[0] = 0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -71,6 +76,13 @@ int main(int argc, char **argv)
         } else if (!strcmp(a, "--session") && i + 1 < argc) snprintf(session, sizeof session, "%s", argv[++i]);
         else if (!strcmp(a, "--replay") && i + 1 < argc) replay_path = argv[++i];
         else if (!strcmp(a, "--exit-after") && i + 1 < argc) exit_after = atol(argv[++i]);
+        else if (!strcmp(a, "--pen-rotation") && i + 1 < argc) {
+            pen_rotation = atoi(argv[++i]);
+            if (pen_rotation % 90 || pen_rotation < 0 || pen_rotation > 270) { usage(); return 2; }
+        } else if (!strcmp(a, "--pen-area") && i + 1 < argc) {
+            if (sscanf(argv[++i], "%f,%f,%f,%f", &pen_area[0], &pen_area[1], &pen_area[2], &pen_area[3]) != 4 ||
+                pen_area[0] >= pen_area[2] || pen_area[1] >= pen_area[3]) { usage(); return 2; }
+        }
         else if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
         else { fprintf(stderr, "tracemove: unknown option %s\n", a); usage(); return 2; }
     }
@@ -93,6 +105,8 @@ int main(int argc, char **argv)
     memset(&ec, 0, sizeof ec);
     ec.dir = "/dev/input";
     tm_pen_map_default(&ec.map, w, h);
+    ec.map.rotation = pen_rotation;
+    memcpy(ec.map.area, pen_area, sizeof pen_area);
     if (use_evdev && tm_evdev_open(&pens, &ec) != 0) pens = NULL;
     tm_replay_t *rep = NULL;
     if (replay_path && tm_replay_open(&rep, replay_path, &ec.map, err, sizeof err) != 0) {
@@ -114,7 +128,8 @@ int main(int argc, char **argv)
         for (int i = 0; i < n; i++) {
             tm_app_event(&app, &evs[i]);
             if (evs[i].type == TM_EV_RESIZE) {
-                tm_pen_map_default(&ec.map, evs[i].key, evs[i].key2);
+                ec.map.screen_w = evs[i].key;
+                ec.map.screen_h = evs[i].key2;
                 if (pens) tm_evdev_set_map(pens, &ec.map);
                 if (rep) tm_replay_set_map(rep, &ec.map);
             }

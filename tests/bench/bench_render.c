@@ -1,0 +1,219 @@
+/* bench_render.c — figures for the foundation (issue 2, `make bench`):
+ *   - pen event → present latency through the headless path, the real
+ *     libevdev read included (median, p99);
+ *   - a full-screen redraw against a typical dirty-rectangle update, at
+ *     1280×800 and 1920×1080, with a 200-stroke drawing and onion skins;
+ *   - Bézier fitting throughput.
+ * Figures only, never assertions.  `bench_render --only NAME --reps N` runs
+ * one part N times with no timing output, for instruction counting
+ * (tests/bench/arm-count runs it under ../shared/tools/arm-insns). */
+#include <linux/input.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "app.h"
+#include "bezier.h"
+#include "evdev/input_evdev.h"
+#include "fake_evdev.h"
+#include "platform.h"
+
+static tm_app_t app;
+
+static double now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec / 1e3;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double percentile(double *v, int n, double p)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_double);
+    int i = (int)(p * (n - 1) + 0.5);
+    return v[i];
+}
+
+static void app_start(int w, int h)
+{
+    tm_app_config_t cfg = { w, h, NULL, NULL, NULL, 0, 0 };
+    char err[512];
+    tm_app_init(&app, &cfg, err, sizeof err);
+}
+
+static void send(int type, float dx, float dy, float p, uint32_t t)
+{
+    tm_event_t ev;
+    memset(&ev, 0, sizeof ev);
+    ev.type = (uint8_t)type;
+    ev.x = app.to_screen.ox + dx * app.to_screen.scale;
+    ev.y = app.to_screen.oy + dy * app.to_screen.scale;
+    ev.pressure = p;
+    ev.time_ms = t;
+    tm_app_event(&app, &ev);
+}
+
+/* A drawing of n wavy strokes spread over the canvas, on two frames. */
+static void draw_scene(int n)
+{
+    uint32_t t = 1000;
+    tm_rect_t rects[TM_MAX_DIRTY];
+    for (int f = 0; f < 2; f++) {
+        for (int s = 0; s < n / 2; s++) {
+            float x0 = 40 + (float)((s * 97) % 500), y0 = 40 + (float)((s * 61) % 500);
+            send(TM_EV_PEN_DOWN, x0, y0, 0.4f, t);
+            for (int i = 1; i < 40; i++)
+                send(TM_EV_PEN_MOVE, x0 + (float)i * 1.5f, y0 + 8 * sinf((float)i * 0.3f + (float)f), 0.4f + 0.015f * (float)i, t += 4);
+            send(TM_EV_PEN_UP, x0 + 60, y0, 0, t += 4);
+        }
+        tm_app_tick(&app, t);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+        if (f == 0) {
+            tm_event_t key = { .type = TM_EV_KEY, .key = TM_KEY_DUP_FRAME };
+            tm_app_event(&app, &key);
+        }
+    }
+    tm_app_render(&app, rects, TM_MAX_DIRTY);
+}
+
+/* ---- latency ------------------------------------------------------------- */
+static void bench_latency(int reps, int quiet)
+{
+    static double lat[20000];
+    if (reps > 20000) reps = 20000;
+    app_start(1280, 800);
+    draw_scene(200);
+    tm_display_t *disp;
+    char err[256];
+    tm_display_config_t dc = { 1280, 800, 0, "bench" };
+    tm_display_open(&disp, &dc, err, sizeof err);
+    tm_evdev_t *pens;
+    tm_evdev_config_t ec;
+    memset(&ec, 0, sizeof ec);
+    ec.dir = "/nonexistent";
+    tm_pen_map_default(&ec.map, 1280, 800);
+    tm_evdev_open(&pens, &ec);
+    fake_evdev_t *fake = fake_evdev_new_pen();
+    tm_evdev_add_fd(pens, fake_evdev_fd(fake), "bench pen");
+    static tm_event_t evs[TM_MAX_EVENTS];
+    static tm_rect_t rects[TM_MAX_DIRTY];
+    /* device units of the canvas centre */
+    float cx = (float)(app.canvas.x + app.canvas.w / 2) / 1280.0f, cy = (float)(app.canvas.y + app.canvas.h / 2) / 800.0f;
+    fake_evdev_emit(fake, EV_KEY, BTN_TOOL_PEN, 1);
+    fake_evdev_emit(fake, EV_ABS, ABS_X, (int)(cx * 31496));
+    fake_evdev_emit(fake, EV_ABS, ABS_Y, (int)(cy * 19685));
+    fake_evdev_emit(fake, EV_ABS, ABS_PRESSURE, 900);
+    fake_evdev_emit(fake, EV_KEY, BTN_TOUCH, 1);
+    fake_evdev_emit(fake, EV_SYN, SYN_REPORT, 0);
+    uint32_t t = 5000;
+    for (int i = 0; i < reps; i++) {
+        /* a stroke that wanders over the canvas, a new stroke every 400 moves */
+        float a = (float)i * 0.05f;
+        float fx = cx + 0.15f * cosf(a * 0.37f) * sinf(a), fy = cy + 0.2f * sinf(a * 0.23f);
+        double t0 = now_us();
+        fake_evdev_emit(fake, EV_ABS, ABS_X, (int)(fx * 31496));
+        fake_evdev_emit(fake, EV_ABS, ABS_Y, (int)(fy * 19685));
+        fake_evdev_emit(fake, EV_ABS, ABS_PRESSURE, 600 + (i % 800));
+        fake_evdev_emit(fake, EV_SYN, SYN_REPORT, 0);
+        int n = tm_evdev_poll(pens, t, evs, TM_MAX_EVENTS);
+        for (int k = 0; k < n; k++) tm_app_event(&app, &evs[k]);
+        tm_app_tick(&app, t);
+        int nr = tm_app_render(&app, rects, TM_MAX_DIRTY);
+        tm_display_present(disp, app.fb, app.w, rects, nr);
+        lat[i] = now_us() - t0;
+        t += 5;
+        if (i % 400 == 399) {
+            fake_evdev_emit(fake, EV_KEY, BTN_TOUCH, 0);
+            fake_evdev_emit(fake, EV_SYN, SYN_REPORT, 0);
+            fake_evdev_emit(fake, EV_KEY, BTN_TOUCH, 1);
+            fake_evdev_emit(fake, EV_SYN, SYN_REPORT, 0);
+        }
+    }
+    if (!quiet)
+        printf("pen move -> present (libevdev, 1280x800, 200 strokes): median %.1f us, p99 %.1f us (%d moves)\n",
+               percentile(lat, reps, 0.5), percentile(lat, reps, 0.99), reps);
+    tm_evdev_close(pens);
+    fake_evdev_free(fake);
+    tm_display_close(disp);
+}
+
+/* ---- redraws ------------------------------------------------------------- */
+static void bench_redraw(int w, int h, int reps, int quiet)
+{
+    static double full[200], part[2000];
+    tm_rect_t rects[TM_MAX_DIRTY];
+    app_start(w, h);
+    draw_scene(200);
+    if (reps > 200) reps = 200;
+    for (int i = 0; i < reps; i++) {
+        double t0 = now_us();
+        tm_app_invalidate(&app);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+        full[i] = now_us() - t0;
+    }
+    /* a typical update: one pen move of a stroke in progress */
+    send(TM_EV_PEN_DOWN, 300, 300, 0.5f, 90000);
+    tm_app_render(&app, rects, TM_MAX_DIRTY);
+    int np = reps * 10;
+    for (int i = 0; i < np; i++) {
+        float a = (float)i * 0.08f;
+        double t0 = now_us();
+        send(TM_EV_PEN_MOVE, 300 + 120 * sinf(a * 0.5f), 300 + 120 * sinf(a * 0.31f), 0.6f, 90000 + (uint32_t)i * 5);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+        part[i] = now_us() - t0;
+    }
+    send(TM_EV_PEN_UP, 300, 300, 0, 99999999);
+    if (!quiet)
+        printf("redraw %dx%d: full screen median %.0f us; pen-move dirty update median %.1f us (%.0fx less)\n",
+               w, h, percentile(full, reps, 0.5), percentile(part, np, 0.5),
+               percentile(full, reps, 0.5) / percentile(part, np, 0.5));
+}
+
+/* ---- Bézier fitting -------------------------------------------------------- */
+static void bench_bezier(int reps, int quiet)
+{
+    static tm_sample_t pts[400];
+    static tm_vec2_t out[1300];
+    static float u[400];
+    srand(3);
+    float x = 300, y = 300, a = 0;
+    for (int i = 0; i < 400; i++) {
+        a += ((float)rand() / (float)RAND_MAX - 0.5f) * 0.4f;
+        x += cosf(a) * 1.5f;
+        y += sinf(a) * 1.5f;
+        pts[i] = (tm_sample_t){ x, y, 1, (uint32_t)i };
+    }
+    double t0 = now_us();
+    int segs = 0;
+    for (int r = 0; r < reps; r++) segs += (tm_bezier_fit(pts, 400, TM_BEZIER_TOLERANCE, out, 1300, u) - 1) / 3;
+    double dt = now_us() - t0;
+    if (!quiet)
+        printf("bezier fit: %.2f M samples/s (400-sample strokes, tolerance %.2f, %.1f segments each)\n",
+               400.0 * reps / dt, (double)TM_BEZIER_TOLERANCE, (double)segs / reps);
+}
+
+int main(int argc, char **argv)
+{
+    const char *only = NULL;
+    int reps = 0;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        if (!strcmp(argv[i], "--only")) only = argv[i + 1];
+        else if (!strcmp(argv[i], "--reps")) reps = atoi(argv[i + 1]);
+    }
+    int quiet = only != NULL;
+    if (!only || !strcmp(only, "latency")) bench_latency(reps ? reps : 5000, quiet);
+    if (!only || !strcmp(only, "redraw")) {
+        bench_redraw(1280, 800, reps ? reps : 30, quiet);
+        if (!only) bench_redraw(1920, 1080, 30, quiet);
+    }
+    if (!only || !strcmp(only, "bezier")) bench_bezier(reps ? reps : 2000, quiet);
+    return 0;
+}
