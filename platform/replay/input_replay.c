@@ -316,7 +316,9 @@ int tm_replay_open_stream(tm_replay_t **out, FILE *fp, const char *name,
         fail(err, errlen, "%s: not enough memory to load the recording.", name);
         goto out;
     }
-    if (evemu_read(dev, mf) <= 0) {
+    /* evemu_read leaks its line buffer on a file without any line of two
+     * characters; a description always has its "N:" line */
+    if (!strstr(buf, "N:") || evemu_read(dev, mf) <= 0) {
         fail(err, errlen, "%s: does not start with a valid evemu device description "
              "(N:, I:, P:, B: and A: lines, as evemu-record writes).", name);
         goto out;
