@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "alloc_count.h"
 #include "app.h"
@@ -34,7 +35,13 @@ typedef struct {
     long events;
 } rig_t;
 
-static void rig_open(rig_t *r, const char *session)
+static void rig_open_dir(rig_t *r, const char *session, const char *input_dir);
+
+static void rig_open(rig_t *r, const char *session) { rig_open_dir(r, session, NULL); }
+
+/* With input_dir, the fake pen is a node in that folder and the backend
+ * finds it (and finds it again after a replug) by itself. */
+static void rig_open_dir(rig_t *r, const char *session, const char *input_dir)
 {
     memset(r, 0, sizeof *r);
     char err[1024];
@@ -44,12 +51,18 @@ static void rig_open(rig_t *r, const char *session)
     assert_int_equal(tm_app_init(&app, &ac, err, sizeof err), 0);
     tm_evdev_config_t ec;
     memset(&ec, 0, sizeof ec);
-    ec.dir = "/nonexistent-input-dir";  /* only the fake device */
+    ec.dir = input_dir ? input_dir : "/nonexistent-input-dir";
     tm_pen_map_default(&ec.map, W, H);
-    assert_int_equal(tm_evdev_open(&r->pens, &ec), 0);
     r->fake = fake_evdev_new_pen();
     assert_non_null(r->fake);
-    assert_int_equal(tm_evdev_add_fd(r->pens, fake_evdev_fd(r->fake), "fake pen"), 0);
+    if (input_dir) {
+        char node[700];
+        snprintf(node, sizeof node, "%s/event0", input_dir);
+        assert_int_equal(fake_evdev_create_node(r->fake, node), 0);
+    }
+    assert_int_equal(tm_evdev_open(&r->pens, &ec), 0);
+    if (!input_dir) assert_int_equal(tm_evdev_add_fd(r->pens, fake_evdev_fd(r->fake), "fake pen"), 0);
+    assert_int_equal(tm_evdev_count(r->pens), 1);
     r->now = 10000;
 }
 
@@ -259,11 +272,63 @@ static void test_ten_thousand_events_no_allocation(void **st)
     rig_close(&r);
 }
 
+/* The pen is unplugged halfway through a stroke: the stroke ends cleanly
+ * where the pen was, the station says so and keeps running; plugged back
+ * in, the pen draws again. */
+static void test_pen_unplugged_mid_stroke(void **st)
+{
+    (void)st;
+    rig_t r;
+    const char *dir = tm_test_tmpdir("unplug");
+    char rec[600], rec2[600], node[700];
+    snprintf(rec, sizeof rec, "%s/unplug.evemu", dir);
+    snprintf(rec2, sizeof rec2, "%s/again.evemu", dir);
+    snprintf(node, sizeof node, "%s/event0", dir);
+    rig_open_dir(&r, NULL, dir);
+    evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    evemu_writer_hover_f(w, fx_of(100), fy_of(300));
+    evemu_writer_down_f(w, fx_of(100), fy_of(300), 0.7f);
+    for (int i = 1; i <= 50; i++) evemu_writer_move_f(w, fx_of(100 + 4.0f * (float)i), fy_of(300), 0.7f);
+    evemu_writer_vanish(w);
+    assert_int_equal(evemu_writer_close(w), 0);
+    rig_load(&r, rec);
+    rig_play(&r);
+    assert_true(fake_evdev_vanished(r.fake));
+    assert_false(app.doc.drawing);
+    assert_int_equal(tm_doc_frame_at(&app.doc, 0)->n, 1);
+    const tm_stroke_t *s = tm_doc_stroke(&app.doc, tm_doc_frame_at(&app.doc, 0)->strokes[0]);
+    /* events still queued when the device went are lost, as with a real
+     * unplug; the stroke ends at the last position that was read */
+    float end_x = tm_doc_stroke_samples(&app.doc, s)[s->n_samples - 1].x;
+    assert_true(end_x > 250 && end_x <= 300.5f);
+    assert_true(s->n_curve >= 4);
+    assert_non_null(strstr(app.message, "disconnected"));
+    assert_int_equal(tm_evdev_count(r.pens), 0);
+
+    unlink(node);
+    assert_int_equal(fake_evdev_replug(r.fake, node), 0);
+    for (int i = 0; i < 10; i++) rig_frame(&r);
+    assert_int_equal(tm_evdev_count(r.pens), 1);
+    w = evemu_writer_open(rec2, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    float line[] = { 100, 400, 300, 420 };
+    rec_poly(w, line, 2, 0.5f, 0.5f);
+    assert_int_equal(evemu_writer_close(w), 0);
+    rig_load(&r, rec2);
+    rig_play(&r);
+    assert_int_equal(tm_doc_frame_at(&app.doc, 0)->n, 2);
+    char why[256];
+    assert_int_equal(tm_doc_check(&app.doc, why, sizeof why), 0);
+    rig_close(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_three_frame_session),
         cmocka_unit_test(test_ten_thousand_events_no_allocation),
+        cmocka_unit_test(test_pen_unplugged_mid_stroke),
     };
     return cmocka_run_group_tests_name("replay_session", tests, NULL, NULL);
 }
