@@ -120,8 +120,14 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
         int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
         for (int x = r.x0; x < r.x1; x++) {
             float s = 0.0f;
-            for (int j = -TM_EDGE_AVG_RADIUS; j <= TM_EDGE_AVG_RADIUS; j++)
-                s += kern[j] * tmp[clampi(y + j, 0, W - 1) * W + x];
+            if (y - TM_EDGE_AVG_RADIUS >= 0 && y + TM_EDGE_AVG_RADIUS < W) {
+                const float *col = tmp + y * W + x;
+                for (int j = -TM_EDGE_AVG_RADIUS; j <= TM_EDGE_AVG_RADIUS; j++)
+                    s += kern[j] * col[j * W];
+            } else {
+                for (int j = -TM_EDGE_AVG_RADIUS; j <= TM_EDGE_AVG_RADIUS; j++)
+                    s += kern[j] * tmp[clampi(y + j, 0, W - 1) * W + x];
+            }
             float avg = s > TM_EDGE_AVG_FLOOR ? s : TM_EDGE_AVG_FLOOR;
             float m = grad[y * W + x] / avg;
             int i = y * W + x;
