@@ -55,9 +55,6 @@ static const float k1331[4] = { 1.0f, 3.0f, 3.0f, 1.0f };
  * weight 1/3 that the top-20 % rule still sets on sparse patches), so a
  * vertical and a 45° edge shared 2/3 of their bits.  TM_BICE_ORIENT_BLUR=1
  * restores the blur ([1 3 3 1]); the default 0 is a plain block sum. */
-#ifndef TM_BICE_ORIENT_BLUR
-#define TM_BICE_ORIENT_BLUR 0
-#endif
 #if TM_BICE_ORIENT_BLUR
 static const float k_orient[4] = { 1.0f, 3.0f, 3.0f, 1.0f };
 #else

@@ -39,6 +39,12 @@
 #define TM_BICE_WORDS   ((TM_BICE_BITS + 63) / 64)                          /* 7 */
 #define TM_BICE_SET_BITS (TM_BICE_BITS / 5)         /* top 20 %: 86 bits */
 
+/* 1: blur orientation too ([1 3 3 1]); 0 (default): block sum only.
+ * Recorded in the database header ("descriptor variant"). */
+#ifndef TM_BICE_ORIENT_BLUR
+#define TM_BICE_ORIENT_BLUR 0
+#endif
+
 /* fine histogram before blur + coarsening */
 #define TM_BICE_FINE_ACROSS (2 * TM_BICE_ACROSS)
 #define TM_BICE_FINE_ALONG  (2 * TM_BICE_ALONG)
