@@ -1,0 +1,328 @@
+/* moving_hint.c — scale factors (paper eq. 1), matching (eq. 2) and the next
+ * skeleton (Algorithm 1) of the moving pose hint.  See moving_hint.h.
+ * No allocation, no state; libm only. */
+#include "moving_hint.h"
+
+#include <float.h>
+#include <math.h>
+#include <stddef.h>
+
+static const char *const status_text[] = {
+#define TM_X(id, text) text,
+    TM_MH_STATUS_LIST(TM_X)
+#undef TM_X
+};
+
+const char *tm_mh_status_text(tm_mh_status_t status)
+{
+    if ((unsigned)status >= sizeof status_text / sizeof status_text[0])
+        return "unknown status";
+    return status_text[status];
+}
+
+int tm_sketch_skeleton_complete(const tm_sketch_skeleton_t *s)
+{
+    if (!s) return 0;
+    for (int j = 0; j < TM_JOINT_COUNT; j++)
+        if (!s->placed[j]) return 0;
+    return 1;
+}
+
+float tm_sketch_skeleton_height(const tm_sketch_skeleton_t *s)
+{
+    return s ? tm_skeleton_height(&s->joints[0][0], 2) : 0.0f;
+}
+
+void tm_motion_ref_from_clip2d(const tm_clip2d_t *clip, tm_motion_ref_t *ref)
+{
+    ref->name = clip->name;
+    ref->label = clip->label;
+    ref->fps = clip->fps;
+    ref->n_frames = clip->n_frames;
+    ref->n_views = clip->n_views;
+    ref->mirrored = clip->mirrored;
+    ref->height = clip->height;
+    ref->yaw_deg = clip->yaw_deg;
+    ref->joints = clip->joints;
+    ref->root = clip->root;
+}
+
+/* ---- eq. 1 ------------------------------------------------------------------ */
+static float bone_length(const float *pose, int i)
+{
+    int c = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
+    float dx = pose[2 * c] - pose[2 * p], dy = pose[2 * c + 1] - pose[2 * p + 1];
+    return sqrtf(dx * dx + dy * dy);
+}
+
+tm_mh_status_t tm_moving_hint_bone_scale(const float *sketch, float sketch_h,
+                                         const float *mocap, float mocap_h,
+                                         float scale[TM_BONE_COUNT],
+                                         float inv_scale[TM_BONE_COUNT])
+{
+    if (!sketch || !mocap || !scale || !inv_scale) return TM_MH_ERR_ARGUMENT;
+    if (!(sketch_h > 0) || !(mocap_h > 0) || !isfinite(sketch_h) ||
+        !isfinite(mocap_h))
+        return TM_MH_ERR_DEGENERATE;
+    float eps_s = TM_MH_MIN_BONE_FRAC * sketch_h;
+    float eps_m = TM_MH_MIN_BONE_FRAC * mocap_h;
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        float ls = bone_length(sketch, i), lm = bone_length(mocap, i);
+        if (ls < eps_s || lm < eps_m) {
+            /* A bone without a reliable length on one side: its ratio would
+             * be 0 or blow up, so it takes the ratio of the whole bodies. */
+            scale[i] = mocap_h / sketch_h;
+        } else {
+            scale[i] = lm / ls;
+        }
+        inv_scale[i] = 1.0f / scale[i];
+    }
+    return TM_MH_OK;
+}
+
+/* ---- eq. 2 ------------------------------------------------------------------ */
+/* Bones in the order the matcher sums them: legs first, because over a
+ * motion they move the most, so a wrong frame's partial sum passes the best
+ * sum soonest; then trunk and arms.  Every bone comes after its parent's
+ * bone, as chaining from the root needs. */
+static const uint8_t match_order[TM_BONE_COUNT] = {
+    9, 10, 11, 12, 13, 14, 0, 1, 2, 3, 4, 5, 6, 7, 8,
+};
+
+/* The sketch as the matcher needs it: per bone the unit direction u_i, so
+ * that S_i · b_i = L_i^mocap · u_i (eq. 1 with this frame's length). */
+typedef struct {
+    float ux[TM_BONE_COUNT], uy[TM_BONE_COUNT];
+    uint8_t child[TM_BONE_COUNT], parent[TM_BONE_COUNT];
+} match_sketch_t;
+
+/* Eq. 2 for one mocap pose q (root-centred), stopping as soon as the sum
+ * reaches limit (the result is then only known to be >= limit). */
+static float match_cost(const match_sketch_t *ms, const float *q, float limit)
+{
+    float P[TM_JOINT_COUNT * 2];
+    P[0] = q[0];
+    P[1] = q[1];
+    float sum = 0.0f;
+    for (int k = 0; k < TM_BONE_COUNT; k++) {
+        int c = ms->child[k], p = ms->parent[k];
+        float mx = q[2 * c] - q[2 * p], my = q[2 * c + 1] - q[2 * p + 1];
+        float len = sqrtf(mx * mx + my * my);
+        float px = P[2 * p] + len * ms->ux[k];
+        float py = P[2 * p + 1] + len * ms->uy[k];
+        P[2 * c] = px;
+        P[2 * c + 1] = py;
+        float dx = px - q[2 * c], dy = py - q[2 * c + 1];
+        sum += sqrtf(dx * dx + dy * dy);
+        if (sum >= limit) return sum;
+    }
+    return sum;
+}
+
+static int label_matches(const tm_motion_ref_t *c, const char *label)
+{
+    if (!label) return 1;
+    const char *a = c->label ? c->label : "";
+    for (; *a && *label; a++, label++)
+        if (*a != *label) return 0;
+    return *a == *label;
+}
+
+static int clip_usable(const tm_motion_ref_t *c)
+{
+    return c->joints && c->n_frames > 0 && c->n_views > 0 &&
+           c->n_views <= TM_MOTION_MAX_VIEWS;
+}
+
+static tm_mh_view_class_t view_class_of(float yaw)
+{
+    float a = fmodf(yaw, 360.0f);
+    if (a < 0) a += 360.0f;
+    if (a > 180.0f) a = 360.0f - a;
+    if (a < 22.5f) return TM_MH_VIEW_FRONT;
+    if (a < 67.5f) return TM_MH_VIEW_THREE_QUARTER;
+    if (a < 112.5f) return TM_MH_VIEW_SIDE;
+    if (a < 157.5f) return TM_MH_VIEW_BACK_THREE_QUARTER;
+    return TM_MH_VIEW_BACK;
+}
+
+const char *tm_moving_hint_view_name(tm_mh_view_class_t view_class)
+{
+    switch (view_class) {
+    case TM_MH_VIEW_FRONT: return "front";
+    case TM_MH_VIEW_THREE_QUARTER: return "three-quarter";
+    case TM_MH_VIEW_SIDE: return "side";
+    case TM_MH_VIEW_BACK_THREE_QUARTER: return "three-quarter back";
+    case TM_MH_VIEW_BACK: return "back";
+    }
+    return "?";
+}
+
+/* Frames of a clip worth matching: all but the last, which has no next. */
+static int match_frames(const tm_motion_ref_t *c)
+{
+    return c->n_frames > 1 ? c->n_frames - 1 : c->n_frames;
+}
+
+tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
+                                    const char *label,
+                                    const tm_sketch_skeleton_t *sketch,
+                                    tm_moving_match_t *out)
+{
+    if (!set || !sketch || !out || set->n_clips < 0 ||
+        set->n_clips > TM_MH_MAX_CLIPS || (set->n_clips && !set->clips))
+        return TM_MH_ERR_ARGUMENT;
+    if (!tm_sketch_skeleton_complete(sketch)) return TM_MH_ERR_INCOMPLETE;
+    const float *s = &sketch->joints[0][0];
+    float hs = tm_skeleton_height(s, 2);
+    if (!(hs > 0)) return TM_MH_ERR_DEGENERATE;
+
+    match_sketch_t ms;
+    for (int k = 0; k < TM_BONE_COUNT; k++) {
+        int i = match_order[k];
+        int c = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
+        float bx = s[2 * c] - s[2 * p], by = s[2 * c + 1] - s[2 * p + 1];
+        float len = sqrtf(bx * bx + by * by);
+        /* S_i · b_i = (L^mocap / L^sketch) · b_i.  Only a bone of no length
+         * at all has no direction; its scaled vector is 0 whatever S_i. */
+        float inv = len > 1e-6f * hs ? 1.0f / len : 0.0f;
+        ms.ux[k] = bx * inv;
+        ms.uy[k] = by * inv;
+        ms.child[k] = (uint8_t)c;
+        ms.parent[k] = (uint8_t)p;
+    }
+
+    float best = FLT_MAX;
+    int best_c = -1, best_f = 0, best_v = 0;
+    long candidates = 0, evaluated = 0;
+    /* Pass 1 looks at every 4th frame only, to find a good bound early;
+     * pass 2 looks at every frame, pruned by that bound.  The result is the
+     * exact minimum either way; the first pass only makes pruning bite. */
+    for (int pass = 0; pass < 2; pass++) {
+        int stride = pass == 0 ? 4 : 1;
+        for (int ci = 0; ci < set->n_clips; ci++) {
+            const tm_motion_ref_t *c = &set->clips[ci];
+            if (!clip_usable(c) || !label_matches(c, label)) continue;
+            int nf = match_frames(c);
+            for (int v = 0; v < c->n_views; v++) {
+                for (int f = 0; f < nf; f += stride) {
+                    if (pass == 1) candidates++;
+                    float cost = match_cost(&ms, tm_motion_ref_joints(c, f, v), best);
+                    if (cost < best) {
+                        if (pass == 1) evaluated++;
+                        best = cost;
+                        best_c = ci;
+                        best_f = f;
+                        best_v = v;
+                    }
+                }
+            }
+        }
+    }
+    if (best_c < 0) return TM_MH_ERR_NO_MOTION;
+
+    const tm_motion_ref_t *c = &set->clips[best_c];
+    const float *q = tm_motion_ref_joints(c, best_f, best_v);
+    float hm = tm_skeleton_height(q, 2);
+    out->clip = best_c;
+    out->frame = best_f;
+    out->view = best_v;
+    out->mirrored = c->mirrored;
+    out->yaw_deg = c->yaw_deg ? c->yaw_deg[best_v] : 0.0f;
+    out->view_class = view_class_of(out->yaw_deg);
+    /* Facing +Z projects to screen x = −sin θ (motion.h). */
+    out->facing_right = sinf(out->yaw_deg * (float)M_PI / 180.0f) < -0.1f;
+    out->cost = best;
+    float h_ref = c->height > 0 ? c->height : hm;
+    out->cost_rel = h_ref > 0 ? best / (TM_JOINT_COUNT * h_ref) : 0.0f;
+    out->candidates = candidates;
+    out->evaluated = evaluated;
+    /* Algorithm 1 needs IS_i of this frame; the 2D heights of the same
+     * frame make the fallback ratio exact for a scaled copy. */
+    if (tm_moving_hint_bone_scale(s, hs, q, hm > 0 ? hm : h_ref, out->scale,
+                                  out->inv_scale) != TM_MH_OK) {
+        for (int i = 0; i < TM_BONE_COUNT; i++)
+            out->scale[i] = out->inv_scale[i] = 1.0f;
+        out->height_ratio = 1.0f;
+    } else {
+        out->height_ratio = hs / (hm > 0 ? hm : h_ref);
+    }
+    return TM_MH_OK;
+}
+
+/* ---- Algorithm 1 ------------------------------------------------------------- */
+int tm_moving_hint_next(const tm_motion_set_t *set, const tm_moving_match_t *m,
+                        int t, const tm_mh_options_t *opt,
+                        const tm_sketch_skeleton_t *cur,
+                        tm_sketch_skeleton_t *out)
+{
+    if (!set || !m || !cur || !out || m->clip < 0 || m->clip >= set->n_clips)
+        return -1;
+    const tm_motion_ref_t *c = &set->clips[m->clip];
+    if (!clip_usable(c) || m->view < 0 || m->view >= c->n_views || t < 0 ||
+        t >= c->n_frames)
+        return -1;
+    int travel = opt ? opt->travel : 0;
+    tm_mh_end_t end = opt ? opt->end : TM_MH_END_STOP;
+
+    int t1 = t + 1;
+    int wrapped = 0;
+    if (t1 >= c->n_frames) {
+        if (end == TM_MH_END_WRAP && c->n_frames > 1) {
+            t1 = 0;
+            wrapped = 1;
+        } else {
+            t1 = t;   /* stop: the change below is zero, the pose holds */
+        }
+    }
+
+    const float *q0 = tm_motion_ref_joints(c, t, m->view);
+    const float *q1 = tm_motion_ref_joints(c, t1, m->view);
+    /* cur and out may alias: read the old pose first. */
+    tm_sketch_skeleton_t old = *cur;
+
+    float rx = 0.0f, ry = 0.0f;
+    if (travel && c->root && t1 != t) {
+        /* The root's displacement, scaled to the sketch by the height
+         * ratio.  After a wrap the clip's jump back to its start is not a
+         * step; the last real step is repeated instead. */
+        int a = wrapped ? c->n_frames - 2 : t, b = wrapped ? c->n_frames - 1 : t1;
+        const float *r0 = c->root + ((long)a * c->n_views + m->view) * 2;
+        const float *r1 = c->root + ((long)b * c->n_views + m->view) * 2;
+        rx = (r1[0] - r0[0]) * m->height_ratio;
+        ry = (r1[1] - r0[1]) * m->height_ratio;
+    }
+    out->joints[0][0] = old.joints[0][0] + rx;
+    out->joints[0][1] = old.joints[0][1] + ry;
+    /* Bones in tm_skeleton_bones order: parents are placed before children
+     * (skeleton.h), so J'_parent is final when bone i is reached. */
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        int ch = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
+        float bx = old.joints[ch][0] - old.joints[p][0];
+        float by = old.joints[ch][1] - old.joints[p][1];
+        float dmx = (q1[2 * ch] - q1[2 * p]) - (q0[2 * ch] - q0[2 * p]);
+        float dmy = (q1[2 * ch + 1] - q1[2 * p + 1]) - (q0[2 * ch + 1] - q0[2 * p + 1]);
+        out->joints[ch][0] = out->joints[p][0] + bx + m->inv_scale[i] * dmx;
+        out->joints[ch][1] = out->joints[p][1] + by + m->inv_scale[i] * dmy;
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) out->placed[j] = old.placed[j];
+    return t1;
+}
+
+int tm_moving_hint_predict(const tm_motion_set_t *set,
+                           const tm_moving_match_t *m,
+                           const tm_sketch_skeleton_t *sketch,
+                           const tm_mh_options_t *opt, int n,
+                           tm_sketch_skeleton_t *out)
+{
+    if (!set || !m || !sketch || !out || n < 0 || n > TM_MH_PREDICT_MAX)
+        return 0;
+    int t = m->frame;
+    const tm_sketch_skeleton_t *cur = sketch;
+    for (int k = 0; k < n; k++) {
+        t = tm_moving_hint_next(set, m, t, opt, cur, &out[k]);
+        if (t < 0) return 0;
+        cur = &out[k];
+    }
+    return n;
+}
