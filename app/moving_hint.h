@@ -145,7 +145,11 @@ typedef struct {
  * clips of their own in the set).  The search is exact: a candidate is
  * dropped as soon as its partial sum (legs first, which move most) reaches
  * the best full sum so far.  The last frame of a clip is skipped when the
- * clip has more than one frame, since it has no next frame. */
+ * clip has more than one frame, since it has no next frame.
+ * Limitation (of eq. 1 itself): scaling every bone to the mocap length
+ * removes the sketch's bone lengths, so frames that differ only in
+ * projected lengths (a walk seen from the front or back: the legs swing
+ * towards the camera) fit equally; the first of equal costs wins. */
 tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
                                     const char *label,
                                     const tm_sketch_skeleton_t *sketch,
