@@ -23,8 +23,21 @@ CONFIG_FLAGS  ?=
 # Debian packages by name: what building, running and testing need.
 DEB_BUILD := gcc make pkg-config libsdl2-dev libevdev-dev libevemu-dev \
              libfreetype-dev fonts-dejavu-core libpng-dev zlib1g-dev libgif-dev
-DEB_TEST  := libcmocka-dev
+DEB_TEST  := libcmocka-dev libexpat1-dev
 DEB_RUN   := xauth
+
+# The board: Debian's cross compiler and multiarch :arm64 -dev packages;
+# the tests run under qemu-aarch64 (binfmt is not mounted: called explicitly).
+ARM_TRIPLET := aarch64-linux-gnu
+DEB_ARM   := gcc-$(ARM_TRIPLET) qemu-user libsdl2-dev:arm64 libevdev-dev:arm64 libevemu-dev:arm64 \
+             libfreetype-dev:arm64 libpng-dev:arm64 zlib1g-dev:arm64 libgif-dev:arm64 libcmocka-dev:arm64 libexpat1-dev:arm64
+ifneq ($(CROSS_COMPILE),)
+  PKG_CONFIG := PKG_CONFIG_LIBDIR=/usr/lib/$(patsubst %-,%,$(CROSS_COMPILE))/pkgconfig:/usr/share/pkgconfig pkg-config
+  RUNNER     ?= qemu-aarch64 -L /
+  DEB_BUILD  := $(DEB_ARM)
+  DEB_TEST   :=
+endif
+RUNNER ?=
 
 PKGS      := sdl2 libevdev evemu freetype2 libpng zlib
 PKG_CFLAGS = $(shell $(PKG_CONFIG) --cflags $(PKGS) 2>/dev/null)
@@ -32,7 +45,7 @@ PKG_LIBS   = $(shell $(PKG_CONFIG) --libs $(PKGS) 2>/dev/null)
 
 CFLAGS  := -std=c11 $(OPT) -Wall -Wextra -Wshadow -Wno-unused-parameter \
            -D_GNU_SOURCE -Iapp -Iplatform $(CONFIG_FLAGS) $(EXTRA_CFLAGS)
-LDLIBS   = $(PKG_LIBS) -lm $(EXTRA_LDLIBS)
+LDLIBS   = $(PKG_LIBS) -lgif -lm $(EXTRA_LDLIBS)
 
 CORE_SRC   := $(wildcard app/*.c)
 CORE_OBJ   := $(CORE_SRC:%.c=$(BUILD)/%.o)
@@ -42,9 +55,12 @@ DISP_SRC   := $(wildcard platform/$(PLATFORM)/*.c)
 DISP_OBJ   := $(DISP_SRC:%.c=$(BUILD)/%.o)
 HEADLESS_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(wildcard platform/headless/*.c))
 MAIN_OBJ   := $(BUILD)/platform/main.o
-SUPPORT_SRC := $(filter-out tests/support/fake_evdev.c,$(wildcard tests/support/*.c))
+# Support code that stands in for evdev devices links only into the
+# emulated-input tests and the benches (it overrides ioctl and read).
+E2E_SUPPORT := tests/support/fake_evdev.c tests/support/e2e_rig.c
+SUPPORT_SRC := $(filter-out $(E2E_SUPPORT),$(wildcard tests/support/*.c))
 SUPPORT_OBJ := $(SUPPORT_SRC:%.c=$(BUILD)/%.o)
-FAKE_OBJ   := $(BUILD)/tests/support/fake_evdev.o
+FAKE_OBJ   := $(E2E_SUPPORT:%.c=$(BUILD)/%.o)
 
 CORE_LIB   := $(BUILD)/libtmcore.a
 INPUT_LIB  := $(BUILD)/libtminput.a
@@ -76,6 +92,9 @@ define check_debs
 endef
 
 $(DEPS_STAMP): Makefile
+	@if [ -n "$(CROSS_COMPILE)" ] && ! dpkg --print-foreign-architectures | grep -qx arm64; then \
+	  if [ "$$(id -u)" = 0 ]; then dpkg --add-architecture arm64 && apt-get update -q >/dev/null; \
+	  else echo "Run: sudo dpkg --add-architecture arm64 && sudo apt-get update"; exit 1; fi; fi
 	$(call check_debs,$(DEB_BUILD))
 	@mkdir -p $(BUILD) && touch $@
 
@@ -109,7 +128,7 @@ run: $(APP)
 	$(APP) $(RUN_ARGS)
 
 # ---- tests -----------------------------------------------------------------
-TEST_LIBS = $(LDLIBS) $(shell $(PKG_CONFIG) --libs cmocka 2>/dev/null)
+TEST_LIBS = $(LDLIBS) $(shell $(PKG_CONFIG) --libs cmocka expat 2>/dev/null)
 
 $(BUILD)/tests/%: tests/unit/%.c $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) | deps-test
 	@mkdir -p $(dir $@)
@@ -126,7 +145,15 @@ $(BUILD)/tests/%: tests/e2e/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INP
 FUZZ_CASES = $(foreach f,$(FUZZERS),fuzz:$(f):tests/fuzz/corpus/$(patsubst fuzz_%,%,$(notdir $(f))))
 
 test: $(UNIT_TESTS) $(E2E_TESTS) $(FUZZERS)
-	@BUILD=$(BUILD) sh tests/run-tests $(UNIT_TESTS) $(E2E_TESTS) $(FUZZ_CASES)
+	@BUILD=$(BUILD) RUNNER="$(RUNNER)" sh tests/run-tests $(UNIT_TESTS) $(E2E_TESTS) $(FUZZ_CASES)
+
+# ---- the board (aarch64) ------------------------------------------------------
+ARM_MAKE = $(MAKE) --no-print-directory CROSS_COMPILE=$(ARM_TRIPLET)- BUILD=$(BUILD)/arm64
+.PHONY: board test-arm
+board:
+	$(ARM_MAKE) $(BUILD)/arm64/tracemove
+test-arm:
+	$(ARM_MAKE) test
 
 # ---- benchmarks --------------------------------------------------------------
 $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB)

@@ -12,6 +12,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <time.h>
 
 /* ---- colours ------------------------------------------------------------ */
 #define COL_BG        0xe9e5ddu
@@ -31,8 +32,9 @@
 static const char *const button_labels[TM_BTN_COUNT] = {
     [TM_BTN_PEN] = "Pen", [TM_BTN_ERASER] = "Eraser", [TM_BTN_UNDO] = "Undo",
     [TM_BTN_REDO] = "Redo", [TM_BTN_ONION] = "Onion skin", [TM_BTN_PLAY] = "\xe2\x96\xb6 Play",
-    [TM_BTN_ADD] = "+ New frame", [TM_BTN_DUP] = "Copy frame", [TM_BTN_DEL] = "Delete frame",
-    [TM_BTN_PREV] = "\xe2\x97\x80 Previous", [TM_BTN_NEXT] = "Next \xe2\x96\xb6",
+    [TM_BTN_SAVE] = "Save",
+    [TM_BTN_ADD] = "+ New", [TM_BTN_DUP] = "Copy", [TM_BTN_DEL] = "Delete",
+    [TM_BTN_PREV] = "\xe2\x97\x80", [TM_BTN_NEXT] = "\xe2\x96\xb6",
 };
 
 static tm_image_t fb_image(tm_app_t *app)
@@ -129,13 +131,23 @@ static void layout(tm_app_t *app)
     app->to_screen = (tm_xform_t){ scale, (float)app->canvas.x, (float)app->canvas.y };
     app->to_cache = (tm_xform_t){ scale, 0, 0 };
 
-    const int left[] = { TM_BTN_PEN, TM_BTN_ERASER, TM_BTN_UNDO, TM_BTN_REDO, TM_BTN_ONION, TM_BTN_PLAY };
-    const int right[] = { TM_BTN_PREV, TM_BTN_NEXT, TM_BTN_ADD, TM_BTN_DUP, TM_BTN_DEL };
+    const int left[] = { TM_BTN_PEN, TM_BTN_ERASER, TM_BTN_UNDO, TM_BTN_REDO, TM_BTN_ONION, TM_BTN_PLAY,
+                         TM_BTN_SAVE };
     int y0 = title_h + m;
     for (unsigned i = 0; i < sizeof left / sizeof left[0]; i++)
         app->buttons[left[i]].r = (tm_rect_t){ m, y0 + (int)i * (bh + gap), col, bh };
-    for (unsigned i = 0; i < sizeof right / sizeof right[0]; i++)
-        app->buttons[right[i]].r = (tm_rect_t){ W - m - col, y0 + (int)i * (bh + gap), col, bh };
+    /* the frame strip: label, frame buttons, thumbnails */
+    int sb = TM_THUMB_SIZE, sy = app->strip.y + (app->strip.h - sb) / 2, x = app->strip.x;
+    app->strip_label = (tm_rect_t){ x, app->strip.y, (int)(130 * u), app->strip.h };
+    x += app->strip_label.w + gap;
+    const int frame_btn[] = { TM_BTN_PREV, TM_BTN_NEXT, TM_BTN_ADD, TM_BTN_DUP, TM_BTN_DEL };
+    const int frame_w[] = { 64, 64, 92, 92, 100 };
+    for (unsigned i = 0; i < 5; i++) {
+        int bw = (int)((float)frame_w[i] * u);
+        app->buttons[frame_btn[i]].r = (tm_rect_t){ x, sy, bw, sb };
+        x += bw + gap;
+    }
+    app->strip_thumbs_x = x + gap;
     for (int i = 0; i < TM_BTN_COUNT; i++) app->buttons[i].label = button_labels[i];
 }
 
@@ -170,6 +182,7 @@ static void buttons_update(tm_app_t *app)
         [TM_BTN_ADD] = { idle && tm_doc_frame_count(d) < TM_MAX_FRAMES, 0 },
         [TM_BTN_DUP] = { idle && tm_doc_frame_count(d) < TM_MAX_FRAMES, 0 },
         [TM_BTN_DEL] = { idle && (tm_doc_frame_count(d) > 1 || tm_doc_frame_at(d, 0)->n > 0), 0 },
+        [TM_BTN_SAVE] = { idle && app->cfg.export_folder && !app->exporting, (uint8_t)app->exporting },
         [TM_BTN_PREV] = { idle && d->cur > 0, 0 },
         [TM_BTN_NEXT] = { idle && d->cur + 1 < tm_doc_frame_count(d), 0 },
     };
@@ -230,14 +243,14 @@ static void canvas_update(tm_app_t *app)
 static int strip_slots(const tm_app_t *app)
 {
     int cell = TM_THUMB_SIZE + (int)(10 * app->ui);
-    int n = (app->strip.w - (int)(150 * app->ui)) / cell;
+    int n = (app->strip.x + app->strip.w - app->strip_thumbs_x) / cell;
     return n < 1 ? 1 : n;
 }
 
 static tm_rect_t strip_cell(const tm_app_t *app, int slot)
 {
     int cell = TM_THUMB_SIZE + (int)(10 * app->ui);
-    int x0 = app->strip.x + (int)(150 * app->ui);
+    int x0 = app->strip_thumbs_x;
     return (tm_rect_t){ x0 + slot * cell, app->strip.y + (app->strip.h - TM_THUMB_SIZE) / 2,
                         TM_THUMB_SIZE, TM_THUMB_SIZE };
 }
@@ -294,8 +307,7 @@ static void strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
     if (tm_rect_empty(r)) return;
     char label[64];
     snprintf(label, sizeof label, "Frame %u of %u", app->doc.cur + 1, tm_doc_frame_count(&app->doc));
-    tm_rect_t lab = { app->strip.x, app->strip.y, (int)(140 * app->ui), app->strip.h };
-    tm_text_draw_centred(&app->text, TM_FONT_LABEL, label, lab, COL_TEXT, img->px, img->stride, clip);
+    tm_text_draw_centred(&app->text, TM_FONT_SMALL, label, app->strip_label, COL_TEXT, img->px, img->stride, clip);
     int slots = strip_slots(app), n = (int)tm_doc_frame_count(&app->doc);
     for (int s = 0; s < slots && app->strip_first + s < n; s++) {
         uint32_t index = (uint32_t)(app->strip_first + s);
@@ -425,6 +437,31 @@ static void play_stop(tm_app_t *app)
     frame_changed(app);
 }
 
+/* "Save": the animation goes to the export folder from a child process,
+ * so the codecs' allocations never touch the station's own heap. */
+static void export_begin(tm_app_t *app)
+{
+    char err[512];
+    tm_export_opts_t o = { app->cfg.export_folder, TM_EXPORT_ALL,
+                           app->cfg.export_size ? app->cfg.export_size : 600, (long long)time(NULL), NULL };
+    if (tm_export_start(&app->export_job, &app->doc, &o, err, sizeof err) != 0) {
+        tm_app_say(app, err);
+        return;
+    }
+    app->exporting = 1;
+    tm_app_say(app, "Saving your animation\xe2\x80\xa6");
+}
+
+static void export_check(tm_app_t *app)
+{
+    if (!app->exporting || !tm_export_poll(&app->export_job)) return;
+    app->exporting = 0;
+    char msg[900];
+    if (app->export_job.ok) snprintf(msg, sizeof msg, "Saved: %s", app->export_job.result);
+    else snprintf(msg, sizeof msg, "%s", app->export_job.result);
+    tm_app_say(app, msg);
+}
+
 static void button_activate(tm_app_t *app, int id)
 {
     tm_doc_t *d = &app->doc;
@@ -446,6 +483,7 @@ static void button_activate(tm_app_t *app, int id)
             frame_changed(app);
         }
         break;
+    case TM_BTN_SAVE: export_begin(app); break;
     case TM_BTN_ADD: report(app, tm_doc_frame_add(d)); frame_changed(app); break;
     case TM_BTN_DUP: report(app, tm_doc_frame_duplicate(d)); frame_changed(app); break;
     case TM_BTN_DEL: report(app, tm_doc_frame_delete(d)); frame_changed(app); break;
@@ -677,6 +715,7 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
         if ((int32_t)(now_ms - app->play_next_ms) > 1000) app->play_next_ms = now_ms;
         frame_changed(app);
     }
+    export_check(app);
     if (app->message[0] && app->message_until == 0) app->message_until = now_ms + 8000u;
     if (app->message[0] && (int32_t)(now_ms - app->message_until) >= 0) {
         app->message[0] = 0;

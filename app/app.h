@@ -13,6 +13,7 @@
 #include <stdint.h>
 
 #include "doc.h"
+#include "export.h"
 #include "render.h"
 #include "session.h"
 #include "text.h"
@@ -22,6 +23,7 @@
 
 typedef enum {
     TM_BTN_PEN, TM_BTN_ERASER, TM_BTN_UNDO, TM_BTN_REDO, TM_BTN_ONION, TM_BTN_PLAY,
+    TM_BTN_SAVE,
     TM_BTN_ADD, TM_BTN_DUP, TM_BTN_DEL, TM_BTN_PREV, TM_BTN_NEXT,
     TM_BTN_COUNT
 } tm_button_id_t;
@@ -40,6 +42,8 @@ typedef struct {
     const char *font_path, *font_bold_path;
     int kiosk;
     int autosave;               /* 1: save TM_AUTOSAVE_MS after each change  */
+    const char *export_folder;  /* where "Save" writes GIF/PNG/SVG (NULL: off) */
+    int export_size;            /* exported pixels, square (0: 600)          */
 } tm_app_config_t;
 
 typedef struct {
@@ -62,6 +66,8 @@ typedef struct {
     float ui;                   /* layout scale: 1.0 at 800 px tall           */
     tm_rect_t canvas;           /* the square drawing area on screen          */
     tm_rect_t strip, message_bar, title;
+    tm_rect_t strip_label;      /* "Frame 3 of 8"                             */
+    int strip_thumbs_x;         /* where the thumbnails start                 */
     tm_xform_t to_screen;       /* doc → framebuffer                          */
     tm_xform_t to_cache;        /* doc → canvas cache                         */
     tm_button_t buttons[TM_BTN_COUNT];
@@ -95,6 +101,10 @@ typedef struct {
     int hover_valid;
     float hover_x, hover_y;     /* eraser ring                                */
     tm_rect_t ring_drawn;
+
+    /* export ("Save") runs in a child process */
+    tm_export_job_t export_job;
+    int exporting;
 
     /* time, saving, messages */
     uint32_t now;

@@ -6,12 +6,15 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <zlib.h>
 
 static int posix_open(const char *p, int f, int m) { return open(p, f, m); }
 static int posix_rename(const char *a, const char *b) { return rename(a, b); }
-const tm_fs_ops_t tm_fs_posix = { posix_open, read, write, fsync, close, posix_rename, unlink };
+static int posix_mkdir(const char *p, int m) { return mkdir(p, (mode_t)m); }
+const tm_fs_ops_t tm_fs_posix = { posix_open, read, write, fsync, close, posix_rename, unlink,
+                                  posix_mkdir, rmdir };
 
 #define HEADER_SIZE 32u
 #define COORD_LIMIT (TM_DOC_SIZE * 16.0f)

@@ -29,6 +29,8 @@ typedef struct {
     int (*close)(int fd);
     int (*rename)(const char *from, const char *to);
     int (*unlink)(const char *path);
+    int (*mkdir)(const char *path, int mode);
+    int (*rmdir)(const char *path);
 } tm_fs_ops_t;
 
 extern const tm_fs_ops_t tm_fs_posix;

@@ -6,7 +6,8 @@
  *
  * Usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk]
  *                  [--replay FILE.evemu] [--exit-after MS] [--no-evdev]
- *                  [--pen-rotation 0|90|180|270] [--pen-area X0,Y0,X1,Y1] */
+ *                  [--pen-rotation 0|90|180|270] [--pen-area X0,Y0,X1,Y1]
+ *                  [--config FILE] [--export DIR] */
 #include <errno.h>
 #include <signal.h>
 #include <stdio.h>
@@ -19,6 +20,9 @@
 #include "evdev/input_evdev.h"
 #include "platform.h"
 #include "replay/input_replay.h"
+#include "settings.h"
+
+#define DEFAULT_CONFIG "/etc/tracemove/tracemove.conf"
 
 static tm_app_t app;
 static volatile sig_atomic_t stop_requested;
@@ -31,7 +35,10 @@ static void usage(void)
             "usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk]\n"
             "                 [--replay FILE.evemu] [--exit-after MS] [--no-evdev]\n"
             "                 [--pen-rotation 0|90|180|270] [--pen-area X0,Y0,X1,Y1]\n"
-            "  --pen-area: the part of the screen the pen covers, as fractions (default 0,0,1,1)\n");
+            "                 [--config FILE] [--export DIR]\n"
+            "  --pen-area: the part of the screen the pen covers, as fractions (default 0,0,1,1)\n"
+            "  --config: settings file (default " DEFAULT_CONFIG "; see board/tracemove.conf)\n"
+            "  --export: the folder Save writes the GIF, PNG and SVG files to\n");
 }
 
 /* $TRACEMOVE_STATE_DIR, $STATE_DIRECTORY (systemd), $XDG_STATE_HOME/tracemove
@@ -60,15 +67,29 @@ int main(int argc, char **argv)
 {
     tm_display_config_t dc = { 1280, 800, 0, "TraceMove" };
     static char session[TM_PATH_MAX + 32];
-    const char *replay_path = NULL;
-    int kiosk = 0, use_evdev = 1;
+    static tm_settings_t set;
+    const char *replay_path = NULL, *config = NULL;
+    int use_evdev = 1;
     long exit_after = -1;
-    int pen_rotation = 0;
-    float pen_area[4] = { 0, 0, 1, 1 };
+    char err[1024], cfg_err[600];
     session[0] = 0;
+    /* the settings file first; options on the command line override it */
+    for (int i = 1; i + 1 < argc; i++)
+        if (!strcmp(argv[i], "--config")) config = argv[i + 1];
+    tm_settings_defaults(&set);
+    int cfg_problems = tm_settings_load(&set, config ? config : DEFAULT_CONFIG, config == NULL, cfg_err, sizeof cfg_err);
+    if (cfg_problems) fprintf(stderr, "tracemove: %s\n", cfg_err);
+    int pen_rotation = set.pen_rotation, kiosk = set.kiosk;
+    float pen_area[4];
+    memcpy(pen_area, set.pen_area, sizeof pen_area);
+    if (set.session[0]) snprintf(session, sizeof session, "%s", set.session);
+    const char *export_folder = set.export_folder[0] ? set.export_folder : NULL;
+    if (kiosk) dc.fullscreen = 1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--fullscreen")) dc.fullscreen = 1;
+        else if (!strcmp(a, "--config") && i + 1 < argc) i++;
+        else if (!strcmp(a, "--export") && i + 1 < argc) export_folder = argv[++i];
         else if (!strcmp(a, "--kiosk")) { kiosk = 1; dc.fullscreen = 1; }
         else if (!strcmp(a, "--no-evdev")) use_evdev = 0;
         else if (!strcmp(a, "--size") && i + 1 < argc) {
@@ -88,7 +109,6 @@ int main(int argc, char **argv)
     }
     if (!session[0]) default_session_path(session, sizeof session);
 
-    char err[1024];
     tm_display_t *disp;
     if (tm_display_open(&disp, &dc, err, sizeof err) != 0) {
         fprintf(stderr, "tracemove: %s\n", err);
@@ -96,9 +116,12 @@ int main(int argc, char **argv)
     }
     int w, h;
     tm_display_size(disp, &w, &h);
-    tm_app_config_t ac = { w, h, session, NULL, NULL, kiosk, 1 };
+    tm_app_config_t ac = { .width = w, .height = h, .session_path = session, .kiosk = kiosk, .autosave = 1,
+                           .export_folder = export_folder, .export_size = set.export_size };
     tm_app_init(&app, &ac, err, sizeof err);
     if (err[0]) fprintf(stderr, "tracemove: %s\n", err);
+    if (cfg_problems) tm_app_say(&app, cfg_err);
+    app.doc.fps = app.doc.fps ? app.doc.fps : set.fps;
 
     tm_evdev_t *pens = NULL;
     tm_evdev_config_t ec;

@@ -44,7 +44,7 @@ static double percentile(double *v, int n, double p)
 
 static void app_start(int w, int h)
 {
-    tm_app_config_t cfg = { w, h, NULL, NULL, NULL, 0, 0 };
+    tm_app_config_t cfg = { .width = w, .height = h };
     char err[512];
     tm_app_init(&app, &cfg, err, sizeof err);
 }

@@ -16,142 +16,29 @@
 #include "alloc_count.h"
 #include "app.h"
 #include "headless/display_headless.h"
-#include "evdev/input_evdev.h"
-#include "evemu_write.h"
-#include "fake_evdev.h"
+#include "e2e_rig.h"
 #include "golden.h"
 #include "platform.h"
 
-#define W 1280
-#define H 800
+#define W RIG_W
+#define H RIG_H
 
 static tm_app_t app;
+static rig_t *cur_rig;   /* the recording helpers below speak of this rig */
 
-typedef struct {
-    tm_display_t *disp;
-    tm_evdev_t *pens;
-    fake_evdev_t *fake;
-    uint32_t now;
-    long events;
-} rig_t;
-
-static void rig_open_dir(rig_t *r, const char *session, const char *input_dir);
-
-static void rig_open(rig_t *r, const char *session) { rig_open_dir(r, session, NULL); }
-
-/* With input_dir, the fake pen is a node in that folder and the backend
- * finds it (and finds it again after a replug) by itself. */
-static void rig_open_dir(rig_t *r, const char *session, const char *input_dir)
+static void open_rig(rig_t *r, const char *session, const char *input_dir)
 {
-    memset(r, 0, sizeof *r);
-    char err[1024];
-    tm_display_config_t dc = { W, H, 0, "test" };
-    assert_int_equal(tm_display_open(&r->disp, &dc, err, sizeof err), 0);
-    tm_app_config_t ac = { W, H, session, NULL, NULL, 0, session != NULL };
-    assert_int_equal(tm_app_init(&app, &ac, err, sizeof err), 0);
-    tm_evdev_config_t ec;
-    memset(&ec, 0, sizeof ec);
-    ec.dir = input_dir ? input_dir : "/nonexistent-input-dir";
-    tm_pen_map_default(&ec.map, W, H);
-    r->fake = fake_evdev_new_pen();
-    assert_non_null(r->fake);
-    if (input_dir) {
-        char node[700];
-        snprintf(node, sizeof node, "%s/event0", input_dir);
-        assert_int_equal(fake_evdev_create_node(r->fake, node), 0);
-    }
-    assert_int_equal(tm_evdev_open(&r->pens, &ec), 0);
-    if (!input_dir) assert_int_equal(tm_evdev_add_fd(r->pens, fake_evdev_fd(r->fake), "fake pen"), 0);
-    assert_int_equal(tm_evdev_count(r->pens), 1);
-    r->now = 10000;
+    tm_app_config_t ac = { .session_path = session, .autosave = session != NULL };
+    rig_open(r, &app, &ac, input_dir);
+    cur_rig = r;
 }
 
-static void rig_close(rig_t *r)
-{
-    tm_evdev_close(r->pens);
-    fake_evdev_free(r->fake);
-    tm_display_close(r->disp);
-}
-
-/* One display frame of the real loop. */
-static void rig_frame(rig_t *r)
-{
-    static tm_event_t evs[TM_MAX_EVENTS];
-    static tm_rect_t rects[TM_MAX_DIRTY];
-    int n = tm_evdev_poll(r->pens, r->now, evs, TM_MAX_EVENTS);
-    for (int i = 0; i < n; i++) tm_app_event(&app, &evs[i]);
-    r->events += n;
-    tm_app_tick(&app, r->now);
-    int nr = tm_app_render(&app, rects, TM_MAX_DIRTY);
-    tm_display_present(r->disp, app.fb, app.w, rects, nr);
-    r->now += 16;
-}
-
-static void rig_load(rig_t *r, const char *recording)
-{
-    assert_int_equal(fake_evdev_load_recording(r->fake, recording), 0);
-}
-
-static void rig_play(rig_t *r)
-{
-    uint32_t dur = fake_evdev_play_duration(r->fake);
-    for (uint32_t t = 0; t <= dur + 32; t += 16) {
-        fake_evdev_play(r->fake, t);
-        rig_frame(r);
-    }
-    for (int i = 0; i < 200; i++) rig_frame(r);   /* let autosave happen */
-}
-
-/* ---- writing recordings in screen terms ----------------------------------- */
-static float fx_of(float doc_x) { return (app.to_screen.ox + doc_x * app.to_screen.scale) / W; }
-static float fy_of(float doc_y) { return (app.to_screen.oy + doc_y * app.to_screen.scale) / H; }
-
-/* A stroke along a polyline in document units, pressure from p0 to p1. */
-static void rec_poly(evemu_writer_t *w, const float *xy, int n, float p0, float p1)
-{
-    evemu_writer_hover_f(w, fx_of(xy[0]), fy_of(xy[1]));
-    evemu_writer_down_f(w, fx_of(xy[0]), fy_of(xy[1]), p0);
-    for (int i = 1; i < n; i++) {
-        float ax = xy[2 * i - 2], ay = xy[2 * i - 1], bx = xy[2 * i], by = xy[2 * i + 1];
-        int steps = (int)ceilf(hypotf(bx - ax, by - ay) / 3.0f);
-        for (int k = 1; k <= steps; k++) {
-            float t = (float)k / (float)steps, along = ((float)(i - 1) + t) / (float)(n - 1);
-            evemu_writer_move_f(w, fx_of(ax + (bx - ax) * t), fy_of(ay + (by - ay) * t),
-                                p0 + (p1 - p0) * along);
-        }
-    }
-    evemu_writer_up(w);
-    evemu_writer_leave(w);
-    evemu_writer_wait(w, 40);
-}
-
-static void rec_circle(evemu_writer_t *w, float cx, float cy, float r, float p0, float p1)
-{
-    float xy[2 * 41];
-    for (int i = 0; i <= 40; i++) {
-        xy[2 * i] = cx + r * cosf((float)i * 6.2831853f / 40.0f);
-        xy[2 * i + 1] = cy + r * sinf((float)i * 6.2831853f / 40.0f);
-    }
-    rec_poly(w, xy, 41, p0, p1);
-}
-
-static void rec_tap(evemu_writer_t *w, int button)
-{
-    tm_rect_t b = app.buttons[button].r;
-    float fx = ((float)b.x + (float)b.w / 2) / W, fy = ((float)b.y + (float)b.h / 2) / H;
-    evemu_writer_hover_f(w, fx, fy);
-    evemu_writer_down_f(w, fx, fy, 0.6f);
-    evemu_writer_up(w);
-    evemu_writer_leave(w);
-    evemu_writer_wait(w, 60);
-}
-
-static void rec_erase(evemu_writer_t *w, const float *xy, int n)
-{
-    evemu_writer_tool(w, BTN_TOOL_RUBBER);
-    rec_poly(w, xy, n, 0.7f, 0.7f);
-    evemu_writer_tool(w, BTN_TOOL_PEN);
-}
+static float fx_of(float x) { return rig_fx(cur_rig, x); }
+static float fy_of(float y) { return rig_fy(cur_rig, y); }
+#define rec_poly(w, xy, n, p0, p1) rec_poly(cur_rig, w, xy, n, p0, p1)
+#define rec_circle(w, cx, cy, r, p0, p1) rec_circle(cur_rig, w, cx, cy, r, p0, p1)
+#define rec_tap(w, b) rec_tap(cur_rig, w, b)
+#define rec_erase(w, xy, n) rec_erase(cur_rig, w, xy, n)
 
 /* A stick figure walking: frame 1 drawn, frames 2 and 3 copied and edited
  * with the eraser end of the pen. */
@@ -196,7 +83,7 @@ static void test_three_frame_session(void **st)
     char rec[600], session[600];
     snprintf(rec, sizeof rec, "%s/walk.evemu", dir);
     snprintf(session, sizeof session, "%s/session.tmsn", dir);
-    rig_open(&r, session);
+    open_rig(&r, session, NULL);
     write_walk(rec);
     rig_load(&r, rec);
     rig_play(&r);
@@ -241,7 +128,7 @@ static void test_ten_thousand_events_no_allocation(void **st)
     char rec[600], session[600];
     snprintf(rec, sizeof rec, "%s/scribble.evemu", dir);
     snprintf(session, sizeof session, "%s/session.tmsn", dir);
-    rig_open(&r, session);
+    open_rig(&r, session, NULL);
     /* scribbles, frame changes, erasing: > 10,000 pen events */
     evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
     evemu_writer_set_frame_ms(w, 5);
@@ -284,7 +171,7 @@ static void test_pen_unplugged_mid_stroke(void **st)
     snprintf(rec, sizeof rec, "%s/unplug.evemu", dir);
     snprintf(rec2, sizeof rec2, "%s/again.evemu", dir);
     snprintf(node, sizeof node, "%s/event0", dir);
-    rig_open_dir(&r, NULL, dir);
+    open_rig(&r, NULL, dir);
     evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
     evemu_writer_set_frame_ms(w, 5);
     evemu_writer_hover_f(w, fx_of(100), fy_of(300));

@@ -29,7 +29,7 @@ static int m_fsync(int fd) { (void)fd; return 0; }
 static int m_close(int fd) { (void)fd; return 0; }
 static int m_rename(const char *a, const char *b) { (void)a; (void)b; return 0; }
 static int m_unlink(const char *a) { (void)a; return 0; }
-static const tm_fs_ops_t mem_ops = { m_open, m_read, m_write, m_fsync, m_close, m_rename, m_unlink };
+static const tm_fs_ops_t mem_ops = { m_open, m_read, m_write, m_fsync, m_close, m_rename, m_unlink, NULL, NULL };
 
 static tm_doc_t doc;
 static tm_session_scratch_t sc;

@@ -18,7 +18,7 @@ static uint32_t snapshot[TM_MAX_SCREEN_W * TM_MAX_SCREEN_H];
 
 static void start(tm_app_t *a, const char *session)
 {
-    tm_app_config_t cfg = { 1280, 800, session, NULL, NULL, 0, 1 };
+    tm_app_config_t cfg = { .width = 1280, .height = 800, .session_path = session, .autosave = 1 };
     char err[1024];
     assert_int_equal(tm_app_init(a, &cfg, err, sizeof err), 0);
 }
@@ -97,7 +97,7 @@ static void test_frames_and_strip(void **st)
     /* tapping a thumbnail goes to its frame */
     tm_rect_t c = { 0 };
     int cell = TM_THUMB_SIZE + (int)(10 * app.ui);
-    c.x = app.strip.x + (int)(150 * app.ui) + 2 * cell + TM_THUMB_SIZE / 2;
+    c.x = app.strip_thumbs_x + 2 * cell + TM_THUMB_SIZE / 2;
     c.y = app.strip.y + app.strip.h / 2;
     tm_event_t ev = { .type = TM_EV_PEN_DOWN, .x = (float)c.x, .y = (float)c.y, .pressure = 1 };
     tm_app_event(&app, &ev);

@@ -202,7 +202,7 @@ static ssize_t f_write(int fd, const void *b, size_t n)
 static int f_fsync(int fd) { return maybe_fail(C_FSYNC) ? -1 : fsync(fd); }
 static int f_close(int fd) { int r = close(fd); return maybe_fail(C_CLOSE) ? -1 : r; }
 static int f_rename(const char *a, const char *b) { return maybe_fail(C_RENAME) ? -1 : rename(a, b); }
-static const tm_fs_ops_t faulty = { f_open, read, f_write, f_fsync, f_close, f_rename, unlink };
+static const tm_fs_ops_t faulty = { f_open, read, f_write, f_fsync, f_close, f_rename, unlink, NULL, NULL };
 
 static void test_failed_save_keeps_old_file(void **st)
 {

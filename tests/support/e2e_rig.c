@@ -1,0 +1,121 @@
+/* e2e_rig.c — see e2e_rig.h. */
+#include "e2e_rig.h"
+
+#include <linux/input.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "tm_test.h"
+
+void rig_open(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg, const char *input_dir)
+{
+    memset(r, 0, sizeof *r);
+    r->app = app;
+    char err[1024];
+    tm_display_config_t dc = { RIG_W, RIG_H, 0, "test" };
+    assert_int_equal(tm_display_open(&r->disp, &dc, err, sizeof err), 0);
+    tm_app_config_t ac = *cfg;
+    ac.width = RIG_W;
+    ac.height = RIG_H;
+    assert_int_equal(tm_app_init(app, &ac, err, sizeof err), 0);
+    tm_evdev_config_t ec;
+    memset(&ec, 0, sizeof ec);
+    ec.dir = input_dir ? input_dir : "/nonexistent-input-dir";
+    tm_pen_map_default(&ec.map, RIG_W, RIG_H);
+    r->fake = fake_evdev_new_pen();
+    assert_non_null(r->fake);
+    if (input_dir) {
+        char node[700];
+        snprintf(node, sizeof node, "%s/event0", input_dir);
+        assert_int_equal(fake_evdev_create_node(r->fake, node), 0);
+    }
+    assert_int_equal(tm_evdev_open(&r->pens, &ec), 0);
+    if (!input_dir) assert_true(tm_evdev_add_fd(r->pens, fake_evdev_fd(r->fake), "fake pen") >= 0);
+    assert_int_equal(tm_evdev_count(r->pens), 1);
+    r->now = 10000;
+}
+
+void rig_close(rig_t *r)
+{
+    tm_evdev_close(r->pens);
+    fake_evdev_free(r->fake);
+    tm_display_close(r->disp);
+}
+
+void rig_frame(rig_t *r)
+{
+    static tm_event_t evs[TM_MAX_EVENTS];
+    static tm_rect_t rects[TM_MAX_DIRTY];
+    int n = tm_evdev_poll(r->pens, r->now, evs, TM_MAX_EVENTS);
+    for (int i = 0; i < n; i++) tm_app_event(r->app, &evs[i]);
+    r->events += n;
+    tm_app_tick(r->app, r->now);
+    int nr = tm_app_render(r->app, rects, TM_MAX_DIRTY);
+    tm_display_present(r->disp, r->app->fb, r->app->w, rects, nr);
+    r->now += 16;
+}
+
+void rig_load(rig_t *r, const char *recording)
+{
+    assert_int_equal(fake_evdev_load_recording(r->fake, recording), 0);
+}
+
+void rig_play(rig_t *r)
+{
+    uint32_t dur = fake_evdev_play_duration(r->fake);
+    for (uint32_t t = 0; t <= dur + 32; t += 16) {
+        fake_evdev_play(r->fake, t);
+        rig_frame(r);
+    }
+    for (int i = 0; i < 200; i++) rig_frame(r);   /* let autosave happen */
+}
+
+float rig_fx(const rig_t *r, float doc_x) { return (r->app->to_screen.ox + doc_x * r->app->to_screen.scale) / RIG_W; }
+float rig_fy(const rig_t *r, float doc_y) { return (r->app->to_screen.oy + doc_y * r->app->to_screen.scale) / RIG_H; }
+
+void rec_poly(const rig_t *r, evemu_writer_t *w, const float *xy, int n, float p0, float p1)
+{
+    evemu_writer_hover_f(w, rig_fx(r, xy[0]), rig_fy(r, xy[1]));
+    evemu_writer_down_f(w, rig_fx(r, xy[0]), rig_fy(r, xy[1]), p0);
+    for (int i = 1; i < n; i++) {
+        float ax = xy[2 * i - 2], ay = xy[2 * i - 1], bx = xy[2 * i], by = xy[2 * i + 1];
+        int steps = (int)ceilf(hypotf(bx - ax, by - ay) / 3.0f);
+        for (int k = 1; k <= steps; k++) {
+            float t = (float)k / (float)steps, along = ((float)(i - 1) + t) / (float)(n - 1);
+            evemu_writer_move_f(w, rig_fx(r, ax + (bx - ax) * t), rig_fy(r, ay + (by - ay) * t),
+                                p0 + (p1 - p0) * along);
+        }
+    }
+    evemu_writer_up(w);
+    evemu_writer_leave(w);
+    evemu_writer_wait(w, 40);
+}
+
+void rec_circle(const rig_t *r, evemu_writer_t *w, float cx, float cy, float radius, float p0, float p1)
+{
+    float xy[2 * 41];
+    for (int i = 0; i <= 40; i++) {
+        xy[2 * i] = cx + radius * cosf((float)i * 6.2831853f / 40.0f);
+        xy[2 * i + 1] = cy + radius * sinf((float)i * 6.2831853f / 40.0f);
+    }
+    rec_poly(r, w, xy, 41, p0, p1);
+}
+
+void rec_tap(const rig_t *r, evemu_writer_t *w, int button)
+{
+    tm_rect_t b = r->app->buttons[button].r;
+    float fx = ((float)b.x + (float)b.w / 2) / RIG_W, fy = ((float)b.y + (float)b.h / 2) / RIG_H;
+    evemu_writer_hover_f(w, fx, fy);
+    evemu_writer_down_f(w, fx, fy, 0.6f);
+    evemu_writer_up(w);
+    evemu_writer_leave(w);
+    evemu_writer_wait(w, 60);
+}
+
+void rec_erase(const rig_t *r, evemu_writer_t *w, const float *xy, int n)
+{
+    evemu_writer_tool(w, BTN_TOOL_RUBBER);
+    rec_poly(r, w, xy, n, 0.7f, 0.7f);
+    evemu_writer_tool(w, BTN_TOOL_PEN);
+}

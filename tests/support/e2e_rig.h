@@ -1,0 +1,45 @@
+/* e2e_rig.h — the emulated-input rig every end-to-end test drives: the
+ * headless display, the real libevdev backend reading a fake evdev device
+ * (fake_evdev.h), and the core, stepped one display frame at a time like
+ * platform/main.c.  Recordings are written in document terms (evemu_write.h
+ * with the app's layout) and played frame by frame.
+ * Links only into tests/e2e/ programs and benches. */
+#ifndef TM_E2E_RIG_H
+#define TM_E2E_RIG_H
+
+#include "app.h"
+#include "evdev/input_evdev.h"
+#include "evemu_write.h"
+#include "fake_evdev.h"
+#include "platform.h"
+
+#define RIG_W 1280
+#define RIG_H 800
+
+typedef struct {
+    tm_app_t *app;
+    tm_display_t *disp;
+    tm_evdev_t *pens;
+    fake_evdev_t *fake;
+    uint32_t now;
+    long events;
+} rig_t;
+
+/* Opens display, app (with cfg; width and height forced to RIG_W×RIG_H)
+ * and pen.  With input_dir the fake pen is a node in that folder and the
+ * backend finds it (and finds it again after a replug) by itself. */
+void rig_open(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg, const char *input_dir);
+void rig_close(rig_t *r);
+void rig_frame(rig_t *r);                     /* one display frame */
+void rig_load(rig_t *r, const char *recording);
+void rig_play(rig_t *r);                      /* the whole recording, then 200 idle frames */
+
+/* Recording helpers in document units of r->app's canvas. */
+float rig_fx(const rig_t *r, float doc_x);
+float rig_fy(const rig_t *r, float doc_y);
+void rec_poly(const rig_t *r, evemu_writer_t *w, const float *xy, int n, float p0, float p1);
+void rec_circle(const rig_t *r, evemu_writer_t *w, float cx, float cy, float radius, float p0, float p1);
+void rec_tap(const rig_t *r, evemu_writer_t *w, int button);
+void rec_erase(const rig_t *r, evemu_writer_t *w, const float *xy, int n);
+
+#endif
