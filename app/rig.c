@@ -50,6 +50,10 @@ tm_rig_point_t tm_rig_point_weights(const float joints[TM_JOINT_COUNT][2],
     float e2 = eps * eps;
     float a = (d2[k1] + e2) * (d2[k1] + e2), b = (d2[k2] + e2) * (d2[k2] + e2);
     float w1 = b / (a + b); /* = (1/a) / (1/a + 1/b) */
+    /* A second bone weighing under TM_RIG_SNAP is dropped: the point then
+     * costs one bone instead of two at deformation, and the change is at
+     * most that fraction of the distance between the two bones' images. */
+    if (1.0f - w1 < TM_RIG_SNAP) return pt;
     long q = lrintf(w1 * 65535.0f);
     pt.bone[1] = (uint8_t)k2;
     pt.w = (uint16_t)(q < 0 ? 0 : q > 65535 ? 65535 : q);
@@ -160,67 +164,74 @@ void tm_rig_pose_make(tm_rig_pose_t *pose,
         float nx = new_joints[c][0] - new_joints[p][0];
         float ny = new_joints[c][1] - new_joints[p][1];
         float l0 = sqrtf(dx * dx + dy * dy), l1 = sqrtf(nx * nx + ny * ny);
-        pose->jp[k][0] = old_joints[p][0];
-        pose->jp[k][1] = old_joints[p][1];
-        pose->jp1[k][0] = new_joints[p][0];
-        pose->jp1[k][1] = new_joints[p][1];
+        float ux, uy, vx, vy;
         if (l0 < 1e-6f) {
             /* A bone of no length has no direction to follow: its points
              * only move with the parent joint. */
-            pose->u[k][0] = pose->u1[k][0] = 0.0f;
-            pose->u[k][1] = pose->u1[k][1] = 1.0f;
-            pose->len[k] = pose->len1[k] = 0.0f;
-            continue;
-        }
-        pose->u[k][0] = dx / l0;
-        pose->u[k][1] = dy / l0;
-        pose->len[k] = l0;
-        if (l1 < 1e-6f) {
-            pose->u1[k][0] = pose->u[k][0];
-            pose->u1[k][1] = pose->u[k][1];
+            ux = vx = 0.0f;
+            uy = vy = 1.0f;
+            l0 = l1 = 0.0f;
         } else {
-            pose->u1[k][0] = nx / l1;
-            pose->u1[k][1] = ny / l1;
+            ux = dx / l0;
+            uy = dy / l0;
+            /* A bone shrunk to nothing keeps its old direction. */
+            vx = l1 < 1e-6f ? ux : nx / l1;
+            vy = l1 < 1e-6f ? uy : ny / l1;
         }
-        pose->len1[k] = l1;
+        float px = old_joints[p][0], py = old_joints[p][1];
+        /* B_k = R(θ)·T(−J_p), R = [u_y −u_x; u_x u_y] (u onto +Y). */
+        float b[6] = { uy, -ux, -(uy * px - ux * py), ux, uy, -(ux * px + uy * py) };
+        /* M_k = T(J'_p)·R(θ')⁻¹, the inverse rotation being the transpose. */
+        float m[6] = { vy, vx, new_joints[p][0], -vx, vy, new_joints[p][1] };
+        float s = l0 > 0 ? l1 / l0 - 1.0f : 0.0f;
+        /* A_k = M · diag(1, 1 + s) · B. */
+        float *a = pose->a[k];
+        float g = 1.0f + s;
+        for (int r = 0; r < 2; r++) {
+            float m0 = m[3 * r], m1 = m[3 * r + 1] * g;
+            a[3 * r + 0] = m0 * b[0] + m1 * b[3];
+            a[3 * r + 1] = m0 * b[1] + m1 * b[4];
+            a[3 * r + 2] = m0 * b[2] + m1 * b[5] + m[3 * r + 2];
+        }
+        pose->along[k][0] = b[3];
+        pose->along[k][1] = b[4];
+        pose->along[k][2] = b[5];
+        pose->len[k] = l0;
+        pose->corr[k][0] = s * m[1];
+        pose->corr[k][1] = s * m[4];
     }
 }
 
-/* M_k · S_k · B_k · p for one bone k. */
+/* M_k · S_k · B_k · p for one bone k (see tm_rig_pose_t). */
 static inline void bone_move(const tm_rig_pose_t *pose, int k, float x, float y,
                              float *ox, float *oy)
 {
-    float ux = pose->u[k][0], uy = pose->u[k][1];
-    float dx = x - pose->jp[k][0], dy = y - pose->jp[k][1];
-    float lx = uy * dx - ux * dy;           /* across the bone (B_k)     */
-    float ly = ux * dx + uy * dy;           /* along the bone            */
-    float l0 = pose->len[k], l1 = pose->len1[k];
-    /* Stretch only the part between the joints, shift what lies beyond the
-     * child joint, keep what lies behind the parent joint. */
-    if (ly > l0) ly += l1 - l0;
-    else if (ly > 0) ly *= l0 > 0 ? l1 / l0 : 1.0f;
-    float vx = pose->u1[k][0], vy = pose->u1[k][1];
-    *ox = pose->jp1[k][0] + vy * lx + vx * ly;   /* M_k = T(J'_p)·R(θ')⁻¹ */
-    *oy = pose->jp1[k][1] - vx * lx + vy * ly;
+    const float *a = pose->a[k], *r = pose->along[k];
+    float ly = r[0] * x + r[1] * y + r[2];
+    float c = ly < 0 ? 0 : ly > pose->len[k] ? pose->len[k] : ly;
+    float e = ly - c;
+    *ox = a[0] * x + a[1] * y + a[2] - e * pose->corr[k][0];
+    *oy = a[3] * x + a[4] * y + a[5] - e * pose->corr[k][1];
+}
+
+static inline tm_vec2_t deform_point(const tm_rig_pose_t *pose, tm_rig_point_t pt,
+                                     float x, float y)
+{
+    tm_vec2_t r;
+    bone_move(pose, pt.bone[0], x, y, &r.x, &r.y);
+    if (pt.w == 65535 || pt.bone[0] == pt.bone[1]) return r;
+    float bx, by;
+    bone_move(pose, pt.bone[1], x, y, &bx, &by);
+    float w = (float)pt.w * (1.0f / 65535.0f);
+    r.x = bx + w * (r.x - bx);
+    r.y = by + w * (r.y - by);
+    return r;
 }
 
 tm_vec2_t tm_rig_deform_point(const tm_rig_pose_t *pose, tm_rig_point_t pt,
                               float x, float y)
 {
-    tm_vec2_t r;
-    float ax, ay;
-    bone_move(pose, pt.bone[0], x, y, &ax, &ay);
-    if (pt.w == 65535 || pt.bone[0] == pt.bone[1]) {
-        r.x = ax;
-        r.y = ay;
-        return r;
-    }
-    float bx, by;
-    bone_move(pose, pt.bone[1], x, y, &bx, &by);
-    float w = pt.w * (1.0f / 65535.0f);
-    r.x = bx + w * (ax - bx);
-    r.y = by + w * (ay - by);
-    return r;
+    return deform_point(pose, pt, x, y);
 }
 
 /* ---- frame deformation ----------------------------------------------------------- */
@@ -249,18 +260,32 @@ static uint32_t deform_stroke(tm_rig_t *rig, const tm_doc_t *doc,
     int manual = s->bone >= 0 && s->bone < TM_BONE_COUNT;
     tm_rig_point_t rigid = { { (uint8_t)(manual ? s->bone : 0),
                                (uint8_t)(manual ? s->bone : 0) }, 65535 };
+    if (pt) {
+        /* The common case: every point's weights were stored at binding. */
+        for (uint32_t i = 0; i < ns; i++) {
+            tm_vec2_t q = deform_point(pose, pt[i], smp[i].x, smp[i].y);
+            rig->tmp_samples[i].x = q.x;
+            rig->tmp_samples[i].y = q.y;
+            rig->tmp_samples[i].p = smp[i].p;
+            rig->tmp_samples[i].t = smp[i].t;
+        }
+        for (uint32_t i = 0; i < nc; i++)
+            rig->tmp_curve[i] = deform_point(pose, pt[ns + i], cv[i].x, cv[i].y);
+        return nc >= 4 ? nc : 0;
+    }
+    /* A stroke the rig does not know: weights on the fly. */
     for (uint32_t i = 0; i < ns; i++) {
-        tm_rig_point_t w = pt ? pt[i] : manual ? rigid
-                          : tm_rig_point_weights(rig->bind, rig->eps, smp[i].x, smp[i].y);
-        tm_vec2_t q = tm_rig_deform_point(pose, w, smp[i].x, smp[i].y);
+        tm_rig_point_t w = manual ? rigid
+                         : tm_rig_point_weights(rig->bind, rig->eps, smp[i].x, smp[i].y);
+        tm_vec2_t q = deform_point(pose, w, smp[i].x, smp[i].y);
         rig->tmp_samples[i] = smp[i];
         rig->tmp_samples[i].x = q.x;
         rig->tmp_samples[i].y = q.y;
     }
     for (uint32_t i = 0; i < nc; i++) {
-        tm_rig_point_t w = pt ? pt[ns + i] : manual ? rigid
-                          : tm_rig_point_weights(rig->bind, rig->eps, cv[i].x, cv[i].y);
-        rig->tmp_curve[i] = tm_rig_deform_point(pose, w, cv[i].x, cv[i].y);
+        tm_rig_point_t w = manual ? rigid
+                         : tm_rig_point_weights(rig->bind, rig->eps, cv[i].x, cv[i].y);
+        rig->tmp_curve[i] = deform_point(pose, w, cv[i].x, cv[i].y);
     }
     return nc >= 4 ? nc : 0;
 }

@@ -5,7 +5,8 @@
  * stroke is bound to at most two bones — the nearest bone and the nearest of
  * the bones that share a joint with it — with weights w ∝ 1/(d² + ε²)²
  * (inverse distance to the 4th power, ε = TM_RIG_EPS_FRAC of the skeleton
- * height), normalised to sum to one.  So a point near a joint shares that
+ * height), normalised to sum to one; a second bone weighing under
+ * TM_RIG_SNAP is dropped (invisible, and it halves that point's cost).  So a point near a joint shares that
  * joint's two bones, a point along a limb follows that limb, and a hand
  * resting on a thigh still follows the forearm, not the thigh.  A stroke
  * with a manual binding (tm_stroke_t.bone ≥ 0) is bound rigidly to it.
@@ -35,6 +36,9 @@
 
 #ifndef TM_RIG_MAX_POINTS
 #define TM_RIG_MAX_POINTS (1u << 18)  /* samples + control points in a rig */
+#endif
+#ifndef TM_RIG_SNAP
+#define TM_RIG_SNAP (1.0f / 256.0f)   /* lighter second bones are dropped   */
 #endif
 #ifndef TM_RIG_EPS_FRAC
 #define TM_RIG_EPS_FRAC 0.01f         /* weight softening, × skeleton height */
@@ -104,14 +108,20 @@ tm_rig_status_t tm_rig_attach_stroke(tm_rig_t *rig, tm_doc_t *doc,
 int tm_rig_stroke_dominant_bone(const tm_rig_t *rig, uint32_t pos);
 
 /* Per-bone transforms from the bind skeleton to a new one (eq. 3 with the
- * stretch); a point is moved by tm_rig_deform_point. */
+ * stretch); a point is moved by tm_rig_deform_point.  With B_k the binding
+ * matrix, the bone-frame point is (lx, ly) = B_k p and the stretch is
+ *   ly' = ly + s_k · clamp(ly, 0, L_k),   s_k = L'_k / L_k − 1
+ * (the part between the joints scales, what lies beyond the child joint
+ * shifts, what lies behind the parent joint stays).  Written as
+ * ly' = (1 + s_k) ly − s_k e with e = ly − clamp(ly, 0, L_k), the move is
+ *   M_k S_k B_k p = A_k p − s_k e · (M_k's ly column),
+ * A_k = M_k · diag(1, 1 + s_k) · B_k, one affine map, so a point costs two
+ * affine rows per bone plus a correction that is zero inside the bone. */
 typedef struct {
-    float jp[TM_BONE_COUNT][2];     /* old parent joint                  */
-    float u[TM_BONE_COUNT][2];      /* old unit direction                */
-    float len[TM_BONE_COUNT];       /* old length                        */
-    float jp1[TM_BONE_COUNT][2];    /* new parent joint                  */
-    float u1[TM_BONE_COUNT][2];     /* new unit direction                */
-    float len1[TM_BONE_COUNT];      /* new length                        */
+    float a[TM_BONE_COUNT][6];      /* A_k, 2×3 row-major                 */
+    float along[TM_BONE_COUNT][3];  /* row 2 of B_k: ly = r0 x + r1 y + r2 */
+    float len[TM_BONE_COUNT];       /* L_k                                 */
+    float corr[TM_BONE_COUNT][2];   /* s_k · (M_k's ly column)             */
 } tm_rig_pose_t;
 
 void tm_rig_pose_make(tm_rig_pose_t *pose,

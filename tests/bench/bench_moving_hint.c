@@ -10,7 +10,8 @@
  * says which.  --synthetic forces the synthetic set.
  *
  * Prints figures only (median of the timed runs, and what was searched);
- * no assertion on time.  --reps N runs the operation N times (default 50):
+ * no assertion on time.  --part match|deform times one half only (for
+ * instruction counts of each).  --reps N runs the operation N times (default 50):
  * for aarch64 instruction counts, run under ../shared/tools/arm-insns with
  * two values of N and divide the difference by the difference of N. */
 #include <math.h>
@@ -187,13 +188,16 @@ static int cmp_double(const void *a, const void *b)
 int main(int argc, char **argv)
 {
     int reps = 50, synthetic = 0;
+    const char *part = "all";
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--reps") == 0 && i + 1 < argc) {
             reps = atoi(argv[++i]);
+        } else if (strcmp(argv[i], "--part") == 0 && i + 1 < argc) {
+            part = argv[++i];
         } else if (strcmp(argv[i], "--synthetic") == 0) {
             synthetic = 1;
         } else {
-            fprintf(stderr, "usage: %s [--reps N] [--synthetic]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--reps N] [--part all|match|deform] [--synthetic]\n", argv[0]);
             return 2;
         }
     }
@@ -232,13 +236,19 @@ int main(int argc, char **argv)
     tm_moving_match_t m;
     memset(&m, 0, sizeof m);
     tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+    int do_match = strcmp(part, "deform") != 0, do_deform = strcmp(part, "match") != 0;
+    if (!do_match) {
+        tm_moving_hint_match(&set, "walk", &sk, &m);
+        tm_moving_hint_next(&set, &m, m.frame, &opt, &sk, &next);
+    }
     for (int r = 0; r < reps; r++) {
         double t0 = now_us();
-        if (tm_moving_hint_match(&set, "walk", &sk, &m) != TM_MH_OK) return 1;
+        if (do_match && tm_moving_hint_match(&set, "walk", &sk, &m) != TM_MH_OK) return 1;
         double t1 = now_us();
-        tm_moving_hint_next(&set, &m, m.frame, &opt, &sk, &next);
+        if (do_match) tm_moving_hint_next(&set, &m, m.frame, &opt, &sk, &next);
         double t2 = now_us();
-        if (tm_rig_deform_frame(&g_rig, &g_doc, next.joints, 1, NULL) != TM_RIG_OK) return 1;
+        if (do_deform && tm_rig_deform_frame(&g_rig, &g_doc, next.joints, 1, NULL) != TM_RIG_OK)
+            return 1;
         double t3 = now_us();
         t_match[r] = t1 - t0;
         t_next[r] = t2 - t1;
