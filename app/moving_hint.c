@@ -93,29 +93,45 @@ static const uint8_t match_order[TM_BONE_COUNT] = {
  * that S_i · b_i = L_i^mocap · u_i (eq. 1 with this frame's length). */
 typedef struct {
     float ux[TM_BONE_COUNT], uy[TM_BONE_COUNT];
-    uint8_t child[TM_BONE_COUNT], parent[TM_BONE_COUNT];
 } match_sketch_t;
 
 /* Eq. 2 for one mocap pose q (root-centred), stopping as soon as the sum
- * reaches limit (the result is then only known to be >= limit). */
+ * reaches limit (the result is then only known to be >= limit).  Unrolled
+ * in match_order with constant joint indices, so the chained joints stay in
+ * registers: this loop is most of the matcher's cost. */
 static float match_cost(const match_sketch_t *ms, const float *q, float limit)
 {
     float P[TM_JOINT_COUNT * 2];
+    float sum = 0.0f;
     P[0] = q[0];
     P[1] = q[1];
-    float sum = 0.0f;
-    for (int k = 0; k < TM_BONE_COUNT; k++) {
-        int c = ms->child[k], p = ms->parent[k];
-        float mx = q[2 * c] - q[2 * p], my = q[2 * c + 1] - q[2 * p + 1];
-        float len = sqrtf(mx * mx + my * my);
-        float px = P[2 * p] + len * ms->ux[k];
-        float py = P[2 * p + 1] + len * ms->uy[k];
-        P[2 * c] = px;
-        P[2 * c + 1] = py;
-        float dx = px - q[2 * c], dy = py - q[2 * c + 1];
-        sum += sqrtf(dx * dx + dy * dy);
-        if (sum >= limit) return sum;
-    }
+#define MH_BONE(k, c, p)                                                      \
+    do {                                                                      \
+        float mx_ = q[2 * (c)] - q[2 * (p)], my_ = q[2 * (c) + 1] - q[2 * (p) + 1]; \
+        float len_ = sqrtf(mx_ * mx_ + my_ * my_);                            \
+        P[2 * (c)] = P[2 * (p)] + len_ * ms->ux[k];                           \
+        P[2 * (c) + 1] = P[2 * (p) + 1] + len_ * ms->uy[k];                   \
+        float dx_ = P[2 * (c)] - q[2 * (c)], dy_ = P[2 * (c) + 1] - q[2 * (c) + 1]; \
+        sum += sqrtf(dx_ * dx_ + dy_ * dy_);                                  \
+        if (sum >= limit) return sum;                                         \
+    } while (0)
+    /* k is the position in match_order; (child, parent) from skeleton.h. */
+    MH_BONE(0, TM_JOINT_L_HIP, TM_JOINT_ROOT);
+    MH_BONE(1, TM_JOINT_L_KNEE, TM_JOINT_L_HIP);
+    MH_BONE(2, TM_JOINT_L_ANKLE, TM_JOINT_L_KNEE);
+    MH_BONE(3, TM_JOINT_R_HIP, TM_JOINT_ROOT);
+    MH_BONE(4, TM_JOINT_R_KNEE, TM_JOINT_R_HIP);
+    MH_BONE(5, TM_JOINT_R_ANKLE, TM_JOINT_R_KNEE);
+    MH_BONE(6, TM_JOINT_SPINE, TM_JOINT_ROOT);
+    MH_BONE(7, TM_JOINT_NECK, TM_JOINT_SPINE);
+    MH_BONE(8, TM_JOINT_HEAD, TM_JOINT_NECK);
+    MH_BONE(9, TM_JOINT_L_SHOULDER, TM_JOINT_NECK);
+    MH_BONE(10, TM_JOINT_L_ELBOW, TM_JOINT_L_SHOULDER);
+    MH_BONE(11, TM_JOINT_L_WRIST, TM_JOINT_L_ELBOW);
+    MH_BONE(12, TM_JOINT_R_SHOULDER, TM_JOINT_NECK);
+    MH_BONE(13, TM_JOINT_R_ELBOW, TM_JOINT_R_SHOULDER);
+    MH_BONE(14, TM_JOINT_R_WRIST, TM_JOINT_R_ELBOW);
+#undef MH_BONE
     return sum;
 }
 
@@ -188,8 +204,6 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
         float inv = len > 1e-6f * hs ? 1.0f / len : 0.0f;
         ms.ux[k] = bx * inv;
         ms.uy[k] = by * inv;
-        ms.child[k] = (uint8_t)c;
-        ms.parent[k] = (uint8_t)p;
     }
 
     float best = FLT_MAX;
