@@ -1,0 +1,917 @@
+/* static_hint.c — see static_hint.h.  The ShadowDraw-style static pose hint
+ * (design §4.1): query, votes, top 10, alignment, weighting and blending, as
+ * a queue of budgeted work items (design §8).
+ *
+ * Determinism: every step is integer or runs in a fixed order, and the top
+ * 10 use a total order (score, then lower image id, then lower bin), so an
+ * incremental update, a from-scratch query and any cut into slices give the
+ * same votes, matches and shadow. */
+#include "static_hint.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "render.h"
+
+#define W TM_EDGE_SIZE
+#define AS TM_HINT_AS
+#define NB TM_HINT_TBINS
+
+/* Reach of the edge map: an output pixel depends on grey pixels up to
+ * 9 (σ 3 average) + 1 (gradient) + 1 (σ 0.5 blur) away (edgemap.c). */
+#define EDGE_REACH 11
+/* Edge-map rows per work item. */
+#define EDGE_BAND 24
+/* Vote slots scanned per ranking item. */
+#define RANK_CHUNK 8192
+
+/* ---- work unit costs (1 unit ≈ 1,000 aarch64 instructions; calibrated by
+ * tests/bench/arm-insns-static-hint.sh, with margin) --------------------- */
+#define COST_EDGE_PER_KPX    40   /* per 1,000 pixels computed, with margins */
+#define COST_DESCRIBE        90   /* one patch: BICE + min-hash, worst case  */
+#define COST_LOOKUP           4   /* the 20 lookups of one patch             */
+#define COST_POSTINGS_PER    25   /* postings per unit (≈ 40 insns each)     */
+#define COST_RANK_CHUNK      90   /* RANK_CHUNK slots                        */
+#define COST_ALIGN_PREP     500   /* sketch at half resolution               */
+#define COST_ALIGN         2000   /* one image: decode, planes, search, blend */
+#define COST_BLEND         2200   /* blur, product, upsampling, pose         */
+#define COST_CLEAR          300   /* clearing the vote table for a rebuild   */
+
+/* ---- small helpers -------------------------------------------------------- */
+
+static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
+
+static tm_edgemap_rect_t rect_clip(tm_edgemap_rect_t r)
+{
+    r.x0 = clampi(r.x0, 0, W); r.y0 = clampi(r.y0, 0, W);
+    r.x1 = clampi(r.x1, 0, W); r.y1 = clampi(r.y1, 0, W);
+    return r;
+}
+
+static int rect_empty(tm_edgemap_rect_t r) { return r.x0 >= r.x1 || r.y0 >= r.y1; }
+
+static tm_edgemap_rect_t rect_union(tm_edgemap_rect_t a, tm_edgemap_rect_t b)
+{
+    if (rect_empty(a)) return b;
+    if (rect_empty(b)) return a;
+    tm_edgemap_rect_t u = { a.x0 < b.x0 ? a.x0 : b.x0, a.y0 < b.y0 ? a.y0 : b.y0,
+                            a.x1 > b.x1 ? a.x1 : b.x1, a.y1 > b.y1 ? a.y1 : b.y1 };
+    return u;
+}
+
+/* ---- vote table ------------------------------------------------------------ */
+
+static uint32_t vote_limit(const tm_static_hint_t *h)
+{
+    return (h->vmask + 1) / 8 * 7;      /* 7/8 load: probes stay short */
+}
+
+static void vote_add(tm_static_hint_t *h, uint32_t key, int32_t d)
+{
+    uint32_t i = (key * 0x9E3779B1u) >> h->vshift;
+    for (;;) {
+        uint32_t k = h->vkey[i];
+        if (k == key) { h->vval[i] += d; return; }
+        if (k == 0) {
+            if (h->n_vused >= vote_limit(h)) {
+                /* full: the vote is dropped and the condition reported; the
+                 * next update rebuilds the table (static_hint.h) */
+                h->votes_full = 1;
+                h->status = TM_HINT_VOTES_FULL;
+                h->stats.votes_dropped++;
+                return;
+            }
+            h->vkey[i] = key;
+            h->vval[i] = d;
+            h->vused[h->n_vused++] = i;
+            return;
+        }
+        i = (i + 1) & h->vmask;
+    }
+}
+
+static int32_t vote_get(const tm_static_hint_t *h, uint32_t key)
+{
+    uint32_t i = (key * 0x9E3779B1u) >> h->vshift;
+    for (;;) {
+        uint32_t k = h->vkey[i];
+        if (k == key) return h->vval[i];
+        if (k == 0) return 0;
+        i = (i + 1) & h->vmask;
+    }
+}
+
+static void vote_clear(tm_static_hint_t *h)
+{
+    for (uint32_t j = 0; j < h->n_vused; j++) {
+        h->vkey[h->vused[j]] = 0;
+        h->vval[h->vused[j]] = 0;
+    }
+    h->n_vused = 0;
+    h->votes_full = 0;
+}
+
+static uint32_t vote_key(uint32_t image, int bin) { return image * (NB * NB) + (uint32_t)bin + 1; }
+
+/* ---- life ------------------------------------------------------------------ */
+
+void tm_hint_params_default(tm_hint_params_t *p)
+{
+    p->flags = 0;
+    p->list_cap = TM_HINT_LIST_CAP;
+    p->match_cap = TM_HINT_MATCH_CAP;
+    p->vote_capacity = TM_HINT_VOTE_CAP;
+}
+
+void tm_hint_reset(tm_static_hint_t *h)
+{
+    vote_clear(h);
+    memset(h->grey, 255, sizeof h->grey);
+    memset(&h->em, 0, sizeof h->em);
+    memset(h->qvalid, 0, sizeof h->qvalid);
+    memset(h->vvalid, 0, sizeof h->vvalid);
+    memset(h->qdirty, 0, sizeof h->qdirty);
+    h->phase = TM_HINT_PH_IDLE;
+    h->busy = 0;
+    h->dirty = (tm_edgemap_rect_t){ 0, 0, 0, 0 };
+    h->n_top = h->n_rank = 0;
+    h->has_hint = h->has_pose = 0;
+    h->rebuild = 0;
+    h->status = h->db ? TM_HINT_OK : TM_HINT_NO_DB;
+}
+
+tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
+                              const tm_hint_params_t *params)
+{
+    if (params) h->params = *params;
+    else tm_hint_params_default(&h->params);
+    uint32_t cap = h->params.vote_capacity;
+    if (cap < 64 || cap > TM_HINT_VOTE_CAP || (cap & (cap - 1))) cap = TM_HINT_VOTE_CAP;
+    h->params.vote_capacity = cap;
+    h->vmask = cap - 1;
+    h->vshift = 32u - (uint32_t)__builtin_ctz(cap);
+    memset(h->vkey, 0, sizeof h->vkey);
+    memset(h->vval, 0, sizeof h->vval);
+    h->n_vused = 0;
+    memset(h->pstamp, 0, sizeof h->pstamp);
+    h->stamp = 0;
+    memset(&h->stats, 0, sizeof h->stats);
+    tm_minhash_init(&h->mh, TM_MINHASH_SEED);
+    tm_bice_work_init(&h->bwork);
+    tm_edgemap_work_init(&h->ework);
+    h->db = db;
+    h->image_count = db ? tm_db_image_count(db) : 0;
+    if (h->image_count > TM_HINT_MAX_IMAGES) h->db = NULL;
+    tm_hint_reset(h);
+    return h->status;
+}
+
+void tm_hint_begin_update(tm_static_hint_t *h, const uint8_t *grey,
+                          tm_edgemap_rect_t dirty)
+{
+    if (!h->db) return;
+    memcpy(h->grey, grey, sizeof h->grey);
+    dirty = rect_clip(dirty);
+    if (rect_empty(dirty) && !h->busy) return;
+    h->dirty = rect_union(h->busy ? h->dirty : (tm_edgemap_rect_t){ 0, 0, 0, 0 }, dirty);
+    tm_edgemap_rect_t e = { h->dirty.x0 - EDGE_REACH, h->dirty.y0 - EDGE_REACH,
+                            h->dirty.x1 + EDGE_REACH, h->dirty.y1 + EDGE_REACH };
+    h->erect = rect_clip(e);
+    /* a full table, or one grown mostly by entries that went back to zero,
+     * is rebuilt from the stored sketches during the vote phase */
+    if (h->votes_full || h->n_vused > vote_limit(h) / 4 * 3) h->rebuild = 1;
+    h->status = TM_HINT_OK;
+    h->phase = TM_HINT_PH_EDGES;
+    h->cursor = h->erect.y0;
+    h->sub = 0;
+    h->busy = 1;
+}
+
+/* ---- phase: edge map ------------------------------------------------------- */
+
+static uint32_t edges_cost(const tm_static_hint_t *h)
+{
+    int y1 = h->cursor + EDGE_BAND < h->erect.y1 ? h->cursor + EDGE_BAND : h->erect.y1;
+    uint32_t px = (uint32_t)(y1 - h->cursor + 2 * EDGE_REACH) *
+                  (uint32_t)(h->erect.x1 - h->erect.x0 + 2 * EDGE_REACH);
+    return 1 + px * COST_EDGE_PER_KPX / 1000;
+}
+
+static void edges_run(tm_static_hint_t *h)
+{
+    int y1 = h->cursor + EDGE_BAND < h->erect.y1 ? h->cursor + EDGE_BAND : h->erect.y1;
+    tm_edgemap_rect_t band = { h->erect.x0, h->cursor, h->erect.x1, y1 };
+    tm_edgemap_compute_rect(&h->em, h->grey, &h->ework, band);
+    h->cursor = y1;
+    if (h->cursor >= h->erect.y1) {
+        /* the patches whose pixels may have changed */
+        for (int qy = 0; qy < TM_HINT_QGRID; qy++)
+            for (int qx = 0; qx < TM_HINT_QGRID; qx++) {
+                int x0 = qx * TM_BICE_QUERY_STRIDE, y0 = qy * TM_BICE_QUERY_STRIDE;
+                if (x0 < h->erect.x1 && x0 + TM_BICE_PATCH > h->erect.x0 &&
+                    y0 < h->erect.y1 && y0 + TM_BICE_PATCH > h->erect.y0)
+                    h->qdirty[qy * TM_HINT_QGRID + qx] = 1;
+            }
+        h->phase = TM_HINT_PH_DESCRIBE;
+        h->cursor = 0;
+    }
+}
+
+/* ---- phase: describe -------------------------------------------------------- */
+
+static void describe_run(tm_static_hint_t *h)
+{
+    int p = h->cursor++;
+    int qx = p % TM_HINT_QGRID, qy = p / TM_HINT_QGRID;
+    tm_bice_t d;
+    int ok = tm_bice_describe_patch(&h->em, qx * TM_BICE_QUERY_STRIDE, qy * TM_BICE_QUERY_STRIDE,
+                                    TM_BICE_BLANK_QUERY_PERMILLE, &d, &h->bwork);
+    h->qvalid[p] = 0;
+    if (ok) {
+        tm_minhash_sketch(&h->mh, &d, h->qsk[p]);
+        h->qvalid[p] = h->qsk[p][0] != TM_MINHASH_EMPTY;
+    }
+    h->stats.patches_described++;
+    if (h->cursor >= TM_HINT_QPATCHES) {
+        h->phase = TM_HINT_PH_VOTE;
+        h->cursor = 0;
+        h->sub = h->rebuild ? -1 : 0;
+    }
+}
+
+/* ---- phase: vote ------------------------------------------------------------- */
+
+/* Does patch p need (re)voting in this update? */
+static int vote_needed(const tm_static_hint_t *h, int p)
+{
+    if (h->qvalid[p] != h->vvalid[p]) return 1;
+    if (!h->qvalid[p]) return 0;
+    return memcmp(h->qsk[p], h->vsk[p], sizeof h->qsk[p]) != 0;
+}
+
+/* The lists the current vote item visits; returns total postings. */
+static uint32_t vote_lists(const tm_static_hint_t *h, const uint32_t *sk,
+                           const uint32_t *lists[TM_MINHASH_N], uint32_t lens[TM_MINHASH_N],
+                           uint32_t *stopped)
+{
+    uint32_t total = 0;
+    uint32_t cap = (h->params.flags & TM_HINT_FLAG_PAPER) ? UINT32_MAX : h->params.list_cap;
+    for (int t = 0; t < TM_MINHASH_N; t++) {
+        lens[t] = 0;
+        lists[t] = NULL;
+        if (sk[t] == TM_MINHASH_EMPTY) continue;
+        const uint32_t *post;
+        uint32_t n = tm_db_lookup(h->db, t, sk[t], &post);
+        if (n > cap) { if (stopped) (*stopped)++; continue; }
+        lists[t] = post;
+        lens[t] = n;
+        total += n;
+    }
+    return total;
+}
+
+/* Votes of query patch p with sketches sk, times sign (design §4.1: every
+ * database patch found votes for its image, weighted by how many sketches
+ * matched, capped, in its translation bin). */
+static void vote_patch(tm_static_hint_t *h, int p, const uint32_t *sk, int sign)
+{
+    const uint32_t *lists[TM_MINHASH_N];
+    uint32_t lens[TM_MINHASH_N];
+    uint32_t total = vote_lists(h, sk, lists, lens, sign > 0 ? &h->stats.lists_stopped : NULL);
+    h->stats.postings_visited += total;
+    int qx = p % TM_HINT_QGRID, qy = p / TM_HINT_QGRID;
+    /* bin of t = 30·px − 15·qx: (t + 240) / 15 = 2·px − qx + 16 */
+    int bx0 = 16 - qx, by0 = 16 - qy;
+    int paper = (h->params.flags & TM_HINT_FLAG_PAPER) != 0;
+    if (paper || total > TM_HINT_PAIR_CAP / 4 * 3) {
+        /* uncapped count = one vote per matching sketch table (the paper's
+         * weighting; also the fallback when the pair counter would fill) */
+        if (!paper) h->stats.pair_overflows++;
+        for (int t = 0; t < TM_MINHASH_N; t++)
+            for (uint32_t i = 0; i < lens[t]; i++) {
+                uint32_t e = lists[t][i];
+                int bin = (by0 + 2 * (int)tm_db_posting_py(e)) * NB + bx0 + 2 * (int)tm_db_posting_px(e);
+                vote_add(h, vote_key(tm_db_posting_image(e), bin), sign);
+            }
+        return;
+    }
+    /* count, per database patch, the sketches it shares with this patch */
+    if (++h->stamp == 0) {
+        memset(h->pstamp, 0, sizeof h->pstamp);
+        h->stamp = 1;
+    }
+    const uint16_t stamp = h->stamp;
+    const uint32_t pmask = TM_HINT_PAIR_CAP - 1;
+    uint32_t n = 0;
+    for (int t = 0; t < TM_MINHASH_N; t++) {
+        const uint32_t *l = lists[t];
+        for (uint32_t i = 0; i < lens[t]; i++) {
+            uint32_t e = l[i];
+            uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
+            for (;;) {
+                if (h->pstamp[s] != stamp) {
+                    h->pstamp[s] = stamp;
+                    h->pkey[s] = e;
+                    h->pcount[s] = 1;
+                    h->plist[n++] = s;
+                    break;
+                }
+                if (h->pkey[s] == e) { h->pcount[s]++; break; }
+                s = (s + 1) & pmask;
+            }
+        }
+    }
+    const int32_t cap = (int32_t)h->params.match_cap;
+    for (uint32_t j = 0; j < n; j++) {
+        uint32_t s = h->plist[j], e = h->pkey[s];
+        int32_t w = h->pcount[s] < cap ? h->pcount[s] : cap;
+        int bin = (by0 + 2 * (int)tm_db_posting_py(e)) * NB + bx0 + 2 * (int)tm_db_posting_px(e);
+        vote_add(h, vote_key(tm_db_posting_image(e), bin), sign * w);
+    }
+}
+
+/* Items of the vote phase: sub −1 clears the table (rebuild), then per
+ * patch sub 0 subtracts the old votes, sub 1 adds the new ones. */
+static uint32_t vote_cost(const tm_static_hint_t *h)
+{
+    if (h->sub < 0) return COST_CLEAR;
+    int p = h->cursor;
+    if (!(h->qdirty[p] || h->rebuild) || !vote_needed(h, p)) return 0;
+    const uint32_t *lists[TM_MINHASH_N];
+    uint32_t lens[TM_MINHASH_N];
+    if (h->sub == 0) {
+        if (!h->vvalid[p]) return 0;
+        return COST_LOOKUP + vote_lists(h, h->vsk[p], lists, lens, NULL) / COST_POSTINGS_PER;
+    }
+    if (!h->qvalid[p]) return 0;
+    return COST_LOOKUP + vote_lists(h, h->qsk[p], lists, lens, NULL) / COST_POSTINGS_PER;
+}
+
+static void vote_next_patch(tm_static_hint_t *h)
+{
+    h->qdirty[h->cursor] = 0;
+    h->cursor++;
+    h->sub = 0;
+    if (h->cursor >= TM_HINT_QPATCHES) {
+        h->rebuild = 0;
+        h->phase = TM_HINT_PH_RANK;
+        h->cursor = 0;
+        h->n_rank = 0;
+    }
+}
+
+static void vote_run(tm_static_hint_t *h)
+{
+    if (h->sub < 0) {
+        vote_clear(h);
+        memset(h->vvalid, 0, sizeof h->vvalid);
+        h->stats.rebuilds++;
+        h->sub = 0;
+        return;
+    }
+    int p = h->cursor;
+    if (!(h->qdirty[p] || h->rebuild) || !vote_needed(h, p)) {
+        vote_next_patch(h);
+        return;
+    }
+    if (h->sub == 0) {
+        if (h->vvalid[p]) vote_patch(h, p, h->vsk[p], -1);
+        h->vvalid[p] = 0;
+        h->sub = 1;
+        return;
+    }
+    if (h->qvalid[p]) {
+        vote_patch(h, p, h->qsk[p], +1);
+        memcpy(h->vsk[p], h->qsk[p], sizeof h->vsk[p]);
+        h->vvalid[p] = 1;
+        h->stats.patches_revoted++;
+    }
+    vote_next_patch(h);
+}
+
+/* ---- phase: rank --------------------------------------------------------------- */
+
+/* Total order of candidate (score, image, bin): higher score first, then the
+ * lower image id, then the lower bin. */
+static int match_better(int32_t s, uint32_t img, int bin, const tm_hint_match_t *m)
+{
+    if (s != m->score) return s > m->score;
+    if (img != m->image) return img < m->image;
+    int mbin = ((m->ty + 240) / TM_HINT_BIN_PX) * NB + (m->tx + 240) / TM_HINT_BIN_PX;
+    return bin < mbin;
+}
+
+static void match_set(tm_hint_match_t *m, uint32_t img, int32_t s, int bin)
+{
+    memset(m, 0, sizeof *m);
+    m->image = img;
+    m->score = s;
+    m->tx = (bin % NB) * TM_HINT_BIN_PX - 240;
+    m->ty = (bin / NB) * TM_HINT_BIN_PX - 240;
+}
+
+static void rank_run(tm_static_hint_t *h)
+{
+    uint32_t end = (uint32_t)h->cursor + RANK_CHUNK;
+    if (end > h->n_vused) end = h->n_vused;
+    tm_hint_match_t *r = h->rank;
+    for (uint32_t j = (uint32_t)h->cursor; j < end; j++) {
+        uint32_t slot = h->vused[j];
+        int32_t v = h->vval[slot];
+        if (v <= 0) continue;
+        uint32_t key = h->vkey[slot] - 1;
+        uint32_t img = key / (NB * NB);
+        int bin = (int)(key % (NB * NB));
+        /* a streaming top 10 of distinct images by their best bin: an
+         * entry that does not beat the current 10th cannot change the list
+         * (an image already in it holds a value at least that large) */
+        int worst = 0;
+        for (int i = 1; i < h->n_rank; i++)
+            if (match_better(r[worst].score, r[worst].image,
+                             ((r[worst].ty + 240) / 15) * NB + (r[worst].tx + 240) / 15, &r[i]))
+                worst = i;
+        if (h->n_rank == TM_HINT_TOP && !match_better(v, img, bin, &r[worst])) continue;
+        int found = -1;
+        for (int i = 0; i < h->n_rank; i++)
+            if (r[i].image == img) { found = i; break; }
+        if (found >= 0) {
+            if (match_better(v, img, bin, &r[found])) match_set(&r[found], img, v, bin);
+        } else if (h->n_rank < TM_HINT_TOP) {
+            match_set(&r[h->n_rank++], img, v, bin);
+        } else {
+            match_set(&r[worst], img, v, bin);
+        }
+    }
+    h->cursor = (int)end;
+    if (end >= h->n_vused) {
+        /* sort the kept matches best first (insertion sort of ≤ 10) */
+        for (int i = 1; i < h->n_rank; i++) {
+            tm_hint_match_t m = r[i];
+            int bin = ((m.ty + 240) / 15) * NB + (m.tx + 240) / 15;
+            int j = i - 1;
+            while (j >= 0 && match_better(m.score, m.image, bin, &r[j])) { r[j + 1] = r[j]; j--; }
+            r[j + 1] = m;
+        }
+        memcpy(h->top, r, sizeof h->top);
+        h->n_top = h->n_rank;
+        h->stats.votes_used = h->n_vused;
+        h->phase = TM_HINT_PH_ALIGN_PREP;
+        h->cursor = 0;
+    }
+}
+
+/* ---- phase: alignment -------------------------------------------------------- */
+
+/* The sketch at half resolution: per 2×2 block the strongest edge pixel,
+ * with its orientation in the 4 coarse bins (0 vertical edge, 2 horizontal,
+ * the BICE convention); the alignment points are a uniform subset. */
+static void align_prep_run(tm_static_hint_t *h)
+{
+    uint32_t count = 0;
+    for (int y = 0; y < AS; y++) {
+        const uint8_t *m0 = h->em.mag + 2 * y * W, *m1 = m0 + W;
+        uint8_t *out = h->sk150 + y * AS;
+        for (int x = 0; x < AS; x++) {
+            uint8_t a = m0[2 * x] > m0[2 * x + 1] ? m0[2 * x] : m0[2 * x + 1];
+            uint8_t b = m1[2 * x] > m1[2 * x + 1] ? m1[2 * x] : m1[2 * x + 1];
+            out[x] = a > b ? a : b;
+            count += out[x] != 0;
+        }
+    }
+    uint32_t step = (count + TM_HINT_ALIGN_POINTS - 1) / TM_HINT_ALIGN_POINTS;
+    if (step == 0) step = 1;
+    int n = 0;
+    uint32_t k = 0, wsum = 0;
+    for (int y = 0; y < AS && n < TM_HINT_ALIGN_POINTS; y++)
+        for (int x = 0; x < AS && n < TM_HINT_ALIGN_POINTS; x++) {
+            if (!h->sk150[y * AS + x]) continue;
+            if (k++ % step) continue;
+            /* orientation of the strongest of the four pixels */
+            int best = -1, bm = -1;
+            for (int j = 0; j < 4; j++) {
+                int i = (2 * y + (j >> 1)) * W + 2 * x + (j & 1);
+                if (h->em.mag[i] > bm) { bm = h->em.mag[i]; best = i; }
+            }
+            h->pts[n][0] = (uint16_t)(y * AS + x);
+            h->pts[n][1] = (uint16_t)(((h->em.ori[best] + TM_EDGE_ORI_LEVELS / 8) /
+                                       (TM_EDGE_ORI_LEVELS / 4)) & 3);
+            h->ptw[n] = h->sk150[y * AS + x];
+            wsum += h->ptw[n];
+            n++;
+        }
+    h->n_pts = n;
+    h->pts_weight = wsum;
+    memset(h->acc, 0, sizeof h->acc);
+    h->phase = h->n_top > 0 ? TM_HINT_PH_ALIGN : TM_HINT_PH_BLEND;
+    h->cursor = 0;
+}
+
+/* Oriented edge planes of the database image at half resolution: gradient
+ * magnitude of its darkness in the plane of its coarse orientation, then
+ * each plane combined with half of its two neighbours (orientation-weighted
+ * correlation, as the authors do). */
+static void align_planes(tm_static_hint_t *h)
+{
+    memset(h->plane, 0, sizeof h->plane);
+    const uint8_t *d = h->d150;
+    for (int y = 1; y < AS - 1; y++)
+        for (int x = 1; x < AS - 1; x++) {
+            int i = y * AS + x;
+            int gx = (int)d[i + 1] - (int)d[i - 1];
+            int gy = (int)d[i + AS] - (int)d[i - AS];
+            if (!(gx | gy)) continue;
+            int ax = gx < 0 ? -gx : gx, ay = gy < 0 ? -gy : gy;
+            int o;
+            /* tan 22.5° ≈ 0.414 ≈ 53/128 */
+            if (ay * 128 < ax * 53) o = 0;
+            else if (ax * 128 < ay * 53) o = 2;
+            else o = (gx > 0) == (gy > 0) ? 1 : 3;
+            h->plane[o][i] = (uint16_t)(ax + ay);
+        }
+    for (int i = 0; i < TM_HINT_APIX; i++) {
+        uint16_t a = h->plane[0][i], b = h->plane[1][i], c = h->plane[2][i], e = h->plane[3][i];
+        if (!(a | b | c | e)) continue;
+        h->plane[0][i] = (uint16_t)(2 * a + b + e);
+        h->plane[1][i] = (uint16_t)(2 * b + a + c);
+        h->plane[2][i] = (uint16_t)(2 * c + b + e);
+        h->plane[3][i] = (uint16_t)(2 * e + c + a);
+    }
+}
+
+/* Correlation of the sketch points with the planes shifted by (dx, dy)
+ * (half-resolution pixels: point p reads the image at p + (dx, dy)). */
+static uint32_t align_score(const tm_static_hint_t *h, int dx, int dy)
+{
+    uint32_t s = 0;
+    for (int k = 0; k < h->n_pts; k++) {
+        int p = h->pts[k][0];
+        int x = p % AS + dx, y = p / AS + dy;
+        if ((unsigned)x >= AS || (unsigned)y >= AS) continue;
+        s += (uint32_t)h->ptw[k] * h->plane[h->pts[k][1]][y * AS + x];
+    }
+    return s;
+}
+
+/* Box sums of radius r from an integral image (AS+1)². */
+static inline int32_t box_sum(const int32_t *ii, int x, int y, int r)
+{
+    int x0 = x - r < 0 ? 0 : x - r, y0 = y - r < 0 ? 0 : y - r;
+    int x1 = x + r + 1 > AS ? AS : x + r + 1, y1 = y + r + 1 > AS ? AS : y + r + 1;
+    const int S = AS + 1;
+    return ii[y1 * S + x1] - ii[y0 * S + x1] - ii[y1 * S + x0] + ii[y0 * S + x0];
+}
+
+#define AGREE_RADIUS 10          /* ≈ 20 query px: "blurred" agreement      */
+#define AGREE_INK    34          /* darkness levels below this are texture  */
+
+static void align_run(tm_static_hint_t *h)
+{
+    int i = h->cursor++;
+    tm_hint_match_t *m = &h->top[i];
+    tm_db_image_edges(h->db, m->image, h->dec);
+    /* half resolution by 2×2 maximum: thin lines survive */
+    for (int y = 0; y < AS; y++) {
+        const uint8_t *r0 = h->dec + 2 * y * W, *r1 = r0 + W;
+        for (int x = 0; x < AS; x++) {
+            uint8_t a = r0[2 * x] > r0[2 * x + 1] ? r0[2 * x] : r0[2 * x + 1];
+            uint8_t b = r1[2 * x] > r1[2 * x + 1] ? r1[2 * x] : r1[2 * x + 1];
+            h->d150[y * AS + x] = a > b ? a : b;
+        }
+    }
+    int tx2 = m->tx >> 1, ty2 = m->ty >> 1;   /* floor halves */
+    int sx = 0, sy = 0;
+    uint32_t best = 0;
+    if (h->n_pts > 0) {
+        align_planes(h);
+        best = align_score(h, tx2, ty2);
+        if (!(h->params.flags & TM_HINT_FLAG_NO_ALIGN)) {
+            /* ±15 in x, then ±15 in y (the authors' search); ties keep the
+             * smaller shift */
+            for (int s = 1; s <= TM_HINT_ALIGN_RANGE; s++)
+                for (int sg = -1; sg <= 1; sg += 2) {
+                    uint32_t v = align_score(h, tx2 + sg * s, ty2);
+                    if (v > best) { best = v; sx = sg * s; }
+                }
+            for (int s = 1; s <= TM_HINT_ALIGN_RANGE; s++)
+                for (int sg = -1; sg <= 1; sg += 2) {
+                    uint32_t v = align_score(h, tx2 + sx, ty2 + sg * s);
+                    if (v > best) { best = v; sy = sg * s; }
+                }
+        }
+    }
+    int ox = tx2 + sx, oy = ty2 + sy;
+    m->ax = 2 * ox;
+    m->ay = 2 * oy;
+    m->align_score = h->pts_weight ? (float)best / ((float)h->pts_weight * 4.0f * 255.0f) : 0.0f;
+
+    /* the aligned image in query (half-resolution) coordinates */
+    uint8_t *a = h->aligned[i];
+    for (int y = 0; y < AS; y++) {
+        int yy = y + oy;
+        uint8_t *row = a + y * AS;
+        if ((unsigned)yy >= AS) { memset(row, 0, AS); continue; }
+        const uint8_t *src = h->d150 + yy * AS;
+        for (int x = 0; x < AS; x++) {
+            int xx = x + ox;
+            row[x] = (unsigned)xx < AS ? src[xx] : 0;
+        }
+    }
+
+    /* local weight: the share of nearby sketch edges that this image
+     * supports (within 1 px), with a prior of ½ where there is no sketch,
+     * so unsketched parts of a well-matching figure still show (design
+     * §4.1: "a blurred per-pixel agreement map") */
+    const int S = AS + 1;
+    int32_t *num = h->integ[0], *den = h->integ[1];
+    memset(num, 0, S * sizeof *num);
+    memset(den, 0, S * sizeof *den);
+    for (int y = 0; y < AS; y++) {
+        int32_t rn = 0, rd = 0;
+        num[(y + 1) * S] = den[(y + 1) * S] = 0;
+        for (int x = 0; x < AS; x++) {
+            int p = y * AS + x;
+            int sk = h->sk150[p] != 0;
+            int ink = a[p] >= AGREE_INK ||
+                      (x > 0 && a[p - 1] >= AGREE_INK) || (x < AS - 1 && a[p + 1] >= AGREE_INK) ||
+                      (y > 0 && a[p - AS] >= AGREE_INK) || (y < AS - 1 && a[p + AS] >= AGREE_INK);
+            rn += sk & ink;
+            rd += sk;
+            num[(y + 1) * S + x + 1] = num[y * S + x + 1] + rn;
+            den[(y + 1) * S + x + 1] = den[y * S + x + 1] + rd;
+        }
+    }
+    /* global weight: the vote score relative to the best match, times the
+     * alignment correlation */
+    float g = (float)m->score / (float)(h->top[0].score > 0 ? h->top[0].score : 1);
+    g *= 0.5f + m->align_score;
+    m->weight = g;
+    for (int y = 0; y < AS; y++)
+        for (int x = 0; x < AS; x++) {
+            int p = y * AS + x;
+            if (!a[p]) continue;
+            float nn = (float)box_sum(num, x, y, AGREE_RADIUS);
+            float dd = (float)box_sum(den, x, y, AGREE_RADIUS);
+            float local = (h->params.flags & TM_HINT_FLAG_PAPER) ? (nn + 1.0f) / (dd + 1.0f)
+                                                                 : (nn + 2.0f) / (dd + 4.0f);
+            h->acc[p] += g * local * (float)a[p];
+        }
+    if (h->cursor >= h->n_top) {
+        h->phase = TM_HINT_PH_BLEND;
+        h->cursor = 0;
+    }
+}
+
+/* ---- phase: blend ------------------------------------------------------------ */
+
+#define BLEND_RADIUS 8           /* box radius, applied twice (≈ σ 6.5 at
+                                    half resolution: "strongly blurred")     */
+
+static void box_blur_rows(const float *in, float *out, int r)
+{
+    for (int y = 0; y < AS; y++) {
+        const float *s = in + y * AS;
+        float *d = out + y * AS;
+        float acc = 0.0f;
+        for (int x = 0; x <= r && x < AS; x++) acc += s[x];
+        for (int x = 0; x < AS; x++) {
+            d[x] = acc;
+            if (x + r + 1 < AS) acc += s[x + r + 1];
+            if (x - r >= 0) acc -= s[x - r];
+        }
+    }
+}
+
+static void box_blur_cols(const float *in, float *out, int r)
+{
+    for (int x = 0; x < AS; x++) {
+        float acc = 0.0f;
+        for (int y = 0; y <= r && y < AS; y++) acc += in[y * AS + x];
+        for (int y = 0; y < AS; y++) {
+            out[y * AS + x] = acc;
+            if (y + r + 1 < AS) acc += in[(y + r + 1) * AS + x];
+            if (y - r >= 0) acc -= in[(y - r) * AS + x];
+        }
+    }
+}
+
+static void blend_run(tm_static_hint_t *h)
+{
+    /* the sum times its own strongly blurred version keeps edges where the
+     * matches agree in position and fades the rest (design §4.1) */
+    box_blur_rows(h->acc, h->tmp, BLEND_RADIUS);
+    box_blur_cols(h->tmp, h->blur, BLEND_RADIUS);
+    box_blur_rows(h->blur, h->tmp, BLEND_RADIUS);
+    box_blur_cols(h->tmp, h->blur, BLEND_RADIUS);
+    float mx = 0.0f;
+    for (int i = 0; i < TM_HINT_APIX; i++) {
+        float v = h->acc[i] * h->blur[i];
+        h->tmp[i] = v;
+        if (v > mx) mx = v;
+    }
+    h->has_hint = mx > 0.0f;
+    uint8_t *q = h->d150;                      /* reuse: 8-bit half-res hint */
+    if (h->has_hint) {
+        /* square root: the geometric mean of the sum and its blur, so the
+         * display scale follows the edge strength, not its square */
+        float k = 1.0f / mx;
+        for (int i = 0; i < TM_HINT_APIX; i++) {
+            float v = h->tmp[i];
+            q[i] = v > 0.0f ? (uint8_t)(255.0f * sqrtf(v * k) + 0.5f) : 0;
+        }
+        /* up to 300×300, bilinear (weights ¾ ¼) */
+        for (int y = 0; y < W; y++) {
+            int y0 = y >> 1, y1 = (y & 1) ? (y0 + 1 < AS ? y0 + 1 : y0) : (y0 > 0 ? y0 - 1 : 0);
+            const uint8_t *ra = q + y0 * AS, *rb = q + y1 * AS;
+            uint8_t *out = h->hint + y * W;
+            for (int x = 0; x < W; x++) {
+                int x0 = x >> 1, x1 = (x & 1) ? (x0 + 1 < AS ? x0 + 1 : x0) : (x0 > 0 ? x0 - 1 : 0);
+                int v = 9 * ra[x0] + 3 * (ra[x1] + rb[x0]) + rb[x1];
+                out[x] = (uint8_t)((v + 8) >> 4);
+            }
+        }
+    } else {
+        memset(h->hint, 0, sizeof h->hint);
+    }
+    /* the poses behind the hint: blended over the matches with a known pose,
+     * each moved by its alignment, in document units (design §4.2 uses it) */
+    float wsum = 0.0f, pose[TM_DB_POSE_JOINTS][2];
+    memset(pose, 0, sizeof pose);
+    for (int i = 0; i < h->n_top; i++) {
+        tm_db_image_t info;
+        if (tm_db_image_get(h->db, h->top[i].image, &info) != 0 || !info.pose_known) continue;
+        float w = h->top[i].weight;
+        if (w <= 0.0f) continue;
+        for (int j = 0; j < TM_DB_POSE_JOINTS; j++) {
+            pose[j][0] += w * (info.pose[j][0] - (float)h->top[i].ax);
+            pose[j][1] += w * (info.pose[j][1] - (float)h->top[i].ay);
+        }
+        wsum += w;
+    }
+    h->has_pose = wsum > 0.0f;
+    if (h->has_pose)
+        for (int j = 0; j < TM_DB_POSE_JOINTS; j++) {
+            h->pose[j][0] = pose[j][0] / wsum / TM_HINT_DOC_SCALE;
+            h->pose[j][1] = pose[j][1] / wsum / TM_HINT_DOC_SCALE;
+        }
+    h->phase = TM_HINT_PH_DONE;
+}
+
+/* ---- the queue ------------------------------------------------------------------ */
+
+static uint32_t item_cost(const tm_static_hint_t *h)
+{
+    switch (h->phase) {
+    case TM_HINT_PH_EDGES: return edges_cost(h);
+    case TM_HINT_PH_DESCRIBE: return h->qdirty[h->cursor] ? COST_DESCRIBE : 0;
+    case TM_HINT_PH_VOTE: return vote_cost(h);
+    case TM_HINT_PH_RANK: return COST_RANK_CHUNK;
+    case TM_HINT_PH_ALIGN_PREP: return COST_ALIGN_PREP;
+    case TM_HINT_PH_ALIGN: return COST_ALIGN;
+    case TM_HINT_PH_BLEND: return COST_BLEND;
+    default: return 0;
+    }
+}
+
+static void item_run(tm_static_hint_t *h)
+{
+    switch (h->phase) {
+    case TM_HINT_PH_EDGES: edges_run(h); break;
+    case TM_HINT_PH_DESCRIBE:
+        if (h->qdirty[h->cursor]) describe_run(h);
+        else if (++h->cursor >= TM_HINT_QPATCHES) {
+            h->phase = TM_HINT_PH_VOTE;
+            h->cursor = 0;
+            h->sub = h->rebuild ? -1 : 0;
+        }
+        break;
+    case TM_HINT_PH_VOTE: vote_run(h); break;
+    case TM_HINT_PH_RANK: rank_run(h); break;
+    case TM_HINT_PH_ALIGN_PREP: align_prep_run(h); break;
+    case TM_HINT_PH_ALIGN: align_run(h); break;
+    case TM_HINT_PH_BLEND: blend_run(h); break;
+    default: break;
+    }
+}
+
+int tm_hint_step(tm_static_hint_t *h, uint32_t budget_units)
+{
+    if (!h->busy) return 1;
+    uint32_t used = 0;
+    int ran = 0;
+    while (h->phase != TM_HINT_PH_DONE) {
+        uint32_t c = item_cost(h);
+        if (ran && used + c > budget_units) break;
+        item_run(h);
+        used += c;
+        ran |= c > 0;
+    }
+    h->stats.slices++;
+    h->stats.last_slice_units = used;
+    if (used > h->stats.max_slice_units) h->stats.max_slice_units = used;
+    if (h->phase == TM_HINT_PH_DONE) {
+        h->busy = 0;
+        h->phase = TM_HINT_PH_IDLE;
+        h->dirty = (tm_edgemap_rect_t){ 0, 0, 0, 0 };
+        if (h->votes_full) h->status = TM_HINT_VOTES_FULL;
+        return 1;
+    }
+    return 0;
+}
+
+void tm_hint_finish(tm_static_hint_t *h)
+{
+    while (!tm_hint_step(h, UINT32_MAX)) {}
+}
+
+/* ---- results -------------------------------------------------------------------- */
+
+const uint8_t *tm_hint_image(const tm_static_hint_t *h)
+{
+    return h->has_hint ? h->hint : NULL;
+}
+
+int tm_hint_top(const tm_static_hint_t *h, const tm_hint_match_t **out)
+{
+    *out = h->top;
+    return h->n_top;
+}
+
+int tm_hint_pose(const tm_static_hint_t *h, float joints[TM_DB_POSE_JOINTS][2])
+{
+    if (!h->has_pose) return 0;
+    memcpy(joints, h->pose, sizeof h->pose);
+    return 1;
+}
+
+int32_t tm_hint_vote(const tm_static_hint_t *h, uint32_t image, int bx, int by)
+{
+    if (bx < 0 || by < 0 || bx >= NB || by >= NB) return 0;
+    return vote_get(h, vote_key(image, by * NB + bx));
+}
+
+void tm_hint_votes_each(const tm_static_hint_t *h,
+                        void (*fn)(void *ctx, uint32_t image, int bx, int by, int32_t v),
+                        void *ctx)
+{
+    for (uint32_t j = 0; j < h->n_vused; j++) {
+        uint32_t s = h->vused[j];
+        if (!h->vval[s]) continue;
+        uint32_t key = h->vkey[s] - 1;
+        int bin = (int)(key % (NB * NB));
+        fn(ctx, key / (NB * NB), bin % NB, bin / NB, h->vval[s]);
+    }
+}
+
+int tm_hint_votes_equal(const tm_static_hint_t *a, const tm_static_hint_t *b)
+{
+    uint32_t na = 0, nb = 0;
+    for (uint32_t j = 0; j < a->n_vused; j++) {
+        uint32_t s = a->vused[j];
+        if (!a->vval[s]) continue;
+        na++;
+        if (vote_get(b, a->vkey[s]) != a->vval[s]) return 0;
+    }
+    for (uint32_t j = 0; j < b->n_vused; j++) nb += b->vval[b->vused[j]] != 0;
+    return na == nb;
+}
+
+/* ---- the query image ------------------------------------------------------------ */
+
+void tm_hint_render_query_rect(const tm_doc_t *doc, const tm_frame_t *frame,
+                               tm_edgemap_rect_t rect, uint8_t out[TM_HINT_PIXELS])
+{
+    rect = rect_clip(rect);
+    if (rect_empty(rect)) return;
+    /* out holds darkness inside rect while the strokes are drawn (the mask
+     * rasteriser keeps the maximum coverage), then grey again */
+    for (int y = rect.y0; y < rect.y1; y++) memset(out + y * W + rect.x0, 0, (size_t)(rect.x1 - rect.x0));
+    tm_xform_t xf = { TM_HINT_DOC_SCALE, 0.0f, 0.0f };
+    tm_rect_t clip = { rect.x0, rect.y0, rect.x1 - rect.x0, rect.y1 - rect.y0 };
+    if (frame)
+        for (uint32_t i = 0; i < frame->n; i++) {
+            const tm_stroke_t *s = tm_doc_stroke_c(doc, frame->strokes[i]);
+            if (!s) continue;
+            tm_rect_t sr = tm_render_doc_rect(s->bbox, xf, 2);
+            if (tm_rect_empty(tm_rect_intersect(sr, clip))) continue;
+            tm_render_stroke_mask(out, W, tm_doc_stroke_samples(doc, s), s->n_samples, s->width,
+                                  xf, clip);
+        }
+    for (int y = rect.y0; y < rect.y1; y++) {
+        uint8_t *row = out + y * W;
+        for (int x = rect.x0; x < rect.x1; x++) row[x] = (uint8_t)(255 - row[x]);
+    }
+}
+
+void tm_hint_render_query(const tm_doc_t *doc, const tm_frame_t *frame,
+                          uint8_t out[TM_HINT_PIXELS])
+{
+    tm_hint_render_query_rect(doc, frame, (tm_edgemap_rect_t){ 0, 0, W, W }, out);
+}
+
+tm_edgemap_rect_t tm_hint_rect_from_doc(const float bbox[4])
+{
+    tm_edgemap_rect_t r = {
+        (int)floorf(bbox[0] * TM_HINT_DOC_SCALE) - 2, (int)floorf(bbox[1] * TM_HINT_DOC_SCALE) - 2,
+        (int)ceilf(bbox[2] * TM_HINT_DOC_SCALE) + 2, (int)ceilf(bbox[3] * TM_HINT_DOC_SCALE) + 2 };
+    return rect_clip(r);
+}

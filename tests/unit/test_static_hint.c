@@ -1,0 +1,417 @@
+/* test_static_hint.c — the static pose hint engine (app/static_hint.h,
+ * design §4.1, issue 4 part 6).
+ *
+ * A synthetic database of stick figures with known poses is written through
+ * the real writer (tests/eval/hint_support.h), so every test but the last
+ * runs without shared data: retrieval of a database figure (exact, shifted,
+ * partial), incremental update = from-scratch query, undo restores the
+ * votes exactly, slices = one big step and stay in budget, a blank canvas
+ * gives no hint, a full vote table is reported and recovered, no heap
+ * allocation during a query, the pose behind the hint.  The last test
+ * indexes the authors' edge images from ../shared/data. */
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "tm_test.h"
+#include "alloc_count.h"
+#include "../eval/hint_support.h"
+
+#include "doc.h"
+#include "static_hint.h"
+
+#define N_SYNTH 80
+
+static tm_db_t g_db;
+static char g_db_path[512];
+static tm_static_hint_t g_a, g_b;
+static uint8_t g_grey[TM_HINT_PIXELS];
+static tm_doc_t g_doc;
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(g_db_path, sizeof g_db_path, "%s/synth.tmdb", tm_test_tmpdir("static_hint"));
+    if (hs_db_synthetic(g_db_path, N_SYNTH) != TM_DB_OK) return -1;
+    if (tm_db_open(&g_db, g_db_path, NULL) != TM_DB_OK) return -1;
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    tm_db_close(&g_db);
+    return 0;
+}
+
+static const tm_edgemap_rect_t k_all = { 0, 0, TM_HINT_SIZE, TM_HINT_SIZE };
+
+static void query_grey(tm_static_hint_t *h, const uint8_t *grey)
+{
+    tm_hint_reset(h);
+    tm_hint_begin_update(h, grey, k_all);
+    tm_hint_finish(h);
+}
+
+static void figure_grey(uint8_t *grey, int seed, float ox, float oy, float part)
+{
+    float pose[TM_DB_POSE_JOINTS][2];
+    hs_figure_pose((uint32_t)seed, pose);
+    memset(grey, 255, TM_HINT_PIXELS);
+    hs_figure_draw(grey, (const float (*)[2])pose, ox, oy, 2.0f, part);
+}
+
+static int rank_of(const tm_static_hint_t *h, uint32_t image)
+{
+    const tm_hint_match_t *m;
+    int n = tm_hint_top(h, &m);
+    for (int i = 0; i < n; i++)
+        if (m[i].image == image) return i;
+    return -1;
+}
+
+static void assert_same_result(const tm_static_hint_t *a, const tm_static_hint_t *b)
+{
+    assert_true(tm_hint_votes_equal(a, b));
+    const tm_hint_match_t *ma, *mb;
+    int na = tm_hint_top(a, &ma), nb = tm_hint_top(b, &mb);
+    assert_int_equal(na, nb);
+    for (int i = 0; i < na; i++) {
+        assert_int_equal(ma[i].image, mb[i].image);
+        assert_int_equal(ma[i].score, mb[i].score);
+        assert_int_equal(ma[i].tx, mb[i].tx);
+        assert_int_equal(ma[i].ty, mb[i].ty);
+        assert_int_equal(ma[i].ax, mb[i].ax);
+        assert_int_equal(ma[i].ay, mb[i].ay);
+    }
+    const uint8_t *ha = tm_hint_image(a), *hb = tm_hint_image(b);
+    assert_true((ha == NULL) == (hb == NULL));
+    if (ha) assert_memory_equal(ha, hb, TM_HINT_PIXELS);
+}
+
+static void test_blank_canvas_no_hint(void **state)
+{
+    (void)state;
+    assert_int_equal(tm_hint_init(&g_a, &g_db, NULL), TM_HINT_OK);
+    memset(g_grey, 255, sizeof g_grey);
+    query_grey(&g_a, g_grey);
+    const tm_hint_match_t *m;
+    assert_int_equal(tm_hint_top(&g_a, &m), 0);
+    assert_null(tm_hint_image(&g_a));
+    float pose[TM_DB_POSE_JOINTS][2];
+    assert_int_equal(tm_hint_pose(&g_a, pose), 0);
+    assert_int_equal(g_a.n_vused, 0);
+}
+
+static void test_retrieves_database_figure(void **state)
+{
+    (void)state;
+    tm_hint_init(&g_a, &g_db, NULL);
+    int top1 = 0, top10 = 0, shifted10 = 0, partial10 = 0;
+    for (int s = 0; s < 20; s++) {
+        figure_grey(g_grey, s, 0, 0, 1.0f);
+        query_grey(&g_a, g_grey);
+        top1 += rank_of(&g_a, (uint32_t)s) == 0;
+        top10 += rank_of(&g_a, (uint32_t)s) >= 0;
+        const tm_hint_match_t *m;
+        tm_hint_top(&g_a, &m);
+        if (rank_of(&g_a, (uint32_t)s) == 0) {
+            assert_int_equal(m[0].tx, 0);
+            assert_int_equal(m[0].ty, 0);
+            assert_true(abs(m[0].ax) <= 2 && abs(m[0].ay) <= 2);
+        }
+        /* drawn elsewhere on the canvas, and only part of it */
+        figure_grey(g_grey, s, 23, -17, 1.0f);
+        query_grey(&g_a, g_grey);
+        shifted10 += rank_of(&g_a, (uint32_t)s) >= 0;
+        if (rank_of(&g_a, (uint32_t)s) == 0) {
+            tm_hint_top(&g_a, &m);
+            /* a database pixel p shows query pixel p − a: a = −(23, −17) */
+            assert_true(abs(m[0].ax + 23) <= 3 && abs(m[0].ay - 17) <= 3);
+        }
+        figure_grey(g_grey, s, 0, 0, 0.6f);
+        query_grey(&g_a, g_grey);
+        partial10 += rank_of(&g_a, (uint32_t)s) >= 0;
+    }
+    print_message("synthetic: top-1 %d/20, top-10 %d/20, shifted top-10 %d/20, partial top-10 %d/20\n",
+                  top1, top10, shifted10, partial10);
+    assert_int_equal(top1, 20);
+    assert_true(shifted10 >= 18);
+    assert_true(partial10 >= 16);
+}
+
+/* Adds a pen stroke along a polyline of doc points; returns its id. */
+static tm_stroke_id_t doc_stroke(const float (*pts)[2], int n)
+{
+    tm_sample_t s = { pts[0][0], pts[0][1], 1.0f, 0 };
+    assert_int_equal(tm_doc_draw_begin(&g_doc, s, 4.0f), TM_DOC_OK);
+    for (int i = 1; i < n; i++) {
+        /* dense samples like a pen */
+        for (int k = 1; k <= 8; k++) {
+            float t = (float)k / 8;
+            tm_sample_t q = { pts[i - 1][0] + t * (pts[i][0] - pts[i - 1][0]),
+                              pts[i - 1][1] + t * (pts[i][1] - pts[i - 1][1]), 1.0f,
+                              (uint32_t)(i * 8 + k) };
+            int added;
+            tm_doc_draw_add(&g_doc, q, &added);
+        }
+    }
+    tm_stroke_id_t id;
+    assert_int_equal(tm_doc_draw_end(&g_doc, &id), TM_DOC_OK);
+    return id;
+}
+
+/* The bones of synthetic figure `seed` as document strokes (doc = 2 × px). */
+static int figure_strokes(int seed, float out[TM_BONE_COUNT][2][2])
+{
+    float pose[TM_DB_POSE_JOINTS][2];
+    hs_figure_pose((uint32_t)seed, pose);
+    int n = 0;
+    for (int b = 0; b < TM_BONE_COUNT; b++) {
+        int c = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
+        out[n][0][0] = 2 * pose[p][0]; out[n][0][1] = 2 * pose[p][1];
+        out[n][1][0] = 2 * pose[c][0]; out[n][1][1] = 2 * pose[c][1];
+        n++;
+    }
+    return n;
+}
+
+static void test_incremental_equals_scratch_and_undo(void **state)
+{
+    (void)state;
+    tm_doc_init(&g_doc);
+    tm_hint_init(&g_a, &g_db, NULL);
+    tm_hint_init(&g_b, &g_db, NULL);
+    float bones[TM_BONE_COUNT][2][2];
+    int nb = figure_strokes(7, bones);
+    memset(g_grey, 255, sizeof g_grey);
+    for (int i = 0; i < nb; i++) {
+        tm_stroke_id_t id = doc_stroke((const float (*)[2])bones[i], 2);
+        const tm_stroke_t *st = tm_doc_stroke_c(&g_doc, id);
+        assert_non_null(st);
+        tm_edgemap_rect_t r = tm_hint_rect_from_doc(st->bbox);
+        const tm_frame_t *f = tm_doc_frame_at_c(&g_doc, g_doc.cur);
+        tm_hint_render_query_rect(&g_doc, f, r, g_grey);
+        tm_hint_begin_update(&g_a, g_grey, r);
+        tm_hint_finish(&g_a);
+        if (i == 5 || i == nb - 1) {
+            static uint8_t full[TM_HINT_PIXELS];
+            tm_hint_render_query(&g_doc, f, full);
+            assert_memory_equal(full, g_grey, sizeof full);
+            query_grey(&g_b, full);
+            assert_same_result(&g_a, &g_b);
+        }
+    }
+    /* the incremental updates re-described only touched patches */
+    assert_true(g_a.stats.patches_described < (uint32_t)nb * TM_HINT_QPATCHES / 2);
+    assert_int_equal(rank_of(&g_a, 7), 0);
+
+    /* a stroke added and undone restores the votes exactly */
+    float extra[2][2] = { { 100, 520 }, { 220, 430 } };
+    tm_stroke_id_t id = doc_stroke((const float (*)[2])extra, 2);
+    float bb[4];
+    memcpy(bb, tm_doc_stroke_c(&g_doc, id)->bbox, sizeof bb);
+    tm_edgemap_rect_t r = tm_hint_rect_from_doc(bb);
+    const tm_frame_t *f = tm_doc_frame_at_c(&g_doc, g_doc.cur);
+    tm_hint_render_query_rect(&g_doc, f, r, g_grey);
+    tm_hint_begin_update(&g_a, g_grey, r);
+    tm_hint_finish(&g_a);
+    assert_false(tm_hint_votes_equal(&g_a, &g_b));
+    assert_int_equal(tm_doc_undo(&g_doc), TM_DOC_OK);
+    f = tm_doc_frame_at_c(&g_doc, g_doc.cur);
+    tm_hint_render_query_rect(&g_doc, f, r, g_grey);
+    tm_hint_begin_update(&g_a, g_grey, r);
+    tm_hint_finish(&g_a);
+    assert_same_result(&g_a, &g_b);
+}
+
+static void test_slices_equal_one_step(void **state)
+{
+    (void)state;
+    tm_hint_init(&g_a, &g_db, NULL);
+    tm_hint_init(&g_b, &g_db, NULL);
+    figure_grey(g_grey, 11, 5, 9, 1.0f);
+    query_grey(&g_b, g_grey);
+    const uint32_t budgets[] = { TM_HINT_ITEM_MAX_UNITS, 3000, TM_HINT_SLICE_UNITS };
+    for (size_t k = 0; k < sizeof budgets / sizeof budgets[0]; k++) {
+        tm_hint_reset(&g_a);
+        tm_hint_begin_update(&g_a, g_grey, k_all);
+        int slices = 0;
+        for (;;) {
+            int done = tm_hint_step(&g_a, budgets[k]);
+            slices++;
+            assert_true(g_a.stats.last_slice_units <= budgets[k]);
+            if (done) break;
+            assert_true(slices < 100000);
+        }
+        assert_true(slices > 1);
+        assert_same_result(&g_a, &g_b);
+    }
+    /* a second update arriving mid-way is merged */
+    figure_grey(g_grey, 12, 0, 0, 1.0f);
+    tm_hint_reset(&g_a);
+    tm_hint_begin_update(&g_a, g_grey, k_all);
+    tm_hint_step(&g_a, 1500);
+    hs_line(g_grey, 20, 20, 80, 60, 2);
+    tm_hint_begin_update(&g_a, g_grey, (tm_edgemap_rect_t){ 15, 15, 85, 65 });
+    tm_hint_finish(&g_a);
+    query_grey(&g_b, g_grey);
+    assert_same_result(&g_a, &g_b);
+}
+
+static void test_vote_table_full(void **state)
+{
+    (void)state;
+    tm_hint_params_t p;
+    tm_hint_params_default(&p);
+    p.vote_capacity = 256;
+    tm_hint_init(&g_a, &g_db, &p);
+    figure_grey(g_grey, 3, 0, 0, 1.0f);
+    query_grey(&g_a, g_grey);
+    assert_int_equal(tm_hint_status(&g_a), TM_HINT_VOTES_FULL);
+    assert_true(g_a.stats.votes_dropped > 0);
+    assert_true(g_a.n_vused <= 256);
+    /* a small stroke: the next update rebuilds (and is still full) */
+    hs_line(g_grey, 20, 20, 40, 30, 2);
+    tm_hint_begin_update(&g_a, g_grey, (tm_edgemap_rect_t){ 15, 15, 45, 35 });
+    tm_hint_finish(&g_a);
+    assert_true(g_a.stats.rebuilds >= 1);
+    assert_int_equal(tm_hint_status(&g_a), TM_HINT_VOTES_FULL);
+    /* with room again (a blank canvas), the condition clears */
+    memset(g_grey, 255, sizeof g_grey);
+    tm_hint_begin_update(&g_a, g_grey, k_all);
+    tm_hint_finish(&g_a);
+    assert_int_equal(tm_hint_status(&g_a), TM_HINT_OK);
+    assert_int_equal(g_a.n_vused, 0);
+}
+
+static void test_no_heap_during_query(void **state)
+{
+    (void)state;
+    if (!alloc_count_available()) skip();
+    tm_hint_init(&g_a, &g_db, NULL);
+    figure_grey(g_grey, 5, 0, 0, 1.0f);
+    alloc_count_arm();
+    tm_hint_reset(&g_a);
+    tm_hint_begin_update(&g_a, g_grey, k_all);
+    while (!tm_hint_step(&g_a, TM_HINT_SLICE_UNITS)) {}
+    hs_line(g_grey, 200, 30, 260, 90, 2);
+    tm_hint_begin_update(&g_a, g_grey, (tm_edgemap_rect_t){ 195, 25, 265, 95 });
+    tm_hint_finish(&g_a);
+    alloc_count_disarm();
+    assert_int_equal(alloc_count_get(), 0);
+    assert_non_null(tm_hint_image(&g_a));
+}
+
+static void test_hint_and_pose(void **state)
+{
+    (void)state;
+    tm_hint_init(&g_a, &g_db, NULL);
+    float pose[TM_DB_POSE_JOINTS][2];
+    hs_figure_pose(9, pose);
+    figure_grey(g_grey, 9, 10, 4, 1.0f);
+    query_grey(&g_a, g_grey);
+    const uint8_t *img = tm_hint_image(&g_a);
+    assert_non_null(img);
+    /* the shadow is strong on the figure's lines, faint far from them */
+    int x = (int)(pose[TM_JOINT_SPINE][0] + pose[TM_JOINT_ROOT][0]) / 2 + 10;
+    int y = (int)(pose[TM_JOINT_SPINE][1] + pose[TM_JOINT_ROOT][1]) / 2 + 4;
+    int on = 0;
+    for (int dx = -2; dx <= 2; dx++) if (img[y * TM_HINT_SIZE + x + dx] > on) on = img[y * TM_HINT_SIZE + x + dx];
+    assert_true(on > 60);
+    assert_true(img[5 * TM_HINT_SIZE + 5] < 10);
+    float got[TM_DB_POSE_JOINTS][2];
+    assert_int_equal(tm_hint_pose(&g_a, got), 1);
+    /* the blended pose sits on the drawn figure (doc units = 2 × px) */
+    float err = 0;
+    for (int j = 0; j < TM_DB_POSE_JOINTS; j++)
+        err += hypotf(got[j][0] - 2 * (pose[j][0] + 10), got[j][1] - 2 * (pose[j][1] + 4));
+    err /= TM_DB_POSE_JOINTS;
+    print_message("pose: mean joint distance %.1f doc units\n", err);
+    assert_true(err < 40);
+}
+
+static void test_shared_edge_images(void **state)
+{
+    (void)state;
+    TM_NEED_SHARED_DATA();
+    const char *dir = tm_test_shared_path("images/tracemove-edges");
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    static char names[600][256];
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) && n < 600)
+        if (strstr(e->d_name, ".png")) snprintf(names[n++], sizeof names[0], "%.250s", e->d_name);
+    closedir(d);
+    qsort(names, (size_t)n, sizeof names[0], (int (*)(const void *, const void *))strcmp);
+    /* every third image keeps the test short */
+    static char path[512], dbp[512];
+    snprintf(dbp, sizeof dbp, "%s/edges.tmdb", tm_test_tmpdir("static_hint_edges"));
+    static tm_edgemap_t em;
+    static tm_edgemap_work_t ew;
+    static tm_bice_work_t bw;
+    static tm_minhash_t mh;
+    tm_edgemap_work_init(&ew);
+    tm_bice_work_init(&bw);
+    tm_minhash_init(&mh, TM_MINHASH_SEED);
+    tm_db_writer_t *w;
+    tm_db_writer_params_t prm = { 12 };
+    assert_int_equal(tm_db_writer_open(&w, dbp, &prm), TM_DB_OK);
+    int used[200], nu = 0;
+    for (int i = 0; i < n && nu < 200; i += 3) {
+        snprintf(path, sizeof path, "%.300s/%.200s", dir, names[i]);
+        if (hs_png_read_grey(path, g_grey)) continue;
+        assert_int_equal(hs_db_add(w, g_grey, names[i], (uint32_t)i, NULL, &em, &ew, &bw, &mh), TM_DB_OK);
+        used[nu++] = i;
+    }
+    assert_int_equal(tm_db_writer_finish(w, NULL, 0), TM_DB_OK);
+    static tm_db_t db;
+    assert_int_equal(tm_db_open(&db, dbp, NULL), TM_DB_OK);
+    tm_hint_init(&g_a, &db, NULL);
+    int top1 = 0, jit10 = 0, tried = 0;
+    uint32_t s = 99;
+    for (int k = 0; k < nu; k += 10) {
+        snprintf(path, sizeof path, "%.300s/%.200s", dir, names[used[k]]);
+        assert_int_equal(hs_png_read_grey(path, g_grey), 0);
+        query_grey(&g_a, g_grey);
+        top1 += rank_of(&g_a, (uint32_t)k) == 0;
+        /* a little jitter: shifted by a few pixels, a random 70 % of the
+         * dark pixels kept */
+        static uint8_t j[TM_HINT_PIXELS];
+        memset(j, 255, sizeof j);
+        int ox = (int)(hs_rand(&s) % 7) - 3, oy = (int)(hs_rand(&s) % 7) - 3;
+        for (int y = 0; y < TM_HINT_SIZE; y++)
+            for (int x = 0; x < TM_HINT_SIZE; x++) {
+                int sx = x - ox, sy = y - oy;
+                if (sx < 0 || sy < 0 || sx >= TM_HINT_SIZE || sy >= TM_HINT_SIZE) continue;
+                uint8_t v = g_grey[sy * TM_HINT_SIZE + sx];
+                if (v < 200 && (hs_rand(&s) % 10) < 7) j[y * TM_HINT_SIZE + x] = v;
+            }
+        query_grey(&g_a, j);
+        jit10 += rank_of(&g_a, (uint32_t)k) >= 0;
+        tried++;
+    }
+    print_message("edge images (%d indexed): top-1 %d/%d unjittered, top-10 %d/%d jittered\n",
+                  nu, top1, tried, jit10, tried);
+    assert_int_equal(top1, tried);
+    assert_true(jit10 * 10 >= tried * 8);
+    tm_db_close(&db);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_blank_canvas_no_hint),
+        cmocka_unit_test(test_retrieves_database_figure),
+        cmocka_unit_test(test_incremental_equals_scratch_and_undo),
+        cmocka_unit_test(test_slices_equal_one_step),
+        cmocka_unit_test(test_vote_table_full),
+        cmocka_unit_test(test_no_heap_during_query),
+        cmocka_unit_test(test_hint_and_pose),
+        cmocka_unit_test(test_shared_edge_images),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
