@@ -158,7 +158,7 @@ test-arm:
 # ---- benchmarks --------------------------------------------------------------
 $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/support -o $@ $< $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) $(LDLIBS)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/support -o $@ $< $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) $(TEST_LIBS)
 
 bench: $(BENCHES)
 	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; done
@@ -170,6 +170,11 @@ $(BUILD)/fuzz/%: tests/fuzz/%.c tests/fuzz/replay_main.c $(SUPPORT_OBJ) $(HEADLE
 
 clean:
 	rm -rf $(BUILD)
+
+# ---- install (the board's service, udev rule, settings) ------------------------
+.PHONY: install
+install: all
+	DESTDIR="$(DESTDIR)" BIN="$(APP)" DB="$(BUILD)/default.tmdb" sh board/install.sh
 
 include db-builder/db.mk
 
