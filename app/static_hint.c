@@ -20,8 +20,11 @@
 /* Reach of the edge map: an output pixel depends on grey pixels up to
  * 9 (σ 3 average) + 1 (gradient) + 1 (σ 0.5 blur) away (edgemap.c). */
 #define EDGE_REACH 11
-/* Edge-map rows per work item. */
-#define EDGE_BAND 24
+/* Edge-map pixels (with margins) per work item: a typical stroke is one
+ * item, the whole canvas a few. */
+#define EDGE_ITEM_PX 16000
+#define CELL TM_BICE_QUERY_STRIDE            /* change-tracking cell, px */
+#define CELLS (TM_EDGE_SIZE / CELL)          /* 20 */
 /* Vote slots scanned per ranking item. */
 #define RANK_CHUNK 8192
 
@@ -131,6 +134,7 @@ void tm_hint_reset(tm_static_hint_t *h)
     memset(h->qvalid, 0, sizeof h->qvalid);
     memset(h->vvalid, 0, sizeof h->vvalid);
     memset(h->qdirty, 0, sizeof h->qdirty);
+    memset(h->cell_changed, 0, sizeof h->cell_changed);
     h->phase = TM_HINT_PH_IDLE;
     h->busy = 0;
     h->dirty = (tm_edgemap_rect_t){ 0, 0, 0, 0 };
@@ -189,9 +193,16 @@ void tm_hint_begin_update(tm_static_hint_t *h, const uint8_t *grey,
 
 /* ---- phase: edge map ------------------------------------------------------- */
 
+static int edges_band_end(const tm_static_hint_t *h)
+{
+    int rows = EDGE_ITEM_PX / (h->erect.x1 - h->erect.x0 + 2 * EDGE_REACH) - 2 * EDGE_REACH;
+    if (rows < 8) rows = 8;
+    return h->cursor + rows < h->erect.y1 ? h->cursor + rows : h->erect.y1;
+}
+
 static uint32_t edges_cost(const tm_static_hint_t *h)
 {
-    int y1 = h->cursor + EDGE_BAND < h->erect.y1 ? h->cursor + EDGE_BAND : h->erect.y1;
+    int y1 = edges_band_end(h);
     uint32_t px = (uint32_t)(y1 - h->cursor + 2 * EDGE_REACH) *
                   (uint32_t)(h->erect.x1 - h->erect.x0 + 2 * EDGE_REACH);
     return 1 + px * COST_EDGE_PER_KPX / 1000;
@@ -199,19 +210,35 @@ static uint32_t edges_cost(const tm_static_hint_t *h)
 
 static void edges_run(tm_static_hint_t *h)
 {
-    int y1 = h->cursor + EDGE_BAND < h->erect.y1 ? h->cursor + EDGE_BAND : h->erect.y1;
+    int y1 = edges_band_end(h);
     tm_edgemap_rect_t band = { h->erect.x0, h->cursor, h->erect.x1, y1 };
+    int bw = band.x1 - band.x0;
+    for (int y = band.y0; y < band.y1; y++) {
+        memcpy(h->old_mag + y * W + band.x0, h->em.mag + y * W + band.x0, (size_t)bw);
+        memcpy(h->old_ori + y * W + band.x0, h->em.ori + y * W + band.x0, (size_t)bw);
+    }
     tm_edgemap_compute_rect(&h->em, h->grey, &h->ework, band);
+    /* only cells whose edge pixels really changed make patches dirty: a
+     * patch with the same pixels has the same descriptor */
+    for (int y = band.y0; y < band.y1; y++) {
+        const uint8_t *nm = h->em.mag + y * W, *om = h->old_mag + y * W;
+        const uint8_t *no = h->em.ori + y * W, *oo = h->old_ori + y * W;
+        for (int x = band.x0; x < band.x1; x++)
+            if (nm[x] != om[x] || (nm[x] && no[x] != oo[x]))
+                h->cell_changed[(y / CELL) * CELLS + x / CELL] = 1;
+    }
     h->cursor = y1;
     if (h->cursor >= h->erect.y1) {
-        /* the patches whose pixels may have changed */
+        /* the patches (4 × 4 cells each) holding a changed cell */
         for (int qy = 0; qy < TM_HINT_QGRID; qy++)
             for (int qx = 0; qx < TM_HINT_QGRID; qx++) {
-                int x0 = qx * TM_BICE_QUERY_STRIDE, y0 = qy * TM_BICE_QUERY_STRIDE;
-                if (x0 < h->erect.x1 && x0 + TM_BICE_PATCH > h->erect.x0 &&
-                    y0 < h->erect.y1 && y0 + TM_BICE_PATCH > h->erect.y0)
-                    h->qdirty[qy * TM_HINT_QGRID + qx] = 1;
+                int any = 0;
+                for (int cy = qy; cy < qy + TM_BICE_PATCH / CELL; cy++)
+                    for (int cx = qx; cx < qx + TM_BICE_PATCH / CELL; cx++)
+                        any |= h->cell_changed[cy * CELLS + cx];
+                if (any) h->qdirty[qy * TM_HINT_QGRID + qx] = 1;
             }
+        memset(h->cell_changed, 0, sizeof h->cell_changed);
         h->phase = TM_HINT_PH_DESCRIBE;
         h->cursor = 0;
     }
@@ -397,8 +424,7 @@ static int match_better(int32_t s, uint32_t img, int bin, const tm_hint_match_t 
 {
     if (s != m->score) return s > m->score;
     if (img != m->image) return img < m->image;
-    int mbin = ((m->ty + 240) / TM_HINT_BIN_PX) * NB + (m->tx + 240) / TM_HINT_BIN_PX;
-    return bin < mbin;
+    return bin < ((m->ty + 240) / TM_HINT_BIN_PX) * NB + (m->tx + 240) / TM_HINT_BIN_PX;
 }
 
 static void match_set(tm_hint_match_t *m, uint32_t img, int32_t s, int bin)
@@ -410,26 +436,38 @@ static void match_set(tm_hint_match_t *m, uint32_t img, int32_t s, int bin)
     m->ty = (bin / NB) * TM_HINT_BIN_PX - 240;
 }
 
+static int match_bin(const tm_hint_match_t *m)
+{
+    return ((m->ty + 240) / TM_HINT_BIN_PX) * NB + (m->tx + 240) / TM_HINT_BIN_PX;
+}
+
+static int rank_worst(const tm_static_hint_t *h)
+{
+    const tm_hint_match_t *r = h->rank;
+    int worst = 0;
+    for (int i = 1; i < h->n_rank; i++)
+        if (match_better(r[worst].score, r[worst].image, match_bin(&r[worst]), &r[i])) worst = i;
+    return worst;
+}
+
 static void rank_run(tm_static_hint_t *h)
 {
     uint32_t end = (uint32_t)h->cursor + RANK_CHUNK;
     if (end > h->n_vused) end = h->n_vused;
     tm_hint_match_t *r = h->rank;
+    int worst = rank_worst(h);
+    /* entries below the 10th score cannot enter: a one-compare fast path */
+    int32_t floor_score = h->n_rank == TM_HINT_TOP ? r[worst].score : 1;
     for (uint32_t j = (uint32_t)h->cursor; j < end; j++) {
         uint32_t slot = h->vused[j];
         int32_t v = h->vval[slot];
-        if (v <= 0) continue;
+        if (v < floor_score) continue;
         uint32_t key = h->vkey[slot] - 1;
         uint32_t img = key / (NB * NB);
         int bin = (int)(key % (NB * NB));
         /* a streaming top 10 of distinct images by their best bin: an
          * entry that does not beat the current 10th cannot change the list
          * (an image already in it holds a value at least that large) */
-        int worst = 0;
-        for (int i = 1; i < h->n_rank; i++)
-            if (match_better(r[worst].score, r[worst].image,
-                             ((r[worst].ty + 240) / 15) * NB + (r[worst].tx + 240) / 15, &r[i]))
-                worst = i;
         if (h->n_rank == TM_HINT_TOP && !match_better(v, img, bin, &r[worst])) continue;
         int found = -1;
         for (int i = 0; i < h->n_rank; i++)
@@ -441,13 +479,15 @@ static void rank_run(tm_static_hint_t *h)
         } else {
             match_set(&r[worst], img, v, bin);
         }
+        worst = rank_worst(h);
+        floor_score = h->n_rank == TM_HINT_TOP ? r[worst].score : 1;
     }
     h->cursor = (int)end;
     if (end >= h->n_vused) {
         /* sort the kept matches best first (insertion sort of ≤ 10) */
         for (int i = 1; i < h->n_rank; i++) {
             tm_hint_match_t m = r[i];
-            int bin = ((m.ty + 240) / 15) * NB + (m.tx + 240) / 15;
+            int bin = match_bin(&m);
             int j = i - 1;
             while (j >= 0 && match_better(m.score, m.image, bin, &r[j])) { r[j + 1] = r[j]; j--; }
             r[j + 1] = m;
@@ -492,9 +532,10 @@ static void align_prep_run(tm_static_hint_t *h)
                 int i = (2 * y + (j >> 1)) * W + 2 * x + (j & 1);
                 if (h->em.mag[i] > bm) { bm = h->em.mag[i]; best = i; }
             }
-            h->pts[n][0] = (uint16_t)(y * AS + x);
-            h->pts[n][1] = (uint16_t)(((h->em.ori[best] + TM_EDGE_ORI_LEVELS / 8) /
-                                       (TM_EDGE_ORI_LEVELS / 4)) & 3);
+            h->ptx[n] = (uint8_t)x;
+            h->pty[n] = (uint8_t)y;
+            h->pto[n] = (uint8_t)(((h->em.ori[best] + TM_EDGE_ORI_LEVELS / 8) /
+                                   (TM_EDGE_ORI_LEVELS / 4)) & 3);
             h->ptw[n] = h->sk150[y * AS + x];
             wsum += h->ptw[n];
             n++;
@@ -504,6 +545,40 @@ static void align_prep_run(tm_static_hint_t *h)
     memset(h->acc, 0, sizeof h->acc);
     h->phase = h->n_top > 0 ? TM_HINT_PH_ALIGN : TM_HINT_PH_BLEND;
     h->cursor = 0;
+}
+
+/* The stored edge image of a database figure (RLE4, FORMAT.md §6) decoded
+ * straight to half resolution by 2×2 maximum (thin lines survive); runs of
+ * paper are skipped, not written.  The stream was validated at open; the
+ * bounds are still checked so a bad one cannot write outside. */
+static void edges_decode_half(const tm_db_t *db, uint32_t image, uint8_t *out)
+{
+    memset(out, 0, TM_HINT_APIX);
+    if (image >= tm_db_image_count(db)) return;
+    const tm_db_image_rec_t *r = &db->images[image];
+    const uint8_t *in = db->edges + r->edge_offset;
+    uint32_t len = r->edge_size, pos = 0;
+    int x = 0, y = 0;
+    while (pos < len && y < W) {
+        unsigned c = in[pos++];
+        if (c < 0x80) {
+            x += (int)c + 1;
+            while (x >= W) { x -= W; y++; }
+            continue;
+        }
+        unsigned n = (c & 0x7f) + 1;
+        for (unsigned k = 0; k < n && y < W; k++) {
+            unsigned b = pos + (k >> 1) < len ? in[pos + (k >> 1)] : 0;
+            unsigned lv = (k & 1) ? (b & 15) : (b >> 4);
+            if (lv) {
+                uint8_t v = (uint8_t)(17 * lv);
+                uint8_t *d = out + (y >> 1) * AS + (x >> 1);
+                if (v > *d) *d = v;
+            }
+            if (++x == W) { x = 0; y++; }
+        }
+        pos += (n + 1) / 2;
+    }
 }
 
 /* Oriented edge planes of the database image at half resolution: gradient
@@ -543,11 +618,13 @@ static void align_planes(tm_static_hint_t *h)
 static uint32_t align_score(const tm_static_hint_t *h, int dx, int dy)
 {
     uint32_t s = 0;
+    const uint8_t *px = h->ptx, *py = h->pty, *po = h->pto;
+    const uint16_t *pw = h->ptw;
+    const uint16_t *pl = &h->plane[0][0];
     for (int k = 0; k < h->n_pts; k++) {
-        int p = h->pts[k][0];
-        int x = p % AS + dx, y = p / AS + dy;
-        if ((unsigned)x >= AS || (unsigned)y >= AS) continue;
-        s += (uint32_t)h->ptw[k] * h->plane[h->pts[k][1]][y * AS + x];
+        unsigned x = (unsigned)(px[k] + dx), y = (unsigned)(py[k] + dy);
+        if (x >= AS || y >= AS) continue;
+        s += (uint32_t)pw[k] * pl[po[k] * TM_HINT_APIX + y * AS + x];
     }
     return s;
 }
@@ -568,16 +645,7 @@ static void align_run(tm_static_hint_t *h)
 {
     int i = h->cursor++;
     tm_hint_match_t *m = &h->top[i];
-    tm_db_image_edges(h->db, m->image, h->dec);
-    /* half resolution by 2×2 maximum: thin lines survive */
-    for (int y = 0; y < AS; y++) {
-        const uint8_t *r0 = h->dec + 2 * y * W, *r1 = r0 + W;
-        for (int x = 0; x < AS; x++) {
-            uint8_t a = r0[2 * x] > r0[2 * x + 1] ? r0[2 * x] : r0[2 * x + 1];
-            uint8_t b = r1[2 * x] > r1[2 * x + 1] ? r1[2 * x] : r1[2 * x + 1];
-            h->d150[y * AS + x] = a > b ? a : b;
-        }
-    }
+    edges_decode_half(h->db, m->image, h->d150);
     int tx2 = m->tx >> 1, ty2 = m->ty >> 1;   /* floor halves */
     int sx = 0, sy = 0;
     uint32_t best = 0;

@@ -67,7 +67,7 @@
 #define TM_HINT_PAIR_BITS 14           /* per-patch pair counter: 2^14 slots  */
 #endif
 #ifndef TM_HINT_ALIGN_POINTS
-#define TM_HINT_ALIGN_POINTS 1536      /* sketch points used for alignment    */
+#define TM_HINT_ALIGN_POINTS 768       /* sketch points used for alignment    */
 #endif
 #ifndef TM_HINT_SLICE_UNITS
 #define TM_HINT_SLICE_UNITS 5000       /* default budget of one slice (≈ 5 M
@@ -159,6 +159,8 @@ typedef struct {
     uint32_t vsk[TM_HINT_QPATCHES][TM_MINHASH_N];   /* sketches that voted  */
     uint8_t qvalid[TM_HINT_QPATCHES], vvalid[TM_HINT_QPATCHES];
     uint8_t qdirty[TM_HINT_QPATCHES];
+    uint8_t old_mag[TM_HINT_PIXELS], old_ori[TM_HINT_PIXELS]; /* change test */
+    uint8_t cell_changed[(TM_HINT_SIZE / 15) * (TM_HINT_SIZE / 15)];
 
     /* votes: key = image · 33² + bin + 1 (0 = empty) */
     uint32_t vkey[TM_HINT_VOTE_CAP];
@@ -188,11 +190,11 @@ typedef struct {
 
     /* alignment and blending, at TM_HINT_AS */
     uint8_t sk150[TM_HINT_APIX];                    /* sketch edge strength */
-    uint16_t pts[TM_HINT_ALIGN_POINTS][2];          /* y·AS + x, orient     */
+    uint8_t ptx[TM_HINT_ALIGN_POINTS], pty[TM_HINT_ALIGN_POINTS];
+    uint8_t pto[TM_HINT_ALIGN_POINTS];              /* coarse orientation   */
     uint16_t ptw[TM_HINT_ALIGN_POINTS];
     int n_pts;
     uint32_t pts_weight;
-    uint8_t dec[TM_HINT_PIXELS];                    /* decoded db image     */
     uint8_t d150[TM_HINT_APIX];
     uint16_t plane[4][TM_HINT_APIX];                /* oriented edges       */
     uint8_t aligned[TM_HINT_TOP][TM_HINT_APIX];

@@ -1,0 +1,240 @@
+/* bench_static_hint.c — cost of the static pose hint (design §8, issue 4
+ * part 7).  Figures only, never assertions.
+ *
+ *   bench_static_hint [--db FILE]... [--reps N]
+ *       wall-clock medians (x86 or wherever it runs) per database of:
+ *       incremental  the update after one typical stroke (≈ 60 px line
+ *                    drawn over a figure; alternately drawn and undone)
+ *       full         a full query from scratch (reset, whole canvas)
+ *       align        alignment plus blending of the top 10
+ *       slice        the worst single slice of TM_HINT_SLICE_UNITS units
+ *                    over a full query and an incremental update
+ *   bench_static_hint --only OP --reps N [--db FILE] [--slice K]
+ *       runs OP N times without output, for ../shared/tools/arm-insns:
+ *       cost = (count(N) − count(M)) / (N − M).  OP: incremental, full,
+ *       align, setup (nothing), slice (slices 0..K of a full query, so
+ *       slice K costs count(K) − count(K−1), per repetition).
+ *
+ * Without --db it uses the databases named in TM_BENCH_DBS (colon
+ * separated), else build/default.tmdb, else a synthetic 600-figure database
+ * it writes to $TMPDIR.  The query is the database's middle image, its
+ * edges above mid darkness taken as ink: a clean drawing of a figure. */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "../eval/hint_support.h"
+#include "static_hint.h"
+
+static tm_static_hint_t g_h;
+static tm_db_t g_db;
+static uint8_t g_base[TM_HINT_PIXELS], g_with[TM_HINT_PIXELS];
+static tm_edgemap_rect_t g_stroke_rect;
+static const tm_edgemap_rect_t k_all = { 0, 0, TM_HINT_SIZE, TM_HINT_SIZE };
+
+static double now_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp_d);
+    return n ? v[n / 2] : 0;
+}
+
+/* The query: the middle database image as a clean drawing, and the same
+ * with one more stroke (a 60 px line across the figure's legs). */
+static void query_make(void)
+{
+    static uint8_t dark[TM_HINT_PIXELS];
+    uint32_t n = tm_db_image_count(&g_db);
+    tm_db_image_edges(&g_db, n / 2, dark);
+    for (int i = 0; i < TM_HINT_PIXELS; i++) g_base[i] = dark[i] > 128 ? 0 : 255;
+    memcpy(g_with, g_base, sizeof g_with);
+    hs_line(g_with, 120, 190, 170, 225, 2.0f);
+    g_stroke_rect = (tm_edgemap_rect_t){ 117, 187, 173, 228 };
+}
+
+static void state_base(void)
+{
+    tm_hint_reset(&g_h);
+    tm_hint_begin_update(&g_h, g_base, k_all);
+    tm_hint_finish(&g_h);
+}
+
+/* one incremental update; even i draws the stroke, odd i undoes it */
+static void op_incremental(int i)
+{
+    tm_hint_begin_update(&g_h, (i & 1) ? g_base : g_with, g_stroke_rect);
+    tm_hint_finish(&g_h);
+}
+
+static void op_full(void)
+{
+    tm_hint_reset(&g_h);
+    tm_hint_begin_update(&g_h, g_with, k_all);
+    tm_hint_finish(&g_h);
+}
+
+static void op_align(void)
+{
+    g_h.phase = TM_HINT_PH_ALIGN_PREP;
+    g_h.busy = 1;
+    tm_hint_finish(&g_h);
+}
+
+static int db_load(const char *path)
+{
+    if (tm_db_open(&g_db, path, NULL) != TM_DB_OK) {
+        fprintf(stderr, "bench_static_hint: %s\n", tm_db_message(&g_db));
+        return -1;
+    }
+    if (tm_hint_init(&g_h, &g_db, NULL) != TM_HINT_OK) return -1;
+    query_make();
+    return 0;
+}
+
+static void run_only(const char *op, int reps, int slice)
+{
+    if (!strcmp(op, "incremental")) {
+        state_base();
+        for (int i = 0; i < reps; i++) op_incremental(i);
+    } else if (!strcmp(op, "full")) {
+        for (int i = 0; i < reps; i++) op_full();
+    } else if (!strcmp(op, "align")) {
+        state_base();
+        for (int i = 0; i < reps; i++) op_align();
+    } else if (!strcmp(op, "slice")) {
+        for (int i = 0; i < reps; i++) {
+            tm_hint_reset(&g_h);
+            tm_hint_begin_update(&g_h, g_with, k_all);
+            for (int k = 0; k <= slice; k++)
+                if (tm_hint_step(&g_h, TM_HINT_SLICE_UNITS)) break;
+        }
+    } else if (!strcmp(op, "slices")) {
+        /* prints the number of slices of a full query (for the script) */
+        tm_hint_reset(&g_h);
+        tm_hint_begin_update(&g_h, g_with, k_all);
+        int k = 0;
+        while (!tm_hint_step(&g_h, TM_HINT_SLICE_UNITS)) k++;
+        printf("slices %d\n", k + 1);
+    }
+}
+
+static void bench_db(const char *path, int reps)
+{
+    if (db_load(path)) return;
+    double *t = calloc((size_t)reps * 64, sizeof *t);
+    state_base();
+    const tm_hint_match_t *m;
+    int nt = tm_hint_top(&g_h, &m);
+    printf("%s: %u images, %u vote slots used after a full query, top-1 image %u (score %d), %d matches\n",
+           path, tm_db_image_count(&g_db), g_h.stats.votes_used, nt ? m[0].image : 0,
+           nt ? m[0].score : 0, nt);
+    for (int i = 0; i < reps; i++) {
+        double a = now_ms();
+        op_incremental(i);
+        t[i] = now_ms() - a;
+    }
+    uint32_t desc0 = g_h.stats.patches_described;
+    op_incremental(reps);
+    uint32_t desc1 = g_h.stats.patches_described;
+    op_incremental(reps + 1);
+    double inc = median(t, reps);
+    for (int i = 0; i < reps; i++) {
+        double a = now_ms();
+        op_full();
+        t[i] = now_ms() - a;
+    }
+    double full = median(t, reps);
+    for (int i = 0; i < reps; i++) {
+        double a = now_ms();
+        op_align();
+        t[i] = now_ms() - a;
+    }
+    double align = median(t, reps);
+    /* worst slice over a full query and an incremental update */
+    double worst = 0;
+    int nslices = 0;
+    for (int mode = 0; mode < 2; mode++) {
+        double *per = calloc(4096, sizeof *per);
+        int ns = 0;
+        for (int r = 0; r < reps; r++) {
+            if (mode == 0) { tm_hint_reset(&g_h); tm_hint_begin_update(&g_h, g_with, k_all); }
+            else { state_base(); tm_hint_begin_update(&g_h, g_with, g_stroke_rect); }
+            int k = 0;
+            for (;;) {
+                double a = now_ms();
+                int done = tm_hint_step(&g_h, TM_HINT_SLICE_UNITS);
+                double d = now_ms() - a;
+                if (k < 4096 / reps) per[k * reps + r] = d;
+                k++;
+                if (done) break;
+            }
+            if (mode == 0) nslices = k;
+            ns = k;
+        }
+        for (int k = 0; k < ns && k < 4096 / reps; k++) {
+            double v = median(per + k * reps, reps);
+            if (v > worst) worst = v;
+        }
+        free(per);
+    }
+    printf("  incremental (one stroke, %u patches re-described)  %8.3f ms\n", desc1 - desc0, inc);
+    printf("  full query from scratch                            %8.3f ms (%d slices of %u units)\n",
+           full, nslices, TM_HINT_SLICE_UNITS);
+    printf("  alignment + blending (top %d)                      %8.3f ms\n", nt, align);
+    printf("  worst single slice                                 %8.3f ms\n", worst);
+    free(t);
+    tm_db_close(&g_db);
+}
+
+int main(int argc, char **argv)
+{
+    const char *dbs[16];
+    int ndb = 0, reps = 9, slice = -1;
+    const char *only = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--db") && i + 1 < argc && ndb < 16) dbs[ndb++] = argv[++i];
+        else if (!strcmp(argv[i], "--reps") && i + 1 < argc) reps = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
+        else if (!strcmp(argv[i], "--slice") && i + 1 < argc) slice = atoi(argv[++i]);
+        else { fprintf(stderr, "usage: %s [--db FILE]... [--reps N] [--only OP [--slice K]]\n", argv[0]); return 2; }
+    }
+    static char env[4096], synth[600];
+    if (ndb == 0 && getenv("TM_BENCH_DBS")) {
+        snprintf(env, sizeof env, "%s", getenv("TM_BENCH_DBS"));
+        for (char *tok = strtok(env, ":"); tok && ndb < 16; tok = strtok(NULL, ":")) dbs[ndb++] = tok;
+    }
+    if (ndb == 0) {
+        FILE *f = fopen("build/default.tmdb", "rb");
+        if (f) { fclose(f); dbs[ndb++] = "build/default.tmdb"; }
+    }
+    if (ndb == 0) {
+        const char *tmp = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
+        snprintf(synth, sizeof synth, "%s/bench_static_hint_synth600.tmdb", tmp);
+        FILE *f = fopen(synth, "rb");
+        if (f) fclose(f);
+        else if (hs_db_synthetic(synth, 600) != TM_DB_OK) { fprintf(stderr, "cannot write %s\n", synth); return 1; }
+        dbs[ndb++] = synth;
+    }
+    if (reps < 1) reps = 1;
+    if (only) {
+        if (db_load(dbs[0])) return 1;
+        run_only(only, reps, slice);
+        return 0;
+    }
+    for (int i = 0; i < ndb; i++) bench_db(dbs[i], reps);
+    return 0;
+}
