@@ -188,7 +188,7 @@ void edges_to_figure(const cv::Mat &grey_src, const cv::Mat &mask_src,
         ed->params.Sigma = 1.0f;
         /* ED's gradient is |gx| + |gy| of a Prewitt kernel, about a third
          * of the Sobel L2 magnitude above: map the adaptive threshold. */
-        ed->params.GradientThresholdValue = std::max(8, (int)(0.4f * hi / 3.0f));
+        ed->params.GradientThresholdValue = std::max(12, (int)(0.6f * hi / 3.0f));
         ed->params.AnchorThresholdValue = 4;
         ed->detectEdges(g);
         ed->getEdgeImage(edges);
@@ -595,7 +595,8 @@ extern "C" int tm_cv_photo_edges(const char *path, const tm_cv_rect_t *crop,
     if (o) op = *o; else tm_cv_video_opts_default(&op);
     if (!opts_valid(op, err, errlen, path)) return -1;
     try {
-        /* Header first: refuse a huge image before decoding it. */
+        /* OpenCV itself refuses to decode more than 2^30 pixels
+         * (OPENCV_IO_MAX_IMAGE_PIXELS); sides are checked below. */
         cv::Mat grey = cv::imread(path, cv::IMREAD_GRAYSCALE);
         if (grey.empty()) {
             set_err(err, errlen, "%s: OpenCV cannot read this file as an image.", path);
