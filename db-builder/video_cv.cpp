@@ -341,10 +341,11 @@ extern "C" int tm_cv_video_open(tm_cv_video_t **out, const char *path,
         /* Warm-up: learn the background from the first frames, then start
          * over at frame 0, so people in the opening frames are found too. */
         int n = 0;
+        cv::Mat g = f;
         do {
-            v->bg->apply(f, v->fg);
+            v->bg->apply(g, v->fg);
             n++;
-        } while (n < v->o.warmup_frames && v->cap.read(f) && !f.empty());
+        } while (n < v->o.warmup_frames && v->cap.read(g) && !g.empty());
         if (n > 1) {
             v->cap.release();
             if (!open_capture(v->cap, v->path)) {
