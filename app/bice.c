@@ -11,6 +11,8 @@
 #define CA TM_BICE_ACROSS
 #define CL TM_BICE_ALONG
 #define CO TM_BICE_ORIENT
+#define PA (FA + 2)          /* padded fine histogram, see fine_row() */
+#define PL (FL + 2)
 
 void tm_bice_work_init(tm_bice_work_t *work)
 {
@@ -34,17 +36,27 @@ void tm_bice_work_init(tm_bice_work_t *work)
         o->flip1 = j1 >= FO;
         o->o0 = (uint8_t)(j0 >= FO ? j0 - FO : j0);
         o->o1 = (uint8_t)(j1 >= FO ? j1 - FO : j1);
+        /* padded index of (a, l): unflipped (o·PL + l + 1)·PA + a + 1;
+         * mirrored (o·PL + FL − l)·PA + FA − a */
+        o->base0 = o->flip0 ? (o->o0 * PL + FL) * PA + FA : (o->o0 * PL + 1) * PA + 1;
+        o->base1 = o->flip1 ? (o->o1 * PL + FL) * PA + FA : (o->o1 * PL + 1) * PA + 1;
+        o->sign0 = o->flip0 ? -1 : 1;
+        o->sign1 = o->flip1 ? -1 : 1;
     }
     work->ready = 1;
 }
 
-/* Adds weight w at fine spatial bin (a, l) of orientation o; a bin reached
- * across the π wrap is mirrored, because the normal there points the other
- * way (across → −across, along → −along). */
-static inline void fine_add(float *fine, int o, int flip, int a, int l, float w)
+/* The fine histogram is stored with one bin of padding on each side across
+ * and along (PA × PL per orientation), so the four trilinear corners of a
+ * pixel never need a range test: corners that fall off the patch land in
+ * the padding, which the coarsening never reads.  A bin reached across the
+ * π wrap is mirrored, because the normal there points the other way
+ * (across → −across, along → −along); with the padding the mirror is an
+ * index reflection, precomputed per orientation level as a base and a sign
+ * (tm_bice_ori_t.base, .sign). */
+static inline const float *fine_row(const float *fine, int o, int l)
 {
-    if (flip) { a = FA - 1 - a; l = FL - 1 - l; }
-    fine[(o * FL + l) * FA + a] += w;
+    return fine + (o * PL + l + 1) * PA + 1;
 }
 
 /* [1 3 3 1] stride-2 filter = [1 2 1] blur followed by a 2-bin block sum. */
@@ -67,7 +79,7 @@ static void histogram_coarsen(tm_bice_work_t *work)
     float *p1 = work->pass1, *p2 = work->pass2, *c = work->coarse;
     /* across: FA → CA, zero outside the patch */
     for (int ol = 0; ol < FO * FL; ol++) {
-        const float *src = fine + ol * FA;
+        const float *src = fine_row(fine, ol / FL, ol % FL);
         float *dst = p1 + ol * CA;
         dst[0] = 3.0f * src[0] + 3.0f * src[1] + src[2];
         for (int A = 1; A < CA - 1; A++)
@@ -199,30 +211,20 @@ int tm_bice_describe_patch(const tm_edgemap_t *em, int x0, int y0,
             float wa0 = 1.0f - wa1, wl0 = 1.0f - wl1;
             float m = (float)mrow[x];
             float m0 = m * o->w0, m1 = m * o->w1;
-            int a_ok0 = ia >= 0, a_ok1 = ia + 1 < FA;
-            int l_ok0 = il >= 0, l_ok1 = il + 1 < FL;
-            if (l_ok0) {
-                float w = wl0;
-                if (a_ok0) {
-                    fine_add(fine, o->o0, o->flip0, ia, il, m0 * wa0 * w);
-                    fine_add(fine, o->o1, o->flip1, ia, il, m1 * wa0 * w);
-                }
-                if (a_ok1) {
-                    fine_add(fine, o->o0, o->flip0, ia + 1, il, m0 * wa1 * w);
-                    fine_add(fine, o->o1, o->flip1, ia + 1, il, m1 * wa1 * w);
-                }
-            }
-            if (l_ok1) {
-                float w = wl1;
-                if (a_ok0) {
-                    fine_add(fine, o->o0, o->flip0, ia, il + 1, m0 * wa0 * w);
-                    fine_add(fine, o->o1, o->flip1, ia, il + 1, m1 * wa0 * w);
-                }
-                if (a_ok1) {
-                    fine_add(fine, o->o0, o->flip0, ia + 1, il + 1, m0 * wa1 * w);
-                    fine_add(fine, o->o1, o->flip1, ia + 1, il + 1, m1 * wa1 * w);
-                }
-            }
+            /* the same products, added to each bin in the same order as an
+             * unpadded, range-tested loop would: results are bit-identical */
+            int off = il * PA + ia;
+            float *f0 = fine + o->base0 + o->sign0 * off;
+            float *f1 = fine + o->base1 + o->sign1 * off;
+            const int s0 = o->sign0, s1 = o->sign1;
+            f0[0] += m0 * wa0 * wl0;
+            f1[0] += m1 * wa0 * wl0;
+            f0[s0] += m0 * wa1 * wl0;
+            f1[s1] += m1 * wa1 * wl0;
+            f0[s0 * PA] += m0 * wa0 * wl1;
+            f1[s1 * PA] += m1 * wa0 * wl1;
+            f0[s0 * (PA + 1)] += m0 * wa1 * wl1;
+            f1[s1 * (PA + 1)] += m1 * wa1 * wl1;
         }
     }
     if (count * 1000 < blank_permille * TM_BICE_PATCH * TM_BICE_PATCH)

@@ -73,11 +73,14 @@ typedef struct {
     float w0, w1;        /* weights of orientation bins o0, o1          */
     uint8_t o0, o1;      /* fine orientation bins                       */
     uint8_t flip0, flip1;/* 1: this bin is reached across the π wrap    */
+    int16_t base0, base1;/* padded fine-histogram index of (0, 0) …     */
+    int8_t sign0, sign1; /* … and its direction (−1 when mirrored)      */
 } tm_bice_ori_t;
 
 typedef struct {
     tm_bice_ori_t ori[TM_EDGE_ORI_LEVELS];
-    float fine[TM_BICE_FINE_BINS];
+    /* fine histogram, one bin of padding across and along (bice.c) */
+    float fine[TM_BICE_FINE_ORIENT * (TM_BICE_FINE_ALONG + 2) * (TM_BICE_FINE_ACROSS + 2)];
     float pass1[TM_BICE_ACROSS * TM_BICE_FINE_ALONG * TM_BICE_FINE_ORIENT];
     float pass2[TM_BICE_ACROSS * TM_BICE_ALONG * TM_BICE_FINE_ORIENT];
     float coarse[TM_BICE_BITS];

@@ -11,6 +11,10 @@
 
 #define W TM_EDGE_SIZE
 
+#if defined(__GNUC__)
+typedef float tm_f32x4_t __attribute__((vector_size(16)));
+#endif
+
 static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
 
 static tm_edgemap_rect_t rect_grow(tm_edgemap_rect_t r, int d)
@@ -99,35 +103,76 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
         }
     }
 
-    /* local average, σ 3: horizontal pass over rows of ra, columns of r */
+    /* local average, σ 3: horizontal pass over rows of ra, columns of r.
+     * Interior pixels go four at a time through vector lanes; each lane
+     * does exactly the scalar loop's multiplies and adds in the same order
+     * (no contraction in ISO C mode), so the result is bit-identical on
+     * every target and to the scalar border code. */
     const float *kern = work->kernel + TM_EDGE_AVG_RADIUS;
+    const int R = TM_EDGE_AVG_RADIUS;
+    int vx0 = r.x0 > R ? r.x0 : R, vx1 = r.x1 < W - R ? r.x1 : W - R;
     for (int y = ra.y0; y < ra.y1; y++) {
         const float *gr = grad + y * W;
-        for (int x = r.x0; x < r.x1; x++) {
-            float s = 0.0f;
-            if (x - TM_EDGE_AVG_RADIUS >= 0 && x + TM_EDGE_AVG_RADIUS < W) {
-                for (int i = -TM_EDGE_AVG_RADIUS; i <= TM_EDGE_AVG_RADIUS; i++)
-                    s += kern[i] * gr[x + i];
-            } else {
-                for (int i = -TM_EDGE_AVG_RADIUS; i <= TM_EDGE_AVG_RADIUS; i++)
-                    s += kern[i] * gr[clampi(x + i, 0, W - 1)];
+        float *out_row = tmp + y * W;
+        int x = r.x0;
+        for (; x < r.x1; x++) {
+            if (x >= vx0 && x + 4 <= vx1) {
+#if defined(__GNUC__)
+                for (; x + 4 <= vx1; x += 4) {
+                    tm_f32x4_t acc = { 0.0f, 0.0f, 0.0f, 0.0f };
+                    for (int i = -R; i <= R; i++) {
+                        tm_f32x4_t v;
+                        memcpy(&v, gr + x + i, sizeof v);
+                        acc += kern[i] * v;
+                    }
+                    memcpy(out_row + x, &acc, sizeof acc);
+                }
+                if (x >= r.x1) break;
+#endif
             }
-            tmp[y * W + x] = s;
+            float sum = 0.0f;
+            if (x - R >= 0 && x + R < W) {
+                for (int i = -R; i <= R; i++) sum += kern[i] * gr[x + i];
+            } else {
+                for (int i = -R; i <= R; i++) sum += kern[i] * gr[clampi(x + i, 0, W - 1)];
+            }
+            out_row[x] = sum;
         }
     }
-    /* vertical pass, normalisation, threshold, orientation */
+    /* vertical pass (vector lanes again for interior rows), normalisation,
+     * threshold, orientation */
+    float *vrow = work->row;
     for (int y = r.y0; y < r.y1; y++) {
         int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
-        for (int x = r.x0; x < r.x1; x++) {
-            float s = 0.0f;
-            if (y - TM_EDGE_AVG_RADIUS >= 0 && y + TM_EDGE_AVG_RADIUS < W) {
+        int x = r.x0;
+        if (y - R >= 0 && y + R < W) {
+#if defined(__GNUC__)
+            for (; x + 4 <= r.x1; x += 4) {
+                tm_f32x4_t acc = { 0.0f, 0.0f, 0.0f, 0.0f };
                 const float *col = tmp + y * W + x;
-                for (int j = -TM_EDGE_AVG_RADIUS; j <= TM_EDGE_AVG_RADIUS; j++)
-                    s += kern[j] * col[j * W];
-            } else {
-                for (int j = -TM_EDGE_AVG_RADIUS; j <= TM_EDGE_AVG_RADIUS; j++)
-                    s += kern[j] * tmp[clampi(y + j, 0, W - 1) * W + x];
+                for (int j = -R; j <= R; j++) {
+                    tm_f32x4_t v;
+                    memcpy(&v, col + j * W, sizeof v);
+                    acc += kern[j] * v;
+                }
+                memcpy(vrow + x, &acc, sizeof acc);
             }
+#endif
+            for (; x < r.x1; x++) {
+                float sum = 0.0f;
+                const float *col = tmp + y * W + x;
+                for (int j = -R; j <= R; j++) sum += kern[j] * col[j * W];
+                vrow[x] = sum;
+            }
+        } else {
+            for (; x < r.x1; x++) {
+                float sum = 0.0f;
+                for (int j = -R; j <= R; j++) sum += kern[j] * tmp[clampi(y + j, 0, W - 1) * W + x];
+                vrow[x] = sum;
+            }
+        }
+        for (x = r.x0; x < r.x1; x++) {
+            float s = vrow[x];
             float avg = s > TM_EDGE_AVG_FLOOR ? s : TM_EDGE_AVG_FLOOR;
             float m = grad[y * W + x] / avg;
             int i = y * W + x;

@@ -54,6 +54,7 @@ typedef struct {
     float blur[TM_EDGE_PIXELS];   /* σ 0.5 blurred grey                 */
     float grad[TM_EDGE_PIXELS];   /* gradient magnitude                 */
     float tmp[TM_EDGE_PIXELS];    /* horizontal pass of the σ 3 average */
+    float row[TM_EDGE_SIZE];      /* one row of the vertical pass       */
     float kernel[2 * TM_EDGE_AVG_RADIUS + 1];
     float blur_k0, blur_k1;       /* σ 0.5 taps: centre, neighbours     */
     int ready;
