@@ -372,8 +372,8 @@ static tm_db_err_t check_clips(tm_db_t *db, const char *name)
         const tm_db_clip_rec_t *r = &db->clips[c];
         if (!string_ok(db, r->name) || !string_ok(db, r->label))
             return db_fail(db, name, TM_DB_ERR_STRING, "clip %u's name or label is outside the string table", c);
-        if (!isfinite(r->fps) || r->fps <= 0.0f || r->fps > 10000.0f || r->reserved != 0)
-            return db_fail(db, name, TM_DB_ERR_CLIP, "clip %u has a bad frame rate or reserved field", c);
+        if (!isfinite(r->fps) || r->fps <= 0.0f || r->fps > 10000.0f || (r->flags & ~TM_DB_CLIP_FLAGS_KNOWN))
+            return db_fail(db, name, TM_DB_ERR_CLIP, "clip %u has a bad frame rate or unknown flags", c);
         /* each count below 2^24 keeps every product below 2^64 */
         if (r->frame_count >= (1u << 24) || r->view_count >= (1u << 12) ||
             r->joint_count >= (1u << 12) || r->root_dim >= (1u << 12))
@@ -653,7 +653,53 @@ int tm_db_clip_get(const tm_db_t *db, uint32_t c, tm_db_clip_t *out)
     out->bones = (const float *)(db->clip_data + r->bones_offset);
     out->root = (const float *)(db->clip_data + r->root_offset);
     out->view_yaw = (const float *)(db->clip_data + r->views_offset);
+    out->mirrored = r->flags & TM_DB_CLIP_MIRRORED ? 1u : 0u;
     return 0;
+}
+
+void tm_db_clip_to_input(const tm_db_clip_t *c, tm_db_clip_in_t *in)
+{
+    in->name = c->name;
+    in->label = c->label;
+    in->fps = c->fps;
+    in->frame_count = c->frame_count;
+    in->view_count = c->view_count;
+    in->joint_count = c->joint_count;
+    in->root_dim = c->root_dim;
+    in->joints = c->joints;
+    in->bones = c->bones;
+    in->root = c->root;
+    in->view_yaw = c->view_yaw;
+}
+
+uint32_t tm_db_clip_flags(const tm_db_t *db, uint32_t c)
+{
+    return c < tm_db_clip_count(db) ? db->clips[c].flags : 0u;
+}
+
+/* Labels are interned, so equal labels share one string offset: the
+ * distinct labels are the clips whose label offset no earlier clip has.
+ * Quadratic in the clip count, which is small (tens), and allocation-free. */
+static int label_first(const tm_db_t *db, uint32_t c)
+{
+    for (uint32_t k = 0; k < c; k++)
+        if (db->clips[k].label == db->clips[c].label) return 0;
+    return db->clips[c].label != 0;
+}
+
+uint32_t tm_db_label_count(const tm_db_t *db)
+{
+    uint32_t n = 0, cc = tm_db_clip_count(db);
+    for (uint32_t c = 0; c < cc; c++) n += (uint32_t)label_first(db, c);
+    return n;
+}
+
+const char *tm_db_label_name(const tm_db_t *db, uint32_t i)
+{
+    uint32_t cc = tm_db_clip_count(db);
+    for (uint32_t c = 0; c < cc; c++)
+        if (label_first(db, c) && i-- == 0) return db->strings + db->clips[c].label;
+    return NULL;
 }
 
 uint32_t tm_db_describe_image(const tm_edgemap_t *em, tm_bice_work_t *bwork,
@@ -683,6 +729,16 @@ struct tm_db_writer {
     char path[4096], tmp_path[4200];
     FILE *edges, *images, *clip_data, *pairs[TM_MINHASH_N];
     uint64_t edges_size, clip_data_size, patch_total;
+    /* Sketch-table postings are sorted externally so memory stays bounded
+     * however many figures are added: each table buffers up to
+     * TM_DB_WRITER_RUN (key << 32 | posting) pairs, sorts them and appends
+     * them to its temporary file as one sorted run; finish k-way merges the
+     * runs.  run_len lists the runs' lengths (shared layout for all tables
+     * would not hold: append_db adds whole tables as single runs). */
+    uint64_t *buf[TM_MINHASH_N];
+    uint32_t buf_len[TM_MINHASH_N];
+    uint64_t *run_len[TM_MINHASH_N];
+    uint32_t run_count[TM_MINHASH_N], run_cap[TM_MINHASH_N];
     uint32_t image_count;
     tm_db_clip_rec_t *clips;
     uint32_t clip_count, clip_cap;
@@ -768,8 +824,11 @@ static void writer_free(tm_db_writer_t *w)
     if (w->edges) fclose(w->edges);
     if (w->images) fclose(w->images);
     if (w->clip_data) fclose(w->clip_data);
-    for (int t = 0; t < TM_MINHASH_N; t++)
+    for (int t = 0; t < TM_MINHASH_N; t++) {
         if (w->pairs[t]) fclose(w->pairs[t]);
+        free(w->buf[t]);
+        free(w->run_len[t]);
+    }
     free(w->clips);
     free(w->views);
     free(w->str);
@@ -802,6 +861,9 @@ tm_db_err_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
     w->clip_data = tmpfile();
     int ok = w->edges && w->images && w->clip_data;
     for (int t = 0; t < TM_MINHASH_N; t++) ok = ok && (w->pairs[t] = tmpfile()) != NULL;
+    for (int t = 0; t < TM_MINHASH_N && ok; t++)
+        if (!(w->buf[t] = malloc(TM_DB_WRITER_RUN * sizeof *w->buf[t])))
+            return w_fail(w, TM_DB_ERR_NOMEM, "no memory for the posting buffers");
     if (!ok) return w_fail(w, TM_DB_ERR_WRITE, "temporary files cannot be created (%s)", strerror(errno));
     return TM_DB_OK;
 }
@@ -842,9 +904,47 @@ static int tmp_write(FILE *f, const void *p, size_t n)
     return n == 0 || fwrite(p, 1, n, f) == n ? 0 : -1;
 }
 
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+static int run_record(tm_db_writer_t *w, int t, uint64_t len)
+{
+    if (w->run_count[t] == w->run_cap[t]) {
+        uint32_t ncap = w->run_cap[t] ? w->run_cap[t] * 2 : 16;
+        uint64_t *nr = realloc(w->run_len[t], ncap * sizeof *nr);
+        if (!nr) return w_fail(w, TM_DB_ERR_NOMEM, "no memory for the run list"), -1;
+        w->run_len[t] = nr;
+        w->run_cap[t] = ncap;
+    }
+    w->run_len[t][w->run_count[t]++] = len;
+    return 0;
+}
+
+/* Sorts table t's buffered pairs and appends them to its file as a run. */
+static int run_flush(tm_db_writer_t *w, int t)
+{
+    uint32_t n = w->buf_len[t];
+    if (!n) return 0;
+    qsort(w->buf[t], n, sizeof *w->buf[t], cmp_u64);
+    if (tmp_write(w->pairs[t], w->buf[t], (size_t)n * sizeof *w->buf[t]))
+        return w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be written (%s)", strerror(errno)), -1;
+    w->buf_len[t] = 0;
+    return run_record(w, t, n);
+}
+
 tm_db_err_t tm_db_writer_add_clip(tm_db_writer_t *w, const tm_db_clip_in_t *c, uint32_t *out_index)
 {
+    return tm_db_writer_add_clip_flags(w, c, 0u, out_index);
+}
+
+tm_db_err_t tm_db_writer_add_clip_flags(tm_db_writer_t *w, const tm_db_clip_in_t *c,
+                                        uint32_t flags, uint32_t *out_index)
+{
     if (w->err) return w->err;
+    if (flags & ~TM_DB_CLIP_FLAGS_KNOWN) return w_fail(w, TM_DB_ERR_ARGUMENT, "unknown clip flags 0x%x", flags);
     if (!c || !isfinite(c->fps) || c->fps <= 0.0f || c->fps > 10000.0f ||
         c->frame_count >= (1u << 24) || c->view_count >= (1u << 12) ||
         c->joint_count >= (1u << 12) || c->root_dim >= (1u << 12))
@@ -861,6 +961,7 @@ tm_db_err_t tm_db_writer_add_clip(tm_db_writer_t *w, const tm_db_clip_in_t *c, u
     if (str_intern(w, c->name, &r.name) || str_intern(w, c->label, &r.label))
         return w_fail(w, TM_DB_ERR_NOMEM, "no memory for strings");
     r.fps = c->fps;
+    r.flags = flags;
     r.frame_count = c->frame_count;
     r.view_count = c->view_count;
     r.joint_count = c->joint_count;
@@ -914,9 +1015,9 @@ tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *im
         for (int t = 0; t < TM_MINHASH_N; t++) {
             if (pt->sketch[t] >= SKETCH_VALUE_LIMIT)
                 return w_fail(w, TM_DB_ERR_ARGUMENT, "a sketch value is out of range");
-            uint32_t pair[2] = { pt->sketch[t], posting };
-            if (tmp_write(w->pairs[t], pair, sizeof pair))
-                return w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be written (%s)", strerror(errno));
+            if (w->buf_len[t] == TM_DB_WRITER_RUN && run_flush(w, t))
+                return w->err;
+            w->buf[t][w->buf_len[t]++] = (uint64_t)pt->sketch[t] << 32 | posting;
         }
         kept++;
     }
@@ -943,6 +1044,127 @@ tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *im
     w->patch_total += kept;
     w->image_count++;
     if (out_id) *out_id = id;
+    return TM_DB_OK;
+}
+
+typedef struct {
+    uint32_t from, to;
+} str_map_t;
+
+static int str_map_find(const str_map_t *m, size_t n, uint32_t from, uint32_t *to)
+{
+    size_t lo = 0, hi = n;
+    while (lo < hi) {
+        size_t mid = lo + (hi - lo) / 2;
+        if (m[mid].from == from) { *to = m[mid].to; return 1; }
+        if (m[mid].from < from) lo = mid + 1; else hi = mid;
+    }
+    return 0;
+}
+
+/* New offset of a string of src (offsets that are not a string start —
+ * legal, they name a suffix — are interned on their own). */
+static int str_remap(tm_db_writer_t *w, const tm_db_t *src, const str_map_t *m, size_t n,
+                     uint32_t from, uint32_t *to)
+{
+    if (str_map_find(m, n, from, to)) return 0;
+    return str_intern(w, src->strings + from, to);
+}
+
+tm_db_err_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int share_clips)
+{
+    if (w->err) return w->err;
+    if (!src || !src->header) return w_fail(w, TM_DB_ERR_ARGUMENT, "no database to append");
+    const tm_db_header_t *h = src->header;
+    if (h->fps != w->params.fps)
+        return w_fail(w, TM_DB_ERR_ARGUMENT, "a shard was built at %u fps, this file at %u", h->fps, w->params.fps);
+    if (h->view_count != w->view_count ||
+        (w->view_count && memcmp(src->views, w->views, w->view_count * sizeof *w->views)))
+        return w_fail(w, TM_DB_ERR_ARGUMENT, "a shard has other projection views");
+    if ((uint64_t)w->image_count + h->image_count > TM_DB_MAX_IMAGES)
+        return w_fail(w, TM_DB_ERR_IMAGE, "more than %u images", TM_DB_MAX_IMAGES);
+    /* strings, in src's table order (see hintdb.h) */
+    size_t ns = 0, cap = 64;
+    str_map_t *map = malloc(cap * sizeof *map);
+    if (!map) return w_fail(w, TM_DB_ERR_NOMEM, "no memory for strings");
+    for (uint64_t off = 1; off < src->sec_strings->size;) {
+        const char *s = src->strings + off;
+        size_t len = strlen(s);
+        if (ns == cap) {
+            str_map_t *nm = realloc(map, (cap *= 2) * sizeof *map);
+            if (!nm) { free(map); return w_fail(w, TM_DB_ERR_NOMEM, "no memory for strings"); }
+            map = nm;
+        }
+        map[ns].from = (uint32_t)off;
+        if (str_intern(w, s, &map[ns].to)) { free(map); return w_fail(w, TM_DB_ERR_NOMEM, "no memory for strings"); }
+        ns++;
+        off += len + 1;
+    }
+    tm_db_err_t e = TM_DB_OK;
+    /* clips */
+    uint32_t clip_base = w->clip_count;
+    if (share_clips) {
+        clip_base = 0;
+        if (h->clip_count != w->clip_count)
+            e = w_fail(w, TM_DB_ERR_CLIP, "a shard has %u clips and the first one %u", h->clip_count, w->clip_count);
+        for (uint32_t c = 0; c < h->clip_count && !e; c++) {
+            const tm_db_clip_rec_t *a = &src->clips[c], *b = &w->clips[c];
+            uint32_t name, label;
+            if (str_remap(w, src, map, ns, a->name, &name) || str_remap(w, src, map, ns, a->label, &label)) {
+                e = w_fail(w, TM_DB_ERR_NOMEM, "no memory for strings");
+                break;
+            }
+            if (name != b->name || label != b->label || a->frame_count != b->frame_count ||
+                a->view_count != b->view_count || a->flags != b->flags)
+                e = w_fail(w, TM_DB_ERR_CLIP, "clip %u differs between shards", c);
+        }
+    } else {
+        for (uint32_t c = 0; c < h->clip_count && !e; c++) {
+            tm_db_clip_t cl;
+            tm_db_clip_in_t in;
+            tm_db_clip_get(src, c, &cl);
+            tm_db_clip_to_input(&cl, &in);
+            e = tm_db_writer_add_clip_flags(w, &in, src->clips[c].flags, NULL);
+        }
+    }
+    /* images and their edge streams */
+    uint32_t image_base = w->image_count;
+    for (uint32_t i = 0; i < h->image_count && !e; i++) {
+        tm_db_image_rec_t r = src->images[i];
+        if (str_remap(w, src, map, ns, r.source, &r.source)) { e = w_fail(w, TM_DB_ERR_NOMEM, "no memory for strings"); break; }
+        if (r.clip != TM_DB_NO_CLIP) r.clip += clip_base;
+        if (w->edges_size + r.edge_size > UINT32_MAX) { e = w_fail(w, TM_DB_ERR_EDGES, "the edge images exceed 4 GiB"); break; }
+        const uint8_t *stream = src->edges + r.edge_offset;
+        r.edge_offset = (uint32_t)w->edges_size;
+        if (tmp_write(w->edges, stream, r.edge_size) || tmp_write(w->images, &r, sizeof r)) {
+            e = w_fail(w, TM_DB_ERR_WRITE, "the image data cannot be written (%s)", strerror(errno));
+            break;
+        }
+        w->edges_size += r.edge_size;
+        w->image_count++;
+    }
+    free(map);
+    if (e) return e;
+    /* postings: each of src's tables is sorted, so it is one run here */
+    for (int t = 0; t < TM_MINHASH_N; t++) {
+        if (run_flush(w, t)) return w->err;
+        const tm_db_table_t *tb = &src->tables[t];
+        uint64_t chunk[1024];
+        uint32_t fill = 0;
+        for (uint32_t k = 0; k < tb->key_count; k++)
+            for (uint32_t p = tb->starts[k]; p < tb->starts[k + 1]; p++) {
+                chunk[fill++] = (uint64_t)tb->keys[k] << 32 | (tb->postings[p] + (image_base << 8));
+                if (fill == 1024) {
+                    if (tmp_write(w->pairs[t], chunk, sizeof chunk))
+                        return w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be written (%s)", strerror(errno));
+                    fill = 0;
+                }
+            }
+        if (tmp_write(w->pairs[t], chunk, fill * sizeof *chunk))
+            return w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be written (%s)", strerror(errno));
+        if (tb->posting_count && run_record(w, t, tb->posting_count)) return w->err;
+    }
+    w->patch_total += src->tables[0].posting_count;
     return TM_DB_OK;
 }
 
@@ -995,64 +1217,135 @@ static void out_copy(out_stream_t *o, FILE *src, uint64_t size)
     }
 }
 
-static int cmp_u64(const void *a, const void *b)
+/* A cursor over one sorted run: the in-memory buffer, or a stretch of the
+ * table's temporary file read TM_DB_WRITER_READ pairs at a time. */
+typedef struct {
+    int fd;                       /* -1: the run is buf itself             */
+    uint64_t pos, left;           /* file offset and pairs not yet read    */
+    uint64_t *buf;
+    uint32_t n, i;                /* pairs in buf, next one                */
+} run_cursor_t;
+
+static int cursor_fill(run_cursor_t *c)
 {
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return x < y ? -1 : x > y;
+    if (c->i < c->n) return 1;
+    if (c->fd < 0 || c->left == 0) return 0;
+    uint32_t want = c->left < TM_DB_WRITER_READ ? (uint32_t)c->left : TM_DB_WRITER_READ;
+    size_t bytes = (size_t)want * sizeof *c->buf;
+    if (pread(c->fd, c->buf, bytes, (off_t)c->pos) != (ssize_t)bytes) return -1;
+    c->pos += bytes;
+    c->left -= want;
+    c->n = want;
+    c->i = 0;
+    return 1;
 }
 
-/* One sketch table: sort its (key, posting) pairs and write header,
- * directory, keys, ranges, postings (FORMAT.md §5.8). */
-static tm_db_err_t table_write(tm_db_writer_t *w, out_stream_t *o, int t, tm_db_section_t *s)
+/* Binary min-heap of cursor indices ordered by their current pair. */
+static void heap_down(uint32_t *h, uint32_t n, uint32_t i, const run_cursor_t *c)
 {
-    FILE *f = w->pairs[t];
-    uint64_t n = w->patch_total;
-    uint64_t *v = malloc((n ? n : 1) * sizeof *v);
-    if (!v) return w_fail(w, TM_DB_ERR_NOMEM, "no memory to sort sketch table %d", t);
-    if (fflush(f) || fseek(f, 0, SEEK_SET)) { free(v); return w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be read back"); }
-    for (uint64_t i = 0; i < n; i++) {
-        uint32_t pair[2];
-        if (fread(pair, sizeof pair, 1, f) != 1) { free(v); return w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be read back"); }
-        v[i] = (uint64_t)pair[0] << 32 | pair[1];
+    for (;;) {
+        uint32_t l = 2 * i + 1, m = i;
+        if (l < n && c[h[l]].buf[c[h[l]].i] < c[h[m]].buf[c[h[m]].i]) m = l;
+        if (l + 1 < n && c[h[l + 1]].buf[c[h[l + 1]].i] < c[h[m]].buf[c[h[m]].i]) m = l + 1;
+        if (m == i) return;
+        uint32_t tmp = h[i]; h[i] = h[m]; h[m] = tmp;
+        i = m;
     }
-    qsort(v, n, sizeof *v, cmp_u64);
-    uint32_t keys = 0;
-    for (uint64_t i = 0; i < n; i++)
-        if (i == 0 || (v[i] >> 32) != (v[i - 1] >> 32)) keys++;
+}
+
+static void scratch_reset(FILE *f)
+{
+    fflush(f);
+    rewind(f);
+    if (ftruncate(fileno(f), 0) != 0) { /* only a size hint: rewrites overwrite */ }
+}
+
+/* One sketch table (FORMAT.md §5.8): k-way merge of its sorted runs into
+ * keys, range starts and postings (three scratch files, since the section
+ * needs the key count and the directory before the keys), then header,
+ * directory, keys, starts, postings.  Memory: one read buffer per run. */
+static tm_db_err_t table_write(tm_db_writer_t *w, out_stream_t *o, int t, tm_db_section_t *s,
+                               FILE *scratch[3])
+{
+    uint32_t runs = w->run_count[t];
+    qsort(w->buf[t], w->buf_len[t], sizeof *w->buf[t], cmp_u64);
+    run_cursor_t *cur = calloc((size_t)runs + 1, sizeof *cur);
+    uint32_t *heap = calloc((size_t)runs + 1, sizeof *heap);
+    tm_db_err_t e = TM_DB_OK;
+    if (!cur || !heap) { e = w_fail(w, TM_DB_ERR_NOMEM, "no memory to merge sketch table %d", t); goto done; }
+    if (fflush(w->pairs[t])) { e = w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be read back"); goto done; }
+    uint64_t pos = 0;
+    for (uint32_t r = 0; r < runs; r++) {
+        cur[r].fd = fileno(w->pairs[t]);
+        cur[r].pos = pos;
+        cur[r].left = w->run_len[t][r];
+        pos += w->run_len[t][r] * sizeof(uint64_t);
+        if (!(cur[r].buf = malloc(TM_DB_WRITER_READ * sizeof(uint64_t)))) {
+            e = w_fail(w, TM_DB_ERR_NOMEM, "no memory to merge sketch table %d", t);
+            goto done;
+        }
+    }
+    cur[runs].fd = -1;
+    cur[runs].buf = w->buf[t];
+    cur[runs].n = w->buf_len[t];
+    uint32_t hn = 0;
+    for (uint32_t r = 0; r <= runs; r++) {
+        int got = cursor_fill(&cur[r]);
+        if (got < 0) { e = w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be read back"); goto done; }
+        if (got) heap[hn++] = r;
+    }
+    for (uint32_t i = hn / 2; i-- > 0;) heap_down(heap, hn, i, cur);
+    for (int k = 0; k < 3; k++) scratch_reset(scratch[k]);
+    uint64_t n = 0;
+    uint32_t keys = 0, prev = 0;
+    int failed = 0;
+    while (hn) {
+        run_cursor_t *c = &cur[heap[0]];
+        uint64_t v = c->buf[c->i++];
+        uint32_t key = (uint32_t)(v >> 32), posting = (uint32_t)v;
+        if (n == 0 || key != prev) {
+            uint32_t start = (uint32_t)n;
+            failed |= tmp_write(scratch[0], &key, 4) | tmp_write(scratch[1], &start, 4);
+            keys++;
+            prev = key;
+        }
+        failed |= tmp_write(scratch[2], &posting, 4);
+        n++;
+        int got = cursor_fill(c);
+        if (got < 0) { e = w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be read back"); goto done; }
+        if (!got) heap[0] = heap[--hn];
+        if (hn) heap_down(heap, hn, 0, cur);
+    }
+    uint32_t end = (uint32_t)n;
+    failed |= tmp_write(scratch[1], &end, 4);
+    if (failed) { e = w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be written (%s)", strerror(errno)); goto done; }
+    if (n != w->patch_total) { e = w_fail(w, TM_DB_ERR_COUNT, "sketch table %d lost postings", t); goto done; }
     /* about 8 keys per directory bucket: a short binary search after it */
     uint32_t dbits = 0;
     while (dbits < TM_DB_MAX_DIR_BITS && ((uint64_t)8 << dbits) < keys) dbits++;
     out_begin(o, s, TM_DB_SEC_SKETCH, (uint32_t)t);
     uint32_t hdr[4] = { (uint32_t)t, keys, (uint32_t)n, dbits };
     out_write(o, hdr, sizeof hdr);
-    /* directory */
-    uint32_t nb = 1u << dbits, k = 0, b = 0;
-    for (uint64_t i = 0; i < n; i++) {
-        if (i && (v[i] >> 32) == (v[i - 1] >> 32)) continue;
-        uint32_t bucket = (uint32_t)(v[i] >> 32) >> (SKETCH_KEY_BITS - dbits);
+    /* directory: dir[b] = first key whose top bits are ≥ b */
+    if (fflush(scratch[0]) || fseek(scratch[0], 0, SEEK_SET)) o->failed = 1;
+    uint32_t nb = 1u << dbits, b = 0;
+    for (uint32_t k = 0; k < keys && !o->failed; k++) {
+        uint32_t key;
+        if (fread(&key, 4, 1, scratch[0]) != 1) { o->failed = 1; break; }
+        uint32_t bucket = key >> (SKETCH_KEY_BITS - dbits);
         for (; b <= bucket; b++) out_write(o, &k, 4);
-        k++;
     }
     for (; b <= nb; b++) out_write(o, &keys, 4);
-    for (uint64_t i = 0; i < n; i++)            /* keys */
-        if (i == 0 || (v[i] >> 32) != (v[i - 1] >> 32)) {
-            uint32_t key = (uint32_t)(v[i] >> 32);
-            out_write(o, &key, 4);
-        }
-    for (uint64_t i = 0; i < n; i++)            /* range starts */
-        if (i == 0 || (v[i] >> 32) != (v[i - 1] >> 32)) {
-            uint32_t start = (uint32_t)i;
-            out_write(o, &start, 4);
-        }
-    uint32_t end = (uint32_t)n;
-    out_write(o, &end, 4);
-    for (uint64_t i = 0; i < n; i++) {          /* postings */
-        uint32_t p = (uint32_t)v[i];
-        out_write(o, &p, 4);
-    }
+    out_copy(o, scratch[0], (uint64_t)keys * 4);
+    out_copy(o, scratch[1], ((uint64_t)keys + 1) * 4);
+    out_copy(o, scratch[2], n * 4);
     out_end(o, s);
-    free(v);
-    return TM_DB_OK;
+done:
+    if (cur)
+        for (uint32_t r = 0; r < runs; r++) free(cur[r].buf);
+    free(cur);
+    free(heap);
+    return e;
 }
 
 tm_db_err_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
@@ -1103,8 +1396,13 @@ tm_db_err_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
         out_copy(&o, w->edges, w->edges_size);
         out_end(&o, &sec[6]);
 
+        FILE *scratch[3] = { tmpfile(), tmpfile(), tmpfile() };
+        if (!scratch[0] || !scratch[1] || !scratch[2])
+            e = w_fail(w, TM_DB_ERR_WRITE, "temporary files cannot be created (%s)", strerror(errno));
         for (int t = 0; t < TM_MINHASH_N && e == TM_DB_OK; t++)
-            e = table_write(w, &o, t, &sec[7 + t]);
+            e = table_write(w, &o, t, &sec[7 + t], scratch);
+        for (int k = 0; k < 3; k++)
+            if (scratch[k]) fclose(scratch[k]);
 
         if (e == TM_DB_OK) {
             tm_db_header_t h;

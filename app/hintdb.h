@@ -20,8 +20,11 @@
  * Writer (db-builder only; allocates): images, clips, views and skeleton are
  * added in any number, streamed to temporary files, and laid out at
  * tm_db_writer_finish.  Output is deterministic: the same calls in the same
- * order give a byte-identical file.  Memory stays bounded by one sketch
- * table's postings (8 bytes each) plus the string table and clip records.
+ * order give a byte-identical file.  Memory stays bounded: postings are
+ * sorted externally (sorted runs of TM_DB_WRITER_RUN pairs per table,
+ * k-way merged at finish), so only the string table and the clip records
+ * grow with the input.  tm_db_writer_append_db adds a whole database (a
+ * shard) so that `tracemove-db merge` can combine shards.
  *
  * Depends on bice.h / minhash.h (parameters), zlib (crc32), POSIX mmap. */
 #ifndef TM_HINTDB_H
@@ -49,7 +52,16 @@
 #define TM_DB_CLIP_RECORD    64u
 #define TM_DB_MAX_IMAGES     (1u << 24)   /* posting: 24-bit image id */
 #define TM_DB_MAX_DIR_BITS   16
+/* Writer memory (external sort of the postings): pairs buffered per sketch
+ * table before a sorted run is spilled, and pairs read per run while
+ * merging.  20 × 64 Ki × 8 B = 10 MiB of buffers, whatever the size. */
+#ifndef TM_DB_WRITER_RUN
+#define TM_DB_WRITER_RUN     (1u << 16)
+#endif
+#define TM_DB_WRITER_READ    4096u
 #define TM_DB_MESSAGE_MAX    512
+#define TM_DB_CLIP_MIRRORED  1u       /* clip flag: left/right swapped      */
+#define TM_DB_CLIP_FLAGS_KNOWN TM_DB_CLIP_MIRRORED
 
 /* Section kinds (FORMAT.md §4). */
 enum {
@@ -142,7 +154,8 @@ typedef struct {
 typedef struct {
     uint32_t name, label;         /* string offsets                         */
     float fps;
-    uint32_t frame_count, view_count, joint_count, root_dim, reserved;
+    uint32_t frame_count, view_count, joint_count, root_dim;
+    uint32_t flags;               /* TM_DB_CLIP_MIRRORED; other bits 0      */
     uint64_t joints_offset;       /* byte offsets into CLIP_DATA            */
     uint64_t bones_offset, root_offset, views_offset;
 } tm_db_clip_rec_t;
@@ -245,10 +258,19 @@ typedef struct {
     const float *bones;    /* [joint]                 */
     const float *root;     /* [frame][root_dim]       */
     const float *view_yaw; /* [view]                  */
+    unsigned mirrored;     /* 1: left/right swapped, x negated (motion.h) */
 } tm_db_clip_t;
 
 uint32_t tm_db_clip_count(const tm_db_t *db);
 int tm_db_clip_get(const tm_db_t *db, uint32_t c, tm_db_clip_t *out);  /* 0 ok */
+/* Flags of clip c (TM_DB_CLIP_MIRRORED: left/right swapped, x negated, as
+ * tm_clip2d_mirror makes it); 0 for c out of range. */
+uint32_t tm_db_clip_flags(const tm_db_t *db, uint32_t c);
+
+/* The distinct clip labels (walk, run, jump, ...) in order of first
+ * appearance, for the motion chooser.  Name NULL for i out of range. */
+uint32_t tm_db_label_count(const tm_db_t *db);
+const char *tm_db_label_name(const tm_db_t *db, uint32_t i);
 
 /* ---- writer ---------------------------------------------------------------- */
 
@@ -269,8 +291,14 @@ typedef struct {
     uint32_t sketch[TM_MINHASH_N];
 } tm_db_patch_t;
 
-/* Input of tm_db_writer_add_clip (motion.h's tm_clip2d_t maps onto it). */
-typedef tm_db_clip_t tm_db_clip_in_t;
+/* Input of tm_db_writer_add_clip (motion.h's tm_clip2d_t maps onto it):
+ * tm_db_clip_t's fields without the flags (tm_db_writer_add_clip_flags). */
+typedef struct {
+    const char *name, *label;
+    float fps;
+    uint32_t frame_count, view_count, joint_count, root_dim;
+    const float *joints, *bones, *root, *view_yaw;
+} tm_db_clip_in_t;
 
 typedef struct {
     uint32_t fps;                 /* project frame rate (TM_DEFAULT_FPS)    */
@@ -287,12 +315,25 @@ tm_db_err_t tm_db_writer_set_skeleton(tm_db_writer_t *w, const char *const *name
                                       const int *parents, uint32_t n);
 tm_db_err_t tm_db_writer_add_clip(tm_db_writer_t *w, const tm_db_clip_in_t *clip,
                                   uint32_t *out_index);
+/* A mapped clip as writer input (merging databases). */
+void tm_db_clip_to_input(const tm_db_clip_t *c, tm_db_clip_in_t *in);
+/* The same with clip flags (TM_DB_CLIP_MIRRORED). */
+tm_db_err_t tm_db_writer_add_clip_flags(tm_db_writer_t *w, const tm_db_clip_in_t *clip,
+                                        uint32_t flags, uint32_t *out_index);
 /* darkness: 300×300, 0 = paper .. 255 = ink (stored with 16 levels).
  * Patches whose sketches are TM_MINHASH_EMPTY are skipped. */
 tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *img,
                                    const uint8_t *darkness,
                                    const tm_db_patch_t *patches, uint32_t patch_count,
                                    uint32_t *out_id);
+/* Appends every image of src (records, edge images, postings) and, unless
+ * share_clips, its clips, rebasing image ids, clip indices and string
+ * offsets.  With share_clips the images' clip indices are kept: src must
+ * have exactly the clips already added (a shard built with --shard).
+ * Strings are interned in src's table order, so appending the shards of a
+ * build in order gives the direct build's string table. */
+tm_db_err_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int share_clips);
+
 /* Lays the file out, writes it and frees w (also on failure; the message is
  * copied to msg when msg is not NULL). */
 tm_db_err_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len);

@@ -1,19 +1,68 @@
 # db-builder/db.mk — builds $(BUILD)/tracemove-db, the offline database tool
-# (design §2, §5).  Included from the Makefile (`include db-builder/db.mk`);
-# until then: make -f Makefile -f db-builder/db.mk BUILD=build-db build-db/tracemove-db
+# (design §2, §5), and the default database $(BUILD)/default.tmdb that the
+# app opens (design §6).  Included from the Makefile.
 #
-# Uses the Makefile's CC, CFLAGS, PKG_CFLAGS, LDLIBS, BUILD and CORE_LIB: the
-# descriptor, min-hash and file format come from app/ (libtmcore), so the
-# index is built by the same code that queries it.
+# Uses the Makefile's CC, CFLAGS, PKG_CFLAGS, LDLIBS, BUILD, CORE_LIB and
+# check_debs: the descriptor, min-hash and file format come from app/
+# (libtmcore), so the index is built by the same code that queries it.
+# OpenCV (the --video source) comes from db-builder/video.mk when present.
 
 DB_TOOL    := $(BUILD)/tracemove-db
-DB_SRC     := $(wildcard db-builder/*.c)
+DB_SRC     := $(filter-out db-builder/video_cv.c,$(wildcard db-builder/*.c))
 DB_OBJ     := $(DB_SRC:%.c=$(BUILD)/%.o)
 
-$(DB_TOOL): $(DB_OBJ) $(CORE_LIB)
-	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) -o $@ $(DB_OBJ) $(CORE_LIB) $(LDLIBS)
+-include db-builder/video.mk
 
-.PHONY: db-tool
+$(DB_OBJ): CFLAGS += $(VIDEO_CFLAGS)
+
+$(DB_TOOL): $(DB_OBJ) $(VIDEO_OBJ) $(CORE_LIB)
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) -pthread -o $@ $(DB_OBJ) $(VIDEO_OBJ) $(CORE_LIB) $(LDLIBS) $(VIDEO_LIBS)
+
+.PHONY: db-tool db-default db-shared
 db-tool: $(DB_TOOL)
 all: $(DB_TOOL)
+
+# ---- the default database: what a fresh Debian machine can install --------
+# CMU clips from Debian's assimp-testmodels (measured, design §6): 01_03
+# walks at ~0.8 m/s during 0-2.5 s, 13-16.5 s and 28-32 s between its
+# climbing parts; 01_01 jumps forward during ~1-7 s and 10-16 s.  Each clip
+# is projected at 8 views and mirrored; mannequins are rendered from every
+# other animation frame at the 8 views, mirrored.
+DEB_DEFAULT_DB := assimp-testmodels
+DEFAULT_BVH    := /usr/share/assimp/models/BVH
+DEFAULT_DB     := $(BUILD)/default.tmdb
+DEFAULT_DB_DEPS := $(BUILD)/.deps-default-db
+DEFAULT_DB_ARGS := \
+  --bvh $(DEFAULT_BVH)/01_03.bvh:walk:0:2.5 \
+  --bvh $(DEFAULT_BVH)/01_03.bvh:walk:13:16.5 \
+  --bvh $(DEFAULT_BVH)/01_03.bvh:walk:28:32 \
+  --bvh $(DEFAULT_BVH)/01_01.bvh:jump:1:7 \
+  --bvh $(DEFAULT_BVH)/01_01.bvh:jump:10:16 \
+  --mannequins --mannequin-step 2 --mirror
+
+$(DEFAULT_DB_DEPS): db-builder/db.mk | $(DEPS_STAMP)
+	$(call check_debs,$(DEB_DEFAULT_DB))
+	@mkdir -p $(dir $@) && touch $@
+
+$(DEFAULT_DB): $(DB_TOOL) $(DEFAULT_DB_DEPS)
+	$(DB_TOOL) build -q -o $@ $(DEFAULT_DB_ARGS)
+	@$(DB_TOOL) verify $@
+
+db-default: $(DEFAULT_DB)
+all: $(DEFAULT_DB)
+
+# ---- the full database from ../shared/data (tests and evaluation only:
+# Bandai is CC BY-NC and the authors' files have no licence) ---------------
+SHARED_DATA ?= ../shared/data
+SHARED_DB   := $(BUILD)/shared.tmdb
+SHARED_MOCAP := $(SHARED_DATA)/mocap
+SHARED_DB_ARGS := \
+  --clips db-builder/shared-clips.txt \
+  --edges $(SHARED_DATA)/images/tracemove-edges \
+  --mannequins --mannequin-step 3 --mirror
+
+db-shared: $(DB_TOOL)
+	@test -d $(SHARED_DATA) || { echo "db-shared: $(SHARED_DATA) is not here."; exit 1; }
+	$(DB_TOOL) build -o $(SHARED_DB) $(SHARED_DB_ARGS)
+	$(DB_TOOL) info $(SHARED_DB)

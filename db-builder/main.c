@@ -1,8 +1,8 @@
 /* main.c — tracemove-db, the offline tool that builds the hint database
  * (design §2, §5; issue 3).
  *
- *   tracemove-db build -o FILE [--edges DIR]... [--mirror] [--thin T]
- *                      [--limit N] [--fps N] [-q]
+ *   tracemove-db build -o FILE [sources] [options]   (see usage())
+ *   tracemove-db merge -o FILE SHARD...  combine databases (shards) in order
  *   tracemove-db info FILE      describe a database
  *   tracemove-db verify FILE    validate it completely (exit 0 = good)
  *
@@ -15,22 +15,67 @@
 
 #include "build.h"
 #include "hintdb.h"
+#include "motion.h"
+#include "png_io.h"
 #include "tm_config.h"
 
 static void usage(FILE *f)
 {
     fprintf(f,
-        "usage: tracemove-db build -o FILE [--edges DIR]... [options]\n"
+        "usage: tracemove-db build -o FILE [sources]... [options]\n"
+        "       tracemove-db merge -o FILE SHARD...\n"
         "       tracemove-db info FILE\n"
         "       tracemove-db verify FILE\n"
-        "build options:\n"
-        "  --edges DIR   a folder of edge-image PNGs (dark edges on white; fitted to 300x300)\n"
-        "  --mirror      also index every figure mirrored left-right\n"
-        "  --thin T      drop a figure whose 30x30 thumbnail differs from the last kept one\n"
-        "                of its folder by less than T grey levels on average (e.g. 2)\n"
-        "  --limit N     at most N images per source\n"
-        "  --fps N       project frame rate recorded in the file (default %d)\n"
-        "  -q            quiet\n", TM_DEFAULT_FPS);
+        "       tracemove-db dump FILE INDEX OUT.png [--pose]   write one figure as a PNG\n"
+        "sources (any number, in order):\n"
+        "  --edges DIR              a folder of edge-image PNGs (dark edges on white; fitted to 300x300)\n"
+        "  --bvh FILE[:LABEL[:T0:T1]]  a motion-capture clip, e.g. 01_03.bvh:walk:0:2.5 (seconds; T1 may be end)\n"
+        "  --3d FILE[:LABEL]        a clip in the TraceMove authors' planar format (walk.3d)\n"
+        "  --clips FILE             a list of clips, one \"PATH LABEL T0 T1 [NAME]\" a line, # comments\n"
+        "  --video FILE             figures cut from a video with OpenCV (when built with it)\n"
+        "options:\n"
+        "  --mannequins             render mannequin figures from every 3D clip\n"
+        "  --mannequin-step N       every Nth animation frame (default 2)\n"
+        "  --mannequin-views LIST   yaw degrees, e.g. 90,270 (default: every clip view)\n"
+        "  --mannequin-thin PX      skip a frame whose pose moved less than PX pixels (default 2; 0 = off)\n"
+        "  --mirror                 also index every figure mirrored left-right\n"
+        "  --thin T                 drop an image or video figure whose 30x30 thumbnail differs from the\n"
+        "                           last kept one of its source by less than T grey levels (e.g. 2)\n"
+        "  --limit N                use at most the first N figures of each source\n"
+        "  --fps N                  project frame rate of the clips (default %d)\n"
+        "  --views N                clip projection views, every 360/N degrees (default %d)\n"
+        "  --video-step N           video: look at every Nth frame\n"
+        "  -j N, --workers N        worker threads (default: one per CPU); the file does not depend on it\n"
+        "  --shard I/N              build only slice I (1..N) of the figures, keeping every clip;\n"
+        "                           tracemove-db merge of slices 1..N equals the whole build\n"
+        "  -q                       quiet\n", TM_DEFAULT_FPS, TM_MOTION_DEFAULT_VIEWS);
+}
+
+static int add_source(tm_build_options_t *o, tm_source_kind_t kind, const char *path)
+{
+    if (o->source_count == TM_BUILD_MAX_SOURCES) {
+        fprintf(stderr, "tracemove-db: at most %d sources.\n", TM_BUILD_MAX_SOURCES);
+        return -1;
+    }
+    o->sources[o->source_count].kind = kind;
+    o->sources[o->source_count++].path = path;
+    return 0;
+}
+
+static int parse_views(tm_build_options_t *o, const char *list)
+{
+    o->mannequin_view_count = 0;
+    const char *p = list;
+    while (*p) {
+        char *end;
+        double v = strtod(p, &end);
+        if (end == p || o->mannequin_view_count == TM_MOTION_MAX_VIEWS) return -1;
+        o->mannequin_views[o->mannequin_view_count++] = (float)v;
+        p = end;
+        if (*p == ',') p++;
+        else if (*p) return -1;
+    }
+    return o->mannequin_view_count ? 0 : -1;
 }
 
 static int cmd_build(int argc, char **argv)
@@ -38,24 +83,38 @@ static int cmd_build(int argc, char **argv)
     tm_build_options_t o;
     memset(&o, 0, sizeof o);
     o.fps = TM_DEFAULT_FPS;
+    o.mannequin_step = 2;
+    o.mannequin_thin = 2.0;
     for (int i = 0; i < argc; i++) {
         const char *a = argv[i];
         int more = i + 1 < argc;
+        int bad = 0;
         if (!strcmp(a, "-o") && more) o.out_path = argv[++i];
-        else if (!strcmp(a, "--edges") && more) {
-            if (o.source_count == TM_BUILD_MAX_SOURCES) {
-                fprintf(stderr, "tracemove-db: at most %d sources.\n", TM_BUILD_MAX_SOURCES);
-                return 2;
-            }
-            o.sources[o.source_count].kind = TM_SOURCE_EDGES;
-            o.sources[o.source_count++].path = argv[++i];
-        } else if (!strcmp(a, "--mirror")) o.mirror = 1;
+        else if (!strcmp(a, "--edges") && more) bad = add_source(&o, TM_SOURCE_EDGES, argv[++i]);
+        else if (!strcmp(a, "--bvh") && more) bad = add_source(&o, TM_SOURCE_BVH, argv[++i]);
+        else if (!strcmp(a, "--3d") && more) bad = add_source(&o, TM_SOURCE_PLANAR, argv[++i]);
+        else if (!strcmp(a, "--clips") && more) bad = add_source(&o, TM_SOURCE_CLIPS, argv[++i]);
+        else if (!strcmp(a, "--video") && more) bad = add_source(&o, TM_SOURCE_VIDEO, argv[++i]);
+        else if (!strcmp(a, "--mannequins")) o.mannequins = 1;
+        else if (!strcmp(a, "--mannequin-step") && more) o.mannequin_step = atoi(argv[++i]);
+        else if (!strcmp(a, "--mannequin-views") && more) bad = parse_views(&o, argv[++i]);
+        else if (!strcmp(a, "--mannequin-thin") && more) o.mannequin_thin = atof(argv[++i]);
+        else if (!strcmp(a, "--mirror")) o.mirror = 1;
         else if (!strcmp(a, "--thin") && more) o.thin = atof(argv[++i]);
         else if (!strcmp(a, "--limit") && more) o.limit = atoi(argv[++i]);
         else if (!strcmp(a, "--fps") && more) o.fps = (unsigned)atoi(argv[++i]);
-        else if (!strcmp(a, "-q")) o.quiet = 1;
-        else {
-            fprintf(stderr, "tracemove-db build: unknown or incomplete option %s.\n", a);
+        else if (!strcmp(a, "--views") && more) o.views = atoi(argv[++i]);
+        else if (!strcmp(a, "--video-step") && more) o.video_step = atoi(argv[++i]);
+        else if ((!strcmp(a, "-j") || !strcmp(a, "--workers")) && more) o.workers = atoi(argv[++i]);
+        else if (!strcmp(a, "--shard") && more) {
+            if (sscanf(argv[++i], "%d/%d", &o.shard_index, &o.shard_count) != 2 || o.shard_count < 1 ||
+                o.shard_index < 1 || o.shard_index > o.shard_count) bad = 1;
+            o.shard_index--;
+        } else if (!strcmp(a, "-q")) o.quiet = 1;
+        else bad = 1;
+        if (bad) {
+            fprintf(stderr, "tracemove-db build: unknown, incomplete or bad option %s%s%s.\n", a,
+                    more && a[0] == '-' ? " " : "", more && a[0] == '-' ? argv[i] : "");
             usage(stderr);
             return 2;
         }
@@ -64,7 +123,33 @@ static int cmd_build(int argc, char **argv)
         fprintf(stderr, "tracemove-db build: say where to write the database with -o FILE.\n");
         return 2;
     }
+    if (o.views < 0 || o.views > TM_MOTION_MAX_VIEWS || o.mannequin_step < 0 || o.workers < 0) {
+        fprintf(stderr, "tracemove-db build: --views is 1..%d, --mannequin-step and -j are positive.\n",
+                TM_MOTION_MAX_VIEWS);
+        return 2;
+    }
     return build_run(&o);
+}
+
+static int cmd_merge(int argc, char **argv)
+{
+    const char *out = NULL;
+    const char **in = calloc((size_t)argc + 1, sizeof *in);
+    int n = 0, quiet = 0;
+    if (!in) return 1;
+    for (int i = 0; i < argc; i++) {
+        if (!strcmp(argv[i], "-o") && i + 1 < argc) out = argv[++i];
+        else if (!strcmp(argv[i], "-q")) quiet = 1;
+        else in[n++] = argv[i];
+    }
+    if (!out || n == 0) {
+        fprintf(stderr, "tracemove-db merge: usage: tracemove-db merge -o FILE SHARD...\n");
+        free(in);
+        return 2;
+    }
+    int rc = build_merge(out, in, n, quiet);
+    free(in);
+    return rc;
 }
 
 static int db_open_or_say(tm_db_t *db, const char *path)
@@ -76,10 +161,13 @@ static int db_open_or_say(tm_db_t *db, const char *path)
     return 0;
 }
 
-/* Folder part of a source string ("tracemove-edges/ml-00_2-001.png"). */
-static int source_group_len(const char *s)
+/* Group part of a source string: the folder of an image file
+ * ("tracemove-edges/ml-00_2-001.png"), or all of it for figures made from
+ * a clip or a video ("mannequin/01_03"), which name no file. */
+static int source_group_len(const char *s, int whole)
 {
     const char *slash = strrchr(s, '/');
+    if (whole) return (int)strlen(s);
     return slash ? (int)(slash - s) : 0;
 }
 
@@ -122,23 +210,31 @@ static int cmd_info(const char *path)
     for (uint32_t i = 0; i < n;) {
         tm_db_image_t m;
         tm_db_image_get(&db, i, &m);
-        int gl = source_group_len(m.source);
-        uint32_t j = i + 1;
+        int whole = m.clip != TM_DB_NO_CLIP || !strncmp(m.source, "video/", 6);
+        int gl = source_group_len(m.source, whole);
+        uint32_t j = i + 1, posed_here = m.pose_known;
         for (; j < n; j++) {
             tm_db_image_t m2;
             tm_db_image_get(&db, j, &m2);
-            if (source_group_len(m2.source) != gl || strncmp(m.source, m2.source, (size_t)gl)) break;
+            int w2 = m2.clip != TM_DB_NO_CLIP || !strncmp(m2.source, "video/", 6);
+            if (source_group_len(m2.source, w2) != gl || strncmp(m.source, m2.source, (size_t)gl) ||
+                (gl == 0 && m2.source[0]))
+                break;
+            posed_here += m2.pose_known;
         }
-        printf("  source %.*s: %u images\n", gl ? gl : 6, gl ? m.source : "(none)", j - i);
+        printf("  source %.*s: %u images%s\n", gl ? gl : 6, gl ? m.source : "(none)", j - i,
+               posed_here == j - i ? " (with poses)" : "");
         i = j;
     }
     uint32_t cc = tm_db_clip_count(&db);
-    printf("clips: %u\n", cc);
+    printf("clips: %u, labels:", cc);
+    for (uint32_t l = 0; l < tm_db_label_count(&db); l++) printf(" %s", tm_db_label_name(&db, l));
+    printf("\n");
     for (uint32_t c = 0; c < cc; c++) {
         tm_db_clip_t cl;
         tm_db_clip_get(&db, c, &cl);
-        printf("  %s [%s]: %u frames at %g fps, %u views, %u joints\n", cl.name, cl.label,
-               cl.frame_count, cl.fps, cl.view_count, cl.joint_count);
+        printf("  %s [%s]: %u frames at %g fps, %u views, %u joints%s\n", cl.name, cl.label,
+               cl.frame_count, cl.fps, cl.view_count, cl.joint_count, cl.mirrored ? ", mirrored" : "");
     }
     printf("sketch tables:\n");
     for (int t = 0; t < TM_MINHASH_N; t++) {
@@ -162,6 +258,36 @@ static int cmd_info(const char *path)
     printf("all CRCs ok\n");
     tm_db_close(&db);
     return 0;
+}
+
+/* Writes image i of a database as a PNG (dark edges on white), with its
+ * pose drawn as small grey crosses when asked: to look at figures. */
+static int cmd_dump(const char *path, const char *index, const char *out, int draw_pose)
+{
+    tm_db_t db;
+    if (db_open_or_say(&db, path)) return 1;
+    uint32_t i = (uint32_t)strtoul(index, NULL, 10);
+    static uint8_t img[TM_EDGE_PIXELS];
+    tm_db_image_t m;
+    if (tm_db_image_get(&db, i, &m) || tm_db_image_edges(&db, i, img)) {
+        fprintf(stderr, "tracemove-db: %s has no image %u (it has %u).\n", path, i, tm_db_image_count(&db));
+        tm_db_close(&db);
+        return 1;
+    }
+    for (int k = 0; k < TM_EDGE_PIXELS; k++) img[k] = (uint8_t)(255 - img[k]);
+    if (draw_pose && m.pose_known)
+        for (int j = 0; j < TM_DB_POSE_JOINTS; j++)
+            for (int d = -3; d <= 3; d++) {
+                int x = (int)m.pose[j][0], y = (int)m.pose[j][1];
+                if (x + d >= 0 && x + d < TM_EDGE_SIZE && y >= 0 && y < TM_EDGE_SIZE) img[y * TM_EDGE_SIZE + x + d] = 128;
+                if (y + d >= 0 && y + d < TM_EDGE_SIZE && x >= 0 && x < TM_EDGE_SIZE) img[(y + d) * TM_EDGE_SIZE + x] = 128;
+            }
+    int rc = png_io_write_grey(out, img, TM_EDGE_SIZE, TM_EDGE_SIZE);
+    if (rc) fprintf(stderr, "tracemove-db: %s cannot be written.\n", out);
+    else printf("%s: image %u of %s (%s, clip %d, frame %u, view %u%s)\n", out, i, path, m.source,
+                m.clip == TM_DB_NO_CLIP ? -1 : (int)m.clip, m.frame, m.view, m.mirrored ? ", mirrored" : "");
+    tm_db_close(&db);
+    return rc ? 1 : 0;
 }
 
 static int cmd_verify(const char *path)
@@ -189,8 +315,11 @@ int main(int argc, char **argv)
     if (argc < 2) { usage(stderr); return 2; }
     const char *cmd = argv[1];
     if (!strcmp(cmd, "build")) return cmd_build(argc - 2, argv + 2);
+    if (!strcmp(cmd, "merge")) return cmd_merge(argc - 2, argv + 2);
     if (!strcmp(cmd, "info") && argc == 3) return cmd_info(argv[2]);
     if (!strcmp(cmd, "verify") && argc == 3) return cmd_verify(argv[2]);
+    if (!strcmp(cmd, "dump") && (argc == 5 || argc == 6))
+        return cmd_dump(argv[2], argv[3], argv[4], argc == 6 && !strcmp(argv[5], "--pose"));
     if (!strcmp(cmd, "-h") || !strcmp(cmd, "--help")) { usage(stdout); return 0; }
     usage(stderr);
     return 2;

@@ -82,3 +82,16 @@ void png_io_fit(const uint8_t *src, int w, int h, uint8_t *dst, int size)
             dst[(oy + y) * size + ox + x] = (uint8_t)(v + 0.5);
         }
 }
+
+int png_io_write_grey(const char *path, const uint8_t *img, int w, int h)
+{
+    png_image im;
+    memset(&im, 0, sizeof im);
+    im.version = PNG_IMAGE_VERSION;
+    im.width = (png_uint_32)w;
+    im.height = (png_uint_32)h;
+    im.format = PNG_FORMAT_GRAY;
+    int ok = png_image_write_to_file(&im, path, 0, img, w, NULL);
+    png_image_free(&im);
+    return ok ? 0 : -1;
+}
