@@ -699,9 +699,9 @@ static void align_run(tm_static_hint_t *h)
         for (int x = 0; x < AS; x++) {
             int p = y * AS + x;
             int sk = h->sk150[p] != 0;
-            int ink = a[p] >= AGREE_INK ||
+            int ink = sk && (a[p] >= AGREE_INK ||
                       (x > 0 && a[p - 1] >= AGREE_INK) || (x < AS - 1 && a[p + 1] >= AGREE_INK) ||
-                      (y > 0 && a[p - AS] >= AGREE_INK) || (y < AS - 1 && a[p + AS] >= AGREE_INK);
+                      (y > 0 && a[p - AS] >= AGREE_INK) || (y < AS - 1 && a[p + AS] >= AGREE_INK));
             rn += sk & ink;
             rd += sk;
             num[(y + 1) * S + x + 1] = num[y * S + x + 1] + rn;

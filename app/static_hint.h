@@ -67,7 +67,7 @@
 #define TM_HINT_PAIR_BITS 14           /* per-patch pair counter: 2^14 slots  */
 #endif
 #ifndef TM_HINT_ALIGN_POINTS
-#define TM_HINT_ALIGN_POINTS 768       /* sketch points used for alignment    */
+#define TM_HINT_ALIGN_POINTS 512       /* sketch points used for alignment    */
 #endif
 #ifndef TM_HINT_SLICE_UNITS
 #define TM_HINT_SLICE_UNITS 5000       /* default budget of one slice (≈ 5 M
