@@ -686,7 +686,7 @@ static void align_run(tm_static_hint_t *h)
     }
 
     /* local weight: the share of nearby sketch edges that this image
-     * supports (within 1 px), with a prior of ½ where there is no sketch,
+     * supports (within 1 px), with a prior of ¼ where there is no sketch,
      * so unsketched parts of a well-matching figure still show (design
      * §4.1: "a blurred per-pixel agreement map") */
     const int S = AS + 1;
@@ -720,7 +720,7 @@ static void align_run(tm_static_hint_t *h)
             float nn = (float)box_sum(num, x, y, AGREE_RADIUS);
             float dd = (float)box_sum(den, x, y, AGREE_RADIUS);
             float local = (h->params.flags & TM_HINT_FLAG_PAPER) ? (nn + 1.0f) / (dd + 1.0f)
-                                                                 : (nn + 2.0f) / (dd + 4.0f);
+                                                                 : (nn + 1.0f) / (dd + 4.0f);
             h->acc[p] += g * local * (float)a[p];
         }
     if (h->cursor >= h->n_top) {
@@ -779,12 +779,12 @@ static void blend_run(tm_static_hint_t *h)
     h->has_hint = mx > 0.0f;
     uint8_t *q = h->d150;                      /* reuse: 8-bit half-res hint */
     if (h->has_hint) {
-        /* square root: the geometric mean of the sum and its blur, so the
-         * display scale follows the edge strength, not its square */
-        float k = 1.0f / mx;
+        /* linear in the product: edges where many aligned matches agree
+         * stay, isolated background clutter of single matches fades */
+        float k = 255.0f / mx;
         for (int i = 0; i < TM_HINT_APIX; i++) {
             float v = h->tmp[i];
-            q[i] = v > 0.0f ? (uint8_t)(255.0f * sqrtf(v * k) + 0.5f) : 0;
+            q[i] = v > 0.0f ? (uint8_t)(v * k + 0.5f) : 0;
         }
         /* up to 300×300, bilinear (weights ¾ ¼) */
         for (int y = 0; y < W; y++) {
