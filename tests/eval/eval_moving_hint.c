@@ -1,0 +1,651 @@
+/* eval_moving_hint.c — evaluation of the moving pose hint (issue 5 part 7,
+ * design §4.2): figures, never assertions.
+ *
+ * Every clip of ../shared/data/mocap that maps onto the canonical skeleton
+ * is prepared at the project frame rate with the standard views and a
+ * mirrored copy, and labelled by motion from its file name (label_of).
+ * Leave one source out at a time: the database is every other source (all
+ * views and mirrors); sketch skeletons are taken from the held-out clip's
+ * frames in a side, a three-quarter and a front view, scaled so the body is
+ * SKETCH_HEIGHT document units and moved, clean and with every joint
+ * jittered like a person's taps.  Each sketch is matched within its own
+ * label (the visitor chooses the motion), Algorithm 1 predicts 1 and 4
+ * frames ahead in place, and the root-centred prediction is compared to the
+ * held-out clip's true frames t+1 and t+4 in the same view.  Two baselines:
+ * "still" (the pose does not change) and "velocity" (the last step
+ * repeated, from frame t−1 as it would have been drawn).  Errors are mean
+ * joint distances as a fraction of the body height.
+ *
+ * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N]
+ *   --data  the shared data folder (default $TRACEMOVE_SHARED_DATA or
+ *           ../shared/data, relative to the project root)
+ *   --step  sample every K-th frame of each held-out clip (default 1)
+ * Without the shared data it says so and exits 0, unless
+ * TRACEMOVE_REQUIRE_SHARED=1 (then 1), like the tests. */
+#include <dirent.h>
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include "bvh.h"
+#include "motion.h"
+#include "moving_hint.h"
+#include "skeleton.h"
+#include "tm_config.h"
+
+#define MAX_CLIPS 64
+#define MAX_LABELS 16
+#define HORIZON 4                /* frames predicted; errors at 1 and 4  */
+#define SKETCH_HEIGHT 300.0f     /* body height of a sketch, document units */
+/* Tap jitter: RMS displacement of a joint as a fraction of body height;
+ * per-axis sigma is this / sqrt(2) so the 2D displacement is ~3 % RMS. */
+#define JITTER_FRAC 0.03f
+/* Sketch views by yaw (motion.h): side (facing left, like the authors'
+ * figures), three-quarter, front. */
+static const float sketch_yaws[] = { 90.0f, 45.0f, 0.0f };
+#define N_SKETCH_VIEWS 3
+
+/* ---- clips ------------------------------------------------------------------ */
+typedef struct {
+    char path[768];
+    char file[128];        /* folder/base name, for the listing         */
+    char label[TM_MOTION_LABEL_MAX];
+    char group[128];       /* source capture: left out together         */
+    tm_clip2d_t clip, mirror;
+} eval_clip_t;
+
+static eval_clip_t g_clips[MAX_CLIPS];
+static int g_n_clips;
+
+/* Motion label from a file name.  Order matters: "walk.3drun" is a run,
+ * "walk-back" must win over "walk".  CMU trial numbers without a motion
+ * word (the iClone retargets) come from the CMU index. */
+static const char *label_of(const char *base)
+{
+    static const struct { const char *key, *label; } cmu_trials[] = {
+        { "002_03", "run" },   /* CMU 02_03: run/jog            */
+        { "002_04", "jump" },  /* CMU 02_04: jump, balance      */
+        { "02_03", "run" },
+        { "02_04", "jump" },
+    };
+    for (size_t i = 0; i < sizeof cmu_trials / sizeof cmu_trials[0]; i++)
+        if (strncmp(base, cmu_trials[i].key, strlen(cmu_trials[i].key)) == 0 &&
+            !strchr("0123456789", base[strlen(cmu_trials[i].key)]))
+            return cmu_trials[i].label;
+    static const struct { const char *key, *label; } words[] = {
+        { "walk-back", "walk-back" }, { "walk_back", "walk-back" },
+        { "backward", "walk-back" },  { "walk-left", "walk-left" },
+        { "walk-right", "walk-right" }, { "dash", "dash" },
+        { "run", "run" },   { "jog", "run" },   { "hop", "hop" },
+        { "jump", "jump" }, { "walk", "walk" },
+    };
+    for (size_t i = 0; i < sizeof words / sizeof words[0]; i++)
+        if (strstr(base, words[i].key)) return words[i].label;
+    return NULL;
+}
+
+/* Which capture a file comes from.  The authors' walk.3d and
+ * walk.3d_leftwalk were made from their walk.bvh (same 229/230 frames), so
+ * leaving one out while keeping another would test a clip against itself. */
+static void group_of(const char *dir, const char *base, const char *label,
+                     char *out, size_t size)
+{
+    if (strcmp(dir, "tracemove") == 0 && strcmp(label, "walk") == 0)
+        snprintf(out, size, "tracemove/walk");
+    else
+        snprintf(out, size, "%s/%s", dir, base);
+}
+
+/* Source seconds to skip: 01_01 starts with a T-pose sample. */
+static float start_time_of(const char *base)
+{
+    return strncmp(base, "01_01", 5) == 0 ? 0.05f : 0.0f;
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+static int is_motion_file(const char *name)
+{
+    size_t n = strlen(name);
+    if (n > 4 && strcmp(name + n - 4, ".bvh") == 0) return 1;
+    return strstr(name, ".3d") != NULL;
+}
+
+/* Loads one folder of mocap (sorted, so the run is reproducible). */
+static void load_folder(const char *data, const char *dir)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/mocap/%s", data, dir);
+    DIR *d = opendir(path);
+    if (!d) {
+        printf("  (no folder %s)\n", path);
+        return;
+    }
+    char *names[256];
+    int n = 0;
+    struct dirent *e;
+    while ((e = readdir(d)) && n < 256)
+        if (e->d_name[0] != '.' && is_motion_file(e->d_name))
+            names[n++] = strdup(e->d_name);
+    closedir(d);
+    qsort(names, (size_t)n, sizeof names[0], cmp_str);
+    for (int i = 0; i < n; i++) {
+        const char *base = names[i];
+        const char *label = label_of(base);
+        char err[TM_BVH_ERR_MAX] = "";
+        if (!label) {
+            printf("  skip %s/%s: no motion label in the name\n", dir, base);
+            free(names[i]);
+            continue;
+        }
+        if (g_n_clips >= MAX_CLIPS) {
+            printf("  skip %s/%s: more than %d clips\n", dir, base, MAX_CLIPS);
+            free(names[i]);
+            continue;
+        }
+        eval_clip_t *c = &g_clips[g_n_clips];
+        memset(c, 0, sizeof *c);
+        snprintf(c->path, sizeof c->path, "%s/%s", path, base);
+        snprintf(c->file, sizeof c->file, "%s/%s", dir, base);
+        tm_motion3d_t m;
+        int is_bvh = strlen(base) > 4 && strcmp(base + strlen(base) - 4, ".bvh") == 0;
+        tm_bvh_status_t st = is_bvh
+            ? tm_bvh_load_motion(c->path, NULL, &m, err, sizeof err)
+            : tm_tm3d_load(c->path, TM_TM3D_DEFAULT_FPS, &m, err, sizeof err);
+        if (st != TM_BVH_OK) {
+            printf("  skip %s: does not map (%s)\n", c->file, err);
+            free(names[i]);
+            continue;
+        }
+        tm_motion_params_t par;
+        tm_motion_params_default(&par);
+        tm_clip_range_t r = { label, base, start_time_of(base), -1.0f };
+        char merr[256] = "";
+        if (tm_motion_prepare(&m, &r, &par, &c->clip, merr, sizeof merr) ||
+            tm_clip2d_mirror(&c->clip, &c->mirror)) {
+            printf("  skip %s: %s\n", c->file, merr[0] ? merr : "mirror failed");
+            tm_clip2d_free(&c->clip);
+            tm_motion3d_free(&m);
+            free(names[i]);
+            continue;
+        }
+        snprintf(c->label, sizeof c->label, "%s", label);
+        group_of(dir, base, label, c->group, sizeof c->group);
+        printf("  %-44s %-10s %4d frames @%g fps (source %d @%g), %d view%s, "
+               "height %.2f m\n",
+               c->file, label, c->clip.n_frames, c->clip.fps, m.n_frames, m.fps,
+               c->clip.n_views, c->clip.n_views == 1 ? " (planar)" : "s",
+               c->clip.height);
+        tm_motion3d_free(&m);
+        g_n_clips++;
+        free(names[i]);
+    }
+}
+
+/* ---- random numbers (fixed seed: the jitter is the same on every run) ------- */
+static uint64_t g_rng = 0x5eed1234abcdULL;
+
+static double rng_uniform(void)
+{
+    /* xorshift64*: small, portable, and the same sequence everywhere. */
+    g_rng ^= g_rng >> 12;
+    g_rng ^= g_rng << 25;
+    g_rng ^= g_rng >> 27;
+    uint64_t r = g_rng * 2685821657736338717ULL;
+    return ((double)(r >> 11) + 0.5) / 9007199254740992.0;
+}
+
+static double rng_gauss(void)
+{
+    double u = rng_uniform(), v = rng_uniform();
+    return sqrt(-2.0 * log(u)) * cos(2.0 * M_PI * v);
+}
+
+/* ---- poses ------------------------------------------------------------------ */
+#define NJ TM_JOINT_COUNT
+
+/* A clip pose (metres, root-centred) in sketch units, moved to (ox, oy). */
+static void to_sketch(const float *q, float scale, float ox, float oy,
+                      float jitter_sigma, float out[NJ][2])
+{
+    for (int j = 0; j < NJ; j++) {
+        out[j][0] = q[2 * j] * scale + ox;
+        out[j][1] = q[2 * j + 1] * scale + oy;
+        if (jitter_sigma > 0) {
+            out[j][0] += (float)(rng_gauss() * jitter_sigma);
+            out[j][1] += (float)(rng_gauss() * jitter_sigma);
+        }
+    }
+}
+
+/* Mean distance of the non-root joints after root-centring both poses
+ * (the root itself is 0 by construction), as a fraction of height. */
+static double pose_error(const float a[NJ][2], const float b[NJ][2], float height)
+{
+    double sum = 0.0;
+    for (int j = 1; j < NJ; j++) {
+        double dx = (a[j][0] - a[0][0]) - (b[j][0] - b[0][0]);
+        double dy = (a[j][1] - a[0][1]) - (b[j][1] - b[0][1]);
+        sum += sqrt(dx * dx + dy * dy);
+    }
+    return sum / (NJ - 1) / height;
+}
+
+/* Same bins as the matcher's view classes (moving_hint.h). */
+static tm_mh_view_class_t view_class_of(float yaw)
+{
+    float a = fmodf(yaw, 360.0f);
+    if (a < 0) a += 360.0f;
+    if (a > 180.0f) a = 360.0f - a;
+    if (a < 22.5f) return TM_MH_VIEW_FRONT;
+    if (a < 67.5f) return TM_MH_VIEW_THREE_QUARTER;
+    if (a < 112.5f) return TM_MH_VIEW_SIDE;
+    if (a < 157.5f) return TM_MH_VIEW_BACK_THREE_QUARTER;
+    return TM_MH_VIEW_BACK;
+}
+
+/* Screen direction the figure faces: +1 right, −1 left, 0 towards or away
+ * from the viewer (front/back: no side to get wrong).  Facing +Z projects
+ * to screen x = −sin θ (motion.h). */
+static int facing_of(float yaw)
+{
+    float s = sinf(yaw * (float)M_PI / 180.0f);
+    return s < -0.1f ? 1 : s > 0.1f ? -1 : 0;
+}
+
+/* ---- statistics ----------------------------------------------------------- */
+enum { M_METHOD, M_STILL, M_VEL, N_METHODS };
+enum { C_CLEAN, C_JITTER, N_COND };
+enum { H1, H4, N_H };
+static const char *const cond_name[N_COND] = { "clean", "jittered" };
+
+typedef struct {
+    char label[TM_MOTION_LABEL_MAX];
+    int clips, clips_evaluated;
+    long samples;                         /* sketches per condition      */
+    double err[N_COND][N_H][N_METHODS];   /* sums                        */
+    long no_motion;                       /* held-out label not in the DB */
+    /* per sketch view, method vs still vs velocity (clean, @1 and @4) */
+    double err_view[N_SKETCH_VIEWS][N_COND][N_H][N_METHODS];
+    long samples_view[N_SKETCH_VIEWS];
+    /* view confusion (3D held-out clips; per condition) */
+    long conf_n[N_COND], conf_same_class[N_COND], conf_same_yaw[N_COND];
+    long conf_facing_n[N_COND], conf_facing_ok[N_COND];
+    long conf_planar[N_COND], conf_mirrored_clip[N_COND];
+    long conf_matrix[N_SKETCH_VIEWS][8];  /* clean: true view x matched yaw/45 */
+    /* diagnostics: method error split by whether the view was right */
+    double err_right_view[N_H], err_wrong_view[N_H];
+    long n_right_view, n_wrong_view;
+    long end_stop[N_COND];                /* matched frame + 4 beyond its clip */
+    double match_cost_rel[N_COND];
+} label_stats_t;
+
+static label_stats_t g_stats[MAX_LABELS];
+static int g_n_labels;
+
+static label_stats_t *stats_for(const char *label)
+{
+    for (int i = 0; i < g_n_labels; i++)
+        if (strcmp(g_stats[i].label, label) == 0) return &g_stats[i];
+    if (g_n_labels >= MAX_LABELS) return NULL;
+    label_stats_t *s = &g_stats[g_n_labels++];
+    memset(s, 0, sizeof *s);
+    snprintf(s->label, sizeof s->label, "%s", label);
+    return s;
+}
+
+/* Walk first, then the others in order of appearance (the issue's "done
+ * when" names walking and running). */
+static const char *const label_order[] = {
+    "walk", "walk-back", "walk-left", "walk-right", "run", "dash", "jump", "hop",
+};
+
+/* ---- the leave-one-out loop ----------------------------------------------- */
+static tm_motion_ref_t g_refs[2 * MAX_CLIPS];
+
+static int view_index(const tm_clip2d_t *c, float yaw)
+{
+    for (int v = 0; v < c->n_views; v++)
+        if (fabsf(c->yaw_deg[v] - yaw) < 0.5f) return v;
+    return -1;
+}
+
+static void evaluate_clip(int h, int step, long *queries, double *match_s)
+{
+    eval_clip_t *hc = &g_clips[h];
+    const tm_clip2d_t *c = &hc->clip;
+    label_stats_t *st = stats_for(hc->label);
+    if (!st) return;
+    st->clips++;
+
+    /* Database: every clip of another source, with its mirror. */
+    int n = 0;
+    for (int i = 0; i < g_n_clips; i++) {
+        if (strcmp(g_clips[i].group, hc->group) == 0) continue;
+        tm_motion_ref_from_clip2d(&g_clips[i].clip, &g_refs[n++]);
+        tm_motion_ref_from_clip2d(&g_clips[i].mirror, &g_refs[n++]);
+    }
+    tm_motion_set_t set = { g_refs, n };
+
+    float scale = SKETCH_HEIGHT / c->height;            /* units per metre */
+    float sigma = JITTER_FRAC * SKETCH_HEIGHT / sqrtf(2.0f);
+    int any = 0;
+    long hits[2 * MAX_CLIPS] = { 0 }, clip_n = 0;
+    double clip_err[N_H] = { 0 }, clip_cost = 0.0;
+    for (int vi = 0; vi < N_SKETCH_VIEWS; vi++) {
+        /* A planar clip has one view, as recorded: use it once. */
+        int v = c->planar ? (vi == 0 ? 0 : -1) : view_index(c, sketch_yaws[vi]);
+        if (v < 0) continue;
+        for (int t = 1; t + HORIZON < c->n_frames; t += step) {
+            /* Truth in sketch units, root-centred (the offset cancels). */
+            float truth[N_H][NJ][2];
+            to_sketch(tm_clip2d_joints(c, t + 1, v), scale, 0, 0, 0, truth[H1]);
+            to_sketch(tm_clip2d_joints(c, t + HORIZON, v), scale, 0, 0, 0, truth[H4]);
+            int ahead[N_H] = { 1, HORIZON };
+            for (int cond = 0; cond < N_COND; cond++) {
+                float sg = cond == C_JITTER ? sigma : 0.0f;
+                tm_sketch_skeleton_t sk;
+                float prev[NJ][2];
+                /* Anywhere on the page: the matcher must not care. */
+                float ox = 400.0f + 37.0f * (float)(t % 5), oy = 520.0f - 11.0f * (float)vi;
+                to_sketch(tm_clip2d_joints(c, t, v), scale, ox, oy, sg, sk.joints);
+                to_sketch(tm_clip2d_joints(c, t - 1, v), scale, ox, oy, sg, prev);
+                for (int j = 0; j < NJ; j++) sk.placed[j] = 1;
+
+                tm_moving_match_t m;
+                struct timespec a, b;
+                clock_gettime(CLOCK_MONOTONIC, &a);
+                tm_mh_status_t ms = tm_moving_hint_match(&set, hc->label, &sk, &m);
+                clock_gettime(CLOCK_MONOTONIC, &b);
+                *match_s += (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec);
+                (*queries)++;
+                if (ms == TM_MH_ERR_NO_MOTION) {
+                    st->no_motion++;
+                    continue;
+                }
+                if (ms != TM_MH_OK) {
+                    printf("  %s frame %d view %d: %s\n", hc->file, t, v,
+                           tm_mh_status_text(ms));
+                    continue;
+                }
+                tm_sketch_skeleton_t pred[HORIZON];
+                tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+                if (tm_moving_hint_predict(&set, &m, &sk, &opt, HORIZON, pred) != HORIZON)
+                    continue;
+                any = 1;
+                if (cond == C_CLEAN) {
+                    hits[m.clip]++;
+                    clip_cost += m.cost_rel;
+                    clip_n++;
+                    st->samples++;
+                    st->samples_view[vi]++;
+                }
+                const tm_motion_ref_t *mc = &set.clips[m.clip];
+                if (m.frame + HORIZON > mc->n_frames - 1) st->end_stop[cond]++;
+                st->match_cost_rel[cond] += m.cost_rel;
+                /* The view is right when class and screen facing agree. */
+                int right = view_class_of(m.yaw_deg) == view_class_of(c->yaw_deg[v]) &&
+                            facing_of(m.yaw_deg) == facing_of(c->yaw_deg[v]);
+                for (int hz = 0; hz < N_H; hz++) {
+                    int k = ahead[hz];
+                    float vel[NJ][2];
+                    for (int j = 0; j < NJ; j++)
+                        for (int d = 0; d < 2; d++)
+                            vel[j][d] = sk.joints[j][d] +
+                                        (float)k * (sk.joints[j][d] - prev[j][d]);
+                    double e[N_METHODS];
+                    e[M_METHOD] = pose_error(pred[k - 1].joints, truth[hz], SKETCH_HEIGHT);
+                    e[M_STILL] = pose_error(sk.joints, truth[hz], SKETCH_HEIGHT);
+                    e[M_VEL] = pose_error(vel, truth[hz], SKETCH_HEIGHT);
+                    if (cond == C_CLEAN) clip_err[hz] += e[M_METHOD];
+                    for (int me = 0; me < N_METHODS; me++) {
+                        st->err[cond][hz][me] += e[me];
+                        st->err_view[vi][cond][hz][me] += e[me];
+                    }
+                    if (cond == C_CLEAN && !c->planar) {
+                        if (right) st->err_right_view[hz] += e[M_METHOD];
+                        else st->err_wrong_view[hz] += e[M_METHOD];
+                    }
+                }
+                /* View confusion: only a 3D held-out clip has a true yaw, and
+                 * only a 3D matched clip a meaningful one. */
+                if (!c->planar) {
+                    if (cond == C_CLEAN) {
+                        if (right) st->n_right_view++;
+                        else st->n_wrong_view++;
+                    }
+                    if (mc->n_views == 1) {
+                        st->conf_planar[cond]++;
+                    } else {
+                        st->conf_n[cond]++;
+                        st->conf_mirrored_clip[cond] += m.mirrored;
+                        float ty = c->yaw_deg[v];
+                        st->conf_same_class[cond] += view_class_of(m.yaw_deg) == view_class_of(ty);
+                        st->conf_same_yaw[cond] += fabsf(fmodf(m.yaw_deg - ty + 360.0f, 360.0f)) < 0.5f;
+                        if (facing_of(ty) != 0) {
+                            st->conf_facing_n[cond]++;
+                            st->conf_facing_ok[cond] += facing_of(m.yaw_deg) == facing_of(ty);
+                        }
+                        if (cond == C_CLEAN) {
+                            int col = (int)lroundf(fmodf(m.yaw_deg + 360.0f, 360.0f) / 45.0f) % 8;
+                            st->conf_matrix[vi][col]++;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    if (any) st->clips_evaluated++;
+    if (clip_n) {
+        int best = 0;
+        for (int i = 1; i < n; i++) if (hits[i] > hits[best]) best = i;
+        printf("  %-44s %4ld sketches: clean method@1 %5.2f%% @4 %5.2f%%; "
+               "cost_rel %.4f; most matched: %s (%ld%%)\n", hc->file, clip_n,
+               100.0 * clip_err[0] / (double)clip_n, 100.0 * clip_err[1] / (double)clip_n,
+               clip_cost / (double)clip_n, g_refs[best].name, 100 * hits[best] / clip_n);
+    }
+}
+
+/* ---- report ----------------------------------------------------------------- */
+static double pct(double sum, long n) { return n ? 100.0 * sum / (double)n : NAN; }
+
+static void print_tables(void)
+{
+    for (int cond = 0; cond < N_COND; cond++) {
+        printf("\nMean joint error, %% of body height, %s sketches "
+               "(in place; * = method beats both baselines)\n", cond_name[cond]);
+        printf("%-11s %5s %7s | %9s %8s %10s | %9s %8s %10s\n", "motion", "clips",
+               "samples", "method@1", "still@1", "velocity@1", "method@4",
+               "still@4", "velocity@4");
+        for (size_t oi = 0; oi < sizeof label_order / sizeof label_order[0] + MAX_LABELS; oi++) {
+            label_stats_t *s = NULL;
+            if (oi < sizeof label_order / sizeof label_order[0]) {
+                for (int i = 0; i < g_n_labels; i++)
+                    if (strcmp(g_stats[i].label, label_order[oi]) == 0) s = &g_stats[i];
+            } else {
+                /* Labels outside label_order, if the data grows. */
+                int i = (int)(oi - sizeof label_order / sizeof label_order[0]);
+                if (i >= g_n_labels) break;
+                int known = 0;
+                for (size_t k = 0; k < sizeof label_order / sizeof label_order[0]; k++)
+                    known |= strcmp(g_stats[i].label, label_order[k]) == 0;
+                if (!known) s = &g_stats[i];
+            }
+            if (!s) continue;
+            if (!s->samples) {
+                printf("%-11s %5d %7d | n/a: no other source has this label "
+                       "(%ld sketches unmatched)\n", s->label, s->clips, 0,
+                       s->no_motion / N_COND);
+                continue;
+            }
+            printf("%-11s %5d %7ld |", s->label, s->clips, s->samples);
+            for (int hz = 0; hz < N_H; hz++) {
+                double m = pct(s->err[cond][hz][M_METHOD], s->samples);
+                double a = pct(s->err[cond][hz][M_STILL], s->samples);
+                double b = pct(s->err[cond][hz][M_VEL], s->samples);
+                printf(" %8.2f%c %8.2f %10.2f %s", m, (m < a && m < b) ? '*' : ' ', a, b,
+                       hz == H1 ? "|" : "");
+            }
+            if (s->clips_evaluated < s->clips)
+                printf("  (%d of %d clips evaluated)", s->clips_evaluated, s->clips);
+            printf("\n");
+        }
+    }
+}
+
+static void print_by_view(void)
+{
+    static const char *const vname[N_SKETCH_VIEWS] = { "side", "3/4", "front" };
+    printf("\nBy sketch view (clean / jittered), method vs still vs velocity, %% of height\n");
+    printf("%-11s %-5s %6s | %-22s | %-22s | %-22s | %-22s\n", "motion", "view", "n",
+           "clean @1 m/s/v", "clean @4 m/s/v", "jitter @1 m/s/v", "jitter @4 m/s/v");
+    for (int i = 0; i < g_n_labels; i++) {
+        label_stats_t *s = &g_stats[i];
+        for (int vi = 0; vi < N_SKETCH_VIEWS; vi++) {
+            long n = s->samples_view[vi];
+            if (!n) continue;
+            printf("%-11s %-5s %6ld |", s->label, vname[vi], n);
+            for (int cond = 0; cond < N_COND; cond++)
+                for (int hz = 0; hz < N_H; hz++)
+                    printf(" %6.2f %6.2f %6.2f |", pct(s->err_view[vi][cond][hz][M_METHOD], n),
+                           pct(s->err_view[vi][cond][hz][M_STILL], n),
+                           pct(s->err_view[vi][cond][hz][M_VEL], n));
+            printf("\n");
+        }
+    }
+}
+
+static void print_confusion(void)
+{
+    printf("\nView found by the matcher vs the sketch's true view (3D held-out clips)\n");
+    printf("%-11s %-8s %6s | %10s %9s %12s | %9s %9s\n", "motion", "sketches", "n",
+           "same class", "same yaw", "facing right", "mirrored", "planar db");
+    for (int i = 0; i < g_n_labels; i++) {
+        label_stats_t *s = &g_stats[i];
+        for (int cond = 0; cond < N_COND; cond++) {
+            long n = s->conf_n[cond];
+            if (!n && !s->conf_planar[cond]) continue;
+            printf("%-11s %-8s %6ld | %9.1f%% %8.1f%% %11.1f%% | %8.1f%% %9ld\n",
+                   s->label, cond_name[cond], n,
+                   pct(s->conf_same_class[cond], n), pct(s->conf_same_yaw[cond], n),
+                   pct(s->conf_facing_ok[cond], s->conf_facing_n[cond]),
+                   pct(s->conf_mirrored_clip[cond], n), s->conf_planar[cond]);
+        }
+    }
+    printf("  same class: front / three-quarter / side / back-three-quarter / back agree;\n"
+           "  facing right: the figure faces the same screen side (side and 3/4 sketches);\n"
+           "  mirrored: share of matches in a mirrored database clip;\n"
+           "  planar db: matches in an authors' planar clip (no yaw to compare).\n");
+    printf("\nClean sketches, true view x matched yaw (counts; 3D matches only)\n");
+    static const char *const vname[N_SKETCH_VIEWS] = { "side 90", "3/4 45", "front 0" };
+    for (int i = 0; i < g_n_labels; i++) {
+        label_stats_t *s = &g_stats[i];
+        if (!s->conf_n[C_CLEAN]) continue;
+        printf("  %-10s        0    45    90   135   180   225   270   315\n", s->label);
+        for (int vi = 0; vi < N_SKETCH_VIEWS; vi++) {
+            printf("  %-10s", vname[vi]);
+            for (int k = 0; k < 8; k++) printf(" %5ld", s->conf_matrix[vi][k]);
+            printf("\n");
+        }
+    }
+    printf("\nDiagnostics (clean): method error when the view was right vs wrong; "
+           "matches whose frame + %d runs past the matched clip's end (pose held)\n",
+           HORIZON);
+    for (int i = 0; i < g_n_labels; i++) {
+        label_stats_t *s = &g_stats[i];
+        if (!s->samples) continue;
+        printf("  %-10s right view %5ld: @1 %5.2f%% @4 %5.2f%% | wrong view %5ld: @1 %5.2f%% "
+               "@4 %5.2f%% | end-held %5.1f%% | mean match cost_rel %.4f\n",
+               s->label, s->n_right_view, pct(s->err_right_view[H1], s->n_right_view),
+               pct(s->err_right_view[H4], s->n_right_view), s->n_wrong_view,
+               pct(s->err_wrong_view[H1], s->n_wrong_view),
+               pct(s->err_wrong_view[H4], s->n_wrong_view),
+               pct(s->end_stop[C_CLEAN], s->samples),
+               s->match_cost_rel[C_CLEAN] / (double)s->samples);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    const char *data = getenv("TRACEMOVE_SHARED_DATA");
+    if (!data || !*data) data = "../shared/data";
+    int step = 1;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--data") == 0 && i + 1 < argc) data = argv[++i];
+        else if (strcmp(argv[i], "--step") == 0 && i + 1 < argc) step = atoi(argv[++i]);
+        else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
+            g_rng = strtoull(argv[++i], NULL, 0) | 1u;
+        else {
+            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N]\n", argv[0]);
+            return 2;
+        }
+    }
+    if (step < 1) step = 1;
+
+    char mocap[600];
+    snprintf(mocap, sizeof mocap, "%s/mocap", data);
+    struct stat sb;
+    if (stat(mocap, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
+        const char *req = getenv("TRACEMOVE_REQUIRE_SHARED");
+        int required = req && strcmp(req, "1") == 0;
+        printf("eval_moving_hint: %s not found (run from the project root, or set "
+               "TRACEMOVE_SHARED_DATA); %s\n", mocap,
+               required ? "TRACEMOVE_REQUIRE_SHARED=1: failing" : "skipping the evaluation");
+        return required ? 1 : 0;
+    }
+
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    printf("Moving pose hint evaluation (issue 5 part 7): leave one source out\n");
+    printf("Clips (%g fps, %d views every %g deg, each with its mirror):\n",
+           (double)TM_DEFAULT_FPS, TM_MOTION_DEFAULT_VIEWS, 360.0 / TM_MOTION_DEFAULT_VIEWS);
+    static const char *const dirs[] = { "cmu", "cmu-iclone", "bandai", "tracemove" };
+    for (size_t i = 0; i < sizeof dirs / sizeof dirs[0]; i++) load_folder(data, dirs[i]);
+    if (g_n_clips == 0) {
+        printf("eval_moving_hint: no clip in %s maps\n", mocap);
+        return 1;
+    }
+    int n_groups = 0;
+    for (int i = 0; i < g_n_clips; i++) {
+        int first = 1;
+        for (int k = 0; k < i; k++) first &= strcmp(g_clips[k].group, g_clips[i].group) != 0;
+        n_groups += first;
+    }
+    printf("%d clips from %d sources; held-out source = every clip of one capture "
+           "(the authors' walk.bvh, walk.3d, walk.3d_leftwalk are one).\n", g_n_clips, n_groups);
+    printf("Sampling: every %d%s frame t of each held-out clip with t-1 and t+%d inside it; "
+           "sketch views yaw 90 (side), 45 (3/4), 0 (front); planar clips: their one view.\n",
+           step, step == 1 ? "st" : "th", HORIZON);
+    printf("Sketch: body height %.0f units, moved on the page; jittered: each joint "
+           "Gaussian, %.0f%% of height RMS (sigma %.2f units per axis), fixed seed.\n",
+           SKETCH_HEIGHT, 100.0 * JITTER_FRAC, JITTER_FRAC * SKETCH_HEIGHT / sqrt(2.0));
+    printf("Match: tm_moving_hint_match within the clip's own label over all views and "
+           "mirrors of the other sources; predict: Algorithm 1, in place, end = stop.\n");
+    printf("Baselines: still = the sketch; velocity = sketch + k (sketch_t - sketch_t-1), "
+           "sketch_t-1 drawn (and jittered) from frame t-1.\n");
+
+    long queries = 0;
+    double match_s = 0.0;
+    printf("\nPer held-out clip:\n");
+    for (int h = 0; h < g_n_clips; h++) evaluate_clip(h, step, &queries, &match_s);
+
+    print_tables();
+    print_by_view();
+    print_confusion();
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    printf("\n%ld matches, %.1f us each on average; whole run %.1f s\n", queries,
+           queries ? 1e6 * match_s / (double)queries : 0.0,
+           (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec));
+    for (int i = 0; i < g_n_clips; i++) {
+        tm_clip2d_free(&g_clips[i].clip);
+        tm_clip2d_free(&g_clips[i].mirror);
+    }
+    return 0;
+}
