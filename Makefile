@@ -71,7 +71,9 @@ E2E_TESTS  := $(patsubst tests/e2e/%.c,$(BUILD)/tests/%,$(wildcard tests/e2e/tes
 BENCHES    := $(patsubst tests/bench/%.c,$(BUILD)/bench/%,$(wildcard tests/bench/bench_*.c))
 FUZZERS    := $(patsubst tests/fuzz/%.c,$(BUILD)/fuzz/%,$(wildcard tests/fuzz/fuzz_*.c))
 
-DEPS_STAMP := $(BUILD)/.deps-ok
+# The package check is an included makefile: when it installs something,
+# make starts again and sees the new packages (pkg-config answers change).
+DEPS_STAMP := $(BUILD)/.deps.mk
 
 .PHONY: all run test bench clean deps deps-test fuzz-replay
 all: $(APP)
@@ -91,16 +93,25 @@ define check_debs
 	fi
 endef
 
-$(DEPS_STAMP): Makefile
+ifeq ($(CROSS_COMPILE),)
+DEB_ALL = $(DEB_BUILD) $(DEB_TEST) $(DEB_OPENCV) $(DEB_DEFAULT_DB)
+else
+DEB_ALL = $(DEB_ARM)
+endif
+
+$(DEPS_STAMP): Makefile $(wildcard db-builder/*.mk)
 	@if [ -n "$(CROSS_COMPILE)" ] && ! dpkg --print-foreign-architectures | grep -qx arm64; then \
 	  if [ "$$(id -u)" = 0 ]; then dpkg --add-architecture arm64 && apt-get update -q >/dev/null; \
 	  else echo "Run: sudo dpkg --add-architecture arm64 && sudo apt-get update"; exit 1; fi; fi
-	$(call check_debs,$(DEB_BUILD))
-	@mkdir -p $(BUILD) && touch $@
+	$(call check_debs,$(DEB_ALL))
+	@mkdir -p $(BUILD) && echo "# packages checked: $(DEB_ALL)" > $@
+
+ifeq ($(filter clean,$(MAKECMDGOALS)),)
+-include $(DEPS_STAMP)
+endif
 
 deps: $(DEPS_STAMP)
 deps-test: $(DEPS_STAMP)
-	$(call check_debs,$(DEB_TEST))
 
 # ---- objects ---------------------------------------------------------------
 $(BUILD)/%.o: %.c | $(DEPS_STAMP)
@@ -177,5 +188,9 @@ install: all
 	DESTDIR="$(DESTDIR)" BIN="$(APP)" DB="$(BUILD)/default.tmdb" sh board/install.sh
 
 include db-builder/db.mk
+
+# the OpenCV probe the video test runs, and the default database the
+# end-to-end hint tests open, are part of the test build
+test: $(CV_PROBE) $(DEFAULT_DB)
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

@@ -35,6 +35,9 @@ static const char *const button_labels[TM_BTN_COUNT] = {
     [TM_BTN_SAVE] = "Save",
     [TM_BTN_ADD] = "+ New", [TM_BTN_DUP] = "Copy", [TM_BTN_DEL] = "Delete",
     [TM_BTN_PREV] = "\xe2\x97\x80", [TM_BTN_NEXT] = "\xe2\x96\xb6",
+    [TM_BTN_SKELETON] = "Skeleton", [TM_BTN_GUESS] = "Guess skeleton", [TM_BTN_MOTION] = "Motion",
+    [TM_BTN_TRAVEL] = "In place", [TM_BTN_RIG] = "Rig", [TM_BTN_FIXRIG] = "Fix rig",
+    [TM_BTN_NEXTPOSE] = "Next frame", [TM_BTN_FILL] = "Fill",
 };
 
 static tm_image_t fb_image(tm_app_t *app)
@@ -119,13 +122,13 @@ static void layout(tm_app_t *app)
     int title_h = (int)(56 * u);
     int strip_h = TM_THUMB_SIZE + (int)(40 * u);
     app->title = (tm_rect_t){ 0, 0, W, title_h };
-    app->message_bar = (tm_rect_t){ col + 2 * m, 0, W - 2 * col - 4 * m, title_h };
-    int side_w = W - 2 * col - 4 * m;
+    app->message_bar = (tm_rect_t){ col + 2 * m, 0, W - col - 3 * m, title_h };
+    int side_w = W - col - (int)(2 * 180 * u) - 5 * m;   /* room for a two-column right panel */
     int side_h = H - title_h - strip_h - 2 * m;
     int side = side_w < side_h ? side_w : side_h;
     if (side > TM_MAX_SCREEN_H) side = TM_MAX_SCREEN_H;
     if (side < 64) side = 64;
-    app->canvas = (tm_rect_t){ (W - side) / 2, title_h + (side_h - side) / 2, side, side };
+    app->canvas = (tm_rect_t){ col + 2 * m + (side_w - side) / 4, title_h + (side_h - side) / 2, side, side };
     app->strip = (tm_rect_t){ m, H - strip_h - m / 2, W - 2 * m, strip_h };
     float scale = (float)side / TM_DOC_SIZE;
     app->to_screen = (tm_xform_t){ scale, (float)app->canvas.x, (float)app->canvas.y };
@@ -148,6 +151,18 @@ static void layout(tm_app_t *app)
         x += bw + gap;
     }
     app->strip_thumbs_x = x + gap;
+    /* the right panel: the moving hint's buttons in two columns, then the
+     * small figure that names the joint to tap */
+    int px0 = app->canvas.x + app->canvas.w + 2 * m, pw = W - m - px0;
+    int cw = (pw - gap) / 2, rh = (int)(58 * u);
+    const int panel[][2] = { { TM_BTN_SKELETON, TM_BTN_GUESS }, { TM_BTN_MOTION, TM_BTN_TRAVEL },
+                             { TM_BTN_RIG, TM_BTN_FIXRIG }, { TM_BTN_NEXTPOSE, TM_BTN_FILL } };
+    int py = y0;
+    for (unsigned i = 0; i < 4; i++, py += rh + gap)
+        for (int j = 0; j < 2; j++)
+            app->buttons[panel[i][j]].r = (tm_rect_t){ px0 + j * (cw + gap), py, cw, rh };
+    int fb = app->strip.y - gap - py;
+    app->figure_box = (tm_rect_t){ px0, py, pw, fb > 0 ? fb : 0 };
     for (int i = 0; i < TM_BTN_COUNT; i++) app->buttons[i].label = button_labels[i];
 }
 
@@ -172,6 +187,8 @@ static void buttons_update(tm_app_t *app)
     tm_doc_t *d = &app->doc;
     tm_button_t *b = app->buttons;
     int idle = !app->playing;
+    const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, d, d->cur);
+    int skel_ready = sk && tm_sketch_skeleton_complete(sk);
     uint8_t want[TM_BTN_COUNT][2] = {
         [TM_BTN_PEN] = { idle, app->tool == TM_TOOL_MODE_PEN },
         [TM_BTN_ERASER] = { idle, app->tool == TM_TOOL_MODE_ERASER },
@@ -185,6 +202,14 @@ static void buttons_update(tm_app_t *app)
         [TM_BTN_SAVE] = { idle && app->cfg.export_folder && !app->exporting, (uint8_t)app->exporting },
         [TM_BTN_PREV] = { idle && d->cur > 0, 0 },
         [TM_BTN_NEXT] = { idle && d->cur + 1 < tm_doc_frame_count(d), 0 },
+        [TM_BTN_SKELETON] = { idle, app->mode == TM_MODE_MARK },
+        [TM_BTN_GUESS] = { 0, 0 },
+        [TM_BTN_MOTION] = { idle && app->anim.n_labels > 1, 0 },
+        [TM_BTN_TRAVEL] = { idle && app->anim.n_labels > 0, (uint8_t)app->anim.travel },
+        [TM_BTN_RIG] = { idle && skel_ready, (uint8_t)app->rig_view },
+        [TM_BTN_FIXRIG] = { idle && skel_ready, app->mode == TM_MODE_FIXRIG },
+        [TM_BTN_NEXTPOSE] = { idle && skel_ready && app->anim.n_labels > 0, 0 },
+        [TM_BTN_FILL] = { idle && skel_ready && app->anim.n_labels > 0, 0 },
     };
     for (int i = 0; i < TM_BTN_COUNT; i++) {
         if (b[i].enabled != want[i][0] || b[i].toggled != want[i][1]) {
@@ -194,6 +219,25 @@ static void buttons_update(tm_app_t *app)
         }
     }
     b[TM_BTN_PLAY].label = app->playing ? "\xe2\x96\xa0 Stop" : "\xe2\x96\xb6 Play";
+    b[TM_BTN_TRAVEL].label = app->anim.travel ? "Travel" : "In place";
+    char ml[sizeof app->motion_label];
+    snprintf(ml, sizeof ml, "Motion: %s", app->anim.n_labels ? tm_anim_label(&app->anim) : "none");
+    if (strcmp(ml, app->motion_label)) {
+        memcpy(app->motion_label, ml, sizeof ml);
+        dirty_add(app, b[TM_BTN_MOTION].r);
+    }
+    b[TM_BTN_MOTION].label = app->motion_label;
+    snprintf(app->fill_label, sizeof app->fill_label, "Fill %d", app->cfg.fill_frames ? app->cfg.fill_frames : 4);
+    b[TM_BTN_FILL].label = app->fill_label;
+}
+
+/* ---- bones ------------------------------------------------------------------ */
+static uint32_t bone_colour(int bone)
+{
+    static const uint32_t pal[] = { 0x7a5230u, 0x9a6b3fu, 0xb8863bu, 0xd0452fu, 0xe07b39u, 0xe8b23au,
+                                    0x2f7fd6u, 0x4aa3dfu, 0x7cc4eau, 0x2e9e5bu, 0x57c27au, 0x97d99fu,
+                                    0x8e44adu, 0xb072c8u, 0xd3a4e0u };
+    return pal[(unsigned)bone % (sizeof pal / sizeof pal[0])];
 }
 
 /* ---- the canvas cache -------------------------------------------------------------- */
@@ -212,8 +256,19 @@ static void canvas_compose(tm_app_t *app, tm_rect_t r)
             tm_render_frame_strokes(&img, app->cache_mask, d, tm_doc_frame_at(d, d->cur + 1),
                                     app->to_cache, r, COL_ONION_NEXT, ONION_ALPHA);
     }
-    tm_render_frame_strokes(&img, app->cache_mask, d, tm_doc_frame_at(d, d->cur),
-                            app->to_cache, r, COL_INK, 255);
+    const tm_frame_t *f = tm_doc_frame_at(d, d->cur);
+    if (app->rig_view && app->anim.rig.frame_index == d->cur && app->anim.rig.n_strokes) {
+        /* the Rig view: each stroke in the colour of the bone that moves it */
+        for (uint32_t i = 0; i < f->n; i++) {
+            const tm_stroke_t *st = tm_doc_stroke_c(d, f->strokes[i]);
+            int bone = tm_rig_stroke_dominant_bone(&app->anim.rig, i);
+            uint32_t col = i == (uint32_t)app->fix_stroke ? 0xff2020u : bone >= 0 ? bone_colour(bone) : COL_INK;
+            tm_render_stroke(&img, app->cache_mask, tm_doc_stroke_samples(d, st), st->n_samples, st->width,
+                             app->to_cache, r, col, 255);
+        }
+    } else {
+        tm_render_frame_strokes(&img, app->cache_mask, d, f, app->to_cache, r, COL_INK, 255);
+    }
 }
 
 static void canvas_dirty_doc(tm_app_t *app, const float *bb)
@@ -337,6 +392,84 @@ static void button_draw(tm_app_t *app, tm_image_t *img, const tm_button_t *b, tm
     tm_text_draw_centred(&app->text, TM_FONT_LABEL, b->label, b->r, tc, img->px, img->stride, clip);
 }
 
+/* The current frame's skeleton over the drawing, while marking, fixing
+ * the rig or looking at it. */
+static void skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    if (app->mode == TM_MODE_DRAW && !app->rig_view) return;
+    const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur);
+    if (!sk) return;
+    for (int b = 0; b < TM_BONE_COUNT; b++) {
+        int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
+        if (!sk->placed[j] || !sk->placed[p]) continue;
+        tm_sample_t seg[2] = { { sk->joints[p][0], sk->joints[p][1], 1, 0 }, { sk->joints[j][0], sk->joints[j][1], 1, 0 } };
+        tm_render_stroke(img, app->mask, seg, 2, 3.0f, app->to_screen, clip, bone_colour(b), 170);
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        if (!sk->placed[j]) continue;
+        tm_sample_t dot = { sk->joints[j][0], sk->joints[j][1], 1, 0 };
+        tm_render_stroke(img, app->mask, &dot, 1, 9.0f, app->to_screen, clip, j == app->drag_joint ? 0xd0452fu : 0x2f5f96u, 220);
+    }
+}
+
+/* The next joint to tap, for marking: a small standing figure with that
+ * joint lit, and its name. */
+static int next_joint(const tm_app_t *app)
+{
+    const tm_sketch_skeleton_t *sk = tm_anim_skeleton((tm_anim_t *)&app->anim, &app->doc, app->doc.cur);
+    for (int k = 0; k < TM_JOINT_COUNT; k++) {
+        int j = tm_skeleton_tap_order[k];
+        if (!sk || !sk->placed[j]) return j;
+    }
+    return -1;
+}
+
+static void figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    tm_rect_t box = app->figure_box;
+    if (tm_rect_empty(tm_rect_intersect(box, clip)) || box.h < 60) return;
+    if (app->mode != TM_MODE_MARK) {
+        if (app->mode == TM_MODE_FIXRIG)
+            tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->fix_stroke < 0 ? "Tap a stroke, then the bone it belongs to." : "Now tap the bone for the red stroke.",
+                                 box, COL_TEXT, img->px, img->stride, clip);
+        return;
+    }
+    /* a neutral standing pose, in a 100 × 100 box, y down */
+    static const float pose[TM_JOINT_COUNT][2] = {
+        [TM_JOINT_ROOT] = { 50, 52 }, [TM_JOINT_SPINE] = { 50, 32 }, [TM_JOINT_NECK] = { 50, 22 },
+        [TM_JOINT_HEAD] = { 50, 10 }, [TM_JOINT_L_SHOULDER] = { 60, 24 }, [TM_JOINT_L_ELBOW] = { 66, 38 },
+        [TM_JOINT_L_WRIST] = { 70, 52 }, [TM_JOINT_R_SHOULDER] = { 40, 24 }, [TM_JOINT_R_ELBOW] = { 34, 38 },
+        [TM_JOINT_R_WRIST] = { 30, 52 }, [TM_JOINT_L_HIP] = { 56, 54 }, [TM_JOINT_L_KNEE] = { 58, 74 },
+        [TM_JOINT_L_ANKLE] = { 60, 94 }, [TM_JOINT_R_HIP] = { 44, 54 }, [TM_JOINT_R_KNEE] = { 42, 74 },
+        [TM_JOINT_R_ANKLE] = { 40, 94 },
+    };
+    int nj = next_joint(app);
+    int text_h = (int)(44 * app->ui);
+    int fs = box.h - text_h - 8;
+    if (fs > box.w) fs = box.w;
+    if (fs > (int)(220 * app->ui)) fs = (int)(220 * app->ui);
+    tm_xform_t xf = { (float)fs / 100.0f * TM_DOC_SIZE / TM_DOC_SIZE, (float)(box.x + (box.w - fs) / 2), (float)(box.y + text_h) };
+    tm_rect_t c = tm_rect_intersect(box, clip);
+    for (int b = 0; b < TM_BONE_COUNT; b++) {
+        int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
+        tm_sample_t seg[2] = { { pose[p][0], pose[p][1], 1, 0 }, { pose[j][0], pose[j][1], 1, 0 } };
+        tm_render_stroke(img, app->mask, seg, 2, 2.0f, xf, c, 0x8a8780u, 255);
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        tm_sample_t dot = { pose[j][0], pose[j][1], 1, 0 };
+        tm_render_stroke(img, app->mask, &dot, 1, j == nj ? 9.0f : 4.0f, xf, c, j == nj ? 0xd0452fu : 0x5a5750u, 255);
+    }
+    char line[96];
+    if (nj >= 0) {
+        /* the figure faces us: its left is on the screen's right */
+        snprintf(line, sizeof line, "Tap the %s", tm_skeleton_joint_name(nj));
+    } else {
+        snprintf(line, sizeof line, "Skeleton done: drag joints to fix, then Next frame");
+    }
+    tm_rect_t tb = { box.x, box.y, box.w, text_h };
+    tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, line, tb, COL_TEXT, img->px, img->stride, clip);
+}
+
 static void compose(tm_app_t *app, tm_rect_t r)
 {
     tm_image_t img = fb_image(app);
@@ -370,7 +503,9 @@ static void compose(tm_app_t *app, tm_rect_t r)
             }
             tm_render_stroke(&img, app->mask, ring, 33, TM_INK_MIN_WIDTH * 1.2f, app->to_screen, c, 0x808080u, 200);
         }
+        skeleton_draw(app, &img, c);
     }
+    figure_draw(app, &img, r);
     tm_rect_t border = { app->canvas.x - 1, app->canvas.y - 1, app->canvas.w + 2, app->canvas.h + 2 };
     tm_render_frame_rect(&img, border, 1, COL_BORDER, r);
     strip_draw(app, &img, r);
@@ -462,6 +597,149 @@ static void export_check(tm_app_t *app)
     tm_app_say(app, msg);
 }
 
+/* ---- marking the skeleton ------------------------------------------------------ */
+static void mark_untap(tm_app_t *app)
+{
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur);
+    if (!sk) return;
+    for (int k = TM_JOINT_COUNT - 1; k >= 0; k--) {
+        int j = tm_skeleton_tap_order[k];
+        if (sk->placed[j]) { sk->placed[j] = 0; break; }
+    }
+    tm_anim_skeleton_edited(&app->anim, &app->doc, app->doc.cur);
+    dirty_add(app, app->canvas);
+    dirty_add(app, app->figure_box);
+}
+
+/* A press while marking: grab the nearest joint, or place the next one. */
+static void mark_press(tm_app_t *app, tm_sample_t s)
+{
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur);
+    if (!sk) sk = tm_anim_skeleton_new(&app->anim, &app->doc, app->doc.cur);
+    if (!sk) return;
+    /* While joints are left to place, every press places the next one (in
+     * a side view both shoulders sit on the neck, both hips on the
+     * pelvis: grabbing the nearest would make them impossible to place);
+     * once all are placed, a press grabs the nearest joint to move it. */
+    float best = next_joint(app) >= 0 ? 0.0f : 16.0f / app->to_screen.scale;   /* 16 px */
+    app->drag_joint = -1;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        if (!sk->placed[j]) continue;
+        float d = hypotf(sk->joints[j][0] - s.x, sk->joints[j][1] - s.y);
+        if (d < best) { best = d; app->drag_joint = j; }
+    }
+    if (app->drag_joint < 0) {
+        int j = next_joint(app);
+        if (j < 0) return;
+        sk->placed[j] = 1;
+        app->drag_joint = j;
+        dirty_add(app, app->figure_box);
+    }
+    sk->joints[app->drag_joint][0] = s.x;
+    sk->joints[app->drag_joint][1] = s.y;
+    tm_anim_skeleton_edited(&app->anim, &app->doc, app->doc.cur);
+    dirty_add(app, app->canvas);
+}
+
+static void mark_drag(tm_app_t *app, tm_sample_t s)
+{
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur);
+    if (!sk || app->drag_joint < 0) return;
+    sk->joints[app->drag_joint][0] = s.x < 0 ? 0 : s.x > TM_DOC_SIZE ? TM_DOC_SIZE : s.x;
+    sk->joints[app->drag_joint][1] = s.y < 0 ? 0 : s.y > TM_DOC_SIZE ? TM_DOC_SIZE : s.y;
+    dirty_add(app, app->canvas);
+}
+
+/* Fix rig: the first tap picks the stroke nearest the pen, the second the
+ * bone nearest the pen; the stroke is then moved by that bone alone. */
+static void fixrig_press(tm_app_t *app, tm_sample_t s)
+{
+    const tm_frame_t *f = tm_doc_frame_at(&app->doc, app->doc.cur);
+    if (app->fix_stroke < 0) {
+        float best = 14.0f / app->to_screen.scale;
+        for (uint32_t i = 0; i < f->n; i++) {
+            const tm_stroke_t *st = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+            const tm_sample_t *p = tm_doc_stroke_samples(&app->doc, st);
+            for (uint32_t k = 0; k < st->n_samples; k++) {
+                float d = hypotf(p[k].x - s.x, p[k].y - s.y);
+                if (d < best) { best = d; app->fix_stroke = (int)i; }
+            }
+        }
+    } else {
+        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur);
+        int bone = -1;
+        float best = 1e30f;
+        for (int b = 0; sk && b < TM_BONE_COUNT; b++) {
+            const float *a = sk->joints[tm_skeleton_bones[b].parent], *c = sk->joints[tm_skeleton_bones[b].child];
+            float dx = c[0] - a[0], dy = c[1] - a[1], l2 = dx * dx + dy * dy;
+            float t = l2 > 0 ? ((s.x - a[0]) * dx + (s.y - a[1]) * dy) / l2 : 0;
+            t = t < 0 ? 0 : t > 1 ? 1 : t;
+            float d = hypotf(a[0] + t * dx - s.x, a[1] + t * dy - s.y);
+            if (d < best) { best = d; bone = b; }
+        }
+        if (bone >= 0 && tm_rig_attach_stroke(&app->anim.rig, &app->doc, (uint32_t)app->fix_stroke, bone) == TM_RIG_OK) {
+            char msg[120];
+            snprintf(msg, sizeof msg, "That stroke now moves with the bone to the %s.",
+                     tm_skeleton_joint_name(tm_skeleton_bones[bone].child));
+            tm_app_say(app, msg);
+            app->doc.changes++;
+        }
+        app->fix_stroke = -1;
+    }
+    canvas_invalidate(app);
+    dirty_add(app, app->figure_box);
+}
+
+/* ---- the moving hint's buttons ----------------------------------------------- */
+static void anim_report(tm_app_t *app, tm_anim_status_t st, tm_doc_status_t ds)
+{
+    if (st == TM_ANIM_DOC_FULL && ds != TM_DOC_OK) tm_app_say(app, tm_doc_status_message(ds));
+    else if (st != TM_ANIM_OK) tm_app_say(app, tm_anim_status_text(st));
+}
+
+static void anim_next(tm_app_t *app, int n)
+{
+    tm_doc_status_t ds;
+    tm_moving_match_t m;
+    memset(&m, 0, sizeof m);
+    tm_anim_status_t st = tm_anim_next_frames(&app->anim, &app->doc, n, &ds, &m);
+    anim_report(app, st, ds);
+    if (st == TM_ANIM_OK) {
+        char msg[160];
+        const tm_motion_ref_t *c = &app->anim.clips[m.clip];
+        snprintf(msg, sizeof msg, "%s, %s view%s, facing %s: edit this frame, or go on with Next frame.",
+                 c->label, tm_moving_hint_view_name(m.view_class), c->mirrored ? " (mirrored)" : "",
+                 m.facing_right ? "right" : "left");
+        if (msg[0] >= 'a' && msg[0] <= 'z') msg[0] = (char)(msg[0] - 'a' + 'A');
+        tm_app_say(app, msg);
+    }
+    app->rig_view = 0;
+    app->mode = TM_MODE_DRAW;
+    frame_changed(app);
+}
+
+static void mark_toggle(tm_app_t *app)
+{
+    if (app->mode == TM_MODE_MARK) {
+        app->mode = TM_MODE_DRAW;
+    } else {
+        app->mode = TM_MODE_MARK;
+        app->rig_view = 0;
+        if (!tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur))
+            tm_anim_skeleton_new(&app->anim, &app->doc, app->doc.cur);
+    }
+    canvas_invalidate(app);
+    dirty_add(app, app->figure_box);
+}
+
+static void rig_now(tm_app_t *app, int view)
+{
+    tm_anim_status_t st = tm_anim_rig(&app->anim, &app->doc);
+    anim_report(app, st, TM_DOC_OK);
+    app->rig_view = st == TM_ANIM_OK && view;
+    canvas_invalidate(app);
+}
+
 static void button_activate(tm_app_t *app, int id)
 {
     tm_doc_t *d = &app->doc;
@@ -470,7 +748,11 @@ static void button_activate(tm_app_t *app, int id)
     switch ((tm_button_id_t)id) {
     case TM_BTN_PEN: app->tool = TM_TOOL_MODE_PEN; break;
     case TM_BTN_ERASER: app->tool = TM_TOOL_MODE_ERASER; break;
-    case TM_BTN_UNDO: report(app, tm_doc_undo(d)); frame_changed(app); break;
+    case TM_BTN_UNDO:
+        if (app->mode == TM_MODE_MARK) { mark_untap(app); break; }
+        report(app, tm_doc_undo(d));
+        frame_changed(app);
+        break;
     case TM_BTN_REDO: report(app, tm_doc_redo(d)); frame_changed(app); break;
     case TM_BTN_ONION: app->onion = !app->onion; canvas_invalidate(app); break;
     case TM_BTN_PLAY:
@@ -484,6 +766,23 @@ static void button_activate(tm_app_t *app, int id)
         }
         break;
     case TM_BTN_SAVE: export_begin(app); break;
+    case TM_BTN_SKELETON: mark_toggle(app); break;
+    case TM_BTN_GUESS: break;
+    case TM_BTN_MOTION: tm_anim_next_label(&app->anim); break;
+    case TM_BTN_TRAVEL: app->anim.travel = !app->anim.travel; break;
+    case TM_BTN_RIG:
+        if (app->rig_view) { app->rig_view = 0; canvas_invalidate(app); }
+        else { app->mode = TM_MODE_DRAW; rig_now(app, 1); }
+        break;
+    case TM_BTN_FIXRIG:
+        if (app->mode == TM_MODE_FIXRIG) { app->mode = TM_MODE_DRAW; app->rig_view = 0; }
+        else { rig_now(app, 1); if (app->rig_view) app->mode = TM_MODE_FIXRIG; }
+        app->fix_stroke = -1;
+        canvas_invalidate(app);
+        dirty_add(app, app->figure_box);
+        break;
+    case TM_BTN_NEXTPOSE: anim_next(app, 1); break;
+    case TM_BTN_FILL: anim_next(app, app->cfg.fill_frames ? app->cfg.fill_frames : 4); break;
     case TM_BTN_ADD: report(app, tm_doc_frame_add(d)); frame_changed(app); break;
     case TM_BTN_DUP: report(app, tm_doc_frame_duplicate(d)); frame_changed(app); break;
     case TM_BTN_DEL: report(app, tm_doc_frame_delete(d)); frame_changed(app); break;
@@ -596,6 +895,8 @@ static void pen_down(tm_app_t *app, const tm_event_t *ev)
     if (!tm_rect_contains(app->canvas, (int)ev->x, (int)ev->y)) { app->press = PRESS_NONE; return; }
     if (app->playing) { play_stop(app); app->press = PRESS_NONE; return; }
     tm_sample_t s = to_doc(app, ev);
+    if (app->mode == TM_MODE_MARK) { app->press = PRESS_MARK; mark_press(app, s); return; }
+    if (app->mode == TM_MODE_FIXRIG) { app->press = PRESS_NONE; fixrig_press(app, s); return; }
     int erasing = ev->tool == TM_TOOL_ERASER || app->tool == TM_TOOL_MODE_ERASER;
     if (erasing) {
         app->press = PRESS_ERASE;
@@ -635,6 +936,7 @@ static void pen_move(tm_app_t *app, const tm_event_t *ev)
         erase_at(app, s);
         ring_update(app, ev, 1);
         break;
+    case PRESS_MARK: mark_drag(app, s); break;
     case PRESS_BUTTON: {
         int inside = tm_rect_contains(app->buttons[app->press_button].r, (int)ev->x, (int)ev->y);
         if (inside != app->buttons[app->press_button].pressed) {
@@ -674,6 +976,10 @@ static void pen_up(tm_app_t *app, const tm_event_t *ev)
     }
     case PRESS_ERASE:
         tm_doc_erase_end(&app->doc);
+        break;
+    case PRESS_MARK:
+        app->drag_joint = -1;
+        dirty_add(app, app->canvas);
         break;
     case PRESS_BUTTON: {
         tm_button_t *b = &app->buttons[app->press_button];
@@ -746,7 +1052,19 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     if (tm_text_init(&app->text, cfg->font_path ? cfg->font_path : TM_FONT_PATH,
                      cfg->font_bold_path ? cfg->font_bold_path : TM_FONT_BOLD_PATH, scale, terr, sizeof terr) != 0)
         snprintf(err, errlen, "%s", terr);
+    app->drag_joint = -1;
+    app->fix_stroke = -1;
+    if (cfg->db_path) {
+        tm_db_err_t de = tm_db_open(&app->db, cfg->db_path, NULL);
+        app->db_ok = de == TM_DB_OK;
+        if (!app->db_ok) {
+            /* the station runs on without hints; the message names the file */
+            snprintf(err, errlen, "%s", tm_db_message(&app->db));
+        }
+    }
+    tm_anim_init(&app->anim, app->db_ok ? &app->db : NULL);
     tm_app_resize(app, cfg->width, cfg->height);
+    if (err[0]) tm_app_say(app, err);
     if (cfg->session_path) {
         char lerr[400];
         tm_session_status_t st = tm_session_load(cfg->session_path, &app->doc, &tm_fs_posix, &app->io,

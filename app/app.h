@@ -12,8 +12,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "animate.h"
 #include "doc.h"
 #include "export.h"
+#include "hintdb.h"
 #include "render.h"
 #include "session.h"
 #include "text.h"
@@ -25,6 +27,9 @@ typedef enum {
     TM_BTN_PEN, TM_BTN_ERASER, TM_BTN_UNDO, TM_BTN_REDO, TM_BTN_ONION, TM_BTN_PLAY,
     TM_BTN_SAVE,
     TM_BTN_ADD, TM_BTN_DUP, TM_BTN_DEL, TM_BTN_PREV, TM_BTN_NEXT,
+    /* the moving pose hint */
+    TM_BTN_SKELETON, TM_BTN_GUESS, TM_BTN_MOTION, TM_BTN_TRAVEL, TM_BTN_RIG, TM_BTN_FIXRIG,
+    TM_BTN_NEXTPOSE, TM_BTN_FILL,
     TM_BTN_COUNT
 } tm_button_id_t;
 
@@ -36,6 +41,13 @@ typedef struct {
 
 typedef enum { TM_TOOL_MODE_PEN = 0, TM_TOOL_MODE_ERASER } tm_tool_mode_t;
 
+/* What a pen press on the canvas does. */
+typedef enum {
+    TM_MODE_DRAW = 0,   /* draw or erase                                     */
+    TM_MODE_MARK,       /* tap the joints in order, drag them to fix         */
+    TM_MODE_FIXRIG      /* tap a stroke, then the bone it belongs to         */
+} tm_mode_t;
+
 typedef struct {
     int width, height;          /* framebuffer size (≤ TM_MAX_SCREEN_*)       */
     const char *session_path;   /* NULL: no saving                           */
@@ -43,6 +55,8 @@ typedef struct {
     int kiosk;
     int autosave;               /* 1: save TM_AUTOSAVE_MS after each change  */
     const char *export_folder;  /* where "Save" writes GIF/PNG/SVG (NULL: off) */
+    const char *db_path;        /* the hint database (NULL: none)            */
+    int fill_frames;            /* frames "Fill" makes (0: 4)                */
     int export_size;            /* exported pixels, square (0: 600)          */
 } tm_app_config_t;
 
@@ -91,7 +105,7 @@ typedef struct {
     /* tools and pen */
     tm_tool_mode_t tool;
     int pen_down;               /* 0, or what the press started:              */
-    enum { PRESS_NONE, PRESS_DRAW, PRESS_ERASE, PRESS_BUTTON, PRESS_STRIP } press;
+    enum { PRESS_NONE, PRESS_DRAW, PRESS_ERASE, PRESS_BUTTON, PRESS_STRIP, PRESS_MARK } press;
     int press_button;
     tm_event_t last_pen;
     int onion;
@@ -101,6 +115,17 @@ typedef struct {
     int hover_valid;
     float hover_x, hover_y;     /* eraser ring                                */
     tm_rect_t ring_drawn;
+
+    /* the hint database and the moving hint */
+    tm_db_t db;
+    int db_ok;
+    tm_anim_t anim;
+    tm_mode_t mode;
+    int drag_joint;             /* joint being dragged (−1: none)             */
+    int rig_view;               /* strokes coloured by bone                   */
+    int fix_stroke;             /* FIXRIG: chosen stroke position (−1: none)  */
+    char motion_label[48], fill_label[32];
+    tm_rect_t figure_box;       /* the small figure that names the next joint */
 
     /* export ("Save") runs in a child process */
     tm_export_job_t export_job;

@@ -287,9 +287,10 @@ extern "C" int tm_cv_have_edge_drawing(void) { return TM_CV_HAVE_ED; }
 
 static bool open_capture(cv::VideoCapture &cap, const std::string &path)
 {
-    /* The ffmpeg backend first: it is the one that decodes DivX/XviD. */
-    if (cap.open(path, cv::CAP_FFMPEG)) return true;
-    return cap.open(path, cv::CAP_ANY);
+    /* The ffmpeg backend only: it is the one that decodes DivX/XviD, and
+     * the others (GStreamer) print warnings of their own on a bad file
+     * instead of failing quietly with our one sentence. */
+    return cap.open(path, cv::CAP_FFMPEG);
 }
 
 extern "C" int tm_cv_video_open(tm_cv_video_t **out, const char *path,

@@ -29,13 +29,30 @@ static volatile sig_atomic_t stop_requested;
 
 static void on_signal(int sig) { (void)sig; stop_requested = 1; }
 
+/* The hint database: the settings' "database", else the one installed
+ * with the app, else default.tmdb beside the binary (build/ in a checkout). */
+static const char *default_db(const char *configured, char *buf, size_t len)
+{
+    if (configured && *configured) return configured;
+    if (access("/usr/share/tracemove/default.tmdb", R_OK) == 0) return "/usr/share/tracemove/default.tmdb";
+    char exe[TM_PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n <= 0) return NULL;
+    exe[n] = 0;
+    char *slash = strrchr(exe, '/');
+    if (!slash) return NULL;
+    *slash = 0;
+    snprintf(buf, len, "%s/default.tmdb", exe);
+    return access(buf, R_OK) == 0 ? buf : NULL;
+}
+
 static void usage(void)
 {
     fprintf(stderr,
             "usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk]\n"
             "                 [--replay FILE.evemu] [--exit-after MS] [--no-evdev]\n"
             "                 [--pen-rotation 0|90|180|270] [--pen-area X0,Y0,X1,Y1]\n"
-            "                 [--config FILE] [--export DIR]\n"
+            "                 [--config FILE] [--export DIR] [--db FILE.tmdb]\n"
             "  --pen-area: the part of the screen the pen covers, as fractions (default 0,0,1,1)\n"
             "  --config: settings file (default " DEFAULT_CONFIG "; see board/tracemove.conf)\n"
             "  --export: the folder Save writes the GIF, PNG and SVG files to\n");
@@ -84,12 +101,15 @@ int main(int argc, char **argv)
     memcpy(pen_area, set.pen_area, sizeof pen_area);
     if (set.session[0]) snprintf(session, sizeof session, "%s", set.session);
     const char *export_folder = set.export_folder[0] ? set.export_folder : NULL;
+    static char db_buf[TM_PATH_MAX + 16];
+    const char *db_path = default_db(set.database, db_buf, sizeof db_buf);
     if (kiosk) dc.fullscreen = 1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         if (!strcmp(a, "--fullscreen")) dc.fullscreen = 1;
         else if (!strcmp(a, "--config") && i + 1 < argc) i++;
         else if (!strcmp(a, "--export") && i + 1 < argc) export_folder = argv[++i];
+        else if (!strcmp(a, "--db") && i + 1 < argc) db_path = argv[++i];
         else if (!strcmp(a, "--kiosk")) { kiosk = 1; dc.fullscreen = 1; }
         else if (!strcmp(a, "--no-evdev")) use_evdev = 0;
         else if (!strcmp(a, "--size") && i + 1 < argc) {
@@ -117,7 +137,8 @@ int main(int argc, char **argv)
     int w, h;
     tm_display_size(disp, &w, &h);
     tm_app_config_t ac = { .width = w, .height = h, .session_path = session, .kiosk = kiosk, .autosave = 1,
-                           .export_folder = export_folder, .export_size = set.export_size };
+                           .export_folder = export_folder, .export_size = set.export_size,
+                           .db_path = db_path };
     tm_app_init(&app, &ac, err, sizeof err);
     if (err[0]) fprintf(stderr, "tracemove: %s\n", err);
     if (cfg_problems) tm_app_say(&app, cfg_err);
@@ -137,8 +158,8 @@ int main(int argc, char **argv)
         tm_app_say(&app, err);
         rep = NULL;
     }
-    fprintf(stderr, "tracemove: %s %dx%d, %d pen device(s), session %s\n", tm_display_name(disp), w, h,
-            pens ? tm_evdev_count(pens) : 0, session);
+    fprintf(stderr, "tracemove: %s %dx%d, %d pen device(s), session %s, hints %s\n", tm_display_name(disp), w, h,
+            pens ? tm_evdev_count(pens) : 0, session, app.db_ok ? db_path : "off");
 
     signal(SIGTERM, on_signal);
     signal(SIGINT, on_signal);

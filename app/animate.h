@@ -1,0 +1,82 @@
+/* animate.h — the moving pose hint as the station uses it (design §1 steps
+ * 3–5): the motion database, the skeleton of each frame, rigging, and
+ * "Next frame" / "Fill", built on moving_hint.c (matching, Algorithm 1)
+ * and rig.c (binding, eq. 3 deformation).
+ *
+ * The skeleton is marked once; every frame made by Next frame carries its
+ * predicted skeleton, and the prediction goes on along the matched clip
+ * (t+1, t+2, …) as long as the visitor leaves that skeleton alone; moving a
+ * joint makes the next press match again.  Skeletons are kept per frame
+ * (by frame handle) and saved in the session file.
+ *
+ * No allocation: the motion clips point into the mmapped database. */
+#ifndef TM_ANIMATE_H
+#define TM_ANIMATE_H
+
+#include <stdint.h>
+
+#include "doc.h"
+#include "hintdb.h"
+#include "moving_hint.h"
+#include "rig.h"
+#include "tm_config.h"
+
+#ifndef TM_ANIM_MAX_LABELS
+#define TM_ANIM_MAX_LABELS 16
+#endif
+
+typedef struct {
+    tm_frame_id_t frame;           /* the frame this belongs to (0: none)  */
+    tm_sketch_skeleton_t skel;
+    /* where the skeleton came from: the clip position that predicted it */
+    uint8_t predicted;
+    int clip, view, t;
+    tm_moving_match_t match;
+} tm_anim_frame_t;
+
+typedef struct {
+    const tm_db_t *db;             /* NULL: no motions (the app says so)   */
+    tm_motion_ref_t clips[TM_MH_MAX_CLIPS];
+    float clip_root[1];            /* (unused: roots point into the db)    */
+    tm_motion_set_t set;
+    const char *labels[TM_ANIM_MAX_LABELS];
+    int n_labels, label;
+    int travel;
+    tm_anim_frame_t frames[TM_FRAME_SLOTS];
+    tm_rig_t rig;
+    tm_sketch_skeleton_t scratch[TM_MH_PREDICT_MAX];
+} tm_anim_t;
+
+typedef enum {
+    TM_ANIM_OK = 0,
+    TM_ANIM_NO_SKELETON,   /* mark the skeleton first                  */
+    TM_ANIM_NO_MOTION,     /* the database has no clips of that motion */
+    TM_ANIM_MATCH_FAILED,
+    TM_ANIM_RIG_FAILED,
+    TM_ANIM_DOC_FULL
+} tm_anim_status_t;
+
+const char *tm_anim_status_text(tm_anim_status_t s);
+
+/* Takes the clips of db (NULL: none) and lists their motion labels. */
+void tm_anim_init(tm_anim_t *a, const tm_db_t *db);
+const char *tm_anim_label(const tm_anim_t *a);     /* current motion, or "" */
+void tm_anim_next_label(tm_anim_t *a);
+
+/* The skeleton of frame index i (NULL if none). */
+tm_sketch_skeleton_t *tm_anim_skeleton(tm_anim_t *a, const tm_doc_t *doc, uint32_t i);
+/* Starts an empty skeleton for frame i (marking). */
+tm_sketch_skeleton_t *tm_anim_skeleton_new(tm_anim_t *a, const tm_doc_t *doc, uint32_t i);
+/* The visitor moved a joint: the next press matches again. */
+void tm_anim_skeleton_edited(tm_anim_t *a, const tm_doc_t *doc, uint32_t i);
+void tm_anim_forget(tm_anim_t *a);
+
+/* Binds the current frame's strokes to its skeleton (Rig). */
+tm_anim_status_t tm_anim_rig(tm_anim_t *a, tm_doc_t *doc);
+/* Makes n new frames after the current one from the motion (Next frame:
+ * n = 1; Fill: n > 1).  The last new frame becomes current.  *view_out
+ * (optional) gets the view the match found, for the screen. */
+tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_status_t *doc_status,
+                                     tm_moving_match_t *match_out);
+
+#endif

@@ -1,0 +1,151 @@
+/* test_moving_hint_session.c — the moving pose hint end to end with the
+ * emulated pen (issue 5): a figure is drawn over a walking pose from the
+ * default database, its skeleton marked by tapping the joints in the order
+ * the screen asks, the drawing rigged, and "Fill" makes four more frames.
+ * Asserts on the document (five frames, the strokes moved with their
+ * bones, a predicted skeleton per frame) and pins the screen — the strip
+ * shows the character walking — with a golden image. */
+#include "tm_test.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "e2e_rig.h"
+#include "golden.h"
+#include "headless/display_headless.h"
+#include "skeleton.h"
+
+static tm_app_t app;
+
+static const char *db_path(void)
+{
+    static char p[600];
+    const char *env = getenv("TRACEMOVE_DB");
+    const char *b = getenv("BUILD");
+    if (env && *env) return env;
+    snprintf(p, sizeof p, "%s/default.tmdb", b && *b ? b : "build");
+    return p;
+}
+
+/* A walking pose from the database, placed on the canvas: side view,
+ * 360 document units tall, feet near the bottom. */
+static void pose_from_db(float joints[TM_JOINT_COUNT][2])
+{
+    const tm_anim_t *a = &app.anim;
+    int clip = -1;
+    for (int c = 0; c < a->set.n_clips; c++)
+        if (!strcmp(a->clips[c].label, "walk") && !a->clips[c].mirrored) { clip = c; break; }
+    assert_true(clip >= 0);
+    const tm_motion_ref_t *r = &a->clips[clip];
+    int view = 0;
+    for (int v = 0; v < r->n_views; v++)
+        if (fabsf(r->yaw_deg[v] - 90.0f) < 1) view = v;
+    const float *j = tm_motion_ref_joints(r, 6, view);
+    float h = tm_skeleton_height(j, 2), s = 360.0f / h;
+    for (int k = 0; k < TM_JOINT_COUNT; k++) {
+        joints[k][0] = 300 + j[2 * k] * s;
+        joints[k][1] = 300 + j[2 * k + 1] * s;
+    }
+}
+
+static void test_mark_rig_fill(void **st)
+{
+    (void)st;
+    const char *dir = tm_test_tmpdir("moving");
+    char rec[600];
+    snprintf(rec, sizeof rec, "%s/figure.evemu", dir);
+    rig_t r;
+    tm_app_config_t cfg = { .db_path = db_path() };
+    rig_open(&r, &app, &cfg, NULL);
+    if (!app.db_ok) fail_msg("the default database %s did not open: %s", db_path(), tm_db_message(&app.db));
+    assert_true(app.anim.n_labels >= 2);   /* walk and jump at least */
+    assert_string_equal(tm_anim_label(&app.anim), "walk");
+
+    float J[TM_JOINT_COUNT][2];
+    pose_from_db(J);
+    evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    /* the drawing: a head, and one stroke per limb segment and the trunk */
+    float hx = J[TM_JOINT_HEAD][0], hy = J[TM_JOINT_HEAD][1];
+    rec_circle(&r, w, hx, hy, 28, 0.6f, 0.8f);
+    const int segs[][3] = { { TM_JOINT_NECK, TM_JOINT_SPINE, TM_JOINT_ROOT },
+                            { TM_JOINT_L_SHOULDER, TM_JOINT_L_ELBOW, TM_JOINT_L_WRIST },
+                            { TM_JOINT_R_SHOULDER, TM_JOINT_R_ELBOW, TM_JOINT_R_WRIST },
+                            { TM_JOINT_L_HIP, TM_JOINT_L_KNEE, TM_JOINT_L_ANKLE },
+                            { TM_JOINT_R_HIP, TM_JOINT_R_KNEE, TM_JOINT_R_ANKLE } };
+    for (int k = 0; k < 5; k++) {
+        float xy[6] = { J[segs[k][0]][0], J[segs[k][0]][1], J[segs[k][1]][0], J[segs[k][1]][1],
+                        J[segs[k][2]][0], J[segs[k][2]][1] };
+        rec_poly(&r, w, xy, 3, 0.7f, 0.7f);
+    }
+    /* Skeleton, then a tap on every joint in the order the screen asks */
+    rec_tap(&r, w, TM_BTN_SKELETON);
+    for (int k = 0; k < TM_JOINT_COUNT; k++) {
+        int j = tm_skeleton_tap_order[k];
+        float fx = rig_fx(&r, J[j][0]), fy = rig_fy(&r, J[j][1]);
+        evemu_writer_hover_f(w, fx, fy);
+        evemu_writer_down_f(w, fx, fy, 0.5f);
+        evemu_writer_up(w);
+        evemu_writer_leave(w);
+        evemu_writer_wait(w, 60);
+    }
+    rec_tap(&r, w, TM_BTN_SKELETON);   /* done marking */
+    rec_tap(&r, w, TM_BTN_RIG);
+    rec_tap(&r, w, TM_BTN_FILL);
+    assert_int_equal(evemu_writer_close(w), 0);
+    rig_load(&r, rec);
+    rig_play(&r);
+
+    tm_doc_t *d = &app.doc;
+    const tm_sketch_skeleton_t *sk0 = tm_anim_skeleton(&app.anim, d, 0);
+    assert_non_null(sk0);
+    assert_true(tm_sketch_skeleton_complete(sk0));
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        assert_float_equal(sk0->joints[j][0], J[j][0], 1.5);   /* the taps landed on the joints */
+        assert_float_equal(sk0->joints[j][1], J[j][1], 1.5);
+    }
+    assert_int_equal(tm_doc_frame_count(d), 5);
+    assert_int_equal(d->cur, 4);
+    uint32_t n0 = tm_doc_frame_at(d, 0)->n;
+    assert_int_equal(n0, 6);
+    float prev_ankle = sk0->joints[TM_JOINT_L_ANKLE][0];
+    float moved_total = 0;
+    for (uint32_t f = 1; f < 5; f++) {
+        const tm_frame_t *fr = tm_doc_frame_at(d, f);
+        assert_int_equal(fr->n, n0);
+        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app.anim, d, f);
+        assert_non_null(sk);
+        assert_true(tm_sketch_skeleton_complete(sk));
+        /* the left-leg stroke's last sample follows the predicted ankle */
+        const tm_stroke_t *leg = tm_doc_stroke(d, fr->strokes[4]);
+        const tm_sample_t *p = tm_doc_stroke_samples(d, leg);
+        float ex = p[leg->n_samples - 1].x, ey = p[leg->n_samples - 1].y;
+        assert_float_equal(ex, sk->joints[TM_JOINT_L_ANKLE][0], 6.0);
+        assert_float_equal(ey, sk->joints[TM_JOINT_L_ANKLE][1], 6.0);
+        moved_total += fabsf(sk->joints[TM_JOINT_L_ANKLE][0] - prev_ankle);
+        prev_ankle = sk->joints[TM_JOINT_L_ANKLE][0];
+        /* in place: the root does not travel */
+        assert_float_equal(sk->joints[TM_JOINT_ROOT][0], sk0->joints[TM_JOINT_ROOT][0], 0.5);
+    }
+    /* a walk swings the legs: over four frames the ankle moves visibly */
+    assert_true(moved_total > 20.0f);
+    assert_non_null(strstr(app.message, "alk"));     /* "Walk, side view ..." */
+    char why[256];
+    assert_int_equal(tm_doc_check(d, why, sizeof why), 0);
+
+    int gw, gh;
+    const uint32_t *px = tm_headless_pixels(r.disp, &gw, &gh);
+    golden_diff_t diff;
+    if (golden_check("moving-hint-fill4", px, gw, gh, gw, 24, 60, &diff, why, sizeof why) != 0) fail_msg("%s", why);
+    rig_close(&r);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_mark_rig_fill),
+    };
+    return cmocka_run_group_tests_name("moving_hint_session", tests, NULL, NULL);
+}
