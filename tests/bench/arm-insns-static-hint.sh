@@ -29,7 +29,7 @@ for db in "$@"; do
   printf '  %-34s %12s\n' "incremental (one stroke)" "$(per incremental 5 1 "$@")"
   printf '  %-34s %12s\n' "full query from scratch" "$(per full 3 1 "$@")"
   printf '  %-34s %12s\n' "alignment + blending" "$(per align 4 1 "$@")"
-  ns=$("$B" --only slices --reps 1 "$@" | sed -n 's/^slices //p')
+  ns=$(qemu-aarch64 -L "${QEMU_LD_PREFIX:-/}" "$B" --only slices --reps 1 "$@" | sed -n 's/^slices //p')
   prev=$(count --only slice --reps 2 --slice -1 "$@"); worst=0; wk=0; k=0
   while [ "$k" -lt "$ns" ]; do
     c=$(count --only slice --reps 2 --slice "$k" "$@"); d=$(( (c - prev) / 2 ))
