@@ -38,6 +38,7 @@ static const char *const button_labels[TM_BTN_COUNT] = {
     [TM_BTN_SKELETON] = "Skeleton", [TM_BTN_GUESS] = "Guess skeleton", [TM_BTN_MOTION] = "Motion",
     [TM_BTN_TRAVEL] = "In place", [TM_BTN_RIG] = "Rig", [TM_BTN_FIXRIG] = "Fix rig",
     [TM_BTN_NEXTPOSE] = "Next frame", [TM_BTN_FILL] = "Fill",
+    [TM_BTN_HINT] = "Hint", [TM_BTN_SHOWHINT] = "Show hint",
 };
 
 static tm_image_t fb_image(tm_app_t *app)
@@ -155,14 +156,18 @@ static void layout(tm_app_t *app)
      * small figure that names the joint to tap */
     int px0 = app->canvas.x + app->canvas.w + 2 * m, pw = W - m - px0;
     int cw = (pw - gap) / 2, rh = (int)(58 * u);
-    const int panel[][2] = { { TM_BTN_SKELETON, TM_BTN_GUESS }, { TM_BTN_MOTION, TM_BTN_TRAVEL },
+    const int panel[][2] = { { TM_BTN_HINT, TM_BTN_SHOWHINT },
+                             { TM_BTN_SKELETON, TM_BTN_GUESS }, { TM_BTN_MOTION, TM_BTN_TRAVEL },
                              { TM_BTN_RIG, TM_BTN_FIXRIG }, { TM_BTN_NEXTPOSE, TM_BTN_FILL } };
     int py = y0;
-    for (unsigned i = 0; i < 4; i++, py += rh + gap)
+    for (unsigned i = 0; i < 5; i++, py += rh + gap)
         for (int j = 0; j < 2; j++)
             app->buttons[panel[i][j]].r = (tm_rect_t){ px0 + j * (cw + gap), py, cw, rh };
     int fb = app->strip.y - gap - py;
     app->figure_box = (tm_rect_t){ px0, py, pw, fb > 0 ? fb : 0 };
+    /* the last hint, small, in the same place when not marking */
+    int hs = fb < pw ? fb : pw;
+    app->hint_box = (tm_rect_t){ px0 + (pw - hs) / 2, py, hs > 0 ? hs : 0, hs > 0 ? hs : 0 };
     for (int i = 0; i < TM_BTN_COUNT; i++) app->buttons[i].label = button_labels[i];
 }
 
@@ -189,6 +194,7 @@ static void buttons_update(tm_app_t *app)
     int idle = !app->playing;
     const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, d, d->cur);
     int skel_ready = sk && tm_sketch_skeleton_complete(sk);
+    float guess[TM_DB_POSE_JOINTS][2];
     uint8_t want[TM_BTN_COUNT][2] = {
         [TM_BTN_PEN] = { idle, app->tool == TM_TOOL_MODE_PEN },
         [TM_BTN_ERASER] = { idle, app->tool == TM_TOOL_MODE_ERASER },
@@ -203,7 +209,9 @@ static void buttons_update(tm_app_t *app)
         [TM_BTN_PREV] = { idle && d->cur > 0, 0 },
         [TM_BTN_NEXT] = { idle && d->cur + 1 < tm_doc_frame_count(d), 0 },
         [TM_BTN_SKELETON] = { idle, app->mode == TM_MODE_MARK },
-        [TM_BTN_GUESS] = { 0, 0 },
+        [TM_BTN_GUESS] = { idle && app->hint_have && tm_hint_pose(&app->hint, (float (*)[2])guess) > 0, 0 },
+        [TM_BTN_HINT] = { idle && app->hint_ready, (uint8_t)app->hint_wanted },
+        [TM_BTN_SHOWHINT] = { idle && app->hint_have, (uint8_t)app->hint_show },
         [TM_BTN_MOTION] = { idle && app->anim.n_labels > 1, 0 },
         [TM_BTN_TRAVEL] = { idle && app->anim.n_labels > 0, (uint8_t)app->anim.travel },
         [TM_BTN_RIG] = { idle && skel_ready, (uint8_t)app->rig_view },
@@ -240,6 +248,89 @@ static uint32_t bone_colour(int bone)
     return pal[(unsigned)bone % (sizeof pal / sizeof pal[0])];
 }
 
+/* ---- the static hint ---------------------------------------------------------- */
+#define COL_HINT 0x3f6fb0u
+
+/* The shadow under the strokes: the hint image (300×300) sampled
+ * bilinearly at canvas resolution, faint and tinted. */
+static void hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r)
+{
+    const uint8_t *h = app->hint_px;
+    float k = (float)TM_HINT_SIZE / (float)img->w;
+    for (int y = r.y; y < r.y + r.h; y++) {
+        float fy = ((float)y + 0.5f) * k - 0.5f;
+        int y0 = (int)fy;
+        float wy = fy - (float)y0;
+        if (y0 < 0) { y0 = 0; wy = 0; }
+        int y1 = y0 + 1 < TM_HINT_SIZE ? y0 + 1 : y0;
+        uint32_t *row = img->px + (size_t)y * img->stride;
+        for (int x = r.x; x < r.x + r.w; x++) {
+            float fx = ((float)x + 0.5f) * k - 0.5f;
+            int x0 = (int)fx;
+            float wx = fx - (float)x0;
+            if (x0 < 0) { x0 = 0; wx = 0; }
+            int x1 = x0 + 1 < TM_HINT_SIZE ? x0 + 1 : x0;
+            float v = (1 - wy) * ((1 - wx) * h[y0 * TM_HINT_SIZE + x0] + wx * h[y0 * TM_HINT_SIZE + x1]) +
+                      wy * ((1 - wx) * h[y1 * TM_HINT_SIZE + x0] + wx * h[y1 * TM_HINT_SIZE + x1]);
+            unsigned a = (unsigned)(v * 0.55f);   /* faint: the visitor's strokes stay on top */
+            if (a) row[x] = tm_render_blend(row[x], COL_HINT, a);
+        }
+    }
+}
+
+/* Queues a hint update for the current frame: the query image is drawn
+ * again where the frame changed, and the engine works on it in slices. */
+static void hint_request(tm_app_t *app, const float *bbox)
+{
+    if (!app->hint_ready) return;
+    const tm_frame_t *f = tm_doc_frame_at(&app->doc, app->doc.cur);
+    tm_edgemap_rect_t dirty;
+    if (bbox && app->hint_frame == app->doc.order[app->doc.cur]) {
+        dirty = tm_hint_rect_from_doc(bbox);
+        tm_hint_render_query_rect(&app->doc, f, dirty, app->query);
+    } else {
+        tm_hint_render_query(&app->doc, f, app->query);
+        dirty = (tm_edgemap_rect_t){ 0, 0, TM_HINT_SIZE, TM_HINT_SIZE };
+    }
+    app->hint_frame = app->doc.order[app->doc.cur];
+    app->hint_frame_version = f->version;
+    tm_hint_begin_update(&app->hint, app->query, dirty);
+    app->hint_wanted = 1;
+}
+
+/* One slice of hint work per display frame (design §8). */
+static void hint_work(tm_app_t *app)
+{
+    if (!app->hint_wanted) return;
+    if (!tm_hint_step(&app->hint, TM_HINT_SLICE_UNITS)) return;
+    app->hint_wanted = 0;
+    const uint8_t *img = tm_hint_image(&app->hint);
+    if (img) memcpy(app->hint_px, img, sizeof app->hint_px);
+    else memset(app->hint_px, 0, sizeof app->hint_px);
+    app->hint_have = img != NULL;
+    if (!img) tm_app_say(app, "No figure in the database looks like this drawing yet; draw a little more.");
+    canvas_invalidate(app);
+    dirty_add(app, app->hint_box);
+}
+
+static void hint_box_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    tm_rect_t b = app->hint_box;
+    if (app->mode == TM_MODE_MARK || tm_rect_empty(b) || !app->hint_have) return;
+    tm_rect_t c = tm_rect_intersect(b, clip);
+    if (tm_rect_empty(c)) return;
+    for (int y = c.y; y < c.y + c.h; y++) {
+        uint32_t *row = img->px + (size_t)y * img->stride;
+        int hy = (y - b.y) * TM_HINT_SIZE / b.h;
+        for (int x = c.x; x < c.x + c.w; x++) {
+            int hx = (x - b.x) * TM_HINT_SIZE / b.w;
+            unsigned v = app->hint_px[hy * TM_HINT_SIZE + hx];
+            row[x] = tm_render_blend(COL_PAPER, COL_HINT, v);
+        }
+    }
+    tm_render_frame_rect(img, b, 1, COL_BORDER, clip);
+}
+
 /* ---- the canvas cache -------------------------------------------------------------- */
 static void canvas_compose(tm_app_t *app, tm_rect_t r)
 {
@@ -256,6 +347,7 @@ static void canvas_compose(tm_app_t *app, tm_rect_t r)
             tm_render_frame_strokes(&img, app->cache_mask, d, tm_doc_frame_at(d, d->cur + 1),
                                     app->to_cache, r, COL_ONION_NEXT, ONION_ALPHA);
     }
+    if (app->hint_show && app->hint_have && !app->playing) hint_layer(app, &img, r);
     const tm_frame_t *f = tm_doc_frame_at(d, d->cur);
     if (app->rig_view && app->anim.rig.frame_index == d->cur && app->anim.rig.n_strokes) {
         /* the Rig view: each stroke in the colour of the bone that moves it */
@@ -506,6 +598,7 @@ static void compose(tm_app_t *app, tm_rect_t r)
         skeleton_draw(app, &img, c);
     }
     figure_draw(app, &img, r);
+    hint_box_draw(app, &img, r);
     tm_rect_t border = { app->canvas.x - 1, app->canvas.y - 1, app->canvas.w + 2, app->canvas.h + 2 };
     tm_render_frame_rect(&img, border, 1, COL_BORDER, r);
     strip_draw(app, &img, r);
@@ -562,6 +655,7 @@ static void frame_changed(tm_app_t *app)
 {
     canvas_invalidate(app);
     strip_invalidate(app);
+    if (!app->playing && app->hint_have && app->hint_show) hint_request(app, NULL);
 }
 
 static void play_stop(tm_app_t *app)
@@ -690,6 +784,25 @@ static void fixrig_press(tm_app_t *app, tm_sample_t s)
     dirty_add(app, app->figure_box);
 }
 
+/* "Guess skeleton": the blended pose of the figures behind the hint, as a
+ * skeleton to adjust (design §1 step 3, beyond the paper). */
+static void skeleton_guess(tm_app_t *app)
+{
+    float j[TM_DB_POSE_JOINTS][2];
+    if (tm_hint_pose(&app->hint, j) <= 0) return;
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton_new(&app->anim, &app->doc, app->doc.cur);
+    if (!sk) return;
+    for (int k = 0; k < TM_JOINT_COUNT; k++) {
+        sk->joints[k][0] = j[k][0];
+        sk->joints[k][1] = j[k][1];
+        sk->placed[k] = 1;
+    }
+    app->mode = TM_MODE_MARK;
+    tm_app_say(app, "Here is a guess from the hint: drag the joints onto your drawing.");
+    canvas_invalidate(app);
+    dirty_add(app, app->figure_box);
+}
+
 /* ---- the moving hint's buttons ----------------------------------------------- */
 static void anim_report(tm_app_t *app, tm_anim_status_t st, tm_doc_status_t ds)
 {
@@ -767,7 +880,9 @@ static void button_activate(tm_app_t *app, int id)
         break;
     case TM_BTN_SAVE: export_begin(app); break;
     case TM_BTN_SKELETON: mark_toggle(app); break;
-    case TM_BTN_GUESS: break;
+    case TM_BTN_GUESS: skeleton_guess(app); break;
+    case TM_BTN_HINT: hint_request(app, NULL); app->hint_show = 1; break;
+    case TM_BTN_SHOWHINT: app->hint_show = !app->hint_show; canvas_invalidate(app); break;
     case TM_BTN_MOTION: tm_anim_next_label(&app->anim); break;
     case TM_BTN_TRAVEL: app->anim.travel = !app->anim.travel; break;
     case TM_BTN_RIG:
@@ -968,6 +1083,7 @@ static void pen_up(tm_app_t *app, const tm_event_t *ev)
                              s->width, app->to_cache, all, COL_INK, 255);
             tm_rect_t r = tm_render_doc_rect(s->bbox, app->to_screen, 2);
             dirty_add(app, tm_rect_intersect(r, app->canvas));
+            if (app->cfg.hint_live || app->hint_have) hint_request(app, s->bbox);
         } else {
             canvas_invalidate(app);
         }
@@ -976,6 +1092,7 @@ static void pen_up(tm_app_t *app, const tm_event_t *ev)
     }
     case PRESS_ERASE:
         tm_doc_erase_end(&app->doc);
+        if (app->cfg.hint_live || app->hint_have) hint_request(app, NULL);
         break;
     case PRESS_MARK:
         app->drag_joint = -1;
@@ -1022,6 +1139,7 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
         frame_changed(app);
     }
     export_check(app);
+    hint_work(app);
     if (app->message[0] && app->message_until == 0) app->message_until = now_ms + 8000u;
     if (app->message[0] && (int32_t)(now_ms - app->message_until) >= 0) {
         app->message[0] = 0;
@@ -1063,6 +1181,7 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
         }
     }
     tm_anim_init(&app->anim, app->db_ok ? &app->db : NULL);
+    if (app->db_ok) app->hint_ready = tm_hint_init(&app->hint, &app->db, NULL) == TM_HINT_OK;
     tm_app_resize(app, cfg->width, cfg->height);
     if (err[0]) tm_app_say(app, err);
     if (cfg->session_path) {

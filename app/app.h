@@ -18,6 +18,7 @@
 #include "hintdb.h"
 #include "render.h"
 #include "session.h"
+#include "static_hint.h"
 #include "text.h"
 #include "tm_config.h"
 #include "tm_event.h"
@@ -30,6 +31,8 @@ typedef enum {
     /* the moving pose hint */
     TM_BTN_SKELETON, TM_BTN_GUESS, TM_BTN_MOTION, TM_BTN_TRAVEL, TM_BTN_RIG, TM_BTN_FIXRIG,
     TM_BTN_NEXTPOSE, TM_BTN_FILL,
+    /* the static pose hint */
+    TM_BTN_HINT, TM_BTN_SHOWHINT,
     TM_BTN_COUNT
 } tm_button_id_t;
 
@@ -57,6 +60,7 @@ typedef struct {
     const char *export_folder;  /* where "Save" writes GIF/PNG/SVG (NULL: off) */
     const char *db_path;        /* the hint database (NULL: none)            */
     int fill_frames;            /* frames "Fill" makes (0: 4)                */
+    int hint_live;              /* 1: the static hint follows every stroke   */
     int export_size;            /* exported pixels, square (0: 600)          */
 } tm_app_config_t;
 
@@ -126,6 +130,18 @@ typedef struct {
     int fix_stroke;             /* FIXRIG: chosen stroke position (−1: none)  */
     char motion_label[48], fill_label[32];
     tm_rect_t figure_box;       /* the small figure that names the next joint */
+
+    /* the static pose hint: the engine works in slices between frames */
+    tm_static_hint_t hint;
+    int hint_ready;             /* the engine opened on the database          */
+    int hint_wanted;            /* an update is queued or running             */
+    int hint_show;              /* the shadow is drawn under the strokes      */
+    int hint_have;              /* a finished hint exists                     */
+    uint32_t hint_frame_version;/* the frame version the query image shows    */
+    tm_frame_id_t hint_frame;
+    uint8_t query[TM_HINT_PIXELS];
+    uint8_t hint_px[TM_HINT_PIXELS];   /* the last finished hint (side window) */
+    tm_rect_t hint_box;         /* the side window                            */
 
     /* export ("Save") runs in a child process */
     tm_export_job_t export_job;

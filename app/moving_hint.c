@@ -89,26 +89,59 @@ static const uint8_t match_order[TM_BONE_COUNT] = {
     9, 10, 11, 12, 13, 14, 0, 1, 2, 3, 4, 5, 6, 7, 8,
 };
 
+/* Weight of the sketch's own bone lengths in eq. 2.  0 is eq. 1 as
+ * published: every sketch bone takes the mocap frame's length, so only
+ * directions decide, and frames that differ in foreshortening (a leg swung
+ * towards the camera in a front view; a side view against a three-quarter
+ * view) cost the same — the matcher then picks the wrong phase or view and
+ * Algorithm 1 moves the limbs the wrong way.  With w > 0 a bone is placed
+ * at (1 − w)·L^mocap + w·ρ·L^sketch, where ρ = (frame's 2D height) /
+ * (sketch's 2D height); a scaled, moved copy of a frame still costs 0. */
+#ifndef TM_MH_LENGTH_WEIGHT
+#define TM_MH_LENGTH_WEIGHT 0.5f
+#endif
+
 /* The sketch as the matcher needs it: per bone the unit direction u_i, so
- * that S_i · b_i = L_i^mocap · u_i (eq. 1 with this frame's length). */
+ * that S_i · b_i = L_i^mocap · u_i (eq. 1 with this frame's length), the
+ * bone's length times TM_MH_LENGTH_WEIGHT, and the inverse of its height
+ * sum (tm_skeleton_height without the stature ratio, which cancels). */
 typedef struct {
     float ux[TM_BONE_COUNT], uy[TM_BONE_COUNT];
+    float wlen[TM_BONE_COUNT];
+    float inv_hsum;
 } match_sketch_t;
 
 /* Eq. 2 for one mocap pose q (root-centred), stopping as soon as the sum
  * reaches limit (the result is then only known to be >= limit).  Unrolled
  * in match_order with constant joint indices, so the chained joints stay in
- * registers: this loop is most of the matcher's cost. */
+ * registers: this loop is most of the matcher's cost.  The leg and trunk
+ * lengths are taken first: they give this frame's height (hence ρ) and are
+ * the chain's first nine bones anyway. */
 static float match_cost(const match_sketch_t *ms, const float *q, float limit)
 {
     float P[TM_JOINT_COUNT * 2];
+    float L[TM_BONE_COUNT];
     float sum = 0.0f;
+#define MH_LEN(k, c, p)                                                       \
+    do {                                                                      \
+        float mx_ = q[2 * (c)] - q[2 * (p)], my_ = q[2 * (c) + 1] - q[2 * (p) + 1]; \
+        L[k] = sqrtf(mx_ * mx_ + my_ * my_);                                  \
+    } while (0)
+    MH_LEN(0, TM_JOINT_L_HIP, TM_JOINT_ROOT);
+    MH_LEN(1, TM_JOINT_L_KNEE, TM_JOINT_L_HIP);
+    MH_LEN(2, TM_JOINT_L_ANKLE, TM_JOINT_L_KNEE);
+    MH_LEN(3, TM_JOINT_R_HIP, TM_JOINT_ROOT);
+    MH_LEN(4, TM_JOINT_R_KNEE, TM_JOINT_R_HIP);
+    MH_LEN(5, TM_JOINT_R_ANKLE, TM_JOINT_R_KNEE);
+    MH_LEN(6, TM_JOINT_SPINE, TM_JOINT_ROOT);
+    MH_LEN(7, TM_JOINT_NECK, TM_JOINT_SPINE);
+    MH_LEN(8, TM_JOINT_HEAD, TM_JOINT_NECK);
+    float rho = (0.5f * (L[1] + L[2] + L[4] + L[5]) + L[6] + L[7] + L[8]) * ms->inv_hsum;
     P[0] = q[0];
     P[1] = q[1];
 #define MH_BONE(k, c, p)                                                      \
     do {                                                                      \
-        float mx_ = q[2 * (c)] - q[2 * (p)], my_ = q[2 * (c) + 1] - q[2 * (p) + 1]; \
-        float len_ = sqrtf(mx_ * mx_ + my_ * my_);                            \
+        float len_ = (1.0f - TM_MH_LENGTH_WEIGHT) * L[k] + rho * ms->wlen[k];  \
         P[2 * (c)] = P[2 * (p)] + len_ * ms->ux[k];                           \
         P[2 * (c) + 1] = P[2 * (p) + 1] + len_ * ms->uy[k];                   \
         float dx_ = P[2 * (c)] - q[2 * (c)], dy_ = P[2 * (c) + 1] - q[2 * (c) + 1]; \
@@ -125,13 +158,20 @@ static float match_cost(const match_sketch_t *ms, const float *q, float limit)
     MH_BONE(6, TM_JOINT_SPINE, TM_JOINT_ROOT);
     MH_BONE(7, TM_JOINT_NECK, TM_JOINT_SPINE);
     MH_BONE(8, TM_JOINT_HEAD, TM_JOINT_NECK);
+    MH_LEN(9, TM_JOINT_L_SHOULDER, TM_JOINT_NECK);
     MH_BONE(9, TM_JOINT_L_SHOULDER, TM_JOINT_NECK);
+    MH_LEN(10, TM_JOINT_L_ELBOW, TM_JOINT_L_SHOULDER);
     MH_BONE(10, TM_JOINT_L_ELBOW, TM_JOINT_L_SHOULDER);
+    MH_LEN(11, TM_JOINT_L_WRIST, TM_JOINT_L_ELBOW);
     MH_BONE(11, TM_JOINT_L_WRIST, TM_JOINT_L_ELBOW);
+    MH_LEN(12, TM_JOINT_R_SHOULDER, TM_JOINT_NECK);
     MH_BONE(12, TM_JOINT_R_SHOULDER, TM_JOINT_NECK);
+    MH_LEN(13, TM_JOINT_R_ELBOW, TM_JOINT_R_SHOULDER);
     MH_BONE(13, TM_JOINT_R_ELBOW, TM_JOINT_R_SHOULDER);
+    MH_LEN(14, TM_JOINT_R_WRIST, TM_JOINT_R_ELBOW);
     MH_BONE(14, TM_JOINT_R_WRIST, TM_JOINT_R_ELBOW);
 #undef MH_BONE
+#undef MH_LEN
     return sum;
 }
 
@@ -204,7 +244,12 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
         float inv = len > 1e-6f * hs ? 1.0f / len : 0.0f;
         ms.ux[k] = bx * inv;
         ms.uy[k] = by * inv;
+        ms.wlen[k] = TM_MH_LENGTH_WEIGHT * len;
     }
+    /* Height sum in match_order positions: legs 1, 2, 4, 5; trunk 6–8. */
+    float hsum = 0.5f * (ms.wlen[1] + ms.wlen[2] + ms.wlen[4] + ms.wlen[5]) +
+                 ms.wlen[6] + ms.wlen[7] + ms.wlen[8];
+    ms.inv_hsum = hsum > 0 ? TM_MH_LENGTH_WEIGHT / hsum : 0.0f;
 
     float best = FLT_MAX;
     int best_c = -1, best_f = 0, best_v = 0;

@@ -19,37 +19,6 @@
 
 static tm_app_t app;
 
-static const char *db_path(void)
-{
-    static char p[600];
-    const char *env = getenv("TRACEMOVE_DB");
-    const char *b = getenv("BUILD");
-    if (env && *env) return env;
-    snprintf(p, sizeof p, "%s/default.tmdb", b && *b ? b : "build");
-    return p;
-}
-
-/* A walking pose from the database, placed on the canvas: side view,
- * 360 document units tall, feet near the bottom. */
-static void pose_from_db(float joints[TM_JOINT_COUNT][2])
-{
-    const tm_anim_t *a = &app.anim;
-    int clip = -1;
-    for (int c = 0; c < a->set.n_clips; c++)
-        if (!strcmp(a->clips[c].label, "walk") && !a->clips[c].mirrored) { clip = c; break; }
-    assert_true(clip >= 0);
-    const tm_motion_ref_t *r = &a->clips[clip];
-    int view = 0;
-    for (int v = 0; v < r->n_views; v++)
-        if (fabsf(r->yaw_deg[v] - 90.0f) < 1) view = v;
-    const float *j = tm_motion_ref_joints(r, 6, view);
-    float h = tm_skeleton_height(j, 2), s = 360.0f / h;
-    for (int k = 0; k < TM_JOINT_COUNT; k++) {
-        joints[k][0] = 300 + j[2 * k] * s;
-        joints[k][1] = 300 + j[2 * k + 1] * s;
-    }
-}
-
 static void test_mark_rig_fill(void **st)
 {
     (void)st;
@@ -57,29 +26,17 @@ static void test_mark_rig_fill(void **st)
     char rec[600];
     snprintf(rec, sizeof rec, "%s/figure.evemu", dir);
     rig_t r;
-    tm_app_config_t cfg = { .db_path = db_path() };
+    tm_app_config_t cfg = { .db_path = rig_default_db() };
     rig_open(&r, &app, &cfg, NULL);
-    if (!app.db_ok) fail_msg("the default database %s did not open: %s", db_path(), tm_db_message(&app.db));
+    if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
     assert_true(app.anim.n_labels >= 2);   /* walk and jump at least */
     assert_string_equal(tm_anim_label(&app.anim), "walk");
 
     float J[TM_JOINT_COUNT][2];
-    pose_from_db(J);
+    rig_db_pose(&r, "walk", 6, 90, J);   /* a walking pose, side view */
     evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
     evemu_writer_set_frame_ms(w, 5);
-    /* the drawing: a head, and one stroke per limb segment and the trunk */
-    float hx = J[TM_JOINT_HEAD][0], hy = J[TM_JOINT_HEAD][1];
-    rec_circle(&r, w, hx, hy, 28, 0.6f, 0.8f);
-    const int segs[][3] = { { TM_JOINT_NECK, TM_JOINT_SPINE, TM_JOINT_ROOT },
-                            { TM_JOINT_L_SHOULDER, TM_JOINT_L_ELBOW, TM_JOINT_L_WRIST },
-                            { TM_JOINT_R_SHOULDER, TM_JOINT_R_ELBOW, TM_JOINT_R_WRIST },
-                            { TM_JOINT_L_HIP, TM_JOINT_L_KNEE, TM_JOINT_L_ANKLE },
-                            { TM_JOINT_R_HIP, TM_JOINT_R_KNEE, TM_JOINT_R_ANKLE } };
-    for (int k = 0; k < 5; k++) {
-        float xy[6] = { J[segs[k][0]][0], J[segs[k][0]][1], J[segs[k][1]][0], J[segs[k][1]][1],
-                        J[segs[k][2]][0], J[segs[k][2]][1] };
-        rec_poly(&r, w, xy, 3, 0.7f, 0.7f);
-    }
+    rec_figure(&r, w, J);
     /* Skeleton, then a tap on every joint in the order the screen asks */
     rec_tap(&r, w, TM_BTN_SKELETON);
     for (int k = 0; k < TM_JOINT_COUNT; k++) {

@@ -4,6 +4,7 @@
 #include <linux/input.h>
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "tm_test.h"
@@ -118,4 +119,48 @@ void rec_erase(const rig_t *r, evemu_writer_t *w, const float *xy, int n)
     evemu_writer_tool(w, BTN_TOOL_RUBBER);
     rec_poly(r, w, xy, n, 0.7f, 0.7f);
     evemu_writer_tool(w, BTN_TOOL_PEN);
+}
+
+const char *rig_default_db(void)
+{
+    static char p[600];
+    const char *env = getenv("TRACEMOVE_DB");
+    const char *b = getenv("BUILD");
+    if (env && *env) return env;
+    snprintf(p, sizeof p, "%s/default.tmdb", b && *b ? b : "build");
+    return p;
+}
+
+void rig_db_pose(const rig_t *r, const char *label, int frame, float yaw, float joints[TM_JOINT_COUNT][2])
+{
+    const tm_anim_t *a = &r->app->anim;
+    int clip = -1;
+    for (int c = 0; c < a->set.n_clips; c++)
+        if (!strcmp(a->clips[c].label, label) && !a->clips[c].mirrored) { clip = c; break; }
+    assert_true(clip >= 0);
+    const tm_motion_ref_t *m = &a->clips[clip];
+    int view = 0;
+    for (int v = 0; v < m->n_views; v++)
+        if (fabsf(m->yaw_deg[v] - yaw) < fabsf(m->yaw_deg[view] - yaw)) view = v;
+    const float *j = tm_motion_ref_joints(m, frame % m->n_frames, view);
+    float s = 360.0f / tm_skeleton_height(j, 2);
+    for (int k = 0; k < TM_JOINT_COUNT; k++) {
+        joints[k][0] = 300 + j[2 * k] * s;
+        joints[k][1] = 300 + j[2 * k + 1] * s;
+    }
+}
+
+void rec_figure(const rig_t *r, evemu_writer_t *w, const float J[TM_JOINT_COUNT][2])
+{
+    rec_circle(r, w, J[TM_JOINT_HEAD][0], J[TM_JOINT_HEAD][1], 28, 0.6f, 0.8f);
+    const int segs[][3] = { { TM_JOINT_NECK, TM_JOINT_SPINE, TM_JOINT_ROOT },
+                            { TM_JOINT_L_SHOULDER, TM_JOINT_L_ELBOW, TM_JOINT_L_WRIST },
+                            { TM_JOINT_R_SHOULDER, TM_JOINT_R_ELBOW, TM_JOINT_R_WRIST },
+                            { TM_JOINT_L_HIP, TM_JOINT_L_KNEE, TM_JOINT_L_ANKLE },
+                            { TM_JOINT_R_HIP, TM_JOINT_R_KNEE, TM_JOINT_R_ANKLE } };
+    for (int k = 0; k < 5; k++) {
+        float xy[6] = { J[segs[k][0]][0], J[segs[k][0]][1], J[segs[k][1]][0], J[segs[k][1]][1],
+                        J[segs[k][2]][0], J[segs[k][2]][1] };
+        rec_poly(r, w, xy, 3, 0.7f, 0.7f);
+    }
 }

@@ -42,4 +42,13 @@ void rec_circle(const rig_t *r, evemu_writer_t *w, float cx, float cy, float rad
 void rec_tap(const rig_t *r, evemu_writer_t *w, int button);
 void rec_erase(const rig_t *r, evemu_writer_t *w, const float *xy, int n);
 
+/* Helpers for the hint tests: a pose of the database's motion `label`
+ * (frame, view nearest yaw), placed on the canvas 360 units tall; and a
+ * recording of a simple figure drawn over such a pose (a head and one
+ * stroke per limb and the trunk: 6 strokes). */
+#include "skeleton.h"
+const char *rig_default_db(void);
+void rig_db_pose(const rig_t *r, const char *label, int frame, float yaw, float joints[TM_JOINT_COUNT][2]);
+void rec_figure(const rig_t *r, evemu_writer_t *w, const float joints[TM_JOINT_COUNT][2]);
+
 #endif
