@@ -2,7 +2,7 @@
  * part 7).  Figures only, never assertions.
  *
  *   bench_static_hint [--db FILE]... [--reps N]
- *       wall-clock medians (x86 or wherever it runs) per database of:
+ *       medians of thread CPU time (x86 or wherever it runs) per database of:
  *       incremental  the update after one typical stroke (≈ 60 px line
  *                    drawn over a figure; alternately drawn and undone)
  *       full         a full query from scratch (reset, whole canvas)
@@ -37,7 +37,7 @@ static const tm_edgemap_rect_t k_all = { 0, 0, TM_HINT_SIZE, TM_HINT_SIZE };
 static double now_ms(void)
 {
     struct timespec t;
-    clock_gettime(CLOCK_MONOTONIC, &t);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);   /* CPU time: robust to a loaded machine */
     return t.tv_sec * 1e3 + t.tv_nsec / 1e6;
 }
 
