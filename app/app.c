@@ -622,10 +622,43 @@ int tm_app_render(tm_app_t *app, tm_rect_t *rects, int max)
 }
 
 /* ---- saving ------------------------------------------------------------------------------ */
+/* The frames' skeletons travel with the session file. */
+static void skeletons_to_io(tm_app_t *app)
+{
+    tm_session_skeletons_t *k = &app->io.skel;
+    memset(k->has, 0, sizeof k->has);
+    for (uint32_t f = 0; f < app->doc.n_frames; f++) {
+        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, f);
+        if (!sk) continue;
+        k->has[f] = 1;
+        k->placed[f] = 0;
+        for (int j = 0; j < TM_JOINT_COUNT; j++) {
+            if (sk->placed[j]) k->placed[f] |= 1u << j;
+            k->joints[f][j][0] = sk->joints[j][0];
+            k->joints[f][j][1] = sk->joints[j][1];
+        }
+    }
+}
+
+static void skeletons_from_io(tm_app_t *app)
+{
+    const tm_session_skeletons_t *k = &app->io.skel;
+    for (uint32_t f = 0; f < app->doc.n_frames; f++) {
+        if (!k->has[f]) continue;
+        tm_sketch_skeleton_t *sk = tm_anim_skeleton_new(&app->anim, &app->doc, f);
+        for (int j = 0; sk && j < TM_JOINT_COUNT; j++) {
+            sk->placed[j] = (k->placed[f] >> j) & 1u;
+            sk->joints[j][0] = k->joints[f][j][0];
+            sk->joints[j][1] = k->joints[f][j][1];
+        }
+    }
+}
+
 static void save_now(tm_app_t *app)
 {
     if (!app->cfg.session_path) return;
     char err[400];
+    skeletons_to_io(app);
     if (tm_session_save(app->cfg.session_path, &app->doc, &tm_fs_posix, &app->io, err, sizeof err)
         == TM_SESSION_OK)
         app->saved_changes = app->doc.changes;
@@ -701,6 +734,7 @@ static void mark_untap(tm_app_t *app)
         if (sk->placed[j]) { sk->placed[j] = 0; break; }
     }
     tm_anim_skeleton_edited(&app->anim, &app->doc, app->doc.cur);
+    app->doc.changes++;   /* skeletons are saved with the session */
     dirty_add(app, app->canvas);
     dirty_add(app, app->figure_box);
 }
@@ -732,6 +766,7 @@ static void mark_press(tm_app_t *app, tm_sample_t s)
     sk->joints[app->drag_joint][0] = s.x;
     sk->joints[app->drag_joint][1] = s.y;
     tm_anim_skeleton_edited(&app->anim, &app->doc, app->doc.cur);
+    app->doc.changes++;   /* skeletons are saved with the session */
     dirty_add(app, app->canvas);
 }
 
@@ -741,6 +776,7 @@ static void mark_drag(tm_app_t *app, tm_sample_t s)
     if (!sk || app->drag_joint < 0) return;
     sk->joints[app->drag_joint][0] = s.x < 0 ? 0 : s.x > TM_DOC_SIZE ? TM_DOC_SIZE : s.x;
     sk->joints[app->drag_joint][1] = s.y < 0 ? 0 : s.y > TM_DOC_SIZE ? TM_DOC_SIZE : s.y;
+    app->doc.changes++;
     dirty_add(app, app->canvas);
 }
 
@@ -1201,6 +1237,7 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
             if (st == TM_SESSION_UNREADABLE) app->cfg.autosave = 0;
         }
     }
+    skeletons_from_io(app);
     app->saved_changes = app->last_seen_changes = app->doc.changes;
     tm_app_invalidate(app);
     return 0;

@@ -110,6 +110,19 @@ static void write_payload(writer_t *w, const tm_doc_t *doc, tm_session_scratch_t
         w_u32(w, fr->n);
         for (uint32_t i = 0; i < fr->n; i++) w_u32(w, sc->slot_index[fr->strokes[i] & 0xffffu] - 1);
     }
+    /* version 2: the frames' skeletons */
+    uint32_t n_skel = 0;
+    for (uint32_t f = 0; f < doc->n_frames; f++) n_skel += sc->skel.has[f] != 0;
+    w_u32(w, n_skel);
+    for (uint32_t f = 0; f < doc->n_frames; f++) {
+        if (!sc->skel.has[f]) continue;
+        w_u32(w, f);
+        w_u32(w, sc->skel.placed[f]);
+        for (int j = 0; j < TM_SESSION_JOINTS; j++) {
+            w_u32(w, f2u(sc->skel.joints[f][j][0]));
+            w_u32(w, f2u(sc->skel.joints[f][j][1]));
+        }
+    }
 }
 
 tm_session_status_t tm_session_save(const char *path, const tm_doc_t *doc,
@@ -212,7 +225,7 @@ typedef struct { char *err; size_t errlen; const char *path; } report_t;
 
 /* Parses the payload; with doc == NULL only checks it. */
 static tm_session_status_t parse_payload(reader_t *r, tm_doc_t *doc, tm_session_scratch_t *sc,
-                                         const report_t *rep)
+                                         const report_t *rep, uint32_t version)
 {
     uint32_t fps, n_frames, cur, n_strokes;
     if (!r_u32(r, &fps) || !r_u32(r, &n_frames) || !r_u32(r, &cur) || !r_u32(r, &n_strokes))
@@ -264,6 +277,28 @@ static tm_session_status_t parse_payload(reader_t *r, tm_doc_t *doc, tm_session_
             if (!r_u32(r, &idx) || idx >= n_strokes)
                 BAD(TM_SESSION_CORRUPT, "The session file %s has a frame that points at a missing stroke.", rep->path);
             if (doc) tm_doc_frame_append(doc, f, sc->loaded[idx]);
+        }
+    }
+    if (doc) memset(&sc->skel, 0, sizeof sc->skel);
+    if (version >= 2) {
+        uint32_t n_skel, prev = 0;
+        if (!r_u32(r, &n_skel) || n_skel > n_frames)
+            BAD(TM_SESSION_CORRUPT, "The session file %s has a broken skeleton list.", rep->path);
+        for (uint32_t k = 0; k < n_skel; k++) {
+            uint32_t f, placed;
+            float xy[TM_SESSION_JOINTS][2];
+            if (!r_u32(r, &f) || !r_u32(r, &placed) || f >= n_frames || (k && f <= prev) ||
+                placed >= (1u << TM_SESSION_JOINTS))
+                BAD(TM_SESSION_CORRUPT, "The session file %s has a broken skeleton.", rep->path);
+            prev = f;
+            for (int j = 0; j < TM_SESSION_JOINTS; j++)
+                if (!r_float(r, &xy[j][0], COORD_LIMIT) || !r_float(r, &xy[j][1], COORD_LIMIT))
+                    BAD(TM_SESSION_CORRUPT, "The session file %s has a skeleton joint out of range.", rep->path);
+            if (doc) {
+                sc->skel.has[f] = 1;
+                sc->skel.placed[f] = placed;
+                memcpy(sc->skel.joints[f], xy, sizeof xy);
+            }
         }
     }
     if (r->left != 0)
@@ -318,7 +353,7 @@ static tm_session_status_t load_pass(const char *path, tm_doc_t *doc, const tm_f
     if (st == TM_SESSION_OK) {
         r.pos = HEADER_SIZE;
         r.left = payload;
-        st = parse_payload(&r, doc, sc, rep);
+        st = parse_payload(&r, doc, sc, rep, version);
         if (st == TM_SESSION_OK && r.io_error) {
             snprintf(rep->err, rep->errlen, "The session file %s cannot be read: %s.", path, strerror(r.io_error));
             st = TM_SESSION_UNREADABLE;
@@ -345,7 +380,10 @@ tm_session_status_t tm_session_load(const char *path, tm_doc_t *doc, const tm_fs
     tm_doc_clear(doc);
     tm_session_status_t st = load_pass(path, NULL, ops, sc, &rep);
     if (st == TM_SESSION_OK) st = load_pass(path, doc, ops, sc, &rep);
-    if (st != TM_SESSION_OK) tm_doc_clear(doc);
+    if (st != TM_SESSION_OK) {
+        tm_doc_clear(doc);
+        memset(&sc->skel, 0, sizeof sc->skel);
+    }
     tm_doc_forget_history(doc);
     doc->changes = 0;
     return st;

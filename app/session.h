@@ -19,7 +19,8 @@
 #include "doc.h"
 
 #define TM_SESSION_MAGIC "TMSESS\r\n"
-#define TM_SESSION_VERSION 1
+#define TM_SESSION_VERSION 2      /* 2 adds the frames' skeletons; 1 is still read */
+#define TM_SESSION_JOINTS 16
 
 typedef struct {
     int (*open)(const char *path, int flags, int mode);
@@ -48,7 +49,16 @@ typedef enum {
 
 /* Scratch a save or load needs: the streaming buffer and the stroke index
  * map (fixed; lives in the app block). */
+/* The skeleton of each frame (the moving hint's), saved with the frames:
+ * the app fills it before a save and reads it after a load. */
 typedef struct {
+    uint8_t has[TM_MAX_FRAMES];
+    uint32_t placed[TM_MAX_FRAMES];              /* bit j: joint j placed */
+    float joints[TM_MAX_FRAMES][TM_SESSION_JOINTS][2];
+} tm_session_skeletons_t;
+
+typedef struct {
+    tm_session_skeletons_t skel;
     uint8_t buf[TM_IO_BUFFER];
     uint32_t slot_index[TM_MAX_STROKES];   /* save: slot → table index + 1 */
     tm_stroke_id_t loaded[TM_MAX_STROKES]; /* load: table index → stroke   */

@@ -162,12 +162,51 @@ static void test_newer_version_refused(void **st)
     char err[512];
     tm_session_save(path, &doc, &tm_fs_posix, &sc, err, sizeof err);
     long n = file_bytes(path, b, sizeof b);
-    b[8] = 2;   /* version 2 ... */
+    b[8] = TM_SESSION_VERSION + 1;   /* a version from the future ... */
     uLong crc = crc32(0, b, 28);
     b[28] = (uint8_t)crc; b[29] = (uint8_t)(crc >> 8); b[30] = (uint8_t)(crc >> 16); b[31] = (uint8_t)(crc >> 24);
     put_bytes(path, b, n);
     assert_int_equal(tm_session_load(path, &doc2, &tm_fs_posix, &sc, err, sizeof err), TM_SESSION_VERSION_NEWER);
     assert_non_null(strstr(err, "newer"));
+}
+
+/* Format 1 files (no skeletons) still load: the fuzz seeds are format 1. */
+static void test_version_1_still_reads(void **st)
+{
+    (void)st;
+    char err[512];
+    static uint8_t b[4096];
+    FILE *f = fopen("tests/fuzz/corpus/session/two-frames.tmsn", "rb");
+    assert_non_null(f);
+    size_t n = fread(b, 1, sizeof b, f);
+    fclose(f);
+    assert_true(n > 32);
+    assert_int_equal(b[8], 1);
+    assert_int_equal(tm_session_load("tests/fuzz/corpus/session/two-frames.tmsn", &doc2, &tm_fs_posix, &sc, err,
+                                     sizeof err), TM_SESSION_OK);
+    assert_int_equal(tm_doc_frame_count(&doc2), 2);
+    assert_int_equal(sc.skel.has[0], 0);
+}
+
+static void test_skeletons_round_trip(void **st)
+{
+    (void)st;
+    char err[512];
+    memset(&sc.skel, 0, sizeof sc.skel);
+    sc.skel.has[1] = 1;
+    sc.skel.placed[1] = 0xffff;
+    for (int j = 0; j < TM_SESSION_JOINTS; j++) {
+        sc.skel.joints[1][j][0] = 100.0f + (float)j;
+        sc.skel.joints[1][j][1] = 200.5f - (float)j;
+    }
+    assert_int_equal(tm_session_save(path, &doc, &tm_fs_posix, &sc, err, sizeof err), TM_SESSION_OK);
+    memset(&sc.skel, 0, sizeof sc.skel);
+    assert_int_equal(tm_session_load(path, &doc2, &tm_fs_posix, &sc, err, sizeof err), TM_SESSION_OK);
+    assert_int_equal(sc.skel.has[0], 0);
+    assert_int_equal(sc.skel.has[1], 1);
+    assert_int_equal(sc.skel.placed[1], 0xffff);
+    assert_float_equal(sc.skel.joints[1][15][1], 185.5f, 0);
+    memset(&sc.skel, 0, sizeof sc.skel);
 }
 
 static void test_quarantine_keeps_file(void **st)
@@ -243,6 +282,8 @@ int main(void)
         cmocka_unit_test_setup(test_corruption_sweep, setup),
         cmocka_unit_test_setup(test_newer_version_refused, setup),
         cmocka_unit_test_setup(test_quarantine_keeps_file, setup),
+        cmocka_unit_test_setup(test_version_1_still_reads, setup),
+        cmocka_unit_test_setup(test_skeletons_round_trip, setup),
         cmocka_unit_test_setup(test_failed_save_keeps_old_file, setup),
     };
     return cmocka_run_group_tests_name("session", tests, NULL, NULL);
