@@ -30,13 +30,13 @@
 
 /* ---- work unit costs (1 unit ≈ 1,000 aarch64 instructions; calibrated by
  * tests/bench/arm-insns-static-hint.sh, with margin) --------------------- */
-#define COST_EDGE_PER_KPX    40   /* per 1,000 pixels computed, with margins */
-#define COST_DESCRIBE        90   /* one patch: BICE + min-hash, worst case  */
+#define COST_EDGE_PER_KPX   180   /* per 1,000 pixels computed, with margins */
+#define COST_DESCRIBE       400   /* one patch: BICE + min-hash, worst case  */
 #define COST_LOOKUP           4   /* the 20 lookups of one patch             */
 #define COST_POSTINGS_PER    25   /* postings per unit (≈ 40 insns each)     */
 #define COST_RANK_CHUNK      90   /* RANK_CHUNK slots                        */
 #define COST_ALIGN_PREP     500   /* sketch at half resolution               */
-#define COST_ALIGN         2000   /* one image: decode, planes, search, blend */
+#define COST_ALIGN         3600   /* one image: decode, planes, search, blend */
 #define COST_BLEND         2200   /* blur, product, upsampling, pose         */
 #define COST_CLEAR          300   /* clearing the vote table for a rebuild   */
 

@@ -93,7 +93,7 @@
 
 /* The most units any single work item costs; a budget at least this large
  * is never exceeded by a slice. */
-#define TM_HINT_ITEM_MAX_UNITS 2500
+#define TM_HINT_ITEM_MAX_UNITS 3600
 
 /* ---- variants ------------------------------------------------------------- */
 enum {
