@@ -234,7 +234,7 @@ static void test_slices_equal_one_step(void **state)
     tm_hint_init(&g_b, &g_db, NULL);
     figure_grey(g_grey, 11, 5, 9, 1.0f);
     query_grey(&g_b, g_grey);
-    const uint32_t budgets[] = { TM_HINT_ITEM_MAX_UNITS, 3000, TM_HINT_SLICE_UNITS };
+    const uint32_t budgets[] = { TM_HINT_ITEM_MAX_UNITS, 4200, TM_HINT_SLICE_UNITS };
     for (size_t k = 0; k < sizeof budgets / sizeof budgets[0]; k++) {
         tm_hint_reset(&g_a);
         tm_hint_begin_update(&g_a, g_grey, k_all);
