@@ -739,6 +739,7 @@ struct tm_db_writer {
     uint32_t buf_len[TM_MINHASH_N];
     uint64_t *run_len[TM_MINHASH_N];
     uint32_t run_count[TM_MINHASH_N], run_cap[TM_MINHASH_N];
+    uint32_t run_pairs;           /* spill threshold, ≤ TM_DB_WRITER_RUN   */
     uint32_t image_count;
     tm_db_clip_rec_t *clips;
     uint32_t clip_count, clip_cap;
@@ -846,6 +847,7 @@ tm_db_err_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
     snprintf(w->path, sizeof w->path, "%s", path);
     snprintf(w->tmp_path, sizeof w->tmp_path, "%s.part", path);
     w->params = *params;
+    w->run_pairs = TM_DB_WRITER_RUN;
     *out = w;
     if (!host_is_little_endian())
         return w_fail(w, TM_DB_ERR_BYTE_ORDER, "the writer only runs on little-endian machines");
@@ -866,6 +868,12 @@ tm_db_err_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
             return w_fail(w, TM_DB_ERR_NOMEM, "no memory for the posting buffers");
     if (!ok) return w_fail(w, TM_DB_ERR_WRITE, "temporary files cannot be created (%s)", strerror(errno));
     return TM_DB_OK;
+}
+
+void tm_db_writer_set_run_size(tm_db_writer_t *w, uint32_t pairs)
+{
+    if (pairs < 16) pairs = 16;
+    w->run_pairs = pairs < TM_DB_WRITER_RUN ? pairs : TM_DB_WRITER_RUN;
 }
 
 tm_db_err_t tm_db_writer_set_views(tm_db_writer_t *w, const float *yaw, uint32_t n)
@@ -1015,7 +1023,7 @@ tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *im
         for (int t = 0; t < TM_MINHASH_N; t++) {
             if (pt->sketch[t] >= SKETCH_VALUE_LIMIT)
                 return w_fail(w, TM_DB_ERR_ARGUMENT, "a sketch value is out of range");
-            if (w->buf_len[t] == TM_DB_WRITER_RUN && run_flush(w, t))
+            if (w->buf_len[t] >= w->run_pairs && run_flush(w, t))
                 return w->err;
             w->buf[t][w->buf_len[t]++] = (uint64_t)pt->sketch[t] << 32 | posting;
         }

@@ -308,6 +308,11 @@ tm_db_err_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
                               const tm_db_writer_params_t *params);
 const char *tm_db_writer_message(const tm_db_writer_t *w);
 
+/* Pairs buffered per sketch table before a sorted run is spilled (16 ..
+ * TM_DB_WRITER_RUN, the default): smaller bounds memory tighter and lets
+ * tests exercise the external merge on small inputs.  Output is the same. */
+void tm_db_writer_set_run_size(tm_db_writer_t *w, uint32_t pairs);
+
 /* The projection views (yaw in degrees); call at most once. */
 tm_db_err_t tm_db_writer_set_views(tm_db_writer_t *w, const float *yaw, uint32_t n);
 /* The canonical skeleton: n must be TM_DB_POSE_JOINTS; parents[j] < j or −1. */

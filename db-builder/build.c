@@ -662,6 +662,7 @@ int build_run(const tm_build_options_t *opt)
         build_free(b);
         return 1;
     }
+    if (opt->run_pairs) tm_db_writer_set_run_size(b->w, opt->run_pairs);
     int rc = skeleton_set(b->w) || views_setup(b) || clips_load(b);
     b->shard_hi = UINT64_MAX;
     if (!rc && opt->shard_count > 1) {

@@ -76,6 +76,7 @@ typedef struct {
     int video_step;               /* video: every Nth frame (0: default) */
     int workers;                  /* threads; 0 = one per CPU */
     int shard_index, shard_count; /* build slice shard_index of shard_count */
+    unsigned run_pairs;           /* writer spill threshold; 0 = default */
     int quiet;
 } tm_build_options_t;
 

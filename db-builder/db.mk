@@ -19,6 +19,15 @@ $(DB_TOOL): $(DB_OBJ) $(VIDEO_OBJ) $(CORE_LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) -pthread -o $@ $(DB_OBJ) $(VIDEO_OBJ) $(CORE_LIB) $(LDLIBS) $(VIDEO_LIBS)
 
+# the builder without its main(), for tests/unit/test_dbbuild.c
+DB_LIB     := $(BUILD)/libtmdb.a
+$(DB_LIB): $(filter-out $(BUILD)/db-builder/main.o,$(DB_OBJ)) $(VIDEO_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && $(AR) rcs $@ $^
+$(BUILD)/tests/test_dbbuild: $(DB_LIB) | $(DB_TOOL)
+$(BUILD)/tests/test_dbbuild: CFLAGS += -Idb-builder
+$(BUILD)/tests/test_dbbuild: TEST_LIBS += $(DB_LIB) $(CORE_LIB) $(VIDEO_LIBS) -pthread
+
 .PHONY: db-tool db-default db-shared
 db-tool: $(DB_TOOL)
 all: $(DB_TOOL)
@@ -66,3 +75,6 @@ db-shared: $(DB_TOOL)
 	@test -d $(SHARED_DATA) || { echo "db-shared: $(SHARED_DATA) is not here."; exit 1; }
 	$(DB_TOOL) build -o $(SHARED_DB) $(SHARED_DB_ARGS)
 	$(DB_TOOL) info $(SHARED_DB)
+
+# the build benchmark (tests/bench/bench_dbbuild.c) runs the tool
+$(BUILD)/bench/bench_dbbuild: | $(DB_TOOL)

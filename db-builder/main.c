@@ -48,7 +48,8 @@ static void usage(FILE *f)
         "  -j N, --workers N        worker threads (default: one per CPU); the file does not depend on it\n"
         "  --shard I/N              build only slice I (1..N) of the figures, keeping every clip;\n"
         "                           tracemove-db merge of slices 1..N equals the whole build\n"
-        "  -q                       quiet\n", TM_DEFAULT_FPS, TM_MOTION_DEFAULT_VIEWS);
+        "  --run-pairs N            postings sorted in memory per table before spilling (default %u)\n"
+        "  -q                       quiet\n", TM_DEFAULT_FPS, TM_MOTION_DEFAULT_VIEWS, TM_DB_WRITER_RUN);
 }
 
 static int add_source(tm_build_options_t *o, tm_source_kind_t kind, const char *path)
@@ -105,6 +106,7 @@ static int cmd_build(int argc, char **argv)
         else if (!strcmp(a, "--fps") && more) o.fps = (unsigned)atoi(argv[++i]);
         else if (!strcmp(a, "--views") && more) o.views = atoi(argv[++i]);
         else if (!strcmp(a, "--video-step") && more) o.video_step = atoi(argv[++i]);
+        else if (!strcmp(a, "--run-pairs") && more) o.run_pairs = (unsigned)atoi(argv[++i]);
         else if ((!strcmp(a, "-j") || !strcmp(a, "--workers")) && more) o.workers = atoi(argv[++i]);
         else if (!strcmp(a, "--shard") && more) {
             if (sscanf(argv[++i], "%d/%d", &o.shard_index, &o.shard_count) != 2 || o.shard_count < 1 ||

@@ -288,6 +288,16 @@ static float part_front(const part_t *t, float x, float y)
         float disc = B * B - 4.0f * A * C;
         return disc >= 0 ? (-B + sqrtf(disc)) / (2.0f * A) : -INFINITY;
     }
+    /* cheap 2D test first: most samples of a slanted limb's box miss it */
+    {
+        float dx = t->b[0] - t->a[0], dy = t->b[1] - t->a[1];
+        float px = x - t->a[0], py = y - t->a[1];
+        float l2 = dx * dx + dy * dy;
+        float u = l2 > 0 ? (px * dx + py * dy) / l2 : 0.0f;
+        u = u < 0 ? 0 : u > 1 ? 1 : u;
+        float ex = px - u * dx, ey = py - u * dy;
+        if (ex * ex + ey * ey > t->r * t->r) return -INFINITY;
+    }
     /* capsule = two spheres ∪ a finite cylinder: the front of a union is
      * the largest front depth of its pieces */
     float d = fmaxf(sphere_front(t->a, t->r, x, y), sphere_front(t->b, t->r, x, y));
@@ -309,19 +319,42 @@ static float part_front(const part_t *t, float x, float y)
     return d;
 }
 
+/* The samples the figure can touch: the union of the parts' boxes plus a
+ * margin for the widened lines; everything outside stays paper. */
+static void body_sample_box(const body_t *b, tm_mq_work_t *w)
+{
+    float x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY;
+    for (int i = 0; i < b->n; i++) {
+        x0 = fminf(x0, b->p[i].x0), x1 = fmaxf(x1, b->p[i].x1);
+        y0 = fminf(y0, b->p[i].y0), y1 = fmaxf(y1, b->p[i].y1);
+    }
+    int m = 4;
+    w->bx0 = (int)floorf(x0 * TM_MQ_SS) - m, w->bx1 = (int)ceilf(x1 * TM_MQ_SS) + m;
+    w->by0 = (int)floorf(y0 * TM_MQ_SS) - m, w->by1 = (int)ceilf(y1 * TM_MQ_SS) + m;
+    /* whole output pixels, inside the image */
+    w->bx0 = w->bx0 < 0 ? 0 : w->bx0 & ~(TM_MQ_SS - 1);
+    w->by0 = w->by0 < 0 ? 0 : w->by0 & ~(TM_MQ_SS - 1);
+    w->bx1 = w->bx1 > TM_MQ_RES ? TM_MQ_RES : (w->bx1 + TM_MQ_SS - 1) / TM_MQ_SS * TM_MQ_SS;
+    w->by1 = w->by1 > TM_MQ_RES ? TM_MQ_RES : (w->by1 + TM_MQ_SS - 1) / TM_MQ_SS * TM_MQ_SS;
+}
+
 static void body_raster(const body_t *b, tm_mq_work_t *w)
 {
-    for (int i = 0; i < TM_MQ_RES * TM_MQ_RES; i++) w->depth[i] = -INFINITY;
-    memset(w->id, 0, sizeof w->id);
+    for (int y = w->by0; y < w->by1; y++)
+        for (int x = w->bx0; x < w->bx1; x++) {
+            w->depth[y * TM_MQ_RES + x] = -INFINITY;
+            w->id[y * TM_MQ_RES + x] = 0;
+            w->edge[y * TM_MQ_RES + x] = 0;
+        }
     const float inv = 1.0f / TM_MQ_SS;
     for (int i = 0; i < b->n; i++) {
         const part_t *t = &b->p[i];
         int x0 = (int)floorf(t->x0 * TM_MQ_SS), x1 = (int)ceilf(t->x1 * TM_MQ_SS);
         int y0 = (int)floorf(t->y0 * TM_MQ_SS), y1 = (int)ceilf(t->y1 * TM_MQ_SS);
-        if (x0 < 0) x0 = 0;
-        if (y0 < 0) y0 = 0;
-        if (x1 > TM_MQ_RES) x1 = TM_MQ_RES;
-        if (y1 > TM_MQ_RES) y1 = TM_MQ_RES;
+        if (x0 < w->bx0) x0 = w->bx0;
+        if (y0 < w->by0) y0 = w->by0;
+        if (x1 > w->bx1) x1 = w->bx1;
+        if (y1 > w->by1) y1 = w->by1;
         for (int y = y0; y < y1; y++) {
             float fy = ((float)y + 0.5f) * inv;
             for (int x = x0; x < x1; x++) {
@@ -347,50 +380,58 @@ static int edge_between(const tm_mq_work_t *w, int k, int l, float jump)
     return fabsf(w->depth[k] - w->depth[l]) > jump ? 1 : 0;
 }
 
+static void edge_mark(tm_mq_work_t *w, int k, int l, int e)
+{
+    /* both sides, so the line is centred on the boundary; contours inside
+     * the figure a little lighter than the outline, as an artist draws */
+    uint8_t v = e == 2 ? 255 : 200;
+    if (w->edge[k] < v) w->edge[k] = v;
+    if (w->edge[l] < v) w->edge[l] = v;
+}
+
 int tm_mq_render(const float *joints, float body_h, float yaw_deg, tm_mq_work_t *w,
                  uint8_t *grey, float pose[TM_JOINT_COUNT][2])
 {
     body_t b;
     if (pose_normalised(joints, body_h, yaw_deg, &b, pose)) return -1;
+    body_sample_box(&b, w);
     body_raster(&b, w);
-    /* depth jump threshold: a few samples' worth of a typical limb radius */
-    float jump = 0.0125f * TM_MQ_FILL * TM_EDGE_SIZE;
-    memset(w->edge, 0, sizeof w->edge);
-    for (int y = 0; y < TM_MQ_RES; y++)
-        for (int x = 0; x < TM_MQ_RES; x++) {
+    /* depth jump threshold, image pixels: about half a forearm's radius */
+    const float jump = 0.0125f * TM_MQ_FILL * TM_EDGE_SIZE;
+    for (int y = w->by0; y < w->by1; y++)
+        for (int x = w->bx0; x < w->bx1; x++) {
             int k = y * TM_MQ_RES + x, e;
-            if (x + 1 < TM_MQ_RES && (e = edge_between(w, k, k + 1, jump))) {
-                /* both sides, so the line is centred on the boundary */
-                int v = e == 2 ? 255 : 200;
-                if (w->edge[k] < v) w->edge[k] = (uint8_t)v;
-                if (w->edge[k + 1] < v) w->edge[k + 1] = (uint8_t)v;
-            }
-            if (y + 1 < TM_MQ_RES && (e = edge_between(w, k, k + TM_MQ_RES, jump))) {
-                int v = e == 2 ? 255 : 200;
-                if (w->edge[k] < v) w->edge[k] = (uint8_t)v;
-                if (w->edge[k + TM_MQ_RES] < v) w->edge[k + TM_MQ_RES] = (uint8_t)v;
+            if (x + 1 < w->bx1 && (e = edge_between(w, k, k + 1, jump))) edge_mark(w, k, k + 1, e);
+            if (y + 1 < w->by1 && (e = edge_between(w, k, k + TM_MQ_RES, jump))) edge_mark(w, k, k + TM_MQ_RES, e);
+        }
+    /* a soft pen: each edge sample inks itself fully and its neighbours a
+     * little less (lines ~2 px at the output size, like the authors' edge
+     * images; splatted, since edge samples are few), then a 2×2 box filter
+     * down to 300×300 */
+    for (int y = w->by0; y < w->by1; y++)
+        memset(w->pen + y * TM_MQ_RES + w->bx0, 0, (size_t)(w->bx1 - w->bx0));
+    for (int y = w->by0; y < w->by1; y++)
+        for (int x = w->bx0; x < w->bx1; x++) {
+            int v = w->edge[y * TM_MQ_RES + x];
+            if (!v) continue;
+            const int side = v * 7 / 10, diag = v / 2;
+            for (int dy = -1; dy <= 1; dy++) {
+                int yy = y + dy;
+                if (yy < w->by0 || yy >= w->by1) continue;
+                for (int dx = -1; dx <= 1; dx++) {
+                    int xx = x + dx;
+                    if (xx < w->bx0 || xx >= w->bx1) continue;
+                    int val = !dx && !dy ? v : dx && dy ? diag : side;
+                    uint8_t *p = &w->pen[yy * TM_MQ_RES + xx];
+                    if (*p < val) *p = (uint8_t)val;
+                }
             }
         }
-    /* widen by one sample (lines ~2 px at the output size, like the
-     * authors' edge images), then box-filter 2×2 down to 300×300 */
-    for (int y = 0; y < TM_EDGE_SIZE; y++)
-        for (int x = 0; x < TM_EDGE_SIZE; x++) {
-            int sum = 0;
-            for (int sy = 0; sy < TM_MQ_SS; sy++)
-                for (int sx = 0; sx < TM_MQ_SS; sx++) {
-                    int X = x * TM_MQ_SS + sx, Y = y * TM_MQ_SS + sy, m = 0;
-                    for (int dy = -1; dy <= 1; dy++)
-                        for (int dx = -1; dx <= 1; dx++) {
-                            int xx = X + dx, yy = Y + dy;
-                            if (xx < 0 || yy < 0 || xx >= TM_MQ_RES || yy >= TM_MQ_RES) continue;
-                            /* the centre counts fully, neighbours a little less:
-                             * a soft pen rather than a hard dilation */
-                            int v = w->edge[yy * TM_MQ_RES + xx];
-                            if (dx || dy) v = v * ((dx && dy) ? 5 : 7) / 10;
-                            if (v > m) m = v;
-                        }
-                    sum += m;
-                }
+    memset(grey, 255, TM_EDGE_PIXELS);
+    for (int y = w->by0 / TM_MQ_SS; y < w->by1 / TM_MQ_SS; y++)
+        for (int x = w->bx0 / TM_MQ_SS; x < w->bx1 / TM_MQ_SS; x++) {
+            const uint8_t *p = &w->pen[(y * TM_MQ_SS) * TM_MQ_RES + x * TM_MQ_SS];
+            int sum = p[0] + p[1] + p[TM_MQ_RES] + p[TM_MQ_RES + 1];
             grey[y * TM_EDGE_SIZE + x] = (uint8_t)(255 - sum / (TM_MQ_SS * TM_MQ_SS));
         }
     return 0;
@@ -399,5 +440,7 @@ int tm_mq_render(const float *joints, float body_h, float yaw_deg, tm_mq_work_t 
 int tm_mq_part_at(const tm_mq_work_t *w, int x, int y)
 {
     if (x < 0 || y < 0 || x >= TM_EDGE_SIZE || y >= TM_EDGE_SIZE) return 0;
+    int X = x * TM_MQ_SS + TM_MQ_SS / 2, Y = y * TM_MQ_SS + TM_MQ_SS / 2;
+    if (X < w->bx0 || X >= w->bx1 || Y < w->by0 || Y >= w->by1) return 0;
     return w->id[(y * TM_MQ_SS + TM_MQ_SS / 2) * TM_MQ_RES + x * TM_MQ_SS + TM_MQ_SS / 2];
 }

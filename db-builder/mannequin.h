@@ -42,6 +42,8 @@ typedef struct {
     float depth[TM_MQ_RES * TM_MQ_RES];
     uint8_t id[TM_MQ_RES * TM_MQ_RES];
     uint8_t edge[TM_MQ_RES * TM_MQ_RES];
+    uint8_t pen[TM_MQ_RES * TM_MQ_RES];
+    int bx0, by0, bx1, by1;       /* samples the last render touched      */
 } tm_mq_work_t;
 
 /* The normalised 2D pose a render would draw, without rendering (cheap:

@@ -29,11 +29,15 @@ static int time_parse(const char *s, size_t len, float *out)
 static void label_default(const char *path, char *label, size_t size)
 {
     /* a file named after its motion ("02_01_walk.bvh") labels itself */
-    static const char *const known[] = { "walk", "run", "jump", "hop", "dash", "jog", "skip", NULL };
+    /* backward walking first: it must not pass for a walk (design §4.2) */
+    static const char *const known[] = { "walk-back", "walk_back", "backward", "walk", "run", "jump", "hop",
+                                         "dash", "jog", "skip", NULL };
+    static const char *const label_of[] = { "walk-back", "walk-back", "walk-back", "walk", "run", "jump", "hop",
+                                            "dash", "jog", "skip" };
     const char *base = strrchr(path, '/');
     base = base ? base + 1 : path;
     for (int i = 0; known[i]; i++)
-        if (strstr(base, known[i])) { snprintf(label, size, "%s", known[i]); return; }
+        if (strstr(base, known[i])) { snprintf(label, size, "%s", label_of[i]); return; }
     snprintf(label, size, "motion");
 }
 
@@ -207,8 +211,8 @@ int mocap_clip_load(tm_mocap_cache_t *cache, const tm_mocap_spec_t *spec,
     snprintf(out->source, sizeof out->source, "%.*s", (int)(bl < 40 ? bl : 40), base);
     char name[TM_MOTION_NAME_MAX];
     if (spec->name[0]) snprintf(name, sizeof name, "%s", spec->name);
-    else if (spec->t1 >= 0) snprintf(name, sizeof name, "%.24s %.16s %.1f-%.1fs", out->source, spec->label, spec->t0, spec->t1);
-    else snprintf(name, sizeof name, "%.24s %.16s %.1fs-end", out->source, spec->label, spec->t0);
+    else if (spec->t1 >= 0) snprintf(name, sizeof name, "%.34s %.12s %.1f-%.1fs", out->source, spec->label, spec->t0, spec->t1);
+    else snprintf(name, sizeof name, "%.34s %.12s %.1fs-end", out->source, spec->label, spec->t0);
     tm_clip_range_t range = { spec->label, name, spec->t0, spec->t1 };
     char e[256];
     tm_motion_status_t st = tm_motion_prepare(&m->m3, &range, params, &out->clip, e, sizeof e);
