@@ -54,7 +54,7 @@ INPUT_OBJ  := $(INPUT_SRC:%.c=$(BUILD)/%.o)
 DISP_SRC   := $(wildcard platform/$(PLATFORM)/*.c)
 DISP_OBJ   := $(DISP_SRC:%.c=$(BUILD)/%.o)
 HEADLESS_OBJ := $(patsubst %.c,$(BUILD)/%.o,$(wildcard platform/headless/*.c))
-MAIN_OBJ   := $(BUILD)/platform/main.o
+MAIN_OBJ   := $(BUILD)/platform/main.o $(BUILD)/platform/cli.o
 # Support code that stands in for evdev devices links only into the
 # emulated-input tests and the benches (it overrides ioctl and read).
 E2E_SUPPORT := tests/support/fake_evdev.c tests/support/e2e_rig.c
@@ -191,6 +191,6 @@ include db-builder/db.mk
 
 # the OpenCV probe the video test runs, and the default database the
 # end-to-end hint tests open, are part of the test build
-test: $(CV_PROBE) $(DEFAULT_DB)
+test: $(CV_PROBE) $(DEFAULT_DB) $(APP)
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

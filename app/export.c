@@ -370,3 +370,11 @@ int tm_export_poll(tm_export_job_t *job)
         snprintf(job->result, sizeof job->result, "Saving stopped unexpectedly; the drawing is kept.");
     return 1;
 }
+
+int tm_export_png_file(const char *path, const uint32_t *px, int w, int h)
+{
+    static out_t o;
+    if (out_open(&o, &tm_fs_posix, path) != 0) return -1;
+    if (write_png(&o, px, w, h) != 0) { out_close(&o); return -1; }
+    return out_close(&o);
+}

@@ -50,6 +50,9 @@ int tm_export_start(tm_export_job_t *job, const tm_doc_t *doc, const tm_export_o
 /* 0 while running; 1 when finished (job->ok, job->result hold the outcome). */
 int tm_export_poll(tm_export_job_t *job);
 
+/* Writes one RGB PNG (XRGB8888 pixels, stride = w); 0 on success. */
+int tm_export_png_file(const char *path, const uint32_t *px, int w, int h);
+
 /* The GIF frame delays in 1/100 s for fps: they alternate so that the
  * average rate is exact (12 fps: 8, 8, 9, 8, 8, 9, …).  Returns delays[i]. */
 int tm_export_gif_delay(int fps, int frame);

@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "app.h"
+#include "cli.h"
 #include "evdev/input_evdev.h"
 #include "platform.h"
 #include "replay/input_replay.h"
@@ -90,6 +91,8 @@ int main(int argc, char **argv)
     long exit_after = -1;
     char err[1024], cfg_err[600];
     session[0] = 0;
+    int cli = tm_cli_main(argc, argv);
+    if (cli >= 0) return cli;
     /* the settings file first; options on the command line override it */
     for (int i = 1; i + 1 < argc; i++)
         if (!strcmp(argv[i], "--config")) config = argv[i + 1];

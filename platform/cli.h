@@ -1,0 +1,7 @@
+/* cli.h — the headless subcommands of tracemove (hint, predict, animate). */
+#ifndef TM_CLI_H
+#define TM_CLI_H
+/* Runs argv[1]'s subcommand and returns its exit status, or −1 when
+ * argv[1] is not a subcommand (the station starts instead). */
+int tm_cli_main(int argc, char **argv);
+#endif
