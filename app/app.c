@@ -892,7 +892,14 @@ static void rig_now(tm_app_t *app, int view)
 static void button_activate(tm_app_t *app, int id)
 {
     tm_doc_t *d = &app->doc;
-    if (!app->buttons[id].enabled) return;
+    if (!app->buttons[id].enabled) {
+        /* A full animation greys New/Copy frame; a tap on them still says
+         * why (design §3: a full pool is told, never a silent drop). */
+        if ((id == TM_BTN_ADD || id == TM_BTN_DUP) && !app->playing &&
+            tm_doc_frame_count(d) >= TM_MAX_FRAMES)
+            report(app, TM_DOC_FULL_FRAMES);
+        return;
+    }
     if (app->playing && id != TM_BTN_PLAY) return;
     switch ((tm_button_id_t)id) {
     case TM_BTN_PEN: app->tool = TM_TOOL_MODE_PEN; break;
