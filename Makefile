@@ -171,8 +171,14 @@ $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(I
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/support -o $@ $< $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) $(TEST_LIBS)
 
-bench: $(BENCHES)
-	@for b in $(BENCHES); do echo "== $$b"; $$b || exit 1; done
+# Figures, never assertions: x86 medians from every bench program, then the
+# aarch64 instruction counts of the board (when the cross compiler and
+# ../shared/tools/arm-insns are there).
+bench: $(BENCHES) $(DEFAULT_DB) $(DB_TOOL)
+	@echo "machine: $$(uname -m), $$(nproc) cores, $$(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -1)"
+	@for b in $(BENCHES); do echo "== $$b"; BUILD=$(BUILD) $$b || exit 1; done
+	@sh tests/bench/arm-insns-station.sh
+	@sh tests/bench/arm-insns-static-hint.sh $(DEFAULT_DB)
 
 # ---- fuzz targets built as plain replay programs over tests/fuzz/corpus ------
 $(BUILD)/fuzz/%: tests/fuzz/%.c tests/fuzz/replay_main.c $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) | deps-test
@@ -188,6 +194,10 @@ install: all
 	DESTDIR="$(DESTDIR)" BIN="$(APP)" DB="$(BUILD)/default.tmdb" sh board/install.sh
 
 include db-builder/db.mk
+
+include tests/eval/eval.mk
+include tests/eval/moving.mk
+eval: eval-moving
 
 # the OpenCV probe the video test runs, and the default database the
 # end-to-end hint tests open, are part of the test build

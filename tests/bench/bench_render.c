@@ -200,6 +200,50 @@ static void bench_bezier(int reps, int quiet)
                400.0 * reps / dt, (double)TM_BEZIER_TOLERANCE, (double)segs / reps);
 }
 
+/* ---- instruction-count modes: one operation N times, no output ----------- */
+static void count_move(int reps)
+{
+    tm_rect_t rects[TM_MAX_DIRTY];
+    app_start(1280, 800);
+    draw_scene(200);
+    send(TM_EV_PEN_DOWN, 300, 300, 0.5f, 90000);
+    tm_app_render(&app, rects, TM_MAX_DIRTY);
+    for (int i = 0; i < reps; i++) {
+        float a = (float)i * 0.08f;
+        send(TM_EV_PEN_MOVE, 300 + 120 * sinf(a * 0.5f), 300 + 120 * sinf(a * 0.31f), 0.6f, 90000 + (uint32_t)i * 5);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+    }
+}
+
+static void count_full(int reps, int w, int h)
+{
+    tm_rect_t rects[TM_MAX_DIRTY];
+    app_start(w, h);
+    draw_scene(200);
+    for (int i = 0; i < reps; i++) {
+        tm_app_invalidate(&app);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+    }
+}
+
+/* Playback: each step shows the next frame (canvas re-composed, strip). */
+static void count_play(int reps)
+{
+    tm_rect_t rects[TM_MAX_DIRTY];
+    app_start(1280, 800);
+    draw_scene(200);
+    tm_event_t key = { .type = TM_EV_KEY, .key = TM_KEY_PLAY };
+    tm_app_event(&app, &key);
+    uint32_t t = 200000;
+    tm_app_tick(&app, t);
+    tm_app_render(&app, rects, TM_MAX_DIRTY);
+    for (int i = 0; i < reps; i++) {
+        t += 84;
+        tm_app_tick(&app, t);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+    }
+}
+
 int main(int argc, char **argv)
 {
     const char *only = NULL;
@@ -209,6 +253,10 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--reps")) reps = atoi(argv[i + 1]);
     }
     int quiet = only != NULL;
+    if (only && !strcmp(only, "move")) { count_move(reps); return 0; }
+    if (only && !strcmp(only, "full")) { count_full(reps, 1280, 800); return 0; }
+    if (only && !strcmp(only, "full1080")) { count_full(reps, 1920, 1080); return 0; }
+    if (only && !strcmp(only, "play")) { count_play(reps); return 0; }
     if (!only || !strcmp(only, "latency")) bench_latency(reps ? reps : 5000, quiet);
     if (!only || !strcmp(only, "redraw")) {
         bench_redraw(1280, 800, reps ? reps : 30, quiet);

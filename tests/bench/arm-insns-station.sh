@@ -1,0 +1,29 @@
+#!/bin/sh
+# arm-insns-station.sh — aarch64 guest instruction counts of the station's
+# per-frame paths (issue 2, issue 6 part 5) and of the moving hint (issue 5
+# part 8), from ../shared/tools/arm-insns:
+#   cost(op) = (count(op, N) − count(op, M)) / (N − M)   (start-up removed)
+# Builds the benches with the cross compiler into build/arm64-bench.
+set -eu
+cd "$(dirname "$0")/../.."
+ARM_BUILD=${ARM_BUILD:-build/arm64-bench}
+TOOL=${ARM_INSNS:-../shared/tools/arm-insns/arm-insns}
+if ! command -v aarch64-linux-gnu-gcc >/dev/null || [ ! -x "$TOOL" ]; then
+  echo "arm-insns-station: no aarch64 cross compiler or ../shared/tools/arm-insns; skipped"; exit 0
+fi
+make --no-print-directory -s CROSS_COMPILE=aarch64-linux-gnu- BUILD="$ARM_BUILD" \
+  "$ARM_BUILD/bench/bench_render" "$ARM_BUILD/bench/bench_moving_hint" >/dev/null
+count() { "$TOOL" "$@" | sed -n 's/^guest_insns //p'; }
+per() { # program op N M
+  a=$(count "$1" --only "$2" --reps "$3"); b=$(count "$1" --only "$2" --reps "$4")
+  echo $(( (a - b) / ($3 - $4) ))
+}
+R=$ARM_BUILD/bench/bench_render
+echo "== aarch64 instructions per operation (200-stroke drawing, onion skin on)"
+printf '  %-46s %12s\n' "pen move with ink, 1280x800 (event to dirty rects)" "$(per "$R" move 400 100)"
+printf '  %-46s %12s\n' "full redraw, 1280x800" "$(per "$R" full 6 2)"
+printf '  %-46s %12s\n' "full redraw, 1920x1080" "$(per "$R" full1080 6 2)"
+printf '  %-46s %12s\n' "playback: next frame shown, 1280x800" "$(per "$R" play 12 4)"
+M=$ARM_BUILD/bench/bench_moving_hint
+a=$(count "$M" --reps 25); b=$(count "$M" --reps 5)
+printf '  %-46s %12s\n' "moving hint: match + next + deform 500 strokes" "$(( (a - b) / 20 ))"
