@@ -12,6 +12,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 
 /* ---- colours ------------------------------------------------------------ */
@@ -191,7 +192,7 @@ static void buttons_update(tm_app_t *app)
 {
     tm_doc_t *d = &app->doc;
     tm_button_t *b = app->buttons;
-    int idle = !app->playing;
+    int idle = !app->playing && !app->attract;
     const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, d, d->cur);
     int skel_ready = sk && tm_sketch_skeleton_complete(sk);
     float guess[TM_DB_POSE_JOINTS][2];
@@ -562,6 +563,8 @@ static void figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
     tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, line, tb, COL_TEXT, img->px, img->stride, clip);
 }
 
+static void operator_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+
 static void compose(tm_app_t *app, tm_rect_t r)
 {
     tm_image_t img = fb_image(app);
@@ -599,6 +602,7 @@ static void compose(tm_app_t *app, tm_rect_t r)
     }
     figure_draw(app, &img, r);
     hint_box_draw(app, &img, r);
+    operator_draw(app, &img, r);
     tm_rect_t border = { app->canvas.x - 1, app->canvas.y - 1, app->canvas.w + 2, app->canvas.h + 2 };
     tm_render_frame_rect(&img, border, 1, COL_BORDER, r);
     strip_draw(app, &img, r);
@@ -966,6 +970,155 @@ static void key_action(tm_app_t *app, int key)
     if (key == TM_KEY_ESCAPE && !app->cfg.kiosk) app->quit = 1;
 }
 
+/* ---- kiosk: the visitor leaves, the station invites the next one ----------- */
+#define KIOSK_ARCHIVES ((int)(sizeof ((tm_app_t *)0)->archives / sizeof ((tm_app_t *)0)->archives[0]))
+
+static int doc_has_ink(const tm_doc_t *d)
+{
+    for (uint32_t f = 0; f < d->n_frames; f++)
+        if (tm_doc_frame_at_c(d, f)->n) return 1;
+    return 0;
+}
+
+static void archive_dir_of(const tm_app_t *app, char *out, size_t len)
+{
+    if (app->cfg.archive_dir) { snprintf(out, len, "%s", app->cfg.archive_dir); return; }
+    const char *sp = app->cfg.session_path;
+    const char *slash = sp ? strrchr(sp, '/') : NULL;
+    if (slash) snprintf(out, len, "%.*s/visitors", (int)(slash - sp), sp);
+    else snprintf(out, len, "visitors");
+}
+
+/* Keeps the visitor's animation: exported (when configured) and saved as
+ * an archive next to the session, never deleted by the station. */
+static void visitor_keep(tm_app_t *app)
+{
+    if (app->cfg.idle_export && app->cfg.export_folder && !app->exporting) export_begin(app);
+    if (!app->cfg.session_path) return;
+    char dir[TM_PATH_MAX], path[TM_PATH_MAX + 64], err[400], stamp[32];
+    archive_dir_of(app, dir, sizeof dir);
+    mkdir(dir, 0750);
+    time_t t = time(NULL);
+    struct tm tmv;
+    gmtime_r(&t, &tmv);
+    strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tmv);
+    snprintf(path, sizeof path, "%s/visitor-%s-%u.tmsn", dir, stamp, (unsigned)app->now);
+    skeletons_to_io(app);
+    if (tm_session_save(path, &app->doc, &tm_fs_posix, &app->io, err, sizeof err) != TM_SESSION_OK) {
+        tm_app_say(app, err);
+        return;
+    }
+    app->archive_head = (app->archive_head + 1) % KIOSK_ARCHIVES;
+    snprintf(app->archives[app->archive_head], sizeof app->archives[0], "%s", path);
+    if (app->n_archives < KIOSK_ARCHIVES) app->n_archives++;
+}
+
+static void attract_show(tm_app_t *app)
+{
+    tm_doc_clear(&app->doc);
+    tm_anim_forget(&app->anim);
+    if (app->n_archives) {
+        int k = (app->archive_head - app->attract_pick % app->n_archives + KIOSK_ARCHIVES) % KIOSK_ARCHIVES;
+        char err[400];
+        if (tm_session_load(app->archives[k], &app->doc, &tm_fs_posix, &app->io, err, sizeof err) != TM_SESSION_OK)
+            tm_doc_clear(&app->doc);
+    }
+    app->playing = tm_doc_frame_count(&app->doc) > 1;
+    app->doc.cur = 0;
+    app->play_return = 0;
+    app->play_next_ms = app->now + 1000u / (uint32_t)app->doc.fps;
+    app->attract_until = app->now + app->cfg.attract_ms;
+    tm_app_say(app, "Touch the screen with the pen to start drawing your own animation!");
+    app->message_until = app->now + app->cfg.attract_ms + 1;
+    tm_app_invalidate(app);
+}
+
+static void attract_begin(tm_app_t *app)
+{
+    tm_stroke_id_t id;
+    if (app->doc.drawing) tm_doc_draw_end(&app->doc, &id);
+    if (app->doc.change_open) tm_doc_change_end(&app->doc);
+    if (doc_has_ink(&app->doc)) visitor_keep(app);
+    app->attract = 1;
+    app->attract_pick = 0;
+    app->mode = TM_MODE_DRAW;
+    app->rig_view = 0;
+    app->hint_show = app->hint_have = 0;
+    attract_show(app);
+}
+
+/* The next visitor: a fresh, empty animation (the last one is kept). */
+static void attract_end(tm_app_t *app)
+{
+    app->attract = 0;
+    app->playing = 0;
+    tm_doc_clear(&app->doc);
+    tm_doc_forget_history(&app->doc);
+    tm_anim_forget(&app->anim);
+    if (app->hint_ready) tm_hint_reset(&app->hint);
+    app->tool = TM_TOOL_MODE_PEN;
+    tm_app_say(app, "Welcome! Draw a character with the pen; the buttons help you animate it.");
+    tm_app_invalidate(app);
+}
+
+static void kiosk_tick(tm_app_t *app)
+{
+    if (!app->cfg.kiosk || !app->cfg.idle_ms) return;
+    if (app->attract) {
+        if ((int32_t)(app->now - app->attract_until) >= 0 && app->n_archives > 1) {
+            app->attract_pick++;
+            attract_show(app);
+        }
+        return;
+    }
+    if (app->pen_down || app->operator_panel) return;
+    if (app->now - app->last_input_ms >= app->cfg.idle_ms) attract_begin(app);
+}
+
+/* ---- operator: a long press on the title (3 s) opens a small panel --------- */
+static tm_rect_t operator_rect(const tm_app_t *app, int i)
+{
+    int w = (int)(260 * app->ui), h = (int)(64 * app->ui), gap = (int)(12 * app->ui);
+    int x = (app->w - w) / 2, y0 = app->h / 2 - 2 * (h + gap);
+    return (tm_rect_t){ x, y0 + i * (h + gap), w, h };
+}
+
+static const char *const operator_labels[4] = { "Close", "Save now", "Next visitor", "Quit TraceMove" };
+
+static void operator_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    if (!app->operator_panel) return;
+    tm_rect_t box = operator_rect(app, 0);
+    box.x -= 20; box.y -= 70; box.w += 40; box.h = operator_rect(app, 3).y + operator_rect(app, 3).h + 20 - box.y;
+    tm_render_round_rect(img, box, 14, 0x30343au, clip);
+    tm_rect_t t = { box.x, box.y + 10, box.w, 50 };
+    char line[160];
+    snprintf(line, sizeof line, "Operator  \xc2\xb7  hints %s  \xc2\xb7  export %s", app->db_ok ? "on" : "off",
+             app->cfg.export_folder ? app->cfg.export_folder : "off");
+    tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, line, t, 0xffffffu, img->px, img->stride, clip);
+    for (int i = 0; i < 4; i++) {
+        tm_rect_t r = operator_rect(app, i);
+        tm_render_round_rect(img, r, 10, COL_BUTTON, clip);
+        tm_text_draw_centred(&app->text, TM_FONT_LABEL, operator_labels[i], r, COL_TEXT, img->px, img->stride, clip);
+    }
+}
+
+/* Returns 1 when the press belonged to the operator panel. */
+static int operator_press(tm_app_t *app, const tm_event_t *ev)
+{
+    if (!app->operator_panel) return 0;
+    for (int i = 0; i < 4; i++) {
+        if (!tm_rect_contains(operator_rect(app, i), (int)ev->x, (int)ev->y)) continue;
+        if (i == 1) save_now(app);
+        if (i == 2) { app->operator_panel = 0; attract_begin(app); attract_end(app); }
+        if (i == 3) app->quit = 1;
+        break;
+    }
+    app->operator_panel = 0;
+    tm_app_invalidate(app);
+    return 1;
+}
+
 /* ---- pen ----------------------------------------------------------------------------------------- */
 static tm_sample_t to_doc(const tm_app_t *app, const tm_event_t *ev)
 {
@@ -1035,6 +1188,13 @@ static void pen_down(tm_app_t *app, const tm_event_t *ev)
 {
     app->pen_down = 1;
     app->last_pen = *ev;
+    if (app->attract) { attract_end(app); app->press = PRESS_NONE; return; }
+    if (operator_press(app, ev)) { app->press = PRESS_NONE; return; }
+    if (tm_rect_contains(app->title, (int)ev->x, (int)ev->y) && ev->x < app->canvas.x) {
+        app->title_down_ms = app->now ? app->now : 1;
+        app->press = PRESS_TITLE;
+        return;
+    }
     int b = hit_button(app, ev->x, ev->y);
     if (b >= 0) {
         app->press = PRESS_BUTTON;
@@ -1141,6 +1301,10 @@ static void pen_up(tm_app_t *app, const tm_event_t *ev)
         app->drag_joint = -1;
         dirty_add(app, app->canvas);
         break;
+    case PRESS_TITLE:
+        /* the hidden operator gesture: hold the title for three seconds */
+        if (app->now - app->title_down_ms >= 3000u) { app->operator_panel = 1; tm_app_invalidate(app); }
+        break;
     case PRESS_BUTTON: {
         tm_button_t *b = &app->buttons[app->press_button];
         int inside = tm_rect_contains(b->r, (int)ev->x, (int)ev->y) && !(ev->flags & TM_EVF_CANCELLED);
@@ -1156,6 +1320,8 @@ static void pen_up(tm_app_t *app, const tm_event_t *ev)
 
 void tm_app_event(tm_app_t *app, const tm_event_t *ev)
 {
+    if (ev->type == TM_EV_PEN_DOWN || ev->type == TM_EV_PEN_MOVE || ev->type == TM_EV_KEY)
+        app->last_input_ms = app->now;
     switch (ev->type) {
     case TM_EV_PEN_DOWN: pen_down(app, ev); break;
     case TM_EV_PEN_MOVE: pen_move(app, ev); break;
@@ -1183,6 +1349,8 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
     }
     export_check(app);
     hint_work(app);
+    if (!app->last_input_ms) app->last_input_ms = now_ms;
+    kiosk_tick(app);
     if (app->message[0] && app->message_until == 0) app->message_until = now_ms + 8000u;
     if (app->message[0] && (int32_t)(now_ms - app->message_until) >= 0) {
         app->message[0] = 0;

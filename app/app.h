@@ -61,6 +61,12 @@ typedef struct {
     const char *db_path;        /* the hint database (NULL: none)            */
     int fill_frames;            /* frames "Fill" makes (0: 4)                */
     int hint_live;              /* 1: the static hint follows every stroke   */
+    /* kiosk: after idle_ms without a touch the visitor's work is exported
+     * (idle_export) and kept in archive_dir, recent animations play for
+     * attract_ms each, and the next touch starts a fresh drawing */
+    uint32_t idle_ms, attract_ms;
+    int idle_export;
+    const char *archive_dir;    /* NULL: beside the session file, visitors/  */
     int export_size;            /* exported pixels, square (0: 600)          */
 } tm_app_config_t;
 
@@ -109,7 +115,7 @@ typedef struct {
     /* tools and pen */
     tm_tool_mode_t tool;
     int pen_down;               /* 0, or what the press started:              */
-    enum { PRESS_NONE, PRESS_DRAW, PRESS_ERASE, PRESS_BUTTON, PRESS_STRIP, PRESS_MARK } press;
+    enum { PRESS_NONE, PRESS_DRAW, PRESS_ERASE, PRESS_BUTTON, PRESS_STRIP, PRESS_MARK, PRESS_TITLE } press;
     int press_button;
     tm_event_t last_pen;
     int onion;
@@ -142,6 +148,16 @@ typedef struct {
     uint8_t query[TM_HINT_PIXELS];
     uint8_t hint_px[TM_HINT_PIXELS];   /* the last finished hint (side window) */
     tm_rect_t hint_box;         /* the side window                            */
+
+    /* kiosk */
+    uint32_t last_input_ms;
+    int attract;                /* the attract loop is playing                */
+    uint32_t attract_until;
+    int attract_pick;           /* which archive plays (0 = newest)           */
+    char archives[8][TM_PATH_MAX + 64];  /* the newest visitors' sessions, a ring  */
+    int n_archives, archive_head;
+    uint32_t title_down_ms;     /* operator gesture: a long press on the title */
+    int operator_panel;
 
     /* export ("Save") runs in a child process */
     tm_export_job_t export_job;

@@ -141,7 +141,9 @@ int main(int argc, char **argv)
     tm_display_size(disp, &w, &h);
     tm_app_config_t ac = { .width = w, .height = h, .session_path = session, .kiosk = kiosk, .autosave = 1,
                            .export_folder = export_folder, .export_size = set.export_size,
-                           .db_path = db_path };
+                           .db_path = db_path,
+                           .idle_ms = (uint32_t)set.idle_timeout_s * 1000u, .attract_ms = (uint32_t)set.attract_s * 1000u,
+                           .idle_export = set.idle_export };
     tm_app_init(&app, &ac, err, sizeof err);
     if (err[0]) fprintf(stderr, "tracemove: %s\n", err);
     if (cfg_problems) tm_app_say(&app, cfg_err);

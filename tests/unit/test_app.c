@@ -278,6 +278,61 @@ static void test_full_frame_is_told(void **st)
     assert_int_equal(tm_doc_check(&app.doc, why, sizeof why), 0);
 }
 
+static void test_kiosk_idle_attract_fresh_start(void **st)
+{
+    (void)st;
+    const char *dir = tm_test_tmpdir("kiosk");
+    char path[600];
+    snprintf(path, sizeof path, "%s/session.tmsn", dir);
+    tm_app_config_t cfg = { .width = 1280, .height = 800, .session_path = path, .autosave = 1, .kiosk = 1,
+                            .idle_ms = 5000, .attract_ms = 3000 };
+    char err[1024];
+    assert_int_equal(tm_app_init(&app, &cfg, err, sizeof err), 0);
+    pen_script_t ps;
+    ps_init(&ps, &app, 1000);
+    ps_line(&ps, 100, 100, 300, 300);
+    ps_tap_button(&ps, TM_BTN_DUP);
+    ps_line(&ps, 300, 100, 100, 300);
+    ps_advance(&ps, 4000);
+    assert_false(app.attract);                 /* not idle long enough */
+    ps_advance(&ps, 1200);
+    assert_true(app.attract);                  /* the visitor left */
+    assert_true(app.playing);                  /* their animation plays as the attract loop */
+    assert_int_equal(tm_doc_frame_count(&app.doc), 2);
+    assert_int_equal(app.n_archives, 1);
+    assert_int_equal(access(app.archives[app.archive_head], F_OK), 0);   /* kept on disk */
+    assert_non_null(strstr(app.message, "Touch"));
+    /* editing is off during the loop; a touch starts fresh */
+    ps_event(&ps, TM_EV_PEN_DOWN, TM_TOOL_PEN, 300, 300, 0.5f);
+    ps_event(&ps, TM_EV_PEN_UP, TM_TOOL_PEN, 300, 300, 0);
+    assert_false(app.attract);
+    assert_int_equal(tm_doc_frame_count(&app.doc), 1);
+    assert_int_equal(tm_doc_frame_at(&app.doc, 0)->n, 0);
+    ps_line(&ps, 50, 50, 150, 50);
+    assert_int_equal(cur_frame(&app)->n, 1);
+    /* the previous visitor's work loads from its archive */
+    static tm_doc_t keep;
+    static tm_session_scratch_t io;
+    assert_int_equal(tm_session_load(app.archives[app.archive_head], &keep, &tm_fs_posix, &io, err, sizeof err),
+                     TM_SESSION_OK);
+    assert_int_equal(tm_doc_frame_count(&keep), 2);
+    /* the operator gesture: hold the title three seconds, then Quit */
+    tm_event_t ev = { .type = TM_EV_PEN_DOWN, .x = 40, .y = 20, .pressure = 1 };
+    tm_app_event(&app, &ev);
+    ps_advance(&ps, 3100);
+    ev.type = TM_EV_PEN_UP;
+    tm_app_event(&app, &ev);
+    assert_true(app.operator_panel);
+    ps_render(&ps);
+    tm_rect_t q = { 0 };
+    int w = (int)(260 * app.ui), h = (int)(64 * app.ui), gap = (int)(12 * app.ui);
+    q.x = (app.w - w) / 2 + w / 2;
+    q.y = app.h / 2 - 2 * (h + gap) + 3 * (h + gap) + h / 2;
+    ev.type = TM_EV_PEN_DOWN; ev.x = (float)q.x; ev.y = (float)q.y;
+    tm_app_event(&app, &ev);
+    assert_true(app.quit);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -290,6 +345,7 @@ int main(void)
         cmocka_unit_test(test_corrupt_session_kept_aside),
         cmocka_unit_test(test_pen_vanishes_mid_stroke),
         cmocka_unit_test(test_full_frame_is_told),
+        cmocka_unit_test(test_kiosk_idle_attract_fresh_start),
     };
     return cmocka_run_group_tests_name("app", tests, NULL, NULL);
 }
