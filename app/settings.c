@@ -76,8 +76,9 @@ static const char *apply(tm_settings_t *s, const char *k, const char *v)
     if (!strcmp(k, "pen_area")) {
         float a[4];
         char extra;
-        if (sscanf(v, "%f , %f , %f , %f %c", &a[0], &a[1], &a[2], &a[3], &extra) != 4 || a[0] < 0 ||
-            a[1] < 0 || a[2] > 1 || a[3] > 1 || a[0] >= a[2] || a[1] >= a[3])
+        /* written so that NaN (which sscanf reads from "nan") fails every test */
+        if (sscanf(v, "%f , %f , %f , %f %c", &a[0], &a[1], &a[2], &a[3], &extra) != 4 || !(a[0] >= 0) ||
+            !(a[1] >= 0) || !(a[2] <= 1) || !(a[3] <= 1) || !(a[0] < a[2]) || !(a[1] < a[3]))
             return "needs x0,y0,x1,y1 as fractions of the screen, x0 < x1, y0 < y1";
         memcpy(s->pen_area, a, sizeof a);
         return NULL;
