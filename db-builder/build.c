@@ -425,9 +425,37 @@ static int gen_next(build_t *b, job_t *job)
 
 /* ---- workers ------------------------------------------------------------- */
 
+/* Edge map of a figure.  Where the image is blank paper (255) a few pixels
+ * around, the gradient is exactly zero and so is the edge strength, so
+ * only the box around the ink needs computing (tm_edgemap_compute_rect
+ * gives there exactly what the whole-image computation gives); mannequins
+ * and video figures are mostly paper, which makes this ~3× cheaper. */
+static void figure_edgemap(scratch_t *s, const uint8_t *g)
+{
+    int x0 = TM_EDGE_SIZE, y0 = TM_EDGE_SIZE, x1 = -1, y1 = -1;
+    for (int y = 0; y < TM_EDGE_SIZE; y++) {
+        const uint8_t *row = g + y * TM_EDGE_SIZE;
+        int first = -1, last = -1;
+        for (int x = 0; x < TM_EDGE_SIZE; x++)
+            if (row[x] != 255) { first = x; break; }
+        if (first < 0) continue;
+        for (int x = TM_EDGE_SIZE - 1; x >= first; x--)
+            if (row[x] != 255) { last = x; break; }
+        if (first < x0) x0 = first;
+        if (last > x1) x1 = last;
+        if (y < y0) y0 = y;
+        y1 = y;
+    }
+    memset(&s->em, 0, sizeof s->em);
+    if (x1 < 0) return;
+    const int m = 4;                     /* the σ 0.5 blur and the gradient */
+    tm_edgemap_rect_t r = { x0 - m, y0 - m, x1 + 1 + m, y1 + 1 + m };
+    tm_edgemap_compute_rect(&s->em, g, &s->ework, r);
+}
+
 static void job_describe(build_t *b, scratch_t *s, job_t *job, int k, const uint8_t *g)
 {
-    tm_edgemap_compute(&s->em, g, &s->ework);
+    figure_edgemap(s, g);
     job->np[k] = tm_db_describe_image(&s->em, &s->bwork, &b->mh, job->patches[k]);
     for (int i = 0; i < TM_EDGE_PIXELS; i++) job->dark[k][i] = (uint8_t)(255 - g[i]);
 }

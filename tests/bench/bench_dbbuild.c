@@ -160,7 +160,7 @@ int main(int argc, char **argv)
     static const scale_t scales[] = {
         { "~3,000", "12", "8", "90,270" },      /* 726 frames × 2 views × 2  */
         { "~30,000", "16", "16", NULL },        /* 968 frames × 16 views × 2 */
-        { "~100,000", "40", "16", NULL },       /* 3227 frames × 16 × 2      */
+        { "~100,000", "52", "16", NULL },       /* 3146 frames × 16 × 2      */
     };
     printf("database build, mannequins from assimp-testmodels CMU 01_01 + 01_03, %ld CPUs, default workers\n", cpus);
     printf("%-10s %9s %9s %10s %11s %12s %9s\n", "scale", "figures", "time s", "fig/s", "peak MiB", "file MiB", "B/figure");
