@@ -1,6 +1,8 @@
 /* golden.c — see golden.h.  PNG through libpng. */
 #include "golden.h"
 
+#include "export.h"
+
 #include <png.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -9,34 +11,13 @@
 
 int golden_write_png(const char *path, const uint32_t *px, int w, int h, int stride)
 {
-    FILE *f = fopen(path, "wb");
-    if (!f) return -1;
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, NULL, NULL, NULL);
-    png_infop info = png ? png_create_info_struct(png) : NULL;
-    uint8_t *row = malloc((size_t)w * 3);
-    if (!png || !info || !row || setjmp(png_jmpbuf(png))) {
-        png_destroy_write_struct(&png, &info);
-        free(row);
-        fclose(f);
-        return -1;
-    }
-    png_init_io(png, f);
-    png_set_IHDR(png, info, (png_uint_32)w, (png_uint_32)h, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
-                 PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(png, info);
-    for (int y = 0; y < h; y++) {
-        for (int x = 0; x < w; x++) {
-            uint32_t p = px[(size_t)y * stride + x];
-            row[3 * x] = (uint8_t)(p >> 16);
-            row[3 * x + 1] = (uint8_t)(p >> 8);
-            row[3 * x + 2] = (uint8_t)p;
-        }
-        png_write_row(png, row);
-    }
-    png_write_end(png, NULL);
-    png_destroy_write_struct(&png, &info);
-    free(row);
-    return fclose(f) == 0 ? 0 : -1;
+    /* the app's own PNG writer (app/export.c), on a contiguous copy */
+    uint32_t *copy = malloc((size_t)w * h * 4);
+    if (!copy) return -1;
+    for (int y = 0; y < h; y++) memcpy(copy + (size_t)y * w, px + (size_t)y * stride, (size_t)w * 4);
+    int rc = tm_export_png_file(path, copy, w, h);
+    free(copy);
+    return rc;
 }
 
 int golden_read_png(const char *path, uint32_t **out, int *w, int *h)
