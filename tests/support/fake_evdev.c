@@ -72,6 +72,13 @@ struct fake_evdev {
 static fake_evdev_t *g_fakes[FAKE_MAX];
 static int g_nfakes;
 
+/* Buffers of vanished devices that were replugged since: an fd a reader
+ * still holds on one answers ENODEV, as a dead evdev client does in the
+ * kernel (without this it would read EOF forever and look idle). */
+#define FAKE_DEAD 64
+static struct { dev_t dev; ino_t ino; } g_dead[FAKE_DEAD];
+static int g_ndead, g_dead_next;
+
 static int bit_get(const unsigned long *a, unsigned bit)
 {
     return (int)((a[bit / (8 * sizeof(long))] >> (bit % (8 * sizeof(long)))) & 1ul);
@@ -407,6 +414,12 @@ void fake_evdev_vanish(fake_evdev_t *f)
 
 int fake_evdev_replug(fake_evdev_t *f, const char *path)
 {
+    if (f->vanished && f->rfd >= 0) {
+        g_dead[g_dead_next].dev = f->st_dev;
+        g_dead[g_dead_next].ino = f->st_ino;
+        g_dead_next = (g_dead_next + 1) % FAKE_DEAD;
+        if (g_ndead < FAKE_DEAD) g_ndead++;
+    }
     buffer_close(f);
     state_reset(f);
     f->vanished = 0;
@@ -528,6 +541,15 @@ static fake_evdev_t *fake_lookup(int fd)
     return NULL;
 }
 
+static int fake_dead(int fd)
+{
+    struct stat st;
+    if (g_ndead == 0 || fd < 0 || fstat(fd, &st) != 0 || !S_ISFIFO(st.st_mode)) return 0;
+    for (int i = 0; i < g_ndead; i++)
+        if (g_dead[i].ino == st.st_ino && g_dead[i].dev == st.st_dev) return 1;
+    return 0;
+}
+
 /* What the kernel's bits_to_user and str_to_user return: bytes copied. */
 static int copy_out(void *arg, const void *src, size_t have, size_t room)
 {
@@ -634,6 +656,7 @@ int ioctl(int fd, unsigned long req, ...)
     va_end(ap);
     fake_evdev_t *f = fake_lookup(fd);
     if (f) return fake_ioctl(f, req, arg);
+    if (fake_dead(fd)) return fail_errno(ENODEV);
     return (int)syscall(SYS_ioctl, fd, req, arg);
 }
 
@@ -641,5 +664,6 @@ ssize_t read(int fd, void *buf, size_t n)
 {
     fake_evdev_t *f = fake_lookup(fd);
     if (f && f->vanished) return fail_errno(ENODEV);
+    if (!f && fake_dead(fd)) return fail_errno(ENODEV);
     return (ssize_t)syscall(SYS_read, fd, buf, n);
 }
