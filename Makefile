@@ -156,15 +156,16 @@ $(BUILD)/tests/%: tests/e2e/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INP
 FUZZ_CASES = $(foreach f,$(FUZZERS),fuzz:$(f):tests/fuzz/corpus/$(patsubst fuzz_%,%,$(notdir $(f))))
 
 test: $(UNIT_TESTS) $(E2E_TESTS) $(FUZZERS)
-	@BUILD=$(BUILD) RUNNER="$(RUNNER)" sh tests/run-tests $(UNIT_TESTS) $(E2E_TESTS) $(FUZZ_CASES)
+	@BUILD=$(BUILD) RUNNER="$(RUNNER)" TRACEMOVE_DB=$(TEST_DB) sh tests/run-tests $(UNIT_TESTS) $(E2E_TESTS) $(FUZZ_CASES)
 
 # ---- the board (aarch64) ------------------------------------------------------
 ARM_MAKE = $(MAKE) --no-print-directory CROSS_COMPILE=$(ARM_TRIPLET)- BUILD=$(BUILD)/arm64
 .PHONY: board test-arm
 board:
 	$(ARM_MAKE) $(BUILD)/arm64/tracemove
-test-arm:
-	$(ARM_MAKE) test
+# the tests under qemu use the database the (native) db-builder makes
+test-arm: $(DEFAULT_DB)
+	$(ARM_MAKE) NATIVE_BUILD=$(BUILD) test
 
 # ---- benchmarks --------------------------------------------------------------
 $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB)
@@ -199,8 +200,16 @@ include tests/eval/eval.mk
 include tests/eval/moving.mk
 eval: eval-moving
 
+# the database the end-to-end hint tests open: the native one in a cross build
+ifeq ($(CROSS_COMPILE),)
+TEST_DB := $(DEFAULT_DB)
+else
+NATIVE_BUILD ?= build
+TEST_DB := $(NATIVE_BUILD)/default.tmdb
+endif
+
 # the OpenCV probe the video test runs, and the default database the
 # end-to-end hint tests open, are part of the test build
-test: $(CV_PROBE) $(DEFAULT_DB) $(APP)
+test: $(CV_PROBE) $(TEST_DB) $(APP)
 
 -include $(shell find $(BUILD) -name '*.d' 2>/dev/null)

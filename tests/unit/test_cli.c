@@ -31,7 +31,9 @@ static int setup(void **st)
     (void)st;
     const char *b = getenv("BUILD");
     snprintf(bin, sizeof bin, "%s/tracemove", b && *b ? b : "build");
-    snprintf(db, sizeof db, "%s/default.tmdb", b && *b ? b : "build");
+    const char *tdb_env = getenv("TRACEMOVE_DB");
+    if (tdb_env && *tdb_env) snprintf(db, sizeof db, "%s", tdb_env);
+    else snprintf(db, sizeof db, "%s/default.tmdb", b && *b ? b : "build");
     snprintf(dir, sizeof dir, "%s", tm_test_tmpdir("cli"));
     return 0;
 }
@@ -45,7 +47,8 @@ static int run(const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(args, sizeof args, fmt, ap);
     va_end(ap);
-    snprintf(cmd, sizeof cmd, "%s %s >'%s/out' 2>'%s/err'", bin, args, dir, dir);
+    const char *runner = getenv("RUNNER");   /* qemu, for the board's binary */
+    snprintf(cmd, sizeof cmd, "%s %s %s >'%s/out' 2>'%s/err'", runner ? runner : "", bin, args, dir, dir);
     int rc = system(cmd);
     return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
 }

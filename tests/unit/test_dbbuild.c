@@ -500,9 +500,11 @@ static void test_shard_merge(void **state)
 static const char *tool_info(const char *db)
 {
     static char out[1 << 16];
-    const char *build = getenv("BUILD");
+    const char *build = getenv("BUILD"), *runner = getenv("RUNNER");
     char cmd[4096];
-    snprintf(cmd, sizeof cmd, "'%s/tracemove-db' info '%s' 2>&1", build && *build ? build : "build", db);
+    /* under a cross build's RUNNER (qemu) the tool is a board binary */
+    snprintf(cmd, sizeof cmd, "%s '%s/tracemove-db' info '%s' 2>&1", runner ? runner : "",
+             build && *build ? build : "build", db);
     FILE *p = popen(cmd, "r");
     assert_non_null(p);
     size_t n = fread(out, 1, sizeof out - 1, p);
