@@ -72,6 +72,7 @@ static const char *apply(tm_settings_t *s, const char *k, const char *v)
     if (!strcmp(k, "pen_rotation")) return parse_rotation(v, &s->pen_rotation) ? "needs 0, 90, 180 or 270" : NULL;
     if (!strcmp(k, "screen_rotation")) return parse_rotation(v, &s->screen_rotation) ? "needs 0, 90, 180 or 270" : NULL;
     if (!strcmp(k, "kiosk")) return parse_bool(v, &s->kiosk) ? "needs yes or no" : NULL;
+    if (!strcmp(k, "live_hint")) return parse_bool(v, &s->live_hint) ? "needs yes or no" : NULL;
     if (!strcmp(k, "export_size")) return parse_int(v, 64, 2048, &s->export_size) ? "needs pixels from 64 to 2048" : NULL;
     if (!strcmp(k, "pen_area")) {
         float a[4];

@@ -21,6 +21,7 @@ typedef struct {
     int screen_rotation;             /* 0, 90, 180, 270 (SDL/KMSDRM output)           */
     int kiosk;                       /* full screen, no quitting, idle loop           */
     int export_size;                 /* pixels of exported frames                     */
+    int live_hint;                   /* the static hint follows every stroke          */
 } tm_settings_t;
 
 void tm_settings_defaults(tm_settings_t *s);

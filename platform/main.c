@@ -143,7 +143,7 @@ int main(int argc, char **argv)
                            .export_folder = export_folder, .export_size = set.export_size,
                            .db_path = db_path,
                            .idle_ms = (uint32_t)set.idle_timeout_s * 1000u, .attract_ms = (uint32_t)set.attract_s * 1000u,
-                           .idle_export = set.idle_export };
+                           .idle_export = set.idle_export, .hint_live = set.live_hint };
     tm_app_init(&app, &ac, err, sizeof err);
     if (err[0]) fprintf(stderr, "tracemove: %s\n", err);
     if (cfg_problems) tm_app_say(&app, cfg_err);
