@@ -159,6 +159,10 @@ static int parse_path_d(const char *d, const char *end, const char *name, char *
         } else if (!cmd) {
             snprintf(err, errlen, "The drawing %s has a path that does not start with a command.", name);
             return -1;
+        } else if (cmd == 'Z' || cmd == 'z') {
+            /* Z takes no numbers, so nothing would consume this: refuse, not loop */
+            snprintf(err, errlen, "The drawing %s has a path with something other than a command after Z.", name);
+            return -1;
         }
         int rel = islower((unsigned char)cmd);
         char up = (char)toupper((unsigned char)cmd);
