@@ -167,23 +167,36 @@ static int undo_drop_oldest(tm_doc_t *doc);
  * pool the oldest undo steps are given up first.  The run is no longer
  * pending afterwards, whatever the outcome; on failure its samples are
  * released. */
-static tm_doc_status_t stroke_finish(tm_doc_t *doc, const tm_vec2_t *curve,
-                                     uint32_t n_curve, float width, tm_stroke_id_t *out)
+/* Worst case of a fit: 3 points per sample pair, plus one. */
+static uint32_t fit_need(uint32_t n) { return 3 * (n > 1 ? n - 1 : 1) + 1; }
+
+/* Makes sure of a free stroke slot and of need control points at the curve
+ * arena's end, giving up the oldest undo steps if it must.  On failure the
+ * pending run is released (no longer pending). */
+static tm_doc_status_t pending_reserve(tm_doc_t *doc, uint32_t need)
 {
     tm_doc_status_t st = TM_DOC_OK;
-    uint32_t n = doc->draw_n;
-    /* Worst case of a fit: 3 points per sample pair, plus one. */
-    uint32_t need = curve ? n_curve : 3 * (n > 1 ? n - 1 : 1) + 1;
-    *out = 0;
     while (doc->n_stroke_free == 0 && st == TM_DOC_OK)
         if (!undo_drop_oldest(doc)) st = TM_DOC_FULL_STROKES;
     while (st == TM_DOC_OK && !curve_reserve(doc, need))
         if (!undo_drop_oldest(doc)) st = TM_DOC_FULL_CURVES;
-    doc->drawing = 0;
     if (st != TM_DOC_OK) {
+        doc->drawing = 0;
         doc->samples_used = doc->draw_off;
         return doc->last_full = st;
     }
+    return TM_DOC_OK;
+}
+
+/* The pending run becomes a stroke; room was made by pending_reserve.
+ * in_place: its n_curve control points are already at the curve arena's end.
+ * bbox: the samples' exact extent, or NULL to compute it. */
+static tm_stroke_id_t pending_commit(tm_doc_t *doc, const tm_vec2_t *curve,
+                                     uint32_t n_curve, int in_place,
+                                     const float *bbox, float width)
+{
+    uint32_t n = doc->draw_n;
+    doc->drawing = 0;
     uint16_t slot = doc->stroke_free[--doc->n_stroke_free];
     tm_stroke_t *s = &doc->strokes[slot];
     uint16_t gen = s->gen ? s->gen : 1;
@@ -194,22 +207,42 @@ static tm_doc_status_t stroke_finish(tm_doc_t *doc, const tm_vec2_t *curve,
     s->n_samples = n;
     s->width = width;
     s->curve_off = doc->curve_used;
-    if (curve) {
+    if (in_place) {
+        s->n_curve = n_curve;
+    } else if (curve) {
         memcpy(doc->curve + s->curve_off, curve, n_curve * sizeof *curve);
         s->n_curve = n_curve;
     } else {
         int k = tm_bezier_fit(doc->samples + s->sample_off, n, TM_BEZIER_TOLERANCE,
-                              doc->curve + s->curve_off, need, doc->fit_u);
+                              doc->curve + s->curve_off, fit_need(n), doc->fit_u);
         s->n_curve = k > 0 ? (uint32_t)k : 0;
     }
     doc->curve_used += s->n_curve;
     doc->curve_live += s->n_curve;
     doc->samples_live += n;
-    bbox_of(doc->samples + s->sample_off, n, width, s->bbox);
+    if (bbox) {
+        float h = width * 0.5f + 1.0f;
+        s->bbox[0] = bbox[0] - h;
+        s->bbox[1] = bbox[1] - h;
+        s->bbox[2] = bbox[2] + h;
+        s->bbox[3] = bbox[3] + h;
+    } else {
+        bbox_of(doc->samples + s->sample_off, n, width, s->bbox);
+    }
     arena_link_tail(doc, slot);
-    *out = MAKE_ID(s->gen, slot);
+    return MAKE_ID(s->gen, slot);
+}
+
+static tm_doc_status_t stroke_finish(tm_doc_t *doc, const tm_vec2_t *curve,
+                                     uint32_t n_curve, float width, tm_stroke_id_t *out)
+{
+    *out = 0;
+    tm_doc_status_t st = pending_reserve(doc, curve ? n_curve : fit_need(doc->draw_n));
+    if (st != TM_DOC_OK) return st;
+    *out = pending_commit(doc, curve, n_curve, 0, NULL, width);
     return TM_DOC_OK;
 }
+
 
 tm_doc_status_t tm_doc_stroke_create(tm_doc_t *doc, const tm_sample_t *p, uint32_t n,
                                      const tm_vec2_t *curve, uint32_t n_curve,
@@ -227,6 +260,51 @@ tm_doc_status_t tm_doc_stroke_create(tm_doc_t *doc, const tm_sample_t *p, uint32
     doc->samples_used += n;
     doc->drawing = 1;
     return stroke_finish(doc, curve, n_curve, width, out);
+}
+
+tm_doc_status_t tm_doc_stroke_reserve(tm_doc_t *doc, uint32_t n, uint32_t n_curve,
+                                      tm_sample_t **samples, tm_vec2_t **curve)
+{
+    if (samples) *samples = NULL;
+    if (curve) *curve = NULL;
+    if (!samples || n == 0 || n > TM_MAX_STROKE_SAMPLES ||
+        (n_curve && (n_curve < 4 || !curve)))
+        return TM_DOC_BAD_ARG;
+    if (doc->drawing) return TM_DOC_BAD_ARG;
+    while (!samples_reserve(doc, n))
+        if (!undo_drop_oldest(doc)) return doc->last_full = TM_DOC_FULL_SAMPLES;
+    /* A pending run, as in tm_doc_stroke_create, so that making room for
+     * the curve (a compaction) moves the samples with the rest. */
+    doc->draw_off = doc->samples_used;
+    doc->draw_n = n;
+    doc->samples_used += n;
+    doc->drawing = 1;
+    tm_doc_status_t st = pending_reserve(doc, n_curve ? n_curve : fit_need(n));
+    if (st != TM_DOC_OK) return st;
+    doc->reserved = 1;
+    doc->reserved_curve = n_curve;
+    *samples = doc->samples + doc->draw_off;
+    if (curve && n_curve) *curve = doc->curve + doc->curve_used;
+    return TM_DOC_OK;
+}
+
+tm_doc_status_t tm_doc_stroke_commit(tm_doc_t *doc, const float bbox[4], float width,
+                                     tm_stroke_id_t *out)
+{
+    *out = 0;
+    if (!doc->reserved || !doc->drawing) return TM_DOC_BAD_ARG;
+    doc->reserved = 0;
+    uint32_t nc = doc->reserved_curve;
+    *out = pending_commit(doc, NULL, nc, nc > 0, bbox, width);
+    return TM_DOC_OK;
+}
+
+void tm_doc_stroke_cancel(tm_doc_t *doc)
+{
+    if (!doc->reserved || !doc->drawing) return;
+    doc->reserved = 0;
+    doc->drawing = 0;
+    doc->samples_used = doc->draw_off;
 }
 
 /* ---- frames -------------------------------------------------------------- */
@@ -497,6 +575,7 @@ void tm_doc_clear(tm_doc_t *doc)
     doc->undo_head = doc->n_undo = doc->n_redo = 0;
     doc->change_open = 0;
     doc->drawing = 0;
+    doc->reserved = 0;
     doc->n_frames = 0;
     doc->cur = 0;
     doc->last_full = TM_DOC_OK;

@@ -102,6 +102,11 @@ typedef struct {
     uint32_t draw_off, draw_n;
     float draw_width;
     uint32_t draw_t0;
+    /* tm_doc_stroke_reserve: a stroke being written in place (drawing is
+     * set too, so a compaction moves its samples); its control points are
+     * the reserved_curve points at the curve arena's end. */
+    int reserved;
+    uint32_t reserved_curve;
 
     int fps;
     uint32_t changes;                  /* bumps on every edit (autosave)   */
@@ -135,6 +140,29 @@ float tm_doc_ink_width(float width, float p);
 tm_doc_status_t tm_doc_stroke_create(tm_doc_t *doc, const tm_sample_t *s, uint32_t n,
                                      const tm_vec2_t *curve, uint32_t n_curve,
                                      float width, tm_stroke_id_t *out);
+
+/* The same, without the copy: a stroke written in place.
+ * tm_doc_stroke_reserve makes room at the arenas' ends for n samples and
+ * n_curve Bézier control points (0: the curve is fitted at commit; else
+ * at least 4) and a stroke slot — giving up the oldest undo steps if it must,
+ * like tm_doc_stroke_create — and returns where to write them.  The caller
+ * fills every sample (and control point), then tm_doc_stroke_commit makes the
+ * stroke exactly as tm_doc_stroke_create would have from the same data: no
+ * reference, in no frame.  commit cannot fail after a successful reserve.
+ *   bbox: NULL, or the exact x0, y0, x1, y1 of the written samples (min and
+ *   max of x and y, e.g. computed while writing them); the stroke's bbox then
+ *   gets the ink margin as usual.
+ * Between the two calls nothing else may be called on doc except reading
+ * (tm_doc_stroke_c, tm_doc_stroke_samples, …); the reservation may have
+ * compacted the arenas, so pointers to other strokes' samples and curves
+ * taken before it must be fetched again.  tm_doc_stroke_cancel gives the
+ * room back instead.  On a full pool reserve returns TM_DOC_FULL_* with
+ * nothing reserved (undo steps may have been given up, as with create). */
+tm_doc_status_t tm_doc_stroke_reserve(tm_doc_t *doc, uint32_t n, uint32_t n_curve,
+                                      tm_sample_t **samples, tm_vec2_t **curve);
+tm_doc_status_t tm_doc_stroke_commit(tm_doc_t *doc, const float bbox[4], float width,
+                                     tm_stroke_id_t *out);
+void tm_doc_stroke_cancel(tm_doc_t *doc);
 
 /* ---- drawing (the current frame) --------------------------------------- */
 tm_doc_status_t tm_doc_draw_begin(tm_doc_t *doc, tm_sample_t first, float width);

@@ -60,13 +60,50 @@ tm_rig_point_t tm_rig_point_weights(const float joints[TM_JOINT_COUNT][2],
     return pt;
 }
 
+/* ---- eq. 3: binding matrices ------------------------------------------------- */
+/* B_k = R(θ_k)·T(−J_p) for every bone of joints, R = [u_y −u_x; u_x u_y]
+ * turning the bone direction u onto +Y.  A bone of no length has no
+ * direction: B is then T(−J_p), and its points only follow the parent joint
+ * (tm_rig_pose_make treats it the same way).  len: L_k (0 for such a bone). */
+static void bind_matrices(const float joints[TM_JOINT_COUNT][2],
+                          float b[TM_BONE_COUNT][6], float len[TM_BONE_COUNT])
+{
+    for (int k = 0; k < TM_BONE_COUNT; k++) {
+        const float *p = joints[tm_skeleton_bones[k].parent];
+        const float *c = joints[tm_skeleton_bones[k].child];
+        float dx = c[0] - p[0], dy = c[1] - p[1];
+        float l0 = sqrtf(dx * dx + dy * dy);
+        float ux = 0.0f, uy = 1.0f;
+        if (l0 < 1e-6f) l0 = 0.0f;
+        else { ux = dx / l0; uy = dy / l0; }
+        b[k][0] = uy;  b[k][1] = -ux; b[k][2] = -(uy * p[0] - ux * p[1]);
+        b[k][3] = ux;  b[k][4] = uy;  b[k][5] = -(ux * p[0] + uy * p[1]);
+        len[k] = l0;
+    }
+}
+
+/* A point's coordinates in its bones' frames: (lx, ly) = B_k p (eq. 3). */
+static inline tm_rig_local_t point_local(const float b[TM_BONE_COUNT][6],
+                                         tm_rig_point_t pt, float x, float y)
+{
+    const float *b0 = b[pt.bone[0]], *b1 = b[pt.bone[1]];
+    tm_rig_local_t l;
+    l.x0 = b0[0] * x + b0[1] * y + b0[2];
+    l.y0 = b0[3] * x + b0[4] * y + b0[5];
+    l.x1 = b1[0] * x + b1[1] * y + b1[2];
+    l.y1 = b1[3] * x + b1[4] * y + b1[5];
+    return l;
+}
+
 /* ---- binding ------------------------------------------------------------------ */
 static void bind_stroke(tm_rig_t *rig, const tm_doc_t *doc,
+                        const float b[TM_BONE_COUNT][6],
                         const tm_stroke_t *s, tm_rig_stroke_t *rs)
 {
     const tm_sample_t *smp = tm_doc_stroke_samples(doc, s);
     const tm_vec2_t *cv = tm_doc_stroke_curve(doc, s);
     tm_rig_point_t *pt = rig->points + rs->off;
+    tm_rig_local_t *loc = rig->local + rs->off;
     float acc[TM_BONE_COUNT] = { 0 };
     int manual = s->bone >= 0 && s->bone < TM_BONE_COUNT;
     tm_rig_point_t rigid = { { (uint8_t)(manual ? s->bone : 0),
@@ -75,6 +112,7 @@ static void bind_stroke(tm_rig_t *rig, const tm_doc_t *doc,
         float x = i < rs->n_samples ? smp[i].x : cv[i - rs->n_samples].x;
         float y = i < rs->n_samples ? smp[i].y : cv[i - rs->n_samples].y;
         pt[i] = manual ? rigid : tm_rig_point_weights(rig->bind, rig->eps, x, y);
+        loc[i] = point_local(b, pt[i], x, y);
         float w = pt[i].w * (1.0f / 65535.0f);
         acc[pt[i].bone[0]] += w;
         acc[pt[i].bone[1]] += 1.0f - w;
@@ -100,6 +138,8 @@ tm_rig_status_t tm_rig_bind_frame(tm_rig_t *rig, const tm_doc_t *doc,
     rig->eps = TM_RIG_EPS_FRAC * h;
     rig->frame_index = frame_index;
     rig->n_strokes = rig->n_points = 0;
+    float b[TM_BONE_COUNT][6], len[TM_BONE_COUNT];
+    bind_matrices(rig->bind, b, len);
     for (uint32_t k = 0; k < f->n; k++) {
         const tm_stroke_t *s = tm_doc_stroke_c(doc, f->strokes[k]);
         tm_rig_stroke_t *rs = &rig->strokes[rig->n_strokes];
@@ -111,7 +151,7 @@ tm_rig_status_t tm_rig_bind_frame(tm_rig_t *rig, const tm_doc_t *doc,
             rig->n_strokes = rig->n_points = 0;
             return TM_RIG_ERR_FULL;
         }
-        if (s) bind_stroke(rig, doc, s, rs);
+        if (s) bind_stroke(rig, doc, (const float (*)[6])b, s, rs);
         else { rs->bone = TM_STROKE_RIG_AUTO; rs->dominant = 0; }
         rig->n_points += rs->n_samples + rs->n_curve;
         rig->n_strokes++;
@@ -129,7 +169,9 @@ tm_rig_status_t tm_rig_attach_stroke(tm_rig_t *rig, tm_doc_t *doc,
     tm_stroke_t *s = tm_doc_stroke(doc, rs->id);
     if (!s) return TM_RIG_ERR_ARGUMENT;
     s->bone = (int16_t)bone;
-    bind_stroke(rig, doc, s, rs);
+    float b[TM_BONE_COUNT][6], len[TM_BONE_COUNT];
+    bind_matrices(rig->bind, b, len);
+    bind_stroke(rig, doc, (const float (*)[6])b, s, rs);
     return TM_RIG_OK;
 }
 
@@ -157,71 +199,70 @@ void tm_rig_pose_make(tm_rig_pose_t *pose,
                       const float old_joints[TM_JOINT_COUNT][2],
                       const float new_joints[TM_JOINT_COUNT][2])
 {
+    float len[TM_BONE_COUNT];
+    bind_matrices(old_joints, pose->bind, len);
     for (int k = 0; k < TM_BONE_COUNT; k++) {
         int c = tm_skeleton_bones[k].child, p = tm_skeleton_bones[k].parent;
-        float dx = old_joints[c][0] - old_joints[p][0];
-        float dy = old_joints[c][1] - old_joints[p][1];
         float nx = new_joints[c][0] - new_joints[p][0];
         float ny = new_joints[c][1] - new_joints[p][1];
-        float l0 = sqrtf(dx * dx + dy * dy), l1 = sqrtf(nx * nx + ny * ny);
-        float ux, uy, vx, vy;
-        if (l0 < 1e-6f) {
+        float l0 = len[k], l1 = sqrtf(nx * nx + ny * ny);
+        /* The old direction u is row 2 of B_k. */
+        float ux = pose->bind[k][3], uy = pose->bind[k][4];
+        float vx, vy;
+        if (l0 == 0.0f) {
             /* A bone of no length has no direction to follow: its points
              * only move with the parent joint. */
-            ux = vx = 0.0f;
-            uy = vy = 1.0f;
-            l0 = l1 = 0.0f;
+            vx = 0.0f;
+            vy = 1.0f;
+            l1 = 0.0f;
         } else {
-            ux = dx / l0;
-            uy = dy / l0;
             /* A bone shrunk to nothing keeps its old direction. */
             vx = l1 < 1e-6f ? ux : nx / l1;
             vy = l1 < 1e-6f ? uy : ny / l1;
         }
-        float px = old_joints[p][0], py = old_joints[p][1];
-        /* B_k = R(θ)·T(−J_p), R = [u_y −u_x; u_x u_y] (u onto +Y). */
-        float b[6] = { uy, -ux, -(uy * px - ux * py), ux, uy, -(ux * px + uy * py) };
-        /* M_k = T(J'_p)·R(θ')⁻¹, the inverse rotation being the transpose. */
-        float m[6] = { vy, vx, new_joints[p][0], -vx, vy, new_joints[p][1] };
-        float s = l0 > 0 ? l1 / l0 - 1.0f : 0.0f;
-        /* A_k = M · diag(1, 1 + s) · B. */
-        float *a = pose->a[k];
-        float g = 1.0f + s;
-        for (int r = 0; r < 2; r++) {
-            float m0 = m[3 * r], m1 = m[3 * r + 1] * g;
-            a[3 * r + 0] = m0 * b[0] + m1 * b[3];
-            a[3 * r + 1] = m0 * b[1] + m1 * b[4];
-            a[3 * r + 2] = m0 * b[2] + m1 * b[5] + m[3 * r + 2];
-        }
-        pose->along[k][0] = b[3];
-        pose->along[k][1] = b[4];
-        pose->along[k][2] = b[5];
-        pose->len[k] = l0;
-        pose->corr[k][0] = s * m[1];
-        pose->corr[k][1] = s * m[4];
+        /* M_k = T(J'_p)·R(θ'_k)⁻¹ (the inverse rotation is the transpose),
+         * S_k the stretch along the bone. */
+        float *f = pose->frame[k];
+        f[0] = new_joints[p][0];
+        f[1] = new_joints[p][1];
+        f[2] = vy;  f[3] = -vx;     /* c0: where the bone's x axis goes */
+        f[4] = vx;  f[5] = vy;      /* c1: where the bone's y axis goes */
+        f[6] = l0 > 0 ? l1 / l0 - 1.0f : 0.0f;
+        f[7] = l0;
     }
 }
 
-/* M_k · S_k · B_k · p for one bone k (see tm_rig_pose_t). */
-static inline void bone_move(const tm_rig_pose_t *pose, int k, float x, float y,
-                             float *ox, float *oy)
+/* Clamps without a branch where the target has min/max instructions
+ * (fminnm/fmaxnm on aarch64); the same values as the comparisons. */
+#if defined(__aarch64__)
+#define RIG_MIN(a, b) fminf(a, b)
+#define RIG_MAX(a, b) fmaxf(a, b)
+#else
+#define RIG_MIN(a, b) ((a) < (b) ? (a) : (b))
+#define RIG_MAX(a, b) ((a) > (b) ? (a) : (b))
+#endif
+
+/* M_k · S_k of the new pose applied to a bone-frame point (lx, ly) = B_k p
+ * (eq. 3 with the stretch; see tm_rig_pose_t). */
+static inline void bone_apply(const float *restrict f, float lx, float ly,
+                              float *ox, float *oy)
 {
-    const float *a = pose->a[k], *r = pose->along[k];
-    float ly = r[0] * x + r[1] * y + r[2];
-    float c = ly < 0 ? 0 : ly > pose->len[k] ? pose->len[k] : ly;
-    float e = ly - c;
-    *ox = a[0] * x + a[1] * y + a[2] - e * pose->corr[k][0];
-    *oy = a[3] * x + a[4] * y + a[5] - e * pose->corr[k][1];
+    float c = RIG_MIN(RIG_MAX(ly, 0.0f), f[7]);
+    float ly2 = ly + f[6] * c;
+    *ox = f[0] + lx * f[2] + ly2 * f[4];
+    *oy = f[1] + lx * f[3] + ly2 * f[5];
 }
 
-static inline tm_vec2_t deform_point(const tm_rig_pose_t *pose, tm_rig_point_t pt,
-                                     float x, float y)
+/* Σ_k w_k M_k S_k B_k p over the point's (at most two) bones: linear blend
+ * skinning, from the point's bone-frame coordinates. */
+static inline tm_vec2_t deform_local(const tm_rig_pose_t *restrict pose,
+                                     tm_rig_point_t pt, tm_rig_local_t l)
 {
     tm_vec2_t r;
-    bone_move(pose, pt.bone[0], x, y, &r.x, &r.y);
+    bone_apply(pose->frame[pt.bone[0]], l.x0, l.y0, &r.x, &r.y);
     if (pt.w == 65535 || pt.bone[0] == pt.bone[1]) return r;
     float bx, by;
-    bone_move(pose, pt.bone[1], x, y, &bx, &by);
+    bone_apply(pose->frame[pt.bone[1]], l.x1, l.y1, &bx, &by);
     float w = (float)pt.w * (1.0f / 65535.0f);
     r.x = bx + w * (r.x - bx);
     r.y = by + w * (r.y - by);
@@ -231,7 +272,7 @@ static inline tm_vec2_t deform_point(const tm_rig_pose_t *pose, tm_rig_point_t p
 tm_vec2_t tm_rig_deform_point(const tm_rig_pose_t *pose, tm_rig_point_t pt,
                               float x, float y)
 {
-    return deform_point(pose, pt, x, y);
+    return deform_local(pose, pt, point_local(pose->bind, pt, x, y));
 }
 
 /* ---- frame deformation ----------------------------------------------------------- */
@@ -245,49 +286,98 @@ static const tm_rig_stroke_t *rig_find(const tm_rig_t *rig, uint32_t k,
     return NULL;
 }
 
-/* Deforms stroke s into the rig's scratch; returns the control-point count
- * to pass on (0: let the document fit the curve). */
-static uint32_t deform_stroke(tm_rig_t *rig, const tm_doc_t *doc,
-                              const tm_rig_pose_t *pose, const tm_stroke_t *s,
-                              const tm_rig_stroke_t *rs)
+/* Deformed samples straight into the document (dst), pressure and time
+ * kept, and their exact extent in bb (for tm_doc_stroke_commit). */
+static void deform_samples(const tm_rig_pose_t *restrict pose,
+                           const tm_rig_point_t *restrict pt,
+                           const tm_rig_local_t *restrict loc,
+                           const tm_sample_t *restrict src,
+                           tm_sample_t *restrict dst, uint32_t n, float bb[4])
 {
-    const tm_sample_t *smp = tm_doc_stroke_samples(doc, s);
-    const tm_vec2_t *cv = tm_doc_stroke_curve(doc, s);
-    uint32_t ns = s->n_samples, nc = s->n_curve;
-    if (nc > TM_RIG_MAX_STROKE_CURVE) nc = 0;
-    int known = rs && rs->n_samples == ns && rs->n_curve == s->n_curve;
-    const tm_rig_point_t *pt = known ? rig->points + rs->off : NULL;
+    float lo[2] = { INFINITY, INFINITY }, hi[2] = { -INFINITY, -INFINITY };
+    for (uint32_t i = 0; i < n; i++) {
+        tm_vec2_t q = deform_local(pose, pt[i], loc[i]);
+        tm_sample_t o = src[i];     /* pressure and time kept */
+        o.x = q.x;
+        o.y = q.y;
+        dst[i] = o;
+        /* the extent in the same pass (x and y side by side) */
+        lo[0] = RIG_MIN(lo[0], q.x);
+        lo[1] = RIG_MIN(lo[1], q.y);
+        hi[0] = RIG_MAX(hi[0], q.x);
+        hi[1] = RIG_MAX(hi[1], q.y);
+    }
+    bb[0] = lo[0]; bb[1] = lo[1]; bb[2] = hi[0]; bb[3] = hi[1];
+}
+
+static void deform_curve(const tm_rig_pose_t *restrict pose,
+                         const tm_rig_point_t *restrict pt,
+                         const tm_rig_local_t *restrict loc,
+                         tm_vec2_t *restrict dst, uint32_t n)
+{
+    for (uint32_t i = 0; i < n; i++) dst[i] = deform_local(pose, pt[i], loc[i]);
+}
+
+/* A stroke the rig does not know (drawn after rigging): weights and
+ * bone-frame coordinates on the fly, by the automatic rule (or its manual
+ * bone).  Samples from src into dst; curve (may be NULL) in place. */
+static void deform_unbound(const tm_rig_t *rig, const tm_rig_pose_t *pose,
+                           const tm_stroke_t *s, const tm_sample_t *src,
+                           tm_sample_t *dst, const tm_vec2_t *cv, tm_vec2_t *dcv,
+                           uint32_t nc, float bb[4])
+{
     int manual = s->bone >= 0 && s->bone < TM_BONE_COUNT;
     tm_rig_point_t rigid = { { (uint8_t)(manual ? s->bone : 0),
                                (uint8_t)(manual ? s->bone : 0) }, 65535 };
-    if (pt) {
-        /* The common case: every point's weights were stored at binding. */
-        for (uint32_t i = 0; i < ns; i++) {
-            tm_vec2_t q = deform_point(pose, pt[i], smp[i].x, smp[i].y);
-            rig->tmp_samples[i].x = q.x;
-            rig->tmp_samples[i].y = q.y;
-            rig->tmp_samples[i].p = smp[i].p;
-            rig->tmp_samples[i].t = smp[i].t;
+    bb[0] = bb[1] = INFINITY;
+    bb[2] = bb[3] = -INFINITY;
+    for (uint32_t i = 0; i < s->n_samples + nc; i++) {
+        float x = i < s->n_samples ? src[i].x : cv[i - s->n_samples].x;
+        float y = i < s->n_samples ? src[i].y : cv[i - s->n_samples].y;
+        tm_rig_point_t w = manual ? rigid : tm_rig_point_weights(rig->bind, rig->eps, x, y);
+        tm_vec2_t q = tm_rig_deform_point(pose, w, x, y);
+        if (i < s->n_samples) {
+            dst[i] = src[i];
+            dst[i].x = q.x;
+            dst[i].y = q.y;
+            bb[0] = RIG_MIN(bb[0], q.x);
+            bb[1] = RIG_MIN(bb[1], q.y);
+            bb[2] = RIG_MAX(bb[2], q.x);
+            bb[3] = RIG_MAX(bb[3], q.y);
+        } else {
+            dcv[i - s->n_samples] = q;
         }
-        for (uint32_t i = 0; i < nc; i++)
-            rig->tmp_curve[i] = deform_point(pose, pt[ns + i], cv[i].x, cv[i].y);
-        return nc >= 4 ? nc : 0;
     }
-    /* A stroke the rig does not know: weights on the fly. */
-    for (uint32_t i = 0; i < ns; i++) {
-        tm_rig_point_t w = manual ? rigid
-                         : tm_rig_point_weights(rig->bind, rig->eps, smp[i].x, smp[i].y);
-        tm_vec2_t q = deform_point(pose, w, smp[i].x, smp[i].y);
-        rig->tmp_samples[i] = smp[i];
-        rig->tmp_samples[i].x = q.x;
-        rig->tmp_samples[i].y = q.y;
+}
+
+/* Deforms stroke s into a new stroke of the document, written in place
+ * (tm_doc_stroke_reserve/commit): samples and control points moved, the
+ * curve kept (no refit) when it has one. */
+static tm_doc_status_t deform_stroke(const tm_rig_t *rig, tm_doc_t *doc,
+                                     const tm_rig_pose_t *pose, const tm_stroke_t *s,
+                                     const tm_rig_stroke_t *rs, tm_stroke_id_t *id)
+{
+    uint32_t ns = s->n_samples, nc = s->n_curve >= 4 ? s->n_curve : 0;
+    tm_sample_t *dst;
+    tm_vec2_t *dcv;
+    tm_doc_status_t st = tm_doc_stroke_reserve(doc, ns, nc, &dst, &dcv);
+    if (st != TM_DOC_OK) return st;
+    /* The reservation may have compacted the arenas: the source's data are
+     * fetched after it. */
+    const tm_sample_t *smp = tm_doc_stroke_samples(doc, s);
+    const tm_vec2_t *cv = tm_doc_stroke_curve(doc, s);
+    float bb[4];
+    if (rs && rs->n_samples == ns && rs->n_curve == s->n_curve) {
+        /* The common case: every point's weights and bone-frame
+         * coordinates were stored at binding. */
+        const tm_rig_point_t *pt = rig->points + rs->off;
+        const tm_rig_local_t *loc = rig->local + rs->off;
+        deform_samples(pose, pt, loc, smp, dst, ns, bb);
+        deform_curve(pose, pt + ns, loc + ns, dcv, nc);
+    } else {
+        deform_unbound(rig, pose, s, smp, dst, cv, dcv, nc, bb);
     }
-    for (uint32_t i = 0; i < nc; i++) {
-        tm_rig_point_t w = manual ? rigid
-                         : tm_rig_point_weights(rig->bind, rig->eps, cv[i].x, cv[i].y);
-        rig->tmp_curve[i] = deform_point(pose, w, cv[i].x, cv[i].y);
-    }
-    return nc >= 4 ? nc : 0;
+    return tm_doc_stroke_commit(doc, bb, s->width, id);
 }
 
 tm_rig_status_t tm_rig_deform_frame(tm_rig_t *rig, tm_doc_t *doc,
@@ -342,14 +432,10 @@ tm_rig_status_t tm_rig_deform_frame(tm_rig_t *rig, tm_doc_t *doc,
     for (uint32_t k = 0; k < n && st == TM_DOC_OK; k++) {
         const tm_stroke_t *s = tm_doc_stroke_c(doc, rig->tmp_ids[k]);
         if (!s) continue;
-        uint32_t nc = deform_stroke(rig, doc, &pose, s, rig_find(rig, k, rig->tmp_ids[k]));
-        int16_t bone = s->bone;
-        float width = s->width;
         tm_stroke_id_t id;
-        st = tm_doc_stroke_create(doc, rig->tmp_samples, s->n_samples,
-                                  nc ? rig->tmp_curve : NULL, nc, width, &id);
+        st = deform_stroke(rig, doc, &pose, s, rig_find(rig, k, rig->tmp_ids[k]), &id);
         if (st != TM_DOC_OK) break;
-        tm_doc_stroke(doc, id)->bone = bone;
+        tm_doc_stroke(doc, id)->bone = s->bone;
         st = tm_doc_frame_append(doc, dst, id);
     }
     if (st == TM_DOC_OK) {

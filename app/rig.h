@@ -20,9 +20,12 @@
  * beyond the child joint, y behind the parent joint — so a point at the
  * child joint lands on the new child joint and limbs stay joined.
  *
- * Memory: a tm_rig_t is one fixed block (~1.3 MB at the defaults) with room
- * for TM_MAX_FRAME_STROKES strokes and TM_RIG_MAX_POINTS points, 4 bytes a
- * point, plus scratch for one deformed stroke.  Nothing allocates.
+ * Memory: a tm_rig_t is one fixed block (~5.3 MB at the defaults) with room
+ * for TM_MAX_FRAME_STROKES strokes and TM_RIG_MAX_POINTS points, 20 bytes a
+ * point: its bones and weight, and its coordinates in both bones' frames
+ * (B_k p of eq. 3, computed once at binding, so deforming a point is only
+ * M_k S_k of the new pose).  Deformed strokes are written straight into the
+ * document's arenas (tm_doc_stroke_reserve).  Nothing allocates.
  * Depends on doc.h, skeleton.h, moving_hint.h (tm_sketch_skeleton_t), libm. */
 #ifndef TM_RIG_H
 #define TM_RIG_H
@@ -70,6 +73,12 @@ typedef struct {
     uint8_t dominant;              /* bone with the most weight (Rig view) */
 } tm_rig_stroke_t;
 
+/* A bound point's coordinates in its bones' frames (eq. 3):
+ * (x0, y0) = B_bone[0] p and (x1, y1) = B_bone[1] p. */
+typedef struct {
+    float x0, y0, x1, y1;
+} tm_rig_local_t;
+
 typedef struct {
     float bind[TM_JOINT_COUNT][2]; /* the skeleton the strokes are bound to */
     float eps;                     /* weight softening, document units     */
@@ -77,9 +86,8 @@ typedef struct {
     uint32_t n_strokes, n_points;
     tm_rig_stroke_t strokes[TM_MAX_FRAME_STROKES];
     tm_rig_point_t points[TM_RIG_MAX_POINTS];
-    /* scratch for deformation: one stroke, and the source frame's ids */
-    tm_sample_t tmp_samples[TM_MAX_STROKE_SAMPLES];
-    tm_vec2_t tmp_curve[TM_RIG_MAX_STROKE_CURVE];
+    tm_rig_local_t local[TM_RIG_MAX_POINTS];  /* B_k p of each point's bones */
+    /* scratch for deformation: the source frame's ids */
     tm_stroke_id_t tmp_ids[TM_MAX_FRAME_STROKES];
 } tm_rig_t;
 
@@ -112,16 +120,15 @@ int tm_rig_stroke_dominant_bone(const tm_rig_t *rig, uint32_t pos);
  * matrix, the bone-frame point is (lx, ly) = B_k p and the stretch is
  *   ly' = ly + s_k · clamp(ly, 0, L_k),   s_k = L'_k / L_k − 1
  * (the part between the joints scales, what lies beyond the child joint
- * shifts, what lies behind the parent joint stays).  Written as
- * ly' = (1 + s_k) ly − s_k e with e = ly − clamp(ly, 0, L_k), the move is
- *   M_k S_k B_k p = A_k p − s_k e · (M_k's ly column),
- * A_k = M_k · diag(1, 1 + s_k) · B_k, one affine map, so a point costs two
- * affine rows per bone plus a correction that is zero inside the bone. */
+ * shifts, what lies behind the parent joint stays); then
+ *   M_k S_k B_k p = J'_p + lx · c0_k + ly' · c1_k
+ * with c0_k, c1_k the columns of R(θ'_k)⁻¹: c0 = (v_y, −v_x), c1 = (v_x, v_y)
+ * for the new bone direction v.  Rigged points carry (lx, ly) from binding
+ * (tm_rig_local_t), so a bone costs a clamp and three multiply-adds. */
 typedef struct {
-    float a[TM_BONE_COUNT][6];      /* A_k, 2×3 row-major                 */
-    float along[TM_BONE_COUNT][3];  /* row 2 of B_k: ly = r0 x + r1 y + r2 */
-    float len[TM_BONE_COUNT];       /* L_k                                 */
-    float corr[TM_BONE_COUNT][2];   /* s_k · (M_k's ly column)             */
+    /* per bone: J'_p x, y; c0 x, y; c1 x, y; s_k; L_k */
+    float frame[TM_BONE_COUNT][8];
+    float bind[TM_BONE_COUNT][6];   /* B_k, 2×3 row-major (lx row, ly row) */
 } tm_rig_pose_t;
 
 void tm_rig_pose_make(tm_rig_pose_t *pose,

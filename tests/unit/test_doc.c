@@ -239,6 +239,111 @@ static void test_arena_compaction(void **st)
     check_consistent();
 }
 
+/* A stroke written in place (tm_doc_stroke_reserve/commit) is the stroke
+ * tm_doc_stroke_create makes from the same data: samples, curve (given or
+ * fitted), bbox with the ink margin; cancel gives the room back; a full
+ * pool is reported with nothing reserved. */
+static void test_stroke_reserve_commit(void **st)
+{
+    (void)st;
+    tm_sample_t smp[40];
+    for (int i = 0; i < 40; i++) {
+        float t = (float)i / 39.0f;
+        smp[i] = (tm_sample_t){ 50 + 300 * t, 100 + 40 * sinf(6 * t), 0.2f + 0.7f * t,
+                                (uint32_t)(8 * i) };
+    }
+    tm_stroke_id_t ref;
+    assert_int_equal(tm_doc_stroke_create(&doc, smp, 40, NULL, 0, 3.0f, &ref), TM_DOC_OK);
+    assert_int_equal(tm_doc_frame_append(&doc, 0, ref), TM_DOC_OK);
+    const tm_stroke_t *r = tm_doc_stroke_c(&doc, ref);
+    assert_true(r->n_curve >= 4);
+    tm_vec2_t curve[64];
+    uint32_t nc = r->n_curve;
+    memcpy(curve, tm_doc_stroke_curve(&doc, r), nc * sizeof curve[0]);
+
+    for (int mode = 0; mode < 3; mode++) {
+        /* 0: curve in place, bbox given; 1: curve in place, bbox computed;
+         * 2: curve fitted at commit. */
+        tm_doc_usage_t u0, u1;
+        tm_doc_usage(&doc, &u0);
+        tm_sample_t *ds;
+        tm_vec2_t *dc;
+        assert_int_equal(tm_doc_stroke_reserve(&doc, 40, mode < 2 ? nc : 0, &ds, &dc), TM_DOC_OK);
+        assert_non_null(ds);
+        if (mode < 2) assert_non_null(dc); else assert_null(dc);
+        /* Nothing else may be done meanwhile: the document says so. */
+        tm_stroke_id_t other;
+        assert_int_equal(tm_doc_stroke_create(&doc, smp, 40, NULL, 0, 3.0f, &other), TM_DOC_BAD_ARG);
+        float bb[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
+        for (int i = 0; i < 40; i++) {
+            ds[i] = smp[i];
+            bb[0] = fminf(bb[0], smp[i].x); bb[1] = fminf(bb[1], smp[i].y);
+            bb[2] = fmaxf(bb[2], smp[i].x); bb[3] = fmaxf(bb[3], smp[i].y);
+        }
+        if (mode < 2) memcpy(dc, curve, nc * sizeof curve[0]);
+        tm_stroke_id_t id;
+        assert_int_equal(tm_doc_stroke_commit(&doc, mode == 0 ? bb : NULL, 3.0f, &id), TM_DOC_OK);
+        assert_int_not_equal(id, 0);
+        assert_int_equal(tm_doc_stroke_commit(&doc, NULL, 3.0f, &other), TM_DOC_BAD_ARG);
+        r = tm_doc_stroke_c(&doc, ref);
+        const tm_stroke_t *s = tm_doc_stroke_c(&doc, id);
+        assert_int_equal(s->n_samples, 40);
+        assert_int_equal(s->n_curve, nc);
+        assert_int_equal(s->refs, 0);
+        assert_int_equal(s->bone, TM_STROKE_RIG_AUTO);
+        assert_memory_equal(tm_doc_stroke_samples(&doc, s), smp, sizeof smp);
+        assert_memory_equal(tm_doc_stroke_curve(&doc, s), curve, nc * sizeof curve[0]);
+        assert_memory_equal(s->bbox, r->bbox, sizeof s->bbox);
+        tm_doc_usage(&doc, &u1);
+        assert_int_equal(u1.samples_live, u0.samples_live + 40);
+        assert_int_equal(u1.curve_live, u0.curve_live + nc);
+        assert_int_equal(tm_doc_frame_append(&doc, 0, id), TM_DOC_OK);
+        check_consistent();
+    }
+    /* Cancel: the arenas are as before. */
+    tm_doc_usage_t u0, u1;
+    tm_doc_usage(&doc, &u0);
+    tm_sample_t *ds;
+    tm_vec2_t *dc;
+    assert_int_equal(tm_doc_stroke_reserve(&doc, 40, nc, &ds, &dc), TM_DOC_OK);
+    tm_doc_stroke_cancel(&doc);
+    tm_doc_usage(&doc, &u1);
+    assert_memory_equal(&u0, &u1, sizeof u0);
+    assert_int_equal(doc.drawing, 0);
+    check_consistent();
+    /* Bad arguments. */
+    assert_int_equal(tm_doc_stroke_reserve(&doc, 0, 0, &ds, &dc), TM_DOC_BAD_ARG);
+    assert_int_equal(tm_doc_stroke_reserve(&doc, 10, 3, &ds, &dc), TM_DOC_BAD_ARG);
+    assert_int_equal(tm_doc_stroke_reserve(&doc, 10, 4, &ds, NULL), TM_DOC_BAD_ARG);
+    assert_int_equal(tm_doc_stroke_reserve(&doc, TM_MAX_STROKE_SAMPLES + 1, 0, &ds, &dc),
+                     TM_DOC_BAD_ARG);
+    /* A full sample arena with no history to give up: reported, nothing
+     * reserved, and the document still works. */
+    tm_doc_forget_history(&doc);
+    tm_doc_status_t s = TM_DOC_OK;
+    int made = 0;
+    while (s == TM_DOC_OK) {
+        s = tm_doc_stroke_reserve(&doc, TM_MAX_STROKE_SAMPLES, 0, &ds, &dc);
+        if (s != TM_DOC_OK) break;
+        for (uint32_t i = 0; i < TM_MAX_STROKE_SAMPLES; i++)
+            ds[i] = (tm_sample_t){ (float)(i % 500), (float)(i / 500), 1, i };
+        tm_doc_stroke_cancel(&doc);   /* keep the pool: only the arena fills */
+        tm_stroke_id_t id;
+        s = tm_doc_stroke_reserve(&doc, TM_MAX_STROKE_SAMPLES, 4, &ds, &dc);
+        if (s != TM_DOC_OK) break;
+        for (uint32_t i = 0; i < TM_MAX_STROKE_SAMPLES; i++)
+            ds[i] = (tm_sample_t){ (float)(i % 500), 1, 1, i };
+        for (int i = 0; i < 4; i++) dc[i] = (tm_vec2_t){ (float)i, 1 };
+        assert_int_equal(tm_doc_stroke_commit(&doc, NULL, 2, &id), TM_DOC_OK);
+        if (tm_doc_frame_append(&doc, 0, id) != TM_DOC_OK) break;
+        made++;
+    }
+    assert_int_equal(s, TM_DOC_FULL_SAMPLES);
+    assert_true(made > 0);
+    assert_int_equal(doc.drawing, 0);
+    check_consistent();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -249,6 +354,7 @@ int main(void)
         cmocka_unit_test(test_bezier_bound),
         cmocka_unit_test_setup(test_pool_full, setup),
         cmocka_unit_test_setup(test_arena_compaction, setup),
+        cmocka_unit_test_setup(test_stroke_reserve_commit, setup),
     };
     return cmocka_run_group_tests_name("doc", tests, NULL, NULL);
 }

@@ -342,10 +342,20 @@ static void assert_same_strokes(const tm_doc_t *doc, const tm_frame_t *a,
         assert_near(sa->width, sb->width, 0, "width");
         const tm_sample_t *pa = tm_doc_stroke_samples(doc, sa);
         const tm_sample_t *pb = tm_doc_stroke_samples(doc, sb);
+        float bb[4] = { INFINITY, INFINITY, -INFINITY, -INFINITY };
         for (uint32_t i = 0; i < sa->n_samples; i++) {
             assert_near(pa[i].p, pb[i].p, 0, "pressure kept");
             assert_int_equal(pa[i].t, pb[i].t);
+            bb[0] = fminf(bb[0], pb[i].x); bb[1] = fminf(bb[1], pb[i].y);
+            bb[2] = fmaxf(bb[2], pb[i].x); bb[3] = fmaxf(bb[3], pb[i].y);
         }
+        /* The bbox computed while deforming is the document's own: the
+         * samples' extent plus the ink margin. */
+        float h = sb->width * 0.5f + 1.0f;
+        assert_near(sb->bbox[0], bb[0] - h, 0, "bbox x0");
+        assert_near(sb->bbox[1], bb[1] - h, 0, "bbox y0");
+        assert_near(sb->bbox[2], bb[2] + h, 0, "bbox x1");
+        assert_near(sb->bbox[3], bb[3] + h, 0, "bbox y1");
     }
 }
 
