@@ -37,8 +37,14 @@ ROBUST_MAKE      = $(MAKE) --no-print-directory $(ROBUST_MK_FLAGS)
 
 # ---- sanitizers ---------------------------------------------------------------
 # -O1 keeps the instrumented suite fast enough for CI and the reports exact.
+# The default database is the same bytes whoever builds it (test_dbbuild
+# checks determinism), so a plain build's copy is reused rather than made
+# again by the instrumented tool (minutes under ASan); -o keeps make from
+# remaking it.  Without a plain one the instrumented tool builds it.
+SAN_DB_REUSE = $(if $(wildcard $(BUILD)/default.tmdb),-o $(SAN_BUILD)/default.tmdb)
 san:
-	$(SAN_ENV) $(ROBUST_MAKE) BUILD=$(SAN_BUILD) OPT="-O1 -g" \
+	@if [ -f $(BUILD)/default.tmdb ]; then mkdir -p $(SAN_BUILD) && cp $(BUILD)/default.tmdb $(SAN_BUILD)/default.tmdb; fi
+	$(SAN_ENV) $(ROBUST_MAKE) BUILD=$(SAN_BUILD) OPT="-O1 -g" $(SAN_DB_REUSE) \
 	  EXTRA_CFLAGS="$(SAN_FLAGS)" EXTRA_LDLIBS="$(SAN_FLAGS)" test
 
 # ---- valgrind -------------------------------------------------------------------
