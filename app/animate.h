@@ -21,9 +21,6 @@
 #include "rig.h"
 #include "tm_config.h"
 
-#ifndef TM_ANIM_MAX_LABELS
-#define TM_ANIM_MAX_LABELS 16
-#endif
 
 typedef struct {
     tm_frame_id_t frame;           /* the frame this belongs to (0: none)  */

@@ -93,6 +93,16 @@
 #define TM_PATH_MAX 512
 #endif
 
+/* ---- input ----------------------------------------------------------- */
+#ifndef TM_MAX_INPUT_DEVICES
+#define TM_MAX_INPUT_DEVICES 8       /* pens and touch screens at once      */
+#endif
+
+/* ---- the moving hint --------------------------------------------------- */
+#ifndef TM_ANIM_MAX_LABELS
+#define TM_ANIM_MAX_LABELS 16        /* motions offered (walk, jump, ...)   */
+#endif
+
 /* ---- fonts ------------------------------------------------------------- */
 #ifndef TM_FONT_PATH
 #define TM_FONT_PATH "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"

@@ -22,14 +22,12 @@
 #ifndef TM_INPUT_EVDEV_H
 #define TM_INPUT_EVDEV_H
 
+#include "tm_config.h"
+
 #include <stdint.h>
 #include "tm_event.h"
 #include "pen_decode.h"
 
-/* Device slots (tm_config.h may take this over). */
-#ifndef TM_MAX_INPUT_DEVICES
-#define TM_MAX_INPUT_DEVICES 8
-#endif
 
 typedef struct tm_evdev tm_evdev_t;
 
