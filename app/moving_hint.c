@@ -101,6 +101,20 @@ static const uint8_t match_order[TM_BONE_COUNT] = {
 #define TM_MH_LENGTH_WEIGHT 0.5f
 #endif
 
+/* 1: eq. 2's sum is divided by the mocap frame's own 2D height (the leg and
+ * trunk sum below), so frames are compared in units of their own size; 0:
+ * the sum in metres, as published.  In metres, a frame that projects small
+ * (a crouch before a jump seen from the front: thighs towards the camera)
+ * has every distance small and so wins against sketches of any pose — on
+ * the jumps of the evaluation 2/3 of all sketches matched one such frame,
+ * whose fast motion Algorithm 1 then copied onto a figure standing still.
+ * Walk and run frames all project about the same size, so there it changes
+ * little.  A scaled, moved copy of a frame still costs 0 either way.  With
+ * TM_MH_LENGTH_WEIGHT 0 and this 0 the matcher is the paper's eq. 1–2. */
+#ifndef TM_MH_SCALE_FREE
+#define TM_MH_SCALE_FREE 1
+#endif
+
 /* The sketch as the matcher needs it: per bone the unit direction u_i, so
  * that S_i · b_i = L_i^mocap · u_i (eq. 1 with this frame's length), the
  * bone's length times TM_MH_LENGTH_WEIGHT, and the inverse of its height
@@ -111,8 +125,9 @@ typedef struct {
     float inv_hsum;
 } match_sketch_t;
 
-/* Eq. 2 for one mocap pose q (root-centred), stopping as soon as the sum
- * reaches limit (the result is then only known to be >= limit).  Unrolled
+/* Eq. 2 for one mocap pose q (root-centred), divided by the frame's 2D
+ * height when TM_MH_SCALE_FREE, stopping as soon as the result reaches
+ * limit (limit is then returned).  Unrolled
  * in match_order with constant joint indices, so the chained joints stay in
  * registers: this loop is most of the matcher's cost.  The leg and trunk
  * lengths are taken first: they give this frame's height (hence ρ) and are
@@ -136,7 +151,16 @@ static float match_cost(const match_sketch_t *ms, const float *q, float limit)
     MH_LEN(6, TM_JOINT_SPINE, TM_JOINT_ROOT);
     MH_LEN(7, TM_JOINT_NECK, TM_JOINT_SPINE);
     MH_LEN(8, TM_JOINT_HEAD, TM_JOINT_NECK);
-    float rho = (0.5f * (L[1] + L[2] + L[4] + L[5]) + L[6] + L[7] + L[8]) * ms->inv_hsum;
+    float hq = 0.5f * (L[1] + L[2] + L[4] + L[5]) + L[6] + L[7] + L[8];
+    float rho = hq * ms->inv_hsum;
+#if TM_MH_SCALE_FREE
+    /* Compared in units of the frame's height: the bound scales with it. */
+    if (!(hq > 0)) return FLT_MAX;
+    float lim = limit * hq;
+#else
+    float lim = limit;
+    hq = 1.0f;
+#endif
     P[0] = q[0];
     P[1] = q[1];
 #define MH_BONE(k, c, p)                                                      \
@@ -146,7 +170,7 @@ static float match_cost(const match_sketch_t *ms, const float *q, float limit)
         P[2 * (c) + 1] = P[2 * (p) + 1] + len_ * ms->uy[k];                   \
         float dx_ = P[2 * (c)] - q[2 * (c)], dy_ = P[2 * (c) + 1] - q[2 * (c) + 1]; \
         sum += sqrtf(dx_ * dx_ + dy_ * dy_);                                  \
-        if (sum >= limit) return sum;                                         \
+        if (sum >= lim) return limit;                                         \
     } while (0)
     /* k is the position in match_order; (child, parent) from skeleton.h. */
     MH_BONE(0, TM_JOINT_L_HIP, TM_JOINT_ROOT);
@@ -172,7 +196,7 @@ static float match_cost(const match_sketch_t *ms, const float *q, float limit)
     MH_BONE(14, TM_JOINT_R_WRIST, TM_JOINT_R_ELBOW);
 #undef MH_BONE
 #undef MH_LEN
-    return sum;
+    return sum / hq;
 }
 
 static int label_matches(const tm_motion_ref_t *c, const char *label)
@@ -291,9 +315,15 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
     out->view_class = view_class_of(out->yaw_deg);
     /* Facing +Z projects to screen x = −sin θ (motion.h). */
     out->facing_right = sinf(out->yaw_deg * (float)M_PI / 180.0f) < -0.1f;
+#if TM_MH_SCALE_FREE
+    /* Back to metres of the matched frame (the height match_cost divides
+     * by: tm_skeleton_height without the stature ratio). */
+    out->cost = best * (hm / TM_SKELETON_STATURE_RATIO);
+#else
     out->cost = best;
+#endif
     float h_ref = c->height > 0 ? c->height : hm;
-    out->cost_rel = h_ref > 0 ? best / (TM_JOINT_COUNT * h_ref) : 0.0f;
+    out->cost_rel = h_ref > 0 ? out->cost / (TM_JOINT_COUNT * h_ref) : 0.0f;
     out->candidates = candidates;
     out->evaluated = evaluated;
     /* Algorithm 1 needs IS_i of this frame; the 2D heights of the same
