@@ -126,7 +126,8 @@ typedef struct {
     float yaw_deg;                 /* that view's yaw                      */
     tm_mh_view_class_t view_class;
     int facing_right;              /* 1: the figure faces screen right     */
-    float cost;                    /* eq. 2 sum of joint distances, metres */
+    float cost;                    /* eq. 2 sum of joint distances, metres
+                                    * of the matched frame                 */
     float cost_rel;                /* cost / (TM_JOINT_COUNT × height)     */
     float scale[TM_BONE_COUNT];    /* S_i at the match                     */
     float inv_scale[TM_BONE_COUNT];/* IS_i at the match (Algorithm 1)      */
@@ -141,7 +142,10 @@ typedef struct {
  * S_i (eq. 1, computed against the frame being compared) and chained from
  * the root, so only the bones' directions decide and the mocap frame's own
  * lengths apply — a uniformly scaled, moved copy of a mocap frame matches
- * it with cost 0.  Every view of every clip is tried (mirrored clips are
+ * it with cost 0.  The sum is compared relative to each frame's 2D
+ * height (TM_MH_SCALE_FREE in moving_hint.c; 0: in metres, as published),
+ * so a frame that projects small (a crouch seen from the front) does not
+ * win by its size.  Every view of every clip is tried (mirrored clips are
  * clips of their own in the set).  The search is exact: a candidate is
  * dropped as soon as its partial sum (legs first, which move most) reaches
  * the best full sum so far.  The last frame of a clip is skipped when the

@@ -400,6 +400,53 @@ static void test_match_finds_scaled_frame(void **state)
     fixture_free(&fx);
 }
 
+/* Eq. 2 compares a frame in units of its own size (TM_MH_SCALE_FREE): a
+ * frame that projects small — a crouch seen from the front — must not win
+ * for a sketch of another pose just because all its distances are small. */
+static void test_match_scale_free(void **state)
+{
+    (void)state;
+    static fixture_t fx;
+    fixture_make(&fx);
+    enum { NJ2 = TM_JOINT_COUNT * 2 };
+    /* P: a side-view walk frame; Q: another pose (front view), shrunk to a
+     * 30th. */
+    const float *P = tm_clip2d_joints(&fx.clip[0], 7, 2);
+    const float *Q = tm_clip2d_joints(&fx.clip[0], 30, 0);
+    static float only_p[2][NJ2], only_q[2][NJ2], both[3][NJ2];
+    for (int k = 0; k < NJ2; k++) {
+        only_p[0][k] = only_p[1][k] = both[0][k] = both[2][k] = P[k];
+        only_q[0][k] = only_q[1][k] = both[1][k] = 0.03f * Q[k];
+    }
+    float yaw = 90.0f;
+    tm_motion_ref_t refs[3] = {
+        { "p", "p", 12, 2, 1, 0, 1.7f, &yaw, &only_p[0][0], NULL },
+        { "q", "q", 12, 2, 1, 0, 1.7f, &yaw, &only_q[0][0], NULL },
+        { "pq", "pq", 12, 3, 1, 0, 1.7f, &yaw, &both[0][0], NULL },
+    };
+    tm_motion_set_t set = { refs, 3 };
+    /* The sketch: P, 300 units tall, every joint off by ~3 % of height. */
+    tm_sketch_skeleton_t sk;
+    sketch_from_pose(&sk, P, 300, 300, 300);
+    for (int j = 1; j < TM_JOINT_COUNT; j++) {
+        sk.joints[j][0] += (float)((j * 37) % 13 - 6);
+        sk.joints[j][1] += (float)((j * 53) % 13 - 6);
+    }
+    tm_moving_match_t mp, mq, m;
+    assert_int_equal(tm_moving_hint_match(&set, "p", &sk, &mp), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_match(&set, "q", &sk, &mq), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_match(&set, "pq", &sk, &m), TM_MH_OK);
+    /* In metres the shrunk frame is nearer (so the published sum would
+     * take it); relative to each frame's size, P is. */
+    assert_true(mq.cost < mp.cost);
+    assert_true(mq.cost / 0.03f > mp.cost);
+#if !defined(TM_MH_SCALE_FREE) || TM_MH_SCALE_FREE
+    assert_int_equal(m.frame, 0);
+    assert_near(m.cost, mp.cost, 1e-4, "cost in metres of the matched frame");
+#endif
+    fixture_free(&fx);
+}
+
 static void test_match_bad_input(void **state)
 {
     (void)state;
@@ -603,6 +650,7 @@ int main(void)
         cmocka_unit_test(test_bone_scale),
         cmocka_unit_test(test_algorithm1_chain),
         cmocka_unit_test(test_match_finds_scaled_frame),
+        cmocka_unit_test(test_match_scale_free),
         cmocka_unit_test(test_match_bad_input),
         cmocka_unit_test(test_shared_walk_roundtrip),
         cmocka_unit_test(test_skelfile),
