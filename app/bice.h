@@ -23,8 +23,8 @@
  * < 3 % for database patches (design §4.1).
  *
  * The builder and the query call the same tm_bice_describe_patch().
- * No heap allocation: tables and scratch live in the caller's
- * tm_bice_work_t (≈ 30 KB).  Depends on edgemap.h, libm at init. */
+ * Fixed point throughout (bice.c says why); no heap allocation: tables and
+ * scratch live in the caller's tm_bice_work_t (≈ 85 KB).  Depends on edgemap.h, libm at init. */
 #ifndef TM_BICE_H
 #define TM_BICE_H
 
@@ -66,11 +66,10 @@ typedef struct {
     uint64_t w[TM_BICE_WORDS];
 } tm_bice_t;
 
-/* Per orientation level of the edge map: the edge frame and the two fine
- * orientation bins it falls into (with weights and the wrap flag). */
+/* Per orientation level of the edge map: the two fine orientation bins it
+ * falls into, with their weights in eighths and the π-wrap mirroring. */
 typedef struct {
-    float c, s;          /* cos, sin of the normal direction            */
-    float w0, w1;        /* weights of orientation bins o0, o1          */
+    uint8_t w0, w1;      /* weights of orientation bins o0, o1 (sum 8)  */
     uint8_t o0, o1;      /* fine orientation bins                       */
     uint8_t flip0, flip1;/* 1: this bin is reached across the π wrap    */
     int16_t base0, base1;/* padded fine-histogram index of (0, 0) …     */
@@ -79,12 +78,17 @@ typedef struct {
 
 typedef struct {
     tm_bice_ori_t ori[TM_EDGE_ORI_LEVELS];
+    /* edge frame of a pixel, fixed point (8 fractional bits) in fine bins,
+     * + 1 for the padding: across = ax[q][x] + ay[q][y], along = lx[q][x] +
+     * ly[q][y] for a pixel at (x, y) of the patch with orientation level q */
+    int32_t ax[TM_EDGE_ORI_LEVELS][TM_BICE_PATCH], ay[TM_EDGE_ORI_LEVELS][TM_BICE_PATCH];
+    int32_t lx[TM_EDGE_ORI_LEVELS][TM_BICE_PATCH], ly[TM_EDGE_ORI_LEVELS][TM_BICE_PATCH];
     /* fine histogram, one bin of padding across and along (bice.c) */
-    float fine[TM_BICE_FINE_ORIENT * (TM_BICE_FINE_ALONG + 2) * (TM_BICE_FINE_ACROSS + 2)];
-    float pass1[TM_BICE_ACROSS * TM_BICE_FINE_ALONG * TM_BICE_FINE_ORIENT];
-    float pass2[TM_BICE_ACROSS * TM_BICE_ALONG * TM_BICE_FINE_ORIENT];
-    float coarse[TM_BICE_BITS];
-    uint64_t order[TM_BICE_BITS];
+    uint32_t fine[TM_BICE_FINE_ORIENT * (TM_BICE_FINE_ALONG + 2) * (TM_BICE_FINE_ACROSS + 2)];
+    uint32_t pass1[TM_BICE_ACROSS * TM_BICE_FINE_ALONG * TM_BICE_FINE_ORIENT];
+    uint32_t pass2[TM_BICE_ACROSS * TM_BICE_ALONG * TM_BICE_FINE_ORIENT];
+    uint32_t coarse[TM_BICE_BITS];
+    uint32_t cand[TM_BICE_BITS];   /* top-20 % selection scratch          */
     int ready;
 } tm_bice_work_t;
 

@@ -32,12 +32,17 @@
  * tests/bench/arm-insns-static-hint.sh, with margin) --------------------- */
 #define COST_EDGE_PER_KPX   180   /* per 1,000 pixels computed, with margins */
 #define COST_DESCRIBE       400   /* one patch: BICE + min-hash, worst case  */
-#define COST_LOOKUP           4   /* the 20 lookups of one patch             */
-#define COST_POSTINGS_PER    25   /* postings per unit (≈ 40 insns each)     */
-#define COST_RANK_CHUNK      90   /* RANK_CHUNK slots                        */
-#define COST_ALIGN_PREP     500   /* sketch at half resolution               */
-#define COST_ALIGN         3600   /* one image: decode, planes, search, blend */
-#define COST_BLEND         2200   /* blur, product, upsampling, pose         */
+#define COST_LOOKUP           8   /* the 20 lookups of one patch             */
+#define COST_POSTINGS_PER    12   /* postings per unit (≈ 80 insns each: pair
+                                     count + vote; measured on aarch64)      */
+#define COST_RANK_CHUNK      90   /* RANK_CHUNK slots (full scan)            */
+#define COST_HOT_PER        100   /* hot-list entries per unit               */
+#define COST_ALIGN_PREP    1000   /* sketch at half resolution, den integral */
+#define COST_DECODE_PER_KB   55   /* per 1,000 RLE4 edge bytes (≈ 45 insns/B) */
+#define COST_PLANES         600   /* oriented planes of one image            */
+#define COST_SEARCH_PER_PT    1   /* per sketch point (62 shifts)            */
+#define COST_AGREE          800   /* agreement map and accumulation          */
+#define COST_BLEND         3000   /* blur, product, upsampling, pose         */
 #define COST_CLEAR          300   /* clearing the vote table for a rebuild   */
 
 /* ---- small helpers -------------------------------------------------------- */
@@ -69,12 +74,30 @@ static uint32_t vote_limit(const tm_static_hint_t *h)
     return (h->vmask + 1) / 8 * 7;      /* 7/8 load: probes stay short */
 }
 
+/* Incremental ranking: the slots holding at least hot_thr votes are kept
+ * in a list as votes change (a flag per slot stops duplicates; entries that
+ * fall below are dropped lazily when ranking), so ranking after a stroke
+ * reads a few hundred slots instead of every occupied one.  If the list
+ * holds fewer than TM_HINT_TOP images the ranking falls back to a full
+ * scan, which also picks the next threshold (rank_run). */
+static inline void hot_note(tm_static_hint_t *h, uint32_t i)
+{
+    if (h->vval[i] < h->hot_thr || h->vhot[i]) return;
+    if (h->n_hot >= TM_HINT_HOT_CAP) { h->hot_valid = 0; return; }
+    h->vhot[i] = 1;
+    h->hot[h->n_hot++] = i;
+}
+
 static void vote_add(tm_static_hint_t *h, uint32_t key, int32_t d)
 {
     uint32_t i = (key * 0x9E3779B1u) >> h->vshift;
     for (;;) {
         uint32_t k = h->vkey[i];
-        if (k == key) { h->vval[i] += d; return; }
+        if (k == key) {
+            h->vval[i] += d;
+            if (d > 0 && h->hot_valid) hot_note(h, i);
+            return;
+        }
         if (k == 0) {
             if (h->n_vused >= vote_limit(h)) {
                 /* full: the vote is dropped and the condition reported; the
@@ -87,6 +110,7 @@ static void vote_add(tm_static_hint_t *h, uint32_t key, int32_t d)
             h->vkey[i] = key;
             h->vval[i] = d;
             h->vused[h->n_vused++] = i;
+            if (d > 0 && h->hot_valid) hot_note(h, i);
             return;
         }
         i = (i + 1) & h->vmask;
@@ -104,8 +128,16 @@ static int32_t vote_get(const tm_static_hint_t *h, uint32_t key)
     }
 }
 
+static void hot_clear(tm_static_hint_t *h)
+{
+    for (uint32_t j = 0; j < h->n_hot; j++) h->vhot[h->hot[j]] = 0;
+    h->n_hot = 0;
+    h->hot_valid = 0;
+}
+
 static void vote_clear(tm_static_hint_t *h)
 {
+    hot_clear(h);
     for (uint32_t j = 0; j < h->n_vused; j++) {
         h->vkey[h->vused[j]] = 0;
         h->vval[h->vused[j]] = 0;
@@ -139,6 +171,7 @@ void tm_hint_reset(tm_static_hint_t *h)
     h->busy = 0;
     h->dirty = (tm_edgemap_rect_t){ 0, 0, 0, 0 };
     h->n_top = h->n_rank = 0;
+    memset(h->dec_ok, 0, sizeof h->dec_ok);
     h->has_hint = h->has_pose = 0;
     h->rebuild = 0;
     h->status = h->db ? TM_HINT_OK : TM_HINT_NO_DB;
@@ -156,7 +189,10 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
     h->vshift = 32u - (uint32_t)__builtin_ctz(cap);
     memset(h->vkey, 0, sizeof h->vkey);
     memset(h->vval, 0, sizeof h->vval);
+    memset(h->vhot, 0, sizeof h->vhot);
     h->n_vused = 0;
+    h->n_hot = 0;
+    h->hot_valid = 0;
     memset(h->pstamp, 0, sizeof h->pstamp);
     h->stamp = 0;
     memset(&h->stats, 0, sizeof h->stats);
@@ -165,6 +201,15 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
     tm_edgemap_work_init(&h->ework);
     h->db = db;
     h->image_count = db ? tm_db_image_count(db) : 0;
+    /* the stop-list grows with the database: posting lists lengthen ∝ N,
+     * and a fixed cap drops more and more informative lists as N grows
+     * (top-1 scores fell on large databases); ∝ √N keeps the lookup cost
+     * of a 30,000-figure database within √10 ≈ 3.2× of a 3,000-figure
+     * one, the rest of the query being independent of N */
+    h->list_cap = h->params.list_cap;
+    if (h->image_count > TM_HINT_LIST_CAP_REF)
+        h->list_cap = (uint32_t)((double)h->params.list_cap *
+                                 sqrt((double)h->image_count / TM_HINT_LIST_CAP_REF) + 0.5);
     if (h->image_count > TM_HINT_MAX_IMAGES) h->db = NULL;
     tm_hint_reset(h);
     return h->status;
@@ -282,7 +327,7 @@ static uint32_t vote_lists(const tm_static_hint_t *h, const uint32_t *sk,
                            uint32_t *stopped)
 {
     uint32_t total = 0;
-    uint32_t cap = (h->params.flags & TM_HINT_FLAG_PAPER) ? UINT32_MAX : h->params.list_cap;
+    uint32_t cap = (h->params.flags & TM_HINT_FLAG_PAPER) ? UINT32_MAX : h->list_cap;
     for (int t = 0; t < TM_MINHASH_N; t++) {
         lens[t] = 0;
         lists[t] = NULL;
@@ -384,6 +429,7 @@ static void vote_next_patch(tm_static_hint_t *h)
         h->phase = TM_HINT_PH_RANK;
         h->cursor = 0;
         h->n_rank = 0;
+        h->sub = h->hot_valid ? 0 : 1;
     }
 }
 
@@ -450,54 +496,102 @@ static int rank_worst(const tm_static_hint_t *h)
     return worst;
 }
 
+/* Offers vote slot `slot` to the streaming top 10 of distinct images by
+ * their best bin; *worst and *floor_score follow the list. */
+static void rank_offer(tm_static_hint_t *h, uint32_t slot, int *worst, int32_t *floor_score)
+{
+    tm_hint_match_t *r = h->rank;
+    int32_t v = h->vval[slot];
+    if (v < *floor_score) return;
+    uint32_t key = h->vkey[slot] - 1;
+    uint32_t img = key / (NB * NB);
+    int bin = (int)(key % (NB * NB));
+    /* an entry that does not beat the current 10th cannot change the list
+     * (an image already in it holds a value at least that large) */
+    if (h->n_rank == TM_HINT_TOP && !match_better(v, img, bin, &r[*worst])) return;
+    int found = -1;
+    for (int i = 0; i < h->n_rank; i++)
+        if (r[i].image == img) { found = i; break; }
+    if (found >= 0) {
+        if (match_better(v, img, bin, &r[found])) match_set(&r[found], img, v, bin);
+    } else if (h->n_rank < TM_HINT_TOP) {
+        match_set(&r[h->n_rank++], img, v, bin);
+    } else {
+        match_set(&r[*worst], img, v, bin);
+    }
+    *worst = rank_worst(h);
+    *floor_score = h->n_rank == TM_HINT_TOP ? r[*worst].score : 1;
+}
+
+static void rank_finish(tm_static_hint_t *h)
+{
+    tm_hint_match_t *r = h->rank;
+    /* sort the kept matches best first (insertion sort of ≤ 10) */
+    for (int i = 1; i < h->n_rank; i++) {
+        tm_hint_match_t m = r[i];
+        int bin = match_bin(&m);
+        int j = i - 1;
+        while (j >= 0 && match_better(m.score, m.image, bin, &r[j])) { r[j + 1] = r[j]; j--; }
+        r[j + 1] = m;
+    }
+    memcpy(h->top, r, sizeof h->top);
+    h->n_top = h->n_rank;
+    h->stats.votes_used = h->n_vused;
+    h->phase = TM_HINT_PH_ALIGN_PREP;
+    h->cursor = 0;
+    h->sub = 0;
+}
+
+/* Items of the rank phase: sub 0 ranks the hot list (one item, exact when
+ * it holds at least TM_HINT_TOP images: every image it misses has all its
+ * bins below the threshold, i.e. below all ten found); sub 1 is the full
+ * scan of the occupied slots in chunks; sub 2 rebuilds the hot list with a
+ * threshold of ⅔ of the 10th score found, low enough that one stroke
+ * rarely pushes the ten below it. */
+static uint32_t rank_cost(const tm_static_hint_t *h)
+{
+    if (h->sub == 0) return 1 + h->n_hot / COST_HOT_PER;
+    return COST_RANK_CHUNK;
+}
+
 static void rank_run(tm_static_hint_t *h)
 {
+    int worst = rank_worst(h);
+    int32_t floor_score = h->n_rank == TM_HINT_TOP ? h->rank[worst].score : 1;
+    if (h->sub == 0) {
+        uint32_t n = 0;
+        for (uint32_t j = 0; j < h->n_hot; j++) {
+            uint32_t slot = h->hot[j];
+            if (h->vval[slot] < h->hot_thr) { h->vhot[slot] = 0; continue; }
+            h->hot[n++] = slot;
+            rank_offer(h, slot, &worst, &floor_score);
+        }
+        h->n_hot = n;
+        if (h->n_rank == TM_HINT_TOP) { rank_finish(h); return; }
+        h->n_rank = 0;                 /* too few: the full scan */
+        h->sub = 1;
+        h->cursor = 0;
+        return;
+    }
     uint32_t end = (uint32_t)h->cursor + RANK_CHUNK;
     if (end > h->n_vused) end = h->n_vused;
-    tm_hint_match_t *r = h->rank;
-    int worst = rank_worst(h);
-    /* entries below the 10th score cannot enter: a one-compare fast path */
-    int32_t floor_score = h->n_rank == TM_HINT_TOP ? r[worst].score : 1;
-    for (uint32_t j = (uint32_t)h->cursor; j < end; j++) {
-        uint32_t slot = h->vused[j];
-        int32_t v = h->vval[slot];
-        if (v < floor_score) continue;
-        uint32_t key = h->vkey[slot] - 1;
-        uint32_t img = key / (NB * NB);
-        int bin = (int)(key % (NB * NB));
-        /* a streaming top 10 of distinct images by their best bin: an
-         * entry that does not beat the current 10th cannot change the list
-         * (an image already in it holds a value at least that large) */
-        if (h->n_rank == TM_HINT_TOP && !match_better(v, img, bin, &r[worst])) continue;
-        int found = -1;
-        for (int i = 0; i < h->n_rank; i++)
-            if (r[i].image == img) { found = i; break; }
-        if (found >= 0) {
-            if (match_better(v, img, bin, &r[found])) match_set(&r[found], img, v, bin);
-        } else if (h->n_rank < TM_HINT_TOP) {
-            match_set(&r[h->n_rank++], img, v, bin);
-        } else {
-            match_set(&r[worst], img, v, bin);
+    if (h->sub == 1) {
+        for (uint32_t j = (uint32_t)h->cursor; j < end; j++)
+            rank_offer(h, h->vused[j], &worst, &floor_score);
+        h->cursor = (int)end;
+        if (end >= h->n_vused) {
+            hot_clear(h);
+            int32_t s10 = h->n_rank == TM_HINT_TOP ? h->rank[worst].score : 1;
+            h->hot_thr = s10 * 2 / 3 > 1 ? s10 * 2 / 3 : 1;
+            h->hot_valid = 1;
+            h->sub = 2;
+            h->cursor = 0;
         }
-        worst = rank_worst(h);
-        floor_score = h->n_rank == TM_HINT_TOP ? r[worst].score : 1;
+        return;
     }
+    for (uint32_t j = (uint32_t)h->cursor; j < end && h->hot_valid; j++) hot_note(h, h->vused[j]);
     h->cursor = (int)end;
-    if (end >= h->n_vused) {
-        /* sort the kept matches best first (insertion sort of ≤ 10) */
-        for (int i = 1; i < h->n_rank; i++) {
-            tm_hint_match_t m = r[i];
-            int bin = match_bin(&m);
-            int j = i - 1;
-            while (j >= 0 && match_better(m.score, m.image, bin, &r[j])) { r[j + 1] = r[j]; j--; }
-            r[j + 1] = m;
-        }
-        memcpy(h->top, r, sizeof h->top);
-        h->n_top = h->n_rank;
-        h->stats.votes_used = h->n_vused;
-        h->phase = TM_HINT_PH_ALIGN_PREP;
-        h->cursor = 0;
-    }
+    if (end >= h->n_vused || !h->hot_valid) rank_finish(h);
 }
 
 /* ---- phase: alignment -------------------------------------------------------- */
@@ -542,9 +636,28 @@ static void align_prep_run(tm_static_hint_t *h)
         }
     h->n_pts = n;
     h->pts_weight = wsum;
+    /* the agreement map's denominator (sketch pixels near p) depends on the
+     * sketch only: its integral image and the list of sketch pixels are
+     * made once here, not once per image */
+    const int S = AS + 1;
+    int32_t *den = h->integ[1];
+    memset(den, 0, S * sizeof *den);
+    int ns = 0;
+    for (int y = 0; y < AS; y++) {
+        int32_t rd = 0;
+        const uint8_t *sk = h->sk150 + y * AS;
+        int32_t *row = den + (y + 1) * S, *up = den + y * S;
+        row[0] = 0;
+        for (int x = 0; x < AS; x++) {
+            if (sk[x]) { rd++; h->skpix[ns++] = (uint16_t)(y * AS + x); }
+            row[x + 1] = up[x + 1] + rd;
+        }
+    }
+    h->n_skpix = ns;
     memset(h->acc, 0, sizeof h->acc);
     h->phase = h->n_top > 0 ? TM_HINT_PH_ALIGN : TM_HINT_PH_BLEND;
     h->cursor = 0;
+    h->sub = 0;
 }
 
 /* The stored edge image of a database figure (RLE4, FORMAT.md §6) decoded
@@ -585,15 +698,24 @@ static void edges_decode_half(const tm_db_t *db, uint32_t image, uint8_t *out)
  * magnitude of its darkness in the plane of its coarse orientation, then
  * each plane combined with half of its two neighbours (orientation-weighted
  * correlation, as the authors do). */
-static void align_planes(tm_static_hint_t *h)
+static void align_planes(tm_static_hint_t *h, const uint8_t *d)
 {
     memset(h->plane, 0, sizeof h->plane);
-    const uint8_t *d = h->d150;
-    for (int y = 1; y < AS - 1; y++)
+    for (int y = 1; y < AS - 1; y++) {
+        const uint8_t *r0 = d + (y - 1) * AS, *r1 = d + y * AS, *r2 = d + (y + 1) * AS;
         for (int x = 1; x < AS - 1; x++) {
-            int i = y * AS + x;
-            int gx = (int)d[i + 1] - (int)d[i - 1];
-            int gy = (int)d[i + AS] - (int)d[i - AS];
+            /* paper: pixels x .. x+5 read only bytes x−1 .. x+6 of the three
+             * rows; when all are zero their gradient is, so skip them
+             * (database edge images are mostly paper) */
+            if (x + 7 <= AS) {
+                uint64_t a, b, c;
+                memcpy(&a, r0 + x - 1, 8);
+                memcpy(&b, r1 + x - 1, 8);
+                memcpy(&c, r2 + x - 1, 8);
+                if (!(a | b | c)) { x += 5; continue; }
+            }
+            int gx = (int)r1[x + 1] - (int)r1[x - 1];
+            int gy = (int)r2[x] - (int)r0[x];
             if (!(gx | gy)) continue;
             int ax = gx < 0 ? -gx : gx, ay = gy < 0 ? -gy : gy;
             int o;
@@ -601,15 +723,15 @@ static void align_planes(tm_static_hint_t *h)
             if (ay * 128 < ax * 53) o = 0;
             else if (ax * 128 < ay * 53) o = 2;
             else o = (gx > 0) == (gy > 0) ? 1 : 3;
-            h->plane[o][i] = (uint16_t)(ax + ay);
+            /* each plane is combined with half of its two neighbours
+             * (orientation-weighted correlation, as the authors do); a
+             * pixel has one orientation, so its three planes are set here */
+            uint16_t m = (uint16_t)(ax + ay);
+            int i = y * AS + x;
+            h->plane[o][i] = (uint16_t)(2 * m);
+            h->plane[(o + 1) & 3][i] = m;
+            h->plane[(o + 3) & 3][i] = m;
         }
-    for (int i = 0; i < TM_HINT_APIX; i++) {
-        uint16_t a = h->plane[0][i], b = h->plane[1][i], c = h->plane[2][i], e = h->plane[3][i];
-        if (!(a | b | c | e)) continue;
-        h->plane[0][i] = (uint16_t)(2 * a + b + e);
-        h->plane[1][i] = (uint16_t)(2 * b + a + c);
-        h->plane[2][i] = (uint16_t)(2 * c + b + e);
-        h->plane[3][i] = (uint16_t)(2 * e + c + a);
     }
 }
 
@@ -641,16 +763,50 @@ static inline int32_t box_sum(const int32_t *ii, int x, int y, int r)
 #define AGREE_RADIUS 10          /* ≈ 20 query px: "blurred" agreement      */
 #define AGREE_INK    34          /* darkness levels below this are texture  */
 
-static void align_run(tm_static_hint_t *h)
+/* The image of top slot i in query (half-resolution) coordinates: pixel
+ * (x, y) of the sketch shows the stored image at (x + ox, y + oy). */
+static inline unsigned aligned_at(const uint8_t *img, int x, int y, int ox, int oy)
 {
-    int i = h->cursor++;
-    tm_hint_match_t *m = &h->top[i];
-    edges_decode_half(h->db, m->image, h->d150);
+    unsigned xx = (unsigned)(x + ox), yy = (unsigned)(y + oy);
+    return xx < AS && yy < AS ? img[yy * AS + xx] : 0;
+}
+
+/* Top slot i's image at half resolution.  Decoded images are kept with
+ * their id: after a stroke the top 10 are mostly the same figures, so an
+ * image decoded in the last update is reused (moved to its new slot)
+ * instead of decoded again.  tm_hint_reset forgets them. */
+static int align_cached(const tm_static_hint_t *h, uint32_t image)
+{
+    for (int j = 0; j < TM_HINT_TOP; j++)
+        if (h->dec_ok[j] && h->dec_img[j] == image) return j;
+    return -1;
+}
+
+/* Items of the alignment phase, per top image (h->sub): 0 decodes it to
+ * half resolution, 1 builds its oriented planes, 2 searches the shift, 3
+ * weights it (agreement map, global weight) into the sum.  Split so that
+ * no item is more than a fraction of a slice (design §8). */
+static uint32_t align_cost(const tm_static_hint_t *h)
+{
+    const tm_hint_match_t *m = &h->top[h->cursor];
+    switch (h->sub) {
+    case 0: {
+        if (align_cached(h, m->image) >= 0) return 30;
+        uint32_t bytes = m->image < tm_db_image_count(h->db) ? h->db->images[m->image].edge_size : 0;
+        return 20 + bytes * COST_DECODE_PER_KB / 1000;
+    }
+    case 1: return h->n_pts > 0 ? COST_PLANES : 1;
+    case 2: return 1 + (uint32_t)h->n_pts * COST_SEARCH_PER_PT;
+    default: return COST_AGREE;
+    }
+}
+
+static void align_search(tm_static_hint_t *h, tm_hint_match_t *m)
+{
     int tx2 = m->tx >> 1, ty2 = m->ty >> 1;   /* floor halves */
     int sx = 0, sy = 0;
     uint32_t best = 0;
     if (h->n_pts > 0) {
-        align_planes(h);
         best = align_score(h, tx2, ty2);
         if (!(h->params.flags & TM_HINT_FLAG_NO_ALIGN)) {
             /* ±15 in x, then ±15 in y (the authors' search); ties keep the
@@ -667,45 +823,43 @@ static void align_run(tm_static_hint_t *h)
                 }
         }
     }
-    int ox = tx2 + sx, oy = ty2 + sy;
-    m->ax = 2 * ox;
-    m->ay = 2 * oy;
+    m->ax = 2 * (tx2 + sx);
+    m->ay = 2 * (ty2 + sy);
     m->align_score = h->pts_weight ? (float)best / ((float)h->pts_weight * 4.0f * 255.0f) : 0.0f;
+}
 
-    /* the aligned image in query (half-resolution) coordinates */
-    uint8_t *a = h->aligned[i];
-    for (int y = 0; y < AS; y++) {
-        int yy = y + oy;
-        uint8_t *row = a + y * AS;
-        if ((unsigned)yy >= AS) { memset(row, 0, AS); continue; }
-        const uint8_t *src = h->d150 + yy * AS;
-        for (int x = 0; x < AS; x++) {
-            int xx = x + ox;
-            row[x] = (unsigned)xx < AS ? src[xx] : 0;
-        }
-    }
-
+static void align_agree(tm_static_hint_t *h, int i)
+{
+    tm_hint_match_t *m = &h->top[i];
+    const uint8_t *img = h->aligned[i];
+    const int ox = m->ax / 2, oy = m->ay / 2;
     /* local weight: the share of nearby sketch edges that this image
      * supports (within 1 px), with a prior of ¼ where there is no sketch,
      * so unsketched parts of a well-matching figure still show (design
-     * §4.1: "a blurred per-pixel agreement map") */
+     * §4.1: "a blurred per-pixel agreement map").  Only sketch pixels can
+     * count, so the numerator map is set from the sketch pixel list. */
     const int S = AS + 1;
-    int32_t *num = h->integ[0], *den = h->integ[1];
+    uint8_t *hit = h->d150;                     /* scratch: supported pixels */
+    memset(hit, 0, TM_HINT_APIX);
+    for (int k = 0; k < h->n_skpix; k++) {
+        int p = h->skpix[k], x = p % AS, y = p / AS;
+        hit[p] = aligned_at(img, x, y, ox, oy) >= AGREE_INK ||
+                 aligned_at(img, x - 1, y, ox, oy) >= AGREE_INK ||
+                 aligned_at(img, x + 1, y, ox, oy) >= AGREE_INK ||
+                 aligned_at(img, x, y - 1, ox, oy) >= AGREE_INK ||
+                 aligned_at(img, x, y + 1, ox, oy) >= AGREE_INK;
+    }
+    int32_t *num = h->integ[0];
+    const int32_t *den = h->integ[1];
     memset(num, 0, S * sizeof *num);
-    memset(den, 0, S * sizeof *den);
     for (int y = 0; y < AS; y++) {
-        int32_t rn = 0, rd = 0;
-        num[(y + 1) * S] = den[(y + 1) * S] = 0;
+        int32_t rn = 0;
+        const uint8_t *hr = hit + y * AS;
+        int32_t *row = num + (y + 1) * S, *up = num + y * S;
+        row[0] = 0;
         for (int x = 0; x < AS; x++) {
-            int p = y * AS + x;
-            int sk = h->sk150[p] != 0;
-            int ink = sk && (a[p] >= AGREE_INK ||
-                      (x > 0 && a[p - 1] >= AGREE_INK) || (x < AS - 1 && a[p + 1] >= AGREE_INK) ||
-                      (y > 0 && a[p - AS] >= AGREE_INK) || (y < AS - 1 && a[p + AS] >= AGREE_INK));
-            rn += sk & ink;
-            rd += sk;
-            num[(y + 1) * S + x + 1] = num[y * S + x + 1] + rn;
-            den[(y + 1) * S + x + 1] = den[y * S + x + 1] + rd;
+            rn += hr[x];
+            row[x + 1] = up[x + 1] + rn;
         }
     }
     /* global weight: the vote score relative to the best match, times the
@@ -713,17 +867,63 @@ static void align_run(tm_static_hint_t *h)
     float g = (float)m->score / (float)(h->top[0].score > 0 ? h->top[0].score : 1);
     g *= 0.5f + m->align_score;
     m->weight = g;
-    for (int y = 0; y < AS; y++)
-        for (int x = 0; x < AS; x++) {
-            int p = y * AS + x;
-            if (!a[p]) continue;
+    const float prior = (h->params.flags & TM_HINT_FLAG_PAPER) ? 1.0f : 4.0f;
+    /* the image's own pixels, in query coordinates (paper skipped 8 at a
+     * time) */
+    int y0 = oy > 0 ? 0 : -oy, y1 = AS - (oy > 0 ? oy : 0);
+    int x0 = ox > 0 ? 0 : -ox, x1 = AS - (ox > 0 ? ox : 0);
+    for (int y = y0; y < y1; y++) {
+        const uint8_t *src = img + (y + oy) * AS + ox;
+        float *acc = h->acc + y * AS;
+        for (int x = x0; x < x1; x++) {
+            if (x + 8 <= x1) {
+                uint64_t w8;
+                memcpy(&w8, src + x, 8);
+                if (!w8) { x += 7; continue; }
+            }
+            unsigned a = src[x];
+            if (!a) continue;
             float nn = (float)box_sum(num, x, y, AGREE_RADIUS);
             float dd = (float)box_sum(den, x, y, AGREE_RADIUS);
-            float local = (h->params.flags & TM_HINT_FLAG_PAPER) ? (nn + 1.0f) / (dd + 1.0f)
-                                                                 : (nn + 1.0f) / (dd + 4.0f);
-            h->acc[p] += g * local * (float)a[p];
+            acc[x] += g * ((nn + 1.0f) / (dd + prior)) * (float)a;
         }
-    if (h->cursor >= h->n_top) {
+    }
+}
+
+static void align_decode(tm_static_hint_t *h, int i)
+{
+    uint32_t image = h->top[i].image;
+    int j = align_cached(h, image);
+    if (j == i) return;
+    if (j >= 0) {
+        /* swap slots i and j (d150 is free scratch here) */
+        memcpy(h->d150, h->aligned[i], TM_HINT_APIX);
+        memcpy(h->aligned[i], h->aligned[j], TM_HINT_APIX);
+        memcpy(h->aligned[j], h->d150, TM_HINT_APIX);
+        uint32_t ti = h->dec_img[i];
+        uint8_t oi = h->dec_ok[i];
+        h->dec_img[j] = ti;
+        h->dec_ok[j] = oi;
+    } else {
+        edges_decode_half(h->db, image, h->aligned[i]);
+    }
+    h->dec_img[i] = image;
+    h->dec_ok[i] = 1;
+}
+
+static void align_run(tm_static_hint_t *h)
+{
+    int i = h->cursor;
+    tm_hint_match_t *m = &h->top[i];
+    switch (h->sub) {
+    case 0: align_decode(h, i); break;
+    case 1: if (h->n_pts > 0) align_planes(h, h->aligned[i]); break;
+    case 2: align_search(h, m); break;
+    default: align_agree(h, i); break;
+    }
+    if (++h->sub < 4) return;
+    h->sub = 0;
+    if (++h->cursor >= h->n_top) {
         h->phase = TM_HINT_PH_BLEND;
         h->cursor = 0;
     }
@@ -786,16 +986,24 @@ static void blend_run(tm_static_hint_t *h)
             float v = h->tmp[i];
             q[i] = v > 0.0f ? (uint8_t)(v * k + 0.5f) : 0;
         }
-        /* up to 300×300, bilinear (weights ¾ ¼) */
+        /* up to 300×300, bilinear (weights ¾ ¼), separable: the horizontal
+         * pass h = 3·q[x0] + q[x1] once per half-resolution row, then each
+         * output row is (3·h[y0] + h[y1] + 8) / 16 — the same integers as
+         * 9a + 3b + 3c + d, in a third of the operations */
+        uint16_t *hh = h->up;
+        for (int y = 0; y < AS; y++) {
+            const uint8_t *r = q + y * AS;
+            uint16_t *o = hh + y * W;
+            o[0] = (uint16_t)(4 * r[0]);
+            for (int x = 1; x < AS; x++) o[2 * x] = (uint16_t)(3 * r[x] + r[x - 1]);
+            for (int x = 0; x < AS - 1; x++) o[2 * x + 1] = (uint16_t)(3 * r[x] + r[x + 1]);
+            o[W - 1] = (uint16_t)(4 * r[AS - 1]);
+        }
         for (int y = 0; y < W; y++) {
             int y0 = y >> 1, y1 = (y & 1) ? (y0 + 1 < AS ? y0 + 1 : y0) : (y0 > 0 ? y0 - 1 : 0);
-            const uint8_t *ra = q + y0 * AS, *rb = q + y1 * AS;
+            const uint16_t *ra = hh + y0 * W, *rb = hh + y1 * W;
             uint8_t *out = h->hint + y * W;
-            for (int x = 0; x < W; x++) {
-                int x0 = x >> 1, x1 = (x & 1) ? (x0 + 1 < AS ? x0 + 1 : x0) : (x0 > 0 ? x0 - 1 : 0);
-                int v = 9 * ra[x0] + 3 * (ra[x1] + rb[x0]) + rb[x1];
-                out[x] = (uint8_t)((v + 8) >> 4);
-            }
+            for (int x = 0; x < W; x++) out[x] = (uint8_t)((3 * ra[x] + rb[x] + 8) >> 4);
         }
     } else {
         memset(h->hint, 0, sizeof h->hint);
@@ -832,9 +1040,9 @@ static uint32_t item_cost(const tm_static_hint_t *h)
     case TM_HINT_PH_EDGES: return edges_cost(h);
     case TM_HINT_PH_DESCRIBE: return h->qdirty[h->cursor] ? COST_DESCRIBE : 0;
     case TM_HINT_PH_VOTE: return vote_cost(h);
-    case TM_HINT_PH_RANK: return COST_RANK_CHUNK;
+    case TM_HINT_PH_RANK: return rank_cost(h);
     case TM_HINT_PH_ALIGN_PREP: return COST_ALIGN_PREP;
-    case TM_HINT_PH_ALIGN: return COST_ALIGN;
+    case TM_HINT_PH_ALIGN: return align_cost(h);
     case TM_HINT_PH_BLEND: return COST_BLEND;
     default: return 0;
     }

@@ -59,12 +59,19 @@
                                           skipped (uninformative, and they
                                           would make cost grow with the db)  */
 #endif
+#ifndef TM_HINT_LIST_CAP_REF
+#define TM_HINT_LIST_CAP_REF 3000      /* list_cap applies up to this many
+                                          images, × √(N / this) above        */
+#endif
 #ifndef TM_HINT_MATCH_CAP
 #define TM_HINT_MATCH_CAP 6            /* a patch pair votes min(matched
                                           sketches, cap)                      */
 #endif
 #ifndef TM_HINT_PAIR_BITS
 #define TM_HINT_PAIR_BITS 14           /* per-patch pair counter: 2^14 slots  */
+#endif
+#ifndef TM_HINT_HOT_CAP
+#define TM_HINT_HOT_CAP 16384          /* incremental ranking: hot vote slots */
 #endif
 #ifndef TM_HINT_ALIGN_POINTS
 #define TM_HINT_ALIGN_POINTS 512       /* sketch points used for alignment    */
@@ -93,7 +100,7 @@
 
 /* The most units any single work item costs; a budget at least this large
  * is never exceeded by a slice. */
-#define TM_HINT_ITEM_MAX_UNITS 3600
+#define TM_HINT_ITEM_MAX_UNITS 3000
 
 /* ---- variants ------------------------------------------------------------- */
 enum {
@@ -107,7 +114,9 @@ enum {
 
 typedef struct {
     unsigned flags;
-    uint32_t list_cap;        /* stop-list length (ignored with FLAG_PAPER)   */
+    uint32_t list_cap;        /* stop-list length at ≤ TM_HINT_LIST_CAP_REF
+                                 images, grown ∝ √N above (ignored with
+                                 FLAG_PAPER)                                  */
     uint32_t match_cap;       /* vote weight cap (ignored with FLAG_PAPER)    */
     uint32_t vote_capacity;   /* ≤ TM_HINT_VOTE_CAP, a power of two (tests)   */
 } tm_hint_params_t;
@@ -148,6 +157,7 @@ typedef struct {
     const tm_db_t *db;
     tm_hint_params_t params;
     uint32_t image_count;
+    uint32_t list_cap;        /* stop-list in use: params.list_cap × √(N/3000) */
     tm_minhash_t mh;
     tm_bice_work_t bwork;
     tm_edgemap_work_t ework;
@@ -168,6 +178,12 @@ typedef struct {
     uint32_t vused[TM_HINT_VOTE_CAP];               /* occupied slots       */
     uint32_t n_vused, vmask, vshift;
     int votes_full, rebuild;
+    /* incremental ranking: slots with ≥ hot_thr votes (static_hint.c) */
+    uint8_t vhot[TM_HINT_VOTE_CAP];
+    uint32_t hot[TM_HINT_HOT_CAP];
+    uint32_t n_hot;
+    int32_t hot_thr;
+    int hot_valid;
 
     /* per-patch pair counting (how many of the 20 sketches matched) */
     uint32_t pkey[TM_HINT_PAIR_CAP];
@@ -195,9 +211,14 @@ typedef struct {
     uint16_t ptw[TM_HINT_ALIGN_POINTS];
     int n_pts;
     uint32_t pts_weight;
-    uint8_t d150[TM_HINT_APIX];
+    uint16_t skpix[TM_HINT_APIX];                   /* sketch pixels        */
+    int n_skpix;
+    uint8_t d150[TM_HINT_APIX];                     /* scratch              */
     uint16_t plane[4][TM_HINT_APIX];                /* oriented edges       */
-    uint8_t aligned[TM_HINT_TOP][TM_HINT_APIX];
+    uint8_t aligned[TM_HINT_TOP][TM_HINT_APIX];     /* decoded, unshifted   */
+    uint32_t dec_img[TM_HINT_TOP];                  /* … which image        */
+    uint8_t dec_ok[TM_HINT_TOP];
+    uint16_t up[TM_HINT_AS * TM_HINT_SIZE];         /* upsampling pass      */
     int32_t integ[2][(TM_HINT_AS + 1) * (TM_HINT_AS + 1)];
     float acc[TM_HINT_APIX], blur[TM_HINT_APIX], tmp[TM_HINT_APIX];
     uint8_t hint[TM_HINT_PIXELS];                   /* the shadow, 0..255   */

@@ -3,6 +3,9 @@
 # hint operations (issue 4 part 7), from ../shared/tools/arm-insns:
 # cost(op) = (count(op, N) − count(op, M)) / (N − M), which removes start-up.
 #   usage: tests/bench/arm-insns-static-hint.sh [DB]...
+# Prints: after one typical stroke the matching alone (edges, describe,
+# votes, ranking) and the whole hint; a full query from scratch; alignment
+# plus blending; the worst single slice of a full query.
 # Builds build/arm64-bench/bench/bench_static_hint with the cross compiler
 # (BUILD overridable with ARM_BUILD). Without DB it uses the bench's own
 # default (build/default.tmdb or a synthetic 600-figure database).
@@ -26,7 +29,8 @@ per() { # op N M [args]
 for db in "$@"; do
   if [ -n "$db" ]; then set -- --db "$db"; label=$db; else set --; label="(bench default db)"; fi
   echo "== aarch64 instructions per operation, $label"
-  printf '  %-34s %12s\n' "incremental (one stroke)" "$(per incremental 5 1 "$@")"
+  printf '  %-34s %12s\n' "one stroke: matching only" "$(per match 5 1 "$@")"
+  printf '  %-34s %12s\n' "one stroke: whole hint" "$(per incremental 5 1 "$@")"
   printf '  %-34s %12s\n' "full query from scratch" "$(per full 3 1 "$@")"
   printf '  %-34s %12s\n' "alignment + blending" "$(per align 4 1 "$@")"
   ns=$(qemu-aarch64 -L "${QEMU_LD_PREFIX:-/}" "$B" --only slices --reps 1 "$@" | sed -n 's/^slices //p')

@@ -4,7 +4,9 @@
  *   bench_static_hint [--db FILE]... [--reps N]
  *       medians of thread CPU time (x86 or wherever it runs) per database of:
  *       incremental  the update after one typical stroke (≈ 60 px line
- *                    drawn over a figure; alternately drawn and undone)
+ *                    drawn over a figure; alternately drawn and undone):
+ *                    the whole hint
+ *       match        the same, matching only (edges, describe, votes, rank)
  *       full         a full query from scratch (reset, whole canvas)
  *       align        alignment plus blending of the top 10
  *       slice        the worst single slice of TM_HINT_SLICE_UNITS units
@@ -12,7 +14,7 @@
  *   bench_static_hint --only OP --reps N [--db FILE] [--slice K]
  *       runs OP N times without output, for ../shared/tools/arm-insns:
  *       cost = (count(N) − count(M)) / (N − M).  OP: incremental, full,
- *       align, setup (nothing), slice (slices 0..K of a full query, so
+ *       match, align, setup (nothing), slice (slices 0..K of a full query, so
  *       slice K costs count(K) − count(K−1), per repetition).
  *
  * Without --db it uses the databases named in TM_BENCH_DBS (colon
@@ -80,6 +82,14 @@ static void op_incremental(int i)
     tm_hint_finish(&g_h);
 }
 
+/* the matching part of one incremental update only (edge map, describe,
+ * votes, ranking): items run one at a time until alignment would start */
+static void op_match(int i)
+{
+    tm_hint_begin_update(&g_h, (i & 1) ? g_base : g_with, g_stroke_rect);
+    while (g_h.busy && g_h.phase < TM_HINT_PH_ALIGN_PREP) tm_hint_step(&g_h, 1);
+}
+
 static void op_full(void)
 {
     tm_hint_reset(&g_h);
@@ -110,6 +120,9 @@ static void run_only(const char *op, int reps, int slice)
     if (!strcmp(op, "incremental")) {
         state_base();
         for (int i = 0; i < reps; i++) op_incremental(i);
+    } else if (!strcmp(op, "match")) {
+        state_base();
+        for (int i = 0; i < reps; i++) op_match(i);
     } else if (!strcmp(op, "full")) {
         for (int i = 0; i < reps; i++) op_full();
     } else if (!strcmp(op, "align")) {
@@ -122,6 +135,19 @@ static void run_only(const char *op, int reps, int slice)
             for (int k = 0; k <= slice; k++)
                 if (tm_hint_step(&g_h, TM_HINT_SLICE_UNITS)) break;
         }
+    } else if (!strcmp(op, "item")) {
+        /* one work item of the alignment phase (sub-item `slice`: 0 decode,
+         * 1 planes, 2 search, 3 agreement) for each of the top images, or
+         * the blend item (slice 4), per repetition: to find what costs */
+        state_base();
+        for (int i = 0; i < reps; i++)
+            for (int k = 0; k < (slice == 4 ? 1 : g_h.n_top); k++) {
+                g_h.busy = 1;
+                g_h.phase = slice == 4 ? TM_HINT_PH_BLEND : TM_HINT_PH_ALIGN;
+                g_h.cursor = k;
+                g_h.sub = slice;
+                tm_hint_step(&g_h, 1);
+            }
     } else if (!strcmp(op, "slices")) {
         /* prints the number of slices of a full query (for the script) */
         tm_hint_reset(&g_h);
