@@ -40,7 +40,7 @@
 #include "minhash.h"
 
 #define TM_DB_MAGIC          "TMHINTDB"
-#define TM_DB_VERSION        1u
+#define TM_DB_VERSION        2u   /* 2: fixed-point BICE, clip flags (FORMAT.md §9) */
 #define TM_DB_BYTE_ORDER     0x01020304u
 #define TM_DB_HEADER_SIZE    128u
 #define TM_DB_SECTION_ENTRY  32u

@@ -440,12 +440,12 @@ static void test_refusals(void **state)
 
     assert_int_equal(open_bytes(b, n, NULL), TM_DB_OK);
 
-    memcpy(c, b, n); memcpy(&h, c, sizeof h); h.version = 0; memcpy(c, &h, sizeof h); header_crc_fix(c, n);
+    memcpy(c, b, n); memcpy(&h, c, sizeof h); h.version = TM_DB_VERSION - 1; memcpy(c, &h, sizeof h); header_crc_fix(c, n);
     assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_VERSION_OLD);
     assert_non_null(strstr(msg, "older"));
     assert_non_null(strstr(msg, "rebuild"));
 
-    memcpy(c, b, n); memcpy(&h, c, sizeof h); h.version = 2; memcpy(c, &h, sizeof h); header_crc_fix(c, n);
+    memcpy(c, b, n); memcpy(&h, c, sizeof h); h.version = TM_DB_VERSION + 1; memcpy(c, &h, sizeof h); header_crc_fix(c, n);
     assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_VERSION_NEW);
     assert_non_null(strstr(msg, "newer"));
 
