@@ -21,16 +21,11 @@
 #define TM_MOVING_HINT_H
 
 #include <stdint.h>
+#include "tm_config.h"
 
 #include "motion.h"
 #include "skeleton.h"
 
-#ifndef TM_MH_MAX_CLIPS
-#define TM_MH_MAX_CLIPS 256          /* clips in one motion set              */
-#endif
-#ifndef TM_MH_PREDICT_MAX
-#define TM_MH_PREDICT_MAX 240        /* frames predicted in one call         */
-#endif
 /* A bone shorter than this fraction of its skeleton's height has no
  * reliable length (a shoulder seen from the side, a joint tapped twice):
  * its scale factor falls back to the ratio of the heights. */

@@ -37,9 +37,6 @@
 #include "skeleton.h"
 #include "tm_config.h"
 
-#ifndef TM_RIG_MAX_POINTS
-#define TM_RIG_MAX_POINTS (1u << 18)  /* samples + control points in a rig */
-#endif
 #ifndef TM_RIG_SNAP
 #define TM_RIG_SNAP (1.0f / 256.0f)   /* lighter second bones are dropped   */
 #endif

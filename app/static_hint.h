@@ -37,6 +37,7 @@
 #define TM_STATIC_HINT_H
 
 #include <stdint.h>
+#include "tm_config.h"
 
 #include "bice.h"
 #include "doc.h"
@@ -45,15 +46,6 @@
 #include "minhash.h"
 
 /* ---- capacities and parameters (to move to tm_config.h) ----------------- */
-#ifndef TM_HINT_TOP
-#define TM_HINT_TOP 10                 /* images kept, aligned and blended    */
-#endif
-#ifndef TM_HINT_MAX_IMAGES
-#define TM_HINT_MAX_IMAGES (1u << 20)  /* database figures the engine accepts */
-#endif
-#ifndef TM_HINT_VOTE_BITS
-#define TM_HINT_VOTE_BITS 19           /* vote hash: 2^19 (image, bin) slots  */
-#endif
 #ifndef TM_HINT_LIST_CAP
 #define TM_HINT_LIST_CAP 400           /* stop-list: longer posting lists are
                                           skipped (uninformative, and they
@@ -66,19 +58,6 @@
 #ifndef TM_HINT_MATCH_CAP
 #define TM_HINT_MATCH_CAP 6            /* a patch pair votes min(matched
                                           sketches, cap)                      */
-#endif
-#ifndef TM_HINT_PAIR_BITS
-#define TM_HINT_PAIR_BITS 14           /* per-patch pair counter: 2^14 slots  */
-#endif
-#ifndef TM_HINT_HOT_CAP
-#define TM_HINT_HOT_CAP 16384          /* incremental ranking: hot vote slots */
-#endif
-#ifndef TM_HINT_ALIGN_POINTS
-#define TM_HINT_ALIGN_POINTS 512       /* sketch points used for alignment    */
-#endif
-#ifndef TM_HINT_SLICE_UNITS
-#define TM_HINT_SLICE_UNITS 5000       /* default budget of one slice (≈ 5 M
-                                          aarch64 instructions)               */
 #endif
 
 #define TM_HINT_SIZE      TM_EDGE_SIZE                     /* 300 */

@@ -103,6 +103,41 @@
 #define TM_ANIM_MAX_LABELS 16        /* motions offered (walk, jump, ...)   */
 #endif
 
+/* ---- the static hint's working memory (app/static_hint.h) --------------- */
+#ifndef TM_HINT_TOP
+#define TM_HINT_TOP 10                 /* images kept, aligned and blended    */
+#endif
+#ifndef TM_HINT_MAX_IMAGES
+#define TM_HINT_MAX_IMAGES (1u << 20)  /* database figures the engine accepts */
+#endif
+#ifndef TM_HINT_VOTE_BITS
+#define TM_HINT_VOTE_BITS 19           /* vote hash: 2^19 (image, bin) slots  */
+#endif
+#ifndef TM_HINT_PAIR_BITS
+#define TM_HINT_PAIR_BITS 14           /* per-patch pair counter: 2^14 slots  */
+#endif
+#ifndef TM_HINT_HOT_CAP
+#define TM_HINT_HOT_CAP 16384          /* incremental ranking: hot vote slots */
+#endif
+#ifndef TM_HINT_ALIGN_POINTS
+#define TM_HINT_ALIGN_POINTS 512       /* sketch points used for alignment    */
+#endif
+#ifndef TM_HINT_SLICE_UNITS
+#define TM_HINT_SLICE_UNITS 5000       /* default budget of one slice (≈ 5 M
+                                          aarch64 instructions)               */
+#endif
+
+/* ---- the moving hint (app/moving_hint.h, app/rig.h) -------------------- */
+#ifndef TM_MH_MAX_CLIPS
+#define TM_MH_MAX_CLIPS 256          /* clips in one motion set              */
+#endif
+#ifndef TM_MH_PREDICT_MAX
+#define TM_MH_PREDICT_MAX 240        /* frames predicted in one call         */
+#endif
+#ifndef TM_RIG_MAX_POINTS
+#define TM_RIG_MAX_POINTS (1u << 18)  /* samples + control points in a rig */
+#endif
+
 /* ---- fonts ------------------------------------------------------------- */
 #ifndef TM_FONT_PATH
 #define TM_FONT_PATH "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"
