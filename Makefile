@@ -164,8 +164,9 @@ ARM_MAKE = $(MAKE) --no-print-directory CROSS_COMPILE=$(ARM_TRIPLET)- BUILD=$(BU
 board:
 	$(ARM_MAKE) $(BUILD)/arm64/tracemove
 # the tests under qemu use the database the (native) db-builder makes
+# (under emulation the soak is shortened: the full one is `make soak`)
 test-arm: $(DEFAULT_DB)
-	$(ARM_MAKE) NATIVE_BUILD=$(BUILD) test
+	TM_SOAK_EVENTS=$${TM_SOAK_EVENTS:-20000} $(ARM_MAKE) NATIVE_BUILD=$(BUILD) test
 
 # ---- benchmarks --------------------------------------------------------------
 $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB)
