@@ -199,6 +199,7 @@ include db-builder/db.mk
 
 include tests/eval/eval.mk
 include tests/eval/moving.mk
+include tests/robust.mk
 eval: eval-moving
 
 # the database the end-to-end hint tests open: the native one in a cross build
