@@ -165,7 +165,7 @@ board:
 	$(ARM_MAKE) $(BUILD)/arm64/tracemove
 # the tests under qemu use the database the (native) db-builder makes
 # (under emulation the soak is shortened: the full one is `make soak`)
-test-arm: $(DEFAULT_DB)
+test-arm:
 	TM_SOAK_EVENTS=$${TM_SOAK_EVENTS:-20000} $(ARM_MAKE) NATIVE_BUILD=$(BUILD) test
 
 # ---- benchmarks --------------------------------------------------------------
@@ -176,7 +176,7 @@ $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(I
 # Figures, never assertions: x86 medians from every bench program, then the
 # aarch64 instruction counts of the board (when the cross compiler and
 # ../shared/tools/arm-insns are there).
-bench: $(BENCHES) $(DEFAULT_DB) $(DB_TOOL)
+bench: $(BENCHES)
 	@echo "machine: $$(uname -m), $$(nproc) cores, $$(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -1)"
 	@for b in $(BENCHES); do echo "== $$b"; BUILD=$(BUILD) $$b || exit 1; done
 	@sh tests/bench/arm-insns-station.sh
@@ -200,6 +200,10 @@ include db-builder/db.mk
 include tests/eval/eval.mk
 include tests/eval/moving.mk
 include tests/robust.mk
+
+# (prerequisites that db.mk defines, now that it is read)
+bench: $(DEFAULT_DB) $(DB_TOOL)
+test-arm: $(DEFAULT_DB)
 eval: eval-moving
 
 # the database the end-to-end hint tests open: the native one in a cross build
