@@ -166,7 +166,7 @@ board:
 # the tests under qemu use the database the (native) db-builder makes
 # (under emulation the soak is shortened: the full one is `make soak`)
 test-arm:
-	TM_SOAK_EVENTS=$${TM_SOAK_EVENTS:-20000} $(ARM_MAKE) NATIVE_BUILD=$(BUILD) test
+	TM_SOAK_EVENTS=$${TM_SOAK_EVENTS:-32000} $(ARM_MAKE) NATIVE_BUILD=$(BUILD) test
 
 # ---- benchmarks --------------------------------------------------------------
 $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB)
