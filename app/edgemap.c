@@ -76,10 +76,55 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
     float *blur = work->blur, *grad = work->grad, *tmp = work->tmp;
     const float k0 = work->blur_k0, k1 = work->blur_k1;
 
+    /* Flat paper: a grey row whose pixels (over the columns the blur
+     * reads) all hold one value.  Where grey rows y−2 … y+2 are flat with
+     * the same value, the blur is the same number at every pixel of rows
+     * y−1 … y+1, so the gradient of row y is exactly +0 and its output is
+     * "no edge"; those rows skip the blur, the gradient and the average.
+     * Everything that is computed is computed as before, so the map is bit
+     * for bit the one without skipping. */
+    tm_edgemap_rect_t rh = rect_grow(rb, 1);
+    int cx0 = rb.x0 > 0 ? rb.x0 - 1 : 0, cx1 = rb.x1 < W ? rb.x1 + 1 : W;
+    int16_t *flatv = work->flatv;       /* value of a flat grey row, or −1 */
+    uint8_t *gnz = work->gnz;           /* 1: grad row y may be non-zero   */
+    for (int y = rh.y0; y < rh.y1; y++) {
+        const uint8_t *g = grey + y * W;
+        uint8_t v = g[cx0];
+        int x = cx0 + 1;
+        while (x < cx1 && g[x] == v) x++;
+        flatv[y] = x >= cx1 ? (int16_t)v : (int16_t)-1;
+    }
+    int any_row = 0;
+    for (int y = ra.y0; y < ra.y1; y++) {
+        int lo = y - 2 < rh.y0 ? rh.y0 : y - 2, hi = y + 2 >= rh.y1 ? rh.y1 - 1 : y + 2;
+        int nz = flatv[lo] < 0;
+        for (int j = lo + 1; j <= hi && !nz; j++) nz = flatv[j] != flatv[lo];
+        gnz[y] = (uint8_t)nz;
+        any_row |= nz;
+    }
+    if (!any_row) {
+        for (int y = r.y0; y < r.y1; y++) {
+            memset(out->mag + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
+            memset(out->ori + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
+        }
+        return;
+    }
+    /* blur row y is needed when a non-flat gradient row reads it */
+    uint8_t *bneed = work->bneed;
+    for (int y = rb.y0; y < rb.y1; y++) {
+        int need = 0;
+        for (int j = y - 1; j <= y + 1 && !need; j++)
+            if (j >= ra.y0 && j < ra.y1 && gnz[j]) need = 1;
+        bneed[y] = (uint8_t)need;
+    }
+
     /* σ 0.5 blur over rb: horizontal into tmp (rows rb grown by 1), then
      * vertical into blur. */
-    tm_edgemap_rect_t rh = rect_grow(rb, 1);
     for (int y = rh.y0; y < rh.y1; y++) {
+        int need = (y - 1 >= rb.y0 && y - 1 < rb.y1 && bneed[y - 1]) ||
+                   (y >= rb.y0 && y < rb.y1 && bneed[y]) ||
+                   (y + 1 >= rb.y0 && y + 1 < rb.y1 && bneed[y + 1]);
+        if (!need) continue;
         const uint8_t *g = grey + y * W;
         for (int x = rb.x0; x < rb.x1; x++) {
             int xl = x > 0 ? x - 1 : 0, xr = x < W - 1 ? x + 1 : W - 1;
@@ -87,6 +132,7 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
         }
     }
     for (int y = rb.y0; y < rb.y1; y++) {
+        if (!bneed[y]) continue;
         int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
         for (int x = rb.x0; x < rb.x1; x++)
             blur[y * W + x] = k0 * tmp[y * W + x] + k1 * (tmp[yu * W + x] + tmp[yd * W + x]);
@@ -94,6 +140,10 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
 
     /* gradient magnitude over ra (central differences, grey levels / px) */
     for (int y = ra.y0; y < ra.y1; y++) {
+        if (!gnz[y]) {
+            memset(grad + y * W + ra.x0, 0, sizeof(float) * (size_t)(ra.x1 - ra.x0));
+            continue;
+        }
         int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
         for (int x = ra.x0; x < ra.x1; x++) {
             int xl = x > 0 ? x - 1 : 0, xr = x < W - 1 ? x + 1 : W - 1;
@@ -111,14 +161,25 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
     const float *kern = work->kernel + TM_EDGE_AVG_RADIUS;
     const int R = TM_EDGE_AVG_RADIUS;
     int vx0 = r.x0 > R ? r.x0 : R, vx1 = r.x1 < W - R ? r.x1 : W - R;
+    int *pre = work->pre;        /* pre[x + 1]: non-zero gradients in [0, x] of the row */
     for (int y = ra.y0; y < ra.y1; y++) {
         const float *gr = grad + y * W;
         float *out_row = tmp + y * W;
+        if (!gnz[y]) {       /* a zero gradient row averages to +0 */
+            memset(out_row + r.x0, 0, sizeof(float) * (size_t)(r.x1 - r.x0));
+            continue;
+        }
+        pre[ra.x0] = 0;
+        for (int i = ra.x0; i < ra.x1; i++) pre[i + 1] = pre[i] + (gr[i] != 0.0f);
         int x = r.x0;
         for (; x < r.x1; x++) {
             if (x >= vx0 && x + 4 <= vx1) {
 #if defined(__GNUC__)
                 for (; x + 4 <= vx1; x += 4) {
+                    if (pre[x + 4 + R] == pre[x - R]) {   /* all 19+3 taps zero */
+                        memset(out_row + x, 0, 4 * sizeof(float));
+                        continue;
+                    }
                     tm_f32x4_t acc = { 0.0f, 0.0f, 0.0f, 0.0f };
                     for (int i = -R; i <= R; i++) {
                         tm_f32x4_t v;
@@ -145,9 +206,18 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
     for (int y = r.y0; y < r.y1; y++) {
         int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
         int x = r.x0;
+        if (!gnz[y]) {       /* zero gradient: no edge, whatever the average */
+            memset(out->mag + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
+            memset(out->ori + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
+            continue;
+        }
+        const float *grow = grad + y * W;
         if (y - R >= 0 && y + R < W) {
 #if defined(__GNUC__)
             for (; x + 4 <= r.x1; x += 4) {
+                if (grow[x] == 0.0f && grow[x + 1] == 0.0f &&
+                    grow[x + 2] == 0.0f && grow[x + 3] == 0.0f)
+                    continue;   /* zero gradient: the average is not read */
                 tm_f32x4_t acc = { 0.0f, 0.0f, 0.0f, 0.0f };
                 const float *col = tmp + y * W + x;
                 for (int j = -R; j <= R; j++) {
@@ -160,6 +230,7 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
 #endif
             for (; x < r.x1; x++) {
                 float sum = 0.0f;
+                if (grow[x] == 0.0f) continue;
                 const float *col = tmp + y * W + x;
                 for (int j = -R; j <= R; j++) sum += kern[j] * col[j * W];
                 vrow[x] = sum;
@@ -172,6 +243,11 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
             }
         }
         for (x = r.x0; x < r.x1; x++) {
+            if (grow[x] == 0.0f) {
+                out->mag[y * W + x] = 0;
+                out->ori[y * W + x] = 0;
+                continue;
+            }
             float s = vrow[x];
             float avg = s > TM_EDGE_AVG_FLOOR ? s : TM_EDGE_AVG_FLOOR;
             float m = grad[y * W + x] / avg;

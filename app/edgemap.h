@@ -57,6 +57,10 @@ typedef struct {
     float row[TM_EDGE_SIZE];      /* one row of the vertical pass       */
     float kernel[2 * TM_EDGE_AVG_RADIUS + 1];
     float blur_k0, blur_k1;       /* σ 0.5 taps: centre, neighbours     */
+    int pre[TM_EDGE_SIZE + 1];    /* non-zero gradients, prefix count    */
+    int16_t flatv[TM_EDGE_SIZE];  /* flat grey row: its value, else −1  */
+    uint8_t gnz[TM_EDGE_SIZE];    /* gradient row may be non-zero       */
+    uint8_t bneed[TM_EDGE_SIZE];  /* blur row read by such a row        */
     int ready;
 } tm_edgemap_work_t;
 

@@ -402,6 +402,77 @@ static void vote_patch(tm_static_hint_t *h, int p, const uint32_t *sk, int sign)
     }
 }
 
+/* Old and new votes of query patch p in one pass, when both sketches are
+ * valid: the net change of every database patch's capped weight,
+ * min(new count, cap) − min(old count, cap), is what subtracting the old
+ * votes and adding the new ones leaves, so the vote table ends the same.
+ * A table whose sketch value did not change adds one to both counts, so
+ * its postings cost one count and no vote; a database patch whose weight
+ * is unchanged casts no vote at all.  Returns 0 (nothing done) when the
+ * two-step path must be used (paper weighting, or a pair counter that
+ * could fill). */
+static int vote_patch_delta(tm_static_hint_t *h, int p)
+{
+    if (h->params.flags & TM_HINT_FLAG_PAPER) return 0;
+    const uint32_t *osk = h->vsk[p], *nsk = h->qsk[p];
+    const uint32_t *ol[TM_MINHASH_N], *nl[TM_MINHASH_N];
+    uint32_t olen[TM_MINHASH_N], nlen[TM_MINHASH_N];
+    uint32_t ot = vote_lists(h, osk, ol, olen, NULL);
+    uint32_t stopped = 0;
+    uint32_t nt = vote_lists(h, nsk, nl, nlen, &stopped);
+    if (ot > TM_HINT_PAIR_CAP / 4 * 3 || nt > TM_HINT_PAIR_CAP / 4 * 3) return 0;
+    uint32_t visit = 0;
+    for (int t = 0; t < TM_MINHASH_N; t++)
+        visit += (ol[t] == nl[t] && olen[t] == nlen[t]) ? nlen[t] : olen[t] + nlen[t];
+    if (visit > TM_HINT_PAIR_CAP / 4 * 3) return 0;
+    h->stats.lists_stopped += stopped;
+    h->stats.postings_visited += visit;
+    int qx = p % TM_HINT_QGRID, qy = p / TM_HINT_QGRID;
+    int bx0 = 16 - qx, by0 = 16 - qy;
+    if (++h->stamp == 0) {
+        memset(h->pstamp, 0, sizeof h->pstamp);
+        h->stamp = 1;
+    }
+    const uint16_t stamp = h->stamp;
+    const uint32_t pmask = TM_HINT_PAIR_CAP - 1;
+    uint32_t n = 0;
+    /* pcount: old count in the low byte, new count in the high byte */
+    for (int t = 0; t < TM_MINHASH_N; t++) {
+        int same = ol[t] == nl[t] && olen[t] == nlen[t];
+        for (int side = 0; side < 2; side++) {
+            const uint32_t *l = side ? nl[t] : ol[t];
+            uint32_t len = side ? nlen[t] : olen[t];
+            uint16_t inc = same ? 0x0101u : side ? 0x0100u : 0x0001u;
+            if (same && side) break;
+            for (uint32_t i = 0; i < len; i++) {
+                uint32_t e = l[i];
+                uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
+                for (;;) {
+                    if (h->pstamp[s] != stamp) {
+                        h->pstamp[s] = stamp;
+                        h->pkey[s] = e;
+                        h->pcount[s] = inc;
+                        h->plist[n++] = s;
+                        break;
+                    }
+                    if (h->pkey[s] == e) { h->pcount[s] = (uint16_t)(h->pcount[s] + inc); break; }
+                    s = (s + 1) & pmask;
+                }
+            }
+        }
+    }
+    const int32_t cap = (int32_t)h->params.match_cap;
+    for (uint32_t j = 0; j < n; j++) {
+        uint32_t s = h->plist[j], e = h->pkey[s];
+        int32_t co = h->pcount[s] & 0xff, cn = h->pcount[s] >> 8;
+        int32_t d = (cn < cap ? cn : cap) - (co < cap ? co : cap);
+        if (d == 0) continue;
+        int bin = (by0 + 2 * (int)tm_db_posting_py(e)) * NB + bx0 + 2 * (int)tm_db_posting_px(e);
+        vote_add(h, vote_key(tm_db_posting_image(e), bin), d);
+    }
+    return 1;
+}
+
 /* Items of the vote phase: sub −1 clears the table (rebuild), then per
  * patch sub 0 subtracts the old votes, sub 1 adds the new ones. */
 static uint32_t vote_cost(const tm_static_hint_t *h)
@@ -413,7 +484,9 @@ static uint32_t vote_cost(const tm_static_hint_t *h)
     uint32_t lens[TM_MINHASH_N];
     if (h->sub == 0) {
         if (!h->vvalid[p]) return 0;
-        return COST_LOOKUP + vote_lists(h, h->vsk[p], lists, lens, NULL) / COST_POSTINGS_PER;
+        uint32_t c = vote_lists(h, h->vsk[p], lists, lens, NULL);
+        if (h->qvalid[p]) c += vote_lists(h, h->qsk[p], lists, lens, NULL);  /* delta */
+        return COST_LOOKUP + c / COST_POSTINGS_PER;
     }
     if (!h->qvalid[p]) return 0;
     return COST_LOOKUP + vote_lists(h, h->qsk[p], lists, lens, NULL) / COST_POSTINGS_PER;
@@ -448,6 +521,12 @@ static void vote_run(tm_static_hint_t *h)
         return;
     }
     if (h->sub == 0) {
+        if (h->vvalid[p] && h->qvalid[p] && vote_patch_delta(h, p)) {
+            memcpy(h->vsk[p], h->qsk[p], sizeof h->vsk[p]);
+            h->stats.patches_revoted++;
+            vote_next_patch(h);
+            return;
+        }
         if (h->vvalid[p]) vote_patch(h, p, h->vsk[p], -1);
         h->vvalid[p] = 0;
         h->sub = 1;
