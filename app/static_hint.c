@@ -411,6 +411,7 @@ static void vote_patch(tm_static_hint_t *h, int p, const uint32_t *sk, int sign)
  * is unchanged casts no vote at all.  Returns 0 (nothing done) when the
  * two-step path must be used (paper weighting, or a pair counter that
  * could fill). */
+_Static_assert(TM_MINHASH_N < 32, "vote_patch_delta packs counts in 5 bits");
 static int vote_patch_delta(tm_static_hint_t *h, int p)
 {
     if (h->params.flags & TM_HINT_FLAG_PAPER) return 0;
@@ -436,14 +437,20 @@ static int vote_patch_delta(tm_static_hint_t *h, int p)
     const uint16_t stamp = h->stamp;
     const uint32_t pmask = TM_HINT_PAIR_CAP - 1;
     uint32_t n = 0;
-    /* pcount: old count in the low byte, new count in the high byte */
+    /* pcount: bits 0–4 the old sketches' count over the tables whose
+     * sketch changed, bits 5–9 the new ones', bits 10–14 the count over
+     * the unchanged tables (each ≤ TM_MINHASH_N = 20 < 32).  Only database
+     * patches found in a changed table can change weight, so the unchanged
+     * tables are only probed, for the patches already counted. */
+    int same[TM_MINHASH_N];
+    uint32_t n_diff = 0;          /* entries whose two counts differ so far */
     for (int t = 0; t < TM_MINHASH_N; t++) {
-        int same = ol[t] == nl[t] && olen[t] == nlen[t];
+        same[t] = ol[t] == nl[t] && olen[t] == nlen[t];
+        if (same[t]) continue;
         for (int side = 0; side < 2; side++) {
             const uint32_t *l = side ? nl[t] : ol[t];
             uint32_t len = side ? nlen[t] : olen[t];
-            uint16_t inc = same ? 0x0101u : side ? 0x0100u : 0x0001u;
-            if (same && side) break;
+            uint16_t inc = side ? (uint16_t)(1u << 5) : (uint16_t)1u;
             for (uint32_t i = 0; i < len; i++) {
                 uint32_t e = l[i];
                 uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
@@ -461,10 +468,29 @@ static int vote_patch_delta(tm_static_hint_t *h, int p)
             }
         }
     }
+    for (uint32_t j = 0; j < n; j++) {
+        uint16_t c = h->pcount[h->plist[j]];
+        n_diff += (c & 31u) != ((c >> 5) & 31u);
+    }
+    if (n_diff) {
+        for (int t = 0; t < TM_MINHASH_N; t++) {
+            if (!same[t]) continue;
+            const uint32_t *l = nl[t];
+            for (uint32_t i = 0; i < nlen[t]; i++) {
+                uint32_t e = l[i];
+                uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
+                while (h->pstamp[s] == stamp) {
+                    if (h->pkey[s] == e) { h->pcount[s] = (uint16_t)(h->pcount[s] + (1u << 10)); break; }
+                    s = (s + 1) & pmask;
+                }
+            }
+        }
+    }
     const int32_t cap = (int32_t)h->params.match_cap;
     for (uint32_t j = 0; j < n; j++) {
         uint32_t s = h->plist[j], e = h->pkey[s];
-        int32_t co = h->pcount[s] & 0xff, cn = h->pcount[s] >> 8;
+        uint16_t c = h->pcount[s];
+        int32_t cc = (c >> 10) & 31, co = cc + (c & 31), cn = cc + ((c >> 5) & 31);
         int32_t d = (cn < cap ? cn : cap) - (co < cap ? co : cap);
         if (d == 0) continue;
         int bin = (by0 + 2 * (int)tm_db_posting_py(e)) * NB + bx0 + 2 * (int)tm_db_posting_px(e);
