@@ -267,12 +267,20 @@ int tm_bice_describe_patch(const tm_edgemap_t *em, int x0, int y0,
         const uint8_t *orow = em->ori + (y0 + y) * TM_EDGE_SIZE + x0;
         const int32_t *ay = &work->ay[0][y], *ly = &work->ly[0][y];
         for (int xw = 0; xw < P; xw += 8) {
-            /* whole words of paper are skipped: edge pixels are sparse */
-            if (!load_row8(mrow, xw)) continue;
-            int xe = xw + 8 < P ? xw + 8 : P;
-            for (int x = xw; x < xe; x++) {
+            /* whole words of paper are skipped, and inside a word only the
+             * non-zero bytes are visited (low bit of each non-zero byte,
+             * lowest first): edge pixels are sparse */
+            uint64_t v = load_row8(mrow, xw);
+            if (!v) continue;
+            v |= v >> 4; v |= v >> 2; v |= v >> 1;
+            v &= UINT64_C(0x0101010101010101);
+            for (; v; v &= v - 1) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+                int x = xw + 7 - (__builtin_ctzll(v) >> 3);
+#else
+                int x = xw + (__builtin_ctzll(v) >> 3);
+#endif
                 unsigned m = mrow[x];
-                if (!m) continue;
                 unsigned q = orow[x];
                 int32_t fa = work->ax[q][x] + ay[q * P];
                 int32_t fl = work->lx[q][x] + ly[q * P];
