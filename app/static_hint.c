@@ -166,6 +166,8 @@ void tm_hint_reset(tm_static_hint_t *h)
     memset(h->qvalid, 0, sizeof h->qvalid);
     memset(h->vvalid, 0, sizeof h->vvalid);
     memset(h->qdirty, 0, sizeof h->qdirty);
+    memset(h->qpost_cap, 0xff, sizeof h->qpost_cap);
+    memset(h->vpost_cap, 0xff, sizeof h->vpost_cap);
     memset(h->cell_changed, 0, sizeof h->cell_changed);
     h->phase = TM_HINT_PH_IDLE;
     h->busy = 0;
@@ -303,6 +305,7 @@ static void describe_run(tm_static_hint_t *h)
         tm_minhash_sketch(&h->mh, &d, h->qsk[p]);
         h->qvalid[p] = h->qsk[p][0] != TM_MINHASH_EMPTY;
     }
+    h->qpost_cap[p] = UINT32_MAX;       /* counted by the first vote_cost */
     h->stats.patches_described++;
     if (h->cursor >= TM_HINT_QPATCHES) {
         h->phase = TM_HINT_PH_VOTE;
@@ -501,21 +504,31 @@ static int vote_patch_delta(tm_static_hint_t *h, int p)
 
 /* Items of the vote phase: sub −1 clears the table (rebuild), then per
  * patch sub 0 subtracts the old votes, sub 1 adds the new ones. */
-static uint32_t vote_cost(const tm_static_hint_t *h)
+static uint32_t vote_cost(tm_static_hint_t *h)
 {
     if (h->sub < 0) return COST_CLEAR;
     int p = h->cursor;
     if (!(h->qdirty[p] || h->rebuild) || !vote_needed(h, p)) return 0;
     const uint32_t *lists[TM_MINHASH_N];
     uint32_t lens[TM_MINHASH_N];
+    uint32_t cap = (h->params.flags & TM_HINT_FLAG_PAPER) ? UINT32_MAX - 1 : h->list_cap;
+    tm_static_hint_t *m = h;     /* fills the count caches */
+    if (h->qvalid[p] && h->qpost_cap[p] != cap) {
+        m->qpost[p] = vote_lists(h, h->qsk[p], lists, lens, NULL);
+        m->qpost_cap[p] = cap;
+    }
     if (h->sub == 0) {
         if (!h->vvalid[p]) return 0;
-        uint32_t c = vote_lists(h, h->vsk[p], lists, lens, NULL);
-        if (h->qvalid[p]) c += vote_lists(h, h->qsk[p], lists, lens, NULL);  /* delta */
+        if (h->vpost_cap[p] != cap) {
+            m->vpost[p] = vote_lists(h, h->vsk[p], lists, lens, NULL);
+            m->vpost_cap[p] = cap;
+        }
+        uint32_t c = h->vpost[p];
+        if (h->qvalid[p]) c += h->qpost[p];    /* the one-pass delta */
         return COST_LOOKUP + c / COST_POSTINGS_PER;
     }
     if (!h->qvalid[p]) return 0;
-    return COST_LOOKUP + vote_lists(h, h->qsk[p], lists, lens, NULL) / COST_POSTINGS_PER;
+    return COST_LOOKUP + h->qpost[p] / COST_POSTINGS_PER;
 }
 
 static void vote_next_patch(tm_static_hint_t *h)
@@ -549,6 +562,8 @@ static void vote_run(tm_static_hint_t *h)
     if (h->sub == 0) {
         if (h->vvalid[p] && h->qvalid[p] && vote_patch_delta(h, p)) {
             memcpy(h->vsk[p], h->qsk[p], sizeof h->vsk[p]);
+        h->vpost[p] = h->qpost[p];
+        h->vpost_cap[p] = h->qpost_cap[p];
             h->stats.patches_revoted++;
             vote_next_patch(h);
             return;
@@ -561,6 +576,8 @@ static void vote_run(tm_static_hint_t *h)
     if (h->qvalid[p]) {
         vote_patch(h, p, h->qsk[p], +1);
         memcpy(h->vsk[p], h->qsk[p], sizeof h->vsk[p]);
+        h->vpost[p] = h->qpost[p];
+        h->vpost_cap[p] = h->qpost_cap[p];
         h->vvalid[p] = 1;
         h->stats.patches_revoted++;
     }
@@ -1139,7 +1156,7 @@ static void blend_run(tm_static_hint_t *h)
 
 /* ---- the queue ------------------------------------------------------------------ */
 
-static uint32_t item_cost(const tm_static_hint_t *h)
+static uint32_t item_cost(tm_static_hint_t *h)
 {
     switch (h->phase) {
     case TM_HINT_PH_EDGES: return edges_cost(h);

@@ -147,6 +147,10 @@ typedef struct {
     uint32_t qsk[TM_HINT_QPATCHES][TM_MINHASH_N];   /* current sketches     */
     uint32_t vsk[TM_HINT_QPATCHES][TM_MINHASH_N];   /* sketches that voted  */
     uint8_t qvalid[TM_HINT_QPATCHES], vvalid[TM_HINT_QPATCHES];
+    /* postings the sketches of qsk / vsk visit, and the list_cap that
+     * count was taken at (UINT32_MAX: not taken); item costs only */
+    uint32_t qpost[TM_HINT_QPATCHES], qpost_cap[TM_HINT_QPATCHES];
+    uint32_t vpost[TM_HINT_QPATCHES], vpost_cap[TM_HINT_QPATCHES];
     uint8_t qdirty[TM_HINT_QPATCHES];
     uint8_t old_mag[TM_HINT_PIXELS], old_ori[TM_HINT_PIXELS]; /* change test */
     uint8_t cell_changed[(TM_HINT_SIZE / 15) * (TM_HINT_SIZE / 15)];
