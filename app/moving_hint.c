@@ -214,7 +214,7 @@ static int clip_usable(const tm_motion_ref_t *c)
            c->n_views <= TM_MOTION_MAX_VIEWS;
 }
 
-static tm_mh_view_class_t view_class_of(float yaw)
+tm_mh_view_class_t tm_moving_hint_view_class(float yaw)
 {
     float a = fmodf(yaw, 360.0f);
     if (a < 0) a += 360.0f;
@@ -312,7 +312,7 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
     out->view = best_v;
     out->mirrored = c->mirrored;
     out->yaw_deg = c->yaw_deg ? c->yaw_deg[best_v] : 0.0f;
-    out->view_class = view_class_of(out->yaw_deg);
+    out->view_class = tm_moving_hint_view_class(out->yaw_deg);
     /* Facing +Z projects to screen x = −sin θ (motion.h). */
     out->facing_right = sinf(out->yaw_deg * (float)M_PI / 180.0f) < -0.1f;
 #if TM_MH_SCALE_FREE

@@ -154,6 +154,8 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
                                     const tm_sketch_skeleton_t *sketch,
                                     tm_moving_match_t *out);
 
+/* The class of a view yaw (degrees; 0 = front, 90 = side). */
+tm_mh_view_class_t tm_moving_hint_view_class(float yaw);
 const char *tm_moving_hint_view_name(tm_mh_view_class_t view_class);
 
 /* ---- Algorithm 1: next skeleton ------------------------------------------- */

@@ -238,18 +238,6 @@ static double pose_error(const float a[NJ][2], const float b[NJ][2], float heigh
     return sum / (NJ - 1) / height;
 }
 
-/* Same bins as the matcher's view classes (moving_hint.h). */
-static tm_mh_view_class_t view_class_of(float yaw)
-{
-    float a = fmodf(yaw, 360.0f);
-    if (a < 0) a += 360.0f;
-    if (a > 180.0f) a = 360.0f - a;
-    if (a < 22.5f) return TM_MH_VIEW_FRONT;
-    if (a < 67.5f) return TM_MH_VIEW_THREE_QUARTER;
-    if (a < 112.5f) return TM_MH_VIEW_SIDE;
-    if (a < 157.5f) return TM_MH_VIEW_BACK_THREE_QUARTER;
-    return TM_MH_VIEW_BACK;
-}
 
 /* Screen direction the figure faces: +1 right, −1 left, 0 towards or away
  * from the viewer (front/back: no side to get wrong).  Facing +Z projects
@@ -391,7 +379,7 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
                 if (m.frame + HORIZON > mc->n_frames - 1) st->end_stop[cond]++;
                 st->match_cost_rel[cond] += m.cost_rel;
                 /* The view is right when class and screen facing agree. */
-                int right = view_class_of(m.yaw_deg) == view_class_of(c->yaw_deg[v]) &&
+                int right = tm_moving_hint_view_class(m.yaw_deg) == tm_moving_hint_view_class(c->yaw_deg[v]) &&
                             facing_of(m.yaw_deg) == facing_of(c->yaw_deg[v]);
                 for (int hz = 0; hz < N_H; hz++) {
                     int k = ahead[hz];
@@ -427,7 +415,7 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
                         st->conf_n[cond]++;
                         st->conf_mirrored_clip[cond] += m.mirrored;
                         float ty = c->yaw_deg[v];
-                        st->conf_same_class[cond] += view_class_of(m.yaw_deg) == view_class_of(ty);
+                        st->conf_same_class[cond] += tm_moving_hint_view_class(m.yaw_deg) == tm_moving_hint_view_class(ty);
                         st->conf_same_yaw[cond] += fabsf(fmodf(m.yaw_deg - ty + 360.0f, 360.0f)) < 0.5f;
                         if (facing_of(ty) != 0) {
                             st->conf_facing_n[cond]++;
