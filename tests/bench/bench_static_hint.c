@@ -173,9 +173,10 @@ static void bench_db(const char *path, int reps)
         op_incremental(i);
         t[i] = now_ms() - a;
     }
-    uint32_t desc0 = g_h.stats.patches_described;
+    tm_hint_stats_t s0 = g_h.stats;
     op_incremental(reps);
-    uint32_t desc1 = g_h.stats.patches_described;
+    tm_hint_stats_t s1 = g_h.stats;
+    uint32_t desc0 = s0.patches_described, desc1 = s1.patches_described;
     op_incremental(reps + 1);
     double inc = median(t, reps);
     for (int i = 0; i < reps; i++) {
@@ -218,6 +219,9 @@ static void bench_db(const char *path, int reps)
         free(per);
     }
     printf("  incremental (one stroke, %u patches re-described)  %8.3f ms\n", desc1 - desc0, inc);
+    printf("    (%u patches re-voted, %u postings visited, %u lists stopped)\n",
+           s1.patches_revoted - s0.patches_revoted, s1.postings_visited - s0.postings_visited,
+           s1.lists_stopped - s0.lists_stopped);
     printf("  full query from scratch                            %8.3f ms (%d slices of %u units)\n",
            full, nslices, TM_HINT_SLICE_UNITS);
     printf("  alignment + blending (top %d)                      %8.3f ms\n", nt, align);
