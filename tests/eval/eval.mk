@@ -1,15 +1,70 @@
 # tests/eval/eval.mk — `make eval`: retrieval quality of the static pose hint
 # and the Quick, Draw! yoga drawings through it (issue 4 part 6; figures, not
-# assertions; a few minutes).  Included from the Makefile:
+# assertions; a few minutes).  Included from the Makefile after db.mk:
 #     include tests/eval/eval.mk
 # Uses the Makefile's CC, CFLAGS, PKG_CFLAGS, LDLIBS, BUILD, CORE_LIB and
-# db.mk's DB_TOOL.  The edge database is built from ../shared/data when it is
-# there (never copied into the repository).
+# db.mk's DB_TOOL and DEFAULT_DB_DEPS.  The databases are built from
+# ../shared/data when it is there (never copied into the repository); what
+# the table means is in tests/eval/README-static.md.
 
 SHARED_DATA ?= ../shared/data
 EVAL_BIN    := $(BUILD)/eval/eval_static_hint
 EVAL_EDGES  := $(BUILD)/eval/edges.tmdb
 EVAL_ARGS   ?=
+
+# ---- mannequin retrieval: whole clips held out ------------------------------
+# Two databases of mannequin figures (db-builder --mannequins) with their
+# exact 2D poses: EVAL_MQ_DB from the kept clips (8 views, mirrored, as the
+# default database is built) and EVAL_MQ_QUERIES from the held-out clips
+# only (8 views, not mirrored: the mirrors would repeat the same poses),
+# whose figures are the queries.
+# With the shared data: CMU 02_01 (a walk; the Bandai walks and the authors'
+# walk.bvh stay in) and the Daz-rig CMU run (CMU 02_03 and the Bandai run and
+# dash stay in) are held out; every other BVH clip of the shared database
+# (db.mk's SHARED_DB_ARGS) is kept.  Without it: Debian's 01_03 walk at
+# 13-16.5 s is held out, the other two walks and the jumps of the default
+# database are kept (one subject only: an easier test).  The Daz run and
+# 01_03 start at 0.05 s: their first BVH frame is the rig's T-pose.
+# EVAL_MQ_STEP=K queries every K-th held-out figure (1: all).
+EVAL_MQ_STEP ?= 1
+EVAL_MQ_OPTS := --mannequins --mannequin-step 2
+ifneq ($(wildcard $(SHARED_DATA)/mocap/cmu/02_01_walk.bvh),)
+EVAL_MQ_SRC  := shared
+EVAL_MQ_M    := $(SHARED_DATA)/mocap
+EVAL_MQ_DEPS :=
+EVAL_MQ_NOTE := mannequin retrieval on $(EVAL_MQ_M) clips
+EVAL_MQ_KEEP := \
+  --bvh $(EVAL_MQ_M)/cmu/01_01_forward_jumps.bvh:jump:1:7 \
+  --bvh $(EVAL_MQ_M)/cmu/01_01_forward_jumps.bvh:jump:10:16 \
+  --bvh $(EVAL_MQ_M)/cmu/131_03_start_hop_stop_scaled_m.bvh:hop \
+  --bvh $(EVAL_MQ_M)/cmu-iclone/002_03.bvh:run \
+  --bvh $(EVAL_MQ_M)/cmu-iclone/002_04.bvh:jump \
+  --bvh $(EVAL_MQ_M)/bandai/dataset-1_walk_normal_001.bvh:walk \
+  --bvh $(EVAL_MQ_M)/bandai/dataset-1_walk_normal_002.bvh:walk \
+  --bvh $(EVAL_MQ_M)/bandai/dataset-1_walk-left_normal_001.bvh:walk \
+  --bvh $(EVAL_MQ_M)/bandai/dataset-1_walk-right_normal_001.bvh:walk \
+  --bvh $(EVAL_MQ_M)/bandai/dataset-1_walk-back_normal_001.bvh:walk-back \
+  --bvh $(EVAL_MQ_M)/bandai/dataset-1_run_normal_001.bvh:run \
+  --bvh $(EVAL_MQ_M)/bandai/dataset-1_dash_normal_001.bvh:dash \
+  --bvh $(EVAL_MQ_M)/tracemove/walk.bvh:walk
+EVAL_MQ_HELD := \
+  --bvh $(EVAL_MQ_M)/cmu/02_01_walk.bvh:walk \
+  --bvh $(EVAL_MQ_M)/cmu/cmu_run_filtered_dazrig.bvh:run:0.05:end
+else
+EVAL_MQ_SRC  := debian
+EVAL_MQ_M    := $(DEFAULT_BVH)
+EVAL_MQ_DEPS := $(DEFAULT_DB_DEPS)
+EVAL_MQ_NOTE := $(SHARED_DATA)/mocap is not here: mannequin retrieval falls back to Debian's $(DEFAULT_BVH) clips (one subject)
+EVAL_MQ_KEEP := \
+  --bvh $(EVAL_MQ_M)/01_03.bvh:walk:0.05:2.5 \
+  --bvh $(EVAL_MQ_M)/01_03.bvh:walk:28:32 \
+  --bvh $(EVAL_MQ_M)/01_01.bvh:jump:1:7 \
+  --bvh $(EVAL_MQ_M)/01_01.bvh:jump:10:16
+EVAL_MQ_HELD := \
+  --bvh $(EVAL_MQ_M)/01_03.bvh:walk:13:16.5
+endif
+EVAL_MQ_DB      := $(BUILD)/eval/mq-$(EVAL_MQ_SRC).tmdb
+EVAL_MQ_QUERIES := $(BUILD)/eval/mq-$(EVAL_MQ_SRC)-held-out.tmdb
 
 $(EVAL_BIN): tests/eval/eval_static_hint.c tests/eval/hint_support.h $(CORE_LIB)
 	@mkdir -p $(dir $@)
@@ -21,7 +76,19 @@ $(EVAL_EDGES): $(DB_TOOL)
 	  $(DB_TOOL) build -q -o $@ --edges $(SHARED_DATA)/images/tracemove-edges; \
 	else echo "eval: $(SHARED_DATA) is not here; the Quick, Draw! part is skipped"; fi
 
+$(EVAL_MQ_DB): $(DB_TOOL) tests/eval/eval.mk $(EVAL_MQ_DEPS)
+	@mkdir -p $(dir $@)
+	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_KEEP) $(EVAL_MQ_OPTS) --mirror
+
+$(EVAL_MQ_QUERIES): $(DB_TOOL) tests/eval/eval.mk $(EVAL_MQ_DEPS)
+	@mkdir -p $(dir $@)
+	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_HELD) $(EVAL_MQ_OPTS)
+
 .PHONY: eval
-eval: $(EVAL_BIN) $(EVAL_EDGES)
+eval: $(EVAL_BIN) $(EVAL_EDGES) $(EVAL_MQ_DB) $(EVAL_MQ_QUERIES)
+	@echo "eval: $(EVAL_MQ_NOTE)"
+	@if [ "$(EVAL_MQ_SRC)" = debian ] && [ "$$TRACEMOVE_REQUIRE_SHARED" = 1 ]; then \
+	  echo "eval: TRACEMOVE_REQUIRE_SHARED=1 and $(SHARED_DATA)/mocap is missing: failing"; exit 1; fi
 	$(EVAL_BIN) --edges-db $(EVAL_EDGES) --out $(BUILD)/eval \
+	  --mq-db $(EVAL_MQ_DB) --mq-queries $(EVAL_MQ_QUERIES) --mq-step $(EVAL_MQ_STEP) \
 	  --quickdraw $(SHARED_DATA)/sketches/quickdraw/yoga_15.ndjson $(EVAL_ARGS)
