@@ -175,12 +175,14 @@ $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(I
 
 # Figures, never assertions: x86 medians from every bench program, then the
 # aarch64 instruction counts of the board (when the cross compiler and
-# ../shared/tools/arm-insns are there).
+# ../shared/tools/arm-insns are there); the static hint's part comes last,
+# on its own databases, with its summary against the targets
+# (tests/bench/bench.mk; `make bench-static-hint` runs that part alone).
 bench: $(BENCHES)
 	@echo "machine: $$(uname -m), $$(nproc) cores, $$(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -1)"
-	@for b in $(BENCHES); do echo "== $$b"; BUILD=$(BUILD) $$b || exit 1; done
-	@sh tests/bench/arm-insns-station.sh
-	@sh tests/bench/arm-insns-static-hint.sh $(DEFAULT_DB)
+	@for b in $(filter-out $(STATIC_BENCH),$(BENCHES)); do echo "== $$b"; BUILD=$(BUILD) $$b || exit 1; done
+	@ARM_BUILD=$(BUILD)/arm64-bench sh tests/bench/arm-insns-station.sh
+	$(static_hint_bench_steps)
 
 # ---- fuzz targets built as plain replay programs over tests/fuzz/corpus ------
 $(BUILD)/fuzz/%: tests/fuzz/%.c tests/fuzz/replay_main.c $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) | deps-test
@@ -198,11 +200,12 @@ install: all
 include db-builder/db.mk
 
 include tests/eval/eval.mk
+include tests/bench/bench.mk
 include tests/eval/moving.mk
 include tests/robust.mk
 
 # (prerequisites that db.mk defines, now that it is read)
-bench: $(DEFAULT_DB) $(DB_TOOL)
+bench: $(DEFAULT_DB) $(DB_TOOL) $(STATIC_BENCH_DBS)
 test-arm: $(DEFAULT_DB)
 eval: eval-moving
 

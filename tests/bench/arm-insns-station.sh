@@ -3,10 +3,11 @@
 # per-frame paths (issue 2, issue 6 part 5) and of the moving hint (issue 5
 # part 8), from ../shared/tools/arm-insns:
 #   cost(op) = (count(op, N) − count(op, M)) / (N − M)   (start-up removed)
-# Builds the benches with the cross compiler into build/arm64-bench.
+# Builds the benches with the cross compiler into $ARM_BUILD (default
+# $BUILD/arm64-bench, BUILD defaulting to build).
 set -eu
 cd "$(dirname "$0")/../.."
-ARM_BUILD=${ARM_BUILD:-build/arm64-bench}
+ARM_BUILD=${ARM_BUILD:-${BUILD:-build}/arm64-bench}
 TOOL=${ARM_INSNS:-../shared/tools/arm-insns/arm-insns}
 if ! command -v aarch64-linux-gnu-gcc >/dev/null || [ ! -x "$TOOL" ]; then
   echo "arm-insns-station: no aarch64 cross compiler or ../shared/tools/arm-insns; skipped"; exit 0

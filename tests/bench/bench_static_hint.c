@@ -1,7 +1,7 @@
 /* bench_static_hint.c — cost of the static pose hint (design §8, issue 4
  * part 7).  Figures only, never assertions.
  *
- *   bench_static_hint [--db FILE]... [--reps N]
+ *   bench_static_hint [[--query-db Q] --db FILE]... [--reps N]
  *       medians of thread CPU time (x86 or wherever it runs) per database of:
  *       incremental  the update after one typical stroke (≈ 60 px line
  *                    drawn over a figure; alternately drawn and undone):
@@ -11,16 +11,21 @@
  *       align        alignment plus blending of the top 10
  *       slice        the worst single slice of TM_HINT_SLICE_UNITS units
  *                    over a full query and an incremental update
- *   bench_static_hint --only OP --reps N [--db FILE] [--slice K]
+ *   bench_static_hint --only OP --reps N [--query-db Q] [--db FILE] [--slice K]
  *       runs OP N times without output, for ../shared/tools/arm-insns:
  *       cost = (count(N) − count(M)) / (N − M).  OP: incremental, full,
  *       match, align, setup (nothing), slice (slices 0..K of a full query, so
- *       slice K costs count(K) − count(K−1), per repetition).
+ *       slice K costs count(K) − count(K−1), per repetition), islice (the
+ *       same over the incremental update after the stroke), slices and
+ *       islices (print how many slices each has).
  *
  * Without --db it uses the databases named in TM_BENCH_DBS (colon
  * separated), else build/default.tmdb, else a synthetic 600-figure database
  * it writes to $TMPDIR.  The query is the database's middle image, its
- * edges above mid darkness taken as ink: a clean drawing of a figure. */
+ * edges above mid darkness taken as ink: a clean drawing of a figure.
+ * --query-db Q takes it from Q's middle image instead, for the databases
+ * named after it: the same drawing against a small and a large database of
+ * the same kind of figures, so that their costs compare. */
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -55,17 +60,29 @@ static double median(double *v, int n)
     return n ? v[n / 2] : 0;
 }
 
-/* The query: the middle database image as a clean drawing, and the same
- * with one more stroke (a 60 px line across the figure's legs). */
-static void query_make(void)
+/* The query: the middle image of the database (or of `qpath`) as a clean
+ * drawing, and the same with one more stroke (a 60 px line across the
+ * figure's legs). */
+static int query_make(const char *qpath)
 {
     static uint8_t dark[TM_HINT_PIXELS];
-    uint32_t n = tm_db_image_count(&g_db);
-    tm_db_image_edges(&g_db, n / 2, dark);
+    static tm_db_t q;
+    const tm_db_t *src = &g_db;
+    if (qpath) {
+        if (tm_db_open(&q, qpath, NULL) != TM_DB_OK) {
+            fprintf(stderr, "bench_static_hint: %s\n", tm_db_message(&q));
+            return -1;
+        }
+        src = &q;
+    }
+    uint32_t n = tm_db_image_count(src);
+    tm_db_image_edges(src, n / 2, dark);
+    if (qpath) tm_db_close(&q);
     for (int i = 0; i < TM_HINT_PIXELS; i++) g_base[i] = dark[i] > 128 ? 0 : 255;
     memcpy(g_with, g_base, sizeof g_with);
     hs_line(g_with, 120, 190, 170, 225, 2.0f);
     g_stroke_rect = (tm_edgemap_rect_t){ 117, 187, 173, 228 };
+    return 0;
 }
 
 static void state_base(void)
@@ -104,15 +121,14 @@ static void op_align(void)
     tm_hint_finish(&g_h);
 }
 
-static int db_load(const char *path)
+static int db_load(const char *path, const char *qpath)
 {
     if (tm_db_open(&g_db, path, NULL) != TM_DB_OK) {
         fprintf(stderr, "bench_static_hint: %s\n", tm_db_message(&g_db));
         return -1;
     }
     if (tm_hint_init(&g_h, &g_db, NULL) != TM_HINT_OK) return -1;
-    query_make();
-    return 0;
+    return query_make(qpath);
 }
 
 static void run_only(const char *op, int reps, int slice)
@@ -135,6 +151,13 @@ static void run_only(const char *op, int reps, int slice)
             for (int k = 0; k <= slice; k++)
                 if (tm_hint_step(&g_h, TM_HINT_SLICE_UNITS)) break;
         }
+    } else if (!strcmp(op, "islice")) {
+        for (int i = 0; i < reps; i++) {
+            state_base();
+            tm_hint_begin_update(&g_h, g_with, g_stroke_rect);
+            for (int k = 0; k <= slice; k++)
+                if (tm_hint_step(&g_h, TM_HINT_SLICE_UNITS)) break;
+        }
     } else if (!strcmp(op, "item")) {
         /* one work item of the alignment phase (sub-item `slice`: 0 decode,
          * 1 planes, 2 search, 3 agreement) for each of the top images, or
@@ -148,26 +171,32 @@ static void run_only(const char *op, int reps, int slice)
                 g_h.sub = slice;
                 tm_hint_step(&g_h, 1);
             }
-    } else if (!strcmp(op, "slices")) {
-        /* prints the number of slices of a full query (for the script) */
-        tm_hint_reset(&g_h);
-        tm_hint_begin_update(&g_h, g_with, k_all);
+    } else if (!strcmp(op, "slices") || !strcmp(op, "islices")) {
+        /* prints the number of slices of a full query or of the incremental
+         * update after the stroke (for the script) */
+        if (op[0] == 'i') {
+            state_base();
+            tm_hint_begin_update(&g_h, g_with, g_stroke_rect);
+        } else {
+            tm_hint_reset(&g_h);
+            tm_hint_begin_update(&g_h, g_with, k_all);
+        }
         int k = 0;
         while (!tm_hint_step(&g_h, TM_HINT_SLICE_UNITS)) k++;
-        printf("slices %d\n", k + 1);
+        printf("%s %d\n", op, k + 1);
     }
 }
 
-static void bench_db(const char *path, int reps)
+static void bench_db(const char *path, const char *qpath, int reps)
 {
-    if (db_load(path)) return;
+    if (db_load(path, qpath)) return;
     double *t = calloc((size_t)reps * 64, sizeof *t);
     state_base();
     const tm_hint_match_t *m;
     int nt = tm_hint_top(&g_h, &m);
-    printf("%s: %u images, %u vote slots used after a full query, top-1 image %u (score %d), %d matches\n",
+    printf("%s: %u images, %u vote slots used after a full query, top-1 image %u (score %d), %d matches%s%s\n",
            path, tm_db_image_count(&g_db), g_h.stats.votes_used, nt ? m[0].image : 0,
-           nt ? m[0].score : 0, nt);
+           nt ? m[0].score : 0, nt, qpath ? "; query drawn from " : "", qpath ? qpath : "");
     for (int i = 0; i < reps; i++) {
         double a = now_ms();
         op_incremental(i);
@@ -232,15 +261,19 @@ static void bench_db(const char *path, int reps)
 
 int main(int argc, char **argv)
 {
-    const char *dbs[16];
+    const char *dbs[16], *qdbs[16] = { 0 }, *qdb = NULL;
     int ndb = 0, reps = 9, slice = -1;
     const char *only = NULL;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--db") && i + 1 < argc && ndb < 16) dbs[ndb++] = argv[++i];
+        if (!strcmp(argv[i], "--db") && i + 1 < argc && ndb < 16) qdbs[ndb] = qdb, dbs[ndb++] = argv[++i];
+        else if (!strcmp(argv[i], "--query-db") && i + 1 < argc) qdb = argv[++i];
         else if (!strcmp(argv[i], "--reps") && i + 1 < argc) reps = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
         else if (!strcmp(argv[i], "--slice") && i + 1 < argc) slice = atoi(argv[++i]);
-        else { fprintf(stderr, "usage: %s [--db FILE]... [--reps N] [--only OP [--slice K]]\n", argv[0]); return 2; }
+        else {
+            fprintf(stderr, "usage: %s [[--query-db Q] --db FILE]... [--reps N] [--only OP [--slice K]]\n", argv[0]);
+            return 2;
+        }
     }
     static char env[4096], synth[600];
     if (ndb == 0 && getenv("TM_BENCH_DBS")) {
@@ -261,10 +294,10 @@ int main(int argc, char **argv)
     }
     if (reps < 1) reps = 1;
     if (only) {
-        if (db_load(dbs[0])) return 1;
+        if (db_load(dbs[0], qdbs[0] ? qdbs[0] : qdb)) return 1;
         run_only(only, reps, slice);
         return 0;
     }
-    for (int i = 0; i < ndb; i++) bench_db(dbs[i], reps);
+    for (int i = 0; i < ndb; i++) bench_db(dbs[i], qdbs[i], reps);
     return 0;
 }
