@@ -8,9 +8,20 @@
  * across = AX[q][x] + AY[q][y] and along = LX[q][x] + LY[q][y] (four small
  * tables, 8 fractional bits); the orientation split is exact in eighths
  * (level q's centre lies at q/8 + ½ fine orientation bins).  The histogram
- * is integer, the [1 3 3 1] coarsening integer, and the top-20 % selection
- * a radix select: integer ties are broken by the lower bin index, as the
- * float version did. */
+ * is integer, and the top-20 % selection a radix select: integer ties are
+ * broken by the lower bin index.
+ *
+ * Why straight into the coarse histogram: the fine histogram's bilinear
+ * binning followed by the [1 3 3 1] stride-2 coarsening is, per axis, one
+ * piecewise-linear kernel over at most 3 coarse bins (axis_weights), so a
+ * pixel adds m × orientation weight × across weight × along weight to ≤ 3 ×
+ * 3 coarse bins per orientation part.  The spatial weights are separable,
+ * in 16ths of a fine bin per axis (rounded half to even, so a mirrored
+ * coordinate gets exactly mirrored weights), which makes every histogram an
+ * exact integer sum over its pixels: the query updates its histograms one
+ * changed pixel at a time (static_hint.c) and gets the very descriptors a
+ * description from scratch gives.  There is no fine histogram to clear and
+ * no coarsening pass. */
 #include "bice.h"
 
 #include <math.h>
@@ -22,11 +33,27 @@
 #define CA TM_BICE_ACROSS
 #define CL TM_BICE_ALONG
 #define CO TM_BICE_ORIENT
-#define PA (FA + 2)          /* padded fine histogram, see fine_row() */
-#define PL (FL + 2)
+#define HA TM_BICE_HIST_ACROSS /* padded coarse histogram (bice.h)       */
+#define HL TM_BICE_HIST_ALONG
 #define P  TM_BICE_PATCH
-#define FX 8                 /* fractional bits of the fine coordinates */
+#define FX TM_BICE_FX
 #define ONE (1 << FX)
+
+/* Padded histogram index of coarse (0, 0) of orientation O: coarse (A, L)
+ * is at base + sign·((L + 1)·HA + A + 1); mirrored (A, L → CA − 1 − A,
+ * CL − 1 − L) that is a reflection of the padded index, so a mirrored part
+ * is a base at the far corner and sign −1. */
+static void ori_add(tm_bice_ori_t *o, int O, int flip, int w)
+{
+    int base = flip ? (O * HL + HL - 1) * HA + HA - 1 : O * HL * HA;
+    int sign = flip ? -1 : 1;
+    for (int i = 0; i < o->n; i++)
+        if (o->base[i] == base && o->sign[i] == sign) { o->w[i] = (uint8_t)(o->w[i] + w); return; }
+    o->base[o->n] = (int16_t)base;
+    o->sign[o->n] = (int8_t)sign;
+    o->w[o->n] = (uint8_t)w;
+    o->n++;
+}
 
 void tm_bice_work_init(tm_bice_work_t *work)
 {
@@ -48,7 +75,6 @@ void tm_bice_work_init(tm_bice_work_t *work)
             work->lx[q][i] = (int32_t)lround(-d * s * sl * ONE) + (int32_t)lround((half * sl + 0.5) * ONE);
             work->ly[q][i] = (int32_t)lround(d * c * sl * ONE);
         }
-        tm_bice_ori_t *o = &work->ori[q];
         /* fine orientation bin j is centred on (j − 0.5) π / FO, so coarse
          * bin O (fine 2O, 2O+1) is centred on O·45°: horizontal and vertical
          * edges, the commonest in drawings, sit mid-bin instead of on a
@@ -57,128 +83,53 @@ void tm_bice_work_init(tm_bice_work_t *work)
         int e = q * FO * 2 / TM_EDGE_ORI_LEVELS + 1;     /* 2·fo, fo = q/8 + ½ */
         int fo8 = q * FO * 8 / TM_EDGE_ORI_LEVELS + 4;   /* 8·fo             */
         int j0 = e / 2;
-        int j1 = j0 + 1;
-        o->w1 = (uint8_t)(fo8 - 8 * j0);
-        o->w0 = (uint8_t)(8 - o->w1);
-        o->flip0 = j0 >= FO;
-        o->flip1 = j1 >= FO;
-        o->o0 = (uint8_t)(j0 >= FO ? j0 - FO : j0);
-        o->o1 = (uint8_t)(j1 >= FO ? j1 - FO : j1);
-        /* padded index of (a, l): unflipped (o·PL + l + 1)·PA + a + 1;
-         * mirrored (o·PL + FL − l)·PA + FA − a.  With the +1 bin already in
-         * the coordinates, padded (A, L) = (a + 1, l + 1) maps to
-         * o·PL·PA + L·PA + A unflipped, (o·PL + PL − 1 − L)·PA + PA − 1 − A
-         * mirrored. */
-        o->base0 = o->flip0 ? (int16_t)((o->o0 * PL + PL - 1) * PA + PA - 1) : (int16_t)(o->o0 * PL * PA);
-        o->base1 = o->flip1 ? (int16_t)((o->o1 * PL + PL - 1) * PA + PA - 1) : (int16_t)(o->o1 * PL * PA);
-        o->sign0 = o->flip0 ? -1 : 1;
-        o->sign1 = o->flip1 ? -1 : 1;
+        int fw[2] = { 8 - (fo8 - 8 * j0), fo8 - 8 * j0 };  /* bins j0, j0 + 1 */
+        tm_bice_ori_t *o = &work->ori[q];
+        memset(o, 0, sizeof *o);
+        for (int k = 0; k < 2; k++) {
+            if (!fw[k]) continue;
+            int j = j0 + k, flip = j >= FO;
+            if (flip) j -= FO;
+#if TM_BICE_ORIENT_BLUR
+            /* [1 3 3 1] stride 2: fine j gives 3 to coarse j/2 and 1 to the
+             * neighbour on its side, across the wrap mirrored */
+            ori_add(o, j / 2, flip, 3 * fw[k]);
+            int nb = (j & 1) ? j / 2 + 1 : j / 2 - 1, nflip = flip;
+            if (nb < 0) { nb += CO; nflip ^= 1; }
+            if (nb >= CO) { nb -= CO; nflip ^= 1; }
+            ori_add(o, nb, nflip, fw[k]);
+#else
+            ori_add(o, j / 2, flip, fw[k]);
+#endif
+        }
+    }
+    /* the coarse weights of every fine coordinate, per axis */
+    for (int f = 0; f < ((FA + 1) << FX); f++) {
+        uint32_t w[3];
+        int st = f > 0 ? tm_bice_axis_weights_(f, FA, w) : 0;
+        if (f == 0) w[0] = w[1] = w[2] = 0;
+        work->aw[f] = (uint32_t)st | w[0] << 5 | w[1] << 11 | w[2] << 17;
+    }
+    for (int f = 0; f < ((FL + 1) << FX); f++) {
+        uint32_t w[3];
+        int st = f > 0 ? tm_bice_axis_weights_(f, FL, w) : 0;
+        if (f == 0) w[0] = w[1] = w[2] = 0;
+        work->lw[f] = (uint32_t)st | w[0] << 5 | w[1] << 11 | w[2] << 17;
     }
     work->ready = 1;
 }
 
-/* The fine histogram is stored with one bin of padding on each side across
- * and along (PA × PL per orientation), so the four bilinear corners of a
- * pixel never need a range test: corners that fall off the patch land in
- * the padding, which the coarsening never reads.  A bin reached across the
- * π wrap is mirrored, because the normal there points the other way
- * (across → −across, along → −along); with the padding the mirror is an
- * index reflection, precomputed per orientation level as a base and a sign
- * (tm_bice_ori_t.base, .sign). */
-static inline const uint32_t *fine_row(const uint32_t *fine, int o, int l)
-{
-    return fine + (o * PL + l + 1) * PA + 1;
-}
-
-/* Overflow bound (why uint32 is enough): a pixel adds m·8·(≤ 64) ≤ 130,560
- * to the fine histogram in total (spatial weights in 64ths, orientation in
- * eighths, m ≤ 255); 3,600 pixels give ≤ 4.7·10⁸, and a coarse bin takes at
- * most 9 × (3 × 3, orientation block-summed) of that total: < 2³². With
- * TM_BICE_ORIENT_BLUR a coarse bin takes ≤ 27×, so the fine values are then
- * divided by 4 before coarsening (see histogram_coarsen). */
-#if TM_BICE_ORIENT_BLUR
-#define COARSE_SHIFT 2
-#else
-#define COARSE_SHIFT 0
-#endif
-
-static void histogram_coarsen(tm_bice_work_t *work)
-{
-    const uint32_t *fine = work->fine;
-    uint32_t *p1 = work->pass1, *p2 = work->pass2, *c = work->coarse;
-    /* across: FA → CA with [1 3 3 1] stride 2 (= [1 2 1] blur then a 2-bin
-     * block sum), zero outside the patch */
-    for (int ol = 0; ol < FO * FL; ol++) {
-        const uint32_t *src = fine_row(fine, ol / FL, ol % FL);
-        uint32_t *dst = p1 + ol * CA;
-        uint32_t s[FA];
-        for (int a = 0; a < FA; a++) s[a] = src[a] >> COARSE_SHIFT;
-        dst[0] = 3 * (s[0] + s[1]) + s[2];
-        for (int A = 1; A < CA - 1; A++)
-            dst[A] = s[2 * A - 1] + 3 * (s[2 * A] + s[2 * A + 1]) + s[2 * A + 2];
-        dst[CA - 1] = s[FA - 3] + 3 * (s[FA - 2] + s[FA - 1]);
-    }
-    /* along: FL → CL, the same filter */
-    for (int o = 0; o < FO; o++) {
-        const uint32_t *src = p1 + o * FL * CA;
-        for (int L = 0; L < CL; L++) {
-            uint32_t *dst = p2 + (o * CL + L) * CA;
-            const uint32_t *r1 = src + (2 * L) * CA, *r2 = r1 + CA;
-            if (L == 0) {
-                const uint32_t *r3 = r2 + CA;
-                for (int A = 0; A < CA; A++) dst[A] = 3 * (r1[A] + r2[A]) + r3[A];
-            } else if (L == CL - 1) {
-                const uint32_t *r0 = r1 - CA;
-                for (int A = 0; A < CA; A++) dst[A] = r0[A] + 3 * (r1[A] + r2[A]);
-            } else {
-                const uint32_t *r0 = r1 - CA, *r3 = r2 + CA;
-                for (int A = 0; A < CA; A++) dst[A] = r0[A] + 3 * (r1[A] + r2[A]) + r3[A];
-            }
-        }
-    }
-    /* orientation: FO → CO, circular; the wrapped neighbour is mirrored.
-     * The soft binning already spreads an edge over two fine orientation
-     * bins; blurring there as well made every straight edge fill its two
-     * neighbouring coarse orientations with copies of itself (bins of
-     * weight 1/3 that the top-20 % rule still sets on sparse patches), so a
-     * vertical and a 45° edge shared 2/3 of their bits.  The default is a
-     * plain block sum; TM_BICE_ORIENT_BLUR=1 restores the [1 3 3 1] blur. */
-    for (int O = 0; O < CO; O++) {
-        uint32_t *dst = c + O * CL * CA;
-        const uint32_t *a = p2 + (2 * O) * CL * CA, *b = a + CL * CA;
-#if TM_BICE_ORIENT_BLUR
-        for (int i = 0; i < CL * CA; i++) dst[i] = 3 * (a[i] + b[i]);
-        for (int t = 0; t < 2; t++) {
-            int o = t ? 2 * O + 2 : 2 * O - 1;
-            int flip = 0;
-            if (o < 0) { o += FO; flip = 1; }
-            if (o >= FO) { o -= FO; flip = 1; }
-            const uint32_t *src = p2 + o * CL * CA;
-            if (!flip)
-                for (int i = 0; i < CL * CA; i++) dst[i] += src[i];
-            else   /* (L, A) ← (CL − 1 − L, CA − 1 − A): a full reversal */
-                for (int i = 0; i < CL * CA; i++) dst[i] += src[CL * CA - 1 - i];
-        }
-#else
-        for (int i = 0; i < CL * CA; i++) dst[i] = a[i] + b[i];
-#endif
-    }
-}
-
-/* Sets the TM_BICE_SET_BITS largest non-zero bins; ties go to the lower
- * index (deterministic).  Radix select on the top byte of the values
- * (scaled by the maximum's bit length), then on the exact values inside
- * the boundary bucket: ≈ 3 passes over 432 bins instead of a sort. */
-static void histogram_binarise(tm_bice_work_t *work, tm_bice_t *out)
+/* Sets the TM_BICE_SET_BITS largest non-zero bins of work->coarse (OR of
+ * all values mx, nonzero of them non-zero); ties go to the lower index
+ * (deterministic).  Radix select: a histogram of the top 8 significant
+ * bits finds the boundary bucket; bins above it are set in the same pass
+ * that gathers the bucket's members, and among those (a handful, in index
+ * order) the largest are picked by rank, or for a crowded bucket by
+ * further radix steps on the lower bits.  ≈ 2 passes over 432 bins. */
+static void histogram_binarise(tm_bice_work_t *work, uint32_t mx, int nonzero, tm_bice_t *out)
 {
     const uint32_t *c = work->coarse;
     memset(out, 0, sizeof *out);
-    uint32_t mx = 0;
-    int nonzero = 0;
-    for (int b = 0; b < TM_BICE_BITS; b++) {
-        mx |= c[b];
-        nonzero += c[b] != 0;
-    }
     if (nonzero <= TM_BICE_SET_BITS) {
         /* with fewer non-empty bins than 20 %, only the non-empty ones are
          * set: an empty bin carries no edge evidence */
@@ -191,39 +142,88 @@ static void histogram_binarise(tm_bice_work_t *work, tm_bice_t *out)
     uint16_t hist[256];
     memset(hist, 0, sizeof hist);
     for (int b = 0; b < TM_BICE_BITS; b++) hist[c[b] >> shift]++;
-    /* bucket B holding the n-th largest; `above` bins are in higher buckets */
-    int B = 255, above = 0;
+    /* bucket B holding the n-th largest; `above` bins are in higher
+     * buckets (four buckets a step while the whole four fit) */
+    uint32_t B = 255;
+    int above = 0;
+    while (B >= 3) {
+        int four = hist[B] + hist[B - 1] + hist[B - 2] + hist[B - 3];
+        if (above + four >= TM_BICE_SET_BITS) break;
+        above += four;
+        B -= 4;
+    }
     while (above + hist[B] < TM_BICE_SET_BITS) above += hist[B--];
-    /* the exact threshold inside bucket B: the same radix step on the next
-     * 8 bits of its members only, until the bucket is one value */
-    int need = TM_BICE_SET_BITS - above;
+    int need = TM_BICE_SET_BITS - above;      /* 1 .. hist[B] from bucket B */
     uint32_t *cand = work->cand;
+    uint16_t *cidx = work->cidx;
     int nc = 0;
-    for (int b = 0; b < TM_BICE_BITS; b++)
-        if ((int)(c[b] >> shift) == B) cand[nc++] = c[b];
-    uint32_t prefix = (uint32_t)B;
-    while (shift > 0) {
-        int sh = shift > 8 ? shift - 8 : 0;
-        uint32_t mask = (1u << (shift - sh)) - 1;
-        memset(hist, 0, sizeof hist);
-        for (int j = 0; j < nc; j++) hist[(cand[j] >> sh) & mask]++;
-        int b2 = (int)mask;
-        while (hist[b2] < need) need -= hist[b2--];
-        int n2 = 0;
-        for (int j = 0; j < nc; j++)
-            if ((int)((cand[j] >> sh) & mask) == b2) cand[n2++] = cand[j];
-        nc = n2;
-        prefix = (prefix << (shift - sh)) | (uint32_t)b2;
-        shift = sh;
+#if defined(__GNUC__)
+    /* four bins a step: the bits above B from a lane mask, the members of
+     * B gathered only where a lane holds one */
+    typedef uint32_t u32x4 __attribute__((vector_size(16)));
+    const u32x4 vb = { B, B, B, B }, lane = { 1, 2, 4, 8 };
+    _Static_assert(TM_BICE_BITS % 4 == 0, "four bins a step");
+    for (int b = 0; b < TM_BICE_BITS; b += 4) {
+        u32x4 v;
+        memcpy(&v, c + b, sizeof v);
+        u32x4 k = v >> (unsigned)shift;
+        u32x4 gt = (u32x4)(k > vb) & lane, eq = (u32x4)(k == vb);
+        uint64_t nib = gt[0] | gt[1] | gt[2] | gt[3];
+        out->w[b >> 6] |= nib << (b & 63);
+        if (eq[0] | eq[1] | eq[2] | eq[3])
+            for (int i = 0; i < 4; i++)
+                if (eq[i]) { cand[nc] = v[i]; cidx[nc++] = (uint16_t)(b + i); }
     }
-    uint32_t thr = prefix;
-    /* `need` bins equal to thr are set, from the lowest index up */
-    int eq = need;
+#else
     for (int b = 0; b < TM_BICE_BITS; b++) {
-        uint32_t v = c[b];
-        if (v > thr || (v == thr && eq-- > 0))
-            out->w[b >> 6] |= (uint64_t)1 << (b & 63);
+        uint32_t k = c[b] >> shift;
+        if (k > B) out->w[b >> 6] |= (uint64_t)1 << (b & 63);
+        else if (k == B) { cand[nc] = c[b]; cidx[nc++] = (uint16_t)b; }
     }
+#endif
+    if (need < nc && nc <= 24) {
+        /* rank = members before it in the order (value desc, index asc) */
+        for (int i = 0; i < nc; i++) {
+            int rank = 0;
+            for (int j = 0; j < nc; j++)
+                rank += cand[j] > cand[i] || (cand[j] == cand[i] && j < i);
+            if (rank < need) out->w[cidx[i] >> 6] |= (uint64_t)1 << (cidx[i] & 63);
+        }
+        return;
+    }
+    /* the exact threshold: more radix steps over the members' lower bits */
+    uint32_t thr = B;
+    int left = need;
+    if (need < nc) {
+        uint32_t *v = work->cand2;
+        memcpy(v, cand, (size_t)nc * sizeof *v);
+        int nv = nc;
+        while (shift > 0) {
+            int sh = shift > 8 ? shift - 8 : 0;
+            uint32_t mask = (1u << (shift - sh)) - 1;
+            memset(hist, 0, sizeof hist);
+            for (int j = 0; j < nv; j++) hist[(v[j] >> sh) & mask]++;
+            int b2 = (int)mask;
+            while (hist[b2] < left) left -= hist[b2--];
+            int n2 = 0;
+            for (int j = 0; j < nv; j++)
+                if ((int)((v[j] >> sh) & mask) == b2) v[n2++] = v[j];
+            nv = n2;
+            thr = (thr << (shift - sh)) | (uint32_t)b2;
+            shift = sh;
+        }
+    } else {
+        thr = 0;          /* the whole bucket is taken */
+        left = nc;
+    }
+    /* members above thr, then `left` equal to it from the lowest index up */
+    int taken_above = 0;
+    for (int i = 0; i < nc; i++) taken_above += cand[i] > thr;
+    int eq = need - taken_above;
+    (void)left;
+    for (int i = 0; i < nc; i++)
+        if (cand[i] > thr || (cand[i] == thr && eq-- > 0))
+            out->w[cidx[i] >> 6] |= (uint64_t)1 << (cidx[i] & 63);
 }
 
 /* 8 pixels of a patch row from x (the last word of a 60-pixel row holds
@@ -236,17 +236,9 @@ static inline uint64_t load_row8(const uint8_t *row, int x)
     return v;
 }
 
-int tm_bice_describe_patch(const tm_edgemap_t *em, int x0, int y0,
-                           int blank_permille, tm_bice_t *out,
-                           tm_bice_work_t *work)
+int tm_bice_count_patch(const tm_edgemap_t *em, int x0, int y0)
 {
-    if (!work->ready) tm_bice_work_init(work);
-    memset(out, 0, sizeof *out);
-    if (x0 < 0 || y0 < 0 || x0 + P > TM_EDGE_SIZE || y0 + P > TM_EDGE_SIZE)
-        return 0;
-    /* blank test first, on the magnitudes only, 8 bytes at a time (a
-     * non-zero byte count per word by folding its bits): most patches a
-     * stroke touches at its ends are blank or nearly */
+    /* 8 bytes at a time: a non-zero byte count per word by folding its bits */
     int count = 0;
     for (int y = 0; y < P; y++) {
         const uint8_t *mrow = em->mag + (y0 + y) * TM_EDGE_SIZE + x0;
@@ -257,15 +249,57 @@ int tm_bice_describe_patch(const tm_edgemap_t *em, int x0, int y0,
             count += __builtin_popcountll(v & UINT64_C(0x0101010101010101));
         }
     }
+    return count;
+}
+
+int tm_bice_hist_describe(const tm_bice_hist_t *hist, int edge_pixels,
+                          int blank_permille, tm_bice_t *out, tm_bice_work_t *work)
+{
+    memset(out, 0, sizeof *out);
+    if (edge_pixels * 1000 < blank_permille * P * P)
+        return 0;
+    uint32_t *c = work->coarse;
+    for (int r = 0; r < CO * CL; r++)      /* the 24 rows without padding */
+        memcpy(c + r * CA, hist->c + 1 + ((r / CL) * HL + r % CL + 1) * HA + 1, CA * sizeof *c);
+    /* maximum's bit length (OR of all) and non-zero count, 4 bins at a time */
+    uint32_t mx = 0;
+    int nonzero = 0;
+#if defined(__GNUC__)
+    typedef uint32_t u32x4 __attribute__((vector_size(16)));
+    u32x4 vo = { 0, 0, 0, 0 }, vn = { 0, 0, 0, 0 };
+    for (int b = 0; b < TM_BICE_BITS; b += 4) {
+        u32x4 v;
+        memcpy(&v, c + b, sizeof v);
+        vo |= v;
+        vn -= (u32x4)(v != 0);     /* a true lane is all ones: −(−1) */
+    }
+    mx = vo[0] | vo[1] | vo[2] | vo[3];
+    nonzero = (int)(vn[0] + vn[1] + vn[2] + vn[3]);
+#else
+    for (int b = 0; b < TM_BICE_BITS; b++) { mx |= c[b]; nonzero += c[b] != 0; }
+#endif
+    histogram_binarise(work, mx, nonzero, out);
+    return 1;
+}
+
+int tm_bice_describe_patch(const tm_edgemap_t *em, int x0, int y0,
+                           int blank_permille, tm_bice_t *out,
+                           tm_bice_work_t *work)
+{
+    if (!work->ready) tm_bice_work_init(work);
+    memset(out, 0, sizeof *out);
+    if (x0 < 0 || y0 < 0 || x0 + P > TM_EDGE_SIZE || y0 + P > TM_EDGE_SIZE)
+        return 0;
+    /* blank test first, on the magnitudes only: most patches a stroke
+     * touches at its ends are blank or nearly */
+    int count = tm_bice_count_patch(em, x0, y0);
     if (count * 1000 < blank_permille * P * P)
         return 0;
-
-    uint32_t *fine = work->fine;
-    memset(fine, 0, sizeof work->fine);
+    tm_bice_hist_t *hist = &work->hist;
+    memset(hist, 0, sizeof *hist);
     for (int y = 0; y < P; y++) {
         const uint8_t *mrow = em->mag + (y0 + y) * TM_EDGE_SIZE + x0;
         const uint8_t *orow = em->ori + (y0 + y) * TM_EDGE_SIZE + x0;
-        const int32_t *ay = &work->ay[0][y], *ly = &work->ly[0][y];
         for (int xw = 0; xw < P; xw += 8) {
             /* whole words of paper are skipped, and inside a word only the
              * non-zero bytes are visited (low bit of each non-zero byte,
@@ -280,41 +314,11 @@ int tm_bice_describe_patch(const tm_edgemap_t *em, int x0, int y0,
 #else
                 int x = xw + (__builtin_ctzll(v) >> 3);
 #endif
-                unsigned m = mrow[x];
-                unsigned q = orow[x];
-                int32_t fa = work->ax[q][x] + ay[q * P];
-                int32_t fl = work->lx[q][x] + ly[q * P];
-                /* corners of the patch fall outside ±30 in the edge frame:
-                 * the descriptor covers the disc-like region only (fine
-                 * coordinate in (−1, F), i.e. padded in (0, F + 1)) */
-                if ((uint32_t)(fa - 1) >= (uint32_t)((FA + 1) * ONE - 1) ||
-                    (uint32_t)(fl - 1) >= (uint32_t)((FL + 1) * ONE - 1))
-                    continue;
-                const tm_bice_ori_t *o = &work->ori[q];
-                uint32_t wa1 = (uint32_t)fa & (ONE - 1), wl1 = (uint32_t)fl & (ONE - 1);
-                uint32_t wa0 = ONE - wa1, wl0 = ONE - wl1;
-                /* spatial weights in 64ths (the bound above) */
-                uint32_t w00 = (wa0 * wl0) >> (2 * FX - 6), w10 = (wa1 * wl0) >> (2 * FX - 6);
-                uint32_t w01 = (wa0 * wl1) >> (2 * FX - 6), w11 = (wa1 * wl1) >> (2 * FX - 6);
-                uint32_t m0 = m * o->w0, m1 = m * o->w1;
-                int off = (fl >> FX) * PA + (fa >> FX);
-                uint32_t *f0 = fine + o->base0 + o->sign0 * off;
-                uint32_t *f1 = fine + o->base1 + o->sign1 * off;
-                const int s0 = o->sign0, s1 = o->sign1;
-                f0[0] += m0 * w00;
-                f1[0] += m1 * w00;
-                f0[s0] += m0 * w10;
-                f1[s1] += m1 * w10;
-                f0[s0 * PA] += m0 * w01;
-                f1[s1 * PA] += m1 * w01;
-                f0[s0 * (PA + 1)] += m0 * w11;
-                f1[s1 * (PA + 1)] += m1 * w11;
+                tm_bice_hist_pixel(work, hist, x, y, mrow[x], orow[x], 1);
             }
         }
     }
-    histogram_coarsen(work);
-    histogram_binarise(work, out);
-    return 1;
+    return tm_bice_hist_describe(hist, count, blank_permille, out, work);
 }
 
 int tm_bice_count_bits(const tm_bice_t *d)

@@ -126,16 +126,19 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
                    (y + 1 >= rb.y0 && y + 1 < rb.y1 && bneed[y + 1]);
         if (!need) continue;
         const uint8_t *g = grey + y * W;
-        for (int x = rb.x0; x < rb.x1; x++) {
-            int xl = x > 0 ? x - 1 : 0, xr = x < W - 1 ? x + 1 : W - 1;
-            tmp[y * W + x] = k0 * g[x] + k1 * (float)(g[xl] + g[xr]);
-        }
+        float *t = tmp + y * W;
+        /* clamped ends apart, the interior is branch-free (vectorised) */
+        int ix0 = rb.x0 > 1 ? rb.x0 : 1, ix1 = rb.x1 < W - 1 ? rb.x1 : W - 1;
+        if (rb.x0 == 0) t[0] = k0 * g[0] + k1 * (float)(g[0] + g[1]);
+        for (int x = ix0; x < ix1; x++) t[x] = k0 * g[x] + k1 * (float)(g[x - 1] + g[x + 1]);
+        if (rb.x1 == W) t[W - 1] = k0 * g[W - 1] + k1 * (float)(g[W - 2] + g[W - 1]);
     }
     for (int y = rb.y0; y < rb.y1; y++) {
         if (!bneed[y]) continue;
         int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
-        for (int x = rb.x0; x < rb.x1; x++)
-            blur[y * W + x] = k0 * tmp[y * W + x] + k1 * (tmp[yu * W + x] + tmp[yd * W + x]);
+        const float *tc = tmp + y * W, *tu = tmp + yu * W, *td = tmp + yd * W;
+        float *b = blur + y * W;
+        for (int x = rb.x0; x < rb.x1; x++) b[x] = k0 * tc[x] + k1 * (tu[x] + td[x]);
     }
 
     /* gradient magnitude over ra (central differences, grey levels / px) */
@@ -145,19 +148,32 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
             continue;
         }
         int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
-        for (int x = ra.x0; x < ra.x1; x++) {
-            int xl = x > 0 ? x - 1 : 0, xr = x < W - 1 ? x + 1 : W - 1;
-            float gx = 0.5f * (blur[y * W + xr] - blur[y * W + xl]);
-            float gy = 0.5f * (blur[yd * W + x] - blur[yu * W + x]);
-            grad[y * W + x] = sqrtf(gx * gx + gy * gy);
+        const float *bc = blur + y * W, *bu = blur + yu * W, *bd = blur + yd * W;
+        float *gr = grad + y * W;
+        int ix0 = ra.x0 > 1 ? ra.x0 : 1, ix1 = ra.x1 < W - 1 ? ra.x1 : W - 1;
+        for (int x = ra.x0; x < ix0; x++) {          /* clamped left end */
+            int xl = x > 0 ? x - 1 : 0;
+            float gx = 0.5f * (bc[x + 1] - bc[xl]), gy = 0.5f * (bd[x] - bu[x]);
+            gr[x] = sqrtf(gx * gx + gy * gy);
+        }
+        for (int x = ix0; x < ix1; x++) {
+            float gx = 0.5f * (bc[x + 1] - bc[x - 1]), gy = 0.5f * (bd[x] - bu[x]);
+            gr[x] = sqrtf(gx * gx + gy * gy);
+        }
+        for (int x = ix1 > ra.x0 ? ix1 : ra.x0; x < ra.x1; x++) {   /* clamped right end */
+            int xr = x < W - 1 ? x + 1 : W - 1, xl = x > 0 ? x - 1 : 0;
+            float gx = 0.5f * (bc[xr] - bc[xl]), gy = 0.5f * (bd[x] - bu[x]);
+            gr[x] = sqrtf(gx * gx + gy * gy);
         }
     }
 
     /* local average, σ 3: horizontal pass over rows of ra, columns of r.
-     * Interior pixels go four at a time through vector lanes; each lane
-     * does exactly the scalar loop's multiplies and adds in the same order
-     * (no contraction in ISO C mode), so the result is bit-identical on
-     * every target and to the scalar border code. */
+     * The kernel is symmetric, so each tap pair is added first and then
+     * weighted (10 multiplies, not 19).  Interior pixels go four at a time
+     * through vector lanes; each lane does exactly the scalar loop's
+     * multiplies and adds in the same order (no contraction in ISO C mode),
+     * so the result is bit-identical on every target and to the scalar
+     * border code. */
     const float *kern = work->kernel + TM_EDGE_AVG_RADIUS;
     const int R = TM_EDGE_AVG_RADIUS;
     int vx0 = r.x0 > R ? r.x0 : R, vx1 = r.x1 < W - R ? r.x1 : W - R;
@@ -180,22 +196,25 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
                         memset(out_row + x, 0, 4 * sizeof(float));
                         continue;
                     }
-                    tm_f32x4_t acc = { 0.0f, 0.0f, 0.0f, 0.0f };
-                    for (int i = -R; i <= R; i++) {
-                        tm_f32x4_t v;
-                        memcpy(&v, gr + x + i, sizeof v);
-                        acc += kern[i] * v;
+                    tm_f32x4_t acc, v, w;
+                    memcpy(&v, gr + x, sizeof v);
+                    acc = kern[0] * v;
+                    for (int i = 1; i <= R; i++) {
+                        memcpy(&v, gr + x - i, sizeof v);
+                        memcpy(&w, gr + x + i, sizeof w);
+                        acc += kern[i] * (v + w);
                     }
                     memcpy(out_row + x, &acc, sizeof acc);
                 }
                 if (x >= r.x1) break;
 #endif
             }
-            float sum = 0.0f;
+            float sum = kern[0] * gr[x];
             if (x - R >= 0 && x + R < W) {
-                for (int i = -R; i <= R; i++) sum += kern[i] * gr[x + i];
+                for (int i = 1; i <= R; i++) sum += kern[i] * (gr[x - i] + gr[x + i]);
             } else {
-                for (int i = -R; i <= R; i++) sum += kern[i] * gr[clampi(x + i, 0, W - 1)];
+                for (int i = 1; i <= R; i++)
+                    sum += kern[i] * (gr[clampi(x - i, 0, W - 1)] + gr[clampi(x + i, 0, W - 1)]);
             }
             out_row[x] = sum;
         }
@@ -218,27 +237,30 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
                 if (grow[x] == 0.0f && grow[x + 1] == 0.0f &&
                     grow[x + 2] == 0.0f && grow[x + 3] == 0.0f)
                     continue;   /* zero gradient: the average is not read */
-                tm_f32x4_t acc = { 0.0f, 0.0f, 0.0f, 0.0f };
                 const float *col = tmp + y * W + x;
-                for (int j = -R; j <= R; j++) {
-                    tm_f32x4_t v;
-                    memcpy(&v, col + j * W, sizeof v);
-                    acc += kern[j] * v;
+                tm_f32x4_t acc, v, w;
+                memcpy(&v, col, sizeof v);
+                acc = kern[0] * v;
+                for (int j = 1; j <= R; j++) {
+                    memcpy(&v, col - j * W, sizeof v);
+                    memcpy(&w, col + j * W, sizeof w);
+                    acc += kern[j] * (v + w);
                 }
                 memcpy(vrow + x, &acc, sizeof acc);
             }
 #endif
             for (; x < r.x1; x++) {
-                float sum = 0.0f;
                 if (grow[x] == 0.0f) continue;
                 const float *col = tmp + y * W + x;
-                for (int j = -R; j <= R; j++) sum += kern[j] * col[j * W];
+                float sum = kern[0] * col[0];
+                for (int j = 1; j <= R; j++) sum += kern[j] * (col[-j * W] + col[j * W]);
                 vrow[x] = sum;
             }
         } else {
             for (; x < r.x1; x++) {
-                float sum = 0.0f;
-                for (int j = -R; j <= R; j++) sum += kern[j] * tmp[clampi(y + j, 0, W - 1) * W + x];
+                float sum = kern[0] * tmp[y * W + x];
+                for (int j = 1; j <= R; j++)
+                    sum += kern[j] * (tmp[clampi(y - j, 0, W - 1) * W + x] + tmp[clampi(y + j, 0, W - 1) * W + x]);
                 vrow[x] = sum;
             }
         }

@@ -472,8 +472,7 @@ static tm_db_err_t check_tables(tm_db_t *db, const char *name, uint64_t patch_to
         for (uint32_t k2 = 0; k2 < keys; k2++)
             for (uint32_t p = tb->starts[k2]; p < tb->starts[k2 + 1]; p++) {
                 uint32_t v = tb->postings[p];
-                if (tm_db_posting_image(v) >= h->image_count ||
-                    tm_db_posting_px(v) >= TM_BICE_DB_GRID || tm_db_posting_py(v) >= TM_BICE_DB_GRID ||
+                if (v >= h->image_count * TM_DB_PATCHES_PER_IMAGE ||
                     (p > tb->starts[k2] && v <= tb->postings[p - 1]))
                     return db_fail(db, name, TM_DB_ERR_POSTING,
                                    "sketch table %u has posting 0x%08x (image count %u, grid %d)",
@@ -1161,7 +1160,7 @@ tm_db_err_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int sh
         uint32_t fill = 0;
         for (uint32_t k = 0; k < tb->key_count; k++)
             for (uint32_t p = tb->starts[k]; p < tb->starts[k + 1]; p++) {
-                chunk[fill++] = (uint64_t)tb->keys[k] << 32 | (tb->postings[p] + (image_base << 8));
+                chunk[fill++] = (uint64_t)tb->keys[k] << 32 | (tb->postings[p] + image_base * TM_DB_PATCHES_PER_IMAGE);
                 if (fill == 1024) {
                     if (tmp_write(w->pairs[t], chunk, sizeof chunk))
                         return w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be written (%s)", strerror(errno));

@@ -40,7 +40,7 @@
 #include "minhash.h"
 
 #define TM_DB_MAGIC          "TMHINTDB"
-#define TM_DB_VERSION        2u   /* 2: fixed-point BICE, clip flags (FORMAT.md §9) */
+#define TM_DB_VERSION        3u   /* 3: pixels straight into the coarse BICE histogram (FORMAT.md §9) */
 #define TM_DB_BYTE_ORDER     0x01020304u
 #define TM_DB_HEADER_SIZE    128u
 #define TM_DB_SECTION_ENTRY  32u
@@ -50,7 +50,7 @@
 #define TM_DB_EDGE_RLE4      1u       /* edge image encoding, FORMAT.md §6 */
 #define TM_DB_IMAGE_RECORD   160u
 #define TM_DB_CLIP_RECORD    64u
-#define TM_DB_MAX_IMAGES     (1u << 24)   /* posting: 24-bit image id */
+#define TM_DB_MAX_IMAGES     (1u << 24)   /* posting: image × 81 + patch < 2³² */
 #define TM_DB_MAX_DIR_BITS   16
 /* Writer memory (external sort of the postings): pairs buffered per sketch
  * table before a sorted run is spilled, and pairs read per run while
@@ -216,14 +216,17 @@ tm_db_err_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data,
 void tm_db_close(tm_db_t *db);
 const char *tm_db_message(const tm_db_t *db);
 
-/* Posting = image id << 8 | patch y << 4 | patch x (patch grid ≤ 16×16). */
+/* Posting = the database patch's dense index, image id × 81 + patch y × 9 +
+ * patch x (9 × 9 patch grid): the query counts per database patch in an
+ * array indexed by the posting itself (static_hint.c). */
+#define TM_DB_PATCHES_PER_IMAGE (TM_BICE_DB_GRID * TM_BICE_DB_GRID)   /* 81 */
 static inline uint32_t tm_db_posting_make(uint32_t image, unsigned px, unsigned py)
 {
-    return image << 8 | (uint32_t)(py & 15u) << 4 | (uint32_t)(px & 15u);
+    return image * TM_DB_PATCHES_PER_IMAGE + (uint32_t)py * TM_BICE_DB_GRID + (uint32_t)px;
 }
-static inline uint32_t tm_db_posting_image(uint32_t p) { return p >> 8; }
-static inline unsigned tm_db_posting_px(uint32_t p) { return p & 15u; }
-static inline unsigned tm_db_posting_py(uint32_t p) { return (p >> 4) & 15u; }
+static inline uint32_t tm_db_posting_image(uint32_t p) { return p / TM_DB_PATCHES_PER_IMAGE; }
+static inline unsigned tm_db_posting_px(uint32_t p) { return p % TM_DB_PATCHES_PER_IMAGE % TM_BICE_DB_GRID; }
+static inline unsigned tm_db_posting_py(uint32_t p) { return p % TM_DB_PATCHES_PER_IMAGE / TM_BICE_DB_GRID; }
 
 /* Postings of `key` in table t (count returned; *out NULL when none). */
 uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **out);

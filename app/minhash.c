@@ -52,26 +52,34 @@ void tm_minhash_values(const tm_minhash_t *mh, const tm_bice_t *d,
                        uint16_t values[TM_MINHASH_PERMS])
 {
 #if defined(__GNUC__)
-    tm_u16x8_t acc[LANE_VECS];
-    for (int v = 0; v < LANE_VECS; v++)
-        for (int l = 0; l < 8; l++) acc[v][l] = TM_BICE_BITS;
+    _Static_assert(LANE_VECS == 8, "eight vectors of eight lanes");
+    /* eight accumulators held in vector registers (an array would live in
+     * memory and be loaded and stored for every set bit) */
+    tm_u16x8_t a0, a1, a2, a3, a4, a5, a6, a7;
+    for (int l = 0; l < 8; l++) a0[l] = TM_BICE_BITS;
+    a1 = a2 = a3 = a4 = a5 = a6 = a7 = a0;
     for (int w = 0; w < TM_BICE_WORDS; w++) {
         uint64_t bits = d->w[w];
         while (bits) {
             int b = w * 64 + __builtin_ctzll(bits);
             bits &= bits - 1;
             const uint16_t *row = mh->rank[b];
-            for (int v = 0; v < LANE_VECS; v++) {
-                tm_u16x8_t r;
-                memcpy(&r, row + 8 * v, sizeof r);
-                /* lane-wise min; compilers turn this into umin/pminuw */
-                tm_u16x8_t lt = (tm_u16x8_t)(acc[v] < r);
-                acc[v] = (acc[v] & lt) | (r & ~lt);
-            }
+            tm_u16x8_t r, lt;
+            /* lane-wise min; compilers turn this into umin/pminuw or a
+             * compare and select */
+#define LANE_MIN(acc, k) \
+            memcpy(&r, row + 8 * (k), sizeof r); \
+            lt = (tm_u16x8_t)(acc < r); \
+            acc = (acc & lt) | (r & ~lt)
+            LANE_MIN(a0, 0); LANE_MIN(a1, 1); LANE_MIN(a2, 2); LANE_MIN(a3, 3);
+            LANE_MIN(a4, 4); LANE_MIN(a5, 5); LANE_MIN(a6, 6); LANE_MIN(a7, 7);
+#undef LANE_MIN
         }
     }
     uint16_t all[TM_MINHASH_LANES];
-    memcpy(all, acc, sizeof all);
+    memcpy(all, &a0, 16); memcpy(all + 8, &a1, 16); memcpy(all + 16, &a2, 16);
+    memcpy(all + 24, &a3, 16); memcpy(all + 32, &a4, 16); memcpy(all + 40, &a5, 16);
+    memcpy(all + 48, &a6, 16); memcpy(all + 56, &a7, 16);
     memcpy(values, all, TM_MINHASH_PERMS * sizeof values[0]);
 #else
     for (int j = 0; j < TM_MINHASH_PERMS; j++) values[j] = TM_BICE_BITS;

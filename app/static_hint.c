@@ -23,15 +23,17 @@
 /* Edge-map pixels (with margins) per work item: a typical stroke is one
  * item, the whole canvas a few. */
 #define EDGE_ITEM_PX 16000
-#define CELL TM_BICE_QUERY_STRIDE            /* change-tracking cell, px */
-#define CELLS (TM_EDGE_SIZE / CELL)          /* 20 */
 /* Vote slots scanned per ranking item. */
 #define RANK_CHUNK 8192
 
 /* ---- work unit costs (1 unit ≈ 1,000 aarch64 instructions; calibrated by
  * tests/bench/arm-insns-static-hint.sh, with margin) --------------------- */
-#define COST_EDGE_PER_KPX   180   /* per 1,000 pixels computed, with margins */
-#define COST_DESCRIBE       400   /* one patch: BICE + min-hash, worst case  */
+#define COST_EDGE_PER_KPX    90   /* per 1,000 pixels computed, with margins */
+#define COST_DESCRIBE        40   /* one patch from its histogram: top 20 %
+                                     + min-hash                              */
+#define FOLD_ITEM           200   /* units of one fold item                  */
+#define FOLD_SCAN_MILLI      12   /* 8 unchanged pixels compared             */
+#define FOLD_UPDATE_MILLI   115   /* one histogram update (≤ 3 × 4 × 2 bins)  */
 #define COST_LOOKUP           8   /* the 20 lookups of one patch             */
 #define COST_POSTINGS_PER    12   /* postings per unit (≈ 80 insns each: pair
                                      count + vote; measured on aarch64)      */
@@ -88,32 +90,66 @@ static inline void hot_note(tm_static_hint_t *h, uint32_t i)
     h->hot[h->n_hot++] = i;
 }
 
-static void vote_add(tm_static_hint_t *h, uint32_t key, int32_t d)
+/* The vote table's fields a voting loop reads, copied to locals the
+ * compiler keeps in registers (stores to the int32 votes could otherwise
+ * alias them, forcing a reload per vote). */
+typedef struct {
+    tm_static_hint_t *h;
+    uint32_t *vkey;
+    int32_t *vval;
+    uint32_t shift, mask;
+    int32_t hot_thr;
+    int hot_valid;
+} votes_t;
+
+static inline void votes_begin(votes_t *v, tm_static_hint_t *h)
 {
-    uint32_t i = (key * 0x9E3779B1u) >> h->vshift;
+    v->h = h;
+    v->vkey = h->vkey;
+    v->vval = h->vval;
+    v->shift = h->vshift;
+    v->mask = h->vmask;
+    v->hot_thr = h->hot_thr;
+    v->hot_valid = h->hot_valid;
+}
+
+/* A new slot for key at i: taken unless the table is full. */
+static void vote_insert(tm_static_hint_t *h, uint32_t i, uint32_t key, int32_t d)
+{
+    if (h->n_vused >= vote_limit(h)) {
+        /* full: the vote is dropped and the condition reported; the next
+         * update rebuilds the table (static_hint.h) */
+        h->votes_full = 1;
+        h->status = TM_HINT_VOTES_FULL;
+        h->stats.votes_dropped++;
+        return;
+    }
+    h->vkey[i] = key;
+    h->vval[i] = d;
+    h->vused[h->n_vused++] = i;
+    if (d > 0 && h->hot_valid) hot_note(h, i);
+}
+
+static inline __attribute__((always_inline))
+void votes_add(votes_t *v, uint32_t key, int32_t d)
+{
+    uint32_t i = (key * 0x9E3779B1u) >> v->shift;
     for (;;) {
-        uint32_t k = h->vkey[i];
+        uint32_t k = v->vkey[i];
         if (k == key) {
-            h->vval[i] += d;
-            if (d > 0 && h->hot_valid) hot_note(h, i);
+            /* the threshold first: most slots stay far below it */
+            if ((v->vval[i] += d) >= v->hot_thr && d > 0 && v->hot_valid) {
+                hot_note(v->h, i);
+                v->hot_valid = v->h->hot_valid;
+            }
             return;
         }
         if (k == 0) {
-            if (h->n_vused >= vote_limit(h)) {
-                /* full: the vote is dropped and the condition reported; the
-                 * next update rebuilds the table (static_hint.h) */
-                h->votes_full = 1;
-                h->status = TM_HINT_VOTES_FULL;
-                h->stats.votes_dropped++;
-                return;
-            }
-            h->vkey[i] = key;
-            h->vval[i] = d;
-            h->vused[h->n_vused++] = i;
-            if (d > 0 && h->hot_valid) hot_note(h, i);
+            vote_insert(v->h, i, key, d);
+            v->hot_valid = v->h->hot_valid;
             return;
         }
-        i = (i + 1) & h->vmask;
+        i = (i + 1) & v->mask;
     }
 }
 
@@ -155,6 +191,7 @@ void tm_hint_params_default(tm_hint_params_t *p)
     p->flags = 0;
     p->list_cap = TM_HINT_LIST_CAP;
     p->match_cap = TM_HINT_MATCH_CAP;
+    p->match_min = TM_HINT_MATCH_MIN;
     p->vote_capacity = TM_HINT_VOTE_CAP;
 }
 
@@ -168,7 +205,11 @@ void tm_hint_reset(tm_static_hint_t *h)
     memset(h->qdirty, 0, sizeof h->qdirty);
     memset(h->qpost_cap, 0xff, sizeof h->qpost_cap);
     memset(h->vpost_cap, 0xff, sizeof h->vpost_cap);
-    memset(h->cell_changed, 0, sizeof h->cell_changed);
+    memset(h->qhist, 0, sizeof h->qhist);
+    memset(h->qcount, 0, sizeof h->qcount);
+    memset(h->hmag, 0, sizeof h->hmag);
+    memset(h->hori, 0, sizeof h->hori);
+    h->srect = (tm_edgemap_rect_t){ 0, 0, 0, 0 };
     h->phase = TM_HINT_PH_IDLE;
     h->busy = 0;
     h->dirty = (tm_edgemap_rect_t){ 0, 0, 0, 0 };
@@ -213,6 +254,19 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
         h->list_cap = (uint32_t)((double)h->params.list_cap *
                                  sqrt((double)h->image_count / TM_HINT_LIST_CAP_REF) + 0.5);
     if (h->image_count > TM_HINT_MAX_IMAGES) h->db = NULL;
+    h->pair_direct = h->image_count <= TM_HINT_DIRECT_IMAGES &&
+                     !(h->params.flags & TM_HINT_FLAG_PAIR_HASH);
+    h->pair_limit = h->pair_direct ? TM_HINT_PAIR_LIST : TM_HINT_PAIR_CAP / 4 * 3;
+    /* the vote change of every packed count of vote_delta_counted */
+    for (uint32_t c = 0; c < 1u << 15; c++) {
+        int32_t hi = (int32_t)h->params.match_cap, lo = (int32_t)h->params.match_min;
+        int32_t cc = (int32_t)(c >> 10) & 31, co = cc + (int32_t)(c & 31), cn = cc + (int32_t)((c >> 5) & 31);
+        int32_t d = (cn < lo ? 0 : cn < hi ? cn : hi) - (co < lo ? 0 : co < hi ? co : hi);
+        h->delta_w[c] = (int8_t)(d < -127 ? -127 : d > 127 ? 127 : d);
+    }
+    if (h->pair_direct)   /* only the part this database uses */
+        memset(h->pdirect, 0, (size_t)h->image_count * TM_BICE_DB_GRID * TM_BICE_DB_GRID *
+                              sizeof h->pdirect[0]);
     tm_hint_reset(h);
     return h->status;
 }
@@ -228,6 +282,7 @@ void tm_hint_begin_update(tm_static_hint_t *h, const uint8_t *grey,
     tm_edgemap_rect_t e = { h->dirty.x0 - EDGE_REACH, h->dirty.y0 - EDGE_REACH,
                             h->dirty.x1 + EDGE_REACH, h->dirty.y1 + EDGE_REACH };
     h->erect = rect_clip(e);
+    h->srect = rect_union(h->srect, h->erect);
     /* a full table, or one grown mostly by entries that went back to zero,
      * is rebuilt from the stored sketches during the vote phase */
     if (h->votes_full || h->n_vused > vote_limit(h) / 4 * 3) h->rebuild = 1;
@@ -259,35 +314,146 @@ static void edges_run(tm_static_hint_t *h)
 {
     int y1 = edges_band_end(h);
     tm_edgemap_rect_t band = { h->erect.x0, h->cursor, h->erect.x1, y1 };
-    int bw = band.x1 - band.x0;
-    for (int y = band.y0; y < band.y1; y++) {
-        memcpy(h->old_mag + y * W + band.x0, h->em.mag + y * W + band.x0, (size_t)bw);
-        memcpy(h->old_ori + y * W + band.x0, h->em.ori + y * W + band.x0, (size_t)bw);
-    }
     tm_edgemap_compute_rect(&h->em, h->grey, &h->ework, band);
-    /* only cells whose edge pixels really changed make patches dirty: a
-     * patch with the same pixels has the same descriptor */
-    for (int y = band.y0; y < band.y1; y++) {
-        const uint8_t *nm = h->em.mag + y * W, *om = h->old_mag + y * W;
-        const uint8_t *no = h->em.ori + y * W, *oo = h->old_ori + y * W;
-        for (int x = band.x0; x < band.x1; x++)
-            if (nm[x] != om[x] || (nm[x] && no[x] != oo[x]))
-                h->cell_changed[(y / CELL) * CELLS + x / CELL] = 1;
-    }
     h->cursor = y1;
     if (h->cursor >= h->erect.y1) {
-        /* the patches (4 × 4 cells each) holding a changed cell */
-        for (int qy = 0; qy < TM_HINT_QGRID; qy++)
-            for (int qx = 0; qx < TM_HINT_QGRID; qx++) {
-                int any = 0;
-                for (int cy = qy; cy < qy + TM_BICE_PATCH / CELL; cy++)
-                    for (int cx = qx; cx < qx + TM_BICE_PATCH / CELL; cx++)
-                        any |= h->cell_changed[cy * CELLS + cx];
-                if (any) h->qdirty[qy * TM_HINT_QGRID + qx] = 1;
+        h->phase = TM_HINT_PH_FOLD;
+        h->cursor = h->srect.y0 * W + h->srect.x0;
+    }
+}
+
+/* ---- phase: fold changed edge pixels into the patch histograms ------------- */
+
+/* The patches holding pixel (x, y): columns qx0..qx1, rows qy0..qy1. */
+static inline void fold_span(int x, int y, int *qx0, int *qx1, int *qy0, int *qy1)
+{
+    const int S = TM_BICE_QUERY_STRIDE, P = TM_BICE_PATCH;
+    *qx0 = x >= P ? (x - P) / S + 1 : 0;
+    *qy0 = y >= P ? (y - P) / S + 1 : 0;
+    *qx1 = x / S < TM_HINT_QGRID ? x / S : TM_HINT_QGRID - 1;
+    *qy1 = y / S < TM_HINT_QGRID ? y / S : TM_HINT_QGRID - 1;
+}
+
+/* Adds sign × the share of an edge pixel (m, q) at (x, y) to every patch
+ * histogram holding it, marking those it reaches dirty.  Returns the
+ * histogram updates done. */
+/* fold_share's loops over the patches, for one or two orientation parts
+ * (`two` constant: each case compiles to its own tight loop). */
+static inline __attribute__((always_inline))
+void fold_grid(tm_static_hint_t *h, int x, int y, int qx0, int qx1, int qy0, int qy1,
+               unsigned q, int b0, int s0, uint32_t v0, int b1, int s1, uint32_t v1, int two)
+{
+    const int S = TM_BICE_QUERY_STRIDE;
+    const tm_bice_work_t *bw = &h->bwork;
+    for (int qy = qy0; qy <= qy1; qy++) {
+        tm_bice_hist_t *hist = &h->qhist[qy * TM_HINT_QGRID + qx0];
+        uint8_t *dirty = &h->qdirty[qy * TM_HINT_QGRID + qx0];
+        const int py = y - qy * S;
+        for (int px = x - qx0 * S; px > x - qx1 * S - S; px -= S, hist++, dirty++) {
+            tm_bice_frame_t f;
+            if (!tm_bice_pixel_frame(bw, px, py, q, &f)) continue;
+            tm_bice_hist_part(hist, &f, b0, s0, v0);
+            if (two) tm_bice_hist_part(hist, &f, b1, s1, v1);
+            *dirty = 1;
+        }
+    }
+}
+
+static __attribute__((noinline)) uint32_t fold_share(tm_static_hint_t *h, int x, int y,
+                                                     unsigned m, unsigned q, int sign)
+{
+    const int S = TM_BICE_QUERY_STRIDE;
+    int qx0, qx1, qy0, qy1;
+    fold_span(x, y, &qx0, &qx1, &qy0, &qy1);
+    const tm_bice_work_t *bw = &h->bwork;
+    /* the orientation parts, read once (the histogram stores could alias
+     * them); two at most without the orientation blur */
+    const tm_bice_ori_t *o = &bw->ori[q];
+    const int n = o->n;
+    const uint32_t sm = sign < 0 ? 0u - m : m;      /* wrapping: exact removal */
+    if (n == 1)
+        fold_grid(h, x, y, qx0, qx1, qy0, qy1, q, o->base[0], o->sign[0], sm * o->w[0], 0, 1, 0, 0);
+    else if (n == 2)
+        fold_grid(h, x, y, qx0, qx1, qy0, qy1, q, o->base[0], o->sign[0], sm * o->w[0],
+                  o->base[1], o->sign[1], sm * o->w[1], 1);
+    else
+        for (int qy = qy0; qy <= qy1; qy++)
+            for (int qx = qx0; qx <= qx1; qx++) {
+                int p = qy * TM_HINT_QGRID + qx;
+                if (tm_bice_hist_pixel(bw, &h->qhist[p], x - qx * S, y - qy * S, m, q, sign))
+                    h->qdirty[p] = 1;
             }
-        memset(h->cell_changed, 0, sizeof h->cell_changed);
+    return (uint32_t)((qx1 - qx0 + 1) * (qy1 - qy0 + 1));
+}
+
+/* One pixel whose edge value went from (om, oo) to (nm, no): out of, and
+ * back into, the histogram of every query patch that holds it (≤ 4 × 4).
+ * Returns the histogram updates done. */
+static uint32_t fold_pixel(tm_static_hint_t *h, int x, int y,
+                           unsigned om, unsigned oo, unsigned nm, unsigned no)
+{
+    int dc = (nm != 0) - (om != 0);
+    if (dc) {   /* the blank test counts edge pixels */
+        int qx0, qx1, qy0, qy1;
+        fold_span(x, y, &qx0, &qx1, &qy0, &qy1);
+        for (int qy = qy0; qy <= qy1; qy++)
+            for (int qx = qx0; qx <= qx1; qx++) {
+                int p = qy * TM_HINT_QGRID + qx;
+                h->qcount[p] = (uint16_t)(h->qcount[p] + dc);
+                h->qdirty[p] = 1;
+            }
+    }
+    /* the share is linear in the strength: a pixel whose orientation did
+     * not change moves by the difference alone */
+    if (om && nm && oo == no)
+        return fold_share(h, x, y, nm > om ? nm - om : om - nm, no, nm > om ? 1 : -1);
+    uint32_t n = 0;
+    if (om) n += fold_share(h, x, y, om, oo, -1);
+    if (nm) n += fold_share(h, x, y, nm, no, +1);
+    return n;
+}
+
+/* Folds the pixels of srect where the edge map differs from what the
+ * histograms hold, from the cursor (a pixel index) on, until FOLD_ITEM
+ * units of work are spent; compares 8 pixels at a time. */
+static __attribute__((noinline)) void fold_run(tm_static_hint_t *h)
+{
+    const tm_edgemap_rect_t r = h->srect;
+    uint32_t work = 0;                 /* in 1/1000 units */
+    int y = h->cursor / W, x = h->cursor % W;
+    while (y < r.y1) {
+        const uint8_t *nm = h->em.mag + y * W, *no = h->em.ori + y * W;
+        uint8_t *hm = h->hmag + y * W, *ho = h->hori + y * W;
+        while (x < r.x1) {
+            int n = r.x1 - x < 8 ? r.x1 - x : 8;
+            uint64_t a = 0, b = 0, c = 0, d = 0;
+            memcpy(&a, nm + x, (size_t)n); memcpy(&b, hm + x, (size_t)n);
+            memcpy(&c, no + x, (size_t)n); memcpy(&d, ho + x, (size_t)n);
+            work += FOLD_SCAN_MILLI;
+            if (a != b || c != d) {
+                for (int i = 0; i < n; i++) {
+                    unsigned om = hm[x + i], nmv = nm[x + i];
+                    unsigned oo = ho[x + i], nov = no[x + i];
+                    if (om == nmv && (!om || oo == nov)) continue;
+                    work += fold_pixel(h, x + i, y, om, oo, nmv, nov) * FOLD_UPDATE_MILLI;
+                    hm[x + i] = (uint8_t)nmv;
+                    ho[x + i] = (uint8_t)nov;
+                    h->stats.pixels_folded++;
+                }
+            }
+            x += n;
+            if (work >= FOLD_ITEM * 1000u) break;
+        }
+        if (x >= r.x1) { x = r.x0; y++; }
+        if (work >= FOLD_ITEM * 1000u) break;
+    }
+    h->item_units = 1 + work / 1000u;
+    if (y >= r.y1) {
+        h->srect = (tm_edgemap_rect_t){ 0, 0, 0, 0 };
         h->phase = TM_HINT_PH_DESCRIBE;
         h->cursor = 0;
+    } else {
+        h->cursor = y * W + x;
     }
 }
 
@@ -296,10 +462,9 @@ static void edges_run(tm_static_hint_t *h)
 static void describe_run(tm_static_hint_t *h)
 {
     int p = h->cursor++;
-    int qx = p % TM_HINT_QGRID, qy = p / TM_HINT_QGRID;
     tm_bice_t d;
-    int ok = tm_bice_describe_patch(&h->em, qx * TM_BICE_QUERY_STRIDE, qy * TM_BICE_QUERY_STRIDE,
-                                    TM_BICE_BLANK_QUERY_PERMILLE, &d, &h->bwork);
+    int ok = tm_bice_hist_describe(&h->qhist[p], h->qcount[p], TM_BICE_BLANK_QUERY_PERMILLE,
+                                   &d, &h->bwork);
     h->qvalid[p] = 0;
     if (ok) {
         tm_minhash_sketch(&h->mh, &d, h->qsk[p]);
@@ -345,6 +510,146 @@ static uint32_t vote_lists(const tm_static_hint_t *h, const uint32_t *sk,
     return total;
 }
 
+/* ---- pair counting: per database patch, how many of this query patch's
+ * sketches it shares.  Direct (the usual case): one uint16 per database
+ * patch (pdirect, image · 81 + patch), cleared again after each query
+ * patch, so a posting costs one load and one store.  Hashed (databases of
+ * more than TM_HINT_DIRECT_IMAGES images, or TM_HINT_FLAG_PAIR_HASH): an
+ * open-addressing table of TM_HINT_PAIR_CAP slots with a stamp per slot.
+ * Both keep the list of database patches counted (plist: postings when
+ * direct, slots when hashed).  The functions below are specialised for
+ * each by the constant `direct`. */
+
+/* the counter of a posting is the posting itself (hintdb.h) */
+static inline uint32_t direct_index(uint32_t e) { return e; }
+
+/* A counting pass: the engine and, in locals the compiler keeps in
+ * registers, the direct counters, the list and its length. */
+typedef struct {
+    tm_static_hint_t *h;
+    uint16_t *pd;
+    uint32_t *pl;
+    uint32_t n;
+} pairs_t;
+
+static inline void pair_begin(pairs_t *ps, tm_static_hint_t *h, int direct)
+{
+    ps->h = h;
+    ps->pd = h->pdirect;
+    ps->pl = h->plist;
+    ps->n = 0;
+    if (direct) return;
+    if (++h->stamp == 0) {
+        memset(h->pstamp, 0, sizeof h->pstamp);
+        h->stamp = 1;
+    }
+}
+
+/* Adds inc to the count of database patch e, listing it when new. */
+static inline __attribute__((always_inline))
+void pair_add(pairs_t *ps, uint32_t e, uint16_t inc, int direct)
+{
+    if (direct) {
+        uint16_t c = ps->pd[direct_index(e)];
+        if (!c) ps->pl[ps->n++] = e;
+        ps->pd[direct_index(e)] = (uint16_t)(c + inc);
+        return;
+    }
+    tm_static_hint_t *h = ps->h;
+    const uint16_t stamp = h->stamp;
+    uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
+    for (;;) {
+        if (h->pstamp[s] != stamp) {
+            h->pstamp[s] = stamp;
+            h->pkey[s] = e;
+            h->pcount[s] = inc;
+            ps->pl[ps->n++] = s;
+            return;
+        }
+        if (h->pkey[s] == e) { h->pcount[s] = (uint16_t)(h->pcount[s] + inc); return; }
+        s = (s + 1) & (TM_HINT_PAIR_CAP - 1);
+    }
+}
+
+/* Adds inc to the count of database patch e only if it is listed. */
+static inline __attribute__((always_inline))
+void pair_bump(pairs_t *ps, uint32_t e, uint16_t inc, int direct)
+{
+    if (direct) {
+        uint16_t c = ps->pd[direct_index(e)];
+        if (c) ps->pd[direct_index(e)] = (uint16_t)(c + inc);
+        return;
+    }
+    tm_static_hint_t *h = ps->h;
+    const uint16_t stamp = h->stamp;
+    uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
+    while (h->pstamp[s] == stamp) {
+        if (h->pkey[s] == e) { h->pcount[s] = (uint16_t)(h->pcount[s] + inc); return; }
+        s = (s + 1) & (TM_HINT_PAIR_CAP - 1);
+    }
+}
+
+/* The j-th listed database patch and its count; direct counts are cleared
+ * as they are read. */
+static inline __attribute__((always_inline))
+uint32_t pair_take(pairs_t *ps, uint32_t j, uint16_t *count, int direct)
+{
+    if (direct) {
+        uint32_t e = ps->pl[j];
+        *count = ps->pd[direct_index(e)];
+        ps->pd[direct_index(e)] = 0;
+        return e;
+    }
+    uint32_t s = ps->pl[j];
+    *count = ps->h->pcount[s];
+    return ps->h->pkey[s];
+}
+
+/* The vote key of database patch e seen from the query patch whose bins
+ * start at (bx0, by0): its image and the bin of the translation
+ * t = 30·px − 15·qx, (t + 240) / 15 = 2·px − qx + 16. */
+static inline uint32_t vote_key_of(uint32_t e, int bx0, int by0)
+{
+    uint32_t img = e / TM_DB_PATCHES_PER_IMAGE, patch = e - img * TM_DB_PATCHES_PER_IMAGE;
+    /* 2·NB·py + 2·px of the patch, from a table */
+    static const uint16_t off[TM_DB_PATCHES_PER_IMAGE] = {
+#define O(p) (uint16_t)(2 * NB * ((p) / TM_BICE_DB_GRID) + 2 * ((p) % TM_BICE_DB_GRID))
+#define O9(r) O(9 * (r)), O(9 * (r) + 1), O(9 * (r) + 2), O(9 * (r) + 3), O(9 * (r) + 4), \
+              O(9 * (r) + 5), O(9 * (r) + 6), O(9 * (r) + 7), O(9 * (r) + 8)
+        O9(0), O9(1), O9(2), O9(3), O9(4), O9(5), O9(6), O9(7), O9(8)
+#undef O9
+#undef O
+    };
+    _Static_assert(TM_BICE_DB_GRID == 9, "the table above is 9 × 9");
+    return vote_key(img, by0 * NB + bx0 + off[patch]);
+}
+
+/* Capped votes (sign · min(count, cap)) of the postings in lists. */
+static inline __attribute__((always_inline))
+void vote_counted(tm_static_hint_t *h, const uint32_t *const *lists, const uint32_t *lens,
+                  int bx0, int by0, int sign, int direct)
+{
+    pairs_t ps;
+    pair_begin(&ps, h, direct);
+    for (int t = 0; t < TM_MINHASH_N; t++)
+        for (uint32_t i = 0; i < lens[t]; i++) pair_add(&ps, lists[t][i], 1, direct);
+    const int32_t cap = (int32_t)h->params.match_cap, lo = (int32_t)h->params.match_min;
+    const uint32_t n = ps.n;
+    h->stats.pairs_counted += n;
+    votes_t v;
+    votes_begin(&v, h);
+    uint32_t cast = 0;
+    for (uint32_t j = 0; j < n; j++) {
+        uint16_t c;
+        uint32_t e = pair_take(&ps, j, &c, direct);
+        if (c < lo) continue;
+        int32_t w = c < cap ? c : cap;
+        votes_add(&v, vote_key_of(e, bx0, by0), sign * w);
+        cast++;
+    }
+    h->stats.votes_cast += cast;
+}
+
 /* Votes of query patch p with sketches sk, times sign (design §4.1: every
  * database patch found votes for its image, weighted by how many sketches
  * matched, capped, in its translation bin). */
@@ -358,51 +663,61 @@ static void vote_patch(tm_static_hint_t *h, int p, const uint32_t *sk, int sign)
     /* bin of t = 30·px − 15·qx: (t + 240) / 15 = 2·px − qx + 16 */
     int bx0 = 16 - qx, by0 = 16 - qy;
     int paper = (h->params.flags & TM_HINT_FLAG_PAPER) != 0;
-    if (paper || total > TM_HINT_PAIR_CAP / 4 * 3) {
+    if (paper || total > h->pair_limit) {
         /* uncapped count = one vote per matching sketch table (the paper's
          * weighting; also the fallback when the pair counter would fill) */
         if (!paper) h->stats.pair_overflows++;
+        votes_t v;
+        votes_begin(&v, h);
         for (int t = 0; t < TM_MINHASH_N; t++)
-            for (uint32_t i = 0; i < lens[t]; i++) {
-                uint32_t e = lists[t][i];
-                int bin = (by0 + 2 * (int)tm_db_posting_py(e)) * NB + bx0 + 2 * (int)tm_db_posting_px(e);
-                vote_add(h, vote_key(tm_db_posting_image(e), bin), sign);
-            }
+            for (uint32_t i = 0; i < lens[t]; i++)
+                votes_add(&v, vote_key_of(lists[t][i], bx0, by0), sign);
+        h->stats.votes_cast += total;
         return;
     }
     /* count, per database patch, the sketches it shares with this patch */
-    if (++h->stamp == 0) {
-        memset(h->pstamp, 0, sizeof h->pstamp);
-        h->stamp = 1;
-    }
-    const uint16_t stamp = h->stamp;
-    const uint32_t pmask = TM_HINT_PAIR_CAP - 1;
-    uint32_t n = 0;
+    if (h->pair_direct) vote_counted(h, lists, lens, bx0, by0, sign, 1);
+    else vote_counted(h, lists, lens, bx0, by0, sign, 0);
+}
+
+/* The one-pass delta of vote_patch_delta over the old lists (ol) and the
+ * new ones (nl).  Counts: bits 0–4 the old sketches' count over the tables
+ * whose sketch changed, bits 5–9 the new ones', bits 10–14 the count over
+ * the unchanged tables (each ≤ TM_MINHASH_N = 20 < 32).  Only database
+ * patches found in a changed table can change weight, so the unchanged
+ * tables are only probed, for the patches already counted. */
+static inline __attribute__((always_inline))
+void vote_delta_counted(tm_static_hint_t *h,
+                        const uint32_t *const *ol, const uint32_t *olen,
+                        const uint32_t *const *nl, const uint32_t *nlen,
+                        int bx0, int by0, int direct)
+{
+    pairs_t ps;
+    pair_begin(&ps, h, direct);
+    int same[TM_MINHASH_N];
     for (int t = 0; t < TM_MINHASH_N; t++) {
-        const uint32_t *l = lists[t];
-        for (uint32_t i = 0; i < lens[t]; i++) {
-            uint32_t e = l[i];
-            uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
-            for (;;) {
-                if (h->pstamp[s] != stamp) {
-                    h->pstamp[s] = stamp;
-                    h->pkey[s] = e;
-                    h->pcount[s] = 1;
-                    h->plist[n++] = s;
-                    break;
-                }
-                if (h->pkey[s] == e) { h->pcount[s]++; break; }
-                s = (s + 1) & pmask;
-            }
-        }
+        same[t] = ol[t] == nl[t] && olen[t] == nlen[t];
+        if (same[t]) continue;
+        for (uint32_t i = 0; i < olen[t]; i++) pair_add(&ps, ol[t][i], 1, direct);
+        for (uint32_t i = 0; i < nlen[t]; i++) pair_add(&ps, nl[t][i], 1u << 5, direct);
     }
-    const int32_t cap = (int32_t)h->params.match_cap;
+    for (int t = 0; t < TM_MINHASH_N; t++) {
+        if (!same[t]) continue;
+        for (uint32_t i = 0; i < nlen[t]; i++) pair_bump(&ps, nl[t][i], 1u << 10, direct);
+    }
+    const uint32_t n = ps.n;
+    h->stats.pairs_counted += n;
+    const int8_t *dw = h->delta_w;
+    uint32_t cast = 0;
+    votes_t v;
+    votes_begin(&v, h);
     for (uint32_t j = 0; j < n; j++) {
-        uint32_t s = h->plist[j], e = h->pkey[s];
-        int32_t w = h->pcount[s] < cap ? h->pcount[s] : cap;
-        int bin = (by0 + 2 * (int)tm_db_posting_py(e)) * NB + bx0 + 2 * (int)tm_db_posting_px(e);
-        vote_add(h, vote_key(tm_db_posting_image(e), bin), sign * w);
+        uint16_t c;
+        uint32_t e = pair_take(&ps, j, &c, direct);
+        int32_t d = dw[c];
+        if (d) { votes_add(&v, vote_key_of(e, bx0, by0), d); cast++; }
     }
+    h->stats.votes_cast += cast;
 }
 
 /* Old and new votes of query patch p in one pass, when both sketches are
@@ -424,81 +739,17 @@ static int vote_patch_delta(tm_static_hint_t *h, int p)
     uint32_t ot = vote_lists(h, osk, ol, olen, NULL);
     uint32_t stopped = 0;
     uint32_t nt = vote_lists(h, nsk, nl, nlen, &stopped);
-    if (ot > TM_HINT_PAIR_CAP / 4 * 3 || nt > TM_HINT_PAIR_CAP / 4 * 3) return 0;
+    if (ot > h->pair_limit || nt > h->pair_limit) return 0;
     uint32_t visit = 0;
     for (int t = 0; t < TM_MINHASH_N; t++)
         visit += (ol[t] == nl[t] && olen[t] == nlen[t]) ? nlen[t] : olen[t] + nlen[t];
-    if (visit > TM_HINT_PAIR_CAP / 4 * 3) return 0;
+    if (visit > h->pair_limit) return 0;
     h->stats.lists_stopped += stopped;
     h->stats.postings_visited += visit;
     int qx = p % TM_HINT_QGRID, qy = p / TM_HINT_QGRID;
     int bx0 = 16 - qx, by0 = 16 - qy;
-    if (++h->stamp == 0) {
-        memset(h->pstamp, 0, sizeof h->pstamp);
-        h->stamp = 1;
-    }
-    const uint16_t stamp = h->stamp;
-    const uint32_t pmask = TM_HINT_PAIR_CAP - 1;
-    uint32_t n = 0;
-    /* pcount: bits 0–4 the old sketches' count over the tables whose
-     * sketch changed, bits 5–9 the new ones', bits 10–14 the count over
-     * the unchanged tables (each ≤ TM_MINHASH_N = 20 < 32).  Only database
-     * patches found in a changed table can change weight, so the unchanged
-     * tables are only probed, for the patches already counted. */
-    int same[TM_MINHASH_N];
-    uint32_t n_diff = 0;          /* entries whose two counts differ so far */
-    for (int t = 0; t < TM_MINHASH_N; t++) {
-        same[t] = ol[t] == nl[t] && olen[t] == nlen[t];
-        if (same[t]) continue;
-        for (int side = 0; side < 2; side++) {
-            const uint32_t *l = side ? nl[t] : ol[t];
-            uint32_t len = side ? nlen[t] : olen[t];
-            uint16_t inc = side ? (uint16_t)(1u << 5) : (uint16_t)1u;
-            for (uint32_t i = 0; i < len; i++) {
-                uint32_t e = l[i];
-                uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
-                for (;;) {
-                    if (h->pstamp[s] != stamp) {
-                        h->pstamp[s] = stamp;
-                        h->pkey[s] = e;
-                        h->pcount[s] = inc;
-                        h->plist[n++] = s;
-                        break;
-                    }
-                    if (h->pkey[s] == e) { h->pcount[s] = (uint16_t)(h->pcount[s] + inc); break; }
-                    s = (s + 1) & pmask;
-                }
-            }
-        }
-    }
-    for (uint32_t j = 0; j < n; j++) {
-        uint16_t c = h->pcount[h->plist[j]];
-        n_diff += (c & 31u) != ((c >> 5) & 31u);
-    }
-    if (n_diff) {
-        for (int t = 0; t < TM_MINHASH_N; t++) {
-            if (!same[t]) continue;
-            const uint32_t *l = nl[t];
-            for (uint32_t i = 0; i < nlen[t]; i++) {
-                uint32_t e = l[i];
-                uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
-                while (h->pstamp[s] == stamp) {
-                    if (h->pkey[s] == e) { h->pcount[s] = (uint16_t)(h->pcount[s] + (1u << 10)); break; }
-                    s = (s + 1) & pmask;
-                }
-            }
-        }
-    }
-    const int32_t cap = (int32_t)h->params.match_cap;
-    for (uint32_t j = 0; j < n; j++) {
-        uint32_t s = h->plist[j], e = h->pkey[s];
-        uint16_t c = h->pcount[s];
-        int32_t cc = (c >> 10) & 31, co = cc + (c & 31), cn = cc + ((c >> 5) & 31);
-        int32_t d = (cn < cap ? cn : cap) - (co < cap ? co : cap);
-        if (d == 0) continue;
-        int bin = (by0 + 2 * (int)tm_db_posting_py(e)) * NB + bx0 + 2 * (int)tm_db_posting_px(e);
-        vote_add(h, vote_key(tm_db_posting_image(e), bin), d);
-    }
+    if (h->pair_direct) vote_delta_counted(h, ol, olen, nl, nlen, bx0, by0, 1);
+    else vote_delta_counted(h, ol, olen, nl, nlen, bx0, by0, 0);
     return 1;
 }
 
@@ -1086,6 +1337,16 @@ static void box_blur_cols(const float *in, float *out, int r)
 
 static void blend_run(tm_static_hint_t *h)
 {
+    /* the matches as shown: by their final weight (votes × alignment), the
+     * paper's variant by votes alone; stable, so equal weights keep the
+     * vote order */
+    for (int i = 0; i < h->n_top; i++) {
+        tm_hint_match_t m = h->top[i];
+        int j = i;
+        if (!(h->params.flags & TM_HINT_FLAG_PAPER))
+            while (j > 0 && h->shown[j - 1].weight < m.weight) { h->shown[j] = h->shown[j - 1]; j--; }
+        h->shown[j] = m;
+    }
     /* the sum times its own strongly blurred version keeps edges where the
      * matches agree in position and fades the rest (design §4.1) */
     box_blur_rows(h->acc, h->tmp, BLEND_RADIUS);
@@ -1160,6 +1421,7 @@ static uint32_t item_cost(tm_static_hint_t *h)
 {
     switch (h->phase) {
     case TM_HINT_PH_EDGES: return edges_cost(h);
+    case TM_HINT_PH_FOLD: return FOLD_ITEM + FOLD_UPDATE_MILLI * 32 / 1000 + 1;
     case TM_HINT_PH_DESCRIBE: return h->qdirty[h->cursor] ? COST_DESCRIBE : 0;
     case TM_HINT_PH_VOTE: return vote_cost(h);
     case TM_HINT_PH_RANK: return rank_cost(h);
@@ -1174,6 +1436,7 @@ static void item_run(tm_static_hint_t *h)
 {
     switch (h->phase) {
     case TM_HINT_PH_EDGES: edges_run(h); break;
+    case TM_HINT_PH_FOLD: fold_run(h); break;
     case TM_HINT_PH_DESCRIBE:
         if (h->qdirty[h->cursor]) describe_run(h);
         else if (++h->cursor >= TM_HINT_QPATCHES) {
@@ -1197,9 +1460,11 @@ int tm_hint_step(tm_static_hint_t *h, uint32_t budget_units)
     uint32_t used = 0;
     int ran = 0;
     while (h->phase != TM_HINT_PH_DONE) {
-        uint32_t c = item_cost(h);
+        uint32_t c = item_cost(h);       /* at most what the item spends */
         if (ran && used + c > budget_units) break;
+        h->item_units = UINT32_MAX;
         item_run(h);
+        if (h->item_units < c) c = h->item_units;   /* it knows better */
         used += c;
         ran |= c > 0;
     }
@@ -1230,7 +1495,7 @@ const uint8_t *tm_hint_image(const tm_static_hint_t *h)
 
 int tm_hint_top(const tm_static_hint_t *h, const tm_hint_match_t **out)
 {
-    *out = h->top;
+    *out = h->shown;
     return h->n_top;
 }
 

@@ -16,18 +16,25 @@
  * moving hint's proposed skeleton, design §4.2).
  *
  * Incremental and budgeted (design §8): after a stroke, only the edge map
- * inside the stroke's rectangle and the query patches it touched are
- * recomputed; each re-described patch's old votes are subtracted and its new
- * ones added (votes are integers, so an undo restores them exactly).  The
+ * inside the stroke's rectangle is recomputed; each edge pixel that changed
+ * is taken out of, and put back into, the histograms of the ≤ 16 query
+ * patches that hold it (bice.h), the patches it touched are described again
+ * from their histograms, and each re-described patch's old votes are
+ * subtracted and its new ones added (votes are integers, so an undo
+ * restores them exactly).  The
  * work is a queue of small items; tm_hint_step runs items until a budget of
  * work units is spent.  One unit is calibrated to about 1,000 aarch64
  * instructions (tests/bench/arm-insns-static-hint.sh measures it), so a
  * slice of TM_HINT_SLICE_UNITS stays inside a third of a 60 Hz frame on a
  * Cortex-A53.
  *
- * Memory: everything lives in the caller's tm_static_hint_t (≈ 9 MB with the
- * defaults below), allocated once at start-up; nothing here calls malloc.
- * The vote accumulator is a fixed-capacity open-addressing hash of
+ * Memory: everything lives in the caller's tm_static_hint_t (≈ 21 MB with
+ * the defaults of tm_config.h, half of it the direct pair counter, of which
+ * a database touches 162 bytes per figure), allocated once at start-up;
+ * nothing here calls malloc.  Per query patch it keeps the coarse BICE
+ * histogram (bice.h), so a stroke costs the pixels it changed, not the
+ * patches it touched.  The vote accumulator is a fixed-capacity
+ * open-addressing hash of
  * (image, translation bin); when it fills, further votes are dropped, the
  * condition is reported (TM_HINT_VOTES_FULL) and the next update rebuilds
  * the table from the stored sketches.
@@ -59,6 +66,9 @@
 #define TM_HINT_MATCH_CAP 6            /* a patch pair votes min(matched
                                           sketches, cap)                      */
 #endif
+#ifndef TM_HINT_MATCH_MIN
+#define TM_HINT_MATCH_MIN 1            /* … if it shares at least this many   */
+#endif
 
 #define TM_HINT_SIZE      TM_EDGE_SIZE                     /* 300 */
 #define TM_HINT_PIXELS    TM_EDGE_PIXELS
@@ -89,6 +99,8 @@ enum {
     TM_HINT_FLAG_PAPER = 1u << 0,
     /* Alignment off: every image at its voting translation (eval only). */
     TM_HINT_FLAG_NO_ALIGN = 1u << 1,
+    /* The hashed pair counter whatever the database size (tests). */
+    TM_HINT_FLAG_PAIR_HASH = 1u << 2,
 };
 
 typedef struct {
@@ -97,6 +109,8 @@ typedef struct {
                                  images, grown ∝ √N above (ignored with
                                  FLAG_PAPER)                                  */
     uint32_t match_cap;       /* vote weight cap (ignored with FLAG_PAPER)    */
+    uint32_t match_min;       /* fewer shared sketches cast no vote (ignored
+                                 with FLAG_PAPER)                             */
     uint32_t vote_capacity;   /* ≤ TM_HINT_VOTE_CAP, a power of two (tests)   */
 } tm_hint_params_t;
 
@@ -119,13 +133,17 @@ typedef struct {
 
 /* Work-queue phases (in order). */
 typedef enum {
-    TM_HINT_PH_IDLE = 0, TM_HINT_PH_EDGES, TM_HINT_PH_DESCRIBE, TM_HINT_PH_VOTE,
+    TM_HINT_PH_IDLE = 0, TM_HINT_PH_EDGES, TM_HINT_PH_FOLD, TM_HINT_PH_DESCRIBE, TM_HINT_PH_VOTE,
     TM_HINT_PH_RANK, TM_HINT_PH_ALIGN_PREP, TM_HINT_PH_ALIGN, TM_HINT_PH_BLEND,
     TM_HINT_PH_DONE
 } tm_hint_phase_t;
 
 typedef struct {
     uint32_t patches_described, patches_revoted, postings_visited;
+    uint32_t pixels_folded;   /* changed edge pixels folded into histograms  */
+    uint32_t pairs_counted;   /* database patches whose shared sketches were
+                                 counted, summed over query patches          */
+    uint32_t votes_cast;      /* changes made to the vote table              */
     uint32_t lists_stopped, pair_overflows, votes_dropped, rebuilds;
     uint32_t slices, last_slice_units, max_slice_units;
     uint32_t votes_used;      /* occupied vote slots                          */
@@ -152,8 +170,15 @@ typedef struct {
     uint32_t qpost[TM_HINT_QPATCHES], qpost_cap[TM_HINT_QPATCHES];
     uint32_t vpost[TM_HINT_QPATCHES], vpost_cap[TM_HINT_QPATCHES];
     uint8_t qdirty[TM_HINT_QPATCHES];
-    uint8_t old_mag[TM_HINT_PIXELS], old_ori[TM_HINT_PIXELS]; /* change test */
-    uint8_t cell_changed[(TM_HINT_SIZE / 15) * (TM_HINT_SIZE / 15)];
+    /* per query patch, the coarse BICE histogram of the edge map as it was
+     * last folded in (hmag, hori), and its count of edge pixels: after a
+     * stroke only the pixels that changed are taken out and put back in
+     * (bice.h), over srect, the pixels that may differ */
+    tm_bice_hist_t qhist[TM_HINT_QPATCHES];
+    uint16_t qcount[TM_HINT_QPATCHES];
+    uint8_t hmag[TM_HINT_PIXELS], hori[TM_HINT_PIXELS];
+    tm_edgemap_rect_t srect;
+    uint32_t item_units;       /* units the last item really spent          */
 
     /* votes: key = image · 33² + bin + 1 (0 = empty) */
     uint32_t vkey[TM_HINT_VOTE_CAP];
@@ -168,11 +193,16 @@ typedef struct {
     int32_t hot_thr;
     int hot_valid;
 
-    /* per-patch pair counting (how many of the 20 sketches matched) */
+    /* per-patch pair counting (how many of the 20 sketches matched):
+     * direct, or hashed for large databases (static_hint.c) */
+    int pair_direct;
+    int8_t delta_w[1u << 15];  /* vote change of a packed old/new count      */
+    uint32_t pair_limit;       /* postings one counting pass may visit      */
+    uint16_t pdirect[TM_HINT_DIRECT_IMAGES * TM_DB_PATCHES_PER_IMAGE];
     uint32_t pkey[TM_HINT_PAIR_CAP];
     uint16_t pcount[TM_HINT_PAIR_CAP], pstamp[TM_HINT_PAIR_CAP];
     uint16_t stamp;
-    uint32_t plist[TM_HINT_PAIR_CAP];
+    uint32_t plist[TM_HINT_PAIR_LIST > TM_HINT_PAIR_CAP ? TM_HINT_PAIR_LIST : TM_HINT_PAIR_CAP];
 
     /* work queue */
     tm_hint_phase_t phase;
@@ -186,6 +216,7 @@ typedef struct {
     int n_top;
     tm_hint_match_t rank[TM_HINT_TOP];
     int n_rank;
+    tm_hint_match_t shown[TM_HINT_TOP];             /* top, by final weight */
 
     /* alignment and blending, at TM_HINT_AS */
     uint8_t sk150[TM_HINT_APIX];                    /* sketch edge strength */

@@ -114,7 +114,18 @@
 #define TM_HINT_VOTE_BITS 19           /* vote hash: 2^19 (image, bin) slots  */
 #endif
 #ifndef TM_HINT_PAIR_BITS
-#define TM_HINT_PAIR_BITS 14           /* per-patch pair counter: 2^14 slots  */
+#define TM_HINT_PAIR_BITS 14           /* per-patch pair counter, hashed (large
+                                          databases): 2^14 slots              */
+#endif
+#ifndef TM_HINT_DIRECT_IMAGES
+#define TM_HINT_DIRECT_IMAGES 65536    /* up to this many figures the pair
+                                          counter is one uint16 per database
+                                          patch (81 per figure: 10.6 MB, only
+                                          the used part is ever touched)      */
+#endif
+#ifndef TM_HINT_PAIR_LIST
+#define TM_HINT_PAIR_LIST 65536        /* postings one query patch may count
+                                          (direct counter)                    */
 #endif
 #ifndef TM_HINT_HOT_CAP
 #define TM_HINT_HOT_CAP 16384          /* incremental ranking: hot vote slots */

@@ -17,7 +17,10 @@
  *       match, align, setup (nothing), slice (slices 0..K of a full query, so
  *       slice K costs count(K) − count(K−1), per repetition), islice (the
  *       same over the incremental update after the stroke), slices and
- *       islices (print how many slices each has).
+ *       islices (print how many slices each has), uptoK (the stroke's
+ *       update through phase K of tm_hint_phase_t only: upto1 the edge map,
+ *       upto2 + folding the changed pixels, upto3 + describing, upto5 +
+ *       votes and ranking, as match; differences give each phase).
  *
  * Without --db it uses the databases named in TM_BENCH_DBS (colon
  * separated), else build/default.tmdb, else a synthetic 600-figure database
@@ -36,6 +39,7 @@
 #include "static_hint.h"
 
 static tm_static_hint_t g_h;
+static tm_hint_params_t g_prm;
 static tm_db_t g_db;
 static uint8_t g_base[TM_HINT_PIXELS], g_with[TM_HINT_PIXELS];
 static tm_edgemap_rect_t g_stroke_rect;
@@ -127,7 +131,7 @@ static int db_load(const char *path, const char *qpath)
         fprintf(stderr, "bench_static_hint: %s\n", tm_db_message(&g_db));
         return -1;
     }
-    if (tm_hint_init(&g_h, &g_db, NULL) != TM_HINT_OK) return -1;
+    if (tm_hint_init(&g_h, &g_db, &g_prm) != TM_HINT_OK) return -1;
     return query_make(qpath);
 }
 
@@ -136,6 +140,13 @@ static void run_only(const char *op, int reps, int slice)
     if (!strcmp(op, "incremental")) {
         state_base();
         for (int i = 0; i < reps; i++) op_incremental(i);
+    } else if (!strncmp(op, "upto", 4)) {   /* the stroke's phases up to K */
+        int k = atoi(op + 4);
+        state_base();
+        for (int i = 0; i < reps; i++) {
+            tm_hint_begin_update(&g_h, (i & 1) ? g_base : g_with, g_stroke_rect);
+            while (g_h.busy && (int)g_h.phase <= k) tm_hint_step(&g_h, 1);
+        }
     } else if (!strcmp(op, "match")) {
         state_base();
         for (int i = 0; i < reps; i++) op_match(i);
@@ -248,8 +259,11 @@ static void bench_db(const char *path, const char *qpath, int reps)
         free(per);
     }
     printf("  incremental (one stroke, %u patches re-described)  %8.3f ms\n", desc1 - desc0, inc);
-    printf("    (%u patches re-voted, %u postings visited, %u lists stopped)\n",
+    printf("    (%u edge pixels folded in, %u patches re-voted, %u postings visited, %u database\n"
+           "     patches counted, %u votes cast, %u lists stopped)\n",
+           s1.pixels_folded - s0.pixels_folded,
            s1.patches_revoted - s0.patches_revoted, s1.postings_visited - s0.postings_visited,
+           s1.pairs_counted - s0.pairs_counted, s1.votes_cast - s0.votes_cast,
            s1.lists_stopped - s0.lists_stopped);
     printf("  full query from scratch                            %8.3f ms (%d slices of %u units)\n",
            full, nslices, TM_HINT_SLICE_UNITS);
@@ -264,14 +278,20 @@ int main(int argc, char **argv)
     const char *dbs[16], *qdbs[16] = { 0 }, *qdb = NULL;
     int ndb = 0, reps = 9, slice = -1;
     const char *only = NULL;
+    tm_hint_params_default(&g_prm);
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--db") && i + 1 < argc && ndb < 16) qdbs[ndb] = qdb, dbs[ndb++] = argv[++i];
         else if (!strcmp(argv[i], "--query-db") && i + 1 < argc) qdb = argv[++i];
         else if (!strcmp(argv[i], "--reps") && i + 1 < argc) reps = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--only") && i + 1 < argc) only = argv[++i];
         else if (!strcmp(argv[i], "--slice") && i + 1 < argc) slice = atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--list-cap") && i + 1 < argc) g_prm.list_cap = (uint32_t)atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--match-min") && i + 1 < argc) g_prm.match_min = (uint32_t)atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--match-cap") && i + 1 < argc) g_prm.match_cap = (uint32_t)atoi(argv[++i]);
+        else if (!strcmp(argv[i], "--paper")) g_prm.flags |= TM_HINT_FLAG_PAPER;
         else {
-            fprintf(stderr, "usage: %s [[--query-db Q] --db FILE]... [--reps N] [--only OP [--slice K]]\n", argv[0]);
+            fprintf(stderr, "usage: %s [[--query-db Q] --db FILE]... [--reps N] [--only OP [--slice K]]\n"
+                    "       [--list-cap N] [--match-min N] [--match-cap N] [--paper]\n", argv[0]);
             return 2;
         }
     }

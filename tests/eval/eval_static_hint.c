@@ -88,6 +88,10 @@ static void eval_retrieval(int nfig, int nq)
         tm_hint_params_t prm;
         tm_hint_params_default(&prm);
         if (variant) prm.flags |= TM_HINT_FLAG_PAPER;
+        if (getenv("MM")) prm.match_min = (uint32_t)atoi(getenv("MM"));
+        if (getenv("MC")) prm.match_cap = (uint32_t)atoi(getenv("MC"));
+        if (getenv("LC")) prm.list_cap = (uint32_t)atoi(getenv("LC"));
+
         tm_hint_init(&g_h, &db, &prm);
         for (int novice = 0; novice < 2; novice++) {
             double e1 = 0, e10 = 0, er = 0, eb = 0, ms = 0;
@@ -388,6 +392,10 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
         tm_hint_params_t prm;
         tm_hint_params_default(&prm);
         if (v) prm.flags |= TM_HINT_FLAG_PAPER;
+        if (getenv("MM")) prm.match_min = (uint32_t)atoi(getenv("MM"));
+        if (getenv("MC")) prm.match_cap = (uint32_t)atoi(getenv("MC"));
+        if (getenv("LC")) prm.list_cap = (uint32_t)atoi(getenv("LC"));
+
         tm_hint_init(&engines[v], &db, &prm);
     }
     static mq_stats_t st[2][2], per_clip[MQ_MAX_CLIPS][2][2];

@@ -250,6 +250,194 @@ static void test_bice_blank(void **state)
     assert_int_equal(tm_bice_describe_patch(&g_em, -1, 0, 0, &d, &g_bwork), 0);
 }
 
+/* Index in tm_bice_hist_t.c of coarse bin b (bice.h: a guard word, then
+ * orientation-major with one bin of padding across and along). */
+static int hist_index(int b)
+{
+    int a = b % TM_BICE_ACROSS, l = (b / TM_BICE_ACROSS) % TM_BICE_ALONG;
+    int o = b / (TM_BICE_ACROSS * TM_BICE_ALONG);
+    return 1 + (o * TM_BICE_HIST_ALONG + l + 1) * TM_BICE_HIST_ACROSS + a + 1;
+}
+
+/* The top-20 % selection against a plain reference: a bin is set when it
+ * is non-zero and fewer than 86 bins beat it (larger, or equal and at a
+ * lower index) — on histograms with few distinct values (ties), wide
+ * ranges, crowded and sparse ones. */
+static void test_bice_selection_matches_reference(void **state)
+{
+    static tm_bice_hist_t hist;
+    uint32_t seed = 12345;
+    for (int trial = 0; trial < 400; trial++) {
+        memset(&hist, 0, sizeof hist);
+        for (int i = 0; i < TM_BICE_HIST_BINS + 2; i++)   /* padding is ignored */
+            hist.c[i] = 0xdeadbeefu;
+        uint32_t vals[TM_BICE_BITS];
+        int kind = trial % 5;
+        for (int b = 0; b < TM_BICE_BITS; b++) {
+            seed = seed * 1103515245u + 12345u;
+            uint32_t r = seed >> 8;
+            uint32_t v = kind == 0 ? r % 4                          /* ties    */
+                       : kind == 1 ? (r % 3 ? 0 : r % 1000)         /* sparse  */
+                       : kind == 2 ? 1000000u + r % 50              /* crowded */
+                       : kind == 3 ? (r & 0xffff) << (r % 14)       /* wide    */
+                       : r % 200000;
+            vals[b] = v;
+            hist.c[hist_index(b)] = v;
+        }
+        tm_bice_t d;
+        assert_int_equal(tm_bice_hist_describe(&hist, 3600, 0, &d, &g_bwork), 1);
+        for (int b = 0; b < TM_BICE_BITS; b++) {
+            int beat = 0;
+            for (int j = 0; j < TM_BICE_BITS; j++)
+                beat += vals[j] > vals[b] || (vals[j] == vals[b] && j < b);
+            int want = vals[b] != 0 && beat < TM_BICE_SET_BITS;
+            if (tm_bice_test_bit(&d, b) != want)
+                fail_msg("trial %d (kind %d): bin %d value %u beaten by %d, bit %d",
+                         trial, kind, b, vals[b], beat, tm_bice_test_bit(&d, b));
+        }
+    }
+}
+
+/* A histogram is a sum over pixels: adding pixels one at a time and taking
+ * some out again gives exactly the histogram of the pixels left, and the
+ * same descriptor as tm_bice_describe_patch of that edge map. */
+static void test_bice_pixels_fold_exactly(void **state)
+{
+    image_fill(255);
+    image_line(130, 125, 175, 170, 2);
+    image_line(125, 170, 170, 128, 3);
+    tm_edgemap_compute(&g_em, g_img, &g_ework);
+    static tm_bice_hist_t h1, h2;
+    memset(&h1, 0, sizeof h1);
+    memset(&h2, 0, sizeof h2);
+    uint32_t seed = 99;
+    int n = 0, kept = 0;
+    for (int y = 0; y < TM_BICE_PATCH; y++)
+        for (int x = 0; x < TM_BICE_PATCH; x++) {
+            int i = (120 + y) * TM_EDGE_SIZE + 120 + x;
+            unsigned m = g_em.mag[i], q = g_em.ori[i];
+            if (!m) continue;
+            n++;
+            tm_bice_hist_pixel(&g_bwork, &h1, x, y, m, q, +1);
+            /* h2 also gets a decoy of every other pixel, taken out again */
+            seed = seed * 1103515245u + 12345u;
+            unsigned decoy = 1 + (seed >> 16) % 255, dq = (seed >> 8) % TM_EDGE_ORI_LEVELS;
+            tm_bice_hist_pixel(&g_bwork, &h2, x, y, decoy, dq, +1);
+            tm_bice_hist_pixel(&g_bwork, &h2, x, y, m, q, +1);
+            tm_bice_hist_pixel(&g_bwork, &h2, x, y, decoy, dq, -1);
+            kept++;
+        }
+    assert_true(n > 100);
+    assert_memory_equal(h1.c, h2.c, sizeof h1.c);
+    tm_bice_t a, b;
+    int count = tm_bice_count_patch(&g_em, 120, 120);
+    assert_int_equal(count, kept);
+    assert_int_equal(tm_bice_hist_describe(&h1, count, TM_BICE_BLANK_DB_PERMILLE, &a, &g_bwork), 1);
+    assert_int_equal(tm_bice_describe_patch(&g_em, 120, 120, TM_BICE_BLANK_DB_PERMILLE, &b, &g_bwork), 1);
+    assert_memory_equal(&a, &b, sizeof a);
+}
+
+/* Straight into the coarse histogram equals the documented pipeline done
+ * the slow way in floating point: fine 36 × 12 × 8 histogram (bilinear in
+ * position, orientation split between two fine bins, mirrored across the
+ * wrap), [1 2 1] blur across and along, 2 × 2 × 2 block sum.  The fixed
+ * point rounds the bilinear weights to 16ths, so the two agree to a small
+ * relative error per bin, and their top-20 % bits nearly always. */
+static void test_bice_matches_float_pipeline(void **state)
+{
+    enum { FA = TM_BICE_FINE_ACROSS, FL = TM_BICE_FINE_ALONG, FO = TM_BICE_FINE_ORIENT };
+    const double pi = 3.14159265358979323846;
+    srand(3);
+    double worst = 0, jac_sum = 0;
+    for (int trial = 0; trial < 12; trial++) {
+        image_fill(255);
+        for (int i = 0; i < 6; i++)
+            image_line(110 + rand() % 80, 110 + rand() % 80, 110 + rand() % 80,
+                       110 + rand() % 80, 1 + rand() % 3);
+        tm_edgemap_compute(&g_em, g_img, &g_ework);
+        static double fine[FO][FL][FA];
+        memset(fine, 0, sizeof fine);
+        for (int y = 0; y < TM_BICE_PATCH; y++)
+            for (int x = 0; x < TM_BICE_PATCH; x++) {
+                int i = (120 + y) * TM_EDGE_SIZE + 120 + x;
+                double m = g_em.mag[i];
+                if (!m) continue;
+                double th = g_em.ori[i] * pi / TM_EDGE_ORI_LEVELS;
+                double dx = x + 0.5 - 30, dy = y + 0.5 - 30;
+                double u = dx * cos(th) + dy * sin(th), v = -dx * sin(th) + dy * cos(th);
+                double fa = (u + 30) * FA / 60.0 - 0.5, fl = (v + 30) * FL / 60.0 - 0.5;
+                if (fa <= -1 || fa >= FA || fl <= -1 || fl >= FL) continue;  /* the disc */
+                double fo = th / pi * FO + 0.5;              /* bins centred on (j − ½)π/FO */
+                int a0 = (int)floor(fa), l0 = (int)floor(fl), o0 = (int)floor(fo);
+                double wa = fa - a0, wl = fl - l0, wo = fo - o0;
+                for (int k = 0; k < 8; k++) {
+                    int a = a0 + (k & 1), l = l0 + ((k >> 1) & 1), o = o0 + (k >> 2);
+                    double w = m * ((k & 1) ? wa : 1 - wa) * (((k >> 1) & 1) ? wl : 1 - wl) *
+                               ((k >> 2) ? wo : 1 - wo);
+                    if (o >= FO) { o -= FO; a = FA - 1 - a; l = FL - 1 - l; }  /* the wrap */
+                    if (a < 0 || a >= FA || l < 0 || l >= FL) continue;
+                    fine[o][l][a] += w;
+                }
+            }
+        /* blur [1 2 1] across and along (zero outside), block sum 2×2×2 */
+        static double bl[FO][FL][FA], coarse[TM_BICE_BITS];
+        for (int o = 0; o < FO; o++)
+            for (int l = 0; l < FL; l++)
+                for (int a = 0; a < FA; a++) {
+                    double s = 0;
+                    for (int j = -1; j <= 1; j++)
+                        for (int i = -1; i <= 1; i++) {
+                            int ll = l + j, aa = a + i;
+                            if (ll < 0 || ll >= FL || aa < 0 || aa >= FA) continue;
+                            s += (2 - abs(i)) * (2 - abs(j)) * fine[o][ll][aa];
+                        }
+                    bl[o][l][a] = s;
+                }
+        memset(coarse, 0, sizeof coarse);
+        for (int o = 0; o < FO; o++)
+            for (int l = 0; l < FL; l++)
+                for (int a = 0; a < FA; a++)
+                    coarse[tm_bice_bit_index(a / 2, l / 2, o / 2)] += bl[o][l][a];
+        /* the fixed-point histogram of the same pixels */
+        static tm_bice_hist_t hist;
+        memset(&hist, 0, sizeof hist);
+        for (int y = 0; y < TM_BICE_PATCH; y++)
+            for (int x = 0; x < TM_BICE_PATCH; x++) {
+                int i = (120 + y) * TM_EDGE_SIZE + 120 + x;
+                if (g_em.mag[i]) tm_bice_hist_pixel(&g_bwork, &hist, x, y, g_em.mag[i], g_em.ori[i], 1);
+            }
+        double fmax = 0, scale = 0, den = 0;
+        for (int b = 0; b < TM_BICE_BITS; b++) {
+            if (coarse[b] > fmax) fmax = coarse[b];
+            scale += (double)hist.c[hist_index(b)] * coarse[b];
+            den += coarse[b] * coarse[b];
+        }
+        assert_true(fmax > 0);
+        scale /= den;                      /* fixed-point units per float unit */
+        for (int b = 0; b < TM_BICE_BITS; b++) {
+            double e = fabs(hist.c[hist_index(b)] / scale - coarse[b]) / fmax;
+            if (e > worst) worst = e;
+        }
+        /* the bits: the float histogram's top 20 % by the same rule */
+        tm_bice_t d;
+        tm_bice_hist_describe(&hist, 3600, 0, &d, &g_bwork);
+        int inter = 0, uni = 0;
+        for (int b = 0; b < TM_BICE_BITS; b++) {
+            int beat = 0;
+            for (int j = 0; j < TM_BICE_BITS; j++)
+                beat += coarse[j] > coarse[b] || (coarse[j] == coarse[b] && j < b);
+            int want = coarse[b] > 0 && beat < TM_BICE_SET_BITS, got = tm_bice_test_bit(&d, b);
+            inter += want & got;
+            uni += want | got;
+        }
+        jac_sum += uni ? (double)inter / uni : 1.0;
+    }
+    print_message("fixed point vs float pipeline: worst bin error %.4f of the maximum, "
+                  "mean bit Jaccard %.3f\n", worst, jac_sum / 12);
+    assert_true(worst < 0.02);
+    assert_true(jac_sum / 12 > 0.9);
+}
+
 /* ---- min-hash ------------------------------------------------------------ */
 
 static void desc_set(tm_bice_t *d, int b) { d->w[b >> 6] |= (uint64_t)1 << (b & 63); }
@@ -403,6 +591,9 @@ int main(void)
         cmocka_unit_test(test_bice_orientation_wrap),
         cmocka_unit_test(test_bice_top_20_percent),
         cmocka_unit_test(test_bice_blank),
+        cmocka_unit_test(test_bice_selection_matches_reference),
+        cmocka_unit_test(test_bice_pixels_fold_exactly),
+        cmocka_unit_test(test_bice_matches_float_pipeline),
         cmocka_unit_test(test_minhash_tables_are_permutations),
         cmocka_unit_test(test_minhash_identical_and_scan),
         cmocka_unit_test(test_minhash_empty_never_collides),
