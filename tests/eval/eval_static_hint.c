@@ -6,6 +6,7 @@
  *
  *   eval_static_hint [--figures N] [--queries Q] [--mq-db FILE --mq-queries FILE]
  *                    [--mq-step K] [--mq-examples E] [--edges-db FILE]
+ *                    [--list-cap N] [--match-min N] [--match-cap N]
  *                    [--quickdraw FILE] [--out DIR]
  *
  * Retrieval is measured on figures with known poses that are NOT in the
@@ -38,6 +39,16 @@
 #include "static_hint.h"
 
 static tm_static_hint_t g_h;
+/* --list-cap, --match-min, --match-cap: the default engine's knobs (0 = as
+ * tm_hint_params_default), to show what each costs and buys */
+static uint32_t g_list_cap, g_match_min, g_match_cap;
+
+static void params_override(tm_hint_params_t *p)
+{
+    if (g_list_cap) p->list_cap = g_list_cap;
+    if (g_match_min) p->match_min = g_match_min;
+    if (g_match_cap) p->match_cap = g_match_cap;
+}
 static uint8_t g_grey[TM_HINT_PIXELS];
 
 typedef float pose_t[TM_DB_POSE_JOINTS][2];
@@ -88,10 +99,7 @@ static void eval_retrieval(int nfig, int nq)
         tm_hint_params_t prm;
         tm_hint_params_default(&prm);
         if (variant) prm.flags |= TM_HINT_FLAG_PAPER;
-        if (getenv("MM")) prm.match_min = (uint32_t)atoi(getenv("MM"));
-        if (getenv("MC")) prm.match_cap = (uint32_t)atoi(getenv("MC"));
-        if (getenv("LC")) prm.list_cap = (uint32_t)atoi(getenv("LC"));
-
+        params_override(&prm);
         tm_hint_init(&g_h, &db, &prm);
         for (int novice = 0; novice < 2; novice++) {
             double e1 = 0, e10 = 0, er = 0, eb = 0, ms = 0;
@@ -392,10 +400,7 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
         tm_hint_params_t prm;
         tm_hint_params_default(&prm);
         if (v) prm.flags |= TM_HINT_FLAG_PAPER;
-        if (getenv("MM")) prm.match_min = (uint32_t)atoi(getenv("MM"));
-        if (getenv("MC")) prm.match_cap = (uint32_t)atoi(getenv("MC"));
-        if (getenv("LC")) prm.list_cap = (uint32_t)atoi(getenv("LC"));
-
+        params_override(&prm);
         tm_hint_init(&engines[v], &db, &prm);
     }
     static mq_stats_t st[2][2], per_clip[MQ_MAX_CLIPS][2][2];
@@ -605,6 +610,9 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--quickdraw")) qd = argv[i + 1];
         else if (!strcmp(argv[i], "--out")) out = argv[i + 1];
         else if (!strcmp(argv[i], "--mq-db")) mq_db = argv[i + 1];
+        else if (!strcmp(argv[i], "--list-cap")) g_list_cap = (uint32_t)atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--match-min")) g_match_min = (uint32_t)atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--match-cap")) g_match_cap = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-queries")) mq_queries = argv[i + 1];
         else if (!strcmp(argv[i], "--mq-step")) mq_step = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-examples")) mq_examples = atoi(argv[i + 1]);
