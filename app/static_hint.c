@@ -37,13 +37,13 @@
 #define COST_LOOKUP           8   /* the 20 lookups of one patch             */
 #define COST_POSTINGS_PER    12   /* postings per unit (≈ 80 insns each: pair
                                      count + vote; measured on aarch64)      */
-#define COST_RANK_CHUNK      90   /* RANK_CHUNK slots (full scan)            */
+#define COST_RANK_CHUNK     150   /* RANK_CHUNK slots (full scan, ≈ 16 each)  */
 #define COST_HOT_PER        100   /* hot-list entries per unit               */
-#define COST_ALIGN_PREP    1000   /* sketch at half resolution, den integral */
-#define COST_DECODE_PER_KB   55   /* per 1,000 RLE4 edge bytes (≈ 45 insns/B) */
-#define COST_PLANES         600   /* oriented planes of one image            */
+#define COST_ALIGN_PREP    1250   /* sketch at half resolution, den integral */
+#define COST_DECODE_PER_KB   70   /* per 1,000 RLE4 edge bytes (≈ 55 insns/B) */
+#define COST_PLANES         750   /* oriented planes of one image            */
 #define COST_SEARCH_PER_PT    1   /* per sketch point (62 shifts)            */
-#define COST_AGREE          800   /* agreement map and accumulation          */
+#define COST_AGREE         1000   /* agreement map and accumulation          */
 #define COST_BLEND         3000   /* blur, product, upsampling, pose         */
 #define COST_CLEAR          300   /* clearing the vote table for a rebuild   */
 
@@ -84,7 +84,7 @@ static uint32_t vote_limit(const tm_static_hint_t *h)
  * scan, which also picks the next threshold (rank_run). */
 static inline void hot_note(tm_static_hint_t *h, uint32_t i)
 {
-    if (h->vval[i] < h->hot_thr || h->vhot[i]) return;
+    if (h->vslot[i].val < h->hot_thr || h->vhot[i]) return;
     if (h->n_hot >= TM_HINT_HOT_CAP) { h->hot_valid = 0; return; }
     h->vhot[i] = 1;
     h->hot[h->n_hot++] = i;
@@ -95,8 +95,7 @@ static inline void hot_note(tm_static_hint_t *h, uint32_t i)
  * alias them, forcing a reload per vote). */
 typedef struct {
     tm_static_hint_t *h;
-    uint32_t *vkey;
-    int32_t *vval;
+    tm_hint_vslot_t *vslot;
     uint32_t shift, mask;
     int32_t hot_thr;
     int hot_valid;
@@ -105,8 +104,7 @@ typedef struct {
 static inline void votes_begin(votes_t *v, tm_static_hint_t *h)
 {
     v->h = h;
-    v->vkey = h->vkey;
-    v->vval = h->vval;
+    v->vslot = h->vslot;
     v->shift = h->vshift;
     v->mask = h->vmask;
     v->hot_thr = h->hot_thr;
@@ -124,8 +122,8 @@ static void vote_insert(tm_static_hint_t *h, uint32_t i, uint32_t key, int32_t d
         h->stats.votes_dropped++;
         return;
     }
-    h->vkey[i] = key;
-    h->vval[i] = d;
+    h->vslot[i].key = key;
+    h->vslot[i].val = d;
     h->vused[h->n_vused++] = i;
     if (d > 0 && h->hot_valid) hot_note(h, i);
 }
@@ -135,10 +133,10 @@ void votes_add(votes_t *v, uint32_t key, int32_t d)
 {
     uint32_t i = (key * 0x9E3779B1u) >> v->shift;
     for (;;) {
-        uint32_t k = v->vkey[i];
+        uint32_t k = v->vslot[i].key;
         if (k == key) {
             /* the threshold first: most slots stay far below it */
-            if ((v->vval[i] += d) >= v->hot_thr && d > 0 && v->hot_valid) {
+            if ((v->vslot[i].val += d) >= v->hot_thr && d > 0 && v->hot_valid) {
                 hot_note(v->h, i);
                 v->hot_valid = v->h->hot_valid;
             }
@@ -157,8 +155,8 @@ static int32_t vote_get(const tm_static_hint_t *h, uint32_t key)
 {
     uint32_t i = (key * 0x9E3779B1u) >> h->vshift;
     for (;;) {
-        uint32_t k = h->vkey[i];
-        if (k == key) return h->vval[i];
+        uint32_t k = h->vslot[i].key;
+        if (k == key) return h->vslot[i].val;
         if (k == 0) return 0;
         i = (i + 1) & h->vmask;
     }
@@ -175,8 +173,8 @@ static void vote_clear(tm_static_hint_t *h)
 {
     hot_clear(h);
     for (uint32_t j = 0; j < h->n_vused; j++) {
-        h->vkey[h->vused[j]] = 0;
-        h->vval[h->vused[j]] = 0;
+        h->vslot[h->vused[j]].key = 0;
+        h->vslot[h->vused[j]].val = 0;
     }
     h->n_vused = 0;
     h->votes_full = 0;
@@ -205,7 +203,10 @@ void tm_hint_reset(tm_static_hint_t *h)
     memset(h->qdirty, 0, sizeof h->qdirty);
     memset(h->qpost_cap, 0xff, sizeof h->qpost_cap);
     memset(h->vpost_cap, 0xff, sizeof h->vpost_cap);
-    memset(h->qhist, 0, sizeof h->qhist);
+    /* a patch with no edge pixel has an all-zero histogram (exact sums),
+     * so only the others need clearing */
+    for (int p = 0; p < TM_HINT_QPATCHES; p++)
+        if (h->qcount[p]) memset(&h->qhist[p], 0, sizeof h->qhist[p]);
     memset(h->qcount, 0, sizeof h->qcount);
     memset(h->hmag, 0, sizeof h->hmag);
     memset(h->hori, 0, sizeof h->hori);
@@ -217,6 +218,7 @@ void tm_hint_reset(tm_static_hint_t *h)
     memset(h->dec_ok, 0, sizeof h->dec_ok);
     h->has_hint = h->has_pose = 0;
     h->rebuild = 0;
+    h->rebuild_at = vote_limit(h) / 4 * 3;
     h->status = h->db ? TM_HINT_OK : TM_HINT_NO_DB;
 }
 
@@ -230,8 +232,7 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
     h->params.vote_capacity = cap;
     h->vmask = cap - 1;
     h->vshift = 32u - (uint32_t)__builtin_ctz(cap);
-    memset(h->vkey, 0, sizeof h->vkey);
-    memset(h->vval, 0, sizeof h->vval);
+    memset(h->vslot, 0, sizeof h->vslot);
     memset(h->vhot, 0, sizeof h->vhot);
     h->n_vused = 0;
     h->n_hot = 0;
@@ -285,7 +286,7 @@ void tm_hint_begin_update(tm_static_hint_t *h, const uint8_t *grey,
     h->srect = rect_union(h->srect, h->erect);
     /* a full table, or one grown mostly by entries that went back to zero,
      * is rebuilt from the stored sketches during the vote phase */
-    if (h->votes_full || h->n_vused > vote_limit(h) / 4 * 3) h->rebuild = 1;
+    if (h->votes_full || h->n_vused > h->rebuild_at) h->rebuild = 1;
     h->status = TM_HINT_OK;
     h->phase = TM_HINT_PH_EDGES;
     h->cursor = h->erect.y0;
@@ -788,6 +789,14 @@ static void vote_next_patch(tm_static_hint_t *h)
     h->cursor++;
     h->sub = 0;
     if (h->cursor >= TM_HINT_QPATCHES) {
+        if (h->rebuild || h->rebuild_at == 0) {
+            /* the next rebuild once half the room left has been taken:
+             * a table whose live votes fill most of it is not rebuilt
+             * after every stroke, only ever more rarely */
+            uint32_t lim = vote_limit(h);
+            uint32_t at = h->n_vused + (lim - (h->n_vused < lim ? h->n_vused : lim)) / 2;
+            h->rebuild_at = at > lim / 4 * 3 ? at : lim / 4 * 3;
+        }
         h->rebuild = 0;
         h->phase = TM_HINT_PH_RANK;
         h->cursor = 0;
@@ -874,9 +883,9 @@ static int rank_worst(const tm_static_hint_t *h)
 static void rank_offer(tm_static_hint_t *h, uint32_t slot, int *worst, int32_t *floor_score)
 {
     tm_hint_match_t *r = h->rank;
-    int32_t v = h->vval[slot];
+    int32_t v = h->vslot[slot].val;
     if (v < *floor_score) return;
-    uint32_t key = h->vkey[slot] - 1;
+    uint32_t key = h->vslot[slot].key - 1;
     uint32_t img = key / (NB * NB);
     int bin = (int)(key % (NB * NB));
     /* an entry that does not beat the current 10th cannot change the list
@@ -935,7 +944,7 @@ static void rank_run(tm_static_hint_t *h)
         uint32_t n = 0;
         for (uint32_t j = 0; j < h->n_hot; j++) {
             uint32_t slot = h->hot[j];
-            if (h->vval[slot] < h->hot_thr) { h->vhot[slot] = 0; continue; }
+            if (h->vslot[slot].val < h->hot_thr) { h->vhot[slot] = 0; continue; }
             h->hot[n++] = slot;
             rank_offer(h, slot, &worst, &floor_score);
         }
@@ -1045,6 +1054,8 @@ static void edges_decode_half(const tm_db_t *db, uint32_t image, uint8_t *out)
     const uint8_t *in = db->edges + r->edge_offset;
     uint32_t len = r->edge_size, pos = 0;
     int x = 0, y = 0;
+    /* the stream was checked whole when the database was opened (hintdb.c):
+     * every literal run's bytes are inside it */
     while (pos < len && y < W) {
         unsigned c = in[pos++];
         if (c < 0x80) {
@@ -1053,15 +1064,20 @@ static void edges_decode_half(const tm_db_t *db, uint32_t image, uint8_t *out)
             continue;
         }
         unsigned n = (c & 0x7f) + 1;
-        for (unsigned k = 0; k < n && y < W; k++) {
-            unsigned b = pos + (k >> 1) < len ? in[pos + (k >> 1)] : 0;
-            unsigned lv = (k & 1) ? (b & 15) : (b >> 4);
-            if (lv) {
-                uint8_t v = (uint8_t)(17 * lv);
-                uint8_t *d = out + (y >> 1) * AS + (x >> 1);
-                if (v > *d) *d = v;
+        const uint8_t *nib = in + pos;
+        for (unsigned k = 0; k < n && y < W;) {
+            /* the run's part on this row, two pixels per byte */
+            unsigned seg = (unsigned)(W - x) < n - k ? (unsigned)(W - x) : n - k;
+            uint8_t *row = out + (y >> 1) * AS;
+            for (unsigned e = k + seg; k < e; k++, x++) {
+                unsigned b = nib[k >> 1];
+                unsigned lv = (k & 1) ? (b & 15) : (b >> 4);
+                if (lv) {
+                    uint8_t v = (uint8_t)(17 * lv), *d = row + (x >> 1);
+                    if (v > *d) *d = v;
+                }
             }
-            if (++x == W) { x = 0; y++; }
+            if (x == W) { x = 0; y++; }
         }
         pos += (n + 1) / 2;
     }
@@ -1518,10 +1534,10 @@ void tm_hint_votes_each(const tm_static_hint_t *h,
 {
     for (uint32_t j = 0; j < h->n_vused; j++) {
         uint32_t s = h->vused[j];
-        if (!h->vval[s]) continue;
-        uint32_t key = h->vkey[s] - 1;
+        if (!h->vslot[s].val) continue;
+        uint32_t key = h->vslot[s].key - 1;
         int bin = (int)(key % (NB * NB));
-        fn(ctx, key / (NB * NB), bin % NB, bin / NB, h->vval[s]);
+        fn(ctx, key / (NB * NB), bin % NB, bin / NB, h->vslot[s].val);
     }
 }
 
@@ -1530,11 +1546,11 @@ int tm_hint_votes_equal(const tm_static_hint_t *a, const tm_static_hint_t *b)
     uint32_t na = 0, nb = 0;
     for (uint32_t j = 0; j < a->n_vused; j++) {
         uint32_t s = a->vused[j];
-        if (!a->vval[s]) continue;
+        if (!a->vslot[s].val) continue;
         na++;
-        if (vote_get(b, a->vkey[s]) != a->vval[s]) return 0;
+        if (vote_get(b, a->vslot[s].key) != a->vslot[s].val) return 0;
     }
-    for (uint32_t j = 0; j < b->n_vused; j++) nb += b->vval[b->vused[j]] != 0;
+    for (uint32_t j = 0; j < b->n_vused; j++) nb += b->vslot[b->vused[j]].val != 0;
     return na == nb;
 }
 

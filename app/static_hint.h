@@ -139,6 +139,11 @@ typedef enum {
 } tm_hint_phase_t;
 
 typedef struct {
+    uint32_t key;
+    int32_t val;
+} tm_hint_vslot_t;
+
+typedef struct {
     uint32_t patches_described, patches_revoted, postings_visited;
     uint32_t pixels_folded;   /* changed edge pixels folded into histograms  */
     uint32_t pairs_counted;   /* database patches whose shared sketches were
@@ -180,12 +185,13 @@ typedef struct {
     tm_edgemap_rect_t srect;
     uint32_t item_units;       /* units the last item really spent          */
 
-    /* votes: key = image · 33² + bin + 1 (0 = empty) */
-    uint32_t vkey[TM_HINT_VOTE_CAP];
-    int32_t vval[TM_HINT_VOTE_CAP];
+    /* votes: key = image · 33² + bin + 1 (0 = empty), and the value beside
+     * it, so a probe reads one cache line */
+    tm_hint_vslot_t vslot[TM_HINT_VOTE_CAP];
     uint32_t vused[TM_HINT_VOTE_CAP];               /* occupied slots       */
     uint32_t n_vused, vmask, vshift;
     int votes_full, rebuild;
+    uint32_t rebuild_at;       /* occupied slots that start a rebuild       */
     /* incremental ranking: slots with ≥ hot_thr votes (static_hint.c) */
     uint8_t vhot[TM_HINT_VOTE_CAP];
     uint32_t hot[TM_HINT_HOT_CAP];

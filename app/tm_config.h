@@ -111,7 +111,9 @@
 #define TM_HINT_MAX_IMAGES (1u << 20)  /* database figures the engine accepts */
 #endif
 #ifndef TM_HINT_VOTE_BITS
-#define TM_HINT_VOTE_BITS 19           /* vote hash: 2^19 (image, bin) slots  */
+#define TM_HINT_VOTE_BITS 20           /* vote hash: 2^20 (image, bin) slots:
+                                          a 30,000-figure database fills
+                                          300,000 in a full query            */
 #endif
 #ifndef TM_HINT_PAIR_BITS
 #define TM_HINT_PAIR_BITS 14           /* per-patch pair counter, hashed (large
