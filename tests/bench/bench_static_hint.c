@@ -307,8 +307,9 @@ int main(int argc, char **argv)
     if (ndb == 0) {
         const char *tmp = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
         snprintf(synth, sizeof synth, "%s/bench_static_hint_synth600.tmdb", tmp);
-        FILE *f = fopen(synth, "rb");
-        if (f) fclose(f);
+        /* written again when missing or unreadable (an older format) */
+        static tm_db_t probe;
+        if (tm_db_open(&probe, synth, NULL) == TM_DB_OK) tm_db_close(&probe);
         else if (hs_db_synthetic(synth, 600) != TM_DB_OK) { fprintf(stderr, "cannot write %s\n", synth); return 1; }
         dbs[ndb++] = synth;
     }

@@ -77,13 +77,16 @@ static void eval_retrieval(int nfig, int nq)
     char path[600];
     const char *tmp = getenv("TMPDIR") ? getenv("TMPDIR") : "/tmp";
     snprintf(path, sizeof path, "%s/eval_static_hint_synth%d.tmdb", tmp, nfig);
-    struct stat st;
-    if (stat(path, &st) != 0 && hs_db_synthetic(path, nfig) != TM_DB_OK) {
-        fprintf(stderr, "eval: cannot write %s\n", path);
-        return;
-    }
+    /* the cached database is reused, and written again when missing or
+     * unreadable (an older format version after a descriptor change) */
     static tm_db_t db;
-    if (tm_db_open(&db, path, NULL) != TM_DB_OK) { fprintf(stderr, "%s\n", tm_db_message(&db)); return; }
+    if (tm_db_open(&db, path, NULL) != TM_DB_OK) {
+        if (hs_db_synthetic(path, nfig) != TM_DB_OK) {
+            fprintf(stderr, "eval: cannot write %s\n", path);
+            return;
+        }
+        if (tm_db_open(&db, path, NULL) != TM_DB_OK) { fprintf(stderr, "%s\n", tm_db_message(&db)); return; }
+    }
     static pose_t *dbp;
     dbp = calloc((size_t)nfig, sizeof *dbp);
     for (int i = 0; i < nfig; i++) {
