@@ -7,6 +7,7 @@
  *   eval_static_hint [--figures N] [--queries Q] [--mq-db FILE --mq-queries FILE]
  *                    [--mq-step K] [--mq-examples E] [--edges-db FILE]
  *                    [--list-cap N] [--match-min N] [--match-cap N]
+ *                    [--paper 0]   (0: the mannequin part without the paper's variant)
  *                    [--quickdraw FILE] [--out DIR]
  *
  * Retrieval is measured on figures with known poses that are NOT in the
@@ -42,6 +43,7 @@ static tm_static_hint_t g_h;
 /* --list-cap, --match-min, --match-cap: the default engine's knobs (0 = as
  * tm_hint_params_default), to show what each costs and buys */
 static uint32_t g_list_cap, g_match_min, g_match_cap;
+static int g_no_paper;
 
 static void params_override(tm_hint_params_t *p)
 {
@@ -430,7 +432,7 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
             if (e < eb) eb = e;
         }
         er /= nfig;
-        for (int v = 0; v < 2; v++)
+        for (int v = 0; v < (g_no_paper ? 1 : 2); v++)
             for (int novice = 0; novice < 2; novice++) {
                 tm_static_hint_t *h = &engines[v];
                 struct timespec t0, t1;
@@ -486,7 +488,7 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
             hs_png_write_rgb(out, strip, 4 * HS_W, HS_W);
         }
     }
-    for (int v = 0; v < 2; v++)
+    for (int v = 0; v < (g_no_paper ? 1 : 2); v++)
         for (int novice = 0; novice < 2; novice++) {
             const mq_stats_t *s = &st[v][novice];
             int n = s->n ? s->n : 1;
@@ -616,6 +618,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--list-cap")) g_list_cap = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--match-min")) g_match_min = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--match-cap")) g_match_cap = (uint32_t)atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--paper")) g_no_paper = !atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-queries")) mq_queries = argv[i + 1];
         else if (!strcmp(argv[i], "--mq-step")) mq_step = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-examples")) mq_examples = atoi(argv[i + 1]);
