@@ -54,11 +54,11 @@
 #define TM_BICE_ORIENT_BLUR 0
 #endif
 
-/* fine histogram before blur + coarsening */
+/* the fine grid the soft binning is defined on (it is never stored: each
+ * pixel goes straight into the coarse bins, bice.c) */
 #define TM_BICE_FINE_ACROSS (2 * TM_BICE_ACROSS)
 #define TM_BICE_FINE_ALONG  (2 * TM_BICE_ALONG)
 #define TM_BICE_FINE_ORIENT (2 * TM_BICE_ORIENT)
-#define TM_BICE_FINE_BINS (TM_BICE_FINE_ACROSS * TM_BICE_FINE_ALONG * TM_BICE_FINE_ORIENT)
 
 /* patch grids (design §4.1) */
 #define TM_BICE_DB_STRIDE     30

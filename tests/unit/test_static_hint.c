@@ -227,6 +227,36 @@ static void test_incremental_equals_scratch_and_undo(void **state)
     assert_same_result(&g_a, &g_b);
 }
 
+/* The hashed pair counter (databases too large for the direct one) counts
+ * the same shared sketches: a full query and an incremental stroke give
+ * the same votes, matches and shadow either way. */
+static void test_hashed_pairs_equal_direct(void **state)
+{
+    (void)state;
+    tm_hint_params_t hp;
+    tm_hint_params_default(&hp);
+    hp.flags |= TM_HINT_FLAG_PAIR_HASH;
+    tm_hint_init(&g_a, &g_db, NULL);
+    tm_hint_init(&g_b, &g_db, &hp);
+    assert_true(g_a.pair_direct);
+    assert_false(g_b.pair_direct);
+    figure_grey(g_grey, 11, 0, 0, 1.0f);
+    query_grey(&g_a, g_grey);
+    query_grey(&g_b, g_grey);
+    assert_true(g_a.stats.votes_cast > 0);
+    assert_same_result(&g_a, &g_b);
+    /* one more stroke, folded in incrementally by both */
+    static uint8_t with[TM_HINT_PIXELS];
+    memcpy(with, g_grey, sizeof with);
+    hs_line(with, 110, 200, 180, 150, 2.0f);
+    tm_edgemap_rect_t r = { 105, 145, 185, 205 };
+    tm_hint_begin_update(&g_a, with, r);
+    tm_hint_finish(&g_a);
+    tm_hint_begin_update(&g_b, with, r);
+    tm_hint_finish(&g_b);
+    assert_same_result(&g_a, &g_b);
+}
+
 static void test_slices_equal_one_step(void **state)
 {
     (void)state;
@@ -407,6 +437,7 @@ int main(void)
         cmocka_unit_test(test_blank_canvas_no_hint),
         cmocka_unit_test(test_retrieves_database_figure),
         cmocka_unit_test(test_incremental_equals_scratch_and_undo),
+        cmocka_unit_test(test_hashed_pairs_equal_direct),
         cmocka_unit_test(test_slices_equal_one_step),
         cmocka_unit_test(test_vote_table_full),
         cmocka_unit_test(test_no_heap_during_query),
