@@ -233,6 +233,21 @@ static tm_stroke_id_t pending_commit(tm_doc_t *doc, const tm_vec2_t *curve,
     return MAKE_ID(s->gen, slot);
 }
 
+/* Opens a pending run of n samples at the end of the arena (the oldest
+ * undo steps give way when it is full); its samples are the caller's to
+ * write. */
+static tm_doc_status_t run_begin(tm_doc_t *doc, uint32_t n)
+{
+    if (doc->drawing) return TM_DOC_BAD_ARG;
+    while (!samples_reserve(doc, n))
+        if (!undo_drop_oldest(doc)) return doc->last_full = TM_DOC_FULL_SAMPLES;
+    doc->draw_off = doc->samples_used;
+    doc->draw_n = n;
+    doc->samples_used += n;
+    doc->drawing = 1;
+    return TM_DOC_OK;
+}
+
 static tm_doc_status_t stroke_finish(tm_doc_t *doc, const tm_vec2_t *curve,
                                      uint32_t n_curve, float width, tm_stroke_id_t *out)
 {
@@ -251,14 +266,9 @@ tm_doc_status_t tm_doc_stroke_create(tm_doc_t *doc, const tm_sample_t *p, uint32
     *out = 0;
     if (n == 0 || n > TM_MAX_STROKE_SAMPLES || (curve && n_curve < 4))
         return TM_DOC_BAD_ARG;
-    if (doc->drawing) return TM_DOC_BAD_ARG;
-    while (!samples_reserve(doc, n))
-        if (!undo_drop_oldest(doc)) return doc->last_full = TM_DOC_FULL_SAMPLES;
-    doc->draw_off = doc->samples_used;
-    doc->draw_n = n;
+    tm_doc_status_t st = run_begin(doc, n);
+    if (st != TM_DOC_OK) return st;
     memcpy(doc->samples + doc->draw_off, p, n * sizeof *p);
-    doc->samples_used += n;
-    doc->drawing = 1;
     return stroke_finish(doc, curve, n_curve, width, out);
 }
 
@@ -270,16 +280,11 @@ tm_doc_status_t tm_doc_stroke_reserve(tm_doc_t *doc, uint32_t n, uint32_t n_curv
     if (!samples || n == 0 || n > TM_MAX_STROKE_SAMPLES ||
         (n_curve && (n_curve < 4 || !curve)))
         return TM_DOC_BAD_ARG;
-    if (doc->drawing) return TM_DOC_BAD_ARG;
-    while (!samples_reserve(doc, n))
-        if (!undo_drop_oldest(doc)) return doc->last_full = TM_DOC_FULL_SAMPLES;
     /* A pending run, as in tm_doc_stroke_create, so that making room for
      * the curve (a compaction) moves the samples with the rest. */
-    doc->draw_off = doc->samples_used;
-    doc->draw_n = n;
-    doc->samples_used += n;
-    doc->drawing = 1;
-    tm_doc_status_t st = pending_reserve(doc, n_curve ? n_curve : fit_need(n));
+    tm_doc_status_t st = run_begin(doc, n);
+    if (st != TM_DOC_OK) return st;
+    st = pending_reserve(doc, n_curve ? n_curve : fit_need(n));
     if (st != TM_DOC_OK) return st;
     doc->reserved = 1;
     doc->reserved_curve = n_curve;
