@@ -66,22 +66,24 @@ all: $(DEFAULT_DB)
 SHARED_DATA ?= ../shared/data
 SHARED_DB   := $(BUILD)/shared.tmdb
 SHARED_MOCAP := $(SHARED_DATA)/mocap
-SHARED_DB_ARGS := \
-  --bvh $(SHARED_MOCAP)/cmu/02_01_walk.bvh:walk \
-  --bvh $(SHARED_MOCAP)/cmu/01_01_forward_jumps.bvh:jump:1:7 \
-  --bvh $(SHARED_MOCAP)/cmu/01_01_forward_jumps.bvh:jump:10:16 \
-  --bvh $(SHARED_MOCAP)/cmu/131_03_start_hop_stop_scaled_m.bvh:hop \
-  --bvh $(SHARED_MOCAP)/cmu/cmu_run_filtered_dazrig.bvh:run \
-  --bvh $(SHARED_MOCAP)/cmu-iclone/002_03.bvh:run \
-  --bvh $(SHARED_MOCAP)/cmu-iclone/002_04.bvh:jump \
-  --bvh $(SHARED_MOCAP)/bandai/dataset-1_walk_normal_001.bvh:walk \
-  --bvh $(SHARED_MOCAP)/bandai/dataset-1_walk_normal_002.bvh:walk \
-  --bvh $(SHARED_MOCAP)/bandai/dataset-1_walk-left_normal_001.bvh:walk \
-  --bvh $(SHARED_MOCAP)/bandai/dataset-1_walk-right_normal_001.bvh:walk \
-  --bvh $(SHARED_MOCAP)/bandai/dataset-1_walk-back_normal_001.bvh:walk-back \
-  --bvh $(SHARED_MOCAP)/bandai/dataset-1_run_normal_001.bvh:run \
-  --bvh $(SHARED_MOCAP)/bandai/dataset-1_dash_normal_001.bvh:dash \
-  --bvh $(SHARED_MOCAP)/tracemove/walk.bvh:walk \
+# the BVH clips, PATH:LABEL[:T0:T1] (tests/eval/eval.mk holds some out)
+SHARED_BVH := \
+  $(SHARED_MOCAP)/cmu/02_01_walk.bvh:walk \
+  $(SHARED_MOCAP)/cmu/01_01_forward_jumps.bvh:jump:1:7 \
+  $(SHARED_MOCAP)/cmu/01_01_forward_jumps.bvh:jump:10:16 \
+  $(SHARED_MOCAP)/cmu/131_03_start_hop_stop_scaled_m.bvh:hop \
+  $(SHARED_MOCAP)/cmu/cmu_run_filtered_dazrig.bvh:run \
+  $(SHARED_MOCAP)/cmu-iclone/002_03.bvh:run \
+  $(SHARED_MOCAP)/cmu-iclone/002_04.bvh:jump \
+  $(SHARED_MOCAP)/bandai/dataset-1_walk_normal_001.bvh:walk \
+  $(SHARED_MOCAP)/bandai/dataset-1_walk_normal_002.bvh:walk \
+  $(SHARED_MOCAP)/bandai/dataset-1_walk-left_normal_001.bvh:walk \
+  $(SHARED_MOCAP)/bandai/dataset-1_walk-right_normal_001.bvh:walk \
+  $(SHARED_MOCAP)/bandai/dataset-1_walk-back_normal_001.bvh:walk-back \
+  $(SHARED_MOCAP)/bandai/dataset-1_run_normal_001.bvh:run \
+  $(SHARED_MOCAP)/bandai/dataset-1_dash_normal_001.bvh:dash \
+  $(SHARED_MOCAP)/tracemove/walk.bvh:walk
+SHARED_DB_ARGS := $(foreach c,$(SHARED_BVH),--bvh $(c)) \
   --3d $(SHARED_MOCAP)/tracemove/walk.3d:walk \
   --3d $(SHARED_MOCAP)/tracemove/walk.3d_leftwalk:walk \
   --3d $(SHARED_MOCAP)/tracemove/walk.3drun:run \

@@ -33,23 +33,12 @@ EVAL_MQ_SRC  := shared
 EVAL_MQ_M    := $(SHARED_DATA)/mocap
 EVAL_MQ_DEPS :=
 EVAL_MQ_NOTE := mannequin retrieval on $(EVAL_MQ_M) clips
-EVAL_MQ_KEEP := \
-  --bvh $(EVAL_MQ_M)/cmu/01_01_forward_jumps.bvh:jump:1:7 \
-  --bvh $(EVAL_MQ_M)/cmu/01_01_forward_jumps.bvh:jump:10:16 \
-  --bvh $(EVAL_MQ_M)/cmu/131_03_start_hop_stop_scaled_m.bvh:hop \
-  --bvh $(EVAL_MQ_M)/cmu-iclone/002_03.bvh:run \
-  --bvh $(EVAL_MQ_M)/cmu-iclone/002_04.bvh:jump \
-  --bvh $(EVAL_MQ_M)/bandai/dataset-1_walk_normal_001.bvh:walk \
-  --bvh $(EVAL_MQ_M)/bandai/dataset-1_walk_normal_002.bvh:walk \
-  --bvh $(EVAL_MQ_M)/bandai/dataset-1_walk-left_normal_001.bvh:walk \
-  --bvh $(EVAL_MQ_M)/bandai/dataset-1_walk-right_normal_001.bvh:walk \
-  --bvh $(EVAL_MQ_M)/bandai/dataset-1_walk-back_normal_001.bvh:walk-back \
-  --bvh $(EVAL_MQ_M)/bandai/dataset-1_run_normal_001.bvh:run \
-  --bvh $(EVAL_MQ_M)/bandai/dataset-1_dash_normal_001.bvh:dash \
-  --bvh $(EVAL_MQ_M)/tracemove/walk.bvh:walk
+# db.mk's shared clips (SHARED_BVH) without the two held out
+EVAL_MQ_OUT  := $(SHARED_MOCAP)/cmu/02_01_walk.bvh:walk $(SHARED_MOCAP)/cmu/cmu_run_filtered_dazrig.bvh:run
+EVAL_MQ_KEEP := $(foreach c,$(filter-out $(EVAL_MQ_OUT),$(SHARED_BVH)),--bvh $(c))
 EVAL_MQ_HELD := \
-  --bvh $(EVAL_MQ_M)/cmu/02_01_walk.bvh:walk \
-  --bvh $(EVAL_MQ_M)/cmu/cmu_run_filtered_dazrig.bvh:run:0.05:end
+  --bvh $(SHARED_MOCAP)/cmu/02_01_walk.bvh:walk \
+  --bvh $(SHARED_MOCAP)/cmu/cmu_run_filtered_dazrig.bvh:run:0.05:end
 else
 EVAL_MQ_SRC  := debian
 EVAL_MQ_M    := $(DEFAULT_BVH)
