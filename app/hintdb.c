@@ -54,6 +54,7 @@ const char *tm_db_section_name(uint32_t kind)
     case TM_DB_SEC_CLIP_DATA: return "clip data";
     case TM_DB_SEC_EDGES: return "edge images";
     case TM_DB_SEC_SKETCH: return "sketch table";
+    case TM_DB_SEC_PATCHES: return "patch sketches";
     default: return "unknown";
     }
 }
@@ -208,7 +209,7 @@ static tm_db_err_t check_header(tm_db_t *db, const char *name)
         return db_fail(db, name, h->file_size > db->size ? TM_DB_ERR_TRUNCATED : TM_DB_ERR_HEADER,
                        "the header says %llu bytes and the file has %llu",
                        (unsigned long long)h->file_size, (unsigned long long)db->size);
-    if (h->section_count < 7 || h->section_count > TM_DB_MAX_SECTIONS)
+    if (h->section_count < 8 || h->section_count > TM_DB_MAX_SECTIONS)
         return db_fail(db, name, TM_DB_ERR_HEADER, "it claims %u sections", h->section_count);
     uint64_t table_end = (uint64_t)TM_DB_HEADER_SIZE + (uint64_t)h->section_count * TM_DB_SECTION_ENTRY;
     if (table_end > db->size)
@@ -303,15 +304,15 @@ static tm_db_err_t check_sections(tm_db_t *db, const char *name)
         seen_kind |= 1u << s->kind;
         const tm_db_section_t **slot[] = {
             NULL, &db->sec_views, &db->sec_skeleton, &db->sec_strings, &db->sec_images,
-            &db->sec_clips, &db->sec_clip_data, &db->sec_edges,
+            &db->sec_clips, &db->sec_clip_data, &db->sec_edges, NULL, &db->sec_patches,
         };
         *slot[s->kind] = s;
     }
     if (pos != db->size)
         return db_fail(db, name, TM_DB_ERR_SECTION, "%llu bytes follow the last section",
                        (unsigned long long)(db->size - pos));
-    for (uint32_t k = 1; k < TM_DB_SEC_SKETCH; k++)
-        if (!(seen_kind >> k & 1))
+    for (uint32_t k = 1; k <= TM_DB_SEC_KIND_MAX; k++)
+        if (k != TM_DB_SEC_SKETCH && !(seen_kind >> k & 1))
             return db_fail(db, name, TM_DB_ERR_SECTION, "the %s section is missing", tm_db_section_name(k));
     if (seen_table != (1u << TM_MINHASH_N) - 1)
         return db_fail(db, name, TM_DB_ERR_SECTION, "some of the %d sketch tables are missing", TM_MINHASH_N);
@@ -482,6 +483,39 @@ static tm_db_err_t check_tables(tm_db_t *db, const char *name, uint64_t patch_to
     return TM_DB_OK;
 }
 
+/* The patch sketches (FORMAT.md §5.9): per image 81 patches of 20 sketch
+ * values, each patch either indexed (every value a sketch value) or not
+ * (every value 0xFFFFFFFF), as many indexed as the image record says.
+ * That they agree with the sketch tables is the writer's promise; a file
+ * that breaks it gives poorer hints, never a read outside the mapping. */
+static tm_db_err_t check_patches(tm_db_t *db, const char *name)
+{
+    const tm_db_header_t *h = db->header;
+    const tm_db_section_t *s = db->sec_patches;
+    if (s->size != (uint64_t)h->image_count * TM_DB_PATCH_SKETCH_BYTES)
+        return db_fail(db, name, TM_DB_ERR_COUNT, "the patch sketches section holds %llu bytes for %u images",
+                       (unsigned long long)s->size, h->image_count);
+    const uint32_t *v = (const uint32_t *)sec_data(db, s);
+    for (uint32_t i = 0; i < h->image_count; i++) {
+        uint32_t indexed = 0;
+        for (int p = 0; p < TM_DB_PATCHES_PER_IMAGE; p++, v += TM_MINHASH_N) {
+            uint32_t empty = 0, bad = 0;
+            for (int t = 0; t < TM_MINHASH_N; t++) {
+                empty += v[t] == TM_MINHASH_EMPTY;
+                bad |= v[t] != TM_MINHASH_EMPTY && v[t] >= SKETCH_VALUE_LIMIT;
+            }
+            if (bad || (empty && empty != TM_MINHASH_N))
+                return db_fail(db, name, TM_DB_ERR_TABLE, "image %u's patch %d has bad sketch values", i, p);
+            indexed += empty == 0;
+        }
+        if (indexed != db->images[i].patch_count)
+            return db_fail(db, name, TM_DB_ERR_COUNT, "image %u has %u patch sketches for %u indexed patches",
+                           i, indexed, db->images[i].patch_count);
+    }
+    db->patch_sketches = (const uint32_t *)sec_data(db, s);
+    return TM_DB_OK;
+}
+
 tm_db_err_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data, size_t size)
 {
     memset(db, 0, sizeof *db);
@@ -507,7 +541,8 @@ tm_db_err_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data, s
     uint64_t patch_total = 0;
     if ((e = check_header(db, name)) || (e = check_sections(db, name)) ||
         (e = check_small_sections(db, name)) || (e = check_clips(db, name)) ||
-        (e = check_images(db, name, &patch_total)) || (e = check_tables(db, name, patch_total))) {
+        (e = check_images(db, name, &patch_total)) || (e = check_tables(db, name, patch_total)) ||
+        (e = check_patches(db, name))) {
         char msg[TM_DB_MESSAGE_MAX];
         memcpy(msg, db->message, sizeof msg);
         memset(db, 0, sizeof *db);
@@ -726,7 +761,7 @@ uint32_t tm_db_describe_image(const tm_edgemap_t *em, tm_bice_work_t *bwork,
 
 struct tm_db_writer {
     char path[4096], tmp_path[4200];
-    FILE *edges, *images, *clip_data, *pairs[TM_MINHASH_N];
+    FILE *edges, *images, *clip_data, *patches, *pairs[TM_MINHASH_N];
     uint64_t edges_size, clip_data_size, patch_total;
     /* Sketch-table postings are sorted externally so memory stays bounded
      * however many figures are added: each table buffers up to
@@ -824,6 +859,7 @@ static void writer_free(tm_db_writer_t *w)
     if (w->edges) fclose(w->edges);
     if (w->images) fclose(w->images);
     if (w->clip_data) fclose(w->clip_data);
+    if (w->patches) fclose(w->patches);
     for (int t = 0; t < TM_MINHASH_N; t++) {
         if (w->pairs[t]) fclose(w->pairs[t]);
         free(w->buf[t]);
@@ -860,7 +896,8 @@ tm_db_err_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
     w->edges = tmpfile();
     w->images = tmpfile();
     w->clip_data = tmpfile();
-    int ok = w->edges && w->images && w->clip_data;
+    w->patches = tmpfile();
+    int ok = w->edges && w->images && w->clip_data && w->patches;
     for (int t = 0; t < TM_MINHASH_N; t++) ok = ok && (w->pairs[t] = tmpfile()) != NULL;
     for (int t = 0; t < TM_MINHASH_N && ok; t++)
         if (!(w->buf[t] = malloc(TM_DB_WRITER_RUN * sizeof *w->buf[t])))
@@ -1012,6 +1049,8 @@ tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *im
     uint32_t id = w->image_count;
     uint8_t used[TM_BICE_DB_GRID * TM_BICE_DB_GRID] = { 0 };
     uint32_t kept = 0;
+    uint32_t fwd[TM_DB_PATCHES_PER_IMAGE][TM_MINHASH_N];
+    memset(fwd, 0xff, sizeof fwd);          /* TM_MINHASH_EMPTY: not indexed */
     for (uint32_t p = 0; p < patch_count; p++) {
         const tm_db_patch_t *pt = &patches[p];
         if (pt->px >= TM_BICE_DB_GRID || pt->py >= TM_BICE_DB_GRID || used[pt->py * TM_BICE_DB_GRID + pt->px])
@@ -1026,6 +1065,7 @@ tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *im
                 return w->err;
             w->buf[t][w->buf_len[t]++] = (uint64_t)pt->sketch[t] << 32 | posting;
         }
+        memcpy(fwd[pt->py * TM_BICE_DB_GRID + pt->px], pt->sketch, sizeof fwd[0]);
         kept++;
     }
     uint8_t *rle = w->rle;
@@ -1045,7 +1085,8 @@ tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *im
     r.edge_size = (uint32_t)rle_len;
     r.patch_count = kept;
     if (img->pose_known) memcpy(r.pose, img->pose, sizeof r.pose);
-    if (tmp_write(w->edges, rle, rle_len) || tmp_write(w->images, &r, sizeof r))
+    if (tmp_write(w->edges, rle, rle_len) || tmp_write(w->images, &r, sizeof r) ||
+        tmp_write(w->patches, fwd, sizeof fwd))
         return w_fail(w, TM_DB_ERR_WRITE, "the image data cannot be written (%s)", strerror(errno));
     w->edges_size += rle_len;
     w->patch_total += kept;
@@ -1143,7 +1184,9 @@ tm_db_err_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int sh
         if (w->edges_size + r.edge_size > UINT32_MAX) { e = w_fail(w, TM_DB_ERR_EDGES, "the edge images exceed 4 GiB"); break; }
         const uint8_t *stream = src->edges + r.edge_offset;
         r.edge_offset = (uint32_t)w->edges_size;
-        if (tmp_write(w->edges, stream, r.edge_size) || tmp_write(w->images, &r, sizeof r)) {
+        if (tmp_write(w->edges, stream, r.edge_size) || tmp_write(w->images, &r, sizeof r) ||
+            tmp_write(w->patches, (const uint8_t *)src->patch_sketches + (size_t)i * TM_DB_PATCH_SKETCH_BYTES,
+                      TM_DB_PATCH_SKETCH_BYTES)) {
             e = w_fail(w, TM_DB_ERR_WRITE, "the image data cannot be written (%s)", strerror(errno));
             break;
         }
@@ -1365,7 +1408,7 @@ tm_db_err_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
         e = w_fail(w, TM_DB_ERR_WRITE, "%s", strerror(errno));
     if (e == TM_DB_OK) {
         tm_db_section_t sec[TM_DB_MAX_SECTIONS];
-        uint32_t count = 7 + TM_MINHASH_N;
+        uint32_t count = 8 + TM_MINHASH_N;
         out_stream_t o = { f, 0, 0, 0 };
         static const uint8_t zeros[TM_DB_HEADER_SIZE + TM_DB_MAX_SECTIONS * TM_DB_SECTION_ENTRY];
         size_t head = TM_DB_HEADER_SIZE + count * TM_DB_SECTION_ENTRY;
@@ -1410,6 +1453,10 @@ tm_db_err_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
             e = table_write(w, &o, t, &sec[7 + t], scratch);
         for (int k = 0; k < 3; k++)
             if (scratch[k]) fclose(scratch[k]);
+
+        out_begin(&o, &sec[7 + TM_MINHASH_N], TM_DB_SEC_PATCHES, 0);
+        out_copy(&o, w->patches, (uint64_t)w->image_count * TM_DB_PATCH_SKETCH_BYTES);
+        out_end(&o, &sec[7 + TM_MINHASH_N]);
 
         if (e == TM_DB_OK) {
             tm_db_header_t h;

@@ -40,7 +40,7 @@
 #include "minhash.h"
 
 #define TM_DB_MAGIC          "TMHINTDB"
-#define TM_DB_VERSION        3u   /* 3: pixels straight into the coarse BICE histogram (FORMAT.md §9) */
+#define TM_DB_VERSION        4u   /* 4: the patch sketches section (FORMAT.md §9) */
 #define TM_DB_BYTE_ORDER     0x01020304u
 #define TM_DB_HEADER_SIZE    128u
 #define TM_DB_SECTION_ENTRY  32u
@@ -73,10 +73,13 @@ enum {
     TM_DB_SEC_CLIP_DATA = 6,
     TM_DB_SEC_EDGES = 7,
     TM_DB_SEC_SKETCH = 8,         /* n of them, index = table number */
-    TM_DB_SEC_KIND_MAX = 8
+    TM_DB_SEC_PATCHES = 9,        /* every database patch's n sketches */
+    TM_DB_SEC_KIND_MAX = 9
 };
 #define TM_DB_SECTION_FLAG_OPTIONAL 1u
-#define TM_DB_MAX_SECTIONS (7 + TM_MINHASH_N)
+#define TM_DB_MAX_SECTIONS (8 + TM_MINHASH_N)
+/* Bytes of the patch sketches of one image (FORMAT.md §5.9). */
+#define TM_DB_PATCH_SKETCH_BYTES (TM_BICE_DB_GRID * TM_BICE_DB_GRID * TM_MINHASH_N * 4u)
 
 /* Error identifiers (style.md §10): name, and what the user should do. */
 #define TM_DB_ERR_LIST(X)                                                    \
@@ -189,7 +192,7 @@ typedef struct {
     const tm_db_header_t *header;
     const tm_db_section_t *sections;
     const tm_db_section_t *sec_views, *sec_skeleton, *sec_strings, *sec_images,
-                          *sec_clips, *sec_clip_data, *sec_edges;
+                          *sec_clips, *sec_clip_data, *sec_edges, *sec_patches;
     const char *strings;
     const tm_db_image_rec_t *images;
     const tm_db_clip_rec_t *clips;
@@ -199,6 +202,7 @@ typedef struct {
     uint32_t joint_count;         /* skeleton section: 0 or 16              */
     const uint32_t *joints;       /* joint_count × (name, parent)           */
     tm_db_table_t tables[TM_MINHASH_N];
+    const uint32_t *patch_sketches;   /* [image][81][20] (FORMAT.md §5.9)   */
     tm_db_err_t err;
     char message[TM_DB_MESSAGE_MAX];
 } tm_db_t;
@@ -227,6 +231,11 @@ static inline uint32_t tm_db_posting_make(uint32_t image, unsigned px, unsigned 
 static inline uint32_t tm_db_posting_image(uint32_t p) { return p / TM_DB_PATCHES_PER_IMAGE; }
 static inline unsigned tm_db_posting_px(uint32_t p) { return p % TM_DB_PATCHES_PER_IMAGE % TM_BICE_DB_GRID; }
 static inline unsigned tm_db_posting_py(uint32_t p) { return p % TM_DB_PATCHES_PER_IMAGE / TM_BICE_DB_GRID; }
+
+/* The 20 sketches of every database patch, [image][patch][table] with the
+ * patch's dense index as in postings; all TM_MINHASH_EMPTY for a patch
+ * that is not indexed.  NULL when the file has none. */
+static inline const uint32_t *tm_db_patch_sketches(const tm_db_t *db) { return db->patch_sketches; }
 
 /* Postings of `key` in table t (count returned; *out NULL when none). */
 uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **out);

@@ -39,6 +39,7 @@
                                      count + vote; measured on aarch64)      */
 #define COST_RANK_CHUNK     150   /* RANK_CHUNK slots (full scan, ≈ 16 each)  */
 #define COST_HOT_PER        100   /* hot-list entries per unit               */
+#define COST_RESCORE_ITEM   600   /* RESCORE_ITEM candidates, 9 bins each    */
 #define COST_ALIGN_PREP    1250   /* sketch at half resolution, den integral */
 #define COST_DECODE_PER_KB   70   /* per 1,000 RLE4 edge bytes (≈ 55 insns/B) */
 #define COST_PLANES         750   /* oriented planes of one image            */
@@ -245,16 +246,17 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
     tm_edgemap_work_init(&h->ework);
     h->db = db;
     h->image_count = db ? tm_db_image_count(db) : 0;
-    /* the stop-list grows with the database: posting lists lengthen ∝ N,
-     * and a fixed cap drops more and more informative lists as N grows
-     * (top-1 scores fell on large databases); ∝ √N keeps the lookup cost
-     * of a 30,000-figure database within √10 ≈ 3.2× of a 3,000-figure
-     * one, the rest of the query being independent of N */
+    /* the stop-list is fixed: the lists it drops are what rescoring puts
+     * back for the best candidates (rescore_run), so a stroke's lookup cost
+     * does not grow with the database (it once grew ∝ √N here, to keep
+     * quality; rescoring keeps it better at a fixed cost) */
     h->list_cap = h->params.list_cap;
-    if (h->image_count > TM_HINT_LIST_CAP_REF)
-        h->list_cap = (uint32_t)((double)h->params.list_cap *
-                                 sqrt((double)h->image_count / TM_HINT_LIST_CAP_REF) + 0.5);
     if (h->image_count > TM_HINT_MAX_IMAGES) h->db = NULL;
+    /* rescoring needs the database's patch sketches; the paper's variant
+     * ranks by its votes alone */
+    h->fwd = h->db ? tm_db_patch_sketches(h->db) : NULL;
+    h->rescore = h->fwd && !(h->params.flags & (TM_HINT_FLAG_PAPER | TM_HINT_FLAG_NO_RESCORE));
+    h->n_keep = h->rescore ? TM_HINT_CANDIDATES : TM_HINT_TOP;
     h->pair_direct = h->image_count <= TM_HINT_DIRECT_IMAGES &&
                      !(h->params.flags & TM_HINT_FLAG_PAIR_HASH);
     h->pair_limit = h->pair_direct ? TM_HINT_PAIR_LIST : TM_HINT_PAIR_CAP / 4 * 3;
@@ -890,38 +892,54 @@ static void rank_offer(tm_static_hint_t *h, uint32_t slot, int *worst, int32_t *
     int bin = (int)(key % (NB * NB));
     /* an entry that does not beat the current 10th cannot change the list
      * (an image already in it holds a value at least that large) */
-    if (h->n_rank == TM_HINT_TOP && !match_better(v, img, bin, &r[*worst])) return;
+    if (h->n_rank == h->n_keep && !match_better(v, img, bin, &r[*worst])) return;
     int found = -1;
     for (int i = 0; i < h->n_rank; i++)
         if (r[i].image == img) { found = i; break; }
     if (found >= 0) {
         if (match_better(v, img, bin, &r[found])) match_set(&r[found], img, v, bin);
-    } else if (h->n_rank < TM_HINT_TOP) {
+    } else if (h->n_rank < h->n_keep) {
         match_set(&r[h->n_rank++], img, v, bin);
     } else {
         match_set(&r[*worst], img, v, bin);
     }
     *worst = rank_worst(h);
-    *floor_score = h->n_rank == TM_HINT_TOP ? r[*worst].score : 1;
+    *floor_score = h->n_rank == h->n_keep ? r[*worst].score : 1;
 }
 
-static void rank_finish(tm_static_hint_t *h)
+/* Sorts matches best first (insertion sort: at most TM_HINT_CANDIDATES). */
+static void matches_sort(tm_hint_match_t *r, int n)
 {
-    tm_hint_match_t *r = h->rank;
-    /* sort the kept matches best first (insertion sort of ≤ 10) */
-    for (int i = 1; i < h->n_rank; i++) {
+    for (int i = 1; i < n; i++) {
         tm_hint_match_t m = r[i];
         int bin = match_bin(&m);
         int j = i - 1;
         while (j >= 0 && match_better(m.score, m.image, bin, &r[j])) { r[j + 1] = r[j]; j--; }
         r[j + 1] = m;
     }
-    memcpy(h->top, r, sizeof h->top);
-    h->n_top = h->n_rank;
-    h->stats.votes_used = h->n_vused;
+}
+
+/* The kept matches become the top (after rescoring, when it is on). */
+static void top_set(tm_static_hint_t *h)
+{
+    matches_sort(h->rank, h->n_rank);
+    h->n_top = h->n_rank < TM_HINT_TOP ? h->n_rank : TM_HINT_TOP;
+    memcpy(h->top, h->rank, (size_t)h->n_top * sizeof h->top[0]);
     h->phase = TM_HINT_PH_ALIGN_PREP;
     h->cursor = 0;
     h->sub = 0;
+}
+
+static void rank_finish(tm_static_hint_t *h)
+{
+    h->stats.votes_used = h->n_vused;
+    if (h->rescore && h->n_rank > 0) {
+        h->phase = TM_HINT_PH_RESCORE;
+        h->cursor = 0;
+        h->sub = 0;
+        return;
+    }
+    top_set(h);
 }
 
 /* Items of the rank phase: sub 0 ranks the hot list (one item, exact when
@@ -939,7 +957,7 @@ static uint32_t rank_cost(const tm_static_hint_t *h)
 static void rank_run(tm_static_hint_t *h)
 {
     int worst = rank_worst(h);
-    int32_t floor_score = h->n_rank == TM_HINT_TOP ? h->rank[worst].score : 1;
+    int32_t floor_score = h->n_rank == h->n_keep ? h->rank[worst].score : 1;
     if (h->sub == 0) {
         uint32_t n = 0;
         for (uint32_t j = 0; j < h->n_hot; j++) {
@@ -949,7 +967,7 @@ static void rank_run(tm_static_hint_t *h)
             rank_offer(h, slot, &worst, &floor_score);
         }
         h->n_hot = n;
-        if (h->n_rank == TM_HINT_TOP) { rank_finish(h); return; }
+        if (h->n_rank == h->n_keep) { rank_finish(h); return; }
         h->n_rank = 0;                 /* too few: the full scan */
         h->sub = 1;
         h->cursor = 0;
@@ -963,7 +981,7 @@ static void rank_run(tm_static_hint_t *h)
         h->cursor = (int)end;
         if (end >= h->n_vused) {
             hot_clear(h);
-            int32_t s10 = h->n_rank == TM_HINT_TOP ? h->rank[worst].score : 1;
+            int32_t s10 = h->n_rank == h->n_keep ? h->rank[worst].score : 1;
             h->hot_thr = s10 * 2 / 3 > 1 ? s10 * 2 / 3 : 1;
             h->hot_valid = 1;
             h->sub = 2;
@@ -974,6 +992,79 @@ static void rank_run(tm_static_hint_t *h)
     for (uint32_t j = (uint32_t)h->cursor; j < end && h->hot_valid; j++) hot_note(h, h->vused[j]);
     h->cursor = (int)end;
     if (end >= h->n_vused || !h->hot_valid) rank_finish(h);
+}
+
+/* ---- phase: rescore ------------------------------------------------------------ */
+
+/* The index votes leave out the stop-listed lists, so a candidate's votes
+ * undercount it by what its common patches share with the sketch.  Each of
+ * the TM_HINT_CANDIDATES best images by index votes is therefore scored
+ * again, exactly, from the database's patch sketches (hintdb.h): in the
+ * bins around its best one, every query patch and the database patch at
+ * that translation compare their 20 sketches, and the pair weighs
+ * min(shared, cap) when it shares at least match_min, as in voting.  That
+ * is the vote the bin would hold without a stop-list, for a cost that does
+ * not depend on the database's size.  The top TM_HINT_TOP by the new score
+ * go on to alignment. */
+
+/* Sketches a query patch and a database patch share (same table). */
+static inline uint32_t sketches_shared(const uint32_t *q, const uint32_t *d)
+{
+    uint32_t n = 0;
+    for (int t = 0; t < TM_MINHASH_N; t++) n += q[t] == d[t];
+    return n;
+}
+
+/* Exact vote of image in bin (bx, by): the database patch (px, py) meets
+ * the query patch (2·px + 16 − bx, 2·py + 16 − by) (vote_key_of). */
+int32_t tm_hint_rescore_bin(const tm_static_hint_t *h, uint32_t image, int bx, int by)
+{
+    if (!h->fwd || image >= h->image_count || bx < 0 || by < 0 || bx >= NB || by >= NB) return 0;
+    const uint32_t *d0 = h->fwd + (size_t)image * TM_DB_PATCHES_PER_IMAGE * TM_MINHASH_N;
+    const uint32_t lo = h->params.match_min ? h->params.match_min : 1, cap = h->params.match_cap;
+    int32_t score = 0;
+    for (int py = 0; py < TM_BICE_DB_GRID; py++) {
+        int qy = 2 * py + 16 - by;
+        if (qy < 0) continue;
+        if (qy >= TM_HINT_QGRID) break;
+        for (int px = 0; px < TM_BICE_DB_GRID; px++) {
+            int qx = 2 * px + 16 - bx;
+            if (qx < 0) continue;
+            if (qx >= TM_HINT_QGRID) break;
+            int q = qy * TM_HINT_QGRID + qx;
+            if (!h->qvalid[q]) continue;
+            uint32_t c = sketches_shared(h->qsk[q], d0 + (size_t)(py * TM_BICE_DB_GRID + px) * TM_MINHASH_N);
+            if (c >= lo) score += (int32_t)(c < cap ? c : cap);
+        }
+    }
+    return score;
+}
+
+#define RESCORE_ITEM 8      /* candidates per item */
+
+static void rescore_run(tm_static_hint_t *h)
+{
+    int end = h->cursor + RESCORE_ITEM;
+    if (end > h->n_rank) end = h->n_rank;
+    for (int i = h->cursor; i < end; i++) {
+        tm_hint_match_t *m = &h->rank[i];
+        int b0 = match_bin(m), bx0 = b0 % NB, by0 = b0 / NB;
+        int32_t best = -1;
+        int best_bin = b0;
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dx = -1; dx <= 1; dx++) {
+                int bx = bx0 + dx, by = by0 + dy;
+                if (bx < 0 || by < 0 || bx >= NB || by >= NB) continue;
+                int32_t s = tm_hint_rescore_bin(h, m->image, bx, by);
+                int bin = by * NB + bx;
+                /* ties: the lower bin (total order, as in ranking) */
+                if (s > best || (s == best && bin < best_bin)) { best = s; best_bin = bin; }
+            }
+        match_set(m, m->image, best, best_bin);
+    }
+    h->stats.candidates_rescored += (uint32_t)(end - h->cursor);
+    h->cursor = end;
+    if (h->cursor >= h->n_rank) top_set(h);
 }
 
 /* ---- phase: alignment -------------------------------------------------------- */
@@ -1441,6 +1532,7 @@ static uint32_t item_cost(tm_static_hint_t *h)
     case TM_HINT_PH_DESCRIBE: return h->qdirty[h->cursor] ? COST_DESCRIBE : 0;
     case TM_HINT_PH_VOTE: return vote_cost(h);
     case TM_HINT_PH_RANK: return rank_cost(h);
+    case TM_HINT_PH_RESCORE: return COST_RESCORE_ITEM;
     case TM_HINT_PH_ALIGN_PREP: return COST_ALIGN_PREP;
     case TM_HINT_PH_ALIGN: return align_cost(h);
     case TM_HINT_PH_BLEND: return COST_BLEND;
@@ -1463,6 +1555,7 @@ static void item_run(tm_static_hint_t *h)
         break;
     case TM_HINT_PH_VOTE: vote_run(h); break;
     case TM_HINT_PH_RANK: rank_run(h); break;
+    case TM_HINT_PH_RESCORE: rescore_run(h); break;
     case TM_HINT_PH_ALIGN_PREP: align_prep_run(h); break;
     case TM_HINT_PH_ALIGN: align_run(h); break;
     case TM_HINT_PH_BLEND: blend_run(h); break;

@@ -8,7 +8,11 @@
  * inverted tables of the mmapped database (hintdb.h), and every database
  * patch found votes for its image, weighted by how many sketches matched
  * (capped), in the bin of the translation between query and database patch
- * (15 px bins).  An image scores its best bin; the top 10 are aligned to the
+ * (15 px bins).  An image scores its best bin.  Posting lists longer than
+ * the stop-list cap are skipped by voting; the best TM_HINT_CANDIDATES
+ * images by votes are then rescored exactly from the database's patch
+ * sketches (hintdb.h), which counts the skipped lists too, and the top 10
+ * by that score are aligned to the
  * sketch, weighted locally (agreement map) and globally (vote score),
  * summed, and the sum is multiplied by its own strongly blurred copy — the
  * shadow, 8-bit 300×300 (design §4.1).  For figures with a known pose the
@@ -55,12 +59,9 @@
 /* ---- capacities and parameters (to move to tm_config.h) ----------------- */
 #ifndef TM_HINT_LIST_CAP
 #define TM_HINT_LIST_CAP 400           /* stop-list: longer posting lists are
-                                          skipped (uninformative, and they
-                                          would make cost grow with the db)  */
-#endif
-#ifndef TM_HINT_LIST_CAP_REF
-#define TM_HINT_LIST_CAP_REF 3000      /* list_cap applies up to this many
-                                          images, × √(N / this) above        */
+                                          skipped by voting (uninformative,
+                                          and they would make cost grow with
+                                          the db); rescoring counts them     */
 #endif
 #ifndef TM_HINT_MATCH_CAP
 #define TM_HINT_MATCH_CAP 6            /* a patch pair votes min(matched
@@ -101,13 +102,13 @@ enum {
     TM_HINT_FLAG_NO_ALIGN = 1u << 1,
     /* The hashed pair counter whatever the database size (tests). */
     TM_HINT_FLAG_PAIR_HASH = 1u << 2,
+    /* No rescoring: the top are the best by index votes (eval). */
+    TM_HINT_FLAG_NO_RESCORE = 1u << 3,
 };
 
 typedef struct {
     unsigned flags;
-    uint32_t list_cap;        /* stop-list length at ≤ TM_HINT_LIST_CAP_REF
-                                 images, grown ∝ √N above (ignored with
-                                 FLAG_PAPER)                                  */
+    uint32_t list_cap;        /* stop-list length (ignored with FLAG_PAPER)   */
     uint32_t match_cap;       /* vote weight cap (ignored with FLAG_PAPER)    */
     uint32_t match_min;       /* fewer shared sketches cast no vote (ignored
                                  with FLAG_PAPER)                             */
@@ -134,7 +135,7 @@ typedef struct {
 /* Work-queue phases (in order). */
 typedef enum {
     TM_HINT_PH_IDLE = 0, TM_HINT_PH_EDGES, TM_HINT_PH_FOLD, TM_HINT_PH_DESCRIBE, TM_HINT_PH_VOTE,
-    TM_HINT_PH_RANK, TM_HINT_PH_ALIGN_PREP, TM_HINT_PH_ALIGN, TM_HINT_PH_BLEND,
+    TM_HINT_PH_RANK, TM_HINT_PH_RESCORE, TM_HINT_PH_ALIGN_PREP, TM_HINT_PH_ALIGN, TM_HINT_PH_BLEND,
     TM_HINT_PH_DONE
 } tm_hint_phase_t;
 
@@ -152,6 +153,7 @@ typedef struct {
     uint32_t lists_stopped, pair_overflows, votes_dropped, rebuilds;
     uint32_t slices, last_slice_units, max_slice_units;
     uint32_t votes_used;      /* occupied vote slots                          */
+    uint32_t candidates_rescored;
 } tm_hint_stats_t;
 
 typedef struct {
@@ -159,10 +161,13 @@ typedef struct {
     const tm_db_t *db;
     tm_hint_params_t params;
     uint32_t image_count;
-    uint32_t list_cap;        /* stop-list in use: params.list_cap × √(N/3000) */
+    uint32_t list_cap;        /* stop-list in use: params.list_cap            */
     tm_minhash_t mh;
     tm_bice_work_t bwork;
     tm_edgemap_work_t ework;
+    const uint32_t *fwd;      /* the database's patch sketches (hintdb.h)     */
+    int rescore;              /* candidates are rescored from fwd             */
+    int n_keep;               /* ranking keeps: TM_HINT_CANDIDATES or _TOP    */
 
     /* the query */
     uint8_t grey[TM_HINT_PIXELS];
@@ -220,7 +225,7 @@ typedef struct {
     /* ranking */
     tm_hint_match_t top[TM_HINT_TOP];
     int n_top;
-    tm_hint_match_t rank[TM_HINT_TOP];
+    tm_hint_match_t rank[TM_HINT_CANDIDATES];      /* best by votes        */
     int n_rank;
     tm_hint_match_t shown[TM_HINT_TOP];             /* top, by final weight */
 
@@ -288,6 +293,10 @@ static inline const tm_hint_stats_t *tm_hint_stats(const tm_static_hint_t *h) { 
 /* Votes for image in translation bin (bx, by) (tests, eval); bins are
  * (t + 240) / 15 for t = database − query position. */
 int32_t tm_hint_vote(const tm_static_hint_t *h, uint32_t image, int bx, int by);
+/* The exact vote of image in bin (bx, by), from the database's patch
+ * sketches: what the bin would hold without a stop-list (rescoring; 0
+ * without patch sketches). */
+int32_t tm_hint_rescore_bin(const tm_static_hint_t *h, uint32_t image, int bx, int by);
 /* 1 when both engines hold exactly the same non-zero votes. */
 int tm_hint_votes_equal(const tm_static_hint_t *a, const tm_static_hint_t *b);
 /* Visits every non-zero vote (tests). */

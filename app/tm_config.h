@@ -107,6 +107,9 @@
 #ifndef TM_HINT_TOP
 #define TM_HINT_TOP 10                 /* images kept, aligned and blended    */
 #endif
+#ifndef TM_HINT_CANDIDATES
+#define TM_HINT_CANDIDATES 64          /* best by votes, rescored exactly     */
+#endif
 #ifndef TM_HINT_MAX_IMAGES
 #define TM_HINT_MAX_IMAGES (1u << 20)  /* database figures the engine accepts */
 #endif

@@ -45,8 +45,10 @@ static tm_static_hint_t g_h;
 static uint32_t g_list_cap, g_match_min, g_match_cap;
 static int g_no_paper;
 
+static unsigned g_extra_flags;
 static void params_override(tm_hint_params_t *p)
 {
+    p->flags |= g_extra_flags;
     if (g_list_cap) p->list_cap = g_list_cap;
     if (g_match_min) p->match_min = g_match_min;
     if (g_match_cap) p->match_cap = g_match_cap;
@@ -619,6 +621,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--match-min")) g_match_min = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--match-cap")) g_match_cap = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--paper")) g_no_paper = !atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--flags")) g_extra_flags = (unsigned)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-queries")) mq_queries = argv[i + 1];
         else if (!strcmp(argv[i], "--mq-step")) mq_step = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-examples")) mq_examples = atoi(argv[i + 1]);

@@ -251,6 +251,19 @@ static void test_roundtrip(void **state)
                 for (uint32_t q = 0; q < n; q++) found |= post[q] == want;
                 assert_true(found);
             }
+        /* the patch sketches hold each indexed patch's 20 sketches at its
+         * dense index, and nothing at the others */
+        const uint32_t *fwd = tm_db_patch_sketches(&db) + (size_t)i * TM_DB_PATCHES_PER_IMAGE * TM_MINHASH_N;
+        uint8_t seen[TM_DB_PATCHES_PER_IMAGE] = { 0 };
+        for (uint32_t k = 0; k < g_patch_n[i]; k++) {
+            int p = g_patches[i][k].py * TM_BICE_DB_GRID + g_patches[i][k].px;
+            assert_memory_equal(fwd + p * TM_MINHASH_N, g_patches[i][k].sketch, TM_MINHASH_N * 4);
+            seen[p] = 1;
+        }
+        for (int p = 0; p < TM_DB_PATCHES_PER_IMAGE; p++)
+            if (!seen[p])
+                for (int t = 0; t < TM_MINHASH_N; t++)
+                    assert_int_equal(fwd[p * TM_MINHASH_N + t], TM_MINHASH_EMPTY);
     }
     assert_int_equal(tm_db_image_get(&db, SMALL_IMAGES, &(tm_db_image_t){ 0 }), -1);
     const uint32_t *post;
@@ -479,6 +492,31 @@ static void test_refusals(void **state)
     assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_POSTING);
     assert_non_null(strstr(msg, "sketch table 5"));
 
+    /* patch sketches: a value that is no sketch value, a patch half empty,
+     * an indexed patch the image record does not count (CRCs consistent) */
+    assert_int_equal(tm_db_open_memory(&db, "mem", b, n), TM_DB_OK);
+    const uint32_t *fwd = tm_db_patch_sketches(&db);
+    int ip = 0;
+    while (ip < TM_DB_PATCHES_PER_IMAGE && fwd[ip * TM_MINHASH_N] == TM_MINHASH_EMPTY) ip++;
+    int ep = 0;
+    while (ep < TM_DB_PATCHES_PER_IMAGE && fwd[ep * TM_MINHASH_N] != TM_MINHASH_EMPTY) ep++;
+    assert_true(ip < TM_DB_PATCHES_PER_IMAGE && ep < TM_DB_PATCHES_PER_IMAGE);
+    size_t foff = (size_t)((const uint8_t *)fwd - b);
+    tm_db_close(&db);
+    uint32_t v = 1u << 27;
+    memcpy(c, b, n); memcpy(c + foff + ((size_t)ip * TM_MINHASH_N + 3) * 4, &v, 4); section_crc_fix(c, n);
+    assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_TABLE);
+    assert_non_null(strstr(msg, "patch"));
+    v = TM_MINHASH_EMPTY;
+    memcpy(c, b, n); memcpy(c + foff + ((size_t)ip * TM_MINHASH_N + 3) * 4, &v, 4); section_crc_fix(c, n);
+    assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_TABLE);
+    v = 5;
+    memcpy(c, b, n);
+    for (int t = 0; t < TM_MINHASH_N; t++) memcpy(c + foff + ((size_t)ep * TM_MINHASH_N + t) * 4, &v, 4);
+    section_crc_fix(c, n);
+    assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_COUNT);
+    assert_non_null(strstr(msg, "patch sketches"));
+
     assert_int_equal(open_bytes(b, 0, msg), TM_DB_ERR_TRUNCATED);
     free(c);
     free(b);
@@ -552,7 +590,7 @@ static void test_ops_failures(void **state)
     assert_int_equal(tm_db_open(&db, bad, &ok), TM_DB_ERR_SECTION_CRC);
     assert_int_equal(g_maps, 1);
     assert_int_equal(g_unmaps, 1);
-    assert_non_null(strstr(tm_db_message(&db), "section 26 (sketch table) is damaged; rebuild the file."));
+    assert_non_null(strstr(tm_db_message(&db), "section 27 (patch sketches) is damaged; rebuild the file."));
 }
 
 /* ---- a real build over the shared edge images, and a self-query ------------ */

@@ -257,6 +257,57 @@ static void test_hashed_pairs_equal_direct(void **state)
     assert_same_result(&g_a, &g_b);
 }
 
+/* Rescoring gives a candidate exactly the vote it would hold without a
+ * stop-list: against an engine that visits every list (same weights, no
+ * rescoring), on a query whose lists a tight stop-list cuts. */
+static void test_rescore_is_the_unstopped_vote(void **state)
+{
+    (void)state;
+    tm_hint_params_t pa, pb;
+    tm_hint_params_default(&pa);
+    pa.list_cap = 6;
+    tm_hint_params_default(&pb);
+    pb.list_cap = UINT32_MAX;
+    pb.flags |= TM_HINT_FLAG_NO_RESCORE;
+    tm_hint_init(&g_a, &g_db, &pa);
+    tm_hint_init(&g_b, &g_db, &pb);
+    assert_true(g_a.rescore);
+    assert_false(g_b.rescore);
+    figure_grey(g_grey, 7, 9, -4, 0.8f);
+    query_grey(&g_a, g_grey);
+    query_grey(&g_b, g_grey);
+    assert_true(g_a.stats.lists_stopped > 0);
+    assert_int_equal(g_b.stats.lists_stopped, 0);
+    assert_true(g_a.stats.candidates_rescored > TM_HINT_TOP);
+    int undercounted = 0, bins = 0;
+    for (int i = 0; i < g_a.n_rank; i++) {
+        const tm_hint_match_t *m = &g_a.rank[i];
+        int bx0 = (m->tx + 240) / TM_HINT_BIN_PX, by0 = (m->ty + 240) / TM_HINT_BIN_PX;
+        /* the rescored score is the unstopped vote of its bin */
+        assert_int_equal(m->score, tm_hint_vote(&g_b, m->image, bx0, by0));
+        for (int dy = -2; dy <= 2; dy++)
+            for (int dx = -2; dx <= 2; dx++) {
+                int bx = bx0 + dx, by = by0 + dy;
+                int32_t want = tm_hint_vote(&g_b, m->image, bx, by);
+                assert_int_equal(tm_hint_rescore_bin(&g_a, m->image, bx, by), want);
+                undercounted += tm_hint_vote(&g_a, m->image, bx, by) < want;
+                bins++;
+            }
+    }
+    print_message("rescoring: %d candidates, %d of %d bins undercounted by the stop-list\n",
+                  g_a.n_rank, undercounted, bins);
+    assert_true(undercounted > 0);
+    /* the top is the best of the candidates by the rescored score */
+    const tm_hint_match_t *m;
+    int n = tm_hint_top(&g_a, &m);
+    assert_int_equal(n, TM_HINT_TOP);
+    for (int i = 0; i < g_a.n_rank; i++) {
+        int in_top = 0;
+        for (int j = 0; j < TM_HINT_TOP; j++) in_top |= g_a.top[j].image == g_a.rank[i].image;
+        if (!in_top) assert_true(g_a.rank[i].score <= g_a.top[TM_HINT_TOP - 1].score);
+    }
+}
+
 static void test_slices_equal_one_step(void **state)
 {
     (void)state;
@@ -438,6 +489,7 @@ int main(void)
         cmocka_unit_test(test_retrieves_database_figure),
         cmocka_unit_test(test_incremental_equals_scratch_and_undo),
         cmocka_unit_test(test_hashed_pairs_equal_direct),
+        cmocka_unit_test(test_rescore_is_the_unstopped_vote),
         cmocka_unit_test(test_slices_equal_one_step),
         cmocka_unit_test(test_vote_table_full),
         cmocka_unit_test(test_no_heap_during_query),
