@@ -99,7 +99,7 @@ typedef struct {
     tm_hint_vslot_t *vslot;
     uint32_t shift, mask;
     int32_t hot_thr;
-    int hot_valid;
+    int hot_valid, dense;
 } votes_t;
 
 static inline void votes_begin(votes_t *v, tm_static_hint_t *h)
@@ -110,6 +110,16 @@ static inline void votes_begin(votes_t *v, tm_static_hint_t *h)
     v->mask = h->vmask;
     v->hot_thr = h->hot_thr;
     v->hot_valid = h->hot_valid;
+    v->dense = h->vdense;
+}
+
+/* The slot a key lives in (or starts probing at): the key itself when the
+ * table has a slot for every (image, bin) of the database (vdense: no
+ * hashing, no probing, and the votes of one image share cache lines),
+ * else a multiplicative hash. */
+static inline uint32_t vote_home(uint32_t key, uint32_t shift, int dense)
+{
+    return dense ? key - 1 : (key * 0x9E3779B1u) >> shift;
 }
 
 /* A new slot for key at i: taken unless the table is full. */
@@ -130,9 +140,9 @@ static void vote_insert(tm_static_hint_t *h, uint32_t i, uint32_t key, int32_t d
 }
 
 static inline __attribute__((always_inline))
-void votes_add(votes_t *v, uint32_t key, int32_t d)
+void votes_add_in(votes_t *v, uint32_t key, int32_t d, int dense)
 {
-    uint32_t i = (key * 0x9E3779B1u) >> v->shift;
+    uint32_t i = vote_home(key, v->shift, dense);
     for (;;) {
         uint32_t k = v->vslot[i].key;
         if (k == key) {
@@ -152,9 +162,36 @@ void votes_add(votes_t *v, uint32_t key, int32_t d)
     }
 }
 
+/* Casts n votes (keys[j], w[j]).  A slot's cache line is asked for a few
+ * votes before it is needed: the table is megabytes and the keys land at
+ * random, so without it nearly every vote waits on memory (on x86 and on a
+ * Cortex-A53 alike); the request is one instruction per vote. */
+#define VOTE_PREFETCH 12
+static inline __attribute__((always_inline))
+void votes_cast_in(votes_t *v, const uint32_t *keys, const int8_t *w, uint32_t n, int dense)
+{
+    uint32_t j = 0;
+    for (; j + VOTE_PREFETCH < n; j++) {
+        __builtin_prefetch(&v->vslot[vote_home(keys[j + VOTE_PREFETCH], v->shift, dense)], 1);
+        votes_add_in(v, keys[j], w[j], dense);
+    }
+    for (; j < n; j++) votes_add_in(v, keys[j], w[j], dense);
+}
+
+static inline void votes_add(votes_t *v, uint32_t key, int32_t d)
+{
+    votes_add_in(v, key, d, v->dense);
+}
+
+static inline void votes_cast(votes_t *v, const uint32_t *keys, const int8_t *w, uint32_t n)
+{
+    if (v->dense) votes_cast_in(v, keys, w, n, 1);
+    else votes_cast_in(v, keys, w, n, 0);
+}
+
 static int32_t vote_get(const tm_static_hint_t *h, uint32_t key)
 {
-    uint32_t i = (key * 0x9E3779B1u) >> h->vshift;
+    uint32_t i = vote_home(key, h->vshift, h->vdense);
     for (;;) {
         uint32_t k = h->vslot[i].key;
         if (k == key) return h->vslot[i].val;
@@ -174,6 +211,7 @@ static void vote_clear(tm_static_hint_t *h)
 {
     hot_clear(h);
     for (uint32_t j = 0; j < h->n_vused; j++) {
+        if (j + VOTE_PREFETCH < h->n_vused) __builtin_prefetch(&h->vslot[h->vused[j + VOTE_PREFETCH]], 1);
         h->vslot[h->vused[j]].key = 0;
         h->vslot[h->vused[j]].val = 0;
     }
@@ -246,6 +284,7 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
     tm_edgemap_work_init(&h->ework);
     h->db = db;
     h->image_count = db ? tm_db_image_count(db) : 0;
+    h->vdense = (uint64_t)h->image_count * NB * NB <= cap;
     /* the stop-list is fixed: the lists it drops are what rescoring puts
      * back for the best candidates (rescore_run), so a stroke's lookup cost
      * does not grow with the database (it once grew ∝ √N here, to keep
@@ -639,18 +678,20 @@ void vote_counted(tm_static_hint_t *h, const uint32_t *const *lists, const uint3
     const int32_t cap = (int32_t)h->params.match_cap, lo = (int32_t)h->params.match_min;
     const uint32_t n = ps.n;
     h->stats.pairs_counted += n;
-    votes_t v;
-    votes_begin(&v, h);
-    uint32_t cast = 0;
+    /* the votes to cast, keys over the list already read (m ≤ j) */
+    uint32_t *keys = h->plist, m = 0;
+    int8_t *w = h->vweight;
     for (uint32_t j = 0; j < n; j++) {
         uint16_t c;
         uint32_t e = pair_take(&ps, j, &c, direct);
         if (c < lo) continue;
-        int32_t w = c < cap ? c : cap;
-        votes_add(&v, vote_key_of(e, bx0, by0), sign * w);
-        cast++;
+        w[m] = (int8_t)(sign * (c < cap ? c : cap));
+        keys[m++] = vote_key_of(e, bx0, by0);
     }
-    h->stats.votes_cast += cast;
+    votes_t v;
+    votes_begin(&v, h);
+    votes_cast(&v, keys, w, m);
+    h->stats.votes_cast += m;
 }
 
 /* Votes of query patch p with sketches sk, times sign (design §4.1: every
@@ -711,16 +752,18 @@ void vote_delta_counted(tm_static_hint_t *h,
     const uint32_t n = ps.n;
     h->stats.pairs_counted += n;
     const int8_t *dw = h->delta_w;
-    uint32_t cast = 0;
-    votes_t v;
-    votes_begin(&v, h);
+    uint32_t *keys = h->plist, m = 0;
+    int8_t *w = h->vweight;
     for (uint32_t j = 0; j < n; j++) {
         uint16_t c;
         uint32_t e = pair_take(&ps, j, &c, direct);
-        int32_t d = dw[c];
-        if (d) { votes_add(&v, vote_key_of(e, bx0, by0), d); cast++; }
+        int8_t d = dw[c];
+        if (d) { w[m] = d; keys[m++] = vote_key_of(e, bx0, by0); }
     }
-    h->stats.votes_cast += cast;
+    votes_t v;
+    votes_begin(&v, h);
+    votes_cast(&v, keys, w, m);
+    h->stats.votes_cast += m;
 }
 
 /* Old and new votes of query patch p in one pass, when both sketches are
@@ -976,8 +1019,10 @@ static void rank_run(tm_static_hint_t *h)
     uint32_t end = (uint32_t)h->cursor + RANK_CHUNK;
     if (end > h->n_vused) end = h->n_vused;
     if (h->sub == 1) {
-        for (uint32_t j = (uint32_t)h->cursor; j < end; j++)
+        for (uint32_t j = (uint32_t)h->cursor; j < end; j++) {
+            if (j + VOTE_PREFETCH < end) __builtin_prefetch(&h->vslot[h->vused[j + VOTE_PREFETCH]]);
             rank_offer(h, h->vused[j], &worst, &floor_score);
+        }
         h->cursor = (int)end;
         if (end >= h->n_vused) {
             hot_clear(h);
@@ -989,7 +1034,10 @@ static void rank_run(tm_static_hint_t *h)
         }
         return;
     }
-    for (uint32_t j = (uint32_t)h->cursor; j < end && h->hot_valid; j++) hot_note(h, h->vused[j]);
+    for (uint32_t j = (uint32_t)h->cursor; j < end && h->hot_valid; j++) {
+        if (j + VOTE_PREFETCH < end) __builtin_prefetch(&h->vslot[h->vused[j + VOTE_PREFETCH]]);
+        hot_note(h, h->vused[j]);
+    }
     h->cursor = (int)end;
     if (end >= h->n_vused || !h->hot_valid) rank_finish(h);
 }

@@ -195,6 +195,7 @@ typedef struct {
     tm_hint_vslot_t vslot[TM_HINT_VOTE_CAP];
     uint32_t vused[TM_HINT_VOTE_CAP];               /* occupied slots       */
     uint32_t n_vused, vmask, vshift;
+    int vdense;                /* a slot per (image, bin): slot = key − 1   */
     int votes_full, rebuild;
     uint32_t rebuild_at;       /* occupied slots that start a rebuild       */
     /* incremental ranking: slots with ≥ hot_thr votes (static_hint.c) */
@@ -214,6 +215,7 @@ typedef struct {
     uint16_t pcount[TM_HINT_PAIR_CAP], pstamp[TM_HINT_PAIR_CAP];
     uint16_t stamp;
     uint32_t plist[TM_HINT_PAIR_LIST > TM_HINT_PAIR_CAP ? TM_HINT_PAIR_LIST : TM_HINT_PAIR_CAP];
+    int8_t vweight[TM_HINT_PAIR_LIST > TM_HINT_PAIR_CAP ? TM_HINT_PAIR_LIST : TM_HINT_PAIR_CAP];
 
     /* work queue */
     tm_hint_phase_t phase;

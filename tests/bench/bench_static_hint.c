@@ -225,6 +225,9 @@ static void bench_db(const char *path, const char *qpath, int reps)
         t[i] = now_ms() - a;
     }
     double full = median(t, reps);
+    tm_hint_stats_t f0 = g_h.stats;
+    op_full();
+    tm_hint_stats_t f1 = g_h.stats;
     for (int i = 0; i < reps; i++) {
         double a = now_ms();
         op_align();
@@ -267,6 +270,11 @@ static void bench_db(const char *path, const char *qpath, int reps)
            s1.lists_stopped - s0.lists_stopped);
     printf("  full query from scratch                            %8.3f ms (%d slices of %u units)\n",
            full, nslices, TM_HINT_SLICE_UNITS);
+    printf("    (%u patches described, %u postings visited, %u database patches counted,\n"
+           "     %u votes cast, %u vote slots used, %u lists stopped, %u candidates rescored)\n",
+           f1.patches_described - f0.patches_described, f1.postings_visited - f0.postings_visited,
+           f1.pairs_counted - f0.pairs_counted, f1.votes_cast - f0.votes_cast, f1.votes_used,
+           f1.lists_stopped - f0.lists_stopped, f1.candidates_rescored - f0.candidates_rescored);
     printf("  alignment + blending (top %d)                      %8.3f ms\n", nt, align);
     printf("  worst single slice                                 %8.3f ms\n", worst);
     free(t);
