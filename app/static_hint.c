@@ -72,9 +72,9 @@ static tm_edgemap_rect_t rect_union(tm_edgemap_rect_t a, tm_edgemap_rect_t b)
 
 /* ---- vote table ------------------------------------------------------------ */
 
-static uint32_t vote_limit(const tm_static_hint_t *h)
+static inline uint32_t vote_limit(const tm_static_hint_t *h)
 {
-    return (h->vmask + 1) / 8 * 7;      /* 7/8 load: probes stay short */
+    return h->vlimit;                   /* 7/8 load: probes stay short */
 }
 
 /* Incremental ranking: the slots holding at least hot_thr votes are kept
@@ -98,8 +98,8 @@ typedef struct {
     tm_static_hint_t *h;
     tm_hint_vslot_t *vslot;
     uint32_t shift, mask;
-    int32_t hot_thr;
-    int hot_valid, dense;
+    int32_t thr;              /* hot_thr, or INT32_MAX when the list is off */
+    int dense;
 } votes_t;
 
 static inline void votes_begin(votes_t *v, tm_static_hint_t *h)
@@ -108,8 +108,7 @@ static inline void votes_begin(votes_t *v, tm_static_hint_t *h)
     v->vslot = h->vslot;
     v->shift = h->vshift;
     v->mask = h->vmask;
-    v->hot_thr = h->hot_thr;
-    v->hot_valid = h->hot_valid;
+    v->thr = h->hot_valid ? h->hot_thr : INT32_MAX;
     v->dense = h->vdense;
 }
 
@@ -140,53 +139,75 @@ static void vote_insert(tm_static_hint_t *h, uint32_t i, uint32_t key, int32_t d
 }
 
 static inline __attribute__((always_inline))
-void votes_add_in(votes_t *v, uint32_t key, int32_t d, int dense)
+void votes_add_at(votes_t *v, uint32_t i, uint32_t key, int32_t d)
 {
-    uint32_t i = vote_home(key, v->shift, dense);
     for (;;) {
         uint32_t k = v->vslot[i].key;
         if (k == key) {
-            /* the threshold first: most slots stay far below it */
-            if ((v->vslot[i].val += d) >= v->hot_thr && d > 0 && v->hot_valid) {
+            /* one compare for most votes: slots stay far below it (a
+             * slot that reaches it by a loss was there before, and
+             * listed: hot_note returns at once) */
+            if ((v->vslot[i].val += d) >= v->thr) {
                 hot_note(v->h, i);
-                v->hot_valid = v->h->hot_valid;
+                if (!v->h->hot_valid) v->thr = INT32_MAX;
             }
             return;
         }
         if (k == 0) {
             vote_insert(v->h, i, key, d);
-            v->hot_valid = v->h->hot_valid;
+            if (!v->h->hot_valid) v->thr = INT32_MAX;
             return;
         }
         i = (i + 1) & v->mask;
     }
 }
 
-/* Casts n votes (keys[j], w[j]).  A slot's cache line is asked for a few
- * votes before it is needed: the table is megabytes and the keys land at
- * random, so without it nearly every vote waits on memory (on x86 and on a
- * Cortex-A53 alike); the request is one instruction per vote. */
+/* Votes are cast in batches: the counting pass lists each vote's home
+ * slot, key and weight, then the slots' cache lines are asked for a few
+ * votes before they are needed.  The table is megabytes and the keys land
+ * at random, so without it nearly every vote waits on memory (on x86 and
+ * on a Cortex-A53 alike); the request is two instructions per vote. */
 #define VOTE_PREFETCH 12
-static inline __attribute__((always_inline))
-void votes_cast_in(votes_t *v, const uint32_t *keys, const int8_t *w, uint32_t n, int dense)
+typedef struct {
+    uint32_t *slot, *key;
+    int8_t *w;
+    uint32_t n, shift;
+    int dense;
+} vbatch_t;
+
+static inline void vbatch_begin(vbatch_t *b, tm_static_hint_t *h)
 {
+    b->slot = h->bslot;
+    b->key = h->plist;        /* read before written: entry m ≤ j (callers) */
+    b->w = h->vweight;
+    b->n = 0;
+    b->shift = h->vshift;
+    b->dense = h->vdense;
+}
+
+static inline __attribute__((always_inline))
+void vbatch_put(vbatch_t *b, uint32_t key, int8_t w, int dense)
+{
+    b->slot[b->n] = vote_home(key, b->shift, dense);
+    if (!dense) b->key[b->n] = key;     /* dense: key = slot + 1 */
+    b->w[b->n++] = w;
+}
+
+static inline __attribute__((always_inline))
+void vbatch_cast_in(votes_t *v, const vbatch_t *b, int dense)
+{
+    const uint32_t n = b->n;
     uint32_t j = 0;
     for (; j + VOTE_PREFETCH < n; j++) {
-        __builtin_prefetch(&v->vslot[vote_home(keys[j + VOTE_PREFETCH], v->shift, dense)], 1);
-        votes_add_in(v, keys[j], w[j], dense);
+        __builtin_prefetch(&v->vslot[b->slot[j + VOTE_PREFETCH]], 1);
+        votes_add_at(v, b->slot[j], dense ? b->slot[j] + 1 : b->key[j], b->w[j]);
     }
-    for (; j < n; j++) votes_add_in(v, keys[j], w[j], dense);
+    for (; j < n; j++) votes_add_at(v, b->slot[j], dense ? b->slot[j] + 1 : b->key[j], b->w[j]);
 }
 
 static inline void votes_add(votes_t *v, uint32_t key, int32_t d)
 {
-    votes_add_in(v, key, d, v->dense);
-}
-
-static inline void votes_cast(votes_t *v, const uint32_t *keys, const int8_t *w, uint32_t n)
-{
-    if (v->dense) votes_cast_in(v, keys, w, n, 1);
-    else votes_cast_in(v, keys, w, n, 0);
+    votes_add_at(v, vote_home(key, v->shift, v->dense), key, d);
 }
 
 static int32_t vote_get(const tm_static_hint_t *h, uint32_t key)
@@ -271,6 +292,7 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
     h->params.vote_capacity = cap;
     h->vmask = cap - 1;
     h->vshift = 32u - (uint32_t)__builtin_ctz(cap);
+    h->vlimit = cap / 8 * 7;
     memset(h->vslot, 0, sizeof h->vslot);
     memset(h->vhot, 0, sizeof h->vhot);
     h->n_vused = 0;
@@ -552,6 +574,45 @@ static uint32_t vote_lists(const tm_static_hint_t *h, const uint32_t *sk,
     return total;
 }
 
+/* The stop-list length the list caches were filled for (a tag only). */
+static inline uint32_t lists_tag(const tm_static_hint_t *h)
+{
+    /* UINT32_MAX marks an empty cache; a cap that high stops nothing, so
+     * it fills the same lists as the paper's none */
+    if ((h->params.flags & TM_HINT_FLAG_PAPER) || h->list_cap >= UINT32_MAX - 1) return UINT32_MAX - 1;
+    return h->list_cap;
+}
+
+/* Patch p's lists for its current sketches (qlp/qll, looked up once per
+ * description) and for the sketches that voted (vlp/vll, taken over from
+ * q when it votes): an update looks each sketch up once, not three times
+ * (cost estimate, old votes, new votes). */
+static void qlists_fill(tm_static_hint_t *h, int p)
+{
+    if (h->qpost_cap[p] == lists_tag(h)) return;
+    uint32_t stopped = 0;
+    h->qpost[p] = vote_lists(h, h->qsk[p], h->qlp[p], h->qll[p], &stopped);
+    h->qstop[p] = (uint16_t)stopped;
+    h->qpost_cap[p] = lists_tag(h);
+}
+
+static void vlists_fill(tm_static_hint_t *h, int p)
+{
+    if (h->vpost_cap[p] == lists_tag(h)) return;
+    h->vpost[p] = vote_lists(h, h->vsk[p], h->vlp[p], h->vll[p], NULL);
+    h->vpost_cap[p] = lists_tag(h);
+}
+
+/* Patch p's current sketches have voted. */
+static void vlists_take(tm_static_hint_t *h, int p)
+{
+    memcpy(h->vsk[p], h->qsk[p], sizeof h->vsk[p]);
+    memcpy(h->vlp[p], h->qlp[p], sizeof h->vlp[p]);
+    memcpy(h->vll[p], h->qll[p], sizeof h->vll[p]);
+    h->vpost[p] = h->qpost[p];
+    h->vpost_cap[p] = h->qpost_cap[p];
+}
+
 /* ---- pair counting: per database patch, how many of this query patch's
  * sketches it shares.  Direct (the usual case): one uint16 per database
  * patch (pdirect, image · 81 + patch), cleared again after each query
@@ -678,30 +739,44 @@ void vote_counted(tm_static_hint_t *h, const uint32_t *const *lists, const uint3
     const int32_t cap = (int32_t)h->params.match_cap, lo = (int32_t)h->params.match_min;
     const uint32_t n = ps.n;
     h->stats.pairs_counted += n;
-    /* the votes to cast, keys over the list already read (m ≤ j) */
-    uint32_t *keys = h->plist, m = 0;
-    int8_t *w = h->vweight;
-    for (uint32_t j = 0; j < n; j++) {
-        uint16_t c;
-        uint32_t e = pair_take(&ps, j, &c, direct);
-        if (c < lo) continue;
-        w[m] = (int8_t)(sign * (c < cap ? c : cap));
-        keys[m++] = vote_key_of(e, bx0, by0);
-    }
+    vbatch_t b;
+    vbatch_begin(&b, h);
     votes_t v;
     votes_begin(&v, h);
-    votes_cast(&v, keys, w, m);
-    h->stats.votes_cast += m;
+    if (b.dense) {
+        for (uint32_t j = 0; j < n; j++) {
+            uint16_t c;
+            uint32_t e = pair_take(&ps, j, &c, direct);
+            if (c >= lo) vbatch_put(&b, vote_key_of(e, bx0, by0), (int8_t)(sign * (c < cap ? c : cap)), 1);
+        }
+        vbatch_cast_in(&v, &b, 1);
+    } else {
+        for (uint32_t j = 0; j < n; j++) {
+            uint16_t c;
+            uint32_t e = pair_take(&ps, j, &c, direct);
+            if (c >= lo) vbatch_put(&b, vote_key_of(e, bx0, by0), (int8_t)(sign * (c < cap ? c : cap)), 0);
+        }
+        vbatch_cast_in(&v, &b, 0);
+    }
+    h->stats.votes_cast += b.n;
 }
 
 /* Votes of query patch p with sketches sk, times sign (design §4.1: every
  * database patch found votes for its image, weighted by how many sketches
  * matched, capped, in its translation bin). */
-static void vote_patch(tm_static_hint_t *h, int p, const uint32_t *sk, int sign)
+static void vote_patch(tm_static_hint_t *h, int p, int sign)
 {
-    const uint32_t *lists[TM_MINHASH_N];
-    uint32_t lens[TM_MINHASH_N];
-    uint32_t total = vote_lists(h, sk, lists, lens, sign > 0 ? &h->stats.lists_stopped : NULL);
+    const uint32_t *const *lists;
+    const uint32_t *lens;
+    uint32_t total;
+    if (sign > 0) {
+        qlists_fill(h, p);
+        lists = h->qlp[p]; lens = h->qll[p]; total = h->qpost[p];
+        h->stats.lists_stopped += h->qstop[p];
+    } else {
+        vlists_fill(h, p);
+        lists = h->vlp[p]; lens = h->vll[p]; total = h->vpost[p];
+    }
     h->stats.postings_visited += total;
     int qx = p % TM_HINT_QGRID, qy = p / TM_HINT_QGRID;
     /* bin of t = 30·px − 15·qx: (t + 240) / 15 = 2·px − qx + 16 */
@@ -752,18 +827,28 @@ void vote_delta_counted(tm_static_hint_t *h,
     const uint32_t n = ps.n;
     h->stats.pairs_counted += n;
     const int8_t *dw = h->delta_w;
-    uint32_t *keys = h->plist, m = 0;
-    int8_t *w = h->vweight;
-    for (uint32_t j = 0; j < n; j++) {
-        uint16_t c;
-        uint32_t e = pair_take(&ps, j, &c, direct);
-        int8_t d = dw[c];
-        if (d) { w[m] = d; keys[m++] = vote_key_of(e, bx0, by0); }
-    }
+    vbatch_t b;
+    vbatch_begin(&b, h);
     votes_t v;
     votes_begin(&v, h);
-    votes_cast(&v, keys, w, m);
-    h->stats.votes_cast += m;
+    if (b.dense) {
+        for (uint32_t j = 0; j < n; j++) {
+            uint16_t c;
+            uint32_t e = pair_take(&ps, j, &c, direct);
+            int8_t d = dw[c];
+            if (d) vbatch_put(&b, vote_key_of(e, bx0, by0), d, 1);
+        }
+        vbatch_cast_in(&v, &b, 1);
+    } else {
+        for (uint32_t j = 0; j < n; j++) {
+            uint16_t c;
+            uint32_t e = pair_take(&ps, j, &c, direct);
+            int8_t d = dw[c];
+            if (d) vbatch_put(&b, vote_key_of(e, bx0, by0), d, 0);
+        }
+        vbatch_cast_in(&v, &b, 0);
+    }
+    h->stats.votes_cast += b.n;
 }
 
 /* Old and new votes of query patch p in one pass, when both sketches are
@@ -779,12 +864,11 @@ _Static_assert(TM_MINHASH_N < 32, "vote_patch_delta packs counts in 5 bits");
 static int vote_patch_delta(tm_static_hint_t *h, int p)
 {
     if (h->params.flags & TM_HINT_FLAG_PAPER) return 0;
-    const uint32_t *osk = h->vsk[p], *nsk = h->qsk[p];
-    const uint32_t *ol[TM_MINHASH_N], *nl[TM_MINHASH_N];
-    uint32_t olen[TM_MINHASH_N], nlen[TM_MINHASH_N];
-    uint32_t ot = vote_lists(h, osk, ol, olen, NULL);
-    uint32_t stopped = 0;
-    uint32_t nt = vote_lists(h, nsk, nl, nlen, &stopped);
+    vlists_fill(h, p);
+    qlists_fill(h, p);
+    const uint32_t *const *ol = h->vlp[p], *const *nl = h->qlp[p];
+    const uint32_t *olen = h->vll[p], *nlen = h->qll[p];
+    uint32_t ot = h->vpost[p], nt = h->qpost[p], stopped = h->qstop[p];
     if (ot > h->pair_limit || nt > h->pair_limit) return 0;
     uint32_t visit = 0;
     for (int t = 0; t < TM_MINHASH_N; t++)
@@ -806,20 +890,10 @@ static uint32_t vote_cost(tm_static_hint_t *h)
     if (h->sub < 0) return COST_CLEAR;
     int p = h->cursor;
     if (!(h->qdirty[p] || h->rebuild) || !vote_needed(h, p)) return 0;
-    const uint32_t *lists[TM_MINHASH_N];
-    uint32_t lens[TM_MINHASH_N];
-    uint32_t cap = (h->params.flags & TM_HINT_FLAG_PAPER) ? UINT32_MAX - 1 : h->list_cap;
-    tm_static_hint_t *m = h;     /* fills the count caches */
-    if (h->qvalid[p] && h->qpost_cap[p] != cap) {
-        m->qpost[p] = vote_lists(h, h->qsk[p], lists, lens, NULL);
-        m->qpost_cap[p] = cap;
-    }
+    if (h->qvalid[p]) qlists_fill(h, p);     /* fills the list caches */
     if (h->sub == 0) {
         if (!h->vvalid[p]) return 0;
-        if (h->vpost_cap[p] != cap) {
-            m->vpost[p] = vote_lists(h, h->vsk[p], lists, lens, NULL);
-            m->vpost_cap[p] = cap;
-        }
+        vlists_fill(h, p);
         uint32_t c = h->vpost[p];
         if (h->qvalid[p]) c += h->qpost[p];    /* the one-pass delta */
         return COST_LOOKUP + c / COST_POSTINGS_PER;
@@ -866,23 +940,19 @@ static void vote_run(tm_static_hint_t *h)
     }
     if (h->sub == 0) {
         if (h->vvalid[p] && h->qvalid[p] && vote_patch_delta(h, p)) {
-            memcpy(h->vsk[p], h->qsk[p], sizeof h->vsk[p]);
-        h->vpost[p] = h->qpost[p];
-        h->vpost_cap[p] = h->qpost_cap[p];
+            vlists_take(h, p);
             h->stats.patches_revoted++;
             vote_next_patch(h);
             return;
         }
-        if (h->vvalid[p]) vote_patch(h, p, h->vsk[p], -1);
+        if (h->vvalid[p]) vote_patch(h, p, -1);
         h->vvalid[p] = 0;
         h->sub = 1;
         return;
     }
     if (h->qvalid[p]) {
-        vote_patch(h, p, h->qsk[p], +1);
-        memcpy(h->vsk[p], h->qsk[p], sizeof h->vsk[p]);
-        h->vpost[p] = h->qpost[p];
-        h->vpost_cap[p] = h->qpost_cap[p];
+        vote_patch(h, p, +1);
+        vlists_take(h, p);
         h->vvalid[p] = 1;
         h->stats.patches_revoted++;
     }
@@ -1055,12 +1125,20 @@ static void rank_run(tm_static_hint_t *h)
  * not depend on the database's size.  The top TM_HINT_TOP by the new score
  * go on to alignment. */
 
-/* Sketches a query patch and a database patch share (same table). */
+/* Sketches a query patch and a database patch share (same table), four
+ * tables to a vector compare (NEON on the board, SSE2 on x86). */
+typedef uint32_t sk4_t __attribute__((vector_size(16)));
+_Static_assert(TM_MINHASH_N % 4 == 0, "sketches_shared compares four at a time");
 static inline uint32_t sketches_shared(const uint32_t *q, const uint32_t *d)
 {
-    uint32_t n = 0;
-    for (int t = 0; t < TM_MINHASH_N; t++) n += q[t] == d[t];
-    return n;
+    sk4_t acc = { 0, 0, 0, 0 };
+    for (int t = 0; t < TM_MINHASH_N; t += 4) {
+        sk4_t a, b;
+        memcpy(&a, q + t, sizeof a);
+        memcpy(&b, d + t, sizeof b);
+        acc += (sk4_t)(a == b);            /* −1 (all ones) where equal */
+    }
+    return 0u - (acc[0] + acc[1] + acc[2] + acc[3]);
 }
 
 /* Exact vote of image in bin (bx, by): the database patch (px, py) meets
@@ -1089,6 +1167,10 @@ int32_t tm_hint_rescore_bin(const tm_static_hint_t *h, uint32_t image, int bx, i
 }
 
 #define RESCORE_ITEM 8      /* candidates per item */
+#ifndef RESCORE_REACH
+#define RESCORE_REACH 0     /* bins searched around the voting bin: its
+                               neighbours gave no better top (eval) */
+#endif
 
 static void rescore_run(tm_static_hint_t *h)
 {
@@ -1099,8 +1181,8 @@ static void rescore_run(tm_static_hint_t *h)
         int b0 = match_bin(m), bx0 = b0 % NB, by0 = b0 / NB;
         int32_t best = -1;
         int best_bin = b0;
-        for (int dy = -1; dy <= 1; dy++)
-            for (int dx = -1; dx <= 1; dx++) {
+        for (int dy = -RESCORE_REACH; dy <= RESCORE_REACH; dy++)
+            for (int dx = -RESCORE_REACH; dx <= RESCORE_REACH; dx++) {
                 int bx = bx0 + dx, by = by0 + dy;
                 if (bx < 0 || by < 0 || bx >= NB || by >= NB) continue;
                 int32_t s = tm_hint_rescore_bin(h, m->image, bx, by);

@@ -58,7 +58,7 @@
 
 /* ---- capacities and parameters (to move to tm_config.h) ----------------- */
 #ifndef TM_HINT_LIST_CAP
-#define TM_HINT_LIST_CAP 400           /* stop-list: longer posting lists are
+#define TM_HINT_LIST_CAP 300           /* stop-list: longer posting lists are
                                           skipped by voting (uninformative,
                                           and they would make cost grow with
                                           the db); rescoring counts them     */
@@ -179,6 +179,11 @@ typedef struct {
      * count was taken at (UINT32_MAX: not taken); item costs only */
     uint32_t qpost[TM_HINT_QPATCHES], qpost_cap[TM_HINT_QPATCHES];
     uint32_t vpost[TM_HINT_QPATCHES], vpost_cap[TM_HINT_QPATCHES];
+    /* … and the lists themselves (NULL, 0: no sketch, or stopped), with
+     * how many were stopped; valid under the same tag */
+    const uint32_t *qlp[TM_HINT_QPATCHES][TM_MINHASH_N], *vlp[TM_HINT_QPATCHES][TM_MINHASH_N];
+    uint32_t qll[TM_HINT_QPATCHES][TM_MINHASH_N], vll[TM_HINT_QPATCHES][TM_MINHASH_N];
+    uint16_t qstop[TM_HINT_QPATCHES];
     uint8_t qdirty[TM_HINT_QPATCHES];
     /* per query patch, the coarse BICE histogram of the edge map as it was
      * last folded in (hmag, hori), and its count of edge pixels: after a
@@ -194,7 +199,7 @@ typedef struct {
      * it, so a probe reads one cache line */
     tm_hint_vslot_t vslot[TM_HINT_VOTE_CAP];
     uint32_t vused[TM_HINT_VOTE_CAP];               /* occupied slots       */
-    uint32_t n_vused, vmask, vshift;
+    uint32_t n_vused, vmask, vshift, vlimit;
     int vdense;                /* a slot per (image, bin): slot = key − 1   */
     int votes_full, rebuild;
     uint32_t rebuild_at;       /* occupied slots that start a rebuild       */
@@ -215,6 +220,8 @@ typedef struct {
     uint16_t pcount[TM_HINT_PAIR_CAP], pstamp[TM_HINT_PAIR_CAP];
     uint16_t stamp;
     uint32_t plist[TM_HINT_PAIR_LIST > TM_HINT_PAIR_CAP ? TM_HINT_PAIR_LIST : TM_HINT_PAIR_CAP];
+    /* the votes of one counting pass, cast in a batch (static_hint.c) */
+    uint32_t bslot[TM_HINT_PAIR_LIST > TM_HINT_PAIR_CAP ? TM_HINT_PAIR_LIST : TM_HINT_PAIR_CAP];
     int8_t vweight[TM_HINT_PAIR_LIST > TM_HINT_PAIR_CAP ? TM_HINT_PAIR_LIST : TM_HINT_PAIR_CAP];
 
     /* work queue */

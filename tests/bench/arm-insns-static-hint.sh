@@ -32,6 +32,9 @@ count() {
   case $c in ''|*[!0-9]*) echo "arm-insns-static-hint: no count from $B $*" >&2; exit 1;; esac
   echo "$c"
 }
+# One count alone first: the tool builds its qemu plugin on first use, and
+# two first uses side by side race on it.
+count --only setup --reps 1 >/dev/null
 # The counts do not depend on the machine's load, so independent runs go
 # side by side, $JOBS at a time (default: one per CPU).
 JOBS=${JOBS:-$(nproc 2>/dev/null || echo 1)}
