@@ -33,13 +33,13 @@
                                      + min-hash                              */
 #define FOLD_ITEM           200   /* units of one fold item                  */
 #define FOLD_SCAN_MILLI      12   /* 8 unchanged pixels compared             */
-#define FOLD_UPDATE_MILLI   115   /* one histogram update (≤ 3 × 4 × 2 bins)  */
+#define FOLD_UPDATE_MILLI   125   /* one histogram update (≤ 3 × 4 × 2 bins)  */
 #define COST_LOOKUP           8   /* the 20 lookups of one patch             */
 #define COST_POSTINGS_PER    12   /* postings per unit (≈ 80 insns each: pair
                                      count + vote; measured on aarch64)      */
-#define COST_RANK_CHUNK     150   /* RANK_CHUNK slots (full scan, ≈ 16 each)  */
+#define COST_RANK_CHUNK     200   /* RANK_CHUNK slots (full scan, ≈ 20 each)  */
 #define COST_HOT_PER        100   /* hot-list entries per unit               */
-#define COST_RESCORE_ITEM   600   /* RESCORE_ITEM candidates, 9 bins each    */
+#define COST_RESCORE_ITEM    50   /* RESCORE_ITEM candidates, one bin each   */
 #define COST_ALIGN_PREP    1250   /* sketch at half resolution, den integral */
 #define COST_DECODE_PER_KB   70   /* per 1,000 RLE4 edge bytes (≈ 55 insns/B) */
 #define COST_PLANES         750   /* oriented planes of one image            */
@@ -1046,6 +1046,7 @@ static void top_set(tm_static_hint_t *h)
 static void rank_finish(tm_static_hint_t *h)
 {
     h->stats.votes_used = h->n_vused;
+    h->stats.hot_listed = h->hot_valid ? h->n_hot : 0;
     if (h->rescore && h->n_rank > 0) {
         h->phase = TM_HINT_PH_RESCORE;
         h->cursor = 0;
@@ -1056,16 +1057,19 @@ static void rank_finish(tm_static_hint_t *h)
 }
 
 /* Items of the rank phase: sub 0 ranks the hot list (one item, exact when
- * it holds at least TM_HINT_TOP images: every image it misses has all its
- * bins below the threshold, i.e. below all ten found); sub 1 is the full
- * scan of the occupied slots in chunks; sub 2 rebuilds the hot list with a
- * threshold of ⅔ of the 10th score found, low enough that one stroke
- * rarely pushes the ten below it. */
+ * it holds at least n_keep images: every image it misses has all its bins
+ * below the threshold, i.e. below all those found); sub 1 is the full scan
+ * of the occupied slots in chunks, which rebuilds the hot list with a
+ * threshold of ⅔ of the K-th score found, low enough that one stroke
+ * rarely pushes the K below it. */
 static uint32_t rank_cost(const tm_static_hint_t *h)
 {
     if (h->sub == 0) return 1 + h->n_hot / COST_HOT_PER;
     return COST_RANK_CHUNK;
 }
+
+/* The hot list's threshold for a K-th score s: ⅔ of it, at least 1. */
+static inline int32_t hot_floor(int32_t s) { return s * 2 / 3 > 1 ? s * 2 / 3 : 1; }
 
 static void rank_run(tm_static_hint_t *h)
 {
@@ -1086,30 +1090,46 @@ static void rank_run(tm_static_hint_t *h)
         h->cursor = 0;
         return;
     }
+    /* The full scan, which also makes the new hot list in the same pass:
+     * every slot at or above the threshold of the K-th score found so far
+     * is listed.  That score only rises, so the list holds every slot that
+     * reaches the final threshold (and some that do not, dropped at the
+     * end). */
+    if (h->cursor == 0) {
+        hot_clear(h);
+        h->hot_over = 0;
+    }
     uint32_t end = (uint32_t)h->cursor + RANK_CHUNK;
     if (end > h->n_vused) end = h->n_vused;
-    if (h->sub == 1) {
-        for (uint32_t j = (uint32_t)h->cursor; j < end; j++) {
-            if (j + VOTE_PREFETCH < end) __builtin_prefetch(&h->vslot[h->vused[j + VOTE_PREFETCH]]);
-            rank_offer(h, h->vused[j], &worst, &floor_score);
-        }
-        h->cursor = (int)end;
-        if (end >= h->n_vused) {
-            hot_clear(h);
-            int32_t s10 = h->n_rank == h->n_keep ? h->rank[worst].score : 1;
-            h->hot_thr = s10 * 2 / 3 > 1 ? s10 * 2 / 3 : 1;
-            h->hot_valid = 1;
-            h->sub = 2;
-            h->cursor = 0;
-        }
-        return;
-    }
-    for (uint32_t j = (uint32_t)h->cursor; j < end && h->hot_valid; j++) {
-        if (j + VOTE_PREFETCH < end) __builtin_prefetch(&h->vslot[h->vused[j + VOTE_PREFETCH]]);
-        hot_note(h, h->vused[j]);
+    const uint32_t *vu = h->vused;
+    const tm_hint_vslot_t *vs = h->vslot;
+    int32_t hf = hot_floor(floor_score);
+    for (uint32_t j = (uint32_t)h->cursor; j < end; j++) {
+        if (j + VOTE_PREFETCH < end) __builtin_prefetch(&vs[vu[j + VOTE_PREFETCH]]);
+        uint32_t slot = vu[j];
+        int32_t v = vs[slot].val;
+        if (v < hf) continue;
+        if (h->n_hot < TM_HINT_HOT_CAP) h->hot[h->n_hot++] = slot;
+        else h->hot_over = 1;
+        if (v < floor_score) continue;
+        rank_offer(h, slot, &worst, &floor_score);
+        hf = hot_floor(floor_score);
     }
     h->cursor = (int)end;
-    if (end >= h->n_vused || !h->hot_valid) rank_finish(h);
+    if (end < h->n_vused) return;
+    int32_t sk = h->n_rank == h->n_keep ? h->rank[worst].score : 1;
+    h->hot_thr = hot_floor(sk);
+    uint32_t n = 0;
+    for (uint32_t j = 0; j < h->n_hot; j++) {
+        uint32_t slot = h->hot[j];
+        if (vs[slot].val < h->hot_thr) continue;
+        h->vhot[slot] = 1;
+        h->hot[n++] = slot;
+    }
+    h->n_hot = n;
+    h->hot_valid = !h->hot_over;
+    if (!h->hot_valid) hot_clear(h);
+    rank_finish(h);
 }
 
 /* ---- phase: rescore ------------------------------------------------------------ */

@@ -58,7 +58,7 @@
 
 /* ---- capacities and parameters (to move to tm_config.h) ----------------- */
 #ifndef TM_HINT_LIST_CAP
-#define TM_HINT_LIST_CAP 300           /* stop-list: longer posting lists are
+#define TM_HINT_LIST_CAP 250           /* stop-list: longer posting lists are
                                           skipped by voting (uninformative,
                                           and they would make cost grow with
                                           the db); rescoring counts them     */
@@ -154,6 +154,7 @@ typedef struct {
     uint32_t slices, last_slice_units, max_slice_units;
     uint32_t votes_used;      /* occupied vote slots                          */
     uint32_t candidates_rescored;
+    uint32_t hot_listed;      /* slots on the hot list after ranking           */
 } tm_hint_stats_t;
 
 typedef struct {
@@ -208,7 +209,7 @@ typedef struct {
     uint32_t hot[TM_HINT_HOT_CAP];
     uint32_t n_hot;
     int32_t hot_thr;
-    int hot_valid;
+    int hot_valid, hot_over;
 
     /* per-patch pair counting (how many of the 20 sketches matched):
      * direct, or hashed for large databases (static_hint.c) */

@@ -20,7 +20,9 @@
  *       islices (print how many slices each has), uptoK (the stroke's
  *       update through phase K of tm_hint_phase_t only: upto1 the edge map,
  *       upto2 + folding the changed pixels, upto3 + describing, upto5 +
- *       votes and ranking, as match; differences give each phase).
+ *       votes and ranking, as match; differences give each phase);
+ *       fuptoK the same for a full query from scratch; slicemap and
+ *       islicemap print each slice's phases and charged units.
  *
  * Without --db it uses the databases named in TM_BENCH_DBS (colon
  * separated), else build/default.tmdb, else a synthetic 600-figure database
@@ -147,6 +149,13 @@ static void run_only(const char *op, int reps, int slice)
             tm_hint_begin_update(&g_h, (i & 1) ? g_base : g_with, g_stroke_rect);
             while (g_h.busy && (int)g_h.phase <= k) tm_hint_step(&g_h, 1);
         }
+    } else if (!strncmp(op, "fupto", 5)) {  /* a full query's phases up to K */
+        int k = atoi(op + 5);
+        for (int i = 0; i < reps; i++) {
+            tm_hint_reset(&g_h);
+            tm_hint_begin_update(&g_h, g_with, k_all);
+            while (g_h.busy && (int)g_h.phase <= k) tm_hint_step(&g_h, 1);
+        }
     } else if (!strcmp(op, "match")) {
         state_base();
         for (int i = 0; i < reps; i++) op_match(i);
@@ -182,6 +191,24 @@ static void run_only(const char *op, int reps, int slice)
                 g_h.sub = slice;
                 tm_hint_step(&g_h, 1);
             }
+    } else if (!strcmp(op, "slicemap") || !strcmp(op, "islicemap")) {
+        /* per slice of a full query (or of the update after the stroke):
+         * the phase it starts in and the units it was charged, to set
+         * against the aarch64 counts of `slice K` */
+        if (op[0] == 'i') {
+            state_base();
+            tm_hint_begin_update(&g_h, g_with, g_stroke_rect);
+        } else {
+            tm_hint_reset(&g_h);
+            tm_hint_begin_update(&g_h, g_with, k_all);
+        }
+        for (int k = 0;; k++) {
+            int ph = (int)g_h.phase;
+            int done = tm_hint_step(&g_h, TM_HINT_SLICE_UNITS);
+            printf("slice %d: phase %d..%d, %u units\n", k, ph, done ? TM_HINT_PH_DONE : (int)g_h.phase,
+                   g_h.stats.last_slice_units);
+            if (done) break;
+        }
     } else if (!strcmp(op, "slices") || !strcmp(op, "islices")) {
         /* prints the number of slices of a full query or of the incremental
          * update after the stroke (for the script) */
@@ -271,10 +298,12 @@ static void bench_db(const char *path, const char *qpath, int reps)
     printf("  full query from scratch                            %8.3f ms (%d slices of %u units)\n",
            full, nslices, TM_HINT_SLICE_UNITS);
     printf("    (%u patches described, %u postings visited, %u database patches counted,\n"
-           "     %u votes cast, %u vote slots used, %u lists stopped, %u candidates rescored)\n",
+           "     %u votes cast, %u vote slots used, %u lists stopped, %u candidates rescored,\n"
+           "     %u slots on the hot list)\n",
            f1.patches_described - f0.patches_described, f1.postings_visited - f0.postings_visited,
            f1.pairs_counted - f0.pairs_counted, f1.votes_cast - f0.votes_cast, f1.votes_used,
-           f1.lists_stopped - f0.lists_stopped, f1.candidates_rescored - f0.candidates_rescored);
+           f1.lists_stopped - f0.lists_stopped, f1.candidates_rescored - f0.candidates_rescored,
+           f1.hot_listed);
     printf("  alignment + blending (top %d)                      %8.3f ms\n", nt, align);
     printf("  worst single slice                                 %8.3f ms\n", worst);
     free(t);
