@@ -231,16 +231,26 @@ static void hot_clear(tm_static_hint_t *h)
 static void vote_clear(tm_static_hint_t *h)
 {
     hot_clear(h);
-    for (uint32_t j = 0; j < h->n_vused; j++) {
-        if (j + VOTE_PREFETCH < h->n_vused) __builtin_prefetch(&h->vslot[h->vused[j + VOTE_PREFETCH]], 1);
-        h->vslot[h->vused[j]].key = 0;
-        h->vslot[h->vused[j]].val = 0;
+    /* the slots the keys can reach: all of them, or in a dense table the
+     * database's (image, bin) range; cleared in one sweep when the used
+     * ones are more than one in 8 of them (a sweep streams, a walk of the
+     * used list jumps at random), else one by one */
+    size_t reach = h->vdense ? (size_t)h->image_count * NB * NB : (size_t)h->vmask + 1;
+    if ((size_t)h->n_vused * 8 > reach) {
+        memset(h->vslot, 0, reach * sizeof h->vslot[0]);
+    } else {
+        for (uint32_t j = 0; j < h->n_vused; j++) {
+            if (j + VOTE_PREFETCH < h->n_vused) __builtin_prefetch(&h->vslot[h->vused[j + VOTE_PREFETCH]], 1);
+            h->vslot[h->vused[j]].key = 0;
+            h->vslot[h->vused[j]].val = 0;
+        }
     }
     h->n_vused = 0;
     h->votes_full = 0;
 }
 
 static uint32_t vote_key(uint32_t image, int bin) { return image * (NB * NB) + (uint32_t)bin + 1; }
+static void rank_clear(tm_static_hint_t *h);
 
 /* ---- life ------------------------------------------------------------------ */
 
@@ -275,6 +285,7 @@ void tm_hint_reset(tm_static_hint_t *h)
     h->busy = 0;
     h->dirty = (tm_edgemap_rect_t){ 0, 0, 0, 0 };
     h->n_top = h->n_rank = 0;
+    rank_clear(h);
     memset(h->dec_ok, 0, sizeof h->dec_ok);
     h->has_hint = h->has_pose = 0;
     h->rebuild = 0;
@@ -295,6 +306,8 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
     h->vlimit = cap / 8 * 7;
     memset(h->vslot, 0, sizeof h->vslot);
     memset(h->vhot, 0, sizeof h->vhot);
+    memset(h->rmap_img, 0, sizeof h->rmap_img);
+    h->n_heap = 0;
     h->n_vused = 0;
     h->n_hot = 0;
     h->hot_valid = 0;
@@ -920,6 +933,7 @@ static void vote_next_patch(tm_static_hint_t *h)
         h->phase = TM_HINT_PH_RANK;
         h->cursor = 0;
         h->n_rank = 0;
+        rank_clear(h);
         h->sub = h->hot_valid ? 0 : 1;
     }
 }
@@ -984,58 +998,200 @@ static int match_bin(const tm_hint_match_t *m)
     return ((m->ty + 240) / TM_HINT_BIN_PX) * NB + (m->tx + 240) / TM_HINT_BIN_PX;
 }
 
-static int rank_worst(const tm_static_hint_t *h)
+/* The streaming top n_keep of distinct images by their best bin: a heap,
+ * worst at the root, of (score, vote key) — the key orders ties as
+ * match_better does (lower image, then lower bin) — and an image → heap
+ * position map (linear probing, backward-shift deletion), so an offer
+ * costs one compare with the root in the common case and O(log K)
+ * otherwise, whatever K. */
+static inline int rk_worse(int32_t sa, uint32_t ka, int32_t sb, uint32_t kb)
 {
-    const tm_hint_match_t *r = h->rank;
-    int worst = 0;
-    for (int i = 1; i < h->n_rank; i++)
-        if (match_better(r[worst].score, r[worst].image, match_bin(&r[worst]), &r[i])) worst = i;
-    return worst;
+    return sa != sb ? sa < sb : ka > kb;
 }
 
-/* Offers vote slot `slot` to the streaming top 10 of distinct images by
- * their best bin; *worst and *floor_score follow the list. */
-static void rank_offer(tm_static_hint_t *h, uint32_t slot, int *worst, int32_t *floor_score)
+static inline uint32_t rmap_home(uint32_t img) { return (img * 0x9E3779B1u) >> (32 - TM_HINT_RMAP_BITS); }
+
+static int rmap_find(const tm_static_hint_t *h, uint32_t img)
 {
-    tm_hint_match_t *r = h->rank;
-    int32_t v = h->vslot[slot].val;
-    if (v < *floor_score) return;
-    uint32_t key = h->vslot[slot].key - 1;
-    uint32_t img = key / (NB * NB);
-    int bin = (int)(key % (NB * NB));
-    /* an entry that does not beat the current 10th cannot change the list
-     * (an image already in it holds a value at least that large) */
-    if (h->n_rank == h->n_keep && !match_better(v, img, bin, &r[*worst])) return;
-    int found = -1;
-    for (int i = 0; i < h->n_rank; i++)
-        if (r[i].image == img) { found = i; break; }
-    if (found >= 0) {
-        if (match_better(v, img, bin, &r[found])) match_set(&r[found], img, v, bin);
-    } else if (h->n_rank < h->n_keep) {
-        match_set(&r[h->n_rank++], img, v, bin);
-    } else {
-        match_set(&r[*worst], img, v, bin);
+    const uint32_t mask = (1u << TM_HINT_RMAP_BITS) - 1;
+    for (uint32_t s = rmap_home(img);; s = (s + 1) & mask) {
+        if (h->rmap_img[s] == img + 1) return (int)s;
+        if (!h->rmap_img[s]) return -1;
     }
-    *worst = rank_worst(h);
-    *floor_score = h->n_rank == h->n_keep ? r[*worst].score : 1;
 }
 
-/* Sorts matches best first (insertion sort: at most TM_HINT_CANDIDATES). */
-static void matches_sort(tm_hint_match_t *r, int n)
+static uint32_t rmap_insert(tm_static_hint_t *h, uint32_t img, uint32_t pos)
 {
-    for (int i = 1; i < n; i++) {
-        tm_hint_match_t m = r[i];
-        int bin = match_bin(&m);
-        int j = i - 1;
-        while (j >= 0 && match_better(m.score, m.image, bin, &r[j])) { r[j + 1] = r[j]; j--; }
-        r[j + 1] = m;
+    const uint32_t mask = (1u << TM_HINT_RMAP_BITS) - 1;
+    uint32_t s = rmap_home(img);
+    while (h->rmap_img[s]) s = (s + 1) & mask;
+    h->rmap_img[s] = img + 1;
+    h->rmap_pos[s] = (uint16_t)pos;
+    return s;
+}
+
+static void rmap_delete(tm_static_hint_t *h, uint32_t s)
+{
+    const uint32_t mask = (1u << TM_HINT_RMAP_BITS) - 1;
+    uint32_t j = s;
+    for (;;) {
+        j = (j + 1) & mask;
+        if (!h->rmap_img[j]) break;
+        uint32_t home = rmap_home(h->rmap_img[j] - 1);
+        /* j's entry may move back to s unless its home lies in (s, j] */
+        if (((j - home) & mask) < ((j - s) & mask)) continue;
+        h->rmap_img[s] = h->rmap_img[j];
+        h->rmap_pos[s] = h->rmap_pos[j];
+        h->rheap[h->rmap_pos[s]].mslot = (uint16_t)s;
+        s = j;
+    }
+    h->rmap_img[s] = 0;
+}
+
+static inline void rheap_put(tm_static_hint_t *h, uint32_t i, tm_hint_rk_t e)
+{
+    h->rheap[i] = e;
+    h->rmap_pos[e.mslot] = (uint16_t)i;
+}
+
+static void rheap_up(tm_static_hint_t *h, uint32_t i)
+{
+    tm_hint_rk_t e = h->rheap[i];
+    while (i > 0) {
+        uint32_t p = (i - 1) / 2;
+        if (!rk_worse(e.score, e.key, h->rheap[p].score, h->rheap[p].key)) break;
+        rheap_put(h, i, h->rheap[p]);
+        i = p;
+    }
+    rheap_put(h, i, e);
+}
+
+static void rheap_down(tm_static_hint_t *h, uint32_t i)
+{
+    const uint32_t n = (uint32_t)h->n_heap;
+    tm_hint_rk_t e = h->rheap[i];
+    for (;;) {
+        uint32_t c = 2 * i + 1;
+        if (c >= n) break;
+        if (c + 1 < n && rk_worse(h->rheap[c + 1].score, h->rheap[c + 1].key, h->rheap[c].score, h->rheap[c].key)) c++;
+        if (!rk_worse(h->rheap[c].score, h->rheap[c].key, e.score, e.key)) break;
+        rheap_put(h, i, h->rheap[c]);
+        i = c;
+    }
+    rheap_put(h, i, e);
+}
+
+static void rank_clear(tm_static_hint_t *h)
+{
+    for (int i = 0; i < h->n_heap; i++) h->rmap_img[h->rheap[i].mslot] = 0;
+    h->n_heap = 0;
+    h->rank_best = 0;
+}
+
+/* Candidates for rescoring must also hold 1/TM_HINT_CANDIDATE_SHARE of
+ * the best image's votes: where votes are flat (a sparse sketch, a large
+ * database), the K-th image's are noise, and this keeps the ranking, its
+ * hot list and the rescoring to the images that can matter.  The set is
+ * still a function of the votes alone (the best is the table's maximum). */
+static inline int32_t rank_rel_floor(const tm_static_hint_t *h)
+{
+    return h->rescore ? (h->rank_best + TM_HINT_CANDIDATE_SHARE - 1) / TM_HINT_CANDIDATE_SHARE : 0;
+}
+
+/* The score an offer must reach to enter: the root's once the heap is
+ * full, and the share of the best. */
+static inline int32_t rank_floor(const tm_static_hint_t *h)
+{
+    int32_t f = h->n_heap == h->n_keep ? h->rheap[0].score : 1, r = rank_rel_floor(h);
+    return f > r ? f : r;
+}
+
+/* Offers vote slot `slot` (its value at least the floor). */
+static void rank_offer(tm_static_hint_t *h, uint32_t slot)
+{
+    int32_t v = h->vslot[slot].val;
+    uint32_t key = h->vslot[slot].key;
+    if (v > h->rank_best) h->rank_best = v;
+    /* an entry that does not beat the root cannot change the heap (an
+     * image already in it holds a value at least the root's) */
+    if (h->n_heap == h->n_keep && !rk_worse(h->rheap[0].score, h->rheap[0].key, v, key)) return;
+    uint32_t img = (key - 1) / (NB * NB);
+    int m = rmap_find(h, img);
+    if (m >= 0) {
+        uint32_t i = h->rmap_pos[m];
+        if (rk_worse(h->rheap[i].score, h->rheap[i].key, v, key)) {
+            h->rheap[i].score = v;
+            h->rheap[i].key = key;
+            rheap_down(h, i);          /* better: away from the root */
+        }
+        return;
+    }
+    if (h->n_heap < h->n_keep) {
+        uint32_t i = (uint32_t)h->n_heap++;
+        tm_hint_rk_t e = { v, key, (uint16_t)rmap_insert(h, img, i) };
+        h->rheap[i] = e;
+        rheap_up(h, i);
+        return;
+    }
+    rmap_delete(h, h->rheap[0].mslot);
+    tm_hint_rk_t e = { v, key, (uint16_t)rmap_insert(h, img, 0) };
+    h->rheap[0] = e;
+    rheap_down(h, 0);
+}
+
+/* The heap's images, best first, into rank[] (heapsort: the worst goes to
+ * the back), and the heap emptied. */
+static void rank_take(tm_static_hint_t *h)
+{
+    int n = h->n_heap;
+    for (int i = 0; i < n; i++) h->rmap_img[h->rheap[i].mslot] = 0;
+    for (int k = n - 1; k > 0; k--) {
+        tm_hint_rk_t t = h->rheap[0];
+        h->rheap[0] = h->rheap[k];
+        h->n_heap = k;
+        /* sift without the map (it is cleared) */
+        uint32_t i = 0;
+        tm_hint_rk_t e = h->rheap[0];
+        for (;;) {
+            uint32_t c = 2 * i + 1;
+            if (c >= (uint32_t)k) break;
+            if (c + 1 < (uint32_t)k && rk_worse(h->rheap[c + 1].score, h->rheap[c + 1].key, h->rheap[c].score, h->rheap[c].key)) c++;
+            if (!rk_worse(h->rheap[c].score, h->rheap[c].key, e.score, e.key)) break;
+            h->rheap[i] = h->rheap[c];
+            i = c;
+        }
+        h->rheap[i] = e;
+        h->rheap[k] = t;
+    }
+    /* best first now; those below the final share of the best go */
+    const int32_t rel = rank_rel_floor(h);
+    while (n > 0 && h->rheap[n - 1].score < rel) n--;
+    for (int i = 0; i < n; i++) {
+        uint32_t k = h->rheap[i].key - 1;
+        match_set(&h->rank[i], k / (NB * NB), h->rheap[i].score, (int)(k % (NB * NB)));
+    }
+    h->n_rank = n;
+    h->n_heap = 0;
+    h->rank_best = 0;
+}
+
+/* The first min(n, TM_HINT_TOP) of r, best first, by selection (the rest
+ * stay in r, in any order). */
+static void matches_select_top(tm_hint_match_t *r, int n)
+{
+    int k = n < TM_HINT_TOP ? n : TM_HINT_TOP;
+    for (int i = 0; i < k; i++) {
+        int b = i;
+        for (int j = i + 1; j < n; j++)
+            if (match_better(r[j].score, r[j].image, match_bin(&r[j]), &r[b])) b = j;
+        tm_hint_match_t t = r[i]; r[i] = r[b]; r[b] = t;
     }
 }
 
 /* The kept matches become the top (after rescoring, when it is on). */
 static void top_set(tm_static_hint_t *h)
 {
-    matches_sort(h->rank, h->n_rank);
+    matches_select_top(h->rank, h->n_rank);
     h->n_top = h->n_rank < TM_HINT_TOP ? h->n_rank : TM_HINT_TOP;
     memcpy(h->top, h->rank, (size_t)h->n_top * sizeof h->top[0]);
     h->phase = TM_HINT_PH_ALIGN_PREP;
@@ -1045,6 +1201,7 @@ static void top_set(tm_static_hint_t *h)
 
 static void rank_finish(tm_static_hint_t *h)
 {
+    rank_take(h);
     h->stats.votes_used = h->n_vused;
     h->stats.hot_listed = h->hot_valid ? h->n_hot : 0;
     if (h->rescore && h->n_rank > 0) {
@@ -1073,23 +1230,29 @@ static inline int32_t hot_floor(int32_t s) { return s * 2 / 3 > 1 ? s * 2 / 3 : 
 
 static void rank_run(tm_static_hint_t *h)
 {
-    int worst = rank_worst(h);
-    int32_t floor_score = h->n_rank == h->n_keep ? h->rank[worst].score : 1;
     if (h->sub == 0) {
         uint32_t n = 0;
         for (uint32_t j = 0; j < h->n_hot; j++) {
             uint32_t slot = h->hot[j];
-            if (h->vslot[slot].val < h->hot_thr) { h->vhot[slot] = 0; continue; }
+            int32_t v = h->vslot[slot].val;
+            if (v < h->hot_thr) { h->vhot[slot] = 0; continue; }
             h->hot[n++] = slot;
-            rank_offer(h, slot, &worst, &floor_score);
+            if (v >= rank_floor(h)) rank_offer(h, slot);
         }
         h->n_hot = n;
-        if (h->n_rank == h->n_keep) { rank_finish(h); return; }
-        h->n_rank = 0;                 /* too few: the full scan */
+        /* exact when every image at or above the floor has its best slot
+         * listed, i.e. the floor is at least the list's threshold (a full
+         * heap's root always is) */
+        if (h->n_heap > 0 && (h->n_heap == h->n_keep || rank_rel_floor(h) >= h->hot_thr)) {
+            rank_finish(h);
+            return;
+        }
+        rank_clear(h);                 /* too few: the full scan */
         h->sub = 1;
         h->cursor = 0;
         return;
     }
+    int32_t floor_score = rank_floor(h);
     /* The full scan, which also makes the new hot list in the same pass:
      * every slot at or above the threshold of the K-th score found so far
      * is listed.  That score only rises, so the list holds every slot that
@@ -1112,12 +1275,13 @@ static void rank_run(tm_static_hint_t *h)
         if (h->n_hot < TM_HINT_HOT_CAP) h->hot[h->n_hot++] = slot;
         else h->hot_over = 1;
         if (v < floor_score) continue;
-        rank_offer(h, slot, &worst, &floor_score);
+        rank_offer(h, slot);
+        floor_score = rank_floor(h);
         hf = hot_floor(floor_score);
     }
     h->cursor = (int)end;
     if (end < h->n_vused) return;
-    int32_t sk = h->n_rank == h->n_keep ? h->rank[worst].score : 1;
+    int32_t sk = rank_floor(h);
     h->hot_thr = hot_floor(sk);
     uint32_t n = 0;
     for (uint32_t j = 0; j < h->n_hot; j++) {
@@ -1148,42 +1312,77 @@ static void rank_run(tm_static_hint_t *h)
 /* Sketches a query patch and a database patch share (same table), four
  * tables to a vector compare (NEON on the board, SSE2 on x86). */
 typedef uint32_t sk4_t __attribute__((vector_size(16)));
-_Static_assert(TM_MINHASH_N % 4 == 0, "sketches_shared compares four at a time");
+static inline sk4_t sk4_load(const uint32_t *p)
+{
+    sk4_t v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+_Static_assert(TM_MINHASH_N == 20, "sketches_shared is unrolled for 20 tables");
 static inline uint32_t sketches_shared(const uint32_t *q, const uint32_t *d)
 {
-    sk4_t acc = { 0, 0, 0, 0 };
-    for (int t = 0; t < TM_MINHASH_N; t += 4) {
-        sk4_t a, b;
-        memcpy(&a, q + t, sizeof a);
-        memcpy(&b, d + t, sizeof b);
-        acc += (sk4_t)(a == b);            /* −1 (all ones) where equal */
+    /* −1 (all ones) where equal; five independent compares, one sum */
+    sk4_t e0 = (sk4_t)(sk4_load(q) == sk4_load(d)), e1 = (sk4_t)(sk4_load(q + 4) == sk4_load(d + 4));
+    sk4_t e2 = (sk4_t)(sk4_load(q + 8) == sk4_load(d + 8)), e3 = (sk4_t)(sk4_load(q + 12) == sk4_load(d + 12));
+    sk4_t e4 = (sk4_t)(sk4_load(q + 16) == sk4_load(d + 16));
+    sk4_t acc = (e0 + e1) + (e2 + e3) + e4;
+    acc += __builtin_shufflevector(acc, acc, 2, 3, 0, 1);
+    acc += __builtin_shufflevector(acc, acc, 1, 0, 3, 2);
+    return 0u - acc[0];
+}
+
+/* Per row of query patches, a bit per valid patch (bit qx). */
+static void query_rows(const tm_static_hint_t *h, uint32_t rows[TM_HINT_QGRID])
+{
+    for (int qy = 0; qy < TM_HINT_QGRID; qy++) {
+        uint32_t m = 0;
+        for (int qx = 0; qx < TM_HINT_QGRID; qx++) m |= (uint32_t)(h->qvalid[qy * TM_HINT_QGRID + qx] != 0) << qx;
+        rows[qy] = m;
     }
-    return 0u - (acc[0] + acc[1] + acc[2] + acc[3]);
 }
 
 /* Exact vote of image in bin (bx, by): the database patch (px, py) meets
- * the query patch (2·px + 16 − bx, 2·py + 16 − by) (vote_key_of). */
-int32_t tm_hint_rescore_bin(const tm_static_hint_t *h, uint32_t image, int bx, int by)
+ * the query patch (2·px + 16 − bx, 2·py + 16 − by) (vote_key_of), so in a
+ * row the query patches of one parity take part; only valid ones are
+ * visited (rows), and blank database patches cost one load. */
+static int32_t rescore_bin(const tm_static_hint_t *h, const uint32_t rows[TM_HINT_QGRID],
+                           uint32_t image, int bx, int by)
 {
-    if (!h->fwd || image >= h->image_count || bx < 0 || by < 0 || bx >= NB || by >= NB) return 0;
     const uint32_t *d0 = h->fwd + (size_t)image * TM_DB_PATCHES_PER_IMAGE * TM_MINHASH_N;
     const uint32_t lo = h->params.match_min ? h->params.match_min : 1, cap = h->params.match_cap;
+    /* query columns qx = 2·px + 16 − bx for px in 0..8: parity of bx, from
+     * 16 − bx up to 32 − bx */
+    int c0 = 16 - bx;
+    uint32_t cols = 0;
+    for (int px = 0; px < TM_BICE_DB_GRID; px++) {
+        int qx = c0 + 2 * px;
+        if (qx >= 0 && qx < TM_HINT_QGRID) cols |= 1u << qx;
+    }
     int32_t score = 0;
     for (int py = 0; py < TM_BICE_DB_GRID; py++) {
         int qy = 2 * py + 16 - by;
         if (qy < 0) continue;
         if (qy >= TM_HINT_QGRID) break;
-        for (int px = 0; px < TM_BICE_DB_GRID; px++) {
-            int qx = 2 * px + 16 - bx;
-            if (qx < 0) continue;
-            if (qx >= TM_HINT_QGRID) break;
-            int q = qy * TM_HINT_QGRID + qx;
-            if (!h->qvalid[q]) continue;
-            uint32_t c = sketches_shared(h->qsk[q], d0 + (size_t)(py * TM_BICE_DB_GRID + px) * TM_MINHASH_N);
+        const uint32_t *drow = d0 + (size_t)py * TM_BICE_DB_GRID * TM_MINHASH_N;
+        const uint32_t (*qrow)[TM_MINHASH_N] = h->qsk + qy * TM_HINT_QGRID;
+        for (uint32_t m = rows[qy] & cols; m; m &= m - 1) {
+            int qx = __builtin_ctz(m);
+            const uint32_t *d = drow + (size_t)((qx - c0) / 2) * TM_MINHASH_N;
+            if (d[0] == TM_MINHASH_EMPTY) continue;      /* not indexed */
+            uint32_t c = sketches_shared(qrow[qx], d);
             if (c >= lo) score += (int32_t)(c < cap ? c : cap);
         }
     }
     return score;
+}
+
+int32_t tm_hint_rescore_bin(const tm_static_hint_t *h, uint32_t image, int bx, int by)
+{
+    if (!h->fwd || image >= h->image_count || bx < 0 || by < 0 || bx >= NB || by >= NB) return 0;
+    uint32_t rows[TM_HINT_QGRID];
+    query_rows(h, rows);
+    return rescore_bin(h, rows, image, bx, by);
 }
 
 #define RESCORE_ITEM 8      /* candidates per item */
@@ -1196,6 +1395,7 @@ static void rescore_run(tm_static_hint_t *h)
 {
     int end = h->cursor + RESCORE_ITEM;
     if (end > h->n_rank) end = h->n_rank;
+    if (h->cursor == 0) query_rows(h, h->qrows);
     for (int i = h->cursor; i < end; i++) {
         tm_hint_match_t *m = &h->rank[i];
         int b0 = match_bin(m), bx0 = b0 % NB, by0 = b0 / NB;
@@ -1205,7 +1405,7 @@ static void rescore_run(tm_static_hint_t *h)
             for (int dx = -RESCORE_REACH; dx <= RESCORE_REACH; dx++) {
                 int bx = bx0 + dx, by = by0 + dy;
                 if (bx < 0 || by < 0 || bx >= NB || by >= NB) continue;
-                int32_t s = tm_hint_rescore_bin(h, m->image, bx, by);
+                int32_t s = rescore_bin(h, h->qrows, m->image, bx, by);
                 int bin = by * NB + bx;
                 /* ties: the lower bin (total order, as in ranking) */
                 if (s > best || (s == best && bin < best_bin)) { best = s; best_bin = bin; }

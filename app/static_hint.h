@@ -144,6 +144,16 @@ typedef struct {
     int32_t val;
 } tm_hint_vslot_t;
 
+/* An entry of the ranking heap (static_hint.c): best score of an image,
+ * the vote key of that bin, and the image's slot in the position map. */
+typedef struct {
+    int32_t score;
+    uint32_t key;
+    uint16_t mslot;
+} tm_hint_rk_t;
+#define TM_HINT_RMAP_BITS 10   /* position map: 1,024 slots ≥ 4 × candidates */
+_Static_assert(4 * TM_HINT_CANDIDATES <= (1 << TM_HINT_RMAP_BITS), "the position map stays sparse");
+
 typedef struct {
     uint32_t patches_described, patches_revoted, postings_visited;
     uint32_t pixels_folded;   /* changed edge pixels folded into histograms  */
@@ -169,6 +179,7 @@ typedef struct {
     const uint32_t *fwd;      /* the database's patch sketches (hintdb.h)     */
     int rescore;              /* candidates are rescored from fwd             */
     int n_keep;               /* ranking keeps: TM_HINT_CANDIDATES or _TOP    */
+    uint32_t qrows[TM_HINT_QGRID];  /* valid query patches, a bit each (rescoring) */
 
     /* the query */
     uint8_t grey[TM_HINT_PIXELS];
@@ -237,6 +248,11 @@ typedef struct {
     int n_top;
     tm_hint_match_t rank[TM_HINT_CANDIDATES];      /* best by votes        */
     int n_rank;
+    tm_hint_rk_t rheap[TM_HINT_CANDIDATES];        /* while ranking        */
+    int n_heap;
+    int32_t rank_best;                             /* best offered         */
+    uint32_t rmap_img[1 << TM_HINT_RMAP_BITS];     /* image + 1, 0 = free  */
+    uint16_t rmap_pos[1 << TM_HINT_RMAP_BITS];     /* its heap position    */
     tm_hint_match_t shown[TM_HINT_TOP];             /* top, by final weight */
 
     /* alignment and blending, at TM_HINT_AS */

@@ -108,7 +108,10 @@
 #define TM_HINT_TOP 10                 /* images kept, aligned and blended    */
 #endif
 #ifndef TM_HINT_CANDIDATES
-#define TM_HINT_CANDIDATES 64          /* best by votes, rescored exactly     */
+#define TM_HINT_CANDIDATES 128         /* best by votes, rescored exactly     */
+#endif
+#ifndef TM_HINT_CANDIDATE_SHARE
+#define TM_HINT_CANDIDATE_SHARE 8      /* … holding ≥ 1/8 of the best's votes */
 #endif
 #ifndef TM_HINT_MAX_IMAGES
 #define TM_HINT_MAX_IMAGES (1u << 20)  /* database figures the engine accepts */
@@ -133,7 +136,7 @@
                                           (direct counter)                    */
 #endif
 #ifndef TM_HINT_HOT_CAP
-#define TM_HINT_HOT_CAP 16384          /* incremental ranking: hot vote slots */
+#define TM_HINT_HOT_CAP 65536          /* incremental ranking: hot vote slots */
 #endif
 #ifndef TM_HINT_ALIGN_POINTS
 #define TM_HINT_ALIGN_POINTS 512       /* sketch points used for alignment    */

@@ -308,6 +308,75 @@ static void test_rescore_is_the_unstopped_vote(void **state)
     }
 }
 
+/* Ranking (a heap of the best images with a position map) against a plain
+ * reference over every vote: the best bin of each image, ordered by score,
+ * then lower image, then lower bin. */
+typedef struct { int32_t best[N_SYNTH]; int bin[N_SYNTH]; } best_bins_t;
+
+static void best_bin_each(void *ctx, uint32_t image, int bx, int by, int32_t v)
+{
+    best_bins_t *b = ctx;
+    int bin = by * TM_HINT_TBINS + bx;
+    if (image >= N_SYNTH) return;
+    if (v > b->best[image] || (v == b->best[image] && bin < b->bin[image])) {
+        b->best[image] = v;
+        b->bin[image] = bin;
+    }
+}
+
+static void test_ranking_is_the_best_bins(void **state)
+{
+    (void)state;
+    tm_hint_params_t pb;
+    tm_hint_params_default(&pb);
+    pb.flags |= TM_HINT_FLAG_NO_RESCORE;
+    tm_hint_init(&g_a, &g_db, NULL);
+    tm_hint_init(&g_b, &g_db, &pb);
+    int cut = 0;
+    for (int q = 0; q < 3; q++) {
+        figure_grey(g_grey, 3 + 5 * q, 6.0f * q, -5.0f * q, 1.0f - 0.2f * q);
+        query_grey(&g_a, g_grey);
+        query_grey(&g_b, g_grey);
+        static best_bins_t b;
+        memset(&b, 0, sizeof b);
+        tm_hint_votes_each(&g_b, best_bin_each, &b);
+        /* the reference order */
+        int order[N_SYNTH], n = 0;
+        for (int i = 0; i < N_SYNTH; i++)
+            if (b.best[i] > 0) order[n++] = i;
+        for (int i = 1; i < n; i++)
+            for (int j = i; j > 0; j--) {
+                int x = order[j - 1], y = order[j];
+                if (b.best[y] > b.best[x] || (b.best[y] == b.best[x] && y < x)) {
+                    order[j - 1] = y; order[j] = x;
+                } else break;
+            }
+        assert_true(n > TM_HINT_TOP);
+        /* without rescoring the top 10 are the first ten, with their bins */
+        assert_int_equal(g_b.n_top, TM_HINT_TOP);
+        for (int i = 0; i < TM_HINT_TOP; i++) {
+            assert_int_equal(g_b.top[i].image, order[i]);
+            assert_int_equal(g_b.top[i].score, b.best[order[i]]);
+            assert_int_equal((g_b.top[i].ty + 240) / TM_HINT_BIN_PX * TM_HINT_TBINS +
+                             (g_b.top[i].tx + 240) / TM_HINT_BIN_PX, b.bin[order[i]]);
+        }
+        /* with it, the candidates are the first K images that hold at
+         * least 1/TM_HINT_CANDIDATE_SHARE of the best one's votes */
+        int32_t share = (b.best[order[0]] + TM_HINT_CANDIDATE_SHARE - 1) / TM_HINT_CANDIDATE_SHARE;
+        int k = 0;
+        while (k < n && k < TM_HINT_CANDIDATES && b.best[order[k]] >= share) k++;
+        print_message("ranking: %d images voted, %d hold the share of the best\n", n, k);
+        cut += k < n;
+        assert_int_equal(g_a.n_rank, k);
+        for (int i = 0; i < k; i++) {
+            int found = 0;
+            for (int j = 0; j < g_a.n_rank; j++) found |= (int)g_a.rank[j].image == order[i];
+            assert_true(found);
+        }
+    }
+    assert_true(cut > 0);          /* the share did cut somewhere */
+}
+
 static void test_slices_equal_one_step(void **state)
 {
     (void)state;
@@ -490,6 +559,7 @@ int main(void)
         cmocka_unit_test(test_incremental_equals_scratch_and_undo),
         cmocka_unit_test(test_hashed_pairs_equal_direct),
         cmocka_unit_test(test_rescore_is_the_unstopped_vote),
+        cmocka_unit_test(test_ranking_is_the_best_bins),
         cmocka_unit_test(test_slices_equal_one_step),
         cmocka_unit_test(test_vote_table_full),
         cmocka_unit_test(test_no_heap_during_query),
