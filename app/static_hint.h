@@ -32,16 +32,17 @@
  * slice of TM_HINT_SLICE_UNITS stays inside a third of a 60 Hz frame on a
  * Cortex-A53.
  *
- * Memory: everything lives in the caller's tm_static_hint_t (≈ 21 MB with
- * the defaults of tm_config.h, half of it the direct pair counter, of which
- * a database touches 162 bytes per figure), allocated once at start-up;
- * nothing here calls malloc.  Per query patch it keeps the coarse BICE
- * histogram (bice.h), so a stroke costs the pixels it changed, not the
- * patches it touched.  The vote accumulator is a fixed-capacity
- * open-addressing hash of
- * (image, translation bin); when it fills, further votes are dropped, the
- * condition is reported (TM_HINT_VOTES_FULL) and the next update rebuilds
- * the table from the stored sketches.
+ * Memory: everything lives in the caller's tm_static_hint_t (≈ 29 MB with
+ * the defaults of tm_config.h: 10.6 MB the direct pair counter, of which a
+ * database touches 162 bytes per figure, 8 MB the vote table), allocated
+ * once at start-up; nothing here calls malloc.  Per query patch it keeps
+ * the coarse BICE histogram (bice.h), so a stroke costs the pixels it
+ * changed, not the patches it touched.  The vote accumulator is a
+ * fixed-capacity table of (image, translation bin): a slot per pair when
+ * the database is small enough (≤ 962 figures), else open addressing;
+ * when it fills, further votes are dropped, the condition is reported
+ * (TM_HINT_VOTES_FULL) and the next update rebuilds the table from the
+ * stored sketches.
  *
  * Depends on edgemap, bice, minhash, hintdb, doc and render (query image). */
 #ifndef TM_STATIC_HINT_H

@@ -8,6 +8,7 @@
  *                    [--mq-step K] [--mq-examples E] [--edges-db FILE]
  *                    [--list-cap N] [--match-min N] [--match-cap N]
  *                    [--paper 0]   (0: the mannequin part without the paper's variant)
+ *                    [--rescore 0] (0: the default engine without rescoring)
  *                    [--quickdraw FILE] [--out DIR]
  *
  * Retrieval is measured on figures with known poses that are NOT in the
@@ -621,7 +622,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--match-min")) g_match_min = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--match-cap")) g_match_cap = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--paper")) g_no_paper = !atoi(argv[i + 1]);
-        else if (!strcmp(argv[i], "--flags")) g_extra_flags = (unsigned)atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--rescore")) g_extra_flags = atoi(argv[i + 1]) ? 0u : TM_HINT_FLAG_NO_RESCORE;
         else if (!strcmp(argv[i], "--mq-queries")) mq_queries = argv[i + 1];
         else if (!strcmp(argv[i], "--mq-step")) mq_step = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-examples")) mq_examples = atoi(argv[i + 1]);
