@@ -100,6 +100,7 @@ typedef struct {
     uint32_t shift, mask;
     int32_t thr;              /* hot_thr, or INT32_MAX when the list is off */
     int dense;
+    uint32_t *vused, n_used;  /* dense batches: the used-slot list        */
 } votes_t;
 
 static inline void votes_begin(votes_t *v, tm_static_hint_t *h)
@@ -110,6 +111,8 @@ static inline void votes_begin(votes_t *v, tm_static_hint_t *h)
     v->mask = h->vmask;
     v->thr = h->hot_valid ? h->hot_thr : INT32_MAX;
     v->dense = h->vdense;
+    v->vused = h->vused;
+    v->n_used = h->n_vused;
 }
 
 /* The slot a key lives in (or starts probing at): the key itself when the
@@ -162,12 +165,33 @@ void votes_add_at(votes_t *v, uint32_t i, uint32_t key, int32_t d)
     }
 }
 
+/* A vote into a dense table without a branch on whether the slot is new
+ * (half of them are, at random: a branch would miss every other time):
+ * the slot is listed at the end of the used list either way, and the list
+ * only grows when it was new.  The table cannot fill (a slot per key, and
+ * fewer keys than slots). */
+static inline __attribute__((always_inline))
+void votes_add_dense(votes_t *v, uint32_t i, int32_t d)
+{
+    tm_hint_vslot_t *sl = &v->vslot[i];
+    uint32_t fresh = sl->key == 0;
+    sl->key = i + 1;
+    v->vused[v->n_used] = i;
+    v->n_used += fresh;
+    if ((sl->val += d) >= v->thr) {
+        hot_note(v->h, i);
+        if (!v->h->hot_valid) v->thr = INT32_MAX;
+    }
+}
+
 /* Votes are cast in batches: the counting pass lists each vote's home
  * slot, key and weight, then the slots' cache lines are asked for a few
  * votes before they are needed.  The table is megabytes and the keys land
  * at random, so without it nearly every vote waits on memory (on x86 and
  * on a Cortex-A53 alike); the request is two instructions per vote. */
-#define VOTE_PREFETCH 12
+#ifndef VOTE_PREFETCH
+#define VOTE_PREFETCH 24
+#endif
 typedef struct {
     uint32_t *slot, *key;
     int8_t *w;
@@ -198,11 +222,20 @@ void vbatch_cast_in(votes_t *v, const vbatch_t *b, int dense)
 {
     const uint32_t n = b->n;
     uint32_t j = 0;
+    if (dense) {
+        for (; j + VOTE_PREFETCH < n; j++) {
+            __builtin_prefetch(&v->vslot[b->slot[j + VOTE_PREFETCH]], 1);
+            votes_add_dense(v, b->slot[j], b->w[j]);
+        }
+        for (; j < n; j++) votes_add_dense(v, b->slot[j], b->w[j]);
+        v->h->n_vused = v->n_used;
+        return;
+    }
     for (; j + VOTE_PREFETCH < n; j++) {
         __builtin_prefetch(&v->vslot[b->slot[j + VOTE_PREFETCH]], 1);
-        votes_add_at(v, b->slot[j], dense ? b->slot[j] + 1 : b->key[j], b->w[j]);
+        votes_add_at(v, b->slot[j], b->key[j], b->w[j]);
     }
-    for (; j < n; j++) votes_add_at(v, b->slot[j], dense ? b->slot[j] + 1 : b->key[j], b->w[j]);
+    for (; j < n; j++) votes_add_at(v, b->slot[j], b->key[j], b->w[j]);
 }
 
 static inline void votes_add(votes_t *v, uint32_t key, int32_t d)
@@ -319,7 +352,7 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
     tm_edgemap_work_init(&h->ework);
     h->db = db;
     h->image_count = db ? tm_db_image_count(db) : 0;
-    h->vdense = (uint64_t)h->image_count * NB * NB <= cap;
+    h->vdense = (uint64_t)h->image_count * NB * NB < cap;   /* < : votes_add_dense */
     /* the stop-list is fixed: the lists it drops are what rescoring puts
      * back for the best candidates (rescore_run), so a stroke's lookup cost
      * does not grow with the database (it once grew ∝ √N here, to keep
@@ -666,8 +699,11 @@ static inline __attribute__((always_inline))
 void pair_add(pairs_t *ps, uint32_t e, uint16_t inc, int direct)
 {
     if (direct) {
+        /* listed without a branch (new or not is a coin toss): written at
+         * the end either way, kept when new */
         uint16_t c = ps->pd[direct_index(e)];
-        if (!c) ps->pl[ps->n++] = e;
+        ps->pl[ps->n] = e;
+        ps->n += c == 0;
         ps->pd[direct_index(e)] = (uint16_t)(c + inc);
         return;
     }
@@ -685,6 +721,22 @@ void pair_add(pairs_t *ps, uint32_t e, uint16_t inc, int direct)
         if (h->pkey[s] == e) { h->pcount[s] = (uint16_t)(h->pcount[s] + inc); return; }
         s = (s + 1) & (TM_HINT_PAIR_CAP - 1);
     }
+}
+
+/* Counts a whole posting list; direct counters are asked for a few
+ * postings ahead (the counter array outgrows the first-level cache, and
+ * the postings of a list land on it at random). */
+#define PAIR_PREFETCH 16
+static inline __attribute__((always_inline))
+void pair_add_list(pairs_t *ps, const uint32_t *l, uint32_t n, uint16_t inc, int direct)
+{
+    uint32_t i = 0;
+    if (direct)
+        for (; i + PAIR_PREFETCH < n; i++) {
+            __builtin_prefetch(&ps->pd[direct_index(l[i + PAIR_PREFETCH])], 1);
+            pair_add(ps, l[i], inc, 1);
+        }
+    for (; i < n; i++) pair_add(ps, l[i], inc, direct);
 }
 
 /* Adds inc to the count of database patch e only if it is listed. */
@@ -748,7 +800,7 @@ void vote_counted(tm_static_hint_t *h, const uint32_t *const *lists, const uint3
     pairs_t ps;
     pair_begin(&ps, h, direct);
     for (int t = 0; t < TM_MINHASH_N; t++)
-        for (uint32_t i = 0; i < lens[t]; i++) pair_add(&ps, lists[t][i], 1, direct);
+        pair_add_list(&ps, lists[t], lens[t], 1, direct);
     const int32_t cap = (int32_t)h->params.match_cap, lo = (int32_t)h->params.match_min;
     const uint32_t n = ps.n;
     h->stats.pairs_counted += n;
@@ -830,8 +882,8 @@ void vote_delta_counted(tm_static_hint_t *h,
     for (int t = 0; t < TM_MINHASH_N; t++) {
         same[t] = ol[t] == nl[t] && olen[t] == nlen[t];
         if (same[t]) continue;
-        for (uint32_t i = 0; i < olen[t]; i++) pair_add(&ps, ol[t][i], 1, direct);
-        for (uint32_t i = 0; i < nlen[t]; i++) pair_add(&ps, nl[t][i], 1u << 5, direct);
+        pair_add_list(&ps, ol[t], olen[t], 1, direct);
+        pair_add_list(&ps, nl[t], nlen[t], 1u << 5, direct);
     }
     for (int t = 0; t < TM_MINHASH_N; t++) {
         if (!same[t]) continue;
