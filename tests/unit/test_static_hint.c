@@ -411,6 +411,39 @@ static void test_slices_equal_one_step(void **state)
     assert_same_result(&g_a, &g_b);
 }
 
+/* A slot per (image, bin) (this database is small enough) and the hashed
+ * table give the same votes, matches and shadow, from scratch and after a
+ * stroke and its undo. */
+static void test_dense_votes_equal_hashed(void **state)
+{
+    (void)state;
+    tm_hint_params_t hp;
+    tm_hint_params_default(&hp);
+    hp.vote_capacity = 1u << 16;       /* fewer slots than (image, bin) pairs */
+    tm_hint_init(&g_a, &g_db, NULL);
+    tm_hint_init(&g_b, &g_db, &hp);
+    assert_true(g_a.vdense);
+    assert_false(g_b.vdense);
+    figure_grey(g_grey, 13, -8, 5, 1.0f);
+    query_grey(&g_a, g_grey);
+    query_grey(&g_b, g_grey);
+    assert_int_equal(tm_hint_status(&g_b), TM_HINT_OK);
+    assert_true(g_a.stats.votes_cast > 1000);
+    assert_same_result(&g_a, &g_b);
+    static uint8_t with[TM_HINT_PIXELS];
+    memcpy(with, g_grey, sizeof with);
+    hs_line(with, 90, 60, 200, 240, 2.0f);
+    tm_edgemap_rect_t r = { 85, 55, 205, 245 };
+    for (int k = 0; k < 2; k++) {
+        const uint8_t *img = k ? g_grey : with;
+        tm_hint_begin_update(&g_a, img, r);
+        tm_hint_finish(&g_a);
+        tm_hint_begin_update(&g_b, img, r);
+        tm_hint_finish(&g_b);
+        assert_same_result(&g_a, &g_b);
+    }
+}
+
 static void test_vote_table_full(void **state)
 {
     (void)state;
@@ -561,6 +594,7 @@ int main(void)
         cmocka_unit_test(test_rescore_is_the_unstopped_vote),
         cmocka_unit_test(test_ranking_is_the_best_bins),
         cmocka_unit_test(test_slices_equal_one_step),
+        cmocka_unit_test(test_dense_votes_equal_hashed),
         cmocka_unit_test(test_vote_table_full),
         cmocka_unit_test(test_no_heap_during_query),
         cmocka_unit_test(test_hint_and_pose),
