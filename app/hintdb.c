@@ -624,6 +624,45 @@ uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **o
     return 0;
 }
 
+void tm_db_lookup_all(const tm_db_t *db, const uint32_t key[TM_MINHASH_N],
+                      const uint32_t *out[TM_MINHASH_N], uint32_t len[TM_MINHASH_N])
+{
+    /* the twenty searches interleaved: every table's directory entry is
+     * asked for first, then every first probe, so their cache misses
+     * overlap instead of following one another */
+    uint32_t lo[TM_MINHASH_N], hi[TM_MINHASH_N];
+    for (int t = 0; t < TM_MINHASH_N; t++) {
+        out[t] = NULL;
+        len[t] = 0;
+        lo[t] = hi[t] = 0;
+        if (!db->header || key[t] >= SKETCH_VALUE_LIMIT) continue;
+        const tm_db_table_t *tb = &db->tables[t];
+        __builtin_prefetch(&tb->dir[key[t] >> (SKETCH_KEY_BITS - tb->dir_bits)]);
+    }
+    for (int t = 0; t < TM_MINHASH_N; t++) {
+        if (!db->header || key[t] >= SKETCH_VALUE_LIMIT) continue;
+        const tm_db_table_t *tb = &db->tables[t];
+        uint32_t b = key[t] >> (SKETCH_KEY_BITS - tb->dir_bits);
+        lo[t] = tb->dir[b];
+        hi[t] = tb->dir[b + 1];
+        __builtin_prefetch(&tb->keys[lo[t] + (hi[t] - lo[t]) / 2]);
+    }
+    for (int t = 0; t < TM_MINHASH_N; t++) {
+        const tm_db_table_t *tb = &db->tables[t];
+        uint32_t l = lo[t], r = hi[t];
+        while (l < r) {
+            uint32_t mid = l + (r - l) / 2;
+            uint32_t k = tb->keys[mid];
+            if (k == key[t]) {
+                out[t] = tb->postings + tb->starts[mid];
+                len[t] = tb->starts[mid + 1] - tb->starts[mid];
+                break;
+            }
+            if (k < key[t]) l = mid + 1; else r = mid;
+        }
+    }
+}
+
 uint32_t tm_db_image_count(const tm_db_t *db) { return db->header ? db->header->image_count : 0; }
 
 int tm_db_image_get(const tm_db_t *db, uint32_t i, tm_db_image_t *out)

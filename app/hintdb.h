@@ -240,6 +240,11 @@ static inline const uint32_t *tm_db_patch_sketches(const tm_db_t *db) { return d
 /* Postings of `key` in table t (count returned; *out NULL when none). */
 uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **out);
 
+/* The lookups of a descriptor's n sketches, one per table (key[t] in table
+ * t; TM_MINHASH_EMPTY finds nothing), as tm_db_lookup gives them. */
+void tm_db_lookup_all(const tm_db_t *db, const uint32_t key[TM_MINHASH_N],
+                      const uint32_t *out[TM_MINHASH_N], uint32_t len[TM_MINHASH_N]);
+
 /* Image metadata, decoded (source points into the mapping). */
 typedef struct {
     const char *source;

@@ -606,16 +606,14 @@ static uint32_t vote_lists(const tm_static_hint_t *h, const uint32_t *sk,
 {
     uint32_t total = 0;
     uint32_t cap = (h->params.flags & TM_HINT_FLAG_PAPER) ? UINT32_MAX : h->list_cap;
+    tm_db_lookup_all(h->db, sk, lists, lens);
     for (int t = 0; t < TM_MINHASH_N; t++) {
-        lens[t] = 0;
-        lists[t] = NULL;
-        if (sk[t] == TM_MINHASH_EMPTY) continue;
-        const uint32_t *post;
-        uint32_t n = tm_db_lookup(h->db, t, sk[t], &post);
-        if (n > cap) { if (stopped) (*stopped)++; continue; }
-        lists[t] = post;
-        lens[t] = n;
-        total += n;
+        if (lens[t] > cap) {
+            if (stopped) (*stopped)++;
+            lists[t] = NULL;
+            lens[t] = 0;
+        }
+        total += lens[t];
     }
     return total;
 }
