@@ -319,6 +319,17 @@ static tm_db_err_t check_sections(tm_db_t *db, const char *name)
     return TM_DB_OK;
 }
 
+/* A section of count records of `size` bytes ("the views section holds
+ * 12 bytes for 4 views" when it does not). */
+static tm_db_err_t check_records(tm_db_t *db, const char *name, const tm_db_section_t *s,
+                                 uint64_t count, uint64_t size, const char *records)
+{
+    if (s->size == count * size) return TM_DB_OK;
+    return db_fail(db, name, TM_DB_ERR_COUNT, "the %s section holds %llu bytes for %llu %s",
+                   tm_db_section_name(s->kind), (unsigned long long)s->size,
+                   (unsigned long long)count, records);
+}
+
 static tm_db_err_t check_small_sections(tm_db_t *db, const char *name)
 {
     const tm_db_header_t *h = db->header;
@@ -329,9 +340,8 @@ static tm_db_err_t check_small_sections(tm_db_t *db, const char *name)
         return db_fail(db, name, TM_DB_ERR_STRING, "the string table does not start and end with NUL");
     /* views */
     s = db->sec_views;
-    if (s->size != (uint64_t)h->view_count * 4)
-        return db_fail(db, name, TM_DB_ERR_COUNT, "the views section holds %llu bytes for %u views",
-                       (unsigned long long)s->size, h->view_count);
+    tm_db_err_t e = check_records(db, name, s, h->view_count, 4, "views");
+    if (e) return e;
     db->views = (const float *)sec_data(db, s);
     if (!all_finite(db->views, h->view_count))
         return db_fail(db, name, TM_DB_ERR_VALUE, "a view angle is not a number");
@@ -361,9 +371,8 @@ static tm_db_err_t check_clips(tm_db_t *db, const char *name)
 {
     const tm_db_header_t *h = db->header;
     const tm_db_section_t *s = db->sec_clips;
-    if (s->size != (uint64_t)h->clip_count * TM_DB_CLIP_RECORD)
-        return db_fail(db, name, TM_DB_ERR_COUNT, "the clips section holds %llu bytes for %u clips",
-                       (unsigned long long)s->size, h->clip_count);
+    tm_db_err_t e = check_records(db, name, s, h->clip_count, TM_DB_CLIP_RECORD, "clips");
+    if (e) return e;
     db->clips = (const tm_db_clip_rec_t *)sec_data(db, s);
     db->clip_data = sec_data(db, db->sec_clip_data);
     uint64_t data_size = db->sec_clip_data->size;
@@ -399,9 +408,8 @@ static tm_db_err_t check_images(tm_db_t *db, const char *name, uint64_t *patch_t
 {
     const tm_db_header_t *h = db->header;
     const tm_db_section_t *s = db->sec_images;
-    if (s->size != (uint64_t)h->image_count * TM_DB_IMAGE_RECORD)
-        return db_fail(db, name, TM_DB_ERR_COUNT, "the images section holds %llu bytes for %u images",
-                       (unsigned long long)s->size, h->image_count);
+    tm_db_err_t e = check_records(db, name, s, h->image_count, TM_DB_IMAGE_RECORD, "images");
+    if (e) return e;
     db->images = (const tm_db_image_rec_t *)sec_data(db, s);
     db->edges = sec_data(db, db->sec_edges);
     uint64_t edges_size = db->sec_edges->size, total = 0;
@@ -492,9 +500,8 @@ static tm_db_err_t check_patches(tm_db_t *db, const char *name)
 {
     const tm_db_header_t *h = db->header;
     const tm_db_section_t *s = db->sec_patches;
-    if (s->size != (uint64_t)h->image_count * TM_DB_PATCH_SKETCH_BYTES)
-        return db_fail(db, name, TM_DB_ERR_COUNT, "the patch sketches section holds %llu bytes for %u images",
-                       (unsigned long long)s->size, h->image_count);
+    tm_db_err_t e = check_records(db, name, s, h->image_count, TM_DB_PATCH_SKETCH_BYTES, "images");
+    if (e) return e;
     const uint32_t *v = (const uint32_t *)sec_data(db, s);
     for (uint32_t i = 0; i < h->image_count; i++) {
         uint32_t indexed = 0;

@@ -790,6 +790,39 @@ static inline uint32_t vote_key_of(uint32_t e, int bx0, int by0)
     return vote_key(img, by0 * NB + bx0 + off[patch]);
 }
 
+/* Casts the votes of the database patches counted in ps, in one batch:
+ * capped counts times sign, or (delta) the weight change of a packed
+ * old/new count from delta_w; a zero weight casts nothing.  Specialised
+ * by the constants delta, direct and dense. */
+static inline __attribute__((always_inline))
+void pairs_vote(tm_static_hint_t *h, pairs_t *ps, int bx0, int by0, int sign,
+                int delta, int direct, int dense)
+{
+    const int32_t cap = (int32_t)h->params.match_cap, lo = (int32_t)h->params.match_min;
+    const int8_t *dw = h->delta_w;
+    const uint32_t n = ps->n;
+    h->stats.pairs_counted += n;
+    vbatch_t b;
+    vbatch_begin(&b, h);
+    for (uint32_t j = 0; j < n; j++) {
+        uint16_t c;
+        uint32_t e = pair_take(ps, j, &c, direct);
+        int8_t w = delta ? dw[c] : c >= lo ? (int8_t)(sign * (c < cap ? c : cap)) : 0;
+        if (w) vbatch_put(&b, vote_key_of(e, bx0, by0), w, dense);
+    }
+    votes_t v;
+    votes_begin(&v, h);
+    vbatch_cast_in(&v, &b, dense);
+    h->stats.votes_cast += b.n;
+}
+
+static inline __attribute__((always_inline))
+void pairs_vote_any(tm_static_hint_t *h, pairs_t *ps, int bx0, int by0, int sign, int delta, int direct)
+{
+    if (h->vdense) pairs_vote(h, ps, bx0, by0, sign, delta, direct, 1);
+    else pairs_vote(h, ps, bx0, by0, sign, delta, direct, 0);
+}
+
 /* Capped votes (sign · min(count, cap)) of the postings in lists. */
 static inline __attribute__((always_inline))
 void vote_counted(tm_static_hint_t *h, const uint32_t *const *lists, const uint32_t *lens,
@@ -799,29 +832,7 @@ void vote_counted(tm_static_hint_t *h, const uint32_t *const *lists, const uint3
     pair_begin(&ps, h, direct);
     for (int t = 0; t < TM_MINHASH_N; t++)
         pair_add_list(&ps, lists[t], lens[t], 1, direct);
-    const int32_t cap = (int32_t)h->params.match_cap, lo = (int32_t)h->params.match_min;
-    const uint32_t n = ps.n;
-    h->stats.pairs_counted += n;
-    vbatch_t b;
-    vbatch_begin(&b, h);
-    votes_t v;
-    votes_begin(&v, h);
-    if (b.dense) {
-        for (uint32_t j = 0; j < n; j++) {
-            uint16_t c;
-            uint32_t e = pair_take(&ps, j, &c, direct);
-            if (c >= lo) vbatch_put(&b, vote_key_of(e, bx0, by0), (int8_t)(sign * (c < cap ? c : cap)), 1);
-        }
-        vbatch_cast_in(&v, &b, 1);
-    } else {
-        for (uint32_t j = 0; j < n; j++) {
-            uint16_t c;
-            uint32_t e = pair_take(&ps, j, &c, direct);
-            if (c >= lo) vbatch_put(&b, vote_key_of(e, bx0, by0), (int8_t)(sign * (c < cap ? c : cap)), 0);
-        }
-        vbatch_cast_in(&v, &b, 0);
-    }
-    h->stats.votes_cast += b.n;
+    pairs_vote_any(h, &ps, bx0, by0, sign, 0, direct);
 }
 
 /* Votes of query patch p with sketches sk, times sign (design §4.1: every
@@ -887,31 +898,7 @@ void vote_delta_counted(tm_static_hint_t *h,
         if (!same[t]) continue;
         for (uint32_t i = 0; i < nlen[t]; i++) pair_bump(&ps, nl[t][i], 1u << 10, direct);
     }
-    const uint32_t n = ps.n;
-    h->stats.pairs_counted += n;
-    const int8_t *dw = h->delta_w;
-    vbatch_t b;
-    vbatch_begin(&b, h);
-    votes_t v;
-    votes_begin(&v, h);
-    if (b.dense) {
-        for (uint32_t j = 0; j < n; j++) {
-            uint16_t c;
-            uint32_t e = pair_take(&ps, j, &c, direct);
-            int8_t d = dw[c];
-            if (d) vbatch_put(&b, vote_key_of(e, bx0, by0), d, 1);
-        }
-        vbatch_cast_in(&v, &b, 1);
-    } else {
-        for (uint32_t j = 0; j < n; j++) {
-            uint16_t c;
-            uint32_t e = pair_take(&ps, j, &c, direct);
-            int8_t d = dw[c];
-            if (d) vbatch_put(&b, vote_key_of(e, bx0, by0), d, 0);
-        }
-        vbatch_cast_in(&v, &b, 0);
-    }
-    h->stats.votes_cast += b.n;
+    pairs_vote_any(h, &ps, bx0, by0, 0, 1, direct);
 }
 
 /* Old and new votes of query patch p in one pass, when both sketches are

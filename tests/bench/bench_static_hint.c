@@ -137,6 +137,19 @@ static int db_load(const char *path, const char *qpath)
     return query_make(qpath);
 }
 
+/* Schedules a full query from scratch, or (stroke) the update after the
+ * stroke from the base state. */
+static void begin_full_or_stroke(int stroke)
+{
+    if (stroke) {
+        state_base();
+        tm_hint_begin_update(&g_h, g_with, g_stroke_rect);
+    } else {
+        tm_hint_reset(&g_h);
+        tm_hint_begin_update(&g_h, g_with, k_all);
+    }
+}
+
 static void run_only(const char *op, int reps, int slice)
 {
     if (!strcmp(op, "incremental")) {
@@ -195,13 +208,7 @@ static void run_only(const char *op, int reps, int slice)
         /* per slice of a full query (or of the update after the stroke):
          * the phase it starts in and the units it was charged, to set
          * against the aarch64 counts of `slice K` */
-        if (op[0] == 'i') {
-            state_base();
-            tm_hint_begin_update(&g_h, g_with, g_stroke_rect);
-        } else {
-            tm_hint_reset(&g_h);
-            tm_hint_begin_update(&g_h, g_with, k_all);
-        }
+        begin_full_or_stroke(op[0] == 'i');
         for (int k = 0;; k++) {
             int ph = (int)g_h.phase;
             int done = tm_hint_step(&g_h, TM_HINT_SLICE_UNITS);
@@ -212,13 +219,7 @@ static void run_only(const char *op, int reps, int slice)
     } else if (!strcmp(op, "slices") || !strcmp(op, "islices")) {
         /* prints the number of slices of a full query or of the incremental
          * update after the stroke (for the script) */
-        if (op[0] == 'i') {
-            state_base();
-            tm_hint_begin_update(&g_h, g_with, g_stroke_rect);
-        } else {
-            tm_hint_reset(&g_h);
-            tm_hint_begin_update(&g_h, g_with, k_all);
-        }
+        begin_full_or_stroke(op[0] == 'i');
         int k = 0;
         while (!tm_hint_step(&g_h, TM_HINT_SLICE_UNITS)) k++;
         printf("%s %d\n", op, k + 1);
