@@ -612,13 +612,11 @@ const char *tm_db_message(const tm_db_t *db) { return db->message; }
 
 /* ---- accessors ------------------------------------------------------------- */
 
-uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **out)
+/* Binary search of key among table keys [lo, hi) (the directory's range);
+ * its posting count, and *out its postings (left alone when absent). */
+static inline uint32_t table_search(const tm_db_table_t *tb, uint32_t key, uint32_t lo, uint32_t hi,
+                                    const uint32_t **out)
 {
-    *out = NULL;
-    if (!db->header || t < 0 || t >= TM_MINHASH_N || key >= SKETCH_VALUE_LIMIT) return 0;
-    const tm_db_table_t *tb = &db->tables[t];
-    uint32_t b = key >> (SKETCH_KEY_BITS - tb->dir_bits);
-    uint32_t lo = tb->dir[b], hi = tb->dir[b + 1];      /* [lo, hi) */
     while (lo < hi) {
         uint32_t mid = lo + (hi - lo) / 2;
         uint32_t k = tb->keys[mid];
@@ -629,6 +627,15 @@ uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **o
         if (k < key) lo = mid + 1; else hi = mid;
     }
     return 0;
+}
+
+uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **out)
+{
+    *out = NULL;
+    if (!db->header || t < 0 || t >= TM_MINHASH_N || key >= SKETCH_VALUE_LIMIT) return 0;
+    const tm_db_table_t *tb = &db->tables[t];
+    uint32_t b = key >> (SKETCH_KEY_BITS - tb->dir_bits);
+    return table_search(tb, key, tb->dir[b], tb->dir[b + 1], out);
 }
 
 void tm_db_lookup_all(const tm_db_t *db, const uint32_t key[TM_MINHASH_N],
@@ -654,20 +661,8 @@ void tm_db_lookup_all(const tm_db_t *db, const uint32_t key[TM_MINHASH_N],
         hi[t] = tb->dir[b + 1];
         __builtin_prefetch(&tb->keys[lo[t] + (hi[t] - lo[t]) / 2]);
     }
-    for (int t = 0; t < TM_MINHASH_N; t++) {
-        const tm_db_table_t *tb = &db->tables[t];
-        uint32_t l = lo[t], r = hi[t];
-        while (l < r) {
-            uint32_t mid = l + (r - l) / 2;
-            uint32_t k = tb->keys[mid];
-            if (k == key[t]) {
-                out[t] = tb->postings + tb->starts[mid];
-                len[t] = tb->starts[mid + 1] - tb->starts[mid];
-                break;
-            }
-            if (k < key[t]) l = mid + 1; else r = mid;
-        }
-    }
+    for (int t = 0; t < TM_MINHASH_N; t++)
+        len[t] = table_search(&db->tables[t], key[t], lo[t], hi[t], &out[t]);
 }
 
 uint32_t tm_db_image_count(const tm_db_t *db) { return db->header ? db->header->image_count : 0; }

@@ -39,7 +39,7 @@
                                      count + vote; measured on aarch64)      */
 #define COST_RANK_CHUNK     200   /* RANK_CHUNK slots (full scan, ≈ 20 each)  */
 #define COST_HOT_PER        100   /* hot-list entries per unit               */
-#define COST_RESCORE_ITEM    50   /* RESCORE_ITEM candidates, one bin each   */
+#define COST_RESCORE_ITEM    50   /* RESCORE_ITEM candidates at their bin    */
 #define COST_ALIGN_PREP    1250   /* sketch at half resolution, den integral */
 #define COST_DECODE_PER_KB   70   /* per 1,000 RLE4 edge bytes (≈ 55 insns/B) */
 #define COST_PLANES         750   /* oriented planes of one image            */
@@ -1423,31 +1423,18 @@ int32_t tm_hint_rescore_bin(const tm_static_hint_t *h, uint32_t image, int bx, i
 }
 
 #define RESCORE_ITEM 8      /* candidates per item */
-#ifndef RESCORE_REACH
-#define RESCORE_REACH 0     /* bins searched around the voting bin: its
-                               neighbours gave no better top (eval) */
-#endif
 
 static void rescore_run(tm_static_hint_t *h)
 {
     int end = h->cursor + RESCORE_ITEM;
     if (end > h->n_rank) end = h->n_rank;
     if (h->cursor == 0) query_rows(h, h->qrows);
+    /* at the voting bin only: searching its neighbours too gave no better
+     * top (eval, README-static.md), and alignment refines the translation */
     for (int i = h->cursor; i < end; i++) {
         tm_hint_match_t *m = &h->rank[i];
-        int b0 = match_bin(m), bx0 = b0 % NB, by0 = b0 / NB;
-        int32_t best = -1;
-        int best_bin = b0;
-        for (int dy = -RESCORE_REACH; dy <= RESCORE_REACH; dy++)
-            for (int dx = -RESCORE_REACH; dx <= RESCORE_REACH; dx++) {
-                int bx = bx0 + dx, by = by0 + dy;
-                if (bx < 0 || by < 0 || bx >= NB || by >= NB) continue;
-                int32_t s = rescore_bin(h, h->qrows, m->image, bx, by);
-                int bin = by * NB + bx;
-                /* ties: the lower bin (total order, as in ranking) */
-                if (s > best || (s == best && bin < best_bin)) { best = s; best_bin = bin; }
-            }
-        match_set(m, m->image, best, best_bin);
+        int bin = match_bin(m);
+        match_set(m, m->image, rescore_bin(h, h->qrows, m->image, bin % NB, bin / NB), bin);
     }
     h->stats.candidates_rescored += (uint32_t)(end - h->cursor);
     h->cursor = end;

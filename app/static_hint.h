@@ -97,7 +97,8 @@
 enum {
     /* The paper's method throughout: no stop-list (every posting list is
      * visited, however long), votes weighted by the plain count of matching
-     * sketches (uncapped), no prior in the agreement map. */
+     * sketches (uncapped), the top by votes (no rescoring), no prior in the
+     * agreement map. */
     TM_HINT_FLAG_PAPER = 1u << 0,
     /* Alignment off: every image at its voting translation (eval only). */
     TM_HINT_FLAG_NO_ALIGN = 1u << 1,
