@@ -11,11 +11,11 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "hintdb.h"
+#include "shadow/hintdb.h"
 #include "mannequin.h"
 #include "mocap.h"
 #include "png_io.h"
-#include "skeleton.h"
+#include "motion/skeleton.h"
 #ifdef TM_HAVE_OPENCV
 #include "video_cv.h"
 #endif

@@ -36,7 +36,7 @@
 
 #include <stdint.h>
 
-#include "motion.h"
+#include "io/motion_prep.h"
 
 typedef enum {
     TM_SOURCE_EDGES = 1,          /* folder of edge-image PNGs */

@@ -14,8 +14,8 @@
 #include <string.h>
 
 #include "build.h"
-#include "hintdb.h"
-#include "motion.h"
+#include "shadow/hintdb.h"
+#include "io/motion_prep.h"
 #include "png_io.h"
 #include "tm_config.h"
 

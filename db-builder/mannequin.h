@@ -30,8 +30,8 @@
 
 #include <stdint.h>
 
-#include "edgemap.h"
-#include "skeleton.h"
+#include "shadow/edgemap.h"
+#include "motion/skeleton.h"
 
 #define TM_MQ_SS 2                              /* supersampling factor   */
 #define TM_MQ_RES (TM_EDGE_SIZE * TM_MQ_SS)     /* 600                    */

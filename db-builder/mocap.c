@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bvh.h"
+#include "io/bvh.h"
 
 /* A time: a decimal number of seconds, or "end" (−1). */
 static int time_parse(const char *s, size_t len, float *out)

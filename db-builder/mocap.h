@@ -23,7 +23,7 @@
 
 #include <stddef.h>
 
-#include "motion.h"
+#include "io/motion_prep.h"
 
 #define TM_MOCAP_PATH_MAX 1024
 

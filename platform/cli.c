@@ -22,17 +22,17 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "animate.h"
-#include "doc.h"
-#include "export.h"
-#include "hintdb.h"
-#include "moving_hint.h"
-#include "render.h"
+#include "motion/animate.h"
+#include "doc/doc.h"
+#include "doc/export.h"
+#include "shadow/hintdb.h"
+#include "motion/moving_hint.h"
+#include "draw/render.h"
 #include "replay/input_replay.h"
-#include "session.h"
-#include "sketchfile.h"
-#include "skelfile.h"
-#include "static_hint.h"
+#include "doc/session.h"
+#include "io/sketchfile.h"
+#include "io/skelfile.h"
+#include "shadow/static_hint.h"
 
 static tm_doc_t doc;
 static tm_db_t db;

@@ -16,12 +16,12 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "app.h"
+#include "ui/app.h"
 #include "cli.h"
 #include "evdev/input_evdev.h"
 #include "platform.h"
 #include "replay/input_replay.h"
-#include "settings.h"
+#include "ui/settings.h"
 
 #define DEFAULT_CONFIG "/etc/tracemove/tracemove.conf"
 

@@ -18,9 +18,9 @@
 #include <string.h>
 #include <time.h>
 
-#include "bice.h"
-#include "edgemap.h"
-#include "minhash.h"
+#include "shadow/bice.h"
+#include "shadow/edgemap.h"
+#include "shadow/minhash.h"
 
 static uint8_t g_img[TM_EDGE_PIXELS];
 static tm_edgemap_t g_em;

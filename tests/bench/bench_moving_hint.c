@@ -20,12 +20,12 @@
 #include <string.h>
 #include <time.h>
 
-#include "bvh.h"
-#include "doc.h"
-#include "motion.h"
-#include "moving_hint.h"
-#include "rig.h"
-#include "skeleton.h"
+#include "io/bvh.h"
+#include "doc/doc.h"
+#include "io/motion_prep.h"
+#include "motion/moving_hint.h"
+#include "motion/rig.h"
+#include "motion/skeleton.h"
 #include "tm_test.h"
 
 #define MAX_CLIPS 16

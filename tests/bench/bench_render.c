@@ -14,8 +14,8 @@
 #include <string.h>
 #include <time.h>
 
-#include "app.h"
-#include "bezier.h"
+#include "ui/app.h"
+#include "doc/bezier.h"
 #include "evdev/input_evdev.h"
 #include "fake_evdev.h"
 #include "platform.h"

@@ -38,7 +38,7 @@
 #include <time.h>
 
 #include "../eval/hint_support.h"
-#include "static_hint.h"
+#include "shadow/static_hint.h"
 
 static tm_static_hint_t g_h;
 static tm_hint_params_t g_prm;

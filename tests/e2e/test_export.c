@@ -18,7 +18,7 @@
 #include <unistd.h>
 
 #include "e2e_rig.h"
-#include "export.h"
+#include "doc/export.h"
 #include "golden.h"
 
 static tm_app_t app;

@@ -24,7 +24,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "app.h"
+#include "ui/app.h"
 #include "e2e_rig.h"
 
 #define PEN_MAX_X 31496

@@ -15,7 +15,7 @@
 #include "e2e_rig.h"
 #include "golden.h"
 #include "headless/display_headless.h"
-#include "skeleton.h"
+#include "motion/skeleton.h"
 
 static tm_app_t app;
 

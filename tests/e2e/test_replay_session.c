@@ -14,7 +14,7 @@
 #include <unistd.h>
 
 #include "alloc_count.h"
-#include "app.h"
+#include "ui/app.h"
 #include "headless/display_headless.h"
 #include "e2e_rig.h"
 #include "golden.h"

@@ -30,7 +30,7 @@
 #include <unistd.h>
 
 #include "alloc_count.h"
-#include "app.h"
+#include "ui/app.h"
 #include "e2e_rig.h"
 
 #define PEN_MAX_X 31496   /* evemu_desc_pen(): the device range */

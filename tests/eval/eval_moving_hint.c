@@ -31,10 +31,10 @@
 #include <sys/stat.h>
 #include <time.h>
 
-#include "bvh.h"
-#include "motion.h"
-#include "moving_hint.h"
-#include "skeleton.h"
+#include "io/bvh.h"
+#include "io/motion_prep.h"
+#include "motion/moving_hint.h"
+#include "motion/skeleton.h"
 #include "tm_config.h"
 
 #define MAX_CLIPS 64

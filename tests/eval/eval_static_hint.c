@@ -38,7 +38,7 @@
 #include <time.h>
 
 #include "hint_support.h"
-#include "static_hint.h"
+#include "shadow/static_hint.h"
 
 static tm_static_hint_t g_h;
 /* --list-cap, --match-min, --match-cap: the default engine's knobs (0 = as

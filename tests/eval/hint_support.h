@@ -19,11 +19,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bice.h"
-#include "edgemap.h"
-#include "hintdb.h"
-#include "minhash.h"
-#include "skeleton.h"
+#include "shadow/bice.h"
+#include "shadow/edgemap.h"
+#include "shadow/hintdb.h"
+#include "shadow/minhash.h"
+#include "motion/skeleton.h"
 
 #define HS_W TM_EDGE_SIZE
 

@@ -13,8 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bvh.h"
-#include "motion.h"
+#include "io/bvh.h"
+#include "io/motion_prep.h"
 
 static void check_one_line(const char *err)
 {

@@ -18,7 +18,7 @@
 
 #include <zlib.h>
 
-#include "hintdb.h"
+#include "shadow/hintdb.h"
 
 static int g_fd = -1;
 

@@ -9,8 +9,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "doc.h"
-#include "session.h"
+#include "doc/doc.h"
+#include "doc/session.h"
 
 static const uint8_t *in_data;
 static size_t in_size, in_pos;

@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "settings.h"
+#include "ui/settings.h"
 
 static void check_path(const char *p)
 {

@@ -10,8 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "doc.h"
-#include "sketchfile.h"
+#include "doc/doc.h"
+#include "io/sketchfile.h"
 
 static tm_doc_t doc;   /* ~40 MB: static, initialised per input */
 

@@ -7,7 +7,7 @@
 #ifndef TM_E2E_RIG_H
 #define TM_E2E_RIG_H
 
-#include "app.h"
+#include "ui/app.h"
 #include "evdev/input_evdev.h"
 #include "evemu_write.h"
 #include "fake_evdev.h"
@@ -46,7 +46,7 @@ void rec_erase(const rig_t *r, evemu_writer_t *w, const float *xy, int n);
  * (frame, view nearest yaw), placed on the canvas 360 units tall; and a
  * recording of a simple figure drawn over such a pose (a head and one
  * stroke per limb and the trunk: 6 strokes). */
-#include "skeleton.h"
+#include "motion/skeleton.h"
 const char *rig_default_db(void);
 void rig_db_pose(const rig_t *r, const char *label, int frame, float yaw, float joints[TM_JOINT_COUNT][2]);
 void rec_figure(const rig_t *r, evemu_writer_t *w, const float joints[TM_JOINT_COUNT][2]);

@@ -1,7 +1,7 @@
 /* golden.c — see golden.h.  PNG through libpng. */
 #include "golden.h"
 
-#include "export.h"
+#include "doc/export.h"
 
 #include <png.h>
 #include <stdio.h>

@@ -4,7 +4,7 @@
 #ifndef TM_PEN_SCRIPT_H
 #define TM_PEN_SCRIPT_H
 
-#include "app.h"
+#include "ui/app.h"
 
 typedef struct {
     tm_app_t *app;

@@ -10,7 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "app.h"
+#include "ui/app.h"
 #include "pen_script.h"
 
 static tm_app_t app, app2;

@@ -11,7 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "settings.h"
+#include "ui/settings.h"
 
 static int exists(const char *root, const char *rel, int want_exec)
 {

@@ -12,9 +12,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bvh.h"
-#include "motion.h"
-#include "skeleton.h"
+#include "io/bvh.h"
+#include "io/motion_prep.h"
+#include "motion/skeleton.h"
 
 #define ERR_SIZE TM_BVH_ERR_MAX
 

@@ -14,11 +14,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "animate.h"
+#include "motion/animate.h"
 #include "evemu_write.h"
 #include "golden.h"
-#include "session.h"
-#include "skelfile.h"
+#include "doc/session.h"
+#include "io/skelfile.h"
 
 static char bin[600], db[600], dir[600];
 static tm_db_t tdb;

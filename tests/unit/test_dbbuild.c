@@ -15,10 +15,10 @@
 #include <unistd.h>
 
 #include "build.h"
-#include "hintdb.h"
+#include "shadow/hintdb.h"
 #include "mannequin.h"
 #include "mocap.h"
-#include "skeleton.h"
+#include "motion/skeleton.h"
 
 #define ASSIMP_BVH "/usr/share/assimp/models/BVH"
 

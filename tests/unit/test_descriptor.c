@@ -12,9 +12,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bice.h"
-#include "edgemap.h"
-#include "minhash.h"
+#include "shadow/bice.h"
+#include "shadow/edgemap.h"
+#include "shadow/minhash.h"
 
 static uint8_t g_img[TM_EDGE_PIXELS];
 static tm_edgemap_t g_em, g_em2;

@@ -7,8 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bezier.h"
-#include "doc.h"
+#include "doc/bezier.h"
+#include "doc/doc.h"
 
 static tm_doc_t doc;
 

@@ -20,7 +20,7 @@
 #include <unistd.h>
 #include <zlib.h>
 
-#include "hintdb.h"
+#include "shadow/hintdb.h"
 
 static tm_edgemap_work_t g_ework;
 static tm_bice_work_t g_bwork;

@@ -32,8 +32,8 @@
 #include <unistd.h>
 #include <zlib.h>
 
-#include "doc.h"
-#include "session.h"
+#include "doc/doc.h"
+#include "doc/session.h"
 
 #define STEPS 10                    /* saves the child makes */
 

@@ -10,9 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bvh.h"
-#include "motion.h"
-#include "skeleton.h"
+#include "io/bvh.h"
+#include "io/motion_prep.h"
+#include "motion/skeleton.h"
 
 static void assert_near(double got, double want, double tol, const char *what)
 {

@@ -12,11 +12,11 @@
 #include <string.h>
 
 #include "alloc_count.h"
-#include "bvh.h"
-#include "motion.h"
-#include "moving_hint.h"
-#include "skelfile.h"
-#include "skeleton.h"
+#include "io/bvh.h"
+#include "io/motion_prep.h"
+#include "motion/moving_hint.h"
+#include "io/skelfile.h"
+#include "motion/skeleton.h"
 
 static void assert_near(double got, double want, double tol, const char *what)
 {

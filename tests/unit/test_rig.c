@@ -12,9 +12,9 @@
 #include <string.h>
 
 #include "alloc_count.h"
-#include "doc.h"
-#include "rig.h"
-#include "skeleton.h"
+#include "doc/doc.h"
+#include "motion/rig.h"
+#include "motion/skeleton.h"
 
 static tm_doc_t g_doc;
 static tm_rig_t g_rig;

@@ -11,8 +11,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "doc.h"
-#include "session.h"
+#include "doc/doc.h"
+#include "doc/session.h"
 #include <zlib.h>
 
 static tm_doc_t doc, doc2;

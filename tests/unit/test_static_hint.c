@@ -19,8 +19,8 @@
 #include "alloc_count.h"
 #include "../eval/hint_support.h"
 
-#include "doc.h"
-#include "static_hint.h"
+#include "doc/doc.h"
+#include "shadow/static_hint.h"
 
 #define N_SYNTH 80
 

@@ -11,7 +11,7 @@
 #define TM_RENDER_H
 
 #include <stdint.h>
-#include "doc.h"
+#include "doc/doc.h"
 #include "tm_rect.h"
 
 typedef struct {

@@ -15,7 +15,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "render.h"
+#include "draw/render.h"
 
 int tm_export_gif_delay(int fps, int frame)
 {

@@ -52,7 +52,7 @@
 #include "tm_config.h"
 
 #include "bice.h"
-#include "doc.h"
+#include "doc/doc.h"
 #include "edgemap.h"
 #include "hintdb.h"
 #include "minhash.h"

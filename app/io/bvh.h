@@ -20,8 +20,8 @@
 
 #include <stddef.h>
 
-#include "motion.h"
-#include "skeleton.h"
+#include "motion_prep.h"
+#include "motion/skeleton.h"
 
 #define TM_BVH_MAX_JOINTS 512
 #define TM_BVH_MAX_FRAMES 1000000

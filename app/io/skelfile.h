@@ -23,7 +23,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
-#include "moving_hint.h"
+#include "motion/moving_hint.h"
 
 #ifndef TM_SKELFILE_MAX_BYTES
 #define TM_SKELFILE_MAX_BYTES (16 * 1024)

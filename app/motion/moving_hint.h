@@ -23,7 +23,7 @@
 #include <stdint.h>
 #include "tm_config.h"
 
-#include "motion.h"
+#include "io/motion_prep.h"
 #include "skeleton.h"
 
 /* A bone shorter than this fraction of its skeleton's height has no

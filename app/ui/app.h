@@ -12,14 +12,14 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "animate.h"
-#include "doc.h"
-#include "export.h"
-#include "hintdb.h"
-#include "render.h"
-#include "session.h"
-#include "static_hint.h"
-#include "text.h"
+#include "motion/animate.h"
+#include "doc/doc.h"
+#include "doc/export.h"
+#include "shadow/hintdb.h"
+#include "draw/render.h"
+#include "doc/session.h"
+#include "shadow/static_hint.h"
+#include "draw/text.h"
 #include "tm_config.h"
 #include "tm_event.h"
 #include "tm_rect.h"

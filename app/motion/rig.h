@@ -32,7 +32,7 @@
 
 #include <stdint.h>
 
-#include "doc.h"
+#include "doc/doc.h"
 #include "moving_hint.h"
 #include "skeleton.h"
 #include "tm_config.h"

@@ -11,7 +11,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "render.h"
+#include "draw/render.h"
 
 #define W TM_EDGE_SIZE
 #define AS TM_HINT_AS

@@ -15,8 +15,8 @@
 
 #include <stdint.h>
 
-#include "doc.h"
-#include "hintdb.h"
+#include "doc/doc.h"
+#include "shadow/hintdb.h"
 #include "moving_hint.h"
 #include "rig.h"
 #include "tm_config.h"

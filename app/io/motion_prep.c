@@ -3,7 +3,7 @@
  * root-centred 2D joints, bone lengths and the root's displacement).
  * Conventions are documented in motion.h.  Offline code: malloc'd output,
  * freed by tm_clip2d_free.  Depends on skeleton.h, tm_config.h, libm. */
-#include "motion.h"
+#include "motion_prep.h"
 
 #include <math.h>
 #include <stdio.h>

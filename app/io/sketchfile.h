@@ -14,7 +14,7 @@
 #define TM_SKETCHFILE_H
 
 #include <stddef.h>
-#include "doc.h"
+#include "doc/doc.h"
 
 #define TM_SKETCH_MAX_BYTES (4u << 20)
 #define TM_SKETCH_MAX_POINTS 200000

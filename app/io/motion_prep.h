@@ -42,7 +42,7 @@
 
 #include <stddef.h>
 
-#include "skeleton.h"
+#include "motion/skeleton.h"
 
 #define TM_MOTION_MAX_VIEWS 16
 #define TM_MOTION_MAX_FRAMES 100000   /* animation frames in one clip */
