@@ -103,7 +103,20 @@
 #define TM_ANIM_MAX_LABELS 16        /* motions offered (walk, jump, ...)   */
 #endif
 
-/* ---- the static hint's working memory (app/static_hint.h) --------------- */
+/* ---- the static hint (shadow/static_hint.h) ----------------------------- */
+#ifndef TM_HINT_LIST_CAP
+#define TM_HINT_LIST_CAP 250           /* stop-list: longer posting lists are
+                                          skipped by voting (uninformative,
+                                          and they would make cost grow with
+                                          the db); rescoring counts them     */
+#endif
+#ifndef TM_HINT_MATCH_CAP
+#define TM_HINT_MATCH_CAP 6            /* a patch pair votes min(matched
+                                          sketches, cap)                      */
+#endif
+#ifndef TM_HINT_MATCH_MIN
+#define TM_HINT_MATCH_MIN 1            /* … if it shares at least this many   */
+#endif
 #ifndef TM_HINT_TOP
 #define TM_HINT_TOP 10                 /* images kept, aligned and blended    */
 #endif

@@ -102,7 +102,7 @@ static void test_blank_canvas_no_hint(void **state)
     assert_null(tm_hint_image(&g_a));
     float pose[TM_DB_POSE_JOINTS][2];
     assert_int_equal(tm_hint_pose(&g_a, pose), 0);
-    assert_int_equal(g_a.n_vused, 0);
+    assert_int_equal(g_a.n_vote_used, 0);
 }
 
 static void test_retrieves_database_figure(void **state)
@@ -422,8 +422,8 @@ static void test_dense_votes_equal_hashed(void **state)
     hp.vote_capacity = 1u << 16;       /* fewer slots than (image, bin) pairs */
     tm_hint_init(&g_a, &g_db, NULL);
     tm_hint_init(&g_b, &g_db, &hp);
-    assert_true(g_a.vdense);
-    assert_false(g_b.vdense);
+    assert_true(g_a.vote_dense);
+    assert_false(g_b.vote_dense);
     figure_grey(g_grey, 13, -8, 5, 1.0f);
     query_grey(&g_a, g_grey);
     query_grey(&g_b, g_grey);
@@ -455,7 +455,7 @@ static void test_vote_table_full(void **state)
     query_grey(&g_a, g_grey);
     assert_int_equal(tm_hint_status(&g_a), TM_HINT_VOTES_FULL);
     assert_true(g_a.stats.votes_dropped > 0);
-    assert_true(g_a.n_vused <= 256);
+    assert_true(g_a.n_vote_used <= 256);
     /* a small stroke: the next update rebuilds (and is still full) */
     hs_line(g_grey, 20, 20, 40, 30, 2);
     tm_hint_begin_update(&g_a, g_grey, (tm_edgemap_rect_t){ 15, 15, 45, 35 });
@@ -467,7 +467,7 @@ static void test_vote_table_full(void **state)
     tm_hint_begin_update(&g_a, g_grey, k_all);
     tm_hint_finish(&g_a);
     assert_int_equal(tm_hint_status(&g_a), TM_HINT_OK);
-    assert_int_equal(g_a.n_vused, 0);
+    assert_int_equal(g_a.n_vote_used, 0);
 }
 
 static void test_no_heap_during_query(void **state)
