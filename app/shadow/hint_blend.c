@@ -320,7 +320,7 @@ static void align_decode(tm_static_hint_t *h, int i)
     int j = align_cached(h, image);
     if (j == i) return;
     if (j >= 0) {
-        /* swap slots i and j (d150 is free scratch here) */
+        /* swap slots i and j (half_scratch is free here) */
         memcpy(h->half_scratch, h->aligned[i], TM_HINT_APIX);
         memcpy(h->aligned[i], h->aligned[j], TM_HINT_APIX);
         memcpy(h->aligned[j], h->half_scratch, TM_HINT_APIX);

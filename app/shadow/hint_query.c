@@ -134,7 +134,7 @@ static uint32_t fold_pixel(tm_static_hint_t *h, int x, int y,
     return n;
 }
 
-/* Folds the pixels of srect where the edge map differs from what the
+/* Folds the pixels of fold_rect where the edge map differs from what the
  * histograms hold, from the cursor (a pixel index) on, until FOLD_ITEM
  * units of work are spent; compares 8 pixels at a time. */
 void hint_fold_run(tm_static_hint_t *h)

@@ -20,7 +20,7 @@
 /* ---- vote table ------------------------------------------------------------ */
 
 
-/* Incremental ranking: the slots holding at least hot_thr votes are kept
+/* Incremental ranking: the slots holding at least hot_threshold votes are kept
  * in a list as votes change (a flag per slot stops duplicates; entries that
  * fall below are dropped lazily when ranking), so ranking after a stroke
  * reads a few hundred slots instead of every occupied one.  If the list
@@ -59,7 +59,7 @@ static inline void votes_begin(votes_t *v, tm_static_hint_t *h)
 }
 
 /* The slot a key lives in (or starts probing at): the key itself when the
- * table has a slot for every (image, bin) of the database (vdense: no
+ * table has a slot for every (image, bin) of the database (vote_dense: no
  * hashing, no probing, and the votes of one image share cache lines),
  * else a multiplicative hash. */
 static inline uint32_t vote_home(uint32_t key, uint32_t shift, int dense)
@@ -254,9 +254,9 @@ static inline uint32_t lists_tag(const tm_static_hint_t *h)
     return h->list_cap;
 }
 
-/* Patch p's lists for its current sketches (qlp/qll, looked up once per
- * description) and for the sketches that voted (vlp/vll, taken over from
- * q when it votes): an update looks each sketch up once, not three times
+/* Patch p's lists for its current sketches (lists/list_len, looked up once
+ * per description) and for the sketches that voted (voted_lists/
+ * voted_list_len, taken over from the current ones when they vote): an update looks each sketch up once, not three times
  * (cost estimate, old votes, new votes). */
 static void qlists_fill(tm_static_hint_t *h, int p)
 {
@@ -286,11 +286,11 @@ static void vlists_take(tm_static_hint_t *h, int p)
 
 /* ---- pair counting: per database patch, how many of this query patch's
  * sketches it shares.  Direct (the usual case): one uint16 per database
- * patch (pdirect, image · 81 + patch), cleared again after each query
+ * patch (pair_counts, image · 81 + patch), cleared again after each query
  * patch, so a posting costs one load and one store.  Hashed (databases of
  * more than TM_HINT_DIRECT_IMAGES images, or TM_HINT_FLAG_PAIR_HASH): an
  * open-addressing table of TM_HINT_PAIR_CAP slots with a stamp per slot.
- * Both keep the list of database patches counted (plist: postings when
+ * Both keep the list of database patches counted (pair_list: postings when
  * direct, slots when hashed).  The functions below are specialised for
  * each by the constant `direct`. */
 
@@ -419,7 +419,7 @@ static inline uint32_t vote_key_of(uint32_t e, int bx0, int by0)
 
 /* Casts the votes of the database patches counted in ps, in one batch:
  * capped counts times sign, or (delta) the weight change of a packed
- * old/new count from delta_w; a zero weight casts nothing.  Specialised
+ * old/new count from delta_weight; a zero weight casts nothing.  Specialised
  * by the constants delta, direct and dense. */
 static inline __attribute__((always_inline))
 void pairs_vote(tm_static_hint_t *h, pairs_t *ps, int bx0, int by0, int sign,

@@ -83,9 +83,9 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
     h->image_count = db ? tm_db_image_count(db) : 0;
     h->vote_dense = (uint64_t)h->image_count * NB * NB < cap;   /* < : votes_add_dense */
     /* the stop-list is fixed: the lists it drops are what rescoring puts
-     * back for the best candidates (rescore_run), so a stroke's lookup cost
-     * does not grow with the database (it once grew ∝ √N here, to keep
-     * quality; rescoring keeps it better at a fixed cost) */
+     * back for the best candidates (hint_rescore_run), so a stroke's lookup cost
+     * does not grow with the database (rescoring keeps the quality a larger
+     * stop-list would, at a fixed cost) */
     h->list_cap = h->params.list_cap;
     if (h->image_count > TM_HINT_MAX_IMAGES) h->db = NULL;
     /* rescoring needs the database's patch sketches; the paper's variant
