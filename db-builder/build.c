@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "shadow/hintdb.h"
+#include "io/hintdb_writer.h"
 #include "mannequin.h"
 #include "mocap.h"
 #include "png_io.h"

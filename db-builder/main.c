@@ -15,6 +15,7 @@
 
 #include "build.h"
 #include "shadow/hintdb.h"
+#include "io/hintdb_writer.h"
 #include "io/motion_prep.h"
 #include "png_io.h"
 #include "tm_config.h"

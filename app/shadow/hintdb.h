@@ -1,4 +1,4 @@
-/* hintdb.h — the hint database file (design §5): writer and loader.
+/* hintdb.h — the hint database file (design §5): loader and accessors.
  *
  * One file, built offline by tracemove-db (db-builder/), opened by the app
  * with mmap(PROT_READ).  A fixed little-endian header with the build
@@ -17,14 +17,9 @@
  * tm_db_ops_t so tests can fail them on purpose (style.md §18).  The loader
  * does not allocate.
  *
- * Writer (db-builder only; allocates): images, clips, views and skeleton are
- * added in any number, streamed to temporary files, and laid out at
- * tm_db_writer_finish.  Output is deterministic: the same calls in the same
- * order give a byte-identical file.  Memory stays bounded: postings are
- * sorted externally (sorted runs of TM_DB_WRITER_RUN pairs per table,
- * k-way merged at finish), so only the string table and the clip records
- * grow with the input.  tm_db_writer_append_db adds a whole database (a
- * shard) so that `tracemove-db merge` can combine shards.
+ * The writer (db-builder and tests; it allocates) is io/hintdb_writer.h.
+ * Implementation: hintdb.c (loader), hintdb_access.c (accessors),
+ * hintdb_codec.c (RLE4, the database side of the descriptor).
  *
  * Depends on bice.h / minhash.h (parameters), zlib (crc32), POSIX mmap. */
 #ifndef TM_HINTDB_H
@@ -52,13 +47,6 @@
 #define TM_DB_CLIP_RECORD    64u
 #define TM_DB_MAX_IMAGES     (1u << 24)   /* posting: image × 81 + patch < 2³² */
 #define TM_DB_MAX_DIR_BITS   16
-/* Writer memory (external sort of the postings): pairs buffered per sketch
- * table before a sorted run is spilled, and pairs read per run while
- * merging.  20 × 64 Ki × 8 B = 10 MiB of buffers, whatever the size. */
-#ifndef TM_DB_WRITER_RUN
-#define TM_DB_WRITER_RUN     (1u << 16)
-#endif
-#define TM_DB_WRITER_READ    4096u
 #define TM_DB_MESSAGE_MAX    512
 #define TM_DB_CLIP_MIRRORED  1u       /* clip flag: left/right swapped      */
 #define TM_DB_CLIP_FLAGS_KNOWN TM_DB_CLIP_MIRRORED
@@ -222,7 +210,7 @@ const char *tm_db_message(const tm_db_t *db);
 
 /* Posting = the database patch's dense index, image id × 81 + patch y × 9 +
  * patch x (9 × 9 patch grid): the query counts per database patch in an
- * array indexed by the posting itself (static_hint.c). */
+ * array indexed by the posting itself (hint_votes.c). */
 #define TM_DB_PATCHES_PER_IMAGE (TM_BICE_DB_GRID * TM_BICE_DB_GRID)   /* 81 */
 static inline uint32_t tm_db_posting_make(uint32_t image, unsigned px, unsigned py)
 {
@@ -289,78 +277,13 @@ uint32_t tm_db_clip_flags(const tm_db_t *db, uint32_t c);
 uint32_t tm_db_label_count(const tm_db_t *db);
 const char *tm_db_label_name(const tm_db_t *db, uint32_t i);
 
-/* ---- writer ---------------------------------------------------------------- */
-
-typedef struct tm_db_writer tm_db_writer_t;
-
-/* One image to add.  pose is read only when pose_known. */
-typedef struct {
-    const char *source;           /* e.g. "tracemove-edges/ml-00_2-001.png" */
-    uint32_t clip;                /* TM_DB_NO_CLIP when not from a clip     */
-    uint32_t frame;
-    unsigned view, mirrored, pose_known;
-    float pose[TM_DB_POSE_JOINTS][2];
-} tm_db_image_in_t;
+/* ---- the database side of the descriptor ---------------------------------- */
 
 /* One described database patch: grid position and its 20 sketches. */
 typedef struct {
     uint8_t px, py;
     uint32_t sketch[TM_MINHASH_N];
 } tm_db_patch_t;
-
-/* Input of tm_db_writer_add_clip (motion.h's tm_clip2d_t maps onto it):
- * tm_db_clip_t's fields without the flags (tm_db_writer_add_clip_flags). */
-typedef struct {
-    const char *name, *label;
-    float fps;
-    uint32_t frame_count, view_count, joint_count, root_dim;
-    const float *joints, *bones, *root, *view_yaw;
-} tm_db_clip_in_t;
-
-typedef struct {
-    uint32_t fps;                 /* project frame rate (TM_DEFAULT_FPS)    */
-} tm_db_writer_params_t;
-
-tm_db_err_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
-                              const tm_db_writer_params_t *params);
-const char *tm_db_writer_message(const tm_db_writer_t *w);
-
-/* Pairs buffered per sketch table before a sorted run is spilled (16 ..
- * TM_DB_WRITER_RUN, the default): smaller bounds memory tighter and lets
- * tests exercise the external merge on small inputs.  Output is the same. */
-void tm_db_writer_set_run_size(tm_db_writer_t *w, uint32_t pairs);
-
-/* The projection views (yaw in degrees); call at most once. */
-tm_db_err_t tm_db_writer_set_views(tm_db_writer_t *w, const float *yaw, uint32_t n);
-/* The canonical skeleton: n must be TM_DB_POSE_JOINTS; parents[j] < j or −1. */
-tm_db_err_t tm_db_writer_set_skeleton(tm_db_writer_t *w, const char *const *names,
-                                      const int *parents, uint32_t n);
-tm_db_err_t tm_db_writer_add_clip(tm_db_writer_t *w, const tm_db_clip_in_t *clip,
-                                  uint32_t *out_index);
-/* A mapped clip as writer input (merging databases). */
-void tm_db_clip_to_input(const tm_db_clip_t *c, tm_db_clip_in_t *in);
-/* The same with clip flags (TM_DB_CLIP_MIRRORED). */
-tm_db_err_t tm_db_writer_add_clip_flags(tm_db_writer_t *w, const tm_db_clip_in_t *clip,
-                                        uint32_t flags, uint32_t *out_index);
-/* darkness: 300×300, 0 = paper .. 255 = ink (stored with 16 levels).
- * Patches whose sketches are TM_MINHASH_EMPTY are skipped. */
-tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *img,
-                                   const uint8_t *darkness,
-                                   const tm_db_patch_t *patches, uint32_t patch_count,
-                                   uint32_t *out_id);
-/* Appends every image of src (records, edge images, postings) and, unless
- * share_clips, its clips, rebasing image ids, clip indices and string
- * offsets.  With share_clips the images' clip indices are kept: src must
- * have exactly the clips already added (a shard built with --shard).
- * Strings are interned in src's table order, so appending the shards of a
- * build in order gives the direct build's string table. */
-tm_db_err_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int share_clips);
-
-/* Lays the file out, writes it and frees w (also on failure; the message is
- * copied to msg when msg is not NULL). */
-tm_db_err_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len);
-/* Frees w and removes the partial output. */
-void tm_db_writer_abort(tm_db_writer_t *w);
 
 /* The database side of the descriptor (design §4.1): every 60×60 patch on
  * the 30 px grid of an edge map that is not blank (< 3 %) and whose
@@ -373,7 +296,8 @@ uint32_t tm_db_describe_image(const tm_edgemap_t *em, tm_bice_work_t *bwork,
 
 /* RLE4 codec of edge images (FORMAT.md §6), exposed for tests. */
 size_t tm_db_rle4_encode(const uint8_t *darkness, uint8_t *out, size_t cap);
-int tm_db_rle4_decode(const uint8_t *in, size_t len, uint8_t *out); /* 0 ok */
+int tm_db_rle4_decode(const uint8_t *in, size_t len, uint8_t *out); /* 0 ok;
+                                                  out NULL: check only */
 
 /* Name of a section kind ("sketch", "images", …). */
 const char *tm_db_section_name(uint32_t kind);

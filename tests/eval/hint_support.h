@@ -22,6 +22,7 @@
 #include "shadow/bice.h"
 #include "shadow/edgemap.h"
 #include "shadow/hintdb.h"
+#include "io/hintdb_writer.h"
 #include "shadow/minhash.h"
 #include "motion/skeleton.h"
 

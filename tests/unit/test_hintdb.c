@@ -21,6 +21,7 @@
 #include <zlib.h>
 
 #include "shadow/hintdb.h"
+#include "io/hintdb_writer.h"
 
 static tm_edgemap_work_t g_ework;
 static tm_bice_work_t g_bwork;

@@ -21,6 +21,7 @@
 
 #include "doc/doc.h"
 #include "shadow/static_hint.h"
+#include "io/hintdb_writer.h"
 
 #define N_SYNTH 80
 

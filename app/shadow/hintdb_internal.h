@@ -1,0 +1,38 @@
+/* hintdb_internal.h — what the hint database's loader (hintdb.c), codec,
+ * accessors and writer (io/hintdb_writer.c) share; not for other users.
+ *
+ * Depends on hintdb.h. */
+#ifndef TM_HINTDB_INTERNAL_H
+#define TM_HINTDB_INTERNAL_H
+
+#include <math.h>
+#include <string.h>
+
+#include "hintdb.h"
+
+#define SKETCH_VALUE_LIMIT (1u << (TM_MINHASH_K * TM_MINHASH_VALUE_BITS))  /* 2^27 */
+#define SKETCH_KEY_BITS (TM_MINHASH_K * TM_MINHASH_VALUE_BITS)
+
+/* What the user is told an error means ("is truncated"), tm_db_err_t's
+ * second column (hintdb.c). */
+const char *tm_db_err_text(tm_db_err_t e);
+
+static inline int host_is_little_endian(void)
+{
+    const uint16_t one = 1;
+    uint8_t b;
+    memcpy(&b, &one, 1);
+    return b == 1;
+}
+
+/* Sections start on TM_DB_ALIGN bytes. */
+static inline uint64_t align_up(uint64_t v) { return (v + TM_DB_ALIGN - 1) & ~(uint64_t)(TM_DB_ALIGN - 1); }
+
+static inline int all_finite(const float *v, uint64_t n)
+{
+    for (uint64_t i = 0; i < n; i++)
+        if (!isfinite(v[i])) return 0;
+    return 1;
+}
+
+#endif
