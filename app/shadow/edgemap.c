@@ -65,28 +65,34 @@ static uint8_t orientation_quantise(float gx, float gy)
     return (uint8_t)q;
 }
 
-void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
-                             tm_edgemap_work_t *work, tm_edgemap_rect_t rect)
-{
-    if (!work->ready) tm_edgemap_work_init(work);
-    tm_edgemap_rect_t r = rect_grow(rect, 0);
-    if (r.x0 >= r.x1 || r.y0 >= r.y1) return;
-    tm_edgemap_rect_t ra = rect_grow(r, TM_EDGE_AVG_RADIUS); /* grad needed */
-    tm_edgemap_rect_t rb = rect_grow(ra, 1);                 /* blur needed */
-    float *blur = work->blur, *grad = work->grad, *tmp = work->tmp;
-    const float k0 = work->blur_k0, k1 = work->blur_k1;
+/* The rectangles of one computation: r the output, ra the gradient it
+ * reads (grown by the average's radius), rb the blur (grown by 1), rh the
+ * horizontal blur pass and flat-row test (grown by 1 again). */
+typedef struct {
+    tm_edgemap_rect_t r, ra, rb, rh;
+} edge_rects_t;
 
-    /* Flat paper: a grey row whose pixels (over the columns the blur
-     * reads) all hold one value.  Where grey rows y−2 … y+2 are flat with
-     * the same value, the blur is the same number at every pixel of rows
-     * y−1 … y+1, so the gradient of row y is exactly +0 and its output is
-     * "no edge"; those rows skip the blur, the gradient and the average.
-     * Everything that is computed is computed as before, so the map is bit
-     * for bit the one without skipping. */
-    tm_edgemap_rect_t rh = rect_grow(rb, 1);
+/* Row y of out, over the columns of r, set to "no edge". */
+static void rows_clear(tm_edgemap_t *out, tm_edgemap_rect_t r, int y)
+{
+    memset(out->mag + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
+    memset(out->ori + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
+}
+
+/* Flat paper: a grey row whose pixels (over the columns the blur reads)
+ * all hold one value.  Where grey rows y−2 … y+2 are flat with the same
+ * value, the blur is the same number at every pixel of rows y−1 … y+1, so
+ * the gradient of row y is exactly +0 and its output is "no edge"; those
+ * rows skip the blur, the gradient and the average.  Everything that is
+ * computed is computed as without skipping, so the map is bit for bit the
+ * same.  Sets work->gnz (1: gradient row y may be non-zero) over ra and
+ * returns whether any row may be. */
+static int flat_rows(const uint8_t *grey, tm_edgemap_work_t *work, const edge_rects_t *e)
+{
+    const tm_edgemap_rect_t ra = e->ra, rb = e->rb, rh = e->rh;
     int cx0 = rb.x0 > 0 ? rb.x0 - 1 : 0, cx1 = rb.x1 < W ? rb.x1 + 1 : W;
     int16_t *flatv = work->flatv;       /* value of a flat grey row, or −1 */
-    uint8_t *gnz = work->gnz;           /* 1: grad row y may be non-zero   */
+    uint8_t *gnz = work->gnz;
     for (int y = rh.y0; y < rh.y1; y++) {
         const uint8_t *g = grey + y * W;
         uint8_t v = g[cx0];
@@ -102,13 +108,17 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
         gnz[y] = (uint8_t)nz;
         any_row |= nz;
     }
-    if (!any_row) {
-        for (int y = r.y0; y < r.y1; y++) {
-            memset(out->mag + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
-            memset(out->ori + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
-        }
-        return;
-    }
+    return any_row;
+}
+
+/* σ 0.5 blur over rb, the rows a non-flat gradient row reads: horizontal
+ * into tmp (rows rb grown by 1), then vertical into blur. */
+static void blur_rows(const uint8_t *grey, tm_edgemap_work_t *work, const edge_rects_t *e)
+{
+    const tm_edgemap_rect_t ra = e->ra, rb = e->rb, rh = e->rh;
+    float *blur = work->blur, *tmp = work->tmp;
+    const float k0 = work->blur_k0, k1 = work->blur_k1;
+    const uint8_t *gnz = work->gnz;
     /* blur row y is needed when a non-flat gradient row reads it */
     uint8_t *bneed = work->bneed;
     for (int y = rb.y0; y < rb.y1; y++) {
@@ -117,9 +127,6 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
             if (j >= ra.y0 && j < ra.y1 && gnz[j]) need = 1;
         bneed[y] = (uint8_t)need;
     }
-
-    /* σ 0.5 blur over rb: horizontal into tmp (rows rb grown by 1), then
-     * vertical into blur. */
     for (int y = rh.y0; y < rh.y1; y++) {
         int need = (y - 1 >= rb.y0 && y - 1 < rb.y1 && bneed[y - 1]) ||
                    (y >= rb.y0 && y < rb.y1 && bneed[y]) ||
@@ -140,10 +147,16 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
         float *b = blur + y * W;
         for (int x = rb.x0; x < rb.x1; x++) b[x] = k0 * tc[x] + k1 * (tu[x] + td[x]);
     }
+}
 
-    /* gradient magnitude over ra (central differences, grey levels / px) */
+/* Gradient magnitude over ra (central differences, grey levels / px). */
+static void gradient_rows(tm_edgemap_work_t *work, const edge_rects_t *e)
+{
+    const tm_edgemap_rect_t ra = e->ra;
+    const float *blur = work->blur;
+    float *grad = work->grad;
     for (int y = ra.y0; y < ra.y1; y++) {
-        if (!gnz[y]) {
+        if (!work->gnz[y]) {
             memset(grad + y * W + ra.x0, 0, sizeof(float) * (size_t)(ra.x1 - ra.x0));
             continue;
         }
@@ -166,14 +179,20 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
             gr[x] = sqrtf(gx * gx + gy * gy);
         }
     }
+}
 
-    /* local average, σ 3: horizontal pass over rows of ra, columns of r.
-     * The kernel is symmetric, so each tap pair is added first and then
-     * weighted (10 multiplies, not 19).  Interior pixels go four at a time
-     * through vector lanes; each lane does exactly the scalar loop's
-     * multiplies and adds in the same order (no contraction in ISO C mode),
-     * so the result is bit-identical on every target and to the scalar
-     * border code. */
+/* Local average, σ 3: horizontal pass over rows of ra, columns of r, into
+ * tmp.  The kernel is symmetric, so each tap pair is added first and then
+ * weighted (10 multiplies, not 19).  Interior pixels go four at a time
+ * through vector lanes; each lane does exactly the scalar loop's
+ * multiplies and adds in the same order (no contraction in ISO C mode), so
+ * the result is bit-identical on every target and to the scalar border
+ * code. */
+static void average_rows(tm_edgemap_work_t *work, const edge_rects_t *e)
+{
+    const tm_edgemap_rect_t r = e->r, ra = e->ra;
+    const float *grad = work->grad;
+    float *tmp = work->tmp;
     const float *kern = work->kernel + TM_EDGE_AVG_RADIUS;
     const int R = TM_EDGE_AVG_RADIUS;
     int vx0 = r.x0 > R ? r.x0 : R, vx1 = r.x1 < W - R ? r.x1 : W - R;
@@ -181,7 +200,7 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
     for (int y = ra.y0; y < ra.y1; y++) {
         const float *gr = grad + y * W;
         float *out_row = tmp + y * W;
-        if (!gnz[y]) {       /* a zero gradient row averages to +0 */
+        if (!work->gnz[y]) {       /* a zero gradient row averages to +0 */
             memset(out_row + r.x0, 0, sizeof(float) * (size_t)(r.x1 - r.x0));
             continue;
         }
@@ -219,52 +238,66 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
             out_row[x] = sum;
         }
     }
-    /* vertical pass (vector lanes again for interior rows), normalisation,
-     * threshold, orientation */
+}
+
+/* The vertical pass of the average for row y into work->row (vector lanes
+ * again for interior rows; pixels of zero gradient are not read). */
+static void average_column(tm_edgemap_work_t *work, tm_edgemap_rect_t r, int y)
+{
+    const float *tmp = work->tmp, *kern = work->kernel + TM_EDGE_AVG_RADIUS;
+    const int R = TM_EDGE_AVG_RADIUS;
     float *vrow = work->row;
+    const float *grow = work->grad + y * W;
+    int x = r.x0;
+    if (y - R >= 0 && y + R < W) {
+#if defined(__GNUC__)
+        for (; x + 4 <= r.x1; x += 4) {
+            if (grow[x] == 0.0f && grow[x + 1] == 0.0f &&
+                grow[x + 2] == 0.0f && grow[x + 3] == 0.0f)
+                continue;   /* zero gradient: the average is not read */
+            const float *col = tmp + y * W + x;
+            tm_f32x4_t acc, v, w;
+            memcpy(&v, col, sizeof v);
+            acc = kern[0] * v;
+            for (int j = 1; j <= R; j++) {
+                memcpy(&v, col - j * W, sizeof v);
+                memcpy(&w, col + j * W, sizeof w);
+                acc += kern[j] * (v + w);
+            }
+            memcpy(vrow + x, &acc, sizeof acc);
+        }
+#endif
+        for (; x < r.x1; x++) {
+            if (grow[x] == 0.0f) continue;
+            const float *col = tmp + y * W + x;
+            float sum = kern[0] * col[0];
+            for (int j = 1; j <= R; j++) sum += kern[j] * (col[-j * W] + col[j * W]);
+            vrow[x] = sum;
+        }
+    } else {
+        for (; x < r.x1; x++) {
+            float sum = kern[0] * tmp[y * W + x];
+            for (int j = 1; j <= R; j++)
+                sum += kern[j] * (tmp[clampi(y - j, 0, W - 1) * W + x] + tmp[clampi(y + j, 0, W - 1) * W + x]);
+            vrow[x] = sum;
+        }
+    }
+}
+
+/* Output rows of r: the vertical pass, normalisation by the average,
+ * threshold and orientation. */
+static void output_rows(tm_edgemap_t *out, tm_edgemap_work_t *work, tm_edgemap_rect_t r)
+{
+    const float *blur = work->blur, *grad = work->grad, *vrow = work->row;
     for (int y = r.y0; y < r.y1; y++) {
         int yu = y > 0 ? y - 1 : 0, yd = y < W - 1 ? y + 1 : W - 1;
-        int x = r.x0;
-        if (!gnz[y]) {       /* zero gradient: no edge, whatever the average */
-            memset(out->mag + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
-            memset(out->ori + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
+        if (!work->gnz[y]) {       /* zero gradient: no edge, whatever the average */
+            rows_clear(out, r, y);
             continue;
         }
         const float *grow = grad + y * W;
-        if (y - R >= 0 && y + R < W) {
-#if defined(__GNUC__)
-            for (; x + 4 <= r.x1; x += 4) {
-                if (grow[x] == 0.0f && grow[x + 1] == 0.0f &&
-                    grow[x + 2] == 0.0f && grow[x + 3] == 0.0f)
-                    continue;   /* zero gradient: the average is not read */
-                const float *col = tmp + y * W + x;
-                tm_f32x4_t acc, v, w;
-                memcpy(&v, col, sizeof v);
-                acc = kern[0] * v;
-                for (int j = 1; j <= R; j++) {
-                    memcpy(&v, col - j * W, sizeof v);
-                    memcpy(&w, col + j * W, sizeof w);
-                    acc += kern[j] * (v + w);
-                }
-                memcpy(vrow + x, &acc, sizeof acc);
-            }
-#endif
-            for (; x < r.x1; x++) {
-                if (grow[x] == 0.0f) continue;
-                const float *col = tmp + y * W + x;
-                float sum = kern[0] * col[0];
-                for (int j = 1; j <= R; j++) sum += kern[j] * (col[-j * W] + col[j * W]);
-                vrow[x] = sum;
-            }
-        } else {
-            for (; x < r.x1; x++) {
-                float sum = kern[0] * tmp[y * W + x];
-                for (int j = 1; j <= R; j++)
-                    sum += kern[j] * (tmp[clampi(y - j, 0, W - 1) * W + x] + tmp[clampi(y + j, 0, W - 1) * W + x]);
-                vrow[x] = sum;
-            }
-        }
-        for (x = r.x0; x < r.x1; x++) {
+        average_column(work, r, y);
+        for (int x = r.x0; x < r.x1; x++) {
             if (grow[x] == 0.0f) {
                 out->mag[y * W + x] = 0;
                 out->ori[y * W + x] = 0;
@@ -286,6 +319,26 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
                                                blur[yd * W + x] - blur[yu * W + x]);
         }
     }
+}
+
+void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
+                             tm_edgemap_work_t *work, tm_edgemap_rect_t rect)
+{
+    if (!work->ready) tm_edgemap_work_init(work);
+    edge_rects_t e;
+    e.r = rect_grow(rect, 0);
+    if (e.r.x0 >= e.r.x1 || e.r.y0 >= e.r.y1) return;
+    e.ra = rect_grow(e.r, TM_EDGE_AVG_RADIUS);   /* grad needed */
+    e.rb = rect_grow(e.ra, 1);                   /* blur needed */
+    e.rh = rect_grow(e.rb, 1);
+    if (!flat_rows(grey, work, &e)) {
+        for (int y = e.r.y0; y < e.r.y1; y++) rows_clear(out, e.r, y);
+        return;
+    }
+    blur_rows(grey, work, &e);
+    gradient_rows(work, &e);
+    average_rows(work, &e);
+    output_rows(out, work, e.r);
 }
 
 void tm_edgemap_compute(tm_edgemap_t *out, const uint8_t *grey,
