@@ -1,6 +1,6 @@
 #!/bin/sh
 # arm-insns-static-hint.sh — aarch64 guest instruction counts of the static
-# hint operations (issue 4 part 7), from ../shared/tools/arm-insns:
+# hint operations, from ../shared/tools/arm-insns:
 # cost(op) = (count(op, N) − count(op, M)) / (N − M), which removes start-up
 # (opening and checking the database, tm_hint_init, making the query): that
 # start-up is printed too, so one can see what the differences are taken of.

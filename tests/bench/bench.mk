@@ -1,5 +1,5 @@
 # tests/bench/bench.mk — the databases the static pose hint's benchmarks run
-# on (issue 4 part 7) and the `make bench` steps that use them.  Included
+# on and the `make bench` steps that use them.  Included
 # from the Makefile after db-builder/db.mk (uses DB_TOOL, DEFAULT_BVH,
 # DEFAULT_DB, DEFAULT_DB_DEPS, SHARED_DATA).
 #

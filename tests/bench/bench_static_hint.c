@@ -1,5 +1,5 @@
-/* bench_static_hint.c — cost of the static pose hint (design §8, issue 4
- * part 7).  Figures only, never assertions.
+/* bench_static_hint.c — cost of the static pose hint (design §8).  Figures
+ * only, never assertions.
  *
  *   bench_static_hint [[--query-db Q] --db FILE]... [--reps N]
  *       medians of thread CPU time (x86 or wherever it runs) per database of:

@@ -1,6 +1,6 @@
 #!/bin/sh
 # static-hint-summary.sh — the static pose hint's figures against its targets
-# (design §8, issue 4 part 7), read from the outputs of bench_static_hint
+# (design §8), read from the outputs of bench_static_hint
 # (x86 medians) and tests/bench/arm-insns-static-hint.sh (aarch64 counts):
 #   usage: static-hint-summary.sh X86_OUT ARM_OUT EDGES_DB DB_3K DB_30K
 # EDGES_DB may be "" (no ../shared/data).  Every verdict is computed here
@@ -45,7 +45,7 @@ file == 2 && /^  worst single slice/ {
 }
 file == 2 && /^  start-up: / { s = $0; sub(/^[^0-9]*/, "", s); setup[cur] = s + 0 }
 END {
-  print "== static pose hint: the figures above against the targets (design §8, issue 4 part 7)"
+  print "== static pose hint: the figures above against the targets (design §8)"
   if (armskip != "" || narm == 0) print "  aarch64 counts: none (" (armskip != "" ? armskip : "no output") ")"
   for (i = 1; i <= narm; i++) {
     d = armdb[i]

@@ -1,6 +1,6 @@
 # tests/eval/eval.mk — `make eval`: retrieval quality of the static pose hint
-# and the Quick, Draw! yoga drawings through it (issue 4 part 6; figures, not
-# assertions; a few minutes).  Included from the Makefile after db.mk:
+# and the Quick, Draw! yoga drawings through it (figures, not assertions;
+# a few minutes).  Included from the Makefile after db.mk:
 #     include tests/eval/eval.mk
 # Uses the Makefile's CC, CFLAGS, PKG_CFLAGS, LDLIBS, BUILD, CORE_LIB and
 # db.mk's DB_TOOL and DEFAULT_DB_DEPS.  The databases are built from

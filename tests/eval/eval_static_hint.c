@@ -1,5 +1,5 @@
-/* eval_static_hint.c — retrieval quality of the static pose hint (issue 4
- * part 6; figures, not assertions) and the Quick, Draw! yoga drawings
+/* eval_static_hint.c — retrieval quality of the static pose hint (figures,
+ * not assertions) and the Quick, Draw! yoga drawings
  * through the hint, saved as PNGs for a person to look at.  What the tables
  * mean: tests/eval/README-static.md.  Run by `make eval` (tests/eval/eval.mk
  * builds the databases).

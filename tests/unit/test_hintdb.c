@@ -1,9 +1,9 @@
-/* test_hintdb.c — the hint database file (design §5; issue 3 part 8):
+/* test_hintdb.c — the hint database file (design §5):
  * round trip, reproducibility, the corruption sweep (truncation and bit
  * flips: every damaged file refused with a message, never a crash), the
  * version / byte-order / parameter refusals, failing system calls through
  * the ops table, and a real build over 50 of the shared edge images with a
- * self-query (a tiny vote loop; the real query engine is issue 4's).
+ * self-query (a tiny vote loop, not the query engine of static_hint.h).
  *
  * Run once by hand under valgrind or with -fsanitize=address. */
 #include "tm_test.h"

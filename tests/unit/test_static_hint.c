@@ -1,5 +1,5 @@
-/* test_static_hint.c — the static pose hint engine (app/static_hint.h,
- * design §4.1, issue 4 part 6).
+/* test_static_hint.c — the static pose hint engine (shadow/static_hint.h,
+ * design §4.1).
  *
  * A synthetic database of stick figures with known poses is written through
  * the real writer (tests/eval/hint_support.h), so every test but the last
