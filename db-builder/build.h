@@ -1,6 +1,6 @@
 /* build.h — the `tracemove-db build` pipeline: a list of sources, each
  * turned into motion clips and/or figure images, each image described
- * (app/hintdb.c's tm_db_describe_image: the same descriptor code the app
+ * (shadow/hintdb.h's tm_db_describe_image: the same descriptor code the app
  * queries with) and streamed into the database writer.
  *
  * Sources, in the order given:

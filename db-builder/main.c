@@ -6,8 +6,9 @@
  *   tracemove-db info FILE      describe a database
  *   tracemove-db verify FILE    validate it completely (exit 0 = good)
  *
- * The format is db-builder/FORMAT.md; the code that reads and writes it is
- * app/hintdb.c, shared with the app.  Depends on app/ (libtmcore), libpng,
+ * The format is db-builder/FORMAT.md; the code that reads it is
+ * app/shadow/hintdb*.c, shared with the app, and app/io/hintdb_writer.c
+ * writes it.  Depends on app/ (libtmcore), libpng,
  * zlib. */
 #include <stdio.h>
 #include <stdlib.h>

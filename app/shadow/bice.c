@@ -19,7 +19,7 @@
  * in 16ths of a fine bin per axis (rounded half to even, so a mirrored
  * coordinate gets exactly mirrored weights), which makes every histogram an
  * exact integer sum over its pixels: the query updates its histograms one
- * changed pixel at a time (static_hint.c) and gets the very descriptors a
+ * changed pixel at a time (hint_query.c) and gets the very descriptors a
  * description from scratch gives.  There is no fine histogram to clear and
  * no coarsening pass. */
 #include "bice.h"

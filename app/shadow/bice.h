@@ -18,7 +18,7 @@
  * bins at most per orientation part).  A histogram is therefore a plain sum
  * over pixels, and a pixel can be taken out again exactly
  * (tm_bice_hist_pixel with sign −1): the query keeps one histogram per
- * patch and updates it for the pixels a stroke changed (static_hint.c).
+ * patch and updates it for the pixels a stroke changed (hint_query.c).
  * Orientation is that of the edge normal modulo π; coarse orientation bin O
  * is centred on O × 45° (0: vertical edges, 2: horizontal edges).
  * Across the orientation wrap (θ ≈ π next to θ ≈ 0) the edge normal flips,

@@ -40,7 +40,7 @@
 #define TM_DB_HEADER_SIZE    128u
 #define TM_DB_SECTION_ENTRY  32u
 #define TM_DB_ALIGN          64u
-#define TM_DB_POSE_JOINTS    16       /* canonical skeleton, app/skeleton.h */
+#define TM_DB_POSE_JOINTS    16       /* canonical skeleton, motion/skeleton.h */
 #define TM_DB_NO_CLIP        0xFFFFFFFFu
 #define TM_DB_EDGE_RLE4      1u       /* edge image encoding, FORMAT.md §6 */
 #define TM_DB_IMAGE_RECORD   160u
