@@ -776,7 +776,6 @@ void tm_db_writer_abort(tm_db_writer_t *w)
     writer_free(w);
 }
 
-
 void tm_db_clip_to_input(const tm_db_clip_t *c, tm_db_clip_in_t *in)
 {
     in->name = c->name;

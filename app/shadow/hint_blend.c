@@ -465,4 +465,3 @@ void hint_blend_run(tm_static_hint_t *h)
         }
     h->phase = TM_HINT_PH_DONE;
 }
-

@@ -240,4 +240,3 @@ tm_edgemap_rect_t tm_hint_rect_from_doc(const float bbox[4])
         (int)ceilf(bbox[2] * TM_HINT_DOC_SCALE) + 2, (int)ceilf(bbox[3] * TM_HINT_DOC_SCALE) + 2 };
     return rect_clip(r);
 }
-

@@ -440,4 +440,3 @@ void hint_rescore_run(tm_static_hint_t *h)
     h->cursor = end;
     if (h->cursor >= h->n_rank) top_set(h);
 }
-

@@ -19,13 +19,12 @@
 
 /* ---- vote table ------------------------------------------------------------ */
 
-
 /* Incremental ranking: the slots holding at least hot_threshold votes are kept
  * in a list as votes change (a flag per slot stops duplicates; entries that
  * fall below are dropped lazily when ranking), so ranking after a stroke
  * reads a few hundred slots instead of every occupied one.  If the list
  * holds fewer than TM_HINT_TOP images the ranking falls back to a full
- * scan, which also picks the next threshold (rank_run). */
+ * scan, which also picks the next threshold (hint_rank_run). */
 static inline void hot_note(tm_static_hint_t *h, uint32_t i)
 {
     if (h->vote_slot[i].val < h->hot_threshold || h->slot_hot[i]) return;
@@ -193,7 +192,6 @@ static int32_t vote_get(const tm_static_hint_t *h, uint32_t key)
         i = (i + 1) & h->vote_mask;
     }
 }
-
 
 void hint_votes_clear(tm_static_hint_t *h)
 {
@@ -636,6 +634,9 @@ void hint_vote_run(tm_static_hint_t *h)
     }
     vote_next_patch(h);
 }
+
+/* ---- reading the votes (tests, eval) ------------------------------------------ */
+
 int32_t tm_hint_vote(const tm_static_hint_t *h, uint32_t image, int bx, int by)
 {
     if (bx < 0 || by < 0 || bx >= NB || by >= NB) return 0;
@@ -667,4 +668,3 @@ int tm_hint_votes_equal(const tm_static_hint_t *a, const tm_static_hint_t *b)
     for (uint32_t j = 0; j < b->n_vote_used; j++) nb += b->vote_slot[b->vote_used[j]].val != 0;
     return na == nb;
 }
-

@@ -88,7 +88,6 @@ static const uint8_t *sec_data(const tm_db_t *db, const tm_db_section_t *s)
     return db->map + s->offset;
 }
 
-
 static int string_ok(const tm_db_t *db, uint32_t off)
 {
     /* the table starts and ends with NUL, so any offset inside it names a
@@ -521,4 +520,3 @@ void tm_db_close(tm_db_t *db)
 }
 
 const char *tm_db_message(const tm_db_t *db) { return db->message; }
-

@@ -131,7 +131,6 @@ int tm_db_clip_get(const tm_db_t *db, uint32_t c, tm_db_clip_t *out)
     return 0;
 }
 
-
 uint32_t tm_db_clip_flags(const tm_db_t *db, uint32_t c)
 {
     return c < tm_db_clip_count(db) ? db->clips[c].flags : 0u;
@@ -161,5 +160,3 @@ const char *tm_db_label_name(const tm_db_t *db, uint32_t i)
         if (label_first(db, c) && i-- == 0) return db->strings + db->clips[c].label;
     return NULL;
 }
-
-

@@ -223,4 +223,3 @@ int tm_hint_pose(const tm_static_hint_t *h, float joints[TM_DB_POSE_JOINTS][2])
     memcpy(joints, h->pose, sizeof h->pose);
     return 1;
 }
-
