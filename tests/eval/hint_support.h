@@ -4,11 +4,12 @@
  * database built through the real writer, and a PNG reader for the shared
  * edge images.
  *
- * Synthetic figures are a stand-in for the mannequin renders db-builder
- * will make: a head ring, a trunk and four two-bone limbs at random joint
- * angles, each with its exact 16-joint pose (skeleton.h order), so the
- * engine's pose output and retrieval can be checked without shared data.
- * Depends on hintdb.h, edgemap.h, bice.h, minhash.h, libpng. */
+ * Synthetic figures stand in for db-builder's mannequin renders: a head
+ * ring, a trunk and four two-bone limbs at random joint angles, each with
+ * its exact 16-joint pose (skeleton.h order), so the engine's pose output
+ * and retrieval can be checked without shared data.
+ * Depends on hintdb.h, io/hintdb_writer.h, edgemap.h, bice.h, minhash.h,
+ * libpng. */
 #ifndef TM_HINT_SUPPORT_H
 #define TM_HINT_SUPPORT_H
 
