@@ -1,19 +1,16 @@
-/* doc.c — the document model: pools, arenas, frames, eraser, undo.
- * See doc.h for the contract.  Nothing here allocates. */
-#include "doc.h"
+/* doc.c — the document model: the stroke pool and its two arenas
+ * (samples, Bézier control points) compacted in place when they fill,
+ * frames and the animation's frame order, drawing a stroke with the pen,
+ * and the consistency check.  See doc.h for the contract; the undo log is
+ * undo.c, the eraser eraser.c (doc_internal.h is what they share).
+ * Nothing here allocates.  Depends on bezier.c (curve fitting) and libm. */
+#include "doc_internal.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "bezier.h"
-
-/* ---- handles ------------------------------------------------------------ */
-#define ID_SLOT(id) ((id) & 0xffffu)
-#define ID_GEN(id) ((id) >> 16)
-#define MAKE_ID(gen, slot) (((uint32_t)(gen) << 16) | (uint32_t)(slot))
-
-static uint16_t next_gen(uint16_t g) { g++; return g ? g : 1; }
 
 const char *tm_doc_status_message(tm_doc_status_t s)
 {
@@ -119,7 +116,7 @@ static int curve_reserve(tm_doc_t *doc, uint32_t n)
     return doc->curve_used + n <= TM_MAX_CURVE_POINTS;
 }
 
-static void stroke_free(tm_doc_t *doc, uint16_t slot)
+void doc_stroke_free(tm_doc_t *doc, uint16_t slot)
 {
     tm_stroke_t *s = &doc->strokes[slot];
     doc->samples_live -= s->n_samples;
@@ -131,17 +128,17 @@ static void stroke_free(tm_doc_t *doc, uint16_t slot)
     doc->stroke_free[doc->n_stroke_free++] = slot;
 }
 
-static void stroke_ref(tm_doc_t *doc, tm_stroke_id_t id)
+void doc_stroke_ref(tm_doc_t *doc, tm_stroke_id_t id)
 {
     tm_stroke_t *s = tm_doc_stroke(doc, id);
     if (s) s->refs++;
 }
 
-static void stroke_unref(tm_doc_t *doc, tm_stroke_id_t id)
+void doc_stroke_unref(tm_doc_t *doc, tm_stroke_id_t id)
 {
     tm_stroke_t *s = tm_doc_stroke(doc, id);
     if (!s || s->refs == 0) return;
-    if (--s->refs == 0) stroke_free(doc, (uint16_t)ID_SLOT(id));
+    if (--s->refs == 0) doc_stroke_free(doc, (uint16_t)ID_SLOT(id));
 }
 
 static void bbox_of(const tm_sample_t *p, uint32_t n, float width, float *bb)
@@ -158,15 +155,6 @@ static void bbox_of(const tm_sample_t *p, uint32_t n, float width, float *bb)
     bb[0] -= h; bb[1] -= h; bb[2] += h; bb[3] += h;
 }
 
-/* Forward declaration: the undo ring gives memory back when pools fill. */
-static int undo_drop_oldest(tm_doc_t *doc);
-
-/* Turns the pending run — the samples at the arena's end described by
- * draw_off/draw_n with doc->drawing set, so that a compaction moves them —
- * into a stroke, fitting its curves (or copying the given chain).  On a full
- * pool the oldest undo steps are given up first.  The run is no longer
- * pending afterwards, whatever the outcome; on failure its samples are
- * released. */
 /* Worst case of a fit: 3 points per sample pair, plus one. */
 static uint32_t fit_need(uint32_t n) { return 3 * (n > 1 ? n - 1 : 1) + 1; }
 
@@ -177,9 +165,9 @@ static tm_doc_status_t pending_reserve(tm_doc_t *doc, uint32_t need)
 {
     tm_doc_status_t st = TM_DOC_OK;
     while (doc->n_stroke_free == 0 && st == TM_DOC_OK)
-        if (!undo_drop_oldest(doc)) st = TM_DOC_FULL_STROKES;
+        if (!doc_undo_drop_oldest(doc)) st = TM_DOC_FULL_STROKES;
     while (st == TM_DOC_OK && !curve_reserve(doc, need))
-        if (!undo_drop_oldest(doc)) st = TM_DOC_FULL_CURVES;
+        if (!doc_undo_drop_oldest(doc)) st = TM_DOC_FULL_CURVES;
     if (st != TM_DOC_OK) {
         doc->drawing = 0;
         doc->samples_used = doc->draw_off;
@@ -240,7 +228,7 @@ static tm_doc_status_t run_begin(tm_doc_t *doc, uint32_t n)
 {
     if (doc->drawing) return TM_DOC_BAD_ARG;
     while (!samples_reserve(doc, n))
-        if (!undo_drop_oldest(doc)) return doc->last_full = TM_DOC_FULL_SAMPLES;
+        if (!doc_undo_drop_oldest(doc)) return doc->last_full = TM_DOC_FULL_SAMPLES;
     doc->draw_off = doc->samples_used;
     doc->draw_n = n;
     doc->samples_used += n;
@@ -248,6 +236,12 @@ static tm_doc_status_t run_begin(tm_doc_t *doc, uint32_t n)
     return TM_DOC_OK;
 }
 
+/* Turns the pending run — the samples at the arena's end described by
+ * draw_off/draw_n with doc->drawing set, so that a compaction moves them —
+ * into a stroke, fitting its curves (or copying the given chain).  On a full
+ * pool the oldest undo steps are given up first.  The run is no longer
+ * pending afterwards, whatever the outcome; on failure its samples are
+ * released. */
 static tm_doc_status_t stroke_finish(tm_doc_t *doc, const tm_vec2_t *curve,
                                      uint32_t n_curve, float width, tm_stroke_id_t *out)
 {
@@ -257,7 +251,6 @@ static tm_doc_status_t stroke_finish(tm_doc_t *doc, const tm_vec2_t *curve,
     *out = pending_commit(doc, curve, n_curve, 0, NULL, width);
     return TM_DOC_OK;
 }
-
 
 tm_doc_status_t tm_doc_stroke_create(tm_doc_t *doc, const tm_sample_t *p, uint32_t n,
                                      const tm_vec2_t *curve, uint32_t n_curve,
@@ -313,7 +306,7 @@ void tm_doc_stroke_cancel(tm_doc_t *doc)
 }
 
 /* ---- frames -------------------------------------------------------------- */
-static tm_frame_t *frame_get(tm_doc_t *doc, tm_frame_id_t id)
+tm_frame_t *doc_frame_get(tm_doc_t *doc, tm_frame_id_t id)
 {
     uint32_t slot = ID_SLOT(id);
     if (id == 0 || slot >= TM_FRAME_SLOTS) return NULL;
@@ -323,7 +316,7 @@ static tm_frame_t *frame_get(tm_doc_t *doc, tm_frame_id_t id)
 
 tm_frame_t *tm_doc_frame_at(tm_doc_t *doc, uint32_t index)
 {
-    return index < doc->n_frames ? frame_get(doc, doc->order[index]) : NULL;
+    return index < doc->n_frames ? doc_frame_get(doc, doc->order[index]) : NULL;
 }
 
 const tm_frame_t *tm_doc_frame_at_c(const tm_doc_t *doc, uint32_t index)
@@ -334,7 +327,7 @@ const tm_frame_t *tm_doc_frame_at_c(const tm_doc_t *doc, uint32_t index)
 static tm_frame_id_t frame_new(tm_doc_t *doc)
 {
     while (doc->n_frame_free == 0)
-        if (!undo_drop_oldest(doc)) return 0;
+        if (!doc_undo_drop_oldest(doc)) return 0;
     uint16_t slot = doc->frame_free[--doc->n_frame_free];
     tm_frame_t *f = &doc->frames[slot];
     uint16_t gen = f->gen ? f->gen : 1;
@@ -345,201 +338,31 @@ static tm_frame_id_t frame_new(tm_doc_t *doc)
     return MAKE_ID(gen, slot);
 }
 
-static void frame_ref(tm_doc_t *doc, tm_frame_id_t id)
+void doc_frame_ref(tm_doc_t *doc, tm_frame_id_t id)
 {
-    tm_frame_t *f = frame_get(doc, id);
+    tm_frame_t *f = doc_frame_get(doc, id);
     if (f) f->refs++;
 }
 
-static void frame_unref(tm_doc_t *doc, tm_frame_id_t id)
+void doc_frame_unref(tm_doc_t *doc, tm_frame_id_t id)
 {
-    tm_frame_t *f = frame_get(doc, id);
+    tm_frame_t *f = doc_frame_get(doc, id);
     if (!f || f->refs == 0) return;
     if (--f->refs) return;
-    for (uint32_t i = 0; i < f->n; i++) stroke_unref(doc, f->strokes[i]);
+    for (uint32_t i = 0; i < f->n; i++) doc_stroke_unref(doc, f->strokes[i]);
     f->n = 0;
     f->gen = next_gen(f->gen);
     doc->frame_free[doc->n_frame_free++] = (uint16_t)ID_SLOT(id);
 }
 
-static int frame_index_of(const tm_doc_t *doc, tm_frame_id_t id)
-{
-    for (uint32_t i = 0; i < doc->n_frames; i++)
-        if (doc->order[i] == id) return (int)i;
-    return -1;
-}
-
-/* ---- undo ---------------------------------------------------------------- */
-static tm_undo_entry_t *undo_slot(tm_doc_t *doc, uint32_t k)
-{
-    return &doc->undo[(doc->undo_head + k) % TM_UNDO_DEPTH];
-}
-
-static void entry_release(tm_doc_t *doc, tm_undo_entry_t *e)
-{
-    if (e->kind == TM_UNDO_CONTENT) {
-        for (uint32_t i = 0; i < e->n; i++) stroke_unref(doc, e->ids[i]);
-        frame_unref(doc, e->frame);
-    } else if (e->kind == TM_UNDO_ORDER) {
-        for (uint32_t i = 0; i < e->n; i++) frame_unref(doc, e->ids[i]);
-    }
-    e->kind = 0;
-    e->n = 0;
-}
-
-static void redo_clear(tm_doc_t *doc)
-{
-    while (doc->n_redo) {
-        entry_release(doc, undo_slot(doc, doc->n_undo + doc->n_redo - 1));
-        doc->n_redo--;
-    }
-}
-
-static int undo_drop_oldest(tm_doc_t *doc)
-{
-    /* Never drop the entry a gesture is still filling. */
-    if (doc->n_undo == 0 || (doc->change_open && doc->n_undo == 1)) return 0;
-    entry_release(doc, undo_slot(doc, 0));
-    doc->undo_head = (doc->undo_head + 1) % TM_UNDO_DEPTH;
-    doc->n_undo--;
-    return 1;
-}
-
-/* A new entry at the top of the undo stack (the redo branch is given up). */
-static tm_undo_entry_t *undo_push(tm_doc_t *doc)
-{
-    redo_clear(doc);
-    if (doc->n_undo == TM_UNDO_DEPTH) undo_drop_oldest(doc);
-    tm_undo_entry_t *e = undo_slot(doc, doc->n_undo++);
-    e->kind = 0;
-    e->n = 0;
-    e->cur = (uint16_t)doc->cur;
-    return e;
-}
-
-static void snapshot_content(tm_doc_t *doc, tm_undo_entry_t *e, tm_frame_id_t fid)
-{
-    tm_frame_t *f = frame_get(doc, fid);
-    e->kind = TM_UNDO_CONTENT;
-    e->frame = fid;
-    frame_ref(doc, fid);
-    e->n = f->n;
-    for (uint32_t i = 0; i < f->n; i++) {
-        e->ids[i] = f->strokes[i];
-        stroke_ref(doc, f->strokes[i]);
-    }
-}
-
-static void snapshot_order(tm_doc_t *doc, tm_undo_entry_t *e)
-{
-    e->kind = TM_UNDO_ORDER;
-    e->n = (uint16_t)doc->n_frames;
-    for (uint32_t i = 0; i < doc->n_frames; i++) {
-        e->ids[i] = doc->order[i];
-        frame_ref(doc, doc->order[i]);
-    }
-}
-
-/* Exchanges the document's state with the entry's: undo and redo alike. */
-static void entry_swap(tm_doc_t *doc, tm_undo_entry_t *e)
-{
-    uint16_t cur = e->cur;
-    e->cur = (uint16_t)doc->cur;
-    if (e->kind == TM_UNDO_CONTENT) {
-        tm_frame_t *f = frame_get(doc, e->frame);
-        if (!f) return;
-        uint32_t n = f->n > e->n ? f->n : e->n;
-        for (uint32_t i = 0; i < n; i++) {
-            uint32_t t = f->strokes[i];
-            f->strokes[i] = e->ids[i];
-            e->ids[i] = t;
-        }
-        uint16_t tn = f->n;
-        f->n = e->n;
-        e->n = tn;
-        f->version++;
-        int idx = frame_index_of(doc, e->frame);
-        doc->cur = idx >= 0 ? (uint32_t)idx : cur;
-    } else {
-        uint32_t n = doc->n_frames > e->n ? doc->n_frames : e->n;
-        for (uint32_t i = 0; i < n; i++) {
-            uint32_t t = doc->order[i];
-            doc->order[i] = e->ids[i];
-            e->ids[i] = t;
-        }
-        uint32_t tn = doc->n_frames;
-        doc->n_frames = e->n;
-        e->n = (uint16_t)tn;
-        doc->cur = cur;
-    }
-    if (doc->cur >= doc->n_frames) doc->cur = doc->n_frames - 1;
-    doc->changes++;
-}
-
-tm_doc_status_t tm_doc_undo(tm_doc_t *doc)
-{
-    if (doc->drawing || doc->change_open || doc->n_undo == 0) return TM_DOC_NOTHING;
-    doc->n_undo--;
-    doc->n_redo++;
-    entry_swap(doc, undo_slot(doc, doc->n_undo));
-    return TM_DOC_OK;
-}
-
-tm_doc_status_t tm_doc_redo(tm_doc_t *doc)
-{
-    if (doc->drawing || doc->change_open || doc->n_redo == 0) return TM_DOC_NOTHING;
-    entry_swap(doc, undo_slot(doc, doc->n_undo));
-    doc->n_undo++;
-    doc->n_redo--;
-    return TM_DOC_OK;
-}
-
-void tm_doc_forget_history(tm_doc_t *doc)
-{
-    redo_clear(doc);
-    while (doc->n_undo) {
-        entry_release(doc, undo_slot(doc, 0));
-        doc->undo_head = (doc->undo_head + 1) % TM_UNDO_DEPTH;
-        doc->n_undo--;
-    }
-    doc->change_open = 0;
-}
-
-/* ---- generic frame edits -------------------------------------------------- */
-void tm_doc_change_begin(tm_doc_t *doc, uint32_t frame_index)
-{
-    if (frame_index >= doc->n_frames || doc->change_open) return;
-    tm_undo_entry_t *e = undo_push(doc);
-    snapshot_content(doc, e, doc->order[frame_index]);
-    doc->change_open = 1;
-}
-
-static int entry_equals_frame(tm_doc_t *doc, const tm_undo_entry_t *e)
-{
-    tm_frame_t *f = frame_get(doc, e->frame);
-    if (!f || f->n != e->n) return 0;
-    return memcmp(f->strokes, e->ids, f->n * sizeof f->strokes[0]) == 0;
-}
-
-void tm_doc_change_end(tm_doc_t *doc)
-{
-    if (!doc->change_open) return;
-    doc->change_open = 0;
-    tm_undo_entry_t *top = undo_slot(doc, doc->n_undo - 1);
-    /* A gesture that changed nothing leaves no undo step. */
-    if (entry_equals_frame(doc, top)) {
-        entry_release(doc, top);
-        doc->n_undo--;
-    }
-}
-
+/* ---- one frame's stroke list (the caller opens the undo step) ------------ */
 tm_doc_status_t tm_doc_frame_append(tm_doc_t *doc, uint32_t frame_index, tm_stroke_id_t id)
 {
     tm_frame_t *f = tm_doc_frame_at(doc, frame_index);
     if (!f || !tm_doc_stroke(doc, id)) return TM_DOC_BAD_ARG;
     if (f->n >= TM_MAX_FRAME_STROKES) return doc->last_full = TM_DOC_FULL_FRAME;
     f->strokes[f->n++] = id;
-    stroke_ref(doc, id);
+    doc_stroke_ref(doc, id);
     f->version++;
     doc->changes++;
     return TM_DOC_OK;
@@ -554,7 +377,7 @@ void tm_doc_frame_remove(tm_doc_t *doc, uint32_t frame_index, uint32_t pos)
     f->n--;
     f->version++;
     doc->changes++;
-    stroke_unref(doc, id);
+    doc_stroke_unref(doc, id);
 }
 
 /* ---- life ------------------------------------------------------------------ */
@@ -601,7 +424,7 @@ tm_doc_status_t tm_doc_frame_push(tm_doc_t *doc)
     if (doc->n_frames >= TM_MAX_FRAMES) return doc->last_full = TM_DOC_FULL_FRAMES;
     tm_frame_id_t id = frame_new(doc);
     if (!id) return doc->last_full = TM_DOC_FULL_FRAMES;
-    frame_ref(doc, id);
+    doc_frame_ref(doc, id);
     doc->order[doc->n_frames++] = id;
     return TM_DOC_OK;
 }
@@ -611,24 +434,24 @@ static tm_doc_status_t frame_insert_after_cur(tm_doc_t *doc, int copy)
 {
     if (doc->drawing || doc->change_open) return TM_DOC_BAD_ARG;
     if (doc->n_frames >= TM_MAX_FRAMES) return doc->last_full = TM_DOC_FULL_FRAMES;
-    tm_undo_entry_t *e = undo_push(doc);
-    snapshot_order(doc, e);
+    tm_undo_entry_t *e = doc_undo_push(doc);
+    doc_undo_snapshot_order(doc, e);
     tm_frame_id_t id = frame_new(doc);
     if (!id) {
-        entry_release(doc, e);
+        doc_undo_release(doc, e);
         doc->n_undo--;
         return doc->last_full = TM_DOC_FULL_FRAMES;
     }
-    tm_frame_t *nf = frame_get(doc, id);
+    tm_frame_t *nf = doc_frame_get(doc, id);
     if (copy) {
         tm_frame_t *src = tm_doc_frame_at(doc, doc->cur);
         for (uint32_t i = 0; i < src->n; i++) {
             nf->strokes[i] = src->strokes[i];
-            stroke_ref(doc, src->strokes[i]);
+            doc_stroke_ref(doc, src->strokes[i]);
         }
         nf->n = src->n;
     }
-    frame_ref(doc, id);
+    doc_frame_ref(doc, id);
     uint32_t at = doc->cur + 1;
     memmove(doc->order + at + 1, doc->order + at, (doc->n_frames - at) * sizeof doc->order[0]);
     doc->order[at] = id;
@@ -653,14 +476,14 @@ tm_doc_status_t tm_doc_frame_delete(tm_doc_t *doc)
         tm_doc_change_end(doc);
         return TM_DOC_OK;
     }
-    tm_undo_entry_t *e = undo_push(doc);
-    snapshot_order(doc, e);
+    tm_undo_entry_t *e = doc_undo_push(doc);
+    doc_undo_snapshot_order(doc, e);
     tm_frame_id_t id = doc->order[doc->cur];
     memmove(doc->order + doc->cur, doc->order + doc->cur + 1,
             (doc->n_frames - doc->cur - 1) * sizeof doc->order[0]);
     doc->n_frames--;
     if (doc->cur >= doc->n_frames) doc->cur = doc->n_frames - 1;
-    frame_unref(doc, id);
+    doc_frame_unref(doc, id);
     doc->changes++;
     return TM_DOC_OK;
 }
@@ -678,7 +501,7 @@ tm_doc_status_t tm_doc_draw_begin(tm_doc_t *doc, tm_sample_t first, float width)
     tm_frame_t *f = tm_doc_frame_at(doc, doc->cur);
     if (f->n >= TM_MAX_FRAME_STROKES) return doc->last_full = TM_DOC_FULL_FRAME;
     while (!samples_reserve(doc, 1))
-        if (!undo_drop_oldest(doc)) return doc->last_full = TM_DOC_FULL_SAMPLES;
+        if (!doc_undo_drop_oldest(doc)) return doc->last_full = TM_DOC_FULL_SAMPLES;
     doc->drawing = 1;
     doc->draw_off = doc->samples_used;
     doc->draw_n = 1;
@@ -694,14 +517,14 @@ tm_doc_status_t tm_doc_draw_begin(tm_doc_t *doc, tm_sample_t first, float width)
 static tm_doc_status_t draw_commit(tm_doc_t *doc, tm_stroke_id_t *out)
 {
     *out = 0;
-    tm_undo_entry_t *e = undo_push(doc);
-    snapshot_content(doc, e, doc->order[doc->cur]);
+    tm_undo_entry_t *e = doc_undo_push(doc);
+    doc_undo_snapshot_content(doc, e, doc->order[doc->cur]);
     doc->change_open = 1;
     tm_doc_status_t st = stroke_finish(doc, NULL, 0, doc->draw_width, out);
     if (st == TM_DOC_OK) {
         st = tm_doc_frame_append(doc, doc->cur, *out);
         if (st != TM_DOC_OK) {
-            stroke_free(doc, (uint16_t)ID_SLOT(*out));
+            doc_stroke_free(doc, (uint16_t)ID_SLOT(*out));
             *out = 0;
         }
     }
@@ -751,137 +574,6 @@ tm_doc_status_t tm_doc_draw_end(tm_doc_t *doc, tm_stroke_id_t *id)
     *id = 0;
     if (!doc->drawing) return TM_DOC_NOTHING;
     return draw_commit(doc, id);
-}
-
-/* ---- eraser ----------------------------------------------------------------- */
-void tm_doc_erase_begin(tm_doc_t *doc)
-{
-    if (doc->drawing) return;
-    tm_doc_change_begin(doc, doc->cur);
-}
-
-void tm_doc_erase_end(tm_doc_t *doc) { tm_doc_change_end(doc); }
-
-static int disc_hits_box(const float *bb, float x, float y, float r)
-{
-    float cx = x < bb[0] ? bb[0] : x > bb[2] ? bb[2] : x;
-    float cy = y < bb[1] ? bb[1] : y > bb[3] ? bb[3] : y;
-    return (cx - x) * (cx - x) + (cy - y) * (cy - y) <= r * r;
-}
-
-static tm_sample_t lerp_sample(tm_sample_t a, tm_sample_t b, float t)
-{
-    tm_sample_t s = { a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t,
-                      a.p + (b.p - a.p) * t, a.t + (uint32_t)((float)(b.t - a.t) * t) };
-    return s;
-}
-
-/* Parameter in (0,1) where the segment a→b crosses the circle, entering
- * (sign -1: the root nearer a) or leaving (+1). */
-static float circle_cross(tm_sample_t a, tm_sample_t b, float x, float y, float r, int sign)
-{
-    float dx = b.x - a.x, dy = b.y - a.y, fx = a.x - x, fy = a.y - y;
-    float A = dx * dx + dy * dy, B = 2 * (fx * dx + fy * dy), C = fx * fx + fy * fy - r * r;
-    float disc = B * B - 4 * A * C;
-    if (A <= 0 || disc < 0) return 0.5f;
-    float sq = sqrtf(disc);
-    float t = (-B + sign * sq) / (2 * A);
-    return t < 0 ? 0 : t > 1 ? 1 : t;
-}
-
-/* Cuts one stroke by the disc; writes the kept pieces as new strokes into
- * out[] (at most max).  Returns the number of pieces, or -1 on a full pool
- * (then nothing changed). */
-static int erase_stroke(tm_doc_t *doc, const tm_stroke_t *s, float x, float y, float r,
-                        tm_stroke_id_t *out, int max, tm_doc_status_t *status)
-{
-    const tm_sample_t *p = doc->samples + s->sample_off;
-    const uint32_t n = s->n_samples;
-    float r_ink = r + s->width * 0.25f;  /* the disc erases ink it touches */
-    float r2 = r_ink * r_ink;
-    int pieces = 0;
-    uint32_t i = 0;
-    tm_sample_t *buf = doc->scratch;
-    while (i < n) {
-        /* skip samples inside the disc */
-        while (i < n && (p[i].x - x) * (p[i].x - x) + (p[i].y - y) * (p[i].y - y) <= r2) i++;
-        if (i >= n) break;
-        uint32_t m = 0;
-        if (i > 0) buf[m++] = lerp_sample(p[i - 1], p[i], circle_cross(p[i - 1], p[i], x, y, r_ink, +1));
-        while (i < n && (p[i].x - x) * (p[i].x - x) + (p[i].y - y) * (p[i].y - y) > r2) {
-            if (m < TM_MAX_STROKE_SAMPLES - 1) buf[m++] = p[i];
-            i++;
-        }
-        if (i < n) buf[m++] = lerp_sample(p[i - 1], p[i], circle_cross(p[i - 1], p[i], x, y, r_ink, -1));
-        float len = 0;
-        for (uint32_t k = 1; k < m; k++)
-            len += hypotf(buf[k].x - buf[k - 1].x, buf[k].y - buf[k - 1].y);
-        if (m >= 2 && len >= 0.5f) {
-            if (pieces >= max) break;
-            /* buf is doc scratch; tm_doc_stroke_create copies from it */
-            tm_doc_status_t st = tm_doc_stroke_create(doc, buf, m, NULL, 0, s->width, &out[pieces]);
-            if (st != TM_DOC_OK) {
-                for (int k = 0; k < pieces; k++) {
-                    tm_stroke_t *q = tm_doc_stroke(doc, out[k]);
-                    if (q && q->refs == 0) stroke_free(doc, (uint16_t)ID_SLOT(out[k]));
-                }
-                *status = st;
-                return -1;
-            }
-            tm_doc_stroke(doc, out[pieces])->bone = s->bone;
-            pieces++;
-            p = doc->samples + s->sample_off;  /* the arena may have moved */
-        }
-    }
-    return pieces;
-}
-
-int tm_doc_erase_at(tm_doc_t *doc, float x, float y, float r, float bbox[4],
-                    tm_doc_status_t *status)
-{
-    *status = TM_DOC_OK;
-    if (!doc->change_open) return 0;
-    tm_frame_t *f = tm_doc_frame_at(doc, doc->cur);
-    int touched = 0;
-    bbox[0] = bbox[1] = INFINITY;
-    bbox[2] = bbox[3] = -INFINITY;
-    for (uint32_t i = 0; i < f->n; i++) {
-        tm_stroke_t *s = tm_doc_stroke(doc, f->strokes[i]);
-        if (!s || !disc_hits_box(s->bbox, x, y, r + s->width)) continue;
-        /* Does the disc touch this stroke's ink at all? */
-        const tm_sample_t *p = doc->samples + s->sample_off;
-        float rr = (r + s->width * 0.25f) * (r + s->width * 0.25f);
-        uint32_t k;
-        for (k = 0; k < s->n_samples; k++)
-            if ((p[k].x - x) * (p[k].x - x) + (p[k].y - y) * (p[k].y - y) <= rr) break;
-        if (k == s->n_samples) continue;
-        tm_stroke_id_t pieces[32];
-        int np = erase_stroke(doc, s, x, y, r, pieces, 32, status);
-        if (np < 0) return touched;
-        s = tm_doc_stroke(doc, f->strokes[i]);  /* the arena may have moved */
-        for (int c = 0; c < 4; c++)
-            bbox[c] = c < 2 ? fminf(bbox[c], s->bbox[c]) : fmaxf(bbox[c], s->bbox[c]);
-        if (f->n - 1 + (uint32_t)np > TM_MAX_FRAME_STROKES) {
-            for (int c = 0; c < np; c++) stroke_free(doc, (uint16_t)ID_SLOT(pieces[c]));
-            *status = doc->last_full = TM_DOC_FULL_FRAME;
-            return touched;
-        }
-        /* Replace the stroke by its pieces, in place, keeping the order. */
-        tm_stroke_id_t old = f->strokes[i];
-        memmove(f->strokes + i + np, f->strokes + i + 1, (f->n - i - 1) * sizeof f->strokes[0]);
-        for (int c = 0; c < np; c++) {
-            f->strokes[i + c] = pieces[c];
-            stroke_ref(doc, pieces[c]);
-        }
-        f->n = (uint16_t)(f->n - 1 + np);
-        stroke_unref(doc, old);
-        i += (uint32_t)np;
-        i--;  /* the loop's i++ moves past the last piece */
-        touched = 1;
-        f->version++;
-        doc->changes++;
-    }
-    return touched;
 }
 
 /* ---- accounting --------------------------------------------------------------- */

@@ -18,6 +18,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "draw_helpers.h"
 #include "shadow/bice.h"
 #include "shadow/edgemap.h"
 #include "shadow/minhash.h"
@@ -29,19 +30,6 @@ static tm_bice_work_t g_bwork;
 static tm_minhash_t g_mh;
 static volatile uint32_t g_sink;
 
-static void image_line(float x0, float y0, float x1, float y1, float w)
-{
-    float dx = x1 - x0, dy = y1 - y0, len2 = dx * dx + dy * dy;
-    for (int y = 0; y < TM_EDGE_SIZE; y++)
-        for (int x = 0; x < TM_EDGE_SIZE; x++) {
-            float px = (float)x + 0.5f - x0, py = (float)y + 0.5f - y0;
-            float t = len2 > 0 ? (px * dx + py * dy) / len2 : 0.0f;
-            t = t < 0 ? 0 : t > 1 ? 1 : t;
-            float ex = px - t * dx, ey = py - t * dy;
-            if (ex * ex + ey * ey <= 0.25f * w * w) g_img[y * TM_EDGE_SIZE + x] = 0;
-        }
-}
-
 static void drawing_make(void)
 {
     memset(g_img, 255, sizeof g_img);
@@ -49,7 +37,7 @@ static void drawing_make(void)
     for (int i = 0; i < 40; i++) {
         float v[5];
         for (int k = 0; k < 5; k++) { s = s * 1664525u + 1013904223u; v[k] = (float)(s >> 8) / (float)(1u << 24); }
-        image_line(60 + 180 * v[0], 20 + 260 * v[1], 60 + 180 * v[2], 20 + 260 * v[3], 1 + 2 * v[4]);
+        image_line(g_img, 60 + 180 * v[0], 20 + 260 * v[1], 60 + 180 * v[2], 20 + 260 * v[3], 1 + 2 * v[4]);
     }
 }
 

@@ -1,61 +1,33 @@
-/* test_descriptor.c — edge map, BICE descriptor and min-hash (design §4.1,
- * §9: "BICE on a synthetic patch, min-hash properties").
+/* test_bice.c — the BICE descriptor (app/shadow/bice.c, design §4.1, §9:
+ * "BICE on a synthetic patch").
  *
  * Synthetic patches have hand-computable answers: a straight step edge
  * through a patch centre lands in the orientation bin of its normal and in
  * the middle across-bins; rotating it moves the bits to another orientation
- * bin; shifting it moves them across.  Min-hash is checked statistically
- * against the Jaccard similarity it estimates. */
+ * bin; shifting it moves them across.  The top-20 % selection is checked
+ * against a plain reference, the fixed-point histogram against the
+ * documented pipeline done in floating point. */
 #include "tm_test.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "draw_helpers.h"
 #include "shadow/bice.h"
 #include "shadow/edgemap.h"
-#include "shadow/minhash.h"
 
 static uint8_t g_img[TM_EDGE_PIXELS];
-static tm_edgemap_t g_em, g_em2;
+static tm_edgemap_t g_em;
 static tm_edgemap_work_t g_ework;
 static tm_bice_work_t g_bwork;
-static tm_minhash_t g_mh;
 
 static void image_fill(uint8_t v) { memset(g_img, v, sizeof g_img); }
-
-/* Half-plane step, black where (x − cx)·nx + (y − cy)·ny < 0, anti-aliased
- * over one pixel like a real edge image (a hard staircase at a shallow
- * angle would add stair-step orientations of its own). */
-static void image_step(float cx, float cy, float nx, float ny)
-{
-    for (int y = 0; y < TM_EDGE_SIZE; y++)
-        for (int x = 0; x < TM_EDGE_SIZE; x++) {
-            float d = ((float)x + 0.5f - cx) * nx + ((float)y + 0.5f - cy) * ny;
-            float v = 127.5f + 255.0f * d;
-            g_img[y * TM_EDGE_SIZE + x] = (uint8_t)(v < 0 ? 0 : v > 255 ? 255 : v);
-        }
-}
-
-/* Dark line segment of width w on the current image. */
-static void image_line(float x0, float y0, float x1, float y1, float w)
-{
-    float dx = x1 - x0, dy = y1 - y0, len2 = dx * dx + dy * dy;
-    for (int y = 0; y < TM_EDGE_SIZE; y++)
-        for (int x = 0; x < TM_EDGE_SIZE; x++) {
-            float px = (float)x + 0.5f - x0, py = (float)y + 0.5f - y0;
-            float t = len2 > 0 ? (px * dx + py * dy) / len2 : 0.0f;
-            t = t < 0 ? 0 : t > 1 ? 1 : t;
-            float ex = px - t * dx, ey = py - t * dy;
-            if (ex * ex + ey * ey <= 0.25f * w * w) g_img[y * TM_EDGE_SIZE + x] = 0;
-        }
-}
 
 static int setup(void **state)
 {
     tm_edgemap_work_init(&g_ework);
     tm_bice_work_init(&g_bwork);
-    tm_minhash_init(&g_mh, TM_MINHASH_SEED);
     return 0;
 }
 
@@ -75,51 +47,6 @@ static double mean_across(const tm_bice_t *d)
     return n ? s / n : -1;
 }
 
-static void test_edgemap_step(void **state)
-{
-    image_step(150.0f, 0.0f, 1.0f, 0.0f);                 /* vertical edge */
-    tm_edgemap_compute(&g_em, g_img, &g_ework);
-    for (int y = 0; y < TM_EDGE_SIZE; y++)
-        for (int x = 0; x < TM_EDGE_SIZE; x++) {
-            int i = y * TM_EDGE_SIZE + x;
-            if (x < 147 || x > 152) assert_int_equal(g_em.mag[i], 0);
-            if (x == 149 || x == 150) {
-                assert_true(g_em.mag[i] > 0);
-                /* gradient along +x: normal orientation 0 (level 0) */
-                assert_int_equal(g_em.ori[i], 0);
-            }
-        }
-    /* a horizontal edge: normal at 90°, level 32 of 64 */
-    image_step(0.0f, 100.0f, 0.0f, 1.0f);
-    tm_edgemap_compute(&g_em, g_img, &g_ework);
-    assert_int_equal(g_em.ori[99 * TM_EDGE_SIZE + 10], TM_EDGE_ORI_LEVELS / 2);
-    /* a 45° edge, normal (1, 1)/√2: level 16 */
-    image_step(150.0f, 150.0f, 0.7071f, 0.7071f);
-    tm_edgemap_compute(&g_em, g_img, &g_ework);
-    int i = 150 * TM_EDGE_SIZE + 149;
-    assert_true(g_em.mag[i] > 0);
-    assert_true(abs((int)g_em.ori[i] - TM_EDGE_ORI_LEVELS / 4) <= 1);
-}
-
-/* A rectangle update equals the same pixels of a full computation. */
-static void test_edgemap_rect_matches_full(void **state)
-{
-    image_fill(255);
-    image_line(20, 30, 280, 250, 3);
-    image_line(40, 260, 200, 10, 2);
-    tm_edgemap_compute(&g_em, g_img, &g_ework);
-    memset(&g_em2, 0xAA, sizeof g_em2);
-    tm_edgemap_rect_t r = { 0, 0, 137, 300 }, r2 = { 137, 0, 300, 151 },
-                      r3 = { 137, 151, 300, 300 };
-    tm_edgemap_compute_rect(&g_em2, g_img, &g_ework, r);
-    tm_edgemap_compute_rect(&g_em2, g_img, &g_ework, r2);
-    tm_edgemap_compute_rect(&g_em2, g_img, &g_ework, r3);
-    assert_memory_equal(g_em.mag, g_em2.mag, sizeof g_em.mag);
-    assert_memory_equal(g_em.ori, g_em2.ori, sizeof g_em.ori);
-    tm_edgemap_rect_t all = { -5, -5, 400, 400 };
-    assert_true(tm_edgemap_count_rect(&g_em, all) > 1000);
-}
-
 /* Vertical step edge through the centre of the patch at (120, 120): the
  * edge pixels are x = 149, 150, i.e. across offsets ±0.5 px, which fall in
  * fine across bins 17..18 → coarse across bins 8 and 9; the normal is at 0°,
@@ -128,7 +55,7 @@ static void test_edgemap_rect_matches_full(void **state)
 static void test_bice_straight_edge(void **state)
 {
     tm_bice_t d;
-    image_step(150.0f, 0.0f, 1.0f, 0.0f);
+    image_step(g_img, 150.0f, 0.0f, 1.0f, 0.0f);
     tm_edgemap_compute(&g_em, g_img, &g_ework);
     assert_int_equal(tm_bice_describe_patch(&g_em, 120, 120, TM_BICE_BLANK_DB_PERMILLE,
                                             &d, &g_bwork), 1);
@@ -152,7 +79,7 @@ static void test_bice_straight_edge(void **state)
 
     /* rotated by 90° (horizontal edge): the bits move to orientation 2 */
     tm_bice_t h;
-    image_step(0.0f, 150.0f, 0.0f, 1.0f);
+    image_step(g_img, 0.0f, 150.0f, 0.0f, 1.0f);
     tm_edgemap_compute(&g_em, g_img, &g_ework);
     assert_int_equal(tm_bice_describe_patch(&g_em, 120, 120, TM_BICE_BLANK_DB_PERMILLE,
                                             &h, &g_bwork), 1);
@@ -171,7 +98,7 @@ static void test_bice_straight_edge(void **state)
     }
 
     /* rotated by 45°: orientation 1 */
-    image_step(150.0f, 150.0f, 0.7071f, 0.7071f);
+    image_step(g_img, 150.0f, 150.0f, 0.7071f, 0.7071f);
     tm_edgemap_compute(&g_em, g_img, &g_ework);
     assert_int_equal(tm_bice_describe_patch(&g_em, 120, 120, TM_BICE_BLANK_DB_PERMILLE,
                                             &h, &g_bwork), 1);
@@ -181,7 +108,7 @@ static void test_bice_straight_edge(void **state)
 
     /* shifted 10 px to the right of centre: across = +10 px; 18 coarse
      * bins over 60 px are 3.33 px wide, so the bits move 3 bins across */
-    image_step(160.0f, 0.0f, 1.0f, 0.0f);
+    image_step(g_img, 160.0f, 0.0f, 1.0f, 0.0f);
     tm_edgemap_compute(&g_em, g_img, &g_ework);
     assert_int_equal(tm_bice_describe_patch(&g_em, 120, 120, TM_BICE_BLANK_DB_PERMILLE,
                                             &h, &g_bwork), 1);
@@ -194,10 +121,10 @@ static void test_bice_orientation_wrap(void **state)
 {
     tm_bice_t a, b;
     float t = 3.0f * 3.14159265f / 180.0f;
-    image_step(150.0f, 150.0f, cosf(t), sinf(t));
+    image_step(g_img, 150.0f, 150.0f, cosf(t), sinf(t));
     tm_edgemap_compute(&g_em, g_img, &g_ework);
     assert_int_equal(tm_bice_describe_patch(&g_em, 120, 120, 30, &a, &g_bwork), 1);
-    image_step(150.0f, 150.0f, cosf(-t), sinf(-t));
+    image_step(g_img, 150.0f, 150.0f, cosf(-t), sinf(-t));
     tm_edgemap_compute(&g_em, g_img, &g_ework);
     assert_int_equal(tm_bice_describe_patch(&g_em, 120, 120, 30, &b, &g_bwork), 1);
     int inter = 0, uni = 0;
@@ -216,7 +143,7 @@ static void test_bice_top_20_percent(void **state)
     for (int trial = 0; trial < 10; trial++) {
         image_fill(255);
         for (int i = 0; i < 12; i++)
-            image_line(100 + rand() % 100, 100 + rand() % 100,
+            image_line(g_img, 100 + rand() % 100, 100 + rand() % 100,
                        100 + rand() % 100, 100 + rand() % 100, 1 + rand() % 3);
         tm_edgemap_compute(&g_em, g_img, &g_ework);
         tm_bice_t d;
@@ -235,7 +162,7 @@ static void test_bice_blank(void **state)
                                             &d, &g_bwork), 0);
     assert_int_equal(tm_bice_count_bits(&d), 0);
     /* a short dash: a few dozen edge pixels, ~1-3 % of the patch's 3600 */
-    image_line(140, 150, 152, 150, 2);
+    image_line(g_img, 140, 150, 152, 150, 2);
     tm_edgemap_compute(&g_em, g_img, &g_ework);
     tm_edgemap_rect_t r = { 120, 120, 180, 180 };
     int n = tm_edgemap_count_rect(&g_em, r);
@@ -304,8 +231,8 @@ static void test_bice_selection_matches_reference(void **state)
 static void test_bice_pixels_fold_exactly(void **state)
 {
     image_fill(255);
-    image_line(130, 125, 175, 170, 2);
-    image_line(125, 170, 170, 128, 3);
+    image_line(g_img, 130, 125, 175, 170, 2);
+    image_line(g_img, 125, 170, 170, 128, 3);
     tm_edgemap_compute(&g_em, g_img, &g_ework);
     static tm_bice_hist_t h1, h2;
     memset(&h1, 0, sizeof h1);
@@ -352,7 +279,7 @@ static void test_bice_matches_float_pipeline(void **state)
     for (int trial = 0; trial < 12; trial++) {
         image_fill(255);
         for (int i = 0; i < 6; i++)
-            image_line(110 + rand() % 80, 110 + rand() % 80, 110 + rand() % 80,
+            image_line(g_img, 110 + rand() % 80, 110 + rand() % 80, 110 + rand() % 80,
                        110 + rand() % 80, 1 + rand() % 3);
         tm_edgemap_compute(&g_em, g_img, &g_ework);
         static double fine[FO][FL][FA];
@@ -438,155 +365,9 @@ static void test_bice_matches_float_pipeline(void **state)
     assert_true(jac_sum / 12 > 0.9);
 }
 
-/* ---- min-hash ------------------------------------------------------------ */
-
-static void desc_set(tm_bice_t *d, int b) { d->w[b >> 6] |= (uint64_t)1 << (b & 63); }
-
-static void test_minhash_tables_are_permutations(void **state)
-{
-    for (int j = 0; j < TM_MINHASH_PERMS; j++) {
-        static uint8_t seen[TM_BICE_BITS];
-        memset(seen, 0, sizeof seen);
-        for (int b = 0; b < TM_BICE_BITS; b++) {
-            int r = g_mh.rank[b][j];
-            assert_true(r >= 0 && r < TM_BICE_BITS);
-            assert_int_equal(seen[r], 0);
-            seen[r] = 1;
-        }
-    }
-    /* reproducible: the same seed gives the same tables */
-    static tm_minhash_t other;
-    tm_minhash_init(&other, TM_MINHASH_SEED);
-    assert_memory_equal(other.rank, g_mh.rank, sizeof other.rank);
-    tm_minhash_init(&other, TM_MINHASH_SEED + 1);
-    assert_true(memcmp(other.rank, g_mh.rank, sizeof other.rank) != 0);
-}
-
-static void random_desc(tm_bice_t *d, int nbits)
-{
-    memset(d, 0, sizeof *d);
-    int n = 0;
-    while (n < nbits) {
-        int b = rand() % TM_BICE_BITS;
-        if (!tm_bice_test_bit(d, b)) { desc_set(d, b); n++; }
-    }
-}
-
-static void test_minhash_identical_and_scan(void **state)
-{
-    srand(11);
-    for (int t = 0; t < 100; t++) {
-        tm_bice_t a, b;
-        random_desc(&a, 1 + rand() % 120);
-        b = a;
-        uint32_t sa[TM_MINHASH_N], sb[TM_MINHASH_N];
-        tm_minhash_sketch(&g_mh, &a, sa);
-        tm_minhash_sketch(&g_mh, &b, sb);
-        assert_memory_equal(sa, sb, sizeof sa);
-        /* the rank-table min equals a plain scan of each permutation */
-        uint16_t v[TM_MINHASH_PERMS];
-        tm_minhash_values(&g_mh, &a, v);
-        for (int j = 0; j < TM_MINHASH_PERMS; j++) {
-            int best = TM_BICE_BITS;
-            for (int bit = 0; bit < TM_BICE_BITS; bit++)
-                if (tm_bice_test_bit(&a, bit) && g_mh.rank[bit][j] < best)
-                    best = g_mh.rank[bit][j];
-            assert_int_equal(v[j], best);
-        }
-        for (int i = 0; i < TM_MINHASH_N; i++) {
-            assert_true(sa[i] < (1u << 27));
-            assert_int_equal(sa[i] >> 18, v[3 * i]);
-            assert_int_equal((sa[i] >> 9) & 511, v[3 * i + 1]);
-            assert_int_equal(sa[i] & 511, v[3 * i + 2]);
-        }
-    }
-}
-
-/* The authors' bug: an empty descriptor hashed like one whose first bit is
- * bit 0.  Here it never collides with any non-empty descriptor. */
-static void test_minhash_empty_never_collides(void **state)
-{
-    tm_bice_t e;
-    memset(&e, 0, sizeof e);
-    uint32_t se[TM_MINHASH_N];
-    tm_minhash_sketch(&g_mh, &e, se);
-    for (int i = 0; i < TM_MINHASH_N; i++) assert_int_equal(se[i], TM_MINHASH_EMPTY);
-    for (int b = 0; b < TM_BICE_BITS; b++) {    /* every one-bit descriptor */
-        tm_bice_t d;
-        memset(&d, 0, sizeof d);
-        desc_set(&d, b);
-        uint32_t sd[TM_MINHASH_N];
-        tm_minhash_sketch(&g_mh, &d, sd);
-        for (int i = 0; i < TM_MINHASH_N; i++) {
-            assert_int_not_equal(sd[i], se[i]);
-            assert_true(sd[i] < (1u << 27));
-        }
-    }
-    /* the bit ranked first in permutation 0..2 gives sketch 0 — still not
-     * the empty value */
-    tm_bice_t z;
-    memset(&z, 0, sizeof z);
-    for (int b = 0; b < TM_BICE_BITS; b++)
-        for (int j = 0; j < 3; j++)
-            if (g_mh.rank[b][j] == 0) desc_set(&z, b);
-    uint32_t sz[TM_MINHASH_N];
-    tm_minhash_sketch(&g_mh, &z, sz);
-    assert_int_equal(sz[0], 0);
-    assert_int_not_equal(sz[0], se[0]);
-}
-
-/* P(min-hash values agree) = Jaccard J; P(a k = 3 sketch agrees) = J³.
- * Measured over 300 seeds × 20 sketches per similarity level. */
-static void test_minhash_tracks_jaccard(void **state)
-{
-    static tm_minhash_t mh;
-    const int shared_levels[3] = { 30, 60, 80 };
-    srand(5);
-    for (int lv = 0; lv < 3; lv++) {
-        int s = shared_levels[lv];
-        long agree_v = 0, agree_s = 0, nv = 0, ns = 0;
-        for (int seed = 0; seed < 300; seed++) {
-            tm_minhash_init(&mh, UINT64_C(1000) + (uint64_t)seed);
-            /* a: 86 random bits; b: s of them plus 86 − s others */
-            tm_bice_t a, b;
-            random_desc(&a, TM_BICE_SET_BITS);
-            memset(&b, 0, sizeof b);
-            int got = 0;
-            for (int bit = 0; bit < TM_BICE_BITS && got < s; bit++)
-                if (tm_bice_test_bit(&a, bit)) { desc_set(&b, bit); got++; }
-            while (got < TM_BICE_SET_BITS) {
-                int bit = rand() % TM_BICE_BITS;
-                if (!tm_bice_test_bit(&a, bit) && !tm_bice_test_bit(&b, bit)) {
-                    desc_set(&b, bit); got++;
-                }
-            }
-            uint16_t va[TM_MINHASH_PERMS], vb[TM_MINHASH_PERMS];
-            tm_minhash_values(&mh, &a, va);
-            tm_minhash_values(&mh, &b, vb);
-            uint32_t sa[TM_MINHASH_N], sb[TM_MINHASH_N];
-            tm_minhash_sketch(&mh, &a, sa);
-            tm_minhash_sketch(&mh, &b, sb);
-            for (int j = 0; j < TM_MINHASH_PERMS; j++, nv++) agree_v += va[j] == vb[j];
-            for (int i = 0; i < TM_MINHASH_N; i++, ns++) agree_s += sa[i] == sb[i];
-        }
-        double J = (double)s / (2.0 * TM_BICE_SET_BITS - s);
-        double rv = (double)agree_v / nv, rs = (double)agree_s / ns;
-        /* 4σ bounds of the binomial estimates */
-        double tv = 4.0 * sqrt(J * (1 - J) / nv) + 0.005;
-        double j3 = J * J * J;
-        double ts = 4.0 * sqrt(j3 * (1 - j3) / ns) + 0.005;
-        print_message("J=%.3f  value agreement %.3f  sketch agreement %.4f (J^3 %.4f)\n",
-                      J, rv, rs, j3);
-        assert_true(fabs(rv - J) < tv);
-        assert_true(fabs(rs - j3) < ts);
-    }
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_edgemap_step),
-        cmocka_unit_test(test_edgemap_rect_matches_full),
         cmocka_unit_test(test_bice_straight_edge),
         cmocka_unit_test(test_bice_orientation_wrap),
         cmocka_unit_test(test_bice_top_20_percent),
@@ -594,10 +375,6 @@ int main(void)
         cmocka_unit_test(test_bice_selection_matches_reference),
         cmocka_unit_test(test_bice_pixels_fold_exactly),
         cmocka_unit_test(test_bice_matches_float_pipeline),
-        cmocka_unit_test(test_minhash_tables_are_permutations),
-        cmocka_unit_test(test_minhash_identical_and_scan),
-        cmocka_unit_test(test_minhash_empty_never_collides),
-        cmocka_unit_test(test_minhash_tracks_jaccard),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
