@@ -1,7 +1,9 @@
 /* test_board.c — the board's install: board/install.sh stages every file
  * into a temporary DESTDIR (binary, database, unit, udev rule, settings,
  * export folder) and keeps an operator's edited settings; systemd-analyze
- * verify accepts the unit; the shipped settings file parses cleanly. */
+ * verify accepts the unit (skipped without systemd-analyze).  Runs
+ * board/install.sh through sh; the settings file's own parsing is
+ * tests/unit/test_settings.c. */
 #include "tm_test.h"
 
 #include <stdio.h>
@@ -80,30 +82,11 @@ static void test_unit_verifies(void **st)
     assert_int_equal(run(cmd), 0);
 }
 
-static void test_shipped_settings_parse(void **st)
-{
-    (void)st;
-    tm_settings_t s;
-    char err[600];
-    tm_settings_defaults(&s);
-    assert_int_equal(tm_settings_load(&s, "board/tracemove.conf", 0, err, sizeof err), 0);
-    assert_true(s.kiosk);
-    assert_string_equal(s.export_folder, "/media/tracemove-export");
-    /* and a bad line is named */
-    const char bad[] = "fps = 12\nkiosk = perhaps\n";
-    assert_int_equal(tm_settings_parse(&s, bad, sizeof bad - 1, "x.conf", err, sizeof err), 1);
-    assert_non_null(strstr(err, "x.conf:2:"));
-    assert_non_null(strstr(err, "kiosk"));
-    const char relative[] = "export_folder = usb\n";
-    assert_int_equal(tm_settings_parse(&s, relative, sizeof relative - 1, "y.conf", err, sizeof err), 1);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_install_into_destdir),
         cmocka_unit_test(test_unit_verifies),
-        cmocka_unit_test(test_shipped_settings_parse),
     };
     return cmocka_run_group_tests_name("board", tests, NULL, NULL);
 }

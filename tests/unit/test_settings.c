@@ -1,0 +1,136 @@
+/* test_settings.c — the station's configuration file (app/ui/settings.c):
+ * the shipped board/tracemove.conf parses cleanly; every key reads its
+ * documented values; a bad line is refused with one sentence naming the
+ * file and the line, counted, and leaves that key at its value; a missing
+ * file is fine only when allowed. */
+#include "tm_test.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#include "ui/settings.h"
+
+static int parse(tm_settings_t *s, const char *text, char *err, size_t len)
+{
+    return tm_settings_parse(s, text, strlen(text), "t.conf", err, len);
+}
+
+static void test_shipped_settings_parse(void **st)
+{
+    (void)st;
+    tm_settings_t s;
+    char err[600];
+    tm_settings_defaults(&s);
+    assert_int_equal(tm_settings_load(&s, "board/tracemove.conf", 0, err, sizeof err), 0);
+    assert_true(s.kiosk);
+    assert_string_equal(s.export_folder, "/media/tracemove-export");
+    /* and a bad line is named */
+    const char bad[] = "fps = 12\nkiosk = perhaps\n";
+    assert_int_equal(tm_settings_parse(&s, bad, sizeof bad - 1, "x.conf", err, sizeof err), 1);
+    assert_non_null(strstr(err, "x.conf:2:"));
+    assert_non_null(strstr(err, "kiosk"));
+    const char relative[] = "export_folder = usb\n";
+    assert_int_equal(tm_settings_parse(&s, relative, sizeof relative - 1, "y.conf", err, sizeof err), 1);
+}
+
+/* Every key with a good value, and comments, blank lines, spaces. */
+static void test_every_key(void **st)
+{
+    (void)st;
+    tm_settings_t s;
+    char err[600];
+    tm_settings_defaults(&s);
+    assert_int_equal(s.fps, TM_DEFAULT_FPS);
+    assert_int_equal(s.export_size, 600);
+    const char text[] =
+        "# a comment\n"
+        "\n"
+        "database = /srv/tm/db.tmdb\n"
+        "export_folder=/media/usb\n"
+        "session =   /var/lib/tm/s.tmsn  \r\n"
+        "idle_timeout = 45\n"
+        "attract_time = 0\n"
+        "idle_export = no\n"
+        "fps = 24\n"
+        "pen_rotation = 270\n"
+        "screen_rotation = 90\n"
+        "kiosk = on\n"
+        "live_hint = true\n"
+        "export_size = 2048\n"
+        "pen_area = 0.1, 0.2, 0.9, 0.75\n";
+    assert_int_equal(parse(&s, text, err, sizeof err), 0);
+    assert_string_equal(err, "");
+    assert_string_equal(s.database, "/srv/tm/db.tmdb");
+    assert_string_equal(s.export_folder, "/media/usb");
+    assert_string_equal(s.session, "/var/lib/tm/s.tmsn");
+    assert_int_equal(s.idle_timeout_s, 45);
+    assert_int_equal(s.attract_s, 0);
+    assert_int_equal(s.idle_export, 0);
+    assert_int_equal(s.fps, 24);
+    assert_int_equal(s.pen_rotation, 270);
+    assert_int_equal(s.screen_rotation, 90);
+    assert_int_equal(s.kiosk, 1);
+    assert_int_equal(s.live_hint, 1);
+    assert_int_equal(s.export_size, 2048);
+    assert_true(s.pen_area[0] == 0.1f && s.pen_area[1] == 0.2f);
+    assert_true(s.pen_area[2] == 0.9f && s.pen_area[3] == 0.75f);
+}
+
+/* Out-of-range and malformed values: each one is a problem, the first is
+ * named with its line, and the key keeps the value it had. */
+static void test_bad_values_counted(void **st)
+{
+    (void)st;
+    tm_settings_t s;
+    char err[600];
+    tm_settings_defaults(&s);
+    const char text[] =
+        "fps = 0\n"                    /* 1: below 1 */
+        "fps = 61\n"                   /* 2: above 60 */
+        "pen_rotation = 45\n"          /* 3: not a quarter turn */
+        "idle_timeout = 9\n"           /* 4: below 10 s */
+        "export_size = 64px\n"         /* 5: trailing text */
+        "pen_area = 0.5, 0, 0.5, 1\n"  /* 6: x0 = x1 */
+        "pen_area = nan, 0, 1, 1\n"    /* 7: NaN */
+        "colour = red\n"               /* 8: unknown key */
+        "just words\n"                 /* 9: no '=' */
+        "fps = 30\n";                  /* good */
+    assert_int_equal(parse(&s, text, err, sizeof err), 9);
+    assert_string_equal(err, "t.conf:1: \"fps\" needs a frame rate from 1 to 60.");
+    assert_int_equal(s.fps, 30);
+    assert_int_equal(s.pen_rotation, 0);
+    assert_int_equal(s.idle_timeout_s, 120);
+    assert_int_equal(s.export_size, 600);
+    assert_true(s.pen_area[0] == 0 && s.pen_area[2] == 1);
+    assert_int_equal(parse(&s, "colour = red\n", err, sizeof err), 1);
+    assert_string_equal(err, "t.conf:1: \"colour\" is not a setting TraceMove knows.");
+    assert_int_equal(parse(&s, "\n\njust words\n", err, sizeof err), 1);
+    assert_string_equal(err, "t.conf:3: \"just words\" is not of the form key = value.");
+}
+
+static void test_missing_file(void **st)
+{
+    (void)st;
+    tm_settings_t s;
+    char err[600];
+    tm_settings_defaults(&s);
+    const char *dir = tm_test_tmpdir("settings");
+    char path[1200];
+    snprintf(path, sizeof path, "%s/none.conf", dir);
+    assert_int_equal(tm_settings_load(&s, path, 1, err, sizeof err), 0);
+    assert_string_equal(err, "");
+    assert_int_equal(tm_settings_load(&s, path, 0, err, sizeof err), -1);
+    assert_non_null(strstr(err, "The settings file "));
+    assert_non_null(strstr(err, "none.conf cannot be read"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_shipped_settings_parse),
+        cmocka_unit_test(test_every_key),
+        cmocka_unit_test(test_bad_values_counted),
+        cmocka_unit_test(test_missing_file),
+    };
+    return cmocka_run_group_tests_name("settings", tests, NULL, NULL);
+}
