@@ -1,9 +1,9 @@
-/* test_moving_hint.c — the moving pose hint core (app/moving_hint.c) and
- * the skeleton JSON files (app/skelfile.c): bone scale factors (eq. 1) and
- * Algorithm 1 on a three-bone chain with hand-worked numbers; matching
- * (eq. 2) recovers a mocap frame given as a scaled, moved sketch, with its
- * view and mirror, and the prediction is that clip's next frames; labels,
- * bad input, clip ends; real capture from ../shared/data when present. */
+/* test_moving_hint.c — the moving pose hint core (app/motion/moving_hint.c):
+ * bone scale factors (eq. 1) and Algorithm 1 on a three-bone chain with
+ * hand-worked numbers; matching (eq. 2) recovers a mocap frame given as a
+ * scaled, moved sketch, with its view and mirror, and the prediction is that
+ * clip's next frames; labels, bad input, clip ends; real capture from
+ * ../shared/data when present.  The skeleton files are test_skelfile.c. */
 #include "tm_test.h"
 
 #include <math.h>
@@ -15,7 +15,6 @@
 #include "io/bvh.h"
 #include "io/motion_prep.h"
 #include "motion/moving_hint.h"
-#include "io/skelfile.h"
 #include "motion/skeleton.h"
 
 static void assert_near(double got, double want, double tol, const char *what)
@@ -529,121 +528,6 @@ static void test_shared_walk_roundtrip(void **state)
     tm_clip2d_free(&c[1]);
 }
 
-/* ---- skeleton files --------------------------------------------------------------- */
-static const char *good_json(void)
-{
-    return "{ \"name\": \"my character\", \"meta\": {\"taps\": [1, 2, {\"a\": null}], \"ok\": true},\n"
-           "  \"joints\": {\"root\": [300, 400], \"spine\": [300, 330.5],\n"
-           "   \"neck\": [300, 280], \"head\": [302, 250], \"l_shoulder\": [320, 285],\n"
-           "   \"l_elbow\": [325, 330], \"l_wrist\": [328, 370], \"r_shoulder\": [280, 285],\n"
-           "   \"r_elbow\": [275, 330], \"r_wrist\": [272, 370], \"l_hip\": [312, 402],\n"
-           "   \"l_knee\": [315, 470], \"l_ankle\": [316, 540], \"r_hip\": [288, 402],\n"
-           "   \"r_knee\": [285, 470], \"r_ankle\": [-2.5e1, 5.4E2]}}\n";
-}
-
-static void expect_error(const char *json, tm_skelfile_status_t want,
-                         const char *fragment)
-{
-    tm_sketch_skeleton_t s;
-    char err[TM_SKELFILE_ERR_MAX];
-    tm_skelfile_status_t st = tm_skelfile_parse(json, strlen(json), "pose.json", &s,
-                                                err, sizeof err);
-    if (st != want || !strstr(err, fragment) || strncmp(err, "pose.json:", 10) ||
-        strchr(err, '\n'))
-        fail_msg("status %d (want %d), error \"%s\" (want \"%s\")", st, want, err,
-                 fragment);
-}
-
-static void test_skelfile(void **state)
-{
-    (void)state;
-    tm_sketch_skeleton_t s, t;
-    char err[TM_SKELFILE_ERR_MAX];
-    const char *g = good_json();
-    assert_int_equal(tm_skelfile_parse(g, strlen(g), "pose.json", &s, err, sizeof err),
-                     TM_SKELFILE_OK);
-    assert_true(tm_sketch_skeleton_complete(&s));
-    assert_near(s.joints[TM_JOINT_SPINE][1], 330.5, 1e-6, "spine y");
-    assert_near(s.joints[TM_JOINT_R_ANKLE][0], -25, 1e-6, "exponent");
-    assert_near(s.joints[TM_JOINT_R_ANKLE][1], 540, 1e-6, "exponent E");
-    /* Round trip through the writer. */
-    char buf[1024];
-    size_t n = tm_skelfile_format_skeleton(buf, sizeof buf, &s);
-    assert_true(n < sizeof buf);
-    assert_int_equal(tm_skelfile_parse(buf, n, "out", &t, err, sizeof err), TM_SKELFILE_OK);
-    for (int j = 0; j < TM_JOINT_COUNT; j++) {
-        assert_near(t.joints[j][0], s.joints[j][0], 1e-3, "rt x");
-        assert_near(t.joints[j][1], s.joints[j][1], 1e-3, "rt y");
-    }
-    /* A short buffer: snprintf rules. */
-    char small[16];
-    assert_int_equal(tm_skelfile_format_skeleton(small, sizeof small, &s), n);
-    assert_int_equal(strlen(small), sizeof small - 1);
-
-    /* Frames output parses as JSON of the documented shape. */
-    const char *dir = tm_test_tmpdir("skelfile");
-    char path[512];
-    snprintf(path, sizeof path, "%s/frames.json", dir);
-    FILE *f = fopen(path, "w");
-    assert_non_null(f);
-    tm_sketch_skeleton_t fr[2] = { s, t };
-    assert_int_equal(tm_skelfile_write_frames(f, fr, 2), 0);
-    fclose(f);
-    f = fopen(path, "r");
-    char text[4096];
-    size_t len = fread(text, 1, sizeof text - 1, f);
-    fclose(f);
-    text[len] = 0;
-    assert_true(strncmp(text, "{\"frames\": [\n  {\"joints\": {\"root\": [300.000, 400.000]", 50) == 0);
-    assert_non_null(strstr(text, "]}}\n]}\n"));
-
-    /* Load from a file; a missing file names it. */
-    snprintf(path, sizeof path, "%s/pose.json", dir);
-    f = fopen(path, "w");
-    fputs(g, f);
-    fclose(f);
-    assert_int_equal(tm_skelfile_load(path, &t, err, sizeof err), TM_SKELFILE_OK);
-    assert_memory_equal(&t, &s, sizeof s);
-    snprintf(path, sizeof path, "%s/none.json", dir);
-    assert_int_equal(tm_skelfile_load(path, &t, err, sizeof err), TM_SKELFILE_ERR_IO);
-    assert_non_null(strstr(err, "none.json: cannot open"));
-
-    /* Every kind of bad input: one line naming the file and the line. */
-    expect_error("", TM_SKELFILE_ERR_SYNTAX, "file ends");
-    expect_error("[]", TM_SKELFILE_ERR_SYNTAX, "expected '{'");
-    expect_error("{}", TM_SKELFILE_ERR_JOINT, "no \"joints\"");
-    expect_error("{\"joints\": {\"root\": [1, 2]}}", TM_SKELFILE_ERR_JOINT,
-                 "joint \"spine\" is missing");
-    expect_error("{\"joints\": {\"root\": [1, 2], \"tail\": [1, 2]}}",
-                 TM_SKELFILE_ERR_JOINT, "unknown joint \"tail\"");
-    expect_error("{\"joints\": {\"root\": [1, 2], \"root\": [1, 2]}}",
-                 TM_SKELFILE_ERR_JOINT, "given twice");
-    expect_error("{\"joints\": {\"root\": [1, 2, 3]}}", TM_SKELFILE_ERR_SYNTAX,
-                 "two coordinates");
-    expect_error("{\"joints\": {\"root\": [1]}}", TM_SKELFILE_ERR_SYNTAX, "between x and y");
-    expect_error("{\"joints\": {\"root\": [1e999, 2]}}", TM_SKELFILE_ERR_VALUE, "bad number");
-    expect_error("{\"joints\": {\"root\": [1e9, 2]}}", TM_SKELFILE_ERR_VALUE, "out of range");
-    expect_error("{\"joints\": {\"root\": [NaN, 2]}}", TM_SKELFILE_ERR_VALUE, "expected a number");
-    expect_error("{\"joints\": {\"root\": [1-2, 2]}}", TM_SKELFILE_ERR_VALUE, "bad number");
-    expect_error("{\"joints\": {\"root\": \n\n[\"1\", 2]}}", TM_SKELFILE_ERR_VALUE,
-                 "pose.json:3: expected a number");
-    expect_error("{\"joints\": {\"root\": [1, 2]", TM_SKELFILE_ERR_SYNTAX, "file ends");
-    expect_error("{\"joints\": {\"ro", TM_SKELFILE_ERR_SYNTAX, "inside a string");
-    expect_error("{\"x\": [[[[[[[[[[[[[[[[[[[[1]]]]]]]]]]]]]]]]]]]}", TM_SKELFILE_ERR_LIMIT,
-                 "too deep");
-    char trailing[2048];
-    snprintf(trailing, sizeof trailing, "%s x", g);
-    expect_error(trailing, TM_SKELFILE_ERR_SYNTAX, "after the end");
-    /* Not NUL-terminated: the reader stops at size. */
-    assert_int_equal(tm_skelfile_parse(g, strlen(g) - 3, "cut", &t, err, sizeof err),
-                     TM_SKELFILE_ERR_SYNTAX);
-    assert_false(tm_sketch_skeleton_complete(&t));
-    static char big[TM_SKELFILE_MAX_BYTES + 2];
-    memset(big, ' ', sizeof big);
-    assert_int_equal(tm_skelfile_parse(big, sizeof big, "big", &t, err, sizeof err),
-                     TM_SKELFILE_ERR_LIMIT);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -653,7 +537,6 @@ int main(void)
         cmocka_unit_test(test_match_scale_free),
         cmocka_unit_test(test_match_bad_input),
         cmocka_unit_test(test_shared_walk_roundtrip),
-        cmocka_unit_test(test_skelfile),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
