@@ -160,7 +160,7 @@ static uint32_t fit_need(uint32_t n) { return 3 * (n > 1 ? n - 1 : 1) + 1; }
 
 /* Makes sure of a free stroke slot and of need control points at the curve
  * arena's end, giving up the oldest undo steps if it must.  On failure the
- * pending run is released (no longer pending). */
+ * pending run is released (doc->drawing cleared, its samples given back). */
 static tm_doc_status_t pending_reserve(tm_doc_t *doc, uint32_t need)
 {
     tm_doc_status_t st = TM_DOC_OK;
@@ -239,9 +239,8 @@ static tm_doc_status_t run_begin(tm_doc_t *doc, uint32_t n)
 /* Turns the pending run — the samples at the arena's end described by
  * draw_off/draw_n with doc->drawing set, so that a compaction moves them —
  * into a stroke, fitting its curves (or copying the given chain).  On a full
- * pool the oldest undo steps are given up first.  The run is no longer
- * pending afterwards, whatever the outcome; on failure its samples are
- * released. */
+ * pool the oldest undo steps are given up first.  Whatever the outcome the
+ * run is not pending afterwards; on failure its samples are released. */
 static tm_doc_status_t stroke_finish(tm_doc_t *doc, const tm_vec2_t *curve,
                                      uint32_t n_curve, float width, tm_stroke_id_t *out)
 {

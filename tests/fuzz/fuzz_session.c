@@ -1,5 +1,5 @@
 /* fuzz_session.c — libFuzzer target for the session file loader
- * (app/session.c): the bytes are served as the file through the fs ops
+ * (app/doc/session.c): the bytes are served as the file through the fs ops
  * table, so no disk is touched; a load either succeeds and leaves a
  * consistent document or fails with a sentence. */
 #include <errno.h>

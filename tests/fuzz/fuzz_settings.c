@@ -1,5 +1,5 @@
 /* fuzz_settings.c — libFuzzer target for the settings file parser
- * (app/settings.c tm_settings_parse): the station reads this file at every
+ * (app/ui/settings.c tm_settings_parse): the station reads this file at every
  * boot, and an operator may have edited it by hand.  Whatever the bytes,
  * the parse ends, every value it keeps is inside the range the setting
  * documents (board/tracemove.conf), paths are terminated and absolute, and

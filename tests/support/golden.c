@@ -11,7 +11,7 @@
 
 int golden_write_png(const char *path, const uint32_t *px, int w, int h, int stride)
 {
-    /* the app's own PNG writer (app/export.c), on a contiguous copy */
+    /* the app's own PNG writer (app/doc/export.c), on a contiguous copy */
     uint32_t *copy = malloc((size_t)w * h * 4);
     if (!copy) return -1;
     for (int y = 0; y < h; y++) memcpy(copy + (size_t)y * w, px + (size_t)y * stride, (size_t)w * 4);

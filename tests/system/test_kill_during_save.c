@@ -1,6 +1,5 @@
 /* test_kill_during_save.c — the station killed in the middle of a save
- * loses nothing that was saved before (issue 7, part 3; session.h's
- * atomic replace).
+ * loses nothing that was saved before (session.h's atomic replace).
  *
  * A child process grows a document step by step (strokes of more and more
  * samples, a new frame every few steps) and saves it after every step.

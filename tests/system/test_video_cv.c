@@ -1,7 +1,7 @@
-/* test_video_cv.c — video and photo edges (issue 3 part 3b,
- * db-builder/video_cv.cpp) tested through tracemove-cv-probe, the module
- * built as a command by db-builder/video.mk, so this program links no
- * OpenCV (the Makefile links unit tests with the core libraries only).
+/* test_video_cv.c — video and photo edges (db-builder/video_cv.cpp)
+ * tested through tracemove-cv-probe, the module built as a command by
+ * db-builder/video.mk, so this program links no OpenCV (the Makefile links
+ * system tests with the core libraries only, as unit tests).
  *
  * The probe is looked for at $BUILD/tracemove-cv-probe (BUILD is set by
  * tests/run-tests; default build).  Absent: the tests skip with a message,

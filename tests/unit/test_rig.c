@@ -1,4 +1,4 @@
-/* test_rig.c — rigging and deformation (app/rig.c): binding matrices of
+/* test_rig.c — rigging and deformation (app/motion/rig.c): binding matrices of
  * eq. 3 with the numbers written out, the automatic weights, partition of
  * unity (a rigid motion of the whole skeleton moves every point rigidly), a
  * stroke on a bone turning by 90°, stretching that keeps a limb joined,
@@ -390,7 +390,7 @@ static void test_deform_frame_document(void **state)
     assert_same_strokes(&g_doc, f0, tm_doc_frame_at_c(&g_doc, 1));
     char why[200];
     assert_int_equal(tm_doc_check(&g_doc, why, sizeof why), 0);
-    /* The strokes moved (the raised arm is up there now). */
+    /* The strokes moved (the raised arm is up there). */
     const tm_stroke_t *arm = tm_doc_stroke_c(&g_doc, tm_doc_frame_at_c(&g_doc, 1)->strokes[2 * 5]);
     assert_true(arm->bbox[1] < 160);
     assert_int_equal(tm_doc_undo(&g_doc), TM_DOC_OK);
