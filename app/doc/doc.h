@@ -10,7 +10,8 @@
  * document as it was (the stroke being drawn is finished, not dropped).
  *
  * Coordinates are document units in [0, TM_DOC_SIZE) (design §3); the
- * renderer maps them to the screen. */
+ * renderer maps them to the screen.  Implemented by doc.c (pools, arenas,
+ * frames, drawing), undo.c (the undo log) and eraser.c. */
 #ifndef TM_DOC_H
 #define TM_DOC_H
 
