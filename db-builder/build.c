@@ -500,7 +500,7 @@ static void job_run(build_t *b, scratch_t *s, job_t *job)
     mm->mirrored = 1;
     if (job->kind == JOB_MANNEQUIN) {
         /* the flipped picture is the mirrored clip seen at yaw 360° − θ
-         * (motion.h), its joints' sides swapped */
+         * (motion_prep.h), its joints' sides swapped */
         mm->clip = b->clip_db_m[job->clip];
         mm->view = (unsigned)job->view_m;
         for (int j = 0; j < TM_JOINT_COUNT; j++) {

@@ -1,5 +1,5 @@
 /* main.c — tracemove-db, the offline tool that builds the hint database
- * (design §2, §5; issue 3).
+ * (design §2, §5).
  *
  *   tracemove-db build -o FILE [sources] [options]   (see usage())
  *   tracemove-db merge -o FILE SHARD...  combine databases (shards) in order

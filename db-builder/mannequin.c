@@ -161,7 +161,7 @@ static int body_build(const float *joints, float body_h, float yaw_deg, body_t *
     const float *J = joints;
     float up_w[3] = { 0, 1, 0 }, left_w[3], fwd_w[3];
     v_sub(J + TM_JOINT_L_HIP * 3, J + TM_JOINT_R_HIP * 3, left_w);
-    v_cross(left_w, up_w, fwd_w);            /* left × up = forward (motion.h) */
+    v_cross(left_w, up_w, fwd_w);            /* left × up = forward (motion_prep.h) */
     fwd_w[1] = 0;
     if (v_norm(fwd_w) < 1e-6f) { fwd_w[0] = 0; fwd_w[1] = 0; fwd_w[2] = 1; }
     float fwd[3], tmp[3];

@@ -1,5 +1,5 @@
-/* mannequin.h — figures rendered from motion capture (design §6, issue 3
- * part 3c): a volumetric "artist's mannequin" posed by the 16 canonical 3D
+/* mannequin.h — figures rendered from motion capture (design §6): a
+ * volumetric "artist's mannequin" posed by the 16 canonical 3D
  * joints of one frame and drawn like the authors' edge images.
  *
  * The body is 19 convex parts: capsules for the limbs, neck and waist,
@@ -20,7 +20,7 @@
  * canonical joints under the same projection and normalisation, in image
  * pixels (y down): exactly the pose drawn.
  *
- * Projection (motion.h conventions): screen x = X cos θ − Z sin θ,
+ * Projection (motion_prep.h conventions): screen x = X cos θ − Z sin θ,
  * y = −Y, depth toward the viewer d = X sin θ + Z cos θ.
  *
  * No allocation: the caller owns tm_mq_work_t (≈ 2.2 MB; one per thread).

@@ -225,7 +225,7 @@ int mocap_clip_load(tm_mocap_cache_t *cache, const tm_mocap_spec_t *spec,
         snprintf(err, err_size, "%.300s: out of memory mirroring the clip", spec->path);
         return -1;
     }
-    /* the alignment tm_motion_prepare applies (motion.h), kept for the
+    /* the alignment tm_motion_prepare applies (motion_prep.h), kept for the
      * mannequin's 3D poses */
     out->cphi = 1.0f;
     if (!m->m3.planar) {

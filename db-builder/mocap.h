@@ -1,5 +1,5 @@
-/* mocap.h — motion-capture sources of `tracemove-db build` (issue 3 parts
- * 1–2): which clips to cut from which files, and the prepared clips.
+/* mocap.h — motion-capture sources of `tracemove-db build` (design §6):
+ * which clips to cut from which files, and the prepared clips.
  *
  * A clip spec is a file, a label and a time range: "walk = 01_03 from
  * 0.0 s to 2.5 s" (design §6).  Specs come from
@@ -9,15 +9,15 @@
  *                                comments; a relative PATH is relative to
  *                                the clips file's folder; a PATH containing
  *                                ".3d" and not ending in ".bvh" is planar.
- * Each spec becomes one clip prepared by app/motion.c at the project frame
+ * Each spec becomes one clip prepared by app/io/motion_prep.c at the project frame
  * rate and views, plus its mirror image (tm_clip2d_mirror).  The 3D source
  * motion stays loaded (shared by clips of the same file) because the
  * mannequin renderer poses the figure from the 3D joints; mocap_clip_pose3d
- * gives them in the clip's aligned frame (motion.h: facing +Z, root of the
+ * gives them in the clip's aligned frame (motion_prep.h: facing +Z, root of the
  * first frame at x = z = 0), so a rendered pose equals the clip's own
  * projected joints.
  *
- * Builder-only; allocates.  Depends on app/bvh.h, app/motion.h. */
+ * Builder-only; allocates.  Depends on io/bvh.h, io/motion_prep.h. */
 #ifndef TM_DB_MOCAP_H
 #define TM_DB_MOCAP_H
 
@@ -48,7 +48,7 @@ typedef struct {
 typedef struct {
     const tm_mocap_motion_t *motion;
     tm_clip2d_t clip, mirror;
-    float cphi, sphi, ox, oz;        /* world → clip alignment (motion.h) */
+    float cphi, sphi, ox, oz;        /* world → clip alignment (motion_prep.h) */
     char source[TM_MOTION_NAME_MAX]; /* base name of the file, for images */
 } tm_mocap_clip_t;
 

@@ -1,5 +1,5 @@
-# db-builder/video.mk — video and photo edges with OpenCV 4 (issue 3, 3b).
-# Included by db-builder/db.mk; until then:
+# db-builder/video.mk — video and photo edges with OpenCV 4.
+# Included by db-builder/db.mk; on its own:
 #   make -f Makefile -f db-builder/video.mk BUILD=build-cv build-cv/tracemove-cv-probe
 #
 # Uses the Makefile's BUILD, CXX, PKG_CONFIG and OPT.  Defines:

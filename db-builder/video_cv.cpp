@@ -1,5 +1,5 @@
 /* video_cv.cpp — OpenCV 4 behind the C interface of video_cv.h: photos and
- * video frames to 300×300 figure edge images (issue 3, part 3b).
+ * video frames to 300×300 figure edge images.
  *
  * C++17 stays inside this file; every entry point catches OpenCV's and the
  * standard library's exceptions and turns them into a one-sentence error.

@@ -1,5 +1,5 @@
 /* video_cv.h — photos and video frames turned into 300×300 figure edge images
- * (issue 3, part 3b; design §4.1, §6), for the offline db-builder only.
+ * (design §4.1, §6), for the offline db-builder only.
  *
  * A plain C interface over OpenCV 4 (video_cv.cpp is C++17; nothing of
  * OpenCV leaks through this header).  The video path: background

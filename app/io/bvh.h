@@ -14,7 +14,9 @@
  * "NAME:LINE: what is wrong" (NAME as the caller gave it).  Limits below
  * bound every size; parsing never reads outside the buffer (which need not
  * be NUL-terminated).  Offline code: allocates with malloc; tm_bvh_free
- * releases everything.  Depends on skeleton.h, motion.h, libc and libm. */
+ * releases everything.  Files: bvh_lex.c (tokenizer, errors), bvh_parse.c,
+ * bvh_fk.c, joint_names.c (tm_bvh_map), bvh_units.c (tm_bvh_to_motion),
+ * tm3d.c.  Depends on skeleton.h, motion_prep.h, libc and libm. */
 #ifndef TM_BVH_H
 #define TM_BVH_H
 
@@ -22,6 +24,7 @@
 
 #include "motion_prep.h"
 #include "motion/skeleton.h"
+#include "tm_status.h"
 
 #define TM_BVH_MAX_JOINTS 512
 #define TM_BVH_MAX_FRAMES 1000000
@@ -47,9 +50,7 @@
     X(TM_BVH_ERR_UNITS, "unknown units")
 
 typedef enum {
-#define TM_X(id, text) id,
-    TM_BVH_STATUS_LIST(TM_X)
-#undef TM_X
+    TM_BVH_STATUS_LIST(TM_STATUS_ENUM_ITEM)
 } tm_bvh_status_t;
 
 const char *tm_bvh_status_text(tm_bvh_status_t status);
@@ -110,7 +111,7 @@ typedef struct {
 /* Maps by name aliases (case-insensitive, "prefix:" ignored) for the CMU
  * MotionBuilder and 3dsMax conventions, Daz, Bandai, iClone and Mixamo,
  * checked against the hierarchy; the trunk joints are found from the
- * structure (see bvh.c).  name is used in the error message, which names
+ * structure (see joint_names.c).  name is used in the error message, which names
  * every canonical joint that is missing. */
 tm_bvh_status_t tm_bvh_map(const tm_bvh_t *bvh, tm_bvh_map_t *map,
                            const char *name, char *err, size_t err_size);

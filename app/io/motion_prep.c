@@ -1,7 +1,7 @@
-/* motion.c — turns canonical 3D motion into the 2D clips the moving pose
+/* motion_prep.c — turns canonical 3D motion into the 2D clips the moving pose
  * hint matches against (design §4.2, paper eq. 1–2 and Algorithm 1 use
  * root-centred 2D joints, bone lengths and the root's displacement).
- * Conventions are documented in motion.h.  Offline code: malloc'd output,
+ * Conventions are documented in motion_prep.h.  Offline code: malloc'd output,
  * freed by tm_clip2d_free.  Depends on skeleton.h, tm_config.h, libm. */
 #include "motion_prep.h"
 
@@ -11,19 +11,10 @@
 #include <string.h>
 
 #include "tm_config.h"
+#include "tm_status.h"
 
-static const char *const status_text[] = {
-#define TM_X(id, text) text,
-    TM_MOTION_STATUS_LIST(TM_X)
-#undef TM_X
-};
-
-const char *tm_motion_status_text(tm_motion_status_t status)
-{
-    if ((unsigned)status >= sizeof status_text / sizeof status_text[0])
-        return "unknown status";
-    return status_text[status];
-}
+TM_STATUS_TEXT_DEFINE(tm_motion_status_text, tm_motion_status_t,
+                      TM_MOTION_STATUS_LIST)
 
 int tm_motion3d_alloc(tm_motion3d_t *m, int n_frames)
 {
@@ -195,7 +186,7 @@ tm_motion_status_t tm_motion_prepare(const tm_motion3d_t *src,
         out->yaw_deg[v] = fmodf(yaw + 720.0f, 360.0f);
     }
 
-    /* Alignment (motion.h): facing +Z, root of frame 0 above the origin. */
+    /* Alignment (motion_prep.h): facing +Z, root of frame 0 above the origin. */
     float phi = 0.0f, ox = 0.0f, oz = 0.0f;
     float pos[TM_JOINT_COUNT * 3], p2[TM_JOINT_COUNT * 2];
     float root0[TM_MOTION_MAX_VIEWS][2];

@@ -1,7 +1,7 @@
-/* motion.h — motion preparation for the moving pose hint (design §4.2).
+/* motion_prep.h — motion preparation for the moving pose hint (design §4.2).
  *
  * Input: a tm_motion3d_t, the canonical joints of every source sample in
- * 3D (from bvh.c, or the authors' planar .3d files).  Output: a tm_clip2d_t,
+ * 3D (from bvh.h, or the authors' planar .3d files).  Output: a tm_clip2d_t,
  * the plain arrays the db-builder serialises (design §5, "motion clips"):
  * 2D root-centred joints per animation frame and view, the root trajectory,
  * bone lengths.
@@ -37,12 +37,13 @@
  * Limits: TM_MOTION_MAX_VIEWS views; clips up to TM_MOTION_MAX_FRAMES.
  * Offline code: allocates with malloc; tm_clip2d_free releases everything.
  * Depends on skeleton.h and tm_config.h (TM_DEFAULT_FPS). */
-#ifndef TM_MOTION_H
-#define TM_MOTION_H
+#ifndef TM_MOTION_PREP_H
+#define TM_MOTION_PREP_H
 
 #include <stddef.h>
 
 #include "motion/skeleton.h"
+#include "tm_status.h"
 
 #define TM_MOTION_MAX_VIEWS 16
 #define TM_MOTION_MAX_FRAMES 100000   /* animation frames in one clip */
@@ -61,9 +62,7 @@
     X(TM_MOTION_ERR_NOMEM, "out of memory")
 
 typedef enum {
-#define TM_X(id, text) id,
-    TM_MOTION_STATUS_LIST(TM_X)
-#undef TM_X
+    TM_MOTION_STATUS_LIST(TM_STATUS_ENUM_ITEM)
 } tm_motion_status_t;
 
 const char *tm_motion_status_text(tm_motion_status_t status);

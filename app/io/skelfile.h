@@ -1,5 +1,5 @@
 /* skelfile.h — a tiny JSON reader and writer for sketch skeletons, for the
- * headless CLI (`tracemove predict --skeleton FILE`, issue 5 part 5).
+ * headless CLI (`tracemove predict --skeleton FILE`).
  *
  * Input, one skeleton:
  *     {"joints": {"root": [300, 400], "spine": [300, 330], ...}}

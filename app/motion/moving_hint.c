@@ -7,18 +7,9 @@
 #include <math.h>
 #include <stddef.h>
 
-static const char *const status_text[] = {
-#define TM_X(id, text) text,
-    TM_MH_STATUS_LIST(TM_X)
-#undef TM_X
-};
+#include "tm_status.h"
 
-const char *tm_mh_status_text(tm_mh_status_t status)
-{
-    if ((unsigned)status >= sizeof status_text / sizeof status_text[0])
-        return "unknown status";
-    return status_text[status];
-}
+TM_STATUS_TEXT_DEFINE(tm_mh_status_text, tm_mh_status_t, TM_MH_STATUS_LIST)
 
 int tm_sketch_skeleton_complete(const tm_sketch_skeleton_t *s)
 {

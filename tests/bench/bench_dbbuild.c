@@ -1,4 +1,4 @@
-/* bench_dbbuild.c — database build at scale (issue 3 part 7): build time,
+/* bench_dbbuild.c — database build at scale: build time,
  * peak memory (ru_maxrss of the tracemove-db process) and file size for
  * databases of about 3,000, 30,000 and 100,000 figures, rendered as
  * mannequins from the CMU clips of Debian's assimp-testmodels (so it runs

@@ -1,5 +1,5 @@
-/* test_bvh.c — BVH and planar .3d import (app/bvh.c), canonical mapping,
- * units and up axis.  Forward kinematics is checked against positions
+/* test_bvh.c — BVH and planar .3d import (app/io/bvh_*.c, joint_names.c,
+ * tm3d.c), canonical mapping, units and up axis.  Forward kinematics is checked against positions
  * computed by hand; every bad-input class must give one line naming the
  * file and line; every clip in ../shared/data/mocap must import and map
  * (TM_NEED_SHARED_DATA), and Debian's assimp-testmodels CMU clips when
@@ -619,13 +619,13 @@ static void test_shared_all_import(void **state)
     TM_NEED_SHARED_DATA();
     int count = 0;
     walk_dir(tm_test_shared_path("mocap"), &count);
-    /* 4 CMU + 2 iClone + 7 Bandai + walk.bvh + 3 .3d files today. */
+    /* At least the clips the shared data held when this test was written. */
     assert_true(count >= 17);
 }
 
 /* The authors' walk.3d was made from their walk.bvh: in the side view the
  * left/right assignment of the 26 nodes must match the BVH far better than
- * the swapped one (this is how bvh.c's node table was checked). */
+ * the swapped one (this is how tm3d.c's node table was checked). */
 static void test_tm3d_matches_bvh(void **state)
 {
     (void)state;

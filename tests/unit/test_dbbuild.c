@@ -1,6 +1,6 @@
-/* test_dbbuild.c — the database builder (db-builder/, issue 3 parts 2, 3c,
- * 6, 7): motion clips from a synthetic BVH written here (frame count at the
- * project frame rate, views, labels, bone lengths, root trajectory),
+/* test_dbbuild.c — the database builder (db-builder/): motion clips
+ * from a synthetic BVH written here (frame count at the project frame rate,
+ * views, labels, bone lengths, root trajectory),
  * mannequin figures whose stored pose matches what is drawn, byte-identical
  * rebuilds with 1 and 2 workers, shards merged back equal to the direct
  * build, the external sort of the postings, the default database's Debian

@@ -1,4 +1,4 @@
-/* test_motion.c — motion preparation (app/motion.c): projection at yaw
+/* test_motion.c — motion preparation (app/io/motion_prep.c): projection at yaw
  * views, mirroring, resampling to the project frame rate, root trajectory,
  * bone lengths, with hand-computed values on synthetic motion; then sanity
  * checks on real capture (walking speed, heights) from ../shared/data and
