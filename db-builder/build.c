@@ -156,21 +156,8 @@ static int clips_add_spec(build_t *b, int src, const tm_mocap_spec_t *spec, cons
     for (int m = 0; m < 2; m++) {
         const tm_clip2d_t *k = pair[m];
         float bones[TM_JOINT_COUNT];
-        bones[0] = 0.0f;
-        for (int j = 1; j < TM_JOINT_COUNT; j++) bones[j] = k->bone_len3d[j - 1];
         tm_db_clip_in_t in;
-        memset(&in, 0, sizeof in);
-        in.name = k->name;
-        in.label = k->label;
-        in.fps = k->fps;
-        in.frame_count = (uint32_t)k->n_frames;
-        in.view_count = (uint32_t)k->n_views;
-        in.joint_count = TM_JOINT_COUNT;
-        in.root_dim = 2u * (uint32_t)k->n_views;
-        in.joints = k->joints;
-        in.bones = bones;
-        in.root = k->root;
-        in.view_yaw = k->yaw_deg;
+        mocap_clip_db_input(k, bones, &in);
         uint32_t idx;
         if (tm_db_writer_add_clip_flags(b->w, &in, m ? TM_DB_CLIP_MIRRORED : 0u, &idx) != TM_DB_OK) {
             fprintf(stderr, "tracemove-db: %s\n", tm_db_writer_message(b->w));

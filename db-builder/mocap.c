@@ -253,6 +253,26 @@ void mocap_clip_pose3d(const tm_mocap_clip_t *c, int f, float *out)
     }
 }
 
+void mocap_clip_db_input(const tm_clip2d_t *k, float bones[TM_JOINT_COUNT],
+                         tm_db_clip_in_t *in)
+{
+    /* bone i of tm_skeleton_bones ends at joint i + 1 */
+    bones[0] = 0.0f;
+    for (int j = 1; j < TM_JOINT_COUNT; j++) bones[j] = k->bone_len3d[j - 1];
+    memset(in, 0, sizeof *in);
+    in->name = k->name;
+    in->label = k->label;
+    in->fps = k->fps;
+    in->frame_count = (uint32_t)k->n_frames;
+    in->view_count = (uint32_t)k->n_views;
+    in->joint_count = TM_JOINT_COUNT;
+    in->root_dim = 2u * (uint32_t)k->n_views;
+    in->joints = k->joints;
+    in->bones = bones;
+    in->root = k->root;
+    in->view_yaw = k->yaw_deg;
+}
+
 void mocap_clip_free(tm_mocap_clip_t *c)
 {
     tm_clip2d_free(&c->clip);

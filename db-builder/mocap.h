@@ -24,6 +24,7 @@
 #include <stddef.h>
 
 #include "io/motion_prep.h"
+#include "shadow/hintdb.h"
 
 #define TM_MOCAP_PATH_MAX 1024
 
@@ -75,6 +76,14 @@ int mocap_clip_load(tm_mocap_cache_t *cache, const tm_mocap_spec_t *spec,
                     char *err, size_t err_size);
 void mocap_clip_free(tm_mocap_clip_t *c);
 void mocap_cache_free(tm_mocap_cache_t *cache);
+
+/* The database writer's input for a prepared clip (k: c->clip or
+ * c->mirror): the one tm_clip2d_t → tm_db_clip_in_t conversion
+ * (motion_prep.h, "the clip chain").  bones[TM_JOINT_COUNT] receives the
+ * per-joint bone lengths (joint 0, the root, has none: 0) that in points
+ * to, so it must outlive in. */
+void mocap_clip_db_input(const tm_clip2d_t *k, float bones[TM_JOINT_COUNT],
+                         tm_db_clip_in_t *in);
 
 /* The 3D canonical joints of animation frame f of the clip, in the clip's
  * aligned frame: out[TM_JOINT_COUNT][3], metres, +Y up. */

@@ -6,6 +6,19 @@
  * 2D root-centred joints per animation frame and view, the root trajectory,
  * bone lengths.
  *
+ * The clip chain, one conversion at each boundary:
+ *   file → tm_bvh_t (bvh.h, the parsed file, file units)
+ *        → tm_motion3d_t (tm_bvh_to_motion, tm_tm3d_parse: canonical joints,
+ *          3D, metres)
+ *        → tm_clip2d_t (tm_motion_prepare, here: 2D per frame and view)
+ *        → tm_db_clip_in_t (db-builder mocap_clip_db_input) written to the
+ *          database, read back as tm_db_clip_t (shadow/hintdb.h, pointers
+ *          into the mapping)
+ *        → tm_motion_ref_t (moving_hint.h, the matcher's read-only view;
+ *          motion/animate.c fills it from tm_db_clip_t, and
+ *          tm_motion_ref_from_clip2d from a tm_clip2d_t for the tests and
+ *          tools that skip the database).
+ *
  * Coordinate conventions
  *   3D (tm_motion3d_t.pos): metres, right-handed, +Y up.  Not root-centred:
  *     the root moves through the capture volume.
