@@ -120,12 +120,27 @@ typedef struct {
     float unit_scale;  /* metres per file unit; 0: detect from body height */
 } tm_bvh_options_t;
 
+/* The unit rule.  raw_height: tm_skeleton_height in file units (the sum of
+ * the leg and trunk bones, so any pose gives the standing height).  The
+ * candidates are the units of the conventions we meet: metres, centimetres
+ * (Bandai, iClone, Daz, Rokoko), the CMU unit (1/0.45 inch ≈ 0.0564 m),
+ * inches and millimetres.  Of those that give an adult standing height
+ * (TM_BVH_STATURE_MIN .. MAX), the one nearest TM_MOTION_NOMINAL_HEIGHT
+ * wins, in that order on a tie.  When none does, but one gives a height
+ * within TM_BVH_UNIT_SPAN times the nominal stature either way, the file
+ * has units of its own (e.g. the AnimatedDrawings "fair" rig, 40-48 units
+ * tall) and is scaled to the nominal stature.  Returns metres per file
+ * unit, or 0 when the body fits no unit at all. */
+#define TM_BVH_STATURE_MIN 1.40f
+#define TM_BVH_STATURE_MAX 2.10f
+#define TM_BVH_UNIT_SPAN 4.0f
+float tm_bvh_unit_scale(float raw_height);
+
 /* Map + forward kinematics of every frame + units + up axis: fills out with
  * the canonical joints in metres, +Y up (files with Z or X up are turned).
- * Units are detected from the body height when options is NULL or its
- * unit_scale is 0: metres, centimetres, millimetres, inches or the CMU
- * unit (1/0.45 inch ≈ 0.0564 m), whichever gives a height nearest 1.7 m;
- * a height no unit makes plausible (1.0–2.4 m) is an error. */
+ * Units come from tm_bvh_unit_scale of the body height at frame 0 when
+ * options is NULL or its unit_scale is 0; a body it cannot scale is an
+ * error (TM_BVH_ERR_UNITS). */
 tm_bvh_status_t tm_bvh_to_motion(const tm_bvh_t *bvh,
                                  const tm_bvh_options_t *options,
                                  const char *name, tm_motion3d_t *out,

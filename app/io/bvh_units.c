@@ -27,18 +27,27 @@ static void pose_canonical(const tm_bvh_t *b, const tm_bvh_map_t *map,
             out[TM_JOINT_HEAD * 3 + c] = 0.5f * (pos[h * 3 + c] + end[h * 3 + c]);
 }
 
-static float detect_unit(float raw_height)
+float tm_bvh_unit_scale(float raw_height)
 {
     /* metres per unit, in order of preference when two fit equally */
     static const float units[] = { 1.0f, 0.01f, 0.0254f / 0.45f, 0.0254f,
                                    0.001f };
+    if (!(raw_height > 0.0f) || !isfinite(raw_height)) return 0.0f;
     float best = 0.0f, best_err = 1e30f;
+    int near = 0;
     for (size_t i = 0; i < sizeof units / sizeof units[0]; i++) {
         float h = raw_height * units[i];
-        if (h < 1.0f || h > 2.4f) continue;
-        float e = fabsf(logf(h / 1.7f));
+        if (h >= TM_MOTION_NOMINAL_HEIGHT / TM_BVH_UNIT_SPAN &&
+            h <= TM_MOTION_NOMINAL_HEIGHT * TM_BVH_UNIT_SPAN)
+            near = 1;
+        if (h < TM_BVH_STATURE_MIN || h > TM_BVH_STATURE_MAX) continue;
+        float e = fabsf(logf(h / TM_MOTION_NOMINAL_HEIGHT));
         if (e < best_err) best_err = e, best = units[i];
     }
+    /* No known unit makes an adult of it, yet the body is within a few
+     * times a stature in some unit: a rig of its own units (the
+     * AnimatedDrawings "fair" clips), scaled to the nominal stature. */
+    if (best == 0.0f && near) best = TM_MOTION_NOMINAL_HEIGHT / raw_height;
     return best;
 }
 
@@ -102,13 +111,13 @@ tm_bvh_status_t tm_bvh_to_motion(const tm_bvh_t *bvh,
     if (!(scale > 0.0f) || !isfinite(scale)) {
         /* Bone lengths do not change with the pose, so frame 0 suffices. */
         float raw = tm_skeleton_height(out->pos, 3);
-        scale = detect_unit(raw);
+        scale = tm_bvh_unit_scale(raw);
         if (scale == 0.0f) {
             tm_motion3d_free(out);
             return tm_bvh_fail(err, err_size, TM_BVH_ERR_UNITS, name, 0,
-                        "body height is %g file units, which is no plausible "
-                        "height in m, cm, mm, inches or CMU units; give the "
-                        "unit scale explicitly", raw);
+                               "body height is %g file units, which is no "
+                               "plausible height in m, cm, mm, inches or CMU "
+                               "units; give the unit scale explicitly", raw);
         }
     }
     size_t n = (size_t)bvh->n_frames * TM_JOINT_COUNT * 3;
