@@ -101,6 +101,57 @@ float tm_motion_facing_yaw(const tm_motion3d_t *m, float t0, float t1)
     return (float)(atan2(fx, fz) * (180.0 / M_PI));
 }
 
+/* Largest displacement of a joint relative to the root between poses a and
+ * b; *root gets the root's own displacement. */
+static float pose_departure(const float *a, const float *b, float *root)
+{
+    float most = 0.0f, r2 = 0.0f;
+    for (int c = 0; c < 3; c++) {
+        float d = b[TM_JOINT_ROOT * 3 + c] - a[TM_JOINT_ROOT * 3 + c];
+        r2 += d * d;
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        float d2 = 0.0f;
+        for (int c = 0; c < 3; c++) {
+            float d = (b[j * 3 + c] - b[TM_JOINT_ROOT * 3 + c]) -
+                      (a[j * 3 + c] - a[TM_JOINT_ROOT * 3 + c]);
+            d2 += d * d;
+        }
+        if (d2 > most) most = d2;
+    }
+    if (root) *root = sqrtf(r2);
+    return sqrtf(most);
+}
+
+float tm_motion_lead_in(const tm_motion3d_t *m)
+{
+    if (!m || !m->pos || m->n_frames < 4 || !(m->fps > 0.0f)) return 0.0f;
+    const size_t stride = TM_JOINT_COUNT * 3;
+    const int half = m->n_frames / 2;
+    int s = 0;
+    while (s < TM_MOTION_LEAD_MAX_POSES && s + 2 < half) {
+        const float *p = m->pos + (size_t)s * stride;
+        float jump = pose_departure(p, p + stride, NULL);
+        float next = pose_departure(p + stride, p + 2 * stride, NULL);
+        if (!(jump > TM_MOTION_LEAD_JUMP &&
+              jump > TM_MOTION_LEAD_JUMP_RATIO * next))
+            break;
+        s++;
+    }
+    const float *first = m->pos + (size_t)s * stride;
+    int f = s + 1;
+    for (; f < m->n_frames; f++) {
+        float root, pose = pose_departure(first, m->pos + (size_t)f * stride,
+                                          &root);
+        if (pose > TM_MOTION_LEAD_STILL || root > TM_MOTION_LEAD_STILL) break;
+    }
+    int start = f - 1;          /* the last sample still in the first pose */
+    if (f >= m->n_frames || start > half ||
+        (start - s) < TM_MOTION_LEAD_MIN_STILL * m->fps)
+        start = s;
+    return (float)(start / (double)m->fps);
+}
+
 void tm_clip2d_free(tm_clip2d_t *clip)
 {
     if (!clip) return;

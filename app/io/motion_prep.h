@@ -142,6 +142,28 @@ void tm_motion_project(const float *pos3, float yaw_deg, float *out2);
  * yaw (degrees, about +Y, 0 = facing +Z, 90 = facing +X). */
 float tm_motion_facing_yaw(const tm_motion3d_t *m, float t0, float t1);
 
+/* The lead-in rule: the source time (s) where the motion proper starts,
+ * for clips cut without hand-picked times.
+ *  1. Prepended poses: a leading sample from which some joint jumps more
+ *     than TM_MOTION_LEAD_JUMP m (relative to the root) to the next, and
+ *     by more than TM_MOTION_LEAD_JUMP_RATIO times the step after that, is
+ *     not motion but a pose a converter put first (the T-pose at frame 0
+ *     of CMU 01_01 and iClone 007_03); up to TM_MOTION_LEAD_MAX_POSES.
+ *  2. Standing still: from there, samples are dropped while neither the
+ *     root nor any joint relative to the root has moved more than
+ *     TM_MOTION_LEAD_STILL m from that first pose; the clip starts at the
+ *     last such sample, just before the motion departs from it, when the
+ *     stillness lasted TM_MOTION_LEAD_MIN_STILL s or more (a walk that
+ *     starts at once loses nothing).
+ * Never more than half the motion: a clip that is mostly still keeps it.
+ * 0 for a motion that starts at once. */
+#define TM_MOTION_LEAD_JUMP 0.20f
+#define TM_MOTION_LEAD_JUMP_RATIO 4.0f
+#define TM_MOTION_LEAD_MAX_POSES 3
+#define TM_MOTION_LEAD_STILL 0.10f
+#define TM_MOTION_LEAD_MIN_STILL 0.25f
+float tm_motion_lead_in(const tm_motion3d_t *m);
+
 /* Builds one clip from a source time range.  On error fills err (one line)
  * and leaves out empty. */
 tm_motion_status_t tm_motion_prepare(const tm_motion3d_t *src,
