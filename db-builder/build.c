@@ -125,7 +125,7 @@ static int has_png_suffix(const char *n)
 
 static int is_motion_kind(tm_source_kind_t k)
 {
-    return k == TM_SOURCE_BVH || k == TM_SOURCE_PLANAR || k == TM_SOURCE_CLIPS;
+    return k == TM_SOURCE_BVH || k == TM_SOURCE_PLANAR || k == TM_SOURCE_CLIPS || k == TM_SOURCE_INDEX;
 }
 
 /* ---- phase 1: clips ------------------------------------------------------- */
@@ -190,10 +190,11 @@ static int clips_load(build_t *b)
                 return -1;
             }
             if (clips_add_spec(b, s, &spec, &mp)) return -1;
-        } else if (src->kind == TM_SOURCE_CLIPS) {
+        } else if (src->kind == TM_SOURCE_CLIPS || src->kind == TM_SOURCE_INDEX) {
             tm_mocap_spec_t *specs;
             int n;
-            if (mocap_clips_file_read(src->path, &specs, &n, err, sizeof err)) {
+            if ((src->kind == TM_SOURCE_CLIPS ? mocap_clips_file_read : mocap_index_read)(src->path, &specs, &n,
+                                                                                         err, sizeof err)) {
                 fprintf(stderr, "tracemove-db: %s.\n", err);
                 return -1;
             }

@@ -8,6 +8,8 @@
  *   TM_SOURCE_BVH     a BVH clip "FILE[:LABEL[:T0:T1]]" (mocap.h)
  *   TM_SOURCE_PLANAR  the authors' planar format "FILE[:LABEL]"
  *   TM_SOURCE_CLIPS   a clips file listing BVH/planar clips
+ *   TM_SOURCE_INDEX   a motion index (index.tsv): every clip it lists, with
+ *                     its label, from the lead-in rule's start (mocap.h)
  *   TM_SOURCE_VIDEO   a video: figures cut by OpenCV (video_cv.h; only
  *                     when built with TM_HAVE_OPENCV)
  *
@@ -44,6 +46,7 @@ typedef enum {
     TM_SOURCE_PLANAR,
     TM_SOURCE_CLIPS,
     TM_SOURCE_VIDEO,
+    TM_SOURCE_INDEX,
 } tm_source_kind_t;
 
 typedef struct {

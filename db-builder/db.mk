@@ -35,11 +35,15 @@ all: $(DB_TOOL)
 # ---- the default database: what a fresh Debian machine can install --------
 # CMU clips from Debian's assimp-testmodels (measured, design §6): 01_03
 # walks at ~0.8 m/s during 0-2.5 s, 13-16.5 s and 28-32 s between its
-# climbing parts; 01_01 jumps forward during ~1-7 s and 10-16 s.  Each clip
-# is projected at 8 views and mirrored; mannequins are rendered from every
-# other animation frame at the 8 views, mirrored.
+# climbing parts; 01_01 jumps forward during ~1-7 s and 10-16 s; the whole
+# of Boxing_Toes (boxing on the toes) from the lead-in rule's start.  And
+# the six MIT-licensed AnimatedDrawings clips kept in assets/mocap/ (their
+# index.tsv gives the labels: jumping-jacks, dab, jump, wave-hello, zombie,
+# dance).  Each clip is projected at 8 views and mirrored; mannequins are
+# rendered from every other animation frame at the 8 views, mirrored.
 DEB_DEFAULT_DB := assimp-testmodels
 DEFAULT_BVH    := /usr/share/assimp/models/BVH
+DEFAULT_MOCAP  := assets/mocap/index.tsv
 DEFAULT_DB     := $(BUILD)/default.tmdb
 DEFAULT_DB_DEPS := $(BUILD)/.deps-default-db
 DEFAULT_DB_ARGS := \
@@ -48,13 +52,15 @@ DEFAULT_DB_ARGS := \
   --bvh $(DEFAULT_BVH)/01_03.bvh:walk:28:32 \
   --bvh $(DEFAULT_BVH)/01_01.bvh:jump:1:7 \
   --bvh $(DEFAULT_BVH)/01_01.bvh:jump:10:16 \
+  --bvh $(DEFAULT_BVH)/Boxing_Toes.bvh:boxing:auto:end \
+  --mocap-index $(DEFAULT_MOCAP) \
   --mannequins --mannequin-step 2 --mirror
 
 $(DEFAULT_DB_DEPS): db-builder/db.mk | $(DEPS_STAMP)
 	$(call check_debs,$(DEB_DEFAULT_DB))
 	@mkdir -p $(dir $@) && touch $@
 
-$(DEFAULT_DB): $(DB_TOOL) $(DEFAULT_DB_DEPS)
+$(DEFAULT_DB): $(DB_TOOL) $(DEFAULT_DB_DEPS) $(DEFAULT_MOCAP) $(wildcard assets/mocap/*/*.bvh)
 	$(DB_TOOL) build -q -o $@ $(DEFAULT_DB_ARGS)
 	@$(DB_TOOL) verify $@
 

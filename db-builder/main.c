@@ -29,9 +29,12 @@ static void usage(FILE *f)
         "       tracemove-db dump FILE INDEX OUT.png [--pose]   write one figure as a PNG\n"
         "sources (any number, in order):\n"
         "  --edges DIR              a folder of edge-image PNGs (dark edges on white; fitted to 300x300)\n"
-        "  --bvh FILE[:LABEL[:T0:T1]]  a motion-capture clip, e.g. 01_03.bvh:walk:0:2.5 (seconds; T1 may be end)\n"
+        "  --bvh FILE[:LABEL[:T0:T1]]  a motion-capture clip, e.g. 01_03.bvh:walk:0:2.5 (seconds; T1 may be end,\n"
+        "                           T0 auto: after a prepended T-pose and a standing start)\n"
         "  --3d FILE[:LABEL]        a clip in the TraceMove authors' planar format (walk.3d)\n"
         "  --clips FILE             a list of clips, one \"PATH LABEL T0 T1 [NAME]\" a line, # comments\n"
+        "  --mocap-index FILE       every clip of a motion index (tab-separated, \"file\" and \"label\" columns,\n"
+        "                           e.g. ../shared/data/mocap/index.tsv), each whole from T0 auto\n"
         "  --video FILE             figures cut from a video with OpenCV (when built with it)\n"
         "options:\n"
         "  --mannequins             render mannequin figures from every 3D clip\n"
@@ -95,6 +98,7 @@ static int cmd_build(int argc, char **argv)
         else if (!strcmp(a, "--bvh") && more) bad = add_source(&o, TM_SOURCE_BVH, argv[++i]);
         else if (!strcmp(a, "--3d") && more) bad = add_source(&o, TM_SOURCE_PLANAR, argv[++i]);
         else if (!strcmp(a, "--clips") && more) bad = add_source(&o, TM_SOURCE_CLIPS, argv[++i]);
+        else if (!strcmp(a, "--mocap-index") && more) bad = add_source(&o, TM_SOURCE_INDEX, argv[++i]);
         else if (!strcmp(a, "--video") && more) bad = add_source(&o, TM_SOURCE_VIDEO, argv[++i]);
         else if (!strcmp(a, "--mannequins")) o.mannequins = 1;
         else if (!strcmp(a, "--mannequin-step") && more) o.mannequin_step = atoi(argv[++i]);

@@ -1,4 +1,7 @@
-/* mocap.c — see mocap.h.  Clip specs, clips files, loading and preparing. */
+/* mocap.c — see mocap.h.  Clip specs, clips files, the motion index,
+ * loading and preparing clips (with the lead-in rule for automatic
+ * starts).  Builder-only; allocates.  Depends on io/bvh.h,
+ * io/motion_prep.h, shadow/hintdb.h (the writer's clip input), libc. */
 #include "mocap.h"
 
 #include <ctype.h>
@@ -10,7 +13,8 @@
 
 #include "io/bvh.h"
 
-/* A time: a decimal number of seconds, or "end" (−1). */
+/* A time: a decimal number of seconds, "end" (−1) or "auto"
+ * (TM_MOCAP_AUTO: the lead-in rule picks it). */
 static int time_parse(const char *s, size_t len, float *out)
 {
     char buf[64];
@@ -18,6 +22,7 @@ static int time_parse(const char *s, size_t len, float *out)
     memcpy(buf, s, len);
     buf[len] = 0;
     if (!strcmp(buf, "end") || !strcmp(buf, "-")) { *out = -1.0f; return 0; }
+    if (!strcmp(buf, "auto")) { *out = TM_MOCAP_AUTO; return 0; }
     char *end;
     errno = 0;
     double v = strtod(buf, &end);
@@ -61,7 +66,8 @@ int mocap_spec_parse(const char *arg, tm_mocap_kind_t kind, tm_mocap_spec_t *out
                 if (*p == ':') { c1 = p; break; }
         float a, b;
         if (c1 && time_parse(c2 + 1, (size_t)(c3 - c2 - 1), &a) == 0 &&
-            time_parse(c3 + 1, strlen(c3 + 1), &b) == 0) {
+            time_parse(c3 + 1, strlen(c3 + 1), &b) == 0 && b != TM_MOCAP_AUTO) {
+            out->auto_start = a == TM_MOCAP_AUTO;
             if (a < 0) a = 0;
             out->t0 = a;
             out->t1 = b;
@@ -105,6 +111,37 @@ static int path_is_planar(const char *p)
     return strstr(p, ".3d") && !(l > 4 && !strcmp(p + l - 4, ".bvh"));
 }
 
+/* The folder of a list file, with its '/', that relative paths in it are
+ * relative to ("" for the current folder). */
+static void folder_of(const char *path, char dir[TM_MOCAP_PATH_MAX])
+{
+    snprintf(dir, TM_MOCAP_PATH_MAX, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (slash) slash[1] = 0; else dir[0] = 0;
+}
+
+/* A list file's PATH as a spec path: absolute, or relative to dir. */
+static void spec_set_path(tm_mocap_spec_t *s, const char *dir, const char *p)
+{
+    if (p[0] == '/') snprintf(s->path, sizeof s->path, "%s", p);
+    else snprintf(s->path, sizeof s->path, "%.500s%.500s", dir, p);
+    s->kind = path_is_planar(p) ? TM_MOCAP_PLANAR : TM_MOCAP_BVH;
+}
+
+/* Appends s to the malloc'd array *out of *n specs (capacity *cap). */
+static int specs_push(tm_mocap_spec_t **out, int *n, int *cap, const tm_mocap_spec_t *s)
+{
+    if (*n == *cap) {
+        int ncap = *cap ? *cap * 2 : 16;
+        tm_mocap_spec_t *ns = realloc(*out, (size_t)ncap * sizeof *ns);
+        if (!ns) return -1;
+        *out = ns;
+        *cap = ncap;
+    }
+    (*out)[(*n)++] = *s;
+    return 0;
+}
+
 int mocap_clips_file_read(const char *path, tm_mocap_spec_t **out, int *n,
                           char *err, size_t err_size)
 {
@@ -116,9 +153,7 @@ int mocap_clips_file_read(const char *path, tm_mocap_spec_t **out, int *n,
         return -1;
     }
     char dir[TM_MOCAP_PATH_MAX];
-    snprintf(dir, sizeof dir, "%s", path);
-    char *slash = strrchr(dir, '/');
-    if (slash) slash[1] = 0; else dir[0] = 0;
+    folder_of(path, dir);
     char line[4096];
     int lineno = 0, cap = 0, rc = 0;
     while (fgets(line, sizeof line, f)) {
@@ -131,30 +166,148 @@ int mocap_clips_file_read(const char *path, tm_mocap_spec_t **out, int *n,
         if (got <= 0) continue;
         tm_mocap_spec_t s;
         memset(&s, 0, sizeof s);
-        if (got < 4 || time_parse(t0s, strlen(t0s), &s.t0) || time_parse(t1s, strlen(t1s), &s.t1) ||
-            strlen(label) >= sizeof s.label || strlen(name) >= sizeof s.name || s.t0 < 0 ||
-            (s.t1 >= 0 && s.t1 <= s.t0)) {
-            snprintf(err, err_size, "%.300s:%d: expected \"PATH LABEL T0 T1 [NAME]\" with T0 < T1 (seconds or end)",
-                     path, lineno);
+        int bad = got < 4 || time_parse(t0s, strlen(t0s), &s.t0) || time_parse(t1s, strlen(t1s), &s.t1);
+        if (!bad && s.t0 == TM_MOCAP_AUTO) s.auto_start = 1, s.t0 = 0.0f;
+        if (bad || s.t1 == TM_MOCAP_AUTO || strlen(label) >= sizeof s.label || strlen(name) >= sizeof s.name ||
+            s.t0 < 0 || (s.t1 >= 0 && s.t1 <= s.t0)) {
+            snprintf(err, err_size, "%.300s:%d: expected \"PATH LABEL T0 T1 [NAME]\" with T0 < T1 (seconds, "
+                     "auto or end)", path, lineno);
             rc = -1;
             break;
         }
-        if (p[0] == '/') snprintf(s.path, sizeof s.path, "%s", p);
-        else snprintf(s.path, sizeof s.path, "%.500s%.500s", dir, p);
+        spec_set_path(&s, dir, p);
         snprintf(s.label, sizeof s.label, "%s", label);
         snprintf(s.name, sizeof s.name, "%s", name);
-        s.kind = path_is_planar(p) ? TM_MOCAP_PLANAR : TM_MOCAP_BVH;
-        if (*n == cap) {
-            cap = cap ? cap * 2 : 16;
-            tm_mocap_spec_t *ns = realloc(*out, (size_t)cap * sizeof *ns);
-            if (!ns) { snprintf(err, err_size, "out of memory reading %.300s", path); rc = -1; break; }
-            *out = ns;
+        if (specs_push(out, n, &cap, &s)) {
+            snprintf(err, err_size, "out of memory reading %.300s", path);
+            rc = -1;
+            break;
         }
-        (*out)[(*n)++] = s;
     }
     fclose(f);
     if (rc == 0 && *n == 0) {
         snprintf(err, err_size, "the clips file %.300s lists no clips", path);
+        rc = -1;
+    }
+    if (rc) { free(*out); *out = NULL; *n = 0; }
+    return rc;
+}
+
+/* Splits line (no newline) at tabs into at most max fields; returns the
+ * count.  The fields point into line, which is modified. */
+static int split_tabs(char *line, char **field, int max)
+{
+    int k = 0;
+    for (char *p = line; k < max;) {
+        field[k++] = p;
+        char *tab = strchr(p, '\t');
+        if (!tab) break;
+        *tab = 0;
+        p = tab + 1;
+    }
+    return k;
+}
+
+/* 1 when s is empty or only white space. */
+static int is_blank(const char *s)
+{
+    for (; *s; s++)
+        if (!isspace((unsigned char)*s)) return 0;
+    return 1;
+}
+
+/* One data line of the index into s; 0 ok, -1 with err (no file:line). */
+static int index_line(char *line, int file_col, int label_col, const char *dir, tm_mocap_spec_t *s,
+                      char *err, size_t err_size)
+{
+    char *field[TM_MOCAP_INDEX_MAX_COLUMNS];
+    int k = split_tabs(line, field, TM_MOCAP_INDEX_MAX_COLUMNS);
+    const char *file = file_col < k ? field[file_col] : "";
+    const char *label = label_col < k ? field[label_col] : "";
+    memset(s, 0, sizeof *s);
+    if (is_blank(file) || is_blank(label) || strpbrk(label, " \r") || strpbrk(file, "\r")) {
+        snprintf(err, err_size, "expected a clip's file and its motion label in the \"file\" and \"label\" "
+                 "columns, separated by tabs");
+        return -1;
+    }
+    if (strlen(label) >= sizeof s->label) {
+        snprintf(err, err_size, "the label \"%.40s\" is longer than %d characters", label,
+                 (int)sizeof s->label - 1);
+        return -1;
+    }
+    if (strlen(file) + strlen(dir) >= sizeof s->path) {
+        snprintf(err, err_size, "the file name is longer than %d characters", TM_MOCAP_PATH_MAX - 1);
+        return -1;
+    }
+    spec_set_path(s, dir, file);
+    snprintf(s->label, sizeof s->label, "%s", label);
+    s->auto_start = 1;
+    s->t1 = -1.0f;
+    return 0;
+}
+
+/* The "file" and "label" columns of the header line; 0 ok. */
+static int index_header(char *line, int *file_col, int *label_col)
+{
+    char *field[TM_MOCAP_INDEX_MAX_COLUMNS];
+    int k = split_tabs(line, field, TM_MOCAP_INDEX_MAX_COLUMNS);
+    *file_col = *label_col = -1;
+    for (int i = 0; i < k; i++) {
+        if (!strcmp(field[i], "file")) *file_col = i;
+        if (!strcmp(field[i], "label")) *label_col = i;
+    }
+    return *file_col >= 0 && *label_col >= 0 ? 0 : -1;
+}
+
+int mocap_index_read(const char *path, tm_mocap_spec_t **out, int *n, char *err, size_t err_size)
+{
+    *out = NULL;
+    *n = 0;
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        snprintf(err, err_size, "the motion index %.300s cannot be read (%s)", path, strerror(errno));
+        return -1;
+    }
+    char dir[TM_MOCAP_PATH_MAX];
+    folder_of(path, dir);
+    char line[4096], why[200];
+    int lineno = 0, cap = 0, rc = 0, file_col = -1, label_col = -1;
+    while (rc == 0 && fgets(line, sizeof line, f)) {
+        lineno++;
+        size_t len = strlen(line);
+        if (len && line[len - 1] == '\n') line[--len] = 0;
+        else if (!feof(f)) {
+            snprintf(err, err_size, "%.300s:%d: the line is longer than %d characters", path, lineno,
+                     (int)sizeof line - 2);
+            rc = -1;
+            break;
+        }
+        if (len && line[len - 1] == '\r') line[--len] = 0;
+        if (lineno == 1) {
+            if (index_header(line, &file_col, &label_col)) {
+                snprintf(err, err_size, "%.300s:1: the header does not name a \"file\" and a \"label\" column "
+                         "(tab-separated, as in ../shared/data/mocap/index.tsv)", path);
+                rc = -1;
+            }
+            continue;
+        }
+        if (is_blank(line)) continue;
+        tm_mocap_spec_t s;
+        if (index_line(line, file_col, label_col, dir, &s, why, sizeof why)) {
+            snprintf(err, err_size, "%.300s:%d: %s", path, lineno, why);
+            rc = -1;
+        } else if (specs_push(out, n, &cap, &s)) {
+            snprintf(err, err_size, "out of memory reading %.300s", path);
+            rc = -1;
+        }
+    }
+    fclose(f);
+    if (rc == 0 && lineno == 0) {
+        snprintf(err, err_size, "%.300s:1: the motion index is empty (expected a header line with \"file\" and "
+                 "\"label\" columns)", path);
+        rc = -1;
+    } else if (rc == 0 && *n == 0) {
+        snprintf(err, err_size, "the motion index %.300s lists no clips", path);
         rc = -1;
     }
     if (rc) { free(*out); *out = NULL; *n = 0; }
@@ -204,13 +357,19 @@ int mocap_clip_load(tm_mocap_cache_t *cache, const tm_mocap_spec_t *spec,
     const tm_mocap_motion_t *m = cache_get(cache, spec, err, err_size);
     if (!m) return -1;
     out->motion = m;
+    tm_mocap_spec_t timed = *spec;
+    if (spec->auto_start) {
+        timed.t0 = tm_motion_lead_in(&m->m3);
+        if (timed.t1 >= 0 && timed.t0 >= timed.t1) timed.t0 = 0.0f;
+    }
+    spec = &timed;
     const char *base = strrchr(spec->path, '/');
     base = base ? base + 1 : spec->path;
     size_t bl = strcspn(base, ".");
     if (bl == 0) bl = strlen(base);
     snprintf(out->source, sizeof out->source, "%.*s", (int)(bl < 40 ? bl : 40), base);
     char name[TM_MOTION_NAME_MAX];
-    if (spec->name[0]) snprintf(name, sizeof name, "%s", spec->name);
+    if (spec->name[0]) snprintf(name, sizeof name, "%.63s", spec->name);
     else if (spec->t1 >= 0) snprintf(name, sizeof name, "%.34s %.12s %.1f-%.1fs", out->source, spec->label, spec->t0, spec->t1);
     else snprintf(name, sizeof name, "%.34s %.12s %.1fs-end", out->source, spec->label, spec->t0);
     tm_clip_range_t range = { spec->label, name, spec->t0, spec->t1 };

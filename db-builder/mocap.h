@@ -3,12 +3,20 @@
  *
  * A clip spec is a file, a label and a time range: "walk = 01_03 from
  * 0.0 s to 2.5 s" (design §6).  Specs come from
- *   --bvh FILE[:LABEL[:T0:T1]]   (T1 may be "end"),
+ *   --bvh FILE[:LABEL[:T0:T1]]   (T1 may be "end", T0 "auto"),
  *   --3d FILE[:LABEL]            the authors' planar format (bvh.h),
  *   --clips FILE                 lines "PATH LABEL T0 T1 [NAME]", '#'
  *                                comments; a relative PATH is relative to
  *                                the clips file's folder; a PATH containing
- *                                ".3d" and not ending in ".bvh" is planar.
+ *                                ".3d" and not ending in ".bvh" is planar,
+ *   --mocap-index FILE           a tab-separated motion index whose header
+ *                                names a "file" and a "label" column (the
+ *                                shared data's mocap/index.tsv; other
+ *                                columns are ignored): every clip listed,
+ *                                whole, from T0 = auto.
+ * T0 "auto" is the lead-in rule (tm_motion_lead_in, motion_prep.h): a
+ * prepended T-pose and a standing start are cut by what the motion does,
+ * not by hand-picked times.
  * Each spec becomes one clip prepared by app/io/motion_prep.c at the project frame
  * rate and views, plus its mirror image (tm_clip2d_mirror).  The 3D source
  * motion stays loaded (shared by clips of the same file) because the
@@ -36,7 +44,12 @@ typedef struct {
     char label[TM_MOTION_LABEL_MAX];
     char name[TM_MOTION_NAME_MAX];   /* "" = made from file and range      */
     float t0, t1;                    /* seconds; t1 < 0: to the end        */
+    int auto_start;                  /* 1: t0 from tm_motion_lead_in       */
 } tm_mocap_spec_t;
+
+/* time_parse's value for "auto" */
+#define TM_MOCAP_AUTO (-2.0f)
+#define TM_MOCAP_INDEX_MAX_COLUMNS 32
 
 /* One loaded source file (shared by its clips). */
 typedef struct {
@@ -62,6 +75,11 @@ int mocap_spec_parse(const char *arg, tm_mocap_kind_t kind, tm_mocap_spec_t *out
  * naming the file and line. */
 int mocap_clips_file_read(const char *path, tm_mocap_spec_t **out, int *n,
                           char *err, size_t err_size);
+
+/* Reads a motion index (see above); *out is malloc'd (*n specs, each with
+ * auto_start).  0 ok; -1 with one sentence in err naming the file and the
+ * line. */
+int mocap_index_read(const char *path, tm_mocap_spec_t **out, int *n, char *err, size_t err_size);
 
 /* A set of loaded motions (a file loaded once for all its clips). */
 typedef struct {
