@@ -27,6 +27,10 @@ $(DB_LIB): $(filter-out $(BUILD)/db-builder/main.o,$(DB_OBJ)) $(VIDEO_OBJ)
 $(BUILD)/tests/test_dbbuild: $(DB_LIB) | $(DB_TOOL)
 $(BUILD)/tests/test_dbbuild: CFLAGS += -Idb-builder
 $(BUILD)/tests/test_dbbuild: TEST_LIBS += $(DB_LIB) $(CORE_LIB) $(VIDEO_LIBS) -pthread
+# the motion library's rules and index reader, tests/unit/test_mocap_index.c
+$(BUILD)/tests/test_mocap_index: $(DB_LIB)
+$(BUILD)/tests/test_mocap_index: CFLAGS += -Idb-builder
+$(BUILD)/tests/test_mocap_index: TEST_LIBS += $(DB_LIB) $(CORE_LIB) $(VIDEO_LIBS) -pthread
 
 .PHONY: db-tool db-default db-shared
 db-tool: $(DB_TOOL)
@@ -69,10 +73,16 @@ all: $(DEFAULT_DB)
 
 # ---- the full database from ../shared/data (tests and evaluation only:
 # Bandai is CC BY-NC and the authors' files have no licence) ---------------
+# Every clip of mocap/index.tsv with its label, each whole from the lead-in
+# rule's start (mocap.h), the authors' edge images and mannequins.
 SHARED_DATA ?= ../shared/data
 SHARED_DB   := $(BUILD)/shared.tmdb
 SHARED_MOCAP := $(SHARED_DATA)/mocap
-# the BVH clips, PATH:LABEL[:T0:T1] (tests/eval/eval.mk holds some out)
+SHARED_DB_ARGS := --mocap-index $(SHARED_MOCAP)/index.tsv \
+  --edges $(SHARED_DATA)/images/tracemove-edges \
+  --mannequins --mannequin-step 3 --mirror
+# A fixed selection of the BVH clips, PATH:LABEL[:T0:T1], for the mannequin
+# retrieval evaluation (tests/eval/eval.mk holds some of them out).
 SHARED_BVH := \
   $(SHARED_MOCAP)/cmu/02_01_walk.bvh:walk \
   $(SHARED_MOCAP)/cmu/01_01_forward_jumps.bvh:jump:1:7 \
@@ -89,12 +99,6 @@ SHARED_BVH := \
   $(SHARED_MOCAP)/bandai/dataset-1_run_normal_001.bvh:run \
   $(SHARED_MOCAP)/bandai/dataset-1_dash_normal_001.bvh:dash \
   $(SHARED_MOCAP)/tracemove/walk.bvh:walk
-SHARED_DB_ARGS := $(foreach c,$(SHARED_BVH),--bvh $(c)) \
-  --3d $(SHARED_MOCAP)/tracemove/walk.3d:walk \
-  --3d $(SHARED_MOCAP)/tracemove/walk.3d_leftwalk:walk \
-  --3d $(SHARED_MOCAP)/tracemove/walk.3drun:run \
-  --edges $(SHARED_DATA)/images/tracemove-edges \
-  --mannequins --mannequin-step 3 --mirror
 
 db-shared: $(DB_TOOL)
 	@test -d $(SHARED_DATA) || { echo "db-shared: $(SHARED_DATA) is not here."; exit 1; }

@@ -514,30 +514,35 @@ static const char *tool_info(const char *db)
     return out;
 }
 
+/* The default database's sources (db.mk DEFAULT_DB_ARGS): Debian's CMU
+ * walks, jumps and Boxing_Toes, and the AnimatedDrawings clips of
+ * assets/mocap/ through their index. */
 static void test_default_sources(void **state)
 {
     (void)state;
-    if (access(ASSIMP_BVH "/01_03.bvh", R_OK) || access(ASSIMP_BVH "/01_01.bvh", R_OK)) {
+    if (access(ASSIMP_BVH "/01_03.bvh", R_OK) || access(ASSIMP_BVH "/01_01.bvh", R_OK) ||
+        access(ASSIMP_BVH "/Boxing_Toes.bvh", R_OK)) {
         print_message("skipped: Debian's assimp-testmodels is not installed\n");
         skip();
     }
     static const char *const specs[] = {
         ASSIMP_BVH "/01_03.bvh:walk:0:2.5", ASSIMP_BVH "/01_03.bvh:walk:13:16.5",
         ASSIMP_BVH "/01_03.bvh:walk:28:32", ASSIMP_BVH "/01_01.bvh:jump:1:7",
-        ASSIMP_BVH "/01_01.bvh:jump:10:16",
+        ASSIMP_BVH "/01_01.bvh:jump:10:16", ASSIMP_BVH "/Boxing_Toes.bvh:boxing:auto:end",
     };
     tm_build_options_t o;
     const char *out = tmp_path("default.tmdb");
     opts_init(&o, out);
-    for (int i = 0; i < 5; i++) opts_source(&o, TM_SOURCE_BVH, specs[i]);
+    for (int i = 0; i < 6; i++) opts_source(&o, TM_SOURCE_BVH, specs[i]);
+    opts_source(&o, TM_SOURCE_INDEX, "assets/mocap/index.tsv");
     o.mannequins = 1;
     o.limit = 6;
     o.workers = 2;
     assert_int_equal(build_run(&o), 0);
     tm_db_t db;
     db_open_ok(&db, out);
-    assert_int_equal(tm_db_clip_count(&db), 10);
-    assert_int_equal(tm_db_label_count(&db), 2);
+    assert_int_equal(tm_db_clip_count(&db), 24);
+    assert_int_equal(tm_db_label_count(&db), 8);
     static const uint32_t frames[5] = { 31, 43, 49, 73, 73 };
     for (uint32_t c = 0; c < 10; c++) {
         tm_db_clip_t cl;
@@ -547,15 +552,24 @@ static void test_default_sources(void **state)
         /* a walk travels ~0.8 m/s (2.5 s: ~2 m); a real body: thigh ~0.4 m */
         assert_true(cl.bones[TM_JOINT_L_KNEE] > 0.3f && cl.bones[TM_JOINT_L_KNEE] < 0.55f);
     }
+    /* every added clip is a body of adult size, trimmed by the lead-in rule
+     * (Boxing_Toes stands for its first 0.6 s) */
+    for (uint32_t c = 10; c < 24; c++) {
+        tm_db_clip_t cl;
+        tm_db_clip_get(&db, c, &cl);
+        assert_true(cl.frame_count >= 40);
+        assert_true(cl.bones[TM_JOINT_L_KNEE] > 0.3f && cl.bones[TM_JOINT_L_KNEE] < 0.6f);
+    }
     tm_db_clip_t w;
     tm_db_clip_get(&db, 0, &w);
     const float *r = w.root + (size_t)(w.frame_count - 1) * w.root_dim;
     float travel = hypotf(r[2 * 2], r[2 * 2 + 1]);  /* side view */
     assert_true(travel > 1.2f && travel < 3.0f);
-    assert_int_equal(tm_db_image_count(&db), 30);   /* 6 mannequins per source */
+    assert_int_equal(tm_db_image_count(&db), 42);   /* 6 mannequins per source */
     tm_db_close(&db);
     const char *info = tool_info(out);
-    assert_non_null(strstr(info, "labels: walk jump"));
+    assert_non_null(strstr(info, "labels: walk jump boxing jumping-jacks dab wave-hello zombie dance"));
+    assert_non_null(strstr(info, "Boxing_Toes boxing 0.6s-end"));
     assert_non_null(strstr(info, "all CRCs ok"));
 }
 
