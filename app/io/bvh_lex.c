@@ -62,17 +62,17 @@ tm_bvh_status_t tm_bvh_check_lines(const char *data, size_t size,
     for (size_t i = 0; i < size; i++) {
         if (data[i] == '\0')
             return tm_bvh_fail(err, err_size, TM_BVH_ERR_SYNTAX, name, line,
-                        "binary data (NUL byte) in a text file");
+                               "binary data (NUL byte) in a text file");
         if (data[i] == '\n') {
             line++;
             start = i + 1;
         } else if (i - start >= TM_BVH_MAX_LINE) {
             return tm_bvh_fail(err, err_size, TM_BVH_ERR_LIMIT, name, line,
-                        "line longer than %d bytes", TM_BVH_MAX_LINE);
+                               "line longer than %d bytes", TM_BVH_MAX_LINE);
         }
         if (line >= 0x7fffffff - 1)
             return tm_bvh_fail(err, err_size, TM_BVH_ERR_LIMIT, name, line,
-                        "too many lines");
+                               "too many lines");
     }
     return TM_BVH_OK;
 }
@@ -186,7 +186,7 @@ tm_bvh_status_t tm_bvh_read_file(const char *path, size_t max, char **out,
     FILE *f = fopen(path, "rb");
     if (!f)
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_IO, path, 0,
-                    "cannot open: %s", strerror(errno));
+                           "cannot open: %s", strerror(errno));
     size_t cap = 1 << 16, n = 0;
     char *buf = malloc(cap);
     if (!buf) {
@@ -199,7 +199,7 @@ tm_bvh_status_t tm_bvh_read_file(const char *path, size_t max, char **out,
                 free(buf);
                 fclose(f);
                 return tm_bvh_fail(err, err_size, TM_BVH_ERR_LIMIT, path, 0,
-                            "file larger than %zu bytes", max);
+                                   "file larger than %zu bytes", max);
             }
             size_t ncap = cap * 2 > max ? max : cap * 2;
             char *nb = realloc(buf, ncap);
@@ -207,7 +207,7 @@ tm_bvh_status_t tm_bvh_read_file(const char *path, size_t max, char **out,
                 free(buf);
                 fclose(f);
                 return tm_bvh_fail(err, err_size, TM_BVH_ERR_NOMEM, path, 0,
-                            "out of memory");
+                                   "out of memory");
             }
             buf = nb;
             cap = ncap;

@@ -21,7 +21,7 @@ typedef struct {
 
 #define PFAIL(ps, st, line, ...)                                            \
     tm_bvh_fail((ps)->lx.err, (ps)->lx.err_size, (st), (ps)->lx.name, (line),      \
-         __VA_ARGS__)
+                __VA_ARGS__)
 
 static tm_bvh_status_t expect_token(parser_t *ps, tm_bvh_token_t *t, const char *what)
 {
@@ -380,7 +380,7 @@ tm_bvh_status_t tm_bvh_parse(tm_bvh_t *bvh, const char *data, size_t size,
     if (!name) name = "bvh";
     if (!bvh || (!data && size))
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_ARGUMENT, name, 0,
-                    "no buffer to parse");
+                           "no buffer to parse");
     memset(bvh, 0, sizeof *bvh);
     if (err && err_size) err[0] = '\0';
     tm_bvh_status_t st = tm_bvh_check_lines(data, size, name, err, err_size);
@@ -428,12 +428,12 @@ tm_bvh_status_t tm_bvh_load(tm_bvh_t *bvh, const char *path, char *err,
 {
     if (!bvh || !path)
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_ARGUMENT, "bvh", 0,
-                    "no file name");
+                           "no file name");
     memset(bvh, 0, sizeof *bvh);
     char *buf;
     size_t size;
     tm_bvh_status_t st = tm_bvh_read_file(path, TM_BVH_MAX_FILE, &buf, &size, err,
-                                   err_size);
+                                          err_size);
     if (st) return st;
     st = tm_bvh_parse(bvh, buf, size, path, err, err_size);
     free(buf);

@@ -89,7 +89,7 @@ tm_bvh_status_t tm_bvh_to_motion(const tm_bvh_t *bvh,
     if (!name) name = "bvh";
     if (!out || !bvh || bvh->n_frames < 1)
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_ARGUMENT, name, 0,
-                    "no motion to convert");
+                           "no motion to convert");
     memset(out, 0, sizeof *out);
     tm_bvh_map_t map;
     tm_bvh_status_t st = tm_bvh_map(bvh, &map, name, err, err_size);

@@ -133,7 +133,7 @@ tm_bvh_status_t tm_bvh_map(const tm_bvh_t *bvh, tm_bvh_map_t *map,
     if (!name) name = "bvh";
     if (!bvh || !map || bvh->n_joints <= 0)
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_ARGUMENT, name, 0,
-                    "no skeleton to map");
+                           "no skeleton to map");
     char (*norm)[TM_BVH_NAME_MAX] = malloc((size_t)bvh->n_joints *
                                            sizeof *norm);
     if (!norm)
@@ -199,7 +199,7 @@ tm_bvh_status_t tm_bvh_map(const tm_bvh_t *bvh, tm_bvh_map_t *map,
     }
     if (n_missing)
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_MAPPING, name, 0,
-                    "cannot map to the canonical skeleton: no joint found "
-                    "for %s (see app/io/joint_names.c for the names understood)", missing);
+                           "cannot map to the canonical skeleton: no joint found "
+                           "for %s (see app/io/joint_names.c for the names understood)", missing);
     return TM_BVH_OK;
 }

@@ -34,7 +34,7 @@ tm_bvh_status_t tm_tm3d_parse(const char *data, size_t size, const char *name,
     if (!name) name = "3d";
     if (!out || (!data && size))
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_ARGUMENT, name, 0,
-                    "no buffer to parse");
+                           "no buffer to parse");
     memset(out, 0, sizeof *out);
     if (err && err_size) err[0] = '\0';
     if (!(fps > 0.0f && fps <= 10000.0f)) fps = TM_TM3D_DEFAULT_FPS;
@@ -55,11 +55,11 @@ tm_bvh_status_t tm_tm3d_parse(const char *data, size_t size, const char *name,
     if (!blank) n_lines++;
     if (n_lines == 0)
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_TRUNCATED, name, 1,
-                    "no frames in the file");
+                           "no frames in the file");
     if (n_lines > TM_BVH_MAX_FRAMES)
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_LIMIT, name, 0,
-                    "%ld frames is above the limit of %d", n_lines,
-                    TM_BVH_MAX_FRAMES);
+                           "%ld frames is above the limit of %d", n_lines,
+                           TM_BVH_MAX_FRAMES);
     if (tm_motion3d_alloc(out, (int)n_lines))
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_NOMEM, name, 0, "out of memory");
 
@@ -80,9 +80,9 @@ tm_bvh_status_t tm_tm3d_parse(const char *data, size_t size, const char *name,
             int r = tm_bvh_tok_number(&t, &v);
             if (r) {
                 st = tm_bvh_fail(err, err_size, TM_BVH_ERR_VALUE, name, line,
-                          "frame %ld value %d '%s' is not a %snumber", f,
-                          count + 1, tm_bvh_tok_show(&t, show, sizeof show),
-                          r == -2 ? "finite " : "");
+                                 "frame %ld value %d '%s' is not a %snumber", f,
+                                 count + 1, tm_bvh_tok_show(&t, show, sizeof show),
+                                 r == -2 ? "finite " : "");
                 goto fail;
             }
             if (count < want) node[count] = (float)v;
@@ -90,8 +90,8 @@ tm_bvh_status_t tm_tm3d_parse(const char *data, size_t size, const char *name,
         }
         if (count != want) {
             st = tm_bvh_fail(err, err_size, TM_BVH_ERR_COUNT, name, line,
-                      "frame %ld has %d values, expected %d (26 joints x 3)",
-                      f, count, want);
+                             "frame %ld has %d values, expected %d (26 joints x 3)",
+                             f, count, want);
             goto fail;
         }
         float *p = out->pos + (size_t)f * TM_JOINT_COUNT * 3;
@@ -115,7 +115,7 @@ tm_bvh_status_t tm_tm3d_parse(const char *data, size_t size, const char *name,
     double raw = hsum / (double)n_lines;
     if (!(raw > 1e-6) || !isfinite(raw)) {
         st = tm_bvh_fail(err, err_size, TM_BVH_ERR_VALUE, name, 0,
-                  "the figure has no size (all joints at one point)");
+                         "the figure has no size (all joints at one point)");
         goto fail;
     }
     float scale = (float)(TM_MOTION_NOMINAL_HEIGHT / raw);
@@ -140,12 +140,12 @@ tm_bvh_status_t tm_tm3d_load(const char *path, float fps, tm_motion3d_t *out,
 {
     if (!path || !out)
         return tm_bvh_fail(err, err_size, TM_BVH_ERR_ARGUMENT, "3d", 0,
-                    "no file name");
+                           "no file name");
     memset(out, 0, sizeof *out);
     char *buf;
     size_t size;
     tm_bvh_status_t st = tm_bvh_read_file(path, TM_BVH_MAX_FILE, &buf, &size, err,
-                                   err_size);
+                                          err_size);
     if (st) return st;
     st = tm_tm3d_parse(buf, size, path, fps, out, err, err_size);
     free(buf);

@@ -6,8 +6,8 @@
  * catch.  Built as a replay program with tests/fuzz/replay_main.c by
  * `make BUILD=... BUILD/fuzz/fuzz_bvh`, or with
  *   clang -std=c11 -D_GNU_SOURCE -fsanitize=fuzzer,address -Iapp
- *         tests/fuzz/fuzz_bvh.c app/bvh.c
- *         app/motion.c app/skeleton.c -lm
+ *         tests/fuzz/fuzz_bvh.c app/io/bvh_*.c app/io/joint_names.c
+ *         app/io/tm3d.c app/io/motion_prep.c app/motion/skeleton.c -lm
  * Seeds: tests/fuzz/corpus/bvh/. */
 #include <stdint.h>
 #include <stdlib.h>
