@@ -126,7 +126,7 @@ static int has_png_suffix(const char *n)
 
 static int is_motion_kind(tm_source_kind_t k)
 {
-    return k == TM_SOURCE_BVH || k == TM_SOURCE_PLANAR || k == TM_SOURCE_CLIPS;
+    return k == TM_SOURCE_BVH || k == TM_SOURCE_PLANAR || k == TM_SOURCE_CLIPS || k == TM_SOURCE_INDEX;
 }
 
 /* ---- phase 1: clips ------------------------------------------------------- */
@@ -157,21 +157,8 @@ static int clips_add_spec(build_t *b, int src, const tm_mocap_spec_t *spec, cons
     for (int m = 0; m < 2; m++) {
         const tm_clip2d_t *k = pair[m];
         float bones[TM_JOINT_COUNT];
-        bones[0] = 0.0f;
-        for (int j = 1; j < TM_JOINT_COUNT; j++) bones[j] = k->bone_len3d[j - 1];
         tm_db_clip_in_t in;
-        memset(&in, 0, sizeof in);
-        in.name = k->name;
-        in.label = k->label;
-        in.fps = k->fps;
-        in.frame_count = (uint32_t)k->n_frames;
-        in.view_count = (uint32_t)k->n_views;
-        in.joint_count = TM_JOINT_COUNT;
-        in.root_dim = 2u * (uint32_t)k->n_views;
-        in.joints = k->joints;
-        in.bones = bones;
-        in.root = k->root;
-        in.view_yaw = k->yaw_deg;
+        mocap_clip_db_input(k, bones, &in);
         uint32_t idx;
         if (tm_db_writer_add_clip_flags(b->w, &in, m ? TM_DB_CLIP_MIRRORED : 0u, &idx) != TM_DB_OK) {
             fprintf(stderr, "tracemove-db: %s\n", tm_db_writer_message(b->w));
@@ -204,10 +191,11 @@ static int clips_load(build_t *b)
                 return -1;
             }
             if (clips_add_spec(b, s, &spec, &mp)) return -1;
-        } else if (src->kind == TM_SOURCE_CLIPS) {
+        } else if (src->kind == TM_SOURCE_CLIPS || src->kind == TM_SOURCE_INDEX) {
             tm_mocap_spec_t *specs;
             int n;
-            if (mocap_clips_file_read(src->path, &specs, &n, err, sizeof err)) {
+            if ((src->kind == TM_SOURCE_CLIPS ? mocap_clips_file_read : mocap_index_read)(src->path, &specs, &n,
+                                                                                         err, sizeof err)) {
                 fprintf(stderr, "tracemove-db: %s.\n", err);
                 return -1;
             }
@@ -501,7 +489,7 @@ static void job_run(build_t *b, scratch_t *s, job_t *job)
     mm->mirrored = 1;
     if (job->kind == JOB_MANNEQUIN) {
         /* the flipped picture is the mirrored clip seen at yaw 360° − θ
-         * (motion.h), its joints' sides swapped */
+         * (motion_prep.h), its joints' sides swapped */
         mm->clip = b->clip_db_m[job->clip];
         mm->view = (unsigned)job->view_m;
         for (int j = 0; j < TM_JOINT_COUNT; j++) {

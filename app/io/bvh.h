@@ -14,7 +14,9 @@
  * "NAME:LINE: what is wrong" (NAME as the caller gave it).  Limits below
  * bound every size; parsing never reads outside the buffer (which need not
  * be NUL-terminated).  Offline code: allocates with malloc; tm_bvh_free
- * releases everything.  Depends on skeleton.h, motion.h, libc and libm. */
+ * releases everything.  Files: bvh_lex.c (tokenizer, errors), bvh_parse.c,
+ * bvh_fk.c, joint_names.c (tm_bvh_map), bvh_units.c (tm_bvh_to_motion),
+ * tm3d.c.  Depends on skeleton.h, motion_prep.h, libc and libm. */
 #ifndef TM_BVH_H
 #define TM_BVH_H
 
@@ -22,6 +24,7 @@
 
 #include "motion_prep.h"
 #include "motion/skeleton.h"
+#include "tm_status.h"
 
 #define TM_BVH_MAX_JOINTS 512
 #define TM_BVH_MAX_FRAMES 1000000
@@ -47,9 +50,7 @@
     X(TM_BVH_ERR_UNITS, "unknown units")
 
 typedef enum {
-#define TM_X(id, text) id,
-    TM_BVH_STATUS_LIST(TM_X)
-#undef TM_X
+    TM_BVH_STATUS_LIST(TM_STATUS_ENUM_ITEM)
 } tm_bvh_status_t;
 
 const char *tm_bvh_status_text(tm_bvh_status_t status);
@@ -110,7 +111,7 @@ typedef struct {
 /* Maps by name aliases (case-insensitive, "prefix:" ignored) for the CMU
  * MotionBuilder and 3dsMax conventions, Daz, Bandai, iClone and Mixamo,
  * checked against the hierarchy; the trunk joints are found from the
- * structure (see bvh.c).  name is used in the error message, which names
+ * structure (see joint_names.c).  name is used in the error message, which names
  * every canonical joint that is missing. */
 tm_bvh_status_t tm_bvh_map(const tm_bvh_t *bvh, tm_bvh_map_t *map,
                            const char *name, char *err, size_t err_size);
@@ -119,12 +120,27 @@ typedef struct {
     float unit_scale;  /* metres per file unit; 0: detect from body height */
 } tm_bvh_options_t;
 
+/* The unit rule.  raw_height: tm_skeleton_height in file units (the sum of
+ * the leg and trunk bones, so any pose gives the standing height).  The
+ * candidates are the units of the conventions we meet: metres, centimetres
+ * (Bandai, iClone, Daz, Rokoko), the CMU unit (1/0.45 inch ≈ 0.0564 m),
+ * inches and millimetres.  Of those that give an adult standing height
+ * (TM_BVH_STATURE_MIN .. MAX), the one nearest TM_MOTION_NOMINAL_HEIGHT
+ * wins, in that order on a tie.  When none does, but one gives a height
+ * within TM_BVH_UNIT_SPAN times the nominal stature either way, the file
+ * has units of its own (e.g. the AnimatedDrawings "fair" rig, 40-48 units
+ * tall) and is scaled to the nominal stature.  Returns metres per file
+ * unit, or 0 when the body fits no unit at all. */
+#define TM_BVH_STATURE_MIN 1.40f
+#define TM_BVH_STATURE_MAX 2.10f
+#define TM_BVH_UNIT_SPAN 4.0f
+float tm_bvh_unit_scale(float raw_height);
+
 /* Map + forward kinematics of every frame + units + up axis: fills out with
  * the canonical joints in metres, +Y up (files with Z or X up are turned).
- * Units are detected from the body height when options is NULL or its
- * unit_scale is 0: metres, centimetres, millimetres, inches or the CMU
- * unit (1/0.45 inch ≈ 0.0564 m), whichever gives a height nearest 1.7 m;
- * a height no unit makes plausible (1.0–2.4 m) is an error. */
+ * Units come from tm_bvh_unit_scale of the body height at frame 0 when
+ * options is NULL or its unit_scale is 0; a body it cannot scale is an
+ * error (TM_BVH_ERR_UNITS). */
 tm_bvh_status_t tm_bvh_to_motion(const tm_bvh_t *bvh,
                                  const tm_bvh_options_t *options,
                                  const char *name, tm_motion3d_t *out,

@@ -1,7 +1,7 @@
-/* motion.c — turns canonical 3D motion into the 2D clips the moving pose
+/* motion_prep.c — turns canonical 3D motion into the 2D clips the moving pose
  * hint matches against (design §4.2, paper eq. 1–2 and Algorithm 1 use
  * root-centred 2D joints, bone lengths and the root's displacement).
- * Conventions are documented in motion.h.  Offline code: malloc'd output,
+ * Conventions are documented in motion_prep.h.  Offline code: malloc'd output,
  * freed by tm_clip2d_free.  Depends on skeleton.h, tm_config.h, libm. */
 #include "motion_prep.h"
 
@@ -11,19 +11,10 @@
 #include <string.h>
 
 #include "tm_config.h"
+#include "tm_status.h"
 
-static const char *const status_text[] = {
-#define TM_X(id, text) text,
-    TM_MOTION_STATUS_LIST(TM_X)
-#undef TM_X
-};
-
-const char *tm_motion_status_text(tm_motion_status_t status)
-{
-    if ((unsigned)status >= sizeof status_text / sizeof status_text[0])
-        return "unknown status";
-    return status_text[status];
-}
+TM_STATUS_TEXT_DEFINE(tm_motion_status_text, tm_motion_status_t,
+                      TM_MOTION_STATUS_LIST)
 
 int tm_motion3d_alloc(tm_motion3d_t *m, int n_frames)
 {
@@ -108,6 +99,57 @@ float tm_motion_facing_yaw(const tm_motion3d_t *m, float t0, float t1)
     }
     if (fx == 0.0 && fz == 0.0) return 0.0f;
     return (float)(atan2(fx, fz) * (180.0 / M_PI));
+}
+
+/* Largest displacement of a joint relative to the root between poses a and
+ * b; *root gets the root's own displacement. */
+static float pose_departure(const float *a, const float *b, float *root)
+{
+    float most = 0.0f, r2 = 0.0f;
+    for (int c = 0; c < 3; c++) {
+        float d = b[TM_JOINT_ROOT * 3 + c] - a[TM_JOINT_ROOT * 3 + c];
+        r2 += d * d;
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        float d2 = 0.0f;
+        for (int c = 0; c < 3; c++) {
+            float d = (b[j * 3 + c] - b[TM_JOINT_ROOT * 3 + c]) -
+                      (a[j * 3 + c] - a[TM_JOINT_ROOT * 3 + c]);
+            d2 += d * d;
+        }
+        if (d2 > most) most = d2;
+    }
+    if (root) *root = sqrtf(r2);
+    return sqrtf(most);
+}
+
+float tm_motion_lead_in(const tm_motion3d_t *m)
+{
+    if (!m || !m->pos || m->n_frames < 4 || !(m->fps > 0.0f)) return 0.0f;
+    const size_t stride = TM_JOINT_COUNT * 3;
+    const int half = m->n_frames / 2;
+    int s = 0;
+    while (s < TM_MOTION_LEAD_MAX_POSES && s + 2 < half) {
+        const float *p = m->pos + (size_t)s * stride;
+        float jump = pose_departure(p, p + stride, NULL);
+        float next = pose_departure(p + stride, p + 2 * stride, NULL);
+        if (!(jump > TM_MOTION_LEAD_JUMP &&
+              jump > TM_MOTION_LEAD_JUMP_RATIO * next))
+            break;
+        s++;
+    }
+    const float *first = m->pos + (size_t)s * stride;
+    int f = s + 1;
+    for (; f < m->n_frames; f++) {
+        float root, pose = pose_departure(first, m->pos + (size_t)f * stride,
+                                          &root);
+        if (pose > TM_MOTION_LEAD_STILL || root > TM_MOTION_LEAD_STILL) break;
+    }
+    int start = f - 1;          /* the last sample still in the first pose */
+    if (f >= m->n_frames || start > half ||
+        (start - s) < TM_MOTION_LEAD_MIN_STILL * m->fps)
+        start = s;
+    return (float)(start / (double)m->fps);
 }
 
 void tm_clip2d_free(tm_clip2d_t *clip)
@@ -195,7 +237,7 @@ tm_motion_status_t tm_motion_prepare(const tm_motion3d_t *src,
         out->yaw_deg[v] = fmodf(yaw + 720.0f, 360.0f);
     }
 
-    /* Alignment (motion.h): facing +Z, root of frame 0 above the origin. */
+    /* Alignment (motion_prep.h): facing +Z, root of frame 0 above the origin. */
     float phi = 0.0f, ox = 0.0f, oz = 0.0f;
     float pos[TM_JOINT_COUNT * 3], p2[TM_JOINT_COUNT * 2];
     float root0[TM_MOTION_MAX_VIEWS][2];

@@ -1,10 +1,23 @@
-/* motion.h — motion preparation for the moving pose hint (design §4.2).
+/* motion_prep.h — motion preparation for the moving pose hint (design §4.2).
  *
  * Input: a tm_motion3d_t, the canonical joints of every source sample in
- * 3D (from bvh.c, or the authors' planar .3d files).  Output: a tm_clip2d_t,
+ * 3D (from bvh.h, or the authors' planar .3d files).  Output: a tm_clip2d_t,
  * the plain arrays the db-builder serialises (design §5, "motion clips"):
  * 2D root-centred joints per animation frame and view, the root trajectory,
  * bone lengths.
+ *
+ * The clip chain, one conversion at each boundary:
+ *   file → tm_bvh_t (bvh.h, the parsed file, file units)
+ *        → tm_motion3d_t (tm_bvh_to_motion, tm_tm3d_parse: canonical joints,
+ *          3D, metres)
+ *        → tm_clip2d_t (tm_motion_prepare, here: 2D per frame and view)
+ *        → tm_db_clip_in_t (db-builder mocap_clip_db_input) written to the
+ *          database, read back as tm_db_clip_t (shadow/hintdb.h, pointers
+ *          into the mapping)
+ *        → tm_motion_ref_t (moving_hint.h, the matcher's read-only view;
+ *          motion/animate.c fills it from tm_db_clip_t, and
+ *          tm_motion_ref_from_clip2d from a tm_clip2d_t for the tests and
+ *          tools that skip the database).
  *
  * Coordinate conventions
  *   3D (tm_motion3d_t.pos): metres, right-handed, +Y up.  Not root-centred:
@@ -37,12 +50,13 @@
  * Limits: TM_MOTION_MAX_VIEWS views; clips up to TM_MOTION_MAX_FRAMES.
  * Offline code: allocates with malloc; tm_clip2d_free releases everything.
  * Depends on skeleton.h and tm_config.h (TM_DEFAULT_FPS). */
-#ifndef TM_MOTION_H
-#define TM_MOTION_H
+#ifndef TM_MOTION_PREP_H
+#define TM_MOTION_PREP_H
 
 #include <stddef.h>
 
 #include "motion/skeleton.h"
+#include "tm_status.h"
 
 #define TM_MOTION_MAX_VIEWS 16
 #define TM_MOTION_MAX_FRAMES 100000   /* animation frames in one clip */
@@ -61,9 +75,7 @@
     X(TM_MOTION_ERR_NOMEM, "out of memory")
 
 typedef enum {
-#define TM_X(id, text) id,
-    TM_MOTION_STATUS_LIST(TM_X)
-#undef TM_X
+    TM_MOTION_STATUS_LIST(TM_STATUS_ENUM_ITEM)
 } tm_motion_status_t;
 
 const char *tm_motion_status_text(tm_motion_status_t status);
@@ -129,6 +141,28 @@ void tm_motion_project(const float *pos3, float yaw_deg, float *out2);
 /* Mean facing direction of the character over source times [t0, t1], as the
  * yaw (degrees, about +Y, 0 = facing +Z, 90 = facing +X). */
 float tm_motion_facing_yaw(const tm_motion3d_t *m, float t0, float t1);
+
+/* The lead-in rule: the source time (s) where the motion proper starts,
+ * for clips cut without hand-picked times.
+ *  1. Prepended poses: a leading sample from which some joint jumps more
+ *     than TM_MOTION_LEAD_JUMP m (relative to the root) to the next, and
+ *     by more than TM_MOTION_LEAD_JUMP_RATIO times the step after that, is
+ *     not motion but a pose a converter put first (the T-pose at frame 0
+ *     of CMU 01_01 and iClone 007_03); up to TM_MOTION_LEAD_MAX_POSES.
+ *  2. Standing still: from there, samples are dropped while neither the
+ *     root nor any joint relative to the root has moved more than
+ *     TM_MOTION_LEAD_STILL m from that first pose; the clip starts at the
+ *     last such sample, just before the motion departs from it, when the
+ *     stillness lasted TM_MOTION_LEAD_MIN_STILL s or more (a walk that
+ *     starts at once loses nothing).
+ * Never more than half the motion: a clip that is mostly still keeps it.
+ * 0 for a motion that starts at once. */
+#define TM_MOTION_LEAD_JUMP 0.20f
+#define TM_MOTION_LEAD_JUMP_RATIO 4.0f
+#define TM_MOTION_LEAD_MAX_POSES 3
+#define TM_MOTION_LEAD_STILL 0.10f
+#define TM_MOTION_LEAD_MIN_STILL 0.25f
+float tm_motion_lead_in(const tm_motion3d_t *m);
 
 /* Builds one clip from a source time range.  On error fills err (one line)
  * and leaves out empty. */
