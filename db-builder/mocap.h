@@ -32,6 +32,7 @@
 #include <stddef.h>
 
 #include "io/motion_prep.h"
+#include "io/hintdb_writer.h"
 #include "shadow/hintdb.h"
 
 #define TM_MOCAP_PATH_MAX 1024
