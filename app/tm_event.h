@@ -20,12 +20,14 @@ typedef enum {
     TM_EV_DEVICE        /* a pen device appeared (flags & TM_EVF_ADDED) or left */
 } tm_event_type_t;
 
+/* What touched the screen, as the device reports it.  (The tool the visitor
+ * chose on screen, pen or eraser, is the core's tm_ui_tool_t.) */
 typedef enum {
-    TM_TOOL_PEN = 0,    /* the pen tip                                       */
-    TM_TOOL_ERASER,     /* the pen's eraser end (BTN_TOOL_RUBBER)            */
-    TM_TOOL_MOUSE,
-    TM_TOOL_TOUCH       /* a finger                                          */
-} tm_tool_t;
+    TM_DEVICE_TOOL_PEN = 0,    /* the pen tip                                */
+    TM_DEVICE_TOOL_ERASER,     /* the pen's eraser end (BTN_TOOL_RUBBER)     */
+    TM_DEVICE_TOOL_MOUSE,
+    TM_DEVICE_TOOL_TOUCH       /* a finger                                   */
+} tm_device_tool_t;
 
 enum {
     TM_EVF_HAS_PRESSURE = 1u << 0, /* pressure is measured, not assumed     */
@@ -44,14 +46,17 @@ enum {
 
 typedef struct {
     uint8_t type;       /* tm_event_type_t                                   */
-    uint8_t tool;       /* tm_tool_t                                         */
+    uint8_t tool;       /* tm_device_tool_t                                  */
     uint16_t flags;     /* TM_EVF_*                                          */
     float x, y;         /* framebuffer pixels                                */
     float pressure;     /* 0..1 (1 when the device has no pressure)          */
     float tilt_x, tilt_y; /* degrees, 0 when unknown                         */
     uint32_t time_ms;   /* monotonic milliseconds                            */
-    int32_t key;        /* TM_KEY_* for TM_EV_KEY; width for RESIZE          */
-    int32_t key2;       /* height for RESIZE                                 */
+    union {             /* what the type needs besides the pen state:        */
+        int32_t key;    /* TM_EV_KEY: TM_KEY_*                               */
+        int32_t device; /* TM_EV_DEVICE: the backend's index for the device  */
+        struct { int32_t width, height; } size;  /* TM_EV_RESIZE: new framebuffer size */
+    };
 } tm_event_t;
 
 #endif

@@ -147,7 +147,7 @@ static int load_evemu(const char *path, char *err, size_t errlen)
             float bb[4];
             tm_doc_status_t st;
             if (e->type == TM_EV_PEN_DOWN) {
-                erasing = e->tool == TM_TOOL_ERASER;
+                erasing = e->tool == TM_DEVICE_TOOL_ERASER;
                 if (erasing) { tm_doc_erase_begin(&doc); tm_doc_erase_at(&doc, s.x, s.y, TM_ERASER_RADIUS, bb, &st); }
                 else tm_doc_draw_begin(&doc, s, TM_INK_WIDTH);
             } else if (e->type == TM_EV_PEN_MOVE) {

@@ -177,8 +177,8 @@ int main(int argc, char **argv)
         for (int i = 0; i < n; i++) {
             tm_app_event(&app, &evs[i]);
             if (evs[i].type == TM_EV_RESIZE) {
-                ec.map.screen_w = evs[i].key;
-                ec.map.screen_h = evs[i].key2;
+                ec.map.screen_w = evs[i].size.width;
+                ec.map.screen_h = evs[i].size.height;
                 if (pens) tm_evdev_set_map(pens, &ec.map);
                 if (rep) tm_replay_set_map(rep, &ec.map);
             }
@@ -193,7 +193,7 @@ int main(int argc, char **argv)
         }
         tm_app_tick(&app, now);
         int nr = tm_app_render(&app, rects, TM_MAX_DIRTY);
-        if (nr) tm_display_present(disp, app.fb, app.w, rects, nr);
+        if (nr) tm_display_present(disp, app.px.fb, app.layout.w, rects, nr);
         else tm_display_wait_frame(disp, 8);
         if (exit_after >= 0 && (long)(now - start) >= exit_after) break;
     }

@@ -44,118 +44,118 @@ static const char *const button_labels[TM_BTN_COUNT] = {
 
 static tm_image_t fb_image(tm_app_t *app)
 {
-    return (tm_image_t){ app->fb, app->w, app->h, app->w };
+    return (tm_image_t){ app->px.fb, app->layout.w, app->layout.h, app->layout.w };
 }
 
 static tm_image_t cache_image(tm_app_t *app)
 {
-    return (tm_image_t){ app->cache, app->canvas.w, app->canvas.h, app->canvas.w };
+    return (tm_image_t){ app->px.cache, app->layout.canvas.w, app->layout.canvas.h, app->layout.canvas.w };
 }
 
 /* ---- dirty rectangles ------------------------------------------------------ */
 static void dirty_add(tm_app_t *app, tm_rect_t r)
 {
-    r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, app->w, app->h });
+    r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, app->layout.w, app->layout.h });
     if (tm_rect_empty(r)) return;
     /* Merge with an overlapping rectangle when the union wastes little. */
-    for (int i = 0; i < app->n_dirty; i++) {
-        tm_rect_t u = tm_rect_union(app->dirty[i], r);
+    for (int i = 0; i < app->dirty.n; i++) {
+        tm_rect_t u = tm_rect_union(app->dirty.rects[i], r);
         long area = (long)u.w * u.h;
-        long sum = (long)app->dirty[i].w * app->dirty[i].h + (long)r.w * r.h;
-        if (!tm_rect_empty(tm_rect_intersect(app->dirty[i], r)) || area <= sum * 5 / 4) {
-            app->dirty[i] = u;
+        long sum = (long)app->dirty.rects[i].w * app->dirty.rects[i].h + (long)r.w * r.h;
+        if (!tm_rect_empty(tm_rect_intersect(app->dirty.rects[i], r)) || area <= sum * 5 / 4) {
+            app->dirty.rects[i] = u;
             return;
         }
     }
-    if (app->n_dirty < TM_MAX_DIRTY) {
-        app->dirty[app->n_dirty++] = r;
+    if (app->dirty.n < TM_MAX_DIRTY) {
+        app->dirty.rects[app->dirty.n++] = r;
         return;
     }
     /* Too many: fold everything into one. */
-    for (int i = 1; i < app->n_dirty; i++) app->dirty[0] = tm_rect_union(app->dirty[0], app->dirty[i]);
-    app->dirty[0] = tm_rect_union(app->dirty[0], r);
-    app->n_dirty = 1;
+    for (int i = 1; i < app->dirty.n; i++) app->dirty.rects[0] = tm_rect_union(app->dirty.rects[0], app->dirty.rects[i]);
+    app->dirty.rects[0] = tm_rect_union(app->dirty.rects[0], r);
+    app->dirty.n = 1;
 }
 
 void tm_app_invalidate(tm_app_t *app)
 {
-    app->n_dirty = 0;
-    dirty_add(app, (tm_rect_t){ 0, 0, app->w, app->h });
-    app->canvas_stale = 1;
-    app->strip_stale = 1;
+    app->dirty.n = 0;
+    dirty_add(app, (tm_rect_t){ 0, 0, app->layout.w, app->layout.h });
+    app->dirty.canvas_stale = 1;
+    app->dirty.strip_stale = 1;
 }
 
 static void canvas_invalidate(tm_app_t *app)
 {
-    app->canvas_stale = 1;
-    dirty_add(app, app->canvas);
+    app->dirty.canvas_stale = 1;
+    dirty_add(app, app->layout.canvas);
 }
 
 static void strip_invalidate(tm_app_t *app)
 {
-    app->strip_stale = 1;
-    dirty_add(app, app->strip);
+    app->dirty.strip_stale = 1;
+    dirty_add(app, app->layout.strip);
 }
 
 static void buttons_invalidate(tm_app_t *app)
 {
-    for (int i = 0; i < TM_BTN_COUNT; i++) dirty_add(app, app->buttons[i].r);
+    for (int i = 0; i < TM_BTN_COUNT; i++) dirty_add(app, app->layout.buttons[i].r);
 }
 
 void tm_app_say(tm_app_t *app, const char *sentence)
 {
     size_t n = strlen(sentence);
-    if (n >= sizeof app->message) n = sizeof app->message - 1;
-    memcpy(app->message, sentence, n);
-    app->message[n] = 0;
-    app->message_until = 0;   /* the next tick starts its time */
-    dirty_add(app, app->message_bar);
+    if (n >= sizeof app->msg.text) n = sizeof app->msg.text - 1;
+    memcpy(app->msg.text, sentence, n);
+    app->msg.text[n] = 0;
+    app->msg.until = 0;   /* the next tick starts its time */
+    dirty_add(app, app->layout.message_bar);
 }
 
 /* ---- layout ------------------------------------------------------------------ */
 static void layout(tm_app_t *app)
 {
-    int W = app->w, H = app->h;
+    int W = app->layout.w, H = app->layout.h;
     float u = (float)H / 800.0f;
     if ((float)W / 1280.0f < u) u = (float)W / 1280.0f;
     if (u < 0.6f) u = 0.6f;
-    app->ui = u;
+    app->layout.ui = u;
     int m = (int)(12 * u), col = (int)(180 * u), bh = (int)(70 * u), gap = (int)(10 * u);
     int title_h = (int)(56 * u);
     int strip_h = TM_THUMB_SIZE + (int)(40 * u);
-    app->title = (tm_rect_t){ 0, 0, W, title_h };
-    app->message_bar = (tm_rect_t){ col + 2 * m, 0, W - col - 3 * m, title_h };
+    app->layout.title = (tm_rect_t){ 0, 0, W, title_h };
+    app->layout.message_bar = (tm_rect_t){ col + 2 * m, 0, W - col - 3 * m, title_h };
     int side_w = W - col - (int)(2 * 180 * u) - 5 * m;   /* room for a two-column right panel */
     int side_h = H - title_h - strip_h - 2 * m;
     int side = side_w < side_h ? side_w : side_h;
     if (side > TM_MAX_SCREEN_H) side = TM_MAX_SCREEN_H;
     if (side < 64) side = 64;
-    app->canvas = (tm_rect_t){ col + 2 * m + (side_w - side) / 4, title_h + (side_h - side) / 2, side, side };
-    app->strip = (tm_rect_t){ m, H - strip_h - m / 2, W - 2 * m, strip_h };
+    app->layout.canvas = (tm_rect_t){ col + 2 * m + (side_w - side) / 4, title_h + (side_h - side) / 2, side, side };
+    app->layout.strip = (tm_rect_t){ m, H - strip_h - m / 2, W - 2 * m, strip_h };
     float scale = (float)side / TM_DOC_SIZE;
-    app->to_screen = (tm_xform_t){ scale, (float)app->canvas.x, (float)app->canvas.y };
-    app->to_cache = (tm_xform_t){ scale, 0, 0 };
+    app->layout.to_screen = (tm_xform_t){ scale, (float)app->layout.canvas.x, (float)app->layout.canvas.y };
+    app->layout.to_cache = (tm_xform_t){ scale, 0, 0 };
 
     const int left[] = { TM_BTN_PEN, TM_BTN_ERASER, TM_BTN_UNDO, TM_BTN_REDO, TM_BTN_ONION, TM_BTN_PLAY,
                          TM_BTN_SAVE };
     int y0 = title_h + m;
     for (unsigned i = 0; i < sizeof left / sizeof left[0]; i++)
-        app->buttons[left[i]].r = (tm_rect_t){ m, y0 + (int)i * (bh + gap), col, bh };
+        app->layout.buttons[left[i]].r = (tm_rect_t){ m, y0 + (int)i * (bh + gap), col, bh };
     /* the frame strip: label, frame buttons, thumbnails */
-    int sb = TM_THUMB_SIZE, sy = app->strip.y + (app->strip.h - sb) / 2, x = app->strip.x;
-    app->strip_label = (tm_rect_t){ x, app->strip.y, (int)(130 * u), app->strip.h };
-    x += app->strip_label.w + gap;
+    int sb = TM_THUMB_SIZE, sy = app->layout.strip.y + (app->layout.strip.h - sb) / 2, x = app->layout.strip.x;
+    app->layout.strip_label = (tm_rect_t){ x, app->layout.strip.y, (int)(130 * u), app->layout.strip.h };
+    x += app->layout.strip_label.w + gap;
     const int frame_btn[] = { TM_BTN_PREV, TM_BTN_NEXT, TM_BTN_ADD, TM_BTN_DUP, TM_BTN_DEL };
     const int frame_w[] = { 64, 64, 92, 92, 100 };
     for (unsigned i = 0; i < 5; i++) {
         int bw = (int)((float)frame_w[i] * u);
-        app->buttons[frame_btn[i]].r = (tm_rect_t){ x, sy, bw, sb };
+        app->layout.buttons[frame_btn[i]].r = (tm_rect_t){ x, sy, bw, sb };
         x += bw + gap;
     }
-    app->strip_thumbs_x = x + gap;
+    app->layout.strip_thumbs_x = x + gap;
     /* the right panel: the moving hint's buttons in two columns, then the
      * small figure that names the joint to tap */
-    int px0 = app->canvas.x + app->canvas.w + 2 * m, pw = W - m - px0;
+    int px0 = app->layout.canvas.x + app->layout.canvas.w + 2 * m, pw = W - m - px0;
     int cw = (pw - gap) / 2, rh = (int)(58 * u);
     const int panel[][2] = { { TM_BTN_HINT, TM_BTN_SHOWHINT },
                              { TM_BTN_SKELETON, TM_BTN_GUESS }, { TM_BTN_MOTION, TM_BTN_TRAVEL },
@@ -163,13 +163,13 @@ static void layout(tm_app_t *app)
     int py = y0;
     for (unsigned i = 0; i < 5; i++, py += rh + gap)
         for (int j = 0; j < 2; j++)
-            app->buttons[panel[i][j]].r = (tm_rect_t){ px0 + j * (cw + gap), py, cw, rh };
-    int fb = app->strip.y - gap - py;
-    app->figure_box = (tm_rect_t){ px0, py, pw, fb > 0 ? fb : 0 };
+            app->layout.buttons[panel[i][j]].r = (tm_rect_t){ px0 + j * (cw + gap), py, cw, rh };
+    int fb = app->layout.strip.y - gap - py;
+    app->layout.figure_box = (tm_rect_t){ px0, py, pw, fb > 0 ? fb : 0 };
     /* the last hint, small, in the same place when not marking */
     int hs = fb < pw ? fb : pw;
-    app->hint_box = (tm_rect_t){ px0 + (pw - hs) / 2, py, hs > 0 ? hs : 0, hs > 0 ? hs : 0 };
-    for (int i = 0; i < TM_BTN_COUNT; i++) app->buttons[i].label = button_labels[i];
+    app->layout.hint_box = (tm_rect_t){ px0 + (pw - hs) / 2, py, hs > 0 ? hs : 0, hs > 0 ? hs : 0 };
+    for (int i = 0; i < TM_BTN_COUNT; i++) app->layout.buttons[i].label = button_labels[i];
 }
 
 void tm_app_resize(tm_app_t *app, int w, int h)
@@ -178,12 +178,12 @@ void tm_app_resize(tm_app_t *app, int w, int h)
     if (h > TM_MAX_SCREEN_H) h = TM_MAX_SCREEN_H;
     if (w < 320) w = 320;
     if (h < 240) h = 240;
-    app->w = w;
-    app->h = h;
+    app->layout.w = w;
+    app->layout.h = h;
     layout(app);
-    memset(app->mask, 0, sizeof app->mask);
-    memset(app->cache_mask, 0, sizeof app->cache_mask);
-    for (int i = 0; i < TM_THUMB_CACHE; i++) app->thumbs[i].id = 0;
+    memset(app->px.mask, 0, sizeof app->px.mask);
+    memset(app->px.cache_mask, 0, sizeof app->px.cache_mask);
+    for (int i = 0; i < TM_THUMB_CACHE; i++) app->px.thumbs[i].id = 0;
     tm_app_invalidate(app);
 }
 
@@ -191,34 +191,34 @@ void tm_app_resize(tm_app_t *app, int w, int h)
 static void buttons_update(tm_app_t *app)
 {
     tm_doc_t *d = &app->doc;
-    tm_button_t *b = app->buttons;
-    int idle = !app->playing && !app->attract;
-    const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, d, d->cur);
+    tm_button_t *b = app->layout.buttons;
+    int idle = !app->play.playing && !app->kiosk.attract;
+    const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, d, d->cur);
     int skel_ready = sk && tm_sketch_skeleton_complete(sk);
     float guess[TM_DB_POSE_JOINTS][2];
     uint8_t want[TM_BTN_COUNT][2] = {
-        [TM_BTN_PEN] = { idle, app->tool == TM_TOOL_MODE_PEN },
-        [TM_BTN_ERASER] = { idle, app->tool == TM_TOOL_MODE_ERASER },
+        [TM_BTN_PEN] = { idle, app->pen.tool == TM_UI_TOOL_PEN },
+        [TM_BTN_ERASER] = { idle, app->pen.tool == TM_UI_TOOL_ERASER },
         [TM_BTN_UNDO] = { idle && tm_doc_can_undo(d), 0 },
         [TM_BTN_REDO] = { idle && tm_doc_can_redo(d), 0 },
-        [TM_BTN_ONION] = { idle, (uint8_t)app->onion },
-        [TM_BTN_PLAY] = { tm_doc_frame_count(d) > 1 || app->playing, (uint8_t)app->playing },
+        [TM_BTN_ONION] = { idle, (uint8_t)app->pen.onion },
+        [TM_BTN_PLAY] = { tm_doc_frame_count(d) > 1 || app->play.playing, (uint8_t)app->play.playing },
         [TM_BTN_ADD] = { idle && tm_doc_frame_count(d) < TM_MAX_FRAMES, 0 },
         [TM_BTN_DUP] = { idle && tm_doc_frame_count(d) < TM_MAX_FRAMES, 0 },
         [TM_BTN_DEL] = { idle && (tm_doc_frame_count(d) > 1 || tm_doc_frame_at(d, 0)->n > 0), 0 },
-        [TM_BTN_SAVE] = { idle && app->cfg.export_folder && !app->exporting, (uint8_t)app->exporting },
+        [TM_BTN_SAVE] = { idle && app->cfg.export_folder && !app->export.running, (uint8_t)app->export.running },
         [TM_BTN_PREV] = { idle && d->cur > 0, 0 },
         [TM_BTN_NEXT] = { idle && d->cur + 1 < tm_doc_frame_count(d), 0 },
-        [TM_BTN_SKELETON] = { idle, app->mode == TM_MODE_MARK },
-        [TM_BTN_GUESS] = { idle && app->hint_have && tm_hint_pose(&app->hint, (float (*)[2])guess) > 0, 0 },
-        [TM_BTN_HINT] = { idle && app->hint_ready, (uint8_t)app->hint_wanted },
-        [TM_BTN_SHOWHINT] = { idle && app->hint_have, (uint8_t)app->hint_show },
-        [TM_BTN_MOTION] = { idle && app->anim.n_labels > 1, 0 },
-        [TM_BTN_TRAVEL] = { idle && app->anim.n_labels > 0, (uint8_t)app->anim.travel },
-        [TM_BTN_RIG] = { idle && skel_ready, (uint8_t)app->rig_view },
-        [TM_BTN_FIXRIG] = { idle && skel_ready, app->mode == TM_MODE_FIXRIG },
-        [TM_BTN_NEXTPOSE] = { idle && skel_ready && app->anim.n_labels > 0, 0 },
-        [TM_BTN_FILL] = { idle && skel_ready && app->anim.n_labels > 0, 0 },
+        [TM_BTN_SKELETON] = { idle, app->pen.mode == TM_MODE_MARK },
+        [TM_BTN_GUESS] = { idle && app->hint.have && tm_hint_pose(&app->hint.engine, (float (*)[2])guess) > 0, 0 },
+        [TM_BTN_HINT] = { idle && app->hint.ready, (uint8_t)app->hint.wanted },
+        [TM_BTN_SHOWHINT] = { idle && app->hint.have, (uint8_t)app->hint.show },
+        [TM_BTN_MOTION] = { idle && app->moving.anim.n_labels > 1, 0 },
+        [TM_BTN_TRAVEL] = { idle && app->moving.anim.n_labels > 0, (uint8_t)app->moving.anim.travel },
+        [TM_BTN_RIG] = { idle && skel_ready, (uint8_t)app->moving.rig_view },
+        [TM_BTN_FIXRIG] = { idle && skel_ready, app->pen.mode == TM_MODE_FIXRIG },
+        [TM_BTN_NEXTPOSE] = { idle && skel_ready && app->moving.anim.n_labels > 0, 0 },
+        [TM_BTN_FILL] = { idle && skel_ready && app->moving.anim.n_labels > 0, 0 },
     };
     for (int i = 0; i < TM_BTN_COUNT; i++) {
         if (b[i].enabled != want[i][0] || b[i].toggled != want[i][1]) {
@@ -227,17 +227,17 @@ static void buttons_update(tm_app_t *app)
             dirty_add(app, b[i].r);
         }
     }
-    b[TM_BTN_PLAY].label = app->playing ? "\xe2\x96\xa0 Stop" : "\xe2\x96\xb6 Play";
-    b[TM_BTN_TRAVEL].label = app->anim.travel ? "Travel" : "In place";
-    char ml[sizeof app->motion_label];
-    snprintf(ml, sizeof ml, "Motion: %s", app->anim.n_labels ? tm_anim_label(&app->anim) : "none");
-    if (strcmp(ml, app->motion_label)) {
-        memcpy(app->motion_label, ml, sizeof ml);
+    b[TM_BTN_PLAY].label = app->play.playing ? "\xe2\x96\xa0 Stop" : "\xe2\x96\xb6 Play";
+    b[TM_BTN_TRAVEL].label = app->moving.anim.travel ? "Travel" : "In place";
+    char ml[sizeof app->moving.motion_label];
+    snprintf(ml, sizeof ml, "Motion: %s", app->moving.anim.n_labels ? tm_anim_label(&app->moving.anim) : "none");
+    if (strcmp(ml, app->moving.motion_label)) {
+        memcpy(app->moving.motion_label, ml, sizeof ml);
         dirty_add(app, b[TM_BTN_MOTION].r);
     }
-    b[TM_BTN_MOTION].label = app->motion_label;
-    snprintf(app->fill_label, sizeof app->fill_label, "Fill %d", app->cfg.fill_frames ? app->cfg.fill_frames : 4);
-    b[TM_BTN_FILL].label = app->fill_label;
+    b[TM_BTN_MOTION].label = app->moving.motion_label;
+    snprintf(app->moving.fill_label, sizeof app->moving.fill_label, "Fill %d", app->cfg.fill_frames ? app->cfg.fill_frames : 4);
+    b[TM_BTN_FILL].label = app->moving.fill_label;
 }
 
 /* ---- bones ------------------------------------------------------------------ */
@@ -256,7 +256,7 @@ static uint32_t bone_colour(int bone)
  * bilinearly at canvas resolution, faint and tinted. */
 static void hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r)
 {
-    const uint8_t *h = app->hint_px;
+    const uint8_t *h = app->hint.px;
     float k = (float)TM_HINT_SIZE / (float)img->w;
     for (int y = r.y; y < r.y + r.h; y++) {
         float fy = ((float)y + 0.5f) * k - 0.5f;
@@ -283,41 +283,41 @@ static void hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r)
  * again where the frame changed, and the engine works on it in slices. */
 static void hint_request(tm_app_t *app, const float *bbox)
 {
-    if (!app->hint_ready) return;
+    if (!app->hint.ready) return;
     const tm_frame_t *f = tm_doc_frame_at(&app->doc, app->doc.cur);
     tm_edgemap_rect_t dirty;
-    if (bbox && app->hint_frame == app->doc.order[app->doc.cur]) {
+    if (bbox && app->hint.frame == app->doc.order[app->doc.cur]) {
         dirty = tm_hint_rect_from_doc(bbox);
-        tm_hint_render_query_rect(&app->doc, f, dirty, app->query);
+        tm_hint_render_query_rect(&app->doc, f, dirty, app->hint.query);
     } else {
-        tm_hint_render_query(&app->doc, f, app->query);
+        tm_hint_render_query(&app->doc, f, app->hint.query);
         dirty = (tm_edgemap_rect_t){ 0, 0, TM_HINT_SIZE, TM_HINT_SIZE };
     }
-    app->hint_frame = app->doc.order[app->doc.cur];
-    app->hint_frame_version = f->version;
-    tm_hint_begin_update(&app->hint, app->query, dirty);
-    app->hint_wanted = 1;
+    app->hint.frame = app->doc.order[app->doc.cur];
+    app->hint.frame_version = f->version;
+    tm_hint_begin_update(&app->hint.engine, app->hint.query, dirty);
+    app->hint.wanted = 1;
 }
 
 /* One slice of hint work per display frame (design §8). */
 static void hint_work(tm_app_t *app)
 {
-    if (!app->hint_wanted) return;
-    if (!tm_hint_step(&app->hint, TM_HINT_SLICE_UNITS)) return;
-    app->hint_wanted = 0;
-    const uint8_t *img = tm_hint_image(&app->hint);
-    if (img) memcpy(app->hint_px, img, sizeof app->hint_px);
-    else memset(app->hint_px, 0, sizeof app->hint_px);
-    app->hint_have = img != NULL;
+    if (!app->hint.wanted) return;
+    if (!tm_hint_step(&app->hint.engine, TM_HINT_SLICE_UNITS)) return;
+    app->hint.wanted = 0;
+    const uint8_t *img = tm_hint_image(&app->hint.engine);
+    if (img) memcpy(app->hint.px, img, sizeof app->hint.px);
+    else memset(app->hint.px, 0, sizeof app->hint.px);
+    app->hint.have = img != NULL;
     if (!img) tm_app_say(app, "No figure in the database looks like this drawing yet; draw a little more.");
     canvas_invalidate(app);
-    dirty_add(app, app->hint_box);
+    dirty_add(app, app->layout.hint_box);
 }
 
 static void hint_box_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
 {
-    tm_rect_t b = app->hint_box;
-    if (app->mode == TM_MODE_MARK || tm_rect_empty(b) || !app->hint_have) return;
+    tm_rect_t b = app->layout.hint_box;
+    if (app->pen.mode == TM_MODE_MARK || tm_rect_empty(b) || !app->hint.have) return;
     tm_rect_t c = tm_rect_intersect(b, clip);
     if (tm_rect_empty(c)) return;
     for (int y = c.y; y < c.y + c.h; y++) {
@@ -325,7 +325,7 @@ static void hint_box_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
         int hy = (y - b.y) * TM_HINT_SIZE / b.h;
         for (int x = c.x; x < c.x + c.w; x++) {
             int hx = (x - b.x) * TM_HINT_SIZE / b.w;
-            unsigned v = app->hint_px[hy * TM_HINT_SIZE + hx];
+            unsigned v = app->hint.px[hy * TM_HINT_SIZE + hx];
             row[x] = tm_render_blend(COL_PAPER, COL_HINT, v);
         }
     }
@@ -340,79 +340,79 @@ static void canvas_compose(tm_app_t *app, tm_rect_t r)
     if (tm_rect_empty(r)) return;
     tm_render_fill(&img, r, COL_PAPER);
     tm_doc_t *d = &app->doc;
-    if (app->onion && !app->playing) {
+    if (app->pen.onion && !app->play.playing) {
         if (d->cur > 0)
-            tm_render_frame_strokes(&img, app->cache_mask, d, tm_doc_frame_at(d, d->cur - 1),
-                                    app->to_cache, r, COL_ONION_PREV, ONION_ALPHA);
+            tm_render_frame_strokes(&img, app->px.cache_mask, d, tm_doc_frame_at(d, d->cur - 1),
+                                    app->layout.to_cache, r, COL_ONION_PREV, ONION_ALPHA);
         if (d->cur + 1 < d->n_frames)
-            tm_render_frame_strokes(&img, app->cache_mask, d, tm_doc_frame_at(d, d->cur + 1),
-                                    app->to_cache, r, COL_ONION_NEXT, ONION_ALPHA);
+            tm_render_frame_strokes(&img, app->px.cache_mask, d, tm_doc_frame_at(d, d->cur + 1),
+                                    app->layout.to_cache, r, COL_ONION_NEXT, ONION_ALPHA);
     }
-    if (app->hint_show && app->hint_have && !app->playing) hint_layer(app, &img, r);
+    if (app->hint.show && app->hint.have && !app->play.playing) hint_layer(app, &img, r);
     const tm_frame_t *f = tm_doc_frame_at(d, d->cur);
-    if (app->rig_view && app->anim.rig.frame_index == d->cur && app->anim.rig.n_strokes) {
+    if (app->moving.rig_view && app->moving.anim.rig.frame_index == d->cur && app->moving.anim.rig.n_strokes) {
         /* the Rig view: each stroke in the colour of the bone that moves it */
         for (uint32_t i = 0; i < f->n; i++) {
             const tm_stroke_t *st = tm_doc_stroke_c(d, f->strokes[i]);
-            int bone = tm_rig_stroke_dominant_bone(&app->anim.rig, i);
-            uint32_t col = i == (uint32_t)app->fix_stroke ? 0xff2020u : bone >= 0 ? bone_colour(bone) : COL_INK;
-            tm_render_stroke(&img, app->cache_mask, tm_doc_stroke_samples(d, st), st->n_samples, st->width,
-                             app->to_cache, r, col, 255);
+            int bone = tm_rig_stroke_dominant_bone(&app->moving.anim.rig, i);
+            uint32_t col = i == (uint32_t)app->moving.fix_stroke ? 0xff2020u : bone >= 0 ? bone_colour(bone) : COL_INK;
+            tm_render_stroke(&img, app->px.cache_mask, tm_doc_stroke_samples(d, st), st->n_samples, st->width,
+                             app->layout.to_cache, r, col, 255);
         }
     } else {
-        tm_render_frame_strokes(&img, app->cache_mask, d, f, app->to_cache, r, COL_INK, 255);
+        tm_render_frame_strokes(&img, app->px.cache_mask, d, f, app->layout.to_cache, r, COL_INK, 255);
     }
 }
 
 static void canvas_dirty_doc(tm_app_t *app, const float *bb)
 {
-    tm_rect_t r = tm_render_doc_rect(bb, app->to_cache, 2);
-    app->canvas_dirty = tm_rect_union(app->canvas_dirty, r);
+    tm_rect_t r = tm_render_doc_rect(bb, app->layout.to_cache, 2);
+    app->dirty.canvas = tm_rect_union(app->dirty.canvas, r);
 }
 
 static void canvas_update(tm_app_t *app)
 {
-    if (app->canvas_stale) {
-        canvas_compose(app, (tm_rect_t){ 0, 0, app->canvas.w, app->canvas.h });
-        app->canvas_stale = 0;
-        app->canvas_dirty = (tm_rect_t){ 0, 0, 0, 0 };
-        dirty_add(app, app->canvas);
-    } else if (!tm_rect_empty(app->canvas_dirty)) {
-        canvas_compose(app, app->canvas_dirty);
-        tm_rect_t s = app->canvas_dirty;
-        s.x += app->canvas.x;
-        s.y += app->canvas.y;
+    if (app->dirty.canvas_stale) {
+        canvas_compose(app, (tm_rect_t){ 0, 0, app->layout.canvas.w, app->layout.canvas.h });
+        app->dirty.canvas_stale = 0;
+        app->dirty.canvas = (tm_rect_t){ 0, 0, 0, 0 };
+        dirty_add(app, app->layout.canvas);
+    } else if (!tm_rect_empty(app->dirty.canvas)) {
+        canvas_compose(app, app->dirty.canvas);
+        tm_rect_t s = app->dirty.canvas;
+        s.x += app->layout.canvas.x;
+        s.y += app->layout.canvas.y;
         dirty_add(app, s);
-        app->canvas_dirty = (tm_rect_t){ 0, 0, 0, 0 };
+        app->dirty.canvas = (tm_rect_t){ 0, 0, 0, 0 };
     }
 }
 
 /* ---- frame strip ------------------------------------------------------------------------ */
 static int strip_slots(const tm_app_t *app)
 {
-    int cell = TM_THUMB_SIZE + (int)(10 * app->ui);
-    int n = (app->strip.x + app->strip.w - app->strip_thumbs_x) / cell;
+    int cell = TM_THUMB_SIZE + (int)(10 * app->layout.ui);
+    int n = (app->layout.strip.x + app->layout.strip.w - app->layout.strip_thumbs_x) / cell;
     return n < 1 ? 1 : n;
 }
 
 static tm_rect_t strip_cell(const tm_app_t *app, int slot)
 {
-    int cell = TM_THUMB_SIZE + (int)(10 * app->ui);
-    int x0 = app->strip_thumbs_x;
-    return (tm_rect_t){ x0 + slot * cell, app->strip.y + (app->strip.h - TM_THUMB_SIZE) / 2,
+    int cell = TM_THUMB_SIZE + (int)(10 * app->layout.ui);
+    int x0 = app->layout.strip_thumbs_x;
+    return (tm_rect_t){ x0 + slot * cell, app->layout.strip.y + (app->layout.strip.h - TM_THUMB_SIZE) / 2,
                         TM_THUMB_SIZE, TM_THUMB_SIZE };
 }
 
 static void strip_scroll(tm_app_t *app)
 {
-    int slots = strip_slots(app), cur = (int)app->doc.cur, first = app->strip_first;
+    int slots = strip_slots(app), cur = (int)app->doc.cur, first = app->layout.strip_first;
     if (cur < first) first = cur;
     if (cur >= first + slots) first = cur - slots + 1;
     int n = (int)tm_doc_frame_count(&app->doc);
     if (first > n - slots) first = n - slots;
     if (first < 0) first = 0;
-    if (first != app->strip_first) {
-        app->strip_first = first;
+    if (first != app->layout.strip_first) {
+        app->layout.strip_first = first;
         strip_invalidate(app);
     }
 }
@@ -422,12 +422,12 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
 {
     tm_frame_t *f = tm_doc_frame_at(&app->doc, index);
     tm_frame_id_t id = app->doc.order[index];
-    tm_thumb_t *free_slot = &app->thumbs[0];
+    tm_thumb_t *free_slot = &app->px.thumbs[0];
     uint32_t oldest = UINT32_MAX;
     for (int i = 0; i < TM_THUMB_CACHE; i++) {
-        tm_thumb_t *t = &app->thumbs[i];
+        tm_thumb_t *t = &app->px.thumbs[i];
         if (t->id == id && t->version == f->version) {
-            t->n_frames_seen = (int)++app->thumb_clock;
+            t->n_frames_seen = (int)++app->px.thumb_clock;
             return t->px;
         }
         if ((uint32_t)t->n_frames_seen < oldest) { oldest = (uint32_t)t->n_frames_seen; free_slot = t; }
@@ -435,7 +435,7 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
     tm_thumb_t *t = free_slot;
     t->id = id;
     t->version = f->version;
-    t->n_frames_seen = (int)++app->thumb_clock;
+    t->n_frames_seen = (int)++app->px.thumb_clock;
     tm_image_t img = { t->px, TM_THUMB_SIZE, TM_THUMB_SIZE, TM_THUMB_SIZE };
     tm_rect_t all = { 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE };
     tm_render_fill(&img, all, COL_PAPER);
@@ -443,7 +443,7 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
     tm_xform_t xf = { (float)TM_THUMB_SIZE / TM_DOC_SIZE, 0, 0 };
     for (uint32_t i = 0; i < f->n; i++) {
         const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
-        if (s) tm_render_stroke(&img, app->cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
+        if (s) tm_render_stroke(&img, app->px.cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
                                 s->width * 2.0f, xf, all, COL_INK, 255);
     }
     return t->px;
@@ -451,14 +451,14 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
 
 static void strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
 {
-    tm_rect_t r = tm_rect_intersect(app->strip, clip);
+    tm_rect_t r = tm_rect_intersect(app->layout.strip, clip);
     if (tm_rect_empty(r)) return;
     char label[64];
     snprintf(label, sizeof label, "Frame %u of %u", app->doc.cur + 1, tm_doc_frame_count(&app->doc));
-    tm_text_draw_centred(&app->text, TM_FONT_SMALL, label, app->strip_label, COL_TEXT, img->px, img->stride, clip);
+    tm_text_draw_centred(&app->text, TM_FONT_SMALL, label, app->layout.strip_label, COL_TEXT, img->px, img->stride, clip);
     int slots = strip_slots(app), n = (int)tm_doc_frame_count(&app->doc);
-    for (int s = 0; s < slots && app->strip_first + s < n; s++) {
-        uint32_t index = (uint32_t)(app->strip_first + s);
+    for (int s = 0; s < slots && app->layout.strip_first + s < n; s++) {
+        uint32_t index = (uint32_t)(app->layout.strip_first + s);
         tm_rect_t c = strip_cell(app, s);
         tm_rect_t outer = { c.x - 4, c.y - 4, c.w + 8, c.h + 8 };
         if (tm_rect_empty(tm_rect_intersect(outer, clip))) continue;
@@ -476,7 +476,7 @@ static void strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
 static void button_draw(tm_app_t *app, tm_image_t *img, const tm_button_t *b, tm_rect_t clip)
 {
     if (tm_rect_empty(tm_rect_intersect(b->r, clip))) return;
-    int rad = (int)(12 * app->ui);
+    int rad = (int)(12 * app->layout.ui);
     tm_render_round_rect(img, b->r, rad, COL_BORDER, clip);
     tm_rect_t in = { b->r.x + 2, b->r.y + 2, b->r.w - 4, b->r.h - 4 };
     uint32_t fill = b->toggled ? COL_BUTTON_ON : b->pressed ? COL_BUTTON_DOWN : COL_BUTTON;
@@ -489,19 +489,19 @@ static void button_draw(tm_app_t *app, tm_image_t *img, const tm_button_t *b, tm
  * the rig or looking at it. */
 static void skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
 {
-    if (app->mode == TM_MODE_DRAW && !app->rig_view) return;
-    const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur);
+    if (app->pen.mode == TM_MODE_DRAW && !app->moving.rig_view) return;
+    const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk) return;
     for (int b = 0; b < TM_BONE_COUNT; b++) {
         int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
         if (!sk->placed[j] || !sk->placed[p]) continue;
         tm_sample_t seg[2] = { { sk->joints[p][0], sk->joints[p][1], 1, 0 }, { sk->joints[j][0], sk->joints[j][1], 1, 0 } };
-        tm_render_stroke(img, app->mask, seg, 2, 3.0f, app->to_screen, clip, bone_colour(b), 170);
+        tm_render_stroke(img, app->px.mask, seg, 2, 3.0f, app->layout.to_screen, clip, bone_colour(b), 170);
     }
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
         if (!sk->placed[j]) continue;
         tm_sample_t dot = { sk->joints[j][0], sk->joints[j][1], 1, 0 };
-        tm_render_stroke(img, app->mask, &dot, 1, 9.0f, app->to_screen, clip, j == app->drag_joint ? 0xd0452fu : 0x2f5f96u, 220);
+        tm_render_stroke(img, app->px.mask, &dot, 1, 9.0f, app->layout.to_screen, clip, j == app->moving.drag_joint ? 0xd0452fu : 0x2f5f96u, 220);
     }
 }
 
@@ -509,7 +509,7 @@ static void skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
  * joint lit, and its name. */
 static int next_joint(const tm_app_t *app)
 {
-    const tm_sketch_skeleton_t *sk = tm_anim_skeleton((tm_anim_t *)&app->anim, &app->doc, app->doc.cur);
+    const tm_sketch_skeleton_t *sk = tm_anim_skeleton((tm_anim_t *)&app->moving.anim, &app->doc, app->doc.cur);
     for (int k = 0; k < TM_JOINT_COUNT; k++) {
         int j = tm_skeleton_tap_order[k];
         if (!sk || !sk->placed[j]) return j;
@@ -519,11 +519,11 @@ static int next_joint(const tm_app_t *app)
 
 static void figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
 {
-    tm_rect_t box = app->figure_box;
+    tm_rect_t box = app->layout.figure_box;
     if (tm_rect_empty(tm_rect_intersect(box, clip)) || box.h < 60) return;
-    if (app->mode != TM_MODE_MARK) {
-        if (app->mode == TM_MODE_FIXRIG)
-            tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->fix_stroke < 0 ? "Tap a stroke, then the bone it belongs to." : "Now tap the bone for the red stroke.",
+    if (app->pen.mode != TM_MODE_MARK) {
+        if (app->pen.mode == TM_MODE_FIXRIG)
+            tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->moving.fix_stroke < 0 ? "Tap a stroke, then the bone it belongs to." : "Now tap the bone for the red stroke.",
                                  box, COL_TEXT, img->px, img->stride, clip);
         return;
     }
@@ -537,20 +537,20 @@ static void figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
         [TM_JOINT_R_ANKLE] = { 40, 94 },
     };
     int nj = next_joint(app);
-    int text_h = (int)(44 * app->ui);
+    int text_h = (int)(44 * app->layout.ui);
     int fs = box.h - text_h - 8;
     if (fs > box.w) fs = box.w;
-    if (fs > (int)(220 * app->ui)) fs = (int)(220 * app->ui);
+    if (fs > (int)(220 * app->layout.ui)) fs = (int)(220 * app->layout.ui);
     tm_xform_t xf = { (float)fs / 100.0f * TM_DOC_SIZE / TM_DOC_SIZE, (float)(box.x + (box.w - fs) / 2), (float)(box.y + text_h) };
     tm_rect_t c = tm_rect_intersect(box, clip);
     for (int b = 0; b < TM_BONE_COUNT; b++) {
         int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
         tm_sample_t seg[2] = { { pose[p][0], pose[p][1], 1, 0 }, { pose[j][0], pose[j][1], 1, 0 } };
-        tm_render_stroke(img, app->mask, seg, 2, 2.0f, xf, c, 0x8a8780u, 255);
+        tm_render_stroke(img, app->px.mask, seg, 2, 2.0f, xf, c, 0x8a8780u, 255);
     }
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
         tm_sample_t dot = { pose[j][0], pose[j][1], 1, 0 };
-        tm_render_stroke(img, app->mask, &dot, 1, j == nj ? 9.0f : 4.0f, xf, c, j == nj ? 0xd0452fu : 0x5a5750u, 255);
+        tm_render_stroke(img, app->px.mask, &dot, 1, j == nj ? 9.0f : 4.0f, xf, c, j == nj ? 0xd0452fu : 0x5a5750u, 255);
     }
     char line[96];
     if (nj >= 0) {
@@ -570,40 +570,40 @@ static void compose(tm_app_t *app, tm_rect_t r)
     tm_image_t img = fb_image(app);
     tm_render_fill(&img, r, COL_BG);
     /* title and message */
-    tm_rect_t brand = { (int)(12 * app->ui), 0, (int)(180 * app->ui), app->title.h };
+    tm_rect_t brand = { (int)(12 * app->layout.ui), 0, (int)(180 * app->layout.ui), app->layout.title.h };
     tm_text_draw_centred(&app->text, TM_FONT_TITLE, "TraceMove", brand, COL_TEXT, img.px, img.stride, r);
-    if (app->message[0]) {
-        tm_rect_t mb = { app->message_bar.x, app->message_bar.y + 4, app->message_bar.w, app->message_bar.h - 8 };
+    if (app->msg.text[0]) {
+        tm_rect_t mb = { app->layout.message_bar.x, app->layout.message_bar.y + 4, app->layout.message_bar.w, app->layout.message_bar.h - 8 };
         tm_render_round_rect(&img, mb, 8, COL_MSG_BG, r);
-        tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->message, mb, COL_TEXT, img.px, img.stride, r);
+        tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->msg.text, mb, COL_TEXT, img.px, img.stride, r);
     }
-    for (int i = 0; i < TM_BTN_COUNT; i++) button_draw(app, &img, &app->buttons[i], r);
+    for (int i = 0; i < TM_BTN_COUNT; i++) button_draw(app, &img, &app->layout.buttons[i], r);
     /* the canvas: cache, then the stroke being drawn, then the eraser ring */
-    tm_rect_t c = tm_rect_intersect(app->canvas, r);
+    tm_rect_t c = tm_rect_intersect(app->layout.canvas, r);
     if (!tm_rect_empty(c)) {
         for (int y = c.y; y < c.y + c.h; y++)
             memcpy(img.px + (size_t)y * img.stride + c.x,
-                   app->cache + (size_t)(y - app->canvas.y) * app->canvas.w + (c.x - app->canvas.x),
+                   app->px.cache + (size_t)(y - app->layout.canvas.y) * app->layout.canvas.w + (c.x - app->layout.canvas.x),
                    (size_t)c.w * 4);
         uint32_t n;
         const tm_sample_t *s = tm_doc_draw_samples(&app->doc, &n);
-        if (n) tm_render_stroke(&img, app->mask, s, n, app->doc.draw_width, app->to_screen, c, COL_INK, 255);
-        if (app->hover_valid && app->tool == TM_TOOL_MODE_ERASER) {
-            float rr = TM_ERASER_RADIUS * app->to_screen.scale;
+        if (n) tm_render_stroke(&img, app->px.mask, s, n, app->doc.draw_width, app->layout.to_screen, c, COL_INK, 255);
+        if (app->pen.hover_valid && app->pen.tool == TM_UI_TOOL_ERASER) {
+            float rr = TM_ERASER_RADIUS * app->layout.to_screen.scale;
             tm_sample_t ring[33];
             for (int k = 0; k <= 32; k++) {
                 float a = (float)k * 6.2831853f / 32.0f;
-                ring[k] = (tm_sample_t){ (app->hover_x + rr * cosf(a) - app->to_screen.ox) / app->to_screen.scale,
-                                         (app->hover_y + rr * sinf(a) - app->to_screen.oy) / app->to_screen.scale, 0, 0 };
+                ring[k] = (tm_sample_t){ (app->pen.hover_x + rr * cosf(a) - app->layout.to_screen.ox) / app->layout.to_screen.scale,
+                                         (app->pen.hover_y + rr * sinf(a) - app->layout.to_screen.oy) / app->layout.to_screen.scale, 0, 0 };
             }
-            tm_render_stroke(&img, app->mask, ring, 33, TM_INK_MIN_WIDTH * 1.2f, app->to_screen, c, 0x808080u, 200);
+            tm_render_stroke(&img, app->px.mask, ring, 33, TM_INK_MIN_WIDTH * 1.2f, app->layout.to_screen, c, 0x808080u, 200);
         }
         skeleton_draw(app, &img, c);
     }
     figure_draw(app, &img, r);
     hint_box_draw(app, &img, r);
     operator_draw(app, &img, r);
-    tm_rect_t border = { app->canvas.x - 1, app->canvas.y - 1, app->canvas.w + 2, app->canvas.h + 2 };
+    tm_rect_t border = { app->layout.canvas.x - 1, app->layout.canvas.y - 1, app->layout.canvas.w + 2, app->layout.canvas.h + 2 };
     tm_render_frame_rect(&img, border, 1, COL_BORDER, r);
     strip_draw(app, &img, r);
 }
@@ -613,14 +613,14 @@ int tm_app_render(tm_app_t *app, tm_rect_t *rects, int max)
     buttons_update(app);
     strip_scroll(app);
     canvas_update(app);
-    if (app->strip_stale) { dirty_add(app, app->strip); app->strip_stale = 0; }
+    if (app->dirty.strip_stale) { dirty_add(app, app->layout.strip); app->dirty.strip_stale = 0; }
     int n = 0;
-    for (int i = 0; i < app->n_dirty; i++) {
-        compose(app, app->dirty[i]);
-        if (n < max) rects[n++] = app->dirty[i];
-        else rects[max - 1] = tm_rect_union(rects[max - 1], app->dirty[i]);
+    for (int i = 0; i < app->dirty.n; i++) {
+        compose(app, app->dirty.rects[i]);
+        if (n < max) rects[n++] = app->dirty.rects[i];
+        else rects[max - 1] = tm_rect_union(rects[max - 1], app->dirty.rects[i]);
     }
-    app->n_dirty = 0;
+    app->dirty.n = 0;
     if (n) app->frames_rendered++;
     return n;
 }
@@ -632,7 +632,7 @@ static void skeletons_to_io(tm_app_t *app)
     tm_session_skeletons_t *k = &app->io.skel;
     memset(k->has, 0, sizeof k->has);
     for (uint32_t f = 0; f < app->doc.n_frames; f++) {
-        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, f);
+        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, f);
         if (!sk) continue;
         k->has[f] = 1;
         k->placed[f] = 0;
@@ -649,7 +649,7 @@ static void skeletons_from_io(tm_app_t *app)
     const tm_session_skeletons_t *k = &app->io.skel;
     for (uint32_t f = 0; f < app->doc.n_frames; f++) {
         if (!k->has[f]) continue;
-        tm_sketch_skeleton_t *sk = tm_anim_skeleton_new(&app->anim, &app->doc, f);
+        tm_sketch_skeleton_t *sk = tm_anim_skeleton_new(&app->moving.anim, &app->doc, f);
         for (int j = 0; sk && j < TM_JOINT_COUNT; j++) {
             sk->placed[j] = (k->placed[f] >> j) & 1u;
             sk->joints[j][0] = k->joints[f][j][0];
@@ -665,12 +665,12 @@ static void save_now(tm_app_t *app)
     skeletons_to_io(app);
     if (tm_session_save(app->cfg.session_path, &app->doc, &tm_fs_posix, &app->io, err, sizeof err)
         == TM_SESSION_OK)
-        app->saved_changes = app->doc.changes;
+        app->save.saved_changes = app->doc.changes;
     else {
         tm_app_say(app, err);
         /* try again later, not every frame */
-        app->saved_changes = app->doc.changes;
-        app->last_seen_changes = app->doc.changes - 1;
+        app->save.saved_changes = app->doc.changes;
+        app->save.last_seen_changes = app->doc.changes - 1;
     }
 }
 
@@ -679,7 +679,7 @@ void tm_app_shutdown(tm_app_t *app)
     tm_stroke_id_t id;
     if (app->doc.drawing) tm_doc_draw_end(&app->doc, &id);
     if (app->doc.change_open) tm_doc_change_end(&app->doc);
-    if (app->doc.changes != app->saved_changes) save_now(app);
+    if (app->doc.changes != app->save.saved_changes) save_now(app);
 }
 
 /* ---- actions --------------------------------------------------------------------------------- */
@@ -692,14 +692,14 @@ static void frame_changed(tm_app_t *app)
 {
     canvas_invalidate(app);
     strip_invalidate(app);
-    if (!app->playing && app->hint_have && app->hint_show) hint_request(app, NULL);
+    if (!app->play.playing && app->hint.have && app->hint.show) hint_request(app, NULL);
 }
 
 static void play_stop(tm_app_t *app)
 {
-    if (!app->playing) return;
-    app->playing = 0;
-    app->doc.cur = app->play_return;
+    if (!app->play.playing) return;
+    app->play.playing = 0;
+    app->doc.cur = app->play.return_frame;
     frame_changed(app);
 }
 
@@ -710,78 +710,78 @@ static void export_begin(tm_app_t *app)
     char err[512];
     tm_export_opts_t o = { app->cfg.export_folder, TM_EXPORT_ALL,
                            app->cfg.export_size ? app->cfg.export_size : 600, (long long)time(NULL), NULL };
-    if (tm_export_start(&app->export_job, &app->doc, &o, err, sizeof err) != 0) {
+    if (tm_export_start(&app->export.job, &app->doc, &o, err, sizeof err) != 0) {
         tm_app_say(app, err);
         return;
     }
-    app->exporting = 1;
+    app->export.running = 1;
     tm_app_say(app, "Saving your animation\xe2\x80\xa6");
 }
 
 static void export_check(tm_app_t *app)
 {
-    if (!app->exporting || !tm_export_poll(&app->export_job)) return;
-    app->exporting = 0;
+    if (!app->export.running || !tm_export_poll(&app->export.job)) return;
+    app->export.running = 0;
     char msg[900];
-    if (app->export_job.ok) snprintf(msg, sizeof msg, "Saved: %s", app->export_job.result);
-    else snprintf(msg, sizeof msg, "%s", app->export_job.result);
+    if (app->export.job.ok) snprintf(msg, sizeof msg, "Saved: %s", app->export.job.result);
+    else snprintf(msg, sizeof msg, "%s", app->export.job.result);
     tm_app_say(app, msg);
 }
 
 /* ---- marking the skeleton ------------------------------------------------------ */
 static void mark_untap(tm_app_t *app)
 {
-    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur);
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk) return;
     for (int k = TM_JOINT_COUNT - 1; k >= 0; k--) {
         int j = tm_skeleton_tap_order[k];
         if (sk->placed[j]) { sk->placed[j] = 0; break; }
     }
-    tm_anim_skeleton_edited(&app->anim, &app->doc, app->doc.cur);
+    tm_anim_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
     app->doc.changes++;   /* skeletons are saved with the session */
-    dirty_add(app, app->canvas);
-    dirty_add(app, app->figure_box);
+    dirty_add(app, app->layout.canvas);
+    dirty_add(app, app->layout.figure_box);
 }
 
 /* A press while marking: grab the nearest joint, or place the next one. */
 static void mark_press(tm_app_t *app, tm_sample_t s)
 {
-    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur);
-    if (!sk) sk = tm_anim_skeleton_new(&app->anim, &app->doc, app->doc.cur);
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk) sk = tm_anim_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk) return;
     /* While joints are left to place, every press places the next one (in
      * a side view both shoulders sit on the neck, both hips on the
      * pelvis: grabbing the nearest would make them impossible to place);
      * once all are placed, a press grabs the nearest joint to move it. */
-    float best = next_joint(app) >= 0 ? 0.0f : 16.0f / app->to_screen.scale;   /* 16 px */
-    app->drag_joint = -1;
+    float best = next_joint(app) >= 0 ? 0.0f : 16.0f / app->layout.to_screen.scale;   /* 16 px */
+    app->moving.drag_joint = -1;
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
         if (!sk->placed[j]) continue;
         float d = hypotf(sk->joints[j][0] - s.x, sk->joints[j][1] - s.y);
-        if (d < best) { best = d; app->drag_joint = j; }
+        if (d < best) { best = d; app->moving.drag_joint = j; }
     }
-    if (app->drag_joint < 0) {
+    if (app->moving.drag_joint < 0) {
         int j = next_joint(app);
         if (j < 0) return;
         sk->placed[j] = 1;
-        app->drag_joint = j;
-        dirty_add(app, app->figure_box);
+        app->moving.drag_joint = j;
+        dirty_add(app, app->layout.figure_box);
     }
-    sk->joints[app->drag_joint][0] = s.x;
-    sk->joints[app->drag_joint][1] = s.y;
-    tm_anim_skeleton_edited(&app->anim, &app->doc, app->doc.cur);
+    sk->joints[app->moving.drag_joint][0] = s.x;
+    sk->joints[app->moving.drag_joint][1] = s.y;
+    tm_anim_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
     app->doc.changes++;   /* skeletons are saved with the session */
-    dirty_add(app, app->canvas);
+    dirty_add(app, app->layout.canvas);
 }
 
 static void mark_drag(tm_app_t *app, tm_sample_t s)
 {
-    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur);
-    if (!sk || app->drag_joint < 0) return;
-    sk->joints[app->drag_joint][0] = s.x < 0 ? 0 : s.x > TM_DOC_SIZE ? TM_DOC_SIZE : s.x;
-    sk->joints[app->drag_joint][1] = s.y < 0 ? 0 : s.y > TM_DOC_SIZE ? TM_DOC_SIZE : s.y;
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk || app->moving.drag_joint < 0) return;
+    sk->joints[app->moving.drag_joint][0] = s.x < 0 ? 0 : s.x > TM_DOC_SIZE ? TM_DOC_SIZE : s.x;
+    sk->joints[app->moving.drag_joint][1] = s.y < 0 ? 0 : s.y > TM_DOC_SIZE ? TM_DOC_SIZE : s.y;
     app->doc.changes++;
-    dirty_add(app, app->canvas);
+    dirty_add(app, app->layout.canvas);
 }
 
 /* Fix rig: the first tap picks the stroke nearest the pen, the second the
@@ -789,18 +789,18 @@ static void mark_drag(tm_app_t *app, tm_sample_t s)
 static void fixrig_press(tm_app_t *app, tm_sample_t s)
 {
     const tm_frame_t *f = tm_doc_frame_at(&app->doc, app->doc.cur);
-    if (app->fix_stroke < 0) {
-        float best = 14.0f / app->to_screen.scale;
+    if (app->moving.fix_stroke < 0) {
+        float best = 14.0f / app->layout.to_screen.scale;
         for (uint32_t i = 0; i < f->n; i++) {
             const tm_stroke_t *st = tm_doc_stroke_c(&app->doc, f->strokes[i]);
             const tm_sample_t *p = tm_doc_stroke_samples(&app->doc, st);
             for (uint32_t k = 0; k < st->n_samples; k++) {
                 float d = hypotf(p[k].x - s.x, p[k].y - s.y);
-                if (d < best) { best = d; app->fix_stroke = (int)i; }
+                if (d < best) { best = d; app->moving.fix_stroke = (int)i; }
             }
         }
     } else {
-        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur);
+        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
         int bone = -1;
         float best = 1e30f;
         for (int b = 0; sk && b < TM_BONE_COUNT; b++) {
@@ -811,17 +811,17 @@ static void fixrig_press(tm_app_t *app, tm_sample_t s)
             float d = hypotf(a[0] + t * dx - s.x, a[1] + t * dy - s.y);
             if (d < best) { best = d; bone = b; }
         }
-        if (bone >= 0 && tm_rig_attach_stroke(&app->anim.rig, &app->doc, (uint32_t)app->fix_stroke, bone) == TM_RIG_OK) {
+        if (bone >= 0 && tm_rig_attach_stroke(&app->moving.anim.rig, &app->doc, (uint32_t)app->moving.fix_stroke, bone) == TM_RIG_OK) {
             char msg[120];
             snprintf(msg, sizeof msg, "That stroke now moves with the bone to the %s.",
                      tm_skeleton_joint_name(tm_skeleton_bones[bone].child));
             tm_app_say(app, msg);
             app->doc.changes++;
         }
-        app->fix_stroke = -1;
+        app->moving.fix_stroke = -1;
     }
     canvas_invalidate(app);
-    dirty_add(app, app->figure_box);
+    dirty_add(app, app->layout.figure_box);
 }
 
 /* "Guess skeleton": the blended pose of the figures behind the hint, as a
@@ -829,18 +829,18 @@ static void fixrig_press(tm_app_t *app, tm_sample_t s)
 static void skeleton_guess(tm_app_t *app)
 {
     float j[TM_DB_POSE_JOINTS][2];
-    if (tm_hint_pose(&app->hint, j) <= 0) return;
-    tm_sketch_skeleton_t *sk = tm_anim_skeleton_new(&app->anim, &app->doc, app->doc.cur);
+    if (tm_hint_pose(&app->hint.engine, j) <= 0) return;
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk) return;
     for (int k = 0; k < TM_JOINT_COUNT; k++) {
         sk->joints[k][0] = j[k][0];
         sk->joints[k][1] = j[k][1];
         sk->placed[k] = 1;
     }
-    app->mode = TM_MODE_MARK;
+    app->pen.mode = TM_MODE_MARK;
     tm_app_say(app, "Here is a guess from the hint: drag the joints onto your drawing.");
     canvas_invalidate(app);
-    dirty_add(app, app->figure_box);
+    dirty_add(app, app->layout.figure_box);
 }
 
 /* ---- the moving hint's buttons ----------------------------------------------- */
@@ -855,93 +855,93 @@ static void anim_next(tm_app_t *app, int n)
     tm_doc_status_t ds;
     tm_moving_match_t m;
     memset(&m, 0, sizeof m);
-    tm_anim_status_t st = tm_anim_next_frames(&app->anim, &app->doc, n, &ds, &m);
+    tm_anim_status_t st = tm_anim_next_frames(&app->moving.anim, &app->doc, n, &ds, &m);
     anim_report(app, st, ds);
     if (st == TM_ANIM_OK) {
         char msg[160];
-        const tm_motion_ref_t *c = &app->anim.clips[m.clip];
+        const tm_motion_ref_t *c = &app->moving.anim.clips[m.clip];
         snprintf(msg, sizeof msg, "%s, %s view%s, facing %s: edit this frame, or go on with Next frame.",
                  c->label, tm_moving_hint_view_name(m.view_class), c->mirrored ? " (mirrored)" : "",
                  m.facing_right ? "right" : "left");
         if (msg[0] >= 'a' && msg[0] <= 'z') msg[0] = (char)(msg[0] - 'a' + 'A');
         tm_app_say(app, msg);
     }
-    app->rig_view = 0;
-    app->mode = TM_MODE_DRAW;
+    app->moving.rig_view = 0;
+    app->pen.mode = TM_MODE_DRAW;
     frame_changed(app);
 }
 
 static void mark_toggle(tm_app_t *app)
 {
-    if (app->mode == TM_MODE_MARK) {
-        app->mode = TM_MODE_DRAW;
+    if (app->pen.mode == TM_MODE_MARK) {
+        app->pen.mode = TM_MODE_DRAW;
     } else {
-        app->mode = TM_MODE_MARK;
-        app->rig_view = 0;
-        if (!tm_anim_skeleton(&app->anim, &app->doc, app->doc.cur))
-            tm_anim_skeleton_new(&app->anim, &app->doc, app->doc.cur);
+        app->pen.mode = TM_MODE_MARK;
+        app->moving.rig_view = 0;
+        if (!tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur))
+            tm_anim_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
     }
     canvas_invalidate(app);
-    dirty_add(app, app->figure_box);
+    dirty_add(app, app->layout.figure_box);
 }
 
 static void rig_now(tm_app_t *app, int view)
 {
-    tm_anim_status_t st = tm_anim_rig(&app->anim, &app->doc);
+    tm_anim_status_t st = tm_anim_rig(&app->moving.anim, &app->doc);
     anim_report(app, st, TM_DOC_OK);
-    app->rig_view = st == TM_ANIM_OK && view;
+    app->moving.rig_view = st == TM_ANIM_OK && view;
     canvas_invalidate(app);
 }
 
 static void button_activate(tm_app_t *app, int id)
 {
     tm_doc_t *d = &app->doc;
-    if (!app->buttons[id].enabled) {
+    if (!app->layout.buttons[id].enabled) {
         /* A full animation greys New/Copy frame; a tap on them still says
          * why (design §3: a full pool is told, never a silent drop). */
-        if ((id == TM_BTN_ADD || id == TM_BTN_DUP) && !app->playing &&
+        if ((id == TM_BTN_ADD || id == TM_BTN_DUP) && !app->play.playing &&
             tm_doc_frame_count(d) >= TM_MAX_FRAMES)
             report(app, TM_DOC_FULL_FRAMES);
         return;
     }
-    if (app->playing && id != TM_BTN_PLAY) return;
+    if (app->play.playing && id != TM_BTN_PLAY) return;
     switch ((tm_button_id_t)id) {
-    case TM_BTN_PEN: app->tool = TM_TOOL_MODE_PEN; break;
-    case TM_BTN_ERASER: app->tool = TM_TOOL_MODE_ERASER; break;
+    case TM_BTN_PEN: app->pen.tool = TM_UI_TOOL_PEN; break;
+    case TM_BTN_ERASER: app->pen.tool = TM_UI_TOOL_ERASER; break;
     case TM_BTN_UNDO:
-        if (app->mode == TM_MODE_MARK) { mark_untap(app); break; }
+        if (app->pen.mode == TM_MODE_MARK) { mark_untap(app); break; }
         report(app, tm_doc_undo(d));
         frame_changed(app);
         break;
     case TM_BTN_REDO: report(app, tm_doc_redo(d)); frame_changed(app); break;
-    case TM_BTN_ONION: app->onion = !app->onion; canvas_invalidate(app); break;
+    case TM_BTN_ONION: app->pen.onion = !app->pen.onion; canvas_invalidate(app); break;
     case TM_BTN_PLAY:
-        if (app->playing) play_stop(app);
+        if (app->play.playing) play_stop(app);
         else if (tm_doc_frame_count(d) > 1) {
-            app->playing = 1;
-            app->play_return = d->cur;
+            app->play.playing = 1;
+            app->play.return_frame = d->cur;
             d->cur = 0;
-            app->play_next_ms = app->now + 1000u / (uint32_t)d->fps;
+            app->play.next_ms = app->now + 1000u / (uint32_t)d->fps;
             frame_changed(app);
         }
         break;
     case TM_BTN_SAVE: export_begin(app); break;
     case TM_BTN_SKELETON: mark_toggle(app); break;
     case TM_BTN_GUESS: skeleton_guess(app); break;
-    case TM_BTN_HINT: hint_request(app, NULL); app->hint_show = 1; break;
-    case TM_BTN_SHOWHINT: app->hint_show = !app->hint_show; canvas_invalidate(app); break;
-    case TM_BTN_MOTION: tm_anim_next_label(&app->anim); break;
-    case TM_BTN_TRAVEL: app->anim.travel = !app->anim.travel; break;
+    case TM_BTN_HINT: hint_request(app, NULL); app->hint.show = 1; break;
+    case TM_BTN_SHOWHINT: app->hint.show = !app->hint.show; canvas_invalidate(app); break;
+    case TM_BTN_MOTION: tm_anim_next_label(&app->moving.anim); break;
+    case TM_BTN_TRAVEL: app->moving.anim.travel = !app->moving.anim.travel; break;
     case TM_BTN_RIG:
-        if (app->rig_view) { app->rig_view = 0; canvas_invalidate(app); }
-        else { app->mode = TM_MODE_DRAW; rig_now(app, 1); }
+        if (app->moving.rig_view) { app->moving.rig_view = 0; canvas_invalidate(app); }
+        else { app->pen.mode = TM_MODE_DRAW; rig_now(app, 1); }
         break;
     case TM_BTN_FIXRIG:
-        if (app->mode == TM_MODE_FIXRIG) { app->mode = TM_MODE_DRAW; app->rig_view = 0; }
-        else { rig_now(app, 1); if (app->rig_view) app->mode = TM_MODE_FIXRIG; }
-        app->fix_stroke = -1;
+        if (app->pen.mode == TM_MODE_FIXRIG) { app->pen.mode = TM_MODE_DRAW; app->moving.rig_view = 0; }
+        else { rig_now(app, 1); if (app->moving.rig_view) app->pen.mode = TM_MODE_FIXRIG; }
+        app->moving.fix_stroke = -1;
         canvas_invalidate(app);
-        dirty_add(app, app->figure_box);
+        dirty_add(app, app->layout.figure_box);
         break;
     case TM_BTN_NEXTPOSE: anim_next(app, 1); break;
     case TM_BTN_FILL: anim_next(app, app->cfg.fill_frames ? app->cfg.fill_frames : 4); break;
@@ -971,7 +971,7 @@ static void key_action(tm_app_t *app, int key)
 }
 
 /* ---- kiosk: the visitor leaves, the station invites the next one ----------- */
-#define KIOSK_ARCHIVES ((int)(sizeof ((tm_app_t *)0)->archives / sizeof ((tm_app_t *)0)->archives[0]))
+#define KIOSK_ARCHIVES ((int)(sizeof ((tm_app_t *)0)->kiosk.archives / sizeof ((tm_app_t *)0)->kiosk.archives[0]))
 
 static int doc_has_ink(const tm_doc_t *d)
 {
@@ -993,7 +993,7 @@ static void archive_dir_of(const tm_app_t *app, char *out, size_t len)
  * an archive next to the session, never deleted by the station. */
 static void visitor_keep(tm_app_t *app)
 {
-    if (app->cfg.idle_export && app->cfg.export_folder && !app->exporting) export_begin(app);
+    if (app->cfg.idle_export && app->cfg.export_folder && !app->export.running) export_begin(app);
     if (!app->cfg.session_path) return;
     char dir[TM_PATH_MAX], path[TM_PATH_MAX + 64], err[400], stamp[32];
     archive_dir_of(app, dir, sizeof dir);
@@ -1008,28 +1008,28 @@ static void visitor_keep(tm_app_t *app)
         tm_app_say(app, err);
         return;
     }
-    app->archive_head = (app->archive_head + 1) % KIOSK_ARCHIVES;
-    snprintf(app->archives[app->archive_head], sizeof app->archives[0], "%s", path);
-    if (app->n_archives < KIOSK_ARCHIVES) app->n_archives++;
+    app->kiosk.archive_head = (app->kiosk.archive_head + 1) % KIOSK_ARCHIVES;
+    snprintf(app->kiosk.archives[app->kiosk.archive_head], sizeof app->kiosk.archives[0], "%s", path);
+    if (app->kiosk.n_archives < KIOSK_ARCHIVES) app->kiosk.n_archives++;
 }
 
 static void attract_show(tm_app_t *app)
 {
     tm_doc_clear(&app->doc);
-    tm_anim_forget(&app->anim);
-    if (app->n_archives) {
-        int k = (app->archive_head - app->attract_pick % app->n_archives + KIOSK_ARCHIVES) % KIOSK_ARCHIVES;
+    tm_anim_forget(&app->moving.anim);
+    if (app->kiosk.n_archives) {
+        int k = (app->kiosk.archive_head - app->kiosk.attract_pick % app->kiosk.n_archives + KIOSK_ARCHIVES) % KIOSK_ARCHIVES;
         char err[400];
-        if (tm_session_load(app->archives[k], &app->doc, &tm_fs_posix, &app->io, err, sizeof err) != TM_SESSION_OK)
+        if (tm_session_load(app->kiosk.archives[k], &app->doc, &tm_fs_posix, &app->io, err, sizeof err) != TM_SESSION_OK)
             tm_doc_clear(&app->doc);
     }
-    app->playing = tm_doc_frame_count(&app->doc) > 1;
+    app->play.playing = tm_doc_frame_count(&app->doc) > 1;
     app->doc.cur = 0;
-    app->play_return = 0;
-    app->play_next_ms = app->now + 1000u / (uint32_t)app->doc.fps;
-    app->attract_until = app->now + app->cfg.attract_ms;
+    app->play.return_frame = 0;
+    app->play.next_ms = app->now + 1000u / (uint32_t)app->doc.fps;
+    app->kiosk.attract_until = app->now + app->cfg.attract_ms;
     tm_app_say(app, "Touch the screen with the pen to start drawing your own animation!");
-    app->message_until = app->now + app->cfg.attract_ms + 1;
+    app->msg.until = app->now + app->cfg.attract_ms + 1;
     tm_app_invalidate(app);
 }
 
@@ -1039,24 +1039,24 @@ static void attract_begin(tm_app_t *app)
     if (app->doc.drawing) tm_doc_draw_end(&app->doc, &id);
     if (app->doc.change_open) tm_doc_change_end(&app->doc);
     if (doc_has_ink(&app->doc)) visitor_keep(app);
-    app->attract = 1;
-    app->attract_pick = 0;
-    app->mode = TM_MODE_DRAW;
-    app->rig_view = 0;
-    app->hint_show = app->hint_have = 0;
+    app->kiosk.attract = 1;
+    app->kiosk.attract_pick = 0;
+    app->pen.mode = TM_MODE_DRAW;
+    app->moving.rig_view = 0;
+    app->hint.show = app->hint.have = 0;
     attract_show(app);
 }
 
 /* The next visitor: a fresh, empty animation (the last one is kept). */
 static void attract_end(tm_app_t *app)
 {
-    app->attract = 0;
-    app->playing = 0;
+    app->kiosk.attract = 0;
+    app->play.playing = 0;
     tm_doc_clear(&app->doc);
     tm_doc_forget_history(&app->doc);
-    tm_anim_forget(&app->anim);
-    if (app->hint_ready) tm_hint_reset(&app->hint);
-    app->tool = TM_TOOL_MODE_PEN;
+    tm_anim_forget(&app->moving.anim);
+    if (app->hint.ready) tm_hint_reset(&app->hint.engine);
+    app->pen.tool = TM_UI_TOOL_PEN;
     tm_app_say(app, "Welcome! Draw a character with the pen; the buttons help you animate it.");
     tm_app_invalidate(app);
 }
@@ -1064,22 +1064,22 @@ static void attract_end(tm_app_t *app)
 static void kiosk_tick(tm_app_t *app)
 {
     if (!app->cfg.kiosk || !app->cfg.idle_ms) return;
-    if (app->attract) {
-        if ((int32_t)(app->now - app->attract_until) >= 0 && app->n_archives > 1) {
-            app->attract_pick++;
+    if (app->kiosk.attract) {
+        if ((int32_t)(app->now - app->kiosk.attract_until) >= 0 && app->kiosk.n_archives > 1) {
+            app->kiosk.attract_pick++;
             attract_show(app);
         }
         return;
     }
-    if (app->pen_down || app->operator_panel) return;
-    if (app->now - app->last_input_ms >= app->cfg.idle_ms) attract_begin(app);
+    if (app->pen.down || app->kiosk.operator_panel) return;
+    if (app->now - app->kiosk.last_input_ms >= app->cfg.idle_ms) attract_begin(app);
 }
 
 /* ---- operator: a long press on the title (3 s) opens a small panel --------- */
 static tm_rect_t operator_rect(const tm_app_t *app, int i)
 {
-    int w = (int)(260 * app->ui), h = (int)(64 * app->ui), gap = (int)(12 * app->ui);
-    int x = (app->w - w) / 2, y0 = app->h / 2 - 2 * (h + gap);
+    int w = (int)(260 * app->layout.ui), h = (int)(64 * app->layout.ui), gap = (int)(12 * app->layout.ui);
+    int x = (app->layout.w - w) / 2, y0 = app->layout.h / 2 - 2 * (h + gap);
     return (tm_rect_t){ x, y0 + i * (h + gap), w, h };
 }
 
@@ -1087,7 +1087,7 @@ static const char *const operator_labels[4] = { "Close", "Save now", "Next visit
 
 static void operator_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
 {
-    if (!app->operator_panel) return;
+    if (!app->kiosk.operator_panel) return;
     tm_rect_t box = operator_rect(app, 0);
     box.x -= 20; box.y -= 70; box.w += 40; box.h = operator_rect(app, 3).y + operator_rect(app, 3).h + 20 - box.y;
     tm_render_round_rect(img, box, 14, 0x30343au, clip);
@@ -1106,15 +1106,15 @@ static void operator_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
 /* Returns 1 when the press belonged to the operator panel. */
 static int operator_press(tm_app_t *app, const tm_event_t *ev)
 {
-    if (!app->operator_panel) return 0;
+    if (!app->kiosk.operator_panel) return 0;
     for (int i = 0; i < 4; i++) {
         if (!tm_rect_contains(operator_rect(app, i), (int)ev->x, (int)ev->y)) continue;
         if (i == 1) save_now(app);
-        if (i == 2) { app->operator_panel = 0; attract_begin(app); attract_end(app); }
+        if (i == 2) { app->kiosk.operator_panel = 0; attract_begin(app); attract_end(app); }
         if (i == 3) app->quit = 1;
         break;
     }
-    app->operator_panel = 0;
+    app->kiosk.operator_panel = 0;
     tm_app_invalidate(app);
     return 1;
 }
@@ -1123,8 +1123,8 @@ static int operator_press(tm_app_t *app, const tm_event_t *ev)
 static tm_sample_t to_doc(const tm_app_t *app, const tm_event_t *ev)
 {
     tm_sample_t s;
-    s.x = (ev->x - app->to_screen.ox) / app->to_screen.scale;
-    s.y = (ev->y - app->to_screen.oy) / app->to_screen.scale;
+    s.x = (ev->x - app->layout.to_screen.ox) / app->layout.to_screen.scale;
+    s.y = (ev->y - app->layout.to_screen.oy) / app->layout.to_screen.scale;
     s.p = ev->pressure < 0 ? 0 : ev->pressure > 1 ? 1 : ev->pressure;
     s.t = ev->time_ms;
     return s;
@@ -1133,22 +1133,22 @@ static tm_sample_t to_doc(const tm_app_t *app, const tm_event_t *ev)
 static void dirty_segment(tm_app_t *app, tm_sample_t a, tm_sample_t b, float width)
 {
     float bb[4] = { fminf(a.x, b.x), fminf(a.y, b.y), fmaxf(a.x, b.x), fmaxf(a.y, b.y) };
-    int pad = (int)ceilf(width * 0.5f * app->to_screen.scale) + 2;
-    dirty_add(app, tm_rect_intersect(tm_render_doc_rect(bb, app->to_screen, pad), app->canvas));
+    int pad = (int)ceilf(width * 0.5f * app->layout.to_screen.scale) + 2;
+    dirty_add(app, tm_rect_intersect(tm_render_doc_rect(bb, app->layout.to_screen, pad), app->layout.canvas));
 }
 
 static void ring_update(tm_app_t *app, const tm_event_t *ev, int show)
 {
-    if (!tm_rect_empty(app->ring_drawn)) dirty_add(app, app->ring_drawn);
-    app->hover_valid = show && tm_rect_contains(app->canvas, (int)ev->x, (int)ev->y);
-    app->hover_x = ev->x;
-    app->hover_y = ev->y;
-    if (app->hover_valid && app->tool == TM_TOOL_MODE_ERASER) {
-        int rr = (int)ceilf(TM_ERASER_RADIUS * app->to_screen.scale) + 3;
-        app->ring_drawn = (tm_rect_t){ (int)ev->x - rr, (int)ev->y - rr, 2 * rr, 2 * rr };
-        dirty_add(app, app->ring_drawn);
+    if (!tm_rect_empty(app->pen.ring_drawn)) dirty_add(app, app->pen.ring_drawn);
+    app->pen.hover_valid = show && tm_rect_contains(app->layout.canvas, (int)ev->x, (int)ev->y);
+    app->pen.hover_x = ev->x;
+    app->pen.hover_y = ev->y;
+    if (app->pen.hover_valid && app->pen.tool == TM_UI_TOOL_ERASER) {
+        int rr = (int)ceilf(TM_ERASER_RADIUS * app->layout.to_screen.scale) + 3;
+        app->pen.ring_drawn = (tm_rect_t){ (int)ev->x - rr, (int)ev->y - rr, 2 * rr, 2 * rr };
+        dirty_add(app, app->pen.ring_drawn);
     } else {
-        app->ring_drawn = (tm_rect_t){ 0, 0, 0, 0 };
+        app->pen.ring_drawn = (tm_rect_t){ 0, 0, 0, 0 };
     }
 }
 
@@ -1166,7 +1166,7 @@ static void erase_at(tm_app_t *app, tm_sample_t s)
 static int hit_button(const tm_app_t *app, float x, float y)
 {
     for (int i = 0; i < TM_BTN_COUNT; i++)
-        if (tm_rect_contains(app->buttons[i].r, (int)x, (int)y)) return i;
+        if (tm_rect_contains(app->layout.buttons[i].r, (int)x, (int)y)) return i;
     return -1;
 }
 
@@ -1177,7 +1177,7 @@ static int hit_strip(const tm_app_t *app, float x, float y)
         tm_rect_t c = strip_cell(app, s);
         tm_rect_t grow = { c.x - 5, c.y - 8, c.w + 10, c.h + 16 };
         if (tm_rect_contains(grow, (int)x, (int)y)) {
-            int index = app->strip_first + s;
+            int index = app->layout.strip_first + s;
             return index < (int)tm_doc_frame_count(&app->doc) ? index : -1;
         }
     }
@@ -1186,54 +1186,54 @@ static int hit_strip(const tm_app_t *app, float x, float y)
 
 static void pen_down(tm_app_t *app, const tm_event_t *ev)
 {
-    app->pen_down = 1;
-    app->last_pen = *ev;
-    if (app->attract) { attract_end(app); app->press = PRESS_NONE; return; }
-    if (operator_press(app, ev)) { app->press = PRESS_NONE; return; }
-    if (tm_rect_contains(app->title, (int)ev->x, (int)ev->y) && ev->x < app->canvas.x) {
-        app->title_down_ms = app->now ? app->now : 1;
-        app->press = PRESS_TITLE;
+    app->pen.down = 1;
+    app->pen.last = *ev;
+    if (app->kiosk.attract) { attract_end(app); app->pen.press = TM_PRESS_NONE; return; }
+    if (operator_press(app, ev)) { app->pen.press = TM_PRESS_NONE; return; }
+    if (tm_rect_contains(app->layout.title, (int)ev->x, (int)ev->y) && ev->x < app->layout.canvas.x) {
+        app->kiosk.title_down_ms = app->now ? app->now : 1;
+        app->pen.press = TM_PRESS_TITLE;
         return;
     }
     int b = hit_button(app, ev->x, ev->y);
     if (b >= 0) {
-        app->press = PRESS_BUTTON;
-        app->press_button = b;
-        app->buttons[b].pressed = 1;
-        dirty_add(app, app->buttons[b].r);
+        app->pen.press = TM_PRESS_BUTTON;
+        app->pen.press_button = b;
+        app->layout.buttons[b].pressed = 1;
+        dirty_add(app, app->layout.buttons[b].r);
         return;
     }
     int f = hit_strip(app, ev->x, ev->y);
-    if (f >= 0 && !app->playing) {
-        app->press = PRESS_STRIP;
+    if (f >= 0 && !app->play.playing) {
+        app->pen.press = TM_PRESS_STRIP;
         tm_doc_frame_goto(&app->doc, (uint32_t)f);
         frame_changed(app);
         return;
     }
-    if (!tm_rect_contains(app->canvas, (int)ev->x, (int)ev->y)) { app->press = PRESS_NONE; return; }
-    if (app->playing) { play_stop(app); app->press = PRESS_NONE; return; }
+    if (!tm_rect_contains(app->layout.canvas, (int)ev->x, (int)ev->y)) { app->pen.press = TM_PRESS_NONE; return; }
+    if (app->play.playing) { play_stop(app); app->pen.press = TM_PRESS_NONE; return; }
     tm_sample_t s = to_doc(app, ev);
-    if (app->mode == TM_MODE_MARK) { app->press = PRESS_MARK; mark_press(app, s); return; }
-    if (app->mode == TM_MODE_FIXRIG) { app->press = PRESS_NONE; fixrig_press(app, s); return; }
-    int erasing = ev->tool == TM_TOOL_ERASER || app->tool == TM_TOOL_MODE_ERASER;
+    if (app->pen.mode == TM_MODE_MARK) { app->pen.press = TM_PRESS_MARK; mark_press(app, s); return; }
+    if (app->pen.mode == TM_MODE_FIXRIG) { app->pen.press = TM_PRESS_NONE; fixrig_press(app, s); return; }
+    int erasing = ev->tool == TM_DEVICE_TOOL_ERASER || app->pen.tool == TM_UI_TOOL_ERASER;
     if (erasing) {
-        app->press = PRESS_ERASE;
+        app->pen.press = TM_PRESS_ERASE;
         tm_doc_erase_begin(&app->doc);
         erase_at(app, s);
         return;
     }
     tm_doc_status_t st = tm_doc_draw_begin(&app->doc, s, TM_INK_WIDTH);
-    if (st != TM_DOC_OK) { report(app, st); app->press = PRESS_NONE; return; }
-    app->press = PRESS_DRAW;
+    if (st != TM_DOC_OK) { report(app, st); app->pen.press = TM_PRESS_NONE; return; }
+    app->pen.press = TM_PRESS_DRAW;
     dirty_segment(app, s, s, TM_INK_WIDTH);
 }
 
 static void pen_move(tm_app_t *app, const tm_event_t *ev)
 {
-    if (!app->pen_down) return;
+    if (!app->pen.down) return;
     tm_sample_t s = to_doc(app, ev);
-    switch (app->press) {
-    case PRESS_DRAW: {
+    switch (app->pen.press) {
+    case TM_PRESS_DRAW: {
         uint32_t n;
         const tm_sample_t *p = tm_doc_draw_samples(&app->doc, &n);
         tm_sample_t last = n ? p[n - 1] : s;
@@ -1242,7 +1242,7 @@ static void pen_move(tm_app_t *app, const tm_event_t *ev)
         if (st != TM_DOC_OK) {
             /* The pool filled: the stroke so far was kept; stop here. */
             report(app, st);
-            app->press = PRESS_NONE;
+            app->pen.press = TM_PRESS_NONE;
             canvas_invalidate(app);
             strip_invalidate(app);
             break;
@@ -1250,30 +1250,30 @@ static void pen_move(tm_app_t *app, const tm_event_t *ev)
         if (added || s.p > last.p) dirty_segment(app, last, s, TM_INK_WIDTH);
         break;
     }
-    case PRESS_ERASE:
+    case TM_PRESS_ERASE:
         erase_at(app, s);
         ring_update(app, ev, 1);
         break;
-    case PRESS_MARK: mark_drag(app, s); break;
-    case PRESS_BUTTON: {
-        int inside = tm_rect_contains(app->buttons[app->press_button].r, (int)ev->x, (int)ev->y);
-        if (inside != app->buttons[app->press_button].pressed) {
-            app->buttons[app->press_button].pressed = (uint8_t)inside;
-            dirty_add(app, app->buttons[app->press_button].r);
+    case TM_PRESS_MARK: mark_drag(app, s); break;
+    case TM_PRESS_BUTTON: {
+        int inside = tm_rect_contains(app->layout.buttons[app->pen.press_button].r, (int)ev->x, (int)ev->y);
+        if (inside != app->layout.buttons[app->pen.press_button].pressed) {
+            app->layout.buttons[app->pen.press_button].pressed = (uint8_t)inside;
+            dirty_add(app, app->layout.buttons[app->pen.press_button].r);
         }
         break;
     }
     default: break;
     }
-    app->last_pen = *ev;
+    app->pen.last = *ev;
 }
 
 static void pen_up(tm_app_t *app, const tm_event_t *ev)
 {
-    if (!app->pen_down) return;
-    app->pen_down = 0;
-    switch (app->press) {
-    case PRESS_DRAW: {
+    if (!app->pen.down) return;
+    app->pen.down = 0;
+    switch (app->pen.press) {
+    case TM_PRESS_DRAW: {
         tm_stroke_id_t id;
         tm_doc_status_t st = tm_doc_draw_end(&app->doc, &id);
         report(app, st);
@@ -1282,53 +1282,53 @@ static void pen_up(tm_app_t *app, const tm_event_t *ev)
             /* Blend just the new stroke into the cache: it is on top. */
             tm_image_t img = cache_image(app);
             tm_rect_t all = { 0, 0, img.w, img.h };
-            tm_render_stroke(&img, app->cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
-                             s->width, app->to_cache, all, COL_INK, 255);
-            tm_rect_t r = tm_render_doc_rect(s->bbox, app->to_screen, 2);
-            dirty_add(app, tm_rect_intersect(r, app->canvas));
-            if (app->cfg.hint_live || app->hint_have) hint_request(app, s->bbox);
+            tm_render_stroke(&img, app->px.cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
+                             s->width, app->layout.to_cache, all, COL_INK, 255);
+            tm_rect_t r = tm_render_doc_rect(s->bbox, app->layout.to_screen, 2);
+            dirty_add(app, tm_rect_intersect(r, app->layout.canvas));
+            if (app->cfg.hint_live || app->hint.have) hint_request(app, s->bbox);
         } else {
             canvas_invalidate(app);
         }
         strip_invalidate(app);
         break;
     }
-    case PRESS_ERASE:
+    case TM_PRESS_ERASE:
         tm_doc_erase_end(&app->doc);
-        if (app->cfg.hint_live || app->hint_have) hint_request(app, NULL);
+        if (app->cfg.hint_live || app->hint.have) hint_request(app, NULL);
         break;
-    case PRESS_MARK:
-        app->drag_joint = -1;
-        dirty_add(app, app->canvas);
+    case TM_PRESS_MARK:
+        app->moving.drag_joint = -1;
+        dirty_add(app, app->layout.canvas);
         break;
-    case PRESS_TITLE:
+    case TM_PRESS_TITLE:
         /* the hidden operator gesture: hold the title for three seconds */
-        if (app->now - app->title_down_ms >= 3000u) { app->operator_panel = 1; tm_app_invalidate(app); }
+        if (app->now - app->kiosk.title_down_ms >= 3000u) { app->kiosk.operator_panel = 1; tm_app_invalidate(app); }
         break;
-    case PRESS_BUTTON: {
-        tm_button_t *b = &app->buttons[app->press_button];
+    case TM_PRESS_BUTTON: {
+        tm_button_t *b = &app->layout.buttons[app->pen.press_button];
         int inside = tm_rect_contains(b->r, (int)ev->x, (int)ev->y) && !(ev->flags & TM_EVF_CANCELLED);
         b->pressed = 0;
         dirty_add(app, b->r);
-        if (inside) button_activate(app, app->press_button);
+        if (inside) button_activate(app, app->pen.press_button);
         break;
     }
     default: break;
     }
-    app->press = PRESS_NONE;
+    app->pen.press = TM_PRESS_NONE;
 }
 
 void tm_app_event(tm_app_t *app, const tm_event_t *ev)
 {
     if (ev->type == TM_EV_PEN_DOWN || ev->type == TM_EV_PEN_MOVE || ev->type == TM_EV_KEY)
-        app->last_input_ms = app->now;
+        app->kiosk.last_input_ms = app->now;
     switch (ev->type) {
     case TM_EV_PEN_DOWN: pen_down(app, ev); break;
     case TM_EV_PEN_MOVE: pen_move(app, ev); break;
     case TM_EV_PEN_UP: pen_up(app, ev); ring_update(app, ev, 0); break;
-    case TM_EV_HOVER: if (!app->pen_down) ring_update(app, ev, ev->tool == TM_TOOL_ERASER || app->tool == TM_TOOL_MODE_ERASER); break;
-    case TM_EV_KEY: if (!app->pen_down) key_action(app, ev->key); break;
-    case TM_EV_RESIZE: tm_app_resize(app, ev->key, ev->key2); break;
+    case TM_EV_HOVER: if (!app->pen.down) ring_update(app, ev, ev->tool == TM_DEVICE_TOOL_ERASER || app->pen.tool == TM_UI_TOOL_ERASER); break;
+    case TM_EV_KEY: if (!app->pen.down) key_action(app, ev->key); break;
+    case TM_EV_RESIZE: tm_app_resize(app, ev->size.width, ev->size.height); break;
     case TM_EV_QUIT: app->quit = 1; break;
     case TM_EV_DEVICE:
         tm_app_say(app, ev->flags & TM_EVF_ADDED ? "The pen is connected." : "The pen was disconnected; what you drew is kept.");
@@ -1341,39 +1341,39 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
 {
     app->now = now_ms;
     tm_doc_t *d = &app->doc;
-    if (app->playing && (int32_t)(now_ms - app->play_next_ms) >= 0) {
+    if (app->play.playing && (int32_t)(now_ms - app->play.next_ms) >= 0) {
         d->cur = (d->cur + 1) % d->n_frames;
-        app->play_next_ms += 1000u / (uint32_t)d->fps;
-        if ((int32_t)(now_ms - app->play_next_ms) > 1000) app->play_next_ms = now_ms;
+        app->play.next_ms += 1000u / (uint32_t)d->fps;
+        if ((int32_t)(now_ms - app->play.next_ms) > 1000) app->play.next_ms = now_ms;
         frame_changed(app);
     }
     export_check(app);
     hint_work(app);
-    if (!app->last_input_ms) app->last_input_ms = now_ms;
+    if (!app->kiosk.last_input_ms) app->kiosk.last_input_ms = now_ms;
     kiosk_tick(app);
-    if (app->message[0] && app->message_until == 0) app->message_until = now_ms + 8000u;
-    if (app->message[0] && (int32_t)(now_ms - app->message_until) >= 0) {
-        app->message[0] = 0;
-        dirty_add(app, app->message_bar);
+    if (app->msg.text[0] && app->msg.until == 0) app->msg.until = now_ms + 8000u;
+    if (app->msg.text[0] && (int32_t)(now_ms - app->msg.until) >= 0) {
+        app->msg.text[0] = 0;
+        dirty_add(app, app->layout.message_bar);
     }
-    if (d->changes != app->last_seen_changes) {
-        app->last_seen_changes = d->changes;
-        app->last_change_ms = now_ms;
+    if (d->changes != app->save.last_seen_changes) {
+        app->save.last_seen_changes = d->changes;
+        app->save.last_change_ms = now_ms;
     }
-    if (app->cfg.autosave && d->changes != app->saved_changes && !d->drawing && !d->change_open &&
-        now_ms - app->last_change_ms >= TM_AUTOSAVE_MS)
+    if (app->cfg.autosave && d->changes != app->save.saved_changes && !d->drawing && !d->change_open &&
+        now_ms - app->save.last_change_ms >= TM_AUTOSAVE_MS)
         save_now(app);
 }
 
 /* ---- start-up ---------------------------------------------------------------------------------------- */
 int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t errlen)
 {
-    memset(app, 0, offsetof(tm_app_t, fb));
+    memset(app, 0, offsetof(tm_app_t, px));
     app->cfg = *cfg;
     err[0] = 0;
     tm_doc_init(&app->doc);
-    app->onion = TM_ONION_DEFAULT;
-    app->tool = TM_TOOL_MODE_PEN;
+    app->pen.onion = TM_ONION_DEFAULT;
+    app->pen.tool = TM_UI_TOOL_PEN;
     char terr[256];
     int scale = (int)(20.0f * (cfg->height > 0 ? (float)cfg->height / 800.0f : 1.0f));
     if (scale < 12) scale = 12;
@@ -1381,8 +1381,8 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     if (tm_text_init(&app->text, cfg->font_path ? cfg->font_path : TM_FONT_PATH,
                      cfg->font_bold_path ? cfg->font_bold_path : TM_FONT_BOLD_PATH, scale, terr, sizeof terr) != 0)
         snprintf(err, errlen, "%s", terr);
-    app->drag_joint = -1;
-    app->fix_stroke = -1;
+    app->moving.drag_joint = -1;
+    app->moving.fix_stroke = -1;
     if (cfg->db_path) {
         tm_db_err_t de = tm_db_open(&app->db, cfg->db_path, NULL);
         app->db_ok = de == TM_DB_OK;
@@ -1391,8 +1391,8 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
             snprintf(err, errlen, "%s", tm_db_message(&app->db));
         }
     }
-    tm_anim_init(&app->anim, app->db_ok ? &app->db : NULL);
-    if (app->db_ok) app->hint_ready = tm_hint_init(&app->hint, &app->db, NULL) == TM_HINT_OK;
+    tm_anim_init(&app->moving.anim, app->db_ok ? &app->db : NULL);
+    if (app->db_ok) app->hint.ready = tm_hint_init(&app->hint.engine, &app->db, NULL) == TM_HINT_OK;
     tm_app_resize(app, cfg->width, cfg->height);
     if (err[0]) tm_app_say(app, err);
     if (cfg->session_path) {
@@ -1413,7 +1413,7 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
         }
     }
     skeletons_from_io(app);
-    app->saved_changes = app->last_seen_changes = app->doc.changes;
+    app->save.saved_changes = app->save.last_seen_changes = app->doc.changes;
     tm_app_invalidate(app);
     return 0;
 }

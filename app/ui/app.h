@@ -42,7 +42,9 @@ typedef struct {
     uint8_t enabled, toggled, pressed;
 } tm_button_t;
 
-typedef enum { TM_TOOL_MODE_PEN = 0, TM_TOOL_MODE_ERASER } tm_tool_mode_t;
+/* The tool chosen with the Pen and Eraser buttons.  The pen's eraser end
+ * (TM_DEVICE_TOOL_ERASER in an event) erases whichever is chosen. */
+typedef enum { TM_UI_TOOL_PEN = 0, TM_UI_TOOL_ERASER } tm_ui_tool_t;
 
 /* What a pen press on the canvas does. */
 typedef enum {
@@ -50,6 +52,12 @@ typedef enum {
     TM_MODE_MARK,       /* tap the joints in order, drag them to fix         */
     TM_MODE_FIXRIG      /* tap a stroke, then the bone it belongs to         */
 } tm_mode_t;
+
+/* What the press in progress started on. */
+typedef enum {
+    TM_PRESS_NONE = 0, TM_PRESS_DRAW, TM_PRESS_ERASE, TM_PRESS_BUTTON, TM_PRESS_STRIP, TM_PRESS_MARK,
+    TM_PRESS_TITLE
+} tm_press_t;
 
 typedef struct {
     int width, height;          /* framebuffer size (≤ TM_MAX_SCREEN_*)       */
@@ -79,98 +87,139 @@ typedef struct {
 
 #define TM_THUMB_CACHE 48
 
+/* Where everything is on screen (layout.c). */
 typedef struct {
-    tm_app_config_t cfg;
-    tm_doc_t doc;
-    tm_text_t text;
-    tm_session_scratch_t io;
-
-    /* layout */
-    int w, h;
+    int w, h;                   /* framebuffer size                           */
     float ui;                   /* layout scale: 1.0 at 800 px tall           */
     tm_rect_t canvas;           /* the square drawing area on screen          */
     tm_rect_t strip, message_bar, title;
     tm_rect_t strip_label;      /* "Frame 3 of 8"                             */
     int strip_thumbs_x;         /* where the thumbnails start                 */
+    int strip_first;            /* first frame shown in the strip             */
+    tm_rect_t figure_box;       /* the small figure that names the next joint */
+    tm_rect_t hint_box;         /* the static hint's side window              */
     tm_xform_t to_screen;       /* doc → framebuffer                          */
     tm_xform_t to_cache;        /* doc → canvas cache                         */
     tm_button_t buttons[TM_BTN_COUNT];
+} tm_app_layout_t;
 
-    /* pixels */
+/* What must be redrawn (compose.c). */
+typedef struct {
+    tm_rect_t rects[TM_MAX_DIRTY];  /* screen rectangles for the next render */
+    int n;
+    int canvas_stale;           /* re-compose the whole canvas cache          */
+    tm_rect_t canvas;           /* or just this part of it (cache pixels)     */
+    int strip_stale;
+} tm_app_dirty_t;
+
+/* The pen and the tools (pen.c). */
+typedef struct {
+    tm_ui_tool_t tool;
+    int onion;                  /* onion skins shown                          */
+    tm_mode_t mode;
+    int down;                   /* the pen touches; press says what it started */
+    tm_press_t press;
+    int press_button;
+    tm_event_t last;
+    int hover_valid;
+    float hover_x, hover_y;     /* eraser ring                                */
+    tm_rect_t ring_drawn;
+} tm_app_pen_t;
+
+typedef struct {
+    int playing;
+    uint32_t next_ms;
+    uint32_t return_frame;      /* frame to go back to when playback stops    */
+} tm_app_playback_t;
+
+/* The moving hint: skeletons, the rig, the next frames (skeleton_ui.c). */
+typedef struct {
+    tm_anim_t anim;
+    int drag_joint;             /* joint being dragged (−1: none)             */
+    int rig_view;               /* strokes coloured by bone                   */
+    int fix_stroke;             /* FIXRIG: chosen stroke position (−1: none)  */
+    char motion_label[48], fill_label[32];
+} tm_app_moving_t;
+
+/* The static pose hint: the engine works in slices between frames. */
+typedef struct {
+    tm_static_hint_t engine;
+    int ready;                  /* the engine opened on the database          */
+    int wanted;                 /* an update is queued or running             */
+    int show;                   /* the shadow is drawn under the strokes      */
+    int have;                   /* a finished hint exists                     */
+    uint32_t frame_version;     /* the frame version the query image shows    */
+    tm_frame_id_t frame;
+    uint8_t query[TM_HINT_PIXELS];
+    uint8_t px[TM_HINT_PIXELS]; /* the last finished hint (side window)      */
+} tm_app_static_hint_t;
+
+/* The kiosk: the attract loop, the visitors' archives, the operator panel
+ * (kiosk.c). */
+typedef struct {
+    uint32_t last_input_ms;
+    int attract;                /* the attract loop is playing                */
+    uint32_t attract_until;
+    int attract_pick;           /* which archive plays (0 = newest)           */
+    char archives[8][TM_PATH_MAX + 64];  /* the newest visitors' sessions, a ring */
+    int n_archives, archive_head;
+    uint32_t title_down_ms;     /* operator gesture: a long press on the title */
+    int operator_panel;
+} tm_app_kiosk_t;
+
+/* "Save" exports in a child process (save.c). */
+typedef struct {
+    tm_export_job_t job;
+    int running;
+} tm_app_export_t;
+
+/* The session file: what was saved and when the document last changed. */
+typedef struct {
+    uint32_t saved_changes;
+    uint32_t last_change_ms, last_seen_changes;
+} tm_app_save_t;
+
+typedef struct {
+    char text[1024];            /* the sentence in the message bar            */
+    uint32_t until;             /* 0: the next tick starts its time           */
+} tm_app_message_t;
+
+/* The screen's pixels and the caches behind them.  Last in tm_app_t:
+ * tm_app_init clears everything before it and leaves these (they are
+ * drawn before they are read). */
+typedef struct {
     uint32_t fb[TM_MAX_SCREEN_W * TM_MAX_SCREEN_H];
     uint8_t mask[TM_MAX_SCREEN_W * TM_MAX_SCREEN_H];
     uint32_t cache[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];   /* composed canvas   */
     uint8_t cache_mask[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
     tm_thumb_t thumbs[TM_THUMB_CACHE];
     uint32_t thumb_clock;
-    int strip_first;            /* first frame shown in the strip             */
+} tm_app_pixels_t;
 
-    /* what must be redrawn */
-    tm_rect_t dirty[TM_MAX_DIRTY];
-    int n_dirty;
-    int canvas_stale;           /* re-compose the whole canvas cache          */
-    tm_rect_t canvas_dirty;     /* or just this part of it (cache pixels)     */
-    int strip_stale;
-
-    /* tools and pen */
-    tm_tool_mode_t tool;
-    int pen_down;               /* 0, or what the press started:              */
-    enum { PRESS_NONE, PRESS_DRAW, PRESS_ERASE, PRESS_BUTTON, PRESS_STRIP, PRESS_MARK, PRESS_TITLE } press;
-    int press_button;
-    tm_event_t last_pen;
-    int onion;
-    int playing;
-    uint32_t play_next_ms;
-    uint32_t play_return;       /* frame to go back to when playback stops    */
-    int hover_valid;
-    float hover_x, hover_y;     /* eraser ring                                */
-    tm_rect_t ring_drawn;
-
-    /* the hint database and the moving hint */
-    tm_db_t db;
+typedef struct {
+    tm_app_config_t cfg;
+    tm_doc_t doc;
+    tm_text_t text;
+    tm_session_scratch_t io;
+    tm_db_t db;                 /* the hint database, both hints read it      */
     int db_ok;
-    tm_anim_t anim;
-    tm_mode_t mode;
-    int drag_joint;             /* joint being dragged (−1: none)             */
-    int rig_view;               /* strokes coloured by bone                   */
-    int fix_stroke;             /* FIXRIG: chosen stroke position (−1: none)  */
-    char motion_label[48], fill_label[32];
-    tm_rect_t figure_box;       /* the small figure that names the next joint */
 
-    /* the static pose hint: the engine works in slices between frames */
-    tm_static_hint_t hint;
-    int hint_ready;             /* the engine opened on the database          */
-    int hint_wanted;            /* an update is queued or running             */
-    int hint_show;              /* the shadow is drawn under the strokes      */
-    int hint_have;              /* a finished hint exists                     */
-    uint32_t hint_frame_version;/* the frame version the query image shows    */
-    tm_frame_id_t hint_frame;
-    uint8_t query[TM_HINT_PIXELS];
-    uint8_t hint_px[TM_HINT_PIXELS];   /* the last finished hint (side window) */
-    tm_rect_t hint_box;         /* the side window                            */
+    tm_app_layout_t layout;
+    tm_app_dirty_t dirty;
+    tm_app_pen_t pen;
+    tm_app_playback_t play;
+    tm_app_moving_t moving;
+    tm_app_static_hint_t hint;
+    tm_app_kiosk_t kiosk;
+    tm_app_export_t export;
+    tm_app_save_t save;
+    tm_app_message_t msg;
 
-    /* kiosk */
-    uint32_t last_input_ms;
-    int attract;                /* the attract loop is playing                */
-    uint32_t attract_until;
-    int attract_pick;           /* which archive plays (0 = newest)           */
-    char archives[8][TM_PATH_MAX + 64];  /* the newest visitors' sessions, a ring  */
-    int n_archives, archive_head;
-    uint32_t title_down_ms;     /* operator gesture: a long press on the title */
-    int operator_panel;
-
-    /* export ("Save") runs in a child process */
-    tm_export_job_t export_job;
-    int exporting;
-
-    /* time, saving, messages */
     uint32_t now;
-    uint32_t saved_changes;
-    uint32_t last_change_ms, last_seen_changes;
-    char message[1024];
-    uint32_t message_until;
     int quit;
     uint64_t frames_rendered;
+
+    tm_app_pixels_t px;
 } tm_app_t;
 
 int  tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t errlen);
@@ -186,6 +235,6 @@ void tm_app_resize(tm_app_t *app, int w, int h);
 void tm_app_invalidate(tm_app_t *app);      /* redraw everything */
 
 static inline const uint32_t *tm_app_framebuffer(const tm_app_t *app, int *w, int *h)
-{ *w = app->w; *h = app->h; return app->fb; }
+{ *w = app->layout.w; *h = app->layout.h; return app->px.fb; }
 
 #endif

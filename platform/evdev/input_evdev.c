@@ -33,7 +33,7 @@ typedef struct {
     uint8_t announce_added;    /* DEVICE (added) not yet delivered            */
     uint8_t announce_removed;  /* DEVICE (removed) not yet delivered          */
     uint8_t announced;         /* the core knows about this device            */
-    uint8_t tool;              /* tm_tool_t of the device                     */
+    uint8_t tool;              /* tm_device_tool_t of the device                     */
     char node[TM_EVDEV_NAME_MAX];  /* "event5" when opened from the folder   */
     char label[TM_EVDEV_NAME_MAX];
 } tm_evdev_slot_t;
@@ -82,13 +82,13 @@ static int classify(const struct libevdev *dev)
                libevdev_has_event_code(dev, EV_ABS, ABS_MT_POSITION_Y);
     int touch = libevdev_has_event_code(dev, EV_KEY, BTN_TOUCH);
     if (absxy && libevdev_has_event_code(dev, EV_KEY, BTN_TOOL_PEN))
-        return TM_TOOL_PEN;
+        return TM_DEVICE_TOOL_PEN;
     if (direct && (mtxy || (absxy && touch))) {
         /* a direct device with finger bits or slots is a touch screen; one
          * with only BTN_TOUCH is a resistive pen display */
         if (mtxy || libevdev_has_event_code(dev, EV_KEY, BTN_TOOL_FINGER))
-            return TM_TOOL_TOUCH;
-        return TM_TOOL_PEN;
+            return TM_DEVICE_TOOL_TOUCH;
+        return TM_DEVICE_TOOL_PEN;
     }
     return -1;
 }
@@ -261,7 +261,7 @@ static int announce(tm_evdev_slot_t *s, int index, uint32_t now_ms, tm_event_t *
         memset(&evs[n], 0, sizeof evs[n]);
         evs[n].type = TM_EV_DEVICE;
         evs[n].tool = s->tool;
-        evs[n].key = index;
+        evs[n].device = index;
         evs[n].time_ms = now_ms;
         n++;
         s->announce_removed = 0;
@@ -273,7 +273,7 @@ static int announce(tm_evdev_slot_t *s, int index, uint32_t now_ms, tm_event_t *
         evs[n].type = TM_EV_DEVICE;
         evs[n].tool = s->tool;
         evs[n].flags = TM_EVF_ADDED;
-        evs[n].key = index;
+        evs[n].device = index;
         evs[n].time_ms = now_ms;
         n++;
         s->announce_added = 0;

@@ -163,13 +163,13 @@ void tm_pen_decode_seed(tm_pen_decoder_t *d, unsigned type, unsigned code,
 static uint8_t current_tool(const tm_pen_decoder_t *d)
 {
     uint32_t t = d->tools;
-    if (t & TOOL_MASK(BTN_TOOL_RUBBER)) return TM_TOOL_ERASER;
+    if (t & TOOL_MASK(BTN_TOOL_RUBBER)) return TM_DEVICE_TOOL_ERASER;
     if (t & (TOOL_MASK(BTN_TOOL_PEN) | TOOL_MASK(BTN_TOOL_BRUSH) |
              TOOL_MASK(BTN_TOOL_PENCIL) | TOOL_MASK(BTN_TOOL_AIRBRUSH)))
-        return TM_TOOL_PEN;
+        return TM_DEVICE_TOOL_PEN;
     if (t & (TOOL_MASK(BTN_TOOL_MOUSE) | TOOL_MASK(BTN_TOOL_LENS)))
-        return TM_TOOL_MOUSE;
-    if (t) return TM_TOOL_TOUCH;
+        return TM_DEVICE_TOOL_MOUSE;
+    if (t) return TM_DEVICE_TOOL_TOUCH;
     return d->caps.default_tool;
 }
 

@@ -53,7 +53,7 @@ typedef struct {
     uint8_t has_touch;         /* BTN_TOUCH exists                          */
     uint8_t has_tool;          /* some BTN_TOOL_* exists: proximity is known */
     uint8_t direct;            /* INPUT_PROP_DIRECT (pen display, touch screen) */
-    uint8_t default_tool;      /* tm_tool_t when no BTN_TOOL_* says otherwise */
+    uint8_t default_tool;      /* tm_device_tool_t when no BTN_TOOL_* says otherwise */
 } tm_pen_caps_t;
 
 /* Most tm_event_t one input_event can produce (a tool change while

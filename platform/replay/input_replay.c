@@ -157,9 +157,9 @@ static void caps_from_evemu(const struct evemu_device *dev, tm_pen_caps_t *c)
         if (evemu_has_event(dev, EV_KEY, k)) c->has_tool = 1;
     c->direct = evemu_has_prop(dev, INPUT_PROP_DIRECT) != 0;
     int pen = evemu_has_event(dev, EV_KEY, BTN_TOOL_PEN);
-    c->default_tool = pen ? TM_TOOL_PEN
+    c->default_tool = pen ? TM_DEVICE_TOOL_PEN
                     : (c->use_mt || evemu_has_event(dev, EV_KEY, BTN_TOOL_FINGER))
-                      ? TM_TOOL_TOUCH : TM_TOOL_PEN;
+                      ? TM_DEVICE_TOOL_TOUCH : TM_DEVICE_TOOL_PEN;
 }
 
 /* Reads the stream to its end into one buffer (NUL-terminated). */
@@ -377,7 +377,7 @@ static void device_event(tm_event_t *e, int added, uint32_t t)
 {
     memset(e, 0, sizeof *e);
     e->type = TM_EV_DEVICE;
-    e->tool = TM_TOOL_PEN;
+    e->tool = TM_DEVICE_TOOL_PEN;
     e->flags = added ? TM_EVF_ADDED : 0;
     e->time_ms = t;
 }

@@ -122,41 +122,41 @@ int tm_display_poll(tm_display_t *d, tm_event_t *evs, int max)
                                                        SDL_TEXTUREACCESS_STREAMING, w, h);
                     if (t) { SDL_DestroyTexture(d->tex); d->tex = t; d->w = w; d->h = h; }
                 }
-                ev.type = TM_EV_RESIZE; ev.key = d->w; ev.key2 = d->h;
+                ev.type = TM_EV_RESIZE; ev.size.width = d->w; ev.size.height = d->h;
             } else if (e.window.event == SDL_WINDOWEVENT_EXPOSED) {
-                ev.type = TM_EV_RESIZE; ev.key = d->w; ev.key2 = d->h;
+                ev.type = TM_EV_RESIZE; ev.size.width = d->w; ev.size.height = d->h;
             }
             break;
         case SDL_MOUSEBUTTONDOWN:
             if (e.button.which == SDL_TOUCH_MOUSEID || e.button.button != SDL_BUTTON_LEFT) break;
             d->mouse_down = 1;
-            ev.type = TM_EV_PEN_DOWN; ev.tool = TM_TOOL_MOUSE; ev.x = (float)e.button.x; ev.y = (float)e.button.y;
+            ev.type = TM_EV_PEN_DOWN; ev.tool = TM_DEVICE_TOOL_MOUSE; ev.x = (float)e.button.x; ev.y = (float)e.button.y;
             break;
         case SDL_MOUSEBUTTONUP:
             if (e.button.which == SDL_TOUCH_MOUSEID || e.button.button != SDL_BUTTON_LEFT || !d->mouse_down) break;
             d->mouse_down = 0;
-            ev.type = TM_EV_PEN_UP; ev.tool = TM_TOOL_MOUSE; ev.x = (float)e.button.x; ev.y = (float)e.button.y;
+            ev.type = TM_EV_PEN_UP; ev.tool = TM_DEVICE_TOOL_MOUSE; ev.x = (float)e.button.x; ev.y = (float)e.button.y;
             break;
         case SDL_MOUSEMOTION:
             if (e.motion.which == SDL_TOUCH_MOUSEID) break;
-            ev.type = d->mouse_down ? TM_EV_PEN_MOVE : TM_EV_HOVER; ev.tool = TM_TOOL_MOUSE;
+            ev.type = d->mouse_down ? TM_EV_PEN_MOVE : TM_EV_HOVER; ev.tool = TM_DEVICE_TOOL_MOUSE;
             ev.x = (float)e.motion.x; ev.y = (float)e.motion.y;
             break;
         case SDL_FINGERDOWN:
             if (d->finger_down) break;
             d->finger_down = 1; d->finger = e.tfinger.fingerId;
-            ev.type = TM_EV_PEN_DOWN; ev.tool = TM_TOOL_TOUCH;
+            ev.type = TM_EV_PEN_DOWN; ev.tool = TM_DEVICE_TOOL_TOUCH;
             ev.x = e.tfinger.x * (float)d->w; ev.y = e.tfinger.y * (float)d->h;
             break;
         case SDL_FINGERMOTION:
             if (!d->finger_down || e.tfinger.fingerId != d->finger) break;
-            ev.type = TM_EV_PEN_MOVE; ev.tool = TM_TOOL_TOUCH;
+            ev.type = TM_EV_PEN_MOVE; ev.tool = TM_DEVICE_TOOL_TOUCH;
             ev.x = e.tfinger.x * (float)d->w; ev.y = e.tfinger.y * (float)d->h;
             break;
         case SDL_FINGERUP:
             if (!d->finger_down || e.tfinger.fingerId != d->finger) break;
             d->finger_down = 0;
-            ev.type = TM_EV_PEN_UP; ev.tool = TM_TOOL_TOUCH;
+            ev.type = TM_EV_PEN_UP; ev.tool = TM_DEVICE_TOOL_TOUCH;
             ev.x = e.tfinger.x * (float)d->w; ev.y = e.tfinger.y * (float)d->h;
             break;
         case SDL_KEYDOWN:

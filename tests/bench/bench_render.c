@@ -54,8 +54,8 @@ static void send(int type, float dx, float dy, float p, uint32_t t)
     tm_event_t ev;
     memset(&ev, 0, sizeof ev);
     ev.type = (uint8_t)type;
-    ev.x = app.to_screen.ox + dx * app.to_screen.scale;
-    ev.y = app.to_screen.oy + dy * app.to_screen.scale;
+    ev.x = app.layout.to_screen.ox + dx * app.layout.to_screen.scale;
+    ev.y = app.layout.to_screen.oy + dy * app.layout.to_screen.scale;
     ev.pressure = p;
     ev.time_ms = t;
     tm_app_event(&app, &ev);
@@ -106,7 +106,7 @@ static void bench_latency(int reps, int quiet)
     static tm_event_t evs[TM_MAX_EVENTS];
     static tm_rect_t rects[TM_MAX_DIRTY];
     /* device units of the canvas centre */
-    float cx = (float)(app.canvas.x + app.canvas.w / 2) / 1280.0f, cy = (float)(app.canvas.y + app.canvas.h / 2) / 800.0f;
+    float cx = (float)(app.layout.canvas.x + app.layout.canvas.w / 2) / 1280.0f, cy = (float)(app.layout.canvas.y + app.layout.canvas.h / 2) / 800.0f;
     fake_evdev_emit(fake, EV_KEY, BTN_TOOL_PEN, 1);
     fake_evdev_emit(fake, EV_ABS, ABS_X, (int)(cx * 31496));
     fake_evdev_emit(fake, EV_ABS, ABS_Y, (int)(cy * 19685));
@@ -127,7 +127,7 @@ static void bench_latency(int reps, int quiet)
         for (int k = 0; k < n; k++) tm_app_event(&app, &evs[k]);
         tm_app_tick(&app, t);
         int nr = tm_app_render(&app, rects, TM_MAX_DIRTY);
-        tm_display_present(disp, app.fb, app.w, rects, nr);
+        tm_display_present(disp, app.px.fb, app.layout.w, rects, nr);
         lat[i] = now_us() - t0;
         t += 5;
         if (i % 400 == 399) {

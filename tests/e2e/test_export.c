@@ -110,11 +110,11 @@ static void test_save_six_frames(void **st)
     evemu_writer_close(w);
     rig_load(&r, tap);
     rig_play(&r);
-    for (int i = 0; i < 2000 && app.exporting; i++) { usleep(5000); rig_frame(&r); }
-    assert_false(app.exporting);
-    assert_true(app.export_job.ok);
-    assert_non_null(strstr(app.message, "Saved"));
-    const char *made = app.export_job.result;
+    for (int i = 0; i < 2000 && app.export.running; i++) { usleep(5000); rig_frame(&r); }
+    assert_false(app.export.running);
+    assert_true(app.export.job.ok);
+    assert_non_null(strstr(app.msg.text, "Saved"));
+    const char *made = app.export.job.result;
     assert_non_null(strstr(made, "/tracemove-"));
     assert_int_equal(count_entries(out), 1);            /* no partial folder left */
 
@@ -180,10 +180,10 @@ static void test_missing_folder_keeps_session(void **st)
     evemu_writer_close(w);
     rig_load(&r, rec);
     rig_play(&r);
-    for (int i = 0; i < 2000 && app.exporting; i++) { usleep(5000); rig_frame(&r); }
-    assert_false(app.export_job.ok);
-    assert_non_null(strstr(app.message, gone));
-    assert_non_null(strstr(app.message, "kept"));
+    for (int i = 0; i < 2000 && app.export.running; i++) { usleep(5000); rig_frame(&r); }
+    assert_false(app.export.job.ok);
+    assert_non_null(strstr(app.msg.text, gone));
+    assert_non_null(strstr(app.msg.text, "kept"));
     assert_int_equal(tm_doc_frame_at(&app.doc, 0)->n, 1);
     assert_true(file_size(session) > 32);               /* the session was saved, and stays */
     rig_close(&r);

@@ -210,7 +210,7 @@ static void test_pressure_is_normalised(void **state)
     assert_int_equal(count_type(&g_log, TM_EV_PEN_UP), 1);
     assert_int_equal(count_type(&g_log, TM_EV_PEN_MOVE), 9);
     const tm_event_t *d = first_of(&g_log, TM_EV_PEN_DOWN);
-    assert_int_equal(d->tool, TM_TOOL_PEN);
+    assert_int_equal(d->tool, TM_DEVICE_TOOL_PEN);
     assert_true(d->flags & TM_EVF_HAS_PRESSURE);
     assert_float_equal(d->pressure, 512.0f / 2047.0f, 1e-4);
     assert_float_equal(d->x, px_of(15748), 0.01);
@@ -249,7 +249,7 @@ static void test_device_without_pressure_reports_one(void **state)
     pump(in, &g_log, 5);
     const tm_event_t *d = first_of(&g_log, TM_EV_PEN_DOWN);
     assert_non_null(d);
-    assert_int_equal(d->tool, TM_TOOL_PEN);
+    assert_int_equal(d->tool, TM_DEVICE_TOOL_PEN);
     assert_float_equal(d->pressure, 1.0f, 0);
     assert_false(d->flags & TM_EVF_HAS_PRESSURE);
     assert_float_equal(d->x, 2048.0f / 4095.0f * (SCREEN_W - 1), 0.01);
@@ -293,12 +293,12 @@ static void test_eraser_end_gives_eraser_tool(void **state)
     for (int i = 0; i < g_log.n; i++) {
         const tm_event_t *e = &g_log.ev[i];
         if (e->type == TM_EV_PEN_DOWN && downs < 3) tools[downs++] = e->tool;
-        if (e->type == TM_EV_PEN_MOVE && downs == 2) assert_int_equal(e->tool, TM_TOOL_ERASER);
+        if (e->type == TM_EV_PEN_MOVE && downs == 2) assert_int_equal(e->tool, TM_DEVICE_TOOL_ERASER);
     }
     assert_int_equal(downs, 3);
-    assert_int_equal(tools[0], TM_TOOL_PEN);
-    assert_int_equal(tools[1], TM_TOOL_ERASER);
-    assert_int_equal(tools[2], TM_TOOL_PEN);
+    assert_int_equal(tools[0], TM_DEVICE_TOOL_PEN);
+    assert_int_equal(tools[1], TM_DEVICE_TOOL_ERASER);
+    assert_int_equal(tools[2], TM_DEVICE_TOOL_PEN);
     assert_int_equal(count_type(&g_log, TM_EV_PEN_UP), 3);
     tm_evdev_close(in);
     fake_evdev_free(f);
@@ -669,7 +669,7 @@ static void test_touchscreen_single_touch(void **state)
     pump(in, &g_log, 3);
     const tm_event_t *d = first_of(&g_log, TM_EV_PEN_DOWN);
     assert_non_null(d);
-    assert_int_equal(d->tool, TM_TOOL_TOUCH);
+    assert_int_equal(d->tool, TM_DEVICE_TOOL_TOUCH);
     assert_float_equal(d->x, 1024.0f / 4095.0f * (SCREEN_W - 1), 0.01);
     assert_float_equal(d->y, 2048.0f / 4095.0f * (SCREEN_H - 1), 0.01);
     for (int i = 0; i < g_log.n; i++)
@@ -994,7 +994,7 @@ static void test_committed_samples(void **state)
     assert_int_equal(count_type(&replayed, TM_EV_PEN_UP), 9);
     int erasers = 0;
     for (int i = 0; i < replayed.n; i++)
-        erasers += replayed.ev[i].type == TM_EV_PEN_DOWN && replayed.ev[i].tool == TM_TOOL_ERASER;
+        erasers += replayed.ev[i].type == TM_EV_PEN_DOWN && replayed.ev[i].tool == TM_DEVICE_TOOL_ERASER;
     assert_int_equal(erasers, 3);
 
     fake_evdev_t *f = fake_evdev_new_from_file("tests/data/pen-3frames.evemu");

@@ -40,10 +40,10 @@ static void check_doc(const char *when)
     char why[256];
     if (tm_doc_check(&app.doc, why, sizeof why) != 0) fail_msg("%s: document inconsistent: %s", when, why);
     /* the screen's corners in document units: where a clamped pen can be */
-    float x0 = (0 - app.to_screen.ox) / app.to_screen.scale - 1;
-    float y0 = (0 - app.to_screen.oy) / app.to_screen.scale - 1;
-    float x1 = ((float)RIG_W - app.to_screen.ox) / app.to_screen.scale + 1;
-    float y1 = ((float)RIG_H - app.to_screen.oy) / app.to_screen.scale + 1;
+    float x0 = (0 - app.layout.to_screen.ox) / app.layout.to_screen.scale - 1;
+    float y0 = (0 - app.layout.to_screen.oy) / app.layout.to_screen.scale - 1;
+    float x1 = ((float)RIG_W - app.layout.to_screen.ox) / app.layout.to_screen.scale + 1;
+    float y1 = ((float)RIG_H - app.layout.to_screen.oy) / app.layout.to_screen.scale + 1;
     for (uint32_t f = 0; f < tm_doc_frame_count(&app.doc); f++) {
         const tm_frame_t *fr = tm_doc_frame_at_c(&app.doc, f);
         for (uint32_t i = 0; i < fr->n; i++) {

@@ -89,7 +89,7 @@ static void test_three_frame_session(void **st)
     rig_play(&r);
     for (uint32_t f = 0; f < tm_doc_frame_count(&app.doc); f++)
         print_message("frame %u: %u strokes\n", f + 1, tm_doc_frame_at(&app.doc, f)->n);
-    if (getenv("REPLAY_DUMP")) golden_write_png(getenv("REPLAY_DUMP"), app.fb, W, H, W);
+    if (getenv("REPLAY_DUMP")) golden_write_png(getenv("REPLAY_DUMP"), app.px.fb, W, H, W);
 
     tm_doc_t *d = &app.doc;
     assert_int_equal(tm_doc_frame_count(d), 3);
@@ -109,7 +109,7 @@ static void test_three_frame_session(void **st)
     char why[256];
     assert_int_equal(tm_doc_check(d, why, sizeof why), 0);
     /* the autosave wrote it */
-    assert_int_equal(app.saved_changes, d->changes);
+    assert_int_equal(app.save.saved_changes, d->changes);
 
     int w, h;
     const uint32_t *px = tm_headless_pixels(r.disp, &w, &h);
@@ -155,7 +155,7 @@ static void test_ten_thousand_events_no_allocation(void **st)
     long allocs = alloc_count_get();
     if (allocs) fail_msg("%ld heap allocations (%zu bytes) after start-up", allocs, alloc_count_bytes());
     assert_true(tm_doc_frame_count(&app.doc) >= 4);
-    assert_int_equal(app.saved_changes, app.doc.changes);   /* autosave ran, without malloc */
+    assert_int_equal(app.save.saved_changes, app.doc.changes);   /* autosave ran, without malloc */
     rig_close(&r);
 }
 
@@ -190,7 +190,7 @@ static void test_pen_unplugged_mid_stroke(void **st)
     float end_x = tm_doc_stroke_samples(&app.doc, s)[s->n_samples - 1].x;
     assert_true(end_x > 250 && end_x <= 300.5f);
     assert_true(s->n_curve >= 4);
-    assert_non_null(strstr(app.message, "disconnected"));
+    assert_non_null(strstr(app.msg.text, "disconnected"));
     assert_int_equal(tm_evdev_count(r.pens), 0);
 
     unlink(node);

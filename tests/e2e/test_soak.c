@@ -80,9 +80,9 @@ static void peak_update(void)
  * when tm_app_tick's slice completes one). */
 static void frame(void)
 {
-    S.hint_was_wanted = app.hint_wanted;
+    S.hint_was_wanted = app.hint.wanted;
     rig_frame(&rig);
-    if (S.hint_was_wanted && !app.hint_wanted) S.hints++;
+    if (S.hint_was_wanted && !app.hint.wanted) S.hints++;
     S.frames++;
     S.pending = 0;
     if (S.frames % 64 == 0) peak_update();
@@ -137,8 +137,8 @@ static void pen_tool(unsigned tool)
 }
 
 /* Screen position of document point (x, y). */
-static float scr_x(float x) { return app.to_screen.ox + x * app.to_screen.scale; }
-static float scr_y(float y) { return app.to_screen.oy + y * app.to_screen.scale; }
+static float scr_x(float x) { return app.layout.to_screen.ox + x * app.layout.to_screen.scale; }
+static float scr_y(float y) { return app.layout.to_screen.oy + y * app.layout.to_screen.scale; }
 
 /* A wandering stroke of n samples from (x, y), document units. */
 static void stroke(float x, float y, int n, unsigned tool)
@@ -165,7 +165,7 @@ static void stroke(float x, float y, int n, unsigned tool)
 static void tap(int button)
 {
     pen_tool(BTN_TOOL_PEN);
-    tm_rect_t b = app.buttons[button].r;
+    tm_rect_t b = app.layout.buttons[button].r;
     float x = (float)b.x + (float)b.w / 2, y = (float)b.y + (float)b.h / 2;
     pen_at(x, y, 0);
     pen_at(x, y, 0.6f);
@@ -176,7 +176,7 @@ static void tap(int button)
 }
 
 /* ---- the pools' full conditions, on purpose ----------------------------------------- */
-static int message_says_full(void) { return strstr(app.message, "full") != NULL; }
+static int message_says_full(void) { return strstr(app.msg.text, "full") != NULL; }
 
 static void fill_one_frame(void)
 {
@@ -185,7 +185,7 @@ static void fill_one_frame(void)
     assert_int_equal(f->n, 0);
     int saw_full = 0;
     for (int i = 0; i < TM_MAX_FRAME_STROKES + 8; i++) {
-        app.message[0] = 0;
+        app.msg.text[0] = 0;
         float x = 20 + (float)(i % 32) * 17, y = 20 + (float)(i / 32 % 32) * 17;
         stroke(x, y, 2, BTN_TOOL_PEN);
         idle(1);
@@ -193,8 +193,8 @@ static void fill_one_frame(void)
     }
     f = tm_doc_frame_at_c(&app.doc, app.doc.cur);
     assert_int_equal(f->n, TM_MAX_FRAME_STROKES);
-    if (!saw_full) fail_msg("a full frame showed no message (last: \"%s\")", app.message);
-    printf("soak: frame full at %d strokes: \"%s\"\n", (int)f->n, app.message);
+    if (!saw_full) fail_msg("a full frame showed no message (last: \"%s\")", app.msg.text);
+    printf("soak: frame full at %d strokes: \"%s\"\n", (int)f->n, app.msg.text);
     doc_check_now();
     peak_update();
     tap(TM_BTN_DEL);
@@ -205,13 +205,13 @@ static void fill_frames(void)
     int saw_full = 0;
     while (tm_doc_frame_count(&app.doc) < TM_MAX_FRAMES) tap(TM_BTN_ADD);
     for (int i = 0; i < 3; i++) {
-        app.message[0] = 0;
+        app.msg.text[0] = 0;
         tap(TM_BTN_ADD);
         saw_full += message_says_full();
     }
     assert_int_equal(tm_doc_frame_count(&app.doc), TM_MAX_FRAMES);
-    if (!saw_full) fail_msg("a full animation showed no message (last: \"%s\")", app.message);
-    printf("soak: animation full at %u frames: \"%s\"\n", tm_doc_frame_count(&app.doc), app.message);
+    if (!saw_full) fail_msg("a full animation showed no message (last: \"%s\")", app.msg.text);
+    printf("soak: animation full at %u frames: \"%s\"\n", tm_doc_frame_count(&app.doc), app.msg.text);
     doc_check_now();
     peak_update();
     while (tm_doc_frame_count(&app.doc) > 4) tap(TM_BTN_DEL);
@@ -284,7 +284,7 @@ static void test_soak(void **state)
     memset(&app, 0, sizeof app);
     tm_app_config_t ac = { .session_path = session, .autosave = 1, .db_path = rig_default_db() };
     rig_open(&rig, &app, &ac, NULL);
-    assert_true(app.hint_ready);
+    assert_true(app.hint.ready);
     memset(&S, 0, sizeof S);
     S.rng = 20240607u;
     S.tool = BTN_TOOL_PEN;
@@ -294,8 +294,8 @@ static void test_soak(void **state)
     idle(8);
     stroke(300, 300, 40, BTN_TOOL_PEN);
     tap(TM_BTN_HINT);
-    for (int i = 0; i < 2000 && app.hint_wanted; i++) frame();
-    assert_true(app.hint_have);
+    for (int i = 0; i < 2000 && app.hint.wanted; i++) frame();
+    assert_true(app.hint.have);
     tap(TM_BTN_UNDO);
     idle(120);                       /* the autosave of start-up */
     tm_doc_usage_t start;

@@ -26,7 +26,7 @@ static void test_hint_shows_a_shadow(void **st)
     rig_t r;
     tm_app_config_t cfg = { .db_path = rig_default_db() };
     rig_open(&r, &app, &cfg, NULL);
-    if (!app.hint_ready) fail_msg("the hint engine did not start on %s: %s", rig_default_db(), tm_db_message(&app.db));
+    if (!app.hint.ready) fail_msg("the hint engine did not start on %s: %s", rig_default_db(), tm_db_message(&app.db));
     float J[TM_JOINT_COUNT][2];
     rig_db_pose(&r, "walk", 10, 90, J);
     evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
@@ -42,11 +42,11 @@ static void test_hint_shows_a_shadow(void **st)
         rig_frame(&r);
     }
     int frames = 0;
-    while (app.hint_wanted && frames < 600) { rig_frame(&r); frames++; }
+    while (app.hint.wanted && frames < 600) { rig_frame(&r); frames++; }
     print_message("hint complete %d display frames after the tap\n", frames);
-    assert_false(app.hint_wanted);
-    assert_true(app.hint_have);
-    assert_true(app.hint_show);
+    assert_false(app.hint.wanted);
+    assert_true(app.hint.have);
+    assert_true(app.hint.show);
     assert_true(frames < 120);   /* on screen within two seconds of frames */
     /* the shadow is strongest where the figure is, faint far from it */
     double near = 0, far = 0;
@@ -55,14 +55,14 @@ static void test_hint_shows_a_shadow(void **st)
         for (int x = 0; x < TM_HINT_SIZE; x++) {
             float dx = (float)x * 2 - J[TM_JOINT_SPINE][0], dy = (float)y * 2 - J[TM_JOINT_SPINE][1];
             float d = sqrtf(dx * dx + dy * dy);
-            if (d < 150) { near += app.hint_px[y * TM_HINT_SIZE + x]; nn++; }
-            else if (d > 260) { far += app.hint_px[y * TM_HINT_SIZE + x]; nf++; }
+            if (d < 150) { near += app.hint.px[y * TM_HINT_SIZE + x]; nn++; }
+            else if (d > 260) { far += app.hint.px[y * TM_HINT_SIZE + x]; nf++; }
         }
     print_message("shadow: mean %.1f near the figure, %.1f far from it\n", near / nn, far / nf);
     assert_true(near / nn > 4 * (far / nf + 0.1));
     /* the top matches carry poses: a skeleton can be guessed */
     float pose[TM_DB_POSE_JOINTS][2];
-    assert_true(tm_hint_pose(&app.hint, pose) > 0);
+    assert_true(tm_hint_pose(&app.hint.engine, pose) > 0);
     float err = 0;
     for (int j = 0; j < TM_JOINT_COUNT; j++) err += hypotf(pose[j][0] - J[j][0], pose[j][1] - J[j][1]);
     err /= TM_JOINT_COUNT;

@@ -53,7 +53,7 @@ void rig_frame(rig_t *r)
     r->events += n;
     tm_app_tick(r->app, r->now);
     int nr = tm_app_render(r->app, rects, TM_MAX_DIRTY);
-    tm_display_present(r->disp, r->app->fb, r->app->w, rects, nr);
+    tm_display_present(r->disp, r->app->px.fb, r->app->layout.w, rects, nr);
     r->now += 16;
 }
 
@@ -72,8 +72,8 @@ void rig_play(rig_t *r)
     for (int i = 0; i < 200; i++) rig_frame(r);   /* let autosave happen */
 }
 
-float rig_fx(const rig_t *r, float doc_x) { return (r->app->to_screen.ox + doc_x * r->app->to_screen.scale) / RIG_W; }
-float rig_fy(const rig_t *r, float doc_y) { return (r->app->to_screen.oy + doc_y * r->app->to_screen.scale) / RIG_H; }
+float rig_fx(const rig_t *r, float doc_x) { return (r->app->layout.to_screen.ox + doc_x * r->app->layout.to_screen.scale) / RIG_W; }
+float rig_fy(const rig_t *r, float doc_y) { return (r->app->layout.to_screen.oy + doc_y * r->app->layout.to_screen.scale) / RIG_H; }
 
 void rec_poly(const rig_t *r, evemu_writer_t *w, const float *xy, int n, float p0, float p1)
 {
@@ -105,7 +105,7 @@ void rec_circle(const rig_t *r, evemu_writer_t *w, float cx, float cy, float rad
 
 void rec_tap(const rig_t *r, evemu_writer_t *w, int button)
 {
-    tm_rect_t b = r->app->buttons[button].r;
+    tm_rect_t b = r->app->layout.buttons[button].r;
     float fx = ((float)b.x + (float)b.w / 2) / RIG_W, fy = ((float)b.y + (float)b.h / 2) / RIG_H;
     evemu_writer_hover_f(w, fx, fy);
     evemu_writer_down_f(w, fx, fy, 0.6f);
@@ -133,7 +133,7 @@ const char *rig_default_db(void)
 
 void rig_db_pose(const rig_t *r, const char *label, int frame, float yaw, float joints[TM_JOINT_COUNT][2])
 {
-    const tm_anim_t *a = &r->app->anim;
+    const tm_anim_t *a = &r->app->moving.anim;
     int clip = -1;
     for (int c = 0; c < a->set.n_clips; c++)
         if (!strcmp(a->clips[c].label, label) && !a->clips[c].mirrored) { clip = c; break; }

@@ -39,7 +39,7 @@ static void send(pen_script_t *ps, int type, int tool, float sx, float sy, float
 
 void ps_event(pen_script_t *ps, int type, int tool, float x, float y, float p)
 {
-    tm_xform_t xf = ps->app->to_screen;
+    tm_xform_t xf = ps->app->layout.to_screen;
     send(ps, type, tool, xf.ox + x * xf.scale, xf.oy + y * xf.scale, p);
 }
 
@@ -67,15 +67,15 @@ void ps_stroke(pen_script_t *ps, int tool, const float *xy, int n, float step, f
 void ps_line(pen_script_t *ps, float x0, float y0, float x1, float y1)
 {
     float xy[4] = { x0, y0, x1, y1 };
-    ps_stroke(ps, TM_TOOL_PEN, xy, 2, 3.0f, 0.3f, 0.9f);
+    ps_stroke(ps, TM_DEVICE_TOOL_PEN, xy, 2, 3.0f, 0.3f, 0.9f);
 }
 
 void ps_tap_button(pen_script_t *ps, int button)
 {
-    tm_rect_t r = ps->app->buttons[button].r;
+    tm_rect_t r = ps->app->layout.buttons[button].r;
     float x = (float)r.x + (float)r.w / 2, y = (float)r.y + (float)r.h / 2;
-    send(ps, TM_EV_PEN_DOWN, TM_TOOL_PEN, x, y, 1);
-    send(ps, TM_EV_PEN_UP, TM_TOOL_PEN, x, y, 0);
+    send(ps, TM_EV_PEN_DOWN, TM_DEVICE_TOOL_PEN, x, y, 1);
+    send(ps, TM_EV_PEN_UP, TM_DEVICE_TOOL_PEN, x, y, 0);
 }
 
 void ps_advance(pen_script_t *ps, uint32_t ms)

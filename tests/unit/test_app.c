@@ -45,7 +45,7 @@ static void test_draw_undo_redo_buttons(void **st)
     const tm_sample_t *p = tm_doc_stroke_samples(&app.doc, s);
     assert_true(p[0].p < 0.4f && p[s->n_samples - 1].p > 0.8f);
     /* a press that starts on a button and ends off it does nothing */
-    tm_rect_t r = app.buttons[TM_BTN_UNDO].r;
+    tm_rect_t r = app.layout.buttons[TM_BTN_UNDO].r;
     tm_event_t ev = { .type = TM_EV_PEN_DOWN, .x = (float)r.x + 5, .y = (float)r.y + 5, .pressure = 1 };
     tm_app_event(&app, &ev);
     ev.type = TM_EV_PEN_UP; ev.x = 640; ev.y = 400;
@@ -62,14 +62,14 @@ static void test_eraser_tool_and_pen_end(void **st)
     ps_line(&ps, 100, 300, 500, 300);
     /* the pen's eraser end erases whatever tool is chosen */
     float cut[4] = { 300, 250, 300, 350 };
-    ps_stroke(&ps, TM_TOOL_ERASER, cut, 2, 2.0f, 1, 1);
+    ps_stroke(&ps, TM_DEVICE_TOOL_ERASER, cut, 2, 2.0f, 1, 1);
     assert_int_equal(cur_frame(&app)->n, 2);
-    assert_int_equal(app.tool, TM_TOOL_MODE_PEN);
+    assert_int_equal(app.pen.tool, TM_UI_TOOL_PEN);
     /* the Eraser button turns the tip into an eraser */
     ps_tap_button(&ps, TM_BTN_ERASER);
-    assert_int_equal(app.tool, TM_TOOL_MODE_ERASER);
+    assert_int_equal(app.pen.tool, TM_UI_TOOL_ERASER);
     float cut2[4] = { 150, 250, 150, 350 };
-    ps_stroke(&ps, TM_TOOL_PEN, cut2, 2, 2.0f, 1, 1);
+    ps_stroke(&ps, TM_DEVICE_TOOL_PEN, cut2, 2, 2.0f, 1, 1);
     assert_int_equal(cur_frame(&app)->n, 3);
     ps_tap_button(&ps, TM_BTN_UNDO);
     assert_int_equal(cur_frame(&app)->n, 2);
@@ -96,9 +96,9 @@ static void test_frames_and_strip(void **st)
     assert_int_equal(tm_doc_frame_count(&app.doc), 3);
     /* tapping a thumbnail goes to its frame */
     tm_rect_t c = { 0 };
-    int cell = TM_THUMB_SIZE + (int)(10 * app.ui);
-    c.x = app.strip_thumbs_x + 2 * cell + TM_THUMB_SIZE / 2;
-    c.y = app.strip.y + app.strip.h / 2;
+    int cell = TM_THUMB_SIZE + (int)(10 * app.layout.ui);
+    c.x = app.layout.strip_thumbs_x + 2 * cell + TM_THUMB_SIZE / 2;
+    c.y = app.layout.strip.y + app.layout.strip.h / 2;
     tm_event_t ev = { .type = TM_EV_PEN_DOWN, .x = (float)c.x, .y = (float)c.y, .pressure = 1 };
     tm_app_event(&app, &ev);
     ev.type = TM_EV_PEN_UP;
@@ -120,7 +120,7 @@ static void test_playback_rate(void **st)
     }
     assert_int_equal(tm_doc_frame_count(&app.doc), 4);
     ps_tap_button(&ps, TM_BTN_PLAY);
-    assert_true(app.playing);
+    assert_true(app.play.playing);
     assert_int_equal(app.doc.cur, 0);
     /* 12 fps: one frame every 83 ms; after 1 s, 12 steps = 3 loops of 4 */
     uint32_t t0 = ps.now;
@@ -136,7 +136,7 @@ static void test_playback_rate(void **st)
     ps_tap_button(&ps, TM_BTN_ADD);
     assert_int_equal(tm_doc_frame_count(&app.doc), 4);
     ps_tap_button(&ps, TM_BTN_PLAY);
-    assert_false(app.playing);
+    assert_false(app.play.playing);
     assert_int_equal(app.doc.cur, 3);
 }
 
@@ -149,24 +149,24 @@ static void test_dirty_rects_match_full_redraw(void **st)
     ps_line(&ps, 50, 50, 550, 80);
     ps_tap_button(&ps, TM_BTN_DUP);
     float wave[] = { 50, 300, 150, 250, 250, 350, 350, 250, 450, 350, 550, 300 };
-    ps_stroke(&ps, TM_TOOL_PEN, wave, 6, 2.0f, 0.1f, 1.0f);
+    ps_stroke(&ps, TM_DEVICE_TOOL_PEN, wave, 6, 2.0f, 0.1f, 1.0f);
     float cut[4] = { 250, 200, 260, 400 };
-    ps_stroke(&ps, TM_TOOL_ERASER, cut, 2, 2.0f, 1, 1);
+    ps_stroke(&ps, TM_DEVICE_TOOL_ERASER, cut, 2, 2.0f, 1, 1);
     /* and a stroke still being drawn */
-    ps_event(&ps, TM_EV_PEN_DOWN, TM_TOOL_PEN, 100, 500, 0.5f);
-    ps_event(&ps, TM_EV_PEN_MOVE, TM_TOOL_PEN, 200, 520, 0.7f);
-    ps_event(&ps, TM_EV_PEN_MOVE, TM_TOOL_PEN, 300, 500, 0.9f);
-    memcpy(snapshot, app.fb, sizeof(uint32_t) * (size_t)app.w * app.h);
+    ps_event(&ps, TM_EV_PEN_DOWN, TM_DEVICE_TOOL_PEN, 100, 500, 0.5f);
+    ps_event(&ps, TM_EV_PEN_MOVE, TM_DEVICE_TOOL_PEN, 200, 520, 0.7f);
+    ps_event(&ps, TM_EV_PEN_MOVE, TM_DEVICE_TOOL_PEN, 300, 500, 0.9f);
+    memcpy(snapshot, app.px.fb, sizeof(uint32_t) * (size_t)app.layout.w * app.layout.h);
     tm_app_invalidate(&app);
     ps_render(&ps);
     long differ = 0;
-    for (long i = 0; i < (long)app.w * app.h; i++) differ += snapshot[i] != app.fb[i];
+    for (long i = 0; i < (long)app.layout.w * app.layout.h; i++) differ += snapshot[i] != app.px.fb[i];
     if (differ) fail_msg("%ld pixels differ between incremental and full rendering", differ);
     /* a pen move redraws a small rectangle, not the screen */
     tm_rect_t rects[TM_MAX_DIRTY];
     tm_event_t ev = { .type = TM_EV_PEN_MOVE, .pressure = 0.9f };
-    ev.x = app.to_screen.ox + 310 * app.to_screen.scale;
-    ev.y = app.to_screen.oy + 505 * app.to_screen.scale;
+    ev.x = app.layout.to_screen.ox + 310 * app.layout.to_screen.scale;
+    ev.y = app.layout.to_screen.oy + 505 * app.layout.to_screen.scale;
     tm_app_event(&app, &ev);
     int n = tm_app_render(&app, rects, TM_MAX_DIRTY);
     assert_int_equal(n, 1);
@@ -187,7 +187,7 @@ static void test_session_survives_restart(void **st)
     ps_line(&ps, 300, 100, 100, 300);
     ps_line(&ps, 200, 50, 200, 550);
     ps_advance(&ps, TM_AUTOSAVE_MS + 100);   /* autosave after a pause */
-    assert_int_equal(app.saved_changes, app.doc.changes);
+    assert_int_equal(app.save.saved_changes, app.doc.changes);
     start(&app2, path);
     assert_int_equal(tm_doc_frame_count(&app2.doc), 2);
     assert_int_equal(tm_doc_frame_at(&app2.doc, 0)->n, 1);
@@ -218,8 +218,8 @@ static void test_corrupt_session_kept_aside(void **st)
     fputs("TMSESS\r\nthis is not what a session looks like", f);
     fclose(f);
     start(&app, path);
-    assert_true(strstr(app.message, path) != NULL);
-    assert_true(strstr(app.message, "kept as") != NULL);
+    assert_true(strstr(app.msg.text, path) != NULL);
+    assert_true(strstr(app.msg.text, "kept as") != NULL);
     snprintf(moved, sizeof moved, "%s.bad-1", path);
     assert_int_equal(access(moved, F_OK), 0);        /* kept, not deleted */
     assert_int_not_equal(access(path, F_OK), 0);
@@ -240,11 +240,11 @@ static void test_pen_vanishes_mid_stroke(void **st)
     pen_script_t ps;
     start(&app, NULL);
     ps_init(&ps, &app, 1000);
-    ps_event(&ps, TM_EV_PEN_DOWN, TM_TOOL_PEN, 100, 100, 0.5f);
-    for (int i = 1; i <= 20; i++) ps_event(&ps, TM_EV_PEN_MOVE, TM_TOOL_PEN, 100 + 10.0f * i, 100, 0.5f);
+    ps_event(&ps, TM_EV_PEN_DOWN, TM_DEVICE_TOOL_PEN, 100, 100, 0.5f);
+    for (int i = 1; i <= 20; i++) ps_event(&ps, TM_EV_PEN_MOVE, TM_DEVICE_TOOL_PEN, 100 + 10.0f * i, 100, 0.5f);
     tm_event_t up = { .type = TM_EV_PEN_UP, .flags = TM_EVF_CANCELLED, .pressure = 0 };
-    up.x = app.to_screen.ox + 300 * app.to_screen.scale;
-    up.y = app.to_screen.oy + 100 * app.to_screen.scale;
+    up.x = app.layout.to_screen.ox + 300 * app.layout.to_screen.scale;
+    up.y = app.layout.to_screen.oy + 100 * app.layout.to_screen.scale;
     tm_app_event(&app, &up);
     tm_event_t gone = { .type = TM_EV_DEVICE };
     tm_app_event(&app, &gone);
@@ -255,7 +255,7 @@ static void test_pen_vanishes_mid_stroke(void **st)
     assert_float_equal(p[s->n_samples - 1].x, 300, 0.01);
     assert_true(s->n_curve >= 4);
     assert_false(app.doc.drawing);
-    assert_true(strstr(app.message, "disconnected") != NULL);
+    assert_true(strstr(app.msg.text, "disconnected") != NULL);
     ps_line(&ps, 100, 200, 300, 200);
     assert_int_equal(cur_frame(&app)->n, 2);
 }
@@ -273,7 +273,7 @@ static void test_full_frame_is_told(void **st)
     }
     ps_render(&ps);
     assert_int_equal(cur_frame(&app)->n, TM_MAX_FRAME_STROKES);
-    assert_true(strstr(app.message, "full") != NULL);
+    assert_true(strstr(app.msg.text, "full") != NULL);
     char why[200];
     assert_int_equal(tm_doc_check(&app.doc, why, sizeof why), 0);
 }
@@ -294,18 +294,18 @@ static void test_kiosk_idle_attract_fresh_start(void **st)
     ps_tap_button(&ps, TM_BTN_DUP);
     ps_line(&ps, 300, 100, 100, 300);
     ps_advance(&ps, 4000);
-    assert_false(app.attract);                 /* not idle long enough */
+    assert_false(app.kiosk.attract);                 /* not idle long enough */
     ps_advance(&ps, 1200);
-    assert_true(app.attract);                  /* the visitor left */
-    assert_true(app.playing);                  /* their animation plays as the attract loop */
+    assert_true(app.kiosk.attract);                  /* the visitor left */
+    assert_true(app.play.playing);                  /* their animation plays as the attract loop */
     assert_int_equal(tm_doc_frame_count(&app.doc), 2);
-    assert_int_equal(app.n_archives, 1);
-    assert_int_equal(access(app.archives[app.archive_head], F_OK), 0);   /* kept on disk */
-    assert_non_null(strstr(app.message, "Touch"));
+    assert_int_equal(app.kiosk.n_archives, 1);
+    assert_int_equal(access(app.kiosk.archives[app.kiosk.archive_head], F_OK), 0);   /* kept on disk */
+    assert_non_null(strstr(app.msg.text, "Touch"));
     /* editing is off during the loop; a touch starts fresh */
-    ps_event(&ps, TM_EV_PEN_DOWN, TM_TOOL_PEN, 300, 300, 0.5f);
-    ps_event(&ps, TM_EV_PEN_UP, TM_TOOL_PEN, 300, 300, 0);
-    assert_false(app.attract);
+    ps_event(&ps, TM_EV_PEN_DOWN, TM_DEVICE_TOOL_PEN, 300, 300, 0.5f);
+    ps_event(&ps, TM_EV_PEN_UP, TM_DEVICE_TOOL_PEN, 300, 300, 0);
+    assert_false(app.kiosk.attract);
     assert_int_equal(tm_doc_frame_count(&app.doc), 1);
     assert_int_equal(tm_doc_frame_at(&app.doc, 0)->n, 0);
     ps_line(&ps, 50, 50, 150, 50);
@@ -313,7 +313,7 @@ static void test_kiosk_idle_attract_fresh_start(void **st)
     /* the previous visitor's work loads from its archive */
     static tm_doc_t keep;
     static tm_session_scratch_t io;
-    assert_int_equal(tm_session_load(app.archives[app.archive_head], &keep, &tm_fs_posix, &io, err, sizeof err),
+    assert_int_equal(tm_session_load(app.kiosk.archives[app.kiosk.archive_head], &keep, &tm_fs_posix, &io, err, sizeof err),
                      TM_SESSION_OK);
     assert_int_equal(tm_doc_frame_count(&keep), 2);
     /* the operator gesture: hold the title three seconds, then Quit */
@@ -322,12 +322,12 @@ static void test_kiosk_idle_attract_fresh_start(void **st)
     ps_advance(&ps, 3100);
     ev.type = TM_EV_PEN_UP;
     tm_app_event(&app, &ev);
-    assert_true(app.operator_panel);
+    assert_true(app.kiosk.operator_panel);
     ps_render(&ps);
     tm_rect_t q = { 0 };
-    int w = (int)(260 * app.ui), h = (int)(64 * app.ui), gap = (int)(12 * app.ui);
-    q.x = (app.w - w) / 2 + w / 2;
-    q.y = app.h / 2 - 2 * (h + gap) + 3 * (h + gap) + h / 2;
+    int w = (int)(260 * app.layout.ui), h = (int)(64 * app.layout.ui), gap = (int)(12 * app.layout.ui);
+    q.x = (app.layout.w - w) / 2 + w / 2;
+    q.y = app.layout.h / 2 - 2 * (h + gap) + 3 * (h + gap) + h / 2;
     ev.type = TM_EV_PEN_DOWN; ev.x = (float)q.x; ev.y = (float)q.y;
     tm_app_event(&app, &ev);
     assert_true(app.quit);
