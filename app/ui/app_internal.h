@@ -1,0 +1,116 @@
+/* app_internal.h — what the files of the drawing station share inside
+ * app/ui/: the palette, the two images the station draws into, and the
+ * private functions each file offers the others (all take the one
+ * tm_app_t).  Not for use outside app/ui/; the platform sees only app.h.
+ *
+ *   app.c          entry points: init, events, ticks; messages, playback
+ *   layout.c       where things go; the buttons' states and actions, keys
+ *   compose.c      dirty rectangles, the canvas cache, the screen's pixels
+ *   strip.c        the frame strip and its thumbnails
+ *   pen.c          the pen: press, move and lift on buttons, strip, canvas
+ *   skeleton_ui.c  the moving hint: skeleton marking, the rig, next frames
+ *   hint_ui.c      the static hint: queued updates, the shadow, its window
+ *   kiosk.c        the attract loop, visitors' archives, the operator panel
+ *   save.c         the session file (autosave) and the "Save" export job */
+#ifndef TM_APP_INTERNAL_H
+#define TM_APP_INTERNAL_H
+
+#include "app.h"
+
+/* ---- the palette ---------------------------------------------------------- */
+#define COL_BG          0xe9e5ddu
+#define COL_PAPER       0xffffffu
+#define COL_INK         0x1b1b1fu
+#define COL_ONION_PREV  0xd9453bu
+#define COL_ONION_NEXT  0x2f7fd6u
+#define COL_BUTTON      0xfbfaf7u
+#define COL_BUTTON_ON   0x2f5f96u
+#define COL_BUTTON_DOWN 0xc9d6e6u
+#define COL_BORDER      0xa8a39au
+#define COL_TEXT        0x26262bu
+#define COL_TEXT_OFF    0xa5a29cu
+#define COL_MSG_BG      0xfff3c4u
+#define ONION_ALPHA     80u
+
+static inline tm_image_t app_fb_image(tm_app_t *app)
+{
+    return (tm_image_t){ app->px.fb, app->layout.w, app->layout.h, app->layout.w };
+}
+
+/* The composed canvas, in canvas pixels (layout.canvas's size). */
+static inline tm_image_t app_cache_image(tm_app_t *app)
+{
+    return (tm_image_t){ app->px.cache, app->layout.canvas.w, app->layout.canvas.h, app->layout.canvas.w };
+}
+
+/* The colour of a bone in the Rig view and on the skeleton. */
+static inline uint32_t app_bone_colour(int bone)
+{
+    static const uint32_t pal[] = { 0x7a5230u, 0x9a6b3fu, 0xb8863bu, 0xd0452fu, 0xe07b39u, 0xe8b23au,
+                                    0x2f7fd6u, 0x4aa3dfu, 0x7cc4eau, 0x2e9e5bu, 0x57c27au, 0x97d99fu,
+                                    0x8e44adu, 0xb072c8u, 0xd3a4e0u };
+    return pal[(unsigned)bone % (sizeof pal / sizeof pal[0])];
+}
+
+/* ---- app.c ------------------------------------------------------------------ */
+/* Says what went wrong with a document operation (nothing when it worked). */
+void app_report(tm_app_t *app, tm_doc_status_t st);
+/* The current frame or the frame order changed: canvas and strip redrawn. */
+void app_frame_changed(tm_app_t *app);
+void app_play_stop(tm_app_t *app);
+
+/* ---- compose.c ---------------------------------------------------------------- */
+void app_dirty_add(tm_app_t *app, tm_rect_t r);     /* screen pixels */
+void app_canvas_invalidate(tm_app_t *app);          /* re-compose the whole cache */
+void app_canvas_dirty_doc(tm_app_t *app, const float *bb);  /* re-compose a doc box */
+void app_strip_invalidate(tm_app_t *app);
+void app_buttons_invalidate(tm_app_t *app);
+
+/* ---- layout.c ------------------------------------------------------------------- */
+void app_buttons_update(tm_app_t *app);             /* enabled/toggled from the state */
+void app_button_activate(tm_app_t *app, int id);
+void app_key_action(tm_app_t *app, int key);
+
+/* ---- strip.c --------------------------------------------------------------------- */
+void app_strip_scroll(tm_app_t *app);               /* keeps the current frame shown */
+void app_strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+int  app_strip_hit(const tm_app_t *app, float x, float y);  /* frame index, or −1 */
+
+/* ---- pen.c ---------------------------------------------------------------------- */
+void app_pen_down(tm_app_t *app, const tm_event_t *ev);
+void app_pen_move(tm_app_t *app, const tm_event_t *ev);
+void app_pen_up(tm_app_t *app, const tm_event_t *ev);
+void app_ring_update(tm_app_t *app, const tm_event_t *ev, int show);  /* the eraser ring */
+
+/* ---- skeleton_ui.c ---------------------------------------------------------------- */
+void app_skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+void app_figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+void app_mark_toggle(tm_app_t *app);
+void app_mark_untap(tm_app_t *app);
+void app_mark_press(tm_app_t *app, tm_sample_t s);
+void app_mark_drag(tm_app_t *app, tm_sample_t s);
+void app_fixrig_press(tm_app_t *app, tm_sample_t s);
+void app_skeleton_guess(tm_app_t *app);
+void app_rig_now(tm_app_t *app, int view);
+void app_anim_next(tm_app_t *app, int n);
+
+/* ---- hint_ui.c -------------------------------------------------------------------- */
+void app_hint_request(tm_app_t *app, const float *bbox);  /* bbox: doc box changed, NULL: all */
+void app_hint_work(tm_app_t *app);                  /* one slice per display frame */
+void app_hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r);
+void app_hint_box_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+
+/* ---- kiosk.c -------------------------------------------------------------------- */
+void app_kiosk_tick(tm_app_t *app);
+void app_attract_end(tm_app_t *app);
+void app_operator_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+int  app_operator_press(tm_app_t *app, const tm_event_t *ev);  /* 1: the panel took it */
+
+/* ---- save.c ------------------------------------------------------------------------ */
+void app_save_now(tm_app_t *app);
+void app_skeletons_to_io(tm_app_t *app);
+void app_skeletons_from_io(tm_app_t *app);
+void app_export_begin(tm_app_t *app);
+void app_export_check(tm_app_t *app);
+
+#endif

@@ -1,0 +1,189 @@
+/* compose.c — the screen from dirty rectangles (style.md §3).
+ *
+ * The canvas is composed into a cache (paper, onion skins, the static
+ * hint's shadow, the current frame's finished strokes); the framebuffer
+ * gets the cache plus the stroke being drawn plus the interface.  A pen
+ * move therefore redraws only the rectangle around its new segment.
+ * Finishing a stroke blends just that stroke into the cache (pen.c); undo,
+ * frame changes and playback re-compose the cache.  Dirty rectangles that
+ * overlap, or whose union wastes little, are merged; more than
+ * TM_MAX_DIRTY fold into one. */
+#include "app_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+void app_dirty_add(tm_app_t *app, tm_rect_t r)
+{
+    r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, app->layout.w, app->layout.h });
+    if (tm_rect_empty(r)) return;
+    /* Merge with an overlapping rectangle when the union wastes little. */
+    for (int i = 0; i < app->dirty.n; i++) {
+        tm_rect_t u = tm_rect_union(app->dirty.rects[i], r);
+        long area = (long)u.w * u.h;
+        long sum = (long)app->dirty.rects[i].w * app->dirty.rects[i].h + (long)r.w * r.h;
+        if (!tm_rect_empty(tm_rect_intersect(app->dirty.rects[i], r)) || area <= sum * 5 / 4) {
+            app->dirty.rects[i] = u;
+            return;
+        }
+    }
+    if (app->dirty.n < TM_MAX_DIRTY) {
+        app->dirty.rects[app->dirty.n++] = r;
+        return;
+    }
+    /* Too many: fold everything into one. */
+    for (int i = 1; i < app->dirty.n; i++) app->dirty.rects[0] = tm_rect_union(app->dirty.rects[0], app->dirty.rects[i]);
+    app->dirty.rects[0] = tm_rect_union(app->dirty.rects[0], r);
+    app->dirty.n = 1;
+}
+
+void tm_app_invalidate(tm_app_t *app)
+{
+    app->dirty.n = 0;
+    app_dirty_add(app, (tm_rect_t){ 0, 0, app->layout.w, app->layout.h });
+    app->dirty.canvas_stale = 1;
+    app->dirty.strip_stale = 1;
+}
+
+void app_canvas_invalidate(tm_app_t *app)
+{
+    app->dirty.canvas_stale = 1;
+    app_dirty_add(app, app->layout.canvas);
+}
+
+void app_strip_invalidate(tm_app_t *app)
+{
+    app->dirty.strip_stale = 1;
+    app_dirty_add(app, app->layout.strip);
+}
+
+void app_buttons_invalidate(tm_app_t *app)
+{
+    for (int i = 0; i < TM_BTN_COUNT; i++) app_dirty_add(app, app->layout.buttons[i].r);
+}
+
+static void canvas_compose(tm_app_t *app, tm_rect_t r)
+{
+    tm_image_t img = app_cache_image(app);
+    r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, img.w, img.h });
+    if (tm_rect_empty(r)) return;
+    tm_render_fill(&img, r, COL_PAPER);
+    tm_doc_t *d = &app->doc;
+    if (app->pen.onion && !app->play.playing) {
+        if (d->cur > 0)
+            tm_render_frame_strokes(&img, app->px.cache_mask, d, tm_doc_frame_at(d, d->cur - 1),
+                                    app->layout.to_cache, r, COL_ONION_PREV, ONION_ALPHA);
+        if (d->cur + 1 < d->n_frames)
+            tm_render_frame_strokes(&img, app->px.cache_mask, d, tm_doc_frame_at(d, d->cur + 1),
+                                    app->layout.to_cache, r, COL_ONION_NEXT, ONION_ALPHA);
+    }
+    if (app->hint.show && app->hint.have && !app->play.playing) app_hint_layer(app, &img, r);
+    const tm_frame_t *f = tm_doc_frame_at(d, d->cur);
+    if (app->moving.rig_view && app->moving.anim.rig.frame_index == d->cur && app->moving.anim.rig.n_strokes) {
+        /* the Rig view: each stroke in the colour of the bone that moves it */
+        for (uint32_t i = 0; i < f->n; i++) {
+            const tm_stroke_t *st = tm_doc_stroke_c(d, f->strokes[i]);
+            int bone = tm_rig_stroke_dominant_bone(&app->moving.anim.rig, i);
+            uint32_t col = i == (uint32_t)app->moving.fix_stroke ? 0xff2020u : bone >= 0 ? app_bone_colour(bone) : COL_INK;
+            tm_render_stroke(&img, app->px.cache_mask, tm_doc_stroke_samples(d, st), st->n_samples, st->width,
+                             app->layout.to_cache, r, col, 255);
+        }
+    } else {
+        tm_render_frame_strokes(&img, app->px.cache_mask, d, f, app->layout.to_cache, r, COL_INK, 255);
+    }
+}
+
+void app_canvas_dirty_doc(tm_app_t *app, const float *bb)
+{
+    tm_rect_t r = tm_render_doc_rect(bb, app->layout.to_cache, 2);
+    app->dirty.canvas = tm_rect_union(app->dirty.canvas, r);
+}
+
+static void canvas_update(tm_app_t *app)
+{
+    if (app->dirty.canvas_stale) {
+        canvas_compose(app, (tm_rect_t){ 0, 0, app->layout.canvas.w, app->layout.canvas.h });
+        app->dirty.canvas_stale = 0;
+        app->dirty.canvas = (tm_rect_t){ 0, 0, 0, 0 };
+        app_dirty_add(app, app->layout.canvas);
+    } else if (!tm_rect_empty(app->dirty.canvas)) {
+        canvas_compose(app, app->dirty.canvas);
+        tm_rect_t s = app->dirty.canvas;
+        s.x += app->layout.canvas.x;
+        s.y += app->layout.canvas.y;
+        app_dirty_add(app, s);
+        app->dirty.canvas = (tm_rect_t){ 0, 0, 0, 0 };
+    }
+}
+
+static void button_draw(tm_app_t *app, tm_image_t *img, const tm_button_t *b, tm_rect_t clip)
+{
+    if (tm_rect_empty(tm_rect_intersect(b->r, clip))) return;
+    int rad = (int)(12 * app->layout.ui);
+    tm_render_round_rect(img, b->r, rad, COL_BORDER, clip);
+    tm_rect_t in = { b->r.x + 2, b->r.y + 2, b->r.w - 4, b->r.h - 4 };
+    uint32_t fill = b->toggled ? COL_BUTTON_ON : b->pressed ? COL_BUTTON_DOWN : COL_BUTTON;
+    tm_render_round_rect(img, in, rad - 2, fill, clip);
+    uint32_t tc = !b->enabled ? COL_TEXT_OFF : b->toggled ? 0xffffffu : COL_TEXT;
+    tm_text_draw_centred(&app->text, TM_FONT_LABEL, b->label, b->r, tc, img->px, img->stride, clip);
+}
+
+static void compose(tm_app_t *app, tm_rect_t r)
+{
+    tm_image_t img = app_fb_image(app);
+    tm_render_fill(&img, r, COL_BG);
+    /* title and message */
+    tm_rect_t brand = { (int)(12 * app->layout.ui), 0, (int)(180 * app->layout.ui), app->layout.title.h };
+    tm_text_draw_centred(&app->text, TM_FONT_TITLE, "TraceMove", brand, COL_TEXT, img.px, img.stride, r);
+    if (app->msg.text[0]) {
+        tm_rect_t mb = { app->layout.message_bar.x, app->layout.message_bar.y + 4, app->layout.message_bar.w, app->layout.message_bar.h - 8 };
+        tm_render_round_rect(&img, mb, 8, COL_MSG_BG, r);
+        tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->msg.text, mb, COL_TEXT, img.px, img.stride, r);
+    }
+    for (int i = 0; i < TM_BTN_COUNT; i++) button_draw(app, &img, &app->layout.buttons[i], r);
+    /* the canvas: cache, then the stroke being drawn, then the eraser ring */
+    tm_rect_t c = tm_rect_intersect(app->layout.canvas, r);
+    if (!tm_rect_empty(c)) {
+        for (int y = c.y; y < c.y + c.h; y++)
+            memcpy(img.px + (size_t)y * img.stride + c.x,
+                   app->px.cache + (size_t)(y - app->layout.canvas.y) * app->layout.canvas.w + (c.x - app->layout.canvas.x),
+                   (size_t)c.w * 4);
+        uint32_t n;
+        const tm_sample_t *s = tm_doc_draw_samples(&app->doc, &n);
+        if (n) tm_render_stroke(&img, app->px.mask, s, n, app->doc.draw_width, app->layout.to_screen, c, COL_INK, 255);
+        if (app->pen.hover_valid && app->pen.tool == TM_UI_TOOL_ERASER) {
+            float rr = TM_ERASER_RADIUS * app->layout.to_screen.scale;
+            tm_sample_t ring[33];
+            for (int k = 0; k <= 32; k++) {
+                float a = (float)k * 6.2831853f / 32.0f;
+                ring[k] = (tm_sample_t){ (app->pen.hover_x + rr * cosf(a) - app->layout.to_screen.ox) / app->layout.to_screen.scale,
+                                         (app->pen.hover_y + rr * sinf(a) - app->layout.to_screen.oy) / app->layout.to_screen.scale, 0, 0 };
+            }
+            tm_render_stroke(&img, app->px.mask, ring, 33, TM_INK_MIN_WIDTH * 1.2f, app->layout.to_screen, c, 0x808080u, 200);
+        }
+        app_skeleton_draw(app, &img, c);
+    }
+    app_figure_draw(app, &img, r);
+    app_hint_box_draw(app, &img, r);
+    app_operator_draw(app, &img, r);
+    tm_rect_t border = { app->layout.canvas.x - 1, app->layout.canvas.y - 1, app->layout.canvas.w + 2, app->layout.canvas.h + 2 };
+    tm_render_frame_rect(&img, border, 1, COL_BORDER, r);
+    app_strip_draw(app, &img, r);
+}
+
+int tm_app_render(tm_app_t *app, tm_rect_t *rects, int max)
+{
+    app_buttons_update(app);
+    app_strip_scroll(app);
+    canvas_update(app);
+    if (app->dirty.strip_stale) { app_dirty_add(app, app->layout.strip); app->dirty.strip_stale = 0; }
+    int n = 0;
+    for (int i = 0; i < app->dirty.n; i++) {
+        compose(app, app->dirty.rects[i]);
+        if (n < max) rects[n++] = app->dirty.rects[i];
+        else rects[max - 1] = tm_rect_union(rects[max - 1], app->dirty.rects[i]);
+    }
+    app->dirty.n = 0;
+    if (n) app->frames_rendered++;
+    return n;
+}

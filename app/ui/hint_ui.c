@@ -1,0 +1,89 @@
+/* hint_ui.c — the static pose hint's interface (design §8): an update is
+ * queued when the frame changes, the engine runs one slice per display
+ * frame, and the finished hint shows as a faint shadow under the strokes
+ * and in a small side window. */
+#include "app_internal.h"
+
+#include <string.h>
+
+#define COL_HINT 0x3f6fb0u
+
+/* The shadow under the strokes: the hint image (300×300) sampled
+ * bilinearly at canvas resolution, faint and tinted. */
+void app_hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r)
+{
+    const uint8_t *h = app->hint.px;
+    float k = (float)TM_HINT_SIZE / (float)img->w;
+    for (int y = r.y; y < r.y + r.h; y++) {
+        float fy = ((float)y + 0.5f) * k - 0.5f;
+        int y0 = (int)fy;
+        float wy = fy - (float)y0;
+        if (y0 < 0) { y0 = 0; wy = 0; }
+        int y1 = y0 + 1 < TM_HINT_SIZE ? y0 + 1 : y0;
+        uint32_t *row = img->px + (size_t)y * img->stride;
+        for (int x = r.x; x < r.x + r.w; x++) {
+            float fx = ((float)x + 0.5f) * k - 0.5f;
+            int x0 = (int)fx;
+            float wx = fx - (float)x0;
+            if (x0 < 0) { x0 = 0; wx = 0; }
+            int x1 = x0 + 1 < TM_HINT_SIZE ? x0 + 1 : x0;
+            float v = (1 - wy) * ((1 - wx) * h[y0 * TM_HINT_SIZE + x0] + wx * h[y0 * TM_HINT_SIZE + x1]) +
+                      wy * ((1 - wx) * h[y1 * TM_HINT_SIZE + x0] + wx * h[y1 * TM_HINT_SIZE + x1]);
+            unsigned a = (unsigned)(v * 0.55f);   /* faint: the visitor's strokes stay on top */
+            if (a) row[x] = tm_render_blend(row[x], COL_HINT, a);
+        }
+    }
+}
+
+/* Queues a hint update for the current frame: the query image is drawn
+ * again where the frame changed, and the engine works on it in slices. */
+void app_hint_request(tm_app_t *app, const float *bbox)
+{
+    if (!app->hint.ready) return;
+    const tm_frame_t *f = tm_doc_frame_at(&app->doc, app->doc.cur);
+    tm_edgemap_rect_t dirty;
+    if (bbox && app->hint.frame == app->doc.order[app->doc.cur]) {
+        dirty = tm_hint_rect_from_doc(bbox);
+        tm_hint_render_query_rect(&app->doc, f, dirty, app->hint.query);
+    } else {
+        tm_hint_render_query(&app->doc, f, app->hint.query);
+        dirty = (tm_edgemap_rect_t){ 0, 0, TM_HINT_SIZE, TM_HINT_SIZE };
+    }
+    app->hint.frame = app->doc.order[app->doc.cur];
+    app->hint.frame_version = f->version;
+    tm_hint_begin_update(&app->hint.engine, app->hint.query, dirty);
+    app->hint.wanted = 1;
+}
+
+/* One slice of hint work per display frame (design §8). */
+void app_hint_work(tm_app_t *app)
+{
+    if (!app->hint.wanted) return;
+    if (!tm_hint_step(&app->hint.engine, TM_HINT_SLICE_UNITS)) return;
+    app->hint.wanted = 0;
+    const uint8_t *img = tm_hint_image(&app->hint.engine);
+    if (img) memcpy(app->hint.px, img, sizeof app->hint.px);
+    else memset(app->hint.px, 0, sizeof app->hint.px);
+    app->hint.have = img != NULL;
+    if (!img) tm_app_say(app, "No figure in the database looks like this drawing yet; draw a little more.");
+    app_canvas_invalidate(app);
+    app_dirty_add(app, app->layout.hint_box);
+}
+
+void app_hint_box_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    tm_rect_t b = app->layout.hint_box;
+    if (app->pen.mode == TM_MODE_MARK || tm_rect_empty(b) || !app->hint.have) return;
+    tm_rect_t c = tm_rect_intersect(b, clip);
+    if (tm_rect_empty(c)) return;
+    for (int y = c.y; y < c.y + c.h; y++) {
+        uint32_t *row = img->px + (size_t)y * img->stride;
+        int hy = (y - b.y) * TM_HINT_SIZE / b.h;
+        for (int x = c.x; x < c.x + c.w; x++) {
+            int hx = (x - b.x) * TM_HINT_SIZE / b.w;
+            unsigned v = app->hint.px[hy * TM_HINT_SIZE + hx];
+            row[x] = tm_render_blend(COL_PAPER, COL_HINT, v);
+        }
+    }
+    tm_render_frame_rect(img, b, 1, COL_BORDER, clip);
+}

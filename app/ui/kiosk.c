@@ -1,0 +1,158 @@
+/* kiosk.c — the station unattended: after a visitor leaves (idle_ms
+ * without a touch) their animation is exported and kept as an archive,
+ * recent archives play in turn (the attract loop), and the next touch
+ * starts a fresh drawing.  A three-second press on the title opens the
+ * operator panel.  Uses mkdir and the wall clock for archive names. */
+#include "app_internal.h"
+
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#define KIOSK_ARCHIVES ((int)(sizeof ((tm_app_t *)0)->kiosk.archives / sizeof ((tm_app_t *)0)->kiosk.archives[0]))
+
+static int doc_has_ink(const tm_doc_t *d)
+{
+    for (uint32_t f = 0; f < d->n_frames; f++)
+        if (tm_doc_frame_at_c(d, f)->n) return 1;
+    return 0;
+}
+
+static void archive_dir_of(const tm_app_t *app, char *out, size_t len)
+{
+    if (app->cfg.archive_dir) { snprintf(out, len, "%s", app->cfg.archive_dir); return; }
+    const char *sp = app->cfg.session_path;
+    const char *slash = sp ? strrchr(sp, '/') : NULL;
+    if (slash) snprintf(out, len, "%.*s/visitors", (int)(slash - sp), sp);
+    else snprintf(out, len, "visitors");
+}
+
+/* Keeps the visitor's animation: exported (when configured) and saved as
+ * an archive next to the session, never deleted by the station. */
+static void visitor_keep(tm_app_t *app)
+{
+    if (app->cfg.idle_export && app->cfg.export_folder && !app->export.running) app_export_begin(app);
+    if (!app->cfg.session_path) return;
+    char dir[TM_PATH_MAX], path[TM_PATH_MAX + 64], err[400], stamp[32];
+    archive_dir_of(app, dir, sizeof dir);
+    mkdir(dir, 0750);
+    time_t t = time(NULL);
+    struct tm tmv;
+    gmtime_r(&t, &tmv);
+    strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tmv);
+    snprintf(path, sizeof path, "%s/visitor-%s-%u.tmsn", dir, stamp, (unsigned)app->now);
+    app_skeletons_to_io(app);
+    if (tm_session_save(path, &app->doc, &tm_fs_posix, &app->io, err, sizeof err) != TM_SESSION_OK) {
+        tm_app_say(app, err);
+        return;
+    }
+    app->kiosk.archive_head = (app->kiosk.archive_head + 1) % KIOSK_ARCHIVES;
+    snprintf(app->kiosk.archives[app->kiosk.archive_head], sizeof app->kiosk.archives[0], "%s", path);
+    if (app->kiosk.n_archives < KIOSK_ARCHIVES) app->kiosk.n_archives++;
+}
+
+static void attract_show(tm_app_t *app)
+{
+    tm_doc_clear(&app->doc);
+    tm_anim_forget(&app->moving.anim);
+    if (app->kiosk.n_archives) {
+        int k = (app->kiosk.archive_head - app->kiosk.attract_pick % app->kiosk.n_archives + KIOSK_ARCHIVES) % KIOSK_ARCHIVES;
+        char err[400];
+        if (tm_session_load(app->kiosk.archives[k], &app->doc, &tm_fs_posix, &app->io, err, sizeof err) != TM_SESSION_OK)
+            tm_doc_clear(&app->doc);
+    }
+    app->play.playing = tm_doc_frame_count(&app->doc) > 1;
+    app->doc.cur = 0;
+    app->play.return_frame = 0;
+    app->play.next_ms = app->now + 1000u / (uint32_t)app->doc.fps;
+    app->kiosk.attract_until = app->now + app->cfg.attract_ms;
+    tm_app_say(app, "Touch the screen with the pen to start drawing your own animation!");
+    app->msg.until = app->now + app->cfg.attract_ms + 1;
+    tm_app_invalidate(app);
+}
+
+static void attract_begin(tm_app_t *app)
+{
+    tm_stroke_id_t id;
+    if (app->doc.drawing) tm_doc_draw_end(&app->doc, &id);
+    if (app->doc.change_open) tm_doc_change_end(&app->doc);
+    if (doc_has_ink(&app->doc)) visitor_keep(app);
+    app->kiosk.attract = 1;
+    app->kiosk.attract_pick = 0;
+    app->pen.mode = TM_MODE_DRAW;
+    app->moving.rig_view = 0;
+    app->hint.show = app->hint.have = 0;
+    attract_show(app);
+}
+
+/* The next visitor: a fresh, empty animation (the last one is kept). */
+void app_attract_end(tm_app_t *app)
+{
+    app->kiosk.attract = 0;
+    app->play.playing = 0;
+    tm_doc_clear(&app->doc);
+    tm_doc_forget_history(&app->doc);
+    tm_anim_forget(&app->moving.anim);
+    if (app->hint.ready) tm_hint_reset(&app->hint.engine);
+    app->pen.tool = TM_UI_TOOL_PEN;
+    tm_app_say(app, "Welcome! Draw a character with the pen; the buttons help you animate it.");
+    tm_app_invalidate(app);
+}
+
+void app_kiosk_tick(tm_app_t *app)
+{
+    if (!app->cfg.kiosk || !app->cfg.idle_ms) return;
+    if (app->kiosk.attract) {
+        if ((int32_t)(app->now - app->kiosk.attract_until) >= 0 && app->kiosk.n_archives > 1) {
+            app->kiosk.attract_pick++;
+            attract_show(app);
+        }
+        return;
+    }
+    if (app->pen.down || app->kiosk.operator_panel) return;
+    if (app->now - app->kiosk.last_input_ms >= app->cfg.idle_ms) attract_begin(app);
+}
+
+static tm_rect_t operator_rect(const tm_app_t *app, int i)
+{
+    int w = (int)(260 * app->layout.ui), h = (int)(64 * app->layout.ui), gap = (int)(12 * app->layout.ui);
+    int x = (app->layout.w - w) / 2, y0 = app->layout.h / 2 - 2 * (h + gap);
+    return (tm_rect_t){ x, y0 + i * (h + gap), w, h };
+}
+
+static const char *const operator_labels[4] = { "Close", "Save now", "Next visitor", "Quit TraceMove" };
+
+void app_operator_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    if (!app->kiosk.operator_panel) return;
+    tm_rect_t box = operator_rect(app, 0);
+    box.x -= 20; box.y -= 70; box.w += 40; box.h = operator_rect(app, 3).y + operator_rect(app, 3).h + 20 - box.y;
+    tm_render_round_rect(img, box, 14, 0x30343au, clip);
+    tm_rect_t t = { box.x, box.y + 10, box.w, 50 };
+    char line[160];
+    snprintf(line, sizeof line, "Operator  \xc2\xb7  hints %s  \xc2\xb7  export %s", app->db_ok ? "on" : "off",
+             app->cfg.export_folder ? app->cfg.export_folder : "off");
+    tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, line, t, 0xffffffu, img->px, img->stride, clip);
+    for (int i = 0; i < 4; i++) {
+        tm_rect_t r = operator_rect(app, i);
+        tm_render_round_rect(img, r, 10, COL_BUTTON, clip);
+        tm_text_draw_centred(&app->text, TM_FONT_LABEL, operator_labels[i], r, COL_TEXT, img->px, img->stride, clip);
+    }
+}
+
+/* Returns 1 when the press belonged to the operator panel. */
+int app_operator_press(tm_app_t *app, const tm_event_t *ev)
+{
+    if (!app->kiosk.operator_panel) return 0;
+    for (int i = 0; i < 4; i++) {
+        if (!tm_rect_contains(operator_rect(app, i), (int)ev->x, (int)ev->y)) continue;
+        if (i == 1) app_save_now(app);
+        if (i == 2) { app->kiosk.operator_panel = 0; attract_begin(app); app_attract_end(app); }
+        if (i == 3) app->quit = 1;
+        break;
+    }
+    app->kiosk.operator_panel = 0;
+    tm_app_invalidate(app);
+    return 1;
+}

@@ -1,0 +1,250 @@
+/* skeleton_ui.c — the moving hint's interface (design §1): marking the
+ * skeleton joint by joint (with a small figure naming the next joint),
+ * guessing it from the static hint, the Rig view and fixing a stroke's
+ * bone, and the next frames the motion data suggests. */
+#include "app_internal.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* The current frame's skeleton over the drawing, while marking, fixing
+ * the rig or looking at it. */
+void app_skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    if (app->pen.mode == TM_MODE_DRAW && !app->moving.rig_view) return;
+    const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk) return;
+    for (int b = 0; b < TM_BONE_COUNT; b++) {
+        int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
+        if (!sk->placed[j] || !sk->placed[p]) continue;
+        tm_sample_t seg[2] = { { sk->joints[p][0], sk->joints[p][1], 1, 0 }, { sk->joints[j][0], sk->joints[j][1], 1, 0 } };
+        tm_render_stroke(img, app->px.mask, seg, 2, 3.0f, app->layout.to_screen, clip, app_bone_colour(b), 170);
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        if (!sk->placed[j]) continue;
+        tm_sample_t dot = { sk->joints[j][0], sk->joints[j][1], 1, 0 };
+        tm_render_stroke(img, app->px.mask, &dot, 1, 9.0f, app->layout.to_screen, clip, j == app->moving.drag_joint ? 0xd0452fu : 0x2f5f96u, 220);
+    }
+}
+
+/* The next joint to tap, for marking: a small standing figure with that
+ * joint lit, and its name. */
+static int next_joint(const tm_app_t *app)
+{
+    const tm_sketch_skeleton_t *sk = tm_anim_skeleton((tm_anim_t *)&app->moving.anim, &app->doc, app->doc.cur);
+    for (int k = 0; k < TM_JOINT_COUNT; k++) {
+        int j = tm_skeleton_tap_order[k];
+        if (!sk || !sk->placed[j]) return j;
+    }
+    return -1;
+}
+
+void app_figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    tm_rect_t box = app->layout.figure_box;
+    if (tm_rect_empty(tm_rect_intersect(box, clip)) || box.h < 60) return;
+    if (app->pen.mode != TM_MODE_MARK) {
+        if (app->pen.mode == TM_MODE_FIXRIG)
+            tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->moving.fix_stroke < 0 ? "Tap a stroke, then the bone it belongs to." : "Now tap the bone for the red stroke.",
+                                 box, COL_TEXT, img->px, img->stride, clip);
+        return;
+    }
+    /* a neutral standing pose, in a 100 × 100 box, y down */
+    static const float pose[TM_JOINT_COUNT][2] = {
+        [TM_JOINT_ROOT] = { 50, 52 }, [TM_JOINT_SPINE] = { 50, 32 }, [TM_JOINT_NECK] = { 50, 22 },
+        [TM_JOINT_HEAD] = { 50, 10 }, [TM_JOINT_L_SHOULDER] = { 60, 24 }, [TM_JOINT_L_ELBOW] = { 66, 38 },
+        [TM_JOINT_L_WRIST] = { 70, 52 }, [TM_JOINT_R_SHOULDER] = { 40, 24 }, [TM_JOINT_R_ELBOW] = { 34, 38 },
+        [TM_JOINT_R_WRIST] = { 30, 52 }, [TM_JOINT_L_HIP] = { 56, 54 }, [TM_JOINT_L_KNEE] = { 58, 74 },
+        [TM_JOINT_L_ANKLE] = { 60, 94 }, [TM_JOINT_R_HIP] = { 44, 54 }, [TM_JOINT_R_KNEE] = { 42, 74 },
+        [TM_JOINT_R_ANKLE] = { 40, 94 },
+    };
+    int nj = next_joint(app);
+    int text_h = (int)(44 * app->layout.ui);
+    int fs = box.h - text_h - 8;
+    if (fs > box.w) fs = box.w;
+    if (fs > (int)(220 * app->layout.ui)) fs = (int)(220 * app->layout.ui);
+    tm_xform_t xf = { (float)fs / 100.0f * TM_DOC_SIZE / TM_DOC_SIZE, (float)(box.x + (box.w - fs) / 2), (float)(box.y + text_h) };
+    tm_rect_t c = tm_rect_intersect(box, clip);
+    for (int b = 0; b < TM_BONE_COUNT; b++) {
+        int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
+        tm_sample_t seg[2] = { { pose[p][0], pose[p][1], 1, 0 }, { pose[j][0], pose[j][1], 1, 0 } };
+        tm_render_stroke(img, app->px.mask, seg, 2, 2.0f, xf, c, 0x8a8780u, 255);
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        tm_sample_t dot = { pose[j][0], pose[j][1], 1, 0 };
+        tm_render_stroke(img, app->px.mask, &dot, 1, j == nj ? 9.0f : 4.0f, xf, c, j == nj ? 0xd0452fu : 0x5a5750u, 255);
+    }
+    char line[96];
+    if (nj >= 0) {
+        /* the figure faces us: its left is on the screen's right */
+        snprintf(line, sizeof line, "Tap the %s", tm_skeleton_joint_name(nj));
+    } else {
+        snprintf(line, sizeof line, "Skeleton done: drag joints to fix, then Next frame");
+    }
+    tm_rect_t tb = { box.x, box.y, box.w, text_h };
+    tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, line, tb, COL_TEXT, img->px, img->stride, clip);
+}
+
+void app_mark_untap(tm_app_t *app)
+{
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk) return;
+    for (int k = TM_JOINT_COUNT - 1; k >= 0; k--) {
+        int j = tm_skeleton_tap_order[k];
+        if (sk->placed[j]) { sk->placed[j] = 0; break; }
+    }
+    tm_anim_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
+    app->doc.changes++;   /* skeletons are saved with the session */
+    app_dirty_add(app, app->layout.canvas);
+    app_dirty_add(app, app->layout.figure_box);
+}
+
+/* A press while marking: grab the nearest joint, or place the next one. */
+void app_mark_press(tm_app_t *app, tm_sample_t s)
+{
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk) sk = tm_anim_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk) return;
+    /* While joints are left to place, every press places the next one (in
+     * a side view both shoulders sit on the neck, both hips on the
+     * pelvis: grabbing the nearest would make them impossible to place);
+     * once all are placed, a press grabs the nearest joint to move it. */
+    float best = next_joint(app) >= 0 ? 0.0f : 16.0f / app->layout.to_screen.scale;   /* 16 px */
+    app->moving.drag_joint = -1;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        if (!sk->placed[j]) continue;
+        float d = hypotf(sk->joints[j][0] - s.x, sk->joints[j][1] - s.y);
+        if (d < best) { best = d; app->moving.drag_joint = j; }
+    }
+    if (app->moving.drag_joint < 0) {
+        int j = next_joint(app);
+        if (j < 0) return;
+        sk->placed[j] = 1;
+        app->moving.drag_joint = j;
+        app_dirty_add(app, app->layout.figure_box);
+    }
+    sk->joints[app->moving.drag_joint][0] = s.x;
+    sk->joints[app->moving.drag_joint][1] = s.y;
+    tm_anim_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
+    app->doc.changes++;   /* skeletons are saved with the session */
+    app_dirty_add(app, app->layout.canvas);
+}
+
+void app_mark_drag(tm_app_t *app, tm_sample_t s)
+{
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk || app->moving.drag_joint < 0) return;
+    sk->joints[app->moving.drag_joint][0] = s.x < 0 ? 0 : s.x > TM_DOC_SIZE ? TM_DOC_SIZE : s.x;
+    sk->joints[app->moving.drag_joint][1] = s.y < 0 ? 0 : s.y > TM_DOC_SIZE ? TM_DOC_SIZE : s.y;
+    app->doc.changes++;
+    app_dirty_add(app, app->layout.canvas);
+}
+
+/* Fix rig: the first tap picks the stroke nearest the pen, the second the
+ * bone nearest the pen; the stroke is then moved by that bone alone. */
+void app_fixrig_press(tm_app_t *app, tm_sample_t s)
+{
+    const tm_frame_t *f = tm_doc_frame_at(&app->doc, app->doc.cur);
+    if (app->moving.fix_stroke < 0) {
+        float best = 14.0f / app->layout.to_screen.scale;
+        for (uint32_t i = 0; i < f->n; i++) {
+            const tm_stroke_t *st = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+            const tm_sample_t *p = tm_doc_stroke_samples(&app->doc, st);
+            for (uint32_t k = 0; k < st->n_samples; k++) {
+                float d = hypotf(p[k].x - s.x, p[k].y - s.y);
+                if (d < best) { best = d; app->moving.fix_stroke = (int)i; }
+            }
+        }
+    } else {
+        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+        int bone = -1;
+        float best = 1e30f;
+        for (int b = 0; sk && b < TM_BONE_COUNT; b++) {
+            const float *a = sk->joints[tm_skeleton_bones[b].parent], *c = sk->joints[tm_skeleton_bones[b].child];
+            float dx = c[0] - a[0], dy = c[1] - a[1], l2 = dx * dx + dy * dy;
+            float t = l2 > 0 ? ((s.x - a[0]) * dx + (s.y - a[1]) * dy) / l2 : 0;
+            t = t < 0 ? 0 : t > 1 ? 1 : t;
+            float d = hypotf(a[0] + t * dx - s.x, a[1] + t * dy - s.y);
+            if (d < best) { best = d; bone = b; }
+        }
+        if (bone >= 0 && tm_rig_attach_stroke(&app->moving.anim.rig, &app->doc, (uint32_t)app->moving.fix_stroke, bone) == TM_RIG_OK) {
+            char msg[120];
+            snprintf(msg, sizeof msg, "That stroke now moves with the bone to the %s.",
+                     tm_skeleton_joint_name(tm_skeleton_bones[bone].child));
+            tm_app_say(app, msg);
+            app->doc.changes++;
+        }
+        app->moving.fix_stroke = -1;
+    }
+    app_canvas_invalidate(app);
+    app_dirty_add(app, app->layout.figure_box);
+}
+
+/* "Guess skeleton": the blended pose of the figures behind the hint, as a
+ * skeleton to adjust (design §1 step 3, beyond the paper). */
+void app_skeleton_guess(tm_app_t *app)
+{
+    float j[TM_DB_POSE_JOINTS][2];
+    if (tm_hint_pose(&app->hint.engine, j) <= 0) return;
+    tm_sketch_skeleton_t *sk = tm_anim_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk) return;
+    for (int k = 0; k < TM_JOINT_COUNT; k++) {
+        sk->joints[k][0] = j[k][0];
+        sk->joints[k][1] = j[k][1];
+        sk->placed[k] = 1;
+    }
+    app->pen.mode = TM_MODE_MARK;
+    tm_app_say(app, "Here is a guess from the hint: drag the joints onto your drawing.");
+    app_canvas_invalidate(app);
+    app_dirty_add(app, app->layout.figure_box);
+}
+
+static void anim_report(tm_app_t *app, tm_anim_status_t st, tm_doc_status_t ds)
+{
+    if (st == TM_ANIM_DOC_FULL && ds != TM_DOC_OK) tm_app_say(app, tm_doc_status_message(ds));
+    else if (st != TM_ANIM_OK) tm_app_say(app, tm_anim_status_text(st));
+}
+
+void app_anim_next(tm_app_t *app, int n)
+{
+    tm_doc_status_t ds;
+    tm_moving_match_t m;
+    memset(&m, 0, sizeof m);
+    tm_anim_status_t st = tm_anim_next_frames(&app->moving.anim, &app->doc, n, &ds, &m);
+    anim_report(app, st, ds);
+    if (st == TM_ANIM_OK) {
+        char msg[160];
+        const tm_motion_ref_t *c = &app->moving.anim.clips[m.clip];
+        snprintf(msg, sizeof msg, "%s, %s view%s, facing %s: edit this frame, or go on with Next frame.",
+                 c->label, tm_moving_hint_view_name(m.view_class), c->mirrored ? " (mirrored)" : "",
+                 m.facing_right ? "right" : "left");
+        if (msg[0] >= 'a' && msg[0] <= 'z') msg[0] = (char)(msg[0] - 'a' + 'A');
+        tm_app_say(app, msg);
+    }
+    app->moving.rig_view = 0;
+    app->pen.mode = TM_MODE_DRAW;
+    app_frame_changed(app);
+}
+
+void app_mark_toggle(tm_app_t *app)
+{
+    if (app->pen.mode == TM_MODE_MARK) {
+        app->pen.mode = TM_MODE_DRAW;
+    } else {
+        app->pen.mode = TM_MODE_MARK;
+        app->moving.rig_view = 0;
+        if (!tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur))
+            tm_anim_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
+    }
+    app_canvas_invalidate(app);
+    app_dirty_add(app, app->layout.figure_box);
+}
+
+void app_rig_now(tm_app_t *app, int view)
+{
+    tm_anim_status_t st = tm_anim_rig(&app->moving.anim, &app->doc);
+    anim_report(app, st, TM_DOC_OK);
+    app->moving.rig_view = st == TM_ANIM_OK && view;
+    app_canvas_invalidate(app);
+}
