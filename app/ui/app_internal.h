@@ -31,6 +31,7 @@
 #define COL_TEXT_OFF    0xa5a29cu
 #define COL_MSG_BG      0xfff3c4u
 #define ONION_ALPHA     80u
+#define COL_HINT        0x3f6fb0u
 
 static inline tm_image_t app_fb_image(tm_app_t *app)
 {
@@ -83,8 +84,7 @@ void app_pen_up(tm_app_t *app, const tm_event_t *ev);
 void app_ring_update(tm_app_t *app, const tm_event_t *ev, int show);  /* the eraser ring */
 
 /* ---- skeleton_ui.c ---------------------------------------------------------------- */
-void app_skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
-void app_figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+int  app_next_joint(const tm_app_t *app);         /* −1: all placed */
 void app_mark_toggle(tm_app_t *app);
 void app_mark_untap(tm_app_t *app);
 void app_mark_press(tm_app_t *app, tm_sample_t s);
@@ -98,12 +98,11 @@ void app_anim_next(tm_app_t *app, int n);
 void app_hint_request(tm_app_t *app, const float *bbox);  /* bbox: doc box changed, NULL: all */
 void app_hint_work(tm_app_t *app);                  /* one slice per display frame */
 void app_hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r);
-void app_hint_box_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
 
 /* ---- kiosk.c -------------------------------------------------------------------- */
 void app_kiosk_tick(tm_app_t *app);
 void app_attract_end(tm_app_t *app);
-void app_operator_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+tm_rect_t app_operator_rect(const tm_app_t *app, int i);
 int  app_operator_press(tm_app_t *app, const tm_event_t *ev);  /* 1: the panel took it */
 
 /* ---- save.c ------------------------------------------------------------------------ */

@@ -11,6 +11,7 @@
 #include "app_internal.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 void app_dirty_add(tm_app_t *app, tm_rect_t r)
@@ -128,6 +129,113 @@ static void button_draw(tm_app_t *app, tm_image_t *img, const tm_button_t *b, tm
     tm_text_draw_centred(&app->text, TM_FONT_LABEL, b->label, b->r, tc, img->px, img->stride, clip);
 }
 
+/* The current frame's skeleton over the drawing, while marking, fixing
+ * the rig or looking at it. */
+static void skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    if (app->pen.mode == TM_MODE_DRAW && !app->moving.rig_view) return;
+    const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk) return;
+    for (int b = 0; b < TM_BONE_COUNT; b++) {
+        int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
+        if (!sk->placed[j] || !sk->placed[p]) continue;
+        tm_sample_t seg[2] = { { sk->joints[p][0], sk->joints[p][1], 1, 0 }, { sk->joints[j][0], sk->joints[j][1], 1, 0 } };
+        tm_render_stroke(img, app->px.mask, seg, 2, 3.0f, app->layout.to_screen, clip, app_bone_colour(b), 170);
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        if (!sk->placed[j]) continue;
+        tm_sample_t dot = { sk->joints[j][0], sk->joints[j][1], 1, 0 };
+        tm_render_stroke(img, app->px.mask, &dot, 1, 9.0f, app->layout.to_screen, clip, j == app->moving.drag_joint ? 0xd0452fu : 0x2f5f96u, 220);
+    }
+}
+
+/* The next joint to tap, for marking: a small standing figure with that
+ * joint lit, and its name. */
+static void figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    tm_rect_t box = app->layout.figure_box;
+    if (tm_rect_empty(tm_rect_intersect(box, clip)) || box.h < 60) return;
+    if (app->pen.mode != TM_MODE_MARK) {
+        if (app->pen.mode == TM_MODE_FIXRIG)
+            tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->moving.fix_stroke < 0 ? "Tap a stroke, then the bone it belongs to." : "Now tap the bone for the red stroke.",
+                                 box, COL_TEXT, img->px, img->stride, clip);
+        return;
+    }
+    /* a neutral standing pose, in a 100 × 100 box, y down */
+    static const float pose[TM_JOINT_COUNT][2] = {
+        [TM_JOINT_ROOT] = { 50, 52 }, [TM_JOINT_SPINE] = { 50, 32 }, [TM_JOINT_NECK] = { 50, 22 },
+        [TM_JOINT_HEAD] = { 50, 10 }, [TM_JOINT_L_SHOULDER] = { 60, 24 }, [TM_JOINT_L_ELBOW] = { 66, 38 },
+        [TM_JOINT_L_WRIST] = { 70, 52 }, [TM_JOINT_R_SHOULDER] = { 40, 24 }, [TM_JOINT_R_ELBOW] = { 34, 38 },
+        [TM_JOINT_R_WRIST] = { 30, 52 }, [TM_JOINT_L_HIP] = { 56, 54 }, [TM_JOINT_L_KNEE] = { 58, 74 },
+        [TM_JOINT_L_ANKLE] = { 60, 94 }, [TM_JOINT_R_HIP] = { 44, 54 }, [TM_JOINT_R_KNEE] = { 42, 74 },
+        [TM_JOINT_R_ANKLE] = { 40, 94 },
+    };
+    int nj = app_next_joint(app);
+    int text_h = (int)(44 * app->layout.ui);
+    int fs = box.h - text_h - 8;
+    if (fs > box.w) fs = box.w;
+    if (fs > (int)(220 * app->layout.ui)) fs = (int)(220 * app->layout.ui);
+    tm_xform_t xf = { (float)fs / 100.0f * TM_DOC_SIZE / TM_DOC_SIZE, (float)(box.x + (box.w - fs) / 2), (float)(box.y + text_h) };
+    tm_rect_t c = tm_rect_intersect(box, clip);
+    for (int b = 0; b < TM_BONE_COUNT; b++) {
+        int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
+        tm_sample_t seg[2] = { { pose[p][0], pose[p][1], 1, 0 }, { pose[j][0], pose[j][1], 1, 0 } };
+        tm_render_stroke(img, app->px.mask, seg, 2, 2.0f, xf, c, 0x8a8780u, 255);
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        tm_sample_t dot = { pose[j][0], pose[j][1], 1, 0 };
+        tm_render_stroke(img, app->px.mask, &dot, 1, j == nj ? 9.0f : 4.0f, xf, c, j == nj ? 0xd0452fu : 0x5a5750u, 255);
+    }
+    char line[96];
+    if (nj >= 0) {
+        /* the figure faces us: its left is on the screen's right */
+        snprintf(line, sizeof line, "Tap the %s", tm_skeleton_joint_name(nj));
+    } else {
+        snprintf(line, sizeof line, "Skeleton done: drag joints to fix, then Next frame");
+    }
+    tm_rect_t tb = { box.x, box.y, box.w, text_h };
+    tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, line, tb, COL_TEXT, img->px, img->stride, clip);
+}
+
+/* The last static hint, small, beside the canvas (not while marking). */
+static void hint_box_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    tm_rect_t b = app->layout.hint_box;
+    if (app->pen.mode == TM_MODE_MARK || tm_rect_empty(b) || !app->hint.have) return;
+    tm_rect_t c = tm_rect_intersect(b, clip);
+    if (tm_rect_empty(c)) return;
+    for (int y = c.y; y < c.y + c.h; y++) {
+        uint32_t *row = img->px + (size_t)y * img->stride;
+        int hy = (y - b.y) * TM_HINT_SIZE / b.h;
+        for (int x = c.x; x < c.x + c.w; x++) {
+            int hx = (x - b.x) * TM_HINT_SIZE / b.w;
+            unsigned v = app->hint.px[hy * TM_HINT_SIZE + hx];
+            row[x] = tm_render_blend(COL_PAPER, COL_HINT, v);
+        }
+    }
+    tm_render_frame_rect(img, b, 1, COL_BORDER, clip);
+}
+
+static const char *const operator_labels[4] = { "Close", "Save now", "Next visitor", "Quit TraceMove" };
+
+static void operator_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    if (!app->kiosk.operator_panel) return;
+    tm_rect_t box = app_operator_rect(app, 0);
+    box.x -= 20; box.y -= 70; box.w += 40; box.h = app_operator_rect(app, 3).y + app_operator_rect(app, 3).h + 20 - box.y;
+    tm_render_round_rect(img, box, 14, 0x30343au, clip);
+    tm_rect_t t = { box.x, box.y + 10, box.w, 50 };
+    char line[160];
+    snprintf(line, sizeof line, "Operator  \xc2\xb7  hints %s  \xc2\xb7  export %s", app->db_ok ? "on" : "off",
+             app->cfg.export_folder ? app->cfg.export_folder : "off");
+    tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, line, t, 0xffffffu, img->px, img->stride, clip);
+    for (int i = 0; i < 4; i++) {
+        tm_rect_t r = app_operator_rect(app, i);
+        tm_render_round_rect(img, r, 10, COL_BUTTON, clip);
+        tm_text_draw_centred(&app->text, TM_FONT_LABEL, operator_labels[i], r, COL_TEXT, img->px, img->stride, clip);
+    }
+}
+
 static void compose(tm_app_t *app, tm_rect_t r)
 {
     tm_image_t img = app_fb_image(app);
@@ -161,11 +269,11 @@ static void compose(tm_app_t *app, tm_rect_t r)
             }
             tm_render_stroke(&img, app->px.mask, ring, 33, TM_INK_MIN_WIDTH * 1.2f, app->layout.to_screen, c, 0x808080u, 200);
         }
-        app_skeleton_draw(app, &img, c);
+        skeleton_draw(app, &img, c);
     }
-    app_figure_draw(app, &img, r);
-    app_hint_box_draw(app, &img, r);
-    app_operator_draw(app, &img, r);
+    figure_draw(app, &img, r);
+    hint_box_draw(app, &img, r);
+    operator_draw(app, &img, r);
     tm_rect_t border = { app->layout.canvas.x - 1, app->layout.canvas.y - 1, app->layout.canvas.w + 2, app->layout.canvas.h + 2 };
     tm_render_frame_rect(&img, border, 1, COL_BORDER, r);
     app_strip_draw(app, &img, r);

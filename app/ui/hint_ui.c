@@ -6,8 +6,6 @@
 
 #include <string.h>
 
-#define COL_HINT 0x3f6fb0u
-
 /* The shadow under the strokes: the hint image (300×300) sampled
  * bilinearly at canvas resolution, faint and tinted. */
 void app_hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r)
@@ -68,22 +66,4 @@ void app_hint_work(tm_app_t *app)
     if (!img) tm_app_say(app, "No figure in the database looks like this drawing yet; draw a little more.");
     app_canvas_invalidate(app);
     app_dirty_add(app, app->layout.hint_box);
-}
-
-void app_hint_box_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
-{
-    tm_rect_t b = app->layout.hint_box;
-    if (app->pen.mode == TM_MODE_MARK || tm_rect_empty(b) || !app->hint.have) return;
-    tm_rect_t c = tm_rect_intersect(b, clip);
-    if (tm_rect_empty(c)) return;
-    for (int y = c.y; y < c.y + c.h; y++) {
-        uint32_t *row = img->px + (size_t)y * img->stride;
-        int hy = (y - b.y) * TM_HINT_SIZE / b.h;
-        for (int x = c.x; x < c.x + c.w; x++) {
-            int hx = (x - b.x) * TM_HINT_SIZE / b.w;
-            unsigned v = app->hint.px[hy * TM_HINT_SIZE + hx];
-            row[x] = tm_render_blend(COL_PAPER, COL_HINT, v);
-        }
-    }
-    tm_render_frame_rect(img, b, 1, COL_BORDER, clip);
 }

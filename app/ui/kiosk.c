@@ -114,31 +114,14 @@ void app_kiosk_tick(tm_app_t *app)
     if (app->now - app->kiosk.last_input_ms >= app->cfg.idle_ms) attract_begin(app);
 }
 
-static tm_rect_t operator_rect(const tm_app_t *app, int i)
+/* The operator panel's i-th button (0 Close, 1 Save now, 2 Next visitor,
+ * 3 Quit), centred on the screen.  The panel opens on a three-second press
+ * on the title. */
+tm_rect_t app_operator_rect(const tm_app_t *app, int i)
 {
     int w = (int)(260 * app->layout.ui), h = (int)(64 * app->layout.ui), gap = (int)(12 * app->layout.ui);
     int x = (app->layout.w - w) / 2, y0 = app->layout.h / 2 - 2 * (h + gap);
     return (tm_rect_t){ x, y0 + i * (h + gap), w, h };
-}
-
-static const char *const operator_labels[4] = { "Close", "Save now", "Next visitor", "Quit TraceMove" };
-
-void app_operator_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
-{
-    if (!app->kiosk.operator_panel) return;
-    tm_rect_t box = operator_rect(app, 0);
-    box.x -= 20; box.y -= 70; box.w += 40; box.h = operator_rect(app, 3).y + operator_rect(app, 3).h + 20 - box.y;
-    tm_render_round_rect(img, box, 14, 0x30343au, clip);
-    tm_rect_t t = { box.x, box.y + 10, box.w, 50 };
-    char line[160];
-    snprintf(line, sizeof line, "Operator  \xc2\xb7  hints %s  \xc2\xb7  export %s", app->db_ok ? "on" : "off",
-             app->cfg.export_folder ? app->cfg.export_folder : "off");
-    tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, line, t, 0xffffffu, img->px, img->stride, clip);
-    for (int i = 0; i < 4; i++) {
-        tm_rect_t r = operator_rect(app, i);
-        tm_render_round_rect(img, r, 10, COL_BUTTON, clip);
-        tm_text_draw_centred(&app->text, TM_FONT_LABEL, operator_labels[i], r, COL_TEXT, img->px, img->stride, clip);
-    }
 }
 
 /* Returns 1 when the press belonged to the operator panel. */
@@ -146,7 +129,7 @@ int app_operator_press(tm_app_t *app, const tm_event_t *ev)
 {
     if (!app->kiosk.operator_panel) return 0;
     for (int i = 0; i < 4; i++) {
-        if (!tm_rect_contains(operator_rect(app, i), (int)ev->x, (int)ev->y)) continue;
+        if (!tm_rect_contains(app_operator_rect(app, i), (int)ev->x, (int)ev->y)) continue;
         if (i == 1) app_save_now(app);
         if (i == 2) { app->kiosk.operator_panel = 0; attract_begin(app); app_attract_end(app); }
         if (i == 3) app->quit = 1;
