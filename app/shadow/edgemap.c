@@ -9,19 +9,19 @@
 #include <math.h>
 #include <string.h>
 
+#include "tm_math.h"
+
 #define W TM_EDGE_SIZE
 
 #if defined(__GNUC__)
 typedef float tm_f32x4_t __attribute__((vector_size(16)));
 #endif
 
-static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
-
 static tm_edgemap_rect_t rect_grow(tm_edgemap_rect_t r, int d)
 {
     tm_edgemap_rect_t g = { r.x0 - d, r.y0 - d, r.x1 + d, r.y1 + d };
-    g.x0 = clampi(g.x0, 0, W); g.y0 = clampi(g.y0, 0, W);
-    g.x1 = clampi(g.x1, 0, W); g.y1 = clampi(g.y1, 0, W);
+    g.x0 = tm_clampi(g.x0, 0, W); g.y0 = tm_clampi(g.y0, 0, W);
+    g.x1 = tm_clampi(g.x1, 0, W); g.y1 = tm_clampi(g.y1, 0, W);
     return g;
 }
 
@@ -214,7 +214,7 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
                 for (int i = 1; i <= R; i++) sum += kern[i] * (gr[x - i] + gr[x + i]);
             } else {
                 for (int i = 1; i <= R; i++)
-                    sum += kern[i] * (gr[clampi(x - i, 0, W - 1)] + gr[clampi(x + i, 0, W - 1)]);
+                    sum += kern[i] * (gr[tm_clampi(x - i, 0, W - 1)] + gr[tm_clampi(x + i, 0, W - 1)]);
             }
             out_row[x] = sum;
         }
@@ -260,7 +260,7 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
             for (; x < r.x1; x++) {
                 float sum = kern[0] * tmp[y * W + x];
                 for (int j = 1; j <= R; j++)
-                    sum += kern[j] * (tmp[clampi(y - j, 0, W - 1) * W + x] + tmp[clampi(y + j, 0, W - 1) * W + x]);
+                    sum += kern[j] * (tmp[tm_clampi(y - j, 0, W - 1) * W + x] + tmp[tm_clampi(y + j, 0, W - 1) * W + x]);
                 vrow[x] = sum;
             }
         }

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "draw/render.h"
+#include "tm_math.h"
 
 #define W TM_EDGE_SIZE
 #define AS TM_HINT_AS
@@ -50,12 +51,10 @@
 
 /* ---- small helpers -------------------------------------------------------- */
 
-static int clampi(int v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : v; }
-
 static tm_edgemap_rect_t rect_clip(tm_edgemap_rect_t r)
 {
-    r.x0 = clampi(r.x0, 0, W); r.y0 = clampi(r.y0, 0, W);
-    r.x1 = clampi(r.x1, 0, W); r.y1 = clampi(r.y1, 0, W);
+    r.x0 = tm_clampi(r.x0, 0, W); r.y0 = tm_clampi(r.y0, 0, W);
+    r.x1 = tm_clampi(r.x1, 0, W); r.y1 = tm_clampi(r.y1, 0, W);
     return r;
 }
 
