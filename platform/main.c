@@ -81,93 +81,110 @@ static void default_session_path(char *out, size_t len)
     snprintf(out, len, "%s/session.tmsn", path);
 }
 
-int main(int argc, char **argv)
+/* What the settings file and the command line ask for. */
+typedef struct {
+    tm_display_config_t dc;
+    tm_settings_t set;
+    char session[TM_PATH_MAX + 32];
+    char db_buf[TM_PATH_MAX + 16];
+    const char *replay_path, *export_folder, *db_path;
+    int use_evdev, kiosk, pen_rotation;
+    long exit_after;
+    float pen_area[4];
+    int cfg_problems;
+    char cfg_err[600];
+} options_t;
+
+/* The settings file first (--config, else DEFAULT_CONFIG); options on the
+ * command line override it.  Returns -1 to go on, else the exit status. */
+static int options_parse(options_t *o, int argc, char **argv)
 {
-    tm_display_config_t dc = { 1280, 800, 0, "TraceMove" };
-    static char session[TM_PATH_MAX + 32];
-    static tm_settings_t set;
-    const char *replay_path = NULL, *config = NULL;
-    int use_evdev = 1;
-    long exit_after = -1;
-    char err[1024], cfg_err[600];
-    session[0] = 0;
-    int cli = tm_cli_main(argc, argv);
-    if (cli >= 0) return cli;
-    /* the settings file first; options on the command line override it */
+    const char *config = NULL;
+    o->dc = (tm_display_config_t){ 1280, 800, 0, "TraceMove" };
+    o->use_evdev = 1;
+    o->exit_after = -1;
+    o->session[0] = 0;
     for (int i = 1; i + 1 < argc; i++)
         if (!strcmp(argv[i], "--config")) config = argv[i + 1];
-    tm_settings_defaults(&set);
-    int cfg_problems = tm_settings_load(&set, config ? config : DEFAULT_CONFIG, config == NULL, cfg_err, sizeof cfg_err);
-    if (cfg_problems) fprintf(stderr, "tracemove: %s\n", cfg_err);
-    int pen_rotation = set.pen_rotation, kiosk = set.kiosk;
-    float pen_area[4];
-    memcpy(pen_area, set.pen_area, sizeof pen_area);
-    if (set.session[0]) snprintf(session, sizeof session, "%s", set.session);
-    const char *export_folder = set.export_folder[0] ? set.export_folder : NULL;
-    static char db_buf[TM_PATH_MAX + 16];
-    const char *db_path = default_db(set.database, db_buf, sizeof db_buf);
-    if (kiosk) dc.fullscreen = 1;
+    tm_settings_defaults(&o->set);
+    o->cfg_problems = tm_settings_load(&o->set, config ? config : DEFAULT_CONFIG, config == NULL, o->cfg_err,
+                                       sizeof o->cfg_err);
+    if (o->cfg_problems) fprintf(stderr, "tracemove: %s\n", o->cfg_err);
+    o->pen_rotation = o->set.pen_rotation;
+    o->kiosk = o->set.kiosk;
+    memcpy(o->pen_area, o->set.pen_area, sizeof o->pen_area);
+    if (o->set.session[0]) snprintf(o->session, sizeof o->session, "%s", o->set.session);
+    o->export_folder = o->set.export_folder[0] ? o->set.export_folder : NULL;
+    o->db_path = default_db(o->set.database, o->db_buf, sizeof o->db_buf);
+    if (o->kiosk) o->dc.fullscreen = 1;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--fullscreen")) dc.fullscreen = 1;
+        if (!strcmp(a, "--fullscreen")) o->dc.fullscreen = 1;
         else if (!strcmp(a, "--config") && i + 1 < argc) i++;
-        else if (!strcmp(a, "--export") && i + 1 < argc) export_folder = argv[++i];
-        else if (!strcmp(a, "--db") && i + 1 < argc) db_path = argv[++i];
-        else if (!strcmp(a, "--kiosk")) { kiosk = 1; dc.fullscreen = 1; }
-        else if (!strcmp(a, "--no-evdev")) use_evdev = 0;
+        else if (!strcmp(a, "--export") && i + 1 < argc) o->export_folder = argv[++i];
+        else if (!strcmp(a, "--db") && i + 1 < argc) o->db_path = argv[++i];
+        else if (!strcmp(a, "--kiosk")) { o->kiosk = 1; o->dc.fullscreen = 1; }
+        else if (!strcmp(a, "--no-evdev")) o->use_evdev = 0;
         else if (!strcmp(a, "--size") && i + 1 < argc) {
-            if (sscanf(argv[++i], "%dx%d", &dc.width, &dc.height) != 2) { usage(); return 2; }
-        } else if (!strcmp(a, "--session") && i + 1 < argc) snprintf(session, sizeof session, "%s", argv[++i]);
-        else if (!strcmp(a, "--replay") && i + 1 < argc) replay_path = argv[++i];
-        else if (!strcmp(a, "--exit-after") && i + 1 < argc) exit_after = atol(argv[++i]);
+            if (sscanf(argv[++i], "%dx%d", &o->dc.width, &o->dc.height) != 2) { usage(); return 2; }
+        } else if (!strcmp(a, "--session") && i + 1 < argc) snprintf(o->session, sizeof o->session, "%s", argv[++i]);
+        else if (!strcmp(a, "--replay") && i + 1 < argc) o->replay_path = argv[++i];
+        else if (!strcmp(a, "--exit-after") && i + 1 < argc) o->exit_after = atol(argv[++i]);
         else if (!strcmp(a, "--pen-rotation") && i + 1 < argc) {
-            pen_rotation = atoi(argv[++i]);
-            if (pen_rotation % 90 || pen_rotation < 0 || pen_rotation > 270) { usage(); return 2; }
+            o->pen_rotation = atoi(argv[++i]);
+            if (o->pen_rotation % 90 || o->pen_rotation < 0 || o->pen_rotation > 270) { usage(); return 2; }
         } else if (!strcmp(a, "--pen-area") && i + 1 < argc) {
-            if (sscanf(argv[++i], "%f,%f,%f,%f", &pen_area[0], &pen_area[1], &pen_area[2], &pen_area[3]) != 4 ||
-                pen_area[0] >= pen_area[2] || pen_area[1] >= pen_area[3]) { usage(); return 2; }
+            float *pa = o->pen_area;
+            if (sscanf(argv[++i], "%f,%f,%f,%f", &pa[0], &pa[1], &pa[2], &pa[3]) != 4 ||
+                pa[0] >= pa[2] || pa[1] >= pa[3]) { usage(); return 2; }
         }
         else if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
         else { fprintf(stderr, "tracemove: unknown option %s\n", a); usage(); return 2; }
     }
-    if (!session[0]) default_session_path(session, sizeof session);
+    if (!o->session[0]) default_session_path(o->session, sizeof o->session);
+    return -1;
+}
 
-    tm_display_t *disp;
-    if (tm_display_open(&disp, &dc, err, sizeof err) != 0) {
-        fprintf(stderr, "tracemove: %s\n", err);
-        return 1;
-    }
-    int w, h;
-    tm_display_size(disp, &w, &h);
-    tm_app_config_t ac = { .width = w, .height = h, .session_path = session, .kiosk = kiosk, .autosave = 1,
-                           .export_folder = export_folder, .export_size = set.export_size,
-                           .db_path = db_path,
-                           .idle_ms = (uint32_t)set.idle_timeout_s * 1000u, .attract_ms = (uint32_t)set.attract_s * 1000u,
-                           .idle_export = set.idle_export, .hint_live = set.live_hint };
-    tm_app_init(&app, &ac, err, sizeof err);
+/* The core on a w × h framebuffer, configured from the options. */
+static void app_start(const options_t *o, int w, int h, char *err, size_t errlen)
+{
+    tm_app_config_t ac = { .width = w, .height = h, .session_path = o->session, .kiosk = o->kiosk, .autosave = 1,
+                           .export_folder = o->export_folder, .export_size = o->set.export_size,
+                           .db_path = o->db_path,
+                           .idle_ms = (uint32_t)o->set.idle_timeout_s * 1000u,
+                           .attract_ms = (uint32_t)o->set.attract_s * 1000u,
+                           .idle_export = o->set.idle_export, .hint_live = o->set.live_hint };
+    tm_app_init(&app, &ac, err, errlen);
     if (err[0]) fprintf(stderr, "tracemove: %s\n", err);
-    if (cfg_problems) tm_app_say(&app, cfg_err);
-    app.doc.fps = app.doc.fps ? app.doc.fps : set.fps;
+    if (o->cfg_problems) tm_app_say(&app, o->cfg_err);
+    app.doc.fps = app.doc.fps ? app.doc.fps : o->set.fps;
+}
 
-    tm_evdev_t *pens = NULL;
-    tm_evdev_config_t ec;
-    memset(&ec, 0, sizeof ec);
-    ec.dir = "/dev/input";
-    tm_pen_map_default(&ec.map, w, h);
-    ec.map.rotation = pen_rotation;
-    memcpy(ec.map.area, pen_area, sizeof pen_area);
-    if (use_evdev && tm_evdev_open(&pens, &ec) != 0) pens = NULL;
-    tm_replay_t *rep = NULL;
-    if (replay_path && tm_replay_open(&rep, replay_path, &ec.map, err, sizeof err) != 0) {
+/* The inputs: the pens under /dev/input (unless --no-evdev) and a replayed
+ * recording (--replay), both mapped onto the w × h screen through ec->map. */
+static void inputs_open(const options_t *o, int w, int h, tm_evdev_config_t *ec, tm_evdev_t **pens,
+                        tm_replay_t **rep)
+{
+    char err[1024];
+    memset(ec, 0, sizeof *ec);
+    ec->dir = "/dev/input";
+    tm_pen_map_default(&ec->map, w, h);
+    ec->map.rotation = o->pen_rotation;
+    memcpy(ec->map.area, o->pen_area, sizeof o->pen_area);
+    *pens = NULL;
+    if (o->use_evdev && tm_evdev_open(pens, ec) != 0) *pens = NULL;
+    *rep = NULL;
+    if (o->replay_path && tm_replay_open(rep, o->replay_path, &ec->map, err, sizeof err) != 0) {
         fprintf(stderr, "tracemove: %s\n", err);
         tm_app_say(&app, err);
-        rep = NULL;
+        *rep = NULL;
     }
-    fprintf(stderr, "tracemove: %s %dx%d, %d pen device(s), session %s, hints %s\n", tm_display_name(disp), w, h,
-            pens ? tm_evdev_count(pens) : 0, session, app.db_ok ? db_path : "off");
+}
 
-    signal(SIGTERM, on_signal);
-    signal(SIGINT, on_signal);
+/* The loop of design §3, until the core quits, a signal arrives or
+ * exit_after milliseconds have passed (exit_after < 0: never). */
+static void run(tm_display_t *disp, tm_evdev_config_t *ec, tm_evdev_t *pens, tm_replay_t *rep, long exit_after)
+{
     static tm_event_t evs[TM_MAX_EVENTS];
     static tm_rect_t rects[TM_MAX_DIRTY];
     uint32_t start = tm_clock_ms();
@@ -177,10 +194,10 @@ int main(int argc, char **argv)
         for (int i = 0; i < n; i++) {
             tm_app_event(&app, &evs[i]);
             if (evs[i].type == TM_EV_RESIZE) {
-                ec.map.screen_w = evs[i].size.width;
-                ec.map.screen_h = evs[i].size.height;
-                if (pens) tm_evdev_set_map(pens, &ec.map);
-                if (rep) tm_replay_set_map(rep, &ec.map);
+                ec->map.screen_w = evs[i].size.width;
+                ec->map.screen_h = evs[i].size.height;
+                if (pens) tm_evdev_set_map(pens, &ec->map);
+                if (rep) tm_replay_set_map(rep, &ec->map);
             }
         }
         if (pens) {
@@ -197,6 +214,35 @@ int main(int argc, char **argv)
         else tm_display_wait_frame(disp, 8);
         if (exit_after >= 0 && (long)(now - start) >= exit_after) break;
     }
+}
+
+int main(int argc, char **argv)
+{
+    static options_t o;
+    char err[1024];
+    int cli = tm_cli_main(argc, argv);
+    if (cli >= 0) return cli;
+    int status = options_parse(&o, argc, argv);
+    if (status >= 0) return status;
+
+    tm_display_t *disp;
+    if (tm_display_open(&disp, &o.dc, err, sizeof err) != 0) {
+        fprintf(stderr, "tracemove: %s\n", err);
+        return 1;
+    }
+    int w, h;
+    tm_display_size(disp, &w, &h);
+    app_start(&o, w, h, err, sizeof err);
+    tm_evdev_t *pens;
+    tm_replay_t *rep;
+    tm_evdev_config_t ec;
+    inputs_open(&o, w, h, &ec, &pens, &rep);
+    fprintf(stderr, "tracemove: %s %dx%d, %d pen device(s), session %s, hints %s\n", tm_display_name(disp), w, h,
+            pens ? tm_evdev_count(pens) : 0, o.session, app.db_ok ? o.db_path : "off");
+
+    signal(SIGTERM, on_signal);
+    signal(SIGINT, on_signal);
+    run(disp, &ec, pens, rep, o.exit_after);
     tm_app_shutdown(&app);
     if (rep) tm_replay_close(rep);
     if (pens) tm_evdev_close(pens);
