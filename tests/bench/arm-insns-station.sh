@@ -1,7 +1,6 @@
 #!/bin/sh
 # arm-insns-station.sh — aarch64 guest instruction counts of the station's
-# per-frame paths (issue 2, issue 6 part 5) and of the moving hint (issue 5
-# part 8), from ../shared/tools/arm-insns:
+# per-frame paths and of the moving hint, from ../shared/tools/arm-insns:
 #   cost(op) = (count(op, N) − count(op, M)) / (N − M)   (start-up removed)
 # Builds the benches with the cross compiler into $ARM_BUILD (default
 # $BUILD/arm64-bench, BUILD defaulting to build).

@@ -1,4 +1,4 @@
-/* bench_render.c — figures for the foundation (issue 2, `make bench`):
+/* bench_render.c — figures for the drawing station (`make bench`):
  *   - pen event → present latency through the headless path, the real
  *     libevdev read included (median, p99);
  *   - a full-screen redraw against a typical dirty-rectangle update, at

@@ -1,5 +1,5 @@
 /* test_input_abuse.c — pens that misbehave, through the real libevdev
- * backend (issue 7, part 5): recordings with garbage values (coordinates,
+ * backend: recordings with garbage values (coordinates,
  * pressure and tilt far outside the device's ranges, INT_MIN/INT_MAX),
  * events for codes the station has no use for (a pen that also has a
  * wheel, pad buttons, keys, a relative axis and scan codes), a stuck pen

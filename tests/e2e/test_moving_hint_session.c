@@ -1,5 +1,5 @@
 /* test_moving_hint_session.c — the moving pose hint end to end with the
- * emulated pen (issue 5): a figure is drawn over a walking pose from the
+ * emulated pen: a figure is drawn over a walking pose from the
  * default database, its skeleton marked by tapping the joints in the order
  * the screen asks, the drawing rigged, and "Fill" makes four more frames.
  * Asserts on the document (five frames, the strokes moved with their

@@ -1,4 +1,4 @@
-/* test_soak.c — the station run for a long time (issue 7, design §3): a
+/* test_soak.c — the station run for a long time (design §3): a
  * scripted pen session of at least TM_SOAK_EVENTS pen events (default
  * 100,000 in make test; `make soak` sets 1,000,000) written into the fake
  * evdev pen and read through the real libevdev backend, over many display
@@ -13,7 +13,8 @@
  * size (/proc/self/statm, resident − file-backed) not growing between the
  * end of the first quarter and the end.  The pools' full conditions (strokes
  * in one frame, frames) are reached on purpose and must show the on-screen
- * message.  Prints the figures the issue asks for.
+ * message.  Prints the figures: events, frames and CPU time, what was
+ * done, peak pools, resident size, allocations after start-up.
  *
  * The events are generated on the fly (a seeded LCG; the same run every
  * time) and written with fake_evdev_write, which never allocates, rather

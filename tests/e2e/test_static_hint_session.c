@@ -1,4 +1,4 @@
-/* test_static_hint_session.c — the static pose hint end to end (issue 4):
+/* test_static_hint_session.c — the static pose hint end to end:
  * a figure drawn with the emulated pen, "Hint" pressed, and the engine
  * working in slices between display frames until the shadow appears under
  * the strokes and in the side window.  Asserts that drawing went on while
