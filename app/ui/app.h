@@ -5,7 +5,9 @@
  * one allocation at start-up) and tm_app_init fills it; nothing allocates
  * after that.  One thread: the platform calls tm_app_event for each input
  * event, tm_app_tick once a display frame, then tm_app_render, and presents
- * the rectangles it returns. */
+ * the rectangles it returns.  tm_app_t's fields are grouped by concern, one
+ * sub-struct each (layout, dirty, pen, ...); the files of app/ui/ that work
+ * on them are listed in app_internal.h. */
 #ifndef TM_APP_H
 #define TM_APP_H
 

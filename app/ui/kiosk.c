@@ -10,7 +10,7 @@
 #include <sys/stat.h>
 #include <time.h>
 
-#define KIOSK_ARCHIVES ((int)(sizeof ((tm_app_t *)0)->kiosk.archives / sizeof ((tm_app_t *)0)->kiosk.archives[0]))
+#define KIOSK_ARCHIVES ((int)(sizeof ((tm_app_kiosk_t *)0)->archives / sizeof ((tm_app_kiosk_t *)0)->archives[0]))
 
 static int doc_has_ink(const tm_doc_t *d)
 {
