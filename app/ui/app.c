@@ -88,7 +88,17 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
 
 int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t errlen)
 {
-    memset(app, 0, offsetof(tm_app_t, px));
+    /* Cleared: the configuration, the document, the text, the session
+     * scratch and the layout.  The other parts are set below, by their own
+     * init or on first use, and the large ones (the animation, the hint
+     * engine, the pixels: tens of megabytes) stay untouched so their pages
+     * are not made resident before they are needed.  The storage is zeroed
+     * at start-up (static or calloc'd), so those parts start at zero. */
+    memset(&app->cfg, 0, sizeof app->cfg);
+    memset(&app->doc, 0, sizeof app->doc);
+    memset(&app->text, 0, sizeof app->text);
+    memset(&app->io, 0, sizeof app->io);
+    memset(&app->layout, 0, sizeof app->layout);
     app->cfg = *cfg;
     err[0] = 0;
     tm_doc_init(&app->doc);

@@ -186,9 +186,8 @@ typedef struct {
     uint32_t until;             /* 0: the next tick starts its time           */
 } tm_app_message_t;
 
-/* The screen's pixels and the caches behind them.  Last in tm_app_t:
- * tm_app_init clears everything before it and leaves these (they are
- * drawn before they are read). */
+/* The screen's pixels and the caches behind them (drawn before they are
+ * read; tm_app_init leaves them alone). */
 typedef struct {
     uint32_t fb[TM_MAX_SCREEN_W * TM_MAX_SCREEN_H];
     uint8_t mask[TM_MAX_SCREEN_W * TM_MAX_SCREEN_H];
