@@ -33,7 +33,7 @@ typedef struct {
     uint8_t announce_added;    /* DEVICE (added) not yet delivered            */
     uint8_t announce_removed;  /* DEVICE (removed) not yet delivered          */
     uint8_t announced;         /* the core knows about this device            */
-    uint8_t tool;              /* tm_device_tool_t of the device                     */
+    uint8_t tool;              /* tm_device_tool_t of the device              */
     char node[TM_EVDEV_NAME_MAX];  /* "event5" when opened from the folder   */
     char label[TM_EVDEV_NAME_MAX];
 } tm_evdev_slot_t;
