@@ -6,6 +6,7 @@
  *   app.c          entry points: init, events, ticks; messages, playback
  *   layout.c       where things go; the buttons' states and actions, keys
  *   compose.c      dirty rectangles, the canvas cache, the screen's pixels
+ *                  (with every overlay; the strip draws itself)
  *   strip.c        the frame strip and its thumbnails
  *   pen.c          the pen: press, move and lift on buttons, strip, canvas
  *   skeleton_ui.c  the moving hint: skeleton marking, the rig, next frames

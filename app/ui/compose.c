@@ -7,7 +7,12 @@
  * Finishing a stroke blends just that stroke into the cache (pen.c); undo,
  * frame changes and playback re-compose the cache.  Dirty rectangles that
  * overlap, or whose union wastes little, are merged; more than
- * TM_MAX_DIRTY fold into one. */
+ * TM_MAX_DIRTY fold into one.
+ *
+ * Everything on screen is drawn here but the frame strip (strip.c): the
+ * buttons, the message, the canvas, and the overlays of the other parts
+ * (the skeleton and the figure naming the next joint, the static hint's
+ * window, the operator panel), whose checks run for every rectangle. */
 #include "app_internal.h"
 
 #include <math.h>

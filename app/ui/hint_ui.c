@@ -1,7 +1,7 @@
 /* hint_ui.c — the static pose hint's interface (design §8): an update is
  * queued when the frame changes, the engine runs one slice per display
  * frame, and the finished hint shows as a faint shadow under the strokes
- * and in a small side window. */
+ * and in a small side window (drawn in compose.c). */
 #include "app_internal.h"
 
 #include <string.h>

@@ -2,7 +2,8 @@
  * without a touch) their animation is exported and kept as an archive,
  * recent archives play in turn (the attract loop), and the next touch
  * starts a fresh drawing.  A three-second press on the title opens the
- * operator panel.  Uses mkdir and the wall clock for archive names. */
+ * operator panel (drawn in compose.c).  Uses mkdir and the wall clock for
+ * archive names. */
 #include "app_internal.h"
 
 #include <stdio.h>

@@ -1,7 +1,7 @@
 /* skeleton_ui.c — the moving hint's interface (design §1): marking the
- * skeleton joint by joint (with a small figure naming the next joint),
- * guessing it from the static hint, the Rig view and fixing a stroke's
- * bone, and the next frames the motion data suggests. */
+ * skeleton joint by joint, guessing it from the static hint, the Rig view
+ * and fixing a stroke's bone, and the next frames the motion data
+ * suggests.  The skeleton and the joint figure are drawn in compose.c. */
 #include "app_internal.h"
 
 #include <math.h>
