@@ -99,72 +99,72 @@
 #endif
 
 /* ---- the moving hint --------------------------------------------------- */
-#ifndef TM_ANIM_MAX_LABELS
-#define TM_ANIM_MAX_LABELS 16        /* motions offered (walk, jump, ...)   */
+#ifndef TM_ANIMATE_MAX_LABELS
+#define TM_ANIMATE_MAX_LABELS 16        /* motions offered (walk, jump, ...)   */
 #endif
 
 /* ---- the static hint (shadow/static_hint.h) ----------------------------- */
-#ifndef TM_HINT_LIST_CAP
-#define TM_HINT_LIST_CAP 250           /* stop-list: longer posting lists are
+#ifndef TM_STATIC_HINT_LIST_CAP
+#define TM_STATIC_HINT_LIST_CAP 250           /* stop-list: longer posting lists are
                                           skipped by voting (uninformative,
                                           and they would make cost grow with
                                           the db); rescoring counts them     */
 #endif
-#ifndef TM_HINT_MATCH_CAP
-#define TM_HINT_MATCH_CAP 6            /* a patch pair votes min(matched
+#ifndef TM_STATIC_HINT_MATCH_CAP
+#define TM_STATIC_HINT_MATCH_CAP 6            /* a patch pair votes min(matched
                                           sketches, cap)                      */
 #endif
-#ifndef TM_HINT_MATCH_MIN
-#define TM_HINT_MATCH_MIN 1            /* … if it shares at least this many   */
+#ifndef TM_STATIC_HINT_MATCH_MIN
+#define TM_STATIC_HINT_MATCH_MIN 1            /* … if it shares at least this many   */
 #endif
-#ifndef TM_HINT_TOP
-#define TM_HINT_TOP 10                 /* images kept, aligned and blended    */
+#ifndef TM_STATIC_HINT_TOP
+#define TM_STATIC_HINT_TOP 10                 /* images kept, aligned and blended    */
 #endif
-#ifndef TM_HINT_CANDIDATES
-#define TM_HINT_CANDIDATES 128         /* best by votes, rescored exactly     */
+#ifndef TM_STATIC_HINT_CANDIDATES
+#define TM_STATIC_HINT_CANDIDATES 128         /* best by votes, rescored exactly     */
 #endif
-#ifndef TM_HINT_CANDIDATE_SHARE
-#define TM_HINT_CANDIDATE_SHARE 8      /* … holding ≥ 1/8 of the best's votes */
+#ifndef TM_STATIC_HINT_CANDIDATE_SHARE
+#define TM_STATIC_HINT_CANDIDATE_SHARE 8      /* … holding ≥ 1/8 of the best's votes */
 #endif
-#ifndef TM_HINT_MAX_IMAGES
-#define TM_HINT_MAX_IMAGES (1u << 20)  /* database figures the engine accepts */
+#ifndef TM_STATIC_HINT_MAX_IMAGES
+#define TM_STATIC_HINT_MAX_IMAGES (1u << 20)  /* database figures the engine accepts */
 #endif
-#ifndef TM_HINT_VOTE_BITS
-#define TM_HINT_VOTE_BITS 20           /* vote hash: 2^20 (image, bin) slots:
+#ifndef TM_STATIC_HINT_VOTE_BITS
+#define TM_STATIC_HINT_VOTE_BITS 20           /* vote hash: 2^20 (image, bin) slots:
                                           a 30,000-figure database fills
                                           300,000 in a full query            */
 #endif
-#ifndef TM_HINT_PAIR_BITS
-#define TM_HINT_PAIR_BITS 14           /* per-patch pair counter, hashed (large
+#ifndef TM_STATIC_HINT_PAIR_BITS
+#define TM_STATIC_HINT_PAIR_BITS 14           /* per-patch pair counter, hashed (large
                                           databases): 2^14 slots              */
 #endif
-#ifndef TM_HINT_DIRECT_IMAGES
-#define TM_HINT_DIRECT_IMAGES 65536    /* up to this many figures the pair
+#ifndef TM_STATIC_HINT_DIRECT_IMAGES
+#define TM_STATIC_HINT_DIRECT_IMAGES 65536    /* up to this many figures the pair
                                           counter is one uint16 per database
                                           patch (81 per figure: 10.6 MB, only
                                           the used part is ever touched)      */
 #endif
-#ifndef TM_HINT_PAIR_LIST
-#define TM_HINT_PAIR_LIST 65536        /* postings one query patch may count
+#ifndef TM_STATIC_HINT_PAIR_LIST
+#define TM_STATIC_HINT_PAIR_LIST 65536        /* postings one query patch may count
                                           (direct counter)                    */
 #endif
-#ifndef TM_HINT_HOT_CAP
-#define TM_HINT_HOT_CAP 65536          /* incremental ranking: hot vote slots */
+#ifndef TM_STATIC_HINT_HOT_CAP
+#define TM_STATIC_HINT_HOT_CAP 65536          /* incremental ranking: hot vote slots */
 #endif
-#ifndef TM_HINT_ALIGN_POINTS
-#define TM_HINT_ALIGN_POINTS 512       /* sketch points used for alignment    */
+#ifndef TM_STATIC_HINT_ALIGN_POINTS
+#define TM_STATIC_HINT_ALIGN_POINTS 512       /* sketch points used for alignment    */
 #endif
-#ifndef TM_HINT_SLICE_UNITS
-#define TM_HINT_SLICE_UNITS 5000       /* default budget of one slice (≈ 5 M
+#ifndef TM_STATIC_HINT_SLICE_UNITS
+#define TM_STATIC_HINT_SLICE_UNITS 5000       /* default budget of one slice (≈ 5 M
                                           aarch64 instructions)               */
 #endif
 
 /* ---- the moving hint (app/moving_hint.h, app/rig.h) -------------------- */
-#ifndef TM_MH_MAX_CLIPS
-#define TM_MH_MAX_CLIPS 256          /* clips in one motion set              */
+#ifndef TM_MOVING_HINT_MAX_CLIPS
+#define TM_MOVING_HINT_MAX_CLIPS 256          /* clips in one motion set              */
 #endif
-#ifndef TM_MH_PREDICT_MAX
-#define TM_MH_PREDICT_MAX 240        /* frames predicted in one call         */
+#ifndef TM_MOVING_HINT_PREDICT_MAX
+#define TM_MOVING_HINT_PREDICT_MAX 240        /* frames predicted in one call         */
 #endif
 #ifndef TM_RIG_MAX_POINTS
 #define TM_RIG_MAX_POINTS (1u << 18)  /* samples + control points in a rig */

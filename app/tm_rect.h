@@ -1,8 +1,14 @@
-/* tm_rect.h — integer rectangles in framebuffer pixels (dirty regions). */
+/* tm_rect.h — the core's integer rectangles, in two forms:
+ *   tm_rect_t  origin and size, framebuffer pixels (layout, dirty regions);
+ *   tm_box_t   half-open corners [x0, x1) × [y0, y1), image pixels (the
+ *              edge map and the static hint's query image, whose loops run
+ *              from x0 to x1).
+ * Header only, no dependencies. */
 #ifndef TM_RECT_H
 #define TM_RECT_H
 
 typedef struct { int x, y, w, h; } tm_rect_t;
+typedef struct { int x0, y0, x1, y1; } tm_box_t;
 
 static inline int tm_rect_empty(tm_rect_t r) { return r.w <= 0 || r.h <= 0; }
 

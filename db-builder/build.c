@@ -438,7 +438,7 @@ static void figure_edgemap(scratch_t *s, const uint8_t *g)
     memset(&s->em, 0, sizeof s->em);
     if (x1 < 0) return;
     const int m = 4;                     /* the σ 0.5 blur and the gradient */
-    tm_edgemap_rect_t r = { x0 - m, y0 - m, x1 + 1 + m, y1 + 1 + m };
+    tm_box_t r = { x0 - m, y0 - m, x1 + 1 + m, y1 + 1 + m };
     tm_edgemap_compute_rect(&s->em, g, &s->ework, r);
 }
 
@@ -742,7 +742,7 @@ int build_merge(const char *out_path, const char *const *inputs, int n, int quie
     tm_db_writer_t *w = NULL;
     if (!rc) {
         tm_db_writer_params_t p = { dbs[0].header->fps };
-        tm_db_err_t e = tm_db_writer_open(&w, out_path, &p);
+        tm_db_status_t e = tm_db_writer_open(&w, out_path, &p);
         if (e == TM_DB_OK && dbs[0].joint_count) {
             const char *names[TM_DB_POSE_JOINTS];
             int parents[TM_DB_POSE_JOINTS];

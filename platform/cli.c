@@ -37,9 +37,9 @@
 static tm_doc_t doc;
 static tm_db_t db;
 static tm_static_hint_t hint;
-static tm_anim_t anim;
+static tm_animate_t anim;
 static tm_session_scratch_t io;
-static uint8_t grey[TM_HINT_PIXELS];
+static uint8_t grey[TM_STATIC_HINT_PIXELS];
 
 static const char *opt_value(int argc, char **argv, const char *name)
 {
@@ -111,17 +111,17 @@ static int load_png_query(const char *path, char *err, size_t errlen)
     }
     /* fit the square around the image's centre, area-averaged */
     int w = (int)img.width, h = (int)img.height, side = w > h ? w : h;
-    for (int y = 0; y < TM_HINT_SIZE; y++)
-        for (int x = 0; x < TM_HINT_SIZE; x++) {
-            int sx0 = x * side / TM_HINT_SIZE - (side - w) / 2, sx1 = (x + 1) * side / TM_HINT_SIZE - (side - w) / 2;
-            int sy0 = y * side / TM_HINT_SIZE - (side - h) / 2, sy1 = (y + 1) * side / TM_HINT_SIZE - (side - h) / 2;
+    for (int y = 0; y < TM_STATIC_HINT_SIZE; y++)
+        for (int x = 0; x < TM_STATIC_HINT_SIZE; x++) {
+            int sx0 = x * side / TM_STATIC_HINT_SIZE - (side - w) / 2, sx1 = (x + 1) * side / TM_STATIC_HINT_SIZE - (side - w) / 2;
+            int sy0 = y * side / TM_STATIC_HINT_SIZE - (side - h) / 2, sy1 = (y + 1) * side / TM_STATIC_HINT_SIZE - (side - h) / 2;
             long sum = 0, cnt = 0;
             for (int sy = sy0; sy < (sy1 > sy0 ? sy1 : sy0 + 1); sy++)
                 for (int sx = sx0; sx < (sx1 > sx0 ? sx1 : sx0 + 1); sx++) {
                     sum += sx >= 0 && sy >= 0 && sx < w && sy < h ? px[(size_t)sy * w + sx] : 255;
                     cnt++;
                 }
-            grey[y * TM_HINT_SIZE + x] = (uint8_t)(sum / cnt);
+            grey[y * TM_STATIC_HINT_SIZE + x] = (uint8_t)(sum / cnt);
         }
     free(px);
     return 0;
@@ -197,23 +197,23 @@ static int cmd_hint(int argc, char **argv)
         rc = -1;
     }
     if (rc < 0) { fprintf(stderr, "tracemove: %s\n", err); return 1; }
-    if (!is_png) tm_hint_render_query(&doc, tm_doc_frame_at(&doc, doc.cur), grey);
+    if (!is_png) tm_static_hint_render_query(&doc, tm_doc_frame_at(&doc, doc.cur), grey);
 
-    tm_hint_params_t params;
-    tm_hint_params_default(&params);
-    if (opt_flag(argc, argv, "--paper")) params.flags |= TM_HINT_FLAG_PAPER;
-    if (tm_hint_init(&hint, &db, &params) != TM_HINT_OK) {
+    tm_static_hint_params_t params;
+    tm_static_hint_params_default(&params);
+    if (opt_flag(argc, argv, "--paper")) params.flags |= TM_STATIC_HINT_FLAG_PAPER;
+    if (tm_static_hint_init(&hint, &db, &params) != TM_STATIC_HINT_OK) {
         fprintf(stderr, "tracemove: the hint engine cannot use %s.\n", opt_value(argc, argv, "--db"));
         return 1;
     }
-    tm_hint_begin_update(&hint, grey, (tm_edgemap_rect_t){ 0, 0, TM_HINT_SIZE, TM_HINT_SIZE });
-    tm_hint_finish(&hint);
-    const uint8_t *h = tm_hint_image(&hint);
-    const tm_hint_match_t *top;
-    int nt = tm_hint_top(&hint, &top);
+    tm_static_hint_begin_update(&hint, grey, (tm_box_t){ 0, 0, TM_STATIC_HINT_SIZE, TM_STATIC_HINT_SIZE });
+    tm_static_hint_finish(&hint);
+    const uint8_t *h = tm_static_hint_image(&hint);
+    const tm_static_hint_match_t *top;
+    int nt = tm_static_hint_top(&hint, &top);
 
     if (opt_flag(argc, argv, "--json")) {
-        printf("{\"sketch\": \"%s\", \"status\": %d, \"matches\": [", sketch, (int)tm_hint_status(&hint));
+        printf("{\"sketch\": \"%s\", \"status\": %d, \"matches\": [", sketch, (int)tm_static_hint_status(&hint));
         for (int i = 0; i < nt; i++) {
             tm_db_image_t im;
             tm_db_image_get(&db, top[i].image, &im);
@@ -223,7 +223,7 @@ static int cmd_hint(int argc, char **argv)
                    top[i].ax, top[i].ay, (double)top[i].align_score, (double)top[i].weight, im.pose_known);
         }
         float pose[TM_DB_POSE_JOINTS][2];
-        if (tm_hint_pose(&hint, pose) > 0) {
+        if (tm_static_hint_pose(&hint, pose) > 0) {
             printf("],\n \"pose\": {");
             for (int j = 0; j < TM_DB_POSE_JOINTS; j++)
                 printf("%s\"%s\": [%.1f, %.1f]", j ? ", " : "", tm_skeleton_joint_id(j), (double)pose[j][0], (double)pose[j][1]);
@@ -240,10 +240,10 @@ static int cmd_hint(int argc, char **argv)
         tm_image_t img = { px, S, S, S };
         for (int y = 0; y < S; y++)
             for (int x = 0; x < S; x++) {
-                unsigned v = h ? h[(y / 2) * TM_HINT_SIZE + x / 2] : 0;
+                unsigned v = h ? h[(y / 2) * TM_STATIC_HINT_SIZE + x / 2] : 0;
                 uint32_t c = tm_render_blend(0xffffffu, 0x3f6fb0u, (v * 140) / 255);
                 if (is_png) {
-                    unsigned g = grey[(y / 2) * TM_HINT_SIZE + x / 2];
+                    unsigned g = grey[(y / 2) * TM_STATIC_HINT_SIZE + x / 2];
                     c = tm_render_blend(c, 0x1b1b1fu, 255 - g);
                 }
                 px[y * S + x] = c;
@@ -270,20 +270,20 @@ static int cmd_predict(int argc, char **argv)
     int n = frames ? atoi(frames) : 1;
     char err[600];
     if (!motion || !skel) { fprintf(stderr, "tracemove predict: --motion NAME and --skeleton FILE are needed.\n"); return 2; }
-    if (n < 1 || n > TM_MH_PREDICT_MAX) { fprintf(stderr, "tracemove predict: --frames takes 1 to %d.\n", TM_MH_PREDICT_MAX); return 2; }
+    if (n < 1 || n > TM_MOVING_HINT_PREDICT_MAX) { fprintf(stderr, "tracemove predict: --frames takes 1 to %d.\n", TM_MOVING_HINT_PREDICT_MAX); return 2; }
     if (open_db(opt_value(argc, argv, "--db")) != 0) return 1;
-    tm_anim_init(&anim, &db);
+    tm_animate_init(&anim, &db);
     tm_sketch_skeleton_t sk;
     if (tm_skelfile_load(skel, &sk, err, sizeof err) != TM_SKELFILE_OK) { fprintf(stderr, "tracemove: %s\n", err); return 1; }
     tm_moving_match_t m;
-    tm_mh_status_t st = tm_moving_hint_match(&anim.set, motion, &sk, &m);
-    if (st != TM_MH_OK) {
-        fprintf(stderr, "tracemove: %s (motions in %s:", tm_mh_status_text(st), opt_value(argc, argv, "--db"));
+    tm_moving_hint_status_t st = tm_moving_hint_match(&anim.set, motion, &sk, &m);
+    if (st != TM_MOVING_HINT_OK) {
+        fprintf(stderr, "tracemove: %s (motions in %s:", tm_moving_hint_status_text(st), opt_value(argc, argv, "--db"));
         for (int l = 0; l < anim.n_labels; l++) fprintf(stderr, " %s", anim.labels[l]);
         fprintf(stderr, ")\n");
         return 1;
     }
-    tm_mh_options_t opt = { opt_flag(argc, argv, "--travel"), TM_MH_END_STOP };
+    tm_moving_hint_options_t opt = { opt_flag(argc, argv, "--travel"), TM_MOVING_HINT_END_STOP };
     int k = tm_moving_hint_predict(&anim.set, &m, &sk, &opt, n, anim.scratch);
     const tm_motion_ref_t *c = &anim.clips[m.clip];
     fprintf(stdout, "{\"match\": {\"clip\": \"%s\", \"label\": \"%s\", \"frame\": %d, \"view\": \"%s\", \"yaw\": %.0f, "
@@ -303,7 +303,7 @@ static int cmd_animate(int argc, char **argv)
     int n = frames ? atoi(frames) : 4;
     char err[700];
     if (!session || !out) { fprintf(stderr, "tracemove animate: --session FILE and --out DIR are needed.\n"); return 2; }
-    if (n < 1 || n > TM_MH_PREDICT_MAX) { fprintf(stderr, "tracemove animate: --frames takes 1 to %d.\n", TM_MH_PREDICT_MAX); return 2; }
+    if (n < 1 || n > TM_MOVING_HINT_PREDICT_MAX) { fprintf(stderr, "tracemove animate: --frames takes 1 to %d.\n", TM_MOVING_HINT_PREDICT_MAX); return 2; }
     const char *dbp = opt_value(argc, argv, "--db");
     if (!dbp) dbp = "build/default.tmdb";
     if (open_db(dbp) != 0) return 1;
@@ -313,10 +313,10 @@ static int cmd_animate(int argc, char **argv)
         fprintf(stderr, "tracemove: %s\n", ss == TM_SESSION_MISSING ? "the session file is missing." : err);
         return 1;
     }
-    tm_anim_init(&anim, &db);
+    tm_animate_init(&anim, &db);
     for (uint32_t f = 0; f < doc.n_frames; f++) {
         if (!io.skel.has[f]) continue;
-        tm_sketch_skeleton_t *sk = tm_anim_skeleton_new(&anim, &doc, f);
+        tm_sketch_skeleton_t *sk = tm_animate_skeleton_new(&anim, &doc, f);
         for (int j = 0; j < TM_JOINT_COUNT; j++) {
             sk->placed[j] = (io.skel.placed[f] >> j) & 1u;
             sk->joints[j][0] = io.skel.joints[f][j][0];
@@ -331,8 +331,8 @@ static int cmd_animate(int argc, char **argv)
     }
     anim.travel = opt_flag(argc, argv, "--travel");
     tm_doc_status_t ds;
-    tm_anim_status_t st = tm_anim_next_frames(&anim, &doc, n, &ds, NULL);
-    if (st != TM_ANIM_OK) { fprintf(stderr, "tracemove: %s\n", tm_anim_status_text(st)); return 1; }
+    tm_animate_status_t st = tm_animate_next_frames(&anim, &doc, n, &ds, NULL);
+    if (st != TM_ANIMATE_OK) { fprintf(stderr, "tracemove: %s\n", tm_animate_status_text(st)); return 1; }
     mkdir(out, 0755);
     static uint32_t px[600 * 600];
     static uint8_t mask[600 * 600];

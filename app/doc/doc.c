@@ -12,7 +12,7 @@
 
 #include "bezier.h"
 
-const char *tm_doc_status_message(tm_doc_status_t s)
+const char *tm_doc_status_text(tm_doc_status_t s)
 {
     switch (s) {
     case TM_DOC_OK: return "";

@@ -121,7 +121,7 @@ typedef struct {
 /* ---- life ------------------------------------------------------------- */
 void tm_doc_init(tm_doc_t *doc);          /* one empty frame, TM_DEFAULT_FPS */
 void tm_doc_clear(tm_doc_t *doc);         /* back to one empty frame, no undo */
-const char *tm_doc_status_message(tm_doc_status_t s); /* a sentence for the person */
+const char *tm_doc_status_text(tm_doc_status_t s); /* a sentence for the person */
 
 /* ---- strokes ----------------------------------------------------------- */
 tm_stroke_t *tm_doc_stroke(tm_doc_t *doc, tm_stroke_id_t id);   /* NULL if stale */

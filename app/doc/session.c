@@ -261,7 +261,7 @@ static tm_session_status_t parse_payload(reader_t *r, tm_doc_t *doc, tm_session_
                                                       width, &sc->loaded[i]);
             if (st != TM_DOC_OK)
                 BAD(TM_SESSION_TOO_BIG, "The session file %s does not fit this station's memory: %s", rep->path,
-                    tm_doc_status_message(st));
+                    tm_doc_status_text(st));
             tm_doc_stroke(doc, sc->loaded[i])->bone = (int16_t)(int32_t)bone;
         }
     }

@@ -46,11 +46,11 @@ struct tm_db_writer {
     size_t slot_cap, slot_used;
     tm_db_writer_params_t params;
     uint8_t rle[2 * TM_EDGE_PIXELS];   /* > worst case (≤ ~1 byte/pixel) */
-    tm_db_err_t err;
+    tm_db_status_t err;
     char message[TM_DB_MESSAGE_MAX];
 };
 
-static tm_db_err_t w_fail(tm_db_writer_t *w, tm_db_err_t e, const char *fmt, ...)
+static tm_db_status_t w_fail(tm_db_writer_t *w, tm_db_status_t e, const char *fmt, ...)
 {
     char detail[200];
     va_list ap;
@@ -59,7 +59,7 @@ static tm_db_err_t w_fail(tm_db_writer_t *w, tm_db_err_t e, const char *fmt, ...
     va_end(ap);
     if (w->err == TM_DB_OK) {       /* keep the first failure */
         w->err = e;
-        snprintf(w->message, sizeof w->message, "%.200s %s: %s.", w->path, tm_db_err_text(e), detail);
+        snprintf(w->message, sizeof w->message, "%.200s %s: %s.", w->path, tm_db_status_text(e), detail);
     }
     return e;
 }
@@ -131,7 +131,7 @@ static void writer_free(tm_db_writer_t *w)
     free(w);
 }
 
-tm_db_err_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
+tm_db_status_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
                               const tm_db_writer_params_t *params)
 {
     *out = NULL;
@@ -171,7 +171,7 @@ void tm_db_writer_set_run_size(tm_db_writer_t *w, uint32_t pairs)
     w->run_pairs = pairs < TM_DB_WRITER_RUN ? pairs : TM_DB_WRITER_RUN;
 }
 
-tm_db_err_t tm_db_writer_set_views(tm_db_writer_t *w, const float *yaw, uint32_t n)
+tm_db_status_t tm_db_writer_set_views(tm_db_writer_t *w, const float *yaw, uint32_t n)
 {
     if (w->err) return w->err;
     if (w->views || n > 4096 || (n && !yaw)) return w_fail(w, TM_DB_ERR_ARGUMENT, "views set twice or too many");
@@ -183,7 +183,7 @@ tm_db_err_t tm_db_writer_set_views(tm_db_writer_t *w, const float *yaw, uint32_t
     return TM_DB_OK;
 }
 
-tm_db_err_t tm_db_writer_set_skeleton(tm_db_writer_t *w, const char *const *names,
+tm_db_status_t tm_db_writer_set_skeleton(tm_db_writer_t *w, const char *const *names,
                                       const int *parents, uint32_t n)
 {
     if (w->err) return w->err;
@@ -238,12 +238,12 @@ static int run_flush(tm_db_writer_t *w, int t)
     return run_record(w, t, n);
 }
 
-tm_db_err_t tm_db_writer_add_clip(tm_db_writer_t *w, const tm_db_clip_in_t *c, uint32_t *out_index)
+tm_db_status_t tm_db_writer_add_clip(tm_db_writer_t *w, const tm_db_clip_in_t *c, uint32_t *out_index)
 {
     return tm_db_writer_add_clip_flags(w, c, 0u, out_index);
 }
 
-tm_db_err_t tm_db_writer_add_clip_flags(tm_db_writer_t *w, const tm_db_clip_in_t *c,
+tm_db_status_t tm_db_writer_add_clip_flags(tm_db_writer_t *w, const tm_db_clip_in_t *c,
                                         uint32_t flags, uint32_t *out_index)
 {
     if (w->err) return w->err;
@@ -290,7 +290,7 @@ tm_db_err_t tm_db_writer_add_clip_flags(tm_db_writer_t *w, const tm_db_clip_in_t
     return TM_DB_OK;
 }
 
-tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *img,
+tm_db_status_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *img,
                                    const uint8_t *darkness,
                                    const tm_db_patch_t *patches, uint32_t patch_count,
                                    uint32_t *out_id)
@@ -378,7 +378,7 @@ static int str_remap(tm_db_writer_t *w, const tm_db_t *src, const str_map_t *m, 
     return str_intern(w, src->strings + from, to);
 }
 
-tm_db_err_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int share_clips)
+tm_db_status_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int share_clips)
 {
     if (w->err) return w->err;
     if (!src || !src->header) return w_fail(w, TM_DB_ERR_ARGUMENT, "no database to append");
@@ -407,7 +407,7 @@ tm_db_err_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int sh
         ns++;
         off += len + 1;
     }
-    tm_db_err_t e = TM_DB_OK;
+    tm_db_status_t e = TM_DB_OK;
     /* clips */
     uint32_t clip_base = w->clip_count;
     if (share_clips) {
@@ -573,14 +573,14 @@ static void scratch_reset(FILE *f)
  * keys, range starts and postings (three scratch files, since the section
  * needs the key count and the directory before the keys), then header,
  * directory, keys, starts, postings.  Memory: one read buffer per run. */
-static tm_db_err_t table_write(tm_db_writer_t *w, out_stream_t *o, int t, tm_db_section_t *s,
+static tm_db_status_t table_write(tm_db_writer_t *w, out_stream_t *o, int t, tm_db_section_t *s,
                                FILE *scratch[3])
 {
     uint32_t runs = w->run_count[t];
     qsort(w->buf[t], w->buf_len[t], sizeof *w->buf[t], cmp_u64);
     run_cursor_t *cur = calloc((size_t)runs + 1, sizeof *cur);
     uint32_t *heap = calloc((size_t)runs + 1, sizeof *heap);
-    tm_db_err_t e = TM_DB_OK;
+    tm_db_status_t e = TM_DB_OK;
     if (!cur || !heap) { e = w_fail(w, TM_DB_ERR_NOMEM, "no memory to merge sketch table %d", t); goto done; }
     if (fflush(w->pairs[t])) { e = w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be read back"); goto done; }
     uint64_t pos = 0;
@@ -657,9 +657,9 @@ done:
     return e;
 }
 
-tm_db_err_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
+tm_db_status_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
 {
-    tm_db_err_t e = w->err;
+    tm_db_status_t e = w->err;
     FILE *f = NULL;
     if (e == TM_DB_OK && w->patch_total > UINT32_MAX)
         e = w_fail(w, TM_DB_ERR_COUNT, "more than 2^32 patches");

@@ -48,7 +48,7 @@ typedef struct {
     uint32_t fps;                 /* project frame rate (TM_DEFAULT_FPS)    */
 } tm_db_writer_params_t;
 
-tm_db_err_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
+tm_db_status_t tm_db_writer_open(tm_db_writer_t **out, const char *path,
                               const tm_db_writer_params_t *params);
 const char *tm_db_writer_message(const tm_db_writer_t *w);
 
@@ -58,20 +58,20 @@ const char *tm_db_writer_message(const tm_db_writer_t *w);
 void tm_db_writer_set_run_size(tm_db_writer_t *w, uint32_t pairs);
 
 /* The projection views (yaw in degrees); call at most once. */
-tm_db_err_t tm_db_writer_set_views(tm_db_writer_t *w, const float *yaw, uint32_t n);
+tm_db_status_t tm_db_writer_set_views(tm_db_writer_t *w, const float *yaw, uint32_t n);
 /* The canonical skeleton: n must be TM_DB_POSE_JOINTS; parents[j] < j or −1. */
-tm_db_err_t tm_db_writer_set_skeleton(tm_db_writer_t *w, const char *const *names,
+tm_db_status_t tm_db_writer_set_skeleton(tm_db_writer_t *w, const char *const *names,
                                       const int *parents, uint32_t n);
-tm_db_err_t tm_db_writer_add_clip(tm_db_writer_t *w, const tm_db_clip_in_t *clip,
+tm_db_status_t tm_db_writer_add_clip(tm_db_writer_t *w, const tm_db_clip_in_t *clip,
                                   uint32_t *out_index);
 /* A mapped clip as writer input (merging databases). */
 void tm_db_clip_to_input(const tm_db_clip_t *c, tm_db_clip_in_t *in);
 /* The same with clip flags (TM_DB_CLIP_MIRRORED). */
-tm_db_err_t tm_db_writer_add_clip_flags(tm_db_writer_t *w, const tm_db_clip_in_t *clip,
+tm_db_status_t tm_db_writer_add_clip_flags(tm_db_writer_t *w, const tm_db_clip_in_t *clip,
                                         uint32_t flags, uint32_t *out_index);
 /* darkness: 300×300, 0 = paper .. 255 = ink (stored with 16 levels).
  * Patches whose sketches are TM_MINHASH_EMPTY are skipped. */
-tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *img,
+tm_db_status_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *img,
                                    const uint8_t *darkness,
                                    const tm_db_patch_t *patches, uint32_t patch_count,
                                    uint32_t *out_id);
@@ -81,11 +81,11 @@ tm_db_err_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *im
  * have exactly the clips already added (a shard built with --shard).
  * Strings are interned in src's table order, so appending the shards of a
  * build in order gives the direct build's string table. */
-tm_db_err_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int share_clips);
+tm_db_status_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int share_clips);
 
 /* Lays the file out, writes it and frees w (also on failure; the message is
  * copied to msg when msg is not NULL). */
-tm_db_err_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len);
+tm_db_status_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len);
 /* Frees w and removes the partial output. */
 void tm_db_writer_abort(tm_db_writer_t *w);
 

@@ -71,7 +71,7 @@ static int lines_commit(lines_t *l, tm_doc_t *doc, const char *name, char *err, 
             tm_doc_status_t st = tm_doc_stroke_create(doc, samples, n, NULL, 0, TM_INK_WIDTH, &id);
             if (st == TM_DOC_OK) st = tm_doc_frame_append(doc, doc->cur, id);
             if (st != TM_DOC_OK) {
-                snprintf(err, errlen, "The drawing %s does not fit: %s", name, tm_doc_status_message(st));
+                snprintf(err, errlen, "The drawing %s does not fit: %s", name, tm_doc_status_text(st));
                 return -1;
             }
             added++;

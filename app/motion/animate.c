@@ -5,25 +5,25 @@
 
 #include "skeleton.h"
 
-const char *tm_anim_status_text(tm_anim_status_t s)
+const char *tm_animate_status_text(tm_animate_status_t s)
 {
     switch (s) {
-    case TM_ANIM_OK: return "";
-    case TM_ANIM_NO_SKELETON: return "Mark the skeleton first: tap Skeleton, then tap each joint the screen names.";
-    case TM_ANIM_NO_MOTION: return "The hint database has no motion of this kind; choose another motion.";
-    case TM_ANIM_MATCH_FAILED: return "No motion-capture pose fits this skeleton; move a joint and try again.";
-    case TM_ANIM_RIG_FAILED: return "The drawing could not be bound to the skeleton (too many points in this frame).";
-    case TM_ANIM_DOC_FULL: return "This drawing is full: no room for new frames. Delete a frame to go on.";
+    case TM_ANIMATE_OK: return "";
+    case TM_ANIMATE_NO_SKELETON: return "Mark the skeleton first: tap Skeleton, then tap each joint the screen names.";
+    case TM_ANIMATE_NO_MOTION: return "The hint database has no motion of this kind; choose another motion.";
+    case TM_ANIMATE_MATCH_FAILED: return "No motion-capture pose fits this skeleton; move a joint and try again.";
+    case TM_ANIMATE_RIG_FAILED: return "The drawing could not be bound to the skeleton (too many points in this frame).";
+    case TM_ANIMATE_DOC_FULL: return "This drawing is full: no room for new frames. Delete a frame to go on.";
     }
     return "";
 }
 
-void tm_anim_forget(tm_anim_t *a)
+void tm_animate_forget(tm_animate_t *a)
 {
     memset(a->frames, 0, sizeof a->frames);
 }
 
-void tm_anim_init(tm_anim_t *a, const tm_db_t *db)
+void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
 {
     a->db = db;
     a->n_labels = 0;
@@ -31,10 +31,10 @@ void tm_anim_init(tm_anim_t *a, const tm_db_t *db)
     a->travel = 0;
     a->set.clips = a->clips;
     a->set.n_clips = 0;
-    tm_anim_forget(a);
+    tm_animate_forget(a);
     if (!db) return;
     uint32_t n = tm_db_clip_count(db);
-    for (uint32_t c = 0; c < n && a->set.n_clips < TM_MH_MAX_CLIPS; c++) {
+    for (uint32_t c = 0; c < n && a->set.n_clips < TM_MOVING_HINT_MAX_CLIPS; c++) {
         tm_db_clip_t dc;
         if (tm_db_clip_get(db, c, &dc) != 0 || dc.joint_count != TM_JOINT_COUNT || dc.frame_count < 2 ||
             dc.view_count < 1)
@@ -58,28 +58,28 @@ void tm_anim_init(tm_anim_t *a, const tm_db_t *db)
         int known = 0;
         for (int l = 0; l < a->n_labels; l++)
             if (!strcmp(a->labels[l], dc.label)) known = 1;
-        if (!known && a->n_labels < TM_ANIM_MAX_LABELS) a->labels[a->n_labels++] = dc.label;
+        if (!known && a->n_labels < TM_ANIMATE_MAX_LABELS) a->labels[a->n_labels++] = dc.label;
     }
     /* walking first: it is what most visitors try */
     for (int l = 0; l < a->n_labels; l++)
         if (!strcmp(a->labels[l], "walk")) a->label = l;
 }
 
-const char *tm_anim_label(const tm_anim_t *a)
+const char *tm_animate_label(const tm_animate_t *a)
 {
     return a->n_labels ? a->labels[a->label] : "";
 }
 
-void tm_anim_next_label(tm_anim_t *a)
+void tm_animate_next_label(tm_animate_t *a)
 {
     if (a->n_labels) a->label = (a->label + 1) % a->n_labels;
 }
 
-static tm_anim_frame_t *entry(tm_anim_t *a, const tm_doc_t *doc, uint32_t i, int create)
+static tm_animate_frame_t *entry(tm_animate_t *a, const tm_doc_t *doc, uint32_t i, int create)
 {
     if (i >= doc->n_frames) return NULL;
     tm_frame_id_t id = doc->order[i];
-    tm_anim_frame_t *e = &a->frames[id & 0xffffu];
+    tm_animate_frame_t *e = &a->frames[id & 0xffffu];
     if (e->frame == id) return e;
     if (!create) return NULL;
     memset(e, 0, sizeof *e);
@@ -87,56 +87,56 @@ static tm_anim_frame_t *entry(tm_anim_t *a, const tm_doc_t *doc, uint32_t i, int
     return e;
 }
 
-tm_sketch_skeleton_t *tm_anim_skeleton(tm_anim_t *a, const tm_doc_t *doc, uint32_t i)
+tm_sketch_skeleton_t *tm_animate_skeleton(tm_animate_t *a, const tm_doc_t *doc, uint32_t i)
 {
-    tm_anim_frame_t *e = entry(a, doc, i, 0);
+    tm_animate_frame_t *e = entry(a, doc, i, 0);
     return e ? &e->skel : NULL;
 }
 
-tm_sketch_skeleton_t *tm_anim_skeleton_new(tm_anim_t *a, const tm_doc_t *doc, uint32_t i)
+tm_sketch_skeleton_t *tm_animate_skeleton_new(tm_animate_t *a, const tm_doc_t *doc, uint32_t i)
 {
-    tm_anim_frame_t *e = entry(a, doc, i, 1);
+    tm_animate_frame_t *e = entry(a, doc, i, 1);
     if (!e) return NULL;
     memset(&e->skel, 0, sizeof e->skel);
     e->predicted = 0;
     return &e->skel;
 }
 
-void tm_anim_skeleton_edited(tm_anim_t *a, const tm_doc_t *doc, uint32_t i)
+void tm_animate_skeleton_edited(tm_animate_t *a, const tm_doc_t *doc, uint32_t i)
 {
-    tm_anim_frame_t *e = entry(a, doc, i, 0);
+    tm_animate_frame_t *e = entry(a, doc, i, 0);
     if (e) e->predicted = 0;
 }
 
-tm_anim_status_t tm_anim_rig(tm_anim_t *a, tm_doc_t *doc)
+tm_animate_status_t tm_animate_rig(tm_animate_t *a, tm_doc_t *doc)
 {
-    tm_sketch_skeleton_t *s = tm_anim_skeleton(a, doc, doc->cur);
-    if (!s || !tm_sketch_skeleton_complete(s)) return TM_ANIM_NO_SKELETON;
-    return tm_rig_bind_frame(&a->rig, doc, doc->cur, s) == TM_RIG_OK ? TM_ANIM_OK : TM_ANIM_RIG_FAILED;
+    tm_sketch_skeleton_t *s = tm_animate_skeleton(a, doc, doc->cur);
+    if (!s || !tm_sketch_skeleton_complete(s)) return TM_ANIMATE_NO_SKELETON;
+    return tm_rig_bind_frame(&a->rig, doc, doc->cur, s) == TM_RIG_OK ? TM_ANIMATE_OK : TM_ANIMATE_RIG_FAILED;
 }
 
-tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_status_t *doc_status,
+tm_animate_status_t tm_animate_next_frames(tm_animate_t *a, tm_doc_t *doc, int n, tm_doc_status_t *doc_status,
                                      tm_moving_match_t *match_out)
 {
     if (doc_status) *doc_status = TM_DOC_OK;
     uint32_t src = doc->cur;
-    tm_anim_frame_t *e = entry(a, doc, src, 0);
-    if (!e || !tm_sketch_skeleton_complete(&e->skel)) return TM_ANIM_NO_SKELETON;
-    if (!a->set.n_clips) return TM_ANIM_NO_MOTION;
-    const char *label = tm_anim_label(a);
+    tm_animate_frame_t *e = entry(a, doc, src, 0);
+    if (!e || !tm_sketch_skeleton_complete(&e->skel)) return TM_ANIMATE_NO_SKELETON;
+    if (!a->set.n_clips) return TM_ANIMATE_NO_MOTION;
+    const char *label = tm_animate_label(a);
     tm_moving_match_t m;
     int t;
     if (e->predicted && e->clip >= 0 && e->clip < a->set.n_clips && !strcmp(a->clips[e->clip].label, label)) {
         m = e->match;   /* go on along the clip that made this frame */
         t = e->t;
     } else {
-        tm_mh_status_t ms = tm_moving_hint_match(&a->set, label, &e->skel, &m);
-        if (ms != TM_MH_OK) return ms == TM_MH_ERR_NO_MOTION ? TM_ANIM_NO_MOTION : TM_ANIM_MATCH_FAILED;
+        tm_moving_hint_status_t ms = tm_moving_hint_match(&a->set, label, &e->skel, &m);
+        if (ms != TM_MOVING_HINT_OK) return ms == TM_MOVING_HINT_ERR_NO_MOTION ? TM_ANIMATE_NO_MOTION : TM_ANIMATE_MATCH_FAILED;
         t = m.frame;
     }
     if (match_out) *match_out = m;
-    if (tm_rig_bind_frame(&a->rig, doc, src, &e->skel) != TM_RIG_OK) return TM_ANIM_RIG_FAILED;
-    tm_mh_options_t opt = { a->travel, TM_MH_END_STOP };
+    if (tm_rig_bind_frame(&a->rig, doc, src, &e->skel) != TM_RIG_OK) return TM_ANIMATE_RIG_FAILED;
+    tm_moving_hint_options_t opt = { a->travel, TM_MOVING_HINT_END_STOP };
     tm_sketch_skeleton_t cur = e->skel;
     for (int k = 0; k < n; k++) {
         const tm_motion_ref_t *clip = &a->clips[m.clip];
@@ -144,7 +144,7 @@ tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_
             /* the clip ends: find where this pose goes on, anywhere in the
              * motion (a walk has more than one cycle to offer) */
             tm_moving_match_t again;
-            if (tm_moving_hint_match(&a->set, label, &cur, &again) != TM_MH_OK) break;
+            if (tm_moving_hint_match(&a->set, label, &cur, &again) != TM_MOVING_HINT_OK) break;
             m = again;
             t = m.frame;
         }
@@ -153,9 +153,9 @@ tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_
         tm_doc_status_t ds = TM_DOC_OK;
         if (tm_rig_deform_frame(&a->rig, doc, (const float (*)[2])next.joints, TM_RIG_NEW_FRAME, &ds) != TM_RIG_OK) {
             if (doc_status) *doc_status = ds;
-            return TM_ANIM_DOC_FULL;
+            return TM_ANIMATE_DOC_FULL;
         }
-        tm_anim_frame_t *ne = entry(a, doc, doc->cur, 1);
+        tm_animate_frame_t *ne = entry(a, doc, doc->cur, 1);
         ne->skel = next;
         ne->predicted = 1;
         ne->clip = m.clip;
@@ -164,5 +164,5 @@ tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_
         ne->match = m;
         cur = next;
     }
-    return TM_ANIM_OK;
+    return TM_ANIMATE_OK;
 }

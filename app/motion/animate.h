@@ -29,51 +29,51 @@ typedef struct {
     uint8_t predicted;
     int clip, view, t;
     tm_moving_match_t match;
-} tm_anim_frame_t;
+} tm_animate_frame_t;
 
 typedef struct {
     const tm_db_t *db;             /* NULL: no motions (the app says so)   */
-    tm_motion_ref_t clips[TM_MH_MAX_CLIPS];
+    tm_motion_ref_t clips[TM_MOVING_HINT_MAX_CLIPS];
     float clip_root[1];            /* (unused: roots point into the db)    */
     tm_motion_set_t set;
-    const char *labels[TM_ANIM_MAX_LABELS];
+    const char *labels[TM_ANIMATE_MAX_LABELS];
     int n_labels, label;
     int travel;
-    tm_anim_frame_t frames[TM_FRAME_SLOTS];
+    tm_animate_frame_t frames[TM_FRAME_SLOTS];
     tm_rig_t rig;
-    tm_sketch_skeleton_t scratch[TM_MH_PREDICT_MAX];
-} tm_anim_t;
+    tm_sketch_skeleton_t scratch[TM_MOVING_HINT_PREDICT_MAX];
+} tm_animate_t;
 
 typedef enum {
-    TM_ANIM_OK = 0,
-    TM_ANIM_NO_SKELETON,   /* mark the skeleton first                  */
-    TM_ANIM_NO_MOTION,     /* the database has no clips of that motion */
-    TM_ANIM_MATCH_FAILED,
-    TM_ANIM_RIG_FAILED,
-    TM_ANIM_DOC_FULL
-} tm_anim_status_t;
+    TM_ANIMATE_OK = 0,
+    TM_ANIMATE_NO_SKELETON,   /* mark the skeleton first                  */
+    TM_ANIMATE_NO_MOTION,     /* the database has no clips of that motion */
+    TM_ANIMATE_MATCH_FAILED,
+    TM_ANIMATE_RIG_FAILED,
+    TM_ANIMATE_DOC_FULL
+} tm_animate_status_t;
 
-const char *tm_anim_status_text(tm_anim_status_t s);
+const char *tm_animate_status_text(tm_animate_status_t s);
 
 /* Takes the clips of db (NULL: none) and lists their motion labels. */
-void tm_anim_init(tm_anim_t *a, const tm_db_t *db);
-const char *tm_anim_label(const tm_anim_t *a);     /* current motion, or "" */
-void tm_anim_next_label(tm_anim_t *a);
+void tm_animate_init(tm_animate_t *a, const tm_db_t *db);
+const char *tm_animate_label(const tm_animate_t *a);     /* current motion, or "" */
+void tm_animate_next_label(tm_animate_t *a);
 
 /* The skeleton of frame index i (NULL if none). */
-tm_sketch_skeleton_t *tm_anim_skeleton(tm_anim_t *a, const tm_doc_t *doc, uint32_t i);
+tm_sketch_skeleton_t *tm_animate_skeleton(tm_animate_t *a, const tm_doc_t *doc, uint32_t i);
 /* Starts an empty skeleton for frame i (marking). */
-tm_sketch_skeleton_t *tm_anim_skeleton_new(tm_anim_t *a, const tm_doc_t *doc, uint32_t i);
+tm_sketch_skeleton_t *tm_animate_skeleton_new(tm_animate_t *a, const tm_doc_t *doc, uint32_t i);
 /* The visitor moved a joint: the next press matches again. */
-void tm_anim_skeleton_edited(tm_anim_t *a, const tm_doc_t *doc, uint32_t i);
-void tm_anim_forget(tm_anim_t *a);
+void tm_animate_skeleton_edited(tm_animate_t *a, const tm_doc_t *doc, uint32_t i);
+void tm_animate_forget(tm_animate_t *a);
 
 /* Binds the current frame's strokes to its skeleton (Rig). */
-tm_anim_status_t tm_anim_rig(tm_anim_t *a, tm_doc_t *doc);
+tm_animate_status_t tm_animate_rig(tm_animate_t *a, tm_doc_t *doc);
 /* Makes n new frames after the current one from the motion (Next frame:
  * n = 1; Fill: n > 1).  The last new frame becomes current.  *view_out
  * (optional) gets the view the match found, for the screen. */
-tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_status_t *doc_status,
+tm_animate_status_t tm_animate_next_frames(tm_animate_t *a, tm_doc_t *doc, int n, tm_doc_status_t *doc_status,
                                      tm_moving_match_t *match_out);
 
 #endif

@@ -9,7 +9,7 @@
 
 #include "tm_status.h"
 
-TM_STATUS_TEXT_DEFINE(tm_mh_status_text, tm_mh_status_t, TM_MH_STATUS_LIST)
+TM_STATUS_TEXT_DEFINE(tm_moving_hint_status_text, tm_moving_hint_status_t, TM_MOVING_HINT_STATUS_LIST)
 
 int tm_sketch_skeleton_complete(const tm_sketch_skeleton_t *s)
 {
@@ -46,17 +46,17 @@ static float bone_length(const float *pose, int i)
     return sqrtf(dx * dx + dy * dy);
 }
 
-tm_mh_status_t tm_moving_hint_bone_scale(const float *sketch, float sketch_h,
+tm_moving_hint_status_t tm_moving_hint_bone_scale(const float *sketch, float sketch_h,
                                          const float *mocap, float mocap_h,
                                          float scale[TM_BONE_COUNT],
                                          float inv_scale[TM_BONE_COUNT])
 {
-    if (!sketch || !mocap || !scale || !inv_scale) return TM_MH_ERR_ARGUMENT;
+    if (!sketch || !mocap || !scale || !inv_scale) return TM_MOVING_HINT_ERR_ARGUMENT;
     if (!(sketch_h > 0) || !(mocap_h > 0) || !isfinite(sketch_h) ||
         !isfinite(mocap_h))
-        return TM_MH_ERR_DEGENERATE;
-    float eps_s = TM_MH_MIN_BONE_FRAC * sketch_h;
-    float eps_m = TM_MH_MIN_BONE_FRAC * mocap_h;
+        return TM_MOVING_HINT_ERR_DEGENERATE;
+    float eps_s = TM_MOVING_HINT_MIN_BONE_FRAC * sketch_h;
+    float eps_m = TM_MOVING_HINT_MIN_BONE_FRAC * mocap_h;
     for (int i = 0; i < TM_BONE_COUNT; i++) {
         float ls = bone_length(sketch, i), lm = bone_length(mocap, i);
         if (ls < eps_s || lm < eps_m) {
@@ -68,7 +68,7 @@ tm_mh_status_t tm_moving_hint_bone_scale(const float *sketch, float sketch_h,
         }
         inv_scale[i] = 1.0f / scale[i];
     }
-    return TM_MH_OK;
+    return TM_MOVING_HINT_OK;
 }
 
 /* ---- eq. 2 ------------------------------------------------------------------ */
@@ -88,8 +88,8 @@ static const uint8_t match_order[TM_BONE_COUNT] = {
  * Algorithm 1 moves the limbs the wrong way.  With w > 0 a bone is placed
  * at (1 − w)·L^mocap + w·ρ·L^sketch, where ρ = (frame's 2D height) /
  * (sketch's 2D height); a scaled, moved copy of a frame still costs 0. */
-#ifndef TM_MH_LENGTH_WEIGHT
-#define TM_MH_LENGTH_WEIGHT 0.5f
+#ifndef TM_MOVING_HINT_LENGTH_WEIGHT
+#define TM_MOVING_HINT_LENGTH_WEIGHT 0.5f
 #endif
 
 /* 1: eq. 2's sum is divided by the mocap frame's own 2D height (the leg and
@@ -101,14 +101,14 @@ static const uint8_t match_order[TM_BONE_COUNT] = {
  * whose fast motion Algorithm 1 then copied onto a figure standing still.
  * Walk and run frames all project about the same size, so there it changes
  * little.  A scaled, moved copy of a frame still costs 0 either way.  With
- * TM_MH_LENGTH_WEIGHT 0 and this 0 the matcher is the paper's eq. 1–2. */
-#ifndef TM_MH_SCALE_FREE
-#define TM_MH_SCALE_FREE 1
+ * TM_MOVING_HINT_LENGTH_WEIGHT 0 and this 0 the matcher is the paper's eq. 1–2. */
+#ifndef TM_MOVING_HINT_SCALE_FREE
+#define TM_MOVING_HINT_SCALE_FREE 1
 #endif
 
 /* The sketch as the matcher needs it: per bone the unit direction u_i, so
  * that S_i · b_i = L_i^mocap · u_i (eq. 1 with this frame's length), the
- * bone's length times TM_MH_LENGTH_WEIGHT, and the inverse of its height
+ * bone's length times TM_MOVING_HINT_LENGTH_WEIGHT, and the inverse of its height
  * sum (tm_skeleton_height without the stature ratio, which cancels). */
 typedef struct {
     float ux[TM_BONE_COUNT], uy[TM_BONE_COUNT];
@@ -117,7 +117,7 @@ typedef struct {
 } match_sketch_t;
 
 /* Eq. 2 for one mocap pose q (root-centred), divided by the frame's 2D
- * height when TM_MH_SCALE_FREE, stopping as soon as the result reaches
+ * height when TM_MOVING_HINT_SCALE_FREE, stopping as soon as the result reaches
  * limit (limit is then returned).  Unrolled
  * in match_order with constant joint indices, so the chained joints stay in
  * registers: this loop is most of the matcher's cost.  The leg and trunk
@@ -144,7 +144,7 @@ static float match_cost(const match_sketch_t *ms, const float *q, float limit)
     MH_LEN(8, TM_JOINT_HEAD, TM_JOINT_NECK);
     float hq = 0.5f * (L[1] + L[2] + L[4] + L[5]) + L[6] + L[7] + L[8];
     float rho = hq * ms->inv_hsum;
-#if TM_MH_SCALE_FREE
+#if TM_MOVING_HINT_SCALE_FREE
     /* Compared in units of the frame's height: the bound scales with it. */
     if (!(hq > 0)) return FLT_MAX;
     float lim = limit * hq;
@@ -156,7 +156,7 @@ static float match_cost(const match_sketch_t *ms, const float *q, float limit)
     P[1] = q[1];
 #define MH_BONE(k, c, p)                                                      \
     do {                                                                      \
-        float len_ = (1.0f - TM_MH_LENGTH_WEIGHT) * L[k] + rho * ms->wlen[k];  \
+        float len_ = (1.0f - TM_MOVING_HINT_LENGTH_WEIGHT) * L[k] + rho * ms->wlen[k];  \
         P[2 * (c)] = P[2 * (p)] + len_ * ms->ux[k];                           \
         P[2 * (c) + 1] = P[2 * (p) + 1] + len_ * ms->uy[k];                   \
         float dx_ = P[2 * (c)] - q[2 * (c)], dy_ = P[2 * (c) + 1] - q[2 * (c) + 1]; \
@@ -205,26 +205,26 @@ static int clip_usable(const tm_motion_ref_t *c)
            c->n_views <= TM_MOTION_MAX_VIEWS;
 }
 
-tm_mh_view_class_t tm_moving_hint_view_class(float yaw)
+tm_moving_hint_view_class_t tm_moving_hint_view_class(float yaw)
 {
     float a = fmodf(yaw, 360.0f);
     if (a < 0) a += 360.0f;
     if (a > 180.0f) a = 360.0f - a;
-    if (a < 22.5f) return TM_MH_VIEW_FRONT;
-    if (a < 67.5f) return TM_MH_VIEW_THREE_QUARTER;
-    if (a < 112.5f) return TM_MH_VIEW_SIDE;
-    if (a < 157.5f) return TM_MH_VIEW_BACK_THREE_QUARTER;
-    return TM_MH_VIEW_BACK;
+    if (a < 22.5f) return TM_MOVING_HINT_VIEW_FRONT;
+    if (a < 67.5f) return TM_MOVING_HINT_VIEW_THREE_QUARTER;
+    if (a < 112.5f) return TM_MOVING_HINT_VIEW_SIDE;
+    if (a < 157.5f) return TM_MOVING_HINT_VIEW_BACK_THREE_QUARTER;
+    return TM_MOVING_HINT_VIEW_BACK;
 }
 
-const char *tm_moving_hint_view_name(tm_mh_view_class_t view_class)
+const char *tm_moving_hint_view_name(tm_moving_hint_view_class_t view_class)
 {
     switch (view_class) {
-    case TM_MH_VIEW_FRONT: return "front";
-    case TM_MH_VIEW_THREE_QUARTER: return "three-quarter";
-    case TM_MH_VIEW_SIDE: return "side";
-    case TM_MH_VIEW_BACK_THREE_QUARTER: return "three-quarter back";
-    case TM_MH_VIEW_BACK: return "back";
+    case TM_MOVING_HINT_VIEW_FRONT: return "front";
+    case TM_MOVING_HINT_VIEW_THREE_QUARTER: return "three-quarter";
+    case TM_MOVING_HINT_VIEW_SIDE: return "side";
+    case TM_MOVING_HINT_VIEW_BACK_THREE_QUARTER: return "three-quarter back";
+    case TM_MOVING_HINT_VIEW_BACK: return "back";
     }
     return "?";
 }
@@ -235,18 +235,18 @@ static int match_frames(const tm_motion_ref_t *c)
     return c->n_frames > 1 ? c->n_frames - 1 : c->n_frames;
 }
 
-tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
+tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
                                     const char *label,
                                     const tm_sketch_skeleton_t *sketch,
                                     tm_moving_match_t *out)
 {
     if (!set || !sketch || !out || set->n_clips < 0 ||
-        set->n_clips > TM_MH_MAX_CLIPS || (set->n_clips && !set->clips))
-        return TM_MH_ERR_ARGUMENT;
-    if (!tm_sketch_skeleton_complete(sketch)) return TM_MH_ERR_INCOMPLETE;
+        set->n_clips > TM_MOVING_HINT_MAX_CLIPS || (set->n_clips && !set->clips))
+        return TM_MOVING_HINT_ERR_ARGUMENT;
+    if (!tm_sketch_skeleton_complete(sketch)) return TM_MOVING_HINT_ERR_INCOMPLETE;
     const float *s = &sketch->joints[0][0];
     float hs = tm_skeleton_height(s, 2);
-    if (!(hs > 0)) return TM_MH_ERR_DEGENERATE;
+    if (!(hs > 0)) return TM_MOVING_HINT_ERR_DEGENERATE;
 
     match_sketch_t ms;
     for (int k = 0; k < TM_BONE_COUNT; k++) {
@@ -259,12 +259,12 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
         float inv = len > 1e-6f * hs ? 1.0f / len : 0.0f;
         ms.ux[k] = bx * inv;
         ms.uy[k] = by * inv;
-        ms.wlen[k] = TM_MH_LENGTH_WEIGHT * len;
+        ms.wlen[k] = TM_MOVING_HINT_LENGTH_WEIGHT * len;
     }
     /* Height sum in match_order positions: legs 1, 2, 4, 5; trunk 6–8. */
     float hsum = 0.5f * (ms.wlen[1] + ms.wlen[2] + ms.wlen[4] + ms.wlen[5]) +
                  ms.wlen[6] + ms.wlen[7] + ms.wlen[8];
-    ms.inv_hsum = hsum > 0 ? TM_MH_LENGTH_WEIGHT / hsum : 0.0f;
+    ms.inv_hsum = hsum > 0 ? TM_MOVING_HINT_LENGTH_WEIGHT / hsum : 0.0f;
 
     float best = FLT_MAX;
     int best_c = -1, best_f = 0, best_v = 0;
@@ -293,7 +293,7 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
             }
         }
     }
-    if (best_c < 0) return TM_MH_ERR_NO_MOTION;
+    if (best_c < 0) return TM_MOVING_HINT_ERR_NO_MOTION;
 
     const tm_motion_ref_t *c = &set->clips[best_c];
     const float *q = tm_motion_ref_joints(c, best_f, best_v);
@@ -306,7 +306,7 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
     out->view_class = tm_moving_hint_view_class(out->yaw_deg);
     /* Facing +Z projects to screen x = −sin θ (motion.h). */
     out->facing_right = sinf(out->yaw_deg * (float)M_PI / 180.0f) < -0.1f;
-#if TM_MH_SCALE_FREE
+#if TM_MOVING_HINT_SCALE_FREE
     /* Back to metres of the matched frame (the height match_cost divides
      * by: tm_skeleton_height without the stature ratio). */
     out->cost = best * (hm / TM_SKELETON_STATURE_RATIO);
@@ -320,19 +320,19 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
     /* Algorithm 1 needs IS_i of this frame; the 2D heights of the same
      * frame make the fallback ratio exact for a scaled copy. */
     if (tm_moving_hint_bone_scale(s, hs, q, hm > 0 ? hm : h_ref, out->scale,
-                                  out->inv_scale) != TM_MH_OK) {
+                                  out->inv_scale) != TM_MOVING_HINT_OK) {
         for (int i = 0; i < TM_BONE_COUNT; i++)
             out->scale[i] = out->inv_scale[i] = 1.0f;
         out->height_ratio = 1.0f;
     } else {
         out->height_ratio = hs / (hm > 0 ? hm : h_ref);
     }
-    return TM_MH_OK;
+    return TM_MOVING_HINT_OK;
 }
 
 /* ---- Algorithm 1 ------------------------------------------------------------- */
 int tm_moving_hint_next(const tm_motion_set_t *set, const tm_moving_match_t *m,
-                        int t, const tm_mh_options_t *opt,
+                        int t, const tm_moving_hint_options_t *opt,
                         const tm_sketch_skeleton_t *cur,
                         tm_sketch_skeleton_t *out)
 {
@@ -343,12 +343,12 @@ int tm_moving_hint_next(const tm_motion_set_t *set, const tm_moving_match_t *m,
         t >= c->n_frames)
         return -1;
     int travel = opt ? opt->travel : 0;
-    tm_mh_end_t end = opt ? opt->end : TM_MH_END_STOP;
+    tm_moving_hint_end_t end = opt ? opt->end : TM_MOVING_HINT_END_STOP;
 
     int t1 = t + 1;
     int wrapped = 0;
     if (t1 >= c->n_frames) {
-        if (end == TM_MH_END_WRAP && c->n_frames > 1) {
+        if (end == TM_MOVING_HINT_END_WRAP && c->n_frames > 1) {
             t1 = 0;
             wrapped = 1;
         } else {
@@ -392,10 +392,10 @@ int tm_moving_hint_next(const tm_motion_set_t *set, const tm_moving_match_t *m,
 int tm_moving_hint_predict(const tm_motion_set_t *set,
                            const tm_moving_match_t *m,
                            const tm_sketch_skeleton_t *sketch,
-                           const tm_mh_options_t *opt, int n,
+                           const tm_moving_hint_options_t *opt, int n,
                            tm_sketch_skeleton_t *out)
 {
-    if (!set || !m || !sketch || !out || n < 0 || n > TM_MH_PREDICT_MAX)
+    if (!set || !m || !sketch || !out || n < 0 || n > TM_MOVING_HINT_PREDICT_MAX)
         return 0;
     int t = m->frame;
     const tm_sketch_skeleton_t *cur = sketch;

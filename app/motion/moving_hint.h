@@ -14,7 +14,7 @@
  * matcher works the same on malloc'd tm_clip2d_t data (tests, CLI) and on a
  * mapped database later; it owns nothing.
  *
- * Limits: TM_MH_MAX_CLIPS clips in a set.  No allocation, no global state;
+ * Limits: TM_MOVING_HINT_MAX_CLIPS clips in a set.  No allocation, no global state;
  * every function works in the caller's structs.  Depends on skeleton.h,
  * motion.h (only for tm_clip2d_t in tm_motion_ref_from_clip2d) and libm. */
 #ifndef TM_MOVING_HINT_H
@@ -29,25 +29,25 @@
 /* A bone shorter than this fraction of its skeleton's height has no
  * reliable length (a shoulder seen from the side, a joint tapped twice):
  * its scale factor falls back to the ratio of the heights. */
-#ifndef TM_MH_MIN_BONE_FRAC
-#define TM_MH_MIN_BONE_FRAC 0.02f
+#ifndef TM_MOVING_HINT_MIN_BONE_FRAC
+#define TM_MOVING_HINT_MIN_BONE_FRAC 0.02f
 #endif
 
-#define TM_MH_STATUS_LIST(X)                                                \
-    X(TM_MH_OK, "ok")                                                       \
-    X(TM_MH_ERR_ARGUMENT, "bad argument")                                   \
-    X(TM_MH_ERR_INCOMPLETE, "place every joint of the skeleton first")      \
-    X(TM_MH_ERR_DEGENERATE, "the skeleton is too small; spread the joints") \
-    X(TM_MH_ERR_NO_MOTION, "no motion of that kind in the database")
+#define TM_MOVING_HINT_STATUS_LIST(X)                                                \
+    X(TM_MOVING_HINT_OK, "ok")                                                       \
+    X(TM_MOVING_HINT_ERR_ARGUMENT, "bad argument")                                   \
+    X(TM_MOVING_HINT_ERR_INCOMPLETE, "place every joint of the skeleton first")      \
+    X(TM_MOVING_HINT_ERR_DEGENERATE, "the skeleton is too small; spread the joints") \
+    X(TM_MOVING_HINT_ERR_NO_MOTION, "no motion of that kind in the database")
 
 typedef enum {
 #define TM_X(id, text) id,
-    TM_MH_STATUS_LIST(TM_X)
+    TM_MOVING_HINT_STATUS_LIST(TM_X)
 #undef TM_X
-} tm_mh_status_t;
+} tm_moving_hint_status_t;
 
 /* A sentence for the person (or a log line). */
-const char *tm_mh_status_text(tm_mh_status_t status);
+const char *tm_moving_hint_status_text(tm_moving_hint_status_t status);
 
 /* ---- sketch skeleton ------------------------------------------------------ */
 /* The skeleton the visitor marked: joint j at joints[j], document units.
@@ -94,11 +94,11 @@ static inline const float *tm_motion_ref_joints(const tm_motion_ref_t *c,
 /* ---- eq. 1: bone scale factors -------------------------------------------- */
 /* S_i = L_i^mocap / L_i^sketch and IS_i = L_i^sketch / L_i^mocap for bone i
  * (tm_skeleton_bones[i]) between a sketch pose and a mocap pose
- * ([TM_JOINT_COUNT][2] each).  A bone shorter than TM_MH_MIN_BONE_FRAC of
+ * ([TM_JOINT_COUNT][2] each).  A bone shorter than TM_MOVING_HINT_MIN_BONE_FRAC of
  * its skeleton's height (sketch_h, mocap_h) on either side gets the height
  * ratio instead (S = mocap_h / sketch_h), so no factor is 0 or infinite.
- * Returns TM_MH_ERR_DEGENERATE when a height is not positive. */
-tm_mh_status_t tm_moving_hint_bone_scale(const float *sketch, float sketch_h,
+ * Returns TM_MOVING_HINT_ERR_DEGENERATE when a height is not positive. */
+tm_moving_hint_status_t tm_moving_hint_bone_scale(const float *sketch, float sketch_h,
                                          const float *mocap, float mocap_h,
                                          float scale[TM_BONE_COUNT],
                                          float inv_scale[TM_BONE_COUNT]);
@@ -106,12 +106,12 @@ tm_mh_status_t tm_moving_hint_bone_scale(const float *sketch, float sketch_h,
 /* ---- eq. 2: matching ------------------------------------------------------- */
 /* Coarse viewpoint classes for the UI. */
 typedef enum {
-    TM_MH_VIEW_FRONT,        /* |yaw| < 22.5°                              */
-    TM_MH_VIEW_THREE_QUARTER,/* front three-quarter                        */
-    TM_MH_VIEW_SIDE,
-    TM_MH_VIEW_BACK_THREE_QUARTER,
-    TM_MH_VIEW_BACK
-} tm_mh_view_class_t;
+    TM_MOVING_HINT_VIEW_FRONT,        /* |yaw| < 22.5°                              */
+    TM_MOVING_HINT_VIEW_THREE_QUARTER,/* front three-quarter                        */
+    TM_MOVING_HINT_VIEW_SIDE,
+    TM_MOVING_HINT_VIEW_BACK_THREE_QUARTER,
+    TM_MOVING_HINT_VIEW_BACK
+} tm_moving_hint_view_class_t;
 
 typedef struct {
     int clip;                      /* index into the set                   */
@@ -119,7 +119,7 @@ typedef struct {
     int view;                      /* view index within the clip           */
     int mirrored;                  /* that clip's mirrored flag            */
     float yaw_deg;                 /* that view's yaw                      */
-    tm_mh_view_class_t view_class;
+    tm_moving_hint_view_class_t view_class;
     int facing_right;              /* 1: the figure faces screen right     */
     float cost;                    /* eq. 2 sum of joint distances, metres
                                     * of the matched frame                 */
@@ -138,7 +138,7 @@ typedef struct {
  * the root, so only the bones' directions decide and the mocap frame's own
  * lengths apply — a uniformly scaled, moved copy of a mocap frame matches
  * it with cost 0.  The sum is compared relative to each frame's 2D
- * height (TM_MH_SCALE_FREE in moving_hint.c; 0: in metres, as published),
+ * height (TM_MOVING_HINT_SCALE_FREE in moving_hint.c; 0: in metres, as published),
  * so a frame that projects small (a crouch seen from the front) does not
  * win by its size.  Every view of every clip is tried (mirrored clips are
  * clips of their own in the set).  The search is exact: a candidate is
@@ -149,14 +149,14 @@ typedef struct {
  * removes the sketch's bone lengths, so frames that differ only in
  * projected lengths (a walk seen from the front or back: the legs swing
  * towards the camera) fit equally; the first of equal costs wins. */
-tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
+tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
                                     const char *label,
                                     const tm_sketch_skeleton_t *sketch,
                                     tm_moving_match_t *out);
 
 /* The class of a view yaw (degrees; 0 = front, 90 = side). */
-tm_mh_view_class_t tm_moving_hint_view_class(float yaw);
-const char *tm_moving_hint_view_name(tm_mh_view_class_t view_class);
+tm_moving_hint_view_class_t tm_moving_hint_view_class(float yaw);
+const char *tm_moving_hint_view_name(tm_moving_hint_view_class_t view_class);
 
 /* ---- Algorithm 1: next skeleton ------------------------------------------- */
 /* What happens at the clip's last frame:
@@ -164,12 +164,12 @@ const char *tm_moving_hint_view_name(tm_mh_view_class_t view_class);
  *   WRAP  the clip loops: the step after frame n−1 goes to frame 0, using
  *         the change from frame n−1 to frame 0.  Meant for clips cut to
  *         whole cycles (a walk loop); on other clips it jumps. */
-typedef enum { TM_MH_END_STOP = 0, TM_MH_END_WRAP } tm_mh_end_t;
+typedef enum { TM_MOVING_HINT_END_STOP = 0, TM_MOVING_HINT_END_WRAP } tm_moving_hint_end_t;
 
 typedef struct {
     int travel;          /* 1: move the root along the clip's trajectory   */
-    tm_mh_end_t end;
-} tm_mh_options_t;
+    tm_moving_hint_end_t end;
+} tm_moving_hint_options_t;
 
 /* One step of Algorithm 1: from mocap frame t of the matched clip/view to
  * frame t + 1.  For each bone root outwards,
@@ -179,17 +179,17 @@ typedef struct {
  * ratio (travel).  cur and out may be the same struct.  Returns the new
  * mocap frame index (t + 1, 0 after a wrap, t when stopped at the end). */
 int tm_moving_hint_next(const tm_motion_set_t *set, const tm_moving_match_t *m,
-                        int t, const tm_mh_options_t *opt,
+                        int t, const tm_moving_hint_options_t *opt,
                         const tm_sketch_skeleton_t *cur,
                         tm_sketch_skeleton_t *out);
 
-/* n frames ahead (n ≤ TM_MH_PREDICT_MAX) by iterating the step above from
+/* n frames ahead (n ≤ TM_MOVING_HINT_PREDICT_MAX) by iterating the step above from
  * the matched frame: out[k] is the skeleton k + 1 frames after sketch.
  * Returns the number written (n, or 0 on a bad argument). */
 int tm_moving_hint_predict(const tm_motion_set_t *set,
                            const tm_moving_match_t *m,
                            const tm_sketch_skeleton_t *sketch,
-                           const tm_mh_options_t *opt, int n,
+                           const tm_moving_hint_options_t *opt, int n,
                            tm_sketch_skeleton_t *out);
 
 #endif

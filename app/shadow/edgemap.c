@@ -18,9 +18,9 @@ typedef float tm_f32x4_t __attribute__((vector_size(16)));
 #endif
 
 
-static tm_edgemap_rect_t rect_grow(tm_edgemap_rect_t r, int d)
+static tm_box_t rect_grow(tm_box_t r, int d)
 {
-    tm_edgemap_rect_t g = { r.x0 - d, r.y0 - d, r.x1 + d, r.y1 + d };
+    tm_box_t g = { r.x0 - d, r.y0 - d, r.x1 + d, r.y1 + d };
     g.x0 = tm_clampi(g.x0, 0, W); g.y0 = tm_clampi(g.y0, 0, W);
     g.x1 = tm_clampi(g.x1, 0, W); g.y1 = tm_clampi(g.y1, 0, W);
     return g;
@@ -70,11 +70,11 @@ static uint8_t orientation_quantise(float gx, float gy)
  * reads (grown by the average's radius), rb the blur (grown by 1), rh the
  * horizontal blur pass and flat-row test (grown by 1 again). */
 typedef struct {
-    tm_edgemap_rect_t r, ra, rb, rh;
+    tm_box_t r, ra, rb, rh;
 } edge_rects_t;
 
 /* Row y of out, over the columns of r, set to "no edge". */
-static void rows_clear(tm_edgemap_t *out, tm_edgemap_rect_t r, int y)
+static void rows_clear(tm_edgemap_t *out, tm_box_t r, int y)
 {
     memset(out->mag + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
     memset(out->ori + y * W + r.x0, 0, (size_t)(r.x1 - r.x0));
@@ -90,7 +90,7 @@ static void rows_clear(tm_edgemap_t *out, tm_edgemap_rect_t r, int y)
  * returns whether any row may be. */
 static int flat_rows(const uint8_t *grey, tm_edgemap_work_t *work, const edge_rects_t *e)
 {
-    const tm_edgemap_rect_t ra = e->ra, rb = e->rb, rh = e->rh;
+    const tm_box_t ra = e->ra, rb = e->rb, rh = e->rh;
     int cx0 = rb.x0 > 0 ? rb.x0 - 1 : 0, cx1 = rb.x1 < W ? rb.x1 + 1 : W;
     int16_t *flatv = work->flatv;       /* value of a flat grey row, or −1 */
     uint8_t *gnz = work->gnz;
@@ -116,7 +116,7 @@ static int flat_rows(const uint8_t *grey, tm_edgemap_work_t *work, const edge_re
  * into tmp (rows rb grown by 1), then vertical into blur. */
 static void blur_rows(const uint8_t *grey, tm_edgemap_work_t *work, const edge_rects_t *e)
 {
-    const tm_edgemap_rect_t ra = e->ra, rb = e->rb, rh = e->rh;
+    const tm_box_t ra = e->ra, rb = e->rb, rh = e->rh;
     float *blur = work->blur, *tmp = work->tmp;
     const float k0 = work->blur_k0, k1 = work->blur_k1;
     const uint8_t *gnz = work->gnz;
@@ -153,7 +153,7 @@ static void blur_rows(const uint8_t *grey, tm_edgemap_work_t *work, const edge_r
 /* Gradient magnitude over ra (central differences, grey levels / px). */
 static void gradient_rows(tm_edgemap_work_t *work, const edge_rects_t *e)
 {
-    const tm_edgemap_rect_t ra = e->ra;
+    const tm_box_t ra = e->ra;
     const float *blur = work->blur;
     float *grad = work->grad;
     for (int y = ra.y0; y < ra.y1; y++) {
@@ -191,7 +191,7 @@ static void gradient_rows(tm_edgemap_work_t *work, const edge_rects_t *e)
  * code. */
 static void average_rows(tm_edgemap_work_t *work, const edge_rects_t *e)
 {
-    const tm_edgemap_rect_t r = e->r, ra = e->ra;
+    const tm_box_t r = e->r, ra = e->ra;
     const float *grad = work->grad;
     float *tmp = work->tmp;
     const float *kern = work->kernel + TM_EDGE_AVG_RADIUS;
@@ -243,7 +243,7 @@ static void average_rows(tm_edgemap_work_t *work, const edge_rects_t *e)
 
 /* The vertical pass of the average for row y into work->row (vector lanes
  * again for interior rows; pixels of zero gradient are not read). */
-static void average_column(tm_edgemap_work_t *work, tm_edgemap_rect_t r, int y)
+static void average_column(tm_edgemap_work_t *work, tm_box_t r, int y)
 {
     const float *tmp = work->tmp, *kern = work->kernel + TM_EDGE_AVG_RADIUS;
     const int R = TM_EDGE_AVG_RADIUS;
@@ -287,7 +287,7 @@ static void average_column(tm_edgemap_work_t *work, tm_edgemap_rect_t r, int y)
 
 /* Output rows of r: the vertical pass, normalisation by the average,
  * threshold and orientation. */
-static void output_rows(tm_edgemap_t *out, tm_edgemap_work_t *work, tm_edgemap_rect_t r)
+static void output_rows(tm_edgemap_t *out, tm_edgemap_work_t *work, tm_box_t r)
 {
     const float *blur = work->blur, *grad = work->grad, *vrow = work->row;
     for (int y = r.y0; y < r.y1; y++) {
@@ -323,7 +323,7 @@ static void output_rows(tm_edgemap_t *out, tm_edgemap_work_t *work, tm_edgemap_r
 }
 
 void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
-                             tm_edgemap_work_t *work, tm_edgemap_rect_t rect)
+                             tm_edgemap_work_t *work, tm_box_t rect)
 {
     if (!work->ready) tm_edgemap_work_init(work);
     edge_rects_t e;
@@ -345,13 +345,13 @@ void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
 void tm_edgemap_compute(tm_edgemap_t *out, const uint8_t *grey,
                         tm_edgemap_work_t *work)
 {
-    tm_edgemap_rect_t all = { 0, 0, W, W };
+    tm_box_t all = { 0, 0, W, W };
     tm_edgemap_compute_rect(out, grey, work, all);
 }
 
-int tm_edgemap_count_rect(const tm_edgemap_t *em, tm_edgemap_rect_t rect)
+int tm_edgemap_count_rect(const tm_edgemap_t *em, tm_box_t rect)
 {
-    tm_edgemap_rect_t r = rect_grow(rect, 0);
+    tm_box_t r = rect_grow(rect, 0);
     int n = 0;
     for (int y = r.y0; y < r.y1; y++)
         for (int x = r.x0; x < r.x1; x++)

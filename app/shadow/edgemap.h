@@ -16,11 +16,14 @@
  *
  * Limits: fixed size (TM_EDGE_SIZE); no heap allocation — every buffer is in
  * the caller's tm_edgemap_work_t, which the app allocates once at start-up.
- * Depends on: libm (expf, sqrtf only at table set-up / per pixel). */
+ * Depends on: tm_rect.h (tm_box_t), libm (expf, sqrtf only at table
+ * set-up / per pixel). */
 #ifndef TM_EDGEMAP_H
 #define TM_EDGEMAP_H
 
 #include <stdint.h>
+
+#include "tm_rect.h"
 
 #define TM_EDGE_SIZE      300
 #define TM_EDGE_PIXELS    (TM_EDGE_SIZE * TM_EDGE_SIZE)
@@ -64,10 +67,6 @@ typedef struct {
     int ready;
 } tm_edgemap_work_t;
 
-/* A pixel rectangle [x0, x1) × [y0, y1). */
-typedef struct {
-    int x0, y0, x1, y1;
-} tm_edgemap_rect_t;
 
 /* Fills the kernels; call once before the first compute. */
 void tm_edgemap_work_init(tm_edgemap_work_t *work);
@@ -81,9 +80,9 @@ void tm_edgemap_compute(tm_edgemap_t *out, const uint8_t *grey,
  * what tm_edgemap_compute gives, so the query can update the map after a
  * stroke without redoing all of it (design §4.1, "incremental"). */
 void tm_edgemap_compute_rect(tm_edgemap_t *out, const uint8_t *grey,
-                             tm_edgemap_work_t *work, tm_edgemap_rect_t rect);
+                             tm_edgemap_work_t *work, tm_box_t rect);
 
 /* Number of edge pixels (mag > 0) inside `rect` (clipped). */
-int tm_edgemap_count_rect(const tm_edgemap_t *em, tm_edgemap_rect_t rect);
+int tm_edgemap_count_rect(const tm_edgemap_t *em, tm_box_t rect);
 
 #endif

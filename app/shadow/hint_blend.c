@@ -29,12 +29,12 @@ void hint_align_prep_run(tm_static_hint_t *h)
             count += out[x] != 0;
         }
     }
-    uint32_t step = (count + TM_HINT_ALIGN_POINTS - 1) / TM_HINT_ALIGN_POINTS;
+    uint32_t step = (count + TM_STATIC_HINT_ALIGN_POINTS - 1) / TM_STATIC_HINT_ALIGN_POINTS;
     if (step == 0) step = 1;
     int n = 0;
     uint32_t k = 0, wsum = 0;
-    for (int y = 0; y < AS && n < TM_HINT_ALIGN_POINTS; y++)
-        for (int x = 0; x < AS && n < TM_HINT_ALIGN_POINTS; x++) {
+    for (int y = 0; y < AS && n < TM_STATIC_HINT_ALIGN_POINTS; y++)
+        for (int x = 0; x < AS && n < TM_STATIC_HINT_ALIGN_POINTS; x++) {
             if (!h->sketch_half[y * AS + x]) continue;
             if (k++ % step) continue;
             /* orientation of the strongest of the four pixels */
@@ -72,7 +72,7 @@ void hint_align_prep_run(tm_static_hint_t *h)
     }
     h->n_sketch_pixels = ns;
     memset(h->blend_sum, 0, sizeof h->blend_sum);
-    h->phase = h->n_top > 0 ? TM_HINT_PH_ALIGN : TM_HINT_PH_BLEND;
+    h->phase = h->n_top > 0 ? TM_STATIC_HINT_PH_ALIGN : TM_STATIC_HINT_PH_BLEND;
     h->cursor = 0;
     h->sub = 0;
 }
@@ -83,7 +83,7 @@ void hint_align_prep_run(tm_static_hint_t *h)
  * bounds are still checked so a bad one cannot write outside. */
 static void edges_decode_half(const tm_db_t *db, uint32_t image, uint8_t *out)
 {
-    memset(out, 0, TM_HINT_APIX);
+    memset(out, 0, TM_STATIC_HINT_APIX);
     if (image >= tm_db_image_count(db)) return;
     const tm_db_image_rec_t *r = &db->images[image];
     const uint8_t *in = db->edges + r->edge_offset;
@@ -170,7 +170,7 @@ static uint32_t align_score(const tm_static_hint_t *h, int dx, int dy)
     for (int k = 0; k < h->n_points; k++) {
         unsigned x = (unsigned)(px[k] + dx), y = (unsigned)(py[k] + dy);
         if (x >= AS || y >= AS) continue;
-        s += (uint32_t)pw[k] * pl[po[k] * TM_HINT_APIX + y * AS + x];
+        s += (uint32_t)pw[k] * pl[po[k] * TM_STATIC_HINT_APIX + y * AS + x];
     }
     return s;
 }
@@ -198,10 +198,10 @@ static inline unsigned aligned_at(const uint8_t *img, int x, int y, int ox, int 
 /* Top slot i's image at half resolution.  Decoded images are kept with
  * their id: after a stroke the top 10 are mostly the same figures, so an
  * image decoded in the last update is reused (moved to its new slot)
- * instead of decoded again.  tm_hint_reset forgets them. */
+ * instead of decoded again.  tm_static_hint_reset forgets them. */
 static int align_cached(const tm_static_hint_t *h, uint32_t image)
 {
-    for (int j = 0; j < TM_HINT_TOP; j++)
+    for (int j = 0; j < TM_STATIC_HINT_TOP; j++)
         if (h->decoded_ok[j] && h->decoded_image[j] == image) return j;
     return -1;
 }
@@ -212,7 +212,7 @@ static int align_cached(const tm_static_hint_t *h, uint32_t image)
  * no item is more than a fraction of a slice (design §8). */
 uint32_t hint_align_cost(const tm_static_hint_t *h)
 {
-    const tm_hint_match_t *m = &h->top[h->cursor];
+    const tm_static_hint_match_t *m = &h->top[h->cursor];
     switch (h->sub) {
     case 0: {
         if (align_cached(h, m->image) >= 0) return 30;
@@ -225,22 +225,22 @@ uint32_t hint_align_cost(const tm_static_hint_t *h)
     }
 }
 
-static void align_search(tm_static_hint_t *h, tm_hint_match_t *m)
+static void align_search(tm_static_hint_t *h, tm_static_hint_match_t *m)
 {
     int tx2 = m->tx >> 1, ty2 = m->ty >> 1;   /* floor halves */
     int sx = 0, sy = 0;
     uint32_t best = 0;
     if (h->n_points > 0) {
         best = align_score(h, tx2, ty2);
-        if (!(h->params.flags & TM_HINT_FLAG_NO_ALIGN)) {
+        if (!(h->params.flags & TM_STATIC_HINT_FLAG_NO_ALIGN)) {
             /* ±15 in x, then ±15 in y (the authors' search); ties keep the
              * smaller shift */
-            for (int s = 1; s <= TM_HINT_ALIGN_RANGE; s++)
+            for (int s = 1; s <= TM_STATIC_HINT_ALIGN_RANGE; s++)
                 for (int sg = -1; sg <= 1; sg += 2) {
                     uint32_t v = align_score(h, tx2 + sg * s, ty2);
                     if (v > best) { best = v; sx = sg * s; }
                 }
-            for (int s = 1; s <= TM_HINT_ALIGN_RANGE; s++)
+            for (int s = 1; s <= TM_STATIC_HINT_ALIGN_RANGE; s++)
                 for (int sg = -1; sg <= 1; sg += 2) {
                     uint32_t v = align_score(h, tx2 + sx, ty2 + sg * s);
                     if (v > best) { best = v; sy = sg * s; }
@@ -254,7 +254,7 @@ static void align_search(tm_static_hint_t *h, tm_hint_match_t *m)
 
 static void align_agree(tm_static_hint_t *h, int i)
 {
-    tm_hint_match_t *m = &h->top[i];
+    tm_static_hint_match_t *m = &h->top[i];
     const uint8_t *img = h->aligned[i];
     const int ox = m->ax / 2, oy = m->ay / 2;
     /* local weight: the share of nearby sketch edges that this image
@@ -264,7 +264,7 @@ static void align_agree(tm_static_hint_t *h, int i)
      * count, so the numerator map is set from the sketch pixel list. */
     const int S = AS + 1;
     uint8_t *hit = h->half_scratch;                     /* scratch: supported pixels */
-    memset(hit, 0, TM_HINT_APIX);
+    memset(hit, 0, TM_STATIC_HINT_APIX);
     for (int k = 0; k < h->n_sketch_pixels; k++) {
         int p = h->sketch_pixels[k], x = p % AS, y = p / AS;
         hit[p] = aligned_at(img, x, y, ox, oy) >= AGREE_INK ||
@@ -291,7 +291,7 @@ static void align_agree(tm_static_hint_t *h, int i)
     float g = (float)m->score / (float)(h->top[0].score > 0 ? h->top[0].score : 1);
     g *= 0.5f + m->align_score;
     m->weight = g;
-    const float prior = (h->params.flags & TM_HINT_FLAG_PAPER) ? 1.0f : 4.0f;
+    const float prior = (h->params.flags & TM_STATIC_HINT_FLAG_PAPER) ? 1.0f : 4.0f;
     /* the image's own pixels, in query coordinates (paper skipped 8 at a
      * time) */
     int y0 = oy > 0 ? 0 : -oy, y1 = AS - (oy > 0 ? oy : 0);
@@ -321,9 +321,9 @@ static void align_decode(tm_static_hint_t *h, int i)
     if (j == i) return;
     if (j >= 0) {
         /* swap slots i and j (half_scratch is free here) */
-        memcpy(h->half_scratch, h->aligned[i], TM_HINT_APIX);
-        memcpy(h->aligned[i], h->aligned[j], TM_HINT_APIX);
-        memcpy(h->aligned[j], h->half_scratch, TM_HINT_APIX);
+        memcpy(h->half_scratch, h->aligned[i], TM_STATIC_HINT_APIX);
+        memcpy(h->aligned[i], h->aligned[j], TM_STATIC_HINT_APIX);
+        memcpy(h->aligned[j], h->half_scratch, TM_STATIC_HINT_APIX);
         uint32_t ti = h->decoded_image[i];
         uint8_t oi = h->decoded_ok[i];
         h->decoded_image[j] = ti;
@@ -338,7 +338,7 @@ static void align_decode(tm_static_hint_t *h, int i)
 void hint_align_run(tm_static_hint_t *h)
 {
     int i = h->cursor;
-    tm_hint_match_t *m = &h->top[i];
+    tm_static_hint_match_t *m = &h->top[i];
     switch (h->sub) {
     case 0: align_decode(h, i); break;
     case 1: if (h->n_points > 0) align_planes(h, h->aligned[i]); break;
@@ -348,7 +348,7 @@ void hint_align_run(tm_static_hint_t *h)
     if (++h->sub < 4) return;
     h->sub = 0;
     if (++h->cursor >= h->n_top) {
-        h->phase = TM_HINT_PH_BLEND;
+        h->phase = TM_STATIC_HINT_PH_BLEND;
         h->cursor = 0;
     }
 }
@@ -392,9 +392,9 @@ void hint_blend_run(tm_static_hint_t *h)
      * paper's variant by votes alone; stable, so equal weights keep the
      * vote order */
     for (int i = 0; i < h->n_top; i++) {
-        tm_hint_match_t m = h->top[i];
+        tm_static_hint_match_t m = h->top[i];
         int j = i;
-        if (!(h->params.flags & TM_HINT_FLAG_PAPER))
+        if (!(h->params.flags & TM_STATIC_HINT_FLAG_PAPER))
             while (j > 0 && h->shown[j - 1].weight < m.weight) { h->shown[j] = h->shown[j - 1]; j--; }
         h->shown[j] = m;
     }
@@ -405,7 +405,7 @@ void hint_blend_run(tm_static_hint_t *h)
     box_blur_rows(h->blend_blur, h->blend_tmp, BLEND_RADIUS);
     box_blur_cols(h->blend_tmp, h->blend_blur, BLEND_RADIUS);
     float mx = 0.0f;
-    for (int i = 0; i < TM_HINT_APIX; i++) {
+    for (int i = 0; i < TM_STATIC_HINT_APIX; i++) {
         float v = h->blend_sum[i] * h->blend_blur[i];
         h->blend_tmp[i] = v;
         if (v > mx) mx = v;
@@ -416,7 +416,7 @@ void hint_blend_run(tm_static_hint_t *h)
         /* linear in the product: edges where many aligned matches agree
          * stay, isolated background clutter of single matches fades */
         float k = 255.0f / mx;
-        for (int i = 0; i < TM_HINT_APIX; i++) {
+        for (int i = 0; i < TM_STATIC_HINT_APIX; i++) {
             float v = h->blend_tmp[i];
             q[i] = v > 0.0f ? (uint8_t)(v * k + 0.5f) : 0;
         }
@@ -460,8 +460,8 @@ void hint_blend_run(tm_static_hint_t *h)
     h->has_pose = wsum > 0.0f;
     if (h->has_pose)
         for (int j = 0; j < TM_DB_POSE_JOINTS; j++) {
-            h->pose[j][0] = pose[j][0] / wsum / TM_HINT_DOC_SCALE;
-            h->pose[j][1] = pose[j][1] / wsum / TM_HINT_DOC_SCALE;
+            h->pose[j][0] = pose[j][0] / wsum / TM_STATIC_HINT_DOC_SCALE;
+            h->pose[j][1] = pose[j][1] / wsum / TM_STATIC_HINT_DOC_SCALE;
         }
-    h->phase = TM_HINT_PH_DONE;
+    h->phase = TM_STATIC_HINT_PH_DONE;
 }

@@ -9,15 +9,15 @@
  * item (an upper bound of what it spends) and the item itself.
  *
  * Depends on static_hint.h. */
-#ifndef TM_HINT_INTERNAL_H
-#define TM_HINT_INTERNAL_H
+#ifndef TM_STATIC_HINT_INTERNAL_H
+#define TM_STATIC_HINT_INTERNAL_H
 
 #include "static_hint.h"
 #include "tm_math.h"
 
 #define W TM_EDGE_SIZE
-#define AS TM_HINT_AS
-#define NB TM_HINT_TBINS
+#define AS TM_STATIC_HINT_AS
+#define NB TM_STATIC_HINT_TBINS
 
 /* Reach of the edge map: an output pixel depends on grey pixels up to
  * 9 (σ 3 average) + 1 (gradient) + 1 (σ 0.5 blur) away (edgemap.c). */
@@ -57,20 +57,20 @@
 /* ---- small helpers -------------------------------------------------------- */
 
 
-static inline tm_edgemap_rect_t rect_clip(tm_edgemap_rect_t r)
+static inline tm_box_t rect_clip(tm_box_t r)
 {
     r.x0 = tm_clampi(r.x0, 0, W); r.y0 = tm_clampi(r.y0, 0, W);
     r.x1 = tm_clampi(r.x1, 0, W); r.y1 = tm_clampi(r.y1, 0, W);
     return r;
 }
 
-static inline int rect_empty(tm_edgemap_rect_t r) { return r.x0 >= r.x1 || r.y0 >= r.y1; }
+static inline int rect_empty(tm_box_t r) { return r.x0 >= r.x1 || r.y0 >= r.y1; }
 
-static inline tm_edgemap_rect_t rect_union(tm_edgemap_rect_t a, tm_edgemap_rect_t b)
+static inline tm_box_t rect_union(tm_box_t a, tm_box_t b)
 {
     if (rect_empty(a)) return b;
     if (rect_empty(b)) return a;
-    tm_edgemap_rect_t u = { a.x0 < b.x0 ? a.x0 : b.x0, a.y0 < b.y0 ? a.y0 : b.y0,
+    tm_box_t u = { a.x0 < b.x0 ? a.x0 : b.x0, a.y0 < b.y0 ? a.y0 : b.y0,
                             a.x1 > b.x1 ? a.x1 : b.x1, a.y1 > b.y1 ? a.y1 : b.y1 };
     return u;
 }

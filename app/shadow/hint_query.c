@@ -34,11 +34,11 @@ uint32_t hint_edges_cost(const tm_static_hint_t *h)
 void hint_edges_run(tm_static_hint_t *h)
 {
     int y1 = edges_band_end(h);
-    tm_edgemap_rect_t band = { h->edge_rect.x0, h->cursor, h->edge_rect.x1, y1 };
+    tm_box_t band = { h->edge_rect.x0, h->cursor, h->edge_rect.x1, y1 };
     tm_edgemap_compute_rect(&h->edge_map, h->grey, &h->edge_work, band);
     h->cursor = y1;
     if (h->cursor >= h->edge_rect.y1) {
-        h->phase = TM_HINT_PH_FOLD;
+        h->phase = TM_STATIC_HINT_PH_FOLD;
         h->cursor = h->fold_rect.y0 * W + h->fold_rect.x0;
     }
 }
@@ -51,8 +51,8 @@ static inline void fold_span(int x, int y, int *qx0, int *qx1, int *qy0, int *qy
     const int S = TM_BICE_QUERY_STRIDE, P = TM_BICE_PATCH;
     *qx0 = x >= P ? (x - P) / S + 1 : 0;
     *qy0 = y >= P ? (y - P) / S + 1 : 0;
-    *qx1 = x / S < TM_HINT_QGRID ? x / S : TM_HINT_QGRID - 1;
-    *qy1 = y / S < TM_HINT_QGRID ? y / S : TM_HINT_QGRID - 1;
+    *qx1 = x / S < TM_STATIC_HINT_QGRID ? x / S : TM_STATIC_HINT_QGRID - 1;
+    *qy1 = y / S < TM_STATIC_HINT_QGRID ? y / S : TM_STATIC_HINT_QGRID - 1;
 }
 
 /* Adds sign × the share of an edge pixel (m, q) at (x, y) to every patch
@@ -67,8 +67,8 @@ void fold_grid(tm_static_hint_t *h, int x, int y, int qx0, int qx1, int qy0, int
     const int S = TM_BICE_QUERY_STRIDE;
     const tm_bice_work_t *bw = &h->bice_work;
     for (int qy = qy0; qy <= qy1; qy++) {
-        tm_bice_hist_t *hist = &h->patch_hist[qy * TM_HINT_QGRID + qx0];
-        uint8_t *dirty = &h->patch_dirty[qy * TM_HINT_QGRID + qx0];
+        tm_bice_hist_t *hist = &h->patch_hist[qy * TM_STATIC_HINT_QGRID + qx0];
+        uint8_t *dirty = &h->patch_dirty[qy * TM_STATIC_HINT_QGRID + qx0];
         const int py = y - qy * S;
         for (int px = x - qx0 * S; px > x - qx1 * S - S; px -= S, hist++, dirty++) {
             tm_bice_frame_t f;
@@ -100,7 +100,7 @@ static __attribute__((noinline)) uint32_t fold_share(tm_static_hint_t *h, int x,
     else
         for (int qy = qy0; qy <= qy1; qy++)
             for (int qx = qx0; qx <= qx1; qx++) {
-                int p = qy * TM_HINT_QGRID + qx;
+                int p = qy * TM_STATIC_HINT_QGRID + qx;
                 if (tm_bice_hist_pixel(bw, &h->patch_hist[p], x - qx * S, y - qy * S, m, q, sign))
                     h->patch_dirty[p] = 1;
             }
@@ -119,7 +119,7 @@ static uint32_t fold_pixel(tm_static_hint_t *h, int x, int y,
         fold_span(x, y, &qx0, &qx1, &qy0, &qy1);
         for (int qy = qy0; qy <= qy1; qy++)
             for (int qx = qx0; qx <= qx1; qx++) {
-                int p = qy * TM_HINT_QGRID + qx;
+                int p = qy * TM_STATIC_HINT_QGRID + qx;
                 h->patch_edges[p] = (uint16_t)(h->patch_edges[p] + dc);
                 h->patch_dirty[p] = 1;
             }
@@ -139,7 +139,7 @@ static uint32_t fold_pixel(tm_static_hint_t *h, int x, int y,
  * units of work are spent; compares 8 pixels at a time. */
 void hint_fold_run(tm_static_hint_t *h)
 {
-    const tm_edgemap_rect_t r = h->fold_rect;
+    const tm_box_t r = h->fold_rect;
     uint32_t work = 0;                 /* in 1/1000 units */
     int y = h->cursor / W, x = h->cursor % W;
     while (y < r.y1) {
@@ -170,8 +170,8 @@ void hint_fold_run(tm_static_hint_t *h)
     }
     h->item_units = 1 + work / 1000u;
     if (y >= r.y1) {
-        h->fold_rect = (tm_edgemap_rect_t){ 0, 0, 0, 0 };
-        h->phase = TM_HINT_PH_DESCRIBE;
+        h->fold_rect = (tm_box_t){ 0, 0, 0, 0 };
+        h->phase = TM_STATIC_HINT_PH_DESCRIBE;
         h->cursor = 0;
     } else {
         h->cursor = y * W + x;
@@ -193,8 +193,8 @@ void hint_describe_run(tm_static_hint_t *h)
     }
     h->postings_tag[p] = UINT32_MAX;       /* counted by the first vote_cost */
     h->stats.patches_described++;
-    if (h->cursor >= TM_HINT_QPATCHES) {
-        h->phase = TM_HINT_PH_VOTE;
+    if (h->cursor >= TM_STATIC_HINT_QPATCHES) {
+        h->phase = TM_STATIC_HINT_PH_VOTE;
         h->cursor = 0;
         h->sub = h->rebuild ? -1 : 0;
     }
@@ -202,15 +202,15 @@ void hint_describe_run(tm_static_hint_t *h)
 
 /* ---- the query image ------------------------------------------------------------ */
 
-void tm_hint_render_query_rect(const tm_doc_t *doc, const tm_frame_t *frame,
-                               tm_edgemap_rect_t rect, uint8_t out[TM_HINT_PIXELS])
+void tm_static_hint_render_query_rect(const tm_doc_t *doc, const tm_frame_t *frame,
+                               tm_box_t rect, uint8_t out[TM_STATIC_HINT_PIXELS])
 {
     rect = rect_clip(rect);
     if (rect_empty(rect)) return;
     /* out holds darkness inside rect while the strokes are drawn (the mask
      * rasteriser keeps the maximum coverage), then grey again */
     for (int y = rect.y0; y < rect.y1; y++) memset(out + y * W + rect.x0, 0, (size_t)(rect.x1 - rect.x0));
-    tm_xform_t xf = { TM_HINT_DOC_SCALE, 0.0f, 0.0f };
+    tm_xform_t xf = { TM_STATIC_HINT_DOC_SCALE, 0.0f, 0.0f };
     tm_rect_t clip = { rect.x0, rect.y0, rect.x1 - rect.x0, rect.y1 - rect.y0 };
     if (frame)
         for (uint32_t i = 0; i < frame->n; i++) {
@@ -227,16 +227,16 @@ void tm_hint_render_query_rect(const tm_doc_t *doc, const tm_frame_t *frame,
     }
 }
 
-void tm_hint_render_query(const tm_doc_t *doc, const tm_frame_t *frame,
-                          uint8_t out[TM_HINT_PIXELS])
+void tm_static_hint_render_query(const tm_doc_t *doc, const tm_frame_t *frame,
+                          uint8_t out[TM_STATIC_HINT_PIXELS])
 {
-    tm_hint_render_query_rect(doc, frame, (tm_edgemap_rect_t){ 0, 0, W, W }, out);
+    tm_static_hint_render_query_rect(doc, frame, (tm_box_t){ 0, 0, W, W }, out);
 }
 
-tm_edgemap_rect_t tm_hint_rect_from_doc(const float bbox[4])
+tm_box_t tm_static_hint_rect_from_doc(const float bbox[4])
 {
-    tm_edgemap_rect_t r = {
-        (int)floorf(bbox[0] * TM_HINT_DOC_SCALE) - 2, (int)floorf(bbox[1] * TM_HINT_DOC_SCALE) - 2,
-        (int)ceilf(bbox[2] * TM_HINT_DOC_SCALE) + 2, (int)ceilf(bbox[3] * TM_HINT_DOC_SCALE) + 2 };
+    tm_box_t r = {
+        (int)floorf(bbox[0] * TM_STATIC_HINT_DOC_SCALE) - 2, (int)floorf(bbox[1] * TM_STATIC_HINT_DOC_SCALE) - 2,
+        (int)ceilf(bbox[2] * TM_STATIC_HINT_DOC_SCALE) + 2, (int)ceilf(bbox[3] * TM_STATIC_HINT_DOC_SCALE) + 2 };
     return rect_clip(r);
 }

@@ -1,9 +1,9 @@
 /* hint_rank.c — the static hint's ranking and rescoring (design §4.1).
  * The occupied vote slots (or, after a stroke, only the hot list of slots
  * near the top) stream through a heap that keeps the best images by their
- * best bin; the best TM_HINT_CANDIDATES are then rescored exactly from the
+ * best bin; the best TM_STATIC_HINT_CANDIDATES are then rescored exactly from the
  * database's patch sketches (which counts the stop-listed lists too) and
- * the best TM_HINT_TOP of those go on to alignment.
+ * the best TM_STATIC_HINT_TOP of those go on to alignment.
  *
  * Depends on hintdb (patch sketches) and minhash. */
 #include "hint_internal.h"
@@ -14,25 +14,25 @@
 
 /* Total order of candidate (score, image, bin): higher score first, then the
  * lower image id, then the lower bin. */
-static int match_better(int32_t s, uint32_t img, int bin, const tm_hint_match_t *m)
+static int match_better(int32_t s, uint32_t img, int bin, const tm_static_hint_match_t *m)
 {
     if (s != m->score) return s > m->score;
     if (img != m->image) return img < m->image;
-    return bin < ((m->ty + 240) / TM_HINT_BIN_PX) * NB + (m->tx + 240) / TM_HINT_BIN_PX;
+    return bin < ((m->ty + 240) / TM_STATIC_HINT_BIN_PX) * NB + (m->tx + 240) / TM_STATIC_HINT_BIN_PX;
 }
 
-static void match_set(tm_hint_match_t *m, uint32_t img, int32_t s, int bin)
+static void match_set(tm_static_hint_match_t *m, uint32_t img, int32_t s, int bin)
 {
     memset(m, 0, sizeof *m);
     m->image = img;
     m->score = s;
-    m->tx = (bin % NB) * TM_HINT_BIN_PX - 240;
-    m->ty = (bin / NB) * TM_HINT_BIN_PX - 240;
+    m->tx = (bin % NB) * TM_STATIC_HINT_BIN_PX - 240;
+    m->ty = (bin / NB) * TM_STATIC_HINT_BIN_PX - 240;
 }
 
-static int match_bin(const tm_hint_match_t *m)
+static int match_bin(const tm_static_hint_match_t *m)
 {
-    return ((m->ty + 240) / TM_HINT_BIN_PX) * NB + (m->tx + 240) / TM_HINT_BIN_PX;
+    return ((m->ty + 240) / TM_STATIC_HINT_BIN_PX) * NB + (m->tx + 240) / TM_STATIC_HINT_BIN_PX;
 }
 
 /* The streaming top n_keep of distinct images by their best bin: a heap,
@@ -46,11 +46,11 @@ static inline int rk_worse(int32_t sa, uint32_t ka, int32_t sb, uint32_t kb)
     return sa != sb ? sa < sb : ka > kb;
 }
 
-static inline uint32_t rmap_home(uint32_t img) { return (img * 0x9E3779B1u) >> (32 - TM_HINT_RMAP_BITS); }
+static inline uint32_t rmap_home(uint32_t img) { return (img * 0x9E3779B1u) >> (32 - TM_STATIC_HINT_RMAP_BITS); }
 
 static int rmap_find(const tm_static_hint_t *h, uint32_t img)
 {
-    const uint32_t mask = (1u << TM_HINT_RMAP_BITS) - 1;
+    const uint32_t mask = (1u << TM_STATIC_HINT_RMAP_BITS) - 1;
     for (uint32_t s = rmap_home(img);; s = (s + 1) & mask) {
         if (h->rank_map_image[s] == img + 1) return (int)s;
         if (!h->rank_map_image[s]) return -1;
@@ -59,7 +59,7 @@ static int rmap_find(const tm_static_hint_t *h, uint32_t img)
 
 static uint32_t rmap_insert(tm_static_hint_t *h, uint32_t img, uint32_t pos)
 {
-    const uint32_t mask = (1u << TM_HINT_RMAP_BITS) - 1;
+    const uint32_t mask = (1u << TM_STATIC_HINT_RMAP_BITS) - 1;
     uint32_t s = rmap_home(img);
     while (h->rank_map_image[s]) s = (s + 1) & mask;
     h->rank_map_image[s] = img + 1;
@@ -69,7 +69,7 @@ static uint32_t rmap_insert(tm_static_hint_t *h, uint32_t img, uint32_t pos)
 
 static void rmap_delete(tm_static_hint_t *h, uint32_t s)
 {
-    const uint32_t mask = (1u << TM_HINT_RMAP_BITS) - 1;
+    const uint32_t mask = (1u << TM_STATIC_HINT_RMAP_BITS) - 1;
     uint32_t j = s;
     for (;;) {
         j = (j + 1) & mask;
@@ -85,7 +85,7 @@ static void rmap_delete(tm_static_hint_t *h, uint32_t s)
     h->rank_map_image[s] = 0;
 }
 
-static inline void rheap_put(tm_static_hint_t *h, uint32_t i, tm_hint_rk_t e)
+static inline void rheap_put(tm_static_hint_t *h, uint32_t i, tm_static_hint_rk_t e)
 {
     h->rank_heap[i] = e;
     h->rank_map_pos[e.map_slot] = (uint16_t)i;
@@ -93,7 +93,7 @@ static inline void rheap_put(tm_static_hint_t *h, uint32_t i, tm_hint_rk_t e)
 
 static void rheap_up(tm_static_hint_t *h, uint32_t i)
 {
-    tm_hint_rk_t e = h->rank_heap[i];
+    tm_static_hint_rk_t e = h->rank_heap[i];
     while (i > 0) {
         uint32_t p = (i - 1) / 2;
         if (!rk_worse(e.score, e.key, h->rank_heap[p].score, h->rank_heap[p].key)) break;
@@ -106,7 +106,7 @@ static void rheap_up(tm_static_hint_t *h, uint32_t i)
 static void rheap_down(tm_static_hint_t *h, uint32_t i)
 {
     const uint32_t n = (uint32_t)h->n_rank_heap;
-    tm_hint_rk_t e = h->rank_heap[i];
+    tm_static_hint_rk_t e = h->rank_heap[i];
     for (;;) {
         uint32_t c = 2 * i + 1;
         if (c >= n) break;
@@ -125,14 +125,14 @@ void hint_rank_clear(tm_static_hint_t *h)
     h->rank_best = 0;
 }
 
-/* Candidates for rescoring must also hold 1/TM_HINT_CANDIDATE_SHARE of
+/* Candidates for rescoring must also hold 1/TM_STATIC_HINT_CANDIDATE_SHARE of
  * the best image's votes: where votes are flat (a sparse sketch, a large
  * database), the K-th image's are noise, and this keeps the ranking, its
  * hot list and the rescoring to the images that can matter.  The set is
  * still a function of the votes alone (the best is the table's maximum). */
 static inline int32_t rank_rel_floor(const tm_static_hint_t *h)
 {
-    return h->rescore ? (h->rank_best + TM_HINT_CANDIDATE_SHARE - 1) / TM_HINT_CANDIDATE_SHARE : 0;
+    return h->rescore ? (h->rank_best + TM_STATIC_HINT_CANDIDATE_SHARE - 1) / TM_STATIC_HINT_CANDIDATE_SHARE : 0;
 }
 
 /* The score an offer must reach to enter: the root's once the heap is
@@ -165,13 +165,13 @@ static void rank_offer(tm_static_hint_t *h, uint32_t slot)
     }
     if (h->n_rank_heap < h->n_keep) {
         uint32_t i = (uint32_t)h->n_rank_heap++;
-        tm_hint_rk_t e = { v, key, (uint16_t)rmap_insert(h, img, i) };
+        tm_static_hint_rk_t e = { v, key, (uint16_t)rmap_insert(h, img, i) };
         h->rank_heap[i] = e;
         rheap_up(h, i);
         return;
     }
     rmap_delete(h, h->rank_heap[0].map_slot);
-    tm_hint_rk_t e = { v, key, (uint16_t)rmap_insert(h, img, 0) };
+    tm_static_hint_rk_t e = { v, key, (uint16_t)rmap_insert(h, img, 0) };
     h->rank_heap[0] = e;
     rheap_down(h, 0);
 }
@@ -183,12 +183,12 @@ static void rank_take(tm_static_hint_t *h)
     int n = h->n_rank_heap;
     for (int i = 0; i < n; i++) h->rank_map_image[h->rank_heap[i].map_slot] = 0;
     for (int k = n - 1; k > 0; k--) {
-        tm_hint_rk_t t = h->rank_heap[0];
+        tm_static_hint_rk_t t = h->rank_heap[0];
         h->rank_heap[0] = h->rank_heap[k];
         h->n_rank_heap = k;
         /* sift without the map (it is cleared) */
         uint32_t i = 0;
-        tm_hint_rk_t e = h->rank_heap[0];
+        tm_static_hint_rk_t e = h->rank_heap[0];
         for (;;) {
             uint32_t c = 2 * i + 1;
             if (c >= (uint32_t)k) break;
@@ -212,16 +212,16 @@ static void rank_take(tm_static_hint_t *h)
     h->rank_best = 0;
 }
 
-/* The first min(n, TM_HINT_TOP) of r, best first, by selection (the rest
+/* The first min(n, TM_STATIC_HINT_TOP) of r, best first, by selection (the rest
  * stay in r, in any order). */
-static void matches_select_top(tm_hint_match_t *r, int n)
+static void matches_select_top(tm_static_hint_match_t *r, int n)
 {
-    int k = n < TM_HINT_TOP ? n : TM_HINT_TOP;
+    int k = n < TM_STATIC_HINT_TOP ? n : TM_STATIC_HINT_TOP;
     for (int i = 0; i < k; i++) {
         int b = i;
         for (int j = i + 1; j < n; j++)
             if (match_better(r[j].score, r[j].image, match_bin(&r[j]), &r[b])) b = j;
-        tm_hint_match_t t = r[i]; r[i] = r[b]; r[b] = t;
+        tm_static_hint_match_t t = r[i]; r[i] = r[b]; r[b] = t;
     }
 }
 
@@ -229,9 +229,9 @@ static void matches_select_top(tm_hint_match_t *r, int n)
 static void top_set(tm_static_hint_t *h)
 {
     matches_select_top(h->rank, h->n_rank);
-    h->n_top = h->n_rank < TM_HINT_TOP ? h->n_rank : TM_HINT_TOP;
+    h->n_top = h->n_rank < TM_STATIC_HINT_TOP ? h->n_rank : TM_STATIC_HINT_TOP;
     memcpy(h->top, h->rank, (size_t)h->n_top * sizeof h->top[0]);
-    h->phase = TM_HINT_PH_ALIGN_PREP;
+    h->phase = TM_STATIC_HINT_PH_ALIGN_PREP;
     h->cursor = 0;
     h->sub = 0;
 }
@@ -242,7 +242,7 @@ static void rank_finish(tm_static_hint_t *h)
     h->stats.votes_used = h->n_vote_used;
     h->stats.hot_listed = h->hot_valid ? h->n_hot : 0;
     if (h->rescore && h->n_rank > 0) {
-        h->phase = TM_HINT_PH_RESCORE;
+        h->phase = TM_STATIC_HINT_PH_RESCORE;
         h->cursor = 0;
         h->sub = 0;
         return;
@@ -302,14 +302,14 @@ void hint_rank_run(tm_static_hint_t *h)
     uint32_t end = (uint32_t)h->cursor + RANK_CHUNK;
     if (end > h->n_vote_used) end = h->n_vote_used;
     const uint32_t *vu = h->vote_used;
-    const tm_hint_vslot_t *vs = h->vote_slot;
+    const tm_static_hint_vslot_t *vs = h->vote_slot;
     int32_t hf = hot_floor(floor_score);
     for (uint32_t j = (uint32_t)h->cursor; j < end; j++) {
         if (j + VOTE_PREFETCH < end) __builtin_prefetch(&vs[vu[j + VOTE_PREFETCH]]);
         uint32_t slot = vu[j];
         int32_t v = vs[slot].val;
         if (v < hf) continue;
-        if (h->n_hot < TM_HINT_HOT_CAP) h->hot_slots[h->n_hot++] = slot;
+        if (h->n_hot < TM_STATIC_HINT_HOT_CAP) h->hot_slots[h->n_hot++] = slot;
         else h->hot_over = 1;
         if (v < floor_score) continue;
         rank_offer(h, slot);
@@ -337,13 +337,13 @@ void hint_rank_run(tm_static_hint_t *h)
 
 /* The index votes leave out the stop-listed lists, so a candidate's votes
  * undercount it by what its common patches share with the sketch.  Each of
- * the TM_HINT_CANDIDATES best images by index votes is therefore scored
+ * the TM_STATIC_HINT_CANDIDATES best images by index votes is therefore scored
  * again, exactly, from the database's patch sketches (hintdb.h): in the
  * bins around its best one, every query patch and the database patch at
  * that translation compare their 20 sketches, and the pair weighs
  * min(shared, cap) when it shares at least match_min, as in voting.  That
  * is the vote the bin would hold without a stop-list, for a cost that does
- * not depend on the database's size.  The top TM_HINT_TOP by the new score
+ * not depend on the database's size.  The top TM_STATIC_HINT_TOP by the new score
  * go on to alignment. */
 
 /* Sketches a query patch and a database patch share (same table), four
@@ -370,11 +370,11 @@ static inline uint32_t sketches_shared(const uint32_t *q, const uint32_t *d)
 }
 
 /* Per row of query patches, a bit per valid patch (bit qx). */
-static void query_rows(const tm_static_hint_t *h, uint32_t rows[TM_HINT_QGRID])
+static void query_rows(const tm_static_hint_t *h, uint32_t rows[TM_STATIC_HINT_QGRID])
 {
-    for (int qy = 0; qy < TM_HINT_QGRID; qy++) {
+    for (int qy = 0; qy < TM_STATIC_HINT_QGRID; qy++) {
         uint32_t m = 0;
-        for (int qx = 0; qx < TM_HINT_QGRID; qx++) m |= (uint32_t)(h->sketch_valid[qy * TM_HINT_QGRID + qx] != 0) << qx;
+        for (int qx = 0; qx < TM_STATIC_HINT_QGRID; qx++) m |= (uint32_t)(h->sketch_valid[qy * TM_STATIC_HINT_QGRID + qx] != 0) << qx;
         rows[qy] = m;
     }
 }
@@ -383,7 +383,7 @@ static void query_rows(const tm_static_hint_t *h, uint32_t rows[TM_HINT_QGRID])
  * the query patch (2·px + 16 − bx, 2·py + 16 − by) (vote_key_of), so in a
  * row the query patches of one parity take part; only valid ones are
  * visited (rows), and blank database patches cost one load. */
-static int32_t rescore_bin(const tm_static_hint_t *h, const uint32_t rows[TM_HINT_QGRID],
+static int32_t rescore_bin(const tm_static_hint_t *h, const uint32_t rows[TM_STATIC_HINT_QGRID],
                            uint32_t image, int bx, int by)
 {
     const uint32_t *d0 = h->patch_sketches + (size_t)image * TM_DB_PATCHES_PER_IMAGE * TM_MINHASH_N;
@@ -394,15 +394,15 @@ static int32_t rescore_bin(const tm_static_hint_t *h, const uint32_t rows[TM_HIN
     uint32_t cols = 0;
     for (int px = 0; px < TM_BICE_DB_GRID; px++) {
         int qx = c0 + 2 * px;
-        if (qx >= 0 && qx < TM_HINT_QGRID) cols |= 1u << qx;
+        if (qx >= 0 && qx < TM_STATIC_HINT_QGRID) cols |= 1u << qx;
     }
     int32_t score = 0;
     for (int py = 0; py < TM_BICE_DB_GRID; py++) {
         int qy = 2 * py + 16 - by;
         if (qy < 0) continue;
-        if (qy >= TM_HINT_QGRID) break;
+        if (qy >= TM_STATIC_HINT_QGRID) break;
         const uint32_t *drow = d0 + (size_t)py * TM_BICE_DB_GRID * TM_MINHASH_N;
-        const uint32_t (*qrow)[TM_MINHASH_N] = h->sketch + qy * TM_HINT_QGRID;
+        const uint32_t (*qrow)[TM_MINHASH_N] = h->sketch + qy * TM_STATIC_HINT_QGRID;
         for (uint32_t m = rows[qy] & cols; m; m &= m - 1) {
             int qx = __builtin_ctz(m);
             const uint32_t *d = drow + (size_t)((qx - c0) / 2) * TM_MINHASH_N;
@@ -414,10 +414,10 @@ static int32_t rescore_bin(const tm_static_hint_t *h, const uint32_t rows[TM_HIN
     return score;
 }
 
-int32_t tm_hint_rescore_bin(const tm_static_hint_t *h, uint32_t image, int bx, int by)
+int32_t tm_static_hint_rescore_bin(const tm_static_hint_t *h, uint32_t image, int bx, int by)
 {
     if (!h->patch_sketches || image >= h->image_count || bx < 0 || by < 0 || bx >= NB || by >= NB) return 0;
-    uint32_t rows[TM_HINT_QGRID];
+    uint32_t rows[TM_STATIC_HINT_QGRID];
     query_rows(h, rows);
     return rescore_bin(h, rows, image, bx, by);
 }
@@ -432,7 +432,7 @@ void hint_rescore_run(tm_static_hint_t *h)
     /* at the voting bin only: searching its neighbours too gave no better
      * top (eval, README-static.md), and alignment refines the translation */
     for (int i = h->cursor; i < end; i++) {
-        tm_hint_match_t *m = &h->rank[i];
+        tm_static_hint_match_t *m = &h->rank[i];
         int bin = match_bin(m);
         match_set(m, m->image, rescore_bin(h, h->valid_rows, m->image, bin % NB, bin / NB), bin);
     }

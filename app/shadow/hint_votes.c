@@ -8,7 +8,7 @@
  *
  * The table is fixed-capacity: a slot per (image, bin) when the database
  * is small enough, else open addressing; when it fills, votes are dropped,
- * TM_HINT_VOTES_FULL reported and the next update rebuilds it.  The hot
+ * TM_STATIC_HINT_VOTES_FULL reported and the next update rebuilds it.  The hot
  * loops (pair counting, batched casting) are tuned for aarch64 instruction
  * counts and specialised by constant arguments.
  *
@@ -23,12 +23,12 @@
  * in a list as votes change (a flag per slot stops duplicates; entries that
  * fall below are dropped lazily when ranking), so ranking after a stroke
  * reads a few hundred slots instead of every occupied one.  If the list
- * holds fewer than TM_HINT_TOP images the ranking falls back to a full
+ * holds fewer than TM_STATIC_HINT_TOP images the ranking falls back to a full
  * scan, which also picks the next threshold (hint_rank_run). */
 static inline void hot_note(tm_static_hint_t *h, uint32_t i)
 {
     if (h->vote_slot[i].val < h->hot_threshold || h->slot_hot[i]) return;
-    if (h->n_hot >= TM_HINT_HOT_CAP) { h->hot_valid = 0; return; }
+    if (h->n_hot >= TM_STATIC_HINT_HOT_CAP) { h->hot_valid = 0; return; }
     h->slot_hot[i] = 1;
     h->hot_slots[h->n_hot++] = i;
 }
@@ -38,7 +38,7 @@ static inline void hot_note(tm_static_hint_t *h, uint32_t i)
  * alias them, forcing a reload per vote). */
 typedef struct {
     tm_static_hint_t *h;
-    tm_hint_vslot_t *vote_slot;
+    tm_static_hint_vslot_t *vote_slot;
     uint32_t shift, mask;
     int32_t thr;              /* hot_threshold, or INT32_MAX when the list is off */
     int dense;
@@ -73,7 +73,7 @@ static void vote_insert(tm_static_hint_t *h, uint32_t i, uint32_t key, int32_t d
         /* full: the vote is dropped and the condition reported; the next
          * update rebuilds the table (static_hint.h) */
         h->votes_full = 1;
-        h->status = TM_HINT_VOTES_FULL;
+        h->status = TM_STATIC_HINT_VOTES_FULL;
         h->stats.votes_dropped++;
         return;
     }
@@ -115,7 +115,7 @@ void votes_add_at(votes_t *v, uint32_t i, uint32_t key, int32_t d)
 static inline __attribute__((always_inline))
 void votes_add_dense(votes_t *v, uint32_t i, int32_t d)
 {
-    tm_hint_vslot_t *sl = &v->vote_slot[i];
+    tm_static_hint_vslot_t *sl = &v->vote_slot[i];
     uint32_t fresh = sl->key == 0;
     sl->key = i + 1;
     v->vote_used[v->n_used] = i;
@@ -230,7 +230,7 @@ static uint32_t vote_lists(const tm_static_hint_t *h, const uint32_t *sk,
                            uint32_t *stopped)
 {
     uint32_t total = 0;
-    uint32_t cap = (h->params.flags & TM_HINT_FLAG_PAPER) ? UINT32_MAX : h->list_cap;
+    uint32_t cap = (h->params.flags & TM_STATIC_HINT_FLAG_PAPER) ? UINT32_MAX : h->list_cap;
     tm_db_lookup_all(h->db, sk, lists, lens);
     for (int t = 0; t < TM_MINHASH_N; t++) {
         if (lens[t] > cap) {
@@ -248,7 +248,7 @@ static inline uint32_t lists_tag(const tm_static_hint_t *h)
 {
     /* UINT32_MAX marks an empty cache; a cap that high stops nothing, so
      * it fills the same lists as the paper's none */
-    if ((h->params.flags & TM_HINT_FLAG_PAPER) || h->list_cap >= UINT32_MAX - 1) return UINT32_MAX - 1;
+    if ((h->params.flags & TM_STATIC_HINT_FLAG_PAPER) || h->list_cap >= UINT32_MAX - 1) return UINT32_MAX - 1;
     return h->list_cap;
 }
 
@@ -286,8 +286,8 @@ static void vlists_take(tm_static_hint_t *h, int p)
  * sketches it shares.  Direct (the usual case): one uint16 per database
  * patch (pair_counts, image · 81 + patch), cleared again after each query
  * patch, so a posting costs one load and one store.  Hashed (databases of
- * more than TM_HINT_DIRECT_IMAGES images, or TM_HINT_FLAG_PAIR_HASH): an
- * open-addressing table of TM_HINT_PAIR_CAP slots with a stamp per slot.
+ * more than TM_STATIC_HINT_DIRECT_IMAGES images, or TM_STATIC_HINT_FLAG_PAIR_HASH): an
+ * open-addressing table of TM_STATIC_HINT_PAIR_CAP slots with a stamp per slot.
  * Both keep the list of database patches counted (pair_list: postings when
  * direct, slots when hashed).  The functions below are specialised for
  * each by the constant `direct`. */
@@ -332,7 +332,7 @@ void pair_add(pairs_t *ps, uint32_t e, uint16_t inc, int direct)
     }
     tm_static_hint_t *h = ps->h;
     const uint16_t stamp = h->pair_stamp_now;
-    uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
+    uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_STATIC_HINT_PAIR_BITS);
     for (;;) {
         if (h->pair_stamp[s] != stamp) {
             h->pair_stamp[s] = stamp;
@@ -342,7 +342,7 @@ void pair_add(pairs_t *ps, uint32_t e, uint16_t inc, int direct)
             return;
         }
         if (h->pair_key[s] == e) { h->pair_count[s] = (uint16_t)(h->pair_count[s] + inc); return; }
-        s = (s + 1) & (TM_HINT_PAIR_CAP - 1);
+        s = (s + 1) & (TM_STATIC_HINT_PAIR_CAP - 1);
     }
 }
 
@@ -373,10 +373,10 @@ void pair_bump(pairs_t *ps, uint32_t e, uint16_t inc, int direct)
     }
     tm_static_hint_t *h = ps->h;
     const uint16_t stamp = h->pair_stamp_now;
-    uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_HINT_PAIR_BITS);
+    uint32_t s = (e * 0x9E3779B1u) >> (32 - TM_STATIC_HINT_PAIR_BITS);
     while (h->pair_stamp[s] == stamp) {
         if (h->pair_key[s] == e) { h->pair_count[s] = (uint16_t)(h->pair_count[s] + inc); return; }
-        s = (s + 1) & (TM_HINT_PAIR_CAP - 1);
+        s = (s + 1) & (TM_STATIC_HINT_PAIR_CAP - 1);
     }
 }
 
@@ -477,10 +477,10 @@ static void vote_patch(tm_static_hint_t *h, int p, int sign)
         lists = h->voted_lists[p]; lens = h->voted_list_len[p]; total = h->voted_postings[p];
     }
     h->stats.postings_visited += total;
-    int qx = p % TM_HINT_QGRID, qy = p / TM_HINT_QGRID;
+    int qx = p % TM_STATIC_HINT_QGRID, qy = p / TM_STATIC_HINT_QGRID;
     /* bin of t = 30·px − 15·qx: (t + 240) / 15 = 2·px − qx + 16 */
     int bx0 = 16 - qx, by0 = 16 - qy;
-    int paper = (h->params.flags & TM_HINT_FLAG_PAPER) != 0;
+    int paper = (h->params.flags & TM_STATIC_HINT_FLAG_PAPER) != 0;
     if (paper || total > h->pair_limit) {
         /* uncapped count = one vote per matching sketch table (the paper's
          * weighting; also the fallback when the pair counter would fill) */
@@ -538,7 +538,7 @@ void vote_delta_counted(tm_static_hint_t *h,
 _Static_assert(TM_MINHASH_N < 32, "vote_patch_delta packs counts in 5 bits");
 static int vote_patch_delta(tm_static_hint_t *h, int p)
 {
-    if (h->params.flags & TM_HINT_FLAG_PAPER) return 0;
+    if (h->params.flags & TM_STATIC_HINT_FLAG_PAPER) return 0;
     vlists_fill(h, p);
     qlists_fill(h, p);
     const uint32_t *const *ol = h->voted_lists[p], *const *nl = h->lists[p];
@@ -551,7 +551,7 @@ static int vote_patch_delta(tm_static_hint_t *h, int p)
     if (visit > h->pair_limit) return 0;
     h->stats.lists_stopped += stopped;
     h->stats.postings_visited += visit;
-    int qx = p % TM_HINT_QGRID, qy = p / TM_HINT_QGRID;
+    int qx = p % TM_STATIC_HINT_QGRID, qy = p / TM_STATIC_HINT_QGRID;
     int bx0 = 16 - qx, by0 = 16 - qy;
     if (h->pair_direct) vote_delta_counted(h, ol, olen, nl, nlen, bx0, by0, 1);
     else vote_delta_counted(h, ol, olen, nl, nlen, bx0, by0, 0);
@@ -582,7 +582,7 @@ static void vote_next_patch(tm_static_hint_t *h)
     h->patch_dirty[h->cursor] = 0;
     h->cursor++;
     h->sub = 0;
-    if (h->cursor >= TM_HINT_QPATCHES) {
+    if (h->cursor >= TM_STATIC_HINT_QPATCHES) {
         if (h->rebuild || h->rebuild_at == 0) {
             /* the next rebuild once half the room left has been taken:
              * a table whose live votes fill most of it is not rebuilt
@@ -592,7 +592,7 @@ static void vote_next_patch(tm_static_hint_t *h)
             h->rebuild_at = at > lim / 4 * 3 ? at : lim / 4 * 3;
         }
         h->rebuild = 0;
-        h->phase = TM_HINT_PH_RANK;
+        h->phase = TM_STATIC_HINT_PH_RANK;
         h->cursor = 0;
         h->n_rank = 0;
         hint_rank_clear(h);
@@ -637,13 +637,13 @@ void hint_vote_run(tm_static_hint_t *h)
 
 /* ---- reading the votes (tests, eval) ------------------------------------------ */
 
-int32_t tm_hint_vote(const tm_static_hint_t *h, uint32_t image, int bx, int by)
+int32_t tm_static_hint_vote(const tm_static_hint_t *h, uint32_t image, int bx, int by)
 {
     if (bx < 0 || by < 0 || bx >= NB || by >= NB) return 0;
     return vote_get(h, vote_key(image, by * NB + bx));
 }
 
-void tm_hint_votes_each(const tm_static_hint_t *h,
+void tm_static_hint_votes_each(const tm_static_hint_t *h,
                         void (*fn)(void *ctx, uint32_t image, int bx, int by, int32_t v),
                         void *ctx)
 {
@@ -656,7 +656,7 @@ void tm_hint_votes_each(const tm_static_hint_t *h,
     }
 }
 
-int tm_hint_votes_equal(const tm_static_hint_t *a, const tm_static_hint_t *b)
+int tm_static_hint_votes_equal(const tm_static_hint_t *a, const tm_static_hint_t *b)
 {
     uint32_t na = 0, nb = 0;
     for (uint32_t j = 0; j < a->n_vote_used; j++) {

@@ -24,7 +24,7 @@ _Static_assert(sizeof(tm_db_image_rec_t) == TM_DB_IMAGE_RECORD, "image layout");
 _Static_assert(sizeof(tm_db_clip_rec_t) == TM_DB_CLIP_RECORD, "clip layout");
 _Static_assert(TM_BICE_DB_GRID <= 16, "posting packs patch x, y in 4 bits");
 
-const char *tm_db_err_name(tm_db_err_t e)
+const char *tm_db_status_name(tm_db_status_t e)
 {
     static const char *const names[] = {
 #define TM_DB_X(name, text) #name,
@@ -34,7 +34,7 @@ const char *tm_db_err_name(tm_db_err_t e)
     return (unsigned)e < TM_DB_ERR_COUNT_ ? names[e] : "TM_DB_ERR_?";
 }
 
-const char *tm_db_err_text(tm_db_err_t e)
+const char *tm_db_status_text(tm_db_status_t e)
 {
     static const char *const texts[] = {
 #define TM_DB_X(name, text) text,
@@ -69,7 +69,7 @@ const tm_db_ops_t tm_db_ops_default = {
 };
 
 /* Records the failure as one sentence: "<file> <what>: <detail>." */
-static tm_db_err_t db_fail(tm_db_t *db, const char *name, tm_db_err_t e,
+static tm_db_status_t db_fail(tm_db_t *db, const char *name, tm_db_status_t e,
                            const char *fmt, ...)
 {
     char detail[200];
@@ -78,7 +78,7 @@ static tm_db_err_t db_fail(tm_db_t *db, const char *name, tm_db_err_t e,
     vsnprintf(detail, sizeof detail, fmt, ap);
     va_end(ap);
     db->err = e;
-    snprintf(db->message, sizeof db->message, "%.200s %s: %s.", name, tm_db_err_text(e), detail);
+    snprintf(db->message, sizeof db->message, "%.200s %s: %s.", name, tm_db_status_text(e), detail);
     return e;
 }
 
@@ -95,7 +95,7 @@ static int string_ok(const tm_db_t *db, uint32_t off)
     return off < db->sec_strings->size;
 }
 
-static tm_db_err_t check_header(tm_db_t *db, const char *name)
+static tm_db_status_t check_header(tm_db_t *db, const char *name)
 {
     const tm_db_header_t *h = db->header;
     if (h->byte_order != TM_DB_BYTE_ORDER) {
@@ -171,7 +171,7 @@ static tm_db_err_t check_header(tm_db_t *db, const char *name)
     return TM_DB_OK;
 }
 
-static tm_db_err_t check_sections(tm_db_t *db, const char *name)
+static tm_db_status_t check_sections(tm_db_t *db, const char *name)
 {
     const tm_db_header_t *h = db->header;
     uint64_t pos = TM_DB_HEADER_SIZE + (uint64_t)h->section_count * TM_DB_SECTION_ENTRY;
@@ -232,7 +232,7 @@ static tm_db_err_t check_sections(tm_db_t *db, const char *name)
 
 /* A section of count records of `size` bytes ("the views section holds
  * 12 bytes for 4 views" when it does not). */
-static tm_db_err_t check_records(tm_db_t *db, const char *name, const tm_db_section_t *s,
+static tm_db_status_t check_records(tm_db_t *db, const char *name, const tm_db_section_t *s,
                                  uint64_t count, uint64_t size, const char *records)
 {
     if (s->size == count * size) return TM_DB_OK;
@@ -241,7 +241,7 @@ static tm_db_err_t check_records(tm_db_t *db, const char *name, const tm_db_sect
                    (unsigned long long)count, records);
 }
 
-static tm_db_err_t check_small_sections(tm_db_t *db, const char *name)
+static tm_db_status_t check_small_sections(tm_db_t *db, const char *name)
 {
     const tm_db_header_t *h = db->header;
     /* strings */
@@ -251,7 +251,7 @@ static tm_db_err_t check_small_sections(tm_db_t *db, const char *name)
         return db_fail(db, name, TM_DB_ERR_STRING, "the string table does not start and end with NUL");
     /* views */
     s = db->sec_views;
-    tm_db_err_t e = check_records(db, name, s, h->view_count, 4, "views");
+    tm_db_status_t e = check_records(db, name, s, h->view_count, 4, "views");
     if (e) return e;
     db->views = (const float *)sec_data(db, s);
     if (!all_finite(db->views, h->view_count))
@@ -278,11 +278,11 @@ static tm_db_err_t check_small_sections(tm_db_t *db, const char *name)
     return TM_DB_OK;
 }
 
-static tm_db_err_t check_clips(tm_db_t *db, const char *name)
+static tm_db_status_t check_clips(tm_db_t *db, const char *name)
 {
     const tm_db_header_t *h = db->header;
     const tm_db_section_t *s = db->sec_clips;
-    tm_db_err_t e = check_records(db, name, s, h->clip_count, TM_DB_CLIP_RECORD, "clips");
+    tm_db_status_t e = check_records(db, name, s, h->clip_count, TM_DB_CLIP_RECORD, "clips");
     if (e) return e;
     db->clips = (const tm_db_clip_rec_t *)sec_data(db, s);
     db->clip_data = sec_data(db, db->sec_clip_data);
@@ -315,11 +315,11 @@ static tm_db_err_t check_clips(tm_db_t *db, const char *name)
     return TM_DB_OK;
 }
 
-static tm_db_err_t check_images(tm_db_t *db, const char *name, uint64_t *patch_total)
+static tm_db_status_t check_images(tm_db_t *db, const char *name, uint64_t *patch_total)
 {
     const tm_db_header_t *h = db->header;
     const tm_db_section_t *s = db->sec_images;
-    tm_db_err_t e = check_records(db, name, s, h->image_count, TM_DB_IMAGE_RECORD, "images");
+    tm_db_status_t e = check_records(db, name, s, h->image_count, TM_DB_IMAGE_RECORD, "images");
     if (e) return e;
     db->images = (const tm_db_image_rec_t *)sec_data(db, s);
     db->edges = sec_data(db, db->sec_edges);
@@ -345,7 +345,7 @@ static tm_db_err_t check_images(tm_db_t *db, const char *name, uint64_t *patch_t
     return TM_DB_OK;
 }
 
-static tm_db_err_t check_tables(tm_db_t *db, const char *name, uint64_t patch_total)
+static tm_db_status_t check_tables(tm_db_t *db, const char *name, uint64_t patch_total)
 {
     const tm_db_header_t *h = db->header;
     for (uint32_t i = 0; i < h->section_count; i++) {
@@ -407,11 +407,11 @@ static tm_db_err_t check_tables(tm_db_t *db, const char *name, uint64_t patch_to
  * (every value 0xFFFFFFFF), as many indexed as the image record says.
  * That they agree with the sketch tables is the writer's promise; a file
  * that breaks it gives poorer hints, never a read outside the mapping. */
-static tm_db_err_t check_patches(tm_db_t *db, const char *name)
+static tm_db_status_t check_patches(tm_db_t *db, const char *name)
 {
     const tm_db_header_t *h = db->header;
     const tm_db_section_t *s = db->sec_patches;
-    tm_db_err_t e = check_records(db, name, s, h->image_count, TM_DB_PATCH_SKETCH_BYTES, "images");
+    tm_db_status_t e = check_records(db, name, s, h->image_count, TM_DB_PATCH_SKETCH_BYTES, "images");
     if (e) return e;
     const uint32_t *v = (const uint32_t *)sec_data(db, s);
     for (uint32_t i = 0; i < h->image_count; i++) {
@@ -434,7 +434,7 @@ static tm_db_err_t check_patches(tm_db_t *db, const char *name)
     return TM_DB_OK;
 }
 
-tm_db_err_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data, size_t size)
+tm_db_status_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data, size_t size)
 {
     memset(db, 0, sizeof *db);
     if (!name) name = "the hint database";
@@ -455,7 +455,7 @@ tm_db_err_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data, s
         return db_fail(db, name, TM_DB_ERR_ARGUMENT, "the buffer is not 8-byte aligned");
     db->header = (const tm_db_header_t *)data;
     db->sections = (const tm_db_section_t *)(db->map + TM_DB_HEADER_SIZE);
-    tm_db_err_t e;
+    tm_db_status_t e;
     uint64_t patch_total = 0;
     if ((e = check_header(db, name)) || (e = check_sections(db, name)) ||
         (e = check_small_sections(db, name)) || (e = check_clips(db, name)) ||
@@ -473,7 +473,7 @@ tm_db_err_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data, s
     return TM_DB_OK;
 }
 
-tm_db_err_t tm_db_open(tm_db_t *db, const char *path, const tm_db_ops_t *ops)
+tm_db_status_t tm_db_open(tm_db_t *db, const char *path, const tm_db_ops_t *ops)
 {
     memset(db, 0, sizeof *db);
     if (!ops) ops = &tm_db_ops_default;
@@ -504,7 +504,7 @@ tm_db_err_t tm_db_open(tm_db_t *db, const char *path, const tm_db_ops_t *ops)
     ops->close_fn(fd);                 /* the mapping outlives the descriptor */
     if (map == MAP_FAILED || !map)
         return db_fail(db, path, TM_DB_ERR_MMAP, "%s", strerror(merr));
-    tm_db_err_t e = tm_db_open_memory(db, path, map, size);
+    tm_db_status_t e = tm_db_open_memory(db, path, map, size);
     if (e != TM_DB_OK) {
         ops->munmap_fn(map, size);
         return e;

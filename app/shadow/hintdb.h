@@ -11,7 +11,7 @@
  * offset and size against the file, every count against its section size,
  * every CRC, every posting, string offset, edge-image stream and float — and
  * on failure leaves one sentence naming the file and the problem
- * (tm_db_message) plus an error code (tm_db_err_t) a test can assert on.
+ * (tm_db_message) plus an error code (tm_db_status_t) a test can assert on.
  * After a successful open, the accessors return pointers into the mapping
  * that cannot point outside it.  open/fstat/mmap/munmap/close go through a
  * tm_db_ops_t so tests can fail them on purpose (style.md §18).  The loader
@@ -103,9 +103,9 @@ typedef enum {
     TM_DB_ERR_LIST(TM_DB_X)
 #undef TM_DB_X
     TM_DB_ERR_COUNT_
-} tm_db_err_t;
+} tm_db_status_t;
 
-const char *tm_db_err_name(tm_db_err_t e);    /* "TM_DB_ERR_MAGIC" */
+const char *tm_db_status_name(tm_db_status_t e);    /* "TM_DB_ERR_MAGIC" */
 
 /* ---- on-disk records (little-endian, naturally aligned) ----------------- */
 
@@ -191,18 +191,18 @@ typedef struct {
     const uint32_t *joints;       /* joint_count × (name, parent)           */
     tm_db_table_t tables[TM_MINHASH_N];
     const uint32_t *patch_sketches;   /* [image][81][20] (FORMAT.md §5.9)   */
-    tm_db_err_t err;
+    tm_db_status_t err;
     char message[TM_DB_MESSAGE_MAX];
 } tm_db_t;
 
 /* Opens, maps and validates `path`.  ops NULL = tm_db_ops_default.  On
  * failure nothing stays mapped or open and tm_db_message(db) says why. */
-tm_db_err_t tm_db_open(tm_db_t *db, const char *path, const tm_db_ops_t *ops);
+tm_db_status_t tm_db_open(tm_db_t *db, const char *path, const tm_db_ops_t *ops);
 
 /* Validates an in-memory image of a file (used by tm_db_open; the fuzz
  * target and tests may call it on a buffer).  `name` is used in messages.
  * The buffer must stay alive while db is used; tm_db_close does not free it. */
-tm_db_err_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data,
+tm_db_status_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data,
                               size_t size);
 
 void tm_db_close(tm_db_t *db);

@@ -13,9 +13,9 @@
 #define SKETCH_VALUE_LIMIT (1u << (TM_MINHASH_K * TM_MINHASH_VALUE_BITS))  /* 2^27 */
 #define SKETCH_KEY_BITS (TM_MINHASH_K * TM_MINHASH_VALUE_BITS)
 
-/* What the user is told an error means ("is truncated"), tm_db_err_t's
+/* What the user is told an error means ("is truncated"), tm_db_status_t's
  * second column (hintdb.c). */
-const char *tm_db_err_text(tm_db_err_t e);
+const char *tm_db_status_text(tm_db_status_t e);
 
 static inline int host_is_little_endian(void)
 {

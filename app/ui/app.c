@@ -21,7 +21,7 @@ void tm_app_say(tm_app_t *app, const char *sentence)
 
 void app_report(tm_app_t *app, tm_doc_status_t st)
 {
-    if (st != TM_DOC_OK && st != TM_DOC_NOTHING) tm_app_say(app, tm_doc_status_message(st));
+    if (st != TM_DOC_OK && st != TM_DOC_NOTHING) tm_app_say(app, tm_doc_status_text(st));
 }
 
 void app_frame_changed(tm_app_t *app)
@@ -114,15 +114,15 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     app->moving.drag_joint = -1;
     app->moving.fix_stroke = -1;
     if (cfg->db_path) {
-        tm_db_err_t de = tm_db_open(&app->db, cfg->db_path, NULL);
+        tm_db_status_t de = tm_db_open(&app->db, cfg->db_path, NULL);
         app->db_ok = de == TM_DB_OK;
         if (!app->db_ok) {
             /* the station runs on without hints; the message names the file */
             snprintf(err, errlen, "%s", tm_db_message(&app->db));
         }
     }
-    tm_anim_init(&app->moving.anim, app->db_ok ? &app->db : NULL);
-    if (app->db_ok) app->hint.ready = tm_hint_init(&app->hint.engine, &app->db, NULL) == TM_HINT_OK;
+    tm_animate_init(&app->moving.anim, app->db_ok ? &app->db : NULL);
+    if (app->db_ok) app->hint.ready = tm_static_hint_init(&app->hint.engine, &app->db, NULL) == TM_STATIC_HINT_OK;
     tm_app_resize(app, cfg->width, cfg->height);
     if (err[0]) tm_app_say(app, err);
     if (cfg->session_path) {

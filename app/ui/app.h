@@ -136,7 +136,7 @@ typedef struct {
 
 /* The moving hint: skeletons, the rig, the next frames (skeleton_ui.c). */
 typedef struct {
-    tm_anim_t anim;
+    tm_animate_t anim;
     int drag_joint;             /* joint being dragged (−1: none)             */
     int rig_view;               /* strokes coloured by bone                   */
     int fix_stroke;             /* FIXRIG: chosen stroke position (−1: none)  */
@@ -152,8 +152,8 @@ typedef struct {
     int have;                   /* a finished hint exists                     */
     uint32_t frame_version;     /* the frame version the query image shows    */
     tm_frame_id_t frame;
-    uint8_t query[TM_HINT_PIXELS];
-    uint8_t px[TM_HINT_PIXELS]; /* the last finished hint (side window)      */
+    uint8_t query[TM_STATIC_HINT_PIXELS];
+    uint8_t px[TM_STATIC_HINT_PIXELS]; /* the last finished hint (side window)      */
 } tm_app_static_hint_t;
 
 /* The kiosk: the attract loop, the visitors' archives, the operator panel

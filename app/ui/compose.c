@@ -139,7 +139,7 @@ static void button_draw(tm_app_t *app, tm_image_t *img, const tm_button_t *b, tm
 static void skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
 {
     if (app->pen.mode == TM_MODE_DRAW && !app->moving.rig_view) return;
-    const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk) return;
     for (int b = 0; b < TM_BONE_COUNT; b++) {
         int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
@@ -211,10 +211,10 @@ static void hint_box_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
     if (tm_rect_empty(c)) return;
     for (int y = c.y; y < c.y + c.h; y++) {
         uint32_t *row = img->px + (size_t)y * img->stride;
-        int hy = (y - b.y) * TM_HINT_SIZE / b.h;
+        int hy = (y - b.y) * TM_STATIC_HINT_SIZE / b.h;
         for (int x = c.x; x < c.x + c.w; x++) {
-            int hx = (x - b.x) * TM_HINT_SIZE / b.w;
-            unsigned v = app->hint.px[hy * TM_HINT_SIZE + hx];
+            int hx = (x - b.x) * TM_STATIC_HINT_SIZE / b.w;
+            unsigned v = app->hint.px[hy * TM_STATIC_HINT_SIZE + hx];
             row[x] = tm_render_blend(COL_PAPER, COL_HINT, v);
         }
     }

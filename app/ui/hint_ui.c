@@ -11,22 +11,22 @@
 void app_hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r)
 {
     const uint8_t *h = app->hint.px;
-    float k = (float)TM_HINT_SIZE / (float)img->w;
+    float k = (float)TM_STATIC_HINT_SIZE / (float)img->w;
     for (int y = r.y; y < r.y + r.h; y++) {
         float fy = ((float)y + 0.5f) * k - 0.5f;
         int y0 = (int)fy;
         float wy = fy - (float)y0;
         if (y0 < 0) { y0 = 0; wy = 0; }
-        int y1 = y0 + 1 < TM_HINT_SIZE ? y0 + 1 : y0;
+        int y1 = y0 + 1 < TM_STATIC_HINT_SIZE ? y0 + 1 : y0;
         uint32_t *row = img->px + (size_t)y * img->stride;
         for (int x = r.x; x < r.x + r.w; x++) {
             float fx = ((float)x + 0.5f) * k - 0.5f;
             int x0 = (int)fx;
             float wx = fx - (float)x0;
             if (x0 < 0) { x0 = 0; wx = 0; }
-            int x1 = x0 + 1 < TM_HINT_SIZE ? x0 + 1 : x0;
-            float v = (1 - wy) * ((1 - wx) * h[y0 * TM_HINT_SIZE + x0] + wx * h[y0 * TM_HINT_SIZE + x1]) +
-                      wy * ((1 - wx) * h[y1 * TM_HINT_SIZE + x0] + wx * h[y1 * TM_HINT_SIZE + x1]);
+            int x1 = x0 + 1 < TM_STATIC_HINT_SIZE ? x0 + 1 : x0;
+            float v = (1 - wy) * ((1 - wx) * h[y0 * TM_STATIC_HINT_SIZE + x0] + wx * h[y0 * TM_STATIC_HINT_SIZE + x1]) +
+                      wy * ((1 - wx) * h[y1 * TM_STATIC_HINT_SIZE + x0] + wx * h[y1 * TM_STATIC_HINT_SIZE + x1]);
             unsigned a = (unsigned)(v * 0.55f);   /* faint: the visitor's strokes stay on top */
             if (a) row[x] = tm_render_blend(row[x], COL_HINT, a);
         }
@@ -39,17 +39,17 @@ void app_hint_request(tm_app_t *app, const float *bbox)
 {
     if (!app->hint.ready) return;
     const tm_frame_t *f = tm_doc_frame_at(&app->doc, app->doc.cur);
-    tm_edgemap_rect_t dirty;
+    tm_box_t dirty;
     if (bbox && app->hint.frame == app->doc.order[app->doc.cur]) {
-        dirty = tm_hint_rect_from_doc(bbox);
-        tm_hint_render_query_rect(&app->doc, f, dirty, app->hint.query);
+        dirty = tm_static_hint_rect_from_doc(bbox);
+        tm_static_hint_render_query_rect(&app->doc, f, dirty, app->hint.query);
     } else {
-        tm_hint_render_query(&app->doc, f, app->hint.query);
-        dirty = (tm_edgemap_rect_t){ 0, 0, TM_HINT_SIZE, TM_HINT_SIZE };
+        tm_static_hint_render_query(&app->doc, f, app->hint.query);
+        dirty = (tm_box_t){ 0, 0, TM_STATIC_HINT_SIZE, TM_STATIC_HINT_SIZE };
     }
     app->hint.frame = app->doc.order[app->doc.cur];
     app->hint.frame_version = f->version;
-    tm_hint_begin_update(&app->hint.engine, app->hint.query, dirty);
+    tm_static_hint_begin_update(&app->hint.engine, app->hint.query, dirty);
     app->hint.wanted = 1;
 }
 
@@ -57,9 +57,9 @@ void app_hint_request(tm_app_t *app, const float *bbox)
 void app_hint_work(tm_app_t *app)
 {
     if (!app->hint.wanted) return;
-    if (!tm_hint_step(&app->hint.engine, TM_HINT_SLICE_UNITS)) return;
+    if (!tm_static_hint_step(&app->hint.engine, TM_STATIC_HINT_SLICE_UNITS)) return;
     app->hint.wanted = 0;
-    const uint8_t *img = tm_hint_image(&app->hint.engine);
+    const uint8_t *img = tm_static_hint_image(&app->hint.engine);
     if (img) memcpy(app->hint.px, img, sizeof app->hint.px);
     else memset(app->hint.px, 0, sizeof app->hint.px);
     app->hint.have = img != NULL;

@@ -56,7 +56,7 @@ static void visitor_keep(tm_app_t *app)
 static void attract_show(tm_app_t *app)
 {
     tm_doc_clear(&app->doc);
-    tm_anim_forget(&app->moving.anim);
+    tm_animate_forget(&app->moving.anim);
     if (app->kiosk.n_archives) {
         int k = (app->kiosk.archive_head - app->kiosk.attract_pick % app->kiosk.n_archives + KIOSK_ARCHIVES) % KIOSK_ARCHIVES;
         char err[400];
@@ -94,8 +94,8 @@ void app_attract_end(tm_app_t *app)
     app->play.playing = 0;
     tm_doc_clear(&app->doc);
     tm_doc_forget_history(&app->doc);
-    tm_anim_forget(&app->moving.anim);
-    if (app->hint.ready) tm_hint_reset(&app->hint.engine);
+    tm_animate_forget(&app->moving.anim);
+    if (app->hint.ready) tm_static_hint_reset(&app->hint.engine);
     app->pen.tool = TM_UI_TOOL_PEN;
     tm_app_say(app, "Welcome! Draw a character with the pen; the buttons help you animate it.");
     tm_app_invalidate(app);

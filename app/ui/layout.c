@@ -98,7 +98,7 @@ void app_buttons_update(tm_app_t *app)
     tm_doc_t *d = &app->doc;
     tm_button_t *b = app->layout.buttons;
     int idle = !app->play.playing && !app->kiosk.attract;
-    const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, d, d->cur);
+    const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, d, d->cur);
     int skel_ready = sk && tm_sketch_skeleton_complete(sk);
     float guess[TM_DB_POSE_JOINTS][2];
     uint8_t want[TM_BTN_COUNT][2] = {
@@ -115,7 +115,7 @@ void app_buttons_update(tm_app_t *app)
         [TM_BTN_PREV] = { idle && d->cur > 0, 0 },
         [TM_BTN_NEXT] = { idle && d->cur + 1 < tm_doc_frame_count(d), 0 },
         [TM_BTN_SKELETON] = { idle, app->pen.mode == TM_MODE_MARK },
-        [TM_BTN_GUESS] = { idle && app->hint.have && tm_hint_pose(&app->hint.engine, (float (*)[2])guess) > 0, 0 },
+        [TM_BTN_GUESS] = { idle && app->hint.have && tm_static_hint_pose(&app->hint.engine, (float (*)[2])guess) > 0, 0 },
         [TM_BTN_HINT] = { idle && app->hint.ready, (uint8_t)app->hint.wanted },
         [TM_BTN_SHOWHINT] = { idle && app->hint.have, (uint8_t)app->hint.show },
         [TM_BTN_MOTION] = { idle && app->moving.anim.n_labels > 1, 0 },
@@ -135,7 +135,7 @@ void app_buttons_update(tm_app_t *app)
     b[TM_BTN_PLAY].label = app->play.playing ? "\xe2\x96\xa0 Stop" : "\xe2\x96\xb6 Play";
     b[TM_BTN_TRAVEL].label = app->moving.anim.travel ? "Travel" : "In place";
     char ml[sizeof app->moving.motion_label];
-    snprintf(ml, sizeof ml, "Motion: %s", app->moving.anim.n_labels ? tm_anim_label(&app->moving.anim) : "none");
+    snprintf(ml, sizeof ml, "Motion: %s", app->moving.anim.n_labels ? tm_animate_label(&app->moving.anim) : "none");
     if (strcmp(ml, app->moving.motion_label)) {
         memcpy(app->moving.motion_label, ml, sizeof ml);
         app_dirty_add(app, b[TM_BTN_MOTION].r);
@@ -182,7 +182,7 @@ void app_button_activate(tm_app_t *app, int id)
     case TM_BTN_GUESS: app_skeleton_guess(app); break;
     case TM_BTN_HINT: app_hint_request(app, NULL); app->hint.show = 1; break;
     case TM_BTN_SHOWHINT: app->hint.show = !app->hint.show; app_canvas_invalidate(app); break;
-    case TM_BTN_MOTION: tm_anim_next_label(&app->moving.anim); break;
+    case TM_BTN_MOTION: tm_animate_next_label(&app->moving.anim); break;
     case TM_BTN_TRAVEL: app->moving.anim.travel = !app->moving.anim.travel; break;
     case TM_BTN_RIG:
         if (app->moving.rig_view) { app->moving.rig_view = 0; app_canvas_invalidate(app); }

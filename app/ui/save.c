@@ -14,7 +14,7 @@ void app_skeletons_to_io(tm_app_t *app)
     tm_session_skeletons_t *k = &app->io.skel;
     memset(k->has, 0, sizeof k->has);
     for (uint32_t f = 0; f < app->doc.n_frames; f++) {
-        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, f);
+        const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, f);
         if (!sk) continue;
         k->has[f] = 1;
         k->placed[f] = 0;
@@ -31,7 +31,7 @@ void app_skeletons_from_io(tm_app_t *app)
     const tm_session_skeletons_t *k = &app->io.skel;
     for (uint32_t f = 0; f < app->doc.n_frames; f++) {
         if (!k->has[f]) continue;
-        tm_sketch_skeleton_t *sk = tm_anim_skeleton_new(&app->moving.anim, &app->doc, f);
+        tm_sketch_skeleton_t *sk = tm_animate_skeleton_new(&app->moving.anim, &app->doc, f);
         for (int j = 0; sk && j < TM_JOINT_COUNT; j++) {
             sk->placed[j] = (k->placed[f] >> j) & 1u;
             sk->joints[j][0] = k->joints[f][j][0];

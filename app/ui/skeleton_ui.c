@@ -11,7 +11,7 @@
 /* The next joint to tap while marking (−1: all are placed). */
 int app_next_joint(const tm_app_t *app)
 {
-    const tm_sketch_skeleton_t *sk = tm_anim_skeleton((tm_anim_t *)&app->moving.anim, &app->doc, app->doc.cur);
+    const tm_sketch_skeleton_t *sk = tm_animate_skeleton((tm_animate_t *)&app->moving.anim, &app->doc, app->doc.cur);
     for (int k = 0; k < TM_JOINT_COUNT; k++) {
         int j = tm_skeleton_tap_order[k];
         if (!sk || !sk->placed[j]) return j;
@@ -21,13 +21,13 @@ int app_next_joint(const tm_app_t *app)
 
 void app_mark_untap(tm_app_t *app)
 {
-    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk) return;
     for (int k = TM_JOINT_COUNT - 1; k >= 0; k--) {
         int j = tm_skeleton_tap_order[k];
         if (sk->placed[j]) { sk->placed[j] = 0; break; }
     }
-    tm_anim_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
+    tm_animate_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
     app->doc.changes++;   /* skeletons are saved with the session */
     app_dirty_add(app, app->layout.canvas);
     app_dirty_add(app, app->layout.figure_box);
@@ -36,8 +36,8 @@ void app_mark_untap(tm_app_t *app)
 /* A press while marking: grab the nearest joint, or place the next one. */
 void app_mark_press(tm_app_t *app, tm_sample_t s)
 {
-    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
-    if (!sk) sk = tm_anim_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
+    tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk) sk = tm_animate_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk) return;
     /* While joints are left to place, every press places the next one (in
      * a side view both shoulders sit on the neck, both hips on the
@@ -59,14 +59,14 @@ void app_mark_press(tm_app_t *app, tm_sample_t s)
     }
     sk->joints[app->moving.drag_joint][0] = s.x;
     sk->joints[app->moving.drag_joint][1] = s.y;
-    tm_anim_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
+    tm_animate_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
     app->doc.changes++;   /* skeletons are saved with the session */
     app_dirty_add(app, app->layout.canvas);
 }
 
 void app_mark_drag(tm_app_t *app, tm_sample_t s)
 {
-    tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk || app->moving.drag_joint < 0) return;
     sk->joints[app->moving.drag_joint][0] = s.x < 0 ? 0 : s.x > TM_DOC_SIZE ? TM_DOC_SIZE : s.x;
     sk->joints[app->moving.drag_joint][1] = s.y < 0 ? 0 : s.y > TM_DOC_SIZE ? TM_DOC_SIZE : s.y;
@@ -90,7 +90,7 @@ void app_fixrig_press(tm_app_t *app, tm_sample_t s)
             }
         }
     } else {
-        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+        const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
         int bone = -1;
         float best = 1e30f;
         for (int b = 0; sk && b < TM_BONE_COUNT; b++) {
@@ -119,8 +119,8 @@ void app_fixrig_press(tm_app_t *app, tm_sample_t s)
 void app_skeleton_guess(tm_app_t *app)
 {
     float j[TM_DB_POSE_JOINTS][2];
-    if (tm_hint_pose(&app->hint.engine, j) <= 0) return;
-    tm_sketch_skeleton_t *sk = tm_anim_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
+    if (tm_static_hint_pose(&app->hint.engine, j) <= 0) return;
+    tm_sketch_skeleton_t *sk = tm_animate_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk) return;
     for (int k = 0; k < TM_JOINT_COUNT; k++) {
         sk->joints[k][0] = j[k][0];
@@ -133,10 +133,10 @@ void app_skeleton_guess(tm_app_t *app)
     app_dirty_add(app, app->layout.figure_box);
 }
 
-static void anim_report(tm_app_t *app, tm_anim_status_t st, tm_doc_status_t ds)
+static void anim_report(tm_app_t *app, tm_animate_status_t st, tm_doc_status_t ds)
 {
-    if (st == TM_ANIM_DOC_FULL && ds != TM_DOC_OK) tm_app_say(app, tm_doc_status_message(ds));
-    else if (st != TM_ANIM_OK) tm_app_say(app, tm_anim_status_text(st));
+    if (st == TM_ANIMATE_DOC_FULL && ds != TM_DOC_OK) tm_app_say(app, tm_doc_status_text(ds));
+    else if (st != TM_ANIMATE_OK) tm_app_say(app, tm_animate_status_text(st));
 }
 
 void app_anim_next(tm_app_t *app, int n)
@@ -144,9 +144,9 @@ void app_anim_next(tm_app_t *app, int n)
     tm_doc_status_t ds;
     tm_moving_match_t m;
     memset(&m, 0, sizeof m);
-    tm_anim_status_t st = tm_anim_next_frames(&app->moving.anim, &app->doc, n, &ds, &m);
+    tm_animate_status_t st = tm_animate_next_frames(&app->moving.anim, &app->doc, n, &ds, &m);
     anim_report(app, st, ds);
-    if (st == TM_ANIM_OK) {
+    if (st == TM_ANIMATE_OK) {
         char msg[160];
         const tm_motion_ref_t *c = &app->moving.anim.clips[m.clip];
         snprintf(msg, sizeof msg, "%s, %s view%s, facing %s: edit this frame, or go on with Next frame.",
@@ -167,8 +167,8 @@ void app_mark_toggle(tm_app_t *app)
     } else {
         app->pen.mode = TM_MODE_MARK;
         app->moving.rig_view = 0;
-        if (!tm_anim_skeleton(&app->moving.anim, &app->doc, app->doc.cur))
-            tm_anim_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
+        if (!tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur))
+            tm_animate_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
     }
     app_canvas_invalidate(app);
     app_dirty_add(app, app->layout.figure_box);
@@ -176,8 +176,8 @@ void app_mark_toggle(tm_app_t *app)
 
 void app_rig_now(tm_app_t *app, int view)
 {
-    tm_anim_status_t st = tm_anim_rig(&app->moving.anim, &app->doc);
+    tm_animate_status_t st = tm_animate_rig(&app->moving.anim, &app->doc);
     anim_report(app, st, TM_DOC_OK);
-    app->moving.rig_view = st == TM_ANIM_OK && view;
+    app->moving.rig_view = st == TM_ANIMATE_OK && view;
     app_canvas_invalidate(app);
 }

@@ -2,7 +2,7 @@
 # arm-insns-static-hint.sh — aarch64 guest instruction counts of the static
 # hint operations, from ../shared/tools/arm-insns:
 # cost(op) = (count(op, N) − count(op, M)) / (N − M), which removes start-up
-# (opening and checking the database, tm_hint_init, making the query): that
+# (opening and checking the database, tm_static_hint_init, making the query): that
 # start-up is printed too, so one can see what the differences are taken of.
 #   usage: tests/bench/arm-insns-static-hint.sh [[--query-db Q] DB]...
 # --query-db Q: the query drawing of the databases named after it is Q's

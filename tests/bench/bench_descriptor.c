@@ -114,7 +114,7 @@ int main(int argc, char **argv)
             described += tm_bice_describe_patch(&g_em, qx * TM_BICE_QUERY_STRIDE, qy * TM_BICE_QUERY_STRIDE,
                                                 TM_BICE_BLANK_QUERY_PERMILLE, &d, &g_bwork);
         }
-    tm_edgemap_rect_t r = { 120, 120, 180, 180 };
+    tm_box_t r = { 120, 120, 180, 180 };
     printf("synthetic drawing: %d of %d query patches non-blank; centre patch %d edge px, %d bits set\n",
            described, TM_BICE_QUERY_GRID * TM_BICE_QUERY_GRID, tm_edgemap_count_rect(&g_em, r),
            tm_bice_count_bits(&g_desc));

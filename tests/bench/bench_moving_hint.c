@@ -235,7 +235,7 @@ int main(int argc, char **argv)
     static double t_match[100000], t_next[100000], t_deform[100000], t_all[100000];
     tm_moving_match_t m;
     memset(&m, 0, sizeof m);
-    tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+    tm_moving_hint_options_t opt = { 0, TM_MOVING_HINT_END_STOP };
     int do_match = strcmp(part, "deform") != 0, do_deform = strcmp(part, "match") != 0;
     if (!do_match) {
         tm_moving_hint_match(&set, "walk", &sk, &m);
@@ -243,7 +243,7 @@ int main(int argc, char **argv)
     }
     for (int r = 0; r < reps; r++) {
         double t0 = now_us();
-        if (do_match && tm_moving_hint_match(&set, "walk", &sk, &m) != TM_MH_OK) return 1;
+        if (do_match && tm_moving_hint_match(&set, "walk", &sk, &m) != TM_MOVING_HINT_OK) return 1;
         double t1 = now_us();
         if (do_match) tm_moving_hint_next(&set, &m, m.frame, &opt, &sk, &next);
         double t2 = now_us();

@@ -9,7 +9,7 @@
  *       match        the same, matching only (edges, describe, votes, rank)
  *       full         a full query from scratch (reset, whole canvas)
  *       align        alignment plus blending of the top 10
- *       slice        the worst single slice of TM_HINT_SLICE_UNITS units
+ *       slice        the worst single slice of TM_STATIC_HINT_SLICE_UNITS units
  *                    over a full query and an incremental update
  *   bench_static_hint --only OP --reps N [--query-db Q] [--db FILE] [--slice K]
  *       runs OP N times without output, for ../shared/tools/arm-insns:
@@ -18,7 +18,7 @@
  *       slice K costs count(K) − count(K−1), per repetition), islice (the
  *       same over the incremental update after the stroke), slices and
  *       islices (print how many slices each has), uptoK (the stroke's
- *       update through phase K of tm_hint_phase_t only: upto1 the edge map,
+ *       update through phase K of tm_static_hint_phase_t only: upto1 the edge map,
  *       upto2 + folding the changed pixels, upto3 + describing, upto5 +
  *       votes and ranking, as match; differences give each phase);
  *       fuptoK the same for a full query from scratch; slicemap and
@@ -41,11 +41,11 @@
 #include "shadow/static_hint.h"
 
 static tm_static_hint_t g_h;
-static tm_hint_params_t g_prm;
+static tm_static_hint_params_t g_prm;
 static tm_db_t g_db;
-static uint8_t g_base[TM_HINT_PIXELS], g_with[TM_HINT_PIXELS];
-static tm_edgemap_rect_t g_stroke_rect;
-static const tm_edgemap_rect_t k_all = { 0, 0, TM_HINT_SIZE, TM_HINT_SIZE };
+static uint8_t g_base[TM_STATIC_HINT_PIXELS], g_with[TM_STATIC_HINT_PIXELS];
+static tm_box_t g_stroke_rect;
+static const tm_box_t k_all = { 0, 0, TM_STATIC_HINT_SIZE, TM_STATIC_HINT_SIZE };
 
 static double now_ms(void)
 {
@@ -71,7 +71,7 @@ static double median(double *v, int n)
  * figure's legs). */
 static int query_make(const char *qpath)
 {
-    static uint8_t dark[TM_HINT_PIXELS];
+    static uint8_t dark[TM_STATIC_HINT_PIXELS];
     static tm_db_t q;
     const tm_db_t *src = &g_db;
     if (qpath) {
@@ -84,47 +84,47 @@ static int query_make(const char *qpath)
     uint32_t n = tm_db_image_count(src);
     tm_db_image_edges(src, n / 2, dark);
     if (qpath) tm_db_close(&q);
-    for (int i = 0; i < TM_HINT_PIXELS; i++) g_base[i] = dark[i] > 128 ? 0 : 255;
+    for (int i = 0; i < TM_STATIC_HINT_PIXELS; i++) g_base[i] = dark[i] > 128 ? 0 : 255;
     memcpy(g_with, g_base, sizeof g_with);
     hs_line(g_with, 120, 190, 170, 225, 2.0f);
-    g_stroke_rect = (tm_edgemap_rect_t){ 117, 187, 173, 228 };
+    g_stroke_rect = (tm_box_t){ 117, 187, 173, 228 };
     return 0;
 }
 
 static void state_base(void)
 {
-    tm_hint_reset(&g_h);
-    tm_hint_begin_update(&g_h, g_base, k_all);
-    tm_hint_finish(&g_h);
+    tm_static_hint_reset(&g_h);
+    tm_static_hint_begin_update(&g_h, g_base, k_all);
+    tm_static_hint_finish(&g_h);
 }
 
 /* one incremental update; even i draws the stroke, odd i undoes it */
 static void op_incremental(int i)
 {
-    tm_hint_begin_update(&g_h, (i & 1) ? g_base : g_with, g_stroke_rect);
-    tm_hint_finish(&g_h);
+    tm_static_hint_begin_update(&g_h, (i & 1) ? g_base : g_with, g_stroke_rect);
+    tm_static_hint_finish(&g_h);
 }
 
 /* the matching part of one incremental update only (edge map, describe,
  * votes, ranking): items run one at a time until alignment would start */
 static void op_match(int i)
 {
-    tm_hint_begin_update(&g_h, (i & 1) ? g_base : g_with, g_stroke_rect);
-    while (g_h.busy && g_h.phase < TM_HINT_PH_ALIGN_PREP) tm_hint_step(&g_h, 1);
+    tm_static_hint_begin_update(&g_h, (i & 1) ? g_base : g_with, g_stroke_rect);
+    while (g_h.busy && g_h.phase < TM_STATIC_HINT_PH_ALIGN_PREP) tm_static_hint_step(&g_h, 1);
 }
 
 static void op_full(void)
 {
-    tm_hint_reset(&g_h);
-    tm_hint_begin_update(&g_h, g_with, k_all);
-    tm_hint_finish(&g_h);
+    tm_static_hint_reset(&g_h);
+    tm_static_hint_begin_update(&g_h, g_with, k_all);
+    tm_static_hint_finish(&g_h);
 }
 
 static void op_align(void)
 {
-    g_h.phase = TM_HINT_PH_ALIGN_PREP;
+    g_h.phase = TM_STATIC_HINT_PH_ALIGN_PREP;
     g_h.busy = 1;
-    tm_hint_finish(&g_h);
+    tm_static_hint_finish(&g_h);
 }
 
 static int db_load(const char *path, const char *qpath)
@@ -133,7 +133,7 @@ static int db_load(const char *path, const char *qpath)
         fprintf(stderr, "bench_static_hint: %s\n", tm_db_message(&g_db));
         return -1;
     }
-    if (tm_hint_init(&g_h, &g_db, &g_prm) != TM_HINT_OK) return -1;
+    if (tm_static_hint_init(&g_h, &g_db, &g_prm) != TM_STATIC_HINT_OK) return -1;
     return query_make(qpath);
 }
 
@@ -143,10 +143,10 @@ static void begin_full_or_stroke(int stroke)
 {
     if (stroke) {
         state_base();
-        tm_hint_begin_update(&g_h, g_with, g_stroke_rect);
+        tm_static_hint_begin_update(&g_h, g_with, g_stroke_rect);
     } else {
-        tm_hint_reset(&g_h);
-        tm_hint_begin_update(&g_h, g_with, k_all);
+        tm_static_hint_reset(&g_h);
+        tm_static_hint_begin_update(&g_h, g_with, k_all);
     }
 }
 
@@ -159,15 +159,15 @@ static void run_only(const char *op, int reps, int slice)
         int k = atoi(op + 4);
         state_base();
         for (int i = 0; i < reps; i++) {
-            tm_hint_begin_update(&g_h, (i & 1) ? g_base : g_with, g_stroke_rect);
-            while (g_h.busy && (int)g_h.phase <= k) tm_hint_step(&g_h, 1);
+            tm_static_hint_begin_update(&g_h, (i & 1) ? g_base : g_with, g_stroke_rect);
+            while (g_h.busy && (int)g_h.phase <= k) tm_static_hint_step(&g_h, 1);
         }
     } else if (!strncmp(op, "fupto", 5)) {  /* a full query's phases up to K */
         int k = atoi(op + 5);
         for (int i = 0; i < reps; i++) {
-            tm_hint_reset(&g_h);
-            tm_hint_begin_update(&g_h, g_with, k_all);
-            while (g_h.busy && (int)g_h.phase <= k) tm_hint_step(&g_h, 1);
+            tm_static_hint_reset(&g_h);
+            tm_static_hint_begin_update(&g_h, g_with, k_all);
+            while (g_h.busy && (int)g_h.phase <= k) tm_static_hint_step(&g_h, 1);
         }
     } else if (!strcmp(op, "match")) {
         state_base();
@@ -179,17 +179,17 @@ static void run_only(const char *op, int reps, int slice)
         for (int i = 0; i < reps; i++) op_align();
     } else if (!strcmp(op, "slice")) {
         for (int i = 0; i < reps; i++) {
-            tm_hint_reset(&g_h);
-            tm_hint_begin_update(&g_h, g_with, k_all);
+            tm_static_hint_reset(&g_h);
+            tm_static_hint_begin_update(&g_h, g_with, k_all);
             for (int k = 0; k <= slice; k++)
-                if (tm_hint_step(&g_h, TM_HINT_SLICE_UNITS)) break;
+                if (tm_static_hint_step(&g_h, TM_STATIC_HINT_SLICE_UNITS)) break;
         }
     } else if (!strcmp(op, "islice")) {
         for (int i = 0; i < reps; i++) {
             state_base();
-            tm_hint_begin_update(&g_h, g_with, g_stroke_rect);
+            tm_static_hint_begin_update(&g_h, g_with, g_stroke_rect);
             for (int k = 0; k <= slice; k++)
-                if (tm_hint_step(&g_h, TM_HINT_SLICE_UNITS)) break;
+                if (tm_static_hint_step(&g_h, TM_STATIC_HINT_SLICE_UNITS)) break;
         }
     } else if (!strcmp(op, "item")) {
         /* one work item of the alignment phase (sub-item `slice`: 0 decode,
@@ -199,10 +199,10 @@ static void run_only(const char *op, int reps, int slice)
         for (int i = 0; i < reps; i++)
             for (int k = 0; k < (slice == 4 ? 1 : g_h.n_top); k++) {
                 g_h.busy = 1;
-                g_h.phase = slice == 4 ? TM_HINT_PH_BLEND : TM_HINT_PH_ALIGN;
+                g_h.phase = slice == 4 ? TM_STATIC_HINT_PH_BLEND : TM_STATIC_HINT_PH_ALIGN;
                 g_h.cursor = k;
                 g_h.sub = slice;
-                tm_hint_step(&g_h, 1);
+                tm_static_hint_step(&g_h, 1);
             }
     } else if (!strcmp(op, "slicemap") || !strcmp(op, "islicemap")) {
         /* per slice of a full query (or of the update after the stroke):
@@ -211,8 +211,8 @@ static void run_only(const char *op, int reps, int slice)
         begin_full_or_stroke(op[0] == 'i');
         for (int k = 0;; k++) {
             int ph = (int)g_h.phase;
-            int done = tm_hint_step(&g_h, TM_HINT_SLICE_UNITS);
-            printf("slice %d: phase %d..%d, %u units\n", k, ph, done ? TM_HINT_PH_DONE : (int)g_h.phase,
+            int done = tm_static_hint_step(&g_h, TM_STATIC_HINT_SLICE_UNITS);
+            printf("slice %d: phase %d..%d, %u units\n", k, ph, done ? TM_STATIC_HINT_PH_DONE : (int)g_h.phase,
                    g_h.stats.last_slice_units);
             if (done) break;
         }
@@ -221,7 +221,7 @@ static void run_only(const char *op, int reps, int slice)
          * update after the stroke (for the script) */
         begin_full_or_stroke(op[0] == 'i');
         int k = 0;
-        while (!tm_hint_step(&g_h, TM_HINT_SLICE_UNITS)) k++;
+        while (!tm_static_hint_step(&g_h, TM_STATIC_HINT_SLICE_UNITS)) k++;
         printf("%s %d\n", op, k + 1);
     }
 }
@@ -231,8 +231,8 @@ static void bench_db(const char *path, const char *qpath, int reps)
     if (db_load(path, qpath)) return;
     double *t = calloc((size_t)reps * 64, sizeof *t);
     state_base();
-    const tm_hint_match_t *m;
-    int nt = tm_hint_top(&g_h, &m);
+    const tm_static_hint_match_t *m;
+    int nt = tm_static_hint_top(&g_h, &m);
     printf("%s: %u images, %u vote slots used after a full query, top-1 image %u (score %d), %d matches%s%s\n",
            path, tm_db_image_count(&g_db), g_h.stats.votes_used, nt ? m[0].image : 0,
            nt ? m[0].score : 0, nt, qpath ? "; query drawn from " : "", qpath ? qpath : "");
@@ -241,9 +241,9 @@ static void bench_db(const char *path, const char *qpath, int reps)
         op_incremental(i);
         t[i] = now_ms() - a;
     }
-    tm_hint_stats_t s0 = g_h.stats;
+    tm_static_hint_stats_t s0 = g_h.stats;
     op_incremental(reps);
-    tm_hint_stats_t s1 = g_h.stats;
+    tm_static_hint_stats_t s1 = g_h.stats;
     uint32_t desc0 = s0.patches_described, desc1 = s1.patches_described;
     op_incremental(reps + 1);
     double inc = median(t, reps);
@@ -253,9 +253,9 @@ static void bench_db(const char *path, const char *qpath, int reps)
         t[i] = now_ms() - a;
     }
     double full = median(t, reps);
-    tm_hint_stats_t f0 = g_h.stats;
+    tm_static_hint_stats_t f0 = g_h.stats;
     op_full();
-    tm_hint_stats_t f1 = g_h.stats;
+    tm_static_hint_stats_t f1 = g_h.stats;
     for (int i = 0; i < reps; i++) {
         double a = now_ms();
         op_align();
@@ -269,12 +269,12 @@ static void bench_db(const char *path, const char *qpath, int reps)
         double *per = calloc(4096, sizeof *per);
         int ns = 0;
         for (int r = 0; r < reps; r++) {
-            if (mode == 0) { tm_hint_reset(&g_h); tm_hint_begin_update(&g_h, g_with, k_all); }
-            else { state_base(); tm_hint_begin_update(&g_h, g_with, g_stroke_rect); }
+            if (mode == 0) { tm_static_hint_reset(&g_h); tm_static_hint_begin_update(&g_h, g_with, k_all); }
+            else { state_base(); tm_static_hint_begin_update(&g_h, g_with, g_stroke_rect); }
             int k = 0;
             for (;;) {
                 double a = now_ms();
-                int done = tm_hint_step(&g_h, TM_HINT_SLICE_UNITS);
+                int done = tm_static_hint_step(&g_h, TM_STATIC_HINT_SLICE_UNITS);
                 double d = now_ms() - a;
                 if (k < 4096 / reps) per[k * reps + r] = d;
                 k++;
@@ -297,7 +297,7 @@ static void bench_db(const char *path, const char *qpath, int reps)
            s1.pairs_counted - s0.pairs_counted, s1.votes_cast - s0.votes_cast,
            s1.lists_stopped - s0.lists_stopped);
     printf("  full query from scratch                            %8.3f ms (%d slices of %u units)\n",
-           full, nslices, TM_HINT_SLICE_UNITS);
+           full, nslices, TM_STATIC_HINT_SLICE_UNITS);
     printf("    (%u patches described, %u postings visited, %u database patches counted,\n"
            "     %u votes cast, %u vote slots used, %u lists stopped, %u candidates rescored,\n"
            "     %u slots on the hot list)\n",
@@ -316,7 +316,7 @@ int main(int argc, char **argv)
     const char *dbs[16], *qdbs[16] = { 0 }, *qdb = NULL;
     int ndb = 0, reps = 9, slice = -1;
     const char *only = NULL;
-    tm_hint_params_default(&g_prm);
+    tm_static_hint_params_default(&g_prm);
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--db") && i + 1 < argc && ndb < 16) qdbs[ndb] = qdb, dbs[ndb++] = argv[++i];
         else if (!strcmp(argv[i], "--query-db") && i + 1 < argc) qdb = argv[++i];
@@ -326,7 +326,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--list-cap") && i + 1 < argc) g_prm.list_cap = (uint32_t)atoi(argv[++i]);
         else if (!strcmp(argv[i], "--match-min") && i + 1 < argc) g_prm.match_min = (uint32_t)atoi(argv[++i]);
         else if (!strcmp(argv[i], "--match-cap") && i + 1 < argc) g_prm.match_cap = (uint32_t)atoi(argv[++i]);
-        else if (!strcmp(argv[i], "--paper")) g_prm.flags |= TM_HINT_FLAG_PAPER;
+        else if (!strcmp(argv[i], "--paper")) g_prm.flags |= TM_STATIC_HINT_FLAG_PAPER;
         else {
             fprintf(stderr, "usage: %s [[--query-db Q] --db FILE]... [--reps N] [--only OP [--slice K]]\n"
                     "       [--list-cap N] [--match-min N] [--match-cap N] [--paper]\n", argv[0]);

@@ -30,7 +30,7 @@ static void test_mark_rig_fill(void **st)
     rig_open(&r, &app, &cfg, NULL);
     if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
     assert_true(app.moving.anim.n_labels >= 2);   /* walk and jump at least */
-    assert_string_equal(tm_anim_label(&app.moving.anim), "walk");
+    assert_string_equal(tm_animate_label(&app.moving.anim), "walk");
 
     float J[TM_JOINT_COUNT][2];
     rig_db_pose(&r, "walk", 6, 90, J);   /* a walking pose, side view */
@@ -56,7 +56,7 @@ static void test_mark_rig_fill(void **st)
     rig_play(&r);
 
     tm_doc_t *d = &app.doc;
-    const tm_sketch_skeleton_t *sk0 = tm_anim_skeleton(&app.moving.anim, d, 0);
+    const tm_sketch_skeleton_t *sk0 = tm_animate_skeleton(&app.moving.anim, d, 0);
     assert_non_null(sk0);
     assert_true(tm_sketch_skeleton_complete(sk0));
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
@@ -72,7 +72,7 @@ static void test_mark_rig_fill(void **st)
     for (uint32_t f = 1; f < 5; f++) {
         const tm_frame_t *fr = tm_doc_frame_at(d, f);
         assert_int_equal(fr->n, n0);
-        const tm_sketch_skeleton_t *sk = tm_anim_skeleton(&app.moving.anim, d, f);
+        const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app.moving.anim, d, f);
         assert_non_null(sk);
         assert_true(tm_sketch_skeleton_complete(sk));
         /* the left-leg stroke's last sample follows the predicted ankle */

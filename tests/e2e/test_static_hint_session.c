@@ -51,18 +51,18 @@ static void test_hint_shows_a_shadow(void **st)
     /* the shadow is strongest where the figure is, faint far from it */
     double near = 0, far = 0;
     int nn = 0, nf = 0;
-    for (int y = 0; y < TM_HINT_SIZE; y++)
-        for (int x = 0; x < TM_HINT_SIZE; x++) {
+    for (int y = 0; y < TM_STATIC_HINT_SIZE; y++)
+        for (int x = 0; x < TM_STATIC_HINT_SIZE; x++) {
             float dx = (float)x * 2 - J[TM_JOINT_SPINE][0], dy = (float)y * 2 - J[TM_JOINT_SPINE][1];
             float d = sqrtf(dx * dx + dy * dy);
-            if (d < 150) { near += app.hint.px[y * TM_HINT_SIZE + x]; nn++; }
-            else if (d > 260) { far += app.hint.px[y * TM_HINT_SIZE + x]; nf++; }
+            if (d < 150) { near += app.hint.px[y * TM_STATIC_HINT_SIZE + x]; nn++; }
+            else if (d > 260) { far += app.hint.px[y * TM_STATIC_HINT_SIZE + x]; nf++; }
         }
     print_message("shadow: mean %.1f near the figure, %.1f far from it\n", near / nn, far / nf);
     assert_true(near / nn > 4 * (far / nf + 0.1));
     /* the top matches carry poses: a skeleton can be guessed */
     float pose[TM_DB_POSE_JOINTS][2];
-    assert_true(tm_hint_pose(&app.hint.engine, pose) > 0);
+    assert_true(tm_static_hint_pose(&app.hint.engine, pose) > 0);
     float err = 0;
     for (int j = 0; j < TM_JOINT_COUNT; j++) err += hypotf(pose[j][0] - J[j][0], pose[j][1] - J[j][1]);
     err /= TM_JOINT_COUNT;

@@ -350,21 +350,21 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
                 tm_moving_match_t m;
                 struct timespec a, b;
                 clock_gettime(CLOCK_MONOTONIC, &a);
-                tm_mh_status_t ms = tm_moving_hint_match(&set, hc->label, &sk, &m);
+                tm_moving_hint_status_t ms = tm_moving_hint_match(&set, hc->label, &sk, &m);
                 clock_gettime(CLOCK_MONOTONIC, &b);
                 *match_s += (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec);
                 (*queries)++;
-                if (ms == TM_MH_ERR_NO_MOTION) {
+                if (ms == TM_MOVING_HINT_ERR_NO_MOTION) {
                     st->no_motion++;
                     continue;
                 }
-                if (ms != TM_MH_OK) {
+                if (ms != TM_MOVING_HINT_OK) {
                     printf("  %s frame %d view %d: %s\n", hc->file, t, v,
-                           tm_mh_status_text(ms));
+                           tm_moving_hint_status_text(ms));
                     continue;
                 }
                 tm_sketch_skeleton_t pred[HORIZON];
-                tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+                tm_moving_hint_options_t opt = { 0, TM_MOVING_HINT_END_STOP };
                 if (tm_moving_hint_predict(&set, &m, &sk, &opt, HORIZON, pred) != HORIZON)
                     continue;
                 any = 1;

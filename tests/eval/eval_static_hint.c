@@ -17,7 +17,7 @@
  * centroids aligned), of the top-1 and the best of the top 10, beside a
  * random database figure and the best figure in the whole database; for the
  * clean query and a novice-like one, for the default engine and the paper's
- * variant (TM_HINT_FLAG_PAPER).
+ * variant (TM_STATIC_HINT_FLAG_PAPER).
  * 1. Synthetic: a database of N stick figures (hint_support.h) and Q
  *    held-out ones as queries; novice = a share of the bones, thinner
  *    lines, every joint jittered.
@@ -42,19 +42,19 @@
 
 static tm_static_hint_t g_h;
 /* --list-cap, --match-min, --match-cap: the default engine's knobs (0 = as
- * tm_hint_params_default), to show what each costs and buys */
+ * tm_static_hint_params_default), to show what each costs and buys */
 static uint32_t g_list_cap, g_match_min, g_match_cap;
 static int g_no_paper;
 
 static unsigned g_extra_flags;
-static void params_override(tm_hint_params_t *p)
+static void params_override(tm_static_hint_params_t *p)
 {
     p->flags |= g_extra_flags;
     if (g_list_cap) p->list_cap = g_list_cap;
     if (g_match_min) p->match_min = g_match_min;
     if (g_match_cap) p->match_cap = g_match_cap;
 }
-static uint8_t g_grey[TM_HINT_PIXELS];
+static uint8_t g_grey[TM_STATIC_HINT_PIXELS];
 
 typedef float pose_t[TM_DB_POSE_JOINTS][2];
 
@@ -104,11 +104,11 @@ static void eval_retrieval(int nfig, int nq)
     printf("  %-8s %-8s %8s %8s %8s %8s %8s %8s\n", "variant", "query", "top-1", "top-10", "random",
            "db-best", "hit-1", "ms");
     for (int variant = 0; variant < 2; variant++) {
-        tm_hint_params_t prm;
-        tm_hint_params_default(&prm);
-        if (variant) prm.flags |= TM_HINT_FLAG_PAPER;
+        tm_static_hint_params_t prm;
+        tm_static_hint_params_default(&prm);
+        if (variant) prm.flags |= TM_STATIC_HINT_FLAG_PAPER;
         params_override(&prm);
-        tm_hint_init(&g_h, &db, &prm);
+        tm_static_hint_init(&g_h, &db, &prm);
         for (int novice = 0; novice < 2; novice++) {
             double e1 = 0, e10 = 0, er = 0, eb = 0, ms = 0;
             int n = 0, hit = 0;
@@ -129,13 +129,13 @@ static void eval_retrieval(int nfig, int nq)
                 }
                 struct timespec t0, t1;
                 clock_gettime(CLOCK_MONOTONIC, &t0);
-                tm_hint_reset(&g_h);
-                tm_hint_begin_update(&g_h, g_grey, (tm_edgemap_rect_t){ 0, 0, 300, 300 });
-                tm_hint_finish(&g_h);
+                tm_static_hint_reset(&g_h);
+                tm_static_hint_begin_update(&g_h, g_grey, (tm_box_t){ 0, 0, 300, 300 });
+                tm_static_hint_finish(&g_h);
                 clock_gettime(CLOCK_MONOTONIC, &t1);
                 ms += (t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) / 1e6;
-                const tm_hint_match_t *m;
-                int nt = tm_hint_top(&g_h, &m);
+                const tm_static_hint_match_t *m;
+                int nt = tm_static_hint_top(&g_h, &m);
                 float best_all = 1e9f;
                 int best_id = 0;
                 for (int i = 0; i < nfig; i++) {
@@ -274,7 +274,7 @@ static void nv_degrade(const uint8_t *dark, uint8_t *grey, uint32_t seed)
         wl[k] = 6.2831853f / (200 + 200 * hs_randf(&rs));
         wp[k] = 6.2831853f * hs_randf(&rs);
     }
-    memset(grey, 255, TM_HINT_PIXELS);
+    memset(grey, 255, TM_STATIC_HINT_PIXELS);
     for (int c = 0; c < nc; c++) {
         int len = cstart[c + 1] - cstart[c];
         int npieces = (len + NV_PIECE / 2) / NV_PIECE;
@@ -390,7 +390,7 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
     }
     printf("   %d queries: %s%u held-out figures (%u views, %u mirrored); database of %u\n"
            "   figures (%u with a pose).  random = mean over every database figure; blend =\n"
-           "   the engine's blended pose (tm_hint_pose); label = top-1 has the query's\n"
+           "   the engine's blended pose (tm_static_hint_pose); label = top-1 has the query's\n"
            "   motion label; no-hint = no match (counted as random);\n"
            "   novice = a sparse subset of the edges, thinned to 1-px lines, jittered\n"
            "   (seeded); ms = one whole query\n",
@@ -405,17 +405,17 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
 
     static tm_static_hint_t engines[2];
     for (int v = 0; v < 2; v++) {
-        tm_hint_params_t prm;
-        tm_hint_params_default(&prm);
-        if (v) prm.flags |= TM_HINT_FLAG_PAPER;
+        tm_static_hint_params_t prm;
+        tm_static_hint_params_default(&prm);
+        if (v) prm.flags |= TM_STATIC_HINT_FLAG_PAPER;
         params_override(&prm);
-        tm_hint_init(&engines[v], &db, &prm);
+        tm_static_hint_init(&engines[v], &db, &prm);
     }
     static mq_stats_t st[2][2], per_clip[MQ_MAX_CLIPS][2][2];
     memset(st, 0, sizeof st);
     memset(per_clip, 0, sizeof per_clip);
-    static uint8_t dark[TM_EDGE_PIXELS], tdark[TM_EDGE_PIXELS], query[2][TM_HINT_PIXELS], top1[2][TM_HINT_PIXELS];
-    static uint8_t strip[4 * TM_HINT_PIXELS * 3];
+    static uint8_t dark[TM_EDGE_PIXELS], tdark[TM_EDGE_PIXELS], query[2][TM_STATIC_HINT_PIXELS], top1[2][TM_STATIC_HINT_PIXELS];
+    static uint8_t strip[4 * TM_STATIC_HINT_PIXELS * 3];
     if (examples) mkdir(outdir, 0755);
     int qi = 0, saved = 0, every = examples ? (nq + examples - 1) / examples : 0;
     for (uint32_t q = 0; q < nall; q += (uint32_t)step, qi++) {
@@ -423,7 +423,7 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
         tm_db_image_get(&qdb, q, &info);
         if (!info.pose_known) continue;
         tm_db_image_edges(&qdb, q, dark);
-        for (int i = 0; i < TM_HINT_PIXELS; i++) query[0][i] = (uint8_t)(255 - dark[i]);
+        for (int i = 0; i < TM_STATIC_HINT_PIXELS; i++) query[0][i] = (uint8_t)(255 - dark[i]);
         nv_degrade(dark, query[1], q + 1);
         const char *qlabel = mq_label(&qdb, q);
         /* baselines, the same for every variant and query version */
@@ -440,12 +440,12 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
                 tm_static_hint_t *h = &engines[v];
                 struct timespec t0, t1;
                 clock_gettime(CLOCK_MONOTONIC, &t0);
-                tm_hint_reset(h);
-                tm_hint_begin_update(h, query[novice], (tm_edgemap_rect_t){ 0, 0, 300, 300 });
-                tm_hint_finish(h);
+                tm_static_hint_reset(h);
+                tm_static_hint_begin_update(h, query[novice], (tm_box_t){ 0, 0, 300, 300 });
+                tm_static_hint_finish(h);
                 clock_gettime(CLOCK_MONOTONIC, &t1);
-                const tm_hint_match_t *m;
-                int nt = tm_hint_top(h, &m);
+                const tm_static_hint_match_t *m;
+                int nt = tm_static_hint_top(h, &m);
                 mq_stats_t *s = &st[v][novice];
                 double ms = (t1.tv_sec - t0.tv_sec) * 1e3 + (t1.tv_nsec - t0.tv_nsec) / 1e6;
                 /* no match: the engine gives nothing, counted as a random pick */
@@ -459,10 +459,10 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
                  * units back to query pixels; translation is removed anyway) */
                 pose_t blend;
                 float ebl = (float)er;
-                if (tm_hint_pose(h, blend)) {
+                if (tm_static_hint_pose(h, blend)) {
                     for (int j = 0; j < TM_DB_POSE_JOINTS; j++) {
-                        blend[j][0] *= TM_HINT_DOC_SCALE;
-                        blend[j][1] *= TM_HINT_DOC_SCALE;
+                        blend[j][0] *= TM_STATIC_HINT_DOC_SCALE;
+                        blend[j][1] *= TM_STATIC_HINT_DOC_SCALE;
                     }
                     ebl = pose_error(blend, info.pose);
                 }
@@ -475,9 +475,9 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
                     acc[k]->n++;
                 }
                 if (v == 0) {
-                    memset(top1[novice], 255, TM_HINT_PIXELS);
+                    memset(top1[novice], 255, TM_STATIC_HINT_PIXELS);
                     if (nt && !tm_db_image_edges(&db, m[0].image, tdark))
-                        for (int i = 0; i < TM_HINT_PIXELS; i++) top1[novice][i] = (uint8_t)(255 - tdark[i]);
+                        for (int i = 0; i < TM_STATIC_HINT_PIXELS; i++) top1[novice][i] = (uint8_t)(255 - tdark[i]);
                 }
             }
         if (every && qi % every == 0 && saved < examples) {
@@ -559,14 +559,14 @@ static void eval_quickdraw(const char *qd, const char *dbpath, const char *outdi
         fclose(f);
         return;
     }
-    tm_hint_init(&g_h, &db, NULL);
+    tm_static_hint_init(&g_h, &db, NULL);
     mkdir(outdir, 0755);
     printf("\n== Quick, Draw! yoga through the hint (database %s, %u figures) -> %s/quickdraw_NN.png\n",
            dbpath, tm_db_image_count(&db), outdir);
     static char line[1 << 16];
     static float pts[8192][2];
     static int starts[257];
-    static uint8_t rgb[TM_HINT_PIXELS * 3];
+    static uint8_t rgb[TM_STATIC_HINT_PIXELS * 3];
     int k = 0;
     while (fgets(line, sizeof line, f)) {
         int ns = qd_parse(line, pts, starts, 8192, 256);
@@ -577,11 +577,11 @@ static void eval_quickdraw(const char *qd, const char *dbpath, const char *outdi
             for (int i = starts[s]; i + 1 < starts[s + 1]; i++)
                 hs_line(g_grey, 30 + pts[i][0] * 240 / 255, 30 + pts[i][1] * 240 / 255,
                         30 + pts[i + 1][0] * 240 / 255, 30 + pts[i + 1][1] * 240 / 255, 2.0f);
-        tm_hint_reset(&g_h);
-        tm_hint_begin_update(&g_h, g_grey, (tm_edgemap_rect_t){ 0, 0, 300, 300 });
-        tm_hint_finish(&g_h);
-        const uint8_t *hint = tm_hint_image(&g_h);
-        for (int i = 0; i < TM_HINT_PIXELS; i++) {
+        tm_static_hint_reset(&g_h);
+        tm_static_hint_begin_update(&g_h, g_grey, (tm_box_t){ 0, 0, 300, 300 });
+        tm_static_hint_finish(&g_h);
+        const uint8_t *hint = tm_static_hint_image(&g_h);
+        for (int i = 0; i < TM_STATIC_HINT_PIXELS; i++) {
             /* faint blue shadow under black ink */
             float a = hint ? 0.6f * hint[i] / 255.0f : 0.0f;
             float r = 255 * (1 - a) + 40 * a, g = 255 * (1 - a) + 90 * a, b = 255 * (1 - a) + 200 * a;
@@ -592,9 +592,9 @@ static void eval_quickdraw(const char *qd, const char *dbpath, const char *outdi
         }
         char out[700];
         snprintf(out, sizeof out, "%s/quickdraw_%02d.png", outdir, k);
-        hs_png_write_rgb(out, rgb, TM_HINT_SIZE, TM_HINT_SIZE);
-        const tm_hint_match_t *m;
-        int nt = tm_hint_top(&g_h, &m);
+        hs_png_write_rgb(out, rgb, TM_STATIC_HINT_SIZE, TM_STATIC_HINT_SIZE);
+        const tm_static_hint_match_t *m;
+        int nt = tm_static_hint_top(&g_h, &m);
         tm_db_image_t info;
         if (nt) tm_db_image_get(&db, m[0].image, &info);
         printf("  %2d: %3d strokes, top-1 %-40s score %3d, shift (%d, %d)\n", k, ns,
@@ -622,7 +622,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--match-min")) g_match_min = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--match-cap")) g_match_cap = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--paper")) g_no_paper = !atoi(argv[i + 1]);
-        else if (!strcmp(argv[i], "--rescore")) g_extra_flags = atoi(argv[i + 1]) ? 0u : TM_HINT_FLAG_NO_RESCORE;
+        else if (!strcmp(argv[i], "--rescore")) g_extra_flags = atoi(argv[i + 1]) ? 0u : TM_STATIC_HINT_FLAG_NO_RESCORE;
         else if (!strcmp(argv[i], "--mq-queries")) mq_queries = argv[i + 1];
         else if (!strcmp(argv[i], "--mq-step")) mq_step = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-examples")) mq_examples = atoi(argv[i + 1]);

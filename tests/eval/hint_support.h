@@ -10,8 +10,8 @@
  * and retrieval can be checked without shared data.
  * Depends on hintdb.h, io/hintdb_writer.h, edgemap.h, bice.h, minhash.h,
  * libpng. */
-#ifndef TM_HINT_SUPPORT_H
-#define TM_HINT_SUPPORT_H
+#ifndef TM_STATIC_HINT_SUPPORT_H
+#define TM_STATIC_HINT_SUPPORT_H
 
 #include <math.h>
 #include <png.h>
@@ -121,7 +121,7 @@ static inline void hs_figure_draw(uint8_t *grey, const float pose[TM_DB_POSE_JOI
 
 /* Adds one grey figure to a writer (the db-builder path: edge map, 30 px
  * grid of descriptors, sketches). */
-static inline tm_db_err_t hs_db_add(tm_db_writer_t *w, const uint8_t *grey, const char *source,
+static inline tm_db_status_t hs_db_add(tm_db_writer_t *w, const uint8_t *grey, const char *source,
                                     uint32_t frame, const float (*pose)[2], tm_edgemap_t *em,
                                     tm_edgemap_work_t *ew, tm_bice_work_t *bw,
                                     const tm_minhash_t *mh)
@@ -144,7 +144,7 @@ static inline tm_db_err_t hs_db_add(tm_db_writer_t *w, const uint8_t *grey, cons
 }
 
 /* Writes a database of n synthetic figures (seeds 0..n−1) to path. */
-static inline tm_db_err_t hs_db_synthetic(const char *path, int n)
+static inline tm_db_status_t hs_db_synthetic(const char *path, int n)
 {
     static tm_edgemap_t em;
     static tm_edgemap_work_t ew;
@@ -156,7 +156,7 @@ static inline tm_db_err_t hs_db_synthetic(const char *path, int n)
     tm_minhash_init(&mh, TM_MINHASH_SEED);
     tm_db_writer_t *w;
     tm_db_writer_params_t prm = { 12 };
-    tm_db_err_t e = tm_db_writer_open(&w, path, &prm);
+    tm_db_status_t e = tm_db_writer_open(&w, path, &prm);
     if (e) return e;
     static const char *names[TM_JOINT_COUNT];
     for (int j = 0; j < TM_JOINT_COUNT; j++) names[j] = tm_skeleton_joint_id((tm_joint_t)j);

@@ -97,7 +97,7 @@ static void run_one(const uint8_t *data, size_t size)
 {
     if (ftruncate(g_fd, 0) != 0 || pwrite(g_fd, data, size, 0) != (ssize_t)size) return;
     tm_db_t db;
-    tm_db_err_t e = tm_db_open(&db, "fuzz.tmdb", &fuzz_ops);
+    tm_db_status_t e = tm_db_open(&db, "fuzz.tmdb", &fuzz_ops);
     if (e == TM_DB_OK) {
         db_touch_everything(&db);
         tm_db_close(&db);

@@ -133,7 +133,7 @@ const char *rig_default_db(void)
 
 void rig_db_pose(const rig_t *r, const char *label, int frame, float yaw, float joints[TM_JOINT_COUNT][2])
 {
-    const tm_anim_t *a = &r->app->moving.anim;
+    const tm_animate_t *a = &r->app->moving.anim;
     int clip = -1;
     for (int c = 0; c < a->set.n_clips; c++)
         if (!strcmp(a->clips[c].label, label) && !a->clips[c].mirrored) { clip = c; break; }

@@ -19,7 +19,7 @@
 #include "motion/skeleton.h"
 
 static tm_doc_t doc;     /* large: static */
-static tm_anim_t anim;
+static tm_animate_t anim;
 static tm_db_t tdb;
 
 /* A complete skeleton standing at x = cx: joint j at (cx + j, 100 + 20 j). */
@@ -48,46 +48,46 @@ static void add_stroke(uint32_t fi, const float a[2], const float b[2])
 static void test_status_texts(void **state)
 {
     (void)state;
-    assert_string_equal(tm_anim_status_text(TM_ANIM_OK), "");
-    const tm_anim_status_t bad[] = { TM_ANIM_NO_SKELETON, TM_ANIM_NO_MOTION, TM_ANIM_MATCH_FAILED,
-                                     TM_ANIM_RIG_FAILED, TM_ANIM_DOC_FULL };
+    assert_string_equal(tm_animate_status_text(TM_ANIMATE_OK), "");
+    const tm_animate_status_t bad[] = { TM_ANIMATE_NO_SKELETON, TM_ANIMATE_NO_MOTION, TM_ANIMATE_MATCH_FAILED,
+                                     TM_ANIMATE_RIG_FAILED, TM_ANIMATE_DOC_FULL };
     for (unsigned i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-        const char *t = tm_anim_status_text(bad[i]);
+        const char *t = tm_animate_status_text(bad[i]);
         size_t n = strlen(t);
         /* a sentence: capital first, full stop last */
         assert_true(n > 20);
         assert_true(t[0] >= 'A' && t[0] <= 'Z');
         assert_int_equal(t[n - 1], '.');
-        for (unsigned k = 0; k < i; k++) assert_string_not_equal(t, tm_anim_status_text(bad[k]));
+        for (unsigned k = 0; k < i; k++) assert_string_not_equal(t, tm_animate_status_text(bad[k]));
     }
-    assert_non_null(strstr(tm_anim_status_text(TM_ANIM_NO_SKELETON), "skeleton"));
-    assert_string_equal(tm_anim_status_text((tm_anim_status_t)99), "");
+    assert_non_null(strstr(tm_animate_status_text(TM_ANIMATE_NO_SKELETON), "skeleton"));
+    assert_string_equal(tm_animate_status_text((tm_animate_status_t)99), "");
 }
 
 static void test_no_database(void **state)
 {
     (void)state;
     tm_doc_init(&doc);
-    tm_anim_init(&anim, NULL);
-    assert_string_equal(tm_anim_label(&anim), "");
-    tm_anim_next_label(&anim);
-    assert_string_equal(tm_anim_label(&anim), "");
+    tm_animate_init(&anim, NULL);
+    assert_string_equal(tm_animate_label(&anim), "");
+    tm_animate_next_label(&anim);
+    assert_string_equal(tm_animate_label(&anim), "");
     assert_int_equal(anim.set.n_clips, 0);
-    assert_null(tm_anim_skeleton(&anim, &doc, 0));
+    assert_null(tm_animate_skeleton(&anim, &doc, 0));
     /* no skeleton: mark one first, and the document is untouched */
     tm_doc_status_t ds = TM_DOC_BAD_ARG;
-    assert_int_equal(tm_anim_next_frames(&anim, &doc, 1, &ds, NULL), TM_ANIM_NO_SKELETON);
+    assert_int_equal(tm_animate_next_frames(&anim, &doc, 1, &ds, NULL), TM_ANIMATE_NO_SKELETON);
     assert_int_equal(ds, TM_DOC_OK);
     /* half a skeleton is none */
-    tm_sketch_skeleton_t *s = tm_anim_skeleton_new(&anim, &doc, 0);
+    tm_sketch_skeleton_t *s = tm_animate_skeleton_new(&anim, &doc, 0);
     assert_non_null(s);
     s->joints[0][0] = 5;
     s->placed[0] = 1;
-    assert_int_equal(tm_anim_next_frames(&anim, &doc, 1, NULL, NULL), TM_ANIM_NO_SKELETON);
-    assert_int_equal(tm_anim_rig(&anim, &doc), TM_ANIM_NO_SKELETON);
+    assert_int_equal(tm_animate_next_frames(&anim, &doc, 1, NULL, NULL), TM_ANIMATE_NO_SKELETON);
+    assert_int_equal(tm_animate_rig(&anim, &doc), TM_ANIMATE_NO_SKELETON);
     /* a complete one, but no motions */
     skeleton_line(s, 300);
-    assert_int_equal(tm_anim_next_frames(&anim, &doc, 1, &ds, NULL), TM_ANIM_NO_MOTION);
+    assert_int_equal(tm_animate_next_frames(&anim, &doc, 1, &ds, NULL), TM_ANIMATE_NO_MOTION);
     assert_int_equal(tm_doc_frame_count(&doc), 1);
     assert_int_equal(doc.cur, 0);
 }
@@ -96,61 +96,61 @@ static void test_skeleton_per_frame(void **state)
 {
     (void)state;
     tm_doc_init(&doc);
-    tm_anim_init(&anim, NULL);
+    tm_animate_init(&anim, NULL);
     /* a new skeleton starts empty, and is the frame's from then on */
-    tm_sketch_skeleton_t *s0 = tm_anim_skeleton_new(&anim, &doc, 0);
+    tm_sketch_skeleton_t *s0 = tm_animate_skeleton_new(&anim, &doc, 0);
     assert_non_null(s0);
     for (int j = 0; j < TM_JOINT_COUNT; j++) assert_int_equal(s0->placed[j], 0);
     skeleton_line(s0, 100);
-    assert_ptr_equal(tm_anim_skeleton(&anim, &doc, 0), s0);
+    assert_ptr_equal(tm_animate_skeleton(&anim, &doc, 0), s0);
     /* no frame 1 yet: nothing to mark */
-    assert_null(tm_anim_skeleton(&anim, &doc, 1));
-    assert_null(tm_anim_skeleton_new(&anim, &doc, 1));
+    assert_null(tm_animate_skeleton(&anim, &doc, 1));
+    assert_null(tm_animate_skeleton_new(&anim, &doc, 1));
     assert_int_equal(tm_doc_frame_add(&doc), TM_DOC_OK);      /* frame 1, current */
-    assert_null(tm_anim_skeleton(&anim, &doc, 1));
-    tm_sketch_skeleton_t *s1 = tm_anim_skeleton_new(&anim, &doc, 1);
+    assert_null(tm_animate_skeleton(&anim, &doc, 1));
+    tm_sketch_skeleton_t *s1 = tm_animate_skeleton_new(&anim, &doc, 1);
     assert_non_null(s1);
     assert_ptr_not_equal(s1, s0);
     skeleton_line(s1, 200);
     /* starting again on a frame empties its skeleton */
-    s0 = tm_anim_skeleton_new(&anim, &doc, 0);
+    s0 = tm_animate_skeleton_new(&anim, &doc, 0);
     assert_int_equal(s0->placed[0], 0);
     skeleton_line(s0, 100);
     /* delete frame 0: frame 1 becomes frame 0 and keeps its skeleton */
     tm_doc_frame_goto(&doc, 0);
     assert_int_equal(tm_doc_frame_delete(&doc), TM_DOC_OK);
     assert_int_equal(tm_doc_frame_count(&doc), 1);
-    tm_sketch_skeleton_t *k = tm_anim_skeleton(&anim, &doc, 0);
+    tm_sketch_skeleton_t *k = tm_animate_skeleton(&anim, &doc, 0);
     assert_non_null(k);
     assert_true(k->joints[0][0] == 200.0f && k->joints[5][1] == 200.0f);
-    assert_null(tm_anim_skeleton(&anim, &doc, 1));
+    assert_null(tm_animate_skeleton(&anim, &doc, 1));
     /* a frame added after the old one is freed has no skeleton, even if it
      * takes the old frame's slot (the handle's generation differs) */
     tm_doc_forget_history(&doc);                              /* frees the slot */
     assert_int_equal(tm_doc_frame_add(&doc), TM_DOC_OK);
-    assert_null(tm_anim_skeleton(&anim, &doc, 1));
+    assert_null(tm_animate_skeleton(&anim, &doc, 1));
     /* forgetting drops them all */
-    tm_anim_forget(&anim);
-    assert_null(tm_anim_skeleton(&anim, &doc, 0));
+    tm_animate_forget(&anim);
+    assert_null(tm_animate_skeleton(&anim, &doc, 0));
 }
 
 static void test_rig_needs_complete_skeleton(void **state)
 {
     (void)state;
     tm_doc_init(&doc);
-    tm_anim_init(&anim, NULL);
+    tm_animate_init(&anim, NULL);
     tm_sketch_skeleton_t sk;
     memset(&sk, 0, sizeof sk);
     skeleton_line(&sk, 300);
     add_stroke(0, sk.joints[TM_JOINT_ROOT], sk.joints[TM_JOINT_NECK]);
     add_stroke(0, sk.joints[TM_JOINT_L_HIP], sk.joints[TM_JOINT_L_KNEE]);
-    assert_int_equal(tm_anim_rig(&anim, &doc), TM_ANIM_NO_SKELETON);
-    tm_sketch_skeleton_t *s = tm_anim_skeleton_new(&anim, &doc, 0);
+    assert_int_equal(tm_animate_rig(&anim, &doc), TM_ANIMATE_NO_SKELETON);
+    tm_sketch_skeleton_t *s = tm_animate_skeleton_new(&anim, &doc, 0);
     *s = sk;
     s->placed[TM_JOINT_R_ANKLE] = 0;
-    assert_int_equal(tm_anim_rig(&anim, &doc), TM_ANIM_NO_SKELETON);
+    assert_int_equal(tm_animate_rig(&anim, &doc), TM_ANIMATE_NO_SKELETON);
     s->placed[TM_JOINT_R_ANKLE] = 1;
-    assert_int_equal(tm_anim_rig(&anim, &doc), TM_ANIM_OK);
+    assert_int_equal(tm_animate_rig(&anim, &doc), TM_ANIMATE_OK);
     assert_int_equal(anim.rig.frame_index, 0);
     assert_int_equal(anim.rig.n_strokes, 2);
     assert_int_equal(anim.rig.n_points, 2 * 20 + tm_doc_stroke_c(&doc, doc.frames[0].strokes[0])->n_curve +
@@ -185,10 +185,10 @@ static void test_labels_walk_first(void **state)
 {
     (void)state;
     if (!open_db()) { print_message("skipped: no default database\n"); skip(); }
-    tm_anim_init(&anim, &tdb);
+    tm_animate_init(&anim, &tdb);
     assert_true(anim.set.n_clips > 0);
     assert_true(anim.n_labels >= 2);
-    assert_string_equal(tm_anim_label(&anim), "walk");
+    assert_string_equal(tm_animate_label(&anim), "walk");
     /* the labels are distinct, each that of some clip, and cycle */
     for (int l = 0; l < anim.n_labels; l++) {
         int found = 0;
@@ -196,11 +196,11 @@ static void test_labels_walk_first(void **state)
         assert_true(found);
         for (int m = 0; m < l; m++) assert_string_not_equal(anim.labels[l], anim.labels[m]);
     }
-    const char *first = tm_anim_label(&anim);
-    tm_anim_next_label(&anim);
-    assert_string_not_equal(tm_anim_label(&anim), first);
-    for (int l = 1; l < anim.n_labels; l++) tm_anim_next_label(&anim);
-    assert_string_equal(tm_anim_label(&anim), first);
+    const char *first = tm_animate_label(&anim);
+    tm_animate_next_label(&anim);
+    assert_string_not_equal(tm_animate_label(&anim), first);
+    for (int l = 1; l < anim.n_labels; l++) tm_animate_next_label(&anim);
+    assert_string_equal(tm_animate_label(&anim), first);
     tm_db_close(&tdb);
 }
 
@@ -208,7 +208,7 @@ static void test_next_frames_follow_clip(void **state)
 {
     (void)state;
     if (!open_db()) { print_message("skipped: no default database\n"); skip(); }
-    tm_anim_init(&anim, &tdb);
+    tm_animate_init(&anim, &tdb);
     const tm_motion_ref_t *walk = &anim.clips[0];
     assert_string_equal(walk->label, "walk");
     tm_doc_init(&doc);
@@ -217,34 +217,34 @@ static void test_next_frames_follow_clip(void **state)
     add_stroke(0, sk.joints[TM_JOINT_ROOT], sk.joints[TM_JOINT_NECK]);
     add_stroke(0, sk.joints[TM_JOINT_L_HIP], sk.joints[TM_JOINT_L_KNEE]);
     add_stroke(0, sk.joints[TM_JOINT_R_HIP], sk.joints[TM_JOINT_R_KNEE]);
-    *tm_anim_skeleton_new(&anim, &doc, 0) = sk;
+    *tm_animate_skeleton_new(&anim, &doc, 0) = sk;
 
     /* Next frame: the pose found is the one the sketch came from */
     tm_moving_match_t m;
     tm_doc_status_t ds;
-    assert_int_equal(tm_anim_next_frames(&anim, &doc, 1, &ds, &m), TM_ANIM_OK);
+    assert_int_equal(tm_animate_next_frames(&anim, &doc, 1, &ds, &m), TM_ANIMATE_OK);
     assert_int_equal(ds, TM_DOC_OK);
     assert_int_equal(m.frame, 5);
     assert_string_equal(anim.clips[m.clip].label, "walk");
     assert_int_equal(tm_doc_frame_count(&doc), 2);
     assert_int_equal(doc.cur, 1);
     assert_int_equal(tm_doc_frame_at_c(&doc, 1)->n, 3);        /* every stroke, deformed */
-    tm_sketch_skeleton_t *p1 = tm_anim_skeleton(&anim, &doc, 1);
+    tm_sketch_skeleton_t *p1 = tm_animate_skeleton(&anim, &doc, 1);
     assert_non_null(p1);
     assert_true(tm_sketch_skeleton_complete(p1));
     assert_true(memcmp(p1->joints, sk.joints, sizeof sk.joints) != 0);   /* it moved */
-    const tm_anim_frame_t *e1 = &anim.frames[doc.order[1] & 0xffffu];
+    const tm_animate_frame_t *e1 = &anim.frames[doc.order[1] & 0xffffu];
     assert_int_equal(e1->predicted, 1);
     assert_int_equal(e1->clip, m.clip);
     assert_true(e1->t > 5);
 
     /* Fill 3 from the predicted frame: along the same clip, time going on */
-    assert_int_equal(tm_anim_next_frames(&anim, &doc, 3, &ds, NULL), TM_ANIM_OK);
+    assert_int_equal(tm_animate_next_frames(&anim, &doc, 3, &ds, NULL), TM_ANIMATE_OK);
     assert_int_equal(tm_doc_frame_count(&doc), 5);
     assert_int_equal(doc.cur, 4);
     int t = e1->t;
     for (uint32_t i = 2; i < 5; i++) {
-        const tm_anim_frame_t *e = &anim.frames[doc.order[i] & 0xffffu];
+        const tm_animate_frame_t *e = &anim.frames[doc.order[i] & 0xffffu];
         assert_int_equal(e->frame, doc.order[i]);
         assert_int_equal(e->predicted, 1);
         assert_int_equal(e->clip, m.clip);
@@ -252,9 +252,9 @@ static void test_next_frames_follow_clip(void **state)
         t = e->t;
     }
     /* moving a joint: the next press matches again */
-    tm_anim_skeleton_edited(&anim, &doc, 4);
+    tm_animate_skeleton_edited(&anim, &doc, 4);
     assert_int_equal(anim.frames[doc.order[4] & 0xffffu].predicted, 0);
-    assert_int_equal(tm_anim_next_frames(&anim, &doc, 1, &ds, &m), TM_ANIM_OK);
+    assert_int_equal(tm_animate_next_frames(&anim, &doc, 1, &ds, &m), TM_ANIMATE_OK);
     assert_int_equal(tm_doc_frame_count(&doc), 6);
     char why[200];
     assert_int_equal(tm_doc_check(&doc, why, sizeof why), 0);

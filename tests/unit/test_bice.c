@@ -164,7 +164,7 @@ static void test_bice_blank(void **state)
     /* a short dash: a few dozen edge pixels, ~1-3 % of the patch's 3600 */
     image_line(g_img, 140, 150, 152, 150, 2);
     tm_edgemap_compute(&g_em, g_img, &g_ework);
-    tm_edgemap_rect_t r = { 120, 120, 180, 180 };
+    tm_box_t r = { 120, 120, 180, 180 };
     int n = tm_edgemap_count_rect(&g_em, r);
     assert_true(n >= 36 && n < 108);             /* between 1 % and 3 % */
     assert_int_equal(tm_bice_describe_patch(&g_em, 120, 120, TM_BICE_BLANK_DB_PERMILLE,

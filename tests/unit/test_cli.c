@@ -22,7 +22,7 @@
 
 static char bin[600], db[600], dir[600];
 static tm_db_t tdb;
-static tm_anim_t anim;
+static tm_animate_t anim;
 static tm_doc_t doc;
 static tm_session_scratch_t io;
 
@@ -176,7 +176,7 @@ static void test_hint_bad_sketches(void **st)
 static void walk_skeleton(tm_sketch_skeleton_t *sk, int frame)
 {
     assert_int_equal(tm_db_open(&tdb, db, NULL), TM_DB_OK);
-    tm_anim_init(&anim, &tdb);
+    tm_animate_init(&anim, &tdb);
     const tm_motion_ref_t *c = &anim.clips[0];
     assert_string_equal(c->label, "walk");
     const float *j = tm_motion_ref_joints(c, frame, 2);

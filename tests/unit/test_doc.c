@@ -190,7 +190,7 @@ static void test_pool_full(void **st)
     }
     assert_int_equal(s, TM_DOC_FULL_FRAME);
     assert_int_equal(i, TM_MAX_FRAME_STROKES);
-    assert_string_not_equal(tm_doc_status_message(s), "");
+    assert_string_not_equal(tm_doc_status_text(s), "");
     check_consistent();
     /* Fill the stroke pool across frames: undo history is given up first,
      * then the pool reports full. */

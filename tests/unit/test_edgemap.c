@@ -57,14 +57,14 @@ static void test_edgemap_rect_matches_full(void **state)
     image_line(g_img, 40, 260, 200, 10, 2);
     tm_edgemap_compute(&g_em, g_img, &g_ework);
     memset(&g_em2, 0xAA, sizeof g_em2);
-    tm_edgemap_rect_t r = { 0, 0, 137, 300 }, r2 = { 137, 0, 300, 151 },
+    tm_box_t r = { 0, 0, 137, 300 }, r2 = { 137, 0, 300, 151 },
                       r3 = { 137, 151, 300, 300 };
     tm_edgemap_compute_rect(&g_em2, g_img, &g_ework, r);
     tm_edgemap_compute_rect(&g_em2, g_img, &g_ework, r2);
     tm_edgemap_compute_rect(&g_em2, g_img, &g_ework, r3);
     assert_memory_equal(g_em.mag, g_em2.mag, sizeof g_em.mag);
     assert_memory_equal(g_em.ori, g_em2.ori, sizeof g_em.ori);
-    tm_edgemap_rect_t all = { -5, -5, 400, 400 };
+    tm_box_t all = { -5, -5, 400, 400 };
     assert_true(tm_edgemap_count_rect(&g_em, all) > 1000);
 }
 

@@ -134,7 +134,7 @@ static void small_db_write(const char *path, int images)
         assert_int_equal(id, (uint32_t)i);
     }
     char msg[TM_DB_MESSAGE_MAX];
-    tm_db_err_t e = tm_db_writer_finish(w, msg, sizeof msg);
+    tm_db_status_t e = tm_db_writer_finish(w, msg, sizeof msg);
     if (e) fail_msg("%s", msg);
 }
 
@@ -165,7 +165,7 @@ static void test_roundtrip(void **state)
     const char *path = tmp_path("small.tmdb");
     small_db_write(path, SMALL_IMAGES);
     tm_db_t db;
-    tm_db_err_t e = tm_db_open(&db, path, NULL);
+    tm_db_status_t e = tm_db_open(&db, path, NULL);
     if (e) fail_msg("%s", tm_db_message(&db));
     const tm_db_header_t *h = db.header;
     assert_int_equal(h->version, TM_DB_VERSION);
@@ -320,11 +320,11 @@ static void section_crc_fix(uint8_t *b, size_t n)
  * from memory; returns the error and checks the message names the file. */
 static int g_open_calls;
 
-static tm_db_err_t open_bytes(const uint8_t *b, size_t n, char *msg)
+static tm_db_status_t open_bytes(const uint8_t *b, size_t n, char *msg)
 {
     const char *path = tmp_path("damaged.tmdb");
     tm_db_t db;
-    tm_db_err_t e;
+    tm_db_status_t e;
     static uint64_t buf[(1 << 20) / 8];
     /* every 16th case goes through a real file and mmap; the rest through
      * the same validation on an 8-byte aligned copy (fast sweeps) */

@@ -146,7 +146,7 @@ static void test_bone_scale(void **state)
     s[TM_JOINT_L_SHOULDER * 2 + 1] = s[TM_JOINT_NECK * 2 + 1];
     float S[TM_BONE_COUNT], IS[TM_BONE_COUNT];
     float hq = tm_skeleton_height(q, 2), hs = 2 * hq;
-    assert_int_equal(tm_moving_hint_bone_scale(s, hs, q, hq, S, IS), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_bone_scale(s, hs, q, hq, S, IS), TM_MOVING_HINT_OK);
     /* Leg bones: mocap 45, sketch 90 -> S = 0.5, IS = 2. */
     assert_near(S[10], 0.5, 1e-6, "S thigh");
     assert_near(IS[10], 2.0, 1e-6, "IS thigh");
@@ -159,11 +159,11 @@ static void test_bone_scale(void **state)
     assert_near(S[4], 28.0 / sqrt(40.0 * 40 + 60 * 60), 1e-5, "S moved elbow bone");
     /* Spine bone made 3×: sketch 90 (root (0,0), spine (0,-90)). */
     s[TM_JOINT_SPINE * 2 + 1] = -90;
-    assert_int_equal(tm_moving_hint_bone_scale(s, hs, q, hq, S, IS), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_bone_scale(s, hs, q, hq, S, IS), TM_MOVING_HINT_OK);
     assert_near(S[0], 30.0 / 90.0, 1e-6, "S spine");
     assert_near(IS[0], 3.0, 1e-5, "IS spine");
-    assert_int_equal(tm_moving_hint_bone_scale(s, 0, q, hq, S, IS), TM_MH_ERR_DEGENERATE);
-    assert_int_equal(tm_moving_hint_bone_scale(NULL, hs, q, hq, S, IS), TM_MH_ERR_ARGUMENT);
+    assert_int_equal(tm_moving_hint_bone_scale(s, 0, q, hq, S, IS), TM_MOVING_HINT_ERR_DEGENERATE);
+    assert_int_equal(tm_moving_hint_bone_scale(NULL, hs, q, hq, S, IS), TM_MOVING_HINT_ERR_ARGUMENT);
 }
 
 /* ---- Algorithm 1 on a three-bone chain ---------------------------------------- */
@@ -228,7 +228,7 @@ static void test_algorithm1_chain(void **state)
     sk.joints[TM_JOINT_L_KNEE][0] = 120; sk.joints[TM_JOINT_L_KNEE][1] = 240;
     sk.joints[TM_JOINT_L_ANKLE][0] = 120; sk.joints[TM_JOINT_L_ANKLE][1] = 300;
 
-    tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+    tm_moving_hint_options_t opt = { 0, TM_MOVING_HINT_END_STOP };
     assert_int_equal(tm_moving_hint_next(&set, &m, 0, &opt, &sk, &out), 1);
     assert_near(out.joints[TM_JOINT_ROOT][0], 100, 1e-4, "root x");
     assert_near(out.joints[TM_JOINT_ROOT][1], 200, 1e-4, "root y");
@@ -268,7 +268,7 @@ static void test_algorithm1_chain(void **state)
     /* WRAP goes back to frame 0 with the change 1 -> 0, which undoes the
      * step: from out we are back at the sketch (in place). */
     opt.travel = 0;
-    opt.end = TM_MH_END_WRAP;
+    opt.end = TM_MOVING_HINT_END_WRAP;
     assert_int_equal(tm_moving_hint_next(&set, &m, 1, &opt, &out, &st), 0);
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
         assert_near(st.joints[j][0], sk.joints[j][0], 1e-4, "wrap x");
@@ -276,7 +276,7 @@ static void test_algorithm1_chain(void **state)
     }
     /* In place of out: cur and out may be the same struct. */
     tm_sketch_skeleton_t same = sk;
-    opt.end = TM_MH_END_STOP;
+    opt.end = TM_MOVING_HINT_END_STOP;
     tm_moving_hint_next(&set, &m, 0, &opt, &same, &same);
     assert_memory_equal(&same, &out, sizeof same);
     /* Bad arguments. */
@@ -293,7 +293,7 @@ static void check_roundtrip(const fixture_t *fx, int clip, int frame, int view,
     tm_sketch_skeleton_t sk;
     sketch_from_pose(&sk, tm_clip2d_joints(c, frame, view), k, ox, oy);
     tm_moving_match_t m;
-    assert_int_equal(tm_moving_hint_match(&fx->set, "walk", &sk, &m), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_match(&fx->set, "walk", &sk, &m), TM_MOVING_HINT_OK);
     if (m.clip != clip || m.frame != frame || m.view != view)
         fail_msg("matched clip %d frame %d view %d (cost %g), want %d %d %d",
                  m.clip, m.frame, m.view, m.cost, clip, frame, view);
@@ -307,7 +307,7 @@ static void check_roundtrip(const fixture_t *fx, int clip, int frame, int view,
 
     /* Prediction = the clip's next frames, scaled and moved back. */
     tm_sketch_skeleton_t pred[3];
-    tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+    tm_moving_hint_options_t opt = { 0, TM_MOVING_HINT_END_STOP };
     assert_int_equal(tm_moving_hint_predict(&fx->set, &m, &sk, &opt, 3, pred), 3);
     for (int s = 0; s < 3; s++) {
         int f = frame + 1 + s < c->n_frames ? frame + 1 + s : c->n_frames - 1;
@@ -344,35 +344,35 @@ static void test_match_finds_scaled_frame(void **state)
     tm_sketch_skeleton_t sk;
     tm_moving_match_t m;
     sketch_from_pose(&sk, tm_clip2d_joints(&fx.clip[0], 5, 2), 300, 300, 300);
-    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MH_OK);
-    assert_int_equal(m.view_class, TM_MH_VIEW_SIDE);
+    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MOVING_HINT_OK);
+    assert_int_equal(m.view_class, TM_MOVING_HINT_VIEW_SIDE);
     assert_string_equal(tm_moving_hint_view_name(m.view_class), "side");
     assert_int_equal(m.facing_right, 0);      /* 90°: faces screen left */
     sketch_from_pose(&sk, tm_clip2d_joints(&fx.clip[0], 5, 6), 300, 300, 300);
-    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MOVING_HINT_OK);
     assert_int_equal(m.facing_right, 1);      /* 270° */
     sketch_from_pose(&sk, tm_clip2d_joints(&fx.clip[0], 5, 1), 300, 300, 300);
-    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MH_OK);
-    assert_int_equal(m.view_class, TM_MH_VIEW_THREE_QUARTER);
+    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MOVING_HINT_OK);
+    assert_int_equal(m.view_class, TM_MOVING_HINT_VIEW_THREE_QUARTER);
     /* Seen from the front this walker only changes its bones' projected
      * lengths, which eq. 1 scales away: every frame of the front view fits
      * equally (cost 0), so only the view is asserted. */
     sketch_from_pose(&sk, tm_clip2d_joints(&fx.clip[0], 33, 0), 300, 300, 300);
-    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MH_OK);
-    assert_int_equal(m.view_class, TM_MH_VIEW_FRONT);
+    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MOVING_HINT_OK);
+    assert_int_equal(m.view_class, TM_MOVING_HINT_VIEW_FRONT);
     assert_true(m.cost < 1e-4);
 
     /* The label chooses the motion: the same pose under "jump" is found in
      * the jump clip (it starts 0.5 s = 6 frames later), and NULL takes any
      * label. */
     sketch_from_pose(&sk, tm_clip2d_joints(&fx.clip[0], 10, 2), 300, 300, 300);
-    assert_int_equal(tm_moving_hint_match(&fx.set, "jump", &sk, &m), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_match(&fx.set, "jump", &sk, &m), TM_MOVING_HINT_OK);
     assert_int_equal(m.clip, 2);
     assert_int_equal(m.frame, 4);
-    assert_int_equal(tm_moving_hint_match(&fx.set, NULL, &sk, &m), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_match(&fx.set, NULL, &sk, &m), TM_MOVING_HINT_OK);
     assert_true(m.cost < 1e-4);
-    assert_int_equal(tm_moving_hint_match(&fx.set, "swim", &sk, &m), TM_MH_ERR_NO_MOTION);
-    assert_string_equal(tm_mh_status_text(TM_MH_ERR_NO_MOTION),
+    assert_int_equal(tm_moving_hint_match(&fx.set, "swim", &sk, &m), TM_MOVING_HINT_ERR_NO_MOTION);
+    assert_string_equal(tm_moving_hint_status_text(TM_MOVING_HINT_ERR_NO_MOTION),
                         "no motion of that kind in the database");
 
     /* A small jitter (about 1 % of the height) still finds the frame. */
@@ -381,7 +381,7 @@ static void test_match_finds_scaled_frame(void **state)
         sk.joints[j][0] += (float)((j * 37) % 11 - 5);
         sk.joints[j][1] += (float)((j * 53) % 11 - 5);
     }
-    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MOVING_HINT_OK);
     assert_int_equal(m.clip, 0);
     assert_int_equal(m.view, 2);
     assert_true(abs(m.frame - 17) <= 1);
@@ -389,7 +389,7 @@ static void test_match_finds_scaled_frame(void **state)
     /* Matching allocates nothing. */
     if (alloc_count_available()) {
         tm_sketch_skeleton_t pred[4];
-        tm_mh_options_t opt = { 1, TM_MH_END_WRAP };
+        tm_moving_hint_options_t opt = { 1, TM_MOVING_HINT_END_WRAP };
         alloc_count_arm();
         tm_moving_hint_match(&fx.set, "walk", &sk, &m);
         tm_moving_hint_predict(&fx.set, &m, &sk, &opt, 4, pred);
@@ -399,7 +399,7 @@ static void test_match_finds_scaled_frame(void **state)
     fixture_free(&fx);
 }
 
-/* Eq. 2 compares a frame in units of its own size (TM_MH_SCALE_FREE): a
+/* Eq. 2 compares a frame in units of its own size (TM_MOVING_HINT_SCALE_FREE): a
  * frame that projects small — a crouch seen from the front — must not win
  * for a sketch of another pose just because all its distances are small. */
 static void test_match_scale_free(void **state)
@@ -432,14 +432,14 @@ static void test_match_scale_free(void **state)
         sk.joints[j][1] += (float)((j * 53) % 13 - 6);
     }
     tm_moving_match_t mp, mq, m;
-    assert_int_equal(tm_moving_hint_match(&set, "p", &sk, &mp), TM_MH_OK);
-    assert_int_equal(tm_moving_hint_match(&set, "q", &sk, &mq), TM_MH_OK);
-    assert_int_equal(tm_moving_hint_match(&set, "pq", &sk, &m), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_match(&set, "p", &sk, &mp), TM_MOVING_HINT_OK);
+    assert_int_equal(tm_moving_hint_match(&set, "q", &sk, &mq), TM_MOVING_HINT_OK);
+    assert_int_equal(tm_moving_hint_match(&set, "pq", &sk, &m), TM_MOVING_HINT_OK);
     /* In metres the shrunk frame is nearer (so the published sum would
      * take it); relative to each frame's size, P is. */
     assert_true(mq.cost < mp.cost);
     assert_true(mq.cost / 0.03f > mp.cost);
-#if !defined(TM_MH_SCALE_FREE) || TM_MH_SCALE_FREE
+#if !defined(TM_MOVING_HINT_SCALE_FREE) || TM_MOVING_HINT_SCALE_FREE
     assert_int_equal(m.frame, 0);
     assert_near(m.cost, mp.cost, 1e-4, "cost in metres of the matched frame");
 #endif
@@ -455,25 +455,25 @@ static void test_match_bad_input(void **state)
     tm_moving_match_t m;
     sketch_from_pose(&sk, tm_clip2d_joints(&fx.clip[0], 3, 2), 300, 300, 300);
     sk.placed[TM_JOINT_R_KNEE] = 0;
-    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MH_ERR_INCOMPLETE);
+    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MOVING_HINT_ERR_INCOMPLETE);
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
         sk.joints[j][0] = sk.joints[j][1] = 42;
         sk.placed[j] = 1;
     }
-    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MH_ERR_DEGENERATE);
-    assert_int_equal(tm_moving_hint_match(NULL, "walk", &sk, &m), TM_MH_ERR_ARGUMENT);
+    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MOVING_HINT_ERR_DEGENERATE);
+    assert_int_equal(tm_moving_hint_match(NULL, "walk", &sk, &m), TM_MOVING_HINT_ERR_ARGUMENT);
     tm_motion_set_t empty = { NULL, 0 };
     sketch_from_pose(&sk, tm_clip2d_joints(&fx.clip[0], 20, 2), 300, 300, 300);
-    assert_int_equal(tm_moving_hint_match(&empty, "walk", &sk, &m), TM_MH_ERR_NO_MOTION);
+    assert_int_equal(tm_moving_hint_match(&empty, "walk", &sk, &m), TM_MOVING_HINT_ERR_NO_MOTION);
     /* A zero-length sketch bone (a joint tapped twice) does not break the
      * match: the rest of the body still finds the frame. */
     sk.joints[TM_JOINT_L_WRIST][0] = sk.joints[TM_JOINT_L_ELBOW][0];
     sk.joints[TM_JOINT_L_WRIST][1] = sk.joints[TM_JOINT_L_ELBOW][1];
-    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MH_OK);
+    assert_int_equal(tm_moving_hint_match(&fx.set, "walk", &sk, &m), TM_MOVING_HINT_OK);
     assert_int_equal(m.frame, 20);
     for (int i = 0; i < TM_BONE_COUNT; i++)
         assert_true(isfinite(m.inv_scale[i]) && m.inv_scale[i] > 0);
-    assert_int_equal(tm_moving_hint_predict(&fx.set, &m, &sk, NULL, TM_MH_PREDICT_MAX + 1,
+    assert_int_equal(tm_moving_hint_predict(&fx.set, &m, &sk, NULL, TM_MOVING_HINT_PREDICT_MAX + 1,
                                             NULL), 0);
     fixture_free(&fx);
 }
@@ -508,7 +508,7 @@ static void test_shared_walk_roundtrip(void **state)
         tm_sketch_skeleton_t sk;
         sketch_from_pose(&sk, tm_clip2d_joints(&c[ci], f, v), 300, 310, 280);
         tm_moving_match_t mt;
-        assert_int_equal(tm_moving_hint_match(&set, "walk", &sk, &mt), TM_MH_OK);
+        assert_int_equal(tm_moving_hint_match(&set, "walk", &sk, &mt), TM_MOVING_HINT_OK);
         print_message("  probe clip %d frame %d view %d -> clip %d frame %d view %d"
                       " (%s%s), cost %.2g, %ld of %ld summed in full\n",
                       ci, f, v, mt.clip, mt.frame, mt.view,
@@ -519,7 +519,7 @@ static void test_shared_walk_roundtrip(void **state)
         assert_int_equal(mt.frame, f);
         assert_int_equal(mt.view, v);
         tm_sketch_skeleton_t next;
-        tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+        tm_moving_hint_options_t opt = { 0, TM_MOVING_HINT_END_STOP };
         assert_int_equal(tm_moving_hint_predict(&set, &mt, &sk, &opt, 1, &next), 1);
         assert_skeleton_is(&next, tm_clip2d_joints(&c[ci], f + 1, v), 300, 310, 280,
                            1e-3, "real next frame");

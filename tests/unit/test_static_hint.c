@@ -28,7 +28,7 @@
 static tm_db_t g_db;
 static char g_db_path[512];
 static tm_static_hint_t g_a, g_b;
-static uint8_t g_grey[TM_HINT_PIXELS];
+static uint8_t g_grey[TM_STATIC_HINT_PIXELS];
 static tm_doc_t g_doc;
 
 static int setup(void **state)
@@ -47,27 +47,27 @@ static int teardown(void **state)
     return 0;
 }
 
-static const tm_edgemap_rect_t k_all = { 0, 0, TM_HINT_SIZE, TM_HINT_SIZE };
+static const tm_box_t k_all = { 0, 0, TM_STATIC_HINT_SIZE, TM_STATIC_HINT_SIZE };
 
 static void query_grey(tm_static_hint_t *h, const uint8_t *grey)
 {
-    tm_hint_reset(h);
-    tm_hint_begin_update(h, grey, k_all);
-    tm_hint_finish(h);
+    tm_static_hint_reset(h);
+    tm_static_hint_begin_update(h, grey, k_all);
+    tm_static_hint_finish(h);
 }
 
 static void figure_grey(uint8_t *grey, int seed, float ox, float oy, float part)
 {
     float pose[TM_DB_POSE_JOINTS][2];
     hs_figure_pose((uint32_t)seed, pose);
-    memset(grey, 255, TM_HINT_PIXELS);
+    memset(grey, 255, TM_STATIC_HINT_PIXELS);
     hs_figure_draw(grey, (const float (*)[2])pose, ox, oy, 2.0f, part);
 }
 
 static int rank_of(const tm_static_hint_t *h, uint32_t image)
 {
-    const tm_hint_match_t *m;
-    int n = tm_hint_top(h, &m);
+    const tm_static_hint_match_t *m;
+    int n = tm_static_hint_top(h, &m);
     for (int i = 0; i < n; i++)
         if (m[i].image == image) return i;
     return -1;
@@ -75,9 +75,9 @@ static int rank_of(const tm_static_hint_t *h, uint32_t image)
 
 static void assert_same_result(const tm_static_hint_t *a, const tm_static_hint_t *b)
 {
-    assert_true(tm_hint_votes_equal(a, b));
-    const tm_hint_match_t *ma, *mb;
-    int na = tm_hint_top(a, &ma), nb = tm_hint_top(b, &mb);
+    assert_true(tm_static_hint_votes_equal(a, b));
+    const tm_static_hint_match_t *ma, *mb;
+    int na = tm_static_hint_top(a, &ma), nb = tm_static_hint_top(b, &mb);
     assert_int_equal(na, nb);
     for (int i = 0; i < na; i++) {
         assert_int_equal(ma[i].image, mb[i].image);
@@ -87,37 +87,37 @@ static void assert_same_result(const tm_static_hint_t *a, const tm_static_hint_t
         assert_int_equal(ma[i].ax, mb[i].ax);
         assert_int_equal(ma[i].ay, mb[i].ay);
     }
-    const uint8_t *ha = tm_hint_image(a), *hb = tm_hint_image(b);
+    const uint8_t *ha = tm_static_hint_image(a), *hb = tm_static_hint_image(b);
     assert_true((ha == NULL) == (hb == NULL));
-    if (ha) assert_memory_equal(ha, hb, TM_HINT_PIXELS);
+    if (ha) assert_memory_equal(ha, hb, TM_STATIC_HINT_PIXELS);
 }
 
 static void test_blank_canvas_no_hint(void **state)
 {
     (void)state;
-    assert_int_equal(tm_hint_init(&g_a, &g_db, NULL), TM_HINT_OK);
+    assert_int_equal(tm_static_hint_init(&g_a, &g_db, NULL), TM_STATIC_HINT_OK);
     memset(g_grey, 255, sizeof g_grey);
     query_grey(&g_a, g_grey);
-    const tm_hint_match_t *m;
-    assert_int_equal(tm_hint_top(&g_a, &m), 0);
-    assert_null(tm_hint_image(&g_a));
+    const tm_static_hint_match_t *m;
+    assert_int_equal(tm_static_hint_top(&g_a, &m), 0);
+    assert_null(tm_static_hint_image(&g_a));
     float pose[TM_DB_POSE_JOINTS][2];
-    assert_int_equal(tm_hint_pose(&g_a, pose), 0);
+    assert_int_equal(tm_static_hint_pose(&g_a, pose), 0);
     assert_int_equal(g_a.n_vote_used, 0);
 }
 
 static void test_retrieves_database_figure(void **state)
 {
     (void)state;
-    tm_hint_init(&g_a, &g_db, NULL);
+    tm_static_hint_init(&g_a, &g_db, NULL);
     int top1 = 0, top10 = 0, shifted10 = 0, partial10 = 0;
     for (int s = 0; s < 20; s++) {
         figure_grey(g_grey, s, 0, 0, 1.0f);
         query_grey(&g_a, g_grey);
         top1 += rank_of(&g_a, (uint32_t)s) == 0;
         top10 += rank_of(&g_a, (uint32_t)s) >= 0;
-        const tm_hint_match_t *m;
-        tm_hint_top(&g_a, &m);
+        const tm_static_hint_match_t *m;
+        tm_static_hint_top(&g_a, &m);
         if (rank_of(&g_a, (uint32_t)s) == 0) {
             assert_int_equal(m[0].tx, 0);
             assert_int_equal(m[0].ty, 0);
@@ -128,7 +128,7 @@ static void test_retrieves_database_figure(void **state)
         query_grey(&g_a, g_grey);
         shifted10 += rank_of(&g_a, (uint32_t)s) >= 0;
         if (rank_of(&g_a, (uint32_t)s) == 0) {
-            tm_hint_top(&g_a, &m);
+            tm_static_hint_top(&g_a, &m);
             /* a database pixel p shows query pixel p − a: a = −(23, −17) */
             assert_true(abs(m[0].ax + 23) <= 3 && abs(m[0].ay - 17) <= 3);
         }
@@ -183,8 +183,8 @@ static void test_incremental_equals_scratch_and_undo(void **state)
 {
     (void)state;
     tm_doc_init(&g_doc);
-    tm_hint_init(&g_a, &g_db, NULL);
-    tm_hint_init(&g_b, &g_db, NULL);
+    tm_static_hint_init(&g_a, &g_db, NULL);
+    tm_static_hint_init(&g_b, &g_db, NULL);
     float bones[TM_BONE_COUNT][2][2];
     int nb = figure_strokes(7, bones);
     memset(g_grey, 255, sizeof g_grey);
@@ -192,21 +192,21 @@ static void test_incremental_equals_scratch_and_undo(void **state)
         tm_stroke_id_t id = doc_stroke((const float (*)[2])bones[i], 2);
         const tm_stroke_t *st = tm_doc_stroke_c(&g_doc, id);
         assert_non_null(st);
-        tm_edgemap_rect_t r = tm_hint_rect_from_doc(st->bbox);
+        tm_box_t r = tm_static_hint_rect_from_doc(st->bbox);
         const tm_frame_t *f = tm_doc_frame_at_c(&g_doc, g_doc.cur);
-        tm_hint_render_query_rect(&g_doc, f, r, g_grey);
-        tm_hint_begin_update(&g_a, g_grey, r);
-        tm_hint_finish(&g_a);
+        tm_static_hint_render_query_rect(&g_doc, f, r, g_grey);
+        tm_static_hint_begin_update(&g_a, g_grey, r);
+        tm_static_hint_finish(&g_a);
         if (i == 5 || i == nb - 1) {
-            static uint8_t full[TM_HINT_PIXELS];
-            tm_hint_render_query(&g_doc, f, full);
+            static uint8_t full[TM_STATIC_HINT_PIXELS];
+            tm_static_hint_render_query(&g_doc, f, full);
             assert_memory_equal(full, g_grey, sizeof full);
             query_grey(&g_b, full);
             assert_same_result(&g_a, &g_b);
         }
     }
     /* the incremental updates re-described only touched patches */
-    assert_true(g_a.stats.patches_described < (uint32_t)nb * TM_HINT_QPATCHES / 2);
+    assert_true(g_a.stats.patches_described < (uint32_t)nb * TM_STATIC_HINT_QPATCHES / 2);
     assert_int_equal(rank_of(&g_a, 7), 0);
 
     /* a stroke added and undone restores the votes exactly */
@@ -214,17 +214,17 @@ static void test_incremental_equals_scratch_and_undo(void **state)
     tm_stroke_id_t id = doc_stroke((const float (*)[2])extra, 2);
     float bb[4];
     memcpy(bb, tm_doc_stroke_c(&g_doc, id)->bbox, sizeof bb);
-    tm_edgemap_rect_t r = tm_hint_rect_from_doc(bb);
+    tm_box_t r = tm_static_hint_rect_from_doc(bb);
     const tm_frame_t *f = tm_doc_frame_at_c(&g_doc, g_doc.cur);
-    tm_hint_render_query_rect(&g_doc, f, r, g_grey);
-    tm_hint_begin_update(&g_a, g_grey, r);
-    tm_hint_finish(&g_a);
-    assert_false(tm_hint_votes_equal(&g_a, &g_b));
+    tm_static_hint_render_query_rect(&g_doc, f, r, g_grey);
+    tm_static_hint_begin_update(&g_a, g_grey, r);
+    tm_static_hint_finish(&g_a);
+    assert_false(tm_static_hint_votes_equal(&g_a, &g_b));
     assert_int_equal(tm_doc_undo(&g_doc), TM_DOC_OK);
     f = tm_doc_frame_at_c(&g_doc, g_doc.cur);
-    tm_hint_render_query_rect(&g_doc, f, r, g_grey);
-    tm_hint_begin_update(&g_a, g_grey, r);
-    tm_hint_finish(&g_a);
+    tm_static_hint_render_query_rect(&g_doc, f, r, g_grey);
+    tm_static_hint_begin_update(&g_a, g_grey, r);
+    tm_static_hint_finish(&g_a);
     assert_same_result(&g_a, &g_b);
 }
 
@@ -234,11 +234,11 @@ static void test_incremental_equals_scratch_and_undo(void **state)
 static void test_hashed_pairs_equal_direct(void **state)
 {
     (void)state;
-    tm_hint_params_t hp;
-    tm_hint_params_default(&hp);
-    hp.flags |= TM_HINT_FLAG_PAIR_HASH;
-    tm_hint_init(&g_a, &g_db, NULL);
-    tm_hint_init(&g_b, &g_db, &hp);
+    tm_static_hint_params_t hp;
+    tm_static_hint_params_default(&hp);
+    hp.flags |= TM_STATIC_HINT_FLAG_PAIR_HASH;
+    tm_static_hint_init(&g_a, &g_db, NULL);
+    tm_static_hint_init(&g_b, &g_db, &hp);
     assert_true(g_a.pair_direct);
     assert_false(g_b.pair_direct);
     figure_grey(g_grey, 11, 0, 0, 1.0f);
@@ -247,14 +247,14 @@ static void test_hashed_pairs_equal_direct(void **state)
     assert_true(g_a.stats.votes_cast > 0);
     assert_same_result(&g_a, &g_b);
     /* one more stroke, folded in incrementally by both */
-    static uint8_t with[TM_HINT_PIXELS];
+    static uint8_t with[TM_STATIC_HINT_PIXELS];
     memcpy(with, g_grey, sizeof with);
     hs_line(with, 110, 200, 180, 150, 2.0f);
-    tm_edgemap_rect_t r = { 105, 145, 185, 205 };
-    tm_hint_begin_update(&g_a, with, r);
-    tm_hint_finish(&g_a);
-    tm_hint_begin_update(&g_b, with, r);
-    tm_hint_finish(&g_b);
+    tm_box_t r = { 105, 145, 185, 205 };
+    tm_static_hint_begin_update(&g_a, with, r);
+    tm_static_hint_finish(&g_a);
+    tm_static_hint_begin_update(&g_b, with, r);
+    tm_static_hint_finish(&g_b);
     assert_same_result(&g_a, &g_b);
 }
 
@@ -264,14 +264,14 @@ static void test_hashed_pairs_equal_direct(void **state)
 static void test_rescore_is_the_unstopped_vote(void **state)
 {
     (void)state;
-    tm_hint_params_t pa, pb;
-    tm_hint_params_default(&pa);
+    tm_static_hint_params_t pa, pb;
+    tm_static_hint_params_default(&pa);
     pa.list_cap = 6;
-    tm_hint_params_default(&pb);
+    tm_static_hint_params_default(&pb);
     pb.list_cap = UINT32_MAX;
-    pb.flags |= TM_HINT_FLAG_NO_RESCORE;
-    tm_hint_init(&g_a, &g_db, &pa);
-    tm_hint_init(&g_b, &g_db, &pb);
+    pb.flags |= TM_STATIC_HINT_FLAG_NO_RESCORE;
+    tm_static_hint_init(&g_a, &g_db, &pa);
+    tm_static_hint_init(&g_b, &g_db, &pb);
     assert_true(g_a.rescore);
     assert_false(g_b.rescore);
     figure_grey(g_grey, 7, 9, -4, 0.8f);
@@ -279,19 +279,19 @@ static void test_rescore_is_the_unstopped_vote(void **state)
     query_grey(&g_b, g_grey);
     assert_true(g_a.stats.lists_stopped > 0);
     assert_int_equal(g_b.stats.lists_stopped, 0);
-    assert_true(g_a.stats.candidates_rescored > TM_HINT_TOP);
+    assert_true(g_a.stats.candidates_rescored > TM_STATIC_HINT_TOP);
     int undercounted = 0, bins = 0;
     for (int i = 0; i < g_a.n_rank; i++) {
-        const tm_hint_match_t *m = &g_a.rank[i];
-        int bx0 = (m->tx + 240) / TM_HINT_BIN_PX, by0 = (m->ty + 240) / TM_HINT_BIN_PX;
+        const tm_static_hint_match_t *m = &g_a.rank[i];
+        int bx0 = (m->tx + 240) / TM_STATIC_HINT_BIN_PX, by0 = (m->ty + 240) / TM_STATIC_HINT_BIN_PX;
         /* the rescored score is the unstopped vote of its bin */
-        assert_int_equal(m->score, tm_hint_vote(&g_b, m->image, bx0, by0));
+        assert_int_equal(m->score, tm_static_hint_vote(&g_b, m->image, bx0, by0));
         for (int dy = -2; dy <= 2; dy++)
             for (int dx = -2; dx <= 2; dx++) {
                 int bx = bx0 + dx, by = by0 + dy;
-                int32_t want = tm_hint_vote(&g_b, m->image, bx, by);
-                assert_int_equal(tm_hint_rescore_bin(&g_a, m->image, bx, by), want);
-                undercounted += tm_hint_vote(&g_a, m->image, bx, by) < want;
+                int32_t want = tm_static_hint_vote(&g_b, m->image, bx, by);
+                assert_int_equal(tm_static_hint_rescore_bin(&g_a, m->image, bx, by), want);
+                undercounted += tm_static_hint_vote(&g_a, m->image, bx, by) < want;
                 bins++;
             }
     }
@@ -299,13 +299,13 @@ static void test_rescore_is_the_unstopped_vote(void **state)
                   g_a.n_rank, undercounted, bins);
     assert_true(undercounted > 0);
     /* the top is the best of the candidates by the rescored score */
-    const tm_hint_match_t *m;
-    int n = tm_hint_top(&g_a, &m);
-    assert_int_equal(n, TM_HINT_TOP);
+    const tm_static_hint_match_t *m;
+    int n = tm_static_hint_top(&g_a, &m);
+    assert_int_equal(n, TM_STATIC_HINT_TOP);
     for (int i = 0; i < g_a.n_rank; i++) {
         int in_top = 0;
-        for (int j = 0; j < TM_HINT_TOP; j++) in_top |= g_a.top[j].image == g_a.rank[i].image;
-        if (!in_top) assert_true(g_a.rank[i].score <= g_a.top[TM_HINT_TOP - 1].score);
+        for (int j = 0; j < TM_STATIC_HINT_TOP; j++) in_top |= g_a.top[j].image == g_a.rank[i].image;
+        if (!in_top) assert_true(g_a.rank[i].score <= g_a.top[TM_STATIC_HINT_TOP - 1].score);
     }
 }
 
@@ -317,7 +317,7 @@ typedef struct { int32_t best[N_SYNTH]; int bin[N_SYNTH]; } best_bins_t;
 static void best_bin_each(void *ctx, uint32_t image, int bx, int by, int32_t v)
 {
     best_bins_t *b = ctx;
-    int bin = by * TM_HINT_TBINS + bx;
+    int bin = by * TM_STATIC_HINT_TBINS + bx;
     if (image >= N_SYNTH) return;
     if (v > b->best[image] || (v == b->best[image] && bin < b->bin[image])) {
         b->best[image] = v;
@@ -328,11 +328,11 @@ static void best_bin_each(void *ctx, uint32_t image, int bx, int by, int32_t v)
 static void test_ranking_is_the_best_bins(void **state)
 {
     (void)state;
-    tm_hint_params_t pb;
-    tm_hint_params_default(&pb);
-    pb.flags |= TM_HINT_FLAG_NO_RESCORE;
-    tm_hint_init(&g_a, &g_db, NULL);
-    tm_hint_init(&g_b, &g_db, &pb);
+    tm_static_hint_params_t pb;
+    tm_static_hint_params_default(&pb);
+    pb.flags |= TM_STATIC_HINT_FLAG_NO_RESCORE;
+    tm_static_hint_init(&g_a, &g_db, NULL);
+    tm_static_hint_init(&g_b, &g_db, &pb);
     int cut = 0;
     for (int q = 0; q < 3; q++) {
         figure_grey(g_grey, 3 + 5 * q, 6.0f * q, -5.0f * q, 1.0f - 0.2f * q);
@@ -340,7 +340,7 @@ static void test_ranking_is_the_best_bins(void **state)
         query_grey(&g_b, g_grey);
         static best_bins_t b;
         memset(&b, 0, sizeof b);
-        tm_hint_votes_each(&g_b, best_bin_each, &b);
+        tm_static_hint_votes_each(&g_b, best_bin_each, &b);
         /* the reference order */
         int order[N_SYNTH], n = 0;
         for (int i = 0; i < N_SYNTH; i++)
@@ -352,20 +352,20 @@ static void test_ranking_is_the_best_bins(void **state)
                     order[j - 1] = y; order[j] = x;
                 } else break;
             }
-        assert_true(n > TM_HINT_TOP);
+        assert_true(n > TM_STATIC_HINT_TOP);
         /* without rescoring the top 10 are the first ten, with their bins */
-        assert_int_equal(g_b.n_top, TM_HINT_TOP);
-        for (int i = 0; i < TM_HINT_TOP; i++) {
+        assert_int_equal(g_b.n_top, TM_STATIC_HINT_TOP);
+        for (int i = 0; i < TM_STATIC_HINT_TOP; i++) {
             assert_int_equal(g_b.top[i].image, order[i]);
             assert_int_equal(g_b.top[i].score, b.best[order[i]]);
-            assert_int_equal((g_b.top[i].ty + 240) / TM_HINT_BIN_PX * TM_HINT_TBINS +
-                             (g_b.top[i].tx + 240) / TM_HINT_BIN_PX, b.bin[order[i]]);
+            assert_int_equal((g_b.top[i].ty + 240) / TM_STATIC_HINT_BIN_PX * TM_STATIC_HINT_TBINS +
+                             (g_b.top[i].tx + 240) / TM_STATIC_HINT_BIN_PX, b.bin[order[i]]);
         }
         /* with it, the candidates are the first K images that hold at
-         * least 1/TM_HINT_CANDIDATE_SHARE of the best one's votes */
-        int32_t share = (b.best[order[0]] + TM_HINT_CANDIDATE_SHARE - 1) / TM_HINT_CANDIDATE_SHARE;
+         * least 1/TM_STATIC_HINT_CANDIDATE_SHARE of the best one's votes */
+        int32_t share = (b.best[order[0]] + TM_STATIC_HINT_CANDIDATE_SHARE - 1) / TM_STATIC_HINT_CANDIDATE_SHARE;
         int k = 0;
-        while (k < n && k < TM_HINT_CANDIDATES && b.best[order[k]] >= share) k++;
+        while (k < n && k < TM_STATIC_HINT_CANDIDATES && b.best[order[k]] >= share) k++;
         print_message("ranking: %d images voted, %d hold the share of the best\n", n, k);
         cut += k < n;
         assert_int_equal(g_a.n_rank, k);
@@ -381,17 +381,17 @@ static void test_ranking_is_the_best_bins(void **state)
 static void test_slices_equal_one_step(void **state)
 {
     (void)state;
-    tm_hint_init(&g_a, &g_db, NULL);
-    tm_hint_init(&g_b, &g_db, NULL);
+    tm_static_hint_init(&g_a, &g_db, NULL);
+    tm_static_hint_init(&g_b, &g_db, NULL);
     figure_grey(g_grey, 11, 5, 9, 1.0f);
     query_grey(&g_b, g_grey);
-    const uint32_t budgets[] = { TM_HINT_ITEM_MAX_UNITS, 4200, TM_HINT_SLICE_UNITS };
+    const uint32_t budgets[] = { TM_STATIC_HINT_ITEM_MAX_UNITS, 4200, TM_STATIC_HINT_SLICE_UNITS };
     for (size_t k = 0; k < sizeof budgets / sizeof budgets[0]; k++) {
-        tm_hint_reset(&g_a);
-        tm_hint_begin_update(&g_a, g_grey, k_all);
+        tm_static_hint_reset(&g_a);
+        tm_static_hint_begin_update(&g_a, g_grey, k_all);
         int slices = 0;
         for (;;) {
-            int done = tm_hint_step(&g_a, budgets[k]);
+            int done = tm_static_hint_step(&g_a, budgets[k]);
             slices++;
             assert_true(g_a.stats.last_slice_units <= budgets[k]);
             if (done) break;
@@ -402,12 +402,12 @@ static void test_slices_equal_one_step(void **state)
     }
     /* a second update arriving mid-way is merged */
     figure_grey(g_grey, 12, 0, 0, 1.0f);
-    tm_hint_reset(&g_a);
-    tm_hint_begin_update(&g_a, g_grey, k_all);
-    tm_hint_step(&g_a, 1500);
+    tm_static_hint_reset(&g_a);
+    tm_static_hint_begin_update(&g_a, g_grey, k_all);
+    tm_static_hint_step(&g_a, 1500);
     hs_line(g_grey, 20, 20, 80, 60, 2);
-    tm_hint_begin_update(&g_a, g_grey, (tm_edgemap_rect_t){ 15, 15, 85, 65 });
-    tm_hint_finish(&g_a);
+    tm_static_hint_begin_update(&g_a, g_grey, (tm_box_t){ 15, 15, 85, 65 });
+    tm_static_hint_finish(&g_a);
     query_grey(&g_b, g_grey);
     assert_same_result(&g_a, &g_b);
 }
@@ -418,29 +418,29 @@ static void test_slices_equal_one_step(void **state)
 static void test_dense_votes_equal_hashed(void **state)
 {
     (void)state;
-    tm_hint_params_t hp;
-    tm_hint_params_default(&hp);
+    tm_static_hint_params_t hp;
+    tm_static_hint_params_default(&hp);
     hp.vote_capacity = 1u << 16;       /* fewer slots than (image, bin) pairs */
-    tm_hint_init(&g_a, &g_db, NULL);
-    tm_hint_init(&g_b, &g_db, &hp);
+    tm_static_hint_init(&g_a, &g_db, NULL);
+    tm_static_hint_init(&g_b, &g_db, &hp);
     assert_true(g_a.vote_dense);
     assert_false(g_b.vote_dense);
     figure_grey(g_grey, 13, -8, 5, 1.0f);
     query_grey(&g_a, g_grey);
     query_grey(&g_b, g_grey);
-    assert_int_equal(tm_hint_status(&g_b), TM_HINT_OK);
+    assert_int_equal(tm_static_hint_status(&g_b), TM_STATIC_HINT_OK);
     assert_true(g_a.stats.votes_cast > 1000);
     assert_same_result(&g_a, &g_b);
-    static uint8_t with[TM_HINT_PIXELS];
+    static uint8_t with[TM_STATIC_HINT_PIXELS];
     memcpy(with, g_grey, sizeof with);
     hs_line(with, 90, 60, 200, 240, 2.0f);
-    tm_edgemap_rect_t r = { 85, 55, 205, 245 };
+    tm_box_t r = { 85, 55, 205, 245 };
     for (int k = 0; k < 2; k++) {
         const uint8_t *img = k ? g_grey : with;
-        tm_hint_begin_update(&g_a, img, r);
-        tm_hint_finish(&g_a);
-        tm_hint_begin_update(&g_b, img, r);
-        tm_hint_finish(&g_b);
+        tm_static_hint_begin_update(&g_a, img, r);
+        tm_static_hint_finish(&g_a);
+        tm_static_hint_begin_update(&g_b, img, r);
+        tm_static_hint_finish(&g_b);
         assert_same_result(&g_a, &g_b);
     }
 }
@@ -448,26 +448,26 @@ static void test_dense_votes_equal_hashed(void **state)
 static void test_vote_table_full(void **state)
 {
     (void)state;
-    tm_hint_params_t p;
-    tm_hint_params_default(&p);
+    tm_static_hint_params_t p;
+    tm_static_hint_params_default(&p);
     p.vote_capacity = 256;
-    tm_hint_init(&g_a, &g_db, &p);
+    tm_static_hint_init(&g_a, &g_db, &p);
     figure_grey(g_grey, 3, 0, 0, 1.0f);
     query_grey(&g_a, g_grey);
-    assert_int_equal(tm_hint_status(&g_a), TM_HINT_VOTES_FULL);
+    assert_int_equal(tm_static_hint_status(&g_a), TM_STATIC_HINT_VOTES_FULL);
     assert_true(g_a.stats.votes_dropped > 0);
     assert_true(g_a.n_vote_used <= 256);
     /* a small stroke: the next update rebuilds (and is still full) */
     hs_line(g_grey, 20, 20, 40, 30, 2);
-    tm_hint_begin_update(&g_a, g_grey, (tm_edgemap_rect_t){ 15, 15, 45, 35 });
-    tm_hint_finish(&g_a);
+    tm_static_hint_begin_update(&g_a, g_grey, (tm_box_t){ 15, 15, 45, 35 });
+    tm_static_hint_finish(&g_a);
     assert_true(g_a.stats.rebuilds >= 1);
-    assert_int_equal(tm_hint_status(&g_a), TM_HINT_VOTES_FULL);
+    assert_int_equal(tm_static_hint_status(&g_a), TM_STATIC_HINT_VOTES_FULL);
     /* with room again (a blank canvas), the condition clears */
     memset(g_grey, 255, sizeof g_grey);
-    tm_hint_begin_update(&g_a, g_grey, k_all);
-    tm_hint_finish(&g_a);
-    assert_int_equal(tm_hint_status(&g_a), TM_HINT_OK);
+    tm_static_hint_begin_update(&g_a, g_grey, k_all);
+    tm_static_hint_finish(&g_a);
+    assert_int_equal(tm_static_hint_status(&g_a), TM_STATIC_HINT_OK);
     assert_int_equal(g_a.n_vote_used, 0);
 }
 
@@ -475,39 +475,39 @@ static void test_no_heap_during_query(void **state)
 {
     (void)state;
     if (!alloc_count_available()) skip();
-    tm_hint_init(&g_a, &g_db, NULL);
+    tm_static_hint_init(&g_a, &g_db, NULL);
     figure_grey(g_grey, 5, 0, 0, 1.0f);
     alloc_count_arm();
-    tm_hint_reset(&g_a);
-    tm_hint_begin_update(&g_a, g_grey, k_all);
-    while (!tm_hint_step(&g_a, TM_HINT_SLICE_UNITS)) {}
+    tm_static_hint_reset(&g_a);
+    tm_static_hint_begin_update(&g_a, g_grey, k_all);
+    while (!tm_static_hint_step(&g_a, TM_STATIC_HINT_SLICE_UNITS)) {}
     hs_line(g_grey, 200, 30, 260, 90, 2);
-    tm_hint_begin_update(&g_a, g_grey, (tm_edgemap_rect_t){ 195, 25, 265, 95 });
-    tm_hint_finish(&g_a);
+    tm_static_hint_begin_update(&g_a, g_grey, (tm_box_t){ 195, 25, 265, 95 });
+    tm_static_hint_finish(&g_a);
     alloc_count_disarm();
     assert_int_equal(alloc_count_get(), 0);
-    assert_non_null(tm_hint_image(&g_a));
+    assert_non_null(tm_static_hint_image(&g_a));
 }
 
 static void test_hint_and_pose(void **state)
 {
     (void)state;
-    tm_hint_init(&g_a, &g_db, NULL);
+    tm_static_hint_init(&g_a, &g_db, NULL);
     float pose[TM_DB_POSE_JOINTS][2];
     hs_figure_pose(9, pose);
     figure_grey(g_grey, 9, 10, 4, 1.0f);
     query_grey(&g_a, g_grey);
-    const uint8_t *img = tm_hint_image(&g_a);
+    const uint8_t *img = tm_static_hint_image(&g_a);
     assert_non_null(img);
     /* the shadow is strong on the figure's lines, faint far from them */
     int x = (int)(pose[TM_JOINT_SPINE][0] + pose[TM_JOINT_ROOT][0]) / 2 + 10;
     int y = (int)(pose[TM_JOINT_SPINE][1] + pose[TM_JOINT_ROOT][1]) / 2 + 4;
     int on = 0;
-    for (int dx = -2; dx <= 2; dx++) if (img[y * TM_HINT_SIZE + x + dx] > on) on = img[y * TM_HINT_SIZE + x + dx];
+    for (int dx = -2; dx <= 2; dx++) if (img[y * TM_STATIC_HINT_SIZE + x + dx] > on) on = img[y * TM_STATIC_HINT_SIZE + x + dx];
     assert_true(on > 60);
-    assert_true(img[5 * TM_HINT_SIZE + 5] < 10);
+    assert_true(img[5 * TM_STATIC_HINT_SIZE + 5] < 10);
     float got[TM_DB_POSE_JOINTS][2];
-    assert_int_equal(tm_hint_pose(&g_a, got), 1);
+    assert_int_equal(tm_static_hint_pose(&g_a, got), 1);
     /* the blended pose sits on the drawn figure (doc units = 2 × px) */
     float err = 0;
     for (int j = 0; j < TM_DB_POSE_JOINTS; j++)
@@ -554,7 +554,7 @@ static void test_shared_edge_images(void **state)
     assert_int_equal(tm_db_writer_finish(w, NULL, 0), TM_DB_OK);
     static tm_db_t db;
     assert_int_equal(tm_db_open(&db, dbp, NULL), TM_DB_OK);
-    tm_hint_init(&g_a, &db, NULL);
+    tm_static_hint_init(&g_a, &db, NULL);
     int top1 = 0, jit10 = 0, tried = 0;
     uint32_t s = 99;
     for (int k = 0; k < nu; k += 10) {
@@ -564,15 +564,15 @@ static void test_shared_edge_images(void **state)
         top1 += rank_of(&g_a, (uint32_t)k) == 0;
         /* a little jitter: shifted by a few pixels, a random 70 % of the
          * dark pixels kept */
-        static uint8_t j[TM_HINT_PIXELS];
+        static uint8_t j[TM_STATIC_HINT_PIXELS];
         memset(j, 255, sizeof j);
         int ox = (int)(hs_rand(&s) % 7) - 3, oy = (int)(hs_rand(&s) % 7) - 3;
-        for (int y = 0; y < TM_HINT_SIZE; y++)
-            for (int x = 0; x < TM_HINT_SIZE; x++) {
+        for (int y = 0; y < TM_STATIC_HINT_SIZE; y++)
+            for (int x = 0; x < TM_STATIC_HINT_SIZE; x++) {
                 int sx = x - ox, sy = y - oy;
-                if (sx < 0 || sy < 0 || sx >= TM_HINT_SIZE || sy >= TM_HINT_SIZE) continue;
-                uint8_t v = g_grey[sy * TM_HINT_SIZE + sx];
-                if (v < 200 && (hs_rand(&s) % 10) < 7) j[y * TM_HINT_SIZE + x] = v;
+                if (sx < 0 || sy < 0 || sx >= TM_STATIC_HINT_SIZE || sy >= TM_STATIC_HINT_SIZE) continue;
+                uint8_t v = g_grey[sy * TM_STATIC_HINT_SIZE + sx];
+                if (v < 200 && (hs_rand(&s) % 10) < 7) j[y * TM_STATIC_HINT_SIZE + x] = v;
             }
         query_grey(&g_a, j);
         jit10 += rank_of(&g_a, (uint32_t)k) >= 0;
