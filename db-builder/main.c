@@ -322,13 +322,14 @@ int main(int argc, char **argv)
 {
     if (argc < 2) { usage(stderr); return 2; }
     const char *cmd = argv[1];
+    for (int i = 1; i < argc; i++)
+        if (!strcmp(argv[i], "-h") || !strcmp(argv[i], "--help")) { usage(stdout); return 0; }
     if (!strcmp(cmd, "build")) return cmd_build(argc - 2, argv + 2);
     if (!strcmp(cmd, "merge")) return cmd_merge(argc - 2, argv + 2);
     if (!strcmp(cmd, "info") && argc == 3) return cmd_info(argv[2]);
     if (!strcmp(cmd, "verify") && argc == 3) return cmd_verify(argv[2]);
     if (!strcmp(cmd, "dump") && (argc == 5 || argc == 6))
         return cmd_dump(argv[2], argv[3], argv[4], argc == 6 && !strcmp(argv[5], "--pose"));
-    if (!strcmp(cmd, "-h") || !strcmp(cmd, "--help")) { usage(stdout); return 0; }
     usage(stderr);
     return 2;
 }

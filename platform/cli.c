@@ -351,11 +351,72 @@ static int cmd_animate(int argc, char **argv)
     return 0;
 }
 
+/* The subcommands, with the usage `tracemove SUB --help` prints. */
+typedef struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *usage;
+} cli_command_t;
+
+static const cli_command_t commands[] = {
+    { "hint", cmd_hint,
+      "usage: tracemove hint --db FILE --sketch FILE [--line N] [--out hint.png] [--json] [--paper]\n"
+      "  The static pose hint for a drawing.\n"
+      "  --db       the hint database (.tmdb)\n"
+      "  --sketch   the drawing: a PNG (dark strokes on light), an SVG path file,\n"
+      "             a Quick, Draw! ndjson file or an evemu recording of a pen session\n"
+      "  --line     which line of an ndjson file (default 0)\n"
+      "  --out      write the drawing over its shadow as a PNG\n"
+      "  --json     print the matches (image, score, shift) and the blended pose as JSON\n"
+      "  --paper    the paper's voting (no rescoring) instead of the default\n" },
+    { "predict", cmd_predict,
+      "usage: tracemove predict --db FILE --motion NAME --skeleton FILE [--frames N] [--travel]\n"
+      "  The moving hint's next skeletons for a marked skeleton, as JSON.\n"
+      "  --db        the hint database (.tmdb) holding the motion clips\n"
+      "  --motion    a motion the database holds (walk, jump, ...; an unknown one lists them)\n"
+      "  --skeleton  a skeleton file: {\"joints\": {\"root\": [x, y], ...}} with every joint\n"
+      "  --frames    how many frames ahead (default 1)\n"
+      "  --travel    move the root across the page as the capture does (default: in place)\n" },
+    { "animate", cmd_animate,
+      "usage: tracemove animate --session FILE --frames N --out DIR [--db FILE] [--motion NAME] [--travel]\n"
+      "  Animates a saved session's current frame (with its marked skeleton) N frames\n"
+      "  ahead and writes each as DIR/frame-NNN.png.\n"
+      "  --session   the station's session file (.tmsn)\n"
+      "  --frames    how many frames (1 and up)\n"
+      "  --out       the folder the PNGs are written to (made if missing)\n"
+      "  --db        the hint database (default: the station's)\n"
+      "  --motion    the motion to follow (default: the database's first)\n"
+      "  --travel    move the root across the page as the capture does\n" },
+};
+#define N_COMMANDS ((int)(sizeof commands / sizeof commands[0]))
+
+void tm_cli_print_commands(FILE *out)
+{
+    fprintf(out, "subcommands (each takes --help):\n");
+    for (int i = 0; i < N_COMMANDS; i++) {
+        const char *u = commands[i].usage + strlen("usage: ");
+        const char *end = strchr(u, '\n');
+        fprintf(out, "  %.*s\n", (int)(end - u), u);
+    }
+}
+
+static int wants_help(int argc, char **argv)
+{
+    for (int i = 0; i < argc; i++)
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) return 1;
+    return 0;
+}
+
 int tm_cli_main(int argc, char **argv)
 {
     if (argc < 2) return -1;
-    if (!strcmp(argv[1], "hint")) return cmd_hint(argc - 2, argv + 2);
-    if (!strcmp(argv[1], "predict")) return cmd_predict(argc - 2, argv + 2);
-    if (!strcmp(argv[1], "animate")) return cmd_animate(argc - 2, argv + 2);
+    for (int i = 0; i < N_COMMANDS; i++) {
+        if (strcmp(argv[1], commands[i].name)) continue;
+        if (wants_help(argc - 2, argv + 2)) {
+            fputs(commands[i].usage, stdout);
+            return 0;
+        }
+        return commands[i].run(argc - 2, argv + 2);
+    }
     return -1;
 }

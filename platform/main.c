@@ -47,9 +47,9 @@ static const char *default_db(const char *configured, char *buf, size_t len)
     return access(buf, R_OK) == 0 ? buf : NULL;
 }
 
-static void usage(void)
+static void usage(FILE *out)
 {
-    fprintf(stderr,
+    fprintf(out,
             "usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk]\n"
             "                 [--replay FILE.evemu] [--exit-after MS] [--no-evdev]\n"
             "                 [--pen-rotation 0|90|180|270] [--pen-area X0,Y0,X1,Y1]\n"
@@ -57,6 +57,7 @@ static void usage(void)
             "  --pen-area: the part of the screen the pen covers, as fractions (default 0,0,1,1)\n"
             "  --config: settings file (default " DEFAULT_CONFIG "; see board/tracemove.conf)\n"
             "  --export: the folder Save writes the GIF, PNG and SVG files to\n");
+    tm_cli_print_commands(out);
 }
 
 /* $TRACEMOVE_STATE_DIR, $STATE_DIRECTORY (systemd), $XDG_STATE_HOME/tracemove
@@ -126,20 +127,20 @@ static int options_parse(options_t *o, int argc, char **argv)
         else if (!strcmp(a, "--kiosk")) { o->kiosk = 1; o->dc.fullscreen = 1; }
         else if (!strcmp(a, "--no-evdev")) o->use_evdev = 0;
         else if (!strcmp(a, "--size") && i + 1 < argc) {
-            if (sscanf(argv[++i], "%dx%d", &o->dc.width, &o->dc.height) != 2) { usage(); return 2; }
+            if (sscanf(argv[++i], "%dx%d", &o->dc.width, &o->dc.height) != 2) { usage(stderr); return 2; }
         } else if (!strcmp(a, "--session") && i + 1 < argc) snprintf(o->session, sizeof o->session, "%s", argv[++i]);
         else if (!strcmp(a, "--replay") && i + 1 < argc) o->replay_path = argv[++i];
         else if (!strcmp(a, "--exit-after") && i + 1 < argc) o->exit_after = atol(argv[++i]);
         else if (!strcmp(a, "--pen-rotation") && i + 1 < argc) {
             o->pen_rotation = atoi(argv[++i]);
-            if (o->pen_rotation % 90 || o->pen_rotation < 0 || o->pen_rotation > 270) { usage(); return 2; }
+            if (o->pen_rotation % 90 || o->pen_rotation < 0 || o->pen_rotation > 270) { usage(stderr); return 2; }
         } else if (!strcmp(a, "--pen-area") && i + 1 < argc) {
             float *pa = o->pen_area;
             if (sscanf(argv[++i], "%f,%f,%f,%f", &pa[0], &pa[1], &pa[2], &pa[3]) != 4 ||
-                pa[0] >= pa[2] || pa[1] >= pa[3]) { usage(); return 2; }
+                pa[0] >= pa[2] || pa[1] >= pa[3]) { usage(stderr); return 2; }
         }
-        else if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(); return 0; }
-        else { fprintf(stderr, "tracemove: unknown option %s\n", a); usage(); return 2; }
+        else if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(stdout); return 0; }
+        else { fprintf(stderr, "tracemove: unknown option %s\n", a); usage(stderr); return 2; }
     }
     if (!o->session[0]) default_session_path(o->session, sizeof o->session);
     return -1;

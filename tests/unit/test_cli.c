@@ -2,7 +2,8 @@
  * on the four sketch kinds (PNG, SVG paths, Quick, Draw! ndjson, an evemu
  * recording), bad sketches refused with one line naming the file,
  * `tracemove predict` on a skeleton file, and `tracemove animate` on a
- * session whose frame carries a skeleton. */
+ * session whose frame carries a skeleton, and `--help` on the program and
+ * on every subcommand. */
 #include "tm_test.h"
 
 #include <math.h>
@@ -275,6 +276,35 @@ static void test_animate_session(void **st)
     tm_db_close(&tdb);
 }
 
+/* `tracemove --help` lists the subcommands; `tracemove SUB --help` prints
+ * that subcommand's usage on stdout and exits 0, before any argument is
+ * checked; a missing argument still fails with one sentence. */
+static void test_help(void **st)
+{
+    (void)st;
+    char out[4096];
+    assert_int_equal(run("--help"), 0);
+    slurp("out", out, sizeof out);
+    static const char *const subs[] = { "hint", "predict", "animate" };
+    for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++) {
+        char want[64];
+        snprintf(want, sizeof want, "tracemove %s --", subs[i]);
+        assert_non_null(strstr(out, want));
+    }
+    for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++) {
+        assert_int_equal(run("%s --help", subs[i]), 0);
+        slurp("out", out, sizeof out);
+        char want[64];
+        snprintf(want, sizeof want, "usage: tracemove %s ", subs[i]);
+        assert_non_null(strstr(out, want));
+        assert_int_equal(run("%s --db /nonexistent -h", subs[i]), 0);
+    }
+    char err[1024];
+    assert_int_equal(run("predict --db %s", db), 2);
+    slurp("err", err, sizeof err);
+    assert_non_null(strstr(err, "--motion NAME and --skeleton FILE are needed."));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -283,6 +313,7 @@ int main(void)
         cmocka_unit_test_setup(test_hint_bad_sketches, setup),
         cmocka_unit_test_setup(test_predict, setup),
         cmocka_unit_test_setup(test_animate_session, setup),
+        cmocka_unit_test_setup(test_help, setup),
     };
     return cmocka_run_group_tests_name("cli", tests, NULL, NULL);
 }
