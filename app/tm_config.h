@@ -100,7 +100,7 @@
 
 /* ---- the moving hint --------------------------------------------------- */
 #ifndef TM_ANIMATE_MAX_LABELS
-#define TM_ANIMATE_MAX_LABELS 16        /* motions offered (walk, jump, ...)   */
+#define TM_ANIMATE_MAX_LABELS 40        /* motions offered (walk, jump, ...)   */
 #endif
 
 /* ---- the static hint (shadow/static_hint.h) ----------------------------- */
@@ -161,7 +161,7 @@
 
 /* ---- the moving hint (app/moving_hint.h, app/rig.h) -------------------- */
 #ifndef TM_MOVING_HINT_MAX_CLIPS
-#define TM_MOVING_HINT_MAX_CLIPS 256          /* clips in one motion set              */
+#define TM_MOVING_HINT_MAX_CLIPS 512          /* clips in one motion set              */
 #endif
 #ifndef TM_MOVING_HINT_PREDICT_MAX
 #define TM_MOVING_HINT_PREDICT_MAX 240        /* frames predicted in one call         */

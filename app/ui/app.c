@@ -70,6 +70,7 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
     }
     app_export_check(app);
     app_hint_work(app);
+    app_chooser_tick(app);
     if (!app->kiosk.last_input_ms) app->kiosk.last_input_ms = now_ms;
     app_kiosk_tick(app);
     if (app->msg.text[0] && app->msg.until == 0) app->msg.until = now_ms + 8000u;

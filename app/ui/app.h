@@ -134,13 +134,24 @@ typedef struct {
     uint32_t return_frame;      /* frame to go back to when playback stops    */
 } tm_app_playback_t;
 
+/* The Motion chooser (motion_chooser.c): open, when its previews started,
+ * and the clip and view each tile previews. */
+typedef struct {
+    int open;
+    uint32_t t0;
+    uint32_t step;              /* preview step last drawn                    */
+    int shown;
+    int clip[TM_ANIMATE_MAX_LABELS], view[TM_ANIMATE_MAX_LABELS];
+} tm_app_chooser_t;
+
 /* The moving hint: skeletons, the rig, the next frames (skeleton_ui.c). */
 typedef struct {
     tm_animate_t anim;
     int drag_joint;             /* joint being dragged (−1: none)             */
     int rig_view;               /* strokes coloured by bone                   */
     int fix_stroke;             /* FIXRIG: chosen stroke position (−1: none)  */
-    char motion_label[48], fill_label[32];
+    char motion_label[64], fill_label[32];
+    tm_app_chooser_t chooser;
 } tm_app_moving_t;
 
 /* The static pose hint: the engine works in slices between frames. */

@@ -12,7 +12,8 @@
  *   skeleton_ui.c  the moving hint: skeleton marking, the rig, next frames
  *   hint_ui.c      the static hint: queued updates, the shadow, its window
  *   kiosk.c        the attract loop, visitors' archives, the operator panel
- *   save.c         the session file (autosave) and the "Save" export job */
+ *   save.c         the session file (autosave) and the "Save" export job
+ *   motion_chooser.c  the Motion chooser: a tile per motion with a preview */
 #ifndef TM_APP_INTERNAL_H
 #define TM_APP_INTERNAL_H
 
@@ -112,5 +113,13 @@ void app_skeletons_to_io(tm_app_t *app);
 void app_skeletons_from_io(tm_app_t *app);
 void app_export_begin(tm_app_t *app);
 void app_export_check(tm_app_t *app);
+
+/* ---- motion_chooser.c ------------------------------------------------------------ */
+void app_motion_name(const char *label, char *out, size_t size);  /* "walk-back" -> "Walk backwards" */
+void app_chooser_open(tm_app_t *app);
+int  app_chooser_press(tm_app_t *app, const tm_event_t *ev);  /* 1: the panel took the press */
+void app_chooser_tick(tm_app_t *app);                          /* previews move              */
+void app_chooser_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+tm_rect_t app_chooser_tile(const tm_app_t *app, int i);
 
 #endif

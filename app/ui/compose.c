@@ -275,6 +275,7 @@ static void compose(tm_app_t *app, tm_rect_t r)
             tm_render_stroke(&img, app->px.mask, ring, 33, TM_INK_MIN_WIDTH * 1.2f, app->layout.to_screen, c, 0x808080u, 200);
         }
         skeleton_draw(app, &img, c);
+        app_chooser_draw(app, &img, c);
     }
     figure_draw(app, &img, r);
     hint_box_draw(app, &img, r);

@@ -118,7 +118,7 @@ void app_buttons_update(tm_app_t *app)
         [TM_BTN_GUESS] = { idle && app->hint.have && tm_static_hint_pose(&app->hint.engine, (float (*)[2])guess) > 0, 0 },
         [TM_BTN_HINT] = { idle && app->hint.ready, (uint8_t)app->hint.wanted },
         [TM_BTN_SHOWHINT] = { idle && app->hint.have, (uint8_t)app->hint.show },
-        [TM_BTN_MOTION] = { idle && app->moving.anim.n_labels > 1, 0 },
+        [TM_BTN_MOTION] = { idle && app->moving.anim.n_labels > 0, (uint8_t)app->moving.chooser.open },
         [TM_BTN_TRAVEL] = { idle && app->moving.anim.n_labels > 0, (uint8_t)app->moving.anim.travel },
         [TM_BTN_RIG] = { idle && skel_ready, (uint8_t)app->moving.rig_view },
         [TM_BTN_FIXRIG] = { idle && skel_ready, app->pen.mode == TM_MODE_FIXRIG },
@@ -134,8 +134,9 @@ void app_buttons_update(tm_app_t *app)
     }
     b[TM_BTN_PLAY].label = app->play.playing ? "\xe2\x96\xa0 Stop" : "\xe2\x96\xb6 Play";
     b[TM_BTN_TRAVEL].label = app->moving.anim.travel ? "Travel" : "In place";
-    char ml[sizeof app->moving.motion_label];
-    snprintf(ml, sizeof ml, "Motion: %s", app->moving.anim.n_labels ? tm_animate_label(&app->moving.anim) : "none");
+    char ml[sizeof app->moving.motion_label], name[48] = "none";
+    if (app->moving.anim.n_labels) app_motion_name(tm_animate_label(&app->moving.anim), name, sizeof name);
+    snprintf(ml, sizeof ml, "Motion: %s", name);
     if (strcmp(ml, app->moving.motion_label)) {
         memcpy(app->moving.motion_label, ml, sizeof ml);
         app_dirty_add(app, b[TM_BTN_MOTION].r);
@@ -182,7 +183,7 @@ void app_button_activate(tm_app_t *app, int id)
     case TM_BTN_GUESS: app_skeleton_guess(app); break;
     case TM_BTN_HINT: app_hint_request(app, NULL); app->hint.show = 1; break;
     case TM_BTN_SHOWHINT: app->hint.show = !app->hint.show; app_canvas_invalidate(app); break;
-    case TM_BTN_MOTION: tm_animate_next_label(&app->moving.anim); break;
+    case TM_BTN_MOTION: app_chooser_open(app); break;
     case TM_BTN_TRAVEL: app->moving.anim.travel = !app->moving.anim.travel; break;
     case TM_BTN_RIG:
         if (app->moving.rig_view) { app->moving.rig_view = 0; app_canvas_invalidate(app); }

@@ -63,6 +63,7 @@ void app_pen_down(tm_app_t *app, const tm_event_t *ev)
     app->pen.last = *ev;
     if (app->kiosk.attract) { app_attract_end(app); app->pen.press = TM_PRESS_NONE; return; }
     if (app_operator_press(app, ev)) { app->pen.press = TM_PRESS_NONE; return; }
+    if (app_chooser_press(app, ev)) { app->pen.press = TM_PRESS_NONE; return; }
     if (tm_rect_contains(app->layout.title, (int)ev->x, (int)ev->y) && ev->x < app->layout.canvas.x) {
         app->kiosk.title_down_ms = app->now ? app->now : 1;
         app->pen.press = TM_PRESS_TITLE;
