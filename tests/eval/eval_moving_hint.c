@@ -1,20 +1,24 @@
-/* eval_moving_hint.c — evaluation of the moving pose hint (issue 5 part 7,
- * design §4.2): figures, never assertions.
+/* eval_moving_hint.c — evaluation of the moving pose hint (design §4.2):
+ * figures, never assertions.
  *
- * Every clip of ../shared/data/mocap that maps onto the canonical skeleton
- * is prepared at the project frame rate with the standard views and a
- * mirrored copy, and labelled by motion from its file name (label_of).
+ * Every clip that ../shared/data/mocap/index.tsv lists is loaded as the
+ * database builder loads it (db-builder/mocap.c: the index's label, the
+ * lead-in trimmed by rule) and prepared at the project frame rate with the
+ * standard views and a mirrored copy.
  * Leave one source out at a time: the database is every other source (all
  * views and mirrors); sketch skeletons are taken from the held-out clip's
  * frames in a side, a three-quarter and a front view, scaled so the body is
  * SKETCH_HEIGHT document units and moved, clean and with every joint
  * jittered like a person's taps.  Each sketch is matched within its own
- * label (the visitor chooses the motion), Algorithm 1 predicts 1 and 4
+ * label (the visitor chooses the motion), the moving hint predicts 1 and 4
  * frames ahead in place, and the root-centred prediction is compared to the
  * held-out clip's true frames t+1 and t+4 in the same view.  Two baselines:
  * "still" (the pose does not change) and "velocity" (the last step
  * repeated, from frame t−1 as it would have been drawn).  Errors are mean
- * joint distances as a fraction of the body height.
+ * joint distances as a fraction of the body height.  Every label with two
+ * or more sources gets its row, with the target it meets or not: cyclic
+ * motions (walks, runs, dashes, dribbling) lower than both baselines at 1
+ * frame and at least 30 % lower at 4; the others lower at 4.
  *
  * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N]
  *   --data  the shared data folder (default $TRACEMOVE_SHARED_DATA or
@@ -22,7 +26,6 @@
  *   --step  sample every K-th frame of each held-out clip (default 1)
  * Without the shared data it says so and exits 0, unless
  * TRACEMOVE_REQUIRE_SHARED=1 (then 1), like the tests. */
-#include <dirent.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -32,13 +35,14 @@
 #include <time.h>
 
 #include "io/bvh.h"
+#include "mocap.h"
 #include "io/motion_prep.h"
 #include "motion/moving_hint.h"
 #include "motion/skeleton.h"
 #include "tm_config.h"
 
-#define MAX_CLIPS 64
-#define MAX_LABELS 16
+#define MAX_CLIPS 512
+#define MAX_LABELS 40
 #define HORIZON 4                /* frames predicted; errors at 1 and 4  */
 #define SKETCH_HEIGHT 300.0f     /* body height of a sketch, document units */
 /* Tap jitter: RMS displacement of a joint as a fraction of body height;
@@ -51,7 +55,7 @@ static const float sketch_yaws[] = { 90.0f, 45.0f, 0.0f };
 
 /* ---- clips ------------------------------------------------------------------ */
 typedef struct {
-    char path[768];
+    char path[TM_MOCAP_PATH_MAX];
     char file[128];        /* folder/base name, for the listing         */
     char label[TM_MOTION_LABEL_MAX];
     char group[128];       /* source capture: left out together         */
@@ -61,132 +65,66 @@ typedef struct {
 static eval_clip_t g_clips[MAX_CLIPS];
 static int g_n_clips;
 
-/* Motion label from a file name.  Order matters: "walk.3drun" is a run,
- * "walk-back" must win over "walk".  CMU trial numbers without a motion
- * word (the iClone retargets) come from the CMU index. */
-static const char *label_of(const char *base)
-{
-    static const struct { const char *key, *label; } cmu_trials[] = {
-        { "002_03", "run" },   /* CMU 02_03: run/jog            */
-        { "002_04", "jump" },  /* CMU 02_04: jump, balance      */
-        { "02_03", "run" },
-        { "02_04", "jump" },
-    };
-    for (size_t i = 0; i < sizeof cmu_trials / sizeof cmu_trials[0]; i++)
-        if (strncmp(base, cmu_trials[i].key, strlen(cmu_trials[i].key)) == 0 &&
-            !strchr("0123456789", base[strlen(cmu_trials[i].key)]))
-            return cmu_trials[i].label;
-    static const struct { const char *key, *label; } words[] = {
-        { "walk-back", "walk-back" }, { "walk_back", "walk-back" },
-        { "backward", "walk-back" },  { "walk-left", "walk-left" },
-        { "walk-right", "walk-right" }, { "dash", "dash" },
-        { "run", "run" },   { "jog", "run" },   { "hop", "hop" },
-        { "jump", "jump" }, { "walk", "walk" },
-    };
-    for (size_t i = 0; i < sizeof words / sizeof words[0]; i++)
-        if (strstr(base, words[i].key)) return words[i].label;
-    return NULL;
-}
-
 /* Which capture a file comes from.  The authors' walk.3d and
  * walk.3d_leftwalk were made from their walk.bvh (same 229/230 frames), so
- * leaving one out while keeping another would test a clip against itself. */
-static void group_of(const char *dir, const char *base, const char *label,
-                     char *out, size_t size)
+ * leaving one out while keeping another would test a clip against itself;
+ * every other file is a capture of its own. */
+static void group_of(const char *file, const char *label, char *out, size_t size)
 {
-    if (strcmp(dir, "tracemove") == 0 && strcmp(label, "walk") == 0)
+    if (strncmp(file, "tracemove/walk", 14) == 0 && strcmp(label, "walk") == 0)
         snprintf(out, size, "tracemove/walk");
-    else
-        snprintf(out, size, "%s/%s", dir, base);
-}
-
-/* Source seconds to skip: 01_01 starts with a T-pose sample. */
-static float start_time_of(const char *base)
-{
-    return strncmp(base, "01_01", 5) == 0 ? 0.05f : 0.0f;
-}
-
-static int cmp_str(const void *a, const void *b)
-{
-    return strcmp(*(char *const *)a, *(char *const *)b);
-}
-
-static int is_motion_file(const char *name)
-{
-    size_t n = strlen(name);
-    if (n > 4 && strcmp(name + n - 4, ".bvh") == 0) return 1;
-    return strstr(name, ".3d") != NULL;
-}
-
-/* Loads one folder of mocap (sorted, so the run is reproducible). */
-static void load_folder(const char *data, const char *dir)
-{
-    char path[512];
-    snprintf(path, sizeof path, "%s/mocap/%s", data, dir);
-    DIR *d = opendir(path);
-    if (!d) {
-        printf("  (no folder %s)\n", path);
-        return;
+    else {
+        size_t n = strlen(file) < size - 1 ? strlen(file) : size - 1;
+        memmove(out, file, n);
+        out[n] = 0;
     }
-    char *names[256];
+}
+
+/* Loads every clip mocap/index.tsv lists, with the label the index gives
+ * and the lead-in (a T-pose, a standing start) trimmed by the builder's
+ * rule (tm_motion_lead_in), exactly as `make db-shared` takes them. */
+static int load_index(const char *data)
+{
+    char path[600], err[512] = "";
+    snprintf(path, sizeof path, "%s/mocap/index.tsv", data);
+    tm_mocap_spec_t *specs = NULL;
     int n = 0;
-    struct dirent *e;
-    while ((e = readdir(d)) && n < 256)
-        if (e->d_name[0] != '.' && is_motion_file(e->d_name))
-            names[n++] = strdup(e->d_name);
-    closedir(d);
-    qsort(names, (size_t)n, sizeof names[0], cmp_str);
+    if (mocap_index_read(path, &specs, &n, err, sizeof err) != 0) {
+        printf("eval_moving_hint: %s\n", err);
+        return -1;
+    }
+    tm_mocap_cache_t cache = { 0 };
+    tm_motion_params_t par;
+    tm_motion_params_default(&par);
+    size_t root_len = strlen(data) + strlen("/mocap/");
     for (int i = 0; i < n; i++) {
-        const char *base = names[i];
-        const char *label = label_of(base);
-        char err[TM_BVH_ERR_MAX] = "";
-        if (!label) {
-            printf("  skip %s/%s: no motion label in the name\n", dir, base);
-            free(names[i]);
-            continue;
-        }
+        const tm_mocap_spec_t *sp = &specs[i];
         if (g_n_clips >= MAX_CLIPS) {
-            printf("  skip %s/%s: more than %d clips\n", dir, base, MAX_CLIPS);
-            free(names[i]);
+            printf("  skip %s: more than %d clips\n", sp->path, MAX_CLIPS);
             continue;
         }
         eval_clip_t *c = &g_clips[g_n_clips];
         memset(c, 0, sizeof *c);
-        snprintf(c->path, sizeof c->path, "%s/%s", path, base);
-        snprintf(c->file, sizeof c->file, "%s/%s", dir, base);
-        tm_motion3d_t m;
-        int is_bvh = strlen(base) > 4 && strcmp(base + strlen(base) - 4, ".bvh") == 0;
-        tm_bvh_status_t st = is_bvh
-            ? tm_bvh_load_motion(c->path, NULL, &m, err, sizeof err)
-            : tm_tm3d_load(c->path, TM_TM3D_DEFAULT_FPS, &m, err, sizeof err);
-        if (st != TM_BVH_OK) {
-            printf("  skip %s: does not map (%s)\n", c->file, err);
-            free(names[i]);
+        snprintf(c->path, sizeof c->path, "%s", sp->path);
+        snprintf(c->file, sizeof c->file, "%.127s", strlen(sp->path) > root_len ? sp->path + root_len : sp->path);
+        tm_mocap_clip_t mc;
+        memset(&mc, 0, sizeof mc);
+        if (mocap_clip_load(&cache, sp, &par, &mc, err, sizeof err) != 0) {
+            printf("  skip %s: %s\n", c->file, err);
             continue;
         }
-        tm_motion_params_t par;
-        tm_motion_params_default(&par);
-        tm_clip_range_t r = { label, base, start_time_of(base), -1.0f };
-        char merr[256] = "";
-        if (tm_motion_prepare(&m, &r, &par, &c->clip, merr, sizeof merr) ||
-            tm_clip2d_mirror(&c->clip, &c->mirror)) {
-            printf("  skip %s: %s\n", c->file, merr[0] ? merr : "mirror failed");
-            tm_clip2d_free(&c->clip);
-            tm_motion3d_free(&m);
-            free(names[i]);
-            continue;
-        }
-        snprintf(c->label, sizeof c->label, "%s", label);
-        group_of(dir, base, label, c->group, sizeof c->group);
-        printf("  %-44s %-10s %4d frames @%g fps (source %d @%g), %d view%s, "
-               "height %.2f m\n",
-               c->file, label, c->clip.n_frames, c->clip.fps, m.n_frames, m.fps,
-               c->clip.n_views, c->clip.n_views == 1 ? " (planar)" : "s",
-               c->clip.height);
-        tm_motion3d_free(&m);
+        c->clip = mc.clip;
+        c->mirror = mc.mirror;
+        snprintf(c->label, sizeof c->label, "%s", sp->label);
+        group_of(c->file, c->label, c->group, sizeof c->group);
+        printf("  %-44s %-13s %4d frames @%g fps from %.2f s, %d view%s, height %.2f m\n",
+               c->file, c->label, c->clip.n_frames, c->clip.fps, c->clip.t0,
+               c->clip.n_views, c->clip.n_views == 1 ? " (planar)" : "s", c->clip.height);
         g_n_clips++;
-        free(names[i]);
     }
+    mocap_cache_free(&cache);
+    free(specs);
+    return 0;
 }
 
 /* ---- random numbers (fixed seed: the jitter is the same on every run) ------- */
@@ -289,11 +227,30 @@ static label_stats_t *stats_for(const char *label)
     return s;
 }
 
-/* Walk first, then the others in order of appearance (the issue's "done
- * when" names walking and running). */
+/* Walk first, then the other cyclic motions, then the rest in order of
+ * appearance in the index. */
 static const char *const label_order[] = {
-    "walk", "walk-back", "walk-left", "walk-right", "run", "dash", "jump", "hop",
+    "walk", "walk-back", "walk-left", "walk-right", "walk-uneven", "run", "dash", "dribble",
+    "jump", "hop",
 };
+
+/* The motions that repeat a cycle: the target for them is stricter (lower
+ * than both baselines at 1 frame and at least 30 % lower at 4). */
+static int label_cyclic(const char *label)
+{
+    return strncmp(label, "walk", 4) == 0 || !strcmp(label, "run") || !strcmp(label, "dash") ||
+           !strcmp(label, "dribble");
+}
+
+/* Whether a row meets the target (clean sketches). */
+static const char *row_verdict(const label_stats_t *s, int cond)
+{
+    double m1 = s->err[cond][H1][M_METHOD], m4 = s->err[cond][H4][M_METHOD];
+    double b1 = fmin(s->err[cond][H1][M_STILL], s->err[cond][H1][M_VEL]);
+    double b4 = fmin(s->err[cond][H4][M_STILL], s->err[cond][H4][M_VEL]);
+    if (label_cyclic(s->label)) return m1 < b1 && m4 <= 0.7 * b4 ? "met" : "NOT met";
+    return m4 < b4 ? "met" : "NOT met";
+}
 
 /* ---- the leave-one-out loop ----------------------------------------------- */
 static tm_motion_ref_t g_refs[2 * MAX_CLIPS];
@@ -449,9 +406,9 @@ static void print_tables(void)
     for (int cond = 0; cond < N_COND; cond++) {
         printf("\nMean joint error, %% of body height, %s sketches "
                "(in place; * = method beats both baselines)\n", cond_name[cond]);
-        printf("%-11s %5s %7s | %9s %8s %10s | %9s %8s %10s\n", "motion", "clips",
+        printf("%-13s %5s %7s | %9s %8s %10s | %9s %8s %10s | %s\n", "motion", "clips",
                "samples", "method@1", "still@1", "velocity@1", "method@4",
-               "still@4", "velocity@4");
+               "still@4", "velocity@4", cond == C_CLEAN ? "target" : "");
         for (size_t oi = 0; oi < sizeof label_order / sizeof label_order[0] + MAX_LABELS; oi++) {
             label_stats_t *s = NULL;
             if (oi < sizeof label_order / sizeof label_order[0]) {
@@ -468,19 +425,20 @@ static void print_tables(void)
             }
             if (!s) continue;
             if (!s->samples) {
-                printf("%-11s %5d %7d | n/a: no other source has this label "
+                printf("%-13s %5d %7d | n/a: one source only, none left to match "
                        "(%ld sketches unmatched)\n", s->label, s->clips, 0,
                        s->no_motion / N_COND);
                 continue;
             }
-            printf("%-11s %5d %7ld |", s->label, s->clips, s->samples);
+            printf("%-13s %5d %7ld |", s->label, s->clips, s->samples);
             for (int hz = 0; hz < N_H; hz++) {
                 double m = pct(s->err[cond][hz][M_METHOD], s->samples);
                 double a = pct(s->err[cond][hz][M_STILL], s->samples);
                 double b = pct(s->err[cond][hz][M_VEL], s->samples);
-                printf(" %8.2f%c %8.2f %10.2f %s", m, (m < a && m < b) ? '*' : ' ', a, b,
-                       hz == H1 ? "|" : "");
+                printf(" %8.2f%c %8.2f %10.2f |", m, (m < a && m < b) ? '*' : ' ', a, b);
             }
+            if (cond == C_CLEAN)
+                printf(" %s (%s)", row_verdict(s, cond), label_cyclic(s->label) ? "cyclic" : "one-shot");
             if (s->clips_evaluated < s->clips)
                 printf("  (%d of %d clips evaluated)", s->clips_evaluated, s->clips);
             printf("\n");
@@ -591,11 +549,10 @@ int main(int argc, char **argv)
 
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    printf("Moving pose hint evaluation (issue 5 part 7): leave one source out\n");
+    printf("Moving pose hint evaluation: leave one source out over mocap/index.tsv\n");
     printf("Clips (%g fps, %d views every %g deg, each with its mirror):\n",
            (double)TM_DEFAULT_FPS, TM_MOTION_DEFAULT_VIEWS, 360.0 / TM_MOTION_DEFAULT_VIEWS);
-    static const char *const dirs[] = { "cmu", "cmu-iclone", "bandai", "tracemove" };
-    for (size_t i = 0; i < sizeof dirs / sizeof dirs[0]; i++) load_folder(data, dirs[i]);
+    if (load_index(data) != 0) return 1;
     if (g_n_clips == 0) {
         printf("eval_moving_hint: no clip in %s maps\n", mocap);
         return 1;
