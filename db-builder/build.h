@@ -31,7 +31,7 @@
  * the direct build byte for byte (except with --thin on image folders or
  * videos, whose thinning chain restarts at a shard boundary).
  *
- * Builder-only; allocates.  Depends on app/hintdb.h, mocap.h, mannequin.h,
+ * Builder-only; allocates.  Depends on app/shadow/hintdb.h, mocap.h, mannequin.h,
  * png_io.h, pthreads. */
 #ifndef TM_DB_BUILD_H
 #define TM_DB_BUILD_H

@@ -24,7 +24,7 @@
  * y = −Y, depth toward the viewer d = X sin θ + Z cos θ.
  *
  * No allocation: the caller owns tm_mq_work_t (≈ 2.2 MB; one per thread).
- * Depends on app/skeleton.h, app/edgemap.h (image size), libm. */
+ * Depends on app/motion/skeleton.h, app/shadow/edgemap.h (image size), libm. */
 #ifndef TM_DB_MANNEQUIN_H
 #define TM_DB_MANNEQUIN_H
 

@@ -1,4 +1,4 @@
-/* session.c — see session.h; the byte layout is in app/SESSION.md. */
+/* session.c — see session.h; the byte layout is in SESSION.md beside it. */
 #include "session.h"
 
 #include <errno.h>

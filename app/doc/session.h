@@ -1,5 +1,5 @@
 /* session.h — the session file: the whole animation, saved by atomic
- * replace and restored at start.  Format: tests/../app/SESSION.md.
+ * replace and restored at start.  Format: SESSION.md beside this file.
  *
  * Save: write "<path>.tmp", fsync, rename over <path>, fsync the folder —
  * so at any instant <path> is either the old complete file or the new one.
