@@ -5,8 +5,9 @@
  *       the static pose hint for a drawing: a PNG (dark strokes on light),
  *       an SVG path file, a Quick, Draw! ndjson line, or an evemu recording
  *       of a pen session (played on a 600×600 pen area);
- *   tracemove predict --db FILE --motion NAME --skeleton FILE [--frames N] [--travel]
- *       the moving hint's next skeletons, as JSON;
+ *   tracemove predict --db FILE --motion NAME --skeleton FILE [--frames N] [--travel] [--paper]
+ *       the moving hint's next skeletons, as JSON (--paper: the paper's
+ *       Algorithm 1 instead of the default angle change from the drawing);
  *   tracemove animate --session FILE --frames N --out DIR [--db FILE] [--motion NAME] [--travel]
  *       the session's current frame (with its marked skeleton) animated N
  *       frames ahead, each written as DIR/frame-NNN.png.
@@ -283,7 +284,8 @@ static int cmd_predict(int argc, char **argv)
         fprintf(stderr, ")\n");
         return 1;
     }
-    tm_mh_options_t opt = { opt_flag(argc, argv, "--travel"), TM_MH_END_STOP };
+    tm_mh_options_t opt = { opt_flag(argc, argv, "--travel"), TM_MH_END_STOP,
+                            opt_flag(argc, argv, "--paper") ? TM_MH_METHOD_PAPER : TM_MH_METHOD_ANGLE };
     int k = tm_moving_hint_predict(&anim.set, &m, &sk, &opt, n, anim.scratch);
     const tm_motion_ref_t *c = &anim.clips[m.clip];
     fprintf(stdout, "{\"match\": {\"clip\": \"%s\", \"label\": \"%s\", \"frame\": %d, \"view\": \"%s\", \"yaw\": %.0f, "

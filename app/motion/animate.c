@@ -29,6 +29,7 @@ void tm_anim_init(tm_anim_t *a, const tm_db_t *db)
     a->n_labels = 0;
     a->label = 0;
     a->travel = 0;
+    a->method = TM_MH_METHOD_ANGLE;
     a->set.clips = a->clips;
     a->set.n_clips = 0;
     tm_anim_forget(a);
@@ -115,29 +116,14 @@ tm_anim_status_t tm_anim_rig(tm_anim_t *a, tm_doc_t *doc)
     return tm_rig_bind_frame(&a->rig, doc, doc->cur, s) == TM_RIG_OK ? TM_ANIM_OK : TM_ANIM_RIG_FAILED;
 }
 
-tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_status_t *doc_status,
-                                     tm_moving_match_t *match_out)
+/* New frames after the current one by the paper's Algorithm 1: step on
+ * step from the current skeleton, matching again where the clip ends. */
+static tm_anim_status_t next_frames_paper(tm_anim_t *a, tm_doc_t *doc, int n, tm_moving_match_t m, int t,
+                                          const tm_sketch_skeleton_t *start, tm_doc_status_t *doc_status)
 {
-    if (doc_status) *doc_status = TM_DOC_OK;
-    uint32_t src = doc->cur;
-    tm_anim_frame_t *e = entry(a, doc, src, 0);
-    if (!e || !tm_sketch_skeleton_complete(&e->skel)) return TM_ANIM_NO_SKELETON;
-    if (!a->set.n_clips) return TM_ANIM_NO_MOTION;
     const char *label = tm_anim_label(a);
-    tm_moving_match_t m;
-    int t;
-    if (e->predicted && e->clip >= 0 && e->clip < a->set.n_clips && !strcmp(a->clips[e->clip].label, label)) {
-        m = e->match;   /* go on along the clip that made this frame */
-        t = e->t;
-    } else {
-        tm_mh_status_t ms = tm_moving_hint_match(&a->set, label, &e->skel, &m);
-        if (ms != TM_MH_OK) return ms == TM_MH_ERR_NO_MOTION ? TM_ANIM_NO_MOTION : TM_ANIM_MATCH_FAILED;
-        t = m.frame;
-    }
-    if (match_out) *match_out = m;
-    if (tm_rig_bind_frame(&a->rig, doc, src, &e->skel) != TM_RIG_OK) return TM_ANIM_RIG_FAILED;
-    tm_mh_options_t opt = { a->travel, TM_MH_END_STOP };
-    tm_sketch_skeleton_t cur = e->skel;
+    tm_mh_options_t opt = { a->travel, TM_MH_END_STOP, TM_MH_METHOD_PAPER };
+    tm_sketch_skeleton_t cur = *start;
     for (int k = 0; k < n; k++) {
         const tm_motion_ref_t *clip = &a->clips[m.clip];
         if (t + 1 >= clip->n_frames) {
@@ -162,7 +148,59 @@ tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_
         ne->view = m.view;
         ne->t = t;
         ne->match = m;
+        ne->cursor.clip = -1;
         cur = next;
+    }
+    return TM_ANIM_OK;
+}
+
+tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_status_t *doc_status,
+                                     tm_moving_match_t *match_out)
+{
+    if (doc_status) *doc_status = TM_DOC_OK;
+    uint32_t src = doc->cur;
+    tm_anim_frame_t *e = entry(a, doc, src, 0);
+    if (!e || !tm_sketch_skeleton_complete(&e->skel)) return TM_ANIM_NO_SKELETON;
+    if (!a->set.n_clips) return TM_ANIM_NO_MOTION;
+    const char *label = tm_anim_label(a);
+    tm_moving_match_t m;
+    int t;
+    if (e->predicted && e->clip >= 0 && e->clip < a->set.n_clips && !strcmp(a->clips[e->clip].label, label)) {
+        m = e->match;   /* go on along the clip that made this frame */
+        t = e->t;
+    } else {
+        tm_mh_status_t ms = tm_moving_hint_match(&a->set, label, &e->skel, &m);
+        if (ms != TM_MH_OK) return ms == TM_MH_ERR_NO_MOTION ? TM_ANIM_NO_MOTION : TM_ANIM_MATCH_FAILED;
+        t = m.frame;
+    }
+    if (match_out) *match_out = m;
+    if (tm_rig_bind_frame(&a->rig, doc, src, &e->skel) != TM_RIG_OK) return TM_ANIM_RIG_FAILED;
+    if (a->method == TM_MH_METHOD_PAPER) return next_frames_paper(a, doc, n, m, t, &e->skel, doc_status);
+    /* The default: every new pose from the anchor through the cursor. */
+    tm_mh_cursor_t cur;
+    if (e->predicted && e->cursor.clip == m.clip) {
+        cur = e->cursor;
+    } else {
+        tm_moving_match_t at = m;
+        at.frame = t;   /* from where the clip stands (a paper-made frame) */
+        if (tm_moving_hint_cursor_start(&a->set, &at, &e->skel, &cur) != 0) return TM_ANIM_MATCH_FAILED;
+    }
+    for (int k = 0; k < n; k++) {
+        tm_sketch_skeleton_t next;
+        if (tm_moving_hint_cursor_step(&a->set, &cur, a->travel, &next) < 0) break;
+        tm_doc_status_t ds = TM_DOC_OK;
+        if (tm_rig_deform_frame(&a->rig, doc, (const float (*)[2])next.joints, TM_RIG_NEW_FRAME, &ds) != TM_RIG_OK) {
+            if (doc_status) *doc_status = ds;
+            return TM_ANIM_DOC_FULL;
+        }
+        tm_anim_frame_t *ne = entry(a, doc, doc->cur, 1);
+        ne->skel = next;
+        ne->predicted = 1;
+        ne->clip = m.clip;
+        ne->view = m.view;
+        ne->t = cur.t;
+        ne->match = m;
+        ne->cursor = cur;
     }
     return TM_ANIM_OK;
 }

@@ -4,10 +4,14 @@
  * and rig.c (binding, eq. 3 deformation).
  *
  * The skeleton is marked once; every frame made by Next frame carries its
- * predicted skeleton, and the prediction goes on along the matched clip
- * (t+1, t+2, …) as long as the visitor leaves that skeleton alone; moving a
- * joint makes the next press match again.  Skeletons are kept per frame
- * (by frame handle) and saved in the session file.
+ * predicted skeleton and the cursor that made it (the drawn anchor skeleton,
+ * the matched clip, view and frame t0, and the motion's progress), and the
+ * prediction goes on from that anchor (t0+k+1, …) as long as the visitor
+ * leaves that skeleton alone; moving a joint makes the next press match
+ * again, with the edited skeleton as the new anchor.  Skeletons are kept
+ * per frame (by frame handle) and saved in the session file; the cursors
+ * are not, so after loading a session the next press matches again from
+ * the loaded skeleton.
  *
  * No allocation: the motion clips point into the mmapped database. */
 #ifndef TM_ANIMATE_H
@@ -29,6 +33,9 @@ typedef struct {
     uint8_t predicted;
     int clip, view, t;
     tm_moving_match_t match;
+    /* the default method's state after this frame: the anchor (the drawn
+     * skeleton and matched t0) and how far the motion has gone from it */
+    tm_mh_cursor_t cursor;
 } tm_anim_frame_t;
 
 typedef struct {
@@ -39,6 +46,7 @@ typedef struct {
     const char *labels[TM_ANIM_MAX_LABELS];
     int n_labels, label;
     int travel;
+    tm_mh_method_t method;         /* ANGLE (default) or the paper's       */
     tm_anim_frame_t frames[TM_FRAME_SLOTS];
     tm_rig_t rig;
     tm_sketch_skeleton_t scratch[TM_MH_PREDICT_MAX];

@@ -406,6 +406,13 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
 {
     if (!set || !m || !sketch || !out || n < 0 || n > TM_MH_PREDICT_MAX)
         return 0;
+    if (!opt || opt->method == TM_MH_METHOD_ANGLE) {
+        tm_mh_cursor_t cur;
+        if (tm_moving_hint_cursor_start(set, m, sketch, &cur) != 0) return 0;
+        for (int k = 0; k < n; k++)
+            if (tm_moving_hint_cursor_step(set, &cur, opt ? opt->travel : 0, &out[k]) < 0) return 0;
+        return n;
+    }
     int t = m->frame;
     const tm_sketch_skeleton_t *cur = sketch;
     for (int k = 0; k < n; k++) {

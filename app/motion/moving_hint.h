@@ -166,9 +166,22 @@ const char *tm_moving_hint_view_name(tm_mh_view_class_t view_class);
  *         whole cycles (a walk loop); on other clips it jumps. */
 typedef enum { TM_MH_END_STOP = 0, TM_MH_END_WRAP } tm_mh_end_t;
 
+/* How the motion's change of pose reaches the drawn skeleton:
+ *   ANGLE (default)  each drawn bone turns by the mocap bone's change of
+ *                    angle since the matched frame and takes the mocap
+ *                    bone's change of projected length (foreshortening),
+ *                    bounded; the pose is computed from the drawn anchor,
+ *                    so a drawn arm keeps its own direction and length as
+ *                    its starting point (moving_follow.c);
+ *   PAPER            Algorithm 1 as published: each mocap bone's vector
+ *                    change, inverse-scaled, is added to the drawn bone. */
+typedef enum { TM_MH_METHOD_ANGLE = 0, TM_MH_METHOD_PAPER } tm_mh_method_t;
+
 typedef struct {
     int travel;          /* 1: move the root along the clip's trajectory   */
-    tm_mh_end_t end;
+    tm_mh_end_t end;     /* PAPER only: what happens at the clip's end; the
+                          * ANGLE method decides by measuring the clip     */
+    tm_mh_method_t method;
 } tm_mh_options_t;
 
 /* One step of Algorithm 1: from mocap frame t of the matched clip/view to
@@ -183,13 +196,83 @@ int tm_moving_hint_next(const tm_motion_set_t *set, const tm_moving_match_t *m,
                         const tm_sketch_skeleton_t *cur,
                         tm_sketch_skeleton_t *out);
 
-/* n frames ahead (n ≤ TM_MH_PREDICT_MAX) by iterating the step above from
- * the matched frame: out[k] is the skeleton k + 1 frames after sketch.
- * Returns the number written (n, or 0 on a bad argument). */
+/* n frames ahead (n ≤ TM_MH_PREDICT_MAX) from the matched frame: out[k] is
+ * the skeleton k + 1 frames after sketch, by opt->method (NULL options:
+ * in place, ANGLE) — ANGLE through a cursor (below), PAPER by iterating the
+ * step above.  Returns the number written (n, or 0 on a bad argument). */
 int tm_moving_hint_predict(const tm_motion_set_t *set,
                            const tm_moving_match_t *m,
                            const tm_sketch_skeleton_t *sketch,
                            const tm_mh_options_t *opt, int n,
                            tm_sketch_skeleton_t *out);
+
+/* ---- the default method: angle change from the drawn anchor ----------------- */
+/* Bounds of a drawn bone's length, as a ratio of its drawn length.  In a
+ * side view the limbs swing in the picture plane, so foreshortening there
+ * is small and a shorter bone is a matching error: [SIDE_MIN, MAX].  In
+ * front, back and three-quarter views a leg swinging towards the camera
+ * really shortens; the floor only keeps a bone from collapsing to a point. */
+#ifndef TM_MH_LEN_MAX
+#define TM_MH_LEN_MAX 1.15f
+#endif
+#ifndef TM_MH_LEN_SIDE_MIN
+#define TM_MH_LEN_SIDE_MIN 0.6f
+#endif
+#ifndef TM_MH_LEN_FLOOR
+#define TM_MH_LEN_FLOOR 0.3f
+#endif
+
+/* Where the ANGLE method stands in a motion.  The anchor is the drawn
+ * skeleton and the matched clip/view/frame t0; every output pose is made
+ * from the anchor and this state only:
+ *   bone i's direction = drawn direction turned by ang[i] (the mocap bone's
+ *     unwrapped change of angle since t0; a step counts less while the
+ *     mocap bone is foreshortened below 30 % of lref[i], and not at all
+ *     under 10 %, since its projected angle is then noise),
+ *   its length = drawn length × clamp((|m_i(t)| + soft[i]) / len0[i], lo,
+ *     hi) — 1 at t0, the mocap bone's own change of projected length,
+ *   the root = anchor root + root[] (travel; 0 in place).
+ * A cyclic clip (measured: tm_moving_hint_loop_frame) continues past its
+ * last frame into its best-matching earlier frame j; ang and len0 are
+ * re-based there (the change j → j+1 is added, len0 takes the ratio
+ * |m(j)| / |m(last)|), so the pose goes on without a jump.  A one-shot clip
+ * plays to its end and then holds (settled = 1). */
+typedef struct {
+    tm_sketch_skeleton_t anchor;
+    int clip, view, t0;
+    int t;                         /* mocap frame of the last output pose  */
+    int k;                         /* output frames made since the anchor */
+    int loops;                     /* times the clip continued past its end */
+    int settled;                   /* 1: a one-shot clip ended; pose holds */
+    float lo, hi;                  /* length bounds for the matched view   */
+    float height_ratio;            /* sketch height / mocap frame height   */
+    float ang[TM_BONE_COUNT];
+    float len0[TM_BONE_COUNT];     /* |m_i(t0)| + soft[i], re-based at loops */
+    float soft[TM_BONE_COUNT];     /* softening: a bone foreshortened at t0
+                                    * does not make the ratio blow up    */
+    float lref[TM_BONE_COUNT];     /* longest projection of the bone at t0
+                                    * over the clip's views              */
+    float root[2];
+} tm_mh_cursor_t;
+
+/* Starts a cursor at the match m with anchor (the drawn skeleton).
+ * Returns 0, or −1 on a bad argument. */
+int tm_moving_hint_cursor_start(const tm_motion_set_t *set,
+                                const tm_moving_match_t *m,
+                                const tm_sketch_skeleton_t *anchor,
+                                tm_mh_cursor_t *cur);
+/* One animation frame on: advances the cursor and writes its pose to out.
+ * Returns the mocap frame now shown, or −1 on a bad argument. */
+int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_mh_cursor_t *cur,
+                               int travel, tm_sketch_skeleton_t *out);
+
+/* The frame where a clip goes on after its last frame when the clip is
+ * cyclic, measured on the clip itself (views 0 and a quarter turn, so depth
+ * counts): the earlier frame j (at least TM_MH_LOOP_GAP frames before the
+ * end) whose pose and velocity are nearest the last frame's, accepted when
+ * the mean joint distance is under TM_MH_LOOP_DIST of the clip's height and
+ * the clip still moves at its end (a one-shot motion comes to rest).
+ * Returns j, or −1 for a one-shot clip. */
+int tm_moving_hint_loop_frame(const tm_motion_ref_t *c);
 
 #endif

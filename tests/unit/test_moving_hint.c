@@ -229,7 +229,7 @@ static void test_algorithm1_chain(void **state)
     sk.joints[TM_JOINT_L_KNEE][0] = 120; sk.joints[TM_JOINT_L_KNEE][1] = 240;
     sk.joints[TM_JOINT_L_ANKLE][0] = 120; sk.joints[TM_JOINT_L_ANKLE][1] = 300;
 
-    tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+    tm_mh_options_t opt = { 0, TM_MH_END_STOP, TM_MH_METHOD_PAPER };
     assert_int_equal(tm_moving_hint_next(&set, &m, 0, &opt, &sk, &out), 1);
     assert_near(out.joints[TM_JOINT_ROOT][0], 100, 1e-4, "root x");
     assert_near(out.joints[TM_JOINT_ROOT][1], 200, 1e-4, "root y");
@@ -306,15 +306,24 @@ static void check_roundtrip(const fixture_t *fx, int clip, int frame, int view,
         assert_near(m.inv_scale[i], k, 1e-3 * k, "IS = k for a scaled copy");
     assert_true(m.candidates > 0 && m.evaluated <= m.candidates);
 
-    /* Prediction = the clip's next frames, scaled and moved back. */
+    /* Prediction by Algorithm 1 = the clip's next frames, scaled and moved
+     * back, exactly. */
     tm_sketch_skeleton_t pred[3];
-    tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+    tm_mh_options_t opt = { 0, TM_MH_END_STOP, TM_MH_METHOD_PAPER };
     assert_int_equal(tm_moving_hint_predict(&fx->set, &m, &sk, &opt, 3, pred), 3);
     for (int s = 0; s < 3; s++) {
         int f = frame + 1 + s < c->n_frames ? frame + 1 + s : c->n_frames - 1;
         assert_skeleton_is(&pred[s], tm_clip2d_joints(c, f, view), k, ox, oy,
                            1e-3, "predicted frame");
     }
+    /* The default (angle change, softened length ratio) comes within 1.5 %
+     * of the clip's height per joint. */
+    opt.method = TM_MH_METHOD_ANGLE;
+    assert_int_equal(tm_moving_hint_predict(&fx->set, &m, &sk, &opt, 3, pred), 3);
+    for (int s = 0; s < 3; s++)
+        assert_skeleton_is(&pred[s], tm_clip2d_joints(c, frame + 1 + s, view), k, ox, oy,
+                           0.015 * k * c->height, "predicted frame (angle)");
+    opt.method = TM_MH_METHOD_PAPER;
     /* Travel: the root follows the clip's trajectory scaled by k. */
     opt.travel = 1;
     assert_int_equal(tm_moving_hint_predict(&fx->set, &m, &sk, &opt, 1, pred), 1);
@@ -390,9 +399,11 @@ static void test_match_finds_scaled_frame(void **state)
     /* Matching allocates nothing. */
     if (alloc_count_available()) {
         tm_sketch_skeleton_t pred[4];
-        tm_mh_options_t opt = { 1, TM_MH_END_WRAP };
+        tm_mh_options_t opt = { 1, TM_MH_END_WRAP, TM_MH_METHOD_PAPER };
         alloc_count_arm();
         tm_moving_hint_match(&fx.set, "walk", &sk, &m);
+        tm_moving_hint_predict(&fx.set, &m, &sk, &opt, 4, pred);
+        opt.method = TM_MH_METHOD_ANGLE;
         tm_moving_hint_predict(&fx.set, &m, &sk, &opt, 4, pred);
         alloc_count_disarm();
         assert_int_equal(alloc_count_get(), 0);
@@ -520,10 +531,14 @@ static void test_shared_walk_roundtrip(void **state)
         assert_int_equal(mt.frame, f);
         assert_int_equal(mt.view, v);
         tm_sketch_skeleton_t next;
-        tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+        tm_mh_options_t opt = { 0, TM_MH_END_STOP, TM_MH_METHOD_PAPER };
         assert_int_equal(tm_moving_hint_predict(&set, &mt, &sk, &opt, 1, &next), 1);
         assert_skeleton_is(&next, tm_clip2d_joints(&c[ci], f + 1, v), 300, 310, 280,
                            1e-3, "real next frame");
+        opt.method = TM_MH_METHOD_ANGLE;
+        assert_int_equal(tm_moving_hint_predict(&set, &mt, &sk, &opt, 1, &next), 1);
+        assert_skeleton_is(&next, tm_clip2d_joints(&c[ci], f + 1, v), 300, 310, 280,
+                           0.015 * 300 * c[ci].height, "real next frame (angle)");
     }
     tm_clip2d_free(&c[0]);
     tm_clip2d_free(&c[1]);

@@ -1,0 +1,216 @@
+/* moving_follow.c — the moving hint's default next pose: the motion's change
+ * of pose applied to the drawn skeleton as a change of each bone's angle
+ * with a bounded length ratio from the mocap bone's own foreshortening,
+ * computed from the drawn anchor (not step on step), and the measured loop
+ * of cyclic clips.  See tm_mh_cursor_t in moving_hint.h.
+ * No allocation, no state beyond the caller's cursor; libm only. */
+#include "moving_hint.h"
+
+#include <math.h>
+#include <stddef.h>
+
+/* Loop measurement (tm_moving_hint_loop_frame). */
+#ifndef TM_MH_LOOP_GAP
+#define TM_MH_LOOP_GAP 4        /* frames: a loop shorter than this jitters */
+#endif
+#ifndef TM_MH_LOOP_DIST
+#define TM_MH_LOOP_DIST 0.06f   /* mean joint distance, × clip height       */
+#endif
+#ifndef TM_MH_LOOP_REST
+#define TM_MH_LOOP_REST 0.004f  /* mean joint speed per frame, × height,
+                                 * below which a clip has come to rest     */
+#endif
+/* Softening of the length ratio, × the bone's longest projection. */
+#define FOLLOW_SOFT 0.2f
+
+static void bone_vec(const float *q, int i, float *x, float *y)
+{
+    int c = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
+    *x = q[2 * c] - q[2 * p];
+    *y = q[2 * c + 1] - q[2 * p + 1];
+}
+
+static float bone_len(const float *q, int i)
+{
+    float x, y;
+    bone_vec(q, i, &x, &y);
+    return sqrtf(x * x + y * y);
+}
+
+static float wrap_pi(float a)
+{
+    while (a > (float)M_PI) a -= 2.0f * (float)M_PI;
+    while (a < -(float)M_PI) a += 2.0f * (float)M_PI;
+    return a;
+}
+
+static int cursor_usable(const tm_motion_set_t *set, const tm_mh_cursor_t *cur)
+{
+    if (!set || !cur || cur->clip < 0 || cur->clip >= set->n_clips || !set->clips) return 0;
+    const tm_motion_ref_t *c = &set->clips[cur->clip];
+    return c->joints && c->n_frames > 0 && cur->view >= 0 && cur->view < c->n_views &&
+           cur->t >= 0 && cur->t < c->n_frames;
+}
+
+/* Mean distance of the joints of frames a and b (and of their velocities
+ * a→a+1, b→b+1 when vel), over views v0 and v1. */
+static float pose_dist(const tm_motion_ref_t *c, int a, int b, int v0, int v1, int vel)
+{
+    float sum = 0;
+    int nv = v1 != v0 ? 2 : 1;
+    for (int k = 0; k < nv; k++) {
+        int v = k ? v1 : v0;
+        const float *qa = tm_motion_ref_joints(c, a, v), *qb = tm_motion_ref_joints(c, b, v);
+        const float *ra = vel ? tm_motion_ref_joints(c, a + 1, v) : qa;
+        const float *rb = vel ? tm_motion_ref_joints(c, b + 1, v) : qb;
+        for (int j = 0; j < TM_JOINT_COUNT; j++) {
+            float dx = qa[2 * j] - qb[2 * j], dy = qa[2 * j + 1] - qb[2 * j + 1];
+            sum += sqrtf(dx * dx + dy * dy);
+            if (vel) {
+                float ux = (ra[2 * j] - qa[2 * j]) - (rb[2 * j] - qb[2 * j]);
+                float uy = (ra[2 * j + 1] - qa[2 * j + 1]) - (rb[2 * j + 1] - qb[2 * j + 1]);
+                sum += sqrtf(ux * ux + uy * uy);
+            }
+        }
+    }
+    return sum / (float)(nv * TM_JOINT_COUNT);
+}
+
+int tm_moving_hint_loop_frame(const tm_motion_ref_t *c)
+{
+    if (!c || !c->joints || c->n_views < 1) return -1;
+    int last = c->n_frames - 1;
+    if (last < 2 * TM_MH_LOOP_GAP) return -1;
+    int v0 = 0, v1 = c->n_views >= 4 ? c->n_views / 4 : 0;
+    float h = c->height > 0 ? c->height : tm_skeleton_height(tm_motion_ref_joints(c, last, 0), 2);
+    if (!(h > 0)) return -1;
+    /* At rest at the end (over the last three steps): a one-shot motion. */
+    float speed = 0;
+    for (int f = last - 3; f < last; f++) speed += pose_dist(c, f, f + 1, v0, v1, 0);
+    if (speed / 3.0f < TM_MH_LOOP_REST * h) return -1;
+    int best = -1;
+    float best_d = 0;
+    for (int j = 0; j + 1 <= last - TM_MH_LOOP_GAP; j++) {
+        float d = pose_dist(c, j, last - 1, v0, v1, 1);
+        if (best < 0 || d < best_d) {
+            best = j;
+            best_d = d;
+        }
+    }
+    if (best < 0) return -1;
+    /* best matches frame last−1 with its step to last: the loop goes on
+     * from best + 1, whose pose is the last frame's. */
+    if (pose_dist(c, best + 1, last, v0, v1, 0) >= TM_MH_LOOP_DIST * h) return -1;
+    return best + 1;
+}
+
+int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_match_t *m,
+                                const tm_sketch_skeleton_t *anchor, tm_mh_cursor_t *cur)
+{
+    if (!set || !m || !anchor || !cur) return -1;
+    cur->anchor = *anchor;
+    cur->clip = m->clip;
+    cur->view = m->view;
+    cur->t0 = cur->t = m->frame;
+    if (!cursor_usable(set, cur)) return -1;
+    cur->k = cur->loops = cur->settled = 0;
+    int side = m->view_class == TM_MH_VIEW_SIDE;
+    cur->lo = side ? TM_MH_LEN_SIDE_MIN : TM_MH_LEN_FLOOR;
+    cur->hi = TM_MH_LEN_MAX;
+    cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
+    cur->root[0] = cur->root[1] = 0;
+    const tm_motion_ref_t *c = &set->clips[cur->clip];
+    const float *q = tm_motion_ref_joints(c, cur->t0, cur->view);
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        float lr = 0;
+        for (int v = 0; v < c->n_views; v++) {
+            float l = bone_len(tm_motion_ref_joints(c, cur->t0, v), i);
+            if (l > lr) lr = l;
+        }
+        cur->ang[i] = 0;
+        cur->lref[i] = lr;
+        cur->soft[i] = FOLLOW_SOFT * lr;
+        cur->len0[i] = bone_len(q, i) + cur->soft[i];
+    }
+    return 0;
+}
+
+/* The pose of the cursor: the anchor's bones turned and scaled, root out. */
+static void cursor_pose(const tm_motion_ref_t *c, const tm_mh_cursor_t *cur,
+                        tm_sketch_skeleton_t *out)
+{
+    const tm_sketch_skeleton_t *a = &cur->anchor;
+    const float *q = tm_motion_ref_joints(c, cur->t, cur->view);
+    out->joints[0][0] = a->joints[0][0] + cur->root[0];
+    out->joints[0][1] = a->joints[0][1] + cur->root[1];
+    /* tm_skeleton_bones order: a parent is placed before its children. */
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        int ch = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
+        float bx = a->joints[ch][0] - a->joints[p][0];
+        float by = a->joints[ch][1] - a->joints[p][1];
+        float r = cur->len0[i] > 0 ? (bone_len(q, i) + cur->soft[i]) / cur->len0[i] : 1.0f;
+        if (r < cur->lo) r = cur->lo;
+        if (r > cur->hi) r = cur->hi;
+        float cs = cosf(cur->ang[i]) * r, sn = sinf(cur->ang[i]) * r;
+        out->joints[ch][0] = out->joints[p][0] + cs * bx - sn * by;
+        out->joints[ch][1] = out->joints[p][1] + sn * bx + cs * by;
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) out->placed[j] = a->placed[j];
+}
+
+/* Weight of one step's angle change of bone i: its projected angle means
+ * little while the bone points at the camera. */
+static float angle_weight(const tm_mh_cursor_t *cur, int i, float l0, float l1)
+{
+    if (!(cur->lref[i] > 0)) return 0;
+    float l = (l0 < l1 ? l0 : l1) / cur->lref[i];
+    float w = (l - 0.1f) / 0.2f;
+    return w < 0 ? 0 : w > 1 ? 1 : w;
+}
+
+int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_mh_cursor_t *cur,
+                               int travel, tm_sketch_skeleton_t *out)
+{
+    if (!cursor_usable(set, cur) || !out) return -1;
+    const tm_motion_ref_t *c = &set->clips[cur->clip];
+    int from = cur->t, next = cur->t + 1;
+    if (!cur->settled && next >= c->n_frames) {
+        int j = tm_moving_hint_loop_frame(c);
+        if (j < 0 || j + 1 >= c->n_frames) {
+            cur->settled = 1;   /* a one-shot motion has played through */
+        } else {
+            /* Re-base the lengths so the ratio goes on from frame j as it
+             * stood at the last frame; the angles simply go on adding. */
+            const float *ql = tm_motion_ref_joints(c, from, cur->view);
+            const float *qj = tm_motion_ref_joints(c, j, cur->view);
+            for (int i = 0; i < TM_BONE_COUNT; i++) {
+                float den = bone_len(ql, i) + cur->soft[i];
+                if (den > 0) cur->len0[i] *= (bone_len(qj, i) + cur->soft[i]) / den;
+            }
+            from = j;
+            next = j + 1;
+            cur->loops++;
+        }
+    }
+    if (!cur->settled) {
+        const float *q0 = tm_motion_ref_joints(c, from, cur->view);
+        const float *q1 = tm_motion_ref_joints(c, next, cur->view);
+        for (int i = 0; i < TM_BONE_COUNT; i++) {
+            float x0, y0, x1, y1;
+            bone_vec(q0, i, &x0, &y0);
+            bone_vec(q1, i, &x1, &y1);
+            float w = angle_weight(cur, i, sqrtf(x0 * x0 + y0 * y0), sqrtf(x1 * x1 + y1 * y1));
+            if (w > 0) cur->ang[i] += w * wrap_pi(atan2f(y1, x1) - atan2f(y0, x0));
+        }
+        if (travel && c->root) {
+            const float *r0 = c->root + ((long)from * c->n_views + cur->view) * 2;
+            const float *r1 = c->root + ((long)next * c->n_views + cur->view) * 2;
+            cur->root[0] += (r1[0] - r0[0]) * cur->height_ratio;
+            cur->root[1] += (r1[1] - r0[1]) * cur->height_ratio;
+        }
+        cur->t = next;
+    }
+    cur->k++;
+    cursor_pose(c, cur, out);
+    return cur->t;
+}
