@@ -238,6 +238,24 @@ const char *tm_moving_hint_view_name(tm_mh_view_class_t view_class)
     return "?";
 }
 
+/* Eq. 2's extra cost of a view that disagrees with the view read from the
+ * sketch: TM_MH_VIEW_PENALTY when the guess is sure (no real match costs
+ * that much, so the view is in effect left out, yet still found when no
+ * allowed view exists), TM_MH_VIEW_PENALTY_UNSURE when it is not (about
+ * the cost of a fair match, so a clearly better fit still wins). */
+#ifndef TM_MH_VIEW_PENALTY
+#define TM_MH_VIEW_PENALTY 1000.0f
+#endif
+#ifndef TM_MH_VIEW_PENALTY_UNSURE
+#define TM_MH_VIEW_PENALTY_UNSURE 0.5f
+#endif
+
+static float view_penalty(const tm_mh_view_guess_t *g, float yaw)
+{
+    if (g->view == TM_MH_SKETCH_UNSURE || tm_moving_hint_view_fits(g->view, yaw)) return 0.0f;
+    return g->unsure ? TM_MH_VIEW_PENALTY_UNSURE : TM_MH_VIEW_PENALTY;
+}
+
 /* Frames of a clip worth matching: all but the last, which has no next. */
 static int match_frames(const tm_motion_ref_t *c)
 {
@@ -275,7 +293,8 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
                  ms.wlen[6] + ms.wlen[7] + ms.wlen[8];
     ms.inv_hsum = hsum > 0 ? TM_MH_LENGTH_WEIGHT / hsum : 0.0f;
 
-    float best = FLT_MAX;
+    tm_mh_view_guess_t guess = tm_moving_hint_sketch_view(sketch);
+    float best = FLT_MAX, best_pen = 0;
     int best_c = -1, best_f = 0, best_v = 0;
     long candidates = 0, evaluated = 0;
     /* Pass 1 looks at every 4th frame only, to find a good bound early;
@@ -288,12 +307,16 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
             if (!clip_usable(c) || !label_matches(c, label)) continue;
             int nf = match_frames(c);
             for (int v = 0; v < c->n_views; v++) {
+                float pen = view_penalty(&guess, c->yaw_deg ? c->yaw_deg[v] : 0.0f);
                 for (int f = 0; f < nf; f += stride) {
                     if (pass == 1) candidates++;
-                    float cost = match_cost(&ms, tm_motion_ref_joints(c, f, v), best);
-                    if (cost < best) {
+                    float lim = best - pen;
+                    if (!(lim > 0)) continue;
+                    float cost = match_cost(&ms, tm_motion_ref_joints(c, f, v), lim);
+                    if (cost < lim) {
                         if (pass == 1) evaluated++;
-                        best = cost;
+                        best = cost + pen;
+                        best_pen = pen;
                         best_c = ci;
                         best_f = f;
                         best_v = v;
@@ -313,6 +336,9 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
     out->mirrored = c->mirrored;
     out->yaw_deg = c->yaw_deg ? c->yaw_deg[best_v] : 0.0f;
     out->view_class = tm_moving_hint_view_class(out->yaw_deg);
+    out->sketch_view = guess;
+    out->view_unsure = guess.unsure || !tm_moving_hint_view_fits(guess.view, out->yaw_deg);
+    best -= best_pen;
     /* Facing +Z projects to screen x = −sin θ (motion.h). */
     out->facing_right = sinf(out->yaw_deg * (float)M_PI / 180.0f) < -0.1f;
 #if TM_MH_SCALE_FREE

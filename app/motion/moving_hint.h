@@ -113,6 +113,49 @@ typedef enum {
     TM_MH_VIEW_BACK
 } tm_mh_view_class_t;
 
+/* The view a drawn figure shows, read from the skeleton itself
+ * (tm_moving_hint_sketch_view): limbs spread left and right of the trunk
+ * are a front or back view — front when the character's own left joints
+ * (as marked) are on screen right — and overlapping arms, or arms and legs
+ * swinging to opposite sides (a walk seen from the side), a side view. */
+typedef enum {
+    TM_MH_SKETCH_UNSURE = 0,
+    TM_MH_SKETCH_FRONT,
+    TM_MH_SKETCH_BACK,
+    TM_MH_SKETCH_SIDE
+} tm_mh_sketch_view_t;
+
+typedef struct {
+    tm_mh_sketch_view_t view;      /* best guess (UNSURE: no lean at all)  */
+    int unsure;                    /* 1: the features barely decide        */
+    float arm, leg;                /* signed spreads (left − right, across
+                                    * the trunk, × 1/height; > 0: left on
+                                    * screen right)                        */
+} tm_mh_view_guess_t;
+
+/* Reads the view from a complete sketch skeleton (see above).  The arm
+ * spread is the mean over shoulder, elbow and wrist of the left joint's
+ * offset from the trunk line (root → neck) minus the right one's, the leg
+ * spread the same over hip, knee and ankle, both divided by the height:
+ *   |arm| < TM_MH_SPREAD_ARM                → SIDE (arms overlap);
+ *   arm and leg beyond their thresholds with opposite signs → SIDE
+ *                                             (counter-swinging limbs);
+ *   otherwise arm > 0 → FRONT, arm < 0 → BACK.
+ * unsure is set when |arm| is within a factor of 2 of its threshold, and
+ * for the counter-swing rule when the legs barely pass theirs. */
+#ifndef TM_MH_SPREAD_ARM
+#define TM_MH_SPREAD_ARM 0.05f
+#endif
+#ifndef TM_MH_SPREAD_LEG
+#define TM_MH_SPREAD_LEG 0.05f
+#endif
+tm_mh_view_guess_t tm_moving_hint_sketch_view(const tm_sketch_skeleton_t *s);
+/* 1 when a view of yaw (degrees) agrees with a sketch view guess: FRONT
+ * takes |yaw| ≤ 45° (front and front three-quarter), BACK the same around
+ * 180°, SIDE every view but the straight front and back; UNSURE all. */
+int tm_moving_hint_view_fits(tm_mh_sketch_view_t guess, float yaw_deg);
+const char *tm_moving_hint_sketch_view_name(tm_mh_sketch_view_t v);
+
 typedef struct {
     int clip;                      /* index into the set                   */
     int frame;                     /* best frame t                         */
@@ -127,6 +170,9 @@ typedef struct {
     float scale[TM_BONE_COUNT];    /* S_i at the match                     */
     float inv_scale[TM_BONE_COUNT];/* IS_i at the match (Algorithm 1)      */
     float height_ratio;            /* sketch height / mocap height         */
+    tm_mh_view_guess_t sketch_view;/* the view read from the skeleton     */
+    int view_unsure;               /* 1: say "unsure" — the guess barely
+                                    * decides, or no view it allows fitted */
     long candidates;               /* frames × views considered            */
     long evaluated;                /* of those, summed to the end (unpruned) */
 } tm_moving_match_t;
@@ -145,6 +191,10 @@ typedef struct {
  * dropped as soon as its partial sum (legs first, which move most) reaches
  * the best full sum so far.  The last frame of a clip is skipped when the
  * clip has more than one frame, since it has no next frame.
+ * Views that disagree with the view read from the sketch skeleton
+ * (tm_moving_hint_sketch_view) pay a penalty on eq. 2's cost: large when
+ * the guess is sure (in effect the view is left out, unless no allowed
+ * view exists), TM_MH_VIEW_PENALTY_UNSURE when it is not.
  * Limitation (of eq. 1 itself): scaling every bone to the mocap length
  * removes the sketch's bone lengths, so frames that differ only in
  * projected lengths (a walk seen from the front or back: the legs swing

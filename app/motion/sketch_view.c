@@ -1,0 +1,73 @@
+/* sketch_view.c — the view a drawn figure shows, read from its skeleton:
+ * the signed spread of the arms and legs across the trunk line, for the
+ * matcher to leave out views that disagree (moving_hint.h,
+ * tm_moving_hint_sketch_view).  It sees only the skeleton, not the strokes:
+ * a stick figure with arms hanging straight down along the trunk in a
+ * front view reads as a side view, and says so only as a lean.
+ * No allocation, no state; libm only. */
+#include "moving_hint.h"
+
+#include <math.h>
+
+const char *tm_moving_hint_sketch_view_name(tm_mh_sketch_view_t v)
+{
+    switch (v) {
+    case TM_MH_SKETCH_FRONT: return "front";
+    case TM_MH_SKETCH_BACK: return "back";
+    case TM_MH_SKETCH_SIDE: return "side";
+    case TM_MH_SKETCH_UNSURE: break;
+    }
+    return "unsure";
+}
+
+/* Mean over the three joints of a limb pair of (left offset − right
+ * offset) from the trunk line, along its screen-right normal. */
+static float pair_spread(const tm_sketch_skeleton_t *s, int left0, int right0, float nx, float ny)
+{
+    float sum = 0;
+    for (int k = 0; k < 3; k++) {
+        const float *l = s->joints[left0 + k], *r = s->joints[right0 + k];
+        sum += (l[0] - r[0]) * nx + (l[1] - r[1]) * ny;
+    }
+    return sum / 3.0f;
+}
+
+tm_mh_view_guess_t tm_moving_hint_sketch_view(const tm_sketch_skeleton_t *s)
+{
+    tm_mh_view_guess_t g = { TM_MH_SKETCH_UNSURE, 1, 0, 0 };
+    if (!s || !tm_sketch_skeleton_complete(s)) return g;
+    float h = tm_sketch_skeleton_height(s);
+    float ux = s->joints[TM_JOINT_NECK][0] - s->joints[TM_JOINT_ROOT][0];
+    float uy = s->joints[TM_JOINT_NECK][1] - s->joints[TM_JOINT_ROOT][1];
+    float ul = sqrtf(ux * ux + uy * uy);
+    if (!(h > 0) || !(ul > 0)) return g;
+    /* The trunk points up the screen (−y); its normal (−u_y, u_x) then
+     * points to screen right. */
+    float nx = -uy / ul, ny = ux / ul;
+    g.arm = pair_spread(s, TM_JOINT_L_SHOULDER, TM_JOINT_R_SHOULDER, nx, ny) / h;
+    g.leg = pair_spread(s, TM_JOINT_L_HIP, TM_JOINT_R_HIP, nx, ny) / h;
+    float a = fabsf(g.arm), l = fabsf(g.leg);
+    if (a < TM_MH_SPREAD_ARM) {
+        g.view = TM_MH_SKETCH_SIDE;
+        g.unsure = a > 0.5f * TM_MH_SPREAD_ARM;
+    } else if (l > TM_MH_SPREAD_LEG && (g.arm > 0) != (g.leg > 0)) {
+        g.view = TM_MH_SKETCH_SIDE;
+        g.unsure = l < 2.0f * TM_MH_SPREAD_LEG || a < 2.0f * TM_MH_SPREAD_ARM;
+    } else {
+        g.view = g.arm > 0 ? TM_MH_SKETCH_FRONT : TM_MH_SKETCH_BACK;
+        g.unsure = a < 2.0f * TM_MH_SPREAD_ARM;
+    }
+    return g;
+}
+
+int tm_moving_hint_view_fits(tm_mh_sketch_view_t guess, float yaw_deg)
+{
+    float c = cosf(yaw_deg * (float)M_PI / 180.0f);
+    switch (guess) {
+    case TM_MH_SKETCH_FRONT: return c > 0.7f;
+    case TM_MH_SKETCH_BACK: return c < -0.7f;
+    case TM_MH_SKETCH_SIDE: return fabsf(c) < 0.9f;
+    case TM_MH_SKETCH_UNSURE: break;
+    }
+    return 1;
+}
