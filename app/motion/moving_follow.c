@@ -20,6 +20,15 @@
 #define TM_MH_LOOP_REST 0.004f  /* mean joint speed per frame, × height,
                                  * below which a clip has come to rest     */
 #endif
+/* A mocap bone foreshortened below this fraction of its longest
+ * projection turns the drawn bone not at all; the weight rises smoothly to
+ * 1 halfway from there to full length (a bone swinging in the picture
+ * plane).  In a front view a walking shin is half foreshortened and its
+ * projected angle swings wildly with small sideways offsets: copied onto a
+ * full-length drawn shin, that is a leg kicking sideways. */
+#ifndef TM_MH_ANGLE_FULL_FRAC
+#define TM_MH_ANGLE_FULL_FRAC 0.3f
+#endif
 /* Softening of the length ratio, × the bone's longest projection. */
 #define FOLLOW_SOFT 0.2f
 
@@ -164,8 +173,9 @@ static float angle_weight(const tm_mh_cursor_t *cur, int i, float l0, float l1)
 {
     if (!(cur->lref[i] > 0)) return 0;
     float l = (l0 < l1 ? l0 : l1) / cur->lref[i];
-    float w = (l - 0.1f) / 0.2f;
-    return w < 0 ? 0 : w > 1 ? 1 : w;
+    float w = (l - TM_MH_ANGLE_FULL_FRAC) / (1.0f - TM_MH_ANGLE_FULL_FRAC) * 2.0f;
+    w = w < 0 ? 0 : w > 1 ? 1 : w;
+    return w * w * (3.0f - 2.0f * w);
 }
 
 int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_mh_cursor_t *cur,

@@ -247,13 +247,25 @@ const char *tm_moving_hint_view_name(tm_mh_view_class_t view_class)
 #define TM_MH_VIEW_PENALTY 1000.0f
 #endif
 #ifndef TM_MH_VIEW_PENALTY_UNSURE
-#define TM_MH_VIEW_PENALTY_UNSURE 0.5f
+#define TM_MH_VIEW_PENALTY_UNSURE 1.0f
+#endif
+
+/* Within the views a guess allows, the straight one (front, back, side)
+ * is preferred to the three-quarter ones by TM_MH_VIEW_PENALTY_NEAR: a
+ * symmetric stick figure fits a three-quarter view about as well, but
+ * people draw straight views. */
+#ifndef TM_MH_VIEW_PENALTY_NEAR
+#define TM_MH_VIEW_PENALTY_NEAR 0.5f
 #endif
 
 static float view_penalty(const tm_mh_view_guess_t *g, float yaw)
 {
-    if (g->view == TM_MH_SKETCH_UNSURE || tm_moving_hint_view_fits(g->view, yaw)) return 0.0f;
-    return g->unsure ? TM_MH_VIEW_PENALTY_UNSURE : TM_MH_VIEW_PENALTY;
+    if (g->view == TM_MH_SKETCH_UNSURE) return 0.0f;
+    if (!tm_moving_hint_view_fits(g->view, yaw))
+        return g->unsure ? TM_MH_VIEW_PENALTY_UNSURE : TM_MH_VIEW_PENALTY;
+    float c = fabsf(cosf(yaw * (float)M_PI / 180.0f));
+    int straight = g->view == TM_MH_SKETCH_SIDE ? c < 0.38f : c > 0.92f;
+    return straight ? 0.0f : TM_MH_VIEW_PENALTY_NEAR;
 }
 
 /* Frames of a clip worth matching: all but the last, which has no next. */

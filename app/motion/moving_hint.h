@@ -140,14 +140,21 @@ typedef struct {
  *   |arm| < TM_MH_SPREAD_ARM                → SIDE (arms overlap);
  *   arm and leg beyond their thresholds with opposite signs → SIDE
  *                                             (counter-swinging limbs);
+ *   |leg| < TM_MH_SPREAD_LEG_OVERLAP         → SIDE, unsure (legs on one
+ *                                             line, arms swinging);
  *   otherwise arm > 0 → FRONT, arm < 0 → BACK.
- * unsure is set when |arm| is within a factor of 2 of its threshold, and
- * for the counter-swing rule when the legs barely pass theirs. */
+ * unsure is also set when |arm| is under 1.2× its threshold for FRONT and
+ * BACK, within 2× of it for SIDE, and for the counter-swing rule when the
+ * legs barely pass theirs.  A three-quarter figure reads as FRONT or BACK
+ * (its limbs spread less); the matcher then finds the yaw. */
 #ifndef TM_MH_SPREAD_ARM
 #define TM_MH_SPREAD_ARM 0.05f
 #endif
 #ifndef TM_MH_SPREAD_LEG
 #define TM_MH_SPREAD_LEG 0.05f
+#endif
+#ifndef TM_MH_SPREAD_LEG_OVERLAP
+#define TM_MH_SPREAD_LEG_OVERLAP 0.015f
 #endif
 tm_mh_view_guess_t tm_moving_hint_sketch_view(const tm_sketch_skeleton_t *s);
 /* 1 when a view of yaw (degrees) agrees with a sketch view guess: FRONT
@@ -277,8 +284,8 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  * from the anchor and this state only:
  *   bone i's direction = drawn direction turned by ang[i] (the mocap bone's
  *     unwrapped change of angle since t0; a step counts less while the
- *     mocap bone is foreshortened below 30 % of lref[i], and not at all
- *     under 10 %, since its projected angle is then noise),
+ *     mocap bone is foreshortened below 65 % of lref[i], and not at all
+ *     under 30 %, since its projected angle is then mostly noise),
  *   its length = drawn length × clamp((|m_i(t)| + soft[i]) / len0[i], lo,
  *     hi) — 1 at t0, the mocap bone's own change of projected length,
  *   the root = anchor root + root[] (travel; 0 in place).

@@ -53,9 +53,15 @@ tm_mh_view_guess_t tm_moving_hint_sketch_view(const tm_sketch_skeleton_t *s)
     } else if (l > TM_MH_SPREAD_LEG && (g.arm > 0) != (g.leg > 0)) {
         g.view = TM_MH_SKETCH_SIDE;
         g.unsure = l < 2.0f * TM_MH_SPREAD_LEG || a < 2.0f * TM_MH_SPREAD_ARM;
+    } else if (l < TM_MH_SPREAD_LEG_OVERLAP) {
+        /* legs on one line: seen from the side, the arms spread by their
+         * swing; a front figure drawn with one line for both legs looks
+         * the same, hence unsure */
+        g.view = TM_MH_SKETCH_SIDE;
+        g.unsure = 1;
     } else {
         g.view = g.arm > 0 ? TM_MH_SKETCH_FRONT : TM_MH_SKETCH_BACK;
-        g.unsure = a < 2.0f * TM_MH_SPREAD_ARM;
+        g.unsure = a < 1.2f * TM_MH_SPREAD_ARM;
     }
     return g;
 }

@@ -48,6 +48,7 @@ static tm_doc_t doc;
 typedef struct {
     int ok;
     int view_right, unsure;
+    tm_moving_match_t m;
     float len_min, len_max;       /* bone length / drawn length              */
     int moving;                   /* frames (of NF − 1) that move            */
     int alternate;                /* ankles' difference changes sign          */
@@ -137,6 +138,7 @@ static void animate(const tm_sketch_skeleton_t *sk, int l, int travel, int want_
     tm_moving_match_t m;
     if (tm_anim_next_frames(&anim, &doc, NF - 1, &ds, &m) != TM_ANIM_OK || doc.n_frames != NF) return;
     r->ok = 1;
+    r->m = m;
     r->view_right = want_class < 0 || (int)m.view_class == want_class;
     r->unsure = m.view_unsure;
     float h = tm_sketch_skeleton_height(sk);
@@ -278,16 +280,33 @@ static void strips(const char *dir)
         { "front-stick-bow", "bow", NULL, { VF_FRONT, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 0 },
     };
     mkdir(dir, 0755);
-    for (size_t i = 0; i < sizeof list / sizeof list[0]; i++) {
-        int l = find_label(list[i].label);
-        if (l < 0 && list[i].alt_label) l = find_label(list[i].alt_label);
-        if (l < 0) { printf("  %s: the database has no %s\n", list[i].name, list[i].label); continue; }
+    /* VISITOR_STRIP="VIEW ARMS LEGS PROPS STYLE LABEL" (numbers, then a
+     * motion) adds one strip, extra.png, for looking at one case. */
+    const char *x = getenv("VISITOR_STRIP");
+    strip_t extra = { "extra", "walk", NULL, { VF_FRONT, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 0 };
+    static char xl[64];
+    int xv, xa, xg, xp, xs;
+    int n_extra = x && sscanf(x, "%d %d %d %d %d %63s", &xv, &xa, &xg, &xp, &xs, xl) == 6;
+    if (n_extra) {
+        extra.spec = (vf_spec_t){ (vf_view_t)xv, (vf_arms_t)xa, (vf_legs_t)xg, (vf_props_t)xp, (vf_style_t)xs };
+        extra.label = xl;
+    }
+    for (size_t i = 0; i < sizeof list / sizeof list[0] + (size_t)n_extra; i++) {
+        const strip_t *li = i < sizeof list / sizeof list[0] ? &list[i] : &extra;
+        int l = find_label(li->label);
+        if (l < 0 && li->alt_label) l = find_label(li->alt_label);
+        if (l < 0) { printf("  %s: the database has no %s\n", li->name, li->label); continue; }
         vf_figure_t fig;
-        if (draw_figure(&list[i].spec, &fig)) continue;
+        if (draw_figure(&li->spec, &fig)) continue;
         run_t r;
-        animate(&fig.skel, l, list[i].travel, -1, NULL, &r);
-        if (!r.ok) { printf("  %s: the animation failed\n", list[i].name); continue; }
-        write_strip(dir, list[i].name, FIG_CX, FIG_CY - 0.05f * FIG_H);
+        animate(&fig.skel, l, li->travel, -1, NULL, &r);
+        if (!r.ok) { printf("  %s: the animation failed\n", li->name); continue; }
+        write_strip(dir, li->name, FIG_CX, FIG_CY - 0.05f * FIG_H);
+        printf("    %s: drawn view read as %s%s (arm %.2f, leg %.2f); matched %s frame %d, %s view (yaw %.0f)%s\n",
+               anim.labels[l], tm_moving_hint_sketch_view_name(r.m.sketch_view.view),
+               r.m.sketch_view.unsure ? " (unsure)" : "", (double)r.m.sketch_view.arm, (double)r.m.sketch_view.leg,
+               anim.clips[r.m.clip].name, r.m.frame, tm_moving_hint_view_name(r.m.view_class), (double)r.m.yaw_deg,
+               r.m.view_unsure ? ", unsure" : "");
     }
 }
 
@@ -387,6 +406,14 @@ int main(int argc, char **argv)
                             animate(&fig.skel, l, 0, expected_class((vf_view_t)v), NULL, &r);
                             int g = v == VF_FRONT ? G_FRONT : v == VF_BACK ? G_BACK : v == VF_THREE_QUARTER ? G_3Q : G_SIDE;
                             agg_add(&a[g], &r, v == VF_SIDE_LEFT || v == VF_SIDE_RIGHT, walk);
+                            if (getenv("VISITOR_VIEWS") && r.ok && !r.view_right && l == 0)
+                                printf("  view: %d %d %d %d %d: read %s%s arm %.2f leg %.2f, matched yaw %.0f\n", v, ar, lg,
+                                       p, st, tm_moving_hint_sketch_view_name(r.m.sketch_view.view),
+                                       r.m.sketch_view.unsure ? "?" : "", (double)r.m.sketch_view.arm,
+                                       (double)r.m.sketch_view.leg, (double)r.m.yaw_deg);
+                            if (getenv("VISITOR_WORST") && r.ok && (r.stroke_max > 1.5f || r.head_round < 0.5f))
+                                printf("  worst: %d %d %d %d %d %s: strokes %.2f-%.2f head %.2f\n", v, ar, lg, p, st,
+                                       anim.labels[l], (double)r.stroke_min, (double)r.stroke_max, (double)r.head_round);
                         }
         clip_figures(l, &a[G_CLIP]);
         int cyc = label_cyclic(l);

@@ -98,7 +98,8 @@ static void vf_pose3d(const vf_spec_t *sp, float P[TM_JOINT_COUNT][3])
         float d[3];
         if (side) {
             float w = swing[sp->arms] * (float)M_PI / 180.0f;
-            float fw = sp->arms == VF_ARMS_UP ? 1.0f : (s ? -1.0f : 1.0f);
+            /* the right arm forward, against the left leg's stride */
+            float fw = sp->arms == VF_ARMS_UP ? 1.0f : (s ? 1.0f : -1.0f);
             d[0] = 0.05f * sx; d[1] = -cosf(w); d[2] = fw * sinf(w);
         } else {
             float w = abd[sp->arms] * (float)M_PI / 180.0f;
@@ -120,6 +121,7 @@ static void vf_pose3d(const vf_spec_t *sp, float P[TM_JOINT_COUNT][3])
         } else if (sp->legs == VF_LEGS_STRIDE) {
             float w = (s ? -20.0f : 25.0f) * (float)M_PI / 180.0f;
             d[1] = -cosf(w); d[2] = sinf(w);
+            if (stick) d[0] = sx * 0.06f;   /* stick legs never quite on one line */
             bend = s ? -0.35f : 0;
         } else if (stick) {
             d[0] = sx * 0.06f;
