@@ -29,6 +29,11 @@
 #ifndef TM_MH_ANGLE_FULL_FRAC
 #define TM_MH_ANGLE_FULL_FRAC 0.3f
 #endif
+/* A one-shot clip matched less than this many frames before its end plays
+ * from the earlier frame nearest the matched pose. */
+#ifndef TM_MH_PLAY_MIN
+#define TM_MH_PLAY_MIN 12
+#endif
 /* Softening of the length ratio, × the bone's longest projection. */
 #define FOLLOW_SOFT 0.2f
 
@@ -129,6 +134,24 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
     cur->root[0] = cur->root[1] = 0;
     const tm_motion_ref_t *c = &set->clips[cur->clip];
+    int last = c->n_frames - 1;
+    if (last - cur->t0 < TM_MH_PLAY_MIN && last > 2 * TM_MH_PLAY_MIN && tm_moving_hint_loop_frame(c) < 0) {
+        /* A one-shot clip matched in its last second (the rest pose it
+         * settles into): the motion would be over at once, so it plays
+         * from the earlier frame nearest that pose instead — usually the
+         * same rest pose before the motion began. */
+        int v1 = c->n_views >= 4 ? (cur->view + c->n_views / 4) % c->n_views : cur->view;
+        int best = cur->t0;
+        float best_d = 0;
+        for (int j = 0; j <= last - TM_MH_PLAY_MIN; j++) {
+            float d = pose_dist(c, j, cur->t0, cur->view, v1, 0);
+            if (best == cur->t0 || d < best_d) {
+                best = j;
+                best_d = d;
+            }
+        }
+        cur->t0 = cur->t = best;
+    }
     const float *q = tm_motion_ref_joints(c, cur->t0, cur->view);
     for (int i = 0; i < TM_BONE_COUNT; i++) {
         float lr = 0;

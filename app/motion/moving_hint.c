@@ -251,9 +251,15 @@ const char *tm_moving_hint_view_name(tm_mh_view_class_t view_class)
 #endif
 
 /* Within the views a guess allows, the straight one (front, back, side)
- * is preferred to the three-quarter ones by TM_MH_VIEW_PENALTY_NEAR: a
- * symmetric stick figure fits a three-quarter view about as well, but
- * people draw straight views. */
+ * is preferred to the three-quarter ones by up to TM_MH_VIEW_PENALTY_NEAR
+ * for a mirror-symmetric figure, falling to 0 at an asymmetry of
+ * TM_MH_ASYM_FULL: a symmetric stick figure fits a three-quarter view
+ * about as well, but people draw straight views; a three-quarter view
+ * shows as limbs offset to one side (in front and back views; a side
+ * view's stride is asymmetric anyway). */
+#ifndef TM_MH_ASYM_FULL
+#define TM_MH_ASYM_FULL 0.05f
+#endif
 #ifndef TM_MH_VIEW_PENALTY_NEAR
 #define TM_MH_VIEW_PENALTY_NEAR 0.5f
 #endif
@@ -265,7 +271,10 @@ static float view_penalty(const tm_mh_view_guess_t *g, float yaw)
         return g->unsure ? TM_MH_VIEW_PENALTY_UNSURE : TM_MH_VIEW_PENALTY;
     float c = fabsf(cosf(yaw * (float)M_PI / 180.0f));
     int straight = g->view == TM_MH_SKETCH_SIDE ? c < 0.38f : c > 0.92f;
-    return straight ? 0.0f : TM_MH_VIEW_PENALTY_NEAR;
+    if (straight) return 0.0f;
+    /* a side view's stride is asymmetric by nature: there it does not count */
+    float sym = g->view == TM_MH_SKETCH_SIDE ? 1.0f : 1.0f - g->asym / TM_MH_ASYM_FULL;
+    return sym > 0 ? sym * TM_MH_VIEW_PENALTY_NEAR : 0.0f;
 }
 
 /* Frames of a clip worth matching: all but the last, which has no next. */

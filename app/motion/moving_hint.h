@@ -131,6 +131,9 @@ typedef struct {
     float arm, leg;                /* signed spreads (left − right, across
                                     * the trunk, × 1/height; > 0: left on
                                     * screen right)                        */
+    float asym;                    /* mean |left + right offset| of elbows,
+                                    * wrists, knees, ankles, × 1/height: 0
+                                    * for a mirror-symmetric figure        */
 } tm_mh_view_guess_t;
 
 /* Reads the view from a complete sketch skeleton (see above).  The arm
@@ -293,7 +296,10 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  * last frame into its best-matching earlier frame j; ang and len0 are
  * re-based there (the change j → j+1 is added, len0 takes the ratio
  * |m(j)| / |m(last)|), so the pose goes on without a jump.  A one-shot clip
- * plays to its end and then holds (settled = 1). */
+ * plays to its end and then holds (settled = 1); matched in its last
+ * TM_MH_PLAY_MIN frames (the rest pose it ends in), it starts instead at
+ * the earlier frame nearest the matched pose (t0 moves there), so the
+ * motion plays through before it settles. */
 typedef struct {
     tm_sketch_skeleton_t anchor;
     int clip, view, t0;

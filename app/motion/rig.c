@@ -27,22 +27,25 @@ static int bones_adjacent(int i, int k)
     return i != k && (pi == pk || ci == pk || pi == ck);
 }
 
-tm_rig_point_t tm_rig_point_weights(const float joints[TM_JOINT_COUNT][2],
-                                    float eps, float x, float y)
+/* The automatic rule over the bones in mask (bit i: bone i). */
+static tm_rig_point_t point_weights_in(const float joints[TM_JOINT_COUNT][2], float eps, float x, float y,
+                                       uint32_t mask)
 {
     float d2[TM_BONE_COUNT];
-    int k1 = 0;
+    int k1 = -1;
     for (int i = 0; i < TM_BONE_COUNT; i++) {
+        if (!(mask >> i & 1u)) continue;
         d2[i] = seg_dist2(x, y, joints[tm_skeleton_bones[i].parent],
                           joints[tm_skeleton_bones[i].child]);
-        if (d2[i] < d2[k1]) k1 = i;
+        if (k1 < 0 || d2[i] < d2[k1]) k1 = i;
     }
+    if (k1 < 0) k1 = 0;
     /* The second bone is the nearest of those sharing a joint with the
      * nearest one: blending across unrelated limbs that happen to be close
      * (a hand on a thigh) would tear the stroke. */
     int k2 = -1;
     for (int i = 0; i < TM_BONE_COUNT; i++)
-        if (bones_adjacent(k1, i) && (k2 < 0 || d2[i] < d2[k2])) k2 = i;
+        if ((mask >> i & 1u) && bones_adjacent(k1, i) && (k2 < 0 || d2[i] < d2[k2])) k2 = i;
     tm_rig_point_t pt = { { (uint8_t)k1, (uint8_t)k1 }, 65535 };
     if (k2 < 0) return pt;
     /* w ∝ 1/(d² + ε²)²: inverse distance to the 4th power, softened so a
@@ -58,6 +61,32 @@ tm_rig_point_t tm_rig_point_weights(const float joints[TM_JOINT_COUNT][2],
     pt.bone[1] = (uint8_t)k2;
     pt.w = (uint16_t)(q < 0 ? 0 : q > 65535 ? 65535 : q);
     return pt;
+}
+
+#define ALL_BONES ((1u << TM_BONE_COUNT) - 1u)
+
+tm_rig_point_t tm_rig_point_weights(const float joints[TM_JOINT_COUNT][2],
+                                    float eps, float x, float y)
+{
+    return point_weights_in(joints, eps, x, y, ALL_BONES);
+}
+
+/* The bones a stroke carried mostly by bone d may use: d's chain (trunk,
+ * an arm or a leg: bones 0–2, 3–5, 6–8, 9–11, 12–14) and the bones sharing
+ * a joint with it.  So a head circle that an arm raised beside it passes
+ * near stays on the trunk, and a leg drawn over the other leg (a front
+ * view of a stride) follows one leg instead of zig-zagging between two. */
+static uint32_t stroke_bones(int d)
+{
+    int c = d < 3 ? 0 : (d - 3) / 3 + 1;
+    int first = c ? 3 * c : 0, last = c ? 3 * c + 2 : 2;
+    uint32_t m = 0;
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        int in = i >= first && i <= last;
+        for (int k = first; k <= last && !in; k++) in = bones_adjacent(k, i);
+        if (in) m |= 1u << i;
+    }
+    return m;
 }
 
 /* ---- eq. 3: binding matrices ------------------------------------------------- */
@@ -120,6 +149,18 @@ static void bind_stroke(tm_rig_t *rig, const tm_doc_t *doc,
     int best = 0;
     for (int k = 1; k < TM_BONE_COUNT; k++)
         if (acc[k] > acc[best]) best = k;
+    if (!manual) {
+        /* Points that reached bones outside the stroke's own chain are
+         * bound again within it. */
+        uint32_t mask = stroke_bones(best);
+        for (uint32_t i = 0; i < rs->n_samples + rs->n_curve; i++) {
+            if ((mask >> pt[i].bone[0] & 1u) && (mask >> pt[i].bone[1] & 1u)) continue;
+            float x = i < rs->n_samples ? smp[i].x : cv[i - rs->n_samples].x;
+            float y = i < rs->n_samples ? smp[i].y : cv[i - rs->n_samples].y;
+            pt[i] = point_weights_in(rig->bind, rig->eps, x, y, mask);
+            loc[i] = point_local(b, pt[i], x, y);
+        }
+    }
     rs->bone = manual ? s->bone : TM_STROKE_RIG_AUTO;
     rs->dominant = (uint8_t)(manual ? s->bone : best);
 }

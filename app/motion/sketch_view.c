@@ -34,7 +34,7 @@ static float pair_spread(const tm_sketch_skeleton_t *s, int left0, int right0, f
 
 tm_mh_view_guess_t tm_moving_hint_sketch_view(const tm_sketch_skeleton_t *s)
 {
-    tm_mh_view_guess_t g = { TM_MH_SKETCH_UNSURE, 1, 0, 0 };
+    tm_mh_view_guess_t g = { TM_MH_SKETCH_UNSURE, 1, 0, 0, 0 };
     if (!s || !tm_sketch_skeleton_complete(s)) return g;
     float h = tm_sketch_skeleton_height(s);
     float ux = s->joints[TM_JOINT_NECK][0] - s->joints[TM_JOINT_ROOT][0];
@@ -44,6 +44,15 @@ tm_mh_view_guess_t tm_moving_hint_sketch_view(const tm_sketch_skeleton_t *s)
     /* The trunk points up the screen (−y); its normal (−u_y, u_x) then
      * points to screen right. */
     float nx = -uy / ul, ny = ux / ul;
+    float asym = 0;
+    static const int pairs[4][2] = { { TM_JOINT_L_ELBOW, TM_JOINT_R_ELBOW }, { TM_JOINT_L_WRIST, TM_JOINT_R_WRIST },
+                                     { TM_JOINT_L_KNEE, TM_JOINT_R_KNEE }, { TM_JOINT_L_ANKLE, TM_JOINT_R_ANKLE } };
+    const float *o = s->joints[TM_JOINT_ROOT];
+    for (int k = 0; k < 4; k++) {
+        const float *l = s->joints[pairs[k][0]], *r = s->joints[pairs[k][1]];
+        asym += fabsf((l[0] - o[0] + r[0] - o[0]) * nx + (l[1] - o[1] + r[1] - o[1]) * ny);
+    }
+    g.asym = asym / (4.0f * h);
     g.arm = pair_spread(s, TM_JOINT_L_SHOULDER, TM_JOINT_R_SHOULDER, nx, ny) / h;
     g.leg = pair_spread(s, TM_JOINT_L_HIP, TM_JOINT_R_HIP, nx, ny) / h;
     float a = fabsf(g.arm), l = fabsf(g.leg);
