@@ -11,7 +11,7 @@
 
 /* Loop measurement (tm_moving_hint_loop_frame). */
 #ifndef TM_MH_LOOP_GAP
-#define TM_MH_LOOP_GAP 4        /* frames: a loop shorter than this jitters */
+#define TM_MH_LOOP_GAP 8        /* frames (2/3 s at 12 fps): a shorter loop jitters */
 #endif
 #ifndef TM_MH_LOOP_DIST
 #define TM_MH_LOOP_DIST 0.06f   /* mean joint distance, × clip height       */
