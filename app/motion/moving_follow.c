@@ -20,6 +20,9 @@
 #define TM_MH_LOOP_REST 0.004f  /* mean joint speed per frame, × height,
                                  * below which a clip has come to rest     */
 #endif
+#ifndef TM_MH_LOOP_REST_FRAMES
+#define TM_MH_LOOP_REST_FRAMES 4 /* a rest inside a loop lasts this long   */
+#endif
 /* A mocap bone foreshortened below this fraction of its longest
  * projection turns the drawn bone not at all; the weight rises smoothly to
  * 1 halfway from there to full length (a bone swinging in the picture
@@ -115,6 +118,13 @@ int tm_moving_hint_loop_frame(const tm_motion_ref_t *c)
     /* best matches frame last−1 with its step to last: the loop goes on
      * from best + 1, whose pose is the last frame's. */
     if (pose_dist(c, best + 1, last, v0, v1, 0) >= TM_MH_LOOP_DIST * h) return -1;
+    /* A cycle keeps moving: a loop through a rest (standing between two
+     * jumps, a bow's end) is a series of one-shot motions. */
+    for (int f = best + 1; f + TM_MH_LOOP_REST_FRAMES <= last; f++) {
+        float sp = 0;
+        for (int g = f; g < f + TM_MH_LOOP_REST_FRAMES; g++) sp += pose_dist(c, g, g + 1, v0, v1, 0);
+        if (sp < TM_MH_LOOP_REST_FRAMES * TM_MH_LOOP_REST * h) return -1;
+    }
     return best + 1;
 }
 
@@ -138,19 +148,16 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     if (last - cur->t0 < TM_MH_PLAY_MIN && last > 2 * TM_MH_PLAY_MIN && tm_moving_hint_loop_frame(c) < 0) {
         /* A one-shot clip matched in its last second (the rest pose it
          * settles into): the motion would be over at once, so it plays
-         * from the earlier frame nearest that pose instead — usually the
-         * same rest pose before the motion began. */
+         * from where the clip's motion begins (two frames before the first
+         * that moves) — the change of pose from there applies to the
+         * drawing as from any t0. */
         int v1 = c->n_views >= 4 ? (cur->view + c->n_views / 4) % c->n_views : cur->view;
-        int best = cur->t0;
-        float best_d = 0;
-        for (int j = 0; j <= last - TM_MH_PLAY_MIN; j++) {
-            float d = pose_dist(c, j, cur->t0, cur->view, v1, 0);
-            if (best == cur->t0 || d < best_d) {
-                best = j;
-                best_d = d;
-            }
-        }
-        cur->t0 = cur->t = best;
+        float h = c->height > 0 ? c->height : 1.0f;
+        int start = 0;
+        while (start < last - TM_MH_PLAY_MIN &&
+               pose_dist(c, start, start + 1, cur->view, v1, 0) < 2.0f * TM_MH_LOOP_REST * h)
+            start++;
+        cur->t0 = cur->t = start > 2 ? start - 2 : 0;
     }
     const float *q = tm_motion_ref_joints(c, cur->t0, cur->view);
     for (int i = 0; i < TM_BONE_COUNT; i++) {

@@ -297,8 +297,9 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  * re-based there (the change j → j+1 is added, len0 takes the ratio
  * |m(j)| / |m(last)|), so the pose goes on without a jump.  A one-shot clip
  * plays to its end and then holds (settled = 1); matched in its last
- * TM_MH_PLAY_MIN frames (the rest pose it ends in), it starts instead at
- * the earlier frame nearest the matched pose (t0 moves there), so the
+ * TM_MH_PLAY_MIN frames (the rest pose it ends in), it starts instead
+ * where the clip's motion begins (t0 moves there: two frames before the
+ * first whose mean joint speed passes twice TM_MH_LOOP_REST), so the
  * motion plays through before it settles. */
 typedef struct {
     tm_sketch_skeleton_t anchor;
@@ -334,7 +335,8 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_mh_cursor_t *cur,
  * counts): the earlier frame j (at least TM_MH_LOOP_GAP frames before the
  * end) whose pose and velocity are nearest the last frame's, accepted when
  * the mean joint distance is under TM_MH_LOOP_DIST of the clip's height and
- * the clip still moves at its end (a one-shot motion comes to rest).
+ * the clip moves at its end and all through the loop (a one-shot motion
+ * comes to rest; a series of jumps rests between them).
  * Returns j, or −1 for a one-shot clip. */
 int tm_moving_hint_loop_frame(const tm_motion_ref_t *c);
 

@@ -48,6 +48,7 @@ static tm_doc_t doc;
 typedef struct {
     int ok;
     int view_right, unsure;
+    int cyclic;                   /* the matched clip loops (measured)       */
     tm_moving_match_t m;
     float len_min, len_max;       /* bone length / drawn length              */
     int moving;                   /* frames (of NF − 1) that move            */
@@ -67,6 +68,8 @@ typedef struct {
     int n_true;
     double err1, err_all;
     int len_bad;                  /* figures with a bone outside the bounds */
+    int cyclic, frozen_cyclic;    /* runs on a looping clip; of those, with
+                                   * a frame that does not move           */
 } agg_t;
 
 enum { G_FRONT, G_BACK, G_SIDE, G_3Q, G_CLIP, G_N };
@@ -139,6 +142,7 @@ static void animate(const tm_sketch_skeleton_t *sk, int l, int travel, int want_
     if (tm_anim_next_frames(&anim, &doc, NF - 1, &ds, &m) != TM_ANIM_OK || doc.n_frames != NF) return;
     r->ok = 1;
     r->m = m;
+    r->cyclic = tm_moving_hint_loop_frame(&anim.clips[m.clip]) >= 0;
     r->view_right = want_class < 0 || (int)m.view_class == want_class;
     r->unsure = m.view_unsure;
     float h = tm_sketch_skeleton_height(sk);
@@ -203,6 +207,8 @@ static void agg_add(agg_t *a, const run_t *r, int side_view, int walklike)
     if (r->len_max > a->len_max) a->len_max = r->len_max;
     a->len_bad += r->len_max > TM_MH_LEN_MAX + 1e-3f || (side_view && r->len_min < TM_MH_LEN_SIDE_MIN - 1e-3f);
     if (r->moving < a->moving_min) a->moving_min = r->moving;
+    a->cyclic += r->cyclic;
+    a->frozen_cyclic += r->cyclic && r->moving < NF - 1;
     a->moving_sum += r->moving;
     if (walklike) { a->alt_n++; a->alt += r->alternate; }
     if (r->err1 >= 0) { a->n_true++; a->err1 += r->err1; a->err_all += r->err_all; }
@@ -349,14 +355,6 @@ static void clip_figures(int l, agg_t *a)
     }
 }
 
-static int label_cyclic(int l)
-{
-    for (int i = 0; i < anim.set.n_clips; i++)
-        if (!strcmp(anim.clips[i].label, anim.labels[l]) && tm_moving_hint_loop_frame(&anim.clips[i]) >= 0)
-            return 1;
-    return 0;
-}
-
 static void fmt_range(char *b, size_t n, float lo, float hi)
 {
     if (lo > 1e8f) snprintf(b, n, "-");
@@ -384,12 +382,12 @@ int main(int argc, char **argv)
            "(5 views x 4 arm poses x 3 leg poses x 2 proportions x 2 styles) + up to 10 on clip poses "
            "per motion; %d frames each, in place\n\n",
            argv[1], anim.n_labels, anim.set.n_clips, VF_VIEWS * VF_ARMS * VF_LEGS * VF_PROPS * VF_STYLES, NF);
-    printf("| motion | cyclic | drawn view | n | view right %% | unsure %% | bone length ratio | bad | "
+    printf("| motion | cyclic clip %% | drawn view | n | view right %% | unsure %% | bone length ratio | bad | "
            "moving frames min/mean of 11 | ankles alternate %% | err @1 / @1-11 %% h | stroke length | head round |\n");
     printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     agg_t tot_view[G_N];
     for (int g = 0; g < G_N; g++) agg_init(&tot_view[g]);
-    int frozen_cyclic = 0, len_bad = 0, total_runs = 0, alt_n = 0, alt = 0;
+    int frozen_cyclic = 0, cyclic_runs = 0, len_bad = 0, total_runs = 0, alt_n = 0, alt = 0;
     for (int l = 0; l < anim.n_labels; l++) {
         agg_t a[G_N];
         for (int g = 0; g < G_N; g++) agg_init(&a[g]);
@@ -416,7 +414,6 @@ int main(int argc, char **argv)
                                        anim.labels[l], (double)r.stroke_min, (double)r.stroke_max, (double)r.head_round);
                         }
         clip_figures(l, &a[G_CLIP]);
-        int cyc = label_cyclic(l);
         for (int g = 0; g < G_N; g++) {
             agg_t *x = &a[g];
             if (!x->n) continue;
@@ -428,14 +425,15 @@ int main(int argc, char **argv)
             char al[16];
             if (x->alt_n) snprintf(al, sizeof al, "%.0f", 100.0 * x->alt / x->alt_n);
             else snprintf(al, sizeof al, "-");
-            printf("| %s | %s | %s | %d | %.0f | %.0f | %s | %d | %d / %.1f | %s | %s | %s | %.2f |\n", anim.labels[l],
-                   cyc ? "yes" : "no", group_name[g], x->n, 100.0 * x->right / x->n, 100.0 * x->unsure / x->n, lr,
+            printf("| %s | %.0f | %s | %d | %.0f | %.0f | %s | %d | %d / %.1f | %s | %s | %s | %.2f |\n", anim.labels[l],
+                   100.0 * x->cyclic / x->n, group_name[g], x->n, 100.0 * x->right / x->n, 100.0 * x->unsure / x->n, lr,
                    x->len_bad, x->moving_min, x->moving_sum / x->n, al, er, sr, (double)x->head_min);
             tot_view[g].n += x->n;
             tot_view[g].right += x->right;
             len_bad += x->len_bad;
             total_runs += x->n;
-            if (cyc && x->moving_min < NF - 1) frozen_cyclic++;
+            frozen_cyclic += x->frozen_cyclic;
+            cyclic_runs += x->cyclic;
             if (!strncmp(anim.labels[l], "walk", 4)) { alt_n += x->alt_n; alt += x->alt; }
         }
     }
@@ -444,7 +442,8 @@ int main(int argc, char **argv)
         if (tot_view[g].n) printf("%s %.0f%% (%d)  ", group_name[g], 100.0 * tot_view[g].right / tot_view[g].n, tot_view[g].n);
     printf("\nanimations with a bone outside 0.6-1.15x (side) / above 1.15x (other views): %d of %d\n", len_bad,
            total_runs);
-    printf("rows of cyclic motions with a frame that does not move: %d\n", frozen_cyclic);
+    printf("animations on a cyclic clip (measured) with a frame that does not move: %d of %d\n", frozen_cyclic,
+           cyclic_runs);
     if (alt_n) printf("walk (walk*) figures whose ankles alternate: %d of %d (%.0f%%)\n", alt, alt_n, 100.0 * alt / alt_n);
     printf("\npicture strips:\n");
     strips(out);
