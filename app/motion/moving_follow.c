@@ -187,7 +187,11 @@ static void cursor_pose(const tm_motion_ref_t *c, const tm_mh_cursor_t *cur,
         int ch = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
         float bx = a->joints[ch][0] - a->joints[p][0];
         float by = a->joints[ch][1] - a->joints[p][1];
-        float r = cur->len0[i] > 0 ? (bone_len(q, i) + cur->soft[i]) / cur->len0[i] : 1.0f;
+        /* The head keeps its distance from the neck: a drawn head is a
+         * circle about its joint, and the rig would squash it with a
+         * nodding head's foreshortening. */
+        float r = ch == TM_JOINT_HEAD || !(cur->len0[i] > 0) ? 1.0f
+                                                             : (bone_len(q, i) + cur->soft[i]) / cur->len0[i];
         if (r < cur->lo) r = cur->lo;
         if (r > cur->hi) r = cur->hi;
         float cs = cosf(cur->ang[i]) * r, sn = sinf(cur->ang[i]) * r;

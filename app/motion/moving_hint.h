@@ -290,7 +290,9 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  *     mocap bone is foreshortened below 65 % of lref[i], and not at all
  *     under 30 %, since its projected angle is then mostly noise),
  *   its length = drawn length × clamp((|m_i(t)| + soft[i]) / len0[i], lo,
- *     hi) — 1 at t0, the mocap bone's own change of projected length,
+ *     hi) — 1 at t0, the mocap bone's own change of projected length
+ *     (the neck→head bone keeps its drawn length, so a head circle stays
+ *     round),
  *   the root = anchor root + root[] (travel; 0 in place).
  * A cyclic clip (measured: tm_moving_hint_loop_frame) continues past its
  * last frame into its best-matching earlier frame j; ang and len0 are

@@ -124,7 +124,36 @@ static inline tm_rig_local_t point_local(const float b[TM_BONE_COUNT][6],
     return l;
 }
 
+/* Clamps without a branch where the target has min/max instructions
+ * (fminnm/fmaxnm on aarch64); the same values as the comparisons. */
+#if defined(__aarch64__)
+#define RIG_MIN(a, b) fminf(a, b)
+#define RIG_MAX(a, b) fmaxf(a, b)
+#else
+#define RIG_MIN(a, b) ((a) < (b) ? (a) : (b))
+#define RIG_MAX(a, b) ((a) > (b) ? (a) : (b))
+#endif
+
 /* ---- binding ------------------------------------------------------------------ */
+/* A closed stroke around the head joint, smaller than the skeleton's
+ * height: the head's outline.  It belongs to the head even where raised
+ * arms, drawn from the neck, pass closer to its points than the short
+ * neck→head bone does.  (Cartoon heads are big: up to the height.) */
+static int is_head_outline(const tm_rig_t *rig, const tm_stroke_t *s, const tm_sample_t *smp)
+{
+    if (s->n_samples < 8) return 0;
+    float x0 = smp[0].x, x1 = x0, y0 = smp[0].y, y1 = y0;
+    for (uint32_t i = 1; i < s->n_samples; i++) {
+        x0 = RIG_MIN(x0, smp[i].x); x1 = RIG_MAX(x1, smp[i].x);
+        y0 = RIG_MIN(y0, smp[i].y); y1 = RIG_MAX(y1, smp[i].y);
+    }
+    const float *h = rig->bind[TM_JOINT_HEAD];
+    float diag = sqrtf((x1 - x0) * (x1 - x0) + (y1 - y0) * (y1 - y0));
+    float gap = hypotf(smp[s->n_samples - 1].x - smp[0].x, smp[s->n_samples - 1].y - smp[0].y);
+    float height = rig->eps / TM_RIG_EPS_FRAC;
+    return gap < 0.25f * diag && diag < height && h[0] > x0 && h[0] < x1 && h[1] > y0 && h[1] < y1;
+}
+
 static void bind_stroke(tm_rig_t *rig, const tm_doc_t *doc,
                         const float b[TM_BONE_COUNT][6],
                         const tm_stroke_t *s, tm_rig_stroke_t *rs)
@@ -149,6 +178,7 @@ static void bind_stroke(tm_rig_t *rig, const tm_doc_t *doc,
     int best = 0;
     for (int k = 1; k < TM_BONE_COUNT; k++)
         if (acc[k] > acc[best]) best = k;
+    if (!manual && is_head_outline(rig, s, smp)) best = TM_JOINT_HEAD - 1;
     if (!manual) {
         /* Points that reached bones outside the stroke's own chain are
          * bound again within it. */
@@ -273,15 +303,6 @@ void tm_rig_pose_make(tm_rig_pose_t *pose,
     }
 }
 
-/* Clamps without a branch where the target has min/max instructions
- * (fminnm/fmaxnm on aarch64); the same values as the comparisons. */
-#if defined(__aarch64__)
-#define RIG_MIN(a, b) fminf(a, b)
-#define RIG_MAX(a, b) fmaxf(a, b)
-#else
-#define RIG_MIN(a, b) ((a) < (b) ? (a) : (b))
-#define RIG_MAX(a, b) ((a) > (b) ? (a) : (b))
-#endif
 
 /* M_k · S_k of the new pose applied to a bone-frame point (lx, ly) = B_k p
  * (eq. 3 with the stretch; see tm_rig_pose_t). */
