@@ -238,43 +238,45 @@ const char *tm_moving_hint_view_name(tm_mh_view_class_t view_class)
     return "?";
 }
 
-/* Eq. 2's extra cost of a view that disagrees with the view read from the
- * sketch: TM_MH_VIEW_PENALTY when the guess is sure (no real match costs
- * that much, so the view is in effect left out, yet still found when no
- * allowed view exists), TM_MH_VIEW_PENALTY_UNSURE when it is not (about
- * the cost of a fair match, so a clearly better fit still wins). */
-#ifndef TM_MH_VIEW_PENALTY
-#define TM_MH_VIEW_PENALTY 1000.0f
+/* Eq. 2's cost of a view that disagrees with the view read from the
+ * sketch is multiplied by TM_MH_VIEW_FACTOR when the guess is sure,
+ * TM_MH_VIEW_FACTOR_UNSURE when it is not: a drawn figure in its own view
+ * then wins unless another view fits that many times better, and a frame
+ * drawn exactly (cost 0) is still found in any view — the reading is a
+ * preference, not a rule, since real poses break it (a side-view walker
+ * whose arms and legs both swing to one side reads as a front view). */
+#ifndef TM_MH_VIEW_FACTOR
+#define TM_MH_VIEW_FACTOR 4.0f
 #endif
-#ifndef TM_MH_VIEW_PENALTY_UNSURE
-#define TM_MH_VIEW_PENALTY_UNSURE 1.0f
+#ifndef TM_MH_VIEW_FACTOR_UNSURE
+#define TM_MH_VIEW_FACTOR_UNSURE 2.0f
 #endif
 
 /* Within the views a guess allows, the straight one (front, back, side)
- * is preferred to the three-quarter ones by up to TM_MH_VIEW_PENALTY_NEAR
- * for a mirror-symmetric figure, falling to 0 at an asymmetry of
- * TM_MH_ASYM_FULL: a symmetric stick figure fits a three-quarter view
- * about as well, but people draw straight views; a three-quarter view
- * shows as limbs offset to one side (in front and back views; a side
- * view's stride is asymmetric anyway). */
+ * is preferred to the three-quarter ones by a factor of up to
+ * TM_MH_VIEW_FACTOR_NEAR for a mirror-symmetric figure, falling to 1 at an
+ * asymmetry of TM_MH_ASYM_FULL: a symmetric stick figure fits a
+ * three-quarter view about as well, but people draw straight views; a
+ * three-quarter view shows as limbs offset to one side (in front and back
+ * views; a side view's stride is asymmetric anyway). */
 #ifndef TM_MH_ASYM_FULL
 #define TM_MH_ASYM_FULL 0.05f
 #endif
-#ifndef TM_MH_VIEW_PENALTY_NEAR
-#define TM_MH_VIEW_PENALTY_NEAR 0.5f
+#ifndef TM_MH_VIEW_FACTOR_NEAR
+#define TM_MH_VIEW_FACTOR_NEAR 1.6f
 #endif
 
-static float view_penalty(const tm_mh_view_guess_t *g, float yaw)
+static float view_factor(const tm_mh_view_guess_t *g, float yaw)
 {
-    if (g->view == TM_MH_SKETCH_UNSURE) return 0.0f;
+    if (g->view == TM_MH_SKETCH_UNSURE) return 1.0f;
     if (!tm_moving_hint_view_fits(g->view, yaw))
-        return g->unsure ? TM_MH_VIEW_PENALTY_UNSURE : TM_MH_VIEW_PENALTY;
+        return g->unsure ? TM_MH_VIEW_FACTOR_UNSURE : TM_MH_VIEW_FACTOR;
     float c = fabsf(cosf(yaw * (float)M_PI / 180.0f));
     int straight = g->view == TM_MH_SKETCH_SIDE ? c < 0.38f : c > 0.92f;
-    if (straight) return 0.0f;
+    if (straight) return 1.0f;
     /* a side view's stride is asymmetric by nature: there it does not count */
     float sym = g->view == TM_MH_SKETCH_SIDE ? 1.0f : 1.0f - g->asym / TM_MH_ASYM_FULL;
-    return sym > 0 ? sym * TM_MH_VIEW_PENALTY_NEAR : 0.0f;
+    return sym > 0 ? 1.0f + sym * (TM_MH_VIEW_FACTOR_NEAR - 1.0f) : 1.0f;
 }
 
 /* Frames of a clip worth matching: all but the last, which has no next. */
@@ -315,7 +317,7 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
     ms.inv_hsum = hsum > 0 ? TM_MH_LENGTH_WEIGHT / hsum : 0.0f;
 
     tm_mh_view_guess_t guess = tm_moving_hint_sketch_view(sketch);
-    float best = FLT_MAX, best_pen = 0;
+    float best = FLT_MAX, best_fac = 1.0f;
     int best_c = -1, best_f = 0, best_v = 0;
     long candidates = 0, evaluated = 0;
     /* Pass 1 looks at every 4th frame only, to find a good bound early;
@@ -328,16 +330,16 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
             if (!clip_usable(c) || !label_matches(c, label)) continue;
             int nf = match_frames(c);
             for (int v = 0; v < c->n_views; v++) {
-                float pen = view_penalty(&guess, c->yaw_deg ? c->yaw_deg[v] : 0.0f);
+                float fac = view_factor(&guess, c->yaw_deg ? c->yaw_deg[v] : 0.0f);
                 for (int f = 0; f < nf; f += stride) {
                     if (pass == 1) candidates++;
-                    float lim = best - pen;
-                    if (!(lim > 0)) continue;
+                    /* best is a weighted cost: this view must beat best / fac */
+                    float lim = fac == 1.0f ? best : best / fac;
                     float cost = match_cost(&ms, tm_motion_ref_joints(c, f, v), lim);
                     if (cost < lim) {
                         if (pass == 1) evaluated++;
-                        best = cost + pen;
-                        best_pen = pen;
+                        best = cost * fac;
+                        best_fac = fac;
                         best_c = ci;
                         best_f = f;
                         best_v = v;
@@ -359,7 +361,7 @@ tm_mh_status_t tm_moving_hint_match(const tm_motion_set_t *set,
     out->view_class = tm_moving_hint_view_class(out->yaw_deg);
     out->sketch_view = guess;
     out->view_unsure = guess.unsure || !tm_moving_hint_view_fits(guess.view, out->yaw_deg);
-    best -= best_pen;
+    best /= best_fac;
     /* Facing +Z projects to screen x = −sin θ (motion.h). */
     out->facing_right = sinf(out->yaw_deg * (float)M_PI / 180.0f) < -0.1f;
 #if TM_MH_SCALE_FREE

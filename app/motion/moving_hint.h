@@ -202,9 +202,10 @@ typedef struct {
  * the best full sum so far.  The last frame of a clip is skipped when the
  * clip has more than one frame, since it has no next frame.
  * Views that disagree with the view read from the sketch skeleton
- * (tm_moving_hint_sketch_view) pay a penalty on eq. 2's cost: large when
- * the guess is sure (in effect the view is left out, unless no allowed
- * view exists), TM_MH_VIEW_PENALTY_UNSURE when it is not.
+ * (tm_moving_hint_sketch_view) have eq. 2's cost multiplied (by
+ * TM_MH_VIEW_FACTOR when the reading is sure, less when not; see
+ * moving_hint.c), so a drawn figure keeps to its own view unless another
+ * fits several times better; an exact copy of a frame is still found.
  * Limitation (of eq. 1 itself): scaling every bone to the mocap length
  * removes the sketch's bone lengths, so frames that differ only in
  * projected lengths (a walk seen from the front or back: the legs swing
