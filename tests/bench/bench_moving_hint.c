@@ -1,6 +1,7 @@
 /* bench_moving_hint.c — the cost of one "Next frame" of the moving pose hint
  * (issue 5 part 8): match (eq. 2) over every walk clip, view and mirror,
- * one step of Algorithm 1, and deforming a 500-stroke drawing into the next
+ * the default next pose (a cursor started at the drawn anchor and one
+ * step, moving_follow.c), and deforming a 500-stroke drawing into the next
  * frame through the document (tm_rig_deform_frame, replace mode, one undo
  * step each time — the steady state of regenerating a frame).
  *
@@ -235,17 +236,23 @@ int main(int argc, char **argv)
     static double t_match[100000], t_next[100000], t_deform[100000], t_all[100000];
     tm_moving_match_t m;
     memset(&m, 0, sizeof m);
-    tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+    tm_mh_cursor_t cur;
     int do_match = strcmp(part, "deform") != 0, do_deform = strcmp(part, "match") != 0;
     if (!do_match) {
         tm_moving_hint_match(&set, "walk", &sk, &m);
-        tm_moving_hint_next(&set, &m, m.frame, &opt, &sk, &next);
+        tm_moving_hint_cursor_start(&set, &m, &sk, &cur);
+        tm_moving_hint_cursor_step(&set, &cur, 0, &next);
     }
     for (int r = 0; r < reps; r++) {
         double t0 = now_us();
         if (do_match && tm_moving_hint_match(&set, "walk", &sk, &m) != TM_MH_OK) return 1;
         double t1 = now_us();
-        if (do_match) tm_moving_hint_next(&set, &m, m.frame, &opt, &sk, &next);
+        if (do_match) {
+            /* the station's default next pose: a cursor from the drawn
+             * anchor, one step */
+            tm_moving_hint_cursor_start(&set, &m, &sk, &cur);
+            tm_moving_hint_cursor_step(&set, &cur, 0, &next);
+        }
         double t2 = now_us();
         if (do_deform && tm_rig_deform_frame(&g_rig, &g_doc, next.joints, 1, NULL) != TM_RIG_OK)
             return 1;
