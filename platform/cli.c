@@ -1,5 +1,5 @@
 /* cli.c — the headless commands of the tracemove program, for tests,
- * evaluations and operators (issues 4 and 5):
+ * evaluations and operators:
  *
  *   tracemove hint --db FILE --sketch FILE [--line N] [--out hint.png] [--json] [--paper]
  *       the static pose hint for a drawing: a PNG (dark strokes on light),

@@ -1,5 +1,5 @@
 /* rig.h — binding a frame's strokes to the sketch skeleton and deforming
- * them to a new skeleton (design §4.2, issue 5 part 4).
+ * them to a new skeleton (design §4.2).
  *
  * Automatic rigging: every pen sample and every Bézier control point of a
  * stroke is bound to at most two bones — the nearest bone and the nearest of
@@ -9,7 +9,12 @@
  * TM_RIG_SNAP is dropped (invisible, and it halves that point's cost).  So a point near a joint shares that
  * joint's two bones, a point along a limb follows that limb, and a hand
  * resting on a thigh still follows the forearm, not the thigh.  A stroke
- * with a manual binding (tm_stroke_t.bone ≥ 0) is bound rigidly to it.
+ * keeps to one limb: its points bind only to the chain (trunk, an arm, a
+ * leg) of the bone that carries most of the stroke and the bones sharing a
+ * joint with that chain, so a leg drawn over the other leg follows one of
+ * them, and a closed stroke around the head joint (the head's outline)
+ * counts as the head's even where raised arms pass nearer.  A stroke with
+ * a manual binding (tm_stroke_t.bone ≥ 0) is bound rigidly to it.
  *
  * Binding (paper eq. 3): B_k = R(θ_k)·T(−J_p), the frame of bone k with its
  * parent joint J_p at the origin and the bone along +Y, where R(θ_k) turns

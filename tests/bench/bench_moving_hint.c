@@ -1,5 +1,5 @@
 /* bench_moving_hint.c — the cost of one "Next frame" of the moving pose hint
- * (issue 5 part 8): match (eq. 2) over every walk clip, view and mirror,
+ * (design §8's budget): match (eq. 2) over every walk clip, view and mirror,
  * the default next pose (a cursor started at the drawn anchor and one
  * step, moving_follow.c), and deforming a 500-stroke drawing into the next
  * frame through the document (tm_rig_deform_frame, replace mode, one undo
