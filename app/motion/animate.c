@@ -178,8 +178,9 @@ tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_
     if (a->method == TM_MH_METHOD_PAPER) return next_frames_paper(a, doc, n, m, t, &e->skel, doc_status);
     /* The default: every new pose from the anchor through the cursor. */
     tm_mh_cursor_t cur;
-    if (e->predicted && e->cursor.clip == m.clip) {
-        cur = e->cursor;
+    if (e->predicted && e->cursor.clip >= 0 && e->cursor.clip < a->set.n_clips &&
+        !strcmp(a->clips[e->cursor.clip].label, label)) {
+        cur = e->cursor;   /* go on from the anchor that made this frame */
     } else {
         tm_moving_match_t at = m;
         at.frame = t;   /* from where the clip stands (a paper-made frame) */
@@ -196,7 +197,7 @@ tm_anim_status_t tm_anim_next_frames(tm_anim_t *a, tm_doc_t *doc, int n, tm_doc_
         tm_anim_frame_t *ne = entry(a, doc, doc->cur, 1);
         ne->skel = next;
         ne->predicted = 1;
-        ne->clip = m.clip;
+        ne->clip = cur.clip;
         ne->view = m.view;
         ne->t = cur.t;
         ne->match = m;

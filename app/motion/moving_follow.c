@@ -8,6 +8,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 /* Loop measurement (tm_moving_hint_loop_frame). */
 #ifndef TM_MH_LOOP_GAP
@@ -69,17 +70,18 @@ static int cursor_usable(const tm_motion_set_t *set, const tm_mh_cursor_t *cur)
            cur->t >= 0 && cur->t < c->n_frames;
 }
 
-/* Mean distance of the joints of frames a and b (and of their velocities
- * a→a+1, b→b+1 when vel), over views v0 and v1. */
-static float pose_dist(const tm_motion_ref_t *c, int a, int b, int v0, int v1, int vel)
+/* Mean distance of the joints of frame a of clip ca and frame b of clip cb
+ * (and of their velocities a→a+1, b→b+1 when vel), over views v0 and v1. */
+static float pose_dist2(const tm_motion_ref_t *ca, int a, const tm_motion_ref_t *cb, int b, int v0, int v1,
+                        int vel)
 {
     float sum = 0;
     int nv = v1 != v0 ? 2 : 1;
     for (int k = 0; k < nv; k++) {
         int v = k ? v1 : v0;
-        const float *qa = tm_motion_ref_joints(c, a, v), *qb = tm_motion_ref_joints(c, b, v);
-        const float *ra = vel ? tm_motion_ref_joints(c, a + 1, v) : qa;
-        const float *rb = vel ? tm_motion_ref_joints(c, b + 1, v) : qb;
+        const float *qa = tm_motion_ref_joints(ca, a, v), *qb = tm_motion_ref_joints(cb, b, v);
+        const float *ra = vel ? tm_motion_ref_joints(ca, a + 1, v) : qa;
+        const float *rb = vel ? tm_motion_ref_joints(cb, b + 1, v) : qb;
         for (int j = 0; j < TM_JOINT_COUNT; j++) {
             float dx = qa[2 * j] - qb[2 * j], dy = qa[2 * j + 1] - qb[2 * j + 1];
             sum += sqrtf(dx * dx + dy * dy);
@@ -93,18 +95,35 @@ static float pose_dist(const tm_motion_ref_t *c, int a, int b, int v0, int v1, i
     return sum / (float)(nv * TM_JOINT_COUNT);
 }
 
+static float pose_dist(const tm_motion_ref_t *c, int a, int b, int v0, int v1, int vel)
+{
+    return pose_dist2(c, a, c, b, v0, v1, vel);
+}
+
+static float clip_height(const tm_motion_ref_t *c)
+{
+    return c->height > 0 ? c->height : tm_skeleton_height(tm_motion_ref_joints(c, c->n_frames - 1, 0), 2);
+}
+
+/* 1 when the clip has come to rest at its end (its last three steps): a
+ * one-shot motion that has played through. */
+static int rests_at_end(const tm_motion_ref_t *c, int v0, int v1, float h)
+{
+    int last = c->n_frames - 1;
+    if (last < 3) return 1;
+    float speed = 0;
+    for (int f = last - 3; f < last; f++) speed += pose_dist(c, f, f + 1, v0, v1, 0);
+    return speed / 3.0f < TM_MH_LOOP_REST * h;
+}
+
 int tm_moving_hint_loop_frame(const tm_motion_ref_t *c)
 {
     if (!c || !c->joints || c->n_views < 1) return -1;
     int last = c->n_frames - 1;
     if (last < 2 * TM_MH_LOOP_GAP) return -1;
     int v0 = 0, v1 = c->n_views >= 4 ? c->n_views / 4 : 0;
-    float h = c->height > 0 ? c->height : tm_skeleton_height(tm_motion_ref_joints(c, last, 0), 2);
-    if (!(h > 0)) return -1;
-    /* At rest at the end (over the last three steps): a one-shot motion. */
-    float speed = 0;
-    for (int f = last - 3; f < last; f++) speed += pose_dist(c, f, f + 1, v0, v1, 0);
-    if (speed / 3.0f < TM_MH_LOOP_REST * h) return -1;
+    float h = clip_height(c);
+    if (!(h > 0) || rests_at_end(c, v0, v1, h)) return -1;
     int best = -1;
     float best_d = 0;
     for (int j = 0; j + 1 <= last - TM_MH_LOOP_GAP; j++) {
@@ -128,6 +147,70 @@ int tm_moving_hint_loop_frame(const tm_motion_ref_t *c)
     return best + 1;
 }
 
+/* Where a clip that ends in motion but does not loop goes on: the frame of
+ * another clip of the same label (mirrors included) whose pose and
+ * velocity are nearest its last step, with room to go on after it,
+ * accepted under TM_MH_LOOP_DIST (a walk segment cut mid-stride goes on in
+ * another segment of the walk).  Returns the frame and sets *clip_out, or
+ * returns −1. */
+static int continue_elsewhere(const tm_motion_set_t *set, int ci, int view, int *clip_out)
+{
+    const tm_motion_ref_t *c = &set->clips[ci];
+    int last = c->n_frames - 1;
+    int v1 = c->n_views >= 4 ? (view + c->n_views / 4) % c->n_views : view;
+    float h = clip_height(c);
+    if (last < 1 || !(h > 0) || rests_at_end(c, view, v1, h)) return -1;
+    int best_c = -1, best_j = -1;
+    float best_d = 0;
+    for (int k = 0; k < set->n_clips; k++) {
+        const tm_motion_ref_t *o = &set->clips[k];
+        if (k == ci || !o->joints || o->n_views != c->n_views || !c->label || !o->label ||
+            strcmp(o->label, c->label))
+            continue;
+        for (int j = 0; j + 1 <= o->n_frames - 1 - TM_MH_LOOP_GAP; j++) {
+            float d = pose_dist2(o, j, c, last - 1, view, v1, 1);
+            if (best_c < 0 || d < best_d) {
+                best_c = k;
+                best_j = j;
+                best_d = d;
+            }
+        }
+    }
+    if (best_c < 0 || pose_dist2(&set->clips[best_c], best_j + 1, c, last, view, v1, 0) >= TM_MH_LOOP_DIST * h)
+        return -1;
+    *clip_out = best_c;
+    return best_j + 1;
+}
+
+/* The frame a one-shot clip (one that comes to rest at its end) plays from
+ * when it was matched within its last TM_MH_PLAY_MIN frames, where it has
+ * settled: two frames before its motion begins, when the rest before the
+ * motion is near the matched pose; else (a clip that starts in another
+ * pose, such as a T-pose) the earlier frame nearest the matched pose. */
+static int play_from(const tm_motion_ref_t *c, int t0, int view)
+{
+    int last = c->n_frames - 1;
+    int v1 = c->n_views >= 4 ? (view + c->n_views / 4) % c->n_views : view;
+    float h = clip_height(c);
+    if (last - t0 >= TM_MH_PLAY_MIN || last <= 2 * TM_MH_PLAY_MIN || !(h > 0) || !rests_at_end(c, view, v1, h))
+        return t0;
+    int start = 0;
+    while (start < last - TM_MH_PLAY_MIN && pose_dist(c, start, start + 1, view, v1, 0) < 2.0f * TM_MH_LOOP_REST * h)
+        start++;
+    float near_start = -1, near_any = -1;
+    int j_any = t0;
+    for (int j = 0; j <= last - TM_MH_PLAY_MIN; j++) {
+        float d = pose_dist(c, j, t0, view, v1, 0);
+        if (j <= start && (near_start < 0 || d < near_start)) near_start = d;
+        if (near_any < 0 || d < near_any) {
+            near_any = d;
+            j_any = j;
+        }
+    }
+    if (near_start >= 0 && near_start < 2.0f * TM_MH_LOOP_DIST * h) return start > 2 ? start - 2 : 0;
+    return j_any;
+}
+
 int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_match_t *m,
                                 const tm_sketch_skeleton_t *anchor, tm_mh_cursor_t *cur)
 {
@@ -144,21 +227,7 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
     cur->root[0] = cur->root[1] = 0;
     const tm_motion_ref_t *c = &set->clips[cur->clip];
-    int last = c->n_frames - 1;
-    if (last - cur->t0 < TM_MH_PLAY_MIN && last > 2 * TM_MH_PLAY_MIN && tm_moving_hint_loop_frame(c) < 0) {
-        /* A one-shot clip matched in its last second (the rest pose it
-         * settles into): the motion would be over at once, so it plays
-         * from where the clip's motion begins (two frames before the first
-         * that moves) — the change of pose from there applies to the
-         * drawing as from any t0. */
-        int v1 = c->n_views >= 4 ? (cur->view + c->n_views / 4) % c->n_views : cur->view;
-        float h = c->height > 0 ? c->height : 1.0f;
-        int start = 0;
-        while (start < last - TM_MH_PLAY_MIN &&
-               pose_dist(c, start, start + 1, cur->view, v1, 0) < 2.0f * TM_MH_LOOP_REST * h)
-            start++;
-        cur->t0 = cur->t = start > 2 ? start - 2 : 0;
-    }
+    cur->t0 = cur->t = play_from(c, cur->t0, cur->view);
     const float *q = tm_motion_ref_joints(c, cur->t0, cur->view);
     for (int i = 0; i < TM_BONE_COUNT; i++) {
         float lr = 0;
@@ -219,14 +288,17 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_mh_cursor_t *cur,
     const tm_motion_ref_t *c = &set->clips[cur->clip];
     int from = cur->t, next = cur->t + 1;
     if (!cur->settled && next >= c->n_frames) {
+        int nc = cur->clip;
         int j = tm_moving_hint_loop_frame(c);
-        if (j < 0 || j + 1 >= c->n_frames) {
+        if (j < 0) j = continue_elsewhere(set, cur->clip, cur->view, &nc);
+        const tm_motion_ref_t *cn = &set->clips[nc];
+        if (j < 0 || j + 1 >= cn->n_frames) {
             cur->settled = 1;   /* a one-shot motion has played through */
         } else {
             /* Re-base the lengths so the ratio goes on from frame j as it
              * stood at the last frame; the angles simply go on adding. */
             const float *ql = tm_motion_ref_joints(c, from, cur->view);
-            const float *qj = tm_motion_ref_joints(c, j, cur->view);
+            const float *qj = tm_motion_ref_joints(cn, j, cur->view);
             for (int i = 0; i < TM_BONE_COUNT; i++) {
                 float den = bone_len(ql, i) + cur->soft[i];
                 if (den > 0) cur->len0[i] *= (bone_len(qj, i) + cur->soft[i]) / den;
@@ -234,6 +306,8 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_mh_cursor_t *cur,
             from = j;
             next = j + 1;
             cur->loops++;
+            cur->clip = nc;
+            c = cn;
         }
     }
     if (!cur->settled) {

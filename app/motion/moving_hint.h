@@ -298,17 +298,21 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  *     round),
  *   the root = anchor root + root[] (travel; 0 in place).
  * A cyclic clip (measured: tm_moving_hint_loop_frame) continues past its
- * last frame into its best-matching earlier frame j; ang and len0 are
- * re-based there (the change j → j+1 is added, len0 takes the ratio
- * |m(j)| / |m(last)|), so the pose goes on without a jump.  A one-shot clip
- * plays to its end and then holds (settled = 1); matched in its last
- * TM_MH_PLAY_MIN frames (the rest pose it ends in), it starts instead
- * where the clip's motion begins (t0 moves there: two frames before the
- * first whose mean joint speed passes twice TM_MH_LOOP_REST), so the
+ * last frame into its best-matching earlier frame j; a clip that ends in
+ * motion without looping (a walk segment cut mid-stride) continues into
+ * the best-matching frame of another clip of the same label (clip changes).
+ * Either way ang and len0 are re-based there (the change j → j+1 is added,
+ * len0 takes the ratio |m(j)| / |m(last)|), so the pose goes on without a
+ * jump.  A one-shot clip (one that comes to rest) plays to its end and then
+ * holds (settled = 1); matched in its last TM_MH_PLAY_MIN frames (the rest
+ * pose it ends in), it starts instead where the clip's motion begins (two
+ * frames before the first whose mean joint speed passes twice
+ * TM_MH_LOOP_REST) when the rest before it is near the matched pose, else
+ * at the earlier frame nearest the matched pose (t0 moves there), so the
  * motion plays through before it settles. */
 typedef struct {
     tm_sketch_skeleton_t anchor;
-    int clip, view, t0;
+    int clip, view, t0;            /* clip: the one playing now            */
     int t;                         /* mocap frame of the last output pose  */
     int k;                         /* output frames made since the anchor */
     int loops;                     /* times the clip continued past its end */
