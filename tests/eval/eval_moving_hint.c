@@ -1,5 +1,5 @@
-/* eval_moving_hint.c — evaluation of the moving pose hint (issue 5 part 7,
- * design §4.2): figures, never assertions.
+/* eval_moving_hint.c — evaluation of the moving pose hint (design §4.2):
+ * figures, never assertions.
  *
  * Every clip of ../shared/data/mocap that maps onto the canonical skeleton
  * is prepared at the project frame rate with the standard views and a
@@ -9,14 +9,15 @@
  * frames in a side, a three-quarter and a front view, scaled so the body is
  * SKETCH_HEIGHT document units and moved, clean and with every joint
  * jittered like a person's taps.  Each sketch is matched within its own
- * label (the visitor chooses the motion), Algorithm 1 predicts 1 and 4
- * frames ahead in place, and the root-centred prediction is compared to the
- * held-out clip's true frames t+1 and t+4 in the same view.  Two baselines:
+ * label (the visitor chooses the motion), the default next pose (with
+ * --paper: the paper's Algorithm 1) predicts 1 and 4 frames ahead in
+ * place, and the root-centred prediction is compared to the held-out
+ * clip's true frames t+1 and t+4 in the same view.  Two baselines:
  * "still" (the pose does not change) and "velocity" (the last step
  * repeated, from frame t−1 as it would have been drawn).  Errors are mean
  * joint distances as a fraction of the body height.
  *
- * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N]
+ * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N] [--paper]
  *   --data  the shared data folder (default $TRACEMOVE_SHARED_DATA or
  *           ../shared/data, relative to the project root)
  *   --step  sample every K-th frame of each held-out clip (default 1)
@@ -297,6 +298,7 @@ static const char *const label_order[] = {
 
 /* ---- the leave-one-out loop ----------------------------------------------- */
 static tm_motion_ref_t g_refs[2 * MAX_CLIPS];
+static tm_mh_method_t g_method = TM_MH_METHOD_ANGLE;   /* --paper: Algorithm 1 */
 
 static int view_index(const tm_clip2d_t *c, float yaw)
 {
@@ -364,7 +366,7 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
                     continue;
                 }
                 tm_sketch_skeleton_t pred[HORIZON];
-                tm_mh_options_t opt = { 0, TM_MH_END_STOP };
+                tm_mh_options_t opt = { 0, TM_MH_END_STOP, g_method };
                 if (tm_moving_hint_predict(&set, &m, &sk, &opt, HORIZON, pred) != HORIZON)
                     continue;
                 any = 1;
@@ -568,10 +570,11 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--data") == 0 && i + 1 < argc) data = argv[++i];
         else if (strcmp(argv[i], "--step") == 0 && i + 1 < argc) step = atoi(argv[++i]);
+        else if (strcmp(argv[i], "--paper") == 0) g_method = TM_MH_METHOD_PAPER;
         else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
             g_rng = strtoull(argv[++i], NULL, 0) | 1u;
         else {
-            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N] [--paper]\n", argv[0]);
             return 2;
         }
     }
