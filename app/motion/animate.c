@@ -61,6 +61,9 @@ void tm_anim_init(tm_anim_t *a, const tm_db_t *db)
             if (!strcmp(a->labels[l], dc.label)) known = 1;
         if (!known && a->n_labels < TM_ANIM_MAX_LABELS) a->labels[a->n_labels++] = dc.label;
     }
+    /* which clips loop, where walks that stop should be left (once, here,
+     * not at a clip's end) */
+    tm_moving_hint_measure_clips(a->clips, a->set.n_clips);
     /* walking first: it is what most visitors try */
     for (int l = 0; l < a->n_labels; l++)
         if (!strcmp(a->labels[l], "walk")) a->label = l;

@@ -147,26 +147,79 @@ int tm_moving_hint_loop_frame(const tm_motion_ref_t *c)
     return best + 1;
 }
 
-/* Where a clip that ends in motion but does not loop goes on: the frame of
- * another clip of the same label (mirrors included) whose pose and
- * velocity are nearest its last step, with room to go on after it,
- * accepted under TM_MH_LOOP_DIST (a walk segment cut mid-stride goes on in
- * another segment of the walk).  Returns the frame and sets *clip_out, or
- * returns −1. */
-static int continue_elsewhere(const tm_motion_set_t *set, int ci, int view, int *clip_out)
+/* The last frame before a clip that rests at its end slows down: walking
+ * back from the end while a step is under half the clip's mean step. */
+static int live_end_of(const tm_motion_ref_t *c)
+{
+    int last = c->n_frames - 1;
+    int v1 = c->n_views >= 4 ? c->n_views / 4 : 0;
+    float h = clip_height(c);
+    if (last < 2 || !(h > 0) || !rests_at_end(c, 0, v1, h)) return last;
+    float mean = 0;
+    for (int f = 0; f < last; f++) mean += pose_dist(c, f, f + 1, 0, v1, 0);
+    mean /= (float)last;
+    int e = last;
+    while (e > last / 2 && pose_dist(c, e - 1, e, 0, v1, 0) < 0.5f * mean) e--;
+    return e;
+}
+
+static int labels_equal(const tm_motion_ref_t *a, const tm_motion_ref_t *b)
+{
+    return a->label && b->label && !strcmp(a->label, b->label);
+}
+
+void tm_moving_hint_measure_clips(tm_motion_ref_t *clips, int n)
+{
+    for (int i = 0; i < n; i++) {
+        clips[i].loop = tm_moving_hint_loop_frame(&clips[i]);
+        clips[i].live_end = live_end_of(&clips[i]);
+    }
+    for (int i = 0; i < n; i++) {
+        clips[i].label_loops = 0;
+        for (int k = 0; k < n && !clips[i].label_loops; k++)
+            clips[i].label_loops = clips[k].loop >= 0 && labels_equal(&clips[i], &clips[k]);
+        clips[i].measured = 1;
+    }
+}
+
+/* A clip's measurements, from the cache or on the fly. */
+static void clip_measure(const tm_motion_set_t *set, int ci, int *loop, int *live_end, int *label_loops)
 {
     const tm_motion_ref_t *c = &set->clips[ci];
-    int last = c->n_frames - 1;
+    if (c->measured) {
+        *loop = c->loop;
+        *live_end = c->live_end;
+        *label_loops = c->label_loops;
+        return;
+    }
+    *loop = tm_moving_hint_loop_frame(c);
+    *live_end = live_end_of(c);
+    *label_loops = *loop >= 0;
+    for (int k = 0; k < set->n_clips && !*label_loops; k++)
+        *label_loops = k != ci && labels_equal(c, &set->clips[k]) && tm_moving_hint_loop_frame(&set->clips[k]) >= 0;
+}
+
+/* Where a clip goes on from frame last (its end, or its live end) when it
+ * does not loop itself: the frame of another clip of the same label
+ * (mirrors included) whose pose and velocity are nearest its step into
+ * last, with room to go on after it, accepted under TM_MH_LOOP_DIST (a
+ * walk segment cut mid-stride goes on in another segment of the walk).
+ * When at_rest_too (the label loops) a clip goes on even from a rest at
+ * its end, and the best frame is taken however near.  Returns the frame
+ * and sets *clip_out, or returns −1. */
+static int continue_elsewhere(const tm_motion_set_t *set, int ci, int last, int view, int at_rest_too,
+                              int *clip_out)
+{
+    const tm_motion_ref_t *c = &set->clips[ci];
     int v1 = c->n_views >= 4 ? (view + c->n_views / 4) % c->n_views : view;
     float h = clip_height(c);
-    if (last < 1 || !(h > 0) || rests_at_end(c, view, v1, h)) return -1;
+    if (last < 1 || !(h > 0)) return -1;
+    if (!at_rest_too && last == c->n_frames - 1 && rests_at_end(c, view, v1, h)) return -1;
     int best_c = -1, best_j = -1;
     float best_d = 0;
     for (int k = 0; k < set->n_clips; k++) {
         const tm_motion_ref_t *o = &set->clips[k];
-        if (k == ci || !o->joints || o->n_views != c->n_views || !c->label || !o->label ||
-            strcmp(o->label, c->label))
-            continue;
+        if (k == ci || !o->joints || o->n_views != c->n_views || !labels_equal(o, c)) continue;
         for (int j = 0; j + 1 <= o->n_frames - 1 - TM_MH_LOOP_GAP; j++) {
             float d = pose_dist2(o, j, c, last - 1, view, v1, 1);
             if (best_c < 0 || d < best_d) {
@@ -176,7 +229,11 @@ static int continue_elsewhere(const tm_motion_set_t *set, int ci, int view, int 
             }
         }
     }
-    if (best_c < 0 || pose_dist2(&set->clips[best_c], best_j + 1, c, last, view, v1, 0) >= TM_MH_LOOP_DIST * h)
+    if (best_c < 0) return -1;
+    /* The re-basing keeps the drawn pose continuous whatever frame is
+     * chosen, so a looping label (a walk never stops) takes the best frame
+     * even when it is not near; a motion of another kind only a near one. */
+    if (!at_rest_too && pose_dist2(&set->clips[best_c], best_j + 1, c, last, view, v1, 0) >= TM_MH_LOOP_DIST * h)
         return -1;
     *clip_out = best_c;
     return best_j + 1;
@@ -227,7 +284,10 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
     cur->root[0] = cur->root[1] = 0;
     const tm_motion_ref_t *c = &set->clips[cur->clip];
-    cur->t0 = cur->t = play_from(c, cur->t0, cur->view);
+    int loop, live_end, label_loops;
+    clip_measure(set, cur->clip, &loop, &live_end, &label_loops);
+    /* a clip of a looping label goes on elsewhere from its end instead */
+    if (!label_loops) cur->t0 = cur->t = play_from(c, cur->t0, cur->view);
     const float *q = tm_motion_ref_joints(c, cur->t0, cur->view);
     for (int i = 0; i < TM_BONE_COUNT; i++) {
         float lr = 0;
@@ -287,14 +347,23 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_mh_cursor_t *cur,
     if (!cursor_usable(set, cur) || !out) return -1;
     const tm_motion_ref_t *c = &set->clips[cur->clip];
     int from = cur->t, next = cur->t + 1;
-    if (!cur->settled && next >= c->n_frames) {
+    int loop, live_end, label_loops;
+    clip_measure(set, cur->clip, &loop, &live_end, &label_loops);
+    /* a clip of a looping label that slows to a rest is left at its live end */
+    int end = loop < 0 && label_loops && live_end > cur->t0 ? live_end : c->n_frames - 1;
+    if (!cur->settled && next > end) {
         int nc = cur->clip;
-        int j = tm_moving_hint_loop_frame(c);
-        if (j < 0) j = continue_elsewhere(set, cur->clip, cur->view, &nc);
+        int j = loop;
+        if (j < 0) j = continue_elsewhere(set, cur->clip, from, cur->view, label_loops, &nc);
         const tm_motion_ref_t *cn = &set->clips[nc];
         if (j < 0 || j + 1 >= cn->n_frames) {
-            cur->settled = 1;   /* a one-shot motion has played through */
-        } else {
+            if (next < c->n_frames) {
+                j = -2;   /* no way on from the live end: play to the end */
+            } else {
+                cur->settled = 1;   /* a one-shot motion has played through */
+            }
+        }
+        if (j >= 0 && j + 1 < cn->n_frames) {
             /* Re-base the lengths so the ratio goes on from frame j as it
              * stood at the last frame; the angles simply go on adding. */
             const float *ql = tm_motion_ref_joints(c, from, cur->view);

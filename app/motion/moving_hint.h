@@ -77,6 +77,14 @@ typedef struct {
     const float *yaw_deg;
     const float *joints;
     const float *root;
+    /* Filled by tm_moving_hint_measure_clips (0 = not measured: the next
+     * pose then measures on the fly, which costs more at a clip's end). */
+    int measured;
+    int loop;                     /* tm_moving_hint_loop_frame, or −1     */
+    int live_end;                 /* last frame before the clip slows to a
+                                   * rest at its end (n_frames − 1 if it
+                                   * does not)                             */
+    int label_loops;              /* 1: some clip of the same label loops */
 } tm_motion_ref_t;
 
 typedef struct {
@@ -299,8 +307,10 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  *   the root = anchor root + root[] (travel; 0 in place).
  * A cyclic clip (measured: tm_moving_hint_loop_frame) continues past its
  * last frame into its best-matching earlier frame j; a clip that ends in
- * motion without looping (a walk segment cut mid-stride) continues into
- * the best-matching frame of another clip of the same label (clip changes).
+ * motion without looping (a walk segment cut mid-stride), or that slows to
+ * a rest while other clips of its label loop (a walk that stops: it goes
+ * on from its live end), continues into the best-matching frame of another
+ * clip of the same label (clip changes).
  * Either way ang and len0 are re-based there (the change j → j+1 is added,
  * len0 takes the ratio |m(j)| / |m(last)|), so the pose goes on without a
  * jump.  A one-shot clip (one that comes to rest) plays to its end and then
@@ -348,5 +358,11 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_mh_cursor_t *cur,
  * comes to rest; a series of jumps rests between them).
  * Returns j, or −1 for a one-shot clip. */
 int tm_moving_hint_loop_frame(const tm_motion_ref_t *c);
+
+/* Measures every clip once (loop, live_end, label_loops above), at
+ * start-up: a walk segment that slows to a stop is left at its live end
+ * for the best-matching frame of the label's other clips, since a walk
+ * never stops on its own; a one-shot label's clips play to their rest. */
+void tm_moving_hint_measure_clips(tm_motion_ref_t *clips, int n);
 
 #endif
