@@ -244,6 +244,33 @@ static void test_cyclic_continuation(void **state)
     for (int k = 1; k <= 30; k++)
         if (steps[k] > 2.0f * clip_max) fail_msg("frame %d jumps %.1f units (clip steps up to %.1f)", k, steps[k], clip_max);
 
+    /* A short segment of the same walk (too short to loop) goes on in
+     * the walk's other clip at its end, without a held frame. */
+    tm_motion_ref_t two[2] = { ref, ref };
+    two[0].n_frames = 14;
+    two[0].name = "walk2d-short";
+    tm_motion_set_t set2 = { two, 2 };
+    tm_moving_hint_measure_clips(two, 2);
+    assert_int_equal(two[0].loop, -1);
+    assert_int_equal(two[0].label_loops, 1);
+    tm_moving_match_t m2 = m;
+    m2.clip = 0;
+    m2.frame = 5;
+    assert_int_equal(tm_moving_hint_cursor_start(&set2, &m2, &sk, &cur), 0);
+    tm_sketch_skeleton_t prev = sk, now;
+    for (int k = 1; k <= 20; k++) {
+        assert_true(tm_moving_hint_cursor_step(&set2, &cur, 0, &now) >= 0);
+        float mv = 0;
+        for (int q = 0; q < TM_JOINT_COUNT; q++) {
+            float d = hypotf(now.joints[q][0] - prev.joints[q][0], now.joints[q][1] - prev.joints[q][1]);
+            if (d > mv) mv = d;
+        }
+        if (mv < 1.0f) fail_msg("frame %d on the short segment barely moves (%.3f units)", k, mv);
+        prev = now;
+    }
+    assert_int_equal(cur.clip, 1);
+    assert_int_equal(cur.settled, 0);
+
     /* A clip that comes to rest is one-shot: the same walk, its last 12
      * frames holding one pose. */
     static float rest[N][TM_JOINT_COUNT][2];
