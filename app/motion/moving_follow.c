@@ -239,18 +239,18 @@ static int continue_elsewhere(const tm_motion_set_t *set, int ci, int last, int 
     return best_j + 1;
 }
 
-/* The frame a one-shot clip (one that comes to rest at its end) plays from
- * when it was matched within its last TM_MH_PLAY_MIN frames, where it has
- * settled: two frames before its motion begins, when the rest before the
- * motion is near the matched pose; else (a clip that starts in another
- * pose, such as a T-pose) the earlier frame nearest the matched pose. */
-static int play_from(const tm_motion_ref_t *c, int t0, int view)
+/* The frame a clip that does not loop plays from when it was matched
+ * within its last TM_MH_PLAY_MIN frames (a standing figure matches the
+ * pose a jump lands in as well as the one it starts from): two frames
+ * before its motion begins, when the rest before the motion is near the
+ * matched pose; else (a clip that starts in another pose, such as a
+ * T-pose) the earlier frame nearest the matched pose. */
+static int play_from(const tm_motion_ref_t *c, int loop, int t0, int view)
 {
     int last = c->n_frames - 1;
     int v1 = c->n_views >= 4 ? (view + c->n_views / 4) % c->n_views : view;
     float h = clip_height(c);
-    if (last - t0 >= TM_MH_PLAY_MIN || last <= 2 * TM_MH_PLAY_MIN || !(h > 0) || !rests_at_end(c, view, v1, h))
-        return t0;
+    if (loop >= 0 || last - t0 >= TM_MH_PLAY_MIN || last <= 2 * TM_MH_PLAY_MIN || !(h > 0)) return t0;
     int start = 0;
     while (start < last - TM_MH_PLAY_MIN && pose_dist(c, start, start + 1, view, v1, 0) < 2.0f * TM_MH_LOOP_REST * h)
         start++;
@@ -286,8 +286,7 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     const tm_motion_ref_t *c = &set->clips[cur->clip];
     int loop, live_end, label_loops;
     clip_measure(set, cur->clip, &loop, &live_end, &label_loops);
-    /* a clip of a looping label goes on elsewhere from its end instead */
-    if (!label_loops) cur->t0 = cur->t = play_from(c, cur->t0, cur->view);
+    cur->t0 = cur->t = play_from(c, loop, cur->t0, cur->view);
     const float *q = tm_motion_ref_joints(c, cur->t0, cur->view);
     for (int i = 0; i < TM_BONE_COUNT; i++) {
         float lr = 0;

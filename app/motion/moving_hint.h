@@ -314,12 +314,12 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  * Either way ang and len0 are re-based there (the change j → j+1 is added,
  * len0 takes the ratio |m(j)| / |m(last)|), so the pose goes on without a
  * jump.  A one-shot clip (one that comes to rest) plays to its end and then
- * holds (settled = 1); matched in its last TM_MH_PLAY_MIN frames (the rest
- * pose it ends in), it starts instead where the clip's motion begins (two
- * frames before the first whose mean joint speed passes twice
- * TM_MH_LOOP_REST) when the rest before it is near the matched pose, else
- * at the earlier frame nearest the matched pose (t0 moves there), so the
- * motion plays through before it settles. */
+ * holds (settled = 1).  A clip that does not loop, matched in its last
+ * TM_MH_PLAY_MIN frames (a standing figure fits the pose a jump lands in),
+ * starts instead where the clip's motion begins (two frames before the
+ * first whose mean joint speed passes twice TM_MH_LOOP_REST) when the rest
+ * before it is near the matched pose, else at the earlier frame nearest
+ * the matched pose (t0 moves there), so the motion plays through first. */
 typedef struct {
     tm_sketch_skeleton_t anchor;
     int clip, view, t0;            /* clip: the one playing now            */

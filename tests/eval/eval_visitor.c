@@ -20,7 +20,7 @@
  * strokes' total length against the drawing, and how round the head stays
  * (the smallest side ratio of the head stroke's box).  Picture strips of a
  * few figures go to OUT_DIR (default build/eval/visitor): 12 frames side by
- * side, rendered with app/draw/render.h and written with the app's PNG
+ * side (back-jump-24: 24, to see the jump after its wind-up), rendered with app/draw/render.h and written with the app's PNG
  * writer (tests/support/golden.h).
  *
  * Usage: eval_visitor DB [OUT_DIR].  Allocates its big structs statically. */
@@ -36,6 +36,7 @@
 #include "visitor_figures.h"
 
 #define NF 12                 /* frames per animation, the drawing included */
+#define NF_MAX 24             /* a longer strip (a jump's wind-up is a second) */
 #define FIG_H 300.0f          /* drawn stature, document units              */
 #define FIG_CX 300.0f
 #define FIG_CY 330.0f
@@ -56,7 +57,7 @@ typedef struct {
     float err1, err_all;          /* vs truth, fraction of height (−1: none) */
     float stroke_min, stroke_max; /* total stroke length / drawn             */
     float head_round;             /* smallest box side ratio of the head     */
-    tm_sketch_skeleton_t sk[NF];
+    tm_sketch_skeleton_t sk[NF_MAX];
 } run_t;
 
 /* Aggregates of a (motion, view group) row. */
@@ -128,8 +129,8 @@ static int expected_class(vf_view_t v)
 
 /* Animates the figure already drawn in doc's frame 0 with skeleton sk:
  * label l, NF − 1 new frames.  truth: NULL or NF − 1 true poses. */
-static void animate(const tm_sketch_skeleton_t *sk, int l, int travel, int want_class,
-                    const tm_sketch_skeleton_t *truth, run_t *r)
+static void animate_n(const tm_sketch_skeleton_t *sk, int l, int travel, int want_class,
+                      const tm_sketch_skeleton_t *truth, run_t *r, int nf)
 {
     memset(r, 0, sizeof *r);
     tm_anim_forget(&anim);
@@ -139,7 +140,7 @@ static void animate(const tm_sketch_skeleton_t *sk, int l, int travel, int want_
     *s0 = *sk;
     tm_doc_status_t ds;
     tm_moving_match_t m;
-    if (tm_anim_next_frames(&anim, &doc, NF - 1, &ds, &m) != TM_ANIM_OK || doc.n_frames != NF) return;
+    if (tm_anim_next_frames(&anim, &doc, nf - 1, &ds, &m) != TM_ANIM_OK || (int)doc.n_frames != nf) return;
     r->ok = 1;
     r->m = m;
     r->cyclic = tm_moving_hint_loop_frame(&anim.clips[m.clip]) >= 0;
@@ -150,9 +151,10 @@ static void animate(const tm_sketch_skeleton_t *sk, int l, int travel, int want_
     r->len_max = r->stroke_max = 0;
     float hr0 = 1;
     float s0len = frame_stroke_length(tm_doc_frame_at_c(&doc, 0), &hr0);
-    float dxs[NF], dys[NF];
+    float dxs[NF_MAX], dys[NF_MAX];
+    r->sk[0] = *sk;
     double e_all = 0;
-    for (int k = 0; k < NF; k++) {
+    for (int k = 0; k < nf; k++) {
         const tm_sketch_skeleton_t *s = k ? tm_anim_skeleton(&anim, &doc, (uint32_t)k) : sk;
         r->sk[k] = *s;
         dxs[k] = s->joints[TM_JOINT_L_ANKLE][0] - s->joints[TM_JOINT_R_ANKLE][0];
@@ -186,15 +188,21 @@ static void animate(const tm_sketch_skeleton_t *sk, int l, int travel, int want_
             e_all += e;
         }
     }
-    r->err_all = truth ? (float)(e_all / (NF - 1)) : -1;
+    r->err_all = truth ? (float)(e_all / (nf - 1)) : -1;
     if (!truth) r->err1 = -1;
     float b = 0.005f * h;
     int xp = 0, xn = 0, yp = 0, yn = 0;
-    for (int k = 0; k < NF; k++) {
+    for (int k = 0; k < nf; k++) {
         xp |= dxs[k] > b; xn |= dxs[k] < -b;
         yp |= dys[k] > b; yn |= dys[k] < -b;
     }
     r->alternate = (xp && xn) || (yp && yn);
+}
+
+static void animate(const tm_sketch_skeleton_t *sk, int l, int travel, int want_class,
+                    const tm_sketch_skeleton_t *truth, run_t *r)
+{
+    animate_n(sk, l, travel, want_class, truth, r, NF);
 }
 
 static void agg_add(agg_t *a, const run_t *r, int side_view, int walklike)
@@ -220,19 +228,22 @@ static void agg_add(agg_t *a, const run_t *r, int side_view, int walklike)
 /* ---- picture strips ------------------------------------------------------------ */
 #define CELL_W 180
 #define CELL_H 240
-static uint32_t strip_px[CELL_H * CELL_W * NF];
-static uint8_t strip_mask[CELL_H * CELL_W * NF];
+static uint32_t strip_px[CELL_H * CELL_W * NF_MAX];
+static uint8_t strip_mask[CELL_H * CELL_W * NF_MAX];
 
-static int write_strip(const char *dir, const char *name, float cx, float cy)
+/* Cell k is centred on x = cx + (root x of frame k − drawn root x), so a
+ * figure that travels stays in its cells; y is fixed (a jump rises). */
+static int write_strip(const char *dir, const char *name, float cx, float cy, int nf, const run_t *r)
 {
-    int W = CELL_W * NF;
+    int W = CELL_W * nf;
     float sc = 0.6f;
     tm_image_t full = { strip_px, W, CELL_H, W };
     tm_render_fill(&full, (tm_rect_t){ 0, 0, W, CELL_H }, 0xffffffu);
     memset(strip_mask, 0, sizeof strip_mask);
-    for (int k = 0; k < NF; k++) {
+    for (int k = 0; k < nf; k++) {
         tm_image_t img = { strip_px + k * CELL_W, CELL_W, CELL_H, W };
-        tm_xform_t xf = { sc, CELL_W / 2.0f - cx * sc, CELL_H * 0.55f - cy * sc };
+        float fx = cx + r->sk[k].joints[TM_JOINT_ROOT][0] - r->sk[0].joints[TM_JOINT_ROOT][0];
+        tm_xform_t xf = { sc, CELL_W / 2.0f - fx * sc, CELL_H * 0.55f - cy * sc };
         tm_rect_t clip = { 0, 0, CELL_W, CELL_H };
         uint8_t *mask = strip_mask + k * CELL_W;
         tm_render_frame_strokes(&img, mask, &doc, tm_doc_frame_at_c(&doc, (uint32_t)k), xf, clip,
@@ -269,27 +280,29 @@ typedef struct {
     const char *name, *label, *alt_label;
     vf_spec_t spec;
     int travel;
+    int frames;              /* 0: NF */
 } strip_t;
 
 static void strips(const char *dir)
 {
     static const strip_t list[] = {
-        { "front-stick-walk", "walk", NULL, { VF_FRONT, VF_ARMS_45, VF_LEGS_APART, VF_ADULT, VF_STICK }, 0 },
-        { "side-stick-walk", "walk", NULL, { VF_SIDE_LEFT, VF_ARMS_DOWN, VF_LEGS_STRIDE, VF_ADULT, VF_STICK }, 0 },
-        { "cartoon-dance", "dance", "jump", { VF_FRONT, VF_ARMS_OUT, VF_LEGS_APART, VF_CARTOON, VF_STICK }, 0 },
-        { "back-jump", "jump", NULL, { VF_BACK, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 1 },
-        { "front-outline-walk", "walk", NULL, { VF_FRONT, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_OUTLINE }, 0 },
-        { "side-outline-run", "run", NULL, { VF_SIDE_RIGHT, VF_ARMS_45, VF_LEGS_STRIDE, VF_ADULT, VF_OUTLINE }, 0 },
-        { "threequarter-stick-walk", "walk", NULL, { VF_THREE_QUARTER, VF_ARMS_DOWN, VF_LEGS_APART, VF_ADULT, VF_STICK }, 0 },
-        { "front-stick-jumping-jacks", "jumping-jacks", NULL, { VF_FRONT, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 0 },
-        { "cartoon-zombie", "zombie", NULL, { VF_SIDE_LEFT, VF_ARMS_OUT, VF_LEGS_STRIDE, VF_CARTOON, VF_OUTLINE }, 0 },
-        { "front-stick-bow", "bow", NULL, { VF_FRONT, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 0 },
+        { "front-stick-walk", "walk", NULL, { VF_FRONT, VF_ARMS_45, VF_LEGS_APART, VF_ADULT, VF_STICK }, 0, 0 },
+        { "side-stick-walk", "walk", NULL, { VF_SIDE_LEFT, VF_ARMS_DOWN, VF_LEGS_STRIDE, VF_ADULT, VF_STICK }, 0, 0 },
+        { "cartoon-dance", "dance", "jump", { VF_FRONT, VF_ARMS_OUT, VF_LEGS_APART, VF_CARTOON, VF_STICK }, 0, 0 },
+        { "back-jump", "jump", NULL, { VF_BACK, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 1, 0 },
+        { "front-outline-walk", "walk", NULL, { VF_FRONT, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_OUTLINE }, 0, 0 },
+        { "side-outline-run", "run", NULL, { VF_SIDE_RIGHT, VF_ARMS_45, VF_LEGS_STRIDE, VF_ADULT, VF_OUTLINE }, 0, 0 },
+        { "threequarter-stick-walk", "walk", NULL, { VF_THREE_QUARTER, VF_ARMS_DOWN, VF_LEGS_APART, VF_ADULT, VF_STICK }, 0, 0 },
+        { "front-stick-jumping-jacks", "jumping-jacks", NULL, { VF_FRONT, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 0, 0 },
+        { "cartoon-zombie", "zombie", NULL, { VF_SIDE_LEFT, VF_ARMS_OUT, VF_LEGS_STRIDE, VF_CARTOON, VF_OUTLINE }, 0, 0 },
+        { "front-stick-bow", "bow", NULL, { VF_FRONT, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 0, 0 },
+        { "back-jump-24", "jump", NULL, { VF_BACK, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 1, NF_MAX },
     };
     mkdir(dir, 0755);
     /* VISITOR_STRIP="VIEW ARMS LEGS PROPS STYLE LABEL" (numbers, then a
      * motion) adds one strip, extra.png, for looking at one case. */
     const char *x = getenv("VISITOR_STRIP");
-    strip_t extra = { "extra", "walk", NULL, { VF_FRONT, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 0 };
+    strip_t extra = { "extra", "walk", NULL, { VF_FRONT, VF_ARMS_DOWN, VF_LEGS_TOGETHER, VF_ADULT, VF_STICK }, 0, 0 };
     static char xl[64];
     int xv, xa, xg, xp, xs;
     int n_extra = x && sscanf(x, "%d %d %d %d %d %63s", &xv, &xa, &xg, &xp, &xs, xl) == 6;
@@ -305,9 +318,10 @@ static void strips(const char *dir)
         vf_figure_t fig;
         if (draw_figure(&li->spec, &fig)) continue;
         run_t r;
-        animate(&fig.skel, l, li->travel, -1, NULL, &r);
+        int nf = li->frames ? li->frames : NF;
+        animate_n(&fig.skel, l, li->travel, -1, NULL, &r, nf);
         if (!r.ok) { printf("  %s: the animation failed\n", li->name); continue; }
-        write_strip(dir, li->name, FIG_CX, FIG_CY - 0.05f * FIG_H);
+        write_strip(dir, li->name, FIG_CX, FIG_CY - 0.05f * FIG_H, nf, &r);
         printf("    %s: drawn view read as %s%s (arm %.2f, leg %.2f); matched %s frame %d, %s view (yaw %.0f)%s\n",
                anim.labels[l], tm_moving_hint_sketch_view_name(r.m.sketch_view.view),
                r.m.sketch_view.unsure ? " (unsure)" : "", (double)r.m.sketch_view.arm, (double)r.m.sketch_view.leg,
