@@ -217,11 +217,14 @@ static int continue_elsewhere(const tm_motion_set_t *set, int ci, int last, int 
     if (!at_rest_too && last == c->n_frames - 1 && rests_at_end(c, view, v1, h)) return -1;
     int best_c = -1, best_j = -1;
     float best_d = 0;
+    /* Every 2nd frame in the shown view first (a database of the whole
+     * library holds dozens of walks), then the best one's neighbours in
+     * both views. */
     for (int k = 0; k < set->n_clips; k++) {
         const tm_motion_ref_t *o = &set->clips[k];
         if (k == ci || !o->joints || o->n_views != c->n_views || !labels_equal(o, c)) continue;
-        for (int j = 0; j + 1 <= o->n_frames - 1 - TM_MH_LOOP_GAP; j++) {
-            float d = pose_dist2(o, j, c, last - 1, view, v1, 1);
+        for (int j = 0; j + 1 <= o->n_frames - 1 - TM_MH_LOOP_GAP; j += 2) {
+            float d = pose_dist2(o, j, c, last - 1, view, view, 1);
             if (best_c < 0 || d < best_d) {
                 best_c = k;
                 best_j = j;
@@ -230,6 +233,16 @@ static int continue_elsewhere(const tm_motion_set_t *set, int ci, int last, int 
         }
     }
     if (best_c < 0) return -1;
+    const tm_motion_ref_t *o = &set->clips[best_c];
+    int j0 = best_j;
+    best_d = -1;
+    for (int j = j0 > 0 ? j0 - 1 : 0; j <= j0 + 1 && j + 1 <= o->n_frames - 1 - TM_MH_LOOP_GAP; j++) {
+        float d = pose_dist2(o, j, c, last - 1, view, v1, 1);
+        if (best_d < 0 || d < best_d) {
+            best_j = j;
+            best_d = d;
+        }
+    }
     /* The re-basing keeps the drawn pose continuous whatever frame is
      * chosen, so a looping label (a walk never stops) takes the best frame
      * even when it is not near; a motion of another kind only a near one. */

@@ -219,6 +219,7 @@ int main(int argc, char **argv)
             walk_frames += (long)g_clips[i].n_frames * g_clips[i].n_views;
     }
     tm_motion_set_t set = { g_refs, n };
+    tm_moving_hint_measure_clips(g_refs, n);   /* as tm_anim_init does */
 
     tm_sketch_skeleton_t sk, next;
     sketch_make(&sk, &g_clips[0]);
