@@ -207,6 +207,14 @@ static void test_predict(void **st)
     int frames = 0;
     for (char *q = out; (q = strstr(q, "\"joints\"")); q++) frames++;
     assert_int_equal(frames, 4);
+    assert_non_null(strstr(out, "\"drawn_view\": "));   /* the view read from the skeleton */
+    /* the paper's Algorithm 1 on request: the same match, four frames */
+    assert_int_equal(run("predict --db '%s' --motion walk --skeleton '%s' --frames 4 --paper", db, p), 0);
+    slurp("out", out, sizeof out);
+    assert_non_null(strstr(out, "\"frame\": 5"));
+    frames = 0;
+    for (char *q = out; (q = strstr(q, "\"joints\"")); q++) frames++;
+    assert_int_equal(frames, 4);
     /* an unknown motion names the ones there are */
     assert_int_equal(run("predict --db '%s' --motion tango --skeleton '%s'", db, p), 1);
     slurp("err", out, sizeof out);
