@@ -23,7 +23,12 @@
  * side (back-jump-24: 24, to see the jump after its wind-up), rendered with app/draw/render.h and written with the app's PNG
  * writer (tests/support/golden.h).
  *
- * Usage: eval_visitor DB [OUT_DIR].  Allocates its big structs statically. */
+ * Usage: eval_visitor DB [OUT_DIR].  Switches for looking at one case:
+ * VISITOR_STRIP="VIEW ARMS LEGS PROPS STYLE MOTION" (the enum numbers of
+ * visitor_figures.h) adds extra.png; VISITOR_VIEWS=1 lists the walk figures
+ * whose view class is wrong; VISITOR_WORST=1 the animations whose strokes
+ * grow past 1.5× or whose head loses its roundness.  Allocates its big
+ * structs statically. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
