@@ -5,8 +5,9 @@
  *       the static pose hint for a drawing: a PNG (dark strokes on light),
  *       an SVG path file, a Quick, Draw! ndjson line, or an evemu recording
  *       of a pen session (played on a 600×600 pen area);
- *   tracemove predict --db FILE --motion NAME --skeleton FILE [--frames N] [--travel]
- *       the moving hint's next skeletons, as JSON;
+ *   tracemove predict --db FILE --motion NAME --skeleton FILE [--frames N] [--travel] [--paper]
+ *       the moving hint's next skeletons, as JSON (--paper: the paper's
+ *       Algorithm 1 instead of the default angle change from the drawing);
  *   tracemove animate --session FILE --frames N --out DIR [--db FILE] [--motion NAME] [--travel]
  *       the session's current frame (with its marked skeleton) animated N
  *       frames ahead, each written as DIR/frame-NNN.png.
@@ -283,13 +284,17 @@ static int cmd_predict(int argc, char **argv)
         fprintf(stderr, ")\n");
         return 1;
     }
-    tm_moving_hint_options_t opt = { opt_flag(argc, argv, "--travel"), TM_MOVING_HINT_END_STOP };
+    tm_moving_hint_options_t opt = { opt_flag(argc, argv, "--travel"), TM_MOVING_HINT_END_STOP,
+                            opt_flag(argc, argv, "--paper") ? TM_MOVING_HINT_METHOD_PAPER : TM_MOVING_HINT_METHOD_ANGLE };
     int k = tm_moving_hint_predict(&anim.set, &m, &sk, &opt, n, anim.scratch);
     const tm_motion_ref_t *c = &anim.clips[m.clip];
     fprintf(stdout, "{\"match\": {\"clip\": \"%s\", \"label\": \"%s\", \"frame\": %d, \"view\": \"%s\", \"yaw\": %.0f, "
-                    "\"mirrored\": %d, \"facing\": \"%s\", \"cost\": %.4f},\n \"prediction\": ",
+                    "\"mirrored\": %d, \"facing\": \"%s\", \"cost\": %.4f, \"drawn_view\": \"%s\", \"view_unsure\": %d},\n"
+                    " \"prediction\": ",
             c->name, c->label, m.frame, tm_moving_hint_view_name(m.view_class), (double)m.yaw_deg, c->mirrored,
-            m.facing_right ? "right" : "left", (double)m.cost_rel);
+            m.facing_right ? "right" : "left", (double)m.cost_rel,
+            tm_moving_hint_sketch_view_name(m.sketch_view.unsure ? TM_MOVING_HINT_SKETCH_UNSURE : m.sketch_view.view),
+            m.view_unsure);
     if (tm_skelfile_write_frames(stdout, anim.scratch, k) != 0) return 1;
     fprintf(stdout, "}\n");
     return 0;

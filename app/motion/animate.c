@@ -29,6 +29,7 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
     a->n_labels = 0;
     a->label = 0;
     a->travel = 0;
+    a->method = TM_MOVING_HINT_METHOD_ANGLE;
     a->set.clips = a->clips;
     a->set.n_clips = 0;
     tm_animate_forget(a);
@@ -60,6 +61,9 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
             if (!strcmp(a->labels[l], dc.label)) known = 1;
         if (!known && a->n_labels < TM_ANIMATE_MAX_LABELS) a->labels[a->n_labels++] = dc.label;
     }
+    /* which clips loop, where walks that stop should be left (once, here,
+     * not at a clip's end) */
+    tm_moving_hint_measure_clips(a->clips, a->set.n_clips);
     /* walking first: it is what most visitors try */
     for (int l = 0; l < a->n_labels; l++)
         if (!strcmp(a->labels[l], "walk")) a->label = l;
@@ -115,29 +119,14 @@ tm_animate_status_t tm_animate_rig(tm_animate_t *a, tm_doc_t *doc)
     return tm_rig_bind_frame(&a->rig, doc, doc->cur, s) == TM_RIG_OK ? TM_ANIMATE_OK : TM_ANIMATE_RIG_FAILED;
 }
 
-tm_animate_status_t tm_animate_next_frames(tm_animate_t *a, tm_doc_t *doc, int n, tm_doc_status_t *doc_status,
-                                     tm_moving_match_t *match_out)
+/* New frames after the current one by the paper's Algorithm 1: step on
+ * step from the current skeleton, matching again where the clip ends. */
+static tm_animate_status_t next_frames_paper(tm_animate_t *a, tm_doc_t *doc, int n, tm_moving_match_t m, int t,
+                                          const tm_sketch_skeleton_t *start, tm_doc_status_t *doc_status)
 {
-    if (doc_status) *doc_status = TM_DOC_OK;
-    uint32_t src = doc->cur;
-    tm_animate_frame_t *e = entry(a, doc, src, 0);
-    if (!e || !tm_sketch_skeleton_complete(&e->skel)) return TM_ANIMATE_NO_SKELETON;
-    if (!a->set.n_clips) return TM_ANIMATE_NO_MOTION;
     const char *label = tm_animate_label(a);
-    tm_moving_match_t m;
-    int t;
-    if (e->predicted && e->clip >= 0 && e->clip < a->set.n_clips && !strcmp(a->clips[e->clip].label, label)) {
-        m = e->match;   /* go on along the clip that made this frame */
-        t = e->t;
-    } else {
-        tm_moving_hint_status_t ms = tm_moving_hint_match(&a->set, label, &e->skel, &m);
-        if (ms != TM_MOVING_HINT_OK) return ms == TM_MOVING_HINT_ERR_NO_MOTION ? TM_ANIMATE_NO_MOTION : TM_ANIMATE_MATCH_FAILED;
-        t = m.frame;
-    }
-    if (match_out) *match_out = m;
-    if (tm_rig_bind_frame(&a->rig, doc, src, &e->skel) != TM_RIG_OK) return TM_ANIMATE_RIG_FAILED;
-    tm_moving_hint_options_t opt = { a->travel, TM_MOVING_HINT_END_STOP };
-    tm_sketch_skeleton_t cur = e->skel;
+    tm_moving_hint_options_t opt = { a->travel, TM_MOVING_HINT_END_STOP, TM_MOVING_HINT_METHOD_PAPER };
+    tm_sketch_skeleton_t cur = *start;
     for (int k = 0; k < n; k++) {
         const tm_motion_ref_t *clip = &a->clips[m.clip];
         if (t + 1 >= clip->n_frames) {
@@ -162,7 +151,60 @@ tm_animate_status_t tm_animate_next_frames(tm_animate_t *a, tm_doc_t *doc, int n
         ne->view = m.view;
         ne->t = t;
         ne->match = m;
+        ne->cursor.clip = -1;
         cur = next;
+    }
+    return TM_ANIMATE_OK;
+}
+
+tm_animate_status_t tm_animate_next_frames(tm_animate_t *a, tm_doc_t *doc, int n, tm_doc_status_t *doc_status,
+                                     tm_moving_match_t *match_out)
+{
+    if (doc_status) *doc_status = TM_DOC_OK;
+    uint32_t src = doc->cur;
+    tm_animate_frame_t *e = entry(a, doc, src, 0);
+    if (!e || !tm_sketch_skeleton_complete(&e->skel)) return TM_ANIMATE_NO_SKELETON;
+    if (!a->set.n_clips) return TM_ANIMATE_NO_MOTION;
+    const char *label = tm_animate_label(a);
+    tm_moving_match_t m;
+    int t;
+    if (e->predicted && e->clip >= 0 && e->clip < a->set.n_clips && !strcmp(a->clips[e->clip].label, label)) {
+        m = e->match;   /* go on along the clip that made this frame */
+        t = e->t;
+    } else {
+        tm_moving_hint_status_t ms = tm_moving_hint_match(&a->set, label, &e->skel, &m);
+        if (ms != TM_MOVING_HINT_OK) return ms == TM_MOVING_HINT_ERR_NO_MOTION ? TM_ANIMATE_NO_MOTION : TM_ANIMATE_MATCH_FAILED;
+        t = m.frame;
+    }
+    if (match_out) *match_out = m;
+    if (tm_rig_bind_frame(&a->rig, doc, src, &e->skel) != TM_RIG_OK) return TM_ANIMATE_RIG_FAILED;
+    if (a->method == TM_MOVING_HINT_METHOD_PAPER) return next_frames_paper(a, doc, n, m, t, &e->skel, doc_status);
+    /* The default: every new pose from the anchor through the cursor. */
+    tm_moving_hint_cursor_t cur;
+    if (e->predicted && e->cursor.clip >= 0 && e->cursor.clip < a->set.n_clips &&
+        !strcmp(a->clips[e->cursor.clip].label, label)) {
+        cur = e->cursor;   /* go on from the anchor that made this frame */
+    } else {
+        tm_moving_match_t at = m;
+        at.frame = t;   /* from where the clip stands (a paper-made frame) */
+        if (tm_moving_hint_cursor_start(&a->set, &at, &e->skel, &cur) != 0) return TM_ANIMATE_MATCH_FAILED;
+    }
+    for (int k = 0; k < n; k++) {
+        tm_sketch_skeleton_t next;
+        if (tm_moving_hint_cursor_step(&a->set, &cur, a->travel, &next) < 0) break;
+        tm_doc_status_t ds = TM_DOC_OK;
+        if (tm_rig_deform_frame(&a->rig, doc, (const float (*)[2])next.joints, TM_RIG_NEW_FRAME, &ds) != TM_RIG_OK) {
+            if (doc_status) *doc_status = ds;
+            return TM_ANIMATE_DOC_FULL;
+        }
+        tm_animate_frame_t *ne = entry(a, doc, doc->cur, 1);
+        ne->skel = next;
+        ne->predicted = 1;
+        ne->clip = cur.clip;
+        ne->view = m.view;
+        ne->t = cur.t;
+        ne->match = m;
+        ne->cursor = cur;
     }
     return TM_ANIMATE_OK;
 }

@@ -36,6 +36,7 @@ void tm_motion_ref_from_clip2d(const tm_clip2d_t *clip, tm_motion_ref_t *ref)
     ref->yaw_deg = clip->yaw_deg;
     ref->joints = clip->joints;
     ref->root = clip->root;
+    ref->measured = ref->loop = ref->live_end = ref->label_loops = 0;
 }
 
 /* ---- eq. 1 ------------------------------------------------------------------ */
@@ -229,6 +230,47 @@ const char *tm_moving_hint_view_name(tm_moving_hint_view_class_t view_class)
     return "?";
 }
 
+/* Eq. 2's cost of a view that disagrees with the view read from the
+ * sketch is multiplied by TM_MOVING_HINT_VIEW_FACTOR when the guess is sure,
+ * TM_MOVING_HINT_VIEW_FACTOR_UNSURE when it is not: a drawn figure in its own view
+ * then wins unless another view fits that many times better, and a frame
+ * drawn exactly (cost 0) is still found in any view — the reading is a
+ * preference, not a rule, since real poses break it (a side-view walker
+ * whose arms and legs both swing to one side reads as a front view). */
+#ifndef TM_MOVING_HINT_VIEW_FACTOR
+#define TM_MOVING_HINT_VIEW_FACTOR 4.0f
+#endif
+#ifndef TM_MOVING_HINT_VIEW_FACTOR_UNSURE
+#define TM_MOVING_HINT_VIEW_FACTOR_UNSURE 2.0f
+#endif
+
+/* Within the views a guess allows, the straight one (front, back, side)
+ * is preferred to the three-quarter ones by a factor of up to
+ * TM_MOVING_HINT_VIEW_FACTOR_NEAR for a mirror-symmetric figure, falling to 1 at an
+ * asymmetry of TM_MOVING_HINT_ASYM_FULL: a symmetric stick figure fits a
+ * three-quarter view about as well, but people draw straight views; a
+ * three-quarter view shows as limbs offset to one side (in front and back
+ * views; a side view's stride is asymmetric anyway). */
+#ifndef TM_MOVING_HINT_ASYM_FULL
+#define TM_MOVING_HINT_ASYM_FULL 0.05f
+#endif
+#ifndef TM_MOVING_HINT_VIEW_FACTOR_NEAR
+#define TM_MOVING_HINT_VIEW_FACTOR_NEAR 1.6f
+#endif
+
+static float view_factor(const tm_moving_hint_view_guess_t *g, float yaw)
+{
+    if (g->view == TM_MOVING_HINT_SKETCH_UNSURE) return 1.0f;
+    if (!tm_moving_hint_view_fits(g->view, yaw))
+        return g->unsure ? TM_MOVING_HINT_VIEW_FACTOR_UNSURE : TM_MOVING_HINT_VIEW_FACTOR;
+    float c = fabsf(cosf(yaw * (float)M_PI / 180.0f));
+    int straight = g->view == TM_MOVING_HINT_SKETCH_SIDE ? c < 0.38f : c > 0.92f;
+    if (straight) return 1.0f;
+    /* a side view's stride is asymmetric by nature: there it does not count */
+    float sym = g->view == TM_MOVING_HINT_SKETCH_SIDE ? 1.0f : 1.0f - g->asym / TM_MOVING_HINT_ASYM_FULL;
+    return sym > 0 ? 1.0f + sym * (TM_MOVING_HINT_VIEW_FACTOR_NEAR - 1.0f) : 1.0f;
+}
+
 /* Frames of a clip worth matching: all but the last, which has no next. */
 static int match_frames(const tm_motion_ref_t *c)
 {
@@ -266,7 +308,8 @@ tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
                  ms.wlen[6] + ms.wlen[7] + ms.wlen[8];
     ms.inv_hsum = hsum > 0 ? TM_MOVING_HINT_LENGTH_WEIGHT / hsum : 0.0f;
 
-    float best = FLT_MAX;
+    tm_moving_hint_view_guess_t guess = tm_moving_hint_sketch_view(sketch);
+    float best = FLT_MAX, best_fac = 1.0f;
     int best_c = -1, best_f = 0, best_v = 0;
     long candidates = 0, evaluated = 0;
     /* Pass 1 looks at every 4th frame only, to find a good bound early;
@@ -279,12 +322,16 @@ tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
             if (!clip_usable(c) || !label_matches(c, label)) continue;
             int nf = match_frames(c);
             for (int v = 0; v < c->n_views; v++) {
+                float fac = view_factor(&guess, c->yaw_deg ? c->yaw_deg[v] : 0.0f);
                 for (int f = 0; f < nf; f += stride) {
                     if (pass == 1) candidates++;
-                    float cost = match_cost(&ms, tm_motion_ref_joints(c, f, v), best);
-                    if (cost < best) {
+                    /* best is a weighted cost: this view must beat best / fac */
+                    float lim = fac == 1.0f ? best : best / fac;
+                    float cost = match_cost(&ms, tm_motion_ref_joints(c, f, v), lim);
+                    if (cost < lim) {
                         if (pass == 1) evaluated++;
-                        best = cost;
+                        best = cost * fac;
+                        best_fac = fac;
                         best_c = ci;
                         best_f = f;
                         best_v = v;
@@ -304,6 +351,9 @@ tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
     out->mirrored = c->mirrored;
     out->yaw_deg = c->yaw_deg ? c->yaw_deg[best_v] : 0.0f;
     out->view_class = tm_moving_hint_view_class(out->yaw_deg);
+    out->sketch_view = guess;
+    out->view_unsure = guess.unsure || !tm_moving_hint_view_fits(guess.view, out->yaw_deg);
+    best /= best_fac;
     /* Facing +Z projects to screen x = −sin θ (motion.h). */
     out->facing_right = sinf(out->yaw_deg * (float)M_PI / 180.0f) < -0.1f;
 #if TM_MOVING_HINT_SCALE_FREE
@@ -397,6 +447,13 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
 {
     if (!set || !m || !sketch || !out || n < 0 || n > TM_MOVING_HINT_PREDICT_MAX)
         return 0;
+    if (!opt || opt->method == TM_MOVING_HINT_METHOD_ANGLE) {
+        tm_moving_hint_cursor_t cur;
+        if (tm_moving_hint_cursor_start(set, m, sketch, &cur) != 0) return 0;
+        for (int k = 0; k < n; k++)
+            if (tm_moving_hint_cursor_step(set, &cur, opt ? opt->travel : 0, &out[k]) < 0) return 0;
+        return n;
+    }
     int t = m->frame;
     const tm_sketch_skeleton_t *cur = sketch;
     for (int k = 0; k < n; k++) {

@@ -1,8 +1,10 @@
 /* moving_hint.h — the computational core of the moving pose hint (design
- * §4.2, issue 5 parts 2–3): the sketch skeleton, per-bone scale factors
- * (paper eq. 1), matching the sketch against motion-capture frames over all
- * views and mirrors (eq. 2), and the next skeleton (Algorithm 1), in place
- * or travelling, N frames ahead.
+ * §4.2): the sketch skeleton, per-bone scale factors (paper eq. 1), the
+ * view read from a drawn skeleton, matching the sketch against
+ * motion-capture frames over all views and mirrors (eq. 2), and the next
+ * skeleton — by default each drawn bone turned by the mocap bone's change
+ * of angle from the drawn anchor (moving_follow.c), or the paper's
+ * Algorithm 1 — in place or travelling, N frames ahead.
  *
  * Coordinates: the sketch skeleton is in document units (y down, like the
  * clips' screen space, so no flip is needed).  Clips are tm_clip2d_t-shaped
@@ -75,6 +77,14 @@ typedef struct {
     const float *yaw_deg;
     const float *joints;
     const float *root;
+    /* Filled by tm_moving_hint_measure_clips (0 = not measured: the next
+     * pose then measures on the fly, which costs more at a clip's end). */
+    int measured;
+    int loop;                     /* tm_moving_hint_loop_frame, or −1     */
+    int live_end;                 /* last frame before the clip slows to a
+                                   * rest at its end (n_frames − 1 if it
+                                   * does not)                             */
+    int label_loops;              /* 1: some clip of the same label loops */
 } tm_motion_ref_t;
 
 typedef struct {
@@ -113,6 +123,59 @@ typedef enum {
     TM_MOVING_HINT_VIEW_BACK
 } tm_moving_hint_view_class_t;
 
+/* The view a drawn figure shows, read from the skeleton itself
+ * (tm_moving_hint_sketch_view): limbs spread left and right of the trunk
+ * are a front or back view — front when the character's own left joints
+ * (as marked) are on screen right — and overlapping arms, or arms and legs
+ * swinging to opposite sides (a walk seen from the side), a side view. */
+typedef enum {
+    TM_MOVING_HINT_SKETCH_UNSURE = 0,
+    TM_MOVING_HINT_SKETCH_FRONT,
+    TM_MOVING_HINT_SKETCH_BACK,
+    TM_MOVING_HINT_SKETCH_SIDE
+} tm_moving_hint_sketch_view_t;
+
+typedef struct {
+    tm_moving_hint_sketch_view_t view;      /* best guess (UNSURE: no lean at all)  */
+    int unsure;                    /* 1: the features barely decide        */
+    float arm, leg;                /* signed spreads (left − right, across
+                                    * the trunk, × 1/height; > 0: left on
+                                    * screen right)                        */
+    float asym;                    /* mean |left + right offset| of elbows,
+                                    * wrists, knees, ankles, × 1/height: 0
+                                    * for a mirror-symmetric figure        */
+} tm_moving_hint_view_guess_t;
+
+/* Reads the view from a complete sketch skeleton (see above).  The arm
+ * spread is the mean over shoulder, elbow and wrist of the left joint's
+ * offset from the trunk line (root → neck) minus the right one's, the leg
+ * spread the same over hip, knee and ankle, both divided by the height:
+ *   |arm| < TM_MOVING_HINT_SPREAD_ARM                → SIDE (arms overlap);
+ *   arm and leg beyond their thresholds with opposite signs → SIDE
+ *                                             (counter-swinging limbs);
+ *   |leg| < TM_MOVING_HINT_SPREAD_LEG_OVERLAP         → SIDE, unsure (legs on one
+ *                                             line, arms swinging);
+ *   otherwise arm > 0 → FRONT, arm < 0 → BACK.
+ * unsure is also set when |arm| is under 1.2× its threshold for FRONT and
+ * BACK, within 2× of it for SIDE, and for the counter-swing rule when the
+ * legs barely pass theirs.  A three-quarter figure reads as FRONT or BACK
+ * (its limbs spread less); the matcher then finds the yaw. */
+#ifndef TM_MOVING_HINT_SPREAD_ARM
+#define TM_MOVING_HINT_SPREAD_ARM 0.05f
+#endif
+#ifndef TM_MOVING_HINT_SPREAD_LEG
+#define TM_MOVING_HINT_SPREAD_LEG 0.05f
+#endif
+#ifndef TM_MOVING_HINT_SPREAD_LEG_OVERLAP
+#define TM_MOVING_HINT_SPREAD_LEG_OVERLAP 0.015f
+#endif
+tm_moving_hint_view_guess_t tm_moving_hint_sketch_view(const tm_sketch_skeleton_t *s);
+/* 1 when a view of yaw (degrees) agrees with a sketch view guess: FRONT
+ * takes |yaw| ≤ 45° (front and front three-quarter), BACK the same around
+ * 180°, SIDE every view but the straight front and back; UNSURE all. */
+int tm_moving_hint_view_fits(tm_moving_hint_sketch_view_t guess, float yaw_deg);
+const char *tm_moving_hint_sketch_view_name(tm_moving_hint_sketch_view_t v);
+
 typedef struct {
     int clip;                      /* index into the set                   */
     int frame;                     /* best frame t                         */
@@ -127,6 +190,9 @@ typedef struct {
     float scale[TM_BONE_COUNT];    /* S_i at the match                     */
     float inv_scale[TM_BONE_COUNT];/* IS_i at the match (Algorithm 1)      */
     float height_ratio;            /* sketch height / mocap height         */
+    tm_moving_hint_view_guess_t sketch_view;/* the view read from the skeleton     */
+    int view_unsure;               /* 1: say "unsure" — the guess barely
+                                    * decides, or no view it allows fitted */
     long candidates;               /* frames × views considered            */
     long evaluated;                /* of those, summed to the end (unpruned) */
 } tm_moving_match_t;
@@ -145,6 +211,11 @@ typedef struct {
  * dropped as soon as its partial sum (legs first, which move most) reaches
  * the best full sum so far.  The last frame of a clip is skipped when the
  * clip has more than one frame, since it has no next frame.
+ * Views that disagree with the view read from the sketch skeleton
+ * (tm_moving_hint_sketch_view) have eq. 2's cost multiplied (by
+ * TM_MOVING_HINT_VIEW_FACTOR when the reading is sure, less when not; see
+ * moving_hint.c), so a drawn figure keeps to its own view unless another
+ * fits several times better; an exact copy of a frame is still found.
  * Limitation (of eq. 1 itself): scaling every bone to the mocap length
  * removes the sketch's bone lengths, so frames that differ only in
  * projected lengths (a walk seen from the front or back: the legs swing
@@ -166,9 +237,22 @@ const char *tm_moving_hint_view_name(tm_moving_hint_view_class_t view_class);
  *         whole cycles (a walk loop); on other clips it jumps. */
 typedef enum { TM_MOVING_HINT_END_STOP = 0, TM_MOVING_HINT_END_WRAP } tm_moving_hint_end_t;
 
+/* How the motion's change of pose reaches the drawn skeleton:
+ *   ANGLE (default)  each drawn bone turns by the mocap bone's change of
+ *                    angle since the matched frame and takes the mocap
+ *                    bone's change of projected length (foreshortening),
+ *                    bounded; the pose is computed from the drawn anchor,
+ *                    so a drawn arm keeps its own direction and length as
+ *                    its starting point (moving_follow.c);
+ *   PAPER            Algorithm 1 as published: each mocap bone's vector
+ *                    change, inverse-scaled, is added to the drawn bone. */
+typedef enum { TM_MOVING_HINT_METHOD_ANGLE = 0, TM_MOVING_HINT_METHOD_PAPER } tm_moving_hint_method_t;
+
 typedef struct {
     int travel;          /* 1: move the root along the clip's trajectory   */
-    tm_moving_hint_end_t end;
+    tm_moving_hint_end_t end;     /* PAPER only: what happens at the clip's end; the
+                          * ANGLE method decides by measuring the clip     */
+    tm_moving_hint_method_t method;
 } tm_moving_hint_options_t;
 
 /* One step of Algorithm 1: from mocap frame t of the matched clip/view to
@@ -183,13 +267,102 @@ int tm_moving_hint_next(const tm_motion_set_t *set, const tm_moving_match_t *m,
                         const tm_sketch_skeleton_t *cur,
                         tm_sketch_skeleton_t *out);
 
-/* n frames ahead (n ≤ TM_MOVING_HINT_PREDICT_MAX) by iterating the step above from
- * the matched frame: out[k] is the skeleton k + 1 frames after sketch.
- * Returns the number written (n, or 0 on a bad argument). */
+/* n frames ahead (n ≤ TM_MOVING_HINT_PREDICT_MAX) from the matched frame: out[k] is
+ * the skeleton k + 1 frames after sketch, by opt->method (NULL options:
+ * in place, ANGLE) — ANGLE through a cursor (below), PAPER by iterating the
+ * step above.  Returns the number written (n, or 0 on a bad argument). */
 int tm_moving_hint_predict(const tm_motion_set_t *set,
                            const tm_moving_match_t *m,
                            const tm_sketch_skeleton_t *sketch,
                            const tm_moving_hint_options_t *opt, int n,
                            tm_sketch_skeleton_t *out);
+
+/* ---- the default method: angle change from the drawn anchor ----------------- */
+/* Bounds of a drawn bone's length, as a ratio of its drawn length.  In a
+ * side view the limbs swing in the picture plane, so foreshortening there
+ * is small and a shorter bone is a matching error: [SIDE_MIN, MAX].  In
+ * front, back and three-quarter views a leg swinging towards the camera
+ * really shortens; the floor only keeps a bone from collapsing to a point. */
+#ifndef TM_MOVING_HINT_LEN_MAX
+#define TM_MOVING_HINT_LEN_MAX 1.15f
+#endif
+#ifndef TM_MOVING_HINT_LEN_SIDE_MIN
+#define TM_MOVING_HINT_LEN_SIDE_MIN 0.6f
+#endif
+#ifndef TM_MOVING_HINT_LEN_FLOOR
+#define TM_MOVING_HINT_LEN_FLOOR 0.3f
+#endif
+
+/* Where the ANGLE method stands in a motion.  The anchor is the drawn
+ * skeleton and the matched clip/view/frame t0; every output pose is made
+ * from the anchor and this state only:
+ *   bone i's direction = drawn direction turned by ang[i] (the mocap bone's
+ *     unwrapped change of angle since t0; a step counts less while the
+ *     mocap bone is foreshortened below 65 % of lref[i], and not at all
+ *     under 30 %, since its projected angle is then mostly noise),
+ *   its length = drawn length × clamp((|m_i(t)| + soft[i]) / len0[i], lo,
+ *     hi) — 1 at t0, the mocap bone's own change of projected length
+ *     (the neck→head bone keeps its drawn length, so a head circle stays
+ *     round),
+ *   the root = anchor root + root[] (travel; 0 in place).
+ * A cyclic clip (measured: tm_moving_hint_loop_frame) continues past its
+ * last frame into its best-matching earlier frame j; a clip that ends in
+ * motion without looping (a walk segment cut mid-stride), or that slows to
+ * a rest while other clips of its label loop (a walk that stops: it goes
+ * on from its live end), continues into the best-matching frame of another
+ * clip of the same label (clip changes).
+ * Either way ang and len0 are re-based there (the change j → j+1 is added,
+ * len0 takes the ratio |m(j)| / |m(last)|), so the pose goes on without a
+ * jump.  A one-shot clip (one that comes to rest) plays to its end and then
+ * holds (settled = 1).  A clip that does not loop, matched in its last
+ * TM_MOVING_HINT_PLAY_MIN frames (a standing figure fits the pose a jump lands in),
+ * starts instead where the clip's motion begins (two frames before the
+ * first whose mean joint speed passes twice TM_MOVING_HINT_LOOP_REST) when the rest
+ * before it is near the matched pose, else at the earlier frame nearest
+ * the matched pose (t0 moves there), so the motion plays through first. */
+typedef struct {
+    tm_sketch_skeleton_t anchor;
+    int clip, view, t0;            /* clip: the one playing now            */
+    int t;                         /* mocap frame of the last output pose  */
+    int k;                         /* output frames made since the anchor */
+    int loops;                     /* times the clip continued past its end */
+    int settled;                   /* 1: a one-shot clip ended; pose holds */
+    float lo, hi;                  /* length bounds for the matched view   */
+    float height_ratio;            /* sketch height / mocap frame height   */
+    float ang[TM_BONE_COUNT];
+    float len0[TM_BONE_COUNT];     /* |m_i(t0)| + soft[i], re-based at loops */
+    float soft[TM_BONE_COUNT];     /* softening: a bone foreshortened at t0
+                                    * does not make the ratio blow up    */
+    float lref[TM_BONE_COUNT];     /* longest projection of the bone at t0
+                                    * over the clip's views              */
+    float root[2];
+} tm_moving_hint_cursor_t;
+
+/* Starts a cursor at the match m with anchor (the drawn skeleton).
+ * Returns 0, or −1 on a bad argument. */
+int tm_moving_hint_cursor_start(const tm_motion_set_t *set,
+                                const tm_moving_match_t *m,
+                                const tm_sketch_skeleton_t *anchor,
+                                tm_moving_hint_cursor_t *cur);
+/* One animation frame on: advances the cursor and writes its pose to out.
+ * Returns the mocap frame now shown, or −1 on a bad argument. */
+int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
+                               int travel, tm_sketch_skeleton_t *out);
+
+/* The frame where a clip goes on after its last frame when the clip is
+ * cyclic, measured on the clip itself (views 0 and a quarter turn, so depth
+ * counts): the earlier frame j (at least TM_MOVING_HINT_LOOP_GAP frames before the
+ * end) whose pose and velocity are nearest the last frame's, accepted when
+ * the mean joint distance is under TM_MOVING_HINT_LOOP_DIST of the clip's height and
+ * the clip moves at its end and all through the loop (a one-shot motion
+ * comes to rest; a series of jumps rests between them).
+ * Returns j, or −1 for a one-shot clip. */
+int tm_moving_hint_loop_frame(const tm_motion_ref_t *c);
+
+/* Measures every clip once (loop, live_end, label_loops above), at
+ * start-up: a walk segment that slows to a stop is left at its live end
+ * for the best-matching frame of the label's other clips, since a walk
+ * never stops on its own; a one-shot label's clips play to their rest. */
+void tm_moving_hint_measure_clips(tm_motion_ref_t *clips, int n);
 
 #endif

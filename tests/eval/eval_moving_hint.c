@@ -10,9 +10,10 @@
  * frames in a side, a three-quarter and a front view, scaled so the body is
  * SKETCH_HEIGHT document units and moved, clean and with every joint
  * jittered like a person's taps.  Each sketch is matched within its own
- * label (the visitor chooses the motion), the moving hint predicts 1 and 4
- * frames ahead in place, and the root-centred prediction is compared to the
- * held-out clip's true frames t+1 and t+4 in the same view.  Two baselines:
+ * label (the visitor chooses the motion), the default next pose (with
+ * --paper: the paper's Algorithm 1) predicts 1 and 4 frames ahead in
+ * place, and the root-centred prediction is compared to the held-out
+ * clip's true frames t+1 and t+4 in the same view.  Two baselines:
  * "still" (the pose does not change) and "velocity" (the last step
  * repeated, from frame t−1 as it would have been drawn).  Errors are mean
  * joint distances as a fraction of the body height.  Every label with two
@@ -20,7 +21,7 @@
  * motions (walks, runs, dashes, dribbling) lower than both baselines at 1
  * frame and at least 30 % lower at 4; the others lower at 4.
  *
- * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N]
+ * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N] [--paper]
  *   --data  the shared data folder (default $TRACEMOVE_SHARED_DATA or
  *           ../shared/data, relative to the project root)
  *   --step  sample every K-th frame of each held-out clip (default 1)
@@ -254,6 +255,7 @@ static const char *row_verdict(const label_stats_t *s, int cond)
 
 /* ---- the leave-one-out loop ----------------------------------------------- */
 static tm_motion_ref_t g_refs[2 * MAX_CLIPS];
+static tm_moving_hint_method_t g_method = TM_MOVING_HINT_METHOD_ANGLE;   /* --paper: Algorithm 1 */
 
 static int view_index(const tm_clip2d_t *c, float yaw)
 {
@@ -321,7 +323,7 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
                     continue;
                 }
                 tm_sketch_skeleton_t pred[HORIZON];
-                tm_moving_hint_options_t opt = { 0, TM_MOVING_HINT_END_STOP };
+                tm_moving_hint_options_t opt = { 0, TM_MOVING_HINT_END_STOP, g_method };
                 if (tm_moving_hint_predict(&set, &m, &sk, &opt, HORIZON, pred) != HORIZON)
                     continue;
                 any = 1;
@@ -526,10 +528,11 @@ int main(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--data") == 0 && i + 1 < argc) data = argv[++i];
         else if (strcmp(argv[i], "--step") == 0 && i + 1 < argc) step = atoi(argv[++i]);
+        else if (strcmp(argv[i], "--paper") == 0) g_method = TM_MOVING_HINT_METHOD_PAPER;
         else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
             g_rng = strtoull(argv[++i], NULL, 0) | 1u;
         else {
-            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N] [--paper]\n", argv[0]);
             return 2;
         }
     }

@@ -1,0 +1,415 @@
+/* moving_follow.c — the moving hint's default next pose: the motion's change
+ * of pose applied to the drawn skeleton as a change of each bone's angle
+ * with a bounded length ratio from the mocap bone's own foreshortening,
+ * computed from the drawn anchor (not step on step), and the measured loop
+ * of cyclic clips.  See tm_moving_hint_cursor_t in moving_hint.h.
+ * No allocation, no state beyond the caller's cursor; libm only. */
+#include "moving_hint.h"
+
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+/* Loop measurement (tm_moving_hint_loop_frame). */
+#ifndef TM_MOVING_HINT_LOOP_GAP
+#define TM_MOVING_HINT_LOOP_GAP 8        /* frames (2/3 s at 12 fps): a shorter loop jitters */
+#endif
+#ifndef TM_MOVING_HINT_LOOP_DIST
+#define TM_MOVING_HINT_LOOP_DIST 0.06f   /* mean joint distance, × clip height       */
+#endif
+#ifndef TM_MOVING_HINT_LOOP_REST
+#define TM_MOVING_HINT_LOOP_REST 0.004f  /* mean joint speed per frame, × height,
+                                 * below which a clip has come to rest     */
+#endif
+#ifndef TM_MOVING_HINT_LOOP_REST_FRAMES
+#define TM_MOVING_HINT_LOOP_REST_FRAMES 4 /* a rest inside a loop lasts this long   */
+#endif
+/* A mocap bone foreshortened below this fraction of its longest
+ * projection turns the drawn bone not at all; the weight rises smoothly to
+ * 1 halfway from there to full length (a bone swinging in the picture
+ * plane).  In a front view a walking shin is half foreshortened and its
+ * projected angle swings wildly with small sideways offsets: copied onto a
+ * full-length drawn shin, that is a leg kicking sideways. */
+#ifndef TM_MOVING_HINT_ANGLE_FULL_FRAC
+#define TM_MOVING_HINT_ANGLE_FULL_FRAC 0.3f
+#endif
+/* A one-shot clip matched less than this many frames before its end plays
+ * from the earlier frame nearest the matched pose. */
+#ifndef TM_MOVING_HINT_PLAY_MIN
+#define TM_MOVING_HINT_PLAY_MIN 12
+#endif
+/* Softening of the length ratio, × the bone's longest projection. */
+#define FOLLOW_SOFT 0.2f
+
+static void bone_vec(const float *q, int i, float *x, float *y)
+{
+    int c = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
+    *x = q[2 * c] - q[2 * p];
+    *y = q[2 * c + 1] - q[2 * p + 1];
+}
+
+static float bone_len(const float *q, int i)
+{
+    float x, y;
+    bone_vec(q, i, &x, &y);
+    return sqrtf(x * x + y * y);
+}
+
+static float wrap_pi(float a)
+{
+    while (a > (float)M_PI) a -= 2.0f * (float)M_PI;
+    while (a < -(float)M_PI) a += 2.0f * (float)M_PI;
+    return a;
+}
+
+static int cursor_usable(const tm_motion_set_t *set, const tm_moving_hint_cursor_t *cur)
+{
+    if (!set || !cur || cur->clip < 0 || cur->clip >= set->n_clips || !set->clips) return 0;
+    const tm_motion_ref_t *c = &set->clips[cur->clip];
+    return c->joints && c->n_frames > 0 && cur->view >= 0 && cur->view < c->n_views &&
+           cur->t >= 0 && cur->t < c->n_frames;
+}
+
+/* Mean distance of the joints of frame a of clip ca and frame b of clip cb
+ * (and of their velocities a→a+1, b→b+1 when vel), over views v0 and v1. */
+static float pose_dist2(const tm_motion_ref_t *ca, int a, const tm_motion_ref_t *cb, int b, int v0, int v1,
+                        int vel)
+{
+    float sum = 0;
+    int nv = v1 != v0 ? 2 : 1;
+    for (int k = 0; k < nv; k++) {
+        int v = k ? v1 : v0;
+        const float *qa = tm_motion_ref_joints(ca, a, v), *qb = tm_motion_ref_joints(cb, b, v);
+        const float *ra = vel ? tm_motion_ref_joints(ca, a + 1, v) : qa;
+        const float *rb = vel ? tm_motion_ref_joints(cb, b + 1, v) : qb;
+        for (int j = 0; j < TM_JOINT_COUNT; j++) {
+            float dx = qa[2 * j] - qb[2 * j], dy = qa[2 * j + 1] - qb[2 * j + 1];
+            sum += sqrtf(dx * dx + dy * dy);
+            if (vel) {
+                float ux = (ra[2 * j] - qa[2 * j]) - (rb[2 * j] - qb[2 * j]);
+                float uy = (ra[2 * j + 1] - qa[2 * j + 1]) - (rb[2 * j + 1] - qb[2 * j + 1]);
+                sum += sqrtf(ux * ux + uy * uy);
+            }
+        }
+    }
+    return sum / (float)(nv * TM_JOINT_COUNT);
+}
+
+static float pose_dist(const tm_motion_ref_t *c, int a, int b, int v0, int v1, int vel)
+{
+    return pose_dist2(c, a, c, b, v0, v1, vel);
+}
+
+static float clip_height(const tm_motion_ref_t *c)
+{
+    return c->height > 0 ? c->height : tm_skeleton_height(tm_motion_ref_joints(c, c->n_frames - 1, 0), 2);
+}
+
+/* 1 when the clip has come to rest at its end (its last three steps): a
+ * one-shot motion that has played through. */
+static int rests_at_end(const tm_motion_ref_t *c, int v0, int v1, float h)
+{
+    int last = c->n_frames - 1;
+    if (last < 3) return 1;
+    float speed = 0;
+    for (int f = last - 3; f < last; f++) speed += pose_dist(c, f, f + 1, v0, v1, 0);
+    return speed / 3.0f < TM_MOVING_HINT_LOOP_REST * h;
+}
+
+int tm_moving_hint_loop_frame(const tm_motion_ref_t *c)
+{
+    if (!c || !c->joints || c->n_views < 1) return -1;
+    int last = c->n_frames - 1;
+    if (last < 2 * TM_MOVING_HINT_LOOP_GAP) return -1;
+    int v0 = 0, v1 = c->n_views >= 4 ? c->n_views / 4 : 0;
+    float h = clip_height(c);
+    if (!(h > 0) || rests_at_end(c, v0, v1, h)) return -1;
+    int best = -1;
+    float best_d = 0;
+    for (int j = 0; j + 1 <= last - TM_MOVING_HINT_LOOP_GAP; j++) {
+        float d = pose_dist(c, j, last - 1, v0, v1, 1);
+        if (best < 0 || d < best_d) {
+            best = j;
+            best_d = d;
+        }
+    }
+    if (best < 0) return -1;
+    /* best matches frame last−1 with its step to last: the loop goes on
+     * from best + 1, whose pose is the last frame's. */
+    if (pose_dist(c, best + 1, last, v0, v1, 0) >= TM_MOVING_HINT_LOOP_DIST * h) return -1;
+    /* A cycle keeps moving: a loop through a rest (standing between two
+     * jumps, a bow's end) is a series of one-shot motions. */
+    for (int f = best + 1; f + TM_MOVING_HINT_LOOP_REST_FRAMES <= last; f++) {
+        float sp = 0;
+        for (int g = f; g < f + TM_MOVING_HINT_LOOP_REST_FRAMES; g++) sp += pose_dist(c, g, g + 1, v0, v1, 0);
+        if (sp < TM_MOVING_HINT_LOOP_REST_FRAMES * TM_MOVING_HINT_LOOP_REST * h) return -1;
+    }
+    return best + 1;
+}
+
+/* The last frame before a clip that rests at its end slows down: walking
+ * back from the end while a step is under half the clip's mean step. */
+static int live_end_of(const tm_motion_ref_t *c)
+{
+    int last = c->n_frames - 1;
+    int v1 = c->n_views >= 4 ? c->n_views / 4 : 0;
+    float h = clip_height(c);
+    if (last < 2 || !(h > 0) || !rests_at_end(c, 0, v1, h)) return last;
+    float mean = 0;
+    for (int f = 0; f < last; f++) mean += pose_dist(c, f, f + 1, 0, v1, 0);
+    mean /= (float)last;
+    int e = last;
+    while (e > last / 2 && pose_dist(c, e - 1, e, 0, v1, 0) < 0.5f * mean) e--;
+    return e;
+}
+
+static int labels_equal(const tm_motion_ref_t *a, const tm_motion_ref_t *b)
+{
+    return a->label && b->label && !strcmp(a->label, b->label);
+}
+
+void tm_moving_hint_measure_clips(tm_motion_ref_t *clips, int n)
+{
+    for (int i = 0; i < n; i++) {
+        clips[i].loop = tm_moving_hint_loop_frame(&clips[i]);
+        clips[i].live_end = live_end_of(&clips[i]);
+    }
+    for (int i = 0; i < n; i++) {
+        clips[i].label_loops = 0;
+        for (int k = 0; k < n && !clips[i].label_loops; k++)
+            clips[i].label_loops = clips[k].loop >= 0 && labels_equal(&clips[i], &clips[k]);
+        clips[i].measured = 1;
+    }
+}
+
+/* A clip's measurements, from the cache or on the fly. */
+static void clip_measure(const tm_motion_set_t *set, int ci, int *loop, int *live_end, int *label_loops)
+{
+    const tm_motion_ref_t *c = &set->clips[ci];
+    if (c->measured) {
+        *loop = c->loop;
+        *live_end = c->live_end;
+        *label_loops = c->label_loops;
+        return;
+    }
+    *loop = tm_moving_hint_loop_frame(c);
+    *live_end = live_end_of(c);
+    *label_loops = *loop >= 0;
+    for (int k = 0; k < set->n_clips && !*label_loops; k++)
+        *label_loops = k != ci && labels_equal(c, &set->clips[k]) && tm_moving_hint_loop_frame(&set->clips[k]) >= 0;
+}
+
+/* Where a clip goes on from frame last (its end, or its live end) when it
+ * does not loop itself: the frame of another clip of the same label
+ * (mirrors included) whose pose and velocity are nearest its step into
+ * last, with room to go on after it, accepted under TM_MOVING_HINT_LOOP_DIST (a
+ * walk segment cut mid-stride goes on in another segment of the walk).
+ * When at_rest_too (the label loops) a clip goes on even from a rest at
+ * its end, and the best frame is taken however near.  Returns the frame
+ * and sets *clip_out, or returns −1. */
+static int continue_elsewhere(const tm_motion_set_t *set, int ci, int last, int view, int at_rest_too,
+                              int *clip_out)
+{
+    const tm_motion_ref_t *c = &set->clips[ci];
+    int v1 = c->n_views >= 4 ? (view + c->n_views / 4) % c->n_views : view;
+    float h = clip_height(c);
+    if (last < 1 || !(h > 0)) return -1;
+    if (!at_rest_too && last == c->n_frames - 1 && rests_at_end(c, view, v1, h)) return -1;
+    int best_c = -1, best_j = -1;
+    float best_d = 0;
+    /* Every 2nd frame in the shown view first (a database of the whole
+     * library holds dozens of walks), then the best one's neighbours in
+     * both views. */
+    for (int k = 0; k < set->n_clips; k++) {
+        const tm_motion_ref_t *o = &set->clips[k];
+        if (k == ci || !o->joints || o->n_views != c->n_views || !labels_equal(o, c)) continue;
+        for (int j = 0; j + 1 <= o->n_frames - 1 - TM_MOVING_HINT_LOOP_GAP; j += 2) {
+            float d = pose_dist2(o, j, c, last - 1, view, view, 1);
+            if (best_c < 0 || d < best_d) {
+                best_c = k;
+                best_j = j;
+                best_d = d;
+            }
+        }
+    }
+    if (best_c < 0) return -1;
+    const tm_motion_ref_t *o = &set->clips[best_c];
+    int j0 = best_j;
+    best_d = -1;
+    for (int j = j0 > 0 ? j0 - 1 : 0; j <= j0 + 1 && j + 1 <= o->n_frames - 1 - TM_MOVING_HINT_LOOP_GAP; j++) {
+        float d = pose_dist2(o, j, c, last - 1, view, v1, 1);
+        if (best_d < 0 || d < best_d) {
+            best_j = j;
+            best_d = d;
+        }
+    }
+    /* The re-basing keeps the drawn pose continuous whatever frame is
+     * chosen, so a looping label (a walk never stops) takes the best frame
+     * even when it is not near; a motion of another kind only a near one. */
+    if (!at_rest_too && pose_dist2(&set->clips[best_c], best_j + 1, c, last, view, v1, 0) >= TM_MOVING_HINT_LOOP_DIST * h)
+        return -1;
+    *clip_out = best_c;
+    return best_j + 1;
+}
+
+/* The frame a clip that does not loop plays from when it was matched
+ * within its last TM_MOVING_HINT_PLAY_MIN frames (a standing figure matches the
+ * pose a jump lands in as well as the one it starts from): two frames
+ * before its motion begins, when the rest before the motion is near the
+ * matched pose; else (a clip that starts in another pose, such as a
+ * T-pose) the earlier frame nearest the matched pose. */
+static int play_from(const tm_motion_ref_t *c, int loop, int t0, int view)
+{
+    int last = c->n_frames - 1;
+    int v1 = c->n_views >= 4 ? (view + c->n_views / 4) % c->n_views : view;
+    float h = clip_height(c);
+    if (loop >= 0 || last - t0 >= TM_MOVING_HINT_PLAY_MIN || last <= 2 * TM_MOVING_HINT_PLAY_MIN || !(h > 0)) return t0;
+    int start = 0;
+    while (start < last - TM_MOVING_HINT_PLAY_MIN && pose_dist(c, start, start + 1, view, v1, 0) < 2.0f * TM_MOVING_HINT_LOOP_REST * h)
+        start++;
+    float near_start = -1, near_any = -1;
+    int j_any = t0;
+    for (int j = 0; j <= last - TM_MOVING_HINT_PLAY_MIN; j++) {
+        float d = pose_dist(c, j, t0, view, v1, 0);
+        if (j <= start && (near_start < 0 || d < near_start)) near_start = d;
+        if (near_any < 0 || d < near_any) {
+            near_any = d;
+            j_any = j;
+        }
+    }
+    if (near_start >= 0 && near_start < 2.0f * TM_MOVING_HINT_LOOP_DIST * h) return start > 2 ? start - 2 : 0;
+    return j_any;
+}
+
+int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_match_t *m,
+                                const tm_sketch_skeleton_t *anchor, tm_moving_hint_cursor_t *cur)
+{
+    if (!set || !m || !anchor || !cur) return -1;
+    cur->anchor = *anchor;
+    cur->clip = m->clip;
+    cur->view = m->view;
+    cur->t0 = cur->t = m->frame;
+    if (!cursor_usable(set, cur)) return -1;
+    cur->k = cur->loops = cur->settled = 0;
+    int side = m->view_class == TM_MOVING_HINT_VIEW_SIDE;
+    cur->lo = side ? TM_MOVING_HINT_LEN_SIDE_MIN : TM_MOVING_HINT_LEN_FLOOR;
+    cur->hi = TM_MOVING_HINT_LEN_MAX;
+    cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
+    cur->root[0] = cur->root[1] = 0;
+    const tm_motion_ref_t *c = &set->clips[cur->clip];
+    int loop, live_end, label_loops;
+    clip_measure(set, cur->clip, &loop, &live_end, &label_loops);
+    cur->t0 = cur->t = play_from(c, loop, cur->t0, cur->view);
+    const float *q = tm_motion_ref_joints(c, cur->t0, cur->view);
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        float lr = 0;
+        for (int v = 0; v < c->n_views; v++) {
+            float l = bone_len(tm_motion_ref_joints(c, cur->t0, v), i);
+            if (l > lr) lr = l;
+        }
+        cur->ang[i] = 0;
+        cur->lref[i] = lr;
+        cur->soft[i] = FOLLOW_SOFT * lr;
+        cur->len0[i] = bone_len(q, i) + cur->soft[i];
+    }
+    return 0;
+}
+
+/* The pose of the cursor: the anchor's bones turned and scaled, root out. */
+static void cursor_pose(const tm_motion_ref_t *c, const tm_moving_hint_cursor_t *cur,
+                        tm_sketch_skeleton_t *out)
+{
+    const tm_sketch_skeleton_t *a = &cur->anchor;
+    const float *q = tm_motion_ref_joints(c, cur->t, cur->view);
+    out->joints[0][0] = a->joints[0][0] + cur->root[0];
+    out->joints[0][1] = a->joints[0][1] + cur->root[1];
+    /* tm_skeleton_bones order: a parent is placed before its children. */
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        int ch = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
+        float bx = a->joints[ch][0] - a->joints[p][0];
+        float by = a->joints[ch][1] - a->joints[p][1];
+        /* The head keeps its distance from the neck: a drawn head is a
+         * circle about its joint, and the rig would squash it with a
+         * nodding head's foreshortening. */
+        float r = ch == TM_JOINT_HEAD || !(cur->len0[i] > 0) ? 1.0f
+                                                             : (bone_len(q, i) + cur->soft[i]) / cur->len0[i];
+        if (r < cur->lo) r = cur->lo;
+        if (r > cur->hi) r = cur->hi;
+        float cs = cosf(cur->ang[i]) * r, sn = sinf(cur->ang[i]) * r;
+        out->joints[ch][0] = out->joints[p][0] + cs * bx - sn * by;
+        out->joints[ch][1] = out->joints[p][1] + sn * bx + cs * by;
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) out->placed[j] = a->placed[j];
+}
+
+/* Weight of one step's angle change of bone i: its projected angle means
+ * little while the bone points at the camera. */
+static float angle_weight(const tm_moving_hint_cursor_t *cur, int i, float l0, float l1)
+{
+    if (!(cur->lref[i] > 0)) return 0;
+    float l = (l0 < l1 ? l0 : l1) / cur->lref[i];
+    float w = (l - TM_MOVING_HINT_ANGLE_FULL_FRAC) / (1.0f - TM_MOVING_HINT_ANGLE_FULL_FRAC) * 2.0f;
+    w = w < 0 ? 0 : w > 1 ? 1 : w;
+    return w * w * (3.0f - 2.0f * w);
+}
+
+int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
+                               int travel, tm_sketch_skeleton_t *out)
+{
+    if (!cursor_usable(set, cur) || !out) return -1;
+    const tm_motion_ref_t *c = &set->clips[cur->clip];
+    int from = cur->t, next = cur->t + 1;
+    int loop, live_end, label_loops;
+    clip_measure(set, cur->clip, &loop, &live_end, &label_loops);
+    /* a clip of a looping label that slows to a rest is left at its live end */
+    int end = loop < 0 && label_loops && live_end > cur->t0 ? live_end : c->n_frames - 1;
+    if (!cur->settled && next > end) {
+        int nc = cur->clip;
+        int j = loop;
+        if (j < 0) j = continue_elsewhere(set, cur->clip, from, cur->view, label_loops, &nc);
+        const tm_motion_ref_t *cn = &set->clips[nc];
+        if (j < 0 || j + 1 >= cn->n_frames) {
+            if (next < c->n_frames) {
+                j = -2;   /* no way on from the live end: play to the end */
+            } else {
+                cur->settled = 1;   /* a one-shot motion has played through */
+            }
+        }
+        if (j >= 0 && j + 1 < cn->n_frames) {
+            /* Re-base the lengths so the ratio goes on from frame j as it
+             * stood at the last frame; the angles simply go on adding. */
+            const float *ql = tm_motion_ref_joints(c, from, cur->view);
+            const float *qj = tm_motion_ref_joints(cn, j, cur->view);
+            for (int i = 0; i < TM_BONE_COUNT; i++) {
+                float den = bone_len(ql, i) + cur->soft[i];
+                if (den > 0) cur->len0[i] *= (bone_len(qj, i) + cur->soft[i]) / den;
+            }
+            from = j;
+            next = j + 1;
+            cur->loops++;
+            cur->clip = nc;
+            c = cn;
+        }
+    }
+    if (!cur->settled) {
+        const float *q0 = tm_motion_ref_joints(c, from, cur->view);
+        const float *q1 = tm_motion_ref_joints(c, next, cur->view);
+        for (int i = 0; i < TM_BONE_COUNT; i++) {
+            float x0, y0, x1, y1;
+            bone_vec(q0, i, &x0, &y0);
+            bone_vec(q1, i, &x1, &y1);
+            float w = angle_weight(cur, i, sqrtf(x0 * x0 + y0 * y0), sqrtf(x1 * x1 + y1 * y1));
+            if (w > 0) cur->ang[i] += w * wrap_pi(atan2f(y1, x1) - atan2f(y0, x0));
+        }
+        if (travel && c->root) {
+            const float *r0 = c->root + ((long)from * c->n_views + cur->view) * 2;
+            const float *r1 = c->root + ((long)next * c->n_views + cur->view) * 2;
+            cur->root[0] += (r1[0] - r0[0]) * cur->height_ratio;
+            cur->root[1] += (r1[1] - r0[1]) * cur->height_ratio;
+        }
+        cur->t = next;
+    }
+    cur->k++;
+    cursor_pose(c, cur, out);
+    return cur->t;
+}
