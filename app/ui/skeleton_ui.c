@@ -147,12 +147,16 @@ void app_anim_next(tm_app_t *app, int n)
     tm_animate_status_t st = tm_animate_next_frames(&app->moving.anim, &app->doc, n, &ds, &m);
     anim_report(app, st, ds);
     if (st == TM_ANIMATE_OK) {
-        char msg[160];
+        /* "Walk, side view, facing left: …"; front and back views face no
+         * side; an unsure view is said, so the visitor knows to check */
+        char msg[200], name[48];
         const tm_motion_ref_t *c = &app->moving.anim.clips[m.clip];
-        snprintf(msg, sizeof msg, "%s, %s view%s, facing %s: edit this frame, or go on with Next frame.",
-                 c->label, tm_moving_hint_view_name(m.view_class), c->mirrored ? " (mirrored)" : "",
-                 m.facing_right ? "right" : "left");
-        if (msg[0] >= 'a' && msg[0] <= 'z') msg[0] = (char)(msg[0] - 'a' + 'A');
+        app_motion_name(c->label, name, sizeof name);
+        int sideways = m.view_class != TM_MOVING_HINT_VIEW_FRONT && m.view_class != TM_MOVING_HINT_VIEW_BACK;
+        snprintf(msg, sizeof msg, "%s, %s view%s%s%s: edit this frame, or go on with Next frame.", name,
+                 tm_moving_hint_view_name(m.view_class), sideways ? ", facing " : "",
+                 sideways ? (m.facing_right ? "right" : "left") : "",
+                 m.view_unsure ? " (the view is a guess: move the joints if it looks wrong)" : "");
         tm_app_say(app, msg);
     }
     app->moving.rig_view = 0;
