@@ -28,10 +28,8 @@ SAN_FLAGS  := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-
 SAN_ENV    := ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0 \
               UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 
-# The sub-makes read this file too: through the Makefile's include when it
-# has one, or named with -f otherwise.
-ROBUST_MK_FLAGS := $(if $(shell grep -s '^include tests/robust.mk' Makefile),,-f Makefile -f tests/robust.mk)
-ROBUST_MAKE      = $(MAKE) --no-print-directory $(ROBUST_MK_FLAGS)
+# The sub-makes read this file through the Makefile's include.
+ROBUST_MAKE      = $(MAKE) --no-print-directory
 
 .PHONY: san valgrind fuzz fuzz-build soak
 
