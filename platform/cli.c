@@ -1,7 +1,8 @@
 /* cli.c — the headless commands of the tracemove program, for tests,
- * evaluations and operators (issues 4 and 5):
+ * evaluations and operators:
  *
- *   tracemove hint --db FILE --sketch FILE [--line N] [--out hint.png] [--json] [--paper]
+ *   tracemove hint --db FILE --sketch FILE [--line N] [--out hint.png] [--shadow FILE.png]
+ *                  [--json] [--paper] [--any-offset]
  *       the static pose hint for a drawing: a PNG (dark strokes on light),
  *       an SVG path file, a Quick, Draw! ndjson line, or an evemu recording
  *       of a pen session (played on a 600×600 pen area);
@@ -10,6 +11,12 @@
  *   tracemove animate --session FILE --frames N --out DIR [--db FILE] [--motion NAME] [--travel]
  *       the session's current frame (with its marked skeleton) animated N
  *       frames ahead, each written as DIR/frame-NNN.png.
+ *
+ *       --out draws the drawing over its tinted shadow at 600×600; --shadow
+ *       writes the shadow alone, dark on white, in the query's frame (a PNG
+ *       sketch's own size, else the 300×300 query image), for
+ *       ../shared/tools/shadow-metrics; --any-offset votes at every
+ *       translation (the unbounded variant, for comparison).
  *
  * One process, one job: these may allocate (they are not the station's
  * loop).  Every error is one sentence naming the file. */
@@ -40,6 +47,7 @@ static tm_static_hint_t hint;
 static tm_anim_t anim;
 static tm_session_scratch_t io;
 static uint8_t grey[TM_HINT_PIXELS];
+static int png_w, png_h;                 /* a PNG sketch's size */
 
 static const char *opt_value(int argc, char **argv, const char *name)
 {
@@ -111,6 +119,8 @@ static int load_png_query(const char *path, char *err, size_t errlen)
     }
     /* fit the square around the image's centre, area-averaged */
     int w = (int)img.width, h = (int)img.height, side = w > h ? w : h;
+    png_w = w;
+    png_h = h;
     for (int y = 0; y < TM_HINT_SIZE; y++)
         for (int x = 0; x < TM_HINT_SIZE; x++) {
             int sx0 = x * side / TM_HINT_SIZE - (side - w) / 2, sx1 = (x + 1) * side / TM_HINT_SIZE - (side - w) / 2;
@@ -125,6 +135,26 @@ static int load_png_query(const char *path, char *err, size_t errlen)
         }
     free(px);
     return 0;
+}
+
+/* The shadow alone, dark on white (grey 255 − shadow), in the frame of
+ * the query: a PNG sketch's pixels map into the 300×300 square as
+ * load_png_query fits them, so each is read back at its square pixel. */
+static int write_shadow(const char *path, const uint8_t *h, int is_png)
+{
+    int w = is_png ? png_w : TM_HINT_SIZE, ht = is_png ? png_h : TM_HINT_SIZE;
+    int side = w > ht ? w : ht;
+    uint32_t *px = malloc((size_t)w * ht * sizeof *px);
+    if (!px) return -1;
+    for (int y = 0; y < ht; y++)
+        for (int x = 0; x < w; x++) {
+            int qx = (x + (side - w) / 2) * TM_HINT_SIZE / side, qy = (y + (side - ht) / 2) * TM_HINT_SIZE / side;
+            unsigned g = 255u - (h ? h[qy * TM_HINT_SIZE + qx] : 0u);
+            px[(size_t)y * w + x] = g << 16 | g << 8 | g;
+        }
+    int rc = tm_export_png_file(path, px, w, ht);
+    free(px);
+    return rc;
 }
 
 /* An evemu recording as drawn on a 600×600 pen area (the document). */
@@ -202,6 +232,7 @@ static int cmd_hint(int argc, char **argv)
     tm_hint_params_t params;
     tm_hint_params_default(&params);
     if (opt_flag(argc, argv, "--paper")) params.flags |= TM_HINT_FLAG_PAPER;
+    if (opt_flag(argc, argv, "--any-offset")) params.flags |= TM_HINT_FLAG_ANY_OFFSET;
     if (tm_hint_init(&hint, &db, &params) != TM_HINT_OK) {
         fprintf(stderr, "tracemove: the hint engine cannot use %s.\n", opt_value(argc, argv, "--db"));
         return 1;
@@ -257,6 +288,11 @@ static int cmd_hint(int argc, char **argv)
             fprintf(stderr, "tracemove: could not write %s.\n", out);
             return 1;
         }
+    }
+    const char *shadow = opt_value(argc, argv, "--shadow");
+    if (shadow && write_shadow(shadow, h, is_png) != 0) {
+        fprintf(stderr, "tracemove: could not write %s.\n", shadow);
+        return 1;
     }
     if (!h) fprintf(stderr, "tracemove: no figure in the database matches %s.\n", sketch);
     return 0;

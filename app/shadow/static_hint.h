@@ -57,6 +57,10 @@ enum {
     TM_HINT_FLAG_PAIR_HASH = 1u << 2,
     /* No rescoring: the top are the best by index votes (eval). */
     TM_HINT_FLAG_NO_RESCORE = 1u << 3,
+    /* Votes at every translation, however far (the unbounded variant, for
+     * comparison): by default a database patch votes only within
+     * tm_hint_params_t.vote_reach of the query patch (design §4.1). */
+    TM_HINT_FLAG_ANY_OFFSET = 1u << 4,
 };
 
 typedef struct {

@@ -55,9 +55,36 @@ endif
 EVAL_MQ_DB      := $(BUILD)/eval/mq-$(EVAL_MQ_SRC).tmdb
 EVAL_MQ_QUERIES := $(BUILD)/eval/mq-$(EVAL_MQ_SRC)-held-out.tmdb
 
-$(EVAL_BIN): tests/eval/eval_static_hint.c tests/eval/hint_support.h $(CORE_LIB)
+EVAL_SRC := tests/eval/eval_static_hint.c tests/eval/eval_shadow.c
+$(EVAL_BIN): $(EVAL_SRC) tests/eval/hint_support.h tests/eval/eval_shadow.h tests/eval/shadow_metrics.h $(CORE_LIB)
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/eval -o $@ $< $(CORE_LIB) $(LDLIBS)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/eval -o $@ $(EVAL_SRC) $(CORE_LIB) $(LDLIBS)
+
+# ---- the shadow on held-out photos: leave one subject out -------------------
+# One database per subject of the shared edge images (the file name's prefix
+# before the first '-'), holding every other subject's images: a folder of
+# links to them is what --edges reads.
+EVAL_PHOTOS   := $(SHARED_DATA)/images/tracemove-edges
+EVAL_LOSO     := $(BUILD)/eval/loso
+EVAL_LOSO_OK  := $(EVAL_LOSO)/.built
+$(EVAL_LOSO_OK): $(DB_TOOL) tests/eval/eval.mk
+	@mkdir -p $(EVAL_LOSO)
+	@if [ -d $(EVAL_PHOTOS) ]; then \
+	  for s in $$(ls $(EVAL_PHOTOS) | grep '\.png$$' | cut -d- -f1 | sort -u); do \
+	    rm -rf $(EVAL_LOSO)/others-$$s && mkdir -p $(EVAL_LOSO)/others-$$s; \
+	    for f in $(abspath $(EVAL_PHOTOS))/*.png; do \
+	      case $$(basename $$f) in $$s-*) ;; *) ln -s $$f $(EVAL_LOSO)/others-$$s/;; esac; \
+	    done; \
+	    $(DB_TOOL) build -q -o $(EVAL_LOSO)/$$s.tmdb --edges $(EVAL_LOSO)/others-$$s || exit 1; \
+	  done; \
+	else echo "eval: $(EVAL_PHOTOS) is not here; the held-out photo part is skipped"; fi
+	@touch $@
+
+# ---- drawings against the mannequins of every clip of the shared library ----
+EVAL_MQ_ALL := $(BUILD)/eval/mq-$(EVAL_MQ_SRC)-all.tmdb
+$(EVAL_MQ_ALL): $(DB_TOOL) tests/eval/eval.mk $(EVAL_MQ_DEPS)
+	@mkdir -p $(dir $@)
+	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_KEEP) $(EVAL_MQ_HELD) $(EVAL_MQ_OPTS) --mirror
 
 $(EVAL_EDGES): $(DB_TOOL)
 	@mkdir -p $(dir $@)
@@ -74,10 +101,11 @@ $(EVAL_MQ_QUERIES): $(DB_TOOL) tests/eval/eval.mk $(EVAL_MQ_DEPS)
 	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_HELD) $(EVAL_MQ_OPTS)
 
 .PHONY: eval
-eval: $(EVAL_BIN) $(EVAL_EDGES) $(EVAL_MQ_DB) $(EVAL_MQ_QUERIES)
+eval: $(EVAL_BIN) $(EVAL_EDGES) $(EVAL_MQ_DB) $(EVAL_MQ_QUERIES) $(EVAL_LOSO_OK) $(EVAL_MQ_ALL)
 	@echo "eval: $(EVAL_MQ_NOTE)"
 	@if [ "$(EVAL_MQ_SRC)" = debian ] && [ "$$TRACEMOVE_REQUIRE_SHARED" = 1 ]; then \
 	  echo "eval: TRACEMOVE_REQUIRE_SHARED=1 and $(SHARED_DATA)/mocap is missing: failing"; exit 1; fi
 	$(EVAL_BIN) --edges-db $(EVAL_EDGES) --out $(BUILD)/eval \
 	  --mq-db $(EVAL_MQ_DB) --mq-queries $(EVAL_MQ_QUERIES) --mq-step $(EVAL_MQ_STEP) \
-	  --quickdraw $(SHARED_DATA)/sketches/quickdraw/yoga_15.ndjson $(EVAL_ARGS)
+	  --quickdraw $(SHARED_DATA)/sketches/quickdraw/yoga_15.ndjson \
+	  --loso-edges $(EVAL_PHOTOS) --loso-dbs $(EVAL_LOSO) --qd-db $(EVAL_MQ_ALL) $(EVAL_ARGS)

@@ -10,6 +10,7 @@
  *                    [--paper 0]   (0: the mannequin part without the paper's variant)
  *                    [--rescore 0] (0: the default engine without rescoring)
  *                    [--quickdraw FILE] [--out DIR]
+ *                    [--loso-edges DIR --loso-dbs DIR] [--qd-db FILE] [--only shadow]
  *
  * Retrieval is measured on figures with known poses that are NOT in the
  * database.  Error = mean joint distance as a fraction of the query's
@@ -30,13 +31,19 @@
  *    E example strips go to OUT/mannequin_NN.png.
  * 3. Quick, Draw! yoga drawings (0–255 strokes, scaled into the 300×300
  *    canvas) queried against the edge database; each saved as
- *    OUT/quickdraw_NN.png: the drawing in black over the faint blue hint. */
+ *    OUT/quickdraw_NN.png: the drawing in black over the faint blue hint.
+ * 4. The shadow's fit (eval_shadow.c): coverage, clutter and chamfer on
+ *    the photo edges of --loso-edges, leave one subject out (databases in
+ *    --loso-dbs), and on the Quick, Draw! drawings against --qd-db (the
+ *    mannequin database of the whole library) and the edge database; the
+ *    default engine and the unbounded-offset variant. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
 
+#include "eval_shadow.h"
 #include "hint_support.h"
 #include "shadow/static_hint.h"
 
@@ -609,7 +616,8 @@ int main(int argc, char **argv)
 {
     int nfig = 2000, nq = 60, mq_step = 1, mq_examples = 6;
     const char *edges_db = "/tmp/edges.tmdb", *out = "build/eval";
-    const char *mq_db = NULL, *mq_queries = NULL;
+    const char *mq_db = NULL, *mq_queries = NULL, *loso_edges = NULL, *loso_dbs = NULL, *qd_db = NULL;
+    int only_shadow = 0;
     const char *qd = "../shared/data/sketches/quickdraw/yoga_15.ndjson";
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--figures")) nfig = atoi(argv[i + 1]);
@@ -626,9 +634,20 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--mq-queries")) mq_queries = argv[i + 1];
         else if (!strcmp(argv[i], "--mq-step")) mq_step = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-examples")) mq_examples = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--loso-edges")) loso_edges = argv[i + 1];
+        else if (!strcmp(argv[i], "--loso-dbs")) loso_dbs = argv[i + 1];
+        else if (!strcmp(argv[i], "--qd-db")) qd_db = argv[i + 1];
+        else if (!strcmp(argv[i], "--only")) only_shadow = !strcmp(argv[i + 1], "shadow");
     }
-    eval_retrieval(nfig, nq);
-    eval_mannequins(mq_db, mq_queries, mq_step, mq_examples, out);
-    eval_quickdraw(qd, edges_db, out);
+    if (!only_shadow) {
+        eval_retrieval(nfig, nq);
+        eval_mannequins(mq_db, mq_queries, mq_step, mq_examples, out);
+        eval_quickdraw(qd, edges_db, out);
+    }
+    static const unsigned flags[] = { 0, TM_HINT_FLAG_ANY_OFFSET };
+    static const char *const names[] = { "default", "any-offset" };
+    if (loso_edges && loso_dbs) eval_shadow_loso(loso_edges, loso_dbs, out, flags, names, 2);
+    if (qd_db) eval_shadow_drawings(qd, qd_db, "quickdraw-mq", out, flags, names, 2);
+    eval_shadow_drawings(qd, edges_db, "quickdraw-edges", out, flags, names, 2);
     return 0;
 }
