@@ -117,6 +117,14 @@
 #ifndef TM_HINT_MATCH_MIN
 #define TM_HINT_MATCH_MIN 1            /* … if it shares at least this many   */
 #endif
+#ifndef TM_HINT_VOTE_REACH
+#define TM_HINT_VOTE_REACH 30          /* px: a database patch votes only for
+                                          translations within this of zero
+                                          in x and y (the authors' ±30 px), so
+                                          a figure is matched where it is
+                                          drawn and background lines far off
+                                          cannot win                          */
+#endif
 #ifndef TM_HINT_TOP
 #define TM_HINT_TOP 10                 /* images kept, aligned and blended    */
 #endif

@@ -380,7 +380,7 @@ static void query_rows(const tm_static_hint_t *h, uint32_t rows[TM_HINT_QGRID])
 }
 
 /* Exact vote of image in bin (bx, by): the database patch (px, py) meets
- * the query patch (2·px + 16 − bx, 2·py + 16 − by) (vote_key_of), so in a
+ * the query patch (2·px + 16 − bx, 2·py + 16 − by) (vote_key_at), so in a
  * row the query patches of one parity take part; only valid ones are
  * visited (rows), and blank database patches cost one load. */
 static int32_t rescore_bin(const tm_static_hint_t *h, const uint32_t rows[TM_HINT_QGRID],

@@ -2,7 +2,9 @@
  * Each query patch's 20 sketches are looked up in the database's inverted
  * tables; per database patch found, the sketches it shares are counted
  * (pair counting) and it votes for its image, weighted by that count
- * (capped), in the bin of the translation between the two patches.  A
+ * (capped), in the bin of the translation between the two patches, when
+ * that translation is within the reach (±30 px: the figure is matched
+ * where it is drawn).  A
  * re-described patch's old votes are subtracted and its new ones added, in
  * one pass when it can (votes are integers, so an undo restores them).
  *
@@ -15,6 +17,7 @@
  * Depends on hintdb (lookups) and minhash. */
 #include "hint_internal.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 /* ---- vote table ------------------------------------------------------------ */
@@ -396,12 +399,29 @@ uint32_t pair_take(pairs_t *ps, uint32_t j, uint16_t *count, int direct)
     return ps->h->pair_key[s];
 }
 
-/* The vote key of database patch e seen from the query patch whose bins
- * start at (bx0, by0): its image and the bin of the translation
- * t = 30·px − 15·qx, (t + 240) / 15 = 2·px − qx + 16. */
-static inline uint32_t vote_key_of(uint32_t e, int bx0, int by0)
+/* The database patches (px, py) that may vote from query patch (qx, qy):
+ * the translation t = 30·px − 15·qx (and in y) within the reach, i.e.
+ * |2·px − qx| ≤ reach / 15; a byte per patch (patch = py · 9 + px).  All
+ * of them with TM_HINT_FLAG_ANY_OFFSET.  A function of the two patches
+ * only, so subtracting a patch's old votes removes exactly what adding
+ * them cast. */
+static void vote_reach_mask(const tm_static_hint_t *h, int qx, int qy, uint8_t ok[TM_DB_PATCHES_PER_IMAGE])
 {
-    uint32_t img = e / TM_DB_PATCHES_PER_IMAGE, patch = e - img * TM_DB_PATCHES_PER_IMAGE;
+    if (h->params.flags & TM_HINT_FLAG_ANY_OFFSET) {
+        memset(ok, 1, TM_DB_PATCHES_PER_IMAGE);
+        return;
+    }
+    int r = (int)(h->params.vote_reach / TM_HINT_BIN_PX);
+    for (int py = 0; py < TM_BICE_DB_GRID; py++)
+        for (int px = 0; px < TM_BICE_DB_GRID; px++)
+            ok[py * TM_BICE_DB_GRID + px] = abs(2 * px - qx) <= r && abs(2 * py - qy) <= r;
+}
+
+/* The vote key of database patch `patch` of image img seen from the query
+ * patch whose bins start at (bx0, by0): the bin of the translation
+ * t = 30·px − 15·qx, (t + 240) / 15 = 2·px − qx + 16. */
+static inline uint32_t vote_key_at(uint32_t img, uint32_t patch, int bx0, int by0)
+{
     /* 2·NB·py + 2·px of the patch, from a table */
     static const uint16_t off[TM_DB_PATCHES_PER_IMAGE] = {
 #define O(p) (uint16_t)(2 * NB * ((p) / TM_BICE_DB_GRID) + 2 * ((p) % TM_BICE_DB_GRID))
@@ -417,10 +437,11 @@ static inline uint32_t vote_key_of(uint32_t e, int bx0, int by0)
 
 /* Casts the votes of the database patches counted in ps, in one batch:
  * capped counts times sign, or (delta) the weight change of a packed
- * old/new count from delta_weight; a zero weight casts nothing.  Specialised
- * by the constants delta, direct and dense. */
+ * old/new count from delta_weight; a zero weight, or a patch out of reach
+ * (ok), casts nothing.  Specialised by the constants delta, direct and
+ * dense. */
 static inline __attribute__((always_inline))
-void pairs_vote(tm_static_hint_t *h, pairs_t *ps, int bx0, int by0, int sign,
+void pairs_vote(tm_static_hint_t *h, pairs_t *ps, int bx0, int by0, const uint8_t *ok, int sign,
                 int delta, int direct, int dense)
 {
     const int32_t cap = (int32_t)h->params.match_cap, lo = (int32_t)h->params.match_min;
@@ -433,7 +454,8 @@ void pairs_vote(tm_static_hint_t *h, pairs_t *ps, int bx0, int by0, int sign,
         uint16_t c;
         uint32_t e = pair_take(ps, j, &c, direct);
         int8_t w = delta ? dw[c] : c >= lo ? (int8_t)(sign * (c < cap ? c : cap)) : 0;
-        if (w) vbatch_put(&b, vote_key_of(e, bx0, by0), w, dense);
+        uint32_t img = e / TM_DB_PATCHES_PER_IMAGE, patch = e - img * TM_DB_PATCHES_PER_IMAGE;
+        if (w && ok[patch]) vbatch_put(&b, vote_key_at(img, patch, bx0, by0), w, dense);
     }
     votes_t v;
     votes_begin(&v, h);
@@ -442,22 +464,23 @@ void pairs_vote(tm_static_hint_t *h, pairs_t *ps, int bx0, int by0, int sign,
 }
 
 static inline __attribute__((always_inline))
-void pairs_vote_any(tm_static_hint_t *h, pairs_t *ps, int bx0, int by0, int sign, int delta, int direct)
+void pairs_vote_any(tm_static_hint_t *h, pairs_t *ps, int bx0, int by0, const uint8_t *ok, int sign,
+                    int delta, int direct)
 {
-    if (h->vote_dense) pairs_vote(h, ps, bx0, by0, sign, delta, direct, 1);
-    else pairs_vote(h, ps, bx0, by0, sign, delta, direct, 0);
+    if (h->vote_dense) pairs_vote(h, ps, bx0, by0, ok, sign, delta, direct, 1);
+    else pairs_vote(h, ps, bx0, by0, ok, sign, delta, direct, 0);
 }
 
 /* Capped votes (sign · min(count, cap)) of the postings in lists. */
 static inline __attribute__((always_inline))
 void vote_counted(tm_static_hint_t *h, const uint32_t *const *lists, const uint32_t *lens,
-                  int bx0, int by0, int sign, int direct)
+                  int bx0, int by0, const uint8_t *ok, int sign, int direct)
 {
     pairs_t ps;
     pair_begin(&ps, h, direct);
     for (int t = 0; t < TM_MINHASH_N; t++)
         pair_add_list(&ps, lists[t], lens[t], 1, direct);
-    pairs_vote_any(h, &ps, bx0, by0, sign, 0, direct);
+    pairs_vote_any(h, &ps, bx0, by0, ok, sign, 0, direct);
 }
 
 /* Votes of query patch p with sketches sk, times sign (design §4.1: every
@@ -480,6 +503,8 @@ static void vote_patch(tm_static_hint_t *h, int p, int sign)
     int qx = p % TM_HINT_QGRID, qy = p / TM_HINT_QGRID;
     /* bin of t = 30·px − 15·qx: (t + 240) / 15 = 2·px − qx + 16 */
     int bx0 = 16 - qx, by0 = 16 - qy;
+    uint8_t ok[TM_DB_PATCHES_PER_IMAGE];
+    vote_reach_mask(h, qx, qy, ok);
     int paper = (h->params.flags & TM_HINT_FLAG_PAPER) != 0;
     if (paper || total > h->pair_limit) {
         /* uncapped count = one vote per matching sketch table (the paper's
@@ -488,14 +513,18 @@ static void vote_patch(tm_static_hint_t *h, int p, int sign)
         votes_t v;
         votes_begin(&v, h);
         for (int t = 0; t < TM_MINHASH_N; t++)
-            for (uint32_t i = 0; i < lens[t]; i++)
-                votes_add(&v, vote_key_of(lists[t][i], bx0, by0), sign);
-        h->stats.votes_cast += total;
+            for (uint32_t i = 0; i < lens[t]; i++) {
+                uint32_t e = lists[t][i], img = e / TM_DB_PATCHES_PER_IMAGE;
+                uint32_t patch = e - img * TM_DB_PATCHES_PER_IMAGE;
+                if (!ok[patch]) continue;
+                votes_add(&v, vote_key_at(img, patch, bx0, by0), sign);
+                h->stats.votes_cast++;
+            }
         return;
     }
     /* count, per database patch, the sketches it shares with this patch */
-    if (h->pair_direct) vote_counted(h, lists, lens, bx0, by0, sign, 1);
-    else vote_counted(h, lists, lens, bx0, by0, sign, 0);
+    if (h->pair_direct) vote_counted(h, lists, lens, bx0, by0, ok, sign, 1);
+    else vote_counted(h, lists, lens, bx0, by0, ok, sign, 0);
 }
 
 /* The one-pass delta of vote_patch_delta over the old lists (ol) and the
@@ -508,7 +537,7 @@ static inline __attribute__((always_inline))
 void vote_delta_counted(tm_static_hint_t *h,
                         const uint32_t *const *ol, const uint32_t *olen,
                         const uint32_t *const *nl, const uint32_t *nlen,
-                        int bx0, int by0, int direct)
+                        int bx0, int by0, const uint8_t *ok, int direct)
 {
     pairs_t ps;
     pair_begin(&ps, h, direct);
@@ -523,7 +552,7 @@ void vote_delta_counted(tm_static_hint_t *h,
         if (!same[t]) continue;
         for (uint32_t i = 0; i < nlen[t]; i++) pair_bump(&ps, nl[t][i], 1u << 10, direct);
     }
-    pairs_vote_any(h, &ps, bx0, by0, 0, 1, direct);
+    pairs_vote_any(h, &ps, bx0, by0, ok, 0, 1, direct);
 }
 
 /* Old and new votes of query patch p in one pass, when both sketches are
@@ -553,8 +582,10 @@ static int vote_patch_delta(tm_static_hint_t *h, int p)
     h->stats.postings_visited += visit;
     int qx = p % TM_HINT_QGRID, qy = p / TM_HINT_QGRID;
     int bx0 = 16 - qx, by0 = 16 - qy;
-    if (h->pair_direct) vote_delta_counted(h, ol, olen, nl, nlen, bx0, by0, 1);
-    else vote_delta_counted(h, ol, olen, nl, nlen, bx0, by0, 0);
+    uint8_t ok[TM_DB_PATCHES_PER_IMAGE];
+    vote_reach_mask(h, qx, qy, ok);
+    if (h->pair_direct) vote_delta_counted(h, ol, olen, nl, nlen, bx0, by0, ok, 1);
+    else vote_delta_counted(h, ol, olen, nl, nlen, bx0, by0, ok, 0);
     return 1;
 }
 

@@ -23,6 +23,7 @@ void tm_hint_params_default(tm_hint_params_t *p)
     p->match_cap = TM_HINT_MATCH_CAP;
     p->match_min = TM_HINT_MATCH_MIN;
     p->vote_capacity = TM_HINT_VOTE_CAP;
+    p->vote_reach = TM_HINT_VOTE_REACH;
 }
 
 void tm_hint_reset(tm_static_hint_t *h)

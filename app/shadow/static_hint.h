@@ -70,6 +70,8 @@ typedef struct {
     uint32_t match_min;       /* fewer shared sketches cast no vote (ignored
                                  with FLAG_PAPER)                             */
     uint32_t vote_capacity;   /* ≤ TM_HINT_VOTE_CAP, a power of two (tests)   */
+    uint32_t vote_reach;      /* px: votes only for translations within this
+                                 in x and y (ignored with FLAG_ANY_OFFSET)    */
 } tm_hint_params_t;
 
 typedef enum {
