@@ -5,8 +5,8 @@
  *       a query against a database of the other subjects' images (the
  *       subject is the file name's prefix before the first '-'; eval.mk
  *       builds one database per subject as DIR/SUBJECT.tmdb);
- *   (b) drawings (Quick, Draw! yoga: 0–255 strokes into the middle 240 px
- *       of the 300×300 canvas) against a given database.
+ *   (b) drawings (Quick, Draw! yoga: 0–255 strokes, 240 px on the longer
+ *       side, centred in the 300×300 canvas) against a given database.
  * Each query's side-by-side (query | shadow | ink over the tinted shadow)
  * goes to OUT/shadow/.  Part of eval_static_hint (eval_static_hint.c calls
  * these); README-static.md says what the tables mean.
@@ -187,6 +187,7 @@ static int es_qd_parse(const char *line, float (*pts)[2], int *starts, int max_p
     int ns = 0, np = 0;
     while ((p = strstr(p, "[[")) && ns < max_strokes) {
         p += 2;
+        while (*p == '[') p++;          /* the first stroke opens with "[[[" */
         static float xs[1024], ys[1024];
         int nx = 0, ny = 0;
         char *e;
@@ -238,11 +239,22 @@ void eval_shadow_drawings(const char *ndjson, const char *dbpath, const char *ta
         while (fgets(line, sizeof line, f)) {
             int ns = es_qd_parse(line, pts, starts, 8192, 256);
             if (!ns) continue;
+            /* Quick, Draw! stores a drawing scaled to 0..255 on its longer
+             * side and moved to the top-left corner; it is put back in the
+             * middle of the canvas (its box centred, 240 px on its longer
+             * side), where a visitor draws a figure */
+            float x0 = 255, y0 = 255, x1 = 0, y1 = 0;
+            for (int i = 0; i < starts[ns]; i++) {
+                x0 = fminf(x0, pts[i][0]); x1 = fmaxf(x1, pts[i][0]);
+                y0 = fminf(y0, pts[i][1]); y1 = fmaxf(y1, pts[i][1]);
+            }
+            const float sc = 240.0f / 255.0f;
+            float ox = 150 - sc * (x0 + x1) / 2, oy = 150 - sc * (y0 + y1) / 2;
             memset(query, 255, sizeof query);
             for (int s = 0; s < ns; s++)
                 for (int i = starts[s]; i + 1 < starts[s + 1]; i++)
-                    hs_line(query, 30 + pts[i][0] * 240 / 255, 30 + pts[i][1] * 240 / 255,
-                            30 + pts[i + 1][0] * 240 / 255, 30 + pts[i + 1][1] * 240 / 255, 2.0f);
+                    hs_line(query, ox + pts[i][0] * sc, oy + pts[i][1] * sc,
+                            ox + pts[i + 1][0] * sc, oy + pts[i + 1][1] * sc, 2.0f);
             int has;
             double ms = es_query(query, shadow, &has);
             sm_result_t r;

@@ -11,6 +11,8 @@
  *                    [--rescore 0] (0: the default engine without rescoring)
  *                    [--quickdraw FILE] [--out DIR]
  *                    [--loso-edges DIR --loso-dbs DIR] [--qd-db FILE] [--only shadow]
+ *                    [--shadow-variants 1] (1: the shadow parts without the
+ *                    unbounded-offset variant)
  *
  * Retrieval is measured on figures with known poses that are NOT in the
  * database.  Error = mean joint distance as a fraction of the query's
@@ -538,6 +540,7 @@ static int qd_parse(const char *line, float (*pts)[2], int *starts, int max_pts,
     /* each stroke: [[xs],[ys]] */
     while ((p = strstr(p, "[[")) && ns < max_strokes) {
         p += 2;
+        while (*p == '[') p++;          /* the first stroke opens with "[[[" */
         float xs[1024], ys[1024];
         int nx = 0, ny = 0;
         char *e;
@@ -617,7 +620,7 @@ int main(int argc, char **argv)
     int nfig = 2000, nq = 60, mq_step = 1, mq_examples = 6;
     const char *edges_db = "/tmp/edges.tmdb", *out = "build/eval";
     const char *mq_db = NULL, *mq_queries = NULL, *loso_edges = NULL, *loso_dbs = NULL, *qd_db = NULL;
-    int only_shadow = 0;
+    int only_shadow = 0, n_variants = 2;
     const char *qd = "../shared/data/sketches/quickdraw/yoga_15.ndjson";
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--figures")) nfig = atoi(argv[i + 1]);
@@ -638,6 +641,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--loso-dbs")) loso_dbs = argv[i + 1];
         else if (!strcmp(argv[i], "--qd-db")) qd_db = argv[i + 1];
         else if (!strcmp(argv[i], "--only")) only_shadow = !strcmp(argv[i + 1], "shadow");
+        else if (!strcmp(argv[i], "--shadow-variants")) n_variants = atoi(argv[i + 1]) == 1 ? 1 : 2;
     }
     if (!only_shadow) {
         eval_retrieval(nfig, nq);
@@ -646,8 +650,8 @@ int main(int argc, char **argv)
     }
     static const unsigned flags[] = { 0, TM_HINT_FLAG_ANY_OFFSET };
     static const char *const names[] = { "default", "any-offset" };
-    if (loso_edges && loso_dbs) eval_shadow_loso(loso_edges, loso_dbs, out, flags, names, 2);
-    if (qd_db) eval_shadow_drawings(qd, qd_db, "quickdraw-mq", out, flags, names, 2);
-    eval_shadow_drawings(qd, edges_db, "quickdraw-edges", out, flags, names, 2);
+    if (loso_edges && loso_dbs) eval_shadow_loso(loso_edges, loso_dbs, out, flags, names, n_variants);
+    if (qd_db) eval_shadow_drawings(qd, qd_db, "quickdraw-mq", out, flags, names, n_variants);
+    eval_shadow_drawings(qd, edges_db, "quickdraw-edges", out, flags, names, n_variants);
     return 0;
 }
