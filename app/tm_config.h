@@ -125,6 +125,11 @@
                                           drawn and background lines far off
                                           cannot win                          */
 #endif
+#ifndef TM_HINT_SHADOW_STRENGTH
+#define TM_HINT_SHADOW_STRENGTH 255    /* level (0..255) the shadow's strongest
+                                          lines reach; the station's
+                                          shadow_strength setting scales it  */
+#endif
 #ifndef TM_HINT_TOP
 #define TM_HINT_TOP 10                 /* images kept, aligned and blended    */
 #endif

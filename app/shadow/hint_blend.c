@@ -2,14 +2,27 @@
  * The sketch at half resolution gives the alignment points; each top image
  * is decoded from the database's RLE4 edges, its oriented planes built,
  * its shift searched (±15 px in x, then in y), and it is weighted locally
- * (agreement map) and globally (votes × alignment) into a sum.  The sum
- * times its own strongly blurred copy, upsampled to 300×300, is the
- * shadow; the blended pose of the top images is returned with it.
+ * (agreement map) and globally (votes × alignment) into a sum.  The
+ * global weight grows with the cube of the votes relative to the best
+ * match, so the consensus of the best matches is dark and the outliers
+ * fade; the sum, its contrast normalised (the strongest lines reach the
+ * shadow strength, traces below a floor dropped, a square-root curve
+ * between), upsampled to 300×300, is the shadow.  The paper's variant (and
+ * TM_HINT_FLAG_PRODUCT_BLEND) weighs linearly and multiplies the sum by
+ * its own strongly blurred copy instead.  The blended pose of the top
+ * images is returned with the shadow.
  *
  * Depends on hintdb (edge images, poses). */
 #include "hint_internal.h"
 
+#include <math.h>
 #include <string.h>
+
+/* The old blend (the paper's): linear weights, the sum times its blur. */
+static inline int product_blend(const tm_static_hint_t *h)
+{
+    return (h->params.flags & (TM_HINT_FLAG_PAPER | TM_HINT_FLAG_PRODUCT_BLEND)) != 0;
+}
 
 /* ---- phase: alignment -------------------------------------------------------- */
 
@@ -286,9 +299,11 @@ static void align_agree(tm_static_hint_t *h, int i)
             row[x + 1] = up[x + 1] + rn;
         }
     }
-    /* global weight: the vote score relative to the best match, times the
-     * alignment correlation */
+    /* global weight: the vote score relative to the best match, cubed (a
+     * match with half the best's votes weighs an eighth: the consensus of
+     * the best is dark, the rest fade), times the alignment correlation */
     float g = (float)m->score / (float)(h->top[0].score > 0 ? h->top[0].score : 1);
+    if (!product_blend(h)) g = g * g * g;
     g *= 0.5f + m->align_score;
     m->weight = g;
     const float prior = (h->params.flags & TM_HINT_FLAG_PAPER) ? 1.0f : 4.0f;
@@ -386,6 +401,74 @@ static void box_blur_cols(const float *in, float *out, int r)
     }
 }
 
+/* The paper's blend: the sum times its own strongly blurred version keeps
+ * edges where the matches agree in position and fades the rest (design
+ * §4.1), linear in the product up to its maximum.  0 when empty. */
+static int blend_product(tm_static_hint_t *h, uint8_t *q)
+{
+    box_blur_rows(h->blend_sum, h->blend_tmp, BLEND_RADIUS);
+    box_blur_cols(h->blend_tmp, h->blend_blur, BLEND_RADIUS);
+    box_blur_rows(h->blend_blur, h->blend_tmp, BLEND_RADIUS);
+    box_blur_cols(h->blend_tmp, h->blend_blur, BLEND_RADIUS);
+    float mx = 0.0f;
+    for (int i = 0; i < TM_HINT_APIX; i++) {
+        float v = h->blend_sum[i] * h->blend_blur[i];
+        h->blend_tmp[i] = v;
+        if (v > mx) mx = v;
+    }
+    if (!(mx > 0.0f)) return 0;
+    float k = (float)h->params.shadow_strength / mx;
+    for (int i = 0; i < TM_HINT_APIX; i++) {
+        float v = h->blend_tmp[i];
+        q[i] = v > 0.0f ? (uint8_t)(v * k + 0.5f) : 0;
+    }
+    return 1;
+}
+
+#define BLEND_REF_SHARE  0.002f  /* the reference level: the strongest 0.2 %
+                                    of the shadow's non-zero pixels reach
+                                    the full strength                        */
+#define BLEND_FLOOR      0.15f   /* traces below this share of it are
+                                    dropped (one outlier's stray lines)      */
+#define BLEND_LEVELS     1024    /* histogram levels of the reference       */
+
+/* The default blend: the weighted sum, its contrast normalised.  The
+ * reference is a high quantile of the non-zero sum, not its maximum, so
+ * one spot where every match has a line does not make the rest faint;
+ * above the floor the level follows a square root, so the lines one good
+ * match alone draws are still visible beside the consensus, which is
+ * darkest.  0 when empty. */
+static int blend_normalised(tm_static_hint_t *h, uint8_t *q)
+{
+    float mx = 0.0f;
+    for (int i = 0; i < TM_HINT_APIX; i++)
+        if (h->blend_sum[i] > mx) mx = h->blend_sum[i];
+    if (!(mx > 0.0f)) return 0;
+    /* the quantile, from a histogram of the sum */
+    uint32_t hist[BLEND_LEVELS];
+    memset(hist, 0, sizeof hist);
+    uint32_t nz = 0;
+    const float toh = (float)(BLEND_LEVELS - 1) / mx;
+    for (int i = 0; i < TM_HINT_APIX; i++) {
+        float v = h->blend_sum[i];
+        if (v <= 0.0f) continue;
+        hist[(int)(v * toh)]++;
+        nz++;
+    }
+    uint32_t above = (uint32_t)((float)nz * BLEND_REF_SHARE), c = 0;
+    int lv = BLEND_LEVELS - 1;
+    while (lv > 0 && c + hist[lv] <= above) c += hist[lv--];
+    float ref = ((float)lv + 1.0f) / toh;
+    const float strength = (float)h->params.shadow_strength;
+    for (int i = 0; i < TM_HINT_APIX; i++) {
+        float u = h->blend_sum[i] / ref;
+        if (u > 1.0f) u = 1.0f;
+        u = (u - BLEND_FLOOR) / (1.0f - BLEND_FLOOR);
+        q[i] = u > 0.0f ? (uint8_t)(strength * sqrtf(u) + 0.5f) : 0;
+    }
+    return 1;
+}
+
 void hint_blend_run(tm_static_hint_t *h)
 {
     /* the matches as shown: by their final weight (votes × alignment), the
@@ -398,28 +481,9 @@ void hint_blend_run(tm_static_hint_t *h)
             while (j > 0 && h->shown[j - 1].weight < m.weight) { h->shown[j] = h->shown[j - 1]; j--; }
         h->shown[j] = m;
     }
-    /* the sum times its own strongly blurred version keeps edges where the
-     * matches agree in position and fades the rest (design §4.1) */
-    box_blur_rows(h->blend_sum, h->blend_tmp, BLEND_RADIUS);
-    box_blur_cols(h->blend_tmp, h->blend_blur, BLEND_RADIUS);
-    box_blur_rows(h->blend_blur, h->blend_tmp, BLEND_RADIUS);
-    box_blur_cols(h->blend_tmp, h->blend_blur, BLEND_RADIUS);
-    float mx = 0.0f;
-    for (int i = 0; i < TM_HINT_APIX; i++) {
-        float v = h->blend_sum[i] * h->blend_blur[i];
-        h->blend_tmp[i] = v;
-        if (v > mx) mx = v;
-    }
-    h->has_hint = mx > 0.0f;
     uint8_t *q = h->half_scratch;                      /* reuse: 8-bit half-res hint */
+    h->has_hint = product_blend(h) ? blend_product(h, q) : blend_normalised(h, q);
     if (h->has_hint) {
-        /* linear in the product: edges where many aligned matches agree
-         * stay, isolated background clutter of single matches fades */
-        float k = 255.0f / mx;
-        for (int i = 0; i < TM_HINT_APIX; i++) {
-            float v = h->blend_tmp[i];
-            q[i] = v > 0.0f ? (uint8_t)(v * k + 0.5f) : 0;
-        }
         /* up to 300×300, bilinear (weights ¾ ¼), separable: the horizontal
          * pass h = 3·q[x0] + q[x1] once per half-resolution row, then each
          * output row is (3·h[y0] + h[y1] + 8) / 16 — the same integers as

@@ -8,6 +8,7 @@
  * Depends on hintdb (patch sketches) and minhash. */
 #include "hint_internal.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 /* ---- phase: rank --------------------------------------------------------------- */
@@ -386,6 +387,12 @@ static void query_rows(const tm_static_hint_t *h, uint32_t rows[TM_HINT_QGRID])
 static int32_t rescore_bin(const tm_static_hint_t *h, const uint32_t rows[TM_HINT_QGRID],
                            uint32_t image, int bx, int by)
 {
+    /* a bin out of the voting reach holds no votes (hint_votes.c): the
+     * bin is the translation, (b − 16) · 15 px */
+    if (!(h->params.flags & TM_HINT_FLAG_ANY_OFFSET) &&
+        ((uint32_t)abs(bx - 16) * TM_HINT_BIN_PX > h->params.vote_reach ||
+         (uint32_t)abs(by - 16) * TM_HINT_BIN_PX > h->params.vote_reach))
+        return 0;
     const uint32_t *d0 = h->patch_sketches + (size_t)image * TM_DB_PATCHES_PER_IMAGE * TM_MINHASH_N;
     const uint32_t lo = h->params.match_min ? h->params.match_min : 1, cap = h->params.match_cap;
     /* query columns qx = 2·px + 16 − bx for px in 0..8: parity of bx, from

@@ -61,6 +61,10 @@ enum {
      * comparison): by default a database patch votes only within
      * tm_hint_params_t.vote_reach of the query patch (design §4.1). */
     TM_HINT_FLAG_ANY_OFFSET = 1u << 4,
+    /* The paper's blend under the default engine (comparison): weights
+     * linear in the votes, the sum times its own blur, scaled to its
+     * maximum (hint_blend.c). */
+    TM_HINT_FLAG_PRODUCT_BLEND = 1u << 5,
 };
 
 typedef struct {
@@ -72,6 +76,9 @@ typedef struct {
     uint32_t vote_capacity;   /* ≤ TM_HINT_VOTE_CAP, a power of two (tests)   */
     uint32_t vote_reach;      /* px: votes only for translations within this
                                  in x and y (ignored with FLAG_ANY_OFFSET)    */
+    uint32_t shadow_strength; /* 0..255: the level the shadow's strongest
+                                 lines reach in tm_hint_image (the display
+                                 strength; the station's setting)            */
 } tm_hint_params_t;
 
 typedef enum {
@@ -131,8 +138,8 @@ void tm_hint_finish(tm_static_hint_t *h);
 static inline int tm_hint_busy(const tm_static_hint_t *h) { return h->busy; }
 
 /* ---- results (valid when not busy) ---------------------------------------- */
-/* The shadow, 300×300, 0 = nothing .. 255 = strongest; NULL when there is no
- * hint (blank canvas or no match). */
+/* The shadow, 300×300, 0 = nothing .. shadow_strength = strongest; NULL
+ * when there is no hint (blank canvas or no match). */
 const uint8_t *tm_hint_image(const tm_static_hint_t *h);
 int tm_hint_top(const tm_static_hint_t *h, const tm_hint_match_t **out);
 /* Blended 2D pose of the top matches whose pose is known, in document units
