@@ -35,6 +35,7 @@ typedef struct {
     char source[600];             /* source string of the image           */
     uint32_t frame;
     int clip;                     /* mannequin: index into b->clips       */
+    int stick;                    /* mannequin: drawn as a stick figure   */
     int view, view_m;             /* global view index, and mirrored one  */
     float yaw;
     /* outputs */
@@ -64,6 +65,9 @@ typedef struct {
     int c0, c1, c, vi, f;         /* motion: clips [c0, c1), position     */
     float last_pose[TM_JOINT_COUNT][2];
     int have_last_pose;
+    int stick_pending;            /* the last mannequin's stick figure is next */
+    int stick_c, stick_f;         /* … its clip and frame                 */
+    float stick_yaw;              /* … and view                           */
     int used;                     /* figures generated from this source   */
     const char *base;             /* edges: folder's last component       */
     int baselen;
@@ -312,8 +316,28 @@ static float mq_view_yaw(const build_t *b, const tm_mocap_clip_t *c, int vi)
 }
 
 /* Next mannequin of a motion source, thinning near-duplicate poses. */
+static void mannequin_job(build_t *b, job_t *job, int c, int f, float yaw, int stick)
+{
+    job->kind = JOB_MANNEQUIN;
+    job->clip = c;
+    job->frame = (uint32_t)f;
+    job->yaw = yaw;
+    job->stick = stick;
+    job->view = view_index(b, yaw);
+    job->view_m = view_index(b, 360.0f - yaw);
+    snprintf(job->source, sizeof job->source, "%s/%s", stick ? "stick" : "mannequin", b->clips[c].source);
+}
+
+/* Next mannequin of a motion source, thinning near-duplicate poses; with
+ * stick figures, each kept pose is drawn twice, as the mannequin and then
+ * as a stick figure (mannequin.h). */
 static int gen_next_mannequin(build_t *b, gen_t *g, job_t *job)
 {
+    if (g->stick_pending) {
+        g->stick_pending = 0;
+        mannequin_job(b, job, g->stick_c, g->stick_f, g->stick_yaw, 1);
+        return 1;
+    }
     int step = b->opt->mannequin_step > 0 ? b->opt->mannequin_step : 1;
     while (g->c < g->c1) {
         const tm_mocap_clip_t *c = &b->clips[g->c];
@@ -334,13 +358,13 @@ static int gen_next_mannequin(build_t *b, gen_t *g, job_t *job)
         }
         memcpy(g->last_pose, pose, sizeof pose);
         g->have_last_pose = 1;
-        job->kind = JOB_MANNEQUIN;
-        job->clip = g->c;
-        job->frame = (uint32_t)f;
-        job->yaw = yaw;
-        job->view = view_index(b, yaw);
-        job->view_m = view_index(b, 360.0f - yaw);
-        snprintf(job->source, sizeof job->source, "mannequin/%s", c->source);
+        mannequin_job(b, job, g->c, f, yaw, 0);
+        if (b->opt->stick_figures) {
+            g->stick_pending = 1;
+            g->stick_c = g->c;
+            g->stick_f = f;
+            g->stick_yaw = yaw;
+        }
         return 1;
     }
     return 0;
@@ -481,7 +505,8 @@ static void job_run(build_t *b, scratch_t *s, job_t *job)
         const tm_mocap_clip_t *c = &b->clips[job->clip];
         float p3[TM_JOINT_COUNT * 3];
         mocap_clip_pose3d(c, (int)job->frame, p3);
-        if (tm_mq_render(p3, c->clip.height, job->yaw, &s->mq, job->grey, m->pose)) {
+        if (job->stick ? tm_mq_render_stick(p3, c->clip.height, job->yaw, job->grey, m->pose)
+                       : tm_mq_render(p3, c->clip.height, job->yaw, &s->mq, job->grey, m->pose)) {
             snprintf(job->err, sizeof job->err, "%s frame %u: degenerate pose", c->clip.name, job->frame);
             job->status = 1;
             return;

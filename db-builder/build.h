@@ -73,6 +73,8 @@ typedef struct {
     double mannequin_thin;        /* drop a frame whose normalised pose moved
                                      less than this (mean joint distance, px)
                                      since the last kept one; 0 = off */
+    int stick_figures;            /* also draw every mannequin pose as a
+                                     stick figure (mannequin.h) */
     int video_step;               /* video: every Nth frame (0: default) */
     int workers;                  /* threads; 0 = one per CPU */
     int shard_index, shard_count; /* build slice shard_index of shard_count */

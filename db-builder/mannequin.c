@@ -250,10 +250,11 @@ static int body_fit(const body_t *b, float *s, float *tx, float *ty)
 }
 
 static int pose_normalised(const float *joints, float body_h, float yaw_deg, body_t *b,
-                           float pose[TM_JOINT_COUNT][2])
+                           float pose[TM_JOINT_COUNT][2], float *scale)
 {
     float vj[TM_JOINT_COUNT][3], s, tx, ty;
     if (body_build(joints, body_h, yaw_deg, b, vj) || body_fit(b, &s, &tx, &ty)) return -1;
+    if (scale) *scale = s;
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
         pose[j][0] = vj[j][0] * s + tx;
         pose[j][1] = vj[j][1] * s + ty;
@@ -265,7 +266,7 @@ static int pose_normalised(const float *joints, float body_h, float yaw_deg, bod
 int tm_mq_pose(const float *joints, float body_h, float yaw_deg, float pose[TM_JOINT_COUNT][2])
 {
     body_t b;
-    return pose_normalised(joints, body_h, yaw_deg, &b, pose);
+    return pose_normalised(joints, body_h, yaw_deg, &b, pose, NULL);
 }
 
 /* ---- rasteriser ---------------------------------------------------------- */
@@ -393,7 +394,7 @@ int tm_mq_render(const float *joints, float body_h, float yaw_deg, tm_mq_work_t 
                  uint8_t *grey, float pose[TM_JOINT_COUNT][2])
 {
     body_t b;
-    if (pose_normalised(joints, body_h, yaw_deg, &b, pose)) return -1;
+    if (pose_normalised(joints, body_h, yaw_deg, &b, pose, NULL)) return -1;
     body_sample_box(&b, w);
     body_raster(&b, w);
     /* depth jump threshold, image pixels: about half a forearm's radius */
@@ -434,6 +435,64 @@ int tm_mq_render(const float *joints, float body_h, float yaw_deg, tm_mq_work_t 
             int sum = p[0] + p[1] + p[TM_MQ_RES] + p[TM_MQ_RES + 1];
             grey[y * TM_EDGE_SIZE + x] = (uint8_t)(255 - sum / (TM_MQ_SS * TM_MQ_SS));
         }
+    return 0;
+}
+
+/* ---- stick figures ----------------------------------------------------- */
+
+/* Darkens grey (255 = paper) along the segment a–b with an anti-aliased
+ * pen of width TM_MQ_STICK_PEN: coverage falls off linearly over the last
+ * pixel, and a pixel keeps its darkest coverage. */
+static void stick_segment(uint8_t *grey, const float a[2], const float b[2])
+{
+    const float r = 0.5f * TM_MQ_STICK_PEN;
+    int x0 = (int)floorf(fminf(a[0], b[0]) - r - 1), x1 = (int)ceilf(fmaxf(a[0], b[0]) + r + 1);
+    int y0 = (int)floorf(fminf(a[1], b[1]) - r - 1), y1 = (int)ceilf(fmaxf(a[1], b[1]) + r + 1);
+    if (x0 < 0) x0 = 0;
+    if (y0 < 0) y0 = 0;
+    if (x1 > TM_EDGE_SIZE) x1 = TM_EDGE_SIZE;
+    if (y1 > TM_EDGE_SIZE) y1 = TM_EDGE_SIZE;
+    float dx = b[0] - a[0], dy = b[1] - a[1], l2 = dx * dx + dy * dy;
+    for (int y = y0; y < y1; y++)
+        for (int x = x0; x < x1; x++) {
+            float px = (float)x + 0.5f - a[0], py = (float)y + 0.5f - a[1];
+            float u = l2 > 0 ? (px * dx + py * dy) / l2 : 0.0f;
+            u = u < 0 ? 0 : u > 1 ? 1 : u;
+            float d = hypotf(px - u * dx, py - u * dy), cov = r + 0.5f - d;
+            if (cov <= 0) continue;
+            int v = 255 - (int)(255.0f * (cov > 1 ? 1 : cov) + 0.5f);
+            uint8_t *g = &grey[y * TM_EDGE_SIZE + x];
+            if (v < *g) *g = (uint8_t)v;
+        }
+}
+
+int tm_mq_render_stick(const float *joints, float body_h, float yaw_deg, uint8_t *grey,
+                       float pose[TM_JOINT_COUNT][2])
+{
+    body_t b;
+    float s;
+    if (pose_normalised(joints, body_h, yaw_deg, &b, pose, &s)) return -1;
+    memset(grey, 255, TM_EDGE_PIXELS);
+    const float *head = pose[TM_JOINT_HEAD], *neck = pose[TM_JOINT_NECK];
+    const float rad = TM_MQ_STICK_HEAD * body_h * s;
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        const float *c = pose[tm_skeleton_bones[i].child], *p = pose[tm_skeleton_bones[i].parent];
+        if (tm_skeleton_bones[i].child != TM_JOINT_HEAD) { stick_segment(grey, p, c); continue; }
+        /* the neck stops at the head circle */
+        float dx = head[0] - neck[0], dy = head[1] - neck[1], l = hypotf(dx, dy);
+        if (l > rad) {
+            float e[2] = { head[0] - dx * rad / l, head[1] - dy * rad / l };
+            stick_segment(grey, neck, e);
+        }
+    }
+    /* the head circle as a polygon of short segments */
+    const int n = 32;
+    for (int k = 0; k < n; k++) {
+        float a0 = 6.2831853f * (float)k / n, a1 = 6.2831853f * (float)(k + 1) / n;
+        float p0[2] = { head[0] + rad * cosf(a0), head[1] + rad * sinf(a0) };
+        float p1[2] = { head[0] + rad * cosf(a1), head[1] + rad * sinf(a1) };
+        stick_segment(grey, p0, p1);
+    }
     return 0;
 }
 

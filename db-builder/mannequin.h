@@ -23,6 +23,11 @@
  * Projection (motion.h conventions): screen x = X cos θ − Z sin θ,
  * y = −Y, depth toward the viewer d = X sin θ + Z cos θ.
  *
+ * Stick figures (tm_mq_render_stick): the same pose, normalised the same
+ * way, drawn as visitors draw people: a line along every bone and a head
+ * circle, so a stick-figure drawing finds its pose (an outline draws two
+ * edges a limb, which edge-patch descriptors match poorly to one line).
+ *
  * No allocation: the caller owns tm_mq_work_t (≈ 2.2 MB; one per thread).
  * Depends on app/skeleton.h, app/edgemap.h (image size), libm. */
 #ifndef TM_DB_MANNEQUIN_H
@@ -37,6 +42,8 @@
 #define TM_MQ_RES (TM_EDGE_SIZE * TM_MQ_SS)     /* 600                    */
 #define TM_MQ_FILL 0.80f                        /* figure height / image  */
 #define TM_MQ_MAX_PARTS 24
+#define TM_MQ_STICK_PEN 2.0f                    /* stick lines, px        */
+#define TM_MQ_STICK_HEAD 0.06f                  /* head radius / height   */
 
 typedef struct {
     float depth[TM_MQ_RES * TM_MQ_RES];
@@ -59,6 +66,13 @@ int tm_mq_pose(const float *joints, float body_h, float yaw_deg,
 int tm_mq_render(const float *joints, float body_h, float yaw_deg,
                  tm_mq_work_t *work, uint8_t *grey,
                  float pose[TM_JOINT_COUNT][2]);
+
+/* The figure as a stick figure: grey[TM_EDGE_PIXELS], 255 = paper, dark
+ * lines of TM_MQ_STICK_PEN px along the bones of pose and a head circle of
+ * TM_MQ_STICK_HEAD body heights; pose as tm_mq_pose (the same pose and
+ * frame as tm_mq_render).  0 on success, -1 for a degenerate pose. */
+int tm_mq_render_stick(const float *joints, float body_h, float yaw_deg, uint8_t *grey,
+                       float pose[TM_JOINT_COUNT][2]);
 
 /* Which part the front-most sample at image pixel (x, y) of the last
  * render belongs to (0 = background), for tests. */
