@@ -9,6 +9,7 @@
  *                    [--list-cap N] [--match-min N] [--match-cap N]
  *                    [--paper 0]   (0: the mannequin part without the paper's variant)
  *                    [--rescore 0] (0: the default engine without rescoring)
+ *                    [--any-offset 1] (1: parts 1–3 with unbounded voting offsets)
  *                    [--quickdraw FILE] [--out DIR]
  *                    [--loso-edges DIR --loso-dbs DIR] [--qd-db FILE] [--only shadow]
  *                    [--shadow-variants 1] (1: the shadow parts without the
@@ -420,8 +421,9 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
         params_override(&prm);
         tm_hint_init(&engines[v], &db, &prm);
     }
-    static mq_stats_t st[2][2], per_clip[MQ_MAX_CLIPS][2][2];
+    static mq_stats_t st[2][2], per_clip[MQ_MAX_CLIPS][2][2], per_style[2][2][2];
     memset(st, 0, sizeof st);
+    memset(per_style, 0, sizeof per_style);
     memset(per_clip, 0, sizeof per_clip);
     static uint8_t dark[TM_EDGE_PIXELS], tdark[TM_EDGE_PIXELS], query[2][TM_HINT_PIXELS], top1[2][TM_HINT_PIXELS];
     static uint8_t strip[4 * TM_HINT_PIXELS * 3];
@@ -476,8 +478,12 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
                     ebl = pose_error(blend, info.pose);
                 }
                 int same = nt && !strcmp(dbl[m[0].image], qlabel);
-                mq_stats_t *acc[2] = { s, info.clip < MQ_MAX_CLIPS ? &per_clip[info.clip][v][novice] : NULL };
-                for (int k = 0; k < 2 && acc[k]; k++) {
+                /* the query's drawing style: the builder names stick
+                 * figures "stick/…" (db-builder --stick-figures) */
+                int stick = info.source && !strncmp(info.source, "stick/", 6);
+                mq_stats_t *acc[3] = { s, &per_style[stick][v][novice],
+                                       info.clip < MQ_MAX_CLIPS ? &per_clip[info.clip][v][novice] : NULL };
+                for (int k = 0; k < 3 && acc[k]; k++) {
                     acc[k]->e1 += e1; acc[k]->e10 += e10; acc[k]->eblend += ebl; acc[k]->er += er; acc[k]->eb += eb;
                     acc[k]->ms += ms; acc[k]->same_label += same;
                     acc[k]->none += !nt;
@@ -509,6 +515,16 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
                    s->er / n, s->eb / n, s->eblend / n, 100.0 * s->same_label / n,
                    100.0 * s->none / n, s->ms / n);
         }
+    if (per_style[1][0][0].n) {
+        /* stick-figure queries beside the outline queries of the same poses */
+        printf("   by query style (default engine): top-1 / top-10 of clean, novice\n");
+        for (int k = 0; k < 2; k++) {
+            const mq_stats_t *c = &per_style[k][0][0], *nv = &per_style[k][0][1];
+            int nc = c->n ? c->n : 1, nn = nv->n ? nv->n : 1;
+            printf("     %-8s %4d q  %.3f / %.3f, %.3f / %.3f\n", k ? "stick" : "outline", c->n,
+                   c->e1 / nc, c->e10 / nc, nv->e1 / nn, nv->e10 / nn);
+        }
+    }
     printf("   by held-out clip: top-1 of default clean / novice, paper clean / novice; random; db-best\n");
     for (uint32_t c = 0; c < tm_db_clip_count(&qdb) && c < MQ_MAX_CLIPS; c++) {
         tm_db_clip_t clip;
@@ -633,7 +649,8 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--match-min")) g_match_min = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--match-cap")) g_match_cap = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--paper")) g_no_paper = !atoi(argv[i + 1]);
-        else if (!strcmp(argv[i], "--rescore")) g_extra_flags = atoi(argv[i + 1]) ? 0u : TM_HINT_FLAG_NO_RESCORE;
+        else if (!strcmp(argv[i], "--rescore")) g_extra_flags |= atoi(argv[i + 1]) ? 0u : TM_HINT_FLAG_NO_RESCORE;
+        else if (!strcmp(argv[i], "--any-offset")) g_extra_flags |= atoi(argv[i + 1]) ? TM_HINT_FLAG_ANY_OFFSET : 0u;
         else if (!strcmp(argv[i], "--mq-queries")) mq_queries = argv[i + 1];
         else if (!strcmp(argv[i], "--mq-step")) mq_step = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-examples")) mq_examples = atoi(argv[i + 1]);
