@@ -48,7 +48,7 @@ DEFAULT_DB_ARGS := \
   --bvh $(DEFAULT_BVH)/01_03.bvh:walk:28:32 \
   --bvh $(DEFAULT_BVH)/01_01.bvh:jump:1:7 \
   --bvh $(DEFAULT_BVH)/01_01.bvh:jump:10:16 \
-  --mannequins --mannequin-step 2 --mirror
+  --mannequins --mannequin-step 2 --mirror --stick-figures
 
 $(DEFAULT_DB_DEPS): db-builder/db.mk | $(DEPS_STAMP)
 	$(call check_debs,$(DEB_DEFAULT_DB))

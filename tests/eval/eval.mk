@@ -1,6 +1,7 @@
-# tests/eval/eval.mk — `make eval`: retrieval quality of the static pose hint
-# and the Quick, Draw! yoga drawings through it (figures, not assertions;
-# a few minutes).  Included from the Makefile after db.mk:
+# tests/eval/eval.mk — `make eval`: retrieval quality of the static pose hint,
+# the Quick, Draw! yoga drawings through it, and the shadow's fit (coverage,
+# clutter, chamfer) on held-out photos and drawings (figures, not
+# assertions; a few minutes).  Included from the Makefile after db.mk:
 #     include tests/eval/eval.mk
 # Uses the Makefile's CC, CFLAGS, PKG_CFLAGS, LDLIBS, BUILD, CORE_LIB and
 # db.mk's DB_TOOL and DEFAULT_DB_DEPS.  The databases are built from
@@ -54,6 +55,11 @@ EVAL_MQ_HELD := \
 endif
 EVAL_MQ_DB      := $(BUILD)/eval/mq-$(EVAL_MQ_SRC).tmdb
 EVAL_MQ_QUERIES := $(BUILD)/eval/mq-$(EVAL_MQ_SRC)-held-out.tmdb
+# The same two with every pose also drawn as a stick figure (db-builder
+# --stick-figures): the pose errors of stick-figure queries beside the
+# outline queries of the same poses.
+EVAL_MQ_SDB      := $(BUILD)/eval/mq-$(EVAL_MQ_SRC)-sticks.tmdb
+EVAL_MQ_SQUERIES := $(BUILD)/eval/mq-$(EVAL_MQ_SRC)-sticks-held-out.tmdb
 
 EVAL_SRC := tests/eval/eval_static_hint.c tests/eval/eval_shadow.c
 $(EVAL_BIN): $(EVAL_SRC) tests/eval/hint_support.h tests/eval/eval_shadow.h tests/eval/shadow_metrics.h $(CORE_LIB)
@@ -80,11 +86,12 @@ $(EVAL_LOSO_OK): $(DB_TOOL) tests/eval/eval.mk
 	else echo "eval: $(EVAL_PHOTOS) is not here; the held-out photo part is skipped"; fi
 	@touch $@
 
-# ---- drawings against the mannequins of every clip of the shared library ----
+# ---- drawings against the mannequins (outlines and stick figures) of every
+# clip of the shared library ------------------------------------------------
 EVAL_MQ_ALL := $(BUILD)/eval/mq-$(EVAL_MQ_SRC)-all.tmdb
 $(EVAL_MQ_ALL): $(DB_TOOL) tests/eval/eval.mk $(EVAL_MQ_DEPS)
 	@mkdir -p $(dir $@)
-	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_KEEP) $(EVAL_MQ_HELD) $(EVAL_MQ_OPTS) --mirror
+	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_KEEP) $(EVAL_MQ_HELD) $(EVAL_MQ_OPTS) --mirror --stick-figures
 
 $(EVAL_EDGES): $(DB_TOOL)
 	@mkdir -p $(dir $@)
@@ -100,12 +107,22 @@ $(EVAL_MQ_QUERIES): $(DB_TOOL) tests/eval/eval.mk $(EVAL_MQ_DEPS)
 	@mkdir -p $(dir $@)
 	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_HELD) $(EVAL_MQ_OPTS)
 
+$(EVAL_MQ_SDB): $(DB_TOOL) tests/eval/eval.mk $(EVAL_MQ_DEPS)
+	@mkdir -p $(dir $@)
+	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_KEEP) $(EVAL_MQ_OPTS) --mirror --stick-figures
+
+$(EVAL_MQ_SQUERIES): $(DB_TOOL) tests/eval/eval.mk $(EVAL_MQ_DEPS)
+	@mkdir -p $(dir $@)
+	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_HELD) $(EVAL_MQ_OPTS) --stick-figures
+
 .PHONY: eval
-eval: $(EVAL_BIN) $(EVAL_EDGES) $(EVAL_MQ_DB) $(EVAL_MQ_QUERIES) $(EVAL_LOSO_OK) $(EVAL_MQ_ALL)
+eval: $(EVAL_BIN) $(EVAL_EDGES) $(EVAL_MQ_DB) $(EVAL_MQ_QUERIES) $(EVAL_MQ_SDB) $(EVAL_MQ_SQUERIES) \
+      $(EVAL_LOSO_OK) $(EVAL_MQ_ALL)
 	@echo "eval: $(EVAL_MQ_NOTE)"
 	@if [ "$(EVAL_MQ_SRC)" = debian ] && [ "$$TRACEMOVE_REQUIRE_SHARED" = 1 ]; then \
 	  echo "eval: TRACEMOVE_REQUIRE_SHARED=1 and $(SHARED_DATA)/mocap is missing: failing"; exit 1; fi
 	$(EVAL_BIN) --edges-db $(EVAL_EDGES) --out $(BUILD)/eval \
 	  --mq-db $(EVAL_MQ_DB) --mq-queries $(EVAL_MQ_QUERIES) --mq-step $(EVAL_MQ_STEP) \
+	  --mq-stick-db $(EVAL_MQ_SDB) --mq-stick-queries $(EVAL_MQ_SQUERIES) \
 	  --quickdraw $(SHARED_DATA)/sketches/quickdraw/yoga_15.ndjson \
 	  --loso-edges $(EVAL_PHOTOS) --loso-dbs $(EVAL_LOSO) --qd-db $(EVAL_MQ_ALL) $(EVAL_ARGS)

@@ -6,6 +6,7 @@
  *
  *   eval_static_hint [--figures N] [--queries Q] [--mq-db FILE --mq-queries FILE]
  *                    [--mq-step K] [--mq-examples E] [--edges-db FILE]
+ *                    [--mq-stick-db FILE --mq-stick-queries FILE]
  *                    [--list-cap N] [--match-min N] [--match-cap N]
  *                    [--paper 0]   (0: the mannequin part without the paper's variant)
  *                    [--rescore 0] (0: the default engine without rescoring)
@@ -635,6 +636,7 @@ int main(int argc, char **argv)
 {
     int nfig = 2000, nq = 60, mq_step = 1, mq_examples = 6;
     const char *edges_db = "/tmp/edges.tmdb", *out = "build/eval";
+    const char *mq_sdb = NULL, *mq_squeries = NULL;
     const char *mq_db = NULL, *mq_queries = NULL, *loso_edges = NULL, *loso_dbs = NULL, *qd_db = NULL;
     int only_shadow = 0, n_variants = 2;
     const char *qd = "../shared/data/sketches/quickdraw/yoga_15.ndjson";
@@ -652,6 +654,8 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--rescore")) g_extra_flags |= atoi(argv[i + 1]) ? 0u : TM_HINT_FLAG_NO_RESCORE;
         else if (!strcmp(argv[i], "--any-offset")) g_extra_flags |= atoi(argv[i + 1]) ? TM_HINT_FLAG_ANY_OFFSET : 0u;
         else if (!strcmp(argv[i], "--mq-queries")) mq_queries = argv[i + 1];
+        else if (!strcmp(argv[i], "--mq-stick-db")) mq_sdb = argv[i + 1];
+        else if (!strcmp(argv[i], "--mq-stick-queries")) mq_squeries = argv[i + 1];
         else if (!strcmp(argv[i], "--mq-step")) mq_step = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-examples")) mq_examples = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--loso-edges")) loso_edges = argv[i + 1];
@@ -663,6 +667,15 @@ int main(int argc, char **argv)
     if (!only_shadow) {
         eval_retrieval(nfig, nq);
         eval_mannequins(mq_db, mq_queries, mq_step, mq_examples, out);
+        if (mq_sdb && mq_squeries) {
+            /* outlines and stick figures in the database and the queries;
+             * the default engine only (the table breaks it down by style) */
+            printf("\n   (with stick figures: db-builder --stick-figures in both databases)");
+            int no_paper = g_no_paper;
+            g_no_paper = 1;
+            eval_mannequins(mq_sdb, mq_squeries, mq_step, 0, out);
+            g_no_paper = no_paper;
+        }
         eval_quickdraw(qd, edges_db, out);
     }
     static const unsigned flags[] = { 0, TM_HINT_FLAG_ANY_OFFSET };
