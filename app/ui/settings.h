@@ -22,6 +22,8 @@ typedef struct {
     int kiosk;                       /* full screen, no quitting, idle loop           */
     int export_size;                 /* pixels of exported frames                     */
     int live_hint;                   /* the static hint follows every stroke          */
+    int shadow_strength;             /* the shadow's strongest lines, percent of the
+                                        hint engine's full level (10..100)           */
 } tm_settings_t;
 
 void tm_settings_defaults(tm_settings_t *s);

@@ -430,6 +430,57 @@ static void test_mannequin_db(void **state)
     tm_db_close(&db);
 }
 
+/* Stick figures: every pose of a mannequin build also drawn as lines along
+ * the bones and a head circle, with the same pose, next to its outline. */
+static void test_stick_figures(void **state)
+{
+    (void)state;
+    char spec[1200];
+    snprintf(spec, sizeof spec, "%s:walk", g_bvh);
+    tm_build_options_t o;
+    const char *out = tmp_path("stick.tmdb");
+    opts_init(&o, out);
+    opts_source(&o, TM_SOURCE_BVH, spec);
+    o.mannequins = 1;
+    o.mannequin_step = 4;
+    o.mannequin_views[0] = 90;
+    o.mannequin_view_count = 1;
+    o.stick_figures = 1;
+    assert_int_equal(build_run(&o), 0);
+    tm_db_t db;
+    db_open_ok(&db, out);
+    /* 25 frames every 4th: 7 poses × (outline + stick figure) */
+    assert_int_equal(tm_db_image_count(&db), 14);
+    static uint8_t dark[TM_EDGE_PIXELS];
+    for (uint32_t i = 0; i < tm_db_image_count(&db); i += 2) {
+        tm_db_image_t a, b;
+        assert_int_equal(tm_db_image_get(&db, i, &a), 0);
+        assert_int_equal(tm_db_image_get(&db, i + 1, &b), 0);
+        assert_non_null(strstr(a.source, "mannequin/"));
+        assert_non_null(strstr(b.source, "stick/"));
+        assert_int_equal(a.frame, b.frame);
+        assert_true(b.pose_known);
+        assert_memory_equal(a.pose, b.pose, sizeof a.pose);
+        /* ink on the middle of every bone, the centre of the head empty,
+         * and a ring around it */
+        assert_int_equal(tm_db_image_edges(&db, i + 1, dark), 0);
+        for (int k = 0; k < TM_BONE_COUNT; k++) {
+            const float *c = b.pose[tm_skeleton_bones[k].child], *p = b.pose[tm_skeleton_bones[k].parent];
+            if (tm_skeleton_bones[k].child == TM_JOINT_HEAD) continue;
+            int x = (int)((c[0] + p[0]) / 2), y = (int)((c[1] + p[1]) / 2);
+            int best = 0;
+            for (int dy = -1; dy <= 1; dy++)
+                for (int dx = -1; dx <= 1; dx++)
+                    if (dark[(y + dy) * TM_EDGE_SIZE + x + dx] > best) best = dark[(y + dy) * TM_EDGE_SIZE + x + dx];
+            assert_true(best > 128);
+        }
+        int hx = (int)b.pose[TM_JOINT_HEAD][0], hy = (int)b.pose[TM_JOINT_HEAD][1];
+        assert_true(dark[hy * TM_EDGE_SIZE + hx] < 32);
+        assert_true(b.patch_count > 5);
+    }
+    tm_db_close(&db);
+}
+
 /* ---- reproducibility, workers, shards, external sort ------------------------ */
 
 static void build_walker(const char *out, int workers, int shard, int shards, unsigned run_pairs)
@@ -612,6 +663,7 @@ int main(void)
         cmocka_unit_test(test_clips_file),
         cmocka_unit_test(test_mannequin_render),
         cmocka_unit_test(test_mannequin_db),
+        cmocka_unit_test(test_stick_figures),
         cmocka_unit_test(test_determinism),
         cmocka_unit_test(test_shard_merge),
         cmocka_unit_test(test_default_sources),

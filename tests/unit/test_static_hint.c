@@ -228,6 +228,79 @@ static void test_incremental_equals_scratch_and_undo(void **state)
     assert_same_result(&g_a, &g_b);
 }
 
+/* Votes are cast only within the reach (±30 px, design §4.1): the default
+ * engine's votes are exactly the unbounded engine's in the bins around
+ * zero translation, and none elsewhere. */
+typedef struct {
+    const tm_static_hint_t *other;
+    int reach_bins, in_reach, checked;
+} reach_ctx_t;
+
+static void reach_visit(void *ctx, uint32_t image, int bx, int by, int32_t v)
+{
+    reach_ctx_t *c = ctx;
+    int inside = abs(bx - 16) <= c->reach_bins && abs(by - 16) <= c->reach_bins;
+    c->in_reach += inside;
+    if (inside) assert_int_equal(tm_hint_vote(c->other, image, bx, by), v);
+    c->checked++;
+}
+
+static void test_votes_within_reach(void **state)
+{
+    (void)state;
+    tm_hint_params_t pa, pb;
+    tm_hint_params_default(&pa);
+    tm_hint_params_default(&pb);
+    pb.flags |= TM_HINT_FLAG_ANY_OFFSET;
+    tm_hint_init(&g_a, &g_db, &pa);
+    tm_hint_init(&g_b, &g_db, &pb);
+    figure_grey(g_grey, 7, 9, -4, 0.8f);
+    query_grey(&g_a, g_grey);
+    query_grey(&g_b, g_grey);
+    int r = (int)(pa.vote_reach / TM_HINT_BIN_PX);
+    /* every bounded vote is in reach and equals the unbounded one */
+    reach_ctx_t ca = { &g_b, r, 0, 0 };
+    tm_hint_votes_each(&g_a, reach_visit, &ca);
+    assert_true(ca.checked > 0);
+    assert_int_equal(ca.in_reach, ca.checked);
+    /* and every unbounded vote in reach is there: the unbounded engine
+     * also votes farther out */
+    reach_ctx_t cb = { &g_a, r, 0, 0 };
+    tm_hint_votes_each(&g_b, reach_visit, &cb);
+    assert_int_equal(cb.in_reach, ca.checked);
+    assert_true(cb.checked > cb.in_reach);
+    print_message("reach: %d votes in ±%u px, %d without the bound\n", ca.checked, pa.vote_reach, cb.checked);
+}
+
+/* The shadow's strongest lines reach the shadow strength. */
+static void test_shadow_strength(void **state)
+{
+    (void)state;
+    static uint8_t full[TM_HINT_PIXELS];
+    for (int k = 0; k < 2; k++) {
+        tm_hint_params_t p;
+        tm_hint_params_default(&p);
+        if (k) p.shadow_strength = 128;
+        tm_hint_init(&g_a, &g_db, &p);
+        figure_grey(g_grey, 7, 0, 0, 1.0f);
+        query_grey(&g_a, g_grey);
+        const uint8_t *h = tm_hint_image(&g_a);
+        assert_non_null(h);
+        int mx = 0;
+        long dark = 0;
+        for (int i = 0; i < TM_HINT_PIXELS; i++)
+            if (h[i] > mx) mx = h[i];
+        for (int i = 0; i < TM_HINT_PIXELS; i++) dark += h[i] >= mx / 2;
+        assert_int_equal(mx, k ? 128 : TM_HINT_SHADOW_STRENGTH);
+        /* more than a few pixels are at the strongest half: a quantile
+         * sets the level, not one pixel */
+        assert_true(dark > 200);
+        if (!k) memcpy(full, h, sizeof full);
+        else
+            for (int i = 0; i < TM_HINT_PIXELS; i++) assert_true(abs(h[i] * 255 - full[i] * 128) <= 2 * 255);
+    }
+}
+
 /* The hashed pair counter (databases too large for the direct one) counts
  * the same shared sketches: a full query and an incremental stroke give
  * the same votes, matches and shadow either way. */
@@ -592,6 +665,8 @@ int main(void)
         cmocka_unit_test(test_retrieves_database_figure),
         cmocka_unit_test(test_incremental_equals_scratch_and_undo),
         cmocka_unit_test(test_hashed_pairs_equal_direct),
+        cmocka_unit_test(test_votes_within_reach),
+        cmocka_unit_test(test_shadow_strength),
         cmocka_unit_test(test_rescore_is_the_unstopped_vote),
         cmocka_unit_test(test_ranking_is_the_best_bins),
         cmocka_unit_test(test_slices_equal_one_step),
