@@ -125,6 +125,12 @@
                                           drawn and background lines far off
                                           cannot win                          */
 #endif
+#ifndef TM_HINT_AGREE_PRIOR
+#define TM_HINT_AGREE_PRIOR 8          /* a match's lines with no stroke within
+                                          ~20 px weigh 1/8 of where it agrees
+                                          (4: more of the undrawn figure
+                                          shows, and more clutter)           */
+#endif
 #ifndef TM_HINT_SHADOW_STRENGTH
 #define TM_HINT_SHADOW_STRENGTH 255    /* level (0..255) the shadow's strongest
                                           lines reach; the station's

@@ -271,9 +271,10 @@ static void align_agree(tm_static_hint_t *h, int i)
     const uint8_t *img = h->aligned[i];
     const int ox = m->ax / 2, oy = m->ay / 2;
     /* local weight: the share of nearby sketch edges that this image
-     * supports (within 1 px), with a prior of ¼ where there is no sketch,
-     * so unsketched parts of a well-matching figure still show (design
-     * §4.1: "a blurred per-pixel agreement map").  Only sketch pixels can
+     * supports (within 1 px), with a prior of 1/agree_prior where there
+     * is no sketch, so unsketched parts of a well-matching figure still
+     * show, fainter than what agrees with the strokes (design §4.1: "a
+     * blurred per-pixel agreement map").  Only sketch pixels can
      * count, so the numerator map is set from the sketch pixel list. */
     const int S = AS + 1;
     uint8_t *hit = h->half_scratch;                     /* scratch: supported pixels */
@@ -306,7 +307,7 @@ static void align_agree(tm_static_hint_t *h, int i)
     if (!product_blend(h)) g = g * g * g;
     g *= 0.5f + m->align_score;
     m->weight = g;
-    const float prior = (h->params.flags & TM_HINT_FLAG_PAPER) ? 1.0f : 4.0f;
+    const float prior = (h->params.flags & TM_HINT_FLAG_PAPER) ? 1.0f : (float)h->params.agree_prior;
     /* the image's own pixels, in query coordinates (paper skipped 8 at a
      * time) */
     int y0 = oy > 0 ? 0 : -oy, y1 = AS - (oy > 0 ? oy : 0);

@@ -25,6 +25,7 @@ void tm_hint_params_default(tm_hint_params_t *p)
     p->vote_capacity = TM_HINT_VOTE_CAP;
     p->vote_reach = TM_HINT_VOTE_REACH;
     p->shadow_strength = TM_HINT_SHADOW_STRENGTH;
+    p->agree_prior = TM_HINT_AGREE_PRIOR;
 }
 
 void tm_hint_reset(tm_static_hint_t *h)
@@ -66,6 +67,7 @@ tm_hint_status_t tm_hint_init(tm_static_hint_t *h, const tm_db_t *db,
     if (cap < 64 || cap > TM_HINT_VOTE_CAP || (cap & (cap - 1))) cap = TM_HINT_VOTE_CAP;
     h->params.vote_capacity = cap;
     if (h->params.shadow_strength > 255) h->params.shadow_strength = 255;
+    if (h->params.agree_prior < 1) h->params.agree_prior = 1;
     h->vote_mask = cap - 1;
     h->vote_shift = 32u - (uint32_t)__builtin_ctz(cap);
     h->vote_fill_limit = cap / 8 * 7;

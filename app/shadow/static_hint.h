@@ -76,6 +76,10 @@ typedef struct {
     uint32_t vote_capacity;   /* ≤ TM_HINT_VOTE_CAP, a power of two (tests)   */
     uint32_t vote_reach;      /* px: votes only for translations within this
                                  in x and y (ignored with FLAG_ANY_OFFSET)    */
+    uint32_t agree_prior;     /* ≥ 1: a match's lines where nothing is drawn
+                                 near weigh 1/agree_prior of where it agrees
+                                 with the strokes (ignored with FLAG_PAPER:
+                                 1)                                          */
     uint32_t shadow_strength; /* 0..255: the level the shadow's strongest
                                  lines reach in tm_hint_image (the display
                                  strength; the station's setting)            */
