@@ -2,9 +2,11 @@
  * [Lee, Zitnick, Cohen 2011] as the TraceMove paper uses it).
  *
  * From the query image (the canvas at 300×300) it finds the database
- * figures whose patches share the sketch's BICE min-hash sketches, aligns
- * the best TM_HINT_TOP to the strokes and blends them into the shadow, an
- * 8-bit 300×300 image, plus the blended 2D pose of those with a known pose.
+ * figures whose patches share the sketch's BICE min-hash sketches at
+ * translations within ±TM_HINT_VOTE_REACH px (a figure is matched where it
+ * is drawn), aligns the best TM_HINT_TOP to the strokes and blends them
+ * into the shadow, an 8-bit 300×300 image whose strongest lines reach the
+ * shadow strength, plus the blended 2D pose of those with a known pose.
  * Updates are incremental (only what a stroke changed is redone) and run
  * as a queue of budgeted work items, so a slice of TM_HINT_SLICE_UNITS fits
  * a third of a 60 Hz frame on a Cortex-A53 (design §8).
