@@ -117,6 +117,25 @@
 #ifndef TM_STATIC_HINT_MATCH_MIN
 #define TM_STATIC_HINT_MATCH_MIN 1            /* … if it shares at least this many   */
 #endif
+#ifndef TM_STATIC_HINT_VOTE_REACH
+#define TM_STATIC_HINT_VOTE_REACH 30          /* px: a database patch votes only for
+                                          translations within this of zero
+                                          in x and y (the authors' ±30 px), so
+                                          a figure is matched where it is
+                                          drawn and background lines far off
+                                          cannot win                          */
+#endif
+#ifndef TM_STATIC_HINT_AGREE_PRIOR
+#define TM_STATIC_HINT_AGREE_PRIOR 8          /* a match's lines with no stroke within
+                                          ~20 px weigh 1/8 of where it agrees
+                                          (4: more of the undrawn figure
+                                          shows, and more clutter)           */
+#endif
+#ifndef TM_STATIC_HINT_SHADOW_STRENGTH
+#define TM_STATIC_HINT_SHADOW_STRENGTH 255    /* level (0..255) the shadow's strongest
+                                          lines reach; the station's
+                                          shadow_strength setting scales it  */
+#endif
 #ifndef TM_STATIC_HINT_TOP
 #define TM_STATIC_HINT_TOP 10                 /* images kept, aligned and blended    */
 #endif

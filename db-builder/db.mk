@@ -43,8 +43,10 @@ all: $(DB_TOOL)
 # of Boxing_Toes (boxing on the toes) from the lead-in rule's start.  And
 # the six MIT-licensed AnimatedDrawings clips kept in assets/mocap/ (their
 # index.tsv gives the labels: jumping-jacks, dab, jump, wave-hello, zombie,
-# dance).  Each clip is projected at 8 views and mirrored; mannequins are
-# rendered from every other animation frame at the 8 views, mirrored.
+# dance).  Each clip is projected at 8 views and mirrored; its figures are
+# rendered from every 4th animation frame at the 8 views, mirrored, each
+# twice: as a mannequin's outline and as a stick figure (lines along the
+# bones, a head circle), the two ways visitors draw.
 DEB_DEFAULT_DB := assimp-testmodels
 DEFAULT_BVH    := /usr/share/assimp/models/BVH
 DEFAULT_MOCAP  := assets/mocap/index.tsv
@@ -58,7 +60,7 @@ DEFAULT_DB_ARGS := \
   --bvh $(DEFAULT_BVH)/01_01.bvh:jump:10:16 \
   --bvh $(DEFAULT_BVH)/Boxing_Toes.bvh:boxing:auto:end \
   --mocap-index $(DEFAULT_MOCAP) \
-  --mannequins --mannequin-step 2 --mirror
+  --mannequins --mannequin-step 4 --mirror --stick-figures
 
 $(DEFAULT_DB_DEPS): db-builder/db.mk | $(DEPS_STAMP)
 	$(call check_debs,$(DEB_DEFAULT_DB))

@@ -2,9 +2,11 @@
  * [Lee, Zitnick, Cohen 2011] as the TraceMove paper uses it).
  *
  * From the query image (the canvas at 300×300) it finds the database
- * figures whose patches share the sketch's BICE min-hash sketches, aligns
- * the best TM_STATIC_HINT_TOP to the strokes and blends them into the shadow, an
- * 8-bit 300×300 image, plus the blended 2D pose of those with a known pose.
+ * figures whose patches share the sketch's BICE min-hash sketches at
+ * translations within ±TM_STATIC_HINT_VOTE_REACH px (a figure is matched where it
+ * is drawn), aligns the best TM_STATIC_HINT_TOP to the strokes and blends them
+ * into the shadow, an 8-bit 300×300 image whose strongest lines reach the
+ * shadow strength, plus the blended 2D pose of those with a known pose.
  * Updates are incremental (only what a stroke changed is redone) and run
  * as a queue of budgeted work items, so a slice of TM_STATIC_HINT_SLICE_UNITS fits
  * a third of a 60 Hz frame on a Cortex-A53 (design §8).
@@ -57,6 +59,14 @@ enum {
     TM_STATIC_HINT_FLAG_PAIR_HASH = 1u << 2,
     /* No rescoring: the top are the best by index votes (eval). */
     TM_STATIC_HINT_FLAG_NO_RESCORE = 1u << 3,
+    /* Votes at every translation, however far (the unbounded variant, for
+     * comparison): by default a database patch votes only within
+     * tm_static_hint_params_t.vote_reach of the query patch (design §4.1). */
+    TM_STATIC_HINT_FLAG_ANY_OFFSET = 1u << 4,
+    /* The paper's blend under the default engine (comparison): weights
+     * linear in the votes, the sum times its own blur, scaled to its
+     * maximum (hint_blend.c). */
+    TM_STATIC_HINT_FLAG_PRODUCT_BLEND = 1u << 5,
 };
 
 typedef struct {
@@ -66,6 +76,15 @@ typedef struct {
     uint32_t match_min;       /* fewer shared sketches cast no vote (ignored
                                  with FLAG_PAPER)                             */
     uint32_t vote_capacity;   /* ≤ TM_STATIC_HINT_VOTE_CAP, a power of two (tests)   */
+    uint32_t vote_reach;      /* px: votes only for translations within this
+                                 in x and y (ignored with FLAG_ANY_OFFSET)    */
+    uint32_t agree_prior;     /* ≥ 1: a match's lines where nothing is drawn
+                                 near weigh 1/agree_prior of where it agrees
+                                 with the strokes (ignored with FLAG_PAPER:
+                                 1)                                          */
+    uint32_t shadow_strength; /* 0..255: the level the shadow's strongest
+                                 lines reach in tm_static_hint_image (the display
+                                 strength; the station's setting)            */
 } tm_static_hint_params_t;
 
 typedef enum {
@@ -125,8 +144,8 @@ void tm_static_hint_finish(tm_static_hint_t *h);
 static inline int tm_static_hint_busy(const tm_static_hint_t *h) { return h->busy; }
 
 /* ---- results (valid when not busy) ---------------------------------------- */
-/* The shadow, 300×300, 0 = nothing .. 255 = strongest; NULL when there is no
- * hint (blank canvas or no match). */
+/* The shadow, 300×300, 0 = nothing .. shadow_strength = strongest; NULL
+ * when there is no hint (blank canvas or no match). */
 const uint8_t *tm_static_hint_image(const tm_static_hint_t *h);
 int tm_static_hint_top(const tm_static_hint_t *h, const tm_static_hint_match_t **out);
 /* Blended 2D pose of the top matches whose pose is known, in document units

@@ -6,10 +6,15 @@
  *
  *   eval_static_hint [--figures N] [--queries Q] [--mq-db FILE --mq-queries FILE]
  *                    [--mq-step K] [--mq-examples E] [--edges-db FILE]
+ *                    [--mq-stick-db FILE --mq-stick-queries FILE]
  *                    [--list-cap N] [--match-min N] [--match-cap N]
  *                    [--paper 0]   (0: the mannequin part without the paper's variant)
  *                    [--rescore 0] (0: the default engine without rescoring)
+ *                    [--any-offset 1] (1: parts 1–3 with unbounded voting offsets)
  *                    [--quickdraw FILE] [--out DIR]
+ *                    [--loso-edges DIR --loso-dbs DIR] [--qd-db FILE] [--only shadow]
+ *                    [--shadow-variants 1] (1: the shadow parts without the
+ *                    unbounded-offset variant)
  *
  * Retrieval is measured on figures with known poses that are NOT in the
  * database.  Error = mean joint distance as a fraction of the query's
@@ -30,13 +35,19 @@
  *    E example strips go to OUT/mannequin_NN.png.
  * 3. Quick, Draw! yoga drawings (0–255 strokes, scaled into the 300×300
  *    canvas) queried against the edge database; each saved as
- *    OUT/quickdraw_NN.png: the drawing in black over the faint blue hint. */
+ *    OUT/quickdraw_NN.png: the drawing in black over the faint blue hint.
+ * 4. The shadow's fit (eval_shadow.c): coverage, clutter and chamfer on
+ *    the photo edges of --loso-edges, leave one subject out (databases in
+ *    --loso-dbs), and on the Quick, Draw! drawings against --qd-db (the
+ *    mannequin database of the whole library) and the edge database; the
+ *    default engine and the unbounded-offset variant. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
 
+#include "eval_shadow.h"
 #include "hint_support.h"
 #include "shadow/static_hint.h"
 
@@ -411,8 +422,9 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
         params_override(&prm);
         tm_static_hint_init(&engines[v], &db, &prm);
     }
-    static mq_stats_t st[2][2], per_clip[MQ_MAX_CLIPS][2][2];
+    static mq_stats_t st[2][2], per_clip[MQ_MAX_CLIPS][2][2], per_style[2][2][2];
     memset(st, 0, sizeof st);
+    memset(per_style, 0, sizeof per_style);
     memset(per_clip, 0, sizeof per_clip);
     static uint8_t dark[TM_EDGE_PIXELS], tdark[TM_EDGE_PIXELS], query[2][TM_STATIC_HINT_PIXELS], top1[2][TM_STATIC_HINT_PIXELS];
     static uint8_t strip[4 * TM_STATIC_HINT_PIXELS * 3];
@@ -467,8 +479,12 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
                     ebl = pose_error(blend, info.pose);
                 }
                 int same = nt && !strcmp(dbl[m[0].image], qlabel);
-                mq_stats_t *acc[2] = { s, info.clip < MQ_MAX_CLIPS ? &per_clip[info.clip][v][novice] : NULL };
-                for (int k = 0; k < 2 && acc[k]; k++) {
+                /* the query's drawing style: the builder names stick
+                 * figures "stick/…" (db-builder --stick-figures) */
+                int stick = info.source && !strncmp(info.source, "stick/", 6);
+                mq_stats_t *acc[3] = { s, &per_style[stick][v][novice],
+                                       info.clip < MQ_MAX_CLIPS ? &per_clip[info.clip][v][novice] : NULL };
+                for (int k = 0; k < 3 && acc[k]; k++) {
                     acc[k]->e1 += e1; acc[k]->e10 += e10; acc[k]->eblend += ebl; acc[k]->er += er; acc[k]->eb += eb;
                     acc[k]->ms += ms; acc[k]->same_label += same;
                     acc[k]->none += !nt;
@@ -500,6 +516,16 @@ static void eval_mannequins(const char *dbpath, const char *qpath, int step, int
                    s->er / n, s->eb / n, s->eblend / n, 100.0 * s->same_label / n,
                    100.0 * s->none / n, s->ms / n);
         }
+    if (per_style[1][0][0].n) {
+        /* stick-figure queries beside the outline queries of the same poses */
+        printf("   by query style (default engine): top-1 / top-10 of clean, novice\n");
+        for (int k = 0; k < 2; k++) {
+            const mq_stats_t *c = &per_style[k][0][0], *nv = &per_style[k][0][1];
+            int nc = c->n ? c->n : 1, nn = nv->n ? nv->n : 1;
+            printf("     %-8s %4d q  %.3f / %.3f, %.3f / %.3f\n", k ? "stick" : "outline", c->n,
+                   c->e1 / nc, c->e10 / nc, nv->e1 / nn, nv->e10 / nn);
+        }
+    }
     printf("   by held-out clip: top-1 of default clean / novice, paper clean / novice; random; db-best\n");
     for (uint32_t c = 0; c < tm_db_clip_count(&qdb) && c < MQ_MAX_CLIPS; c++) {
         tm_db_clip_t clip;
@@ -531,6 +557,7 @@ static int qd_parse(const char *line, float (*pts)[2], int *starts, int max_pts,
     /* each stroke: [[xs],[ys]] */
     while ((p = strstr(p, "[[")) && ns < max_strokes) {
         p += 2;
+        while (*p == '[') p++;          /* the first stroke opens with "[[[" */
         float xs[1024], ys[1024];
         int nx = 0, ny = 0;
         char *e;
@@ -609,7 +636,9 @@ int main(int argc, char **argv)
 {
     int nfig = 2000, nq = 60, mq_step = 1, mq_examples = 6;
     const char *edges_db = "/tmp/edges.tmdb", *out = "build/eval";
-    const char *mq_db = NULL, *mq_queries = NULL;
+    const char *mq_sdb = NULL, *mq_squeries = NULL;
+    const char *mq_db = NULL, *mq_queries = NULL, *loso_edges = NULL, *loso_dbs = NULL, *qd_db = NULL;
+    int only_shadow = 0, n_variants = 2;
     const char *qd = "../shared/data/sketches/quickdraw/yoga_15.ndjson";
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--figures")) nfig = atoi(argv[i + 1]);
@@ -622,13 +651,37 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--match-min")) g_match_min = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--match-cap")) g_match_cap = (uint32_t)atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--paper")) g_no_paper = !atoi(argv[i + 1]);
-        else if (!strcmp(argv[i], "--rescore")) g_extra_flags = atoi(argv[i + 1]) ? 0u : TM_STATIC_HINT_FLAG_NO_RESCORE;
+        else if (!strcmp(argv[i], "--rescore")) g_extra_flags |= atoi(argv[i + 1]) ? 0u : TM_STATIC_HINT_FLAG_NO_RESCORE;
+        else if (!strcmp(argv[i], "--any-offset")) g_extra_flags |= atoi(argv[i + 1]) ? TM_STATIC_HINT_FLAG_ANY_OFFSET : 0u;
         else if (!strcmp(argv[i], "--mq-queries")) mq_queries = argv[i + 1];
+        else if (!strcmp(argv[i], "--mq-stick-db")) mq_sdb = argv[i + 1];
+        else if (!strcmp(argv[i], "--mq-stick-queries")) mq_squeries = argv[i + 1];
         else if (!strcmp(argv[i], "--mq-step")) mq_step = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--mq-examples")) mq_examples = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--loso-edges")) loso_edges = argv[i + 1];
+        else if (!strcmp(argv[i], "--loso-dbs")) loso_dbs = argv[i + 1];
+        else if (!strcmp(argv[i], "--qd-db")) qd_db = argv[i + 1];
+        else if (!strcmp(argv[i], "--only")) only_shadow = !strcmp(argv[i + 1], "shadow");
+        else if (!strcmp(argv[i], "--shadow-variants")) n_variants = atoi(argv[i + 1]) == 1 ? 1 : 2;
     }
-    eval_retrieval(nfig, nq);
-    eval_mannequins(mq_db, mq_queries, mq_step, mq_examples, out);
-    eval_quickdraw(qd, edges_db, out);
+    if (!only_shadow) {
+        eval_retrieval(nfig, nq);
+        eval_mannequins(mq_db, mq_queries, mq_step, mq_examples, out);
+        if (mq_sdb && mq_squeries) {
+            /* outlines and stick figures in the database and the queries;
+             * the default engine only (the table breaks it down by style) */
+            printf("\n   (with stick figures: db-builder --stick-figures in both databases)");
+            int no_paper = g_no_paper;
+            g_no_paper = 1;
+            eval_mannequins(mq_sdb, mq_squeries, mq_step, 0, out);
+            g_no_paper = no_paper;
+        }
+        eval_quickdraw(qd, edges_db, out);
+    }
+    static const unsigned flags[] = { 0, TM_STATIC_HINT_FLAG_ANY_OFFSET };
+    static const char *const names[] = { "default", "any-offset" };
+    if (loso_edges && loso_dbs) eval_shadow_loso(loso_edges, loso_dbs, out, flags, names, n_variants);
+    if (qd_db) eval_shadow_drawings(qd, qd_db, "quickdraw-mq", out, flags, names, n_variants);
+    eval_shadow_drawings(qd, edges_db, "quickdraw-edges", out, flags, names, n_variants);
     return 0;
 }
