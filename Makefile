@@ -30,7 +30,7 @@ SHARED_DATA   ?= ../shared/data
 DEB_BUILD := gcc make pkg-config libsdl2-dev libevdev-dev libevemu-dev \
              libfreetype-dev fonts-dejavu-core libpng-dev zlib1g-dev libgif-dev
 DEB_TEST  := libcmocka-dev libexpat1-dev
-DEB_RUN   := xauth
+DEB_RUN   := xauth xvfb
 # the db-builder's video and photo edges, and the clips of the default database
 DEB_OPENCV     := libopencv-dev
 DEB_DEFAULT_DB := assimp-testmodels
@@ -194,13 +194,23 @@ $(APP): $(MAIN_OBJ) $(DISP_OBJ) $(INPUT_LIB) $(CORE_LIB)
 	$(call link_prog,,$(LDLIBS))
 
 # ---- run -----------------------------------------------------------------------
+# The app and what it opens: the default database (hints on from the first
+# run) and the db tool that builds it.  Without a display the X virtual
+# framebuffer is installed like the other packages and the exact line that
+# runs the station on it is printed.
 RUN_ARGS ?=
-run: $(APP)
+run: $(APP) $(DB_TOOL) $(DEFAULT_DB)
 	@if [ -z "$$DISPLAY$$WAYLAND_DISPLAY" ] && [ ! -e /dev/dri/card0 ] && [ -z "$$SDL_VIDEODRIVER" ]; then \
 	  echo "make run: no display here (no DISPLAY, WAYLAND_DISPLAY or /dev/dri)."; \
-	  echo "  On a desktop run it from a graphical session; on a server try: xvfb-run -s '-screen 0 1280x800x24' make run"; \
+	  if ! command -v xvfb-run >/dev/null; then \
+	    if [ "$$(id -u)" = 0 ]; then echo "Installing missing Debian packages: $(DEB_RUN)"; \
+	      (apt-get install -y -q $(DEB_RUN) || (apt-get update -q && apt-get install -y -q $(DEB_RUN))) >/dev/null || exit 1; \
+	    else echo "  Missing Debian package xvfb (a virtual screen). Run:"; echo "  sudo apt-get install -y $(DEB_RUN)"; fi; \
+	  fi; \
+	  echo "  On a desktop run it from a graphical session; on a server run it on a virtual screen:"; \
+	  echo "  xvfb-run -a -s '-screen 0 1280x800x24' make run"; \
 	  exit 1; fi
-	$(APP) $(RUN_ARGS)
+	$(APP) --db $(DEFAULT_DB) $(RUN_ARGS)
 
 # ---- tests ---------------------------------------------------------------------
 # unit: one module each; system: the build, the board install, saving under

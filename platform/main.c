@@ -30,6 +30,10 @@ static volatile sig_atomic_t stop_requested;
 
 static void on_signal(int sig) { (void)sig; stop_requested = 1; }
 
+/* The core's operator log: one line each on stderr (the journal on the
+ * board). */
+static void log_line(void *ctx, const char *line) { (void)ctx; fprintf(stderr, "tracemove: %s\n", line); }
+
 /* The hint database: the settings' "database", else the one installed
  * with the app, else default.tmdb beside the binary (build/ in a checkout). */
 static const char *default_db(const char *configured, char *buf, size_t len)
@@ -154,9 +158,9 @@ static void app_start(const options_t *o, int w, int h, char *err, size_t errlen
                            .db_path = o->db_path,
                            .idle_ms = (uint32_t)o->set.idle_timeout_s * 1000u,
                            .attract_ms = (uint32_t)o->set.attract_s * 1000u,
-                           .idle_export = o->set.idle_export, .hint_live = o->set.live_hint };
-    tm_app_init(&app, &ac, err, errlen);
-    if (err[0]) fprintf(stderr, "tracemove: %s\n", err);
+                           .idle_export = o->set.idle_export, .hint_live = o->set.live_hint,
+                           .no_finger_drawing = !o->set.finger_drawing, .log = log_line };
+    tm_app_init(&app, &ac, err, errlen);   /* err, if any, is in the log */
     if (o->cfg_problems) tm_app_say(&app, o->cfg_err);
     app.doc.fps = app.doc.fps ? app.doc.fps : o->set.fps;
 }

@@ -50,8 +50,8 @@ int tm_text_init(tm_text_t *t, const char *regular_path, const char *bold_path,
             FT_Done_FreeType(lib);
             return -1;
         }
-    const int sizes[TM_FONT_COUNT] = { scale_px * 14 / 20, scale_px, scale_px * 26 / 20 };
-    const int face_of[TM_FONT_COUNT] = { 0, 1, 1 };
+    const int sizes[TM_FONT_COUNT] = { scale_px * 14 / 20, scale_px, scale_px * 26 / 20, scale_px * 22 / 20 };
+    const int face_of[TM_FONT_COUNT] = { 0, 1, 1, 0 };
     int ax = 1, ay = 1, row_h = 0, rc = 0;
     for (int f = 0; f < TM_FONT_COUNT && rc == 0; f++) {
         FT_Face face = faces[face_of[f]];

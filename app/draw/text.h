@@ -1,7 +1,7 @@
 /* text.h — labels through FreeType, rendered once into a glyph atlas at
  * start-up (FreeType allocates; nothing does after init).
  *
- * Two faces (regular, bold) at a few pixel sizes; printable ASCII plus the
+ * Two faces (regular, bold) at four pixel sizes; printable ASCII plus the
  * handful of symbols the buttons use.  Drawing is a blend of the atlas
  * coverage into an XRGB8888 image, clipped. */
 #ifndef TM_TEXT_H
@@ -12,7 +12,10 @@
 #include "tm_config.h"
 #include "tm_rect.h"
 
-enum { TM_FONT_SMALL = 0, TM_FONT_LABEL, TM_FONT_TITLE, TM_FONT_COUNT };
+/* At scale_px 20 (an 800-pixel-tall screen): SMALL 14 px, LABEL 20 px bold
+ * (buttons), TITLE 26 px bold, PROMPT 22 px (prompts and banners a visitor
+ * reads from arm's length). */
+enum { TM_FONT_SMALL = 0, TM_FONT_LABEL, TM_FONT_TITLE, TM_FONT_PROMPT, TM_FONT_COUNT };
 
 #define TM_TEXT_FIRST 32
 #define TM_TEXT_LAST 126

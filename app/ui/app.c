@@ -6,8 +6,12 @@
  * lists the files).  One thread; nothing allocates after tm_app_init. */
 #include "app_internal.h"
 
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+
+/* The command that builds the default database, named when it is missing. */
+#define APP_DB_BUILD_COMMAND "make db-default"
 
 void tm_app_say(tm_app_t *app, const char *sentence)
 {
@@ -24,11 +28,53 @@ void app_report(tm_app_t *app, tm_doc_status_t st)
     if (st != TM_DOC_OK && st != TM_DOC_NOTHING) tm_app_say(app, tm_doc_status_text(st));
 }
 
+void app_log(tm_app_t *app, const char *fmt, ...)
+{
+    if (!app->cfg.log) return;
+    char line[TM_PATH_MAX + 256];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    app->cfg.log(app->cfg.log_ctx, line);
+}
+
+const char *app_status_text(const tm_app_t *app)
+{
+    if (app->play.playing && !app->kiosk.attract) return "Playing \xe2\x80\x94 tap Stop";
+    if (app->msg.no_db[0] && !app->kiosk.attract) return app->msg.no_db;
+    return NULL;
+}
+
+int app_doc_has_ink(const tm_app_t *app)
+{
+    for (uint32_t f = 0; f < app->doc.n_frames; f++)
+        if (tm_doc_frame_at_c(&app->doc, f)->n) return 1;
+    return app->doc.drawing;
+}
+
+/* The export folder is ".../tracemove-YYYYMMDD-HHMMSS[-n]": the visitor is
+ * told the time part as their animation's number, which is also how the
+ * operator finds the folder; the whole path goes to the log. */
+void app_export_saved(tm_app_t *app, const char *folder, char *msg, size_t len)
+{
+    app->msg.saves++;
+    app_log(app, "saved animation %u to %s", (unsigned)app->msg.saves, folder);
+    const char *base = strrchr(folder, '/');
+    base = base ? base + 1 : folder;
+    const char *num = strchr(base, '-');
+    num = num ? strchr(num + 1, '-') : NULL;
+    if (num && num[1]) snprintf(msg, len, "Saved! Your animation is number %s.", num + 1);
+    else snprintf(msg, len, "Saved! Your animation is number %u.", (unsigned)app->msg.saves);
+}
+
 void app_frame_changed(tm_app_t *app)
 {
     app_canvas_invalidate(app);
     app_strip_invalidate(app);
-    if (!app->play.playing && app->hint.have && app->hint.show) app_hint_request(app, NULL);
+    /* the shadow follows the frame while hints are shown, including back
+     * onto a drawn frame after an empty one */
+    if (!app->play.playing && app->hint.show) app_hint_request(app, NULL);
 }
 
 void app_play_stop(tm_app_t *app)
@@ -106,6 +152,7 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     app->pen.onion = TM_ONION_DEFAULT;
     app->pen.tool = TM_UI_TOOL_PEN;
     char terr[256];
+    terr[0] = 0;
     int scale = (int)(20.0f * (cfg->height > 0 ? (float)cfg->height / 800.0f : 1.0f));
     if (scale < 12) scale = 12;
     if (scale > 30) scale = 30;
@@ -114,18 +161,33 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
         snprintf(err, errlen, "%s", terr);
     app->moving.drag_joint = -1;
     app->moving.fix_stroke = -1;
+    app->db_ok = 0;
+    app->msg.no_db[0] = 0;
+    app->msg.saves = 0;
+    memset(&app->shown, 0, sizeof app->shown);
     if (cfg->db_path) {
         tm_db_status_t de = tm_db_open(&app->db, cfg->db_path, NULL);
         app->db_ok = de == TM_DB_OK;
         if (!app->db_ok) {
-            /* the station runs on without hints; the message names the file */
+            /* the station runs on without hints: the log has the details,
+             * the screen one sentence */
             snprintf(err, errlen, "%s", tm_db_message(&app->db));
+            const char *base = strrchr(cfg->db_path, '/');
+            base = base ? base + 1 : cfg->db_path;
+            snprintf(app->msg.no_db, sizeof app->msg.no_db,
+                     de == TM_DB_ERR_OPEN ? "Hints are off: the hint database %.200s is missing; build it with \"%s\"."
+                                          : "Hints are off: the hint database %.200s is damaged or out of date; rebuild it with \"%s\".",
+                     base, APP_DB_BUILD_COMMAND);
         }
+    } else {
+        snprintf(app->msg.no_db, sizeof app->msg.no_db,
+                 "Hints are off: there is no hint database; build it with \"%s\".", APP_DB_BUILD_COMMAND);
     }
     tm_animate_init(&app->moving.anim, app->db_ok ? &app->db : NULL);
     if (app->db_ok) app->hint.ready = tm_static_hint_init(&app->hint.engine, &app->db, NULL) == TM_STATIC_HINT_OK;
     tm_app_resize(app, cfg->width, cfg->height);
-    if (err[0]) tm_app_say(app, err);
+    if (err[0]) app_log(app, "%s", err);
+    if (terr[0]) tm_app_say(app, terr);
     if (cfg->session_path) {
         char lerr[400];
         tm_session_status_t st = tm_session_load(cfg->session_path, &app->doc, &tm_fs_posix, &app->io,

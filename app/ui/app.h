@@ -38,10 +38,14 @@ typedef enum {
     TM_BTN_COUNT
 } tm_button_id_t;
 
+/* A button's looks, in this order of precedence: busy (working: Hint while
+ * the shadow is computed, Save while exporting), disabled (a tap says why,
+ * layout.c), on (toggled), off.  A disabled button that is on (the chosen
+ * Pen during playback) has its own muted look. */
 typedef struct {
     tm_rect_t r;
     const char *label;
-    uint8_t enabled, toggled, pressed;
+    uint8_t enabled, toggled, pressed, busy;
 } tm_button_t;
 
 /* The tool chosen with the Pen and Eraser buttons.  The pen's eraser end
@@ -78,6 +82,11 @@ typedef struct {
     int idle_export;
     const char *archive_dir;    /* NULL: beside the session file, visitors/  */
     int export_size;            /* exported pixels, square (0: 600)          */
+    int no_finger_drawing;      /* 1: touches press buttons but never draw   */
+    /* the operator's log (stderr in platform/main.c; NULL: none): file
+     * paths and details a visitor does not need to read */
+    void (*log)(void *ctx, const char *line);
+    void *log_ctx;
 } tm_app_config_t;
 
 typedef struct {
@@ -195,7 +204,17 @@ typedef struct {
 typedef struct {
     char text[1024];            /* the sentence in the message bar            */
     uint32_t until;             /* 0: the next tick starts its time           */
+    char no_db[480];            /* why hints are off (empty: they are on)     */
+    uint32_t saves;             /* animations saved since start-up            */
 } tm_app_message_t;
+
+/* What the last render showed of the parts whose looks follow the state
+ * rather than an edit (compose.c compares and repaints what changed). */
+typedef struct {
+    uint32_t panel;             /* the side panel: figure, rig prompt, hint window */
+    uint32_t canvas;            /* the canvas overlays: skeleton, first-stroke prompt */
+    char bar[64];               /* the status line in the message bar        */
+} tm_app_shown_t;
 
 /* The screen's pixels and the caches behind them (drawn before they are
  * read; tm_app_init leaves them alone). */
@@ -226,6 +245,7 @@ typedef struct {
     tm_app_export_t export;
     tm_app_save_t save;
     tm_app_message_t msg;
+    tm_app_shown_t shown;
 
     uint32_t now;
     int quit;

@@ -32,6 +32,10 @@
 #define COL_TEXT        0x26262bu
 #define COL_TEXT_OFF    0xa5a29cu
 #define COL_MSG_BG      0xfff3c4u
+#define COL_BUTTON_OFF  0xdedad2u   /* disabled: flat, no raised face         */
+#define COL_BUTTON_MUTED 0xb4c3d6u  /* disabled but on (the Pen during Play)   */
+#define COL_BUSY        0xf2c14eu   /* working (Hint computing, Save exporting) */
+#define COL_PROMPT      0x948f85u   /* the first-stroke prompt on the canvas   */
 #define ONION_ALPHA     80u
 #define COL_HINT        0x3f6fb0u
 
@@ -61,6 +65,15 @@ void app_report(tm_app_t *app, tm_doc_status_t st);
 /* The current frame or the frame order changed: canvas and strip redrawn. */
 void app_frame_changed(tm_app_t *app);
 void app_play_stop(tm_app_t *app);
+/* A line for the operator's log (cfg.log), printf-style. */
+void app_log(tm_app_t *app, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* The sentence the message bar shows when no message is up (playback,
+ * hints off), or NULL. */
+const char *app_status_text(const tm_app_t *app);
+int  app_doc_has_ink(const tm_app_t *app);     /* some frame has a stroke */
+/* A finished export: the visitor's sentence (a number, no path) in msg,
+ * the folder in the log. */
+void app_export_saved(tm_app_t *app, const char *folder, char *msg, size_t len);
 
 /* ---- compose.c ---------------------------------------------------------------- */
 void app_dirty_add(tm_app_t *app, tm_rect_t r);     /* screen pixels */
@@ -72,6 +85,9 @@ void app_buttons_invalidate(tm_app_t *app);
 /* ---- layout.c ------------------------------------------------------------------- */
 void app_buttons_update(tm_app_t *app);             /* enabled/toggled from the state */
 void app_button_activate(tm_app_t *app, int id);
+/* Why a button is disabled, as a sentence that says what to do (NULL when
+ * there is nothing to say). */
+const char *app_button_reason(const tm_app_t *app, int id);
 void app_key_action(tm_app_t *app, int key);
 
 /* ---- strip.c --------------------------------------------------------------------- */

@@ -122,15 +122,21 @@ static void canvas_update(tm_app_t *app)
     }
 }
 
+/* Off: a raised white face; on: blue with white text; disabled: flat,
+ * grey text (muted blue when it is also on); busy: amber. */
 static void button_draw(tm_app_t *app, tm_image_t *img, const tm_button_t *b, tm_rect_t clip)
 {
     if (tm_rect_empty(tm_rect_intersect(b->r, clip))) return;
     int rad = (int)(12 * app->layout.ui);
-    tm_render_round_rect(img, b->r, rad, COL_BORDER, clip);
     tm_rect_t in = { b->r.x + 2, b->r.y + 2, b->r.w - 4, b->r.h - 4 };
-    uint32_t fill = b->toggled ? COL_BUTTON_ON : b->pressed ? COL_BUTTON_DOWN : COL_BUTTON;
-    tm_render_round_rect(img, in, rad - 2, fill, clip);
-    uint32_t tc = !b->enabled ? COL_TEXT_OFF : b->toggled ? 0xffffffu : COL_TEXT;
+    uint32_t fill, tc;
+    if (b->busy) { fill = COL_BUSY; tc = COL_TEXT; }
+    else if (!b->enabled) { fill = b->toggled ? COL_BUTTON_MUTED : COL_BUTTON_OFF; tc = b->toggled ? 0xf4f6f9u : COL_TEXT_OFF; }
+    else if (b->toggled) { fill = COL_BUTTON_ON; tc = 0xffffffu; }
+    else { fill = b->pressed ? COL_BUTTON_DOWN : COL_BUTTON; tc = COL_TEXT; }
+    if (b->enabled || b->busy) tm_render_round_rect(img, b->r, rad, COL_BORDER, clip);
+    else in = b->r;
+    tm_render_round_rect(img, in, b->enabled || b->busy ? rad - 2 : rad, fill, clip);
     tm_text_draw_centred(&app->text, TM_FONT_LABEL, b->label, b->r, tc, img->px, img->stride, clip);
 }
 
@@ -162,7 +168,7 @@ static void figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
     if (tm_rect_empty(tm_rect_intersect(box, clip)) || box.h < 60) return;
     if (app->pen.mode != TM_MODE_MARK) {
         if (app->pen.mode == TM_MODE_FIXRIG)
-            tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->moving.fix_stroke < 0 ? "Tap a stroke, then the bone it belongs to." : "Now tap the bone for the red stroke.",
+            tm_text_draw_wrapped(&app->text, TM_FONT_PROMPT, app->moving.fix_stroke < 0 ? "Tap a stroke, then the bone it belongs to." : "Now tap the bone for the red stroke.",
                                  box, COL_TEXT, img->px, img->stride, clip);
         return;
     }
@@ -176,7 +182,7 @@ static void figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
         [TM_JOINT_R_ANKLE] = { 40, 94 },
     };
     int nj = app_next_joint(app);
-    int text_h = (int)(44 * app->layout.ui);
+    int text_h = (int)(64 * app->layout.ui);   /* two lines of the prompt font */
     int fs = box.h - text_h - 8;
     if (fs > box.w) fs = box.w;
     if (fs > (int)(220 * app->layout.ui)) fs = (int)(220 * app->layout.ui);
@@ -196,10 +202,10 @@ static void figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
         /* the figure faces us: its left is on the screen's right */
         snprintf(line, sizeof line, "Tap the %s", tm_skeleton_joint_name(nj));
     } else {
-        snprintf(line, sizeof line, "Skeleton done: drag joints to fix, then Next frame");
+        snprintf(line, sizeof line, "Skeleton done: drag joints to fix, then tap Rig");
     }
     tm_rect_t tb = { box.x, box.y, box.w, text_h };
-    tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, line, tb, COL_TEXT, img->px, img->stride, clip);
+    tm_text_draw_wrapped(&app->text, TM_FONT_PROMPT, line, tb, COL_TEXT, img->px, img->stride, clip);
 }
 
 /* The last static hint, small, beside the canvas (not while marking). */
@@ -241,6 +247,42 @@ static void operator_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
     }
 }
 
+/* The first-stroke prompt: on an empty animation, until the pen draws. */
+static int first_prompt_shown(const tm_app_t *app)
+{
+    return app->pen.mode == TM_MODE_DRAW && !app->play.playing && !app->kiosk.attract &&
+           !app->moving.chooser.open && !app->kiosk.operator_panel && !app_doc_has_ink(app);
+}
+
+/* Parts drawn from the state rather than from an edit: when what they
+ * show changes, whatever changed it, they are repainted whole (a mode
+ * change that forgot to mark the side panel dirty would otherwise leave
+ * the old figure and a cut prompt behind). */
+static void shown_check(tm_app_t *app)
+{
+    uint32_t panel = (uint32_t)app->pen.mode | (uint32_t)(app->moving.rig_view != 0) << 2 |
+                     (uint32_t)(app->moving.fix_stroke >= 0) << 3 | (uint32_t)(app_next_joint(app) + 1) << 4 |
+                     (uint32_t)(app->hint.have != 0) << 10;
+    if (panel != app->shown.panel) {
+        app->shown.panel = panel;
+        app_dirty_add(app, app->layout.figure_box);
+        app_dirty_add(app, app->layout.hint_box);
+    }
+    uint32_t canvas = (uint32_t)first_prompt_shown(app) | (uint32_t)(app->pen.mode != TM_MODE_DRAW || app->moving.rig_view) << 1 |
+                      (uint32_t)(app->moving.chooser.open != 0) << 2;
+    if (canvas != app->shown.canvas) {
+        app->shown.canvas = canvas;
+        app_dirty_add(app, app->layout.canvas);
+    }
+    const char *bar = app->msg.text[0] ? "" : app_status_text(app);
+    char key[sizeof app->shown.bar];
+    snprintf(key, sizeof key, "%s", bar ? bar : "-");
+    if (strcmp(key, app->shown.bar)) {
+        memcpy(app->shown.bar, key, sizeof key);
+        app_dirty_add(app, app->layout.message_bar);
+    }
+}
+
 static void compose(tm_app_t *app, tm_rect_t r)
 {
     tm_image_t img = app_fb_image(app);
@@ -248,10 +290,11 @@ static void compose(tm_app_t *app, tm_rect_t r)
     /* title and message */
     tm_rect_t brand = { (int)(12 * app->layout.ui), 0, (int)(180 * app->layout.ui), app->layout.title.h };
     tm_text_draw_centred(&app->text, TM_FONT_TITLE, "TraceMove", brand, COL_TEXT, img.px, img.stride, r);
-    if (app->msg.text[0]) {
+    const char *bar = app->msg.text[0] ? app->msg.text : app_status_text(app);
+    if (bar) {
         tm_rect_t mb = { app->layout.message_bar.x, app->layout.message_bar.y + 4, app->layout.message_bar.w, app->layout.message_bar.h - 8 };
         tm_render_round_rect(&img, mb, 8, COL_MSG_BG, r);
-        tm_text_draw_wrapped(&app->text, TM_FONT_SMALL, app->msg.text, mb, COL_TEXT, img.px, img.stride, r);
+        tm_text_draw_wrapped(&app->text, TM_FONT_PROMPT, bar, mb, COL_TEXT, img.px, img.stride, r);
     }
     for (int i = 0; i < TM_BTN_COUNT; i++) button_draw(app, &img, &app->layout.buttons[i], r);
     /* the canvas: cache, then the stroke being drawn, then the eraser ring */
@@ -274,6 +317,12 @@ static void compose(tm_app_t *app, tm_rect_t r)
             }
             tm_render_stroke(&img, app->px.mask, ring, 33, TM_INK_MIN_WIDTH * 1.2f, app->layout.to_screen, c, 0x808080u, 200);
         }
+        if (first_prompt_shown(app)) {
+            tm_rect_t pr = { app->layout.canvas.x, app->layout.canvas.y + app->layout.canvas.h / 3,
+                             app->layout.canvas.w, (int)(60 * app->layout.ui) };
+            tm_text_draw_centred(&app->text, TM_FONT_TITLE, "Draw a person with the pen", pr, COL_PROMPT,
+                                 img.px, img.stride, c);
+        }
         skeleton_draw(app, &img, c);
         app_chooser_draw(app, &img, c);
     }
@@ -289,6 +338,7 @@ int tm_app_render(tm_app_t *app, tm_rect_t *rects, int max)
 {
     app_buttons_update(app);
     app_strip_scroll(app);
+    shown_check(app);
     canvas_update(app);
     if (app->dirty.strip_stale) { app_dirty_add(app, app->layout.strip); app->dirty.strip_stale = 0; }
     int n = 0;

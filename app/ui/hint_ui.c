@@ -63,7 +63,9 @@ void app_hint_work(tm_app_t *app)
     if (img) memcpy(app->hint.px, img, sizeof app->hint.px);
     else memset(app->hint.px, 0, sizeof app->hint.px);
     app->hint.have = img != NULL;
-    if (!img) tm_app_say(app, "No figure in the database looks like this drawing yet; draw a little more.");
+    /* said only about a drawing: an empty frame simply has no shadow */
+    if (!img && tm_doc_frame_at(&app->doc, app->doc.cur)->n)
+        tm_app_say(app, "No figure in the database looks like this drawing yet; draw a little more.");
     app_canvas_invalidate(app);
     app_dirty_add(app, app->layout.hint_box);
 }

@@ -1,7 +1,9 @@
 /* layout.c — where everything goes on screen, scaled to the framebuffer
- * (1.0 at 800 px tall, never below 0.6), and the buttons: their labels,
- * their enabled and toggled states from the station's state, what a tap
- * on each does, and the keyboard shortcuts that stand for them. */
+ * (1.0 at 800 px tall, never below 0.6; buttons stay at least 48 px tall
+ * where the screen has room), and the buttons: their labels, their
+ * enabled, toggled and busy states from the station's state, what a tap
+ * on each does, why a disabled one is disabled (said when it is tapped),
+ * and the keyboard shortcuts that stand for them. */
 #include "app_internal.h"
 
 #include <stdio.h>
@@ -27,7 +29,7 @@ static void layout_compute(tm_app_t *app)
     if (u < 0.6f) u = 0.6f;
     app->layout.ui = u;
     int m = (int)(12 * u), col = (int)(180 * u), bh = (int)(70 * u), gap = (int)(10 * u);
-    int title_h = (int)(56 * u);
+    int title_h = (int)(64 * u);   /* two lines of the 22 px prompt font */
     int strip_h = TM_THUMB_SIZE + (int)(40 * u);
     app->layout.title = (tm_rect_t){ 0, 0, W, title_h };
     app->layout.message_bar = (tm_rect_t){ col + 2 * m, 0, W - col - 3 * m, title_h };
@@ -45,11 +47,13 @@ static void layout_compute(tm_app_t *app)
     const int left[] = { TM_BTN_PEN, TM_BTN_ERASER, TM_BTN_UNDO, TM_BTN_REDO, TM_BTN_ONION, TM_BTN_PLAY,
                          TM_BTN_SAVE };
     int y0 = title_h + m;
+    int fit = (app->layout.strip.y - y0) / 7 - gap;   /* seven buttons above the strip */
+    if (bh < 48) bh = fit < 48 ? (fit > bh ? fit : bh) : 48;
     for (unsigned i = 0; i < sizeof left / sizeof left[0]; i++)
         app->layout.buttons[left[i]].r = (tm_rect_t){ m, y0 + (int)i * (bh + gap), col, bh };
     /* the frame strip: label, frame buttons, thumbnails */
     int sb = TM_THUMB_SIZE, sy = app->layout.strip.y + (app->layout.strip.h - sb) / 2, x = app->layout.strip.x;
-    app->layout.strip_label = (tm_rect_t){ x, app->layout.strip.y, (int)(130 * u), app->layout.strip.h };
+    app->layout.strip_label = (tm_rect_t){ x, app->layout.strip.y, (int)(170 * u), app->layout.strip.h };
     x += app->layout.strip_label.w + gap;
     const int frame_btn[] = { TM_BTN_PREV, TM_BTN_NEXT, TM_BTN_ADD, TM_BTN_DUP, TM_BTN_DEL };
     const int frame_w[] = { 64, 64, 92, 92, 100 };
@@ -63,6 +67,8 @@ static void layout_compute(tm_app_t *app)
      * small figure that names the joint to tap */
     int px0 = app->layout.canvas.x + app->layout.canvas.w + 2 * m, pw = W - m - px0;
     int cw = (pw - gap) / 2, rh = (int)(58 * u);
+    int rfit = (app->layout.strip.y - y0) / 6 - gap;  /* five rows and the figure */
+    if (rh < 48) rh = rfit < 48 ? (rfit > rh ? rfit : rh) : 48;
     const int panel[][2] = { { TM_BTN_HINT, TM_BTN_SHOWHINT },
                              { TM_BTN_SKELETON, TM_BTN_GUESS }, { TM_BTN_MOTION, TM_BTN_TRAVEL },
                              { TM_BTN_RIG, TM_BTN_FIXRIG }, { TM_BTN_NEXTPOSE, TM_BTN_FILL } };
@@ -101,34 +107,38 @@ void app_buttons_update(tm_app_t *app)
     const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, d, d->cur);
     int skel_ready = sk && tm_sketch_skeleton_complete(sk);
     float guess[TM_DB_POSE_JOINTS][2];
-    uint8_t want[TM_BTN_COUNT][2] = {
-        [TM_BTN_PEN] = { idle, app->pen.tool == TM_UI_TOOL_PEN },
-        [TM_BTN_ERASER] = { idle, app->pen.tool == TM_UI_TOOL_ERASER },
-        [TM_BTN_UNDO] = { idle && tm_doc_can_undo(d), 0 },
-        [TM_BTN_REDO] = { idle && tm_doc_can_redo(d), 0 },
-        [TM_BTN_ONION] = { idle, (uint8_t)app->pen.onion },
-        [TM_BTN_PLAY] = { tm_doc_frame_count(d) > 1 || app->play.playing, (uint8_t)app->play.playing },
-        [TM_BTN_ADD] = { idle && tm_doc_frame_count(d) < TM_MAX_FRAMES, 0 },
-        [TM_BTN_DUP] = { idle && tm_doc_frame_count(d) < TM_MAX_FRAMES, 0 },
-        [TM_BTN_DEL] = { idle && (tm_doc_frame_count(d) > 1 || tm_doc_frame_at(d, 0)->n > 0), 0 },
-        [TM_BTN_SAVE] = { idle && app->cfg.export_folder && !app->export.running, (uint8_t)app->export.running },
-        [TM_BTN_PREV] = { idle && d->cur > 0, 0 },
-        [TM_BTN_NEXT] = { idle && d->cur + 1 < tm_doc_frame_count(d), 0 },
-        [TM_BTN_SKELETON] = { idle, app->pen.mode == TM_MODE_MARK },
-        [TM_BTN_GUESS] = { idle && app->hint.have && tm_static_hint_pose(&app->hint.engine, (float (*)[2])guess) > 0, 0 },
-        [TM_BTN_HINT] = { idle && app->hint.ready, (uint8_t)app->hint.wanted },
-        [TM_BTN_SHOWHINT] = { idle && app->hint.have, (uint8_t)app->hint.show },
-        [TM_BTN_MOTION] = { idle && app->moving.anim.n_labels > 0, (uint8_t)app->moving.chooser.open },
-        [TM_BTN_TRAVEL] = { idle && app->moving.anim.n_labels > 0, (uint8_t)app->moving.anim.travel },
-        [TM_BTN_RIG] = { idle && skel_ready, (uint8_t)app->moving.rig_view },
-        [TM_BTN_FIXRIG] = { idle && skel_ready, app->pen.mode == TM_MODE_FIXRIG },
-        [TM_BTN_NEXTPOSE] = { idle && skel_ready && app->moving.anim.n_labels > 0, 0 },
-        [TM_BTN_FILL] = { idle && skel_ready && app->moving.anim.n_labels > 0, 0 },
+    /* enabled, on, busy; "on" is what is in effect now (no onion skins
+     * and no shadow during playback, no shadow without a hint) */
+    uint8_t want[TM_BTN_COUNT][3] = {
+        [TM_BTN_PEN] = { idle, app->pen.tool == TM_UI_TOOL_PEN, 0 },
+        [TM_BTN_ERASER] = { idle, app->pen.tool == TM_UI_TOOL_ERASER, 0 },
+        [TM_BTN_UNDO] = { idle && tm_doc_can_undo(d), 0, 0 },
+        [TM_BTN_REDO] = { idle && tm_doc_can_redo(d), 0, 0 },
+        [TM_BTN_ONION] = { idle, (uint8_t)(app->pen.onion && !app->play.playing), 0 },
+        [TM_BTN_PLAY] = { tm_doc_frame_count(d) > 1 || app->play.playing, (uint8_t)app->play.playing, 0 },
+        [TM_BTN_ADD] = { idle && tm_doc_frame_count(d) < TM_MAX_FRAMES, 0, 0 },
+        [TM_BTN_DUP] = { idle && tm_doc_frame_count(d) < TM_MAX_FRAMES, 0, 0 },
+        [TM_BTN_DEL] = { idle && (tm_doc_frame_count(d) > 1 || tm_doc_frame_at(d, 0)->n > 0), 0, 0 },
+        [TM_BTN_SAVE] = { idle && app->cfg.export_folder && !app->export.running && app_doc_has_ink(app), 0,
+                          (uint8_t)app->export.running },
+        [TM_BTN_PREV] = { idle && d->cur > 0, 0, 0 },
+        [TM_BTN_NEXT] = { idle && d->cur + 1 < tm_doc_frame_count(d), 0, 0 },
+        [TM_BTN_SKELETON] = { idle, app->pen.mode == TM_MODE_MARK, 0 },
+        [TM_BTN_GUESS] = { idle && app->hint.have && tm_static_hint_pose(&app->hint.engine, (float (*)[2])guess) > 0, 0, 0 },
+        [TM_BTN_HINT] = { idle && app->hint.ready, 0, (uint8_t)app->hint.wanted },
+        [TM_BTN_SHOWHINT] = { idle && app->hint.have, (uint8_t)(app->hint.show && app->hint.have), 0 },
+        [TM_BTN_MOTION] = { idle && app->moving.anim.n_labels > 0, (uint8_t)app->moving.chooser.open, 0 },
+        [TM_BTN_TRAVEL] = { idle && app->moving.anim.n_labels > 0, (uint8_t)app->moving.anim.travel, 0 },
+        [TM_BTN_RIG] = { idle && skel_ready, (uint8_t)app->moving.rig_view, 0 },
+        [TM_BTN_FIXRIG] = { idle && skel_ready, app->pen.mode == TM_MODE_FIXRIG, 0 },
+        [TM_BTN_NEXTPOSE] = { idle && skel_ready && app->moving.anim.n_labels > 0, 0, 0 },
+        [TM_BTN_FILL] = { idle && skel_ready && app->moving.anim.n_labels > 0, 0, 0 },
     };
     for (int i = 0; i < TM_BTN_COUNT; i++) {
-        if (b[i].enabled != want[i][0] || b[i].toggled != want[i][1]) {
+        if (b[i].enabled != want[i][0] || b[i].toggled != want[i][1] || b[i].busy != want[i][2]) {
             b[i].enabled = want[i][0];
             b[i].toggled = want[i][1];
+            b[i].busy = want[i][2];
             app_dirty_add(app, b[i].r);
         }
     }
@@ -149,12 +159,11 @@ void app_buttons_update(tm_app_t *app)
 void app_button_activate(tm_app_t *app, int id)
 {
     tm_doc_t *d = &app->doc;
-    if (!app->layout.buttons[id].enabled) {
-        /* A full animation greys New/Copy frame; a tap on them still says
-         * why (design §3: a full pool is told, never a silent drop). */
-        if ((id == TM_BTN_ADD || id == TM_BTN_DUP) && !app->play.playing &&
-            tm_doc_frame_count(d) >= TM_MAX_FRAMES)
-            app_report(app, TM_DOC_FULL_FRAMES);
+    if (!app->layout.buttons[id].enabled || app->layout.buttons[id].busy) {
+        /* a grey button says why when tapped (a full animation included:
+         * design §3, a full pool is told, never a silent drop) */
+        const char *why = app_button_reason(app, id);
+        if (why) tm_app_say(app, why);
         return;
     }
     if (app->play.playing && id != TM_BTN_PLAY) return;
@@ -172,6 +181,7 @@ void app_button_activate(tm_app_t *app, int id)
         if (app->play.playing) app_play_stop(app);
         else if (tm_doc_frame_count(d) > 1) {
             app->play.playing = 1;
+            app->msg.text[0] = 0;   /* the bar says "Playing — tap Stop" */
             app->play.return_frame = d->cur;
             d->cur = 0;
             app->play.next_ms = app->now + 1000u / (uint32_t)d->fps;
@@ -188,6 +198,7 @@ void app_button_activate(tm_app_t *app, int id)
     case TM_BTN_RIG:
         if (app->moving.rig_view) { app->moving.rig_view = 0; app_canvas_invalidate(app); }
         else { app->pen.mode = TM_MODE_DRAW; app_rig_now(app, 1); }
+        app_dirty_add(app, app->layout.figure_box);
         break;
     case TM_BTN_FIXRIG:
         if (app->pen.mode == TM_MODE_FIXRIG) { app->pen.mode = TM_MODE_DRAW; app->moving.rig_view = 0; }
@@ -206,6 +217,43 @@ void app_button_activate(tm_app_t *app, int id)
     case TM_BTN_COUNT: break;
     }
     app_buttons_invalidate(app);
+}
+
+const char *app_button_reason(const tm_app_t *app, int id)
+{
+    const tm_doc_t *d = &app->doc;
+    const tm_button_t *b = &app->layout.buttons[id];
+    if (app->kiosk.attract) return NULL;
+    if (b->busy) return id == TM_BTN_SAVE ? "Still saving your animation\xe2\x80\xa6" : "Still working on the hint\xe2\x80\xa6";
+    if (app->play.playing && id != TM_BTN_PLAY) return "Playing \xe2\x80\x94 tap Stop first.";
+    int hints = id == TM_BTN_HINT || id == TM_BTN_GUESS || id == TM_BTN_MOTION || id == TM_BTN_TRAVEL;
+    if (hints && app->msg.no_db[0]) return app->msg.no_db;
+    const tm_sketch_skeleton_t *sk = tm_animate_skeleton((tm_animate_t *)&app->moving.anim, d, d->cur);
+    int skel_ready = sk && tm_sketch_skeleton_complete(sk);
+    switch ((tm_button_id_t)id) {
+    case TM_BTN_UNDO: return "Nothing to undo yet.";
+    case TM_BTN_REDO: return "Nothing to redo: Redo brings back what Undo took away.";
+    case TM_BTN_PLAY: return "One frame cannot play: add frames with + New or Next frame first.";
+    case TM_BTN_ADD: case TM_BTN_DUP: return tm_doc_status_text(TM_DOC_FULL_FRAMES);
+    case TM_BTN_DEL: return "Nothing to delete: this is the only frame and it is empty.";
+    case TM_BTN_SAVE:
+        if (!app->cfg.export_folder) return "Saving is switched off on this station.";
+        return "Draw something first: there is nothing to save yet.";
+    case TM_BTN_PREV: return "This is the first frame.";
+    case TM_BTN_NEXT: return "This is the last frame: tap + New or Next frame to add one.";
+    case TM_BTN_GUESS:
+        if (!app->hint.have) return "Get a hint first: draw, then tap Hint.";
+        return "The hint has no pose to guess from: mark the skeleton yourself, tap Skeleton.";
+    case TM_BTN_HINT: return "Hints are not ready on this station.";
+    case TM_BTN_SHOWHINT: return "No hint for this frame yet: draw, then tap Hint.";
+    case TM_BTN_MOTION: case TM_BTN_TRAVEL: return "The hint database has no motions.";
+    case TM_BTN_RIG: case TM_BTN_FIXRIG:
+        return skel_ready ? NULL : "Mark the skeleton first: tap Skeleton.";
+    case TM_BTN_NEXTPOSE: case TM_BTN_FILL:
+        if (!skel_ready) return "Mark the skeleton first: tap Skeleton.";
+        return app->msg.no_db[0] ? app->msg.no_db : "The hint database has no motions.";
+    default: return NULL;
+    }
 }
 
 void app_key_action(tm_app_t *app, int key)

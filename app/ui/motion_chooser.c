@@ -213,7 +213,7 @@ void app_chooser_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
     if (tm_rect_empty(cc)) return;
     tm_render_fill(img, cc, COL_BG);
     tm_rect_t head = { c.x, c.y, c.w, (int)(56 * app->layout.ui) };
-    tm_text_draw_centred(&app->text, TM_FONT_LABEL, "Choose a motion", head, COL_TEXT, img->px, img->stride, cc);
+    tm_text_draw_centred(&app->text, TM_FONT_TITLE, "Choose a motion", head, COL_TEXT, img->px, img->stride, cc);
     for (int i = 0; i < app->moving.anim.n_labels; i++) {
         tm_rect_t t = app_chooser_tile(app, i);
         if (tm_rect_empty(tm_rect_intersect(t, cc))) continue;

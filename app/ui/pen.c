@@ -2,7 +2,8 @@
  * hidden gesture, a button, a frame in the strip, or on the canvas a
  * stroke, the eraser, a joint, a rig fix), what moving does to it and what
  * lifting finishes.  The eraser end of the pen erases whatever tool is
- * chosen.  Drawing marks only the new segment dirty. */
+ * chosen; a touch (a finger) draws too unless cfg.no_finger_drawing.
+ * Drawing marks only the new segment dirty. */
 #include "app_internal.h"
 
 #include <math.h>
@@ -86,6 +87,11 @@ void app_pen_down(tm_app_t *app, const tm_event_t *ev)
     }
     if (!tm_rect_contains(app->layout.canvas, (int)ev->x, (int)ev->y)) { app->pen.press = TM_PRESS_NONE; return; }
     if (app->play.playing) { app_play_stop(app); app->pen.press = TM_PRESS_NONE; return; }
+    if (ev->tool == TM_DEVICE_TOOL_TOUCH && app->cfg.no_finger_drawing) {
+        /* fingers press buttons only; the canvas is the pen's */
+        app->pen.press = TM_PRESS_NONE;
+        return;
+    }
     tm_sample_t s = to_doc(app, ev);
     if (app->pen.mode == TM_MODE_MARK) { app->pen.press = TM_PRESS_MARK; app_mark_press(app, s); return; }
     if (app->pen.mode == TM_MODE_FIXRIG) { app->pen.press = TM_PRESS_NONE; app_fixrig_press(app, s); return; }
@@ -160,7 +166,7 @@ void app_pen_up(tm_app_t *app, const tm_event_t *ev)
                              s->width, app->layout.to_cache, all, COL_INK, 255);
             tm_rect_t r = tm_render_doc_rect(s->bbox, app->layout.to_screen, 2);
             app_dirty_add(app, tm_rect_intersect(r, app->layout.canvas));
-            if (app->cfg.hint_live || app->hint.have) app_hint_request(app, s->bbox);
+            if (app->cfg.hint_live || app->hint.have || app->hint.show) app_hint_request(app, s->bbox);
         } else {
             app_canvas_invalidate(app);
         }
@@ -169,7 +175,7 @@ void app_pen_up(tm_app_t *app, const tm_event_t *ev)
     }
     case TM_PRESS_ERASE:
         tm_doc_erase_end(&app->doc);
-        if (app->cfg.hint_live || app->hint.have) app_hint_request(app, NULL);
+        if (app->cfg.hint_live || app->hint.have || app->hint.show) app_hint_request(app, NULL);
         break;
     case TM_PRESS_MARK:
         app->moving.drag_joint = -1;

@@ -84,7 +84,7 @@ void app_export_check(tm_app_t *app)
     if (!app->export.running || !tm_export_poll(&app->export.job)) return;
     app->export.running = 0;
     char msg[900];
-    if (app->export.job.ok) snprintf(msg, sizeof msg, "Saved: %s", app->export.job.result);
+    if (app->export.job.ok) app_export_saved(app, app->export.job.result, msg, sizeof msg);
     else snprintf(msg, sizeof msg, "%s", app->export.job.result);
     tm_app_say(app, msg);
 }

@@ -15,6 +15,7 @@ void tm_settings_defaults(tm_settings_t *s)
     s->fps = TM_DEFAULT_FPS;
     s->pen_area[2] = s->pen_area[3] = 1.0f;
     s->export_size = 600;
+    s->finger_drawing = 1;
 }
 
 static char *trim(char *a)
@@ -73,6 +74,7 @@ static const char *apply(tm_settings_t *s, const char *k, const char *v)
     if (!strcmp(k, "screen_rotation")) return parse_rotation(v, &s->screen_rotation) ? "needs 0, 90, 180 or 270" : NULL;
     if (!strcmp(k, "kiosk")) return parse_bool(v, &s->kiosk) ? "needs yes or no" : NULL;
     if (!strcmp(k, "live_hint")) return parse_bool(v, &s->live_hint) ? "needs yes or no" : NULL;
+    if (!strcmp(k, "finger_drawing")) return parse_bool(v, &s->finger_drawing) ? "needs yes or no" : NULL;
     if (!strcmp(k, "export_size")) return parse_int(v, 64, 2048, &s->export_size) ? "needs pixels from 64 to 2048" : NULL;
     if (!strcmp(k, "pen_area")) {
         float a[4];

@@ -22,6 +22,7 @@ typedef struct {
     int kiosk;                       /* full screen, no quitting, idle loop           */
     int export_size;                 /* pixels of exported frames                     */
     int live_hint;                   /* the static hint follows every stroke          */
+    int finger_drawing;              /* touches draw (no: they press buttons only)    */
 } tm_settings_t;
 
 void tm_settings_defaults(tm_settings_t *s);

@@ -74,7 +74,7 @@ void app_strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
     if (tm_rect_empty(r)) return;
     char label[64];
     snprintf(label, sizeof label, "Frame %u of %u", app->doc.cur + 1, tm_doc_frame_count(&app->doc));
-    tm_text_draw_centred(&app->text, TM_FONT_SMALL, label, app->layout.strip_label, COL_TEXT, img->px, img->stride, clip);
+    tm_text_draw_centred(&app->text, TM_FONT_PROMPT, label, app->layout.strip_label, COL_TEXT, img->px, img->stride, clip);
     int slots = strip_slots(app), n = (int)tm_doc_frame_count(&app->doc);
     for (int s = 0; s < slots && app->layout.strip_first + s < n; s++) {
         uint32_t index = (uint32_t)(app->layout.strip_first + s);
