@@ -34,6 +34,7 @@ typedef struct {
     uint8_t announce_removed;  /* DEVICE (removed) not yet delivered          */
     uint8_t announced;         /* the core knows about this device            */
     uint8_t tool;              /* tm_device_tool_t of the device              */
+    uint8_t muted;             /* touch: this contact's events are swallowed  */
     char node[TM_EVDEV_NAME_MAX];  /* "event5" when opened from the folder   */
     char label[TM_EVDEV_NAME_MAX];
 } tm_evdev_slot_t;
@@ -45,6 +46,8 @@ struct tm_evdev {
     tm_pen_map_t map;
     unsigned resyncs;
     int next_first;            /* round-robin start, so one busy pen cannot starve another */
+    uint32_t pen_near_ms;      /* when a pen was last seen near the screen    */
+    uint8_t pen_seen, pen_near;  /* a pen has been near; one is near now      */
     /* inotify records are read into this buffer, never the heap */
     _Alignas(struct inotify_event) char ibuf[4096];
 };
@@ -121,6 +124,11 @@ static void caps_from_device(const struct libevdev *dev, int tool, tm_pen_caps_t
     c->has_tool = has_any_tool(dev);
     c->direct = libevdev_has_property(dev, INPUT_PROP_DIRECT);
     c->default_tool = (uint8_t)tool;
+    if (c->use_mt) {
+        c->major_code = libevdev_has_event_code(dev, EV_ABS, ABS_MT_TOUCH_MAJOR) ? ABS_MT_TOUCH_MAJOR
+                      : libevdev_has_event_code(dev, EV_ABS, ABS_MT_WIDTH_MAJOR) ? ABS_MT_WIDTH_MAJOR : 0;
+        if (c->major_code) caps_axis(dev, c->major_code, &c->major);
+    }
 }
 
 /* The device may already be in proximity or touching when we open it. */
@@ -387,6 +395,60 @@ int tm_evdev_add_fd(tm_evdev_t *in, int fd, const char *label)
     return slot_adopt(in, fd, label, NULL);
 }
 
+static int pen_hold(const tm_evdev_t *in, uint32_t now_ms)
+{
+    return in->pen_near || (in->pen_seen && now_ms - in->pen_near_ms < TM_EVDEV_PEN_HOLD_MS);
+}
+
+/* Touches while a pen is near (and TM_EVDEV_PEN_HOLD_MS after) do not
+ * reach the core: the hand holding the pen rests on the screen.  A contact
+ * that began before the pen came ends there (a cancelled PEN_UP), and the
+ * rest of it is swallowed.  Filters evs[0..n) of one touch slot in place. */
+static int touch_filter(tm_evdev_t *in, tm_evdev_slot_t *s, uint32_t now_ms, tm_event_t *evs, int n)
+{
+    int hold = pen_hold(in, now_ms);
+    int k = 0;
+    for (int i = 0; i < n; i++) {
+        tm_event_t e = evs[i];
+        if (e.type == TM_EV_DEVICE) { evs[k++] = e; continue; }
+        if (s->muted) {
+            if (e.type == TM_EV_PEN_UP) s->muted = 0;
+            continue;
+        }
+        if (hold) {
+            if (e.type == TM_EV_PEN_DOWN) { s->muted = 1; continue; }
+            if (e.type == TM_EV_PEN_MOVE) {
+                e.type = TM_EV_PEN_UP;
+                e.flags |= TM_EVF_CANCELLED;
+                e.pressure = 0.0f;
+                s->muted = 1;
+            } else if (e.type != TM_EV_PEN_UP) continue;
+        }
+        evs[k++] = e;
+    }
+    return k;
+}
+
+/* The pen came near while a finger draws: the finger's stroke ends before
+ * the pen's events (a cancelled PEN_UP put in front of evs[0..n)). */
+static int touch_cut(tm_evdev_t *in, uint32_t now_ms, tm_event_t *evs, int n, int max)
+{
+    for (int i = 0; i < TM_MAX_INPUT_DEVICES && n < max; i++) {
+        tm_evdev_slot_t *s = &in->slot[i];
+        if (s->state != SLOT_OPEN || s->tool != TM_DEVICE_TOOL_TOUCH || !s->dec.down || s->muted) continue;
+        memmove(evs + 1, evs, (size_t)n * sizeof *evs);
+        evs[0] = s->dec.last;
+        evs[0].type = TM_EV_PEN_UP;
+        evs[0].flags |= TM_EVF_CANCELLED;
+        evs[0].pressure = 0.0f;
+        evs[0].time_ms = now_ms;
+        s->muted = 1;
+        n++;
+    }
+    return n;
+}
+
+/* Pens first, so a touch read in the same poll knows whether one is near. */
 int tm_evdev_poll(tm_evdev_t *in, uint32_t now_ms, tm_event_t *evs, int max)
 {
     int n = 0;
@@ -394,12 +456,30 @@ int tm_evdev_poll(tm_evdev_t *in, uint32_t now_ms, tm_event_t *evs, int max)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     int64_t mono_us = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
-    for (int k = 0; k < TM_MAX_INPUT_DEVICES; k++) {
-        int i = (in->next_first + k) % TM_MAX_INPUT_DEVICES;
-        tm_evdev_slot_t *s = &in->slot[i];
-        n += announce(s, i, now_ms, evs + n, max - n);
-        if (s->state == SLOT_OPEN && !s->announce_added)
-            n += slot_read(in, s, now_ms, mono_us, evs + n, max - n);
+    in->pen_near = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        if (pass == 1 && pen_hold(in, now_ms)) n = touch_cut(in, now_ms, evs, n, max);
+        for (int k = 0; k < TM_MAX_INPUT_DEVICES; k++) {
+            int i = (in->next_first + k) % TM_MAX_INPUT_DEVICES;
+            tm_evdev_slot_t *s = &in->slot[i];
+            int touch = s->tool == TM_DEVICE_TOOL_TOUCH;
+            if (touch != pass) continue;
+            int first = n;
+            n += announce(s, i, now_ms, evs + n, max - n);
+            if (s->state == SLOT_OPEN && !s->announce_added)
+                n += slot_read(in, s, now_ms, mono_us, evs + n, max - n);
+            if (touch) {
+                n = first + touch_filter(in, s, now_ms, evs + first, n - first);
+                continue;
+            }
+            for (int e = first; e < n; e++)
+                if (evs[e].type != TM_EV_DEVICE) { in->pen_near_ms = now_ms; in->pen_seen = 1; }
+            if (s->state == SLOT_OPEN && tm_pen_decode_pen_near(&s->dec)) {
+                in->pen_near = 1;
+                in->pen_near_ms = now_ms;
+                in->pen_seen = 1;
+            }
+        }
     }
     in->next_first = (in->next_first + 1) % TM_MAX_INPUT_DEVICES;
     return n;

@@ -14,6 +14,12 @@
  * and emits TM_EV_DEVICE with TM_EVF_ADDED.  DEVICE events carry the slot
  * in key and the tool in tool.
  *
+ * Pen and palm: while any pen is near the screen (a pen tool in
+ * proximity) and for TM_EVDEV_PEN_HOLD_MS after it leaves, touch-screen
+ * contacts are not passed on (a touch already drawing ends there); large
+ * contacts are palms and never draw (pen_decode.h).  Whether fingers may
+ * draw at all is the core's setting (tm_app_config_t.no_finger_drawing).
+ *
  * Memory: tm_evdev_open allocates the context; opening a device allocates
  * (libevdev's context) and closing frees.  tm_evdev_poll allocates nothing
  * unless a device appears in that call: reading events never touches the
@@ -28,6 +34,8 @@
 #include "tm_event.h"
 #include "pen_decode.h"
 
+
+#define TM_EVDEV_PEN_HOLD_MS 500u
 
 typedef struct tm_evdev tm_evdev_t;
 

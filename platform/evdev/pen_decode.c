@@ -85,6 +85,16 @@ void tm_pen_map_apply(const tm_pen_map_t *map, float u, float v,
     *y = py < 0.0f ? 0.0f : py > h - 1.0f ? h - 1.0f : py;
 }
 
+/* Contact size from which a touch is a palm, in the size axis's units. */
+static int32_t palm_units(const tm_pen_caps_t *c)
+{
+    if (!c->use_mt || !c->major_code || !c->major.present) return 0;
+    int32_t per_mm = c->major.res > 0 ? c->major.res : c->x.res;
+    if (per_mm > 0) return per_mm * TM_PALM_MM;
+    int64_t range = (int64_t)c->x.max - c->x.min;
+    return range > 0 ? (int32_t)(range * TM_PALM_RANGE_PERCENT / 100) : 0;
+}
+
 void tm_pen_decode_init(tm_pen_decoder_t *d, const tm_pen_caps_t *caps,
                         const tm_pen_map_t *map)
 {
@@ -92,6 +102,7 @@ void tm_pen_decode_init(tm_pen_decoder_t *d, const tm_pen_caps_t *caps,
     d->caps = *caps;
     d->map = *map;
     d->mt_primary = -1;
+    d->palm_units = palm_units(caps);
 }
 
 void tm_pen_decode_set_map(tm_pen_decoder_t *d, const tm_pen_map_t *map)
@@ -121,9 +132,16 @@ static int apply(tm_pen_decoder_t *d, unsigned type, unsigned code, int32_t v)
             if (v < 0 && d->mt_slot == d->mt_primary) {
                 d->mt_primary = -1;
                 d->mt_touch = 0;
+                d->palm = 0;
                 return 1;
             }
             return 0;
+        case ABS_MT_TOUCH_MAJOR:
+        case ABS_MT_WIDTH_MAJOR:
+            if (code != c->major_code || d->mt_slot != d->mt_primary || d->palm || !d->palm_units) return 0;
+            if (v <= d->palm_units) return 0;
+            d->palm = 1;
+            return 1;
         case ABS_MT_POSITION_X:
             if (!c->use_mt || d->mt_slot != d->mt_primary) return 0;
             d->have_x = 1; SET(d->x, v);
@@ -176,6 +194,7 @@ static uint8_t current_tool(const tm_pen_decoder_t *d)
 static int is_touching(const tm_pen_decoder_t *d)
 {
     const tm_pen_caps_t *c = &d->caps;
+    if (d->palm) return 0;
     if (c->use_mt) return c->has_touch ? d->touch && d->mt_touch : d->mt_touch;
     if (c->has_touch) return d->touch;
     /* no BTN_TOUCH: pressure above its floor is contact */
@@ -260,6 +279,14 @@ int tm_pen_decode_event(tm_pen_decoder_t *d, const struct input_event *ev,
     }
     if (apply(d, ev->type, ev->code, ev->value)) d->changed = 1;
     return 0;
+}
+
+int tm_pen_decode_pen_near(const tm_pen_decoder_t *d)
+{
+    uint32_t pens = TOOL_MASK(BTN_TOOL_PEN) | TOOL_MASK(BTN_TOOL_RUBBER) | TOOL_MASK(BTN_TOOL_BRUSH) |
+                    TOOL_MASK(BTN_TOOL_PENCIL) | TOOL_MASK(BTN_TOOL_AIRBRUSH);
+    if (d->tools & pens) return 1;
+    return !d->caps.has_tool && d->caps.default_tool == TM_DEVICE_TOOL_PEN && d->down;
 }
 
 int tm_pen_decode_cancel(tm_pen_decoder_t *d, uint32_t time_ms,

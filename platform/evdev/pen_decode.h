@@ -13,6 +13,11 @@
  * ABS_TILT_X/Y in degrees; BTN_TOUCH; BTN_TOOL_PEN / _RUBBER (eraser) /
  * _FINGER and the other tool bits; BTN_STYLUS / BTN_STYLUS2 as flags.
  * A tool change while touching ends the stroke and starts a new one.
+ * Palms: on a touch screen a contact whose ABS_MT_TOUCH_MAJOR (else
+ * ABS_MT_WIDTH_MAJOR) exceeds TM_PALM_MM millimetres (by the axis's
+ * resolution, else the position axes', else TM_PALM_RANGE_PERCENT of the
+ * X range) is a palm: it never touches down, and a stroke it grew into
+ * ends; it stays a palm until it lifts.
  *
  * Limits: no multi-touch gestures; relative devices (mice) are not decoded.
  * Depends on linux/input.h and app/tm_event.h only (no libevdev), and never
@@ -54,7 +59,12 @@ typedef struct {
     uint8_t has_tool;          /* some BTN_TOOL_* exists: proximity is known */
     uint8_t direct;            /* INPUT_PROP_DIRECT (pen display, touch screen) */
     uint8_t default_tool;      /* tm_device_tool_t when no BTN_TOOL_* says otherwise */
+    tm_pen_axis_t major;       /* ABS_MT_TOUCH_MAJOR or _WIDTH_MAJOR (palms)  */
+    uint16_t major_code;       /* which of the two (0: none)                 */
 } tm_pen_caps_t;
+
+#define TM_PALM_MM 20              /* a finger is 7-15 mm across, a palm 30+ */
+#define TM_PALM_RANGE_PERCENT 8    /* of the X range, when no resolution says mm */
 
 /* Most tm_event_t one input_event can produce (a tool change while
  * touching: PEN_UP then PEN_DOWN).  Callers keep this much room free. */
@@ -70,6 +80,8 @@ typedef struct {
     uint8_t have_x, have_y;    /* a position has been seen since reset       */
     int mt_slot, mt_primary;   /* current MT slot; slot followed (-1: none)  */
     uint8_t mt_touch;          /* the followed slot has a tracking id        */
+    uint8_t palm;              /* the followed contact is a palm             */
+    int32_t palm_units;        /* contact size from which it is a palm (0: never) */
     uint8_t changed;           /* state changed since the last SYN_REPORT    */
     uint8_t dropping;          /* raw SYN_DROPPED: ignore to next SYN_REPORT */
     /* what the core has been told */
@@ -100,6 +112,9 @@ void tm_pen_decode_seed(tm_pen_decoder_t *d, unsigned type, unsigned code,
  * resync events already describe the true state. */
 int  tm_pen_decode_event(tm_pen_decoder_t *d, const struct input_event *ev,
                          uint32_t time_ms, tm_event_t *out, int max);
+/* 1 while a pen tool (BTN_TOOL_PEN, _RUBBER, _BRUSH, _PENCIL, _AIRBRUSH)
+ * is in proximity, or a pen without tool bits touches. */
+int  tm_pen_decode_pen_near(const tm_pen_decoder_t *d);
 /* The device went away: if a stroke is open, writes one PEN_UP with
  * TM_EVF_CANCELLED at the last position and returns 1; resets the state. */
 int  tm_pen_decode_cancel(tm_pen_decoder_t *d, uint32_t time_ms,
