@@ -225,6 +225,9 @@ void app_chooser_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
         app_motion_name(app->moving.anim.labels[i], name, sizeof name);
         int name_h = (int)(34 * app->layout.ui);
         tm_rect_t nb = { t.x + 4, t.y + t.h - name_h - 4, t.w - 8, name_h };
-        tm_text_draw_centred(&app->text, TM_FONT_SMALL, name, nb, COL_TEXT, img->px, img->stride, cc);
+        /* the prompt size a visitor reads from arm's length, smaller only
+         * for a name too long for its tile */
+        int font = tm_text_width(&app->text, TM_FONT_PROMPT, name) <= nb.w ? TM_FONT_PROMPT : TM_FONT_SMALL;
+        tm_text_draw_centred(&app->text, font, name, nb, COL_TEXT, img->px, img->stride, cc);
     }
 }
