@@ -98,7 +98,14 @@ void tm_app_event(tm_app_t *app, const tm_event_t *ev)
     case TM_EV_RESIZE: tm_app_resize(app, ev->size.width, ev->size.height); break;
     case TM_EV_QUIT: app->quit = 1; break;
     case TM_EV_DEVICE:
-        tm_app_say(app, ev->flags & TM_EVF_ADDED ? "The pen is connected." : "The pen was disconnected; what you drew is kept.");
+        /* the pens found at start-up are not news; a pen coming back is */
+        if (!(ev->flags & TM_EVF_ADDED)) {
+            app->pen.devices_lost++;
+            tm_app_say(app, "The pen was disconnected; what you drew is kept.");
+        } else if (app->pen.devices_lost > 0) {
+            app->pen.devices_lost--;
+            tm_app_say(app, "The pen is connected again.");
+        }
         break;
     default: break;
     }
@@ -151,6 +158,7 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     tm_doc_init(&app->doc);
     app->pen.onion = TM_ONION_DEFAULT;
     app->pen.tool = TM_UI_TOOL_PEN;
+    app->pen.devices_lost = 0;
     char terr[256];
     terr[0] = 0;
     int scale = (int)(20.0f * (cfg->height > 0 ? (float)cfg->height / 800.0f : 1.0f));
@@ -162,6 +170,8 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     app->moving.drag_joint = -1;
     app->moving.fix_stroke = -1;
     app->db_ok = 0;
+    app->msg.text[0] = 0;
+    app->msg.until = 0;
     app->msg.no_db[0] = 0;
     app->msg.saves = 0;
     memset(&app->shown, 0, sizeof app->shown);

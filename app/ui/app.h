@@ -135,6 +135,7 @@ typedef struct {
     int hover_valid;
     float hover_x, hover_y;     /* eraser ring                                */
     tm_rect_t ring_drawn;
+    int devices_lost;           /* pens unplugged and not back yet            */
 } tm_app_pen_t;
 
 typedef struct {

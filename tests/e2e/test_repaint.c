@@ -5,8 +5,8 @@
  * Motion chooser open and closed, a frame added and deleted); after each,
  * the incrementally rendered framebuffer is compared pixel for pixel with
  * tm_app_invalidate + tm_app_render of the same state.  Rig pressed in
- * Skeleton mode (which once left the joint figure and a cut prompt in the
- * side panel) is also pinned with a golden image.  Taps go straight to
+ * Skeleton mode (a change that must clear the joint figure and its prompt
+ * from the side panel) is also pinned with a golden image.  Taps go straight to
  * tm_app_event at the button's centre; the figure goes through libevdev. */
 #include "tm_test.h"
 

@@ -4,7 +4,7 @@
  * tapped; messages come only from what happened (an empty frame says
  * nothing about figures); off, on, disabled and busy buttons look
  * different, and so do Pen and Onion skin during playback, which says
- * "Playing — tap Stop"; deleting a frame brings the shadow of the frame
+ * "Playing — tap Stop"; nothing is said at start-up; deleting a frame brings the shadow of the frame
  * now shown back; Save is grey on an empty drawing and tells a number, the
  * folder going to the log; prompts are at least 22 px and buttons 48 px
  * tall at 1280 × 800, larger on a larger screen; the first-stroke prompt
@@ -137,8 +137,9 @@ static void test_reasons_and_states(void **st)
     tm_app_config_t cfg = { .db_path = rig_default_db(), .export_folder = dir, .log = log_to_buffer };
     rig_open(&r, &app, &cfg, NULL);
     if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
-    rig_frame(&r);
+    for (int i = 0; i < 4; i++) rig_frame(&r);
     assert_null(app_status_text(&app));
+    if (app.msg.text[0]) fail_msg("at start-up the station said \"%s\"", app.msg.text);   /* the pen found at start-up is not news */
 
     /* type and targets at 1280 × 800 */
     assert_true(app.text.height[TM_FONT_PROMPT] >= 25);   /* a 22 px face: DejaVu's line is 1.16 em */
