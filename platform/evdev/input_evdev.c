@@ -4,6 +4,8 @@
  * Every device lives in a fixed slot with its libevdev context and its
  * decoder.  The read loop only calls libevdev_next_event (which reads into
  * libevdev's preallocated queue) and the decoder, so it never allocates.
+ * Each poll reads the pens first, then the touch screens, whose contacts
+ * are held back while a pen is near (touch_filter, touch_cut).
  * Depends on libevdev, inotify, and pen_decode.c. */
 #include "input_evdev.h"
 

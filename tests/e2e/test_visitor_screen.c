@@ -20,6 +20,7 @@
 #include "e2e_rig.h"
 #include "headless/display_headless.h"
 #include "ui/app_internal.h"
+#include "ui/settings.h"
 
 static tm_app_t app;
 static char logged[2048];
@@ -256,8 +257,14 @@ static void test_big_screen_and_fingers(void **st)
     for (int i = 0; i < TM_BTN_COUNT; i++) assert_true(app.layout.buttons[i].r.h >= 72);
     tm_display_close(disp);
 
-    /* finger drawing off: a touch on the canvas draws nothing, a touch on
-     * a button presses it */
+    /* finger drawing off (the settings file's finger_drawing = no): a
+     * touch on the canvas draws nothing, a touch on a button presses it */
+    tm_settings_t set;
+    tm_settings_defaults(&set);
+    assert_int_equal(set.finger_drawing, 1);
+    const char conf[] = "finger_drawing = no\n";
+    assert_int_equal(tm_settings_parse(&set, conf, sizeof conf - 1, "test.conf", err, sizeof err), 0);
+    assert_int_equal(set.finger_drawing, 0);
     rig_t r;
     tm_app_config_t cfg = { .no_finger_drawing = 1 };
     rig_open(&r, &app, &cfg, NULL);
