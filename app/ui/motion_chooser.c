@@ -213,7 +213,7 @@ void app_chooser_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
     if (tm_rect_empty(cc)) return;
     tm_render_fill(img, cc, COL_BG);
     tm_rect_t head = { c.x, c.y, c.w, (int)(56 * app->layout.ui) };
-    tm_text_draw_centred(&app->text, TM_FONT_LABEL, "Choose a motion", head, COL_TEXT, img->px, img->stride, cc);
+    tm_text_draw_centred(&app->text, TM_FONT_TITLE, "Choose a motion", head, COL_TEXT, img->px, img->stride, cc);
     for (int i = 0; i < app->moving.anim.n_labels; i++) {
         tm_rect_t t = app_chooser_tile(app, i);
         if (tm_rect_empty(tm_rect_intersect(t, cc))) continue;
@@ -225,6 +225,9 @@ void app_chooser_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
         app_motion_name(app->moving.anim.labels[i], name, sizeof name);
         int name_h = (int)(34 * app->layout.ui);
         tm_rect_t nb = { t.x + 4, t.y + t.h - name_h - 4, t.w - 8, name_h };
-        tm_text_draw_centred(&app->text, TM_FONT_SMALL, name, nb, COL_TEXT, img->px, img->stride, cc);
+        /* the prompt size a visitor reads from arm's length, smaller only
+         * for a name too long for its tile */
+        int font = tm_text_width(&app->text, TM_FONT_PROMPT, name) <= nb.w ? TM_FONT_PROMPT : TM_FONT_SMALL;
+        tm_text_draw_centred(&app->text, font, name, nb, COL_TEXT, img->px, img->stride, cc);
     }
 }

@@ -16,6 +16,7 @@ void tm_settings_defaults(tm_settings_t *s)
     s->pen_area[2] = s->pen_area[3] = 1.0f;
     s->export_size = 600;
     s->shadow_strength = TM_STATIC_HINT_SHADOW_STRENGTH * 100 / 255;
+    s->finger_drawing = 1;
 }
 
 static char *trim(char *a)
@@ -76,6 +77,7 @@ static const char *apply(tm_settings_t *s, const char *k, const char *v)
     if (!strcmp(k, "live_hint")) return parse_bool(v, &s->live_hint) ? "needs yes or no" : NULL;
     if (!strcmp(k, "shadow_strength"))
         return parse_int(v, 10, 100, &s->shadow_strength) ? "needs a percentage from 10 to 100" : NULL;
+    if (!strcmp(k, "finger_drawing")) return parse_bool(v, &s->finger_drawing) ? "needs yes or no" : NULL;
     if (!strcmp(k, "export_size")) return parse_int(v, 64, 2048, &s->export_size) ? "needs pixels from 64 to 2048" : NULL;
     if (!strcmp(k, "pen_area")) {
         float a[4];

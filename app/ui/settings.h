@@ -24,6 +24,7 @@ typedef struct {
     int live_hint;                   /* the static hint follows every stroke          */
     int shadow_strength;             /* the shadow's strongest lines, percent of the
                                         hint engine's full level (10..100)           */
+    int finger_drawing;              /* touches draw (no: they press buttons only)    */
 } tm_settings_t;
 
 void tm_settings_defaults(tm_settings_t *s);
