@@ -133,6 +133,7 @@ all: $(APP)
 include db-builder/db.mk
 include tests/eval/eval.mk
 include tests/eval/moving.mk
+include tests/eval/guess.mk
 include tests/bench/bench.mk
 include tests/robust.mk
 

@@ -170,6 +170,15 @@
 #define TM_RIG_MAX_POINTS (1u << 18)  /* samples + control points in a rig */
 #endif
 
+/* ---- the skeleton guess (motion/guess.h) -------------------------------- */
+#ifndef TM_GUESS_GRID
+#define TM_GUESS_GRID 128            /* mask cells on the ink box's longer side */
+#endif
+#ifndef TM_GUESS_SLICE_UNITS
+#define TM_GUESS_SLICE_UNITS 5000    /* default budget of one slice (≈ 5 M
+                                        aarch64 instructions)               */
+#endif
+
 /* ---- fonts ------------------------------------------------------------- */
 #ifndef TM_FONT_PATH
 #define TM_FONT_PATH "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"

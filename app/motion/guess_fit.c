@@ -1,0 +1,688 @@
+/* guess_fit.c — the skeleton guess, figure side: the thinned axis of
+ * guess.c read as a figure.  Pieces of the axis are joined into one tree;
+ * its ends are found and short forks dropped; the head is the end in the
+ * widest blob near the top, and the tree is rooted there; the legs are the
+ * two lowest ends, the pelvis where their paths part; the arms the longest
+ * branches that leave the trunk; then every joint is placed (guess.h) and
+ * left and right follow the view of the prior.  No allocation; libm. */
+#include <math.h>
+#include <string.h>
+
+#include "guess_internal.h"
+
+#define S TM_GUESS_GRID
+#define MAX_COMPONENTS 250
+#define MAX_LINKED 16
+
+typedef struct {
+    int end, junction;          /* cells: limb end, where it leaves        */
+    int sharp;                  /* leaves at a junction (no wider body)    */
+    float start[2], mid[2], tip[2];
+    float line[2], out[2];      /* a point and the outward direction near
+                                   the start (for sharpening junctions)   */
+    float len;                  /* path length, cells                      */
+} limb_t;
+
+static void cell_pos(const tm_guess_t *g, int c, float p[2])
+{
+    p[0] = g->ox + ((float)(c % S) + 0.5f) * g->cell;
+    p[1] = g->oy + ((float)(c / S) + 0.5f) * g->cell;
+}
+
+static float dist2(const float a[2], const float b[2])
+{
+    float dx = a[0] - b[0], dy = a[1] - b[1];
+    return sqrtf(dx * dx + dy * dy);
+}
+
+static void collect(tm_guess_t *g)
+{
+    g->n_list = 0;
+    for (int y = 1; y < g->gh - 1; y++)
+        for (int x = 1; x < g->gw - 1; x++)
+            if (g->mask[y * S + x]) g->list[g->n_list++] = (uint16_t)(y * S + x);
+}
+
+static void draw_line(tm_guess_t *g, int a, int b)
+{
+    int x0 = a % S, y0 = a / S, x1 = b % S, y1 = b / S;
+    int dx = x1 > x0 ? x1 - x0 : x0 - x1, dy = y1 > y0 ? y1 - y0 : y0 - y1;
+    int n = dx > dy ? dx : dy;
+    for (int i = 0; i <= n; i++) {
+        int x = n ? x0 + (x1 - x0) * i / n : x0, y = n ? y0 + (y1 - y0) * i / n : y0;
+        g->mask[y * S + x] = 1;
+        g->mark[y * S + x] = 1;
+    }
+}
+
+/* Labels the axis' pieces, drops specks, and joins every other piece to
+ * the largest by a straight line between their nearest cells (a head
+ * drawn apart from the body, a gap in a stroke). */
+static void link_components(tm_guess_t *g)
+{
+    int size[MAX_COMPONENTS + 1] = { 0 }, maxdt[MAX_COMPONENTS + 1] = { 0 };
+    int n_comp = 0;
+    memset(g->mark, 0, sizeof g->mark);
+    for (uint32_t i = 0; i < g->n_list; i++) {
+        int c0 = g->list[i];
+        if (g->mark[c0]) continue;
+        if (n_comp == MAX_COMPONENTS) { g->mask[c0] = 0; continue; }
+        int l = ++n_comp;
+        uint32_t head = 0, n = 0;
+        g->hops[n++] = (uint16_t)c0;
+        g->mark[c0] = (uint8_t)l;
+        while (head < n) {
+            int c = g->hops[head++];
+            size[l]++;
+            if (g->dt[c] > maxdt[l]) maxdt[l] = g->dt[c];
+            static const int off[8] = { -S, -S + 1, 1, S + 1, S, S - 1, -1, -S - 1 };
+            for (int k = 0; k < 8; k++) {
+                int q = c + off[k];
+                if (g->mask[q] && !g->mark[q]) { g->mark[q] = (uint8_t)l; g->hops[n++] = (uint16_t)q; }
+            }
+        }
+    }
+    int main_l = 1;
+    for (int l = 2; l <= n_comp; l++)
+        if (size[l] > size[main_l]) main_l = l;
+    /* keep pieces of 4 cells or blobs (a thinned filled circle is a dot) */
+    uint8_t state[MAX_COMPONENTS + 1];   /* 0 drop, 1 pending, 2 joined */
+    int pending = 0;
+    for (int l = 1; l <= n_comp; l++) {
+        state[l] = l == main_l ? 2 : (size[l] >= 4 || maxdt[l] >= 6) && pending < MAX_LINKED ? 1 : 0;
+        pending += state[l] == 1;
+    }
+    for (uint32_t i = 0; i < g->n_list; i++)
+        if (!state[g->mark[g->list[i]]]) g->mask[g->list[i]] = 0;
+    while (pending > 0) {
+        long best = -1;
+        int ba = -1, bb = -1;
+        for (uint32_t i = 0; i < g->n_list; i++) {
+            int a = g->list[i];
+            if (!g->mask[a] || state[g->mark[a]] != 1) continue;
+            for (uint32_t j = 0; j < g->n_list; j++) {
+                int b = g->list[j];
+                if (!g->mask[b] || state[g->mark[b]] != 2) continue;
+                long dx = a % S - b % S, dy = a / S - b / S, d = dx * dx + dy * dy;
+                if (best < 0 || d < best) { best = d; ba = a; bb = b; }
+            }
+        }
+        if (ba < 0) break;
+        int l = g->mark[ba];
+        for (uint32_t i = 0; i < g->n_list; i++)
+            if (g->mark[g->list[i]] == l) g->mark[g->list[i]] = (uint8_t)main_l;
+        state[l] = 2;
+        pending--;
+        draw_line(g, ba, bb);
+        g->units += (uint32_t)(g->n_list * g->n_list / 4000u);
+    }
+    collect(g);
+}
+
+/* Ends of the axis: cells with one neighbour, or two touching ones. */
+static void find_ends(tm_guess_t *g)
+{
+    g->n_ends = 0;
+    for (uint32_t i = 0; i < g->n_list && g->n_ends < TM_GUESS_MAX_ENDS; i++) {
+        int c = g->list[i];
+        unsigned nb = tm_guess_neighbours(g->mask, c);
+        int b = __builtin_popcount(nb);
+        if (!(b == 0 || (b <= 2 && tm_guess_transitions(nb) == 1))) continue;
+        int dup = 0;
+        for (int k = 0; k < g->n_ends; k++) {
+            int e = g->ends[k], dx = e % S - c % S, dy = e / S - c / S;
+            if (dx >= -1 && dx <= 1 && dy >= -1 && dy <= 1) dup = 1;
+        }
+        if (!dup) g->ends[g->n_ends++] = (uint16_t)c;
+    }
+}
+
+/* The largest distance value within path length lim of cell e, and the
+ * cell holding it (a local search along the axis). */
+static int blob_near(tm_guess_t *g, int e, float lim, int *at)
+{
+    float *d = &g->path[0][0];
+    uint32_t n = 0, head = 0;
+    g->pcell[n] = (uint16_t)e;
+    d[n++] = 0;
+    g->tmp[e] = 1;
+    int best = g->dt[e];
+    *at = e;
+    static const int off[8] = { -S, 1, S, -1, -S + 1, S + 1, S - 1, -S - 1 };
+    while (head < n) {
+        int c = g->pcell[head];
+        float dc = d[head++];
+        for (int k = 0; k < 8; k++) {
+            int q = c + off[k];
+            float dq = dc + (k < 4 ? 1.0f : 1.4142f);
+            if (!g->mask[q] || g->tmp[q] || dq > lim || n >= TM_GUESS_MAX_PATH) continue;
+            g->tmp[q] = 1;
+            g->pcell[n] = (uint16_t)q;
+            d[n++] = dq;
+            if (g->dt[q] > best) { best = g->dt[q]; *at = q; }
+        }
+    }
+    for (uint32_t i = 0; i < n; i++) g->tmp[g->pcell[i]] = 0;
+    return best;
+}
+
+/* The tree of the axis rooted at cell r: parents, hop counts, path
+ * lengths, BFS order in list, and the longest paths below each cell. */
+static void build_tree(tm_guess_t *g, int r)
+{
+    memset(g->mark, 0, sizeof g->mark);
+    uint32_t n = 0, head = 0;
+    g->list[n++] = (uint16_t)r;
+    g->mark[r] = 1;
+    g->par[r] = -1;
+    g->hops[r] = 0;
+    g->dist[r] = 0;
+    static const int off[8] = { -S, 1, S, -1, -S + 1, S + 1, S - 1, -S - 1 };
+    while (head < n) {
+        int c = g->list[head++];
+        for (int k = 0; k < 8; k++) {
+            int q = c + off[k];
+            if (!g->mask[q] || g->mark[q]) continue;
+            g->mark[q] = 1;
+            g->par[q] = (int16_t)c;
+            g->hops[q] = (uint16_t)(g->hops[c] + 1);
+            g->dist[q] = g->dist[c] + (k < 4 ? 1.0f : 1.4142f);
+            g->list[n++] = (uint16_t)q;
+        }
+    }
+    g->n_list = n;
+    for (uint32_t i = 0; i < n; i++) {
+        int c = g->list[i];
+        g->reach[c] = g->reach2[c] = 0;
+        g->reach_child[c] = -1;
+    }
+    for (uint32_t i = n - 1; i >= 1; i--) {
+        int c = g->list[i], p = g->par[c];
+        float v = g->reach[c] + g->dist[c] - g->dist[p];
+        if (v > g->reach[p]) { g->reach2[p] = g->reach[p]; g->reach[p] = v; g->reach_child[p] = (int16_t)c; }
+        else if (v > g->reach2[p]) g->reach2[p] = v;
+    }
+    g->units += n * 60u / 1000u + 1u;
+}
+
+static int lca(const tm_guess_t *g, int a, int b)
+{
+    while (g->hops[a] > g->hops[b]) a = g->par[a];
+    while (g->hops[b] > g->hops[a]) b = g->par[b];
+    while (a != b) { a = g->par[a]; b = g->par[b]; }
+    return a;
+}
+
+/* 1 when end e is a short fork of a longer branch (a spur of thinning, a
+ * finger): its branch is shorter than thr and another branch at the fork
+ * reaches at least as far.  Of two equal forks the first is dropped. */
+static int is_spur(tm_guess_t *g, int e, float thr)
+{
+    int prev = e, a = g->par[e];
+    float other = 0;
+    while (a >= 0) {
+        other = g->reach_child[a] == prev ? g->reach2[a] : g->reach[a];
+        if (other >= 2.0f) break;
+        prev = a;
+        a = g->par[a];
+    }
+    if (a < 0) return 0;
+    float len = g->dist[e] - g->dist[a];
+    if (len >= thr) return 0;
+    if (other > len + 1e-3f) return 1;
+    if (other < len - 1e-3f) return 0;
+    if (g->tmp[a]) return 0;
+    g->tmp[a] = 1;
+    return 1;
+}
+
+/* Cells from e up to (and with) cell stop, e first; returns the count. */
+static int path_up(tm_guess_t *g, int e, int stop)
+{
+    int n = 0;
+    for (int c = e; c >= 0 && n < TM_GUESS_MAX_PATH; c = g->par[c]) {
+        g->pcell[n] = (uint16_t)c;
+        cell_pos(g, c, g->path[n]);
+        n++;
+        if (c == stop) break;
+    }
+    return n;
+}
+
+/* The point at path length s (cells) from path[0]; path of n points. */
+static void path_at(const tm_guess_t *g, int n, float s, float out[2])
+{
+    float acc = 0, cell = g->cell;
+    for (int i = 1; i < n; i++) {
+        float l = dist2(g->path[i - 1], g->path[i]) / cell;
+        if (acc + l >= s && l > 0) {
+            float t = (s - acc) / l;
+            out[0] = g->path[i - 1][0] + t * (g->path[i][0] - g->path[i - 1][0]);
+            out[1] = g->path[i - 1][1] + t * (g->path[i][1] - g->path[i - 1][1]);
+            return;
+        }
+        acc += l;
+    }
+    out[0] = g->path[n - 1][0];
+    out[1] = g->path[n - 1][1];
+}
+
+/* A limb from end e to the junction j where it leaves the trunk (both
+ * cells of the tree).  Its start is where its axis enters a body clearly
+ * wider than the limb (an outline's torso), else the junction (sharp);
+ * its bend the farthest point from the chord, else the prior's ratio. */
+static void limb_make(tm_guess_t *g, int e, int j, limb_t *L)
+{
+    int n = path_up(g, e, j);
+    L->end = e;
+    L->junction = j;
+    L->len = g->dist[e] - g->dist[j];
+    /* the limb's width: median of the middle part */
+    int lo = n * 3 / 10, hi = n * 7 / 10, hist[64] = { 0 }, cnt = 0, med = 0;
+    for (int i = lo; i <= hi && i < n; i++) {
+        int v = g->dt[g->pcell[i]];
+        hist[v > 63 ? 63 : v]++;
+        cnt++;
+    }
+    for (int v = 0, acc = 0; v < 64; v++) {
+        acc += hist[v];
+        if (2 * acc >= cnt) { med = v; break; }
+    }
+    int at = n - 1;
+    for (int i = n * 4 / 10; i < n; i++)
+        if (g->dt[g->pcell[i]] * 10 > med * 16 + 30) { at = i; break; }
+    L->sharp = at == n - 1;
+    memcpy(L->start, g->path[at], sizeof L->start);
+    /* the axis stops about a half-width short of the ink's end */
+    float ext = (float)g->dt[e] / 3.0f * g->cell;
+    int back = n > 4 ? 4 : n - 1;
+    float dx = g->path[0][0] - g->path[back][0], dy = g->path[0][1] - g->path[back][1];
+    float dl = sqrtf(dx * dx + dy * dy);
+    L->tip[0] = g->path[0][0] + (dl > 0 ? dx / dl * ext : 0);
+    L->tip[1] = g->path[0][1] + (dl > 0 ? dy / dl * ext : 0);
+    /* outward direction near the start (for sharpening the junction) */
+    float hc = g->height / g->cell;
+    /* reverse: path from the start outwards */
+    for (int i = 0; i < (at + 1) / 2; i++) {
+        float t0 = g->path[i][0], t1 = g->path[i][1];
+        g->path[i][0] = g->path[at - i][0];
+        g->path[i][1] = g->path[at - i][1];
+        g->path[at - i][0] = t0;
+        g->path[at - i][1] = t1;
+    }
+    int m = at + 1;
+    float a[2], b[2], len = 0;
+    for (int i = 1; i < m; i++) len += dist2(g->path[i - 1], g->path[i]) / g->cell;
+    float s0 = 0.08f * hc, s1 = 0.25f * hc;
+    if (s1 > 0.6f * len) s1 = 0.6f * len;
+    if (s0 > 0.5f * s1) s0 = 0.5f * s1;
+    path_at(g, m, s0, a);
+    path_at(g, m, s1, b);
+    float ox = b[0] - a[0], oy = b[1] - a[1], ol = sqrtf(ox * ox + oy * oy);
+    L->out[0] = ol > 0 ? ox / ol : 0;
+    L->out[1] = ol > 0 ? oy / ol : 0;
+    memcpy(L->line, a, sizeof L->line);
+    memcpy(L->mid, L->start, sizeof L->mid);
+}
+
+/* The bend of a limb from start to tip along the axis path (path[0..m)):
+ * the farthest point from the chord when clear, else at ratio of its
+ * length. */
+static void limb_bend(tm_guess_t *g, limb_t *L, float ratio)
+{
+    int n = path_up(g, L->end, L->junction);
+    /* from the start outwards: the start point, then the cells */
+    float cx = L->tip[0] - L->start[0], cy = L->tip[1] - L->start[1];
+    float cl = sqrtf(cx * cx + cy * cy);
+    float best = 0;
+    int bi = -1;
+    for (int i = 0; i < n; i++) {
+        float px = g->path[i][0] - L->start[0], py = g->path[i][1] - L->start[1];
+        float along = cl > 0 ? (px * cx + py * cy) / cl : 0;
+        if (along <= 0 || along >= cl) continue;
+        float d = cl > 0 ? fabsf(px * cy - py * cx) / cl : 0;
+        if (d > best) { best = d; bi = i; }
+    }
+    if (bi >= 0 && best > 0.06f * cl) {
+        memcpy(L->mid, g->path[bi], sizeof L->mid);
+        return;
+    }
+    L->mid[0] = L->start[0] + ratio * cx;
+    L->mid[1] = L->start[1] + ratio * cy;
+}
+
+/* Where the lines p1 + t1·u1 and p2 + t2·u2 cross; 0 when they are
+ * within 3° of parallel. */
+static int cross(const float p1[2], const float u1[2], const float p2[2], const float u2[2], float x[2],
+                 float *t1, float *t2)
+{
+    float cr = u1[0] * u2[1] - u1[1] * u2[0];
+    if (fabsf(cr) < 0.052f) return 0;
+    float dx = p2[0] - p1[0], dy = p2[1] - p1[1];
+    *t1 = (dx * u2[1] - dy * u2[0]) / cr;
+    *t2 = (dx * u1[1] - dy * u1[0]) / cr;
+    x[0] = p1[0] + *t1 * u1[0];
+    x[1] = p1[1] + *t1 * u1[1];
+    return 1;
+}
+
+/* ---- proportions of the prior ----------------------------------------------- */
+typedef struct {
+    float arm, leg;      /* upper / whole limb                               */
+    float spine;         /* neck→spine / neck→spine→root                     */
+    float pelvis;        /* neck→root / (neck→root + leg), along a body line */
+} ratios_t;
+
+static float ratio_of(float a, float b, float fallback)
+{
+    return a + b > 1e-3f ? a / (a + b) : fallback;
+}
+
+static void prior_ratios(const float (*P)[2], ratios_t *r)
+{
+    float ua = dist2(P[TM_JOINT_L_SHOULDER], P[TM_JOINT_L_ELBOW]) + dist2(P[TM_JOINT_R_SHOULDER], P[TM_JOINT_R_ELBOW]);
+    float fa = dist2(P[TM_JOINT_L_ELBOW], P[TM_JOINT_L_WRIST]) + dist2(P[TM_JOINT_R_ELBOW], P[TM_JOINT_R_WRIST]);
+    float th = dist2(P[TM_JOINT_L_HIP], P[TM_JOINT_L_KNEE]) + dist2(P[TM_JOINT_R_HIP], P[TM_JOINT_R_KNEE]);
+    float sh = dist2(P[TM_JOINT_L_KNEE], P[TM_JOINT_L_ANKLE]) + dist2(P[TM_JOINT_R_KNEE], P[TM_JOINT_R_ANKLE]);
+    float ns = dist2(P[TM_JOINT_NECK], P[TM_JOINT_SPINE]), sr = dist2(P[TM_JOINT_SPINE], P[TM_JOINT_ROOT]);
+    r->arm = ratio_of(ua, fa, 0.53f);
+    r->leg = ratio_of(th, sh, 0.5f);
+    r->spine = ratio_of(ns, sr, 0.37f);
+    r->pelvis = ratio_of(dist2(P[TM_JOINT_NECK], P[TM_JOINT_ROOT]), 0.5f * (th + sh), 0.4f);
+    if (r->arm < 0.3f || r->arm > 0.7f) r->arm = 0.53f;
+    if (r->leg < 0.3f || r->leg > 0.7f) r->leg = 0.5f;
+    if (r->spine < 0.1f || r->spine > 0.7f) r->spine = 0.37f;
+    if (r->pelvis < 0.25f || r->pelvis > 0.7f) r->pelvis = 0.4f;
+}
+
+/* ---- left and right ------------------------------------------------------------ */
+/* 1 when chain A is the character's left one (joints j0..j0+2 of the left
+ * side, j0 + 3.. of the right).  The prior's sides decide when both it and
+ * the drawing put the chains clearly apart; else the chains go to the
+ * nearer prior chains; without a prior, a front view: the character's left
+ * on screen right. */
+static int a_is_left(const tm_guess_t *g, const limb_t *A, const limb_t *B, int j0)
+{
+    const float (*P)[2] = (const float (*)[2])g->prior;
+    float H = g->height;
+    float pdx = P[j0 + 1][0] + P[j0 + 2][0] - P[j0 + 4][0] - P[j0 + 5][0];
+    float cdx = A->mid[0] + A->tip[0] - B->mid[0] - B->tip[0];
+    if (!g->has_prior) return cdx >= 0;
+    if (fabsf(pdx) > 0.05f * H && fabsf(cdx) > 0.05f * H) return (cdx > 0) == (pdx > 0);
+    float ab = dist2(A->mid, P[j0 + 1]) + dist2(A->tip, P[j0 + 2]) + dist2(B->mid, P[j0 + 4]) + dist2(B->tip, P[j0 + 5]);
+    float ba = dist2(B->mid, P[j0 + 1]) + dist2(B->tip, P[j0 + 2]) + dist2(A->mid, P[j0 + 4]) + dist2(A->tip, P[j0 + 5]);
+    return ab <= ba;
+}
+
+static void put_limb(float (*J)[2], int j0, const limb_t *L)
+{
+    memcpy(J[j0], L->start, sizeof J[j0]);
+    memcpy(J[j0 + 1], L->mid, sizeof J[j0]);
+    memcpy(J[j0 + 2], L->tip, sizeof J[j0]);
+}
+
+/* Places a pair of limbs (n of them found) on joints j0.. (left) and
+ * j0 + 3.. (right); a missing pair comes from the mapped prior. */
+static void put_pair(tm_guess_t *g, tm_guess_fit_t *F, int j0, const limb_t *L, int n, float s,
+                     const float from[2], const float to[2])
+{
+    if (n == 2) {
+        int a_left = a_is_left(g, &L[0], &L[1], j0);
+        put_limb(F->joints, j0, &L[a_left ? 0 : 1]);
+        put_limb(F->joints, j0 + 3, &L[a_left ? 1 : 0]);
+        F->left_on_right = F->joints[j0 + 2][0] >= F->joints[j0 + 5][0];
+    } else if (n == 1) {
+        /* one limb drawn: the drawing puts the pair together */
+        put_limb(F->joints, j0, &L[0]);
+        put_limb(F->joints, j0 + 3, &L[0]);
+    } else {
+        for (int j = j0; j < j0 + 6; j++) {
+            F->joints[j][0] = to[0] + s * (g->prior[j][0] - from[0]);
+            F->joints[j][1] = to[1] + s * (g->prior[j][1] - from[1]);
+            F->guessed[j] = 1;
+        }
+    }
+}
+
+/* ---- the figure ----------------------------------------------------------------- */
+typedef struct {
+    int head_end, head;          /* cells                                   */
+    float head_r;                /* blob radius, cells                      */
+    int n_cand;
+    int cand[TM_GUESS_MAX_ENDS];
+} ends_t;
+
+/* Head: the end with the widest blob near it, higher ends preferred; the
+ * tree is rooted at the blob's centre.  Candidates: the other ends that
+ * are not short forks. */
+static int pick_head(tm_guess_t *g, tm_guess_fit_t *F, ends_t *E)
+{
+    float hc = g->height / g->cell;
+    int hist[64] = { 0 }, top = S, bot = 0;
+    for (uint32_t i = 0; i < g->n_list; i++) {
+        int c = g->list[i], v = g->dt[c] / 3;
+        hist[v > 63 ? 63 : v]++;
+        if (c / S < top) top = c / S;
+        if (c / S > bot) bot = c / S;
+    }
+    float dline = 1;
+    for (int v = 0, acc = 0; v < 64; v++) {
+        acc += hist[v];
+        if (2 * acc >= (int)g->n_list) { dline = v > 1 ? (float)v : 1.0f; break; }
+    }
+    float span = bot > top ? (float)(bot - top) : 1.0f, best = -1e9f;
+    int hb = 0;
+    for (int i = 0; i < g->n_ends; i++) {
+        int e = g->ends[i], at;
+        int b = blob_near(g, e, 0.12f * hc, &at);
+        float sc = (float)b / 3.0f / dline + 2.5f * (1.0f - (float)(e / S - top) / span);
+        if (sc > best) { best = sc; E->head_end = e; E->head = at; hb = b; }
+    }
+    E->head_r = (float)hb / 3.0f;
+    F->head_blob = E->head_r >= 2.2f * dline && hb >= 9;
+    build_tree(g, E->head);
+    float thr = 0.05f * hc > 3.0f ? 0.05f * hc : 3.0f;
+    E->n_cand = 0;
+    for (int i = 0; i < g->n_ends; i++) {
+        int e = g->ends[i];
+        if (e == E->head_end || !g->mark[e] || g->dist[e] < E->head_r + 2.0f) continue;
+        if (is_spur(g, e, thr)) continue;
+        E->cand[E->n_cand++] = e;
+    }
+    memset(g->tmp, 0, sizeof g->tmp);
+    F->ends = E->n_cand + 1;
+    return E->n_cand > 0;
+}
+
+/* Legs: the pair of ends (or one end, legs drawn as one line) lowest in
+ * the figure, parting well below the head into limbs of like length. */
+static int pick_legs(const tm_guess_t *g, const ends_t *E, int *la, int *lb)
+{
+    float hc = g->height / g->cell, best = 1e9f;
+    int ybot = 0;
+    for (int i = 0; i < E->n_cand; i++)
+        if (E->cand[i] / S > ybot) ybot = E->cand[i] / S;
+    *la = *lb = -1;
+    for (int i = 0; i < E->n_cand; i++)
+        for (int j = i; j < E->n_cand; j++) {
+            int a = E->cand[i], b = E->cand[j];
+            float c = (float)(ybot - a / S) / hc + (float)(ybot - b / S) / hc;
+            if (i == j) {
+                c += 0.12f;
+                if (g->dist[a] < 0.4f * hc) c += 1.0f;
+            } else {
+                int p = lca(g, a, b);
+                float l1 = g->dist[a] - g->dist[p], l2 = g->dist[b] - g->dist[p];
+                c += 0.5f * fabsf(l1 - l2) / (l1 + l2 + 1e-6f);
+                float tt = g->dist[p] / hc;
+                if (tt < 0.15f) c += (0.15f - tt) * 3.0f;
+                if ((float)(a / S) < (float)(p / S) + 0.1f * hc) c += 1.0f;
+                if ((float)(b / S) < (float)(p / S) + 0.1f * hc) c += 1.0f;
+            }
+            if (c < best) { best = c; *la = a; *lb = b; }
+        }
+    return *la >= 0;
+}
+
+/* Arms: the longest branches that leave the trunk (not a leg), at least a
+ * tenth of the height long; two arms meet on the trunk. */
+static int pick_arms(tm_guess_t *g, const ends_t *E, int la, int lb, int arm[2], int junc[2])
+{
+    float hc = g->height / g->cell, len[TM_GUESS_MAX_ENDS];
+    int at[TM_GUESS_MAX_ENDS], n = 0, idx[TM_GUESS_MAX_ENDS];
+    for (int i = 0; i < E->n_cand; i++) {
+        int e = E->cand[i], c = e;
+        if (e == la || e == lb) continue;
+        while (c >= 0 && g->mark[c] < 2) c = g->par[c];
+        if (c < 0 || g->mark[c] == 3) continue;
+        float l = g->dist[e] - g->dist[c];
+        if (l < 0.1f * hc) continue;
+        idx[n] = e;
+        at[n] = c;
+        len[n++] = l;
+    }
+    int found = 0;
+    for (int k = 0; k < 2; k++) {
+        int bi = -1;
+        for (int i = 0; i < n; i++) {
+            if (idx[i] < 0) continue;
+            if (found == 1 && g->mark[lca(g, arm[0], idx[i])] != 2) continue;
+            if (bi < 0 || len[i] > len[bi]) bi = i;
+        }
+        if (bi < 0) break;
+        arm[found] = idx[bi];
+        junc[found++] = at[bi];
+        idx[bi] = -1;
+    }
+    return found;
+}
+
+static void mark_path(tm_guess_t *g, int from, int stop, uint8_t v)
+{
+    for (int c = from; c >= 0; c = g->par[c]) {
+        if (c == stop) { if (v == 2) g->mark[c] = v; break; }
+        g->mark[c] = v;
+    }
+}
+
+/* Junctions of nearly parallel strokes, which thinning merges: moved to
+ * where the limbs' outward lines cross, when that is behind both and near. */
+static void sharpen_pair(const tm_guess_t *g, limb_t *A, limb_t *B, const float head[2])
+{
+    float x[2], t1, t2;
+    if (!A->sharp || !B->sharp) return;
+    if (!cross(A->line, A->out, B->line, B->out, x, &t1, &t2) || t1 > 0 || t2 > 0) return;
+    float lim = 0.3f * g->height;
+    if (dist2(x, A->start) > lim || dist2(x, B->start) > lim) return;
+    if (dist2(x, head) > dist2(A->start, head) + 0.02f * g->height) return;
+    memcpy(A->start, x, sizeof A->start);
+    memcpy(B->start, x, sizeof B->start);
+}
+
+/* One sharp limb leaving the trunk line (neck down to pelvis) at a small
+ * angle: its start where its line meets the trunk's. */
+static void sharpen_on_trunk(const tm_guess_t *g, limb_t *A, const float neck[2], const float down[2])
+{
+    float x[2], t1, t2;
+    if (!A->sharp) return;
+    if (A->out[0] * down[0] + A->out[1] * down[1] < 0.7f) return;
+    if (!cross(A->line, A->out, neck, down, x, &t1, &t2) || t1 > 0 || t2 < 0) return;
+    if (dist2(x, A->start) > 0.3f * g->height) return;
+    memcpy(A->start, x, sizeof A->start);
+}
+
+void tm_guess_fit(tm_guess_t *g, int k)
+{
+    tm_guess_fit_t *F = &g->fit[k];
+    memset(F, 0, sizeof *F);
+    collect(g);
+    if (g->n_list < 3) return;
+    link_components(g);
+    find_ends(g);
+    g->units += g->n_list * 80u / 1000u + 1u;
+    ends_t E = { .head_end = -1, .head = -1 };
+    F->left_on_right = 1;
+    if (g->n_ends < 2 || !pick_head(g, F, &E) || E.head < 0) return;
+    float hc = g->height / g->cell;
+    int la, lb;
+    if (!pick_legs(g, &E, &la, &lb)) return;
+    ratios_t R;
+    prior_ratios((const float (*)[2])g->prior, &R);
+    float head[2];
+    cell_pos(g, E.head, head);
+
+    /* trunk: from the head down to where the legs part */
+    int P = la == lb ? la : lca(g, la, lb);
+    int n = path_up(g, P, E.head), exit_i = n - 1;
+    int hb = g->dt[E.head];
+    for (int i = n - 1; i >= 0; i--) {
+        float d = g->dist[g->pcell[i]];
+        if ((d >= 0.8f * E.head_r && g->dt[g->pcell[i]] * 10 < hb * 6) || d >= 1.3f * E.head_r + 1.0f) {
+            exit_i = i;
+            break;
+        }
+    }
+    int exit_c = g->pcell[exit_i];
+    if (la == lb) {
+        /* one line for both legs: the pelvis at the prior's share of it */
+        float want = g->dist[exit_c] + R.pelvis * (g->dist[la] - g->dist[exit_c]);
+        for (int i = 0; i < n; i++)
+            if (g->dist[g->pcell[i]] <= want) { P = g->pcell[i]; break; }
+    }
+    mark_path(g, P, E.head, 2);
+    mark_path(g, la, P, 3);
+    mark_path(g, lb, P, 3);
+    float exit_p[2], pel[2];
+    cell_pos(g, exit_c, exit_p);
+    cell_pos(g, P, pel);
+
+    limb_t legs[2], arms[2];
+    int n_legs = la == lb ? 1 : 2;
+    limb_make(g, la, P, &legs[0]);
+    if (n_legs == 2) limb_make(g, lb, P, &legs[1]);
+    int arm_e[2], arm_j[2];
+    int n_arms = pick_arms(g, &E, la, lb, arm_e, arm_j);
+    for (int i = 0; i < n_arms; i++) limb_make(g, arm_e[i], arm_j[i], &arms[i]);
+
+    if (n_legs == 2) sharpen_pair(g, &legs[0], &legs[1], head);
+    float down[2] = { pel[0] - exit_p[0], pel[1] - exit_p[1] }, dl = sqrtf(down[0] * down[0] + down[1] * down[1]);
+    down[0] = dl > 0 ? down[0] / dl : 0;
+    down[1] = dl > 0 ? down[1] / dl : 1;
+    if (n_arms == 2 && fabsf(g->dist[arm_j[0]] - g->dist[arm_j[1]]) < 0.12f * hc)
+        sharpen_pair(g, &arms[0], &arms[1], head);
+    for (int i = 0; i < n_arms; i++)
+        if (dist2(arms[i].start, exit_p) > 0.02f * g->height) sharpen_on_trunk(g, &arms[i], exit_p, down);
+    for (int i = 0; i < n_legs; i++) limb_bend(g, &legs[i], R.leg);
+    for (int i = 0; i < n_arms; i++) limb_bend(g, &arms[i], R.arm);
+
+    /* trunk joints */
+    float (*J)[2] = F->joints;
+    memcpy(J[TM_JOINT_HEAD], head, sizeof head);
+    memcpy(J[TM_JOINT_NECK], exit_p, sizeof exit_p);
+    for (int i = 0; i < n_arms; i++) {
+        /* arms drawn from the neck: the neck is where they start */
+        float along = (arms[i].start[0] - exit_p[0]) * down[0] + (arms[i].start[1] - exit_p[1]) * down[1];
+        if (arms[i].sharp && along > -0.05f * g->height && along < 0.15f * g->height &&
+            (i == 0 || along < (J[TM_JOINT_NECK][0] - exit_p[0]) * down[0] + (J[TM_JOINT_NECK][1] - exit_p[1]) * down[1]))
+            memcpy(J[TM_JOINT_NECK], arms[i].start, sizeof exit_p);
+    }
+    if (n_legs == 2) {
+        J[TM_JOINT_ROOT][0] = 0.5f * (legs[0].start[0] + legs[1].start[0]);
+        J[TM_JOINT_ROOT][1] = 0.5f * (legs[0].start[1] + legs[1].start[1]);
+    } else {
+        memcpy(J[TM_JOINT_ROOT], legs[0].start, sizeof head);
+    }
+    for (int c = 0; c < 2; c++)
+        J[TM_JOINT_SPINE][c] = J[TM_JOINT_NECK][c] + R.spine * (J[TM_JOINT_ROOT][c] - J[TM_JOINT_NECK][c]);
+
+    /* limbs; a missing pair from the prior, mapped by neck and pelvis */
+    const float (*PR)[2] = (const float (*)[2])g->prior;
+    float pl = dist2(PR[TM_JOINT_NECK], PR[TM_JOINT_ROOT]), fl = dist2(J[TM_JOINT_NECK], J[TM_JOINT_ROOT]);
+    float s = pl > 1e-3f ? fl / pl : 1.0f;
+    put_pair(g, F, TM_JOINT_L_HIP, legs, n_legs, s, PR[TM_JOINT_ROOT], J[TM_JOINT_ROOT]);
+    put_pair(g, F, TM_JOINT_L_SHOULDER, arms, n_arms, s, PR[TM_JOINT_ROOT], J[TM_JOINT_ROOT]);
+    F->arms_found = n_arms;
+    F->legs_found = n_legs;
+    F->ok = 1;
+    g->units += 20;
+}
