@@ -136,10 +136,26 @@ tm_guess_status_t tm_guess_begin(tm_guess_t *g, const tm_doc_t *doc, uint32_t fr
         return g->status;
     }
     grid_setup(g, bb, 1.0f);
+    g->n_stroke_ends = 0;
     for (uint32_t i = 0; i < f->n; i++) {
         const tm_stroke_t *s = tm_doc_stroke_c(doc, f->strokes[i]);
-        if (!s) continue;
+        if (!s || !s->n_samples) continue;
         const tm_sample_t *p = tm_doc_stroke_samples(doc, s);
+        for (int e = 0; e < 2 && g->n_stroke_ends < TM_GUESS_MAX_STROKE_ENDS; e++) {
+            uint32_t k0 = e ? s->n_samples - 1 : 0, k1 = k0;
+            const tm_sample_t *q = &p[k0];
+            /* the way the stroke leaves its end, over about two cells */
+            for (uint32_t m = 0; m < s->n_samples; m++) {
+                k1 = e ? s->n_samples - 1 - m : m;
+                if (fabsf(p[k1].x - q->x) + fabsf(p[k1].y - q->y) > 2.0f * g->cell) break;
+            }
+            float dx = p[k1].x - q->x, dy = p[k1].y - q->y, dl = sqrtf(dx * dx + dy * dy);
+            g->stroke_ends[g->n_stroke_ends][0] = q->x;
+            g->stroke_ends[g->n_stroke_ends][1] = q->y;
+            g->stroke_dirs[g->n_stroke_ends][0] = dl > 0 ? dx / dl : 0;
+            g->stroke_dirs[g->n_stroke_ends][1] = dl > 0 ? dy / dl : 0;
+            g->n_stroke_ends++;
+        }
         if (s->n_samples == 1) ink_point(g, p[0].x, p[0].y);
         for (uint32_t k = 0; k + 1 < s->n_samples; k++) ink_segment(g, p[k].x, p[k].y, p[k + 1].x, p[k + 1].y);
     }
@@ -172,6 +188,7 @@ tm_guess_status_t tm_guess_begin_image(tm_guess_t *g, const uint8_t *grey, int s
     }
     /* a cell never smaller than a pixel, so lines stay connected */
     grid_setup(g, bb, px);
+    g->n_stroke_ends = 0;
     for (int y = 0; y < size; y++)
         for (int x = 0; x < size; x++)
             if (grey[y * size + x] < 128) ink_point(g, ((float)x + 0.5f) * px, ((float)y + 0.5f) * px);

@@ -47,6 +47,7 @@
 #define TM_GUESS_CELLS (TM_GUESS_GRID * TM_GUESS_GRID)
 #define TM_GUESS_MAX_ENDS 32       /* axis ends considered                  */
 #define TM_GUESS_MAX_PATH 1024     /* cells on one limb or trunk path       */
+#define TM_GUESS_MAX_STROKE_ENDS 512 /* stroke ends kept (junction cues)     */
 /* The most units one work item costs (a budget this large is never
  * exceeded by a slice). */
 #define TM_GUESS_ITEM_MAX_UNITS 3000
@@ -84,6 +85,12 @@ typedef struct {
     int has_prior;                     /* 1: the caller's prior (the hint)  */
     float bbox[4];                     /* ink box, document units           */
     float height;                      /* ink box height, document units    */
+
+    /* where strokes start and end (document units): junctions of strokes
+     * drawn from one point; none for an image */
+    float stroke_ends[TM_GUESS_MAX_STROKE_ENDS][2];
+    float stroke_dirs[TM_GUESS_MAX_STROKE_ENDS][2]; /* the way each leaves */
+    int n_stroke_ends;
 
     /* ---- grid ---- */
     int gw, gh;

@@ -17,6 +17,7 @@
 typedef struct {
     int end, junction;          /* cells: limb end, where it leaves        */
     int sharp;                  /* leaves at a junction (no wider body)    */
+    int bent;                   /* the bend is a clear corner              */
     float start[2], mid[2], tip[2];
     float line[2], out[2];      /* a point and the outward direction near
                                    the start (for sharpening junctions)   */
@@ -249,24 +250,6 @@ static int path_up(tm_guess_t *g, int e, int stop)
     return n;
 }
 
-/* The point at path length s (cells) from path[0]; path of n points. */
-static void path_at(const tm_guess_t *g, int n, float s, float out[2])
-{
-    float acc = 0, cell = g->cell;
-    for (int i = 1; i < n; i++) {
-        float l = dist2(g->path[i - 1], g->path[i]) / cell;
-        if (acc + l >= s && l > 0) {
-            float t = (s - acc) / l;
-            out[0] = g->path[i - 1][0] + t * (g->path[i][0] - g->path[i - 1][0]);
-            out[1] = g->path[i - 1][1] + t * (g->path[i][1] - g->path[i - 1][1]);
-            return;
-        }
-        acc += l;
-    }
-    out[0] = g->path[n - 1][0];
-    out[1] = g->path[n - 1][1];
-}
-
 /* A limb from end e to the junction j where it leaves the trunk (both
  * cells of the tree).  Its start is where its axis enters a body clearly
  * wider than the limb (an outline's torso), else the junction (sharp);
@@ -288,9 +271,15 @@ static void limb_make(tm_guess_t *g, int e, int j, limb_t *L)
         acc += hist[v];
         if (2 * acc >= cnt) { med = v; break; }
     }
-    int at = n - 1;
+    /* a body clearly wider than the limb (3 cells more and 1.6 times):
+     * the limb starts where its axis begins to widen towards it */
+    int at = n - 1, hi_dt = med * 16 / 10 + 3 > med + 9 ? med * 16 / 10 + 3 : med + 9;
     for (int i = n * 4 / 10; i < n; i++)
-        if (g->dt[g->pcell[i]] * 10 > med * 16 + 30) { at = i; break; }
+        if (g->dt[g->pcell[i]] > hi_dt) {
+            at = i;
+            while (at > n * 3 / 10 && g->dt[g->pcell[at - 1]] * 10 > med * 13 + 30) at--;
+            break;
+        }
     L->sharp = at == n - 1;
     memcpy(L->start, g->path[at], sizeof L->start);
     /* the axis stops about a half-width short of the ink's end */
@@ -300,28 +289,6 @@ static void limb_make(tm_guess_t *g, int e, int j, limb_t *L)
     float dl = sqrtf(dx * dx + dy * dy);
     L->tip[0] = g->path[0][0] + (dl > 0 ? dx / dl * ext : 0);
     L->tip[1] = g->path[0][1] + (dl > 0 ? dy / dl * ext : 0);
-    /* outward direction near the start (for sharpening the junction) */
-    float hc = g->height / g->cell;
-    /* reverse: path from the start outwards */
-    for (int i = 0; i < (at + 1) / 2; i++) {
-        float t0 = g->path[i][0], t1 = g->path[i][1];
-        g->path[i][0] = g->path[at - i][0];
-        g->path[i][1] = g->path[at - i][1];
-        g->path[at - i][0] = t0;
-        g->path[at - i][1] = t1;
-    }
-    int m = at + 1;
-    float a[2], b[2], len = 0;
-    for (int i = 1; i < m; i++) len += dist2(g->path[i - 1], g->path[i]) / g->cell;
-    float s0 = 0.08f * hc, s1 = 0.25f * hc;
-    if (s1 > 0.6f * len) s1 = 0.6f * len;
-    if (s0 > 0.5f * s1) s0 = 0.5f * s1;
-    path_at(g, m, s0, a);
-    path_at(g, m, s1, b);
-    float ox = b[0] - a[0], oy = b[1] - a[1], ol = sqrtf(ox * ox + oy * oy);
-    L->out[0] = ol > 0 ? ox / ol : 0;
-    L->out[1] = ol > 0 ? oy / ol : 0;
-    memcpy(L->line, a, sizeof L->line);
     memcpy(L->mid, L->start, sizeof L->mid);
 }
 
@@ -339,16 +306,51 @@ static void limb_bend(tm_guess_t *g, limb_t *L, float ratio)
     for (int i = 0; i < n; i++) {
         float px = g->path[i][0] - L->start[0], py = g->path[i][1] - L->start[1];
         float along = cl > 0 ? (px * cx + py * cy) / cl : 0;
-        if (along <= 0 || along >= cl) continue;
+        if (along <= 0.15f * cl || along >= 0.85f * cl) continue;
         float d = cl > 0 ? fabsf(px * cy - py * cx) / cl : 0;
         if (d > best) { best = d; bi = i; }
     }
-    if (bi >= 0 && best > 0.06f * cl) {
+    L->bent = bi >= 0 && best > 0.06f * cl && best > 2.5f * g->cell;
+    if (L->bent) {
         memcpy(L->mid, g->path[bi], sizeof L->mid);
         return;
     }
     L->mid[0] = L->start[0] + ratio * cx;
     L->mid[1] = L->start[1] + ratio * cy;
+}
+
+/* The limb's first segment as a line (least squares over the axis from
+ * just past its start to its bend, or most of the way to its end), for
+ * sharpening its junction. */
+static void limb_line(tm_guess_t *g, limb_t *L)
+{
+    int n = path_up(g, L->end, L->junction);
+    const float *far = L->bent ? L->mid : L->tip;
+    float cx = far[0] - L->start[0], cy = far[1] - L->start[1], cl = sqrtf(cx * cx + cy * cy);
+    L->out[0] = cl > 0 ? cx / cl : 0;
+    L->out[1] = cl > 0 ? cy / cl : 1;
+    memcpy(L->line, L->start, sizeof L->line);
+    float lo = 0.04f * g->height, hi = (L->bent ? 0.95f : 0.85f) * cl;
+    if (hi < lo + 4.0f * g->cell) { lo = 0; hi = cl; }
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        float px = g->path[i][0] - L->start[0], py = g->path[i][1] - L->start[1];
+        float along = px * L->out[0] + py * L->out[1];
+        if (along < lo || along > hi) continue;
+        sx += px; sy += py; sxx += (double)px * px; syy += (double)py * py; sxy += (double)px * py;
+        m++;
+    }
+    if (m < 4) return;
+    double mx = sx / m, my = sy / m;
+    double vxx = sxx / m - mx * mx, vyy = syy / m - my * my, vxy = sxy / m - mx * my;
+    double ang = 0.5 * atan2(2.0 * vxy, vxx - vyy);
+    float ux = (float)cos(ang), uy = (float)sin(ang);
+    if (ux * L->out[0] + uy * L->out[1] < 0) { ux = -ux; uy = -uy; }
+    L->out[0] = ux;
+    L->out[1] = uy;
+    L->line[0] = L->start[0] + (float)mx;
+    L->line[1] = L->start[1] + (float)my;
 }
 
 /* Where the lines p1 + t1·u1 and p2 + t2·u2 cross; 0 when they are
@@ -579,6 +581,60 @@ static void sharpen_pair(const tm_guess_t *g, limb_t *A, limb_t *B, const float 
     memcpy(B->start, x, sizeof B->start);
 }
 
+/* 1 when stroke end i meets exactly one other end and the two strokes
+ * leave in opposite ways: one line drawn in two pieces, not a junction. */
+static int line_piece(const tm_guess_t *g, int i)
+{
+    int n = 0, other = -1;
+    for (int k = 0; k < g->n_stroke_ends; k++)
+        if (k != i && dist2(g->stroke_ends[k], g->stroke_ends[i]) <= 2.0f * g->cell) { n++; other = k; }
+    if (n != 1) return 0;
+    const float *a = g->stroke_dirs[i], *b = g->stroke_dirs[other];
+    return a[0] * b[0] + a[1] * b[1] < -0.8f;
+}
+
+/* Junctions where strokes start: thinning merges strokes drawn from one
+ * point at a small angle, so their junction comes out too far from the
+ * head.  Of the stroke ends on the trunk above the junction found
+ * (within 0.3 of the height), the one nearest hint (where the limbs'
+ * lines cross; NULL: the nearest to the junction) is the point they were
+ * drawn from (the mean of the ends within two cells of it).  1 when one
+ * was found. */
+static int stroke_junction(tm_guess_t *g, int j, const float *hint, float x[2])
+{
+    if (!g->n_stroke_ends) return 0;
+    float best = 1e30f, lim = 2.5f * g->cell;
+    int bi = -1;
+    for (int i = 0; i < g->n_stroke_ends; i++) {
+        const float *p = g->stroke_ends[i];
+        for (int c = j; c >= 0; c = g->par[c]) {
+            float up = g->dist[j] - g->dist[c];
+            if (up * g->cell > 0.3f * g->height) break;
+            float q[2];
+            cell_pos(g, c, q);
+            if (dist2(p, q) <= lim) {
+                if (line_piece(g, i)) break;
+                float key = hint ? dist2(p, hint) : up;
+                if (key < best) { best = key; bi = i; }
+                break;
+            }
+        }
+    }
+    if (bi < 0) return 0;
+    float sx = 0, sy = 0;
+    int n = 0;
+    for (int i = 0; i < g->n_stroke_ends; i++)
+        if (dist2(g->stroke_ends[i], g->stroke_ends[bi]) <= 2.0f * g->cell) {
+            sx += g->stroke_ends[i][0];
+            sy += g->stroke_ends[i][1];
+            n++;
+        }
+    x[0] = sx / (float)n;
+    x[1] = sy / (float)n;
+    g->units += (uint32_t)g->n_stroke_ends / 8u;
+    return 1;
+}
+
 /* One sharp limb leaving the trunk line (neck down to pelvis) at a small
  * angle: its start where its line meets the trunk's. */
 static void sharpen_on_trunk(const tm_guess_t *g, limb_t *A, const float neck[2], const float down[2])
@@ -644,14 +700,36 @@ void tm_guess_fit(tm_guess_t *g, int k)
     int n_arms = pick_arms(g, &E, la, lb, arm_e, arm_j);
     for (int i = 0; i < n_arms; i++) limb_make(g, arm_e[i], arm_j[i], &arms[i]);
 
-    if (n_legs == 2) sharpen_pair(g, &legs[0], &legs[1], head);
+    for (int i = 0; i < n_legs; i++) { limb_bend(g, &legs[i], R.leg); limb_line(g, &legs[i]); }
+    for (int i = 0; i < n_arms; i++) { limb_bend(g, &arms[i], R.arm); limb_line(g, &arms[i]); }
     float down[2] = { pel[0] - exit_p[0], pel[1] - exit_p[1] }, dl = sqrtf(down[0] * down[0] + down[1] * down[1]);
     down[0] = dl > 0 ? down[0] / dl : 0;
     down[1] = dl > 0 ? down[1] / dl : 1;
-    if (n_arms == 2 && fabsf(g->dist[arm_j[0]] - g->dist[arm_j[1]]) < 0.12f * hc)
+    float x[2], xh[2], t1, t2;
+    int has_xh = n_legs == 2 && cross(legs[0].line, legs[0].out, legs[1].line, legs[1].out, xh, &t1, &t2) &&
+                 t1 < 0 && t2 < 0;
+    if (n_legs == 2 && legs[0].sharp && legs[1].sharp && stroke_junction(g, P, has_xh ? xh : NULL, x)) {
+        memcpy(legs[0].start, x, sizeof x);
+        memcpy(legs[1].start, x, sizeof x);
+    } else if (n_legs == 2) {
+        sharpen_pair(g, &legs[0], &legs[1], head);
+    }
+    int arm_done[2] = { 0, 0 };
+    has_xh = n_arms == 2 && cross(arms[0].line, arms[0].out, arms[1].line, arms[1].out, xh, &t1, &t2) && t1 < 0 &&
+             t2 < 0;
+    for (int i = 0; i < n_arms; i++) {
+        float xt[2];
+        int has_xt = !has_xh && cross(arms[i].line, arms[i].out, exit_p, down, xt, &t1, &t2) && t1 < 0;
+        if (arms[i].sharp && stroke_junction(g, arm_j[i], has_xh ? xh : has_xt ? xt : NULL, x)) {
+            memcpy(arms[i].start, x, sizeof x);
+            arm_done[i] = 1;
+        }
+    }
+    if (n_arms == 2 && !arm_done[0] && !arm_done[1] && fabsf(g->dist[arm_j[0]] - g->dist[arm_j[1]]) < 0.12f * hc)
         sharpen_pair(g, &arms[0], &arms[1], head);
     for (int i = 0; i < n_arms; i++)
-        if (dist2(arms[i].start, exit_p) > 0.02f * g->height) sharpen_on_trunk(g, &arms[i], exit_p, down);
+        if (!arm_done[i] && dist2(arms[i].start, exit_p) > 0.02f * g->height)
+            sharpen_on_trunk(g, &arms[i], exit_p, down);
     for (int i = 0; i < n_legs; i++) limb_bend(g, &legs[i], R.leg);
     for (int i = 0; i < n_arms; i++) limb_bend(g, &arms[i], R.arm);
 

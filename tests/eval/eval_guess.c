@@ -117,10 +117,12 @@ static void agg_print(const char *label, const agg_t *a)
 static uint32_t px[600 * 600];
 static uint8_t pmask[600 * 600];
 
+static tm_xform_t view_xf;   /* the figure zoomed to fill the picture */
+
 static void seg(tm_image_t *img, const float *a, const float *b, float w, uint32_t c)
 {
     tm_sample_t s[2] = { { a[0], a[1], 1, 0 }, { b[0], b[1], 1, 1 } };
-    tm_render_stroke(img, pmask, s, 2, w, (tm_xform_t){ 1, 0, 0 }, (tm_rect_t){ 0, 0, 600, 600 }, c, 255);
+    tm_render_stroke(img, pmask, s, 2, w / view_xf.scale, view_xf, (tm_rect_t){ 0, 0, 600, 600 }, c, 255);
 }
 
 static void dot(tm_image_t *img, const float *a, float w, uint32_t c)
@@ -147,7 +149,21 @@ static void picture(const char *dir, const char *name, const tm_sketch_skeleton_
 {
     tm_image_t img = { px, 600, 600, 600 };
     tm_render_fill(&img, (tm_rect_t){ 0, 0, 600, 600 }, 0xffffffu);
-    tm_render_frame_strokes(&img, pmask, &doc, tm_doc_frame_at(&doc, doc.cur), (tm_xform_t){ 1, 0, 0 },
+    float x0 = 1e9f, y0 = 1e9f, x1 = -1e9f, y1 = -1e9f;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        const float *p[2] = { truth->joints[j], gj[j] };
+        for (int k = 0; k < 2; k++) {
+            if (p[k][0] < x0) x0 = p[k][0];
+            if (p[k][0] > x1) x1 = p[k][0];
+            if (p[k][1] < y0) y0 = p[k][1];
+            if (p[k][1] > y1) y1 = p[k][1];
+        }
+    }
+    float side = (x1 - x0 > y1 - y0 ? x1 - x0 : y1 - y0) + 60.0f;
+    view_xf.scale = 600.0f / side;
+    view_xf.ox = 300.0f - 0.5f * (x0 + x1) * view_xf.scale;
+    view_xf.oy = 300.0f - 0.5f * (y0 + y1) * view_xf.scale;
+    tm_render_frame_strokes(&img, pmask, &doc, tm_doc_frame_at(&doc, doc.cur), view_xf,
                             (tm_rect_t){ 0, 0, 600, 600 }, 0xa0a0a0u, 255);
     draw_skel(&img, (const float (*)[2])truth->joints, NULL, 1);
     draw_skel(&img, gj, flags, 0);
