@@ -9,7 +9,10 @@
  *       the moving hint's next skeletons, as JSON;
  *   tracemove animate --session FILE --frames N --out DIR [--db FILE] [--motion NAME] [--travel]
  *       the session's current frame (with its marked skeleton) animated N
- *       frames ahead, each written as DIR/frame-NNN.png.
+ *       frames ahead, each written as DIR/frame-NNN.png;
+ *   tracemove guess --db FILE --sketch FILE [--line N] [--out FILE.json]
+ *       the skeleton guessed from a drawing (read as hint reads it), with
+ *       the hint's pose as prior, in the format predict --skeleton reads.
  *
  * One process, one job: these may allocate (they are not the station's
  * loop).  Every error is one sentence naming the file. */
@@ -23,6 +26,7 @@
 #include <sys/stat.h>
 
 #include "motion/animate.h"
+#include "motion/guess.h"
 #include "doc/doc.h"
 #include "doc/export.h"
 #include "shadow/hintdb.h"
@@ -40,6 +44,7 @@ static tm_static_hint_t hint;
 static tm_anim_t anim;
 static tm_session_scratch_t io;
 static uint8_t grey[TM_HINT_PIXELS];
+static tm_guess_t guess;
 
 static const char *opt_value(int argc, char **argv, const char *name)
 {
@@ -168,6 +173,36 @@ static int load_evemu(const char *path, char *err, size_t errlen)
     return strokes;
 }
 
+/* Reads a sketch as `tracemove hint` does into the document (strokes) and
+ * grey (the 300×300 query image; a PNG goes there directly).  line: the
+ * ndjson line (NULL: the first).  0, or −1 with a sentence in err. */
+static int load_sketch(const char *sketch, const char *line, char *err, size_t errlen)
+{
+    tm_doc_init(&doc);
+    int is_png = ends_with(sketch, ".png");
+    int rc = 0;
+    if (is_png) rc = load_png_query(sketch, err, errlen);
+    else if (ends_with(sketch, ".svg")) {
+        size_t n;
+        char *data = read_all(sketch, &n, err, errlen);
+        rc = data ? tm_sketch_parse_svg(&doc, data, n, sketch, err, errlen) : -1;
+        free(data);
+    } else if (ends_with(sketch, ".ndjson") || ends_with(sketch, ".json")) {
+        size_t n;
+        char *data = read_all(sketch, &n, err, errlen);
+        rc = data ? tm_sketch_parse_ndjson(&doc, data, n, line ? atoi(line) : 0, sketch, err, errlen) : -1;
+        free(data);
+    } else if (ends_with(sketch, ".evemu") || ends_with(sketch, ".rec")) {
+        rc = load_evemu(sketch, err, errlen);
+    } else {
+        snprintf(err, errlen, "The sketch %s is not a .png, .svg, .ndjson or .evemu file.", sketch);
+        rc = -1;
+    }
+    if (rc < 0) return -1;
+    if (!is_png) tm_hint_render_query(&doc, tm_doc_frame_at(&doc, doc.cur), grey);
+    return 0;
+}
+
 /* ---- tracemove hint ----------------------------------------------------------- */
 static int cmd_hint(int argc, char **argv)
 {
@@ -176,28 +211,8 @@ static int cmd_hint(int argc, char **argv)
     char err[700];
     if (!sketch) { fprintf(stderr, "tracemove hint: --sketch FILE is needed.\n"); return 2; }
     if (open_db(opt_value(argc, argv, "--db")) != 0) return 1;
-    tm_doc_init(&doc);
     int is_png = ends_with(sketch, ".png");
-    int rc = 0;
-    if (is_png) rc = load_png_query(sketch, err, sizeof err);
-    else if (ends_with(sketch, ".svg")) {
-        size_t n;
-        char *data = read_all(sketch, &n, err, sizeof err);
-        rc = data ? tm_sketch_parse_svg(&doc, data, n, sketch, err, sizeof err) : -1;
-        free(data);
-    } else if (ends_with(sketch, ".ndjson") || ends_with(sketch, ".json")) {
-        size_t n;
-        char *data = read_all(sketch, &n, err, sizeof err);
-        rc = data ? tm_sketch_parse_ndjson(&doc, data, n, line ? atoi(line) : 0, sketch, err, sizeof err) : -1;
-        free(data);
-    } else if (ends_with(sketch, ".evemu") || ends_with(sketch, ".rec")) {
-        rc = load_evemu(sketch, err, sizeof err);
-    } else {
-        snprintf(err, sizeof err, "The sketch %s is not a .png, .svg, .ndjson or .evemu file.", sketch);
-        rc = -1;
-    }
-    if (rc < 0) { fprintf(stderr, "tracemove: %s\n", err); return 1; }
-    if (!is_png) tm_hint_render_query(&doc, tm_doc_frame_at(&doc, doc.cur), grey);
+    if (load_sketch(sketch, line, err, sizeof err) < 0) { fprintf(stderr, "tracemove: %s\n", err); return 1; }
 
     tm_hint_params_t params;
     tm_hint_params_default(&params);
@@ -351,11 +366,58 @@ static int cmd_animate(int argc, char **argv)
     return 0;
 }
 
+/* ---- tracemove guess ------------------------------------------------------------ */
+static const char guess_usage[] =
+    "usage: tracemove guess --db FILE --sketch FILE [--line N] [--out FILE.json]\n"
+    "  Guesses the skeleton of the figure in a drawing: a PNG (dark strokes on light), an SVG\n"
+    "  path file, a Quick, Draw! ndjson line (--line N, default the first) or an evemu recording.\n"
+    "  The static hint's pose from the database is the prior.  Prints the skeleton as\n"
+    "  {\"joints\": {...}} (document units), the file tracemove predict --skeleton reads, to\n"
+    "  stdout or to --out; says on stderr which limbs are guesses.\n";
+
+static int cmd_guess(int argc, char **argv)
+{
+    if (opt_flag(argc, argv, "--help") || opt_flag(argc, argv, "-h")) { fputs(guess_usage, stdout); return 0; }
+    const char *sketch = opt_value(argc, argv, "--sketch"), *out = opt_value(argc, argv, "--out");
+    char err[700];
+    if (!sketch) { fprintf(stderr, "tracemove guess: --sketch FILE is needed.\n%s", guess_usage); return 2; }
+    if (open_db(opt_value(argc, argv, "--db")) != 0) return 1;
+    if (load_sketch(sketch, opt_value(argc, argv, "--line"), err, sizeof err) < 0) {
+        fprintf(stderr, "tracemove: %s\n", err);
+        return 1;
+    }
+    float pose[TM_DB_POSE_JOINTS][2];
+    int has_pose = 0;
+    if (tm_hint_init(&hint, &db, NULL) == TM_HINT_OK) {
+        tm_hint_begin_update(&hint, grey, (tm_edgemap_rect_t){ 0, 0, TM_HINT_SIZE, TM_HINT_SIZE });
+        tm_hint_finish(&hint);
+        has_pose = tm_hint_pose(&hint, pose) > 0;
+    }
+    const float (*prior)[2] = has_pose ? (const float (*)[2])pose : NULL;
+    if (ends_with(sketch, ".png")) tm_guess_begin_image(&guess, grey, TM_HINT_SIZE, prior);
+    else tm_guess_begin(&guess, &doc, doc.cur, prior);
+    while (!tm_guess_step(&guess, TM_GUESS_SLICE_UNITS)) {}
+    tm_sketch_skeleton_t sk;
+    char msg[300];
+    tm_guess_status_t st = tm_guess_result(&guess, &sk, msg, sizeof msg);
+    fprintf(stderr, "tracemove: %s\n", msg);
+    if (st == TM_GUESS_EMPTY) return 1;
+    char buf[2048];
+    tm_skelfile_format_skeleton(buf, sizeof buf, &sk);
+    FILE *f = out ? fopen(out, "w") : stdout;
+    if (!f || fprintf(f, "%s\n", buf) < 0 || (out && fclose(f) != 0)) {
+        fprintf(stderr, "tracemove: could not write %s.\n", out ? out : "the skeleton");
+        return 1;
+    }
+    return 0;
+}
+
 int tm_cli_main(int argc, char **argv)
 {
     if (argc < 2) return -1;
     if (!strcmp(argv[1], "hint")) return cmd_hint(argc - 2, argv + 2);
     if (!strcmp(argv[1], "predict")) return cmd_predict(argc - 2, argv + 2);
     if (!strcmp(argv[1], "animate")) return cmd_animate(argc - 2, argv + 2);
+    if (!strcmp(argv[1], "guess")) return cmd_guess(argc - 2, argv + 2);
     return -1;
 }

@@ -228,13 +228,11 @@ static void dilate(tm_guess_t *g, const uint8_t *src, int invert, uint8_t *dst, 
 #undef VAL_COL
 }
 
-/* mask = ink closed by radius r with its holes filled: dilate, fill every
- * background region not reached from the grid's edge, erode. */
-static void close_fill(tm_guess_t *g, int r)
+/* Marks in g->mark the background of g->mask reached from the grid's
+ * edge (4-connected); the rest of the background is holes. */
+static void flood_outside(tm_guess_t *g)
 {
     const int W = g->gw, H = g->gh, S = TM_GUESS_GRID;
-    dilate(g, g->ink, 0, g->mask, r);
-    /* flood the background from the edge (4-connected) */
     memset(g->mark, 0, sizeof g->mark);
     uint32_t n = 0, head = 0;
     for (int x = 0; x < W; x++) {
@@ -256,6 +254,25 @@ static void close_fill(tm_guess_t *g, int r)
                 g->list[n++] = (uint16_t)nb[k];
             }
     }
+}
+
+/* mask = ink closed by radius r with its holes filled: dilate, fill every
+ * background region not reached from the grid's edge, erode.  Loops whose
+ * gap a closing of radius r does not bridge (a head circle left open by
+ * up to 6 cells) are filled too: the holes of the ink dilated by 3 cells,
+ * grown back by 3, join the mask, which merges no nearby strokes. */
+static void close_fill(tm_guess_t *g, int r)
+{
+    const int W = g->gw, H = g->gh, S = TM_GUESS_GRID, rh = 3;
+    uint8_t *holes = (uint8_t *)g->dt;   /* scratch: the distances come later */
+    if (r < rh) {
+        dilate(g, g->ink, 0, g->mask, rh);
+        flood_outside(g);
+        for (int c = 0; c < S * H; c++) g->mark[c] = (uint8_t)(!g->mark[c] && !g->mask[c]);
+        dilate(g, g->mark, 0, holes, rh);
+    }
+    dilate(g, g->ink, 0, g->mask, r);
+    flood_outside(g);
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
             int c = y * S + x;
@@ -267,7 +284,7 @@ static void close_fill(tm_guess_t *g, int r)
     for (int y = 0; y < H; y++)
         for (int x = 0; x < W; x++) {
             int c = y * S + x;
-            g->mask[c] = (uint8_t)(!g->mask[c] || g->ink[c]);
+            g->mask[c] = (uint8_t)(!g->mask[c] || g->ink[c] || (r < rh && holes[c]));
         }
     g->units += (uint32_t)(W * H) * 70u / 1000u + 1u;
 }

@@ -399,18 +399,18 @@ static void prior_ratios(const float (*P)[2], ratios_t *r)
 
 /* ---- left and right ------------------------------------------------------------ */
 /* 1 when chain A is the character's left one (joints j0..j0+2 of the left
- * side, j0 + 3.. of the right).  The prior's sides decide when both it and
- * the drawing put the chains clearly apart; else the chains go to the
- * nearer prior chains; without a prior, a front view: the character's left
- * on screen right. */
+ * side, j0 + 3.. of the right).  Chains clearly apart are read as a front
+ * view: the character's left on screen right (a back view looks the same
+ * in a drawing; the moving hint then matches the mirrored view, which
+ * moves alike).  The hint's pose is a blend of figures and their mirror
+ * images, so its sides are not trusted there; chains that overlap (a side
+ * view) go to the nearer limbs of the prior. */
 static int a_is_left(const tm_guess_t *g, const limb_t *A, const limb_t *B, int j0)
 {
     const float (*P)[2] = (const float (*)[2])g->prior;
     float H = g->height;
-    float pdx = P[j0 + 1][0] + P[j0 + 2][0] - P[j0 + 4][0] - P[j0 + 5][0];
     float cdx = A->mid[0] + A->tip[0] - B->mid[0] - B->tip[0];
-    if (!g->has_prior) return cdx >= 0;
-    if (fabsf(pdx) > 0.05f * H && fabsf(cdx) > 0.05f * H) return (cdx > 0) == (pdx > 0);
+    if (!g->has_prior || fabsf(cdx) > 0.05f * H) return cdx >= 0;
     float ab = dist2(A->mid, P[j0 + 1]) + dist2(A->tip, P[j0 + 2]) + dist2(B->mid, P[j0 + 4]) + dist2(B->tip, P[j0 + 5]);
     float ba = dist2(B->mid, P[j0 + 1]) + dist2(B->tip, P[j0 + 2]) + dist2(A->mid, P[j0 + 4]) + dist2(A->tip, P[j0 + 5]);
     return ab <= ba;

@@ -30,7 +30,8 @@
  * hollow orange), rendered with app/draw/render.h and written with
  * tests/support/golden.h.
  *
- * Usage: eval_guess DB [OUT_DIR].  Allocates its big structs statically. */
+ * Usage: eval_guess DB [OUT_DIR] [--list] (--list: one line a figure).
+ * Allocates its big structs statically. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -176,7 +177,8 @@ static void picture(const char *dir, const char *name, const tm_sketch_skeleton_
 int main(int argc, char **argv)
 {
     const char *dbp = argc > 1 ? argv[1] : "build/default.tmdb";
-    const char *out = argc > 2 ? argv[2] : "build/eval/guess";
+    const char *out = argc > 2 && argv[2][0] != '-' ? argv[2] : "build/eval/guess";
+    int list = argc > 3 && !strcmp(argv[3], "--list");
     mkdir("build", 0755);
     mkdir("build/eval", 0755);
     mkdir(out, 0755);
@@ -228,6 +230,12 @@ int main(int argc, char **argv)
                         snprintf(name, sizeof name, "%s-%s-%s-%s-%s", st ? "outline" : "stick", gf_view_name[v],
                                  gf_arms_name[a], gf_legs_name[l], p ? "cartoon" : "adult");
                         picture(out, name, &fig.skel, (const float (*)[2])sk.joints, guess.guessed);
+                        if (list) {
+                            int w, r;
+                            float e = score((const float (*)[2])sk.joints, &fig.skel, H, 0, &w, &r);
+                            printf("%-50s err %5.1f %%  within %2d/16  L/R %d/4  outline %d  %s\n", name, 100 * e, w, r,
+                                   guess.outline, msg);
+                        }
                         /* without a hint */
                         uint8_t flags[TM_JOINT_COUNT];
                         tm_guess_skeleton(&doc, doc.cur, NULL, &guess, &sk, msg, sizeof msg);
