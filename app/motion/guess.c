@@ -351,7 +351,9 @@ static void thin_pass(tm_guess_t *g)
             int c = g->list[i];
             unsigned nb = tm_guess_neighbours(g->mask, c);
             int b = __builtin_popcount(nb);
-            if (b < 2 || b > 6 || tm_guess_transitions(nb) != 1) continue;
+            /* b == 2 with one run is the tip of a stair-stepped line:
+             * plain Zhang–Suen would eat such a line from its end */
+            if (b < 3 || b > 6 || tm_guess_transitions(nb) != 1) continue;
             unsigned p2 = nb & 1u, p4 = (nb >> 2) & 1u, p6 = (nb >> 4) & 1u, p8 = (nb >> 6) & 1u;
             if (sub == 0 ? (p2 & p4 & p6) || (p4 & p6 & p8) : (p2 & p4 & p8) || (p2 & p6 & p8)) continue;
             g->tmp[c] = 1;
@@ -374,9 +376,12 @@ static void thin_pass(tm_guess_t *g)
 static void choose(tm_guess_t *g)
 {
     const tm_guess_fit_t *a = &g->fit[0], *b = &g->fit[1];
-    /* the large closing is an outline reading: kept when it removes the
-     * loose ends open outline edges leave, or when only it finds a figure */
-    int use_b = b->ok && (!a->ok || a->ends >= b->ends + 3 ||
+    /* the large closing is an outline reading: kept when it merges pairs
+     * of edges (its axis much shorter: two edges a limb become one line;
+     * on a stick figure only the tips of narrow angles merge), when it
+     * removes the loose ends open outline edges leave, or when only it
+     * finds a figure */
+    int use_b = b->ok && (!a->ok || (float)b->axis < 0.72f * (float)a->axis || a->ends >= b->ends + 4 ||
                           a->arms_found + a->legs_found < b->arms_found + b->legs_found - 1);
     const tm_guess_fit_t *f = use_b ? b : a;
     g->outline = use_b;

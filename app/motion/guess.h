@@ -64,6 +64,7 @@ typedef enum {
 typedef struct {
     int ok;
     int ends;                       /* axis ends after pruning            */
+    int axis;                       /* cells on the axis                   */
     float joints[TM_JOINT_COUNT][2];/* document units                     */
     uint8_t guessed[TM_JOINT_COUNT];
     int arms_found, legs_found;     /* limb chains found (0, 1, 2)        */

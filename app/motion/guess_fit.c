@@ -18,6 +18,8 @@ typedef struct {
     int end, junction;          /* cells: limb end, where it leaves        */
     int sharp;                  /* leaves at a junction (no wider body)    */
     int bent;                   /* the bend is a clear corner              */
+    int attach;                 /* index of the start on the end→junction path */
+    int width;                  /* median distance value along the limb    */
     float start[2], mid[2], tip[2];
     float line[2], out[2];      /* a point and the outward direction near
                                    the start (for sharpening junctions)   */
@@ -281,6 +283,8 @@ static void limb_make(tm_guess_t *g, int e, int j, limb_t *L)
             break;
         }
     L->sharp = at == n - 1;
+    L->attach = at;
+    L->width = med;
     memcpy(L->start, g->path[at], sizeof L->start);
     /* the axis stops about a half-width short of the ink's end */
     float ext = (float)g->dt[e] / 3.0f * g->cell;
@@ -301,16 +305,22 @@ static void limb_bend(tm_guess_t *g, limb_t *L, float ratio)
     /* from the start outwards: the start point, then the cells */
     float cx = L->tip[0] - L->start[0], cy = L->tip[1] - L->start[1];
     float cl = sqrtf(cx * cx + cy * cy);
-    float best = 0;
+    float best = 0, jp[2];
     int bi = -1;
-    for (int i = 0; i < n; i++) {
+    /* not where the axis still runs along the trunk (between a sharpened
+     * start and the junction thinning found) */
+    cell_pos(g, L->junction, jp);
+    float lo = cl > 0 ? ((jp[0] - L->start[0]) * cx + (jp[1] - L->start[1]) * cy) / cl + 0.1f * cl : 0;
+    if (lo < 0.15f * cl) lo = 0.15f * cl;
+    for (int i = 0; i < n && i < L->attach; i++) {
+        if (g->dt[g->pcell[i]] * 10 > L->width * 13 + 30) continue;   /* in the body */
         float px = g->path[i][0] - L->start[0], py = g->path[i][1] - L->start[1];
         float along = cl > 0 ? (px * cx + py * cy) / cl : 0;
-        if (along <= 0.15f * cl || along >= 0.85f * cl) continue;
+        if (along <= lo || along >= 0.85f * cl) continue;
         float d = cl > 0 ? fabsf(px * cy - py * cx) / cl : 0;
         if (d > best) { best = d; bi = i; }
     }
-    L->bent = bi >= 0 && best > 0.06f * cl && best > 2.5f * g->cell;
+    L->bent = bi >= 0 && best > 0.1f * cl && best > 3.0f * g->cell;
     if (L->bent) {
         memcpy(L->mid, g->path[bi], sizeof L->mid);
         return;
@@ -567,12 +577,12 @@ static void mark_path(tm_guess_t *g, int from, int stop, uint8_t v)
     }
 }
 
-/* Junctions of nearly parallel strokes, which thinning merges: moved to
+/* Junctions of nearly parallel strokes, which thinning merges (or, in an
+ * outline, overlapping limbs, whose axis widens where they part): moved to
  * where the limbs' outward lines cross, when that is behind both and near. */
 static void sharpen_pair(const tm_guess_t *g, limb_t *A, limb_t *B, const float head[2])
 {
     float x[2], t1, t2;
-    if (!A->sharp || !B->sharp) return;
     if (!cross(A->line, A->out, B->line, B->out, x, &t1, &t2) || t1 > 0 || t2 > 0) return;
     float lim = 0.3f * g->height;
     if (dist2(x, A->start) > lim || dist2(x, B->start) > lim) return;
@@ -654,6 +664,7 @@ void tm_guess_fit(tm_guess_t *g, int k)
     collect(g);
     if (g->n_list < 3) return;
     link_components(g);
+    F->axis = (int)g->n_list;
     find_ends(g);
     g->units += g->n_list * 80u / 1000u + 1u;
     ends_t E = { .head_end = -1, .head = -1 };
@@ -725,7 +736,8 @@ void tm_guess_fit(tm_guess_t *g, int k)
             arm_done[i] = 1;
         }
     }
-    if (n_arms == 2 && !arm_done[0] && !arm_done[1] && fabsf(g->dist[arm_j[0]] - g->dist[arm_j[1]]) < 0.12f * hc)
+    if (n_arms == 2 && !arm_done[0] && !arm_done[1] && arms[0].sharp && arms[1].sharp &&
+        fabsf(g->dist[arm_j[0]] - g->dist[arm_j[1]]) < 0.12f * hc)
         sharpen_pair(g, &arms[0], &arms[1], head);
     for (int i = 0; i < n_arms; i++)
         if (!arm_done[i] && dist2(arms[i].start, exit_p) > 0.02f * g->height)
