@@ -169,6 +169,35 @@ static int blob_near(tm_guess_t *g, int e, float lim, int *at)
     return best;
 }
 
+/* 1 when cell c is the centre of a round blob: along the axis, every
+ * cell between 1.25 and 1.6 radii away is well outside it (a head circle
+ * that strokes cross; a torso is longer than it is wide and fails). */
+static int round_blob(tm_guess_t *g, int c)
+{
+    float *d = &g->path[0][0], r = (float)g->dt[c] / 3.0f, lim = 1.6f * r;
+    uint32_t n = 0, head = 0;
+    int round = 1;
+    g->pcell[n] = (uint16_t)c;
+    d[n++] = 0;
+    g->tmp[c] = 1;
+    static const int off[8] = { -S, 1, S, -1, -S + 1, S + 1, S - 1, -S - 1 };
+    while (head < n) {
+        int q0 = g->pcell[head];
+        float dc = d[head++];
+        if (dc >= 1.25f * r && g->dt[q0] * 10 >= g->dt[c] * 6) round = 0;
+        for (int k = 0; k < 8; k++) {
+            int q = q0 + off[k];
+            float dq = dc + (k < 4 ? 1.0f : 1.4142f);
+            if (!g->mask[q] || g->tmp[q] || dq > lim || n >= TM_GUESS_MAX_PATH) continue;
+            g->tmp[q] = 1;
+            g->pcell[n] = (uint16_t)q;
+            d[n++] = dq;
+        }
+    }
+    for (uint32_t i = 0; i < n; i++) g->tmp[g->pcell[i]] = 0;
+    return round;
+}
+
 /* The tree of the axis rooted at cell r: parents, hop counts, path
  * lengths, BFS order in list, and the longest paths below each cell. */
 static void build_tree(tm_guess_t *g, int r)
@@ -467,7 +496,7 @@ typedef struct {
 /* Head: the end with the widest blob near it, higher ends preferred; the
  * tree is rooted at the blob's centre.  Candidates: the other ends that
  * are not short forks. */
-static int pick_head(tm_guess_t *g, tm_guess_fit_t *F, ends_t *E)
+static int pick_head(tm_guess_t *g, tm_guess_fit_t *F, ends_t *E, int crossed)
 {
     float hc = g->height / g->cell;
     int hist[64] = { 0 }, top = S, bot = 0;
@@ -489,6 +518,19 @@ static int pick_head(tm_guess_t *g, tm_guess_fit_t *F, ends_t *E)
         int b = blob_near(g, e, 0.12f * hc, &at);
         float sc = (float)b / 3.0f / dline + 2.5f * (1.0f - (float)(e / S - top) / span);
         if (sc > best) { best = sc; E->head_end = e; E->head = at; hb = b; }
+    }
+    /* a head that strokes cross (arms raised through it) is no end: the
+     * widest round blob in the upper part of the figure (read on strokes
+     * only: the large closing merges the head with raised arms) */
+    int wide = -1;
+    for (uint32_t i = 0; i < g->n_list; i++) {
+        int c = g->list[i];
+        if ((float)(c / S - top) < 0.45f * span && (wide < 0 || g->dt[c] > g->dt[wide])) wide = c;
+    }
+    if (crossed && wide >= 0 && g->dt[wide] > hb && (float)g->dt[wide] / 3.0f >= 2.2f * dline && g->dt[wide] >= 9 &&
+        round_blob(g, wide)) {
+        float sc = (float)g->dt[wide] / 3.0f / dline + 2.5f * (1.0f - (float)(wide / S - top) / span);
+        if (sc > best) { best = sc; E->head_end = -1; E->head = wide; hb = g->dt[wide]; }
     }
     E->head_r = (float)hb / 3.0f;
     F->head_blob = E->head_r >= 2.2f * dline && hb >= 9;
@@ -669,7 +711,7 @@ void tm_guess_fit(tm_guess_t *g, int k)
     g->units += g->n_list * 80u / 1000u + 1u;
     ends_t E = { .head_end = -1, .head = -1 };
     F->left_on_right = 1;
-    if (g->n_ends < 2 || !pick_head(g, F, &E) || E.head < 0) return;
+    if (g->n_ends < 2 || !pick_head(g, F, &E, k == 0) || E.head < 0) return;
     float hc = g->height / g->cell;
     int la, lb;
     if (!pick_legs(g, &E, &la, &lb)) return;
@@ -726,11 +768,31 @@ void tm_guess_fit(tm_guess_t *g, int k)
         sharpen_pair(g, &legs[0], &legs[1], head);
     }
     int arm_done[2] = { 0, 0 };
+    for (int i = 0; i < n_arms; i++) {
+        /* an arm that leaves the trunk inside the head was drawn through
+         * it (raised arms): it starts where its line meets the trunk below
+         * the head, at the stroke end there if there is one */
+        float xt[2];
+        if (g->dist[arm_j[i]] > 1.3f * E.head_r + 2.0f) continue;
+        if (!cross(arms[i].line, arms[i].out, exit_p, down, xt, &t1, &t2) || t1 > 0 || t2 < -0.05f * g->height ||
+            t2 > 0.25f * g->height)
+            continue;
+        memcpy(arms[i].start, xt, sizeof xt);
+        float best = 3.0f * g->cell;
+        for (int q = 0; q < g->n_stroke_ends; q++)
+            if (dist2(g->stroke_ends[q], xt) < best) {
+                best = dist2(g->stroke_ends[q], xt);
+                memcpy(arms[i].start, g->stroke_ends[q], sizeof xt);
+            }
+        arms[i].sharp = 1;
+        arm_done[i] = 1;
+    }
     has_xh = n_arms == 2 && cross(arms[0].line, arms[0].out, arms[1].line, arms[1].out, xh, &t1, &t2) && t1 < 0 &&
              t2 < 0;
     for (int i = 0; i < n_arms; i++) {
         float xt[2];
         int has_xt = !has_xh && cross(arms[i].line, arms[i].out, exit_p, down, xt, &t1, &t2) && t1 < 0;
+        if (arm_done[i]) continue;
         if (arms[i].sharp && stroke_junction(g, arm_j[i], has_xh ? xh : has_xt ? xt : NULL, x)) {
             memcpy(arms[i].start, x, sizeof x);
             arm_done[i] = 1;
@@ -765,12 +827,13 @@ void tm_guess_fit(tm_guess_t *g, int k)
     for (int c = 0; c < 2; c++)
         J[TM_JOINT_SPINE][c] = J[TM_JOINT_NECK][c] + R.spine * (J[TM_JOINT_ROOT][c] - J[TM_JOINT_NECK][c]);
 
-    /* limbs; a missing pair from the prior, mapped by neck and pelvis */
+    /* limbs; a missing pair from the prior, scaled by the neck–pelvis
+     * length, arms hung from the neck and legs from the pelvis */
     const float (*PR)[2] = (const float (*)[2])g->prior;
     float pl = dist2(PR[TM_JOINT_NECK], PR[TM_JOINT_ROOT]), fl = dist2(J[TM_JOINT_NECK], J[TM_JOINT_ROOT]);
     float s = pl > 1e-3f ? fl / pl : 1.0f;
     put_pair(g, F, TM_JOINT_L_HIP, legs, n_legs, s, PR[TM_JOINT_ROOT], J[TM_JOINT_ROOT]);
-    put_pair(g, F, TM_JOINT_L_SHOULDER, arms, n_arms, s, PR[TM_JOINT_ROOT], J[TM_JOINT_ROOT]);
+    put_pair(g, F, TM_JOINT_L_SHOULDER, arms, n_arms, s, PR[TM_JOINT_NECK], J[TM_JOINT_NECK]);
     F->arms_found = n_arms;
     F->legs_found = n_legs;
     F->ok = 1;
