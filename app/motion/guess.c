@@ -377,12 +377,13 @@ static void choose(tm_guess_t *g)
 {
     const tm_guess_fit_t *a = &g->fit[0], *b = &g->fit[1];
     /* the large closing is an outline reading: kept when it merges pairs
-     * of edges (its axis much shorter: two edges a limb become one line;
-     * on a stick figure only the tips of narrow angles merge), when it
-     * removes the loose ends open outline edges leave, or when only it
-     * finds a figure */
-    int use_b = b->ok && (!a->ok || (float)b->axis < 0.72f * (float)a->axis || a->ends >= b->ends + 4 ||
-                          a->arms_found + a->legs_found < b->arms_found + b->legs_found - 1);
+     * of edges (its axis much shorter: two edges a limb become one line)
+     * and still finds the limbs (on a stick figure with limbs close
+     * together it merges limbs instead), when it removes the loose ends
+     * open outline edges leave, or when only it finds the limbs */
+    int la = a->arms_found + a->legs_found, lb = b->arms_found + b->legs_found;
+    int use_b = b->ok && (!a->ok || ((float)b->axis < 0.72f * (float)a->axis && lb >= la - 1) ||
+                          a->ends >= b->ends + 4 || la < lb - 1);
     const tm_guess_fit_t *f = use_b ? b : a;
     g->outline = use_b;
     g->left_on_right = f->left_on_right;
