@@ -356,6 +356,9 @@ static void thin_pass(tm_guess_t *g)
             if (b < 3 || b > 6 || tm_guess_transitions(nb) != 1) continue;
             unsigned p2 = nb & 1u, p4 = (nb >> 2) & 1u, p6 = (nb >> 4) & 1u, p8 = (nb >> 6) & 1u;
             if (sub == 0 ? (p2 & p4 & p6) || (p4 & p6 & p8) : (p2 & p4 & p8) || (p2 & p6 & p8)) continue;
+            /* the top-left cell of a lone 2×2 block stays: Zhang–Suen
+             * would delete all four (a filled circle thinned away) */
+            if (nb == 0x1cu) continue;
             g->tmp[c] = 1;
             n_del++;
         }
