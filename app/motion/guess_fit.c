@@ -1,18 +1,16 @@
-/* guess_fit.c — the skeleton guess, figure side: the thinned axis of
- * guess.c read as a figure.  Pieces of the axis are joined into one tree;
- * its ends are found and short forks dropped; the head is the end in the
- * widest blob near the top, and the tree is rooted there; the legs are the
- * two lowest ends, the pelvis where their paths part; the arms the longest
- * branches that leave the trunk; then every joint is placed (guess.h) and
- * left and right follow the view of the prior.  No allocation; libm. */
+/* guess_fit.c — the skeleton guess, figure side: the axis of guess.c
+ * (made a tree by guess_axis.c) read as a figure.  The head is the end in
+ * the widest blob near the top (or a round blob strokes cross), the tree
+ * is rooted there; the legs are the two lowest ends, the pelvis where
+ * their paths part; the arms the longest branches that leave the trunk;
+ * junctions merged by thinning are sharpened; then every joint is placed
+ * (guess.h) and left and right follow the view.  No allocation; libm. */
 #include <math.h>
 #include <string.h>
 
 #include "guess_internal.h"
 
 #define S TM_GUESS_GRID
-#define MAX_COMPONENTS 250
-#define MAX_LINKED 16
 
 typedef struct {
     int end, junction;          /* cells: limb end, where it leaves        */
@@ -26,268 +24,13 @@ typedef struct {
     float len;                  /* path length, cells                      */
 } limb_t;
 
-static void cell_pos(const tm_guess_t *g, int c, float p[2])
-{
-    p[0] = g->ox + ((float)(c % S) + 0.5f) * g->cell;
-    p[1] = g->oy + ((float)(c / S) + 0.5f) * g->cell;
-}
-
-static float dist2(const float a[2], const float b[2])
-{
-    float dx = a[0] - b[0], dy = a[1] - b[1];
-    return sqrtf(dx * dx + dy * dy);
-}
-
-static void collect(tm_guess_t *g)
-{
-    g->n_list = 0;
-    for (int y = 1; y < g->gh - 1; y++)
-        for (int x = 1; x < g->gw - 1; x++)
-            if (g->mask[y * S + x]) g->list[g->n_list++] = (uint16_t)(y * S + x);
-}
-
-static void draw_line(tm_guess_t *g, int a, int b)
-{
-    int x0 = a % S, y0 = a / S, x1 = b % S, y1 = b / S;
-    int dx = x1 > x0 ? x1 - x0 : x0 - x1, dy = y1 > y0 ? y1 - y0 : y0 - y1;
-    int n = dx > dy ? dx : dy;
-    for (int i = 0; i <= n; i++) {
-        int x = n ? x0 + (x1 - x0) * i / n : x0, y = n ? y0 + (y1 - y0) * i / n : y0;
-        g->mask[y * S + x] = 1;
-        g->mark[y * S + x] = 1;
-    }
-}
-
-/* Labels the axis' pieces, drops specks, and joins every other piece to
- * the largest by a straight line between their nearest cells (a head
- * drawn apart from the body, a gap in a stroke). */
-static void link_components(tm_guess_t *g)
-{
-    int size[MAX_COMPONENTS + 1] = { 0 }, maxdt[MAX_COMPONENTS + 1] = { 0 };
-    int n_comp = 0;
-    memset(g->mark, 0, sizeof g->mark);
-    for (uint32_t i = 0; i < g->n_list; i++) {
-        int c0 = g->list[i];
-        if (g->mark[c0]) continue;
-        if (n_comp == MAX_COMPONENTS) { g->mask[c0] = 0; continue; }
-        int l = ++n_comp;
-        uint32_t head = 0, n = 0;
-        g->hops[n++] = (uint16_t)c0;
-        g->mark[c0] = (uint8_t)l;
-        while (head < n) {
-            int c = g->hops[head++];
-            size[l]++;
-            if (g->dt[c] > maxdt[l]) maxdt[l] = g->dt[c];
-            static const int off[8] = { -S, -S + 1, 1, S + 1, S, S - 1, -1, -S - 1 };
-            for (int k = 0; k < 8; k++) {
-                int q = c + off[k];
-                if (g->mask[q] && !g->mark[q]) { g->mark[q] = (uint8_t)l; g->hops[n++] = (uint16_t)q; }
-            }
-        }
-    }
-    int main_l = 1;
-    for (int l = 2; l <= n_comp; l++)
-        if (size[l] > size[main_l]) main_l = l;
-    /* keep pieces of 4 cells or blobs (a thinned filled circle is a dot) */
-    uint8_t state[MAX_COMPONENTS + 1];   /* 0 drop, 1 pending, 2 joined */
-    int pending = 0;
-    for (int l = 1; l <= n_comp; l++) {
-        state[l] = l == main_l ? 2 : (size[l] >= 4 || maxdt[l] >= 6) && pending < MAX_LINKED ? 1 : 0;
-        pending += state[l] == 1;
-    }
-    for (uint32_t i = 0; i < g->n_list; i++)
-        if (!state[g->mark[g->list[i]]]) g->mask[g->list[i]] = 0;
-    while (pending > 0) {
-        long best = -1;
-        int ba = -1, bb = -1;
-        for (uint32_t i = 0; i < g->n_list; i++) {
-            int a = g->list[i];
-            if (!g->mask[a] || state[g->mark[a]] != 1) continue;
-            for (uint32_t j = 0; j < g->n_list; j++) {
-                int b = g->list[j];
-                if (!g->mask[b] || state[g->mark[b]] != 2) continue;
-                long dx = a % S - b % S, dy = a / S - b / S, d = dx * dx + dy * dy;
-                if (best < 0 || d < best) { best = d; ba = a; bb = b; }
-            }
-        }
-        if (ba < 0) break;
-        int l = g->mark[ba];
-        for (uint32_t i = 0; i < g->n_list; i++)
-            if (g->mark[g->list[i]] == l) g->mark[g->list[i]] = (uint8_t)main_l;
-        state[l] = 2;
-        pending--;
-        draw_line(g, ba, bb);
-        g->units += (uint32_t)(g->n_list * g->n_list / 4000u);
-    }
-    collect(g);
-}
-
-/* Ends of the axis: cells with one neighbour, or two touching ones. */
-static void find_ends(tm_guess_t *g)
-{
-    g->n_ends = 0;
-    for (uint32_t i = 0; i < g->n_list && g->n_ends < TM_GUESS_MAX_ENDS; i++) {
-        int c = g->list[i];
-        unsigned nb = tm_guess_neighbours(g->mask, c);
-        int b = __builtin_popcount(nb);
-        if (!(b == 0 || (b <= 2 && tm_guess_transitions(nb) == 1))) continue;
-        int dup = 0;
-        for (int k = 0; k < g->n_ends; k++) {
-            int e = g->ends[k], dx = e % S - c % S, dy = e / S - c / S;
-            if (dx >= -1 && dx <= 1 && dy >= -1 && dy <= 1) dup = 1;
-        }
-        if (!dup) g->ends[g->n_ends++] = (uint16_t)c;
-    }
-}
-
-/* The largest distance value within path length lim of cell e, and the
- * cell holding it (a local search along the axis). */
-static int blob_near(tm_guess_t *g, int e, float lim, int *at)
-{
-    float *d = &g->path[0][0];
-    uint32_t n = 0, head = 0;
-    g->pcell[n] = (uint16_t)e;
-    d[n++] = 0;
-    g->tmp[e] = 1;
-    int best = g->dt[e];
-    *at = e;
-    static const int off[8] = { -S, 1, S, -1, -S + 1, S + 1, S - 1, -S - 1 };
-    while (head < n) {
-        int c = g->pcell[head];
-        float dc = d[head++];
-        for (int k = 0; k < 8; k++) {
-            int q = c + off[k];
-            float dq = dc + (k < 4 ? 1.0f : 1.4142f);
-            if (!g->mask[q] || g->tmp[q] || dq > lim || n >= TM_GUESS_MAX_PATH) continue;
-            g->tmp[q] = 1;
-            g->pcell[n] = (uint16_t)q;
-            d[n++] = dq;
-            if (g->dt[q] > best) { best = g->dt[q]; *at = q; }
-        }
-    }
-    for (uint32_t i = 0; i < n; i++) g->tmp[g->pcell[i]] = 0;
-    return best;
-}
-
-/* 1 when cell c is the centre of a round blob: along the axis, every
- * cell between 1.25 and 1.6 radii away is well outside it (a head circle
- * that strokes cross; a torso is longer than it is wide and fails). */
-static int round_blob(tm_guess_t *g, int c)
-{
-    float *d = &g->path[0][0], r = (float)g->dt[c] / 3.0f, lim = 1.6f * r;
-    uint32_t n = 0, head = 0;
-    int round = 1;
-    g->pcell[n] = (uint16_t)c;
-    d[n++] = 0;
-    g->tmp[c] = 1;
-    static const int off[8] = { -S, 1, S, -1, -S + 1, S + 1, S - 1, -S - 1 };
-    while (head < n) {
-        int q0 = g->pcell[head];
-        float dc = d[head++];
-        if (dc >= 1.25f * r && g->dt[q0] * 10 >= g->dt[c] * 6) round = 0;
-        for (int k = 0; k < 8; k++) {
-            int q = q0 + off[k];
-            float dq = dc + (k < 4 ? 1.0f : 1.4142f);
-            if (!g->mask[q] || g->tmp[q] || dq > lim || n >= TM_GUESS_MAX_PATH) continue;
-            g->tmp[q] = 1;
-            g->pcell[n] = (uint16_t)q;
-            d[n++] = dq;
-        }
-    }
-    for (uint32_t i = 0; i < n; i++) g->tmp[g->pcell[i]] = 0;
-    return round;
-}
-
-/* The tree of the axis rooted at cell r: parents, hop counts, path
- * lengths, BFS order in list, and the longest paths below each cell. */
-static void build_tree(tm_guess_t *g, int r)
-{
-    memset(g->mark, 0, sizeof g->mark);
-    uint32_t n = 0, head = 0;
-    g->list[n++] = (uint16_t)r;
-    g->mark[r] = 1;
-    g->par[r] = -1;
-    g->hops[r] = 0;
-    g->dist[r] = 0;
-    static const int off[8] = { -S, 1, S, -1, -S + 1, S + 1, S - 1, -S - 1 };
-    while (head < n) {
-        int c = g->list[head++];
-        for (int k = 0; k < 8; k++) {
-            int q = c + off[k];
-            if (!g->mask[q] || g->mark[q]) continue;
-            g->mark[q] = 1;
-            g->par[q] = (int16_t)c;
-            g->hops[q] = (uint16_t)(g->hops[c] + 1);
-            g->dist[q] = g->dist[c] + (k < 4 ? 1.0f : 1.4142f);
-            g->list[n++] = (uint16_t)q;
-        }
-    }
-    g->n_list = n;
-    for (uint32_t i = 0; i < n; i++) {
-        int c = g->list[i];
-        g->reach[c] = g->reach2[c] = 0;
-        g->reach_child[c] = -1;
-    }
-    for (uint32_t i = n - 1; i >= 1; i--) {
-        int c = g->list[i], p = g->par[c];
-        float v = g->reach[c] + g->dist[c] - g->dist[p];
-        if (v > g->reach[p]) { g->reach2[p] = g->reach[p]; g->reach[p] = v; g->reach_child[p] = (int16_t)c; }
-        else if (v > g->reach2[p]) g->reach2[p] = v;
-    }
-    g->units += n * 60u / 1000u + 1u;
-}
-
-static int lca(const tm_guess_t *g, int a, int b)
-{
-    while (g->hops[a] > g->hops[b]) a = g->par[a];
-    while (g->hops[b] > g->hops[a]) b = g->par[b];
-    while (a != b) { a = g->par[a]; b = g->par[b]; }
-    return a;
-}
-
-/* 1 when end e is a short fork of a longer branch (a spur of thinning, a
- * finger): its branch is shorter than thr and another branch at the fork
- * reaches at least as far.  Of two equal forks the first is dropped. */
-static int is_spur(tm_guess_t *g, int e, float thr)
-{
-    int prev = e, a = g->par[e];
-    float other = 0;
-    while (a >= 0) {
-        other = g->reach_child[a] == prev ? g->reach2[a] : g->reach[a];
-        if (other >= 2.0f) break;
-        prev = a;
-        a = g->par[a];
-    }
-    if (a < 0) return 0;
-    float len = g->dist[e] - g->dist[a];
-    if (len >= thr) return 0;
-    if (other > len + 1e-3f) return 1;
-    if (other < len - 1e-3f) return 0;
-    if (g->tmp[a]) return 0;
-    g->tmp[a] = 1;
-    return 1;
-}
-
-/* Cells from e up to (and with) cell stop, e first; returns the count. */
-static int path_up(tm_guess_t *g, int e, int stop)
-{
-    int n = 0;
-    for (int c = e; c >= 0 && n < TM_GUESS_MAX_PATH; c = g->par[c]) {
-        g->pcell[n] = (uint16_t)c;
-        cell_pos(g, c, g->path[n]);
-        n++;
-        if (c == stop) break;
-    }
-    return n;
-}
-
 /* A limb from end e to the junction j where it leaves the trunk (both
  * cells of the tree).  Its start is where its axis enters a body clearly
  * wider than the limb (an outline's torso), else the junction (sharp);
  * its bend the farthest point from the chord, else the prior's ratio. */
 static void limb_make(tm_guess_t *g, int e, int j, limb_t *L)
 {
-    int n = path_up(g, e, j);
+    int n = tm_guess_path_up(g, e, j);
     L->end = e;
     L->junction = j;
     L->len = g->dist[e] - g->dist[j];
@@ -330,7 +73,7 @@ static void limb_make(tm_guess_t *g, int e, int j, limb_t *L)
  * length. */
 static void limb_bend(tm_guess_t *g, limb_t *L, float ratio)
 {
-    int n = path_up(g, L->end, L->junction);
+    int n = tm_guess_path_up(g, L->end, L->junction);
     /* from the start outwards: the start point, then the cells */
     float cx = L->tip[0] - L->start[0], cy = L->tip[1] - L->start[1];
     float cl = sqrtf(cx * cx + cy * cy);
@@ -338,7 +81,7 @@ static void limb_bend(tm_guess_t *g, limb_t *L, float ratio)
     int bi = -1;
     /* not where the axis still runs along the trunk (between a sharpened
      * start and the junction thinning found) */
-    cell_pos(g, L->junction, jp);
+    tm_guess_cell_pos(g, L->junction, jp);
     float lo = cl > 0 ? ((jp[0] - L->start[0]) * cx + (jp[1] - L->start[1]) * cy) / cl + 0.1f * cl : 0;
     if (lo < 0.15f * cl) lo = 0.15f * cl;
     for (int i = 0; i < n && i < L->attach; i++) {
@@ -363,7 +106,7 @@ static void limb_bend(tm_guess_t *g, limb_t *L, float ratio)
  * sharpening its junction. */
 static void limb_line(tm_guess_t *g, limb_t *L)
 {
-    int n = path_up(g, L->end, L->junction);
+    int n = tm_guess_path_up(g, L->end, L->junction);
     const float *far = L->bent ? L->mid : L->tip;
     float cx = far[0] - L->start[0], cy = far[1] - L->start[1], cl = sqrtf(cx * cx + cy * cy);
     L->out[0] = cl > 0 ? cx / cl : 0;
@@ -421,15 +164,15 @@ static float ratio_of(float a, float b, float fallback)
 
 static void prior_ratios(const float (*P)[2], ratios_t *r)
 {
-    float ua = dist2(P[TM_JOINT_L_SHOULDER], P[TM_JOINT_L_ELBOW]) + dist2(P[TM_JOINT_R_SHOULDER], P[TM_JOINT_R_ELBOW]);
-    float fa = dist2(P[TM_JOINT_L_ELBOW], P[TM_JOINT_L_WRIST]) + dist2(P[TM_JOINT_R_ELBOW], P[TM_JOINT_R_WRIST]);
-    float th = dist2(P[TM_JOINT_L_HIP], P[TM_JOINT_L_KNEE]) + dist2(P[TM_JOINT_R_HIP], P[TM_JOINT_R_KNEE]);
-    float sh = dist2(P[TM_JOINT_L_KNEE], P[TM_JOINT_L_ANKLE]) + dist2(P[TM_JOINT_R_KNEE], P[TM_JOINT_R_ANKLE]);
-    float ns = dist2(P[TM_JOINT_NECK], P[TM_JOINT_SPINE]), sr = dist2(P[TM_JOINT_SPINE], P[TM_JOINT_ROOT]);
+    float ua = tm_guess_dist(P[TM_JOINT_L_SHOULDER], P[TM_JOINT_L_ELBOW]) + tm_guess_dist(P[TM_JOINT_R_SHOULDER], P[TM_JOINT_R_ELBOW]);
+    float fa = tm_guess_dist(P[TM_JOINT_L_ELBOW], P[TM_JOINT_L_WRIST]) + tm_guess_dist(P[TM_JOINT_R_ELBOW], P[TM_JOINT_R_WRIST]);
+    float th = tm_guess_dist(P[TM_JOINT_L_HIP], P[TM_JOINT_L_KNEE]) + tm_guess_dist(P[TM_JOINT_R_HIP], P[TM_JOINT_R_KNEE]);
+    float sh = tm_guess_dist(P[TM_JOINT_L_KNEE], P[TM_JOINT_L_ANKLE]) + tm_guess_dist(P[TM_JOINT_R_KNEE], P[TM_JOINT_R_ANKLE]);
+    float ns = tm_guess_dist(P[TM_JOINT_NECK], P[TM_JOINT_SPINE]), sr = tm_guess_dist(P[TM_JOINT_SPINE], P[TM_JOINT_ROOT]);
     r->arm = ratio_of(ua, fa, 0.53f);
     r->leg = ratio_of(th, sh, 0.5f);
     r->spine = ratio_of(ns, sr, 0.37f);
-    r->pelvis = ratio_of(dist2(P[TM_JOINT_NECK], P[TM_JOINT_ROOT]), 0.5f * (th + sh), 0.4f);
+    r->pelvis = ratio_of(tm_guess_dist(P[TM_JOINT_NECK], P[TM_JOINT_ROOT]), 0.5f * (th + sh), 0.4f);
     if (r->arm < 0.3f || r->arm > 0.7f) r->arm = 0.53f;
     if (r->leg < 0.3f || r->leg > 0.7f) r->leg = 0.5f;
     if (r->spine < 0.1f || r->spine > 0.7f) r->spine = 0.37f;
@@ -450,8 +193,8 @@ static int a_is_left(const tm_guess_t *g, const limb_t *A, const limb_t *B, int 
     float H = g->height;
     float cdx = A->mid[0] + A->tip[0] - B->mid[0] - B->tip[0];
     if (!g->has_prior || fabsf(cdx) > 0.05f * H) return cdx >= 0;
-    float ab = dist2(A->mid, P[j0 + 1]) + dist2(A->tip, P[j0 + 2]) + dist2(B->mid, P[j0 + 4]) + dist2(B->tip, P[j0 + 5]);
-    float ba = dist2(B->mid, P[j0 + 1]) + dist2(B->tip, P[j0 + 2]) + dist2(A->mid, P[j0 + 4]) + dist2(A->tip, P[j0 + 5]);
+    float ab = tm_guess_dist(A->mid, P[j0 + 1]) + tm_guess_dist(A->tip, P[j0 + 2]) + tm_guess_dist(B->mid, P[j0 + 4]) + tm_guess_dist(B->tip, P[j0 + 5]);
+    float ba = tm_guess_dist(B->mid, P[j0 + 1]) + tm_guess_dist(B->tip, P[j0 + 2]) + tm_guess_dist(A->mid, P[j0 + 4]) + tm_guess_dist(A->tip, P[j0 + 5]);
     return ab <= ba;
 }
 
@@ -515,7 +258,7 @@ static int pick_head(tm_guess_t *g, tm_guess_fit_t *F, ends_t *E, int crossed)
     int hb = 0;
     for (int i = 0; i < g->n_ends; i++) {
         int e = g->ends[i], at;
-        int b = blob_near(g, e, 0.12f * hc, &at);
+        int b = tm_guess_blob_near(g, e, 0.12f * hc, &at);
         float sc = (float)b / 3.0f / dline + 2.5f * (1.0f - (float)(e / S - top) / span);
         if (sc > best) { best = sc; E->head_end = e; E->head = at; hb = b; }
     }
@@ -528,19 +271,19 @@ static int pick_head(tm_guess_t *g, tm_guess_fit_t *F, ends_t *E, int crossed)
         if ((float)(c / S - top) < 0.45f * span && (wide < 0 || g->dt[c] > g->dt[wide])) wide = c;
     }
     if (crossed && wide >= 0 && g->dt[wide] > hb && (float)g->dt[wide] / 3.0f >= 2.2f * dline && g->dt[wide] >= 9 &&
-        round_blob(g, wide)) {
+        tm_guess_round_blob(g, wide)) {
         float sc = (float)g->dt[wide] / 3.0f / dline + 2.5f * (1.0f - (float)(wide / S - top) / span);
         if (sc > best) { best = sc; E->head_end = -1; E->head = wide; hb = g->dt[wide]; }
     }
     E->head_r = (float)hb / 3.0f;
     F->head_blob = E->head_r >= 2.2f * dline && hb >= 9;
-    build_tree(g, E->head);
+    tm_guess_build_tree(g, E->head);
     float thr = 0.05f * hc > 3.0f ? 0.05f * hc : 3.0f;
     E->n_cand = 0;
     for (int i = 0; i < g->n_ends; i++) {
         int e = g->ends[i];
         if (e == E->head_end || !g->mark[e] || g->dist[e] < E->head_r + 2.0f) continue;
-        if (is_spur(g, e, thr)) continue;
+        if (tm_guess_is_spur(g, e, thr)) continue;
         E->cand[E->n_cand++] = e;
     }
     memset(g->tmp, 0, sizeof g->tmp);
@@ -565,7 +308,7 @@ static int pick_legs(const tm_guess_t *g, const ends_t *E, int *la, int *lb)
                 c += 0.12f;
                 if (g->dist[a] < 0.4f * hc) c += 1.0f;
             } else {
-                int p = lca(g, a, b);
+                int p = tm_guess_lca(g, a, b);
                 float l1 = g->dist[a] - g->dist[p], l2 = g->dist[b] - g->dist[p];
                 c += 0.5f * fabsf(l1 - l2) / (l1 + l2 + 1e-6f);
                 float tt = g->dist[p] / hc;
@@ -600,7 +343,7 @@ static int pick_arms(tm_guess_t *g, const ends_t *E, int la, int lb, int arm[2],
         int bi = -1;
         for (int i = 0; i < n; i++) {
             if (idx[i] < 0) continue;
-            if (found == 1 && g->mark[lca(g, arm[0], idx[i])] != 2) continue;
+            if (found == 1 && g->mark[tm_guess_lca(g, arm[0], idx[i])] != 2) continue;
             if (bi < 0 || len[i] > len[bi]) bi = i;
         }
         if (bi < 0) break;
@@ -627,8 +370,8 @@ static void sharpen_pair(const tm_guess_t *g, limb_t *A, limb_t *B, const float 
     float x[2], t1, t2;
     if (!cross(A->line, A->out, B->line, B->out, x, &t1, &t2) || t1 > 0 || t2 > 0) return;
     float lim = 0.3f * g->height;
-    if (dist2(x, A->start) > lim || dist2(x, B->start) > lim) return;
-    if (dist2(x, head) > dist2(A->start, head) + 0.02f * g->height) return;
+    if (tm_guess_dist(x, A->start) > lim || tm_guess_dist(x, B->start) > lim) return;
+    if (tm_guess_dist(x, head) > tm_guess_dist(A->start, head) + 0.02f * g->height) return;
     memcpy(A->start, x, sizeof A->start);
     memcpy(B->start, x, sizeof B->start);
 }
@@ -639,7 +382,7 @@ static int line_piece(const tm_guess_t *g, int i)
 {
     int n = 0, other = -1;
     for (int k = 0; k < g->n_stroke_ends; k++)
-        if (k != i && dist2(g->stroke_ends[k], g->stroke_ends[i]) <= 2.0f * g->cell) { n++; other = k; }
+        if (k != i && tm_guess_dist(g->stroke_ends[k], g->stroke_ends[i]) <= 2.0f * g->cell) { n++; other = k; }
     if (n != 1) return 0;
     const float *a = g->stroke_dirs[i], *b = g->stroke_dirs[other];
     return a[0] * b[0] + a[1] * b[1] < -0.8f;
@@ -663,10 +406,10 @@ static int stroke_junction(tm_guess_t *g, int j, const float *hint, float x[2])
             float up = g->dist[j] - g->dist[c];
             if (up * g->cell > 0.3f * g->height) break;
             float q[2];
-            cell_pos(g, c, q);
-            if (dist2(p, q) <= lim) {
+            tm_guess_cell_pos(g, c, q);
+            if (tm_guess_dist(p, q) <= lim) {
                 if (line_piece(g, i)) break;
-                float key = hint ? dist2(p, hint) : up;
+                float key = hint ? tm_guess_dist(p, hint) : up;
                 if (key < best) { best = key; bi = i; }
                 break;
             }
@@ -676,7 +419,7 @@ static int stroke_junction(tm_guess_t *g, int j, const float *hint, float x[2])
     float sx = 0, sy = 0;
     int n = 0;
     for (int i = 0; i < g->n_stroke_ends; i++)
-        if (dist2(g->stroke_ends[i], g->stroke_ends[bi]) <= 2.0f * g->cell) {
+        if (tm_guess_dist(g->stroke_ends[i], g->stroke_ends[bi]) <= 2.0f * g->cell) {
             sx += g->stroke_ends[i][0];
             sy += g->stroke_ends[i][1];
             n++;
@@ -695,34 +438,94 @@ static void sharpen_on_trunk(const tm_guess_t *g, limb_t *A, const float neck[2]
     if (!A->sharp) return;
     if (A->out[0] * down[0] + A->out[1] * down[1] < 0.7f) return;
     if (!cross(A->line, A->out, neck, down, x, &t1, &t2) || t1 > 0 || t2 < 0) return;
-    if (dist2(x, A->start) > 0.3f * g->height) return;
+    if (tm_guess_dist(x, A->start) > 0.3f * g->height) return;
     memcpy(A->start, x, sizeof A->start);
+}
+
+/* The legs' start: where their strokes were drawn from, else where
+ * their lines cross (both legs at the pelvis P found by thinning). */
+static void sharpen_legs(tm_guess_t *g, limb_t *legs, int n_legs, int P, const float head[2])
+{
+    float x[2], xh[2], t1, t2;
+    int has_xh = n_legs == 2 && cross(legs[0].line, legs[0].out, legs[1].line, legs[1].out, xh, &t1, &t2) &&
+                 t1 < 0 && t2 < 0;
+    if (n_legs == 2 && legs[0].sharp && legs[1].sharp && stroke_junction(g, P, has_xh ? xh : NULL, x)) {
+        memcpy(legs[0].start, x, sizeof x);
+        memcpy(legs[1].start, x, sizeof x);
+    } else if (n_legs == 2) {
+        sharpen_pair(g, &legs[0], &legs[1], head);
+    }
+}
+
+/* The arms' starts: an arm drawn through the head starts on the trunk
+ * below it; a sharp arm where its strokes were drawn from (near where the
+ * arms' lines cross, or its line the trunk's), else where the lines cross. */
+static void sharpen_arms(tm_guess_t *g, limb_t *arms, int n_arms, const int *arm_j, float head_r,
+                         const float exit_p[2], const float down[2], const float head[2])
+{
+    float x[2], xh[2], t1, t2, hc = g->height / g->cell;
+    int arm_done[2] = { 0, 0 };
+    for (int i = 0; i < n_arms; i++) {
+        /* an arm that leaves the trunk inside the head was drawn through
+         * it (raised arms): it starts where its line meets the trunk below
+         * the head, at the stroke end there if there is one */
+        float xt[2];
+        if (g->dist[arm_j[i]] > 1.3f * head_r + 2.0f) continue;
+        if (!cross(arms[i].line, arms[i].out, exit_p, down, xt, &t1, &t2) || t1 > 0 || t2 < -0.05f * g->height ||
+            t2 > 0.25f * g->height)
+            continue;
+        memcpy(arms[i].start, xt, sizeof xt);
+        float best = 3.0f * g->cell;
+        for (int q = 0; q < g->n_stroke_ends; q++)
+            if (tm_guess_dist(g->stroke_ends[q], xt) < best) {
+                best = tm_guess_dist(g->stroke_ends[q], xt);
+                memcpy(arms[i].start, g->stroke_ends[q], sizeof xt);
+            }
+        arms[i].sharp = 1;
+        arm_done[i] = 1;
+    }
+    int has_xh = n_arms == 2 && cross(arms[0].line, arms[0].out, arms[1].line, arms[1].out, xh, &t1, &t2) && t1 < 0 &&
+             t2 < 0;
+    for (int i = 0; i < n_arms; i++) {
+        float xt[2];
+        int has_xt = !has_xh && cross(arms[i].line, arms[i].out, exit_p, down, xt, &t1, &t2) && t1 < 0;
+        if (arm_done[i]) continue;
+        if (arms[i].sharp && stroke_junction(g, arm_j[i], has_xh ? xh : has_xt ? xt : NULL, x)) {
+            memcpy(arms[i].start, x, sizeof x);
+            arm_done[i] = 1;
+        }
+    }
+    if (n_arms == 2 && !arm_done[0] && !arm_done[1] && arms[0].sharp && arms[1].sharp &&
+        fabsf(g->dist[arm_j[0]] - g->dist[arm_j[1]]) < 0.12f * hc)
+        sharpen_pair(g, &arms[0], &arms[1], head);
+    for (int i = 0; i < n_arms; i++)
+        if (!arm_done[i] && tm_guess_dist(arms[i].start, exit_p) > 0.02f * g->height)
+            sharpen_on_trunk(g, &arms[i], exit_p, down);
 }
 
 void tm_guess_fit(tm_guess_t *g, int k)
 {
     tm_guess_fit_t *F = &g->fit[k];
     memset(F, 0, sizeof *F);
-    collect(g);
+    tm_guess_collect(g);
     if (g->n_list < 3) return;
-    link_components(g);
+    tm_guess_link(g);
     F->axis = (int)g->n_list;
-    find_ends(g);
+    tm_guess_find_ends(g);
     g->units += g->n_list * 80u / 1000u + 1u;
     ends_t E = { .head_end = -1, .head = -1 };
     F->left_on_right = 1;
     if (g->n_ends < 2 || !pick_head(g, F, &E, k == 0) || E.head < 0) return;
-    float hc = g->height / g->cell;
     int la, lb;
     if (!pick_legs(g, &E, &la, &lb)) return;
     ratios_t R;
     prior_ratios((const float (*)[2])g->prior, &R);
     float head[2];
-    cell_pos(g, E.head, head);
+    tm_guess_cell_pos(g, E.head, head);
 
     /* trunk: from the head down to where the legs part */
-    int P = la == lb ? la : lca(g, la, lb);
-    int n = path_up(g, P, E.head), exit_i = n - 1;
+    int P = la == lb ? la : tm_guess_lca(g, la, lb);
+    int n = tm_guess_path_up(g, P, E.head), exit_i = n - 1;
     int hb = g->dt[E.head];
     for (int i = n - 1; i >= 0; i--) {
         float d = g->dist[g->pcell[i]];
@@ -742,8 +545,8 @@ void tm_guess_fit(tm_guess_t *g, int k)
     mark_path(g, la, P, 3);
     mark_path(g, lb, P, 3);
     float exit_p[2], pel[2];
-    cell_pos(g, exit_c, exit_p);
-    cell_pos(g, P, pel);
+    tm_guess_cell_pos(g, exit_c, exit_p);
+    tm_guess_cell_pos(g, P, pel);
 
     limb_t legs[2], arms[2];
     int n_legs = la == lb ? 1 : 2;
@@ -758,52 +561,8 @@ void tm_guess_fit(tm_guess_t *g, int k)
     float down[2] = { pel[0] - exit_p[0], pel[1] - exit_p[1] }, dl = sqrtf(down[0] * down[0] + down[1] * down[1]);
     down[0] = dl > 0 ? down[0] / dl : 0;
     down[1] = dl > 0 ? down[1] / dl : 1;
-    float x[2], xh[2], t1, t2;
-    int has_xh = n_legs == 2 && cross(legs[0].line, legs[0].out, legs[1].line, legs[1].out, xh, &t1, &t2) &&
-                 t1 < 0 && t2 < 0;
-    if (n_legs == 2 && legs[0].sharp && legs[1].sharp && stroke_junction(g, P, has_xh ? xh : NULL, x)) {
-        memcpy(legs[0].start, x, sizeof x);
-        memcpy(legs[1].start, x, sizeof x);
-    } else if (n_legs == 2) {
-        sharpen_pair(g, &legs[0], &legs[1], head);
-    }
-    int arm_done[2] = { 0, 0 };
-    for (int i = 0; i < n_arms; i++) {
-        /* an arm that leaves the trunk inside the head was drawn through
-         * it (raised arms): it starts where its line meets the trunk below
-         * the head, at the stroke end there if there is one */
-        float xt[2];
-        if (g->dist[arm_j[i]] > 1.3f * E.head_r + 2.0f) continue;
-        if (!cross(arms[i].line, arms[i].out, exit_p, down, xt, &t1, &t2) || t1 > 0 || t2 < -0.05f * g->height ||
-            t2 > 0.25f * g->height)
-            continue;
-        memcpy(arms[i].start, xt, sizeof xt);
-        float best = 3.0f * g->cell;
-        for (int q = 0; q < g->n_stroke_ends; q++)
-            if (dist2(g->stroke_ends[q], xt) < best) {
-                best = dist2(g->stroke_ends[q], xt);
-                memcpy(arms[i].start, g->stroke_ends[q], sizeof xt);
-            }
-        arms[i].sharp = 1;
-        arm_done[i] = 1;
-    }
-    has_xh = n_arms == 2 && cross(arms[0].line, arms[0].out, arms[1].line, arms[1].out, xh, &t1, &t2) && t1 < 0 &&
-             t2 < 0;
-    for (int i = 0; i < n_arms; i++) {
-        float xt[2];
-        int has_xt = !has_xh && cross(arms[i].line, arms[i].out, exit_p, down, xt, &t1, &t2) && t1 < 0;
-        if (arm_done[i]) continue;
-        if (arms[i].sharp && stroke_junction(g, arm_j[i], has_xh ? xh : has_xt ? xt : NULL, x)) {
-            memcpy(arms[i].start, x, sizeof x);
-            arm_done[i] = 1;
-        }
-    }
-    if (n_arms == 2 && !arm_done[0] && !arm_done[1] && arms[0].sharp && arms[1].sharp &&
-        fabsf(g->dist[arm_j[0]] - g->dist[arm_j[1]]) < 0.12f * hc)
-        sharpen_pair(g, &arms[0], &arms[1], head);
-    for (int i = 0; i < n_arms; i++)
-        if (!arm_done[i] && dist2(arms[i].start, exit_p) > 0.02f * g->height)
-            sharpen_on_trunk(g, &arms[i], exit_p, down);
+    sharpen_legs(g, legs, n_legs, P, head);
+    sharpen_arms(g, arms, n_arms, arm_j, E.head_r, exit_p, down, head);
     for (int i = 0; i < n_legs; i++) limb_bend(g, &legs[i], R.leg);
     for (int i = 0; i < n_arms; i++) limb_bend(g, &arms[i], R.arm);
 
@@ -830,7 +589,7 @@ void tm_guess_fit(tm_guess_t *g, int k)
     /* limbs; a missing pair from the prior, scaled by the neck–pelvis
      * length, arms hung from the neck and legs from the pelvis */
     const float (*PR)[2] = (const float (*)[2])g->prior;
-    float pl = dist2(PR[TM_JOINT_NECK], PR[TM_JOINT_ROOT]), fl = dist2(J[TM_JOINT_NECK], J[TM_JOINT_ROOT]);
+    float pl = tm_guess_dist(PR[TM_JOINT_NECK], PR[TM_JOINT_ROOT]), fl = tm_guess_dist(J[TM_JOINT_NECK], J[TM_JOINT_ROOT]);
     float s = pl > 1e-3f ? fl / pl : 1.0f;
     put_pair(g, F, TM_JOINT_L_HIP, legs, n_legs, s, PR[TM_JOINT_ROOT], J[TM_JOINT_ROOT]);
     put_pair(g, F, TM_JOINT_L_SHOULDER, arms, n_arms, s, PR[TM_JOINT_NECK], J[TM_JOINT_NECK]);
