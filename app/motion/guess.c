@@ -17,7 +17,7 @@
  * two edges of a limb up to 7 % of the height wide. */
 #define OUTLINE_CLOSE_FRAC 0.035f
 
-enum { ST_CLOSE, ST_DT, ST_THIN, ST_FIT, ST_PER_PASS };
+enum { ST_HOLES, ST_CLOSE, ST_DT, ST_THIN, ST_FIT, ST_PER_PASS };
 #define ST_CHOOSE (2 * ST_PER_PASS)
 #define ST_DONE (ST_CHOOSE + 1)
 
@@ -261,16 +261,26 @@ static void flood_outside(tm_guess_t *g)
  * gap a closing of radius r does not bridge (a head circle left open by
  * up to 6 cells) are filled too: the holes of the ink dilated by 3 cells,
  * grown back by 3, join the mask, which merges no nearby strokes. */
+#define HOLE_RADIUS 3
+
+/* The loops of the ink dilated by HOLE_RADIUS, grown back: into the
+ * distance array as scratch (the distances come later).  Aarch64: about
+ * 190 instructions a cell. */
+static void find_holes(tm_guess_t *g)
+{
+    const int H = g->gh, S = TM_GUESS_GRID;
+    uint8_t *holes = (uint8_t *)g->dt;
+    dilate(g, g->ink, 0, g->mask, HOLE_RADIUS);
+    flood_outside(g);
+    for (int c = 0; c < S * H; c++) g->mark[c] = (uint8_t)(!g->mark[c] && !g->mask[c]);
+    dilate(g, g->mark, 0, holes, HOLE_RADIUS);
+    g->units += (uint32_t)(g->gw * H) * 190u / 1000u + 1u;
+}
+
 static void close_fill(tm_guess_t *g, int r)
 {
-    const int W = g->gw, H = g->gh, S = TM_GUESS_GRID, rh = 3;
-    uint8_t *holes = (uint8_t *)g->dt;   /* scratch: the distances come later */
-    if (r < rh) {
-        dilate(g, g->ink, 0, g->mask, rh);
-        flood_outside(g);
-        for (int c = 0; c < S * H; c++) g->mark[c] = (uint8_t)(!g->mark[c] && !g->mask[c]);
-        dilate(g, g->mark, 0, holes, rh);
-    }
+    const int W = g->gw, H = g->gh, S = TM_GUESS_GRID, rh = HOLE_RADIUS;
+    const uint8_t *holes = (const uint8_t *)g->dt;
     dilate(g, g->ink, 0, g->mask, r);
     flood_outside(g);
     for (int y = 0; y < H; y++)
@@ -286,7 +296,7 @@ static void close_fill(tm_guess_t *g, int r)
             int c = y * S + x;
             g->mask[c] = (uint8_t)(!g->mask[c] || g->ink[c] || (r < rh && holes[c]));
         }
-    g->units += (uint32_t)(W * H) * 70u / 1000u + 1u;
+    g->units += (uint32_t)(W * H) * 175u / 1000u + 1u;   /* aarch64 */
 }
 
 /* Chamfer 3-4 distance to the background (3 per cell). */
@@ -319,7 +329,7 @@ static void distance(tm_guess_t *g)
     for (int y = 1; y < H - 1; y++)
         for (int x = 1; x < W - 1; x++)
             if (g->mask[y * S + x]) g->list[g->n_list++] = (uint16_t)(y * S + x);
-    g->units += (uint32_t)(W * H) * 40u / 1000u + 1u;
+    g->units += (uint32_t)(W * H) * 45u / 1000u + 1u;
 }
 
 /* The 8 neighbours of c as bits, P2 (north) first, clockwise. */
@@ -372,7 +382,7 @@ static void thin_pass(tm_guess_t *g)
         g->n_list = k;
         g->changed = 1;
     }
-    g->units += g->n_list * 120u / 1000u + 1u;
+    g->units += g->n_list * 300u / 1000u + 1u;
 }
 
 /* ---- the work queue -------------------------------------------------------------- */
@@ -408,17 +418,38 @@ static void run_item(tm_guess_t *g)
     if (g->stage == ST_CHOOSE) { choose(g); g->stage = ST_DONE; return; }
     int k = g->stage / ST_PER_PASS;
     switch (g->stage % ST_PER_PASS) {
+    case ST_HOLES:
+        if (g->radius[k] < HOLE_RADIUS) find_holes(g);
+        g->stage++;
+        break;
     case ST_CLOSE: close_fill(g, g->radius[k]); g->stage++; break;
     case ST_DT: distance(g); g->pass = 0; g->stage++; break;
-    case ST_THIN:
+    case ST_THIN: {
+        uint32_t u0 = g->units;
         memset(g->tmp, 0, sizeof g->tmp);   /* deletion flags */
         do {
             thin_pass(g);
             g->pass++;
-        } while (g->changed && g->units < TM_GUESS_ITEM_MAX_UNITS / 3 && g->pass < 200);
+        } while (g->changed && g->units - u0 < TM_GUESS_ITEM_MAX_UNITS / 3 && g->pass < 200);
         if (!g->changed || g->pass >= 200) g->stage++;
         break;
+    }
     case ST_FIT: tm_guess_fit(g, k); g->stage++; break;
+    }
+}
+
+/* What the next work item will cost at most, in units (the same
+ * estimates the items add when they run). */
+static uint32_t next_item_units(const tm_guess_t *g)
+{
+    uint32_t cells = (uint32_t)(g->gw * g->gh);
+    if (g->stage >= ST_CHOOSE) return 1;
+    switch (g->stage % ST_PER_PASS) {
+    case ST_HOLES: return g->radius[g->stage / ST_PER_PASS] < HOLE_RADIUS ? cells * 190u / 1000u + 1u : 0;
+    case ST_CLOSE: return cells * 175u / 1000u + 1u;
+    case ST_DT: return cells * 45u / 1000u + 1u;
+    case ST_THIN: return TM_GUESS_ITEM_MAX_UNITS / 3 + g->n_list * 300u / 1000u + 1u;
+    default: return g->n_list * 600u / 1000u + 200u;
     }
 }
 
@@ -428,12 +459,8 @@ int tm_guess_step(tm_guess_t *g, uint32_t budget_units)
     if (g->stage >= ST_DONE) return 1;
     g->units = 0;
     g->slices++;
-    uint32_t last = 0;
-    do {
-        uint32_t before = g->units;
-        run_item(g);
-        last = g->units - before;
-    } while (g->stage < ST_DONE && g->units + last <= budget_units);
+    do run_item(g);
+    while (g->stage < ST_DONE && g->units + next_item_units(g) <= budget_units);
     if (g->units > g->max_slice_units) g->max_slice_units = g->units;
     return g->stage >= ST_DONE;
 }

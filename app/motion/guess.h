@@ -50,7 +50,7 @@
 #define TM_GUESS_MAX_STROKE_ENDS 512 /* stroke ends kept (junction cues)     */
 /* The most units one work item costs (a budget this large is never
  * exceeded by a slice). */
-#define TM_GUESS_ITEM_MAX_UNITS 3000
+#define TM_GUESS_ITEM_MAX_UNITS 3500
 
 typedef enum {
     TM_GUESS_OK = 0,       /* every joint sits on the drawing                */

@@ -596,5 +596,5 @@ void tm_guess_fit(tm_guess_t *g, int k)
     F->arms_found = n_arms;
     F->legs_found = n_legs;
     F->ok = 1;
-    g->units += 20;
+    g->units += g->n_list * 600u / 1000u + 100u;   /* aarch64, measured */
 }

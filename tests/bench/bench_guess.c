@@ -5,7 +5,7 @@
  *   bench_guess                 x86: median and worst time of one guess
  *                               over the 240 figures, the largest slice and
  *                               the most slices (work units)
- *   bench_guess --fig K --reps N [--upto S]
+ *   bench_guess --fig K --reps N [--upto S] [--budget U]
  *                               N guesses of figure K (only the first S
  *                               slices of each with --upto), for
  *                               ../shared/tools/arm-insns: the cost of a
@@ -51,18 +51,21 @@ static int cmp(const void *a, const void *b)
 int main(int argc, char **argv)
 {
     int fig = -1, reps = 1, upto = 1000;
+    uint32_t budget = TM_GUESS_SLICE_UNITS;
     for (int i = 1; i + 1 < argc; i++) {
         if (!strcmp(argv[i], "--fig")) fig = atoi(argv[i + 1]);
         if (!strcmp(argv[i], "--reps")) reps = atoi(argv[i + 1]);
         if (!strcmp(argv[i], "--upto")) upto = atoi(argv[i + 1]);
+        if (!strcmp(argv[i], "--budget")) budget = (uint32_t)atoi(argv[i + 1]);
     }
     if (fig >= 0) {
         draw(fig);
         for (int r = 0; r < reps; r++) {
             tm_guess_begin(&guess, &doc, doc.cur, NULL);
-            for (int s = 0; s < upto && !tm_guess_step(&guess, TM_GUESS_SLICE_UNITS); s++) {}
+            for (int s = 0; s < upto && !tm_guess_step(&guess, budget); s++) {}
         }
-        printf("figure %d: %u slices, largest %u units\n", fig, guess.slices, guess.max_slice_units);
+        printf("figure %d: %u slices, largest %u units, stage %d, grid %dx%d, axis %u cells\n", fig, guess.slices,
+               guess.max_slice_units, guess.stage, guess.gw, guess.gh, guess.n_list);
         return 0;
     }
     static double ms[240];
