@@ -108,6 +108,40 @@ static void begin_common(tm_guess_t *g, const float (*prior)[2])
     memset(g->guessed, 1, sizeof g->guessed);
 }
 
+/* Keeps a stroke's two ends (with the way it leaves each) and its points
+ * a cell apart, for reading junctions and limbs back from the strokes. */
+static void keep_stroke(tm_guess_t *g, const tm_sample_t *p, uint32_t n)
+{
+    int si = g->n_stroke_ends / 2;
+    uint32_t n0 = g->n_stroke_pts;
+    for (uint32_t k = 0; k < n && g->n_stroke_pts < TM_GUESS_MAX_STROKE_PTS; k++) {
+        if (g->n_stroke_pts > n0 && k + 1 < n) {
+            const float *last = g->stroke_pts[g->n_stroke_pts - 1];
+            if (fabsf(p[k].x - last[0]) + fabsf(p[k].y - last[1]) < g->cell) continue;
+        }
+        g->stroke_pts[g->n_stroke_pts][0] = p[k].x;
+        g->stroke_pts[g->n_stroke_pts][1] = p[k].y;
+        g->n_stroke_pts++;
+    }
+    g->stroke_pt0[si] = (uint16_t)n0;
+    g->stroke_npt[si] = (uint16_t)(g->n_stroke_pts - n0);
+    for (int e = 0; e < 2; e++) {
+        uint32_t k0 = e ? n - 1 : 0, k1 = k0;
+        const tm_sample_t *q = &p[k0];
+        /* the way the stroke leaves its end, over about two cells */
+        for (uint32_t m = 0; m < n; m++) {
+            k1 = e ? n - 1 - m : m;
+            if (fabsf(p[k1].x - q->x) + fabsf(p[k1].y - q->y) > 2.0f * g->cell) break;
+        }
+        float dx = p[k1].x - q->x, dy = p[k1].y - q->y, dl = sqrtf(dx * dx + dy * dy);
+        g->stroke_ends[g->n_stroke_ends][0] = q->x;
+        g->stroke_ends[g->n_stroke_ends][1] = q->y;
+        g->stroke_dirs[g->n_stroke_ends][0] = dl > 0 ? dx / dl : 0;
+        g->stroke_dirs[g->n_stroke_ends][1] = dl > 0 ? dy / dl : 0;
+        g->n_stroke_ends++;
+    }
+}
+
 tm_guess_status_t tm_guess_begin(tm_guess_t *g, const tm_doc_t *doc, uint32_t frame_index,
                                  const float (*prior)[2])
 {
@@ -137,25 +171,13 @@ tm_guess_status_t tm_guess_begin(tm_guess_t *g, const tm_doc_t *doc, uint32_t fr
     }
     grid_setup(g, bb, 1.0f);
     g->n_stroke_ends = 0;
+    g->n_stroke_pts = 0;
     for (uint32_t i = 0; i < f->n; i++) {
         const tm_stroke_t *s = tm_doc_stroke_c(doc, f->strokes[i]);
         if (!s || !s->n_samples) continue;
         const tm_sample_t *p = tm_doc_stroke_samples(doc, s);
-        for (int e = 0; e < 2 && g->n_stroke_ends < TM_GUESS_MAX_STROKE_ENDS; e++) {
-            uint32_t k0 = e ? s->n_samples - 1 : 0, k1 = k0;
-            const tm_sample_t *q = &p[k0];
-            /* the way the stroke leaves its end, over about two cells */
-            for (uint32_t m = 0; m < s->n_samples; m++) {
-                k1 = e ? s->n_samples - 1 - m : m;
-                if (fabsf(p[k1].x - q->x) + fabsf(p[k1].y - q->y) > 2.0f * g->cell) break;
-            }
-            float dx = p[k1].x - q->x, dy = p[k1].y - q->y, dl = sqrtf(dx * dx + dy * dy);
-            g->stroke_ends[g->n_stroke_ends][0] = q->x;
-            g->stroke_ends[g->n_stroke_ends][1] = q->y;
-            g->stroke_dirs[g->n_stroke_ends][0] = dl > 0 ? dx / dl : 0;
-            g->stroke_dirs[g->n_stroke_ends][1] = dl > 0 ? dy / dl : 0;
-            g->n_stroke_ends++;
-        }
+        if (g->n_stroke_ends + 2 <= TM_GUESS_MAX_STROKE_ENDS && g->n_stroke_pts + 2 <= TM_GUESS_MAX_STROKE_PTS)
+            keep_stroke(g, p, s->n_samples);
         if (s->n_samples == 1) ink_point(g, p[0].x, p[0].y);
         for (uint32_t k = 0; k + 1 < s->n_samples; k++) ink_segment(g, p[k].x, p[k].y, p[k + 1].x, p[k + 1].y);
     }
@@ -189,6 +211,7 @@ tm_guess_status_t tm_guess_begin_image(tm_guess_t *g, const uint8_t *grey, int s
     /* a cell never smaller than a pixel, so lines stay connected */
     grid_setup(g, bb, px);
     g->n_stroke_ends = 0;
+    g->n_stroke_pts = 0;
     for (int y = 0; y < size; y++)
         for (int x = 0; x < size; x++)
             if (grey[y * size + x] < 128) ink_point(g, ((float)x + 0.5f) * px, ((float)y + 0.5f) * px);

@@ -48,6 +48,7 @@
 #define TM_GUESS_MAX_ENDS 32       /* axis ends considered                  */
 #define TM_GUESS_MAX_PATH 1024     /* cells on one limb or trunk path       */
 #define TM_GUESS_MAX_STROKE_ENDS 512 /* stroke ends kept (junction cues)     */
+#define TM_GUESS_MAX_STROKE_PTS 8192 /* stroke points kept, a cell apart     */
 /* The most units one work item costs (a budget this large is never
  * exceeded by a slice). */
 #define TM_GUESS_ITEM_MAX_UNITS 3500
@@ -67,7 +68,7 @@ typedef struct {
     int axis;                       /* cells on the axis                   */
     float joints[TM_JOINT_COUNT][2];/* document units                     */
     uint8_t guessed[TM_JOINT_COUNT];
-    int arms_found, legs_found;     /* limb chains found (0, 1, 2)        */
+    int arms_found, legs_found;     /* limb chains on the axis (0, 1, 2)  */
     int head_blob;                  /* the head is a filled loop          */
     int left_on_right;              /* the character's left on screen right */
 } tm_guess_fit_t;
@@ -91,7 +92,13 @@ typedef struct {
      * drawn from one point; none for an image */
     float stroke_ends[TM_GUESS_MAX_STROKE_ENDS][2];
     float stroke_dirs[TM_GUESS_MAX_STROKE_ENDS][2]; /* the way each leaves */
-    int n_stroke_ends;
+    int n_stroke_ends;                 /* ends 2i and 2i + 1: stroke i      */
+    /* the strokes themselves, a cell between points: stroke i is points
+     * [stroke_pt0[i], stroke_pt0[i] + stroke_npt[i]) (a limb thinning
+     * merged with the body can be read back from its stroke) */
+    float stroke_pts[TM_GUESS_MAX_STROKE_PTS][2];
+    uint16_t stroke_pt0[TM_GUESS_MAX_STROKE_ENDS / 2], stroke_npt[TM_GUESS_MAX_STROKE_ENDS / 2];
+    uint32_t n_stroke_pts;
 
     /* ---- grid ---- */
     int gw, gh;

@@ -503,6 +503,62 @@ static void sharpen_arms(tm_guess_t *g, limb_t *arms, int n_arms, const int *arm
             sharpen_on_trunk(g, &arms[i], exit_p, down);
 }
 
+/* Distance from p to the segment a–b. */
+static float seg_dist(const float p[2], const float a[2], const float b[2])
+{
+    float dx = b[0] - a[0], dy = b[1] - a[1], l2 = dx * dx + dy * dy;
+    float t = l2 > 0 ? ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2 : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    float q[2] = { a[0] + t * dx, a[1] + t * dy };
+    return tm_guess_dist(p, q);
+}
+
+/* An arm that thinning merged with the body (hanging close to it), read
+ * back from the strokes: the longest chain of strokes drawn end to end
+ * from near the shoulder point x whose far end is clear of the trunk, the
+ * head and the limbs already found (n of them in found[]).  Its bend is
+ * where two of its strokes meet, else at ratio.  1 when found. */
+static int arm_from_strokes(tm_guess_t *g, const float x[2], const float (*J)[2], const limb_t *found, int n,
+                            float ratio, limb_t *L)
+{
+    float H = g->height, best = 0;
+    for (int e0 = 0; e0 < g->n_stroke_ends; e0++) {
+        if (tm_guess_dist(g->stroke_ends[e0], x) > 0.05f * H) continue;
+        float far[2], joint[2] = { 0, 0 }, len = 0;
+        int cur = e0, has_joint = 0;
+        for (int step = 0; step < 3; step++) {
+            int si = cur / 2, npt = g->stroke_npt[si];
+            const float (*P)[2] = (const float (*)[2])&g->stroke_pts[g->stroke_pt0[si]];
+            for (int q = 1; q < npt; q++) len += tm_guess_dist(P[q - 1], P[q]);
+            memcpy(far, g->stroke_ends[cur ^ 1], sizeof far);
+            int next = -1;
+            for (int q = 0; q < g->n_stroke_ends && next < 0; q++)
+                if (q / 2 != si && q / 2 != e0 / 2 && tm_guess_dist(g->stroke_ends[q], far) < 1.5f * g->cell) next = q;
+            if (next < 0) break;
+            if (!has_joint) { memcpy(joint, far, sizeof joint); has_joint = 1; }
+            cur = next;
+        }
+        if (len < 0.15f * H || len > 0.7f * H || len <= best) continue;
+        if (tm_guess_dist(far, x) < 0.1f * H || tm_guess_dist(far, J[TM_JOINT_HEAD]) < 0.1f * H) continue;
+        if (seg_dist(far, J[TM_JOINT_NECK], J[TM_JOINT_ROOT]) < 0.04f * H) continue;
+        int clash = 0;
+        for (int i = 0; i < n; i++)
+            if (tm_guess_dist(far, found[i].tip) < 0.05f * H || tm_guess_dist(far, found[i].mid) < 0.05f * H) clash = 1;
+        if (clash) continue;
+        best = len;
+        memcpy(L->start, x, sizeof L->start);
+        memcpy(L->tip, far, sizeof L->tip);
+        if (has_joint && tm_guess_dist(joint, x) > 0.2f * len && tm_guess_dist(joint, far) > 0.2f * len) {
+            memcpy(L->mid, joint, sizeof L->mid);
+        } else {
+            L->mid[0] = x[0] + ratio * (far[0] - x[0]);
+            L->mid[1] = x[1] + ratio * (far[1] - x[1]);
+        }
+        L->sharp = 1;
+    }
+    return best > 0;
+}
+
 void tm_guess_fit(tm_guess_t *g, int k)
 {
     tm_guess_fit_t *F = &g->fit[k];
@@ -586,6 +642,19 @@ void tm_guess_fit(tm_guess_t *g, int k)
     for (int c = 0; c < 2; c++)
         J[TM_JOINT_SPINE][c] = J[TM_JOINT_NECK][c] + R.spine * (J[TM_JOINT_ROOT][c] - J[TM_JOINT_NECK][c]);
 
+    /* arms thinning merged with the body, from their strokes (the
+     * readings are compared by what their axes found) */
+    F->arms_found = n_arms;
+    while (n_arms < 2 && g->n_stroke_ends) {
+        const float *x = n_arms ? arms[0].start : J[TM_JOINT_NECK];
+        limb_t all[4];
+        int m = 0;
+        for (int i = 0; i < n_arms; i++) all[m++] = arms[i];
+        for (int i = 0; i < n_legs; i++) all[m++] = legs[i];
+        if (!arm_from_strokes(g, x, (const float (*)[2])J, all, m, R.arm, &arms[n_arms])) break;
+        n_arms++;
+    }
+
     /* limbs; a missing pair from the prior, scaled by the neck–pelvis
      * length, arms hung from the neck and legs from the pelvis */
     const float (*PR)[2] = (const float (*)[2])g->prior;
@@ -593,7 +662,6 @@ void tm_guess_fit(tm_guess_t *g, int k)
     float s = pl > 1e-3f ? fl / pl : 1.0f;
     put_pair(g, F, TM_JOINT_L_HIP, legs, n_legs, s, PR[TM_JOINT_ROOT], J[TM_JOINT_ROOT]);
     put_pair(g, F, TM_JOINT_L_SHOULDER, arms, n_arms, s, PR[TM_JOINT_NECK], J[TM_JOINT_NECK]);
-    F->arms_found = n_arms;
     F->legs_found = n_legs;
     F->ok = 1;
     g->units += g->n_list * 600u / 1000u + 100u;   /* aarch64, measured */
