@@ -416,10 +416,11 @@ static void choose(tm_guess_t *g)
      * of edges (its axis much shorter: two edges a limb become one line)
      * and still finds the limbs (on a stick figure with limbs close
      * together it merges limbs instead), when it removes the loose ends
-     * open outline edges leave, or when only it finds the limbs */
+     * open outline edges leave, or when it finds more limbs (merging can
+     * only lose limbs of a stick figure) */
     int la = a->arms_found + a->legs_found, lb = b->arms_found + b->legs_found;
     int use_b = b->ok && (!a->ok || ((float)b->axis < 0.72f * (float)a->axis && lb >= la - 1) ||
-                          a->ends >= b->ends + 4 || la < lb - 1);
+                          a->ends >= b->ends + 4 || la < lb - 1 || (la < lb && b->head_blob));
     const tm_guess_fit_t *f = use_b ? b : a;
     g->outline = use_b;
     g->left_on_right = f->left_on_right;
