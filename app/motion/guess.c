@@ -13,6 +13,7 @@
 
 /* Cells kept free round the ink so that dilation never reaches the edge. */
 #define MARGIN 8
+#define S_GRID TM_GUESS_GRID
 /* The large closing's radius, as a fraction of the ink height: merges the
  * two edges of a limb up to 7 % of the height wide. */
 #define OUTLINE_CLOSE_FRAC 0.035f
@@ -347,12 +348,17 @@ static void distance(tm_guess_t *g)
             if (g->dt[c + S - 1] + 4 < d) d = g->dt[c + S - 1] + 4;
             g->dt[c] = (uint16_t)d;
         }
-    /* the cells of the thinning list, in scan order */
+    /* the thinning's first candidates: the cells on the mask's border
+     * (a cell with all eight neighbours is never deleted; it becomes a
+     * candidate when a neighbour goes) */
     g->n_list = 0;
+    memset(g->mark, 0, sizeof g->mark);
     for (int y = 1; y < H - 1; y++)
-        for (int x = 1; x < W - 1; x++)
-            if (g->mask[y * S + x]) g->list[g->n_list++] = (uint16_t)(y * S + x);
-    g->units += (uint32_t)(W * H) * 45u / 1000u + 1u;
+        for (int x = 1; x < W - 1; x++) {
+            int c = y * S + x;
+            if (g->mask[c] && tm_guess_neighbours(g->mask, c) != 0xffu) g->list[g->n_list++] = (uint16_t)c;
+        }
+    g->units += (uint32_t)(W * H) * 60u / 1000u + 1u;
 }
 
 /* The 8 neighbours of c as bits, P2 (north) first, clockwise. */
@@ -377,9 +383,12 @@ int tm_guess_transitions(unsigned nb)
  * g->changed. */
 static void thin_pass(tm_guess_t *g)
 {
+    static const int off[8] = { -S_GRID, -S_GRID + 1, 1, S_GRID + 1, S_GRID, S_GRID - 1, -1, -S_GRID - 1 };
     g->changed = 0;
+    uint32_t tested = 0;
     for (int sub = 0; sub < 2; sub++) {
         uint32_t n_del = 0;
+        tested += g->n_list;
         for (uint32_t i = 0; i < g->n_list; i++) {
             int c = g->list[i];
             unsigned nb = tm_guess_neighbours(g->mask, c);
@@ -396,16 +405,31 @@ static void thin_pass(tm_guess_t *g)
             n_del++;
         }
         if (!n_del) continue;
+        /* next candidates: the ones left, and the neighbours of the
+         * deleted ones (in hops, deduplicated with mark) */
         uint32_t k = 0;
         for (uint32_t i = 0; i < g->n_list; i++) {
             int c = g->list[i];
-            if (g->tmp[c]) { g->mask[c] = 0; g->tmp[c] = 0; }
-            else g->list[k++] = (uint16_t)c;
+            if (g->tmp[c]) g->mask[c] = 0;
+            else if (!g->mark[c]) { g->mark[c] = 1; g->hops[k++] = (uint16_t)c; }
+        }
+        for (uint32_t i = 0; i < g->n_list; i++) {
+            int c = g->list[i];
+            if (!g->tmp[c]) continue;
+            g->tmp[c] = 0;
+            for (int q = 0; q < 8; q++) {
+                int d = c + off[q];
+                if (g->mask[d] && !g->mark[d]) { g->mark[d] = 1; g->hops[k++] = (uint16_t)d; }
+            }
+        }
+        for (uint32_t i = 0; i < k; i++) {
+            g->list[i] = g->hops[i];
+            g->mark[g->hops[i]] = 0;
         }
         g->n_list = k;
         g->changed = 1;
     }
-    g->units += g->n_list * 300u / 1000u + 1u;
+    g->units += tested * 150u / 1000u + 1u;
 }
 
 /* ---- the work queue -------------------------------------------------------------- */
@@ -471,7 +495,7 @@ static uint32_t next_item_units(const tm_guess_t *g)
     switch (g->stage % ST_PER_PASS) {
     case ST_HOLES: return g->radius[g->stage / ST_PER_PASS] < HOLE_RADIUS ? cells * 190u / 1000u + 1u : 0;
     case ST_CLOSE: return cells * 175u / 1000u + 1u;
-    case ST_DT: return cells * 45u / 1000u + 1u;
+    case ST_DT: return cells * 60u / 1000u + 1u;
     case ST_THIN: return TM_GUESS_ITEM_MAX_UNITS / 3 + g->n_list * 300u / 1000u + 1u;
     default: return g->n_list * 600u / 1000u + 200u;
     }
