@@ -8,30 +8,39 @@
  * graph comes out of stick figures (one line a limb) and outlines (two
  * edges a limb: closing with a radius of about a limb's half-width merges
  * the two edges and the axis runs between them).  Both a small and a large
- * closing are tried; the large one is kept when it removes the loose ends
- * that open outline edges leave.  On the axis: the head is the end inside
- * the widest blob near the top (a filled closed loop), the legs the two
- * lowest ends, the pelvis where their paths part, the arms the longest
- * remaining branches off the trunk; junctions of nearly parallel lines,
- * which thinning finds too late, are moved to where the lines' directions
- * meet; shoulders and hips of outlines sit where a limb's axis enters the
- * wider torso; elbows and knees at the largest bend of the limb, else at
- * the prior's length ratio; wrists and ankles at the limb ends.
+ * closing are tried; the large one is kept when it merges pairs of edges
+ * and still finds the limbs.  On the axis: the head is the end inside the
+ * widest blob near the top (a filled closed loop, also one left open by a
+ * small gap, or a round blob raised arms cross), the legs the two lowest
+ * ends, the pelvis where their paths part, the arms the longest remaining
+ * branches off the trunk.  Junctions of strokes drawn from one point at a
+ * small angle, which thinning merges and finds too far from the head, go
+ * to the stroke ends there (strokes are kept for this; an image has none:
+ * where the limbs' lines cross); an arm merged with the body is read back
+ * from its strokes.  Shoulders and hips of outlines sit where a limb's
+ * axis widens into the torso; elbows and knees at a clear bend of the
+ * limb, else at the prior's length ratio; wrists and ankles at the limb
+ * ends.
  *
  * Prior: the hint's blended pose when there is one, else a default
  * standing figure fitted to the ink's box (a side figure when the box is
- * narrow).  It decides the character's own left and right (a front view
- * puts the character's left on screen right; the prior's sides win when
- * they are clear), the proportions used between found joints, and the
- * place of a limb that is not found: such joints are flagged in guessed[]
- * and named in one sentence.
+ * narrow).  Limbs drawn apart are read as a front view, the character's
+ * left on screen right (a back view draws the same); limbs that overlap (a
+ * side view) go to the nearer limbs of the prior.  The prior also gives
+ * the proportions between found joints and places a limb that is not
+ * found: such joints are flagged in guessed[] and named in one sentence.
  *
- * Cost: sliced like the static hint (tm_guess_step with a budget in
- * units of about 1000 aarch64 instructions; no work item exceeds
- * TM_GUESS_ITEM_MAX_UNITS).  Memory: everything in the caller's
- * tm_guess_t (≈ 0.3 MB with TM_GUESS_GRID 128); no allocation.
- * Limits: one figure per frame (several are joined into one); a pose whose
- * limbs cross or touch the body leaves those limbs to the prior.
+ * Cost: sliced like the static hint (tm_guess_step with a budget in units
+ * of about 1000 aarch64 instructions, measured; each item's cost is
+ * estimated before it runs, so a slice stays within its budget unless one
+ * item alone exceeds it; no item exceeds TM_GUESS_ITEM_MAX_UNITS).
+ * Visitor figures: 5–14 M instructions a guess, slices ≤ 5 M at the
+ * default budget.  Memory: everything in the caller's tm_guess_t
+ * (≈ 0.5 MB with TM_GUESS_GRID 128); no allocation.
+ * Limits: one figure per frame (several are joined into one); limbs drawn
+ * over the body (a side view's near arm inside the torso) start where they
+ * leave it; limbs thinning merges and no stroke separates are left to the
+ * prior.
  * Depends on doc.h, skeleton.h, moving_hint.h (tm_sketch_skeleton_t), libm. */
 #ifndef TM_GUESS_H
 #define TM_GUESS_H
