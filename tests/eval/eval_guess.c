@@ -55,6 +55,7 @@ static uint8_t grey[TM_HINT_PIXELS];
 
 typedef struct {
     int n, joints, within, limbs, limbs_right, within_e, limbs_right_e, flagged;
+    int joint_within[TM_JOINT_COUNT];   /* either view */
     double err, err_e;
 } agg_t;
 
@@ -101,8 +102,13 @@ static void agg_add(agg_t *a, const float (*gj)[2], const uint8_t *flags, const 
     a->within += w;
     a->limbs_right += r;
     /* either view: the labelling with the smaller error */
-    if (em < e) { a->err_e += em; a->within_e += we; a->limbs_right_e += re; }
+    int mir = em < e;
+    if (mir) { a->err_e += em; a->within_e += we; a->limbs_right_e += re; }
     else { a->err_e += e; a->within_e += w; a->limbs_right_e += r; }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        int k = mir ? (int)tm_skeleton_joint_mirror((tm_joint_t)j) : j;
+        a->joint_within[j] += hypotf(gj[k][0] - t->joints[j][0], gj[k][1] - t->joints[j][1]) <= 0.05f * h;
+    }
     for (int j = 0; flags && j < TM_JOINT_COUNT; j++) a->flagged += flags[j];
 }
 
@@ -233,8 +239,10 @@ int main(int argc, char **argv)
                         if (list) {
                             int w, r;
                             float e = score((const float (*)[2])sk.joints, &fig.skel, H, 0, &w, &r);
-                            printf("%-50s err %5.1f %%  within %2d/16  L/R %d/4  outline %d  %s\n", name, 100 * e, w, r,
-                                   guess.outline, msg);
+                            printf("%-50s err %5.1f %%  within %2d/16  L/R %d/4  outline %d  pelvis %4.1f %%  %s\n", name,
+                                   100 * e, w, r, guess.outline,
+                                   100 * hypotf(sk.joints[0][0] - fig.skel.joints[0][0], sk.joints[0][1] - fig.skel.joints[0][1]) / H,
+                                   msg);
                         }
                         /* without a hint */
                         uint8_t flags[TM_JOINT_COUNT];
@@ -256,6 +264,12 @@ int main(int argc, char **argv)
     for (int st = 0; st < GF_STYLES; st++) {
         printf("\nnew guess, hint prior, %s, per view\n", style_name[st]);
         for (int v = 0; v < GF_VIEWS; v++) agg_print(view_label[v], &per_view[v][st]);
+    }
+    for (int st = 0; st < GF_STYLES; st++) {
+        printf("\nnew guess, hint prior, %s: joints within 5 %% (either view)\n ", style_name[st]);
+        for (int j = 0; j < TM_JOINT_COUNT; j++)
+            printf(" %s %.0f%%", tm_skeleton_joint_id((tm_joint_t)j), 100.0 * all[M_NEW][st].joint_within[j] / all[M_NEW][st].n);
+        printf("\n");
     }
     printf("\nflagged joints (from the prior): stick %d, outline %d\n", all[M_NEW][0].flagged, all[M_NEW][1].flagged);
     printf("cost: largest slice %u units (budget %u), at most %u slices a guess\n", max_slice,
