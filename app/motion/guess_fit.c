@@ -442,6 +442,35 @@ static void sharpen_on_trunk(const tm_guess_t *g, limb_t *A, const float neck[2]
     memcpy(A->start, x, sizeof A->start);
 }
 
+/* Legs drawn as one line (together, or seen from the side) still start
+ * where two strokes set off downwards and at most one goes on up (the
+ * spine): of such stroke-end clusters on the path (g->pcell, n cells)
+ * within 0.15 of the height of the pelvis P placed by proportion, the
+ * nearest; returns its path cell, or P. */
+static int legs_fork(tm_guess_t *g, int n, int P)
+{
+    float best = 0.15f * g->height / g->cell;
+    int bc = P;
+    for (int e = 0; e < g->n_stroke_ends; e++) {
+        int down = 0, up = 0;
+        for (int q = 0; q < g->n_stroke_ends; q++)
+            if (tm_guess_dist(g->stroke_ends[q], g->stroke_ends[e]) <= 2.0f * g->cell) {
+                down += g->stroke_dirs[q][1] > 0.5f;
+                up += g->stroke_dirs[q][1] < -0.5f;
+            }
+        if (down < 2 || up > 1) continue;
+        for (int i = 0; i < n; i++) {
+            float q[2];
+            tm_guess_cell_pos(g, g->pcell[i], q);
+            if (tm_guess_dist(q, g->stroke_ends[e]) > 2.5f * g->cell) continue;
+            float d = fabsf(g->dist[g->pcell[i]] - g->dist[P]);
+            if (d < best) { best = d; bc = g->pcell[i]; }
+            break;
+        }
+    }
+    return bc;
+}
+
 /* The legs' start: where their strokes were drawn from, else where
  * their lines cross (both legs at the pelvis P found by thinning). */
 static void sharpen_legs(tm_guess_t *g, limb_t *legs, int n_legs, int P, const float head[2])
@@ -596,6 +625,7 @@ void tm_guess_fit(tm_guess_t *g, int k)
         float want = g->dist[exit_c] + R.pelvis * (g->dist[la] - g->dist[exit_c]);
         for (int i = 0; i < n; i++)
             if (g->dist[g->pcell[i]] <= want) { P = g->pcell[i]; break; }
+        P = legs_fork(g, n, P);
     }
     mark_path(g, P, E.head, 2);
     mark_path(g, la, P, 3);
