@@ -99,6 +99,21 @@ static void limb_bend(tm_guess_t *g, limb_t *L, float ratio)
     }
     L->mid[0] = L->start[0] + ratio * cx;
     L->mid[1] = L->start[1] + ratio * cy;
+    /* no clear bend: where two of the limb's strokes meet, if they do
+     * (people often lift the pen at the elbow or knee), nearest the
+     * proportional point */
+    float near = 0.25f * cl;
+    for (int e = 0; e < g->n_stroke_ends; e++) {
+        const float *p = g->stroke_ends[e];
+        float px = p[0] - L->start[0], py = p[1] - L->start[1];
+        float along = cl > 0 ? (px * cx + py * cy) / cl : 0;
+        if (along < 0.25f * cl || along > 0.8f * cl || fabsf(px * cy - py * cx) / (cl + 1e-6f) > 2.0f * g->cell) continue;
+        float d = fabsf(along - ratio * cl);
+        if (d < near) {
+            near = d;
+            memcpy(L->mid, p, sizeof L->mid);
+        }
+    }
 }
 
 /* The limb's first segment as a line (least squares over the axis from
