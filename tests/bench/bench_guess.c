@@ -30,7 +30,7 @@ static void draw(int k)
     gf_spec_t sp = { (gf_view_t)v, (gf_arms_t)a, (gf_legs_t)l, (gf_props_t)p, (gf_style_t)st };
     gf_figure_t fig;
     gf_make(&sp, 320, 300, 310, &fig);
-    gf_hand = (gf_hand_t){ 0.006f, 0.012f, fig.height, 12345u + (unsigned)k * 7919u };
+    gf_hand = (gf_hand_t){ 0.006f, 0.012f, fig.height, 12345u + (unsigned)k * 7919u, 0 };
     tm_doc_init(&doc);
     gf_draw(&doc, &sp, &fig);
 }

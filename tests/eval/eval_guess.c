@@ -30,7 +30,10 @@
  * hollow orange), rendered with app/draw/render.h and written with
  * tests/support/golden.h.
  *
- * Usage: eval_guess DB [OUT_DIR] [--list] (--list: one line a figure).
+ * Stick figures are drawn a stroke a bone; with --joined a stroke a limb
+ * (no pen lift at elbows and knees).
+ * Usage: eval_guess DB [OUT_DIR] [--list] [--joined] (--list: one line a
+ * figure).
  * Allocates its big structs statically. */
 #include <math.h>
 #include <stdio.h>
@@ -184,7 +187,11 @@ int main(int argc, char **argv)
 {
     const char *dbp = argc > 1 ? argv[1] : "build/default.tmdb";
     const char *out = argc > 2 && argv[2][0] != '-' ? argv[2] : "build/eval/guess";
-    int list = argc > 3 && !strcmp(argv[3], "--list");
+    int list = 0, joined = 0;
+    for (int i = 2; i < argc; i++) {
+        list |= !strcmp(argv[i], "--list");
+        joined |= !strcmp(argv[i], "--joined");
+    }
     mkdir("build", 0755);
     mkdir("build/eval", 0755);
     mkdir(out, 0755);
@@ -207,7 +214,7 @@ int main(int argc, char **argv)
                         float cy = 300.0f + 0.03f * h + (float)((int)((id * 29u) % 5u) - 2) * 10.0f;
                         gf_figure_t fig;
                         gf_make(&sp, h, cx, cy, &fig);
-                        gf_hand = (gf_hand_t){ 0.006f, 0.012f, fig.height, 12345u + id * 7919u };
+                        gf_hand = (gf_hand_t){ 0.006f, 0.012f, fig.height, 12345u + id * 7919u, joined };
                         tm_doc_init(&doc);
                         if (gf_draw(&doc, &sp, &fig) != 0) continue;
                         float H = fig.height;
@@ -251,7 +258,8 @@ int main(int argc, char **argv)
                         units_sum += 0;
                         agg_add(&all[M_NEW_NOHINT][st], (const float (*)[2])sk.joints, flags, &fig.skel, H);
                     }
-    printf("Skeleton guess on %d visitor figures (%s); errors in %% of figure height\n", n_fig, dbp);
+    printf("Skeleton guess on %d visitor figures (%s; sticks drawn a stroke a %s); errors in %% of figure height\n",
+           n_fig, dbp, joined ? "limb" : "bone");
     if (no_hint) printf("(%d figures had no hint pose: today's guess leaves them out)\n", no_hint);
     static const char *const style_name[GF_STYLES] = { "stick figures", "outlines" };
     for (int st = 0; st < GF_STYLES; st++) {

@@ -11,7 +11,8 @@
  * irregularity, so that a guess cannot rely on exact geometry: every
  * stroke wavers smoothly (gf_hand.wobble, fraction of the height), its
  * ends over- or undershoot (gf_hand.overshoot), and the head circle starts
- * anywhere and closes with a gap or an overlap.  Seeded, so repeatable.
+ * anywhere and closes with a gap or an overlap; stick figures may be drawn
+ * a stroke a bone or a stroke a limb (gf_hand.joined).  Seeded.
  * Header-only (static functions), for the one evaluation that uses it. */
 #ifndef TM_GUESS_FIGURES_H
 #define TM_GUESS_FIGURES_H
@@ -162,6 +163,7 @@ static void gf_make(const gf_spec_t *sp, float height, float cx, float cy, gf_fi
 typedef struct {
     float wobble, overshoot, height;
     unsigned seed;
+    int joined;              /* stick style: one stroke a limb (not a bone) */
 } gf_hand_t;
 static gf_hand_t gf_hand;
 
@@ -261,7 +263,21 @@ static int gf_draw(tm_doc_t *doc, const gf_spec_t *sp, const gf_figure_t *f)
     const float (*J)[2] = (const float (*)[2])f->skel.joints;
     tm_doc_change_begin(doc, doc->cur);
     int rc = gf_head(doc, f);
-    if (sp->style == GF_STICK) {
+    if (sp->style == GF_STICK && gf_hand.joined) {
+        /* one stroke a limb and one for the trunk, as many people draw */
+        static const int chain[5][4] = {
+            { TM_JOINT_ROOT, TM_JOINT_SPINE, TM_JOINT_NECK, -1 },
+            { TM_JOINT_L_SHOULDER, TM_JOINT_L_ELBOW, TM_JOINT_L_WRIST, -1 },
+            { TM_JOINT_R_SHOULDER, TM_JOINT_R_ELBOW, TM_JOINT_R_WRIST, -1 },
+            { TM_JOINT_L_HIP, TM_JOINT_L_KNEE, TM_JOINT_L_ANKLE, -1 },
+            { TM_JOINT_R_HIP, TM_JOINT_R_KNEE, TM_JOINT_R_ANKLE, -1 },
+        };
+        for (int i = 0; i < 5 && !rc; i++) {
+            float p[3][2];
+            for (int k = 0; k < 3; k++) { p[k][0] = J[chain[i][k]][0]; p[k][1] = J[chain[i][k]][1]; }
+            rc = gf_add_stroke(doc, (const float (*)[2])p, 3);
+        }
+    } else if (sp->style == GF_STICK) {
         for (int i = 0; i < TM_BONE_COUNT && !rc; i++) {
             int c = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
             if (c == TM_JOINT_HEAD) continue;   /* the head circle stands for it */
