@@ -134,6 +134,7 @@ include db-builder/db.mk
 include tests/eval/eval.mk
 include tests/eval/moving.mk
 include tests/eval/visitor.mk
+include tests/eval/guess.mk
 include tests/bench/bench.mk
 include tests/robust.mk
 

@@ -293,7 +293,7 @@ static void test_help(void **st)
     char out[4096];
     assert_int_equal(run("--help"), 0);
     slurp("out", out, sizeof out);
-    static const char *const subs[] = { "hint", "predict", "animate" };
+    static const char *const subs[] = { "hint", "predict", "animate", "guess" };
     for (size_t i = 0; i < sizeof subs / sizeof subs[0]; i++) {
         char want[64];
         snprintf(want, sizeof want, "tracemove %s --", subs[i]);
