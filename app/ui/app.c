@@ -70,6 +70,7 @@ void app_export_saved(tm_app_t *app, const char *folder, char *msg, size_t len)
 
 void app_frame_changed(tm_app_t *app)
 {
+    memset(app->moving.guessed, 0, sizeof app->moving.guessed);   /* they belong to the frame left */
     app_canvas_invalidate(app);
     app_strip_invalidate(app);
     /* the shadow follows the frame while hints are shown, including back
@@ -123,6 +124,7 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
     }
     app_export_check(app);
     app_hint_work(app);
+    app_guess_work(app);
     app_chooser_tick(app);
     if (!app->kiosk.last_input_ms) app->kiosk.last_input_ms = now_ms;
     app_kiosk_tick(app);

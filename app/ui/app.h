@@ -15,6 +15,7 @@
 #include <stdint.h>
 
 #include "motion/animate.h"
+#include "motion/guess.h"
 #include "doc/doc.h"
 #include "doc/export.h"
 #include "shadow/hintdb.h"
@@ -162,6 +163,13 @@ typedef struct {
     int fix_stroke;             /* FIXRIG: chosen stroke position (−1: none)  */
     char motion_label[64], fill_label[32];
     tm_app_chooser_t chooser;
+    /* Guess skeleton runs in slices (skeleton_ui.c): on this frame, at
+     * this version of it; guessed[j]: joint j came from the prior */
+    tm_guess_t guess;
+    int guess_pending;
+    tm_frame_id_t guess_frame;
+    uint32_t guess_version;
+    uint8_t guessed[TM_JOINT_COUNT];
 } tm_app_moving_t;
 
 /* The static pose hint: the engine works in slices between frames. */

@@ -130,6 +130,9 @@ void app_skeletons_from_io(tm_app_t *app);
 void app_export_begin(tm_app_t *app);
 void app_export_check(tm_app_t *app);
 
+/* ---- skeleton_ui.c: Guess skeleton in slices ------------------------------------ */
+void app_guess_work(tm_app_t *app);                 /* one slice per display frame */
+
 /* ---- motion_chooser.c ------------------------------------------------------------ */
 void app_motion_name(const char *label, char *out, size_t size);  /* "walk-back" -> "Walk backwards" */
 void app_chooser_open(tm_app_t *app);

@@ -156,7 +156,10 @@ static void skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
         if (!sk->placed[j]) continue;
         tm_sample_t dot = { sk->joints[j][0], sk->joints[j][1], 1, 0 };
-        tm_render_stroke(img, app->px.mask, &dot, 1, 9.0f, app->layout.to_screen, clip, j == app->moving.drag_joint ? 0xd0452fu : 0x2f5f96u, 220);
+        /* a joint Guess skeleton could not find on the ink (placed from
+         * the prior) is orange until the visitor moves it */
+        uint32_t col = j == app->moving.drag_joint ? 0xd0452fu : app->moving.guessed[j] ? 0xe8952au : 0x2f5f96u;
+        tm_render_stroke(img, app->px.mask, &dot, 1, app->moving.guessed[j] ? 12.0f : 9.0f, app->layout.to_screen, clip, col, 220);
     }
 }
 

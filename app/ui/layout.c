@@ -106,7 +106,6 @@ void app_buttons_update(tm_app_t *app)
     int idle = !app->play.playing && !app->kiosk.attract;
     const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, d, d->cur);
     int skel_ready = sk && tm_sketch_skeleton_complete(sk);
-    float guess[TM_DB_POSE_JOINTS][2];
     /* enabled, on, busy; "on" is what is in effect now (no onion skins
      * and no shadow during playback, no shadow without a hint) */
     uint8_t want[TM_BTN_COUNT][3] = {
@@ -124,7 +123,7 @@ void app_buttons_update(tm_app_t *app)
         [TM_BTN_PREV] = { idle && d->cur > 0, 0, 0 },
         [TM_BTN_NEXT] = { idle && d->cur + 1 < tm_doc_frame_count(d), 0, 0 },
         [TM_BTN_SKELETON] = { idle, app->pen.mode == TM_MODE_MARK, 0 },
-        [TM_BTN_GUESS] = { idle && app->hint.have && tm_static_hint_pose(&app->hint.engine, (float (*)[2])guess) > 0, 0, 0 },
+        [TM_BTN_GUESS] = { idle && tm_doc_frame_at(d, d->cur)->n > 0, 0, (uint8_t)app->moving.guess_pending },
         [TM_BTN_HINT] = { idle && app->hint.ready, 0, (uint8_t)app->hint.wanted },
         [TM_BTN_SHOWHINT] = { idle && app->hint.have, (uint8_t)(app->hint.show && app->hint.have), 0 },
         [TM_BTN_MOTION] = { idle && app->moving.anim.n_labels > 0, (uint8_t)app->moving.chooser.open, 0 },
@@ -224,9 +223,10 @@ const char *app_button_reason(const tm_app_t *app, int id)
     const tm_doc_t *d = &app->doc;
     const tm_button_t *b = &app->layout.buttons[id];
     if (app->kiosk.attract) return NULL;
-    if (b->busy) return id == TM_BTN_SAVE ? "Still saving your animation\xe2\x80\xa6" : "Still working on the hint\xe2\x80\xa6";
+    if (b->busy) return id == TM_BTN_SAVE ? "Still saving your animation\xe2\x80\xa6"
+                      : id == TM_BTN_GUESS ? "Still fitting the skeleton\xe2\x80\xa6" : "Still working on the hint\xe2\x80\xa6";
     if (app->play.playing && id != TM_BTN_PLAY) return "Playing \xe2\x80\x94 tap Stop first.";
-    int hints = id == TM_BTN_HINT || id == TM_BTN_GUESS || id == TM_BTN_MOTION || id == TM_BTN_TRAVEL;
+    int hints = id == TM_BTN_HINT || id == TM_BTN_MOTION || id == TM_BTN_TRAVEL;
     if (hints && app->msg.no_db[0]) return app->msg.no_db;
     const tm_sketch_skeleton_t *sk = tm_animate_skeleton((tm_animate_t *)&app->moving.anim, d, d->cur);
     int skel_ready = sk && tm_sketch_skeleton_complete(sk);
@@ -241,9 +241,7 @@ const char *app_button_reason(const tm_app_t *app, int id)
         return "Draw something first: there is nothing to save yet.";
     case TM_BTN_PREV: return "This is the first frame.";
     case TM_BTN_NEXT: return "This is the last frame: tap + New or Next frame to add one.";
-    case TM_BTN_GUESS:
-        if (!app->hint.have) return "Get a hint first: draw, then tap Hint.";
-        return "The hint has no pose to guess from: mark the skeleton yourself, tap Skeleton.";
+    case TM_BTN_GUESS: return "Draw a figure first: Guess skeleton fits the skeleton to your drawing.";
     case TM_BTN_HINT: return "Hints are not ready on this station.";
     case TM_BTN_SHOWHINT: return "No hint for this frame yet: draw, then tap Hint.";
     case TM_BTN_MOTION: case TM_BTN_TRAVEL: return "The hint database has no motions.";

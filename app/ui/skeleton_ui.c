@@ -37,7 +37,10 @@ void app_mark_untap(tm_app_t *app)
 void app_mark_press(tm_app_t *app, tm_sample_t s)
 {
     tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
-    if (!sk) sk = tm_animate_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk) {
+        sk = tm_animate_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
+        memset(app->moving.guessed, 0, sizeof app->moving.guessed);
+    }
     if (!sk) return;
     /* While joints are left to place, every press places the next one (in
      * a side view both shoulders sit on the neck, both hips on the
@@ -70,6 +73,7 @@ void app_mark_drag(tm_app_t *app, tm_sample_t s)
     if (!sk || app->moving.drag_joint < 0) return;
     sk->joints[app->moving.drag_joint][0] = s.x < 0 ? 0 : s.x > TM_DOC_SIZE ? TM_DOC_SIZE : s.x;
     sk->joints[app->moving.drag_joint][1] = s.y < 0 ? 0 : s.y > TM_DOC_SIZE ? TM_DOC_SIZE : s.y;
+    app->moving.guessed[app->moving.drag_joint] = 0;
     app->doc.changes++;
     app_dirty_add(app, app->layout.canvas);
 }
@@ -116,19 +120,52 @@ void app_fixrig_press(tm_app_t *app, tm_sample_t s)
 
 /* "Guess skeleton": the blended pose of the figures behind the hint, as a
  * skeleton to adjust (design §1 step 3, beyond the paper). */
+/* Guess skeleton: fits the skeleton to the ink of the current frame
+ * (motion/guess.h), starting from the hint's pose when there is one.  The
+ * fit runs in slices beside the hint (app_guess_work); a change of the
+ * frame before it ends drops it. */
 void app_skeleton_guess(tm_app_t *app)
 {
     float j[TM_DB_POSE_JOINTS][2];
-    if (tm_static_hint_pose(&app->hint.engine, j) <= 0) return;
-    tm_sketch_skeleton_t *sk = tm_animate_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
+    int prior = app->hint.have && !app->hint.wanted && tm_static_hint_pose(&app->hint.engine, j) > 0;
+    const tm_frame_t *f = tm_doc_frame_at(&app->doc, app->doc.cur);
+    if (tm_guess_begin(&app->moving.guess, &app->doc, app->doc.cur, prior ? (const float (*)[2])j : NULL) ==
+        TM_GUESS_EMPTY) {
+        tm_app_say(app, "Draw a figure first: there is nothing to guess a skeleton from.");
+        return;
+    }
+    app->moving.guess_pending = 1;
+    app->moving.guess_frame = app->doc.order[app->doc.cur];
+    app->moving.guess_version = f->version;
+    app_buttons_invalidate(app);
+}
+
+void app_guess_work(tm_app_t *app)
+{
+    tm_app_moving_t *mv = &app->moving;
+    if (!mv->guess_pending) return;
+    const tm_frame_t *f = tm_doc_frame_at(&app->doc, app->doc.cur);
+    if (app->doc.order[app->doc.cur] != mv->guess_frame || f->version != mv->guess_version) {
+        mv->guess_pending = 0;   /* the drawing changed under it */
+        app_buttons_invalidate(app);
+        return;
+    }
+    if (!tm_guess_step(&mv->guess, TM_GUESS_SLICE_UNITS)) return;
+    mv->guess_pending = 0;
+    app_buttons_invalidate(app);
+    tm_sketch_skeleton_t got;
+    char msg[300];
+    tm_guess_status_t st = tm_guess_result(&mv->guess, &got, msg, sizeof msg);
+    if (st == TM_GUESS_EMPTY) { tm_app_say(app, msg); return; }
+    tm_sketch_skeleton_t *sk = tm_animate_skeleton_new(&mv->anim, &app->doc, app->doc.cur);
     if (!sk) return;
+    *sk = got;
     for (int k = 0; k < TM_JOINT_COUNT; k++) {
-        sk->joints[k][0] = j[k][0];
-        sk->joints[k][1] = j[k][1];
         sk->placed[k] = 1;
+        mv->guessed[k] = mv->guess.guessed[k];
     }
     app->pen.mode = TM_MODE_MARK;
-    tm_app_say(app, "Here is a guess from the hint: drag the joints onto your drawing.");
+    tm_app_say(app, msg);
     app_canvas_invalidate(app);
     app_dirty_add(app, app->layout.figure_box);
 }
@@ -171,8 +208,10 @@ void app_mark_toggle(tm_app_t *app)
     } else {
         app->pen.mode = TM_MODE_MARK;
         app->moving.rig_view = 0;
-        if (!tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur))
+        if (!tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur)) {
             tm_animate_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
+            memset(app->moving.guessed, 0, sizeof app->moving.guessed);
+        }
     }
     app_canvas_invalidate(app);
     app_dirty_add(app, app->layout.figure_box);

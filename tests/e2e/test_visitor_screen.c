@@ -162,7 +162,7 @@ static void test_reasons_and_states(void **st)
         { TM_BTN_NEXTPOSE, "Mark the skeleton first" },
         { TM_BTN_FILL, "Mark the skeleton first" },
         { TM_BTN_SHOWHINT, "tap Hint" },
-        { TM_BTN_GUESS, "tap Hint" },
+        { TM_BTN_GUESS, "Draw a figure first" },
         { TM_BTN_UNDO, "Nothing to undo" },
         { TM_BTN_PLAY, "add frames" },
         { TM_BTN_PREV, "first frame" },

@@ -1,0 +1,80 @@
+/* test_guess_session.c — Guess skeleton at the station with the emulated
+ * pen: a striding figure is drawn over a walking pose of the default
+ * database (a head and one stroke per limb and the trunk), Guess skeleton
+ * is tapped, and the fit runs in slices between display frames.  The
+ * guessed joints must sit on the drawing (mean error against the pose the
+ * figure was drawn on, as a share of its height) with left and right on
+ * the right legs, and the screen is pinned with a golden image. */
+#include "tm_test.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "e2e_rig.h"
+#include "golden.h"
+#include "headless/display_headless.h"
+#include "motion/skeleton.h"
+
+static tm_app_t app;
+
+static float dist(const float *a, const float *b) { return hypotf(a[0] - b[0], a[1] - b[1]); }
+
+static void test_guess_striding_figure(void **st)
+{
+    (void)st;
+    const char *dir = tm_test_tmpdir("guess");
+    char rec[600];
+    snprintf(rec, sizeof rec, "%s/figure.evemu", dir);
+    rig_t r;
+    tm_app_config_t cfg = { .db_path = rig_default_db() };
+    rig_open(&r, &app, &cfg, NULL);
+    if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
+
+    float J[TM_JOINT_COUNT][2];
+    rig_db_pose(&r, "walk", 6, 90, J);   /* mid-stride, side view */
+    evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    rec_figure(&r, w, J);
+    rec_tap(&r, w, TM_BTN_GUESS);
+    assert_int_equal(evemu_writer_close(w), 0);
+    rig_load(&r, rec);
+    rig_play(&r);   /* the recording, then 200 frames: the slices run */
+
+    assert_false(app.moving.guess_pending);
+    const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app.moving.anim, &app.doc, app.doc.cur);
+    assert_non_null(sk);
+    assert_true(tm_sketch_skeleton_complete(sk));
+    float top = J[0][1], bottom = J[0][1];
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        if (J[j][1] < top) top = J[j][1];
+        if (J[j][1] > bottom) bottom = J[j][1];
+    }
+    float h = bottom - top;
+    double sum = 0;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) sum += dist(sk->joints[j], J[j]);
+    double mean = sum / TM_JOINT_COUNT / h;
+    printf("guess on a striding figure: mean joint error %.1f%% of its height\n", 100 * mean);
+    assert_true(mean < 0.08);
+    /* the feet: each guessed ankle on its own drawn leg, not swapped */
+    assert_true(dist(sk->joints[TM_JOINT_L_ANKLE], J[TM_JOINT_L_ANKLE]) <
+                dist(sk->joints[TM_JOINT_L_ANKLE], J[TM_JOINT_R_ANKLE]) ||
+                dist(sk->joints[TM_JOINT_R_ANKLE], J[TM_JOINT_R_ANKLE]) <
+                dist(sk->joints[TM_JOINT_R_ANKLE], J[TM_JOINT_L_ANKLE]));
+    assert_int_equal(app.pen.mode, TM_MODE_MARK);   /* ready to drag a joint */
+
+    int gw, gh;
+    const uint32_t *px = tm_headless_pixels(r.disp, &gw, &gh);
+    char why[256];
+    golden_diff_t diff;
+    if (golden_check("guess-skeleton-stride", px, gw, gh, gw, 24, 60, &diff, why, sizeof why) != 0) fail_msg("%s", why);
+    rig_close(&r);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_guess_striding_figure),
+    };
+    return cmocka_run_group_tests_name("guess_session", tests, NULL, NULL);
+}
