@@ -62,14 +62,6 @@ static float wrap_pi(float a)
     return a;
 }
 
-static int cursor_usable(const tm_motion_set_t *set, const tm_moving_hint_cursor_t *cur)
-{
-    if (!set || !cur || cur->clip < 0 || cur->clip >= set->n_clips || !set->clips) return 0;
-    const tm_motion_ref_t *c = &set->clips[cur->clip];
-    return c->joints && c->n_frames > 0 && cur->view >= 0 && cur->view < c->n_views &&
-           cur->t >= 0 && cur->t < c->n_frames;
-}
-
 /* Mean distance of the joints of frame a of clip ca and frame b of clip cb
  * (and of their velocities a→a+1, b→b+1 when vel), over views v0 and v1. */
 static float pose_dist2(const tm_motion_ref_t *ca, int a, const tm_motion_ref_t *cb, int b, int v0, int v1,
@@ -281,46 +273,109 @@ static int play_from(const tm_motion_ref_t *c, int loop, int t0, int view)
     return j_any;
 }
 
+/* Weighting of the near matches (tm_moving_hint_cursor_t): the kernel's
+ * floor, in eq. 2's relative units (a sum over 16 joints of distances over
+ * the frame's height), and the fade of the others' weights. */
+#ifndef TM_MOVING_HINT_NEAR_EPS
+#define TM_MOVING_HINT_NEAR_EPS 0.05f
+#endif
+#ifndef TM_MOVING_HINT_NEAR_FADE
+#define TM_MOVING_HINT_NEAR_FADE 24
+#endif
+
+static void track_start(const tm_motion_set_t *set, int clip, int view, int frame, tm_moving_hint_track_t *tr)
+{
+    tr->clip = clip;
+    tr->view = view;
+    tr->loops = tr->settled = 0;
+    const tm_motion_ref_t *c = &set->clips[clip];
+    int loop, live_end, label_loops;
+    clip_measure(set, clip, &loop, &live_end, &label_loops);
+    tr->t0 = tr->t = play_from(c, loop, frame, view);
+    const float *q = tm_motion_ref_joints(c, tr->t0, view);
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        float lr = 0;
+        for (int v = 0; v < c->n_views; v++) {
+            float l = bone_len(tm_motion_ref_joints(c, tr->t0, v), i);
+            if (l > lr) lr = l;
+        }
+        tr->ang[i] = 0;
+        tr->lref[i] = lr;
+        tr->soft[i] = FOLLOW_SOFT * lr;
+        tr->len0[i] = bone_len(q, i) + tr->soft[i];
+    }
+}
+
+static int track_usable(const tm_motion_set_t *set, int clip, int view, int t)
+{
+    if (clip < 0 || clip >= set->n_clips) return 0;
+    const tm_motion_ref_t *c = &set->clips[clip];
+    return c->joints && c->n_frames > 0 && view >= 0 && view < c->n_views && t >= 0 && t < c->n_frames;
+}
+
+static void cursor_sync(tm_moving_hint_cursor_t *cur)
+{
+    const tm_moving_hint_track_t *tr = &cur->track[0];
+    cur->clip = tr->clip;
+    cur->view = tr->view;
+    cur->t0 = tr->t0;
+    cur->t = tr->t;
+    cur->loops = tr->loops;
+    cur->settled = tr->settled;
+}
+
 int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_match_t *m,
                                 const tm_sketch_skeleton_t *anchor, tm_moving_hint_cursor_t *cur)
 {
-    if (!set || !m || !anchor || !cur) return -1;
+    if (!set || !m || !anchor || !cur || !set->clips) return -1;
+    if (!track_usable(set, m->clip, m->view, m->frame)) return -1;
     cur->anchor = *anchor;
-    cur->clip = m->clip;
-    cur->view = m->view;
-    cur->t0 = cur->t = m->frame;
-    if (!cursor_usable(set, cur)) return -1;
-    cur->k = cur->loops = cur->settled = 0;
+    cur->k = 0;
     int side = m->view_class == TM_MOVING_HINT_VIEW_SIDE;
     cur->lo = side ? TM_MOVING_HINT_LEN_SIDE_MIN : TM_MOVING_HINT_LEN_FLOOR;
     cur->hi = TM_MOVING_HINT_LEN_MAX;
     cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
     cur->root[0] = cur->root[1] = 0;
-    const tm_motion_ref_t *c = &set->clips[cur->clip];
-    int loop, live_end, label_loops;
-    clip_measure(set, cur->clip, &loop, &live_end, &label_loops);
-    cur->t0 = cur->t = play_from(c, loop, cur->t0, cur->view);
-    const float *q = tm_motion_ref_joints(c, cur->t0, cur->view);
-    for (int i = 0; i < TM_BONE_COUNT; i++) {
-        float lr = 0;
-        for (int v = 0; v < c->n_views; v++) {
-            float l = bone_len(tm_motion_ref_joints(c, cur->t0, v), i);
-            if (l > lr) lr = l;
-        }
-        cur->ang[i] = 0;
-        cur->lref[i] = lr;
-        cur->soft[i] = FOLLOW_SOFT * lr;
-        cur->len0[i] = bone_len(q, i) + cur->soft[i];
+    track_start(set, m->clip, m->view, m->frame, &cur->track[0]);
+    cur->weight[0] = 1.0f;
+    cur->n_tracks = 1;
+    /* the near list counts only when it belongs to this very match (a
+     * caller may move the frame) */
+    int own = m->n_near > 1 && m->n_near <= TM_MOVING_HINT_NEAR_MAX && m->near[0].clip == m->clip &&
+              m->near[0].frame == m->frame && m->near[0].view == m->view;
+    float c0 = own ? m->near[0].cost : 0, bw = c0 + TM_MOVING_HINT_NEAR_EPS;
+    for (int k = 1; own && k < m->n_near; k++) {
+        const tm_moving_near_t *nr = &m->near[k];
+        if (!track_usable(set, nr->clip, nr->view, nr->frame)) continue;
+        float w = expf(-(nr->cost - c0) / bw);
+        if (!(w > 0.05f)) continue;
+        track_start(set, nr->clip, nr->view, nr->frame, &cur->track[cur->n_tracks]);
+        cur->weight[cur->n_tracks++] = w;
     }
+    cursor_sync(cur);
     return 0;
 }
 
-/* The pose of the cursor: the anchor's bones turned and scaled, root out. */
-static void cursor_pose(const tm_motion_ref_t *c, const tm_moving_hint_cursor_t *cur,
+/* Bone i's change on track tr at its frame: the angle and length ratio. */
+static float track_ratio(const tm_motion_ref_t *c, const tm_moving_hint_track_t *tr, int i)
+{
+    const float *q = tm_motion_ref_joints(c, tr->t, tr->view);
+    return tr->len0[i] > 0 ? (bone_len(q, i) + tr->soft[i]) / tr->len0[i] : 1.0f;
+}
+
+/* The pose of the cursor: the anchor's bones turned and scaled by the
+ * tracks' weighted mean change, root out. */
+static void cursor_pose(const tm_motion_set_t *set, const tm_moving_hint_cursor_t *cur,
                         tm_sketch_skeleton_t *out)
 {
     const tm_sketch_skeleton_t *a = &cur->anchor;
-    const float *q = tm_motion_ref_joints(c, cur->t, cur->view);
+    float w[TM_MOVING_HINT_NEAR_MAX], wsum = 0;
+    float fade = 1.0f - (float)cur->k / (float)TM_MOVING_HINT_NEAR_FADE;
+    if (fade < 0) fade = 0;
+    for (int n = 0; n < cur->n_tracks; n++) {
+        w[n] = n == 0 ? cur->weight[0] : cur->weight[n] * fade;
+        wsum += w[n];
+    }
     out->joints[0][0] = a->joints[0][0] + cur->root[0];
     out->joints[0][1] = a->joints[0][1] + cur->root[1];
     /* tm_skeleton_bones order: a parent is placed before its children. */
@@ -328,14 +383,22 @@ static void cursor_pose(const tm_motion_ref_t *c, const tm_moving_hint_cursor_t 
         int ch = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
         float bx = a->joints[ch][0] - a->joints[p][0];
         float by = a->joints[ch][1] - a->joints[p][1];
+        float ang = 0, r = 0;
+        for (int n = 0; n < cur->n_tracks; n++) {
+            if (!(w[n] > 0)) continue;
+            const tm_moving_hint_track_t *tr = &cur->track[n];
+            ang += w[n] * tr->ang[i];
+            r += w[n] * track_ratio(&set->clips[tr->clip], tr, i);
+        }
+        ang /= wsum;
+        r /= wsum;
         /* The head keeps its distance from the neck: a drawn head is a
          * circle about its joint, and the rig would squash it with a
          * nodding head's foreshortening. */
-        float r = ch == TM_JOINT_HEAD || !(cur->len0[i] > 0) ? 1.0f
-                                                             : (bone_len(q, i) + cur->soft[i]) / cur->len0[i];
+        if (ch == TM_JOINT_HEAD) r = 1.0f;
         if (r < cur->lo) r = cur->lo;
         if (r > cur->hi) r = cur->hi;
-        float cs = cosf(cur->ang[i]) * r, sn = sinf(cur->ang[i]) * r;
+        float cs = cosf(ang) * r, sn = sinf(ang) * r;
         out->joints[ch][0] = out->joints[p][0] + cs * bx - sn * by;
         out->joints[ch][1] = out->joints[p][1] + sn * bx + cs * by;
     }
@@ -344,72 +407,92 @@ static void cursor_pose(const tm_motion_ref_t *c, const tm_moving_hint_cursor_t 
 
 /* Weight of one step's angle change of bone i: its projected angle means
  * little while the bone points at the camera. */
-static float angle_weight(const tm_moving_hint_cursor_t *cur, int i, float l0, float l1)
+static float angle_weight(const tm_moving_hint_track_t *tr, int i, float l0, float l1)
 {
-    if (!(cur->lref[i] > 0)) return 0;
-    float l = (l0 < l1 ? l0 : l1) / cur->lref[i];
+    if (!(tr->lref[i] > 0)) return 0;
+    float l = (l0 < l1 ? l0 : l1) / tr->lref[i];
     float w = (l - TM_MOVING_HINT_ANGLE_FULL_FRAC) / (1.0f - TM_MOVING_HINT_ANGLE_FULL_FRAC) * 2.0f;
     w = w < 0 ? 0 : w > 1 ? 1 : w;
     return w * w * (3.0f - 2.0f * w);
 }
 
-int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
-                               int travel, tm_sketch_skeleton_t *out)
+/* One frame on along one track: past its clip's end it loops, continues
+ * in another clip or settles (see tm_moving_hint_cursor_t).  *from and
+ * *next are the frames of the step taken (equal when settled). */
+static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, int *from_out, int *next_out)
 {
-    if (!cursor_usable(set, cur) || !out) return -1;
-    const tm_motion_ref_t *c = &set->clips[cur->clip];
-    int from = cur->t, next = cur->t + 1;
+    const tm_motion_ref_t *c = &set->clips[tr->clip];
+    int from = tr->t, next = tr->t + 1;
     int loop, live_end, label_loops;
-    clip_measure(set, cur->clip, &loop, &live_end, &label_loops);
+    clip_measure(set, tr->clip, &loop, &live_end, &label_loops);
     /* a clip of a looping label that slows to a rest is left at its live end */
-    int end = loop < 0 && label_loops && live_end > cur->t0 ? live_end : c->n_frames - 1;
-    if (!cur->settled && next > end) {
-        int nc = cur->clip;
+    int end = loop < 0 && label_loops && live_end > tr->t0 ? live_end : c->n_frames - 1;
+    if (!tr->settled && next > end) {
+        int nc = tr->clip;
         int j = loop;
-        if (j < 0) j = continue_elsewhere(set, cur->clip, from, cur->view, label_loops, &nc);
+        if (j < 0) j = continue_elsewhere(set, tr->clip, from, tr->view, label_loops, &nc);
         const tm_motion_ref_t *cn = &set->clips[nc];
         if (j < 0 || j + 1 >= cn->n_frames) {
             if (next < c->n_frames) {
                 j = -2;   /* no way on from the live end: play to the end */
             } else {
-                cur->settled = 1;   /* a one-shot motion has played through */
+                tr->settled = 1;   /* a one-shot motion has played through */
             }
         }
         if (j >= 0 && j + 1 < cn->n_frames) {
             /* Re-base the lengths so the ratio goes on from frame j as it
              * stood at the last frame; the angles simply go on adding. */
-            const float *ql = tm_motion_ref_joints(c, from, cur->view);
-            const float *qj = tm_motion_ref_joints(cn, j, cur->view);
+            const float *ql = tm_motion_ref_joints(c, from, tr->view);
+            const float *qj = tm_motion_ref_joints(cn, j, tr->view);
             for (int i = 0; i < TM_BONE_COUNT; i++) {
-                float den = bone_len(ql, i) + cur->soft[i];
-                if (den > 0) cur->len0[i] *= (bone_len(qj, i) + cur->soft[i]) / den;
+                float den = bone_len(ql, i) + tr->soft[i];
+                if (den > 0) tr->len0[i] *= (bone_len(qj, i) + tr->soft[i]) / den;
             }
             from = j;
             next = j + 1;
-            cur->loops++;
-            cur->clip = nc;
+            tr->loops++;
+            tr->clip = nc;
             c = cn;
         }
     }
-    if (!cur->settled) {
-        const float *q0 = tm_motion_ref_joints(c, from, cur->view);
-        const float *q1 = tm_motion_ref_joints(c, next, cur->view);
-        for (int i = 0; i < TM_BONE_COUNT; i++) {
-            float x0, y0, x1, y1;
-            bone_vec(q0, i, &x0, &y0);
-            bone_vec(q1, i, &x1, &y1);
-            float w = angle_weight(cur, i, sqrtf(x0 * x0 + y0 * y0), sqrtf(x1 * x1 + y1 * y1));
-            if (w > 0) cur->ang[i] += w * wrap_pi(atan2f(y1, x1) - atan2f(y0, x0));
-        }
-        if (travel && c->root) {
-            const float *r0 = c->root + ((long)from * c->n_views + cur->view) * 2;
-            const float *r1 = c->root + ((long)next * c->n_views + cur->view) * 2;
+    *from_out = *next_out = tr->t;
+    if (tr->settled) return;
+    const float *q0 = tm_motion_ref_joints(c, from, tr->view);
+    const float *q1 = tm_motion_ref_joints(c, next, tr->view);
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        float x0, y0, x1, y1;
+        bone_vec(q0, i, &x0, &y0);
+        bone_vec(q1, i, &x1, &y1);
+        float w = angle_weight(tr, i, sqrtf(x0 * x0 + y0 * y0), sqrtf(x1 * x1 + y1 * y1));
+        if (w > 0) tr->ang[i] += w * wrap_pi(atan2f(y1, x1) - atan2f(y0, x0));
+    }
+    tr->t = next;
+    *from_out = from;
+    *next_out = next;
+}
+
+int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
+                               int travel, tm_sketch_skeleton_t *out)
+{
+    if (!set || !cur || !out || !set->clips || cur->n_tracks < 1 || cur->n_tracks > TM_MOVING_HINT_NEAR_MAX)
+        return -1;
+    for (int n = 0; n < cur->n_tracks; n++) {
+        const tm_moving_hint_track_t *tr = &cur->track[n];
+        if (!track_usable(set, tr->clip, tr->view, tr->t)) return -1;
+    }
+    for (int n = 0; n < cur->n_tracks; n++) {
+        int from, next;
+        track_step(set, &cur->track[n], &from, &next);
+        const tm_motion_ref_t *c = &set->clips[cur->track[n].clip];
+        if (n == 0 && travel && c->root && next != from) {
+            const float *r0 = c->root + ((long)from * c->n_views + cur->track[0].view) * 2;
+            const float *r1 = c->root + ((long)next * c->n_views + cur->track[0].view) * 2;
             cur->root[0] += (r1[0] - r0[0]) * cur->height_ratio;
             cur->root[1] += (r1[1] - r0[1]) * cur->height_ratio;
         }
-        cur->t = next;
     }
     cur->k++;
-    cursor_pose(c, cur, out);
+    cursor_sync(cur);
+    cursor_pose(set, cur, out);
     return cur->t;
 }

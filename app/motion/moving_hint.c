@@ -271,6 +271,45 @@ static float view_factor(const tm_moving_hint_view_guess_t *g, float yaw)
     return sym > 0 ? 1.0f + sym * (TM_MOVING_HINT_VIEW_FACTOR_NEAR - 1.0f) : 1.0f;
 }
 
+/* The best frame of each of the TM_MOVING_HINT_NEAR_MAX best clips, best
+ * first (tm_moving_near_t), as the matcher finds them.  A candidate of a
+ * clip in the list must beat that clip's entry, any other the last entry
+ * once the list is full; of equal costs the first found stays first, so
+ * e[0] is exactly the single best match. */
+typedef struct {
+    tm_moving_near_t e[TM_MOVING_HINT_NEAR_MAX];
+    float fac[TM_MOVING_HINT_NEAR_MAX];
+    int n;
+} near_list_t;
+
+static float near_bound(const near_list_t *nl, int clip)
+{
+    for (int k = 0; k < nl->n; k++)
+        if (nl->e[k].clip == clip) return nl->e[k].cost;
+    return nl->n < TM_MOVING_HINT_NEAR_MAX ? FLT_MAX : nl->e[nl->n - 1].cost;
+}
+
+static void near_offer(near_list_t *nl, int clip, int frame, int view, float cost, float fac)
+{
+    int k = 0;
+    while (k < nl->n && nl->e[k].clip != clip) k++;
+    if (k == nl->n) {
+        if (nl->n < TM_MOVING_HINT_NEAR_MAX) nl->n++;
+        k = nl->n - 1;   /* a new clip takes the last place (or a free one) */
+    }
+    /* move up past every entry that costs more */
+    while (k > 0 && nl->e[k - 1].cost > cost) {
+        nl->e[k] = nl->e[k - 1];
+        nl->fac[k] = nl->fac[k - 1];
+        k--;
+    }
+    nl->e[k].clip = clip;
+    nl->e[k].frame = frame;
+    nl->e[k].view = view;
+    nl->e[k].cost = cost;
+    nl->fac[k] = fac;
+}
+
 /* Frames of a clip worth matching: all but the last, which has no next. */
 static int match_frames(const tm_motion_ref_t *c)
 {
@@ -309,12 +348,11 @@ tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
     ms.inv_hsum = hsum > 0 ? TM_MOVING_HINT_LENGTH_WEIGHT / hsum : 0.0f;
 
     tm_moving_hint_view_guess_t guess = tm_moving_hint_sketch_view(sketch);
-    float best = FLT_MAX, best_fac = 1.0f;
-    int best_c = -1, best_f = 0, best_v = 0;
+    near_list_t nl = { 0 };
     long candidates = 0, evaluated = 0;
-    /* Pass 1 looks at every 4th frame only, to find a good bound early;
-     * pass 2 looks at every frame, pruned by that bound.  The result is the
-     * exact minimum either way; the first pass only makes pruning bite. */
+    /* Pass 1 looks at every 4th frame only, to find good bounds early;
+     * pass 2 looks at every frame, pruned by them.  The result is exact
+     * either way; the first pass only makes pruning bite. */
     for (int pass = 0; pass < 2; pass++) {
         int stride = pass == 0 ? 4 : 1;
         for (int ci = 0; ci < set->n_clips; ci++) {
@@ -325,22 +363,23 @@ tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
                 float fac = view_factor(&guess, c->yaw_deg ? c->yaw_deg[v] : 0.0f);
                 for (int f = 0; f < nf; f += stride) {
                     if (pass == 1) candidates++;
-                    /* best is a weighted cost: this view must beat best / fac */
-                    float lim = fac == 1.0f ? best : best / fac;
+                    /* the bound is a weighted cost: this view must beat it / fac */
+                    float bound = near_bound(&nl, ci);
+                    float lim = fac == 1.0f ? bound : bound / fac;
                     float cost = match_cost(&ms, tm_motion_ref_joints(c, f, v), lim);
                     if (cost < lim) {
                         if (pass == 1) evaluated++;
-                        best = cost * fac;
-                        best_fac = fac;
-                        best_c = ci;
-                        best_f = f;
-                        best_v = v;
+                        near_offer(&nl, ci, f, v, cost * fac, fac);
                     }
                 }
             }
         }
     }
-    if (best_c < 0) return TM_MOVING_HINT_ERR_NO_MOTION;
+    if (nl.n == 0) return TM_MOVING_HINT_ERR_NO_MOTION;
+    int best_c = nl.e[0].clip, best_f = nl.e[0].frame, best_v = nl.e[0].view;
+    float best = nl.e[0].cost, best_fac = nl.fac[0];
+    out->n_near = nl.n;
+    for (int k = 0; k < nl.n; k++) out->near[k] = nl.e[k];
 
     const tm_motion_ref_t *c = &set->clips[best_c];
     const float *q = tm_motion_ref_joints(c, best_f, best_v);

@@ -176,6 +176,21 @@ tm_moving_hint_view_guess_t tm_moving_hint_sketch_view(const tm_sketch_skeleton_
 int tm_moving_hint_view_fits(tm_moving_hint_sketch_view_t guess, float yaw_deg);
 const char *tm_moving_hint_sketch_view_name(tm_moving_hint_sketch_view_t v);
 
+/* The matches the default next pose averages over (kNN regression): the
+ * best frame of each of up to TM_MOVING_HINT_NEAR_MAX clips of the label, best
+ * first, with eq. 2's cost (view factor included).  A prediction from one
+ * match copies that capture's own quirks; the mean change of several
+ * near-equal matches is the motion they share, and where they disagree
+ * (a gesture that may go either way, or hold) it moves less. */
+#ifndef TM_MOVING_HINT_NEAR_MAX
+#define TM_MOVING_HINT_NEAR_MAX 4
+#endif
+typedef struct {
+    int clip, frame, view;
+    float cost;                    /* eq. 2, relative to the frame's height,
+                                    * times the view factor              */
+} tm_moving_near_t;
+
 typedef struct {
     int clip;                      /* index into the set                   */
     int frame;                     /* best frame t                         */
@@ -193,6 +208,8 @@ typedef struct {
     tm_moving_hint_view_guess_t sketch_view;/* the view read from the skeleton     */
     int view_unsure;               /* 1: say "unsure" — the guess barely
                                     * decides, or no view it allows fitted */
+    int n_near;                    /* near[0] is (clip, frame, view) above */
+    tm_moving_near_t near[TM_MOVING_HINT_NEAR_MAX];
     long candidates;               /* frames × views considered            */
     long evaluated;                /* of those, summed to the end (unpruned) */
 } tm_moving_match_t;
@@ -320,22 +337,42 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  * first whose mean joint speed passes twice TM_MOVING_HINT_LOOP_REST) when the rest
  * before it is near the matched pose, else at the earlier frame nearest
  * the matched pose (t0 moves there), so the motion plays through first. */
+/* One capture the cursor follows: where it stands in its clip and the
+ * change of each bone since its own matched frame t0. */
 typedef struct {
-    tm_sketch_skeleton_t anchor;
     int clip, view, t0;            /* clip: the one playing now            */
     int t;                         /* mocap frame of the last output pose  */
-    int k;                         /* output frames made since the anchor */
     int loops;                     /* times the clip continued past its end */
     int settled;                   /* 1: a one-shot clip ended; pose holds */
-    float lo, hi;                  /* length bounds for the matched view   */
-    float height_ratio;            /* sketch height / mocap frame height   */
     float ang[TM_BONE_COUNT];
     float len0[TM_BONE_COUNT];     /* |m_i(t0)| + soft[i], re-based at loops */
     float soft[TM_BONE_COUNT];     /* softening: a bone foreshortened at t0
                                     * does not make the ratio blow up    */
     float lref[TM_BONE_COUNT];     /* longest projection of the bone at t0
                                     * over the clip's views              */
+} tm_moving_hint_track_t;
+
+/* The pose is the weighted mean of the tracks' changes (angles and length
+ * ratios): track 0 follows the match itself, the others the match's near
+ * list (tm_moving_near_t), weighted by exp(−(cost − best) / (best + ε)),
+ * so matches as good as the best count fully and an exact frame has its
+ * own motion alone.  Over a long animation the captures drift out of
+ * phase (their cycles differ), so the others' weights fade out over
+ * TM_MOVING_HINT_NEAR_FADE frames and the best match carries the motion on.
+ * The fields clip … settled repeat track 0's for the caller. */
+typedef struct {
+    tm_sketch_skeleton_t anchor;
+    int clip, view, t0;            /* track 0's                            */
+    int t;
+    int k;                         /* output frames made since the anchor */
+    int loops;
+    int settled;
+    float lo, hi;                  /* length bounds for the matched view   */
+    float height_ratio;            /* sketch height / mocap frame height   */
     float root[2];
+    int n_tracks;
+    float weight[TM_MOVING_HINT_NEAR_MAX];
+    tm_moving_hint_track_t track[TM_MOVING_HINT_NEAR_MAX];
 } tm_moving_hint_cursor_t;
 
 /* Starts a cursor at the match m with anchor (the drawn skeleton).

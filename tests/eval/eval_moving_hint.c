@@ -21,10 +21,11 @@
  * motions (walks, runs, dashes, dribbling) lower than both baselines at 1
  * frame and at least 30 % lower at 4; the others lower at 4.
  *
- * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N] [--paper]
+ * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N] [--paper] [--only LABEL]
  *   --data  the shared data folder (default $TRACEMOVE_SHARED_DATA or
  *           ../shared/data, relative to the project root)
  *   --step  sample every K-th frame of each held-out clip (default 1)
+ *   --only  hold out the clips of one label only (a quicker look)
  * Without the shared data it says so and exits 0, unless
  * TRACEMOVE_REQUIRE_SHARED=1 (then 1), like the tests. */
 #include <math.h>
@@ -256,6 +257,7 @@ static const char *row_verdict(const label_stats_t *s, int cond)
 /* ---- the leave-one-out loop ----------------------------------------------- */
 static tm_motion_ref_t g_refs[2 * MAX_CLIPS];
 static tm_moving_hint_method_t g_method = TM_MOVING_HINT_METHOD_ANGLE;   /* --paper: Algorithm 1 */
+static const char *g_only;   /* --only LABEL: held-out clips of that label only */
 
 static int view_index(const tm_clip2d_t *c, float yaw)
 {
@@ -272,13 +274,17 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
     if (!st) return;
     st->clips++;
 
-    /* Database: every clip of another source, with its mirror. */
+    /* Database: every clip of another source, with its mirror, measured
+     * once as the station does at start-up (tm_animate_init).  Only the
+     * held-out label's clips: the match, the loops and the continuations
+     * look at no other label, so the figures are those of the whole set. */
     int n = 0;
     for (int i = 0; i < g_n_clips; i++) {
-        if (strcmp(g_clips[i].group, hc->group) == 0) continue;
+        if (strcmp(g_clips[i].group, hc->group) == 0 || strcmp(g_clips[i].label, hc->label) != 0) continue;
         tm_motion_ref_from_clip2d(&g_clips[i].clip, &g_refs[n++]);
         tm_motion_ref_from_clip2d(&g_clips[i].mirror, &g_refs[n++]);
     }
+    tm_moving_hint_measure_clips(g_refs, n);
     tm_motion_set_t set = { g_refs, n };
 
     float scale = SKETCH_HEIGHT / c->height;            /* units per metre */
@@ -529,10 +535,11 @@ int main(int argc, char **argv)
         if (strcmp(argv[i], "--data") == 0 && i + 1 < argc) data = argv[++i];
         else if (strcmp(argv[i], "--step") == 0 && i + 1 < argc) step = atoi(argv[++i]);
         else if (strcmp(argv[i], "--paper") == 0) g_method = TM_MOVING_HINT_METHOD_PAPER;
+        else if (strcmp(argv[i], "--only") == 0 && i + 1 < argc) g_only = argv[++i];
         else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
             g_rng = strtoull(argv[++i], NULL, 0) | 1u;
         else {
-            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N] [--paper]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N] [--paper] [--only LABEL]\n", argv[0]);
             return 2;
         }
     }
@@ -582,7 +589,8 @@ int main(int argc, char **argv)
     long queries = 0;
     double match_s = 0.0;
     printf("\nPer held-out clip:\n");
-    for (int h = 0; h < g_n_clips; h++) evaluate_clip(h, step, &queries, &match_s);
+    for (int h = 0; h < g_n_clips; h++)
+        if (!g_only || !strcmp(g_clips[h].label, g_only)) evaluate_clip(h, step, &queries, &match_s);
 
     print_tables();
     print_by_view();
