@@ -38,6 +38,15 @@
 #ifndef TM_MOVING_HINT_PLAY_MIN
 #define TM_MOVING_HINT_PLAY_MIN 12
 #endif
+/* The smallest change of the drawn figure from one frame to the next on a
+ * cyclic motion (largest joint displacement, × the drawn height), and how
+ * many extra mocap frames a step may take to reach it. */
+#ifndef TM_MOVING_HINT_MIN_STEP
+#define TM_MOVING_HINT_MIN_STEP 0.004f
+#endif
+#ifndef TM_MOVING_HINT_MIN_STEP_MAX
+#define TM_MOVING_HINT_MIN_STEP_MAX 3
+#endif
 /* Softening of the length ratio, × the bone's longest projection. */
 #define FOLLOW_SOFT 0.2f
 
@@ -324,6 +333,62 @@ static void cursor_sync(tm_moving_hint_cursor_t *cur)
     cur->settled = tr->settled;
 }
 
+static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, int *from_out, int *next_out);
+
+/* A cyclic motion always moves, so near matches that disagree with the
+ * best one disagree about its phase (which leg a front-view figure lifts
+ * first), not about whether it moves: averaged, opposite phases cancel and
+ * the figure stands.  Each other track's weight is multiplied by the
+ * agreement of its joints' motion over the next TM_MOVING_HINT_NEAR_AGREE
+ * frames (in its view, × 1/height) with track 0's.  A
+ * one-shot gesture keeps its weights: there disagreement is the doubt
+ * whether it moves at all, and the mean then moves less. */
+#ifndef TM_MOVING_HINT_NEAR_AGREE
+#define TM_MOVING_HINT_NEAR_AGREE 2
+#endif
+#ifndef TM_MOVING_HINT_NEAR_AGREE_MODE
+#define TM_MOVING_HINT_NEAR_AGREE_MODE 1
+#endif
+static float agree_factor(float a)
+{
+#if TM_MOVING_HINT_NEAR_AGREE_MODE == 0
+    return 1.0f;
+#elif TM_MOVING_HINT_NEAR_AGREE_MODE == 1
+    return a > 0 ? a : 0;
+#else
+    return 0.5f * (1.0f + a);
+#endif
+}
+
+static void cursor_agree(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur)
+{
+    int loop, live_end, label_loops;
+    clip_measure(set, cur->track[0].clip, &loop, &live_end, &label_loops);
+    if (cur->n_tracks < 2 || !label_loops) return;
+    float d[TM_MOVING_HINT_NEAR_MAX][2 * TM_JOINT_COUNT], nn[TM_MOVING_HINT_NEAR_MAX];
+    for (int n = 0; n < cur->n_tracks; n++) {
+        tm_moving_hint_track_t tr = cur->track[n];
+        const tm_motion_ref_t *c0 = &set->clips[tr.clip];
+        const float *q0 = tm_motion_ref_joints(c0, tr.t, tr.view);
+        float h = clip_height(c0);
+        int from, next;
+        for (int s = 0; s < TM_MOVING_HINT_NEAR_AGREE; s++) track_step(set, &tr, &from, &next);
+        const float *q1 = tm_motion_ref_joints(&set->clips[tr.clip], tr.t, tr.view);
+        nn[n] = 0;
+        for (int j = 0; j < 2 * TM_JOINT_COUNT; j++) {
+            d[n][j] = h > 0 ? (q1[j] - q0[j]) / h : 0;
+            nn[n] += d[n][j] * d[n][j];
+        }
+    }
+    if (!(nn[0] > 1e-10f)) return;
+    for (int n = 1; n < cur->n_tracks; n++) {
+        float dot = 0;
+        for (int j = 0; j < 2 * TM_JOINT_COUNT; j++) dot += d[n][j] * d[0][j];
+        float a = nn[n] > 1e-10f ? dot / sqrtf(nn[n] * nn[0]) : 0;
+        cur->weight[n] *= agree_factor(a);
+    }
+}
+
 int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_match_t *m,
                                 const tm_sketch_skeleton_t *anchor, tm_moving_hint_cursor_t *cur)
 {
@@ -352,6 +417,7 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
         track_start(set, nr->clip, nr->view, nr->frame, &cur->track[cur->n_tracks]);
         cur->weight[cur->n_tracks++] = w;
     }
+    cursor_agree(set, cur);
     cursor_sync(cur);
     return 0;
 }
@@ -471,15 +537,9 @@ static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, i
     *next_out = next;
 }
 
-int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
-                               int travel, tm_sketch_skeleton_t *out)
+/* Every track one frame on; the root follows track 0 (travel). */
+static void cursor_advance(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur, int travel)
 {
-    if (!set || !cur || !out || !set->clips || cur->n_tracks < 1 || cur->n_tracks > TM_MOVING_HINT_NEAR_MAX)
-        return -1;
-    for (int n = 0; n < cur->n_tracks; n++) {
-        const tm_moving_hint_track_t *tr = &cur->track[n];
-        if (!track_usable(set, tr->clip, tr->view, tr->t)) return -1;
-    }
     for (int n = 0; n < cur->n_tracks; n++) {
         int from, next;
         track_step(set, &cur->track[n], &from, &next);
@@ -491,8 +551,44 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor
             cur->root[1] += (r1[1] - r0[1]) * cur->height_ratio;
         }
     }
+}
+
+/* Largest joint displacement between two poses. */
+static float pose_move(const tm_sketch_skeleton_t *a, const tm_sketch_skeleton_t *b)
+{
+    float mv = 0;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        float dx = a->joints[j][0] - b->joints[j][0], dy = a->joints[j][1] - b->joints[j][1];
+        float d = dx * dx + dy * dy;
+        if (d > mv) mv = d;
+    }
+    return sqrtf(mv);
+}
+
+int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
+                               int travel, tm_sketch_skeleton_t *out)
+{
+    if (!set || !cur || !out || !set->clips || cur->n_tracks < 1 || cur->n_tracks > TM_MOVING_HINT_NEAR_MAX)
+        return -1;
+    for (int n = 0; n < cur->n_tracks; n++) {
+        const tm_moving_hint_track_t *tr = &cur->track[n];
+        if (!track_usable(set, tr->clip, tr->view, tr->t)) return -1;
+    }
+    /* A cyclic motion never holds: where the captures move too slowly for
+     * the drawn figure to change visibly (a shuffling walk), the clips go
+     * on, up to TM_MOVING_HINT_MIN_STEP_MAX frames more, until it does. */
+    int loop, live_end, label_loops;
+    clip_measure(set, cur->track[0].clip, &loop, &live_end, &label_loops);
+    tm_sketch_skeleton_t before;
+    if (label_loops) cursor_pose(set, cur, &before);
+    cursor_advance(set, cur, travel);
     cur->k++;
-    cursor_sync(cur);
     cursor_pose(set, cur, out);
+    float min_move = TM_MOVING_HINT_MIN_STEP * tm_sketch_skeleton_height(&cur->anchor);
+    for (int e = 0; label_loops && e < TM_MOVING_HINT_MIN_STEP_MAX && pose_move(out, &before) < min_move; e++) {
+        cursor_advance(set, cur, travel);
+        cursor_pose(set, cur, out);
+    }
+    cursor_sync(cur);
     return cur->t;
 }

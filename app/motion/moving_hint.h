@@ -183,7 +183,7 @@ const char *tm_moving_hint_sketch_view_name(tm_moving_hint_sketch_view_t v);
  * near-equal matches is the motion they share, and where they disagree
  * (a gesture that may go either way, or hold) it moves less. */
 #ifndef TM_MOVING_HINT_NEAR_MAX
-#define TM_MOVING_HINT_NEAR_MAX 4
+#define TM_MOVING_HINT_NEAR_MAX 8
 #endif
 typedef struct {
     int clip, frame, view;
