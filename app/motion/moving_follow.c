@@ -8,6 +8,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 
 /* Loop measurement (tm_moving_hint_loop_frame). */
@@ -164,6 +165,115 @@ static int live_end_of(const tm_motion_ref_t *c)
     return e;
 }
 
+/* ---- the live part of a clip of a cyclic motion ----------------------------
+ * A clip of a cyclic label may stop, turn round or shuffle somewhere (the
+ * default database's walk segments do): its cycle is only where it moves
+ * at its own pace, facing one way.  A track on such a clip leaves it where
+ * that part ends and goes on in a live frame of another clip. */
+#ifndef TM_MOVING_HINT_LIVE_SPEED
+#define TM_MOVING_HINT_LIVE_SPEED 0.45f  /* × pace: slower is a stop        */
+#endif
+#ifndef TM_MOVING_HINT_LIVE_TURN
+#define TM_MOVING_HINT_LIVE_TURN 0.8f    /* radians (about 45°) of turning  */
+#endif
+
+/* How fast the posture changes from frame f to f + 1, whichever way the
+ * figure faces: the change of 3D distances between joints (the front
+ * view gives x and y, the quarter-turn view depth), so a figure turning
+ * on the spot does not count as moving; without 4 views, the 2D step. */
+static float posture_step(const tm_motion_ref_t *c, int f)
+{
+    static const uint8_t pairs[][2] = {
+        { TM_JOINT_L_ANKLE, TM_JOINT_R_ANKLE }, { TM_JOINT_L_KNEE, TM_JOINT_R_KNEE },
+        { TM_JOINT_L_WRIST, TM_JOINT_R_WRIST }, { TM_JOINT_L_ELBOW, TM_JOINT_R_ELBOW },
+        { TM_JOINT_L_WRIST, TM_JOINT_L_HIP },   { TM_JOINT_R_WRIST, TM_JOINT_R_HIP },
+        { TM_JOINT_L_ANKLE, TM_JOINT_ROOT },    { TM_JOINT_R_ANKLE, TM_JOINT_ROOT },
+        { TM_JOINT_HEAD, TM_JOINT_ROOT },       { TM_JOINT_L_WRIST, TM_JOINT_HEAD },
+        { TM_JOINT_R_WRIST, TM_JOINT_HEAD },
+    };
+    int n = (int)(sizeof pairs / sizeof pairs[0]);
+    if (c->n_views < 4) return pose_dist(c, f, f + 1, 0, 0, 0);
+    int v1 = c->n_views / 4;
+    float sum = 0;
+    for (int k = 0; k < n; k++) {
+        float d[2];
+        for (int g = 0; g < 2; g++) {
+            const float *a = tm_motion_ref_joints(c, f + g, 0), *b = tm_motion_ref_joints(c, f + g, v1);
+            int p = pairs[k][0], q = pairs[k][1];
+            float dx = a[2 * p] - a[2 * q], dy = a[2 * p + 1] - a[2 * q + 1], dz = b[2 * p] - b[2 * q];
+            d[g] = sqrtf(dx * dx + dy * dy + dz * dz);
+        }
+        sum += fabsf(d[1] - d[0]);
+    }
+    return sum / (float)n;
+}
+
+static float pace_of(const tm_motion_ref_t *c)
+{
+    float mean = 0, pace = 0;
+    int n = 0;
+    if (c->n_frames < 2) return 0;
+    for (int f = 0; f + 1 < c->n_frames; f++) mean += posture_step(c, f);
+    mean /= (float)(c->n_frames - 1);
+    for (int f = 0; f + 1 < c->n_frames; f++) {
+        float d = posture_step(c, f);
+        if (d >= mean) {
+            pace += d;
+            n++;
+        }
+    }
+    return n ? pace / (float)n : mean;
+}
+
+static float clip_pace(const tm_motion_ref_t *c)
+{
+    return c->measured ? c->pace : pace_of(c);
+}
+
+/* 1 when the steps from frame f on (TM_MOVING_HINT_LOOP_REST_FRAMES of
+ * them) keep up at least TM_MOVING_HINT_LIVE_SPEED of the clip's pace. */
+static int frame_live(const tm_motion_ref_t *c, int f, float pace)
+{
+    int f1 = f + TM_MOVING_HINT_LOOP_REST_FRAMES;
+    if (f1 > c->n_frames - 1) f1 = c->n_frames - 1;
+    if (f1 <= f) return 1;
+    float sp = 0;
+    for (int g = f; g < f1; g++) sp += posture_step(c, g);
+    return sp >= TM_MOVING_HINT_LIVE_SPEED * pace * (float)(f1 - f);
+}
+
+/* The way the figure faces at frame f, on the ground: the left-right
+ * vector of hips and shoulders has its sideways part in the front view
+ * (view 0) and its depth in the quarter-turn view. */
+static float facing_at(const tm_motion_ref_t *c, int f)
+{
+    int v1 = c->n_views / 4;
+    const float *q0 = tm_motion_ref_joints(c, f, 0), *q1 = tm_motion_ref_joints(c, f, v1);
+    float a = q0[2 * TM_JOINT_L_HIP] - q0[2 * TM_JOINT_R_HIP] + q0[2 * TM_JOINT_L_SHOULDER] - q0[2 * TM_JOINT_R_SHOULDER];
+    float b = q1[2 * TM_JOINT_L_HIP] - q1[2 * TM_JOINT_R_HIP] + q1[2 * TM_JOINT_L_SHOULDER] - q1[2 * TM_JOINT_R_SHOULDER];
+    return atan2f(b, a);
+}
+
+/* The last frame of the live part that frame t is in: the frame before
+ * the clip slows under its pace or the figure has turned
+ * TM_MOVING_HINT_LIVE_TURN from its way at t; t itself when t is in a
+ * stop (a cyclic motion goes on at once where another clip moves). */
+static int live_part_end(const tm_motion_ref_t *c, int t)
+{
+    int last = c->n_frames - 1;
+    float pace = clip_pace(c);
+    if (!(pace > 0)) return last;
+    int f = t;
+    if (!frame_live(c, f, pace)) return t;   /* matched in a stop: leave at once */
+    int turns = c->n_views >= 4;
+    float face = turns ? facing_at(c, f) : 0;
+    for (; f < last; f++) {
+        if (!frame_live(c, f, pace)) return f > t ? f : t + 1;
+        if (turns && fabsf(wrap_pi(facing_at(c, f) - face)) > TM_MOVING_HINT_LIVE_TURN) return f > t ? f : t + 1;
+    }
+    return last;
+}
+
 static int labels_equal(const tm_motion_ref_t *a, const tm_motion_ref_t *b)
 {
     return a->label && b->label && !strcmp(a->label, b->label);
@@ -174,6 +284,7 @@ void tm_moving_hint_measure_clips(tm_motion_ref_t *clips, int n)
     for (int i = 0; i < n; i++) {
         clips[i].loop = tm_moving_hint_loop_frame(&clips[i]);
         clips[i].live_end = live_end_of(&clips[i]);
+        clips[i].pace = pace_of(&clips[i]);
     }
     for (int i = 0; i < n; i++) {
         clips[i].label_loops = 0;
@@ -224,9 +335,14 @@ static int continue_elsewhere(const tm_motion_set_t *set, int ci, int last, int 
     for (int k = 0; k < set->n_clips; k++) {
         const tm_motion_ref_t *o = &set->clips[k];
         if (k == ci || !o->joints || o->n_views != c->n_views || !labels_equal(o, c)) continue;
+        float pace = at_rest_too ? clip_pace(o) : 0;
         for (int j = 0; j + 1 <= o->n_frames - 1 - TM_MOVING_HINT_LOOP_GAP; j += 2) {
+            /* a cyclic motion goes on where the other clip is in its cycle */
+            if (pace > 0 && !frame_live(o, j, pace)) continue;
             float d = pose_dist2(o, j, c, last - 1, view, view, 1);
-            if (best_c < 0 || d < best_d) {
+            /* and where a cycle lies ahead, not the last steps before a stop */
+            if ((best_c < 0 || d < best_d) &&
+                (pace <= 0 || live_part_end(o, j) - j >= TM_MOVING_HINT_LOOP_GAP)) {
                 best_c = k;
                 best_j = j;
                 best_d = d;
@@ -301,6 +417,7 @@ static void track_start(const tm_motion_set_t *set, int clip, int view, int fram
     int loop, live_end, label_loops;
     clip_measure(set, clip, &loop, &live_end, &label_loops);
     tr->t0 = tr->t = play_from(c, loop, frame, view);
+    tr->live = label_loops ? live_part_end(c, tr->t0) : c->n_frames - 1;
     const float *q = tm_motion_ref_joints(c, tr->t0, view);
     for (int i = 0; i < TM_BONE_COUNT; i++) {
         float lr = 0;
@@ -493,9 +610,11 @@ static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, i
     clip_measure(set, tr->clip, &loop, &live_end, &label_loops);
     /* a clip of a looping label that slows to a rest is left at its live end */
     int end = loop < 0 && label_loops && live_end > tr->t0 ? live_end : c->n_frames - 1;
+    /* the cycle's live part ends first (once past it, the clip's own end) */
+    if (label_loops && tr->live < end && tr->t <= tr->live) end = tr->live;
     if (!tr->settled && next > end) {
         int nc = tr->clip;
-        int j = loop;
+        int j = end == c->n_frames - 1 ? loop : -1;
         if (j < 0) j = continue_elsewhere(set, tr->clip, from, tr->view, label_loops, &nc);
         const tm_motion_ref_t *cn = &set->clips[nc];
         if (j < 0 || j + 1 >= cn->n_frames) {
@@ -519,6 +638,7 @@ static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, i
             tr->loops++;
             tr->clip = nc;
             c = cn;
+            tr->live = label_loops ? live_part_end(c, j) : c->n_frames - 1;
         }
     }
     *from_out = *next_out = tr->t;

@@ -37,6 +37,7 @@ void tm_motion_ref_from_clip2d(const tm_clip2d_t *clip, tm_motion_ref_t *ref)
     ref->joints = clip->joints;
     ref->root = clip->root;
     ref->measured = ref->loop = ref->live_end = ref->label_loops = 0;
+    ref->pace = 0;
 }
 
 /* ---- eq. 1 ------------------------------------------------------------------ */

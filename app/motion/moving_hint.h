@@ -85,6 +85,9 @@ typedef struct {
                                    * rest at its end (n_frames − 1 if it
                                    * does not)                             */
     int label_loops;              /* 1: some clip of the same label loops */
+    float pace;                   /* mean step of the clip's faster half
+                                   * (moving_follow.c: where a cyclic
+                                   * motion stops or turns inside a clip) */
 } tm_motion_ref_t;
 
 typedef struct {
@@ -344,6 +347,9 @@ typedef struct {
     int t;                         /* mocap frame of the last output pose  */
     int loops;                     /* times the clip continued past its end */
     int settled;                   /* 1: a one-shot clip ended; pose holds */
+    int live;                      /* a cyclic motion's clip is left after
+                                    * this frame, where its cycle stops or
+                                    * turns (moving_follow.c)            */
     float ang[TM_BONE_COUNT];
     float len0[TM_BONE_COUNT];     /* |m_i(t0)| + soft[i], re-based at loops */
     float soft[TM_BONE_COUNT];     /* softening: a bone foreshortened at t0

@@ -26,7 +26,8 @@
  * Usage: eval_visitor DB [OUT_DIR].  Switches for looking at one case:
  * VISITOR_STRIP="VIEW ARMS LEGS PROPS STYLE MOTION" (the enum numbers of
  * visitor_figures.h) adds extra.png; VISITOR_VIEWS=1 lists the walk figures
- * whose view class is wrong; VISITOR_WORST=1 the animations whose strokes
+ * whose view class is wrong; VISITOR_ALT=1 the walk figures whose ankles
+ * do not alternate; VISITOR_WORST=1 the animations whose strokes
  * grow past 1.5× or whose head loses its roundness.  Allocates its big
  * structs statically. */
 #include <math.h>
@@ -428,6 +429,9 @@ int main(int argc, char **argv)
                                        p, st, tm_moving_hint_sketch_view_name(r.m.sketch_view.view),
                                        r.m.sketch_view.unsure ? "?" : "", (double)r.m.sketch_view.arm,
                                        (double)r.m.sketch_view.leg, (double)r.m.yaw_deg);
+                            if (getenv("VISITOR_ALT") && r.ok && walk && !r.alternate)
+                                printf("  alt: %d %d %d %d %d %s: matched %s frame %d yaw %.0f\n", v, ar, lg, p, st,
+                                       anim.labels[l], anim.clips[r.m.clip].name, r.m.frame, (double)r.m.yaw_deg);
                             if (getenv("VISITOR_WORST") && r.ok && (r.stroke_max > 1.5f || r.head_round < 0.5f))
                                 printf("  worst: %d %d %d %d %d %s: strokes %.2f-%.2f head %.2f\n", v, ar, lg, p, st,
                                        anim.labels[l], (double)r.stroke_min, (double)r.stroke_max, (double)r.head_round);
