@@ -256,15 +256,15 @@ static float facing_at(const tm_motion_ref_t *c, int f)
 
 /* The last frame of the live part that frame t is in: the frame before
  * the clip slows under its pace or the figure has turned
- * TM_MOVING_HINT_LIVE_TURN from its way at t; t itself when t is in a
- * stop (a cyclic motion goes on at once where another clip moves). */
+ * TM_MOVING_HINT_LIVE_TURN from its way at t.  A track that starts in a
+ * stop plays through it to the end of the live part after it. */
 static int live_part_end(const tm_motion_ref_t *c, int t)
 {
     int last = c->n_frames - 1;
     float pace = clip_pace(c);
     if (!(pace > 0)) return last;
     int f = t;
-    if (!frame_live(c, f, pace)) return t;   /* matched in a stop: leave at once */
+    while (f < last && !frame_live(c, f, pace)) f++;   /* a stop it starts in */
     int turns = c->n_views >= 4;
     float face = turns ? facing_at(c, f) : 0;
     for (; f < last; f++) {
@@ -398,12 +398,7 @@ static int play_from(const tm_motion_ref_t *c, int loop, int t0, int view)
     return j_any;
 }
 
-/* Weighting of the near matches (tm_moving_hint_cursor_t): the kernel's
- * floor, in eq. 2's relative units (a sum over 16 joints of distances over
- * the frame's height), and the fade of the others' weights. */
-#ifndef TM_MOVING_HINT_NEAR_EPS
-#define TM_MOVING_HINT_NEAR_EPS 0.05f
-#endif
+/* The fade of the near matches' weights (tm_moving_hint_cursor_t). */
 #ifndef TM_MOVING_HINT_NEAR_FADE
 #define TM_MOVING_HINT_NEAR_FADE 24
 #endif
@@ -530,7 +525,7 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
         const tm_moving_near_t *nr = &m->near[k];
         if (!track_usable(set, nr->clip, nr->view, nr->frame)) continue;
         float w = expf(-(nr->cost - c0) / bw);
-        if (!(w > 0.05f)) continue;
+        if (!(w > TM_MOVING_HINT_NEAR_WMIN)) continue;
         track_start(set, nr->clip, nr->view, nr->frame, &cur->track[cur->n_tracks]);
         cur->weight[cur->n_tracks++] = w;
     }

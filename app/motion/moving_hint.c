@@ -285,9 +285,14 @@ typedef struct {
 
 static float near_bound(const near_list_t *nl, int clip)
 {
+    if (nl->n == 0) return FLT_MAX;
+    /* beyond this a match weighs under TM_MOVING_HINT_NEAR_WMIN */
+    float c0 = nl->e[0].cost;
+    float cut = c0 - logf(TM_MOVING_HINT_NEAR_WMIN) * (c0 + TM_MOVING_HINT_NEAR_EPS);
+    float b = nl->n < TM_MOVING_HINT_NEAR_MAX ? FLT_MAX : nl->e[nl->n - 1].cost;
     for (int k = 0; k < nl->n; k++)
-        if (nl->e[k].clip == clip) return nl->e[k].cost;
-    return nl->n < TM_MOVING_HINT_NEAR_MAX ? FLT_MAX : nl->e[nl->n - 1].cost;
+        if (nl->e[k].clip == clip) b = nl->e[k].cost;
+    return b < cut ? b : cut;
 }
 
 static void near_offer(near_list_t *nl, int clip, int frame, int view, float cost, float fac)

@@ -188,6 +188,16 @@ const char *tm_moving_hint_sketch_view_name(tm_moving_hint_sketch_view_t v);
 #ifndef TM_MOVING_HINT_NEAR_MAX
 #define TM_MOVING_HINT_NEAR_MAX 8
 #endif
+/* A near match's weight is exp(−(cost − best) / (best + NEAR_EPS)) (eq. 2's
+ * relative units: a sum over the joints of distances over the frame's
+ * height); under NEAR_WMIN it does not count, so the matcher need not
+ * look further than where the weight reaches it. */
+#ifndef TM_MOVING_HINT_NEAR_EPS
+#define TM_MOVING_HINT_NEAR_EPS 0.05f
+#endif
+#ifndef TM_MOVING_HINT_NEAR_WMIN
+#define TM_MOVING_HINT_NEAR_WMIN 0.05f
+#endif
 typedef struct {
     int clip, frame, view;
     float cost;                    /* eq. 2, relative to the frame's height,
