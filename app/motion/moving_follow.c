@@ -1,8 +1,12 @@
 /* moving_follow.c — the moving hint's default next pose: the motion's change
  * of pose applied to the drawn skeleton as a change of each bone's angle
  * with a bounded length ratio from the mocap bone's own foreshortening,
- * computed from the drawn anchor (not step on step), and the measured loop
- * of cyclic clips.  See tm_moving_hint_cursor_t in moving_hint.h.
+ * computed from the drawn anchor (not step on step), averaged over the
+ * best-matching frames of several clips (kNN regression: a track per
+ * match), and the measured loops, continuations and live parts of cyclic
+ * clips.  See tm_moving_hint_cursor_t in moving_hint.h.  Limits: up to
+ * TM_MOVING_HINT_NEAR_MAX tracks; a clip's measurements assume its views
+ * 0 and n/4 are a quarter turn apart (motion.h's standard views).
  * No allocation, no state beyond the caller's cursor; libm only. */
 #include "moving_hint.h"
 
@@ -447,36 +451,28 @@ static void cursor_sync(tm_moving_hint_cursor_t *cur)
 
 static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, int *from_out, int *next_out);
 
-/* A cyclic motion always moves, so near matches that disagree with the
- * best one disagree about its phase (which leg a front-view figure lifts
- * first), not about whether it moves: averaged, opposite phases cancel and
- * the figure stands.  Each other track's weight is multiplied by the
- * agreement of its joints' motion over the next TM_MOVING_HINT_NEAR_AGREE
- * frames (in its view, × 1/height) with track 0's.  A
- * one-shot gesture keeps its weights: there disagreement is the doubt
- * whether it moves at all, and the mean then moves less. */
+/* How the near matches' changes combine, measured on their joints'
+ * motion over the next TM_MOVING_HINT_NEAR_AGREE frames (each in its own
+ * view, × 1/height).  A cyclic motion always moves, so matches that
+ * disagree with the best one disagree about its phase (which leg a
+ * front-view figure lifts first), not about whether it moves: averaged,
+ * opposite phases cancel and the figure stands; each other track's
+ * weight is multiplied by the cosine of its motion with track 0's (none
+ * below 0).  For a one-shot gesture disagreement is the doubt whether and
+ * where it moves: the mean change is shown damped by the agreement (the
+ * length of the weighted mean motion over the weighted mean length, to
+ * the power TM_MOVING_HINT_NEAR_DAMP; 1 when all move alike). */
 #ifndef TM_MOVING_HINT_NEAR_AGREE
 #define TM_MOVING_HINT_NEAR_AGREE 2
 #endif
-#ifndef TM_MOVING_HINT_NEAR_AGREE_MODE
-#define TM_MOVING_HINT_NEAR_AGREE_MODE 1
+#ifndef TM_MOVING_HINT_NEAR_DAMP
+#define TM_MOVING_HINT_NEAR_DAMP 1
 #endif
-static float agree_factor(float a)
-{
-#if TM_MOVING_HINT_NEAR_AGREE_MODE == 0
-    return 1.0f;
-#elif TM_MOVING_HINT_NEAR_AGREE_MODE == 1
-    return a > 0 ? a : 0;
-#else
-    return 0.5f * (1.0f + a);
-#endif
-}
-
 static void cursor_agree(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur)
 {
     int loop, live_end, label_loops;
     clip_measure(set, cur->track[0].clip, &loop, &live_end, &label_loops);
-    if (cur->n_tracks < 2 || !label_loops) return;
+    if (cur->n_tracks < 2) return;
     float d[TM_MOVING_HINT_NEAR_MAX][2 * TM_JOINT_COUNT], nn[TM_MOVING_HINT_NEAR_MAX];
     for (int n = 0; n < cur->n_tracks; n++) {
         tm_moving_hint_track_t tr = cur->track[n];
@@ -492,12 +488,22 @@ static void cursor_agree(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cu
             nn[n] += d[n][j] * d[n][j];
         }
     }
+    if (!label_loops) {
+        float sum[2 * TM_JOINT_COUNT] = { 0 }, len = 0, res = 0;
+        for (int n = 0; n < cur->n_tracks; n++) {
+            len += cur->weight[n] * sqrtf(nn[n]);
+            for (int j = 0; j < 2 * TM_JOINT_COUNT; j++) sum[j] += cur->weight[n] * d[n][j];
+        }
+        for (int j = 0; j < 2 * TM_JOINT_COUNT; j++) res += sum[j] * sum[j];
+        if (len > 1e-6f) cur->damp = powf(sqrtf(res) / len, TM_MOVING_HINT_NEAR_DAMP);
+        return;
+    }
     if (!(nn[0] > 1e-10f)) return;
     for (int n = 1; n < cur->n_tracks; n++) {
         float dot = 0;
         for (int j = 0; j < 2 * TM_JOINT_COUNT; j++) dot += d[n][j] * d[0][j];
         float a = nn[n] > 1e-10f ? dot / sqrtf(nn[n] * nn[0]) : 0;
-        cur->weight[n] *= agree_factor(a);
+        cur->weight[n] *= a > 0 ? a : 0;
     }
 }
 
@@ -513,6 +519,7 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->hi = TM_MOVING_HINT_LEN_MAX;
     cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
     cur->root[0] = cur->root[1] = 0;
+    cur->damp = 1.0f;
     track_start(set, m->clip, m->view, m->frame, &cur->track[0]);
     cur->weight[0] = 1.0f;
     cur->n_tracks = 1;
@@ -554,6 +561,7 @@ static void cursor_pose(const tm_motion_set_t *set, const tm_moving_hint_cursor_
         w[n] = n == 0 ? cur->weight[0] : cur->weight[n] * fade;
         wsum += w[n];
     }
+    float damp = 1.0f - (1.0f - cur->damp) * fade;
     out->joints[0][0] = a->joints[0][0] + cur->root[0];
     out->joints[0][1] = a->joints[0][1] + cur->root[1];
     /* tm_skeleton_bones order: a parent is placed before its children. */
@@ -568,8 +576,8 @@ static void cursor_pose(const tm_motion_set_t *set, const tm_moving_hint_cursor_
             ang += w[n] * tr->ang[i];
             r += w[n] * track_ratio(&set->clips[tr->clip], tr, i);
         }
-        ang /= wsum;
-        r /= wsum;
+        ang = ang / wsum * damp;
+        r = 1.0f + (r / wsum - 1.0f) * damp;
         /* The head keeps its distance from the neck: a drawn head is a
          * circle about its joint, and the rig would squash it with a
          * nodding head's foreshortening. */

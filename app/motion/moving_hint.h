@@ -323,7 +323,8 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
 #define TM_MOVING_HINT_LEN_FLOOR 0.3f
 #endif
 
-/* Where the ANGLE method stands in a motion.  The anchor is the drawn
+/* Where the ANGLE method stands in a motion: per track (one capture
+ * followed; the cursor below averages several).  The anchor is the drawn
  * skeleton and the matched clip/view/frame t0; every output pose is made
  * from the anchor and this state only:
  *   bone i's direction = drawn direction turned by ang[i] (the mocap bone's
@@ -340,7 +341,9 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  * motion without looping (a walk segment cut mid-stride), or that slows to
  * a rest while other clips of its label loop (a walk that stops: it goes
  * on from its live end), continues into the best-matching frame of another
- * clip of the same label (clip changes).
+ * clip of the same label (clip changes).  On a cyclic motion a track also
+ * leaves its clip where the clip's cycle stops or turns round (live), for
+ * a frame of another clip with a cycle ahead.
  * Either way ang and len0 are re-based there (the change j → j+1 is added,
  * len0 takes the ratio |m(j)| / |m(last)|), so the pose goes on without a
  * jump.  A one-shot clip (one that comes to rest) plays to its end and then
@@ -370,11 +373,17 @@ typedef struct {
 
 /* The pose is the weighted mean of the tracks' changes (angles and length
  * ratios): track 0 follows the match itself, the others the match's near
- * list (tm_moving_near_t), weighted by exp(−(cost − best) / (best + ε)),
- * so matches as good as the best count fully and an exact frame has its
- * own motion alone.  Over a long animation the captures drift out of
- * phase (their cycles differ), so the others' weights fade out over
- * TM_MOVING_HINT_NEAR_FADE frames and the best match carries the motion on.
+ * list (tm_moving_near_t), weighted by exp(−(cost − best) / (best +
+ * TM_MOVING_HINT_NEAR_EPS)), so matches as good as the best count fully
+ * and an exact frame has its own motion alone.  On a cyclic motion the
+ * weights also count how the tracks' motion agrees with track 0's (phases
+ * must not cancel); on a one-shot gesture the mean change is damped by the
+ * tracks' agreement (damp; moving_follow.c).  Over a long animation the
+ * captures drift out of phase (their cycles differ), so the others'
+ * weights and the damping fade out over TM_MOVING_HINT_NEAR_FADE frames
+ * and the best match carries the motion on.  A cyclic motion's frame that
+ * would not change the drawn figure visibly takes up to
+ * TM_MOVING_HINT_MIN_STEP_MAX more mocap frames (a slow shuffle).
  * The fields clip … settled repeat track 0's for the caller. */
 typedef struct {
     tm_sketch_skeleton_t anchor;
@@ -386,6 +395,9 @@ typedef struct {
     float lo, hi;                  /* length bounds for the matched view   */
     float height_ratio;            /* sketch height / mocap frame height   */
     float root[2];
+    float damp;                    /* one-shot gestures: the share of the
+                                    * mean change shown, the agreement of
+                                    * the tracks (1: all move alike)     */
     int n_tracks;
     float weight[TM_MOVING_HINT_NEAR_MAX];
     tm_moving_hint_track_t track[TM_MOVING_HINT_NEAR_MAX];
