@@ -1,5 +1,5 @@
 # visitor.mk — the visitor-figure benchmark of the moving pose hint
-# (tests/eval/eval_visitor.c; figures, not assertions, about a minute):
+# (tests/eval/eval_visitor.c; figures, not assertions, about 20 s):
 # `make eval-visitor`.  Included from the top Makefile after db.mk.
 # The database: VISITOR_DB if given; else, with ../shared/data here, the
 # motions of `make db-shared` — every clip of mocap/index.tsv, mirrored,
