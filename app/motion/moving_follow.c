@@ -181,19 +181,19 @@ static int live_end_of(const tm_motion_ref_t *c)
 #define TM_MOVING_HINT_LIVE_TURN 0.8f    /* radians (about 45°) of turning  */
 #endif
 
-/* How fast the posture changes from frame f to f + 1, whichever way the
- * figure faces: the change of 3D distances between joints (the front
- * view gives x and y, the quarter-turn view depth), so a figure turning
- * on the spot does not count as moving; without 4 views, the 2D step. */
+/* How fast the legs' posture changes from frame f to f + 1, whichever way
+ * the figure faces: the change of 3D distances between ankles, knees and
+ * hips (the front view gives x and y, the quarter-turn view depth), so a
+ * figure turning on the spot or shuffling while its arms move does not
+ * count as going on with its gait (the cyclic motions — walks, runs,
+ * dashes, dribbling — are carried by the legs, each clip measured against
+ * its own pace); without 4 views, the 2D step. */
 static float posture_step(const tm_motion_ref_t *c, int f)
 {
     static const uint8_t pairs[][2] = {
         { TM_JOINT_L_ANKLE, TM_JOINT_R_ANKLE }, { TM_JOINT_L_KNEE, TM_JOINT_R_KNEE },
-        { TM_JOINT_L_WRIST, TM_JOINT_R_WRIST }, { TM_JOINT_L_ELBOW, TM_JOINT_R_ELBOW },
-        { TM_JOINT_L_WRIST, TM_JOINT_L_HIP },   { TM_JOINT_R_WRIST, TM_JOINT_R_HIP },
         { TM_JOINT_L_ANKLE, TM_JOINT_ROOT },    { TM_JOINT_R_ANKLE, TM_JOINT_ROOT },
-        { TM_JOINT_HEAD, TM_JOINT_ROOT },       { TM_JOINT_L_WRIST, TM_JOINT_HEAD },
-        { TM_JOINT_R_WRIST, TM_JOINT_HEAD },
+        { TM_JOINT_L_ANKLE, TM_JOINT_R_HIP },   { TM_JOINT_R_ANKLE, TM_JOINT_L_HIP },
     };
     int n = (int)(sizeof pairs / sizeof pairs[0]);
     if (c->n_views < 4) return pose_dist(c, f, f + 1, 0, 0, 0);
