@@ -260,15 +260,15 @@ static float facing_at(const tm_motion_ref_t *c, int f)
 
 /* The last frame of the live part that frame t is in: the frame before
  * the clip slows under its pace or the figure has turned
- * TM_MOVING_HINT_LIVE_TURN from its way at t.  A track that starts in a
- * stop plays through it to the end of the live part after it. */
+ * TM_MOVING_HINT_LIVE_TURN from its way at t; t itself when t is in a
+ * stop (the gait goes on at once where another clip has its cycle). */
 static int live_part_end(const tm_motion_ref_t *c, int t)
 {
     int last = c->n_frames - 1;
     float pace = clip_pace(c);
     if (!(pace > 0)) return last;
     int f = t;
-    while (f < last && !frame_live(c, f, pace)) f++;   /* a stop it starts in */
+    if (!frame_live(c, f, pace)) return t;   /* matched in a stop: leave at once */
     int turns = c->n_views >= 4;
     float face = turns ? facing_at(c, f) : 0;
     for (; f < last; f++) {
