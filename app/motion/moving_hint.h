@@ -246,6 +246,10 @@ typedef struct {
  * TM_MOVING_HINT_VIEW_FACTOR when the reading is sure, less when not; see
  * moving_hint.c), so a drawn figure keeps to its own view unless another
  * fits several times better; an exact copy of a frame is still found.
+ * The best frame of each of the next-best clips (up to
+ * TM_MOVING_HINT_NEAR_MAX, none that would weigh under
+ * TM_MOVING_HINT_NEAR_WMIN) goes to out->near for the default next pose;
+ * searching for them prunes less than for the best alone.
  * Limitation (of eq. 1 itself): scaling every bone to the mocap length
  * removes the sketch's bone lengths, so frames that differ only in
  * projected lengths (a walk seen from the front or back: the legs swing
