@@ -452,8 +452,8 @@ static void cursor_sync(tm_moving_hint_cursor_t *cur)
 static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, int *from_out, int *next_out);
 
 /* How the near matches' changes combine, measured on their joints'
- * motion over the next TM_MOVING_HINT_NEAR_AGREE frames (a Fill; each in
- * its own view, × 1/height).  A cyclic motion always moves, so matches that
+ * motion over the next TM_MOVING_HINT_NEAR_AGREE frames (each in its own
+ * view, × 1/height).  A cyclic motion always moves, so matches that
  * disagree with the best one disagree about its phase (which leg a
  * front-view figure lifts first), not about whether it moves: averaged,
  * opposite phases cancel and the figure stands; each other track's
@@ -463,7 +463,7 @@ static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, i
  * length of the weighted mean motion over the weighted mean length, to
  * the power TM_MOVING_HINT_NEAR_DAMP; 1 when all move alike). */
 #ifndef TM_MOVING_HINT_NEAR_AGREE
-#define TM_MOVING_HINT_NEAR_AGREE 4
+#define TM_MOVING_HINT_NEAR_AGREE 2
 #endif
 #ifndef TM_MOVING_HINT_NEAR_DAMP
 #define TM_MOVING_HINT_NEAR_DAMP 1
