@@ -1,13 +1,18 @@
 /* moving_follow.c — the moving hint's default next pose: the motion's change
  * of pose applied to the drawn skeleton as a change of each bone's angle
  * with a bounded length ratio from the mocap bone's own foreshortening,
- * computed from the drawn anchor (not step on step), and the measured loop
- * of cyclic clips.  See tm_moving_hint_cursor_t in moving_hint.h.
+ * computed from the drawn anchor (not step on step), averaged over the
+ * best-matching frames of several clips (kNN regression: a track per
+ * match), and the measured loops, continuations and live parts of cyclic
+ * clips.  See tm_moving_hint_cursor_t in moving_hint.h.  Limits: up to
+ * TM_MOVING_HINT_NEAR_MAX tracks; a clip's measurements assume its views
+ * 0 and n/4 are a quarter turn apart (motion.h's standard views).
  * No allocation, no state beyond the caller's cursor; libm only. */
 #include "moving_hint.h"
 
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 
 /* Loop measurement (tm_moving_hint_loop_frame). */
@@ -38,6 +43,15 @@
 #ifndef TM_MOVING_HINT_PLAY_MIN
 #define TM_MOVING_HINT_PLAY_MIN 12
 #endif
+/* The smallest change of the drawn figure from one frame to the next on a
+ * cyclic motion (largest joint displacement, × the drawn height), and how
+ * many extra mocap frames a step may take to reach it. */
+#ifndef TM_MOVING_HINT_MIN_STEP
+#define TM_MOVING_HINT_MIN_STEP 0.004f
+#endif
+#ifndef TM_MOVING_HINT_MIN_STEP_MAX
+#define TM_MOVING_HINT_MIN_STEP_MAX 3
+#endif
 /* Softening of the length ratio, × the bone's longest projection. */
 #define FOLLOW_SOFT 0.2f
 
@@ -60,14 +74,6 @@ static float wrap_pi(float a)
     while (a > (float)M_PI) a -= 2.0f * (float)M_PI;
     while (a < -(float)M_PI) a += 2.0f * (float)M_PI;
     return a;
-}
-
-static int cursor_usable(const tm_motion_set_t *set, const tm_moving_hint_cursor_t *cur)
-{
-    if (!set || !cur || cur->clip < 0 || cur->clip >= set->n_clips || !set->clips) return 0;
-    const tm_motion_ref_t *c = &set->clips[cur->clip];
-    return c->joints && c->n_frames > 0 && cur->view >= 0 && cur->view < c->n_views &&
-           cur->t >= 0 && cur->t < c->n_frames;
 }
 
 /* Mean distance of the joints of frame a of clip ca and frame b of clip cb
@@ -163,6 +169,115 @@ static int live_end_of(const tm_motion_ref_t *c)
     return e;
 }
 
+/* ---- the live part of a clip of a cyclic motion ----------------------------
+ * A clip of a cyclic label may stop, turn round or shuffle somewhere (the
+ * default database's walk segments do): its cycle is only where it moves
+ * at its own pace, facing one way.  A track on such a clip leaves it where
+ * that part ends and goes on in a live frame of another clip. */
+#ifndef TM_MOVING_HINT_LIVE_SPEED
+#define TM_MOVING_HINT_LIVE_SPEED 0.45f  /* × pace: slower is a stop        */
+#endif
+#ifndef TM_MOVING_HINT_LIVE_TURN
+#define TM_MOVING_HINT_LIVE_TURN 0.8f    /* radians (about 45°) of turning  */
+#endif
+
+/* How fast the legs' posture changes from frame f to f + 1, whichever way
+ * the figure faces: the change of 3D distances between ankles, knees and
+ * hips (the front view gives x and y, the quarter-turn view depth), so a
+ * figure turning on the spot or shuffling while its arms move does not
+ * count as going on with its gait (the cyclic motions — walks, runs,
+ * dashes, dribbling — are carried by the legs, each clip measured against
+ * its own pace); without 4 views, the 2D step. */
+static float posture_step(const tm_motion_ref_t *c, int f)
+{
+    static const uint8_t pairs[][2] = {
+        { TM_JOINT_L_ANKLE, TM_JOINT_R_ANKLE }, { TM_JOINT_L_KNEE, TM_JOINT_R_KNEE },
+        { TM_JOINT_L_ANKLE, TM_JOINT_ROOT },    { TM_JOINT_R_ANKLE, TM_JOINT_ROOT },
+        { TM_JOINT_L_ANKLE, TM_JOINT_R_HIP },   { TM_JOINT_R_ANKLE, TM_JOINT_L_HIP },
+    };
+    int n = (int)(sizeof pairs / sizeof pairs[0]);
+    if (c->n_views < 4) return pose_dist(c, f, f + 1, 0, 0, 0);
+    int v1 = c->n_views / 4;
+    float sum = 0;
+    for (int k = 0; k < n; k++) {
+        float d[2];
+        for (int g = 0; g < 2; g++) {
+            const float *a = tm_motion_ref_joints(c, f + g, 0), *b = tm_motion_ref_joints(c, f + g, v1);
+            int p = pairs[k][0], q = pairs[k][1];
+            float dx = a[2 * p] - a[2 * q], dy = a[2 * p + 1] - a[2 * q + 1], dz = b[2 * p] - b[2 * q];
+            d[g] = sqrtf(dx * dx + dy * dy + dz * dz);
+        }
+        sum += fabsf(d[1] - d[0]);
+    }
+    return sum / (float)n;
+}
+
+static float pace_of(const tm_motion_ref_t *c)
+{
+    float mean = 0, pace = 0;
+    int n = 0;
+    if (c->n_frames < 2) return 0;
+    for (int f = 0; f + 1 < c->n_frames; f++) mean += posture_step(c, f);
+    mean /= (float)(c->n_frames - 1);
+    for (int f = 0; f + 1 < c->n_frames; f++) {
+        float d = posture_step(c, f);
+        if (d >= mean) {
+            pace += d;
+            n++;
+        }
+    }
+    return n ? pace / (float)n : mean;
+}
+
+static float clip_pace(const tm_motion_ref_t *c)
+{
+    return c->measured ? c->pace : pace_of(c);
+}
+
+/* 1 when the steps from frame f on (TM_MOVING_HINT_LOOP_REST_FRAMES of
+ * them) keep up at least TM_MOVING_HINT_LIVE_SPEED of the clip's pace. */
+static int frame_live(const tm_motion_ref_t *c, int f, float pace)
+{
+    int f1 = f + TM_MOVING_HINT_LOOP_REST_FRAMES;
+    if (f1 > c->n_frames - 1) f1 = c->n_frames - 1;
+    if (f1 <= f) return 1;
+    float sp = 0;
+    for (int g = f; g < f1; g++) sp += posture_step(c, g);
+    return sp >= TM_MOVING_HINT_LIVE_SPEED * pace * (float)(f1 - f);
+}
+
+/* The way the figure faces at frame f, on the ground: the left-right
+ * vector of hips and shoulders has its sideways part in the front view
+ * (view 0) and its depth in the quarter-turn view. */
+static float facing_at(const tm_motion_ref_t *c, int f)
+{
+    int v1 = c->n_views / 4;
+    const float *q0 = tm_motion_ref_joints(c, f, 0), *q1 = tm_motion_ref_joints(c, f, v1);
+    float a = q0[2 * TM_JOINT_L_HIP] - q0[2 * TM_JOINT_R_HIP] + q0[2 * TM_JOINT_L_SHOULDER] - q0[2 * TM_JOINT_R_SHOULDER];
+    float b = q1[2 * TM_JOINT_L_HIP] - q1[2 * TM_JOINT_R_HIP] + q1[2 * TM_JOINT_L_SHOULDER] - q1[2 * TM_JOINT_R_SHOULDER];
+    return atan2f(b, a);
+}
+
+/* The last frame of the live part that frame t is in: the frame before
+ * the clip slows under its pace or the figure has turned
+ * TM_MOVING_HINT_LIVE_TURN from its way at t; t itself when t is in a
+ * stop (the gait goes on at once where another clip has its cycle). */
+static int live_part_end(const tm_motion_ref_t *c, int t)
+{
+    int last = c->n_frames - 1;
+    float pace = clip_pace(c);
+    if (!(pace > 0)) return last;
+    int f = t;
+    if (!frame_live(c, f, pace)) return t;   /* matched in a stop: leave at once */
+    int turns = c->n_views >= 4;
+    float face = turns ? facing_at(c, f) : 0;
+    for (; f < last; f++) {
+        if (!frame_live(c, f, pace)) return f > t ? f : t + 1;
+        if (turns && fabsf(wrap_pi(facing_at(c, f) - face)) > TM_MOVING_HINT_LIVE_TURN) return f > t ? f : t + 1;
+    }
+    return last;
+}
+
 static int labels_equal(const tm_motion_ref_t *a, const tm_motion_ref_t *b)
 {
     return a->label && b->label && !strcmp(a->label, b->label);
@@ -173,6 +288,7 @@ void tm_moving_hint_measure_clips(tm_motion_ref_t *clips, int n)
     for (int i = 0; i < n; i++) {
         clips[i].loop = tm_moving_hint_loop_frame(&clips[i]);
         clips[i].live_end = live_end_of(&clips[i]);
+        clips[i].pace = pace_of(&clips[i]);
     }
     for (int i = 0; i < n; i++) {
         clips[i].label_loops = 0;
@@ -223,9 +339,14 @@ static int continue_elsewhere(const tm_motion_set_t *set, int ci, int last, int 
     for (int k = 0; k < set->n_clips; k++) {
         const tm_motion_ref_t *o = &set->clips[k];
         if (k == ci || !o->joints || o->n_views != c->n_views || !labels_equal(o, c)) continue;
+        float pace = at_rest_too ? clip_pace(o) : 0;
         for (int j = 0; j + 1 <= o->n_frames - 1 - TM_MOVING_HINT_LOOP_GAP; j += 2) {
+            /* a cyclic motion goes on where the other clip is in its cycle */
+            if (pace > 0 && !frame_live(o, j, pace)) continue;
             float d = pose_dist2(o, j, c, last - 1, view, view, 1);
-            if (best_c < 0 || d < best_d) {
+            /* and where a cycle lies ahead, not the last steps before a stop */
+            if ((best_c < 0 || d < best_d) &&
+                (pace <= 0 || live_part_end(o, j) - j >= TM_MOVING_HINT_LOOP_GAP)) {
                 best_c = k;
                 best_j = j;
                 best_d = d;
@@ -281,46 +402,166 @@ static int play_from(const tm_motion_ref_t *c, int loop, int t0, int view)
     return j_any;
 }
 
+/* The fade of the near matches' weights (tm_moving_hint_cursor_t). */
+#ifndef TM_MOVING_HINT_NEAR_FADE
+#define TM_MOVING_HINT_NEAR_FADE 24
+#endif
+
+static void track_start(const tm_motion_set_t *set, int clip, int view, int frame, tm_moving_hint_track_t *tr)
+{
+    tr->clip = clip;
+    tr->view = view;
+    tr->loops = tr->settled = 0;
+    const tm_motion_ref_t *c = &set->clips[clip];
+    int loop, live_end, label_loops;
+    clip_measure(set, clip, &loop, &live_end, &label_loops);
+    tr->t0 = tr->t = play_from(c, loop, frame, view);
+    tr->live = label_loops ? live_part_end(c, tr->t0) : c->n_frames - 1;
+    const float *q = tm_motion_ref_joints(c, tr->t0, view);
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        float lr = 0;
+        for (int v = 0; v < c->n_views; v++) {
+            float l = bone_len(tm_motion_ref_joints(c, tr->t0, v), i);
+            if (l > lr) lr = l;
+        }
+        tr->ang[i] = 0;
+        tr->lref[i] = lr;
+        tr->soft[i] = FOLLOW_SOFT * lr;
+        tr->len0[i] = bone_len(q, i) + tr->soft[i];
+    }
+}
+
+static int track_usable(const tm_motion_set_t *set, int clip, int view, int t)
+{
+    if (clip < 0 || clip >= set->n_clips) return 0;
+    const tm_motion_ref_t *c = &set->clips[clip];
+    return c->joints && c->n_frames > 0 && view >= 0 && view < c->n_views && t >= 0 && t < c->n_frames;
+}
+
+static void cursor_sync(tm_moving_hint_cursor_t *cur)
+{
+    const tm_moving_hint_track_t *tr = &cur->track[0];
+    cur->clip = tr->clip;
+    cur->view = tr->view;
+    cur->t0 = tr->t0;
+    cur->t = tr->t;
+    cur->loops = tr->loops;
+    cur->settled = tr->settled;
+}
+
+static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, int *from_out, int *next_out);
+
+/* How the near matches' changes combine, measured on their joints'
+ * motion over the next TM_MOVING_HINT_NEAR_AGREE frames (each in its own
+ * view, × 1/height).  A cyclic motion always moves, so matches that
+ * disagree with the best one disagree about its phase (which leg a
+ * front-view figure lifts first), not about whether it moves: averaged,
+ * opposite phases cancel and the figure stands; each other track's
+ * weight is multiplied by the cosine of its motion with track 0's (none
+ * below 0).  For a one-shot gesture disagreement is the doubt whether and
+ * where it moves: the mean change is shown damped by the agreement (the
+ * length of the weighted mean motion over the weighted mean length, to
+ * the power TM_MOVING_HINT_NEAR_DAMP; 1 when all move alike). */
+#ifndef TM_MOVING_HINT_NEAR_AGREE
+#define TM_MOVING_HINT_NEAR_AGREE 2
+#endif
+#ifndef TM_MOVING_HINT_NEAR_DAMP
+#define TM_MOVING_HINT_NEAR_DAMP 1
+#endif
+static void cursor_agree(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur)
+{
+    int loop, live_end, label_loops;
+    clip_measure(set, cur->track[0].clip, &loop, &live_end, &label_loops);
+    if (cur->n_tracks < 2) return;
+    float d[TM_MOVING_HINT_NEAR_MAX][2 * TM_JOINT_COUNT], nn[TM_MOVING_HINT_NEAR_MAX];
+    for (int n = 0; n < cur->n_tracks; n++) {
+        tm_moving_hint_track_t tr = cur->track[n];
+        const tm_motion_ref_t *c0 = &set->clips[tr.clip];
+        const float *q0 = tm_motion_ref_joints(c0, tr.t, tr.view);
+        float h = clip_height(c0);
+        int from, next;
+        for (int s = 0; s < TM_MOVING_HINT_NEAR_AGREE; s++) track_step(set, &tr, &from, &next);
+        const float *q1 = tm_motion_ref_joints(&set->clips[tr.clip], tr.t, tr.view);
+        nn[n] = 0;
+        for (int j = 0; j < 2 * TM_JOINT_COUNT; j++) {
+            d[n][j] = h > 0 ? (q1[j] - q0[j]) / h : 0;
+            nn[n] += d[n][j] * d[n][j];
+        }
+    }
+    if (!label_loops) {
+        float sum[2 * TM_JOINT_COUNT] = { 0 }, len = 0, res = 0;
+        for (int n = 0; n < cur->n_tracks; n++) {
+            len += cur->weight[n] * sqrtf(nn[n]);
+            for (int j = 0; j < 2 * TM_JOINT_COUNT; j++) sum[j] += cur->weight[n] * d[n][j];
+        }
+        for (int j = 0; j < 2 * TM_JOINT_COUNT; j++) res += sum[j] * sum[j];
+        if (len > 1e-6f) cur->damp = powf(sqrtf(res) / len, TM_MOVING_HINT_NEAR_DAMP);
+        return;
+    }
+    if (!(nn[0] > 1e-10f)) return;
+    for (int n = 1; n < cur->n_tracks; n++) {
+        float dot = 0;
+        for (int j = 0; j < 2 * TM_JOINT_COUNT; j++) dot += d[n][j] * d[0][j];
+        float a = nn[n] > 1e-10f ? dot / sqrtf(nn[n] * nn[0]) : 0;
+        cur->weight[n] *= a > 0 ? a : 0;
+    }
+}
+
 int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_match_t *m,
                                 const tm_sketch_skeleton_t *anchor, tm_moving_hint_cursor_t *cur)
 {
-    if (!set || !m || !anchor || !cur) return -1;
+    if (!set || !m || !anchor || !cur || !set->clips) return -1;
+    if (!track_usable(set, m->clip, m->view, m->frame)) return -1;
     cur->anchor = *anchor;
-    cur->clip = m->clip;
-    cur->view = m->view;
-    cur->t0 = cur->t = m->frame;
-    if (!cursor_usable(set, cur)) return -1;
-    cur->k = cur->loops = cur->settled = 0;
+    cur->k = 0;
     int side = m->view_class == TM_MOVING_HINT_VIEW_SIDE;
     cur->lo = side ? TM_MOVING_HINT_LEN_SIDE_MIN : TM_MOVING_HINT_LEN_FLOOR;
     cur->hi = TM_MOVING_HINT_LEN_MAX;
     cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
     cur->root[0] = cur->root[1] = 0;
-    const tm_motion_ref_t *c = &set->clips[cur->clip];
-    int loop, live_end, label_loops;
-    clip_measure(set, cur->clip, &loop, &live_end, &label_loops);
-    cur->t0 = cur->t = play_from(c, loop, cur->t0, cur->view);
-    const float *q = tm_motion_ref_joints(c, cur->t0, cur->view);
-    for (int i = 0; i < TM_BONE_COUNT; i++) {
-        float lr = 0;
-        for (int v = 0; v < c->n_views; v++) {
-            float l = bone_len(tm_motion_ref_joints(c, cur->t0, v), i);
-            if (l > lr) lr = l;
-        }
-        cur->ang[i] = 0;
-        cur->lref[i] = lr;
-        cur->soft[i] = FOLLOW_SOFT * lr;
-        cur->len0[i] = bone_len(q, i) + cur->soft[i];
+    cur->damp = 1.0f;
+    track_start(set, m->clip, m->view, m->frame, &cur->track[0]);
+    cur->weight[0] = 1.0f;
+    cur->n_tracks = 1;
+    /* the near list counts only when it belongs to this very match (a
+     * caller may move the frame) */
+    int own = m->n_near > 1 && m->n_near <= TM_MOVING_HINT_NEAR_MAX && m->near[0].clip == m->clip &&
+              m->near[0].frame == m->frame && m->near[0].view == m->view;
+    float c0 = own ? m->near[0].cost : 0, bw = c0 + TM_MOVING_HINT_NEAR_EPS;
+    for (int k = 1; own && k < m->n_near; k++) {
+        const tm_moving_near_t *nr = &m->near[k];
+        if (!track_usable(set, nr->clip, nr->view, nr->frame)) continue;
+        float w = expf(-(nr->cost - c0) / bw);
+        if (!(w > TM_MOVING_HINT_NEAR_WMIN)) continue;
+        track_start(set, nr->clip, nr->view, nr->frame, &cur->track[cur->n_tracks]);
+        cur->weight[cur->n_tracks++] = w;
     }
+    cursor_agree(set, cur);
+    cursor_sync(cur);
     return 0;
 }
 
-/* The pose of the cursor: the anchor's bones turned and scaled, root out. */
-static void cursor_pose(const tm_motion_ref_t *c, const tm_moving_hint_cursor_t *cur,
+/* Bone i's change on track tr at its frame: the angle and length ratio. */
+static float track_ratio(const tm_motion_ref_t *c, const tm_moving_hint_track_t *tr, int i)
+{
+    const float *q = tm_motion_ref_joints(c, tr->t, tr->view);
+    return tr->len0[i] > 0 ? (bone_len(q, i) + tr->soft[i]) / tr->len0[i] : 1.0f;
+}
+
+/* The pose of the cursor: the anchor's bones turned and scaled by the
+ * tracks' weighted mean change, root out. */
+static void cursor_pose(const tm_motion_set_t *set, const tm_moving_hint_cursor_t *cur,
                         tm_sketch_skeleton_t *out)
 {
     const tm_sketch_skeleton_t *a = &cur->anchor;
-    const float *q = tm_motion_ref_joints(c, cur->t, cur->view);
+    float w[TM_MOVING_HINT_NEAR_MAX], wsum = 0;
+    float fade = 1.0f - (float)cur->k / (float)TM_MOVING_HINT_NEAR_FADE;
+    if (fade < 0) fade = 0;
+    for (int n = 0; n < cur->n_tracks; n++) {
+        w[n] = n == 0 ? cur->weight[0] : cur->weight[n] * fade;
+        wsum += w[n];
+    }
+    float damp = 1.0f - (1.0f - cur->damp) * fade;
     out->joints[0][0] = a->joints[0][0] + cur->root[0];
     out->joints[0][1] = a->joints[0][1] + cur->root[1];
     /* tm_skeleton_bones order: a parent is placed before its children. */
@@ -328,14 +569,22 @@ static void cursor_pose(const tm_motion_ref_t *c, const tm_moving_hint_cursor_t 
         int ch = tm_skeleton_bones[i].child, p = tm_skeleton_bones[i].parent;
         float bx = a->joints[ch][0] - a->joints[p][0];
         float by = a->joints[ch][1] - a->joints[p][1];
+        float ang = 0, r = 0;
+        for (int n = 0; n < cur->n_tracks; n++) {
+            if (!(w[n] > 0)) continue;
+            const tm_moving_hint_track_t *tr = &cur->track[n];
+            ang += w[n] * tr->ang[i];
+            r += w[n] * track_ratio(&set->clips[tr->clip], tr, i);
+        }
+        ang = ang / wsum * damp;
+        r = 1.0f + (r / wsum - 1.0f) * damp;
         /* The head keeps its distance from the neck: a drawn head is a
          * circle about its joint, and the rig would squash it with a
          * nodding head's foreshortening. */
-        float r = ch == TM_JOINT_HEAD || !(cur->len0[i] > 0) ? 1.0f
-                                                             : (bone_len(q, i) + cur->soft[i]) / cur->len0[i];
+        if (ch == TM_JOINT_HEAD) r = 1.0f;
         if (r < cur->lo) r = cur->lo;
         if (r > cur->hi) r = cur->hi;
-        float cs = cosf(cur->ang[i]) * r, sn = sinf(cur->ang[i]) * r;
+        float cs = cosf(ang) * r, sn = sinf(ang) * r;
         out->joints[ch][0] = out->joints[p][0] + cs * bx - sn * by;
         out->joints[ch][1] = out->joints[p][1] + sn * bx + cs * by;
     }
@@ -344,72 +593,125 @@ static void cursor_pose(const tm_motion_ref_t *c, const tm_moving_hint_cursor_t 
 
 /* Weight of one step's angle change of bone i: its projected angle means
  * little while the bone points at the camera. */
-static float angle_weight(const tm_moving_hint_cursor_t *cur, int i, float l0, float l1)
+static float angle_weight(const tm_moving_hint_track_t *tr, int i, float l0, float l1)
 {
-    if (!(cur->lref[i] > 0)) return 0;
-    float l = (l0 < l1 ? l0 : l1) / cur->lref[i];
+    if (!(tr->lref[i] > 0)) return 0;
+    float l = (l0 < l1 ? l0 : l1) / tr->lref[i];
     float w = (l - TM_MOVING_HINT_ANGLE_FULL_FRAC) / (1.0f - TM_MOVING_HINT_ANGLE_FULL_FRAC) * 2.0f;
     w = w < 0 ? 0 : w > 1 ? 1 : w;
     return w * w * (3.0f - 2.0f * w);
 }
 
-int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
-                               int travel, tm_sketch_skeleton_t *out)
+/* One frame on along one track: past its clip's end it loops, continues
+ * in another clip or settles (see tm_moving_hint_cursor_t).  *from and
+ * *next are the frames of the step taken (equal when settled). */
+static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, int *from_out, int *next_out)
 {
-    if (!cursor_usable(set, cur) || !out) return -1;
-    const tm_motion_ref_t *c = &set->clips[cur->clip];
-    int from = cur->t, next = cur->t + 1;
+    const tm_motion_ref_t *c = &set->clips[tr->clip];
+    int from = tr->t, next = tr->t + 1;
     int loop, live_end, label_loops;
-    clip_measure(set, cur->clip, &loop, &live_end, &label_loops);
+    clip_measure(set, tr->clip, &loop, &live_end, &label_loops);
     /* a clip of a looping label that slows to a rest is left at its live end */
-    int end = loop < 0 && label_loops && live_end > cur->t0 ? live_end : c->n_frames - 1;
-    if (!cur->settled && next > end) {
-        int nc = cur->clip;
-        int j = loop;
-        if (j < 0) j = continue_elsewhere(set, cur->clip, from, cur->view, label_loops, &nc);
+    int end = loop < 0 && label_loops && live_end > tr->t0 ? live_end : c->n_frames - 1;
+    /* the cycle's live part ends first (once past it, the clip's own end) */
+    if (label_loops && tr->live < end && tr->t <= tr->live) end = tr->live;
+    if (!tr->settled && next > end) {
+        int nc = tr->clip;
+        int j = end == c->n_frames - 1 ? loop : -1;
+        if (j < 0) j = continue_elsewhere(set, tr->clip, from, tr->view, label_loops, &nc);
         const tm_motion_ref_t *cn = &set->clips[nc];
         if (j < 0 || j + 1 >= cn->n_frames) {
             if (next < c->n_frames) {
                 j = -2;   /* no way on from the live end: play to the end */
             } else {
-                cur->settled = 1;   /* a one-shot motion has played through */
+                tr->settled = 1;   /* a one-shot motion has played through */
             }
         }
         if (j >= 0 && j + 1 < cn->n_frames) {
             /* Re-base the lengths so the ratio goes on from frame j as it
              * stood at the last frame; the angles simply go on adding. */
-            const float *ql = tm_motion_ref_joints(c, from, cur->view);
-            const float *qj = tm_motion_ref_joints(cn, j, cur->view);
+            const float *ql = tm_motion_ref_joints(c, from, tr->view);
+            const float *qj = tm_motion_ref_joints(cn, j, tr->view);
             for (int i = 0; i < TM_BONE_COUNT; i++) {
-                float den = bone_len(ql, i) + cur->soft[i];
-                if (den > 0) cur->len0[i] *= (bone_len(qj, i) + cur->soft[i]) / den;
+                float den = bone_len(ql, i) + tr->soft[i];
+                if (den > 0) tr->len0[i] *= (bone_len(qj, i) + tr->soft[i]) / den;
             }
             from = j;
             next = j + 1;
-            cur->loops++;
-            cur->clip = nc;
+            tr->loops++;
+            tr->clip = nc;
             c = cn;
+            tr->live = label_loops ? live_part_end(c, j) : c->n_frames - 1;
         }
     }
-    if (!cur->settled) {
-        const float *q0 = tm_motion_ref_joints(c, from, cur->view);
-        const float *q1 = tm_motion_ref_joints(c, next, cur->view);
-        for (int i = 0; i < TM_BONE_COUNT; i++) {
-            float x0, y0, x1, y1;
-            bone_vec(q0, i, &x0, &y0);
-            bone_vec(q1, i, &x1, &y1);
-            float w = angle_weight(cur, i, sqrtf(x0 * x0 + y0 * y0), sqrtf(x1 * x1 + y1 * y1));
-            if (w > 0) cur->ang[i] += w * wrap_pi(atan2f(y1, x1) - atan2f(y0, x0));
-        }
-        if (travel && c->root) {
-            const float *r0 = c->root + ((long)from * c->n_views + cur->view) * 2;
-            const float *r1 = c->root + ((long)next * c->n_views + cur->view) * 2;
+    *from_out = *next_out = tr->t;
+    if (tr->settled) return;
+    const float *q0 = tm_motion_ref_joints(c, from, tr->view);
+    const float *q1 = tm_motion_ref_joints(c, next, tr->view);
+    for (int i = 0; i < TM_BONE_COUNT; i++) {
+        float x0, y0, x1, y1;
+        bone_vec(q0, i, &x0, &y0);
+        bone_vec(q1, i, &x1, &y1);
+        float w = angle_weight(tr, i, sqrtf(x0 * x0 + y0 * y0), sqrtf(x1 * x1 + y1 * y1));
+        if (w > 0) tr->ang[i] += w * wrap_pi(atan2f(y1, x1) - atan2f(y0, x0));
+    }
+    tr->t = next;
+    *from_out = from;
+    *next_out = next;
+}
+
+/* Every track one frame on; the root follows track 0 (travel). */
+static void cursor_advance(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur, int travel)
+{
+    for (int n = 0; n < cur->n_tracks; n++) {
+        int from, next;
+        track_step(set, &cur->track[n], &from, &next);
+        const tm_motion_ref_t *c = &set->clips[cur->track[n].clip];
+        if (n == 0 && travel && c->root && next != from) {
+            const float *r0 = c->root + ((long)from * c->n_views + cur->track[0].view) * 2;
+            const float *r1 = c->root + ((long)next * c->n_views + cur->track[0].view) * 2;
             cur->root[0] += (r1[0] - r0[0]) * cur->height_ratio;
             cur->root[1] += (r1[1] - r0[1]) * cur->height_ratio;
         }
-        cur->t = next;
     }
+}
+
+/* Largest joint displacement between two poses. */
+static float pose_move(const tm_sketch_skeleton_t *a, const tm_sketch_skeleton_t *b)
+{
+    float mv = 0;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        float dx = a->joints[j][0] - b->joints[j][0], dy = a->joints[j][1] - b->joints[j][1];
+        float d = dx * dx + dy * dy;
+        if (d > mv) mv = d;
+    }
+    return sqrtf(mv);
+}
+
+int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
+                               int travel, tm_sketch_skeleton_t *out)
+{
+    if (!set || !cur || !out || !set->clips || cur->n_tracks < 1 || cur->n_tracks > TM_MOVING_HINT_NEAR_MAX)
+        return -1;
+    for (int n = 0; n < cur->n_tracks; n++) {
+        const tm_moving_hint_track_t *tr = &cur->track[n];
+        if (!track_usable(set, tr->clip, tr->view, tr->t)) return -1;
+    }
+    /* A cyclic motion never holds: where the captures move too slowly for
+     * the drawn figure to change visibly (a shuffling walk), the clips go
+     * on, up to TM_MOVING_HINT_MIN_STEP_MAX frames more, until it does. */
+    int loop, live_end, label_loops;
+    clip_measure(set, cur->track[0].clip, &loop, &live_end, &label_loops);
+    tm_sketch_skeleton_t before;
+    if (label_loops) cursor_pose(set, cur, &before);
+    cursor_advance(set, cur, travel);
     cur->k++;
-    cursor_pose(c, cur, out);
+    cursor_pose(set, cur, out);
+    float min_move = TM_MOVING_HINT_MIN_STEP * tm_sketch_skeleton_height(&cur->anchor);
+    for (int e = 0; label_loops && e < TM_MOVING_HINT_MIN_STEP_MAX && pose_move(out, &before) < min_move; e++) {
+        cursor_advance(set, cur, travel);
+        cursor_pose(set, cur, out);
+    }
+    cursor_sync(cur);
     return cur->t;
 }

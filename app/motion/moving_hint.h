@@ -85,6 +85,9 @@ typedef struct {
                                    * rest at its end (n_frames − 1 if it
                                    * does not)                             */
     int label_loops;              /* 1: some clip of the same label loops */
+    float pace;                   /* mean step of the clip's faster half
+                                   * (moving_follow.c: where a cyclic
+                                   * motion stops or turns inside a clip) */
 } tm_motion_ref_t;
 
 typedef struct {
@@ -176,6 +179,31 @@ tm_moving_hint_view_guess_t tm_moving_hint_sketch_view(const tm_sketch_skeleton_
 int tm_moving_hint_view_fits(tm_moving_hint_sketch_view_t guess, float yaw_deg);
 const char *tm_moving_hint_sketch_view_name(tm_moving_hint_sketch_view_t v);
 
+/* The matches the default next pose averages over (kNN regression): the
+ * best frame of each of up to TM_MOVING_HINT_NEAR_MAX clips of the label, best
+ * first, with eq. 2's cost (view factor included).  A prediction from one
+ * match copies that capture's own quirks; the mean change of several
+ * near-equal matches is the motion they share, and where they disagree
+ * (a gesture that may go either way, or hold) it moves less. */
+#ifndef TM_MOVING_HINT_NEAR_MAX
+#define TM_MOVING_HINT_NEAR_MAX 8
+#endif
+/* A near match's weight is exp(−(cost − best) / (best + NEAR_EPS)) (eq. 2's
+ * relative units: a sum over the joints of distances over the frame's
+ * height); under NEAR_WMIN it does not count, so the matcher need not
+ * look further than where the weight reaches it. */
+#ifndef TM_MOVING_HINT_NEAR_EPS
+#define TM_MOVING_HINT_NEAR_EPS 0.05f
+#endif
+#ifndef TM_MOVING_HINT_NEAR_WMIN
+#define TM_MOVING_HINT_NEAR_WMIN 0.05f
+#endif
+typedef struct {
+    int clip, frame, view;
+    float cost;                    /* eq. 2, relative to the frame's height,
+                                    * times the view factor              */
+} tm_moving_near_t;
+
 typedef struct {
     int clip;                      /* index into the set                   */
     int frame;                     /* best frame t                         */
@@ -193,6 +221,8 @@ typedef struct {
     tm_moving_hint_view_guess_t sketch_view;/* the view read from the skeleton     */
     int view_unsure;               /* 1: say "unsure" — the guess barely
                                     * decides, or no view it allows fitted */
+    int n_near;                    /* near[0] is (clip, frame, view) above */
+    tm_moving_near_t near[TM_MOVING_HINT_NEAR_MAX];
     long candidates;               /* frames × views considered            */
     long evaluated;                /* of those, summed to the end (unpruned) */
 } tm_moving_match_t;
@@ -216,6 +246,10 @@ typedef struct {
  * TM_MOVING_HINT_VIEW_FACTOR when the reading is sure, less when not; see
  * moving_hint.c), so a drawn figure keeps to its own view unless another
  * fits several times better; an exact copy of a frame is still found.
+ * The best frame of each of the next-best clips (up to
+ * TM_MOVING_HINT_NEAR_MAX, none that would weigh under
+ * TM_MOVING_HINT_NEAR_WMIN) goes to out->near for the default next pose;
+ * searching for them prunes less than for the best alone.
  * Limitation (of eq. 1 itself): scaling every bone to the mocap length
  * removes the sketch's bone lengths, so frames that differ only in
  * projected lengths (a walk seen from the front or back: the legs swing
@@ -293,7 +327,8 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
 #define TM_MOVING_HINT_LEN_FLOOR 0.3f
 #endif
 
-/* Where the ANGLE method stands in a motion.  The anchor is the drawn
+/* Where the ANGLE method stands in a motion: per track (one capture
+ * followed; the cursor below averages several).  The anchor is the drawn
  * skeleton and the matched clip/view/frame t0; every output pose is made
  * from the anchor and this state only:
  *   bone i's direction = drawn direction turned by ang[i] (the mocap bone's
@@ -310,7 +345,9 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  * motion without looping (a walk segment cut mid-stride), or that slows to
  * a rest while other clips of its label loop (a walk that stops: it goes
  * on from its live end), continues into the best-matching frame of another
- * clip of the same label (clip changes).
+ * clip of the same label (clip changes).  On a cyclic motion a track also
+ * leaves its clip where the clip's cycle stops or turns round (live), for
+ * a frame of another clip with a cycle ahead.
  * Either way ang and len0 are re-based there (the change j → j+1 is added,
  * len0 takes the ratio |m(j)| / |m(last)|), so the pose goes on without a
  * jump.  A one-shot clip (one that comes to rest) plays to its end and then
@@ -320,22 +357,54 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  * first whose mean joint speed passes twice TM_MOVING_HINT_LOOP_REST) when the rest
  * before it is near the matched pose, else at the earlier frame nearest
  * the matched pose (t0 moves there), so the motion plays through first. */
+/* One capture the cursor follows: where it stands in its clip and the
+ * change of each bone since its own matched frame t0. */
 typedef struct {
-    tm_sketch_skeleton_t anchor;
     int clip, view, t0;            /* clip: the one playing now            */
     int t;                         /* mocap frame of the last output pose  */
-    int k;                         /* output frames made since the anchor */
     int loops;                     /* times the clip continued past its end */
     int settled;                   /* 1: a one-shot clip ended; pose holds */
-    float lo, hi;                  /* length bounds for the matched view   */
-    float height_ratio;            /* sketch height / mocap frame height   */
+    int live;                      /* a cyclic motion's clip is left after
+                                    * this frame, where its cycle stops or
+                                    * turns (moving_follow.c)            */
     float ang[TM_BONE_COUNT];
     float len0[TM_BONE_COUNT];     /* |m_i(t0)| + soft[i], re-based at loops */
     float soft[TM_BONE_COUNT];     /* softening: a bone foreshortened at t0
                                     * does not make the ratio blow up    */
     float lref[TM_BONE_COUNT];     /* longest projection of the bone at t0
                                     * over the clip's views              */
+} tm_moving_hint_track_t;
+
+/* The pose is the weighted mean of the tracks' changes (angles and length
+ * ratios): track 0 follows the match itself, the others the match's near
+ * list (tm_moving_near_t), weighted by exp(−(cost − best) / (best +
+ * TM_MOVING_HINT_NEAR_EPS)), so matches as good as the best count fully
+ * and an exact frame has its own motion alone.  On a cyclic motion the
+ * weights also count how the tracks' motion agrees with track 0's (phases
+ * must not cancel); on a one-shot gesture the mean change is damped by the
+ * tracks' agreement (damp; moving_follow.c).  Over a long animation the
+ * captures drift out of phase (their cycles differ), so the others'
+ * weights and the damping fade out over TM_MOVING_HINT_NEAR_FADE frames
+ * and the best match carries the motion on.  A cyclic motion's frame that
+ * would not change the drawn figure visibly takes up to
+ * TM_MOVING_HINT_MIN_STEP_MAX more mocap frames (a slow shuffle).
+ * The fields clip … settled repeat track 0's for the caller. */
+typedef struct {
+    tm_sketch_skeleton_t anchor;
+    int clip, view, t0;            /* track 0's                            */
+    int t;
+    int k;                         /* output frames made since the anchor */
+    int loops;
+    int settled;
+    float lo, hi;                  /* length bounds for the matched view   */
+    float height_ratio;            /* sketch height / mocap frame height   */
     float root[2];
+    float damp;                    /* one-shot gestures: the share of the
+                                    * mean change shown, the agreement of
+                                    * the tracks (1: all move alike)     */
+    int n_tracks;
+    float weight[TM_MOVING_HINT_NEAR_MAX];
+    tm_moving_hint_track_t track[TM_MOVING_HINT_NEAR_MAX];
 } tm_moving_hint_cursor_t;
 
 /* Starts a cursor at the match m with anchor (the drawn skeleton).
