@@ -1,5 +1,5 @@
 /* bench_guess.c — the cost of the skeleton guess (motion/guess.h) on the
- * visitor figures of the evaluation (tests/eval/guess_figures.h), figures
+ * visitor figures of the evaluation (tests/eval/visitor_figures.h), figures
  * not assertions.
  *
  *   bench_guess                 x86: median and worst time of one guess
@@ -18,7 +18,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "../eval/guess_figures.h"
+#include "../eval/visitor_figures.h"
 #include "motion/guess.h"
 
 static tm_doc_t doc;
@@ -27,12 +27,12 @@ static tm_guess_t guess;
 static void draw(int k)
 {
     int st = k / 120, v = (k / 24) % 5, a = (k / 6) % 4, l = (k / 2) % 3, p = k % 2;
-    gf_spec_t sp = { (gf_view_t)v, (gf_arms_t)a, (gf_legs_t)l, (gf_props_t)p, (gf_style_t)st };
-    gf_figure_t fig;
-    gf_make(&sp, 320, 300, 310, &fig);
-    gf_hand = (gf_hand_t){ 0.006f, 0.012f, fig.height, 12345u + (unsigned)k * 7919u, 0 };
+    vf_spec_t sp = { (vf_view_t)v, (vf_arms_t)a, (vf_legs_t)l, (vf_props_t)p, (vf_style_t)st };
+    vf_figure_t fig;
+    vf_make(&sp, 320, 300, 310, &fig);
+    vf_hand = (vf_hand_t){ 0.006f, 0.012f, fig.height, 12345u + (unsigned)k * 7919u, 0 };
     tm_doc_init(&doc);
-    gf_draw(&doc, &sp, &fig);
+    vf_draw(&doc, &sp, &fig);
 }
 
 static double now_ms(void)

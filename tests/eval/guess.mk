@@ -8,7 +8,7 @@
 EVAL_GUESS := $(BUILD)/eval/eval_guess
 GUESS_DB ?= $(DEFAULT_DB)
 
-$(EVAL_GUESS): tests/eval/eval_guess.c tests/eval/guess_figures.h tests/support/golden.c $(CORE_LIB)
+$(EVAL_GUESS): tests/eval/eval_guess.c tests/eval/visitor_figures.h tests/support/golden.c $(CORE_LIB)
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Itests/support -MMD -MP -o $@ tests/eval/eval_guess.c tests/support/golden.c \
 	  $(CORE_LIB) $(LDLIBS)
