@@ -21,40 +21,6 @@
 static tm_app_t app;
 static uint32_t half[(RIG_W / 2) * (RIG_H / 2)];
 
-static void tap_screen(rig_t *r, float x, float y)
-{
-    tm_event_t e;
-    memset(&e, 0, sizeof e);
-    e.type = TM_EV_PEN_DOWN;
-    e.x = x;
-    e.y = y;
-    e.pressure = 0.6f;
-    e.time_ms = r->now;
-    tm_app_event(&app, &e);
-    e.type = TM_EV_PEN_UP;
-    e.pressure = 0;
-    tm_app_event(&app, &e);
-    rig_frame(r);
-}
-
-static void tap_button(rig_t *r, int id)
-{
-    tm_rect_t b = app.layout.buttons[id].r;
-    tap_screen(r, (float)b.x + (float)b.w / 2, (float)b.y + (float)b.h / 2);
-}
-
-static void tap_doc(rig_t *r, float x, float y)
-{
-    tap_screen(r, app.layout.to_screen.ox + x * app.layout.to_screen.scale,
-               app.layout.to_screen.oy + y * app.layout.to_screen.scale);
-}
-
-static void settle(rig_t *r)
-{
-    for (int i = 0; i < 400 && app.hint.wanted; i++) rig_frame(r);
-    rig_frame(r);
-}
-
 /* The screen at half size (a 2 × 2 box filter) as name.png. */
 static void shoot(rig_t *r, const char *name)
 {
@@ -89,9 +55,8 @@ static void test_visitor_steps(void **st)
 {
     (void)st;
     const char *dir = tm_test_tmpdir("screens");
-    char session[600], rec[600];
+    char session[600];
     snprintf(session, sizeof session, "%s/session.tmsn", dir);
-    snprintf(rec, sizeof rec, "%s/figure.evemu", dir);
     mkdir("build", 0755);
     rig_t r;
     tm_app_config_t cfg = { .db_path = rig_default_db(), .session_path = session, .kiosk = 1, .export_folder = dir,
@@ -102,14 +67,9 @@ static void test_visitor_steps(void **st)
     /* 1: a figure drawn, Hint: the shadow under it and in the side window */
     float J[TM_JOINT_COUNT][2];
     rig_db_pose(&r, "walk", 10, 90, J);
-    evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
-    evemu_writer_set_frame_ms(w, 5);
-    rec_figure(&r, w, J);
-    assert_int_equal(evemu_writer_close(w), 0);
-    rig_load(&r, rec);
-    rig_play(&r);
-    tap_button(&r, TM_BTN_HINT);
-    settle(&r);
+    rig_draw_figure(&r, dir, J);
+    rig_tap_button(&r, TM_BTN_HINT);
+    rig_settle(&r);
     assert_true(app.hint.have);
     app.msg.text[0] = 0;
     tm_app_invalidate(&app);
@@ -117,31 +77,28 @@ static void test_visitor_steps(void **st)
     shoot(&r, "1-drawing-and-shadow");
 
     /* 2: the skeleton marked, joint by joint */
-    tap_button(&r, TM_BTN_SKELETON);
-    for (int k = 0; k < TM_JOINT_COUNT; k++) {
-        int j = tm_skeleton_tap_order[k];
-        tap_doc(&r, J[j][0], J[j][1]);
-    }
+    rig_tap_button(&r, TM_BTN_SKELETON);
+    rig_mark_joints(&r, J);
     assert_int_equal(app_next_joint(&app), -1);
     shoot(&r, "2-skeleton-marked");
 
     /* 3: rigged: each stroke in the colour of its bone */
-    tap_button(&r, TM_BTN_RIG);
+    rig_tap_button(&r, TM_BTN_RIG);
     assert_true(app.moving.rig_view);
     shoot(&r, "3-rigged");
 
     /* 4: Fill 4: the next frames from motion capture, in the strip */
-    tap_button(&r, TM_BTN_FILL);
-    settle(&r);
+    rig_tap_button(&r, TM_BTN_FILL);
+    rig_settle(&r);
     assert_int_equal(tm_doc_frame_count(&app.doc), 5);
     shoot(&r, "4-animation-strip");
 
     /* 5: the Motion chooser */
-    tap_button(&r, TM_BTN_MOTION);
+    rig_tap_button(&r, TM_BTN_MOTION);
     assert_true(app.moving.chooser.open);
     for (int i = 0; i < 6; i++) rig_frame(&r);
     shoot(&r, "5-motion-chooser");
-    tap_screen(&r, (float)app.layout.canvas.x + 4, (float)app.layout.canvas.y + 4);
+    rig_tap_screen(&r, (float)app.layout.canvas.x + 4, (float)app.layout.canvas.y + 4);
 
     /* 6: the visitor leaves: the attract loop plays their animation */
     r.now += cfg.idle_ms;

@@ -21,41 +21,6 @@
 static tm_app_t app;
 static uint32_t incremental[RIG_W * RIG_H];
 
-static void tap_screen(rig_t *r, float x, float y)
-{
-    tm_event_t e;
-    memset(&e, 0, sizeof e);
-    e.type = TM_EV_PEN_DOWN;
-    e.x = x;
-    e.y = y;
-    e.pressure = 0.6f;
-    e.time_ms = r->now;
-    tm_app_event(&app, &e);
-    e.type = TM_EV_PEN_UP;
-    e.pressure = 0;
-    tm_app_event(&app, &e);
-    rig_frame(r);
-}
-
-static void tap_button(rig_t *r, int id)
-{
-    tm_rect_t b = app.layout.buttons[id].r;
-    tap_screen(r, (float)b.x + (float)b.w / 2, (float)b.y + (float)b.h / 2);
-}
-
-static void tap_doc(rig_t *r, float x, float y)
-{
-    tap_screen(r, app.layout.to_screen.ox + x * app.layout.to_screen.scale,
-               app.layout.to_screen.oy + y * app.layout.to_screen.scale);
-}
-
-/* Runs frames until the hint engine and an export are idle. */
-static void settle(rig_t *r)
-{
-    for (int i = 0; i < 400 && (app.hint.wanted || app.export.running); i++) rig_frame(r);
-    rig_frame(r);
-}
-
 /* The incremental framebuffer against a full redraw of the same state. */
 static void check_full(rig_t *r, const char *step)
 {
@@ -83,26 +48,6 @@ static void check_full(rig_t *r, const char *step)
     }
 }
 
-static void draw_figure(rig_t *r, const char *dir, float J[TM_JOINT_COUNT][2])
-{
-    char rec[600];
-    snprintf(rec, sizeof rec, "%s/figure.evemu", dir);
-    evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
-    evemu_writer_set_frame_ms(w, 5);
-    rec_figure(r, w, J);
-    assert_int_equal(evemu_writer_close(w), 0);
-    rig_load(r, rec);
-    rig_play(r);
-}
-
-static void mark_all_joints(rig_t *r, float J[TM_JOINT_COUNT][2])
-{
-    for (int k = 0; k < TM_JOINT_COUNT; k++) {
-        int j = tm_skeleton_tap_order[k];
-        tap_doc(r, J[j][0], J[j][1]);
-    }
-}
-
 static void test_mode_transitions(void **st)
 {
     (void)st;
@@ -116,16 +61,16 @@ static void test_mode_transitions(void **st)
 
     float J[TM_JOINT_COUNT][2];
     rig_db_pose(&r, "walk", 10, 90, J);
-    draw_figure(&r, dir, J);
+    rig_draw_figure(&r, dir, J);
     check_full(&r, "figure-drawn");
 
     /* Skeleton → Rig: the sequence that once left the side panel stale */
-    tap_button(&r, TM_BTN_SKELETON);
+    rig_tap_button(&r, TM_BTN_SKELETON);
     check_full(&r, "skeleton-on");
-    mark_all_joints(&r, J);
+    rig_mark_joints(&r, J);
     assert_int_equal(app_next_joint(&app), -1);
     check_full(&r, "skeleton-marked");
-    tap_button(&r, TM_BTN_RIG);
+    rig_tap_button(&r, TM_BTN_RIG);
     assert_int_equal(app.pen.mode, TM_MODE_DRAW);
     assert_true(app.moving.rig_view);
     int gw, gh;
@@ -135,62 +80,62 @@ static void test_mode_transitions(void **st)
     if (golden_check("repaint-skeleton-rig", px, gw, gh, gw, 24, 60, &diff, why, sizeof why) != 0) fail_msg("%s", why);
     check_full(&r, "skeleton-then-rig");
 
-    tap_button(&r, TM_BTN_FIXRIG);
+    rig_tap_button(&r, TM_BTN_FIXRIG);
     assert_int_equal(app.pen.mode, TM_MODE_FIXRIG);
     check_full(&r, "fix-rig-on");
-    tap_doc(&r, J[TM_JOINT_L_WRIST][0], J[TM_JOINT_L_WRIST][1]);
+    rig_tap_doc(&r, J[TM_JOINT_L_WRIST][0], J[TM_JOINT_L_WRIST][1]);
     check_full(&r, "fix-rig-stroke-chosen");
-    tap_button(&r, TM_BTN_FIXRIG);
+    rig_tap_button(&r, TM_BTN_FIXRIG);
     assert_int_equal(app.pen.mode, TM_MODE_DRAW);
     check_full(&r, "fix-rig-off");
-    tap_button(&r, TM_BTN_RIG);
-    tap_button(&r, TM_BTN_RIG);
+    rig_tap_button(&r, TM_BTN_RIG);
+    rig_tap_button(&r, TM_BTN_RIG);
     check_full(&r, "rig-off");
 
     /* the static hint: computed, hidden, shown */
-    tap_button(&r, TM_BTN_HINT);
+    rig_tap_button(&r, TM_BTN_HINT);
     check_full(&r, "hint-busy");
-    settle(&r);
+    rig_settle(&r);
     assert_true(app.hint.have);
     check_full(&r, "hint-on");
-    tap_button(&r, TM_BTN_SHOWHINT);
+    rig_tap_button(&r, TM_BTN_SHOWHINT);
     check_full(&r, "hint-hidden");
-    tap_button(&r, TM_BTN_SHOWHINT);
+    rig_tap_button(&r, TM_BTN_SHOWHINT);
     check_full(&r, "hint-shown");
 
     /* a next frame, playback, stop */
-    tap_button(&r, TM_BTN_NEXTPOSE);
-    settle(&r);
+    rig_tap_button(&r, TM_BTN_NEXTPOSE);
+    rig_settle(&r);
     assert_int_equal(tm_doc_frame_count(&app.doc), 2);
     check_full(&r, "next-frame");
-    tap_button(&r, TM_BTN_PLAY);
+    rig_tap_button(&r, TM_BTN_PLAY);
     assert_true(app.play.playing);
     check_full(&r, "play");
     for (int i = 0; i < 12; i++) rig_frame(&r);
     check_full(&r, "playing");
-    tap_button(&r, TM_BTN_PLAY);
+    rig_tap_button(&r, TM_BTN_PLAY);
     assert_false(app.play.playing);
-    settle(&r);
+    rig_settle(&r);
     check_full(&r, "stop");
 
     /* the Motion chooser, open and closed */
-    tap_button(&r, TM_BTN_MOTION);
+    rig_tap_button(&r, TM_BTN_MOTION);
     assert_true(app.moving.chooser.open);
     check_full(&r, "chooser-open");
-    tap_screen(&r, (float)app.layout.canvas.x + 4, (float)app.layout.canvas.y + 4);
+    rig_tap_screen(&r, (float)app.layout.canvas.x + 4, (float)app.layout.canvas.y + 4);
     assert_false(app.moving.chooser.open);
     check_full(&r, "chooser-closed");
 
     /* a new empty frame, then deleting it: back on a drawn frame */
-    tap_button(&r, TM_BTN_ADD);
-    settle(&r);
+    rig_tap_button(&r, TM_BTN_ADD);
+    rig_settle(&r);
     check_full(&r, "empty-frame");
-    tap_button(&r, TM_BTN_DEL);
-    settle(&r);
+    rig_tap_button(&r, TM_BTN_DEL);
+    rig_settle(&r);
     check_full(&r, "frame-deleted");
-    tap_button(&r, TM_BTN_SKELETON);
+    rig_tap_button(&r, TM_BTN_SKELETON);
     check_full(&r, "skeleton-again");
-    tap_button(&r, TM_BTN_SKELETON);
+    rig_tap_button(&r, TM_BTN_SKELETON);
     check_full(&r, "draw-again");
     rig_close(&r);
 }

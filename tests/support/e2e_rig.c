@@ -164,3 +164,58 @@ void rec_figure(const rig_t *r, evemu_writer_t *w, const float J[TM_JOINT_COUNT]
         rec_poly(r, w, xy, 3, 0.7f, 0.7f);
     }
 }
+
+void rig_tap_screen(rig_t *r, float x, float y)
+{
+    tm_event_t e;
+    memset(&e, 0, sizeof e);
+    e.type = TM_EV_PEN_DOWN;
+    e.x = x;
+    e.y = y;
+    e.pressure = 0.6f;
+    e.time_ms = r->now;
+    tm_app_event(r->app, &e);
+    e.type = TM_EV_PEN_UP;
+    e.pressure = 0;
+    tm_app_event(r->app, &e);
+    rig_frame(r);
+}
+
+void rig_tap_button(rig_t *r, int id)
+{
+    tm_rect_t b = r->app->layout.buttons[id].r;
+    rig_tap_screen(r, (float)b.x + (float)b.w / 2, (float)b.y + (float)b.h / 2);
+}
+
+void rig_tap_doc(rig_t *r, float doc_x, float doc_y)
+{
+    const tm_app_t *app = r->app;
+    rig_tap_screen(r, app->layout.to_screen.ox + doc_x * app->layout.to_screen.scale,
+                   app->layout.to_screen.oy + doc_y * app->layout.to_screen.scale);
+}
+
+void rig_settle(rig_t *r)
+{
+    for (int i = 0; i < 400 && (r->app->hint.wanted || r->app->export.running); i++) rig_frame(r);
+    rig_frame(r);
+}
+
+void rig_draw_figure(rig_t *r, const char *dir, const float J[TM_JOINT_COUNT][2])
+{
+    char rec[600];
+    snprintf(rec, sizeof rec, "%s/figure.evemu", dir);
+    evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    rec_figure(r, w, J);
+    assert_int_equal(evemu_writer_close(w), 0);
+    rig_load(r, rec);
+    rig_play(r);
+}
+
+void rig_mark_joints(rig_t *r, const float J[TM_JOINT_COUNT][2])
+{
+    for (int k = 0; k < TM_JOINT_COUNT; k++) {
+        int j = tm_skeleton_tap_order[k];
+        rig_tap_doc(r, J[j][0], J[j][1]);
+    }
+}

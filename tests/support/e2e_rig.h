@@ -51,4 +51,18 @@ const char *rig_default_db(void);
 void rig_db_pose(const rig_t *r, const char *label, int frame, float yaw, float joints[TM_JOINT_COUNT][2]);
 void rec_figure(const rig_t *r, evemu_writer_t *w, const float joints[TM_JOINT_COUNT][2]);
 
+/* Station steps for the screen tests.  Taps go straight to tm_app_event
+ * (pen down and up, no device), then one frame: at a screen point, at a
+ * button's centre, at a document point. */
+void rig_tap_screen(rig_t *r, float x, float y);
+void rig_tap_button(rig_t *r, int id);
+void rig_tap_doc(rig_t *r, float doc_x, float doc_y);
+/* Frames (at most 400) until the hint engine and an export are idle, then
+ * one more. */
+void rig_settle(rig_t *r);
+/* rec_figure of joints recorded to dir/figure.evemu and played. */
+void rig_draw_figure(rig_t *r, const char *dir, const float joints[TM_JOINT_COUNT][2]);
+/* Taps every joint in the order Skeleton mode asks for them. */
+void rig_mark_joints(rig_t *r, const float joints[TM_JOINT_COUNT][2]);
+
 #endif
