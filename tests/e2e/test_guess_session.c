@@ -12,8 +12,6 @@
 #include <string.h>
 
 #include "e2e_rig.h"
-#include "golden.h"
-#include "headless/display_headless.h"
 #include "motion/skeleton.h"
 
 static tm_app_t app;
@@ -63,11 +61,7 @@ static void test_guess_striding_figure(void **st)
                 dist(sk->joints[TM_JOINT_R_ANKLE], J[TM_JOINT_L_ANKLE]));
     assert_int_equal(app.pen.mode, TM_MODE_MARK);   /* ready to drag a joint */
 
-    int gw, gh;
-    const uint32_t *px = tm_headless_pixels(r.disp, &gw, &gh);
-    char why[256];
-    golden_diff_t diff;
-    if (golden_check("guess-skeleton-stride", px, gw, gh, gw, 24, 60, &diff, why, sizeof why) != 0) fail_msg("%s", why);
+    rig_golden_check(&r, "guess-skeleton-stride");
     rig_close(&r);
 }
 

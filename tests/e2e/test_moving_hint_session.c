@@ -13,8 +13,6 @@
 #include <string.h>
 
 #include "e2e_rig.h"
-#include "golden.h"
-#include "headless/display_headless.h"
 #include "motion/skeleton.h"
 
 static tm_app_t app;
@@ -92,10 +90,7 @@ static void test_mark_rig_fill(void **st)
     char why[256];
     assert_int_equal(tm_doc_check(d, why, sizeof why), 0);
 
-    int gw, gh;
-    const uint32_t *px = tm_headless_pixels(r.disp, &gw, &gh);
-    golden_diff_t diff;
-    if (golden_check("moving-hint-fill4", px, gw, gh, gw, 24, 60, &diff, why, sizeof why) != 0) fail_msg("%s", why);
+    rig_golden_check(&r, "moving-hint-fill4");
     rig_close(&r);
 }
 

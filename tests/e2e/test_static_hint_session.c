@@ -12,8 +12,6 @@
 #include <string.h>
 
 #include "e2e_rig.h"
-#include "golden.h"
-#include "headless/display_headless.h"
 
 static tm_app_t app;
 
@@ -69,11 +67,7 @@ static void test_hint_shows_a_shadow(void **st)
     print_message("guessed skeleton: mean joint error %.1f units (figure 360 tall)\n", err);
     assert_true(err < 60);
 
-    int gw, gh;
-    const uint32_t *px = tm_headless_pixels(r.disp, &gw, &gh);
-    golden_diff_t diff;
-    char why[256];
-    if (golden_check("static-hint-walk", px, gw, gh, gw, 24, 60, &diff, why, sizeof why) != 0) fail_msg("%s", why);
+    rig_golden_check(&r, "static-hint-walk");
     rig_close(&r);
 }
 

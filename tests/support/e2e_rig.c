@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "golden.h"
+#include "headless/display_headless.h"
 #include "tm_test.h"
 
 void rig_open(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg, const char *input_dir)
@@ -218,4 +220,13 @@ void rig_mark_joints(rig_t *r, const float J[TM_JOINT_COUNT][2])
         int j = tm_skeleton_tap_order[k];
         rig_tap_doc(r, J[j][0], J[j][1]);
     }
+}
+
+void rig_golden_check(rig_t *r, const char *name)
+{
+    int gw, gh;
+    const uint32_t *px = tm_headless_pixels(r->disp, &gw, &gh);
+    golden_diff_t diff;
+    char why[256];
+    if (golden_check(name, px, gw, gh, gw, 24, 60, &diff, why, sizeof why) != 0) fail_msg("%s", why);
 }

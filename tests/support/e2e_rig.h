@@ -64,5 +64,8 @@ void rig_settle(rig_t *r);
 void rig_draw_figure(rig_t *r, const char *dir, const float joints[TM_JOINT_COUNT][2]);
 /* Taps every joint in the order Skeleton mode asks for them. */
 void rig_mark_joints(rig_t *r, const float joints[TM_JOINT_COUNT][2]);
+/* The screen against tests/golden/<name>.png (golden.h; channel tolerance
+ * 24, at most 60 pixels off); fails the test with golden's reason. */
+void rig_golden_check(rig_t *r, const char *name);
 
 #endif
