@@ -178,34 +178,6 @@ void eval_shadow_loso(const char *edges_dir, const char *db_dir, const char *out
     free(files);
 }
 
-/* Quick, Draw! ndjson: "drawing":[[[x...],[y...]],...] */
-static int es_qd_parse(const char *line, float (*pts)[2], int *starts, int max_pts, int max_strokes)
-{
-    const char *p = strstr(line, "\"drawing\":");
-    if (!p) return 0;
-    p += 10;
-    int ns = 0, np = 0;
-    while ((p = strstr(p, "[[")) && ns < max_strokes) {
-        p += 2;
-        while (*p == '[') p++;          /* the first stroke opens with "[[[" */
-        static float xs[1024], ys[1024];
-        int nx = 0, ny = 0;
-        char *e;
-        while (*p && *p != ']' && nx < 1024) { xs[nx++] = strtof(p, &e); p = e; if (*p == ',') p++; }
-        p = strchr(p, '[');
-        if (!p) break;
-        p++;
-        while (*p && *p != ']' && ny < 1024) { ys[ny++] = strtof(p, &e); p = e; if (*p == ',') p++; }
-        int k = nx < ny ? nx : ny;
-        starts[ns++] = np;
-        for (int i = 0; i < k && np < max_pts; i++) { pts[np][0] = xs[i]; pts[np][1] = ys[i]; np++; }
-        p = strchr(p, ']');
-        if (!p) break;
-    }
-    starts[ns] = np;
-    return ns;
-}
-
 void eval_shadow_drawings(const char *ndjson, const char *dbpath, const char *tag, const char *outdir,
                           const unsigned *flags, const char *const *names, int n_variants)
 {
@@ -237,7 +209,7 @@ void eval_shadow_drawings(const char *ndjson, const char *dbpath, const char *ta
         es_acc_t all = { 0 };
         int k = 0;
         while (fgets(line, sizeof line, f)) {
-            int ns = es_qd_parse(line, pts, starts, 8192, 256);
+            int ns = hs_qd_parse(line, pts, starts, 8192, 256);
             if (!ns) continue;
             /* Quick, Draw! stores a drawing scaled to 0..255 on its longer
              * side and moved to the top-left corner; it is put back in the

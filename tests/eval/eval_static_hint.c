@@ -547,35 +547,6 @@ done:
 
 /* ---- 3. Quick, Draw! ------------------------------------------------------- */
 
-/* Quick, Draw! ndjson: "drawing":[[[x...],[y...]],...] */
-static int qd_parse(const char *line, float (*pts)[2], int *starts, int max_pts, int max_strokes)
-{
-    const char *p = strstr(line, "\"drawing\":");
-    if (!p) return 0;
-    p += 10;
-    int ns = 0, np = 0;
-    /* each stroke: [[xs],[ys]] */
-    while ((p = strstr(p, "[[")) && ns < max_strokes) {
-        p += 2;
-        while (*p == '[') p++;          /* the first stroke opens with "[[[" */
-        float xs[1024], ys[1024];
-        int nx = 0, ny = 0;
-        char *e;
-        while (*p && *p != ']' && nx < 1024) { xs[nx++] = strtof(p, &e); p = e; if (*p == ',') p++; }
-        p = strchr(p, '[');
-        if (!p) break;
-        p++;
-        while (*p && *p != ']' && ny < 1024) { ys[ny++] = strtof(p, &e); p = e; if (*p == ',') p++; }
-        int k = nx < ny ? nx : ny;
-        starts[ns++] = np;
-        for (int i = 0; i < k && np < max_pts; i++) { pts[np][0] = xs[i]; pts[np][1] = ys[i]; np++; }
-        p = strchr(p, ']');
-        if (!p) break;
-    }
-    starts[ns] = np;
-    return ns;
-}
-
 static void eval_quickdraw(const char *qd, const char *dbpath, const char *outdir)
 {
     FILE *f = fopen(qd, "r");
@@ -596,7 +567,7 @@ static void eval_quickdraw(const char *qd, const char *dbpath, const char *outdi
     static uint8_t rgb[TM_STATIC_HINT_PIXELS * 3];
     int k = 0;
     while (fgets(line, sizeof line, f)) {
-        int ns = qd_parse(line, pts, starts, 8192, 256);
+        int ns = hs_qd_parse(line, pts, starts, 8192, 256);
         if (!ns) continue;
         memset(g_grey, 255, sizeof g_grey);
         /* 0..255 into the middle 240 px of the canvas */

@@ -1,8 +1,8 @@
 /* hint_support.h — helpers shared by the static-hint test, benchmark and
  * evaluation (header-only, static functions): synthetic stick figures with
  * known poses, line drawing into 300×300 grey images, a synthetic hint
- * database built through the real writer, and a PNG reader for the shared
- * edge images.
+ * database built through the real writer, a PNG reader for the shared
+ * edge images and a parser for Quick, Draw! drawings (ndjson lines).
  *
  * Synthetic figures stand in for db-builder's mannequin renders: a head
  * ring, a trunk and four two-bone limbs at random joint angles, each with
@@ -195,6 +195,38 @@ static inline int hs_png_write_rgb(const char *path, const uint8_t *rgb, int w, 
     img.height = (png_uint_32)h;
     img.format = PNG_FORMAT_RGB;
     return png_image_write_to_file(&img, path, 0, rgb, 0, NULL) ? 0 : -1;
+}
+
+/* One line of Quick, Draw! ndjson, "drawing":[[[x...],[y...]],...]: its
+ * points into pts (at most max_pts), stroke s from starts[s] to
+ * starts[s + 1] (at most max_strokes; starts holds max_strokes + 1); the
+ * number of strokes, 0 when the line has no drawing. */
+static inline int hs_qd_parse(const char *line, float (*pts)[2], int *starts, int max_pts, int max_strokes)
+{
+    const char *p = strstr(line, "\"drawing\":");
+    if (!p) return 0;
+    p += 10;
+    int ns = 0, np = 0;
+    /* each stroke: [[xs],[ys]] */
+    while ((p = strstr(p, "[[")) && ns < max_strokes) {
+        p += 2;
+        while (*p == '[') p++;          /* the first stroke opens with "[[[" */
+        float xs[1024], ys[1024];
+        int nx = 0, ny = 0;
+        char *e;
+        while (*p && *p != ']' && nx < 1024) { xs[nx++] = strtof(p, &e); p = e; if (*p == ',') p++; }
+        p = strchr(p, '[');
+        if (!p) break;
+        p++;
+        while (*p && *p != ']' && ny < 1024) { ys[ny++] = strtof(p, &e); p = e; if (*p == ',') p++; }
+        int k = nx < ny ? nx : ny;
+        starts[ns++] = np;
+        for (int i = 0; i < k && np < max_pts; i++) { pts[np][0] = xs[i]; pts[np][1] = ys[i]; np++; }
+        p = strchr(p, ']');
+        if (!p) break;
+    }
+    starts[ns] = np;
+    return ns;
 }
 
 #endif
