@@ -25,9 +25,7 @@ static void test_guess_striding_figure(void **st)
     char rec[600];
     snprintf(rec, sizeof rec, "%s/figure.evemu", dir);
     rig_t r;
-    tm_app_config_t cfg = { .db_path = rig_default_db() };
-    rig_open(&r, &app, &cfg, NULL);
-    if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
+    rig_open_db(&r, &app, NULL);
 
     float J[TM_JOINT_COUNT][2];
     rig_db_pose(&r, "walk", 6, 90, J);   /* mid-stride, side view */

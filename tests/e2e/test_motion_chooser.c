@@ -48,9 +48,7 @@ static void test_chooser(void **st)
     (void)st;
     const char *dir = tm_test_tmpdir("chooser");
     rig_t r;
-    tm_app_config_t cfg = { .db_path = rig_default_db() };
-    rig_open(&r, &app, &cfg, NULL);
-    if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
+    rig_open_db(&r, &app, NULL);
     int n = app.moving.anim.n_labels;
     assert_true(n >= 8);
     assert_string_equal(tm_animate_label(&app.moving.anim), "walk");

@@ -24,9 +24,7 @@ static void test_mark_rig_fill(void **st)
     char rec[600];
     snprintf(rec, sizeof rec, "%s/figure.evemu", dir);
     rig_t r;
-    tm_app_config_t cfg = { .db_path = rig_default_db() };
-    rig_open(&r, &app, &cfg, NULL);
-    if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
+    rig_open_db(&r, &app, NULL);
     assert_true(app.moving.anim.n_labels >= 2);   /* walk and jump at least */
     assert_string_equal(tm_animate_label(&app.moving.anim), "walk");
 

@@ -61,8 +61,7 @@ static void test_visitor_steps(void **st)
     rig_t r;
     tm_app_config_t cfg = { .db_path = rig_default_db(), .session_path = session, .kiosk = 1, .export_folder = dir,
                             .idle_ms = 600000, .attract_ms = 30000, .idle_export = 0 };
-    rig_open(&r, &app, &cfg, NULL);
-    if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
+    rig_open_db(&r, &app, &cfg);
 
     /* 1: a figure drawn, Hint: the shadow under it and in the side window */
     float J[TM_JOINT_COUNT][2];

@@ -53,9 +53,7 @@ static void test_mode_transitions(void **st)
     (void)st;
     const char *dir = tm_test_tmpdir("repaint");
     rig_t r;
-    tm_app_config_t cfg = { .db_path = rig_default_db() };
-    rig_open(&r, &app, &cfg, NULL);
-    if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
+    rig_open_db(&r, &app, NULL);
     rig_frame(&r);
     check_full(&r, "start");
 

@@ -136,8 +136,7 @@ static void test_reasons_and_states(void **st)
     rig_t r;
     logged[0] = 0;
     tm_app_config_t cfg = { .db_path = rig_default_db(), .export_folder = dir, .log = log_to_buffer };
-    rig_open(&r, &app, &cfg, NULL);
-    if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
+    rig_open_db(&r, &app, &cfg);
     for (int i = 0; i < 4; i++) rig_frame(&r);
     assert_null(app_status_text(&app));
     if (app.msg.text[0]) fail_msg("at start-up the station said \"%s\"", app.msg.text);   /* the pen found at start-up is not news */

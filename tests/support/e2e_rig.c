@@ -39,6 +39,13 @@ void rig_open(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg, const char *i
     r->now = 10000;
 }
 
+void rig_open_db(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg)
+{
+    tm_app_config_t def = { .db_path = rig_default_db() };
+    rig_open(r, app, cfg ? cfg : &def, NULL);
+    if (!app->db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app->db));
+}
+
 void rig_close(rig_t *r)
 {
     tm_evdev_close(r->pens);

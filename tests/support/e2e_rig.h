@@ -29,6 +29,10 @@ typedef struct {
  * and pen.  With input_dir the fake pen is a node in that folder and the
  * backend finds it (and finds it again after a replug) by itself. */
 void rig_open(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg, const char *input_dir);
+/* rig_open with the pen on a descriptor (no input_dir) for a test that
+ * needs the database: cfg, or NULL for only db_path = rig_default_db();
+ * fails the test when the database did not open. */
+void rig_open_db(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg);
 void rig_close(rig_t *r);
 void rig_frame(rig_t *r);                     /* one display frame */
 void rig_load(rig_t *r, const char *recording);
