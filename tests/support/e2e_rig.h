@@ -2,7 +2,9 @@
  * headless display, the real libevdev backend reading a fake evdev device
  * (fake_evdev.h), and the core, stepped one display frame at a time like
  * platform/main.c.  Recordings are written in document terms (evemu_write.h
- * with the app's layout) and played frame by frame.
+ * with the app's layout) and played frame by frame.  Also the steps the
+ * screen tests share: direct taps, settling, a recorded figure and its
+ * joints marked, the screen against a golden image (golden.h).
  * Links only into tests/e2e/ programs and benches. */
 #ifndef TM_E2E_RIG_H
 #define TM_E2E_RIG_H
