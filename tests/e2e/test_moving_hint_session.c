@@ -13,8 +13,6 @@
 #include <string.h>
 
 #include "e2e_rig.h"
-#include "golden.h"
-#include "headless/display_headless.h"
 #include "motion/skeleton.h"
 
 static tm_app_t app;
@@ -26,9 +24,7 @@ static void test_mark_rig_fill(void **st)
     char rec[600];
     snprintf(rec, sizeof rec, "%s/figure.evemu", dir);
     rig_t r;
-    tm_app_config_t cfg = { .db_path = rig_default_db() };
-    rig_open(&r, &app, &cfg, NULL);
-    if (!app.db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app.db));
+    rig_open_db(&r, &app, NULL);
     assert_true(app.moving.anim.n_labels >= 2);   /* walk and jump at least */
     assert_string_equal(tm_animate_label(&app.moving.anim), "walk");
 
@@ -92,10 +88,7 @@ static void test_mark_rig_fill(void **st)
     char why[256];
     assert_int_equal(tm_doc_check(d, why, sizeof why), 0);
 
-    int gw, gh;
-    const uint32_t *px = tm_headless_pixels(r.disp, &gw, &gh);
-    golden_diff_t diff;
-    if (golden_check("moving-hint-fill4", px, gw, gh, gw, 24, 60, &diff, why, sizeof why) != 0) fail_msg("%s", why);
+    rig_golden_check(&r, "moving-hint-fill4");
     rig_close(&r);
 }
 

@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "golden.h"
+#include "headless/display_headless.h"
 #include "tm_test.h"
 
 void rig_open(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg, const char *input_dir)
@@ -35,6 +37,13 @@ void rig_open(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg, const char *i
     if (!input_dir) assert_true(tm_evdev_add_fd(r->pens, fake_evdev_fd(r->fake), "fake pen") >= 0);
     assert_int_equal(tm_evdev_count(r->pens), 1);
     r->now = 10000;
+}
+
+void rig_open_db(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg)
+{
+    tm_app_config_t def = { .db_path = rig_default_db() };
+    rig_open(r, app, cfg ? cfg : &def, NULL);
+    if (!app->db_ok) fail_msg("the default database %s did not open: %s", rig_default_db(), tm_db_message(&app->db));
 }
 
 void rig_close(rig_t *r)
@@ -163,4 +172,68 @@ void rec_figure(const rig_t *r, evemu_writer_t *w, const float J[TM_JOINT_COUNT]
                         J[segs[k][2]][0], J[segs[k][2]][1] };
         rec_poly(r, w, xy, 3, 0.7f, 0.7f);
     }
+}
+
+void rig_tap_screen(rig_t *r, float x, float y)
+{
+    tm_event_t e;
+    memset(&e, 0, sizeof e);
+    e.type = TM_EV_PEN_DOWN;
+    e.x = x;
+    e.y = y;
+    e.pressure = 0.6f;
+    e.time_ms = r->now;
+    tm_app_event(r->app, &e);
+    e.type = TM_EV_PEN_UP;
+    e.pressure = 0;
+    tm_app_event(r->app, &e);
+    rig_frame(r);
+}
+
+void rig_tap_button(rig_t *r, int id)
+{
+    tm_rect_t b = r->app->layout.buttons[id].r;
+    rig_tap_screen(r, (float)b.x + (float)b.w / 2, (float)b.y + (float)b.h / 2);
+}
+
+void rig_tap_doc(rig_t *r, float doc_x, float doc_y)
+{
+    const tm_app_t *app = r->app;
+    rig_tap_screen(r, app->layout.to_screen.ox + doc_x * app->layout.to_screen.scale,
+                   app->layout.to_screen.oy + doc_y * app->layout.to_screen.scale);
+}
+
+void rig_settle(rig_t *r)
+{
+    for (int i = 0; i < 400 && (r->app->hint.wanted || r->app->export.running); i++) rig_frame(r);
+    rig_frame(r);
+}
+
+void rig_draw_figure(rig_t *r, const char *dir, const float J[TM_JOINT_COUNT][2])
+{
+    char rec[600];
+    snprintf(rec, sizeof rec, "%s/figure.evemu", dir);
+    evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    rec_figure(r, w, J);
+    assert_int_equal(evemu_writer_close(w), 0);
+    rig_load(r, rec);
+    rig_play(r);
+}
+
+void rig_mark_joints(rig_t *r, const float J[TM_JOINT_COUNT][2])
+{
+    for (int k = 0; k < TM_JOINT_COUNT; k++) {
+        int j = tm_skeleton_tap_order[k];
+        rig_tap_doc(r, J[j][0], J[j][1]);
+    }
+}
+
+void rig_golden_check(rig_t *r, const char *name)
+{
+    int gw, gh;
+    const uint32_t *px = tm_headless_pixels(r->disp, &gw, &gh);
+    golden_diff_t diff;
+    char why[256];
+    if (golden_check(name, px, gw, gh, gw, 24, 60, &diff, why, sizeof why) != 0) fail_msg("%s", why);
 }

@@ -2,7 +2,9 @@
  * headless display, the real libevdev backend reading a fake evdev device
  * (fake_evdev.h), and the core, stepped one display frame at a time like
  * platform/main.c.  Recordings are written in document terms (evemu_write.h
- * with the app's layout) and played frame by frame.
+ * with the app's layout) and played frame by frame.  Also the steps the
+ * screen tests share: direct taps, settling, a recorded figure and its
+ * joints marked, the screen against a golden image (golden.h).
  * Links only into tests/e2e/ programs and benches. */
 #ifndef TM_E2E_RIG_H
 #define TM_E2E_RIG_H
@@ -29,6 +31,10 @@ typedef struct {
  * and pen.  With input_dir the fake pen is a node in that folder and the
  * backend finds it (and finds it again after a replug) by itself. */
 void rig_open(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg, const char *input_dir);
+/* rig_open with the pen on a descriptor (no input_dir) for a test that
+ * needs the database: cfg, or NULL for only db_path = rig_default_db();
+ * fails the test when the database did not open. */
+void rig_open_db(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg);
 void rig_close(rig_t *r);
 void rig_frame(rig_t *r);                     /* one display frame */
 void rig_load(rig_t *r, const char *recording);
@@ -50,5 +56,22 @@ void rec_erase(const rig_t *r, evemu_writer_t *w, const float *xy, int n);
 const char *rig_default_db(void);
 void rig_db_pose(const rig_t *r, const char *label, int frame, float yaw, float joints[TM_JOINT_COUNT][2]);
 void rec_figure(const rig_t *r, evemu_writer_t *w, const float joints[TM_JOINT_COUNT][2]);
+
+/* Station steps for the screen tests.  Taps go straight to tm_app_event
+ * (pen down and up, no device), then one frame: at a screen point, at a
+ * button's centre, at a document point. */
+void rig_tap_screen(rig_t *r, float x, float y);
+void rig_tap_button(rig_t *r, int id);
+void rig_tap_doc(rig_t *r, float doc_x, float doc_y);
+/* Frames (at most 400) until the hint engine and an export are idle, then
+ * one more. */
+void rig_settle(rig_t *r);
+/* rec_figure of joints recorded to dir/figure.evemu and played. */
+void rig_draw_figure(rig_t *r, const char *dir, const float joints[TM_JOINT_COUNT][2]);
+/* Taps every joint in the order Skeleton mode asks for them. */
+void rig_mark_joints(rig_t *r, const float joints[TM_JOINT_COUNT][2]);
+/* The screen against tests/golden/<name>.png (golden.h; channel tolerance
+ * 24, at most 60 pixels off); fails the test with golden's reason. */
+void rig_golden_check(rig_t *r, const char *name);
 
 #endif
