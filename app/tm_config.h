@@ -17,6 +17,19 @@
 #ifndef TM_DOC_SIZE
 #define TM_DOC_SIZE 600.0f
 #endif
+/* How far outside the page a finished stroke may reach: every sample and
+ * control point the document keeps lies in [-margin, TM_DOC_SIZE + margin]
+ * (points beyond are clamped onto that border when the stroke is made), so
+ * deformation and travel, however many frames they run, keep coordinates
+ * bounded and the session file always loads (its reader accepts up to
+ * 16 × TM_DOC_SIZE). */
+#ifndef TM_DOC_COORD_MARGIN
+#define TM_DOC_COORD_MARGIN TM_DOC_SIZE
+#endif
+/* The widest ink a stroke may have, doc units (the session reader's limit). */
+#ifndef TM_DOC_MAX_WIDTH
+#define TM_DOC_MAX_WIDTH 1000.0f
+#endif
 
 #ifndef TM_MAX_FRAMES
 #define TM_MAX_FRAMES 240            /* frames in one animation             */

@@ -155,6 +155,35 @@ static void bbox_of(const tm_sample_t *p, uint32_t n, float width, float *bb)
     bb[0] -= h; bb[1] -= h; bb[2] += h; bb[3] += h;
 }
 
+/* Keeps v in [lo, hi]; NaN becomes lo.  Returns 1 when v changed. */
+static int clamp_coord(float *v, float lo, float hi)
+{
+    if (*v >= lo && *v <= hi) return 0;
+    *v = *v > hi ? hi : lo;
+    return 1;
+}
+
+int tm_doc_bound_point(float *x, float *y)
+{
+    const float lo = -TM_DOC_COORD_MARGIN, hi = TM_DOC_SIZE + TM_DOC_COORD_MARGIN;
+    int changed = clamp_coord(x, lo, hi);
+    return clamp_coord(y, lo, hi) | changed;
+}
+
+/* Bounds a finished stroke's data by construction: samples and control
+ * points onto the page plus TM_DOC_COORD_MARGIN, pressure onto [0, 1].
+ * Returns 1 when anything was clamped (the caller's bbox is then stale). */
+static int bound_stroke(tm_sample_t *p, uint32_t n, tm_vec2_t *c, uint32_t nc)
+{
+    int changed = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        changed |= tm_doc_bound_point(&p[i].x, &p[i].y);
+        clamp_coord(&p[i].p, 0.0f, 1.0f);
+    }
+    for (uint32_t i = 0; i < nc; i++) tm_doc_bound_point(&c[i].x, &c[i].y);
+    return changed;
+}
+
 /* Worst case of a fit: 3 points per sample pair, plus one. */
 static uint32_t fit_need(uint32_t n) { return 3 * (n > 1 ? n - 1 : 1) + 1; }
 
@@ -185,6 +214,8 @@ static tm_stroke_id_t pending_commit(tm_doc_t *doc, const tm_vec2_t *curve,
 {
     uint32_t n = doc->draw_n;
     doc->drawing = 0;
+    if (!(width > 0.0f)) width = TM_INK_MIN_WIDTH;
+    if (width > TM_DOC_MAX_WIDTH) width = TM_DOC_MAX_WIDTH;
     uint16_t slot = doc->stroke_free[--doc->n_stroke_free];
     tm_stroke_t *s = &doc->strokes[slot];
     uint16_t gen = s->gen ? s->gen : 1;
@@ -205,6 +236,8 @@ static tm_stroke_id_t pending_commit(tm_doc_t *doc, const tm_vec2_t *curve,
                               doc->curve + s->curve_off, fit_need(n), doc->fit_u);
         s->n_curve = k > 0 ? (uint32_t)k : 0;
     }
+    if (bound_stroke(doc->samples + s->sample_off, n, doc->curve + s->curve_off, s->n_curve))
+        bbox = NULL;
     doc->curve_used += s->n_curve;
     doc->curve_live += s->n_curve;
     doc->samples_live += n;

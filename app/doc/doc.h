@@ -10,7 +10,11 @@
  * document as it was (the stroke being drawn is finished, not dropped).
  *
  * Coordinates are document units in [0, TM_DOC_SIZE) (design §3); the
- * renderer maps them to the screen.  Implemented by doc.c (pools, arenas,
+ * renderer maps them to the screen.  A finished stroke is bounded by
+ * construction: its samples and control points are clamped onto the page
+ * plus TM_DOC_COORD_MARGIN, its pressure onto [0, 1] and its width onto
+ * (0, TM_DOC_MAX_WIDTH], so whatever a tool makes, the session saves and
+ * loads it.  Implemented by doc.c (pools, arenas,
  * frames, drawing), undo.c (the undo log) and eraser.c. */
 #ifndef TM_DOC_H
 #define TM_DOC_H
@@ -132,6 +136,10 @@ static inline const tm_sample_t *tm_doc_stroke_samples(const tm_doc_t *doc,
 static inline const tm_vec2_t *tm_doc_stroke_curve(const tm_doc_t *doc,
                                                    const tm_stroke_t *s)
 { return doc->curve + s->curve_off; }
+/* Clamps a point onto the page plus TM_DOC_COORD_MARGIN (NaN goes to the
+ * low border); returns 1 when it moved.  Finished strokes are bounded with
+ * it, and whatever else is saved with the document (skeletons) should be. */
+int tm_doc_bound_point(float *x, float *y);
 /* Width of the ink at pressure p. */
 float tm_doc_ink_width(float width, float p);
 

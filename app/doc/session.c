@@ -27,6 +27,10 @@ static uint32_t get_u32(const uint8_t *p)
 static uint32_t f2u(float f) { uint32_t u; memcpy(&u, &f, 4); return u; }
 static float u2f(uint32_t u) { float f; memcpy(&f, &u, 4); return f; }
 
+typedef struct { char *err; size_t errlen; const char *path; } report_t;
+static tm_session_status_t load_pass(const char *path, tm_doc_t *doc, const tm_fs_ops_t *ops,
+                                     tm_session_scratch_t *sc, const report_t *rep);
+
 /* ---- writer: pass 0 only counts and checksums, pass 1 writes -------------- */
 typedef struct {
     const tm_fs_ops_t *ops;
@@ -63,6 +67,19 @@ static void w_u32(writer_t *w, uint32_t v)
     memcpy(w->buf + w->len, b, 4);
     w->len += 4;
 }
+
+/* A frame's skeleton is saved when it has one whose joints are all finite
+ * numbers (a joint the reader would refuse is never written); finite joints
+ * beyond the reader's range are clamped onto it. */
+static int skeleton_saved(const tm_session_scratch_t *sc, uint32_t f)
+{
+    if (!sc->skel.has[f]) return 0;
+    for (int j = 0; j < TM_SESSION_JOINTS; j++)
+        if (!isfinite(sc->skel.joints[f][j][0]) || !isfinite(sc->skel.joints[f][j][1])) return 0;
+    return 1;
+}
+
+static float bounded(float v) { return v > COORD_LIMIT ? COORD_LIMIT : v < -COORD_LIMIT ? -COORD_LIMIT : v; }
 
 static void write_payload(writer_t *w, const tm_doc_t *doc, tm_session_scratch_t *sc)
 {
@@ -112,15 +129,15 @@ static void write_payload(writer_t *w, const tm_doc_t *doc, tm_session_scratch_t
     }
     /* version 2: the frames' skeletons */
     uint32_t n_skel = 0;
-    for (uint32_t f = 0; f < doc->n_frames; f++) n_skel += sc->skel.has[f] != 0;
+    for (uint32_t f = 0; f < doc->n_frames; f++) n_skel += skeleton_saved(sc, f);
     w_u32(w, n_skel);
     for (uint32_t f = 0; f < doc->n_frames; f++) {
-        if (!sc->skel.has[f]) continue;
+        if (!skeleton_saved(sc, f)) continue;
         w_u32(w, f);
-        w_u32(w, sc->skel.placed[f]);
+        w_u32(w, sc->skel.placed[f] & ((1u << TM_SESSION_JOINTS) - 1));
         for (int j = 0; j < TM_SESSION_JOINTS; j++) {
-            w_u32(w, f2u(sc->skel.joints[f][j][0]));
-            w_u32(w, f2u(sc->skel.joints[f][j][1]));
+            w_u32(w, f2u(bounded(sc->skel.joints[f][j][0])));
+            w_u32(w, f2u(bounded(sc->skel.joints[f][j][1])));
         }
     }
 }
@@ -156,6 +173,21 @@ tm_session_status_t tm_session_save(const char *path, const tm_doc_t *doc,
     if (!w.failed && (w.crc != count.crc || w.total != count.total)) { w.failed = 1; w.err = EIO; }
     if (!w.failed && ops->fsync(fd) != 0) { w.failed = 1; w.err = errno; }
     if (ops->close(fd) != 0 && !w.failed) { w.failed = 1; w.err = errno; }
+    if (!w.failed) {
+        /* Whatever is saved must load: the new copy is read back with the
+         * reader's own rules before it replaces the old file. */
+        char why[TM_PATH_MAX + 200];
+        report_t rep = { why, sizeof why, tmp };
+        why[0] = 0;
+        if (load_pass(tmp, NULL, ops, sc, &rep) != TM_SESSION_OK) {
+            ops->unlink(tmp);
+            size_t k = strlen(why);
+            if (k && why[k - 1] == '.') why[k - 1] = 0;
+            snprintf(err, errlen, "Could not save the session to %s, because the new copy would not load back (%s); the last saved copy is kept.",
+                     path, why);
+            return TM_SESSION_WRITE_FAILED;
+        }
+    }
     if (!w.failed && ops->rename(tmp, path) != 0) { w.failed = 1; w.err = errno; }
     if (w.failed) {
         ops->unlink(tmp);
@@ -218,10 +250,14 @@ static int r_float(reader_t *r, float *f, float limit)
     return isfinite(*f) && fabsf(*f) <= limit;
 }
 
-typedef struct { char *err; size_t errlen; const char *path; } report_t;
-
 #define BAD(status, ...)                                                   \
     do { snprintf(rep->err, rep->errlen, __VA_ARGS__); return status; } while (0)
+/* A read that failed because the file ended says so, whatever it was for. */
+#define BAD_OR_SHORT(...)                                                   \
+    do {                                                                    \
+        if (r->short_file) BAD(TM_SESSION_CORRUPT, "The session file %s is cut short.", rep->path); \
+        BAD(TM_SESSION_CORRUPT, __VA_ARGS__);                               \
+    } while (0)
 
 /* Parses the payload; with doc == NULL only checks it. */
 static tm_session_status_t parse_payload(reader_t *r, tm_doc_t *doc, tm_session_scratch_t *sc,
@@ -240,7 +276,7 @@ static tm_session_status_t parse_payload(reader_t *r, tm_doc_t *doc, tm_session_
         uint32_t ns, nc, bone;
         float width;
         if (!r_u32(r, &ns) || !r_u32(r, &nc) || !r_float(r, &width, 1000.0f) || !r_u32(r, &bone))
-            BAD(TM_SESSION_CORRUPT, "The session file %s has a broken stroke %u.", rep->path, i);
+            BAD_OR_SHORT("The session file %s has a broken stroke %u.", rep->path, i);
         if (ns < 1 || ns > TM_MAX_STROKE_SAMPLES || (nc && (nc < 4 || (nc - 1) % 3)) ||
             nc > 3 * TM_MAX_STROKE_SAMPLES + 1 || width <= 0 || (int32_t)bone < -1 || (int32_t)bone > 255)
             BAD(TM_SESSION_CORRUPT, "The session file %s has a stroke %u with impossible sizes.", rep->path, i);
@@ -251,11 +287,11 @@ static tm_session_status_t parse_payload(reader_t *r, tm_doc_t *doc, tm_session_
             tm_sample_t *s = &sc->samples[k];
             if (!r_float(r, &s->x, COORD_LIMIT) || !r_float(r, &s->y, COORD_LIMIT) ||
                 !r_float(r, &s->p, 1.0f) || !r_u32(r, &s->t) || s->p < 0)
-                BAD(TM_SESSION_CORRUPT, "The session file %s has a bad sample in stroke %u.", rep->path, i);
+                BAD_OR_SHORT("The session file %s has a bad sample in stroke %u.", rep->path, i);
         }
         for (uint32_t k = 0; k < nc; k++)
             if (!r_float(r, &sc->curve[k].x, COORD_LIMIT) || !r_float(r, &sc->curve[k].y, COORD_LIMIT))
-                BAD(TM_SESSION_CORRUPT, "The session file %s has a bad curve in stroke %u.", rep->path, i);
+                BAD_OR_SHORT("The session file %s has a bad curve in stroke %u.", rep->path, i);
         if (doc) {
             tm_doc_status_t st = tm_doc_stroke_create(doc, sc->samples, ns, nc ? sc->curve : NULL, nc,
                                                       width, &sc->loaded[i]);
@@ -267,7 +303,7 @@ static tm_session_status_t parse_payload(reader_t *r, tm_doc_t *doc, tm_session_
     }
     for (uint32_t f = 0; f < n_frames; f++) {
         uint32_t n;
-        if (!r_u32(r, &n)) BAD(TM_SESSION_CORRUPT, "The session file %s is cut short in frame %u.", rep->path, f + 1);
+        if (!r_u32(r, &n)) BAD(TM_SESSION_CORRUPT, "The session file %s is cut short.", rep->path);
         if (n > TM_MAX_FRAME_STROKES)
             BAD(TM_SESSION_TOO_BIG, "The session file %s has a frame with %u strokes, more than a frame can hold.", rep->path, n);
         if (doc && f > 0 && tm_doc_frame_push(doc) != TM_DOC_OK)
@@ -275,7 +311,7 @@ static tm_session_status_t parse_payload(reader_t *r, tm_doc_t *doc, tm_session_
         for (uint32_t i = 0; i < n; i++) {
             uint32_t idx;
             if (!r_u32(r, &idx) || idx >= n_strokes)
-                BAD(TM_SESSION_CORRUPT, "The session file %s has a frame that points at a missing stroke.", rep->path);
+                BAD_OR_SHORT("The session file %s has a frame that points at a missing stroke.", rep->path);
             if (doc) tm_doc_frame_append(doc, f, sc->loaded[idx]);
         }
     }
@@ -283,17 +319,17 @@ static tm_session_status_t parse_payload(reader_t *r, tm_doc_t *doc, tm_session_
     if (version >= 2) {
         uint32_t n_skel, prev = 0;
         if (!r_u32(r, &n_skel) || n_skel > n_frames)
-            BAD(TM_SESSION_CORRUPT, "The session file %s has a broken skeleton list.", rep->path);
+            BAD_OR_SHORT("The session file %s has a broken skeleton list.", rep->path);
         for (uint32_t k = 0; k < n_skel; k++) {
             uint32_t f, placed;
             float xy[TM_SESSION_JOINTS][2];
             if (!r_u32(r, &f) || !r_u32(r, &placed) || f >= n_frames || (k && f <= prev) ||
                 placed >= (1u << TM_SESSION_JOINTS))
-                BAD(TM_SESSION_CORRUPT, "The session file %s has a broken skeleton.", rep->path);
+                BAD_OR_SHORT("The session file %s has a broken skeleton.", rep->path);
             prev = f;
             for (int j = 0; j < TM_SESSION_JOINTS; j++)
                 if (!r_float(r, &xy[j][0], COORD_LIMIT) || !r_float(r, &xy[j][1], COORD_LIMIT))
-                    BAD(TM_SESSION_CORRUPT, "The session file %s has a skeleton joint out of range.", rep->path);
+                    BAD_OR_SHORT("The session file %s has a skeleton joint out of range.", rep->path);
             if (doc) {
                 sc->skel.has[f] = 1;
                 sc->skel.placed[f] = placed;

@@ -8,17 +8,20 @@
 #include <string.h>
 #include <time.h>
 
-/* The frames' skeletons travel with the session file. */
+/* The frames' skeletons travel with the session file.  Their joints are
+ * bounded like the strokes (the page plus TM_DOC_COORD_MARGIN), on screen as
+ * in the file, so what is saved is what the station shows and reloads. */
 void app_skeletons_to_io(tm_app_t *app)
 {
     tm_session_skeletons_t *k = &app->io.skel;
     memset(k->has, 0, sizeof k->has);
     for (uint32_t f = 0; f < app->doc.n_frames; f++) {
-        const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, f);
+        tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, f);
         if (!sk) continue;
         k->has[f] = 1;
         k->placed[f] = 0;
         for (int j = 0; j < TM_JOINT_COUNT; j++) {
+            tm_doc_bound_point(&sk->joints[j][0], &sk->joints[j][1]);
             if (sk->placed[j]) k->placed[f] |= 1u << j;
             k->joints[f][j][0] = sk->joints[j][0];
             k->joints[f][j][1] = sk->joints[j][1];

@@ -1,5 +1,6 @@
 /* test_doc.c — the document model: pools and their full condition, the
- * Bézier fit's error bound, eraser splits, undo/redo, frames. */
+ * Bézier fit's error bound, eraser splits, undo/redo, frames, and every
+ * finished stroke bounded to the page plus a margin. */
 #include "tm_test.h"
 
 #include <math.h>
@@ -344,6 +345,49 @@ static void test_stroke_reserve_commit(void **st)
     check_consistent();
 }
 
+/* A finished stroke is bounded by construction: points beyond the page plus
+ * TM_DOC_COORD_MARGIN (and NaN) are clamped onto its border, pressure onto
+ * [0, 1], width onto (0, TM_DOC_MAX_WIDTH]; the bbox follows. */
+static void test_stroke_bounded(void **st)
+{
+    (void)st;
+    tm_doc_t *d = &doc;
+    const float lo = -TM_DOC_COORD_MARGIN, hi = TM_DOC_SIZE + TM_DOC_COORD_MARGIN;
+    tm_sample_t s[4] = { { 10, 10, 0.5f, 0 }, { 2.1e7f, -3e38f, 7.0f, 5 }, { NAN, 50, -1.0f, 9 }, { 20, INFINITY, 0.5f, 12 } };
+    tm_stroke_id_t id;
+    assert_int_equal(tm_doc_stroke_create(d, s, 4, NULL, 0, 5000.0f, &id), TM_DOC_OK);
+    const tm_stroke_t *k = tm_doc_stroke_c(d, id);
+    const tm_sample_t *p = tm_doc_stroke_samples(d, k);
+    assert_true(p[1].x == hi && p[1].y == lo && p[1].p == 1.0f);
+    assert_true(p[2].x == lo && p[2].p == 0.0f);
+    assert_true(p[3].y == hi);
+    assert_true(p[0].x == 10 && p[0].y == 10);
+    assert_true(k->width == TM_DOC_MAX_WIDTH);
+    assert_true(k->bbox[0] < lo && k->bbox[2] > hi && isfinite(k->bbox[1]) && isfinite(k->bbox[3]));
+    for (uint32_t i = 0; i < k->n_curve; i++) {
+        const tm_vec2_t *c = tm_doc_stroke_curve(d, k) + i;
+        assert_true(c->x >= lo && c->x <= hi && c->y >= lo && c->y <= hi);
+    }
+    /* written in place (as the rig does), with the caller's bbox: the same */
+    tm_sample_t *w;
+    tm_vec2_t *cv;
+    assert_int_equal(tm_doc_stroke_reserve(d, 2, 4, &w, &cv), TM_DOC_OK);
+    w[0] = (tm_sample_t){ 1, 2, 0.5f, 0 };
+    w[1] = (tm_sample_t){ 13371.0f, 2, 0.5f, 3 };
+    for (int i = 0; i < 4; i++) cv[i] = (tm_vec2_t){ 1 + 4457.0f * (float)i, 2 };
+    const float bb[4] = { 1, 2, 13371.0f, 2 };
+    assert_int_equal(tm_doc_stroke_commit(d, bb, 4, &id), TM_DOC_OK);
+    k = tm_doc_stroke_c(d, id);
+    assert_true(tm_doc_stroke_samples(d, k)[1].x == hi);
+    assert_true(tm_doc_stroke_curve(d, k)[3].x == hi);
+    assert_true(k->bbox[2] < hi + 10);
+    float x = 5, y = 7;
+    assert_int_equal(tm_doc_bound_point(&x, &y), 0);
+    x = -1e9f;
+    assert_int_equal(tm_doc_bound_point(&x, &y), 1);
+    assert_true(x == lo && y == 7);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -355,6 +399,7 @@ int main(void)
         cmocka_unit_test_setup(test_pool_full, setup),
         cmocka_unit_test_setup(test_arena_compaction, setup),
         cmocka_unit_test_setup(test_stroke_reserve_commit, setup),
+        cmocka_unit_test_setup(test_stroke_bounded, setup),
     };
     return cmocka_run_group_tests_name("doc", tests, NULL, NULL);
 }

@@ -1,10 +1,13 @@
 /* test_session.c — the session file: round trip, shared strokes, every
  * kind of damage refused with a sentence, failing system calls that leave
- * the last good file in place, and a newer format refused. */
+ * the last good file in place, a newer format refused, a copy the reader
+ * would refuse never replacing the old file, a cut file called cut short,
+ * and skeleton joints out of range saved so that they load. */
 #include "tm_test.h"
 
 #include <errno.h>
 #include <fcntl.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -274,6 +277,66 @@ static void test_failed_save_keeps_old_file(void **st)
     assert_docs_equal(&doc, &doc2);
 }
 
+/* The writer checks the new copy with the reader's rules before it replaces
+ * the old file: what the reader would refuse is never saved over it. */
+static void test_writer_refuses_what_reader_refuses(void **st)
+{
+    (void)st;
+    char err[512];
+    static uint8_t before[1 << 16], after[1 << 16];
+    assert_int_equal(tm_session_save(path, &doc, &tm_fs_posix, &sc, err, sizeof err), TM_SESSION_OK);
+    long n0 = file_bytes(path, before, sizeof before);
+    doc.fps = 500;
+    assert_int_equal(tm_session_save(path, &doc, &tm_fs_posix, &sc, err, sizeof err), TM_SESSION_WRITE_FAILED);
+    doc.fps = 8;
+    char want[1500];
+    snprintf(want, sizeof want, "Could not save the session to %s, because the new copy would not load back "
+             "(The session file %s.tmp has impossible frame settings); the last saved copy is kept.", path, path);
+    assert_string_equal(err, want);
+    long n1 = file_bytes(path, after, sizeof after);
+    assert_int_equal(n0, n1);
+    assert_memory_equal(before, after, (size_t)n0);
+    char tmp[700];
+    snprintf(tmp, sizeof tmp, "%s.tmp", path);
+    assert_int_not_equal(access(tmp, F_OK), 0);
+}
+
+/* A file cut anywhere inside its strokes says so, not "bad sample". */
+static void test_truncated_says_cut_short(void **st)
+{
+    (void)st;
+    static uint8_t good[1 << 16];
+    char err[512], want[700];
+    assert_int_equal(tm_session_save(path, &doc, &tm_fs_posix, &sc, err, sizeof err), TM_SESSION_OK);
+    long n = file_bytes(path, good, sizeof good);
+    snprintf(want, sizeof want, "The session file %s is cut short.", path);
+    for (long cut = 32 + 16 + 20; cut < n; cut += 13) {
+        put_bytes(path, good, cut);
+        assert_int_equal(tm_session_load(path, &doc2, &tm_fs_posix, &sc, err, sizeof err), TM_SESSION_CORRUPT);
+        assert_string_equal(err, want);
+    }
+}
+
+/* Skeleton joints the reader would refuse: a NaN joint's skeleton is left
+ * out, a huge one is clamped onto the reader's range; both files load. */
+static void test_skeleton_out_of_range_still_loads(void **st)
+{
+    (void)st;
+    char err[512];
+    memset(&sc.skel, 0, sizeof sc.skel);
+    sc.skel.has[0] = sc.skel.has[1] = 1;
+    sc.skel.placed[0] = sc.skel.placed[1] = 0xffff;
+    sc.skel.joints[0][3][0] = 3e38f;
+    sc.skel.joints[1][4][1] = NAN;
+    assert_int_equal(tm_session_save(path, &doc, &tm_fs_posix, &sc, err, sizeof err), TM_SESSION_OK);
+    memset(&sc.skel, 0, sizeof sc.skel);
+    assert_int_equal(tm_session_load(path, &doc2, &tm_fs_posix, &sc, err, sizeof err), TM_SESSION_OK);
+    assert_int_equal(sc.skel.has[0], 1);
+    assert_int_equal(sc.skel.has[1], 0);
+    assert_true(sc.skel.joints[0][3][0] == TM_DOC_SIZE * 16.0f);
+    memset(&sc.skel, 0, sizeof sc.skel);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -285,6 +348,9 @@ int main(void)
         cmocka_unit_test_setup(test_version_1_still_reads, setup),
         cmocka_unit_test_setup(test_skeletons_round_trip, setup),
         cmocka_unit_test_setup(test_failed_save_keeps_old_file, setup),
+        cmocka_unit_test_setup(test_writer_refuses_what_reader_refuses, setup),
+        cmocka_unit_test_setup(test_truncated_says_cut_short, setup),
+        cmocka_unit_test_setup(test_skeleton_out_of_range_still_loads, setup),
     };
     return cmocka_run_group_tests_name("session", tests, NULL, NULL);
 }
