@@ -10,6 +10,8 @@
  * app/shadow/hintdb*.c, shared with the app, and app/io/hintdb_writer.c
  * writes it.  Depends on app/ (libtmcore), libpng,
  * zlib. */
+#include <errno.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -236,7 +238,8 @@ static int cmd_info(const char *path)
     }
     uint32_t cc = tm_db_clip_count(&db);
     printf("clips: %u, labels:", cc);
-    for (uint32_t l = 0; l < tm_db_label_count(&db); l++) printf(" %s", tm_db_label_name(&db, l));
+    uint32_t nl = tm_db_label_count(&db);
+    for (uint32_t l = 0; l < nl; l++) printf(" %s", tm_db_label_name(&db, l));
     printf("\n");
     for (uint32_t c = 0; c < cc; c++) {
         tm_db_clip_t cl;
@@ -274,7 +277,15 @@ static int cmd_dump(const char *path, const char *index, const char *out, int dr
 {
     tm_db_t db;
     if (db_open_or_say(&db, path)) return 1;
-    uint32_t i = (uint32_t)strtoul(index, NULL, 10);
+    char *end;
+    errno = 0;
+    unsigned long li = strtoul(index, &end, 10);
+    if (index[0] < '0' || index[0] > '9' || *end || errno || li > UINT32_MAX) {
+        fprintf(stderr, "tracemove-db dump: the image number \"%s\" is not a whole number from 0 up.\n", index);
+        tm_db_close(&db);
+        return 2;
+    }
+    uint32_t i = (uint32_t)li;
     static uint8_t img[TM_EDGE_PIXELS];
     tm_db_image_t m;
     if (tm_db_image_get(&db, i, &m) || tm_db_image_edges(&db, i, img)) {

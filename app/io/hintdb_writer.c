@@ -175,7 +175,10 @@ tm_db_status_t tm_db_writer_set_views(tm_db_writer_t *w, const float *yaw, uint3
 {
     if (w->err) return w->err;
     if (w->views || n > 4096 || (n && !yaw)) return w_fail(w, TM_DB_ERR_ARGUMENT, "views set twice or too many");
-    if (!all_finite(yaw, n)) return w_fail(w, TM_DB_ERR_VALUE, "a view angle is not a number");
+    float bad;
+    if (!all_within(yaw, n, -TM_DB_MAX_YAW, TM_DB_MAX_YAW, &bad))
+        return w_fail(w, TM_DB_ERR_VALUE, "a view angle is %g, not a number of degrees within ±%g", (double)bad,
+                      (double)TM_DB_MAX_YAW);
     w->views = malloc((n ? n : 1) * sizeof *yaw);
     if (!w->views) return w_fail(w, TM_DB_ERR_NOMEM, "no memory for the views");
     if (n) memcpy(w->views, yaw, n * sizeof *yaw);
@@ -269,16 +272,21 @@ tm_db_status_t tm_db_writer_add_clip_flags(tm_db_writer_t *w, const tm_db_clip_i
     r.view_count = c->view_count;
     r.joint_count = c->joint_count;
     r.root_dim = c->root_dim;
-    struct { const float *p; uint64_t n; uint64_t *off; } a[] = {
-        { c->joints, (uint64_t)c->frame_count * c->view_count * c->joint_count * 2, &r.joints_offset },
-        { c->bones, c->joint_count, &r.bones_offset },
-        { c->root, (uint64_t)c->frame_count * c->root_dim, &r.root_offset },
-        { c->view_yaw, c->view_count, &r.views_offset },
+    /* the loader's bounds (hintdb.h, FORMAT.md §8): what is written loads */
+    struct { const float *p; uint64_t n; uint64_t *off; const char *what; float lo, hi; } a[] = {
+        { c->joints, (uint64_t)c->frame_count * c->view_count * c->joint_count * 2, &r.joints_offset, "joints",
+          -TM_DB_MAX_LENGTH, TM_DB_MAX_LENGTH },
+        { c->bones, c->joint_count, &r.bones_offset, "bone lengths", 0.0f, TM_DB_MAX_LENGTH },
+        { c->root, (uint64_t)c->frame_count * c->root_dim, &r.root_offset, "root trajectory",
+          -TM_DB_MAX_TRAVEL, TM_DB_MAX_TRAVEL },
+        { c->view_yaw, c->view_count, &r.views_offset, "view angles", -TM_DB_MAX_YAW, TM_DB_MAX_YAW },
     };
     for (int k = 0; k < 4; k++) {
         if (a[k].n && !a[k].p) return w_fail(w, TM_DB_ERR_CLIP, "clip \"%s\" lacks an array", c->name ? c->name : "?");
-        if (a[k].n && !all_finite(a[k].p, a[k].n))
-            return w_fail(w, TM_DB_ERR_VALUE, "clip \"%s\" holds a value that is not a number", c->name ? c->name : "?");
+        float bad;
+        if (a[k].n && !all_within(a[k].p, a[k].n, a[k].lo, a[k].hi, &bad))
+            return w_fail(w, TM_DB_ERR_VALUE, "clip \"%s\"'s %s hold the value %g, outside [%g, %g]",
+                          c->name ? c->name : "?", a[k].what, (double)bad, (double)a[k].lo, (double)a[k].hi);
         *a[k].off = w->clip_data_size;
         if (tmp_write(w->clip_data, a[k].p, a[k].n * 4))
             return w_fail(w, TM_DB_ERR_WRITE, "the clip data cannot be written (%s)", strerror(errno));
@@ -303,8 +311,10 @@ tm_db_status_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t 
     if (img->mirrored > 1 || img->pose_known > 1 || img->view > 0xffff ||
         (img->clip != TM_DB_NO_CLIP && img->clip >= w->clip_count))
         return w_fail(w, TM_DB_ERR_IMAGE, "image \"%s\" has a field out of range", img->source ? img->source : "?");
-    if (img->pose_known && !all_finite(&img->pose[0][0], 2 * TM_DB_POSE_JOINTS))
-        return w_fail(w, TM_DB_ERR_VALUE, "image \"%s\"'s pose is not a number", img->source ? img->source : "?");
+    float bad;
+    if (img->pose_known && !all_within(&img->pose[0][0], 2 * TM_DB_POSE_JOINTS, TM_DB_POSE_MIN, TM_DB_POSE_MAX, &bad))
+        return w_fail(w, TM_DB_ERR_VALUE, "image \"%s\"'s pose has the value %g, outside [%g, %g] pixels",
+                      img->source ? img->source : "?", (double)bad, (double)TM_DB_POSE_MIN, (double)TM_DB_POSE_MAX);
     uint32_t id = w->image_count;
     uint8_t used[TM_BICE_DB_GRID * TM_BICE_DB_GRID] = { 0 };
     uint32_t kept = 0;

@@ -254,8 +254,10 @@ static tm_db_status_t check_small_sections(tm_db_t *db, const char *name)
     tm_db_status_t e = check_records(db, name, s, h->view_count, 4, "views");
     if (e) return e;
     db->views = (const float *)sec_data(db, s);
-    if (!all_finite(db->views, h->view_count))
-        return db_fail(db, name, TM_DB_ERR_VALUE, "a view angle is not a number");
+    float bad;
+    if (!all_within(db->views, h->view_count, -TM_DB_MAX_YAW, TM_DB_MAX_YAW, &bad))
+        return db_fail(db, name, TM_DB_ERR_VALUE, "a view angle is %g, not a number of degrees within ±%g",
+                       (double)bad, (double)TM_DB_MAX_YAW);
     /* skeleton */
     s = db->sec_skeleton;
     if (s->size < 8)
@@ -299,17 +301,31 @@ static tm_db_status_t check_clips(tm_db_t *db, const char *name)
         if (r->frame_count >= (1u << 24) || r->view_count >= (1u << 12) ||
             r->joint_count >= (1u << 12) || r->root_dim >= (1u << 12))
             return db_fail(db, name, TM_DB_ERR_CLIP, "clip %u has absurd counts", c);
-        struct { uint64_t off, n; const char *what; } a[] = {
-            { r->joints_offset, (uint64_t)r->frame_count * r->view_count * r->joint_count * 2, "joints" },
-            { r->bones_offset, r->joint_count, "bone lengths" },
-            { r->root_offset, (uint64_t)r->frame_count * r->root_dim, "root trajectory" },
-            { r->views_offset, r->view_count, "view angles" },
+        struct { uint64_t off, n; const char *what; float lo, hi; const char *unit; } a[] = {
+            { r->joints_offset, (uint64_t)r->frame_count * r->view_count * r->joint_count * 2, "joints",
+              -TM_DB_MAX_LENGTH, TM_DB_MAX_LENGTH, "metres" },
+            { r->bones_offset, r->joint_count, "bone lengths", 0.0f, TM_DB_MAX_LENGTH, "metres" },
+            { r->root_offset, (uint64_t)r->frame_count * r->root_dim, "root trajectory",
+              -TM_DB_MAX_TRAVEL, TM_DB_MAX_TRAVEL, "metres" },
+            { r->views_offset, r->view_count, "view angles", -TM_DB_MAX_YAW, TM_DB_MAX_YAW, "degrees" },
         };
         for (int k = 0; k < 4; k++) {
             if (a[k].off % 4 || a[k].off > data_size || a[k].n * 4 > data_size - a[k].off)
                 return db_fail(db, name, TM_DB_ERR_CLIP, "clip %u's %s lie outside the clip data", c, a[k].what);
-            if (!all_finite((const float *)(db->clip_data + a[k].off), a[k].n))
-                return db_fail(db, name, TM_DB_ERR_VALUE, "clip %u's %s hold a value that is not a number", c, a[k].what);
+            float bad;
+            if (!all_within((const float *)(db->clip_data + a[k].off), a[k].n, a[k].lo, a[k].hi, &bad))
+                return db_fail(db, name, TM_DB_ERR_VALUE, "clip %u's %s hold the value %g, outside [%g, %g] %s",
+                               c, a[k].what, (double)bad, (double)a[k].lo, (double)a[k].hi, a[k].unit);
+        }
+        /* the distinct labels, in clip order (labels are interned: equal
+         * labels share one offset); linear in the clips */
+        uint32_t l = 0;
+        while (l < db->label_count && db->clips[db->label_clip[l]].label != r->label) l++;
+        if (l == db->label_count && r->label != 0) {
+            if (db->label_count == TM_DB_MAX_LABELS)
+                return db_fail(db, name, TM_DB_ERR_CLIP, "its clips have more than %u different motion labels",
+                               TM_DB_MAX_LABELS);
+            db->label_clip[db->label_count++] = c;
         }
     }
     return TM_DB_OK;
@@ -334,8 +350,10 @@ static tm_db_status_t check_images(tm_db_t *db, const char *name, uint64_t *patc
             r->pose_known > 1 || r->reserved != 0 ||
             r->patch_count > TM_BICE_DB_GRID * TM_BICE_DB_GRID)
             return db_fail(db, name, TM_DB_ERR_IMAGE, "image %u has a field out of range", i);
-        if (r->pose_known ? !all_finite(&r->pose[0][0], 2 * TM_DB_POSE_JOINTS) : 0)
-            return db_fail(db, name, TM_DB_ERR_VALUE, "image %u's pose is not a number", i);
+        float bad;
+        if (r->pose_known && !all_within(&r->pose[0][0], 2 * TM_DB_POSE_JOINTS, TM_DB_POSE_MIN, TM_DB_POSE_MAX, &bad))
+            return db_fail(db, name, TM_DB_ERR_VALUE, "image %u's pose has the value %g, outside [%g, %g] pixels",
+                           i, (double)bad, (double)TM_DB_POSE_MIN, (double)TM_DB_POSE_MAX);
         if (r->edge_offset > edges_size || r->edge_size > edges_size - r->edge_offset ||
             tm_db_rle4_decode(db->edges + r->edge_offset, r->edge_size, NULL) != 0)
             return db_fail(db, name, TM_DB_ERR_EDGES, "image %u's edge image is damaged", i);

@@ -65,7 +65,17 @@ enum {
     TM_DB_SEC_KIND_MAX = 9
 };
 #define TM_DB_SECTION_FLAG_OPTIONAL 1u
-#define TM_DB_MAX_SECTIONS (8 + TM_MINHASH_N)
+/* Sections a file may list: the 28 the format needs and optional ones a
+ * reader skips (FORMAT.md §4, §9); the table must fit in the file too. */
+#define TM_DB_MAX_SECTIONS 65536u
+/* Bounds of the values the app computes with (FORMAT.md §8): the loader
+ * refuses a file with any value outside them, checksums right or not. */
+#define TM_DB_MAX_YAW        720.0f   /* |view yaw|, degrees                  */
+#define TM_DB_MAX_LENGTH     100.0f   /* |clip joint coordinate|, bone length, metres */
+#define TM_DB_MAX_TRAVEL     1000.0f  /* |root displacement from frame 0|, metres */
+#define TM_DB_POSE_MIN       (-(float)TM_EDGE_SIZE)        /* image pose, pixels */
+#define TM_DB_POSE_MAX       (2.0f * (float)TM_EDGE_SIZE)
+#define TM_DB_MAX_LABELS     256u     /* distinct motion labels               */
 /* Bytes of the patch sketches of one image (FORMAT.md §5.9). */
 #define TM_DB_PATCH_SKETCH_BYTES (TM_BICE_DB_GRID * TM_BICE_DB_GRID * TM_MINHASH_N * 4u)
 
@@ -191,6 +201,8 @@ typedef struct {
     const uint32_t *joints;       /* joint_count × (name, parent)           */
     tm_db_table_t tables[TM_MINHASH_N];
     const uint32_t *patch_sketches;   /* [image][81][20] (FORMAT.md §5.9)   */
+    uint32_t label_count;             /* distinct labels, in clip order     */
+    uint32_t label_clip[TM_DB_MAX_LABELS];   /* first clip of each label    */
     tm_db_status_t err;
     char message[TM_DB_MESSAGE_MAX];
 } tm_db_t;

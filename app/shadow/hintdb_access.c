@@ -136,27 +136,11 @@ uint32_t tm_db_clip_flags(const tm_db_t *db, uint32_t c)
     return c < tm_db_clip_count(db) ? db->clips[c].flags : 0u;
 }
 
-/* Labels are interned, so equal labels share one string offset: the
- * distinct labels are the clips whose label offset no earlier clip has.
- * Quadratic in the clip count, which is small (tens), and allocation-free. */
-static int label_first(const tm_db_t *db, uint32_t c)
-{
-    for (uint32_t k = 0; k < c; k++)
-        if (db->clips[k].label == db->clips[c].label) return 0;
-    return db->clips[c].label != 0;
-}
-
-uint32_t tm_db_label_count(const tm_db_t *db)
-{
-    uint32_t n = 0, cc = tm_db_clip_count(db);
-    for (uint32_t c = 0; c < cc; c++) n += (uint32_t)label_first(db, c);
-    return n;
-}
+/* The loader lists the distinct labels once (tm_db_t.label_clip). */
+uint32_t tm_db_label_count(const tm_db_t *db) { return db->header ? db->label_count : 0; }
 
 const char *tm_db_label_name(const tm_db_t *db, uint32_t i)
 {
-    uint32_t cc = tm_db_clip_count(db);
-    for (uint32_t c = 0; c < cc; c++)
-        if (label_first(db, c) && i-- == 0) return db->strings + db->clips[c].label;
-    return NULL;
+    if (i >= tm_db_label_count(db)) return NULL;
+    return db->strings + db->clips[db->label_clip[i]].label;
 }

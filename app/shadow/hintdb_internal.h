@@ -35,4 +35,13 @@ static inline int all_finite(const float *v, uint64_t n)
     return 1;
 }
 
+/* Every value finite and within [lo, hi]; otherwise 0 and *bad the first
+ * value outside. */
+static inline int all_within(const float *v, uint64_t n, float lo, float hi, float *bad)
+{
+    for (uint64_t i = 0; i < n; i++)
+        if (!(v[i] >= lo && v[i] <= hi)) { *bad = v[i]; return 0; }
+    return 1;
+}
+
 #endif

@@ -619,6 +619,31 @@ static void test_shared_clips(void **state)
     assert_non_null(strstr(info, "labels: walk jump hop run"));
 }
 
+/* `dump` refuses an image number that is not one, instead of dumping 0. */
+static void test_dump_bad_index(void **state)
+{
+    (void)state;
+    const char *build = getenv("BUILD"), *runner = getenv("RUNNER");
+    const char *db = getenv("TRACEMOVE_DB");
+    char dbp[1200], cmd[4096], out[1024];
+    snprintf(dbp, sizeof dbp, "%s", db && *db ? db : "build/default.tmdb");
+    if (access(dbp, R_OK)) { print_message("skipped: no default database\n"); skip(); }
+    const char *bad[] = { "abc", "-1", "1x", "" };
+    for (int k = 0; k < 4; k++) {
+        snprintf(cmd, sizeof cmd, "%s '%s/tracemove-db' dump '%s' '%s' '%s/never.png' 2>&1", runner ? runner : "",
+                 build && *build ? build : "build", dbp, bad[k], tm_test_tmpdir("dump"));
+        FILE *p = popen(cmd, "r");
+        assert_non_null(p);
+        size_t n = fread(out, 1, sizeof out - 1, p);
+        out[n] = 0;
+        int rc = pclose(p);
+        char want[200];
+        snprintf(want, sizeof want, "tracemove-db dump: the image number \"%s\" is not a whole number from 0 up.\n", bad[k]);
+        assert_string_equal(out, want);
+        assert_int_not_equal(rc, 0);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -630,6 +655,7 @@ int main(void)
         cmocka_unit_test(test_shard_merge),
         cmocka_unit_test(test_default_sources),
         cmocka_unit_test(test_shared_clips),
+        cmocka_unit_test(test_dump_bad_index),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }

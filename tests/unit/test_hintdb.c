@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/mman.h>
+#include <time.h>
 #include <unistd.h>
 #include <zlib.h>
 
@@ -306,7 +307,8 @@ static void section_crc_fix(uint8_t *b, size_t n)
 {
     tm_db_header_t h;
     memcpy(&h, b, sizeof h);
-    for (uint32_t i = 0; i < h.section_count && i < TM_DB_MAX_SECTIONS; i++) {
+    for (uint32_t i = 0; i < h.section_count && i < TM_DB_MAX_SECTIONS &&
+                         TM_DB_HEADER_SIZE + (i + 1) * (size_t)TM_DB_SECTION_ENTRY <= n; i++) {
         tm_db_section_t s;
         memcpy(&s, b + TM_DB_HEADER_SIZE + i * TM_DB_SECTION_ENTRY, sizeof s);
         if (s.offset > n || s.size > n - s.offset) continue;
@@ -709,6 +711,145 @@ static void test_shared_build_and_self_query(void **state)
     for (int i = 0; i < count; i++) free(names[i]);
 }
 
+/* ---- values, not just checksums --------------------------------------------- */
+
+/* A file whose CRCs are right but whose values are absurd is refused with a
+ * sentence naming the value, and the writer never writes one. */
+static void test_values_range_checked(void **state)
+{
+    const char *path = tmp_path("values.tmdb");
+    small_db_write(path, 2);
+    size_t n;
+    uint8_t *b = file_read(path, &n);
+    uint8_t *c = malloc(n);
+    char msg[TM_DB_MESSAGE_MAX];
+    tm_db_t db;
+    assert_int_equal(tm_db_open_memory(&db, "mem", b, n), TM_DB_OK);
+    tm_db_clip_t cl;
+    assert_int_equal(tm_db_clip_get(&db, 0, &cl), 0);
+    size_t root_off = (size_t)((const uint8_t *)&cl.root[3] - b);
+    size_t joint_off = (size_t)((const uint8_t *)&cl.joints[5] - b);
+    size_t pose_off = (size_t)((const uint8_t *)&db.images[1].pose[2][1] - b);
+    size_t view_off = (size_t)((const uint8_t *)&db.views[1] - b);
+    tm_db_close(&db);
+    struct { size_t off; float v; const char *says; } cases[] = {
+        { root_off, 3e38f, "clip 0's root trajectory hold the value 3e+38, outside [-1000, 1000] metres." },
+        { joint_off, 1e6f, "clip 0's joints hold the value 1e+06, outside [-100, 100] metres." },
+        { pose_off, 3e38f, "image 1's pose has the value 3e+38, outside [-300, 600] pixels." },
+        { pose_off, 1e6f, "image 1's pose has the value 1e+06, outside [-300, 600] pixels." },
+        { view_off, 1e9f, "a view angle is 1e+09, not a number of degrees within ±720." },
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        memcpy(c, b, n);
+        memcpy(c + cases[k].off, &cases[k].v, 4);
+        section_crc_fix(c, n);
+        assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_VALUE);
+        size_t ls = strlen(msg), lw = strlen(cases[k].says);
+        if (ls < lw || strcmp(msg + ls - lw, cases[k].says)) fail_msg("said \"%s\", not \"…%s\"", msg, cases[k].says);
+    }
+    free(c);
+    free(b);
+
+    /* the writer refuses the same values */
+    tm_db_writer_t *w;
+    tm_db_writer_params_t p = { 12 };
+    assert_int_equal(tm_db_writer_open(&w, tmp_path("values-w.tmdb"), &p), TM_DB_OK);
+    assert_int_equal(tm_db_writer_set_views(w, k_views, 3), TM_DB_OK);
+    float root[6] = { 0, 0, 3e38f, 0, 0, 0 }, bones[TM_DB_POSE_JOINTS] = { 0 }, joints[3 * TM_DB_POSE_JOINTS * 2] = { 0 };
+    tm_db_clip_in_t ci = { "far", "walk", 12.0f, 1, 3, TM_DB_POSE_JOINTS, 6, joints, bones, root, g_clip.yaw };
+    assert_int_equal(tm_db_writer_add_clip(w, &ci, NULL), TM_DB_ERR_VALUE);
+    assert_non_null(strstr(tm_db_writer_message(w), "clip \"far\"'s root trajectory hold the value 3e+38"));
+    tm_db_writer_abort(w);
+}
+
+/* Optional sections of kinds this reader does not know are skipped, however
+ * many there are (FORMAT.md §4, §9): here 40 more after the 28. */
+static void test_optional_sections_skipped(void **state)
+{
+    const char *path = tmp_path("optional.tmdb");
+    small_db_write(path, 2);
+    size_t n;
+    uint8_t *b = file_read(path, &n);
+    tm_db_header_t h;
+    memcpy(&h, b, sizeof h);
+    const uint32_t extra = 40, old_count = h.section_count;
+    const size_t shift = extra * TM_DB_SECTION_ENTRY;     /* keeps 64-byte alignment */
+    size_t m = n + shift + (extra + 1) * 64;
+    uint8_t *c = calloc(1, m);
+    memcpy(c, b, TM_DB_HEADER_SIZE + old_count * TM_DB_SECTION_ENTRY);
+    size_t body = TM_DB_HEADER_SIZE + old_count * TM_DB_SECTION_ENTRY;
+    body = (body + 63) / 64 * 64;
+    memcpy(c + body + shift, b + body, n - body);
+    for (uint32_t i = 0; i < old_count; i++) {
+        tm_db_section_t s;
+        memcpy(&s, c + TM_DB_HEADER_SIZE + i * TM_DB_SECTION_ENTRY, sizeof s);
+        s.offset += shift;
+        memcpy(c + TM_DB_HEADER_SIZE + i * TM_DB_SECTION_ENTRY, &s, sizeof s);
+    }
+    size_t pos = n + shift;
+    for (uint32_t i = 0; i < extra; i++) {
+        pos = (pos + 63) / 64 * 64;
+        tm_db_section_t s = { .kind = 100 + i, .index = 0, .offset = pos, .size = 48, .flags = TM_DB_SECTION_FLAG_OPTIONAL };
+        memset(c + pos, (int)i + 1, 48);
+        s.crc = (uint32_t)crc32(0L, c + pos, 48);
+        memcpy(c + TM_DB_HEADER_SIZE + (old_count + i) * TM_DB_SECTION_ENTRY, &s, sizeof s);
+        pos += 48;
+    }
+    h.section_count = old_count + extra;
+    h.file_size = pos;
+    memcpy(c, &h, sizeof h);
+    header_crc_fix(c, pos);
+    char msg[TM_DB_MESSAGE_MAX] = "";
+    if (open_bytes(c, pos, msg) != TM_DB_OK) fail_msg("refused: %s", msg);
+    /* the same sections without the optional flag are refused */
+    tm_db_section_t s;
+    memcpy(&s, c + TM_DB_HEADER_SIZE + (old_count + 30) * TM_DB_SECTION_ENTRY, sizeof s);
+    s.flags = 0;
+    memcpy(c + TM_DB_HEADER_SIZE + (old_count + 30) * TM_DB_SECTION_ENTRY, &s, sizeof s);
+    header_crc_fix(c, pos);
+    assert_int_equal(open_bytes(c, pos, msg), TM_DB_ERR_SECTION);
+    assert_non_null(strstr(msg, "unknown kind 130"));
+    free(c);
+    free(b);
+}
+
+/* Opening and listing is linear: 20,000 clips of 30 labels open, and their
+ * labels list, in well under a second. */
+static void test_many_clips_linear(void **state)
+{
+    const char *path = tmp_path("many-clips.tmdb");
+    tm_db_writer_t *w;
+    tm_db_writer_params_t p = { 12 };
+    assert_int_equal(tm_db_writer_open(&w, path, &p), TM_DB_OK);
+    assert_int_equal(tm_db_writer_set_views(w, k_views, 3), TM_DB_OK);
+    assert_int_equal(tm_db_writer_set_skeleton(w, k_joint_names, k_parents, TM_DB_POSE_JOINTS), TM_DB_OK);
+    static float joints[3 * TM_DB_POSE_JOINTS * 2], root[6];
+    float bones[TM_DB_POSE_JOINTS] = { 0 };
+    for (int i = 0; i < 20000; i++) {
+        char name[32], label[32];
+        snprintf(name, sizeof name, "clip-%d", i);
+        snprintf(label, sizeof label, "motion-%d", i % 30);
+        tm_db_clip_in_t ci = { name, label, 12.0f, 1, 3, TM_DB_POSE_JOINTS, 6, joints, bones, root, g_clip.yaw };
+        assert_int_equal(tm_db_writer_add_clip(w, &ci, NULL), TM_DB_OK);
+    }
+    char msg[TM_DB_MESSAGE_MAX];
+    if (tm_db_writer_finish(w, msg, sizeof msg)) fail_msg("%s", msg);
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    tm_db_t db;
+    if (tm_db_open(&db, path, NULL) != TM_DB_OK) fail_msg("%s", tm_db_message(&db));
+    assert_int_equal(tm_db_label_count(&db), 30);
+    size_t total = 0;
+    for (uint32_t l = 0; l < tm_db_label_count(&db); l++) total += strlen(tm_db_label_name(&db, l));
+    assert_string_equal(tm_db_label_name(&db, 29), "motion-29");
+    assert_null(tm_db_label_name(&db, 30));
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    tm_db_close(&db);
+    double s = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    print_message("20,000 clips: opened and labels listed in %.3f s\n", s);
+    assert_true(total > 0 && s < 1.0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -717,6 +858,9 @@ int main(void)
         cmocka_unit_test(test_corruption_truncation),
         cmocka_unit_test(test_corruption_bitflips),
         cmocka_unit_test(test_refusals),
+        cmocka_unit_test(test_values_range_checked),
+        cmocka_unit_test(test_optional_sections_skipped),
+        cmocka_unit_test(test_many_clips_linear),
         cmocka_unit_test(test_ops_failures),
         cmocka_unit_test(test_shared_build_and_self_query),
     };
