@@ -92,34 +92,59 @@ static void skip_sep(scan_t *s)
     while (s->p < s->end && (isspace((unsigned char)*s->p) || *s->p == ',')) s->p++;
 }
 
+/* Reads a decimal number ([sign] digits [. digits] [e [sign] digits]) of
+ * any length, bounded by the input alone.  A number short enough is handed
+ * to strtof as written; a longer one is first rewritten as its first 40
+ * significant digits and a decimal exponent (saturated), which is exact to
+ * float precision.  Returns 1, 0 (no number here) or −1 (not finite or
+ * beyond ±1e7). */
 static int read_number(scan_t *s, float *out)
 {
     skip_sep(s);
-    char buf[64];
-    size_t n = 0;
-    const char *q = s->p;
-    if (q < s->end && (*q == '-' || *q == '+')) buf[n++] = *q++;
-    int digits = 0, dot = 0;
-    while (q < s->end && n < sizeof buf - 8) {
-        if (isdigit((unsigned char)*q)) { digits++; buf[n++] = *q++; }
-        else if (*q == '.' && !dot) { dot = 1; buf[n++] = *q++; }
-        else break;
+    const char *q = s->p, *start = q;
+    int neg = 0;
+    if (q < s->end && (*q == '-' || *q == '+')) neg = *q++ == '-';
+    const char *int0 = q;
+    while (q < s->end && isdigit((unsigned char)*q)) q++;
+    const char *int1 = q, *frac0 = q, *frac1 = q;
+    if (q < s->end && *q == '.') {
+        frac0 = ++q;
+        while (q < s->end && isdigit((unsigned char)*q)) q++;
+        frac1 = q;
     }
-    if (!digits) return 0;
+    if (int1 == int0 && frac1 == frac0) return 0;
+    long exp10 = 0;
     if (q < s->end && (*q == 'e' || *q == 'E')) {
         const char *e = q + 1;
-        char eb[8];
-        size_t en = 0;
-        if (e < s->end && (*e == '-' || *e == '+')) eb[en++] = *e++;
-        while (e < s->end && isdigit((unsigned char)*e) && en < sizeof eb - 1) eb[en++] = *e++;
-        if (en && isdigit((unsigned char)eb[en - 1])) {
-            buf[n++] = 'e';
-            memcpy(buf + n, eb, en);
-            n += en;
+        int eneg = 0;
+        if (e < s->end && (*e == '-' || *e == '+')) eneg = *e++ == '-';
+        if (e < s->end && isdigit((unsigned char)*e)) {
+            for (; e < s->end && isdigit((unsigned char)*e); e++)
+                if (exp10 < 100000) exp10 = exp10 * 10 + (*e - '0');
+            if (eneg) exp10 = -exp10;
             q = e;
         }
     }
-    buf[n] = 0;
+    char buf[64];
+    size_t len = (size_t)(q - start);
+    if (len < sizeof buf) {
+        memcpy(buf, start, len);
+        buf[len] = 0;
+    } else {
+        /* digits d1 d2 … with the point after the integer part: skip the
+         * leading zeros, keep 40 digits, move the rest into the exponent */
+        size_t n = 0;
+        long point = (long)(int1 - int0);
+        buf[n++] = neg ? '-' : '+';
+        for (const char *d = int0; d < frac1; d++) {
+            if (d == int1) { d = frac0 - 1; continue; }   /* over the '.' */
+            if (n == 1 && *d == '0') { point--; continue; }
+            if (n < 41) buf[n++] = *d;
+        }
+        if (n == 1) buf[n++] = '0';
+        long e = exp10 + point - (long)(n - 1);
+        snprintf(buf + n, sizeof buf - n, "e%ld", e < -200000 ? -200000 : e > 200000 ? 200000 : e);
+    }
     float v = strtof(buf, NULL);
     if (!isfinite(v) || fabsf(v) > 1e7f) return -1;
     *out = v;

@@ -234,6 +234,39 @@ static void test_ndjson_bad_input(void **state)
     }
 }
 
+/* Numbers of any length are read from the input itself: a 56-digit number
+ * with a 7-character exponent (which once overran a 64-byte buffer) is
+ * refused as a bad number, and long but reasonable ones read exactly. */
+static void test_long_numbers(void **state)
+{
+    (void)state;
+    char big[200], svgtext[600], nd[600];
+    memset(big, '7', 56);
+    snprintf(big + 56, sizeof big - 56, "e+99999");
+    snprintf(svgtext, sizeof svgtext, "<path d=\"M0 0 L %s 5\"/>", big);
+    assert_int_equal(svg(svgtext), -1);
+    assert_string_equal(err, "The drawing d.svg has a path command 'L' with a missing or bad number.");
+    snprintf(nd, sizeof nd, "{\"drawing\":[[[0,%s],[0,5]]]}", big);
+    assert_int_equal(ndjson(nd, 0), -1);
+    assert_string_equal(err, "q.ndjson:1: the \"drawing\" is not a list of [[x...], [y...]] strokes.");
+    /* 80 characters that mean 100 and 50: 0.000…0001e+… and 50.000…000 */
+    char hundred[120], fifty[120];
+    snprintf(hundred, sizeof hundred, "0.%0*d1e%d", 70, 0, 73);     /* 1e-71 × 1e73 */
+    snprintf(fifty, sizeof fifty, "50.%0*d", 77, 0);
+    snprintf(svgtext, sizeof svgtext, "<path d=\"M0 0 L %s %s L 0 50\"/>", hundred, fifty);
+    assert_true(strlen(hundred) > 64 && strlen(fifty) > 64);
+    assert_int_equal(svg(svgtext), 1);
+    snprintf(nd, sizeof nd, "{\"drawing\":[[[0,%s,0],[0,%s,50]]]}", hundred, fifty);
+    assert_int_equal(ndjson(nd, 0), 1);
+    const tm_stroke_t *k = stroke(0);
+    assert_int_equal(k->n_samples, 3);
+    tm_sample_t got[3];
+    memcpy(got, tm_doc_stroke_samples(&doc, k), sizeof got);
+    assert_int_equal(ndjson("{\"drawing\":[[[0,100,0],[0,50,50]]]}", 0), 1);
+    assert_memory_equal(got, tm_doc_stroke_samples(&doc, stroke(0)), sizeof got);
+    expect_consistent();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -243,6 +276,7 @@ int main(void)
         cmocka_unit_test(test_svg_bad_input),
         cmocka_unit_test(test_ndjson_strokes),
         cmocka_unit_test(test_ndjson_bad_input),
+        cmocka_unit_test(test_long_numbers),
     };
     return cmocka_run_group_tests_name("sketchfile", tests, NULL, NULL);
 }
