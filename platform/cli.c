@@ -136,10 +136,14 @@ static int load_evemu(const char *path, char *err, size_t errlen)
     tm_replay_t *r;
     if (tm_replay_open(&r, path, &map, err, errlen) != 0) return -1;
     static tm_event_t evs[4096];
-    uint32_t t = 0, end = tm_replay_duration_ms(r) + 100;
+    /* played in 8 ms steps like a display loop, skipping idle time to the
+     * next event, on a 64-bit clock: a gap of weeks neither wraps the
+     * 32-bit millisecond clock nor takes weeks of steps */
+    uint64_t t = 0;
     int strokes = 0, erasing = 0;
-    for (; t <= end && !tm_replay_done(r); t += 8) {
-        int n = tm_replay_poll(r, t, evs, 4096);
+    for (; !tm_replay_done(r); t = t + 8 > UINT32_MAX ? UINT32_MAX : t + 8) {
+        if (t < tm_replay_next_ms(r)) t = tm_replay_next_ms(r);
+        int n = tm_replay_poll(r, (uint32_t)t, evs, 4096);
         for (int i = 0; i < n; i++) {
             const tm_event_t *e = &evs[i];
             tm_sample_t s = { e->x, e->y, e->pressure, e->time_ms };

@@ -437,6 +437,11 @@ uint32_t tm_replay_duration_ms(const tm_replay_t *r)
     return r->count ? r->ev[r->count - 1].t_ms : 0;
 }
 
+uint32_t tm_replay_next_ms(const tm_replay_t *r)
+{
+    return r->next < r->count ? r->ev[r->next].t_ms : UINT32_MAX;
+}
+
 const char *tm_replay_name(const tm_replay_t *r)
 {
     return r->devname;

@@ -53,6 +53,10 @@ void tm_replay_set_map(tm_replay_t *r, const tm_pen_map_t *map);
 /* Recorded events (without markers) and the time from first to last. */
 int  tm_replay_event_count(const tm_replay_t *r);
 uint32_t tm_replay_duration_ms(const tm_replay_t *r);
+/* Recorded time of the next event not yet played (ms after the first;
+ * UINT32_MAX when all are played): a reader that is not bound to a
+ * wall clock skips the idle time up to it. */
+uint32_t tm_replay_next_ms(const tm_replay_t *r);
 /* The device name from the description. */
 const char *tm_replay_name(const tm_replay_t *r);
 void tm_replay_close(tm_replay_t *r);

@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -313,6 +314,39 @@ static void test_help(void **st)
     assert_non_null(strstr(err, "--motion NAME and --skeleton FILE are needed."));
 }
 
+/* An evemu recording with one event 49.7 days after a valid stroke: the
+ * stroke counts (the duration no longer wraps the 32-bit clock), at once. */
+static void test_evemu_long_gap(void **st)
+{
+    (void)st;
+    if (access(db, R_OK)) { print_message("skipped: no default database\n"); skip(); }
+    char p[700];
+    snprintf(p, sizeof p, "%s/late.evemu", dir);
+    evemu_writer_t *w = evemu_writer_open(p, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    evemu_writer_stroke_f(w, 0.5f, 0.2f, 0.5f, 0.55f, 40, 0.5f, 0.8f);
+    evemu_writer_stroke_f(w, 0.5f, 0.55f, 0.42f, 0.85f, 30, 0.6f, 0.6f);
+    assert_int_equal(evemu_writer_close(w), 0);
+    /* one event 2^32 − 96 ms after the first: within 100 ms of the wrap */
+    FILE *f = fopen(p, "r+");
+    assert_non_null(f);
+    char line[256];
+    unsigned long sec = 0, usec = 0;
+    while (fgets(line, sizeof line, f))
+        if (!strncmp(line, "E: ", 3)) { sscanf(line + 3, "%lu.%lu", &sec, &usec); break; }
+    unsigned long long us = (unsigned long long)sec * 1000000u + usec + (4294967296ull - 96) * 1000u;
+    fseek(f, 0, SEEK_END);
+    fprintf(f, "E: %llu.%06llu 0003 0000 100\nE: %llu.%06llu 0000 0000 0\n", us / 1000000u, us % 1000000u,
+            us / 1000000u, us % 1000000u);
+    fclose(f);
+    static char err[4096];
+    time_t t0 = time(NULL);
+    int rc = run("hint --db '%s' --sketch '%s' --json", db, p);
+    slurp("err", err, sizeof err);
+    if (rc != 0) fail_msg("tracemove hint on a recording with a 49-day gap failed: %s", err);
+    assert_true(time(NULL) - t0 < 20);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -321,6 +355,7 @@ int main(void)
         cmocka_unit_test_setup(test_hint_bad_sketches, setup),
         cmocka_unit_test_setup(test_predict, setup),
         cmocka_unit_test_setup(test_animate_session, setup),
+        cmocka_unit_test_setup(test_evemu_long_gap, setup),
         cmocka_unit_test_setup(test_help, setup),
     };
     return cmocka_run_group_tests_name("cli", tests, NULL, NULL);
