@@ -4,7 +4,7 @@
  * The core is one static block (app.h); this file allocates nothing of its
  * own after start-up.
  *
- * Usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk]
+ * Usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk|--no-kiosk]
  *                  [--replay FILE.evemu] [--exit-after MS] [--no-evdev]
  *                  [--pen-rotation 0|90|180|270] [--pen-area X0,Y0,X1,Y1]
  *                  [--config FILE] [--export DIR] */
@@ -50,12 +50,13 @@ static const char *default_db(const char *configured, char *buf, size_t len)
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk]\n"
+            "usage: tracemove [--fullscreen] [--size WxH] [--session FILE] [--kiosk|--no-kiosk]\n"
             "                 [--replay FILE.evemu] [--exit-after MS] [--no-evdev]\n"
             "                 [--pen-rotation 0|90|180|270] [--pen-area X0,Y0,X1,Y1]\n"
             "                 [--config FILE] [--export DIR] [--db FILE.tmdb]\n"
             "  --pen-area: the part of the screen the pen covers, as fractions (default 0,0,1,1)\n"
-            "  --config: settings file (default " DEFAULT_CONFIG "; see board/tracemove.conf)\n"
+            "  --config: settings file (default " DEFAULT_CONFIG "; see board/tracemove.conf);\n"
+            "            an option on the command line wins over the file, the file over the defaults\n"
             "  --export: the folder Save writes the GIF, PNG and SVG files to\n");
     tm_cli_print_commands(out);
 }
@@ -93,7 +94,7 @@ typedef struct {
     long exit_after;
     float pen_area[4];
     int cfg_problems;
-    char cfg_err[600];
+    char cfg_err[4096];
 } options_t;
 
 /* The settings file first (--config, else DEFAULT_CONFIG); options on the
@@ -110,7 +111,13 @@ static int options_parse(options_t *o, int argc, char **argv)
     tm_settings_defaults(&o->set);
     o->cfg_problems = tm_settings_load(&o->set, config ? config : DEFAULT_CONFIG, config == NULL, o->cfg_err,
                                        sizeof o->cfg_err);
-    if (o->cfg_problems) fprintf(stderr, "tracemove: %s\n", o->cfg_err);
+    /* every problem on its own line */
+    for (const char *l = o->cfg_err; o->cfg_problems && *l;) {
+        const char *nl = strchr(l, '\n');
+        int len = nl ? (int)(nl - l) : (int)strlen(l);
+        fprintf(stderr, "tracemove: %.*s\n", len, l);
+        l += len + (nl != NULL);
+    }
     o->pen_rotation = o->set.pen_rotation;
     o->kiosk = o->set.kiosk;
     memcpy(o->pen_area, o->set.pen_area, sizeof o->pen_area);
@@ -125,6 +132,7 @@ static int options_parse(options_t *o, int argc, char **argv)
         else if (!strcmp(a, "--export") && i + 1 < argc) o->export_folder = argv[++i];
         else if (!strcmp(a, "--db") && i + 1 < argc) o->db_path = argv[++i];
         else if (!strcmp(a, "--kiosk")) { o->kiosk = 1; o->dc.fullscreen = 1; }
+        else if (!strcmp(a, "--no-kiosk")) o->kiosk = 0;
         else if (!strcmp(a, "--no-evdev")) o->use_evdev = 0;
         else if (!strcmp(a, "--size") && i + 1 < argc) {
             if (sscanf(argv[++i], "%dx%d", &o->dc.width, &o->dc.height) != 2) { usage(stderr); return 2; }
@@ -154,11 +162,19 @@ static void app_start(const options_t *o, int w, int h, char *err, size_t errlen
                            .db_path = o->db_path,
                            .idle_ms = (uint32_t)o->set.idle_timeout_s * 1000u,
                            .attract_ms = (uint32_t)o->set.attract_s * 1000u,
-                           .idle_export = o->set.idle_export, .hint_live = o->set.live_hint };
+                           .idle_export = o->set.idle_export, .hint_live = o->set.live_hint,
+                           .fps = o->set.fps };
     tm_app_init(&app, &ac, err, errlen);
     if (err[0]) fprintf(stderr, "tracemove: %s\n", err);
-    if (o->cfg_problems) tm_app_say(&app, o->cfg_err);
-    app.doc.fps = app.doc.fps ? app.doc.fps : o->set.fps;
+    if (o->cfg_problems) {
+        /* the message bar shows them all, one after the other */
+        char said[sizeof o->cfg_err];
+        snprintf(said, sizeof said, "%s", o->cfg_err);
+        for (char *c = said; *c; c++) if (*c == '\n') *c = ' ';
+        tm_app_say(&app, said);
+    }
+    /* the settings' frame rate is the new animation's; a restored one keeps its own */
+    if (tm_doc_frame_count(&app.doc) == 1 && tm_doc_frame_at(&app.doc, 0)->n == 0) app.doc.fps = o->set.fps;
 }
 
 /* The inputs: the pens under /dev/input (unless --no-evdev) and a replayed

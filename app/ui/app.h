@@ -78,6 +78,7 @@ typedef struct {
     int idle_export;
     const char *archive_dir;    /* NULL: beside the session file, visitors/  */
     int export_size;            /* exported pixels, square (0: 600)          */
+    int fps;                    /* frame rate of a new animation (0: TM_DEFAULT_FPS) */
 } tm_app_config_t;
 
 typedef struct {

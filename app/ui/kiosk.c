@@ -94,6 +94,7 @@ void app_attract_end(tm_app_t *app)
     app->play.playing = 0;
     tm_doc_clear(&app->doc);
     tm_doc_forget_history(&app->doc);
+    if (app->cfg.fps) app->doc.fps = app->cfg.fps;
     tm_animate_forget(&app->moving.anim);
     if (app->hint.ready) tm_static_hint_reset(&app->hint.engine);
     app->pen.tool = TM_UI_TOOL_PEN;

@@ -1,10 +1,12 @@
-/* settings.c — see settings.h. */
+/* settings.c — see settings.h.  Reads the file with stdio into a fixed
+ * 64 KiB buffer; lines longer than TM_SETTINGS_LINE_MAX bytes are refused. */
 #include "settings.h"
 
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 void tm_settings_defaults(tm_settings_t *s)
 {
@@ -42,6 +44,9 @@ static int parse_bool(const char *v, int *out)
     return -1;
 }
 
+#define TM_STR_(x) #x
+#define TM_STR(x) TM_STR_(x)
+
 static int parse_rotation(const char *v, int *out)
 {
     int r;
@@ -50,27 +55,35 @@ static int parse_rotation(const char *v, int *out)
     return 0;
 }
 
-static int parse_path(const char *v, char *out)
+/* Absolute paths only (the service has no useful working folder), shorter
+ * than TM_PATH_MAX; returns NULL or what is wrong. */
+static const char *parse_path(const char *v, char *out)
 {
     size_t n = strlen(v);
-    if (n >= TM_PATH_MAX) return -1;
-    if (n && v[0] != '/') return -1;    /* absolute paths only: the service has no useful cwd */
+    static char why[96];
+    if (n >= TM_PATH_MAX) {
+        snprintf(why, sizeof why, "is a path of %zu bytes, longer than the %d a path may have", n, TM_PATH_MAX - 1);
+        return why;
+    }
+    if (n && v[0] != '/') return "needs an absolute path";
     memcpy(out, v, n + 1);
-    return 0;
+    return NULL;
 }
 
 /* One "key = value"; returns NULL or what is wrong. */
 static const char *apply(tm_settings_t *s, const char *k, const char *v)
 {
-    if (!strcmp(k, "database")) return parse_path(v, s->database) ? "needs an absolute path" : NULL;
-    if (!strcmp(k, "export_folder")) return parse_path(v, s->export_folder) ? "needs an absolute path" : NULL;
-    if (!strcmp(k, "session")) return parse_path(v, s->session) ? "needs an absolute path" : NULL;
+    if (!strcmp(k, "database")) return parse_path(v, s->database);
+    if (!strcmp(k, "export_folder")) return parse_path(v, s->export_folder);
+    if (!strcmp(k, "session")) return parse_path(v, s->session);
     if (!strcmp(k, "idle_timeout")) return parse_int(v, 10, 86400, &s->idle_timeout_s) ? "needs seconds from 10 to 86400" : NULL;
     if (!strcmp(k, "attract_time")) return parse_int(v, 0, 3600, &s->attract_s) ? "needs seconds from 0 to 3600" : NULL;
     if (!strcmp(k, "idle_export")) return parse_bool(v, &s->idle_export) ? "needs yes or no" : NULL;
     if (!strcmp(k, "fps")) return parse_int(v, 1, 60, &s->fps) ? "needs a frame rate from 1 to 60" : NULL;
     if (!strcmp(k, "pen_rotation")) return parse_rotation(v, &s->pen_rotation) ? "needs 0, 90, 180 or 270" : NULL;
-    if (!strcmp(k, "screen_rotation")) return parse_rotation(v, &s->screen_rotation) ? "needs 0, 90, 180 or 270" : NULL;
+    if (!strcmp(k, "screen_rotation"))
+        return "is not a setting TraceMove has: turn the screen with the display's own settings "
+               "and the pen with pen_rotation";
     if (!strcmp(k, "kiosk")) return parse_bool(v, &s->kiosk) ? "needs yes or no" : NULL;
     if (!strcmp(k, "live_hint")) return parse_bool(v, &s->live_hint) ? "needs yes or no" : NULL;
     if (!strcmp(k, "export_size")) return parse_int(v, 64, 2048, &s->export_size) ? "needs pixels from 64 to 2048" : NULL;
@@ -87,38 +100,49 @@ static const char *apply(tm_settings_t *s, const char *k, const char *v)
     return "is not a setting TraceMove knows";
 }
 
+/* Appends one problem sentence to err (sentences separated by '\n'). */
+static void report(char *err, size_t errlen, const char *name, int lineno, const char *l, const char *why)
+{
+    size_t used = strlen(err);
+    if (used + 1 >= errlen) return;
+    snprintf(err + used, errlen - used, "%s%s:%d: \"%.40s\" %s.", used ? "\n" : "", name, lineno, l, why);
+}
+
 int tm_settings_parse(tm_settings_t *s, const char *text, size_t len, const char *name,
                       char *err, size_t errlen)
 {
     int problems = 0, lineno = 0;
     size_t i = 0;
     if (errlen) err[0] = 0;
+    /* a UTF-8 byte-order mark (some editors write one) is not part of the first key */
+    if (len >= 3 && (unsigned char)text[0] == 0xEF && (unsigned char)text[1] == 0xBB && (unsigned char)text[2] == 0xBF)
+        i = 3;
     while (i < len) {
-        char line[TM_PATH_MAX + 64];
+        char line[TM_SETTINGS_LINE_MAX + 1];
         size_t n = 0;
-        int too_long = 0;
+        int too_long = 0, nul = 0;
         lineno++;
         while (i < len && text[i] != '\n') {
-            if (n + 1 < sizeof line) line[n++] = text[i];
+            if (text[i] == 0) nul = 1;
+            else if (n + 1 < sizeof line) line[n++] = text[i];
             else too_long = 1;
-            if (text[i] == 0) too_long = 1;
             i++;
         }
         i++;
         line[n] = 0;
         char *l = trim(line);
-        if (!*l || *l == '#') continue;
+        if (!nul && (!*l || *l == '#')) continue;
         const char *why = NULL;
         char *eq = strchr(l, '=');
-        if (too_long) why = "is too long";
+        if (nul) why = "holds a NUL byte (is this a text file?)";
+        else if (too_long) why = "is longer than " TM_STR(TM_SETTINGS_LINE_MAX) " characters and was not read";
         else if (!eq) why = "is not of the form key = value";
         else {
             *eq = 0;
             why = apply(s, trim(l), trim(eq + 1));
         }
         if (why) {
-            if (!problems && errlen)
-                snprintf(err, errlen, "%s:%d: \"%.40s\" %s.", name, lineno, trim(l), why);
+            if (errlen) report(err, errlen, name, lineno, trim(l), why);
             problems++;
         }
     }
@@ -135,9 +159,20 @@ int tm_settings_load(tm_settings_t *s, const char *path, int missing_ok, char *e
         snprintf(err, errlen, "The settings file %s cannot be read: %s.", path, strerror(errno));
         return -1;
     }
+    struct stat st;
+    if (fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode)) {
+        fclose(f);
+        snprintf(err, errlen, "The settings file %s is a folder, not a file; it was not used.", path);
+        return -1;
+    }
     size_t n = fread(text, 1, sizeof text, f);
-    int big = n == sizeof text && fgetc(f) != EOF;
+    int failed = ferror(f), e = errno;
+    int big = !failed && n == sizeof text && fgetc(f) != EOF;
     fclose(f);
+    if (failed) {
+        snprintf(err, errlen, "The settings file %s cannot be read: %s.", path, strerror(e));
+        return -1;
+    }
     if (big) {
         snprintf(err, errlen, "The settings file %s is larger than 64 KiB; it was not used.", path);
         return -1;

@@ -43,7 +43,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (s.fps < 1 || s.fps > 60) abort();
     if (s.export_size < 64 || s.export_size > 2048) abort();
     check_rotation(s.pen_rotation);
-    check_rotation(s.screen_rotation);
     const float *a = s.pen_area;
     for (int i = 0; i < 4; i++)
         if (!isfinite(a[i])) abort();

@@ -347,6 +347,45 @@ static void test_evemu_long_gap(void **st)
     assert_true(time(NULL) - t0 < 20);
 }
 
+/* The station itself (SDL's dummy video driver, a replayed pen): the
+ * settings file's fps is the new animation's, every bad line is reported
+ * with its number, and --config naming a folder says so. */
+static void test_station_settings(void **st)
+{
+    (void)st;
+    setenv("SDL_VIDEODRIVER", "dummy", 1);
+    char conf[700], rec[700], sess[700];
+    snprintf(conf, sizeof conf, "%s/station.conf", dir);
+    snprintf(rec, sizeof rec, "%s/station.evemu", dir);
+    snprintf(sess, sizeof sess, "%s/station.tmsn", dir);
+    unlink(sess);
+    FILE *f = fopen(conf, "w");
+    fputs("fps = 24\nkiosk = no\nwhat\ncolour = red\nfps = 99\n", f);
+    fclose(f);
+    evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    evemu_writer_stroke_f(w, 0.3f, 0.3f, 0.6f, 0.5f, 40, 0.5f, 0.8f);
+    assert_int_equal(evemu_writer_close(w), 0);
+    run("--no-evdev --config '%s' --session '%s' --replay '%s' --exit-after 1500", conf, sess, rec);
+    static char err[8192];
+    slurp("err", err, sizeof err);
+    char want[3000];
+    snprintf(want, sizeof want, "tracemove: %s:3: \"what\" is not of the form key = value.\n"
+             "tracemove: %s:4: \"colour\" is not a setting TraceMove knows.\n"
+             "tracemove: %s:5: \"fps\" needs a frame rate from 1 to 60.\n", conf, conf, conf);
+    if (!strstr(err, want)) fail_msg("stderr was: %s", err);
+    char why[600];
+    tm_doc_init(&doc);
+    if (tm_session_load(sess, &doc, &tm_fs_posix, &io, why, sizeof why) != TM_SESSION_OK) fail_msg("%s (%s)", why, err);
+    assert_int_equal(doc.fps, 24);
+    assert_true(tm_doc_frame_at_c(&doc, 0)->n >= 1);
+    /* --config naming a folder */
+    run("--no-evdev --config '%s' --session '%s' --exit-after 100", dir, sess);
+    slurp("err", err, sizeof err);
+    snprintf(want, sizeof want, "tracemove: The settings file %s is a folder, not a file; it was not used.\n", dir);
+    if (!strstr(err, want)) fail_msg("stderr was: %s", err);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -356,6 +395,7 @@ int main(void)
         cmocka_unit_test_setup(test_predict, setup),
         cmocka_unit_test_setup(test_animate_session, setup),
         cmocka_unit_test_setup(test_evemu_long_gap, setup),
+        cmocka_unit_test_setup(test_station_settings, setup),
         cmocka_unit_test_setup(test_help, setup),
     };
     return cmocka_run_group_tests_name("cli", tests, NULL, NULL);
