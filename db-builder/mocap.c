@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "io/bvh.h"
 
@@ -74,6 +75,23 @@ int mocap_spec_parse(const char *arg, tm_mocap_kind_t kind, tm_mocap_spec_t *out
             label = c1 + 1;
             label_len = (size_t)(c2 - c1 - 1);
             path_end = c1;
+        } else if (c1 && (size_t)(c1 - arg) < sizeof out->path && c2 > c1 + 1) {
+            /* FILE:LABEL:T0:T1 whose FILE exists, with a time that is not
+             * one: say which, rather than look for a file "FILE:LABEL:T0" */
+            char path[sizeof out->path];
+            memcpy(path, arg, (size_t)(c1 - arg));
+            path[c1 - arg] = 0;
+            if (access(path, F_OK) == 0) {
+                int bad0 = time_parse(c2 + 1, (size_t)(c3 - c2 - 1), &a) != 0;
+                snprintf(err, err_size, "the clip \"%.200s\" has the %s time \"%.*s\", which is not seconds "
+                         "from 0 to 10000000 (nor %s)", arg, bad0 ? "start" : "end",
+                         bad0 ? (int)(c3 - c2 - 1) : (int)strlen(c3 + 1), bad0 ? c2 + 1 : c3 + 1,
+                         bad0 ? "auto" : "end");
+                return -1;
+            }
+            label = c3 + 1;
+            label_len = strlen(c3 + 1);
+            path_end = c3;
         } else {
             label = c3 + 1;
             label_len = strlen(c3 + 1);

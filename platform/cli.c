@@ -128,6 +128,19 @@ static int load_png_query(const char *path, char *err, size_t errlen)
     return 0;
 }
 
+/* s as a JSON string: quotes, backslashes and control bytes escaped. */
+static void json_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') fprintf(f, "\\%c", c);
+        else if (c < 0x20) fprintf(f, "\\u%04x", c);
+        else fputc(c, f);
+    }
+    fputc('"', f);
+}
+
 /* An evemu recording as drawn on a 600×600 pen area (the document). */
 static int load_evemu(const char *path, char *err, size_t errlen)
 {
@@ -218,13 +231,17 @@ static int cmd_hint(int argc, char **argv)
     int nt = tm_static_hint_top(&hint, &top);
 
     if (opt_flag(argc, argv, "--json")) {
-        printf("{\"sketch\": \"%s\", \"status\": %d, \"matches\": [", sketch, (int)tm_static_hint_status(&hint));
+        printf("{\"sketch\": ");
+        json_string(stdout, sketch);
+        printf(", \"status\": %d, \"matches\": [", (int)tm_static_hint_status(&hint));
         for (int i = 0; i < nt; i++) {
             tm_db_image_t im;
             tm_db_image_get(&db, top[i].image, &im);
-            printf("%s\n  {\"image\": %u, \"source\": \"%s\", \"score\": %d, \"translation\": [%d, %d], "
+            printf("%s\n  {\"image\": %u, \"source\": ", i ? "," : "", top[i].image);
+            json_string(stdout, im.source ? im.source : "");
+            printf(", \"score\": %d, \"translation\": [%d, %d], "
                    "\"aligned\": [%d, %d], \"align_score\": %.3f, \"weight\": %.3f, \"pose_known\": %u}",
-                   i ? "," : "", top[i].image, im.source ? im.source : "", top[i].score, top[i].tx, top[i].ty,
+                   top[i].score, top[i].tx, top[i].ty,
                    top[i].ax, top[i].ay, (double)top[i].align_score, (double)top[i].weight, im.pose_known);
         }
         float pose[TM_DB_POSE_JOINTS][2];
@@ -319,7 +336,8 @@ static int cmd_animate(int argc, char **argv)
     tm_doc_init(&doc);
     tm_session_status_t ss = tm_session_load(session, &doc, &tm_fs_posix, &io, err, sizeof err);
     if (ss != TM_SESSION_OK) {
-        fprintf(stderr, "tracemove: %s\n", ss == TM_SESSION_MISSING ? "the session file is missing." : err);
+        if (ss == TM_SESSION_MISSING) fprintf(stderr, "tracemove: The session file %s does not exist.\n", session);
+        else fprintf(stderr, "tracemove: %s\n", err);
         return 1;
     }
     tm_animate_init(&anim, &db);

@@ -7,6 +7,8 @@
 #   make san                  every test, built with gcc -fsanitize=address,undefined
 #   make valgrind             the headless session e2e tests under memcheck
 #   make fuzz FUZZ_SECONDS=N  each fuzz target N seconds under clang libFuzzer
+#   make fuzz FUZZ_RUNS=N     each fuzz target for N executions (FUZZ_SECONDS
+#                             then only caps the time), as CI runs it
 #   make soak                 the full soak (1,000,000+ pen events)
 #
 # Each goal uses its own build folder (SAN_BUILD, FUZZ_BUILD) so the normal
@@ -18,6 +20,7 @@
 SAN_BUILD    ?= build/san
 FUZZ_BUILD   ?= build/fuzz
 FUZZ_SECONDS ?= 60
+FUZZ_RUNS    ?=
 FUZZ_CC      ?= clang
 SOAK_EVENTS  ?= 1000000
 
@@ -74,15 +77,17 @@ fuzz-build:
 	$(ROBUST_MAKE) BUILD=$(FUZZ_BUILD) CC=$(FUZZ_CC) OPT="-O1 -g" \
 	  EXTRA_CFLAGS="-fsanitize=fuzzer-no-link $(SAN_FLAGS)" EXTRA_LDLIBS="$(SAN_FLAGS)" fuzz-libfuzzers
 
-# Every target for FUZZ_SECONDS over a fresh copy of its seeds; the first
-# crash stops the run and names its input.
+# Every target for FUZZ_SECONDS (or FUZZ_RUNS executions, within
+# FUZZ_SECONDS) over a fresh copy of its seeds; the first crash stops the
+# run and names its input.
 fuzz: fuzz-build
 	@set -e; for src in tests/fuzz/fuzz_*.c; do \
 	  name=$$(basename $$src .c); seeds=tests/fuzz/corpus/$${name#fuzz_}; \
 	  work=$(FUZZ_BUILD)/corpus/$${name#fuzz_}; mkdir -p $$work; \
 	  if [ -d $$seeds ]; then cp -r $$seeds/. $$work/; fi; \
-	  echo "== $$name $(FUZZ_SECONDS) s"; \
-	  if ! $(SAN_ENV) $(FUZZ_BUILD)/libfuzzer/$$name -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
+	  echo "== $$name $(if $(FUZZ_RUNS),$(FUZZ_RUNS) runs within )$(FUZZ_SECONDS) s"; \
+	  if ! $(SAN_ENV) $(FUZZ_BUILD)/libfuzzer/$$name $(if $(FUZZ_RUNS),-runs=$(FUZZ_RUNS)) \
+	       -max_total_time=$(FUZZ_SECONDS) -timeout=10 \
 	       -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/crash-$${name#fuzz_}- \
 	       $$work > $(FUZZ_BUILD)/$$name.log 2>&1; then \
 	    tail -60 $(FUZZ_BUILD)/$$name.log; \

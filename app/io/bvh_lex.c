@@ -145,7 +145,8 @@ const char *tm_bvh_tok_show(const tm_bvh_token_t *t, char *buf, size_t size)
     return buf;
 }
 
-/* Parses a finite decimal number.  0 on success. */
+/* Parses a finite decimal number within ±1e30.  0 on success, -1 when it is
+ * not a number, -2 when not finite, -3 when beyond ±1e30. */
 int tm_bvh_tok_number(const tm_bvh_token_t *t, double *out)
 {
     char buf[64];
@@ -157,8 +158,9 @@ int tm_bvh_tok_number(const tm_bvh_token_t *t, double *out)
     double v = strtod(buf, &endp);
     if (endp != buf + t->len) return -1;
     if (!isfinite(v)) return -2;
-    /* Values beyond float range would become inf after conversion. */
-    if (fabs(v) > 1e30) return -2;
+    /* Values beyond ±1e30 are out of range (near float's limit they
+     * would become inf after conversion). */
+    if (fabs(v) > 1e30) return -3;
     *out = v;
     return 0;
 }

@@ -40,9 +40,10 @@ static tm_bvh_status_t parse_offset(parser_t *ps, float out[3])
         if (st) return st;
         double v;
         int r = tm_bvh_tok_number(&t, &v);
-        if (r == -2)
+        if (r == -2 || r == -3)
             return PFAIL(ps, TM_BVH_ERR_VALUE, t.line,
-                         "OFFSET value '%s' is not a finite number",
+                         r == -2 ? "OFFSET value '%s' is not a finite number"
+                                 : "OFFSET value '%s' is out of range (beyond ±1e30)",
                          tm_bvh_tok_show(&t, show, sizeof show));
         if (r)
             return PFAIL(ps, TM_BVH_ERR_SYNTAX, t.line,
@@ -345,11 +346,11 @@ static tm_bvh_status_t parse_motion(parser_t *ps)
             tm_bvh_next_token(&ps->lx, &t);
             double v;
             int r = tm_bvh_tok_number(&t, &v);
-            if (r == -2)
+            if (r == -2 || r == -3)
                 return PFAIL(ps, TM_BVH_ERR_VALUE, line,
-                             "frame %ld value %ld '%s' is not a finite "
-                             "number", f, count + 1,
-                             tm_bvh_tok_show(&t, show, sizeof show));
+                             r == -2 ? "frame %ld value %ld '%s' is not a finite number"
+                                     : "frame %ld value %ld '%s' is out of range (beyond ±1e30)",
+                             f, count + 1, tm_bvh_tok_show(&t, show, sizeof show));
             if (r)
                 return PFAIL(ps, TM_BVH_ERR_VALUE, line,
                              "frame %ld value %ld '%s' is not a number", f,

@@ -80,9 +80,10 @@ tm_bvh_status_t tm_tm3d_parse(const char *data, size_t size, const char *name,
             int r = tm_bvh_tok_number(&t, &v);
             if (r) {
                 st = tm_bvh_fail(err, err_size, TM_BVH_ERR_VALUE, name, line,
-                                 "frame %ld value %d '%s' is not a %snumber", f,
+                                 "frame %ld value %d '%s' %s", f,
                                  count + 1, tm_bvh_tok_show(&t, show, sizeof show),
-                                 r == -2 ? "finite " : "");
+                                 r == -3 ? "is out of range (beyond ±1e30)"
+                                 : r == -2 ? "is not a finite number" : "is not a number");
                 goto fail;
             }
             if (count < want) node[count] = (float)v;

@@ -104,7 +104,7 @@ enum {
     X(TM_DB_ERR_POSTING,     "has a posting out of range")                   \
     X(TM_DB_ERR_SKELETON,    "has a bad skeleton")                           \
     X(TM_DB_ERR_CLIP,        "has a bad motion clip")                        \
-    X(TM_DB_ERR_VALUE,       "holds a value that is not a finite number")    \
+    X(TM_DB_ERR_VALUE,       "holds a value out of range")                   \
     X(TM_DB_ERR_NOMEM,       "cannot be built: out of memory")               \
     X(TM_DB_ERR_WRITE,       "cannot be written")
 

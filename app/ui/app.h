@@ -179,6 +179,7 @@ typedef struct {
     int n_archives, archive_head;
     uint32_t title_down_ms;     /* operator gesture: a long press on the title */
     int operator_panel;
+    int started;                /* the first tick's clean-up and archive scan are done */
 } tm_app_kiosk_t;
 
 /* "Save" exports in a child process (save.c). */

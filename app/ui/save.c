@@ -64,6 +64,8 @@ void tm_app_shutdown(tm_app_t *app)
     tm_stroke_id_t id;
     if (app->doc.drawing) tm_doc_draw_end(&app->doc, &id);
     if (app->doc.change_open) tm_doc_change_end(&app->doc);
+    /* during the attract loop the document is an archive, not the session */
+    if (app->kiosk.attract) return;
     if (app->doc.changes != app->save.saved_changes) app_save_now(app);
 }
 

@@ -1,7 +1,8 @@
 /* test_board.c — the board's install: board/install.sh stages every file
  * into a temporary DESTDIR (binary, database, unit, udev rule, settings,
  * export folder) and keeps an operator's edited settings; systemd-analyze
- * verify accepts the unit (skipped without systemd-analyze).  Runs
+ * verify accepts the unit and its offline security exposure is at most 2.0
+ * (both skipped without systemd-analyze).  Runs
  * board/install.sh through sh; the settings file's own parsing is
  * tests/unit/test_settings.c. */
 #include "tm_test.h"
@@ -82,11 +83,49 @@ static void test_unit_verifies(void **st)
     assert_int_equal(run(cmd), 0);
 }
 
+/* The unit's sandbox: systemd-analyze's offline security score of the
+ * staged unit is at most 2.0 (the pen, DRM and the state folder stay
+ * reachable: DeviceAllow char-input/char-drm, StateDirectory). */
+static void test_unit_exposure(void **st)
+{
+    (void)st;
+    if (run("command -v systemd-analyze >/dev/null") != 0) {
+        print_message("skipped: systemd-analyze is not installed\n");
+        skip();
+    }
+    const char *dir = tm_test_tmpdir("unit-security");
+    char cmd[2000], out[1200];
+    snprintf(out, sizeof out, "%s/security", dir);
+    snprintf(cmd, sizeof cmd,
+             "cp board/tracemove.service '%s/tracemove.service' && "
+             "systemd-analyze security --offline=yes '%s/tracemove.service' > '%s' 2>&1", dir, dir, out);
+    run(cmd);
+    FILE *f = fopen(out, "r");
+    assert_non_null(f);
+    char line[512];
+    double level = -1;
+    while (fgets(line, sizeof line, f)) {
+        const char *k = strstr(line, "Overall exposure level for tracemove.service: ");
+        if (k) level = atof(k + strlen("Overall exposure level for tracemove.service: "));
+    }
+    fclose(f);
+    if (level < 0) fail_msg("systemd-analyze security printed no exposure level (see %s)", out);
+    print_message("exposure %.1f\n", level);
+    assert_true(level <= 2.0);
+    /* the device ACL names the pen and the display, the unit keeps its state folder */
+    snprintf(cmd, sizeof cmd, "grep -q '^DeviceAllow=char-input rw' board/tracemove.service && "
+             "grep -q '^DeviceAllow=char-drm rw' board/tracemove.service && "
+             "grep -q '^StateDirectory=tracemove' board/tracemove.service && "
+             "! grep -q '^PrivateDevices=yes' board/tracemove.service");
+    assert_int_equal(run(cmd), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_install_into_destdir),
         cmocka_unit_test(test_unit_verifies),
+        cmocka_unit_test(test_unit_exposure),
     };
     return cmocka_run_group_tests_name("board", tests, NULL, NULL);
 }

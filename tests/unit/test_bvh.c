@@ -165,7 +165,9 @@ static const bad_case_t bad_cases[] = {
     { "nan value", ONE_JOINT "MOTION\nFrames: 1\nFrame Time: 0.1\n"
       "1 nan 3\n", TM_BVH_ERR_VALUE, 14, "not a finite number" },
     { "huge value", ONE_JOINT "MOTION\nFrames: 1\nFrame Time: 0.1\n"
-      "1 1e300 3\n", TM_BVH_ERR_VALUE, 14, "not a finite number" },
+      "1 1e300 3\n", TM_BVH_ERR_VALUE, 14, "value 2 '1e300' is out of range (beyond ±1e30)" },
+    { "3e38 value", ONE_JOINT "MOTION\nFrames: 1\nFrame Time: 0.1\n"
+      "1 3e38 3\n", TM_BVH_ERR_VALUE, 14, "value 2 '3e38' is out of range (beyond ±1e30)" },
     { "word value", ONE_JOINT "MOTION\nFrames: 1\nFrame Time: 0.1\n"
       "1 x 3\n", TM_BVH_ERR_VALUE, 14, "not a number" },
     { "truncated motion", ONE_JOINT "MOTION\nFrames: 5\nFrame Time: 0.1\n"

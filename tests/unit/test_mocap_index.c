@@ -240,6 +240,21 @@ static void test_spec_auto(void **state)
     assert_int_equal(mocap_spec_parse("a.bvh:walk:0:auto", TM_MOCAP_BVH, &s, err, sizeof err), 0);
     assert_false(s.auto_start);
     assert_string_equal(s.label, "auto");
+    /* an existing FILE with a time that is not one: that time is named */
+    char f[700], arg[900], want[1400];
+    snprintf(f, sizeof f, "%s/clip.bvh", tm_test_tmpdir("spec"));
+    FILE *fp = fopen(f, "w");
+    assert_non_null(fp);
+    fclose(fp);
+    const char *times[][3] = { { "-1:1", "start", "-1" }, { "nan:1", "start", "nan" }, { "x:y", "start", "x" },
+                               { "0:1e308", "end", "1e308" } };
+    for (int k = 0; k < 4; k++) {
+        snprintf(arg, sizeof arg, "%s:walk:%s", f, times[k][0]);
+        assert_int_equal(mocap_spec_parse(arg, TM_MOCAP_BVH, &s, err, sizeof err), -1);
+        snprintf(want, sizeof want, "the clip \"%s\" has the %s time \"%s\", which is not seconds from 0 to "
+                 "10000000 (nor %s)", arg, times[k][1], times[k][2], k < 3 ? "auto" : "end");
+        assert_string_equal(err, want);
+    }
 }
 
 /* ---- the shared index ---------------------------------------------------- */
