@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "ui/app.h"
@@ -21,6 +22,14 @@ static void start(tm_app_t *a, const char *session)
     tm_app_config_t cfg = { .width = 1280, .height = 800, .session_path = session, .autosave = 1 };
     char err[1024];
     assert_int_equal(tm_app_init(a, &cfg, err, sizeof err), 0);
+}
+
+/* The operator panel's i-th button, as kiosk.c places it. */
+static tm_rect_t app_operator_rect_for_test(const tm_app_t *a, int i)
+{
+    int w = (int)(260 * a->layout.ui), h = (int)(64 * a->layout.ui), gap = (int)(12 * a->layout.ui);
+    int x = (a->layout.w - w) / 2, y0 = a->layout.h / 2 - 2 * (h + gap);
+    return (tm_rect_t){ x, y0 + i * (h + gap), w, h };
 }
 
 static const tm_frame_t *cur_frame(tm_app_t *a) { return tm_doc_frame_at(&a->doc, a->doc.cur); }
@@ -333,6 +342,79 @@ static void test_kiosk_idle_attract_fresh_start(void **st)
     assert_true(app.quit);
 }
 
+/* The kiosk across restarts: killed during the attract loop, the station
+ * comes back blank (the session was saved empty, the archive it played was
+ * not saved into it), its attract loop plays the archives in visitors/,
+ * a half-written export left by a kill is removed, and "Save now" in the
+ * operator panel exports as well as saving. */
+static void test_kiosk_restarts(void **st)
+{
+    (void)st;
+    const char *dir = tm_test_tmpdir("kiosk-restart");
+    char path[600], exp[600], partial[700], junk[800];
+    snprintf(path, sizeof path, "%s/session.tmsn", dir);
+    snprintf(exp, sizeof exp, "%s/export", dir);
+    mkdir(exp, 0755);
+    tm_app_config_t cfg = { .width = 1280, .height = 800, .session_path = path, .autosave = 1, .kiosk = 1,
+                            .idle_ms = 5000, .attract_ms = 3000, .fps = 9 };
+    char err[1024];
+    assert_int_equal(tm_app_init(&app, &cfg, err, sizeof err), 0);
+    pen_script_t ps;
+    ps_init(&ps, &app, 1000);
+    ps_line(&ps, 100, 100, 300, 300);
+    ps_tap_button(&ps, TM_BTN_DUP);
+    ps_advance(&ps, 5300);
+    assert_true(app.kiosk.attract);
+    assert_int_equal(tm_doc_frame_count(&app.doc), 2);      /* the archive plays */
+    ps_advance(&ps, 2500);                                  /* autosave would have run */
+    /* killed now: no shutdown.  The session holds an empty animation. */
+    static tm_doc_t back;
+    static tm_session_scratch_t io;
+    assert_int_equal(tm_session_load(path, &back, &tm_fs_posix, &io, err, sizeof err), TM_SESSION_OK);
+    assert_int_equal(tm_doc_frame_count(&back), 1);
+    assert_int_equal(tm_doc_frame_at(&back, 0)->n, 0);
+    /* a half-written export of a killed station, then the restart */
+    snprintf(partial, sizeof partial, "%s/.partial-tracemove-20260101-000000-1", exp);
+    mkdir(partial, 0755);
+    snprintf(junk, sizeof junk, "%s/animation.gif", partial);
+    FILE *f = fopen(junk, "w");
+    fputs("GIF89a half", f);
+    fclose(f);
+    cfg.export_folder = exp;
+    memset(&app2.kiosk, 0, sizeof app2.kiosk);   /* a new process: app2 served other tests */
+    assert_int_equal(tm_app_init(&app2, &cfg, err, sizeof err), 0);
+    assert_int_equal(tm_doc_frame_at(&app2.doc, 0)->n, 0);     /* blank for the next visitor */
+    assert_int_equal(app2.doc.fps, 9);
+    ps_init(&ps, &app2, 1000);
+    ps_advance(&ps, 100);
+    assert_int_not_equal(access(partial, F_OK), 0);            /* the partial export is gone */
+    assert_int_equal(app2.kiosk.n_archives, 1);                /* the archive is found again */
+    ps_advance(&ps, 5200);
+    assert_true(app2.kiosk.attract);
+    assert_int_equal(tm_doc_frame_count(&app2.doc), 2);        /* and plays */
+    /* a touch, a drawing, then the operator's Save now: saved and exported */
+    ps_event(&ps, TM_EV_PEN_DOWN, TM_DEVICE_TOOL_PEN, 300, 300, 0.5f);
+    ps_event(&ps, TM_EV_PEN_UP, TM_DEVICE_TOOL_PEN, 300, 300, 0);
+    ps_line(&ps, 50, 50, 150, 50);
+    tm_event_t ev = { .type = TM_EV_PEN_DOWN, .x = 40, .y = 20, .pressure = 1 };
+    tm_app_event(&app2, &ev);
+    ps_advance(&ps, 3100);
+    ev.type = TM_EV_PEN_UP;
+    tm_app_event(&app2, &ev);
+    assert_true(app2.kiosk.operator_panel);
+    ps_render(&ps);
+    tm_rect_t r = app_operator_rect_for_test(&app2, 1);
+    ev.type = TM_EV_PEN_DOWN; ev.x = (float)(r.x + r.w / 2); ev.y = (float)(r.y + r.h / 2);
+    tm_app_event(&app2, &ev);
+    assert_true(app2.export.running);
+    for (int k = 0; k < 400 && app2.export.running; k++) { usleep(10000); ps_advance(&ps, 20); }
+    assert_false(app2.export.running);
+    assert_non_null(strstr(app2.msg.text, "Saved: "));
+    assert_int_equal(tm_session_load(path, &back, &tm_fs_posix, &io, err, sizeof err), TM_SESSION_OK);
+    assert_int_equal(tm_doc_frame_at(&back, 0)->n, 1);
+    tm_app_shutdown(&app2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -346,6 +428,7 @@ int main(void)
         cmocka_unit_test(test_pen_vanishes_mid_stroke),
         cmocka_unit_test(test_full_frame_is_told),
         cmocka_unit_test(test_kiosk_idle_attract_fresh_start),
+        cmocka_unit_test(test_kiosk_restarts),
     };
     return cmocka_run_group_tests_name("app", tests, NULL, NULL);
 }
