@@ -97,7 +97,10 @@
 
 /* ---- session file ------------------------------------------------------ */
 #ifndef TM_AUTOSAVE_MS
-#define TM_AUTOSAVE_MS 1500          /* save this long after the last change */
+#define TM_AUTOSAVE_MS 200           /* save this long after the last change:
+                                      * a finished stroke is on disk within
+                                      * 0.25 s (one save per pause, not per
+                                      * stroke while drawing goes on) */
 #endif
 #ifndef TM_IO_BUFFER
 #define TM_IO_BUFFER (64 * 1024)     /* streaming buffer for save and load  */

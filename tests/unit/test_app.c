@@ -415,6 +415,25 @@ static void test_kiosk_restarts(void **st)
     tm_app_shutdown(&app2);
 }
 
+/* A finished stroke is on disk within 0.25 s of the pen lifting. */
+static void test_stroke_durable_quickly(void **st)
+{
+    (void)st;
+    char path[600], err[1024];
+    snprintf(path, sizeof path, "%s/quick.tmsn", tm_test_tmpdir("durable"));
+    start(&app, path);
+    pen_script_t ps;
+    ps_init(&ps, &app, 1000);
+    ps_line(&ps, 100, 100, 300, 300);
+    ps_advance(&ps, 250);
+    static tm_doc_t back;
+    static tm_session_scratch_t io;
+    assert_int_equal(tm_session_load(path, &back, &tm_fs_posix, &io, err, sizeof err), TM_SESSION_OK);
+    if (tm_doc_frame_at(&back, 0)->n != 1)
+        fail_msg("saved %u strokes; live %u, changes %u saved %u, msg %s", tm_doc_frame_at(&back, 0)->n,
+                 cur_frame(&app)->n, app.doc.changes, app.save.saved_changes, app.msg.text);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -424,6 +443,7 @@ int main(void)
         cmocka_unit_test(test_playback_rate),
         cmocka_unit_test(test_dirty_rects_match_full_redraw),
         cmocka_unit_test(test_session_survives_restart),
+        cmocka_unit_test(test_stroke_durable_quickly),
         cmocka_unit_test(test_corrupt_session_kept_aside),
         cmocka_unit_test(test_pen_vanishes_mid_stroke),
         cmocka_unit_test(test_full_frame_is_told),
