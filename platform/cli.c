@@ -316,7 +316,11 @@ static int cmd_predict(int argc, char **argv)
             m.facing_right ? "right" : "left", (double)m.cost_rel,
             tm_moving_hint_sketch_view_name(m.sketch_view.unsure ? TM_MOVING_HINT_SKETCH_UNSURE : m.sketch_view.view),
             m.view_unsure);
-    if (tm_skelfile_write_frames(stdout, anim.scratch, k) != 0) return 1;
+    if (tm_skelfile_write_frames(stdout, anim.scratch, k) != 0) {
+        fprintf(stderr, "tracemove predict: the predicted frames of %s could not be written (a joint too far out, "
+                        "or the output failed).\n", c->name);
+        return 1;
+    }
     fprintf(stdout, "}\n");
     return 0;
 }
