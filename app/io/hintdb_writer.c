@@ -673,13 +673,23 @@ tm_db_status_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
     FILE *f = NULL;
     if (e == TM_DB_OK && w->patch_total > UINT32_MAX)
         e = w_fail(w, TM_DB_ERR_COUNT, "more than 2^32 patches");
+    /* the loader's bound on distinct labels (interned: one offset each) */
+    uint32_t labels[TM_DB_MAX_LABELS], n_labels = 0;
+    for (uint32_t c = 0; c < w->clip_count && e == TM_DB_OK; c++) {
+        uint32_t l = 0;
+        while (l < n_labels && labels[l] != w->clips[c].label) l++;
+        if (l < n_labels || w->clips[c].label == 0) continue;
+        if (n_labels == TM_DB_MAX_LABELS)
+            e = w_fail(w, TM_DB_ERR_CLIP, "its clips have more than %u different motion labels", TM_DB_MAX_LABELS);
+        else labels[n_labels++] = w->clips[c].label;
+    }
     if (e == TM_DB_OK && !(f = fopen(w->tmp_path, "wb")))
         e = w_fail(w, TM_DB_ERR_WRITE, "%s", strerror(errno));
     if (e == TM_DB_OK) {
-        tm_db_section_t sec[TM_DB_MAX_SECTIONS];
+        tm_db_section_t sec[TM_DB_WRITTEN_SECTIONS];
         uint32_t count = 8 + TM_MINHASH_N;
         out_stream_t o = { f, 0, 0, 0 };
-        static const uint8_t zeros[TM_DB_HEADER_SIZE + TM_DB_MAX_SECTIONS * TM_DB_SECTION_ENTRY];
+        static const uint8_t zeros[TM_DB_HEADER_SIZE + TM_DB_WRITTEN_SECTIONS * TM_DB_SECTION_ENTRY];
         size_t head = TM_DB_HEADER_SIZE + count * TM_DB_SECTION_ENTRY;
         if (fwrite(zeros, 1, head, f) != head) o.failed = 1;
         o.pos = head;

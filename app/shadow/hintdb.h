@@ -68,6 +68,8 @@ enum {
 /* Sections a file may list: the 28 the format needs and optional ones a
  * reader skips (FORMAT.md §4, §9); the table must fit in the file too. */
 #define TM_DB_MAX_SECTIONS 65536u
+/* The sections this version writes: the 8 kinds and the n sketch tables. */
+#define TM_DB_WRITTEN_SECTIONS (8 + TM_MINHASH_N)
 /* Bounds of the values the app computes with (FORMAT.md §8): the loader
  * refuses a file with any value outside them, checksums right or not. */
 #define TM_DB_MAX_YAW        720.0f   /* |view yaw|, degrees                  */
