@@ -192,6 +192,10 @@ typedef struct {
 typedef struct {
     uint32_t saved_changes;
     uint32_t last_change_ms, last_seen_changes;
+    /* the current frame's skeleton as last seen (save.c): an edit of it
+     * that did not count as a change still reaches the session */
+    tm_frame_id_t skel_frame;
+    uint32_t skel_hash;
 } tm_app_save_t;
 
 typedef struct {

@@ -110,6 +110,7 @@ int  app_operator_press(tm_app_t *app, const tm_event_t *ev);  /* 1: the panel t
 /* ---- save.c ------------------------------------------------------------------------ */
 void app_save_now(tm_app_t *app);
 void app_skeletons_to_io(tm_app_t *app);
+void app_skeleton_watch(tm_app_t *app);   /* every tick: skeleton edits count as changes */
 void app_skeletons_from_io(tm_app_t *app);
 void app_export_begin(tm_app_t *app);
 void app_export_check(tm_app_t *app);

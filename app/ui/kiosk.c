@@ -206,6 +206,7 @@ void app_attract_end(tm_app_t *app)
 void app_kiosk_tick(tm_app_t *app)
 {
     if (!app->kiosk.started) kiosk_start(app);
+    app_skeleton_watch(app);
     if (!app->cfg.kiosk || !app->cfg.idle_ms) return;
     if (app->kiosk.attract) {
         if ((int32_t)(app->now - app->kiosk.attract_until) >= 0 && app->kiosk.n_archives > 1) {

@@ -43,6 +43,30 @@ void app_skeletons_from_io(tm_app_t *app)
     }
 }
 
+/* FNV-1a over the current frame's skeleton (joints and placed flags). */
+static uint32_t skeleton_hash(const tm_sketch_skeleton_t *sk)
+{
+    uint32_t h = 2166136261u;
+    if (!sk) return 0;
+    const uint8_t *b = (const uint8_t *)sk->joints;
+    for (size_t i = 0; i < sizeof sk->joints; i++) h = (h ^ b[i]) * 16777619u;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) h = (h ^ (uint8_t)sk->placed[j]) * 16777619u;
+    return h | 1u;
+}
+
+/* A skeleton edit that did not bump the document's change count (a guess
+ * from the hint, say) is still a change to save: the current frame's
+ * skeleton is compared with the last tick's, on the same frame only. */
+void app_skeleton_watch(tm_app_t *app)
+{
+    if (app->kiosk.attract || !app->doc.n_frames) return;
+    tm_frame_id_t f = app->doc.order[app->doc.cur];
+    uint32_t h = skeleton_hash(tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur));
+    if (f == app->save.skel_frame && h != app->save.skel_hash) app->doc.changes++;
+    app->save.skel_frame = f;
+    app->save.skel_hash = h;
+}
+
 void app_save_now(tm_app_t *app)
 {
     if (!app->cfg.session_path) return;

@@ -415,7 +415,8 @@ static void test_kiosk_restarts(void **st)
     tm_app_shutdown(&app2);
 }
 
-/* A finished stroke is on disk within 0.25 s of the pen lifting. */
+/* A finished stroke is on disk within 0.25 s of the pen lifting, and so
+ * is a skeleton. */
 static void test_stroke_durable_quickly(void **st)
 {
     (void)st;
@@ -429,9 +430,17 @@ static void test_stroke_durable_quickly(void **st)
     static tm_doc_t back;
     static tm_session_scratch_t io;
     assert_int_equal(tm_session_load(path, &back, &tm_fs_posix, &io, err, sizeof err), TM_SESSION_OK);
-    if (tm_doc_frame_at(&back, 0)->n != 1)
-        fail_msg("saved %u strokes; live %u, changes %u saved %u, msg %s", tm_doc_frame_at(&back, 0)->n,
-                 cur_frame(&app)->n, app.doc.changes, app.save.saved_changes, app.msg.text);
+    assert_int_equal(tm_doc_frame_at(&back, 0)->n, 1);
+    assert_int_equal(io.skel.has[0], 0);
+    /* a skeleton set without counting as a change (as "Guess skeleton"
+     * sets one) is saved too, with nothing else following */
+    tm_sketch_skeleton_t *sk = tm_animate_skeleton_new(&app.moving.anim, &app.doc, 0);
+    assert_non_null(sk);
+    for (int j = 0; j < TM_JOINT_COUNT; j++) { sk->joints[j][0] = 100.0f + j; sk->joints[j][1] = 200.0f; sk->placed[j] = 1; }
+    ps_advance(&ps, 250);
+    assert_int_equal(tm_session_load(path, &back, &tm_fs_posix, &io, err, sizeof err), TM_SESSION_OK);
+    assert_int_equal(io.skel.has[0], 1);
+    assert_true(io.skel.joints[0][5][0] == 105.0f);
 }
 
 int main(void)
