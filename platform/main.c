@@ -165,14 +165,27 @@ static void app_start(const options_t *o, int w, int h, char *err, size_t errlen
                            .idle_export = o->set.idle_export, .hint_live = o->set.live_hint,
                            .fps = o->set.fps };
     tm_app_init(&app, &ac, err, errlen);
-    if (err[0]) fprintf(stderr, "tracemove: %s\n", err);
-    if (o->cfg_problems) {
-        /* the message bar shows them all, one after the other */
-        char said[sizeof o->cfg_err];
-        snprintf(said, sizeof said, "%s", o->cfg_err);
-        for (char *c = said; *c; c++) if (*c == '\n') *c = ' ';
-        tm_app_say(&app, said);
+    /* every start-up problem is told, on stderr and together in the message
+     * bar: a refused database, a refused session (err holds the last of
+     * the two), the settings' bad lines */
+    static char said[sizeof o->cfg_err + 2048];
+    said[0] = 0;
+    int db_lost = o->db_path && !app.db_ok && tm_db_message(&app.db)[0] && strcmp(err, tm_db_message(&app.db)) != 0;
+    if (db_lost) {
+        fprintf(stderr, "tracemove: %s\n", tm_db_message(&app.db));
+        snprintf(said, sizeof said, "%s", tm_db_message(&app.db));
     }
+    if (err[0]) {
+        fprintf(stderr, "tracemove: %s\n", err);
+        size_t k = strlen(said);
+        snprintf(said + k, sizeof said - k, "%s%s", k ? " " : "", err);
+    }
+    if (o->cfg_problems) {
+        size_t k = strlen(said);
+        snprintf(said + k, sizeof said - k, "%s%s", k ? " " : "", o->cfg_err);
+    }
+    for (char *c = said; *c; c++) if (*c == '\n') *c = ' ';
+    if (said[0]) tm_app_say(&app, said);
     /* the settings' frame rate is the new animation's; a restored one keeps its own */
     if (tm_doc_frame_count(&app.doc) == 1 && tm_doc_frame_at(&app.doc, 0)->n == 0) app.doc.fps = o->set.fps;
 }

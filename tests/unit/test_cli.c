@@ -384,6 +384,18 @@ static void test_station_settings(void **st)
     slurp("err", err, sizeof err);
     snprintf(want, sizeof want, "tracemove: The settings file %s is a folder, not a file; it was not used.\n", dir);
     if (!strstr(err, want)) fail_msg("stderr was: %s", err);
+    /* a bad database and a bad session: both are told */
+    char baddb[700], badsess[700];
+    snprintf(baddb, sizeof baddb, "%s/bad.tmdb", dir);
+    snprintf(badsess, sizeof badsess, "%s/bad.tmsn", dir);
+    f = fopen(baddb, "w"); fputs("not a database, but long enough to have a header of 128 bytes ........................................................................................", f); fclose(f);
+    f = fopen(badsess, "w"); fputs("not a session file at all, 32 bytes or more", f); fclose(f);
+    run("--no-evdev --config '%s' --db '%s' --session '%s' --exit-after 100", conf, baddb, badsess);
+    slurp("err", err, sizeof err);
+    snprintf(want, sizeof want, "tracemove: %s is not a TraceMove hint database", baddb);
+    if (!strstr(err, want)) fail_msg("the database's problem is not told: %s", err);
+    snprintf(want, sizeof want, "tracemove: The file %s is not a TraceMove session.", badsess);
+    if (!strstr(err, want)) fail_msg("the session's problem is not told: %s", err);
 }
 
 int main(void)
