@@ -172,7 +172,7 @@ static void attract_begin(tm_app_t *app)
     if (app->doc.drawing) tm_doc_draw_end(&app->doc, &id);
     if (app->doc.change_open) tm_doc_change_end(&app->doc);
     if (doc_has_ink(&app->doc)) visitor_keep(app);
-    /* the session is the next visitor's from now on: saved empty, so a
+    /* the session belongs to the next visitor: saved empty, so a
      * station killed during the loop starts blank */
     tm_doc_clear(&app->doc);
     tm_doc_forget_history(&app->doc);

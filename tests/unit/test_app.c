@@ -367,7 +367,7 @@ static void test_kiosk_restarts(void **st)
     assert_true(app.kiosk.attract);
     assert_int_equal(tm_doc_frame_count(&app.doc), 2);      /* the archive plays */
     ps_advance(&ps, 2500);                                  /* autosave would have run */
-    /* killed now: no shutdown.  The session holds an empty animation. */
+    /* killed here: no shutdown.  The session holds an empty animation. */
     static tm_doc_t back;
     static tm_session_scratch_t io;
     assert_int_equal(tm_session_load(path, &back, &tm_fs_posix, &io, err, sizeof err), TM_SESSION_OK);

@@ -315,7 +315,7 @@ static void test_help(void **st)
 }
 
 /* An evemu recording with one event 49.7 days after a valid stroke: the
- * stroke counts (the duration no longer wraps the 32-bit clock), at once. */
+ * stroke counts (the duration does not wrap the 32-bit clock), at once. */
 static void test_evemu_long_gap(void **st)
 {
     (void)st;
