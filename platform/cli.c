@@ -309,10 +309,14 @@ static int cmd_predict(int argc, char **argv)
                             opt_flag(argc, argv, "--paper") ? TM_MOVING_HINT_METHOD_PAPER : TM_MOVING_HINT_METHOD_ANGLE };
     int k = tm_moving_hint_predict(&anim.set, &m, &sk, &opt, n, anim.scratch);
     const tm_motion_ref_t *c = &anim.clips[m.clip];
-    fprintf(stdout, "{\"match\": {\"clip\": \"%s\", \"label\": \"%s\", \"frame\": %d, \"view\": \"%s\", \"yaw\": %.0f, "
+    fprintf(stdout, "{\"match\": {\"clip\": ");
+    json_string(stdout, c->name);
+    fprintf(stdout, ", \"label\": ");
+    json_string(stdout, c->label);
+    fprintf(stdout, ", \"frame\": %d, \"view\": \"%s\", \"yaw\": %.0f, "
                     "\"mirrored\": %d, \"facing\": \"%s\", \"cost\": %.4f, \"drawn_view\": \"%s\", \"view_unsure\": %d},\n"
                     " \"prediction\": ",
-            c->name, c->label, m.frame, tm_moving_hint_view_name(m.view_class), (double)m.yaw_deg, c->mirrored,
+            m.frame, tm_moving_hint_view_name(m.view_class), (double)m.yaw_deg, c->mirrored,
             m.facing_right ? "right" : "left", (double)m.cost_rel,
             tm_moving_hint_sketch_view_name(m.sketch_view.unsure ? TM_MOVING_HINT_SKETCH_UNSURE : m.sketch_view.view),
             m.view_unsure);

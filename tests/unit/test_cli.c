@@ -398,6 +398,24 @@ static void test_station_settings(void **st)
     if (!strstr(err, want)) fail_msg("the session's problem is not told: %s", err);
 }
 
+/* hint --json writes paths as JSON strings: a quote in the file name is escaped. */
+static void test_hint_json_escapes(void **st)
+{
+    (void)st;
+    if (access(db, R_OK)) { print_message("skipped: no default database\n"); skip(); }
+    char p[700];
+    snprintf(p, sizeof p, "%s/say \"hi\".svg", dir);
+    FILE *f = fopen(p, "w");
+    fputs("<svg><path d=\"M50 40 L50 110 M50 60 l-20 30 M50 60 L70 90 M50 110 L35 190 M50 110 L65 190\"/></svg>\n", f);
+    fclose(f);
+    assert_int_equal(run("hint --db '%s' --sketch '%s' --json", db, p), 0);
+    static char out[1 << 16];
+    slurp("out", out, sizeof out);
+    char want[800];
+    snprintf(want, sizeof want, "{\"sketch\": \"%s/say \\\"hi\\\".svg\", ", dir);
+    if (strncmp(out, want, strlen(want))) fail_msg("printed: %.300s", out);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -408,6 +426,7 @@ int main(void)
         cmocka_unit_test_setup(test_animate_session, setup),
         cmocka_unit_test_setup(test_evemu_long_gap, setup),
         cmocka_unit_test_setup(test_station_settings, setup),
+        cmocka_unit_test_setup(test_hint_json_escapes, setup),
         cmocka_unit_test_setup(test_help, setup),
     };
     return cmocka_run_group_tests_name("cli", tests, NULL, NULL);
