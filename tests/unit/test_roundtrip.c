@@ -6,7 +6,8 @@
  * rigged and "Fill" pressed until the animation holds 240 frames, with
  * Travel off and on; the station is shut down (it saves), started again on
  * the same session, and the reloaded animation must equal the saved one
- * sample for sample, skeleton for skeleton.  Also: every coordinate stays
+ * sample for sample, skeleton for skeleton (the shared library's part is
+ * skipped under a cross build's RUNNER).  Also: every coordinate stays
  * within the page plus TM_DOC_COORD_MARGIN.  Depends on the app (ui/app.h)
  * and pen_script (button taps). */
 #include "tm_test.h"
@@ -188,6 +189,9 @@ static void test_shared_library_round_trip(void **st)
 {
     (void)st;
     TM_NEED_SHARED_DATA();
+    /* under a cross build's RUNNER (qemu) the 56 runs would take minutes;
+     * the board's run covers the default database */
+    if (getenv("RUNNER") && *getenv("RUNNER")) { print_message("skipped under RUNNER\n"); skip(); }
     const char *dir = tm_test_tmpdir("roundtrip-shared");
     const char *build = getenv("BUILD") ? getenv("BUILD") : "build";
     char db[700], cmd[2200];
