@@ -163,6 +163,19 @@ static int write_shadow(const char *path, const uint8_t *h, int is_png)
     return rc;
 }
 
+/* s as a JSON string: quotes, backslashes and control bytes escaped. */
+static void json_string(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; *s; s++) {
+        unsigned char c = (unsigned char)*s;
+        if (c == '"' || c == '\\') fprintf(f, "\\%c", c);
+        else if (c < 0x20) fprintf(f, "\\u%04x", c);
+        else fputc(c, f);
+    }
+    fputc('"', f);
+}
+
 /* An evemu recording as drawn on a 600×600 pen area (the document). */
 static int load_evemu(const char *path, char *err, size_t errlen)
 {
@@ -171,10 +184,14 @@ static int load_evemu(const char *path, char *err, size_t errlen)
     tm_replay_t *r;
     if (tm_replay_open(&r, path, &map, err, errlen) != 0) return -1;
     static tm_event_t evs[4096];
-    uint32_t t = 0, end = tm_replay_duration_ms(r) + 100;
+    /* played in 8 ms steps like a display loop, skipping idle time to the
+     * next event, on a 64-bit clock: a gap of weeks neither wraps the
+     * 32-bit millisecond clock nor takes weeks of steps */
+    uint64_t t = 0;
     int strokes = 0, erasing = 0;
-    for (; t <= end && !tm_replay_done(r); t += 8) {
-        int n = tm_replay_poll(r, t, evs, 4096);
+    for (; !tm_replay_done(r); t = t + 8 > UINT32_MAX ? UINT32_MAX : t + 8) {
+        if (t < tm_replay_next_ms(r)) t = tm_replay_next_ms(r);
+        int n = tm_replay_poll(r, (uint32_t)t, evs, 4096);
         for (int i = 0; i < n; i++) {
             const tm_event_t *e = &evs[i];
             tm_sample_t s = { e->x, e->y, e->pressure, e->time_ms };
@@ -260,13 +277,17 @@ static int cmd_hint(int argc, char **argv)
     int nt = tm_static_hint_top(&hint, &top);
 
     if (opt_flag(argc, argv, "--json")) {
-        printf("{\"sketch\": \"%s\", \"status\": %d, \"matches\": [", sketch, (int)tm_static_hint_status(&hint));
+        printf("{\"sketch\": ");
+        json_string(stdout, sketch);
+        printf(", \"status\": %d, \"matches\": [", (int)tm_static_hint_status(&hint));
         for (int i = 0; i < nt; i++) {
             tm_db_image_t im;
             tm_db_image_get(&db, top[i].image, &im);
-            printf("%s\n  {\"image\": %u, \"source\": \"%s\", \"score\": %d, \"translation\": [%d, %d], "
+            printf("%s\n  {\"image\": %u, \"source\": ", i ? "," : "", top[i].image);
+            json_string(stdout, im.source ? im.source : "");
+            printf(", \"score\": %d, \"translation\": [%d, %d], "
                    "\"aligned\": [%d, %d], \"align_score\": %.3f, \"weight\": %.3f, \"pose_known\": %u}",
-                   i ? "," : "", top[i].image, im.source ? im.source : "", top[i].score, top[i].tx, top[i].ty,
+                   top[i].score, top[i].tx, top[i].ty,
                    top[i].ax, top[i].ay, (double)top[i].align_score, (double)top[i].weight, im.pose_known);
         }
         float pose[TM_DB_POSE_JOINTS][2];
@@ -339,14 +360,22 @@ static int cmd_predict(int argc, char **argv)
                             opt_flag(argc, argv, "--paper") ? TM_MOVING_HINT_METHOD_PAPER : TM_MOVING_HINT_METHOD_ANGLE };
     int k = tm_moving_hint_predict(&anim.set, &m, &sk, &opt, n, anim.scratch);
     const tm_motion_ref_t *c = &anim.clips[m.clip];
-    fprintf(stdout, "{\"match\": {\"clip\": \"%s\", \"label\": \"%s\", \"frame\": %d, \"view\": \"%s\", \"yaw\": %.0f, "
+    fprintf(stdout, "{\"match\": {\"clip\": ");
+    json_string(stdout, c->name);
+    fprintf(stdout, ", \"label\": ");
+    json_string(stdout, c->label);
+    fprintf(stdout, ", \"frame\": %d, \"view\": \"%s\", \"yaw\": %.0f, "
                     "\"mirrored\": %d, \"facing\": \"%s\", \"cost\": %.4f, \"drawn_view\": \"%s\", \"view_unsure\": %d},\n"
                     " \"prediction\": ",
-            c->name, c->label, m.frame, tm_moving_hint_view_name(m.view_class), (double)m.yaw_deg, c->mirrored,
+            m.frame, tm_moving_hint_view_name(m.view_class), (double)m.yaw_deg, c->mirrored,
             m.facing_right ? "right" : "left", (double)m.cost_rel,
             tm_moving_hint_sketch_view_name(m.sketch_view.unsure ? TM_MOVING_HINT_SKETCH_UNSURE : m.sketch_view.view),
             m.view_unsure);
-    if (tm_skelfile_write_frames(stdout, anim.scratch, k) != 0) return 1;
+    if (tm_skelfile_write_frames(stdout, anim.scratch, k) != 0) {
+        fprintf(stderr, "tracemove predict: the predicted frames of %s could not be written (a joint too far out, "
+                        "or the output failed).\n", c->name);
+        return 1;
+    }
     fprintf(stdout, "}\n");
     return 0;
 }
@@ -366,7 +395,8 @@ static int cmd_animate(int argc, char **argv)
     tm_doc_init(&doc);
     tm_session_status_t ss = tm_session_load(session, &doc, &tm_fs_posix, &io, err, sizeof err);
     if (ss != TM_SESSION_OK) {
-        fprintf(stderr, "tracemove: %s\n", ss == TM_SESSION_MISSING ? "the session file is missing." : err);
+        if (ss == TM_SESSION_MISSING) fprintf(stderr, "tracemove: The session file %s does not exist.\n", session);
+        else fprintf(stderr, "tracemove: %s\n", err);
         return 1;
     }
     tm_animate_init(&anim, &db);

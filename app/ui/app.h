@@ -88,6 +88,7 @@ typedef struct {
      * paths and details a visitor does not need to read */
     void (*log)(void *ctx, const char *line);
     void *log_ctx;
+    int fps;                    /* frame rate of a new animation (0: TM_DEFAULT_FPS) */
 } tm_app_config_t;
 
 typedef struct {
@@ -196,6 +197,7 @@ typedef struct {
     int n_archives, archive_head;
     uint32_t title_down_ms;     /* operator gesture: a long press on the title */
     int operator_panel;
+    int started;                /* the first tick's clean-up and archive scan are done */
 } tm_app_kiosk_t;
 
 /* "Save" exports in a child process (save.c). */
@@ -208,6 +210,10 @@ typedef struct {
 typedef struct {
     uint32_t saved_changes;
     uint32_t last_change_ms, last_seen_changes;
+    /* the current frame's skeleton as last seen (save.c): an edit of it
+     * that did not count as a change still reaches the session */
+    tm_frame_id_t skel_frame;
+    uint32_t skel_hash;
 } tm_app_save_t;
 
 typedef struct {

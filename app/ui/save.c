@@ -8,17 +8,20 @@
 #include <string.h>
 #include <time.h>
 
-/* The frames' skeletons travel with the session file. */
+/* The frames' skeletons travel with the session file.  Their joints are
+ * bounded like the strokes (the page plus TM_DOC_COORD_MARGIN), on screen as
+ * in the file, so what is saved is what the station shows and reloads. */
 void app_skeletons_to_io(tm_app_t *app)
 {
     tm_session_skeletons_t *k = &app->io.skel;
     memset(k->has, 0, sizeof k->has);
     for (uint32_t f = 0; f < app->doc.n_frames; f++) {
-        const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, f);
+        tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, f);
         if (!sk) continue;
         k->has[f] = 1;
         k->placed[f] = 0;
         for (int j = 0; j < TM_JOINT_COUNT; j++) {
+            tm_doc_bound_point(&sk->joints[j][0], &sk->joints[j][1]);
             if (sk->placed[j]) k->placed[f] |= 1u << j;
             k->joints[f][j][0] = sk->joints[j][0];
             k->joints[f][j][1] = sk->joints[j][1];
@@ -38,6 +41,30 @@ void app_skeletons_from_io(tm_app_t *app)
             sk->joints[j][1] = k->joints[f][j][1];
         }
     }
+}
+
+/* FNV-1a over the current frame's skeleton (joints and placed flags). */
+static uint32_t skeleton_hash(const tm_sketch_skeleton_t *sk)
+{
+    uint32_t h = 2166136261u;
+    if (!sk) return 0;
+    const uint8_t *b = (const uint8_t *)sk->joints;
+    for (size_t i = 0; i < sizeof sk->joints; i++) h = (h ^ b[i]) * 16777619u;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) h = (h ^ (uint8_t)sk->placed[j]) * 16777619u;
+    return h | 1u;
+}
+
+/* A skeleton edit that did not bump the document's change count (a guess
+ * from the hint, say) is still a change to save: the current frame's
+ * skeleton is compared with the last tick's, on the same frame only. */
+void app_skeleton_watch(tm_app_t *app)
+{
+    if (app->kiosk.attract || !app->doc.n_frames) return;
+    tm_frame_id_t f = app->doc.order[app->doc.cur];
+    uint32_t h = skeleton_hash(tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur));
+    if (f == app->save.skel_frame && h != app->save.skel_hash) app->doc.changes++;
+    app->save.skel_frame = f;
+    app->save.skel_hash = h;
 }
 
 void app_save_now(tm_app_t *app)
@@ -61,6 +88,8 @@ void tm_app_shutdown(tm_app_t *app)
     tm_stroke_id_t id;
     if (app->doc.drawing) tm_doc_draw_end(&app->doc, &id);
     if (app->doc.change_open) tm_doc_change_end(&app->doc);
+    /* during the attract loop the document is an archive, not the session */
+    if (app->kiosk.attract) return;
     if (app->doc.changes != app->save.saved_changes) app_save_now(app);
 }
 

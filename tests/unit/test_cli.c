@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -313,6 +314,108 @@ static void test_help(void **st)
     assert_non_null(strstr(err, "--motion NAME and --skeleton FILE are needed."));
 }
 
+/* An evemu recording with one event 49.7 days after a valid stroke: the
+ * stroke counts (the duration does not wrap the 32-bit clock), at once. */
+static void test_evemu_long_gap(void **st)
+{
+    (void)st;
+    if (access(db, R_OK)) { print_message("skipped: no default database\n"); skip(); }
+    char p[700];
+    snprintf(p, sizeof p, "%s/late.evemu", dir);
+    evemu_writer_t *w = evemu_writer_open(p, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    evemu_writer_stroke_f(w, 0.5f, 0.2f, 0.5f, 0.55f, 40, 0.5f, 0.8f);
+    evemu_writer_stroke_f(w, 0.5f, 0.55f, 0.42f, 0.85f, 30, 0.6f, 0.6f);
+    assert_int_equal(evemu_writer_close(w), 0);
+    /* one event 2^32 − 96 ms after the first: within 100 ms of the wrap */
+    FILE *f = fopen(p, "r+");
+    assert_non_null(f);
+    char line[256];
+    unsigned long sec = 0, usec = 0;
+    while (fgets(line, sizeof line, f))
+        if (!strncmp(line, "E: ", 3)) { sscanf(line + 3, "%lu.%lu", &sec, &usec); break; }
+    unsigned long long us = (unsigned long long)sec * 1000000u + usec + (4294967296ull - 96) * 1000u;
+    fseek(f, 0, SEEK_END);
+    fprintf(f, "E: %llu.%06llu 0003 0000 100\nE: %llu.%06llu 0000 0000 0\n", us / 1000000u, us % 1000000u,
+            us / 1000000u, us % 1000000u);
+    fclose(f);
+    static char err[4096];
+    time_t t0 = time(NULL);
+    int rc = run("hint --db '%s' --sketch '%s' --json", db, p);
+    slurp("err", err, sizeof err);
+    if (rc != 0) fail_msg("tracemove hint on a recording with a 49-day gap failed: %s", err);
+    assert_true(time(NULL) - t0 < 20);
+}
+
+/* The station itself (SDL's dummy video driver, a replayed pen): the
+ * settings file's fps is the new animation's, every bad line is reported
+ * with its number, and --config naming a folder says so. */
+static void test_station_settings(void **st)
+{
+    (void)st;
+    setenv("SDL_VIDEODRIVER", "dummy", 1);
+    char conf[700], rec[700], sess[700];
+    snprintf(conf, sizeof conf, "%s/station.conf", dir);
+    snprintf(rec, sizeof rec, "%s/station.evemu", dir);
+    snprintf(sess, sizeof sess, "%s/station.tmsn", dir);
+    unlink(sess);
+    FILE *f = fopen(conf, "w");
+    fputs("fps = 24\nkiosk = no\nwhat\ncolour = red\nfps = 99\n", f);
+    fclose(f);
+    evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    evemu_writer_stroke_f(w, 0.3f, 0.3f, 0.6f, 0.5f, 40, 0.5f, 0.8f);
+    assert_int_equal(evemu_writer_close(w), 0);
+    run("--no-evdev --config '%s' --session '%s' --replay '%s' --exit-after 1500", conf, sess, rec);
+    static char err[8192];
+    slurp("err", err, sizeof err);
+    char want[3000];
+    snprintf(want, sizeof want, "tracemove: %s:3: \"what\" is not of the form key = value.\n"
+             "tracemove: %s:4: \"colour\" is not a setting TraceMove knows.\n"
+             "tracemove: %s:5: \"fps\" needs a frame rate from 1 to 60.\n", conf, conf, conf);
+    if (!strstr(err, want)) fail_msg("stderr was: %s", err);
+    char why[600];
+    tm_doc_init(&doc);
+    if (tm_session_load(sess, &doc, &tm_fs_posix, &io, why, sizeof why) != TM_SESSION_OK) fail_msg("%s (%s)", why, err);
+    assert_int_equal(doc.fps, 24);
+    assert_true(tm_doc_frame_at_c(&doc, 0)->n >= 1);
+    /* --config naming a folder */
+    run("--no-evdev --config '%s' --session '%s' --exit-after 100", dir, sess);
+    slurp("err", err, sizeof err);
+    snprintf(want, sizeof want, "tracemove: The settings file %s is a folder, not a file; it was not used.\n", dir);
+    if (!strstr(err, want)) fail_msg("stderr was: %s", err);
+    /* a bad database and a bad session: both are told */
+    char baddb[700], badsess[700];
+    snprintf(baddb, sizeof baddb, "%s/bad.tmdb", dir);
+    snprintf(badsess, sizeof badsess, "%s/bad.tmsn", dir);
+    f = fopen(baddb, "w"); fputs("not a database, but long enough to have a header of 128 bytes ........................................................................................", f); fclose(f);
+    f = fopen(badsess, "w"); fputs("not a session file at all, 32 bytes or more", f); fclose(f);
+    run("--no-evdev --config '%s' --db '%s' --session '%s' --exit-after 100", conf, baddb, badsess);
+    slurp("err", err, sizeof err);
+    snprintf(want, sizeof want, "tracemove: %s is not a TraceMove hint database", baddb);
+    if (!strstr(err, want)) fail_msg("the database's problem is not told: %s", err);
+    snprintf(want, sizeof want, "tracemove: The file %s is not a TraceMove session.", badsess);
+    if (!strstr(err, want)) fail_msg("the session's problem is not told: %s", err);
+}
+
+/* hint --json writes paths as JSON strings: a quote in the file name is escaped. */
+static void test_hint_json_escapes(void **st)
+{
+    (void)st;
+    if (access(db, R_OK)) { print_message("skipped: no default database\n"); skip(); }
+    char p[700];
+    snprintf(p, sizeof p, "%s/say \"hi\".svg", dir);
+    FILE *f = fopen(p, "w");
+    fputs("<svg><path d=\"M50 40 L50 110 M50 60 l-20 30 M50 60 L70 90 M50 110 L35 190 M50 110 L65 190\"/></svg>\n", f);
+    fclose(f);
+    assert_int_equal(run("hint --db '%s' --sketch '%s' --json", db, p), 0);
+    static char out[1 << 16];
+    slurp("out", out, sizeof out);
+    char want[800];
+    snprintf(want, sizeof want, "{\"sketch\": \"%s/say \\\"hi\\\".svg\", ", dir);
+    if (strncmp(out, want, strlen(want))) fail_msg("printed: %.300s", out);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -321,6 +424,9 @@ int main(void)
         cmocka_unit_test_setup(test_hint_bad_sketches, setup),
         cmocka_unit_test_setup(test_predict, setup),
         cmocka_unit_test_setup(test_animate_session, setup),
+        cmocka_unit_test_setup(test_evemu_long_gap, setup),
+        cmocka_unit_test_setup(test_station_settings, setup),
+        cmocka_unit_test_setup(test_hint_json_escapes, setup),
         cmocka_unit_test_setup(test_help, setup),
     };
     return cmocka_run_group_tests_name("cli", tests, NULL, NULL);
