@@ -172,13 +172,22 @@ int tm_doc_bound_point(float *x, float *y)
 
 /* Bounds a finished stroke's data by construction: samples and control
  * points onto the page plus TM_DOC_COORD_MARGIN, pressure onto [0, 1].
- * Returns 1 when anything was clamped (the caller's bbox is then stale). */
-static int bound_stroke(tm_sample_t *p, uint32_t n, tm_vec2_t *c, uint32_t nc)
+ * bbox, when given, comes from tm_doc_stroke_commit's caller: the samples'
+ * exact extent, with pressures in [0, 1] (the deformation of a frame
+ * writes every stroke that way, its pressures copied from strokes already
+ * bounded).  Inside the bounds no sample can move, so only the control
+ * points are looked at.  Returns 1 when a sample was clamped (the caller's
+ * bbox is then stale). */
+static int bound_stroke(tm_sample_t *p, uint32_t n, tm_vec2_t *c, uint32_t nc, const float *bbox)
 {
+    const float lo = -TM_DOC_COORD_MARGIN, hi = TM_DOC_SIZE + TM_DOC_COORD_MARGIN;
     int changed = 0;
-    for (uint32_t i = 0; i < n; i++) {
-        changed |= tm_doc_bound_point(&p[i].x, &p[i].y);
-        clamp_coord(&p[i].p, 0.0f, 1.0f);
+    if (!(bbox && bbox[0] >= lo && bbox[1] >= lo && bbox[2] <= hi && bbox[3] <= hi)) {
+        for (uint32_t i = 0; i < n; i++) {
+            changed |= tm_doc_bound_point(&p[i].x, &p[i].y);
+            float q = p[i].p;
+            p[i].p = q >= 0.0f ? (q <= 1.0f ? q : 1.0f) : 0.0f;   /* NaN becomes 0 */
+        }
     }
     for (uint32_t i = 0; i < nc; i++) tm_doc_bound_point(&c[i].x, &c[i].y);
     return changed;
@@ -236,7 +245,7 @@ static tm_stroke_id_t pending_commit(tm_doc_t *doc, const tm_vec2_t *curve,
                               doc->curve + s->curve_off, fit_need(n), doc->fit_u);
         s->n_curve = k > 0 ? (uint32_t)k : 0;
     }
-    if (bound_stroke(doc->samples + s->sample_off, n, doc->curve + s->curve_off, s->n_curve))
+    if (bound_stroke(doc->samples + s->sample_off, n, doc->curve + s->curve_off, s->n_curve, bbox))
         bbox = NULL;
     doc->curve_used += s->n_curve;
     doc->curve_live += s->n_curve;

@@ -160,7 +160,9 @@ tm_doc_status_t tm_doc_stroke_create(tm_doc_t *doc, const tm_sample_t *s, uint32
  * reference, in no frame.  commit cannot fail after a successful reserve.
  *   bbox: NULL, or the exact x0, y0, x1, y1 of the written samples (min and
  *   max of x and y, e.g. computed while writing them); the stroke's bbox then
- *   gets the ink margin as usual.
+ *   gets the ink margin as usual.  With a bbox the pressures must be in
+ *   [0, 1] already (copied from a stroke, as the deformation does): only
+ *   positions outside the page plus TM_DOC_COORD_MARGIN are then clamped.
  * Between the two calls nothing else may be called on doc except reading
  * (tm_doc_stroke_c, tm_doc_stroke_samples, …); the reservation may have
  * compacted the arenas, so pointers to other strokes' samples and curves
