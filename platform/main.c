@@ -168,7 +168,7 @@ static void app_start(const options_t *o, int w, int h, char *err, size_t errlen
                            .attract_ms = (uint32_t)o->set.attract_s * 1000u,
                            .idle_export = o->set.idle_export, .hint_live = o->set.live_hint,
                            .no_finger_drawing = !o->set.finger_drawing, .log = log_line,
-                           .fps = o->set.fps };
+                           .fps = o->set.fps, .shadow_strength = o->set.shadow_strength };
     tm_app_init(&app, &ac, err, errlen);
     /* every start-up problem is told, on stderr and together in the message
      * bar: a refused database, a refused session (err holds the last of

@@ -196,7 +196,12 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
                  "Hints are off: there is no hint database; build it with \"%s\".", APP_DB_BUILD_COMMAND);
     }
     tm_animate_init(&app->moving.anim, app->db_ok ? &app->db : NULL);
-    if (app->db_ok) app->hint.ready = tm_static_hint_init(&app->hint.engine, &app->db, NULL) == TM_STATIC_HINT_OK;
+    if (app->db_ok) {
+        tm_static_hint_params_t hp;
+        tm_static_hint_params_default(&hp);
+        if (app->cfg.shadow_strength > 0) hp.shadow_strength = (uint32_t)app->cfg.shadow_strength * 255u / 100u;
+        app->hint.ready = tm_static_hint_init(&app->hint.engine, &app->db, &hp) == TM_STATIC_HINT_OK;
+    }
     tm_app_resize(app, cfg->width, cfg->height);
     if (err[0]) app_log(app, "%s", err);
     if (terr[0]) tm_app_say(app, terr);

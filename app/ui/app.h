@@ -89,6 +89,7 @@ typedef struct {
     void (*log)(void *ctx, const char *line);
     void *log_ctx;
     int fps;                    /* frame rate of a new animation (0: TM_DEFAULT_FPS) */
+    int shadow_strength;        /* the shadow's strongest lines, percent (0: the engine's default) */
 } tm_app_config_t;
 
 typedef struct {

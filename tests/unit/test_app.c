@@ -443,6 +443,25 @@ static void test_stroke_durable_quickly(void **st)
     assert_true(io.skel.joints[0][5][0] == 105.0f);
 }
 
+/* The operator's shadow_strength (percent) reaches the hint engine; 0
+ * keeps the engine's default. */
+static void test_shadow_strength_setting(void **st)
+{
+    (void)st;
+    const char *db = getenv("TRACEMOVE_DB");
+    if (!db || !*db) db = "build/default.tmdb";
+    char err[1024];
+    tm_app_config_t cfg = { .width = 1280, .height = 800, .db_path = db, .shadow_strength = 50 };
+    assert_int_equal(tm_app_init(&app2, &cfg, err, sizeof err), 0);
+    if (!app2.hint.ready) { tm_app_shutdown(&app2); skip(); }
+    assert_int_equal(app2.hint.engine.params.shadow_strength, 50 * 255 / 100);
+    tm_app_shutdown(&app2);
+    cfg.shadow_strength = 0;
+    assert_int_equal(tm_app_init(&app2, &cfg, err, sizeof err), 0);
+    assert_int_equal(app2.hint.engine.params.shadow_strength, TM_STATIC_HINT_SHADOW_STRENGTH);
+    tm_app_shutdown(&app2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -458,6 +477,7 @@ int main(void)
         cmocka_unit_test(test_full_frame_is_told),
         cmocka_unit_test(test_kiosk_idle_attract_fresh_start),
         cmocka_unit_test(test_kiosk_restarts),
+        cmocka_unit_test(test_shadow_strength_setting),
     };
     return cmocka_run_group_tests_name("app", tests, NULL, NULL);
 }
