@@ -667,6 +667,25 @@ done:
     return e;
 }
 
+/* The fixed header of a finished file: the build parameters, the counts
+ * and the size (its CRC is added by the caller, over the section table
+ * too). */
+static void header_fill(const tm_db_writer_t *w, tm_db_header_t *h, uint32_t count, uint64_t file_size)
+{
+    memset(h, 0, sizeof *h);
+    memcpy(h->magic, TM_DB_MAGIC, 8);
+    h->version = TM_DB_VERSION; h->byte_order = TM_DB_BYTE_ORDER; h->header_size = TM_DB_HEADER_SIZE;
+    h->section_count = count; h->file_size = file_size;
+    h->desc_variant = TM_BICE_ORIENT_BLUR; h->image_size = TM_EDGE_SIZE; h->patch_size = TM_BICE_PATCH;
+    h->db_stride = TM_BICE_DB_STRIDE; h->query_stride = TM_BICE_QUERY_STRIDE;
+    h->sketch_n = TM_MINHASH_N; h->sketch_k = TM_MINHASH_K; h->minhash_seed = TM_MINHASH_SEED;
+    h->desc_bits = TM_BICE_BITS; h->desc_across = TM_BICE_ACROSS; h->desc_along = TM_BICE_ALONG;
+    h->desc_orient = TM_BICE_ORIENT; h->desc_set_bits = TM_BICE_SET_BITS;
+    h->blank_db_permille = TM_BICE_BLANK_DB_PERMILLE; h->blank_query_permille = TM_BICE_BLANK_QUERY_PERMILLE;
+    h->fps = w->params.fps; h->view_count = w->view_count; h->joint_count = TM_DB_POSE_JOINTS;
+    h->image_count = w->image_count; h->clip_count = w->clip_count; h->edge_format = TM_DB_EDGE_RLE4;
+}
+
 tm_db_status_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
 {
     tm_db_status_t e = w->err;
@@ -739,34 +758,7 @@ tm_db_status_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
 
         if (e == TM_DB_OK) {
             tm_db_header_t h;
-            memset(&h, 0, sizeof h);
-            memcpy(h.magic, TM_DB_MAGIC, 8);
-            h.version = TM_DB_VERSION;
-            h.byte_order = TM_DB_BYTE_ORDER;
-            h.header_size = TM_DB_HEADER_SIZE;
-            h.section_count = count;
-            h.file_size = o.pos;
-            h.desc_variant = TM_BICE_ORIENT_BLUR;
-            h.image_size = TM_EDGE_SIZE;
-            h.patch_size = TM_BICE_PATCH;
-            h.db_stride = TM_BICE_DB_STRIDE;
-            h.query_stride = TM_BICE_QUERY_STRIDE;
-            h.sketch_n = TM_MINHASH_N;
-            h.sketch_k = TM_MINHASH_K;
-            h.desc_bits = TM_BICE_BITS;
-            h.desc_across = TM_BICE_ACROSS;
-            h.desc_along = TM_BICE_ALONG;
-            h.desc_orient = TM_BICE_ORIENT;
-            h.desc_set_bits = TM_BICE_SET_BITS;
-            h.blank_db_permille = TM_BICE_BLANK_DB_PERMILLE;
-            h.blank_query_permille = TM_BICE_BLANK_QUERY_PERMILLE;
-            h.fps = w->params.fps;
-            h.view_count = w->view_count;
-            h.joint_count = TM_DB_POSE_JOINTS;
-            h.image_count = w->image_count;
-            h.clip_count = w->clip_count;
-            h.minhash_seed = TM_MINHASH_SEED;
-            h.edge_format = TM_DB_EDGE_RLE4;
+            header_fill(w, &h, count, o.pos);
             uLong crc = crc32(0L, Z_NULL, 0);
             crc = crc32(crc, (const Bytef *)&h, sizeof h);
             crc = crc32(crc, (const Bytef *)sec, count * TM_DB_SECTION_ENTRY);
