@@ -7,7 +7,10 @@
 #include <ft2build.h>
 #include FT_FREETYPE_H
 
-static const uint32_t extra_codes[TM_TEXT_EXTRA] = { 0x25C0, 0x25B6, 0x25A0, 0x25CF };
+/* Beyond ASCII, the symbols the station's labels and sentences use: the
+ * arrows and stop square of the buttons, the dot of the skeleton, the dash,
+ * ellipsis and middle dot of its messages.  Anything else shows as '?'. */
+static const uint32_t extra_codes[TM_TEXT_EXTRA] = { 0x25C0, 0x25B6, 0x25A0, 0x25CF, 0x2014, 0x2026, 0x00B7 };
 
 static int glyph_index_of(uint32_t cp)
 {

@@ -19,7 +19,7 @@ enum { TM_FONT_SMALL = 0, TM_FONT_LABEL, TM_FONT_TITLE, TM_FONT_PROMPT, TM_FONT_
 
 #define TM_TEXT_FIRST 32
 #define TM_TEXT_LAST 126
-#define TM_TEXT_EXTRA 4           /* ◀ ▶ ■ ● at codes 127..130 */
+#define TM_TEXT_EXTRA 7           /* ◀ ▶ ■ ● — … · after the ASCII glyphs */
 #define TM_TEXT_GLYPHS (TM_TEXT_LAST - TM_TEXT_FIRST + 1 + TM_TEXT_EXTRA)
 
 typedef struct {
