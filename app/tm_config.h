@@ -115,6 +115,9 @@
 #endif
 
 /* ---- the moving hint --------------------------------------------------- */
+#ifndef TM_OPERATOR_HOLD_MS
+#define TM_OPERATOR_HOLD_MS 3000        /* hold on the title that opens the operator panel */
+#endif
 #ifndef TM_ANIMATE_MAX_LABELS
 #define TM_ANIMATE_MAX_LABELS 40        /* motions offered (walk, jump, ...)   */
 #endif

@@ -144,17 +144,30 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
 
 int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t errlen)
 {
-    /* Cleared: the configuration, the document, the text, the session
-     * scratch and the layout.  The other parts are set below, by their own
-     * init or on first use, and the large ones (the animation, the hint
-     * engine, the pixels: tens of megabytes) stay untouched so their pages
-     * are not made resident before they are needed.  The storage is zeroed
-     * at start-up (static or calloc'd), so those parts start at zero. */
+    /* Cleared: every small part (configuration, document, text, session
+     * scratch, layout, pen, playback, kiosk, export, saving, messages,
+     * dirty state, the chooser and the guess's flags), so an init on used
+     * storage starts as fresh as on new.  The large ones (the animation,
+     * the hint engine, the guess's scratch, the pixels: tens of megabytes)
+     * are set by their own init or on first use and stay untouched here,
+     * so their pages are not made resident before they are needed. */
     memset(&app->cfg, 0, sizeof app->cfg);
     memset(&app->doc, 0, sizeof app->doc);
     memset(&app->text, 0, sizeof app->text);
     memset(&app->io, 0, sizeof app->io);
     memset(&app->layout, 0, sizeof app->layout);
+    memset(&app->dirty, 0, sizeof app->dirty);
+    memset(&app->pen, 0, sizeof app->pen);
+    memset(&app->play, 0, sizeof app->play);
+    memset(&app->kiosk, 0, sizeof app->kiosk);
+    memset(&app->export, 0, sizeof app->export);
+    memset(&app->save, 0, sizeof app->save);
+    memset(&app->msg, 0, sizeof app->msg);
+    memset(&app->moving.chooser, 0, sizeof app->moving.chooser);
+    memset(app->moving.guessed, 0, sizeof app->moving.guessed);
+    app->moving.guess_pending = 0;
+    app->moving.rig_view = 0;
+    app->quit = 0;
     app->cfg = *cfg;
     err[0] = 0;
     tm_doc_init(&app->doc);
@@ -196,6 +209,9 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
                  "Hints are off: there is no hint database; build it with \"%s\".", APP_DB_BUILD_COMMAND);
     }
     tm_animate_init(&app->moving.anim, app->db_ok ? &app->db : NULL);
+    app->hint.ready = app->hint.wanted = app->hint.show = app->hint.have = 0;
+    app->hint.frame = 0;
+    app->hint.frame_version = 0;
     if (app->db_ok) {
         tm_static_hint_params_t hp;
         tm_static_hint_params_default(&hp);

@@ -134,6 +134,10 @@ void app_export_check(tm_app_t *app);
 /* ---- skeleton_ui.c: Guess skeleton in slices ------------------------------------ */
 void app_guess_work(tm_app_t *app);                 /* one slice per display frame */
 
+/* ---- kiosk.c: the operator's hold on the title ------------------------------------ */
+tm_rect_t app_title_rect(const tm_app_t *app);
+float app_operator_hold(const tm_app_t *app);       /* 0..1 of the hold, 0: none */
+
 /* ---- motion_chooser.c ------------------------------------------------------------ */
 void app_motion_name(const char *label, char *out, size_t size);  /* "walk-back" -> "Walk backwards" */
 void app_chooser_open(tm_app_t *app);

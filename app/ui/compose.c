@@ -291,8 +291,14 @@ static void compose(tm_app_t *app, tm_rect_t r)
     tm_image_t img = app_fb_image(app);
     tm_render_fill(&img, r, COL_BG);
     /* title and message */
-    tm_rect_t brand = { (int)(12 * app->layout.ui), 0, (int)(180 * app->layout.ui), app->layout.title.h };
+    tm_rect_t brand = app_title_rect(app);
     tm_text_draw_centred(&app->text, TM_FONT_TITLE, "TraceMove", brand, COL_TEXT, img.px, img.stride, r);
+    float hold = app_operator_hold(app);
+    if (hold > 0.0f) {   /* the operator's hold: a bar fills under the title */
+        int bh = (int)(6 * app->layout.ui) + 1;
+        tm_rect_t bar_r = { brand.x, brand.y + brand.h - bh - 2, (int)((float)brand.w * hold), bh };
+        tm_render_fill(&img, tm_rect_intersect(bar_r, r), COL_BUTTON_ON);
+    }
     const char *bar = app->msg.text[0] ? app->msg.text : app_status_text(app);
     if (bar) {
         tm_rect_t mb = { app->layout.message_bar.x, app->layout.message_bar.y + 4, app->layout.message_bar.w, app->layout.message_bar.h - 8 };

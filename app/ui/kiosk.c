@@ -203,8 +203,35 @@ void app_attract_end(tm_app_t *app)
     tm_app_invalidate(app);
 }
 
+/* The title, where the operator's hold shows its progress. */
+tm_rect_t app_title_rect(const tm_app_t *app)
+{
+    return (tm_rect_t){ (int)(12 * app->layout.ui), 0, (int)(180 * app->layout.ui), app->layout.title.h };
+}
+
+/* How far the operator's hold on the title has come, 0..1 (0: none). */
+float app_operator_hold(const tm_app_t *app)
+{
+    if (!app->pen.down || app->pen.press != TM_PRESS_TITLE || app->kiosk.operator_panel) return 0.0f;
+    float f = (float)(app->now - app->kiosk.title_down_ms) / (float)TM_OPERATOR_HOLD_MS;
+    return f < 0.0f ? 0.0f : f > 1.0f ? 1.0f : f;
+}
+
+/* While the title is held its progress bar grows; at TM_OPERATOR_HOLD_MS
+ * the panel opens, before the pen lifts. */
+static void operator_hold_tick(tm_app_t *app)
+{
+    if (!app->pen.down || app->pen.press != TM_PRESS_TITLE || app->kiosk.operator_panel) return;
+    app_dirty_add(app, app_title_rect(app));
+    if (app->now - app->kiosk.title_down_ms >= TM_OPERATOR_HOLD_MS) {
+        app->kiosk.operator_panel = 1;
+        tm_app_invalidate(app);
+    }
+}
+
 void app_kiosk_tick(tm_app_t *app)
 {
+    operator_hold_tick(app);
     if (!app->kiosk.started) kiosk_start(app);
     app_skeleton_watch(app);
     if (!app->cfg.kiosk || !app->cfg.idle_ms) return;

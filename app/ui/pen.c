@@ -182,8 +182,9 @@ void app_pen_up(tm_app_t *app, const tm_event_t *ev)
         app_dirty_add(app, app->layout.canvas);
         break;
     case TM_PRESS_TITLE:
-        /* the hidden operator gesture: hold the title for three seconds */
-        if (app->now - app->kiosk.title_down_ms >= 3000u) { app->kiosk.operator_panel = 1; tm_app_invalidate(app); }
+        /* the hidden operator gesture: the panel opened during the hold
+         * (app_operator_hold); a shorter press only clears its progress */
+        app_dirty_add(app, app_title_rect(app));
         break;
     case TM_PRESS_BUTTON: {
         tm_button_t *b = &app->layout.buttons[app->pen.press_button];

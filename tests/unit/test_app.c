@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "ui/app.h"
+#include "ui/app_internal.h"   /* app_title_rect, app_operator_hold, the palette */
 #include "pen_script.h"
 
 static tm_app_t app, app2;
@@ -462,6 +463,47 @@ static void test_shadow_strength_setting(void **st)
     tm_app_shutdown(&app2);
 }
 
+/* The operator's hold on the title shows its progress as a bar under the
+ * title, and the panel opens at TM_OPERATOR_HOLD_MS while the pen is still
+ * down; a short press opens nothing. */
+static void test_operator_hold_progress(void **st)
+{
+    (void)st;
+    start(&app, NULL);
+    pen_script_t ps;
+    ps_init(&ps, &app, 1000);
+    ps_render(&ps);
+    tm_rect_t t = app_title_rect(&app);
+    tm_event_t ev = { .type = TM_EV_PEN_DOWN, .x = (float)(t.x + 8), .y = (float)(t.y + 8), .pressure = 1 };
+    tm_app_event(&app, &ev);
+    ps_advance(&ps, 1500);
+    ps_render(&ps);
+    assert_false(app.kiosk.operator_panel);
+    float hold = app_operator_hold(&app);
+    assert_true(hold > 0.4f && hold < 0.6f);
+    int w, h, bar = 0;
+    const uint32_t *fb = tm_app_framebuffer(&app, &w, &h);
+    for (int y = t.y; y < t.y + t.h; y++)
+        for (int x = t.x; x < t.x + t.w; x++) bar += (fb[y * w + x] & 0xffffffu) == COL_BUTTON_ON;
+    assert_true(bar > 20);
+    ps_advance(&ps, 1600);
+    assert_true(app.kiosk.operator_panel);   /* before the pen lifts */
+    ev.type = TM_EV_PEN_UP;
+    tm_app_event(&app, &ev);
+    assert_true(app.kiosk.operator_panel);
+    app.kiosk.operator_panel = 0;
+    /* a short press: nothing opens, the bar goes away */
+    ev.type = TM_EV_PEN_DOWN;
+    tm_app_event(&app, &ev);
+    ps_advance(&ps, 500);
+    ev.type = TM_EV_PEN_UP;
+    tm_app_event(&app, &ev);
+    ps_advance(&ps, 3000);
+    assert_false(app.kiosk.operator_panel);
+    assert_true(app_operator_hold(&app) == 0.0f);
+    tm_app_shutdown(&app);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -478,6 +520,7 @@ int main(void)
         cmocka_unit_test(test_kiosk_idle_attract_fresh_start),
         cmocka_unit_test(test_kiosk_restarts),
         cmocka_unit_test(test_shadow_strength_setting),
+        cmocka_unit_test(test_operator_hold_progress),
     };
     return cmocka_run_group_tests_name("app", tests, NULL, NULL);
 }
