@@ -121,6 +121,27 @@ tm_animate_status_t tm_animate_rig(tm_animate_t *a, tm_doc_t *doc)
 
 /* New frames after the current one by the paper's Algorithm 1: step on
  * step from the current skeleton, matching again where the clip ends. */
+/* Deforms the rigged strokes into a new frame after the current one, posed
+ * as next, and records where that pose came from (clip, its position t,
+ * the match).  NULL when the document is full (*doc_status says why). */
+static tm_animate_frame_t *new_frame(tm_animate_t *a, tm_doc_t *doc, const tm_sketch_skeleton_t *next,
+                                     const tm_moving_match_t *m, int clip, int t, tm_doc_status_t *doc_status)
+{
+    tm_doc_status_t ds = TM_DOC_OK;
+    if (tm_rig_deform_frame(&a->rig, doc, (const float (*)[2])next->joints, TM_RIG_NEW_FRAME, &ds) != TM_RIG_OK) {
+        if (doc_status) *doc_status = ds;
+        return NULL;
+    }
+    tm_animate_frame_t *ne = entry(a, doc, doc->cur, 1);
+    ne->skel = *next;
+    ne->predicted = 1;
+    ne->clip = clip;
+    ne->view = m->view;
+    ne->t = t;
+    ne->match = *m;
+    return ne;
+}
+
 static tm_animate_status_t next_frames_paper(tm_animate_t *a, tm_doc_t *doc, int n, tm_moving_match_t m, int t,
                                           const tm_sketch_skeleton_t *start, tm_doc_status_t *doc_status)
 {
@@ -139,18 +160,8 @@ static tm_animate_status_t next_frames_paper(tm_animate_t *a, tm_doc_t *doc, int
         }
         tm_sketch_skeleton_t next;
         t = tm_moving_hint_next(&a->set, &m, t, &opt, &cur, &next);
-        tm_doc_status_t ds = TM_DOC_OK;
-        if (tm_rig_deform_frame(&a->rig, doc, (const float (*)[2])next.joints, TM_RIG_NEW_FRAME, &ds) != TM_RIG_OK) {
-            if (doc_status) *doc_status = ds;
-            return TM_ANIMATE_DOC_FULL;
-        }
-        tm_animate_frame_t *ne = entry(a, doc, doc->cur, 1);
-        ne->skel = next;
-        ne->predicted = 1;
-        ne->clip = m.clip;
-        ne->view = m.view;
-        ne->t = t;
-        ne->match = m;
+        tm_animate_frame_t *ne = new_frame(a, doc, &next, &m, m.clip, t, doc_status);
+        if (!ne) return TM_ANIMATE_DOC_FULL;
         ne->cursor.clip = -1;
         cur = next;
     }
@@ -192,18 +203,8 @@ tm_animate_status_t tm_animate_next_frames(tm_animate_t *a, tm_doc_t *doc, int n
     for (int k = 0; k < n; k++) {
         tm_sketch_skeleton_t next;
         if (tm_moving_hint_cursor_step(&a->set, &cur, a->travel, &next) < 0) break;
-        tm_doc_status_t ds = TM_DOC_OK;
-        if (tm_rig_deform_frame(&a->rig, doc, (const float (*)[2])next.joints, TM_RIG_NEW_FRAME, &ds) != TM_RIG_OK) {
-            if (doc_status) *doc_status = ds;
-            return TM_ANIMATE_DOC_FULL;
-        }
-        tm_animate_frame_t *ne = entry(a, doc, doc->cur, 1);
-        ne->skel = next;
-        ne->predicted = 1;
-        ne->clip = cur.clip;
-        ne->view = m.view;
-        ne->t = cur.t;
-        ne->match = m;
+        tm_animate_frame_t *ne = new_frame(a, doc, &next, &m, cur.clip, cur.t, doc_status);
+        if (!ne) return TM_ANIMATE_DOC_FULL;
         ne->cursor = cur;
     }
     return TM_ANIMATE_OK;
