@@ -278,10 +278,11 @@ static void shown_check(tm_app_t *app)
         app_dirty_add(app, app->layout.canvas);
     }
     const char *bar = app->msg.text[0] ? "" : app_status_text(app);
-    char key[sizeof app->shown.bar];
-    snprintf(key, sizeof key, "%s", bar ? bar : "-");
-    if (strcmp(key, app->shown.bar)) {
-        memcpy(app->shown.bar, key, sizeof key);
+    if (!bar) bar = "-";
+    /* shown.bar keeps its first sizeof - 1 bytes; compared without a copy
+     * (this runs at every render, pen moves included) */
+    if (strncmp(bar, app->shown.bar, sizeof app->shown.bar - 1) != 0) {
+        snprintf(app->shown.bar, sizeof app->shown.bar, "%s", bar);
         app_dirty_add(app, app->layout.message_bar);
     }
 }

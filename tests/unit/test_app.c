@@ -12,7 +12,7 @@
 #include <unistd.h>
 
 #include "ui/app.h"
-#include "ui/app_internal.h"   /* app_title_rect, app_operator_hold, the palette */
+#include "ui/app_internal.h"   /* the operator panel's and the title's places, the palette */
 #include "pen_script.h"
 
 static tm_app_t app, app2;
@@ -23,14 +23,6 @@ static void start(tm_app_t *a, const char *session)
     tm_app_config_t cfg = { .width = 1280, .height = 800, .session_path = session, .autosave = 1 };
     char err[1024];
     assert_int_equal(tm_app_init(a, &cfg, err, sizeof err), 0);
-}
-
-/* The operator panel's i-th button, as kiosk.c places it. */
-static tm_rect_t app_operator_rect_for_test(const tm_app_t *a, int i)
-{
-    int w = (int)(260 * a->layout.ui), h = (int)(64 * a->layout.ui), gap = (int)(12 * a->layout.ui);
-    int x = (a->layout.w - w) / 2, y0 = a->layout.h / 2 - 2 * (h + gap);
-    return (tm_rect_t){ x, y0 + i * (h + gap), w, h };
 }
 
 static const tm_frame_t *cur_frame(tm_app_t *a) { return tm_doc_frame_at(&a->doc, a->doc.cur); }
@@ -334,11 +326,8 @@ static void test_kiosk_idle_attract_fresh_start(void **st)
     tm_app_event(&app, &ev);
     assert_true(app.kiosk.operator_panel);
     ps_render(&ps);
-    tm_rect_t q = { 0 };
-    int w = (int)(260 * app.layout.ui), h = (int)(64 * app.layout.ui), gap = (int)(12 * app.layout.ui);
-    q.x = (app.layout.w - w) / 2 + w / 2;
-    q.y = app.layout.h / 2 - 2 * (h + gap) + 3 * (h + gap) + h / 2;
-    ev.type = TM_EV_PEN_DOWN; ev.x = (float)q.x; ev.y = (float)q.y;
+    tm_rect_t q = app_operator_rect(&app, 3);   /* Quit TraceMove */
+    ev.type = TM_EV_PEN_DOWN; ev.x = (float)(q.x + q.w / 2); ev.y = (float)(q.y + q.h / 2);
     tm_app_event(&app, &ev);
     assert_true(app.quit);
 }
@@ -404,7 +393,7 @@ static void test_kiosk_restarts(void **st)
     tm_app_event(&app2, &ev);
     assert_true(app2.kiosk.operator_panel);
     ps_render(&ps);
-    tm_rect_t r = app_operator_rect_for_test(&app2, 1);
+    tm_rect_t r = app_operator_rect(&app2, 1);
     ev.type = TM_EV_PEN_DOWN; ev.x = (float)(r.x + r.w / 2); ev.y = (float)(r.y + r.h / 2);
     tm_app_event(&app2, &ev);
     assert_true(app2.export.running);
