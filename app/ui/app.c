@@ -209,6 +209,7 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
                  "Hints are off: there is no hint database; build it with \"%s\".", APP_DB_BUILD_COMMAND);
     }
     tm_animate_init(&app->moving.anim, app->db_ok ? &app->db : NULL);
+    app_chooser_prepare(app);
     app->hint.ready = app->hint.wanted = app->hint.show = app->hint.have = 0;
     app->hint.frame = 0;
     app->hint.frame_version = 0;

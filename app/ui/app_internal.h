@@ -140,6 +140,7 @@ float app_operator_hold(const tm_app_t *app);       /* 0..1 of the hold, 0: none
 
 /* ---- motion_chooser.c ------------------------------------------------------------ */
 void app_motion_name(const char *label, char *out, size_t size);  /* "walk-back" -> "Walk backwards" */
+void app_chooser_prepare(tm_app_t *app);                        /* at start-up */
 void app_chooser_open(tm_app_t *app);
 int  app_chooser_press(tm_app_t *app, const tm_event_t *ev);  /* 1: the panel took the press */
 void app_chooser_tick(tm_app_t *app);                          /* previews move              */

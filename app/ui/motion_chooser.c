@@ -69,7 +69,9 @@ static float view_motion(const tm_motion_ref_t *c, int v)
     return (float)var;
 }
 
-static void preview_pick(tm_app_t *app)
+/* Picks each tile's clip and view, once at start-up (tm_app_init): the
+ * variance pass reads every frame of every view, too much for a tap. */
+void app_chooser_prepare(tm_app_t *app)
 {
     tm_animate_t *a = &app->moving.anim;
     tm_app_chooser_t *ch = &app->moving.chooser;
@@ -120,7 +122,6 @@ static tm_rect_t tile_figure(const tm_app_t *app, tm_rect_t t)
 void app_chooser_open(tm_app_t *app)
 {
     if (app->moving.anim.n_labels < 1) return;
-    preview_pick(app);
     app->moving.chooser.open = 1;
     app->moving.chooser.t0 = app->now;
     app->moving.chooser.shown = 0;
