@@ -183,6 +183,47 @@ static int source_group_len(const char *s, int whole)
     return slash ? (int)(slash - s) : 0;
 }
 
+/* One line per source group (a folder prefix, or a whole name for clips and
+ * videos), in order of first appearance, with its image count: the builder
+ * interleaves the styles of one pose (mannequin, stick figure), so groups are
+ * counted over the whole image list, not as runs. */
+typedef struct {
+    const char *name;
+    int len;
+    uint32_t images, posed;
+} source_group_t;
+
+static void print_sources(const tm_db_t *db, uint32_t n)
+{
+    source_group_t *g = calloc(n ? n : 1, sizeof *g);
+    uint32_t groups = 0;
+    if (!g) {
+        printf("  (sources not listed: out of memory)\n");
+        return;
+    }
+    for (uint32_t i = 0; i < n; i++) {
+        tm_db_image_t m;
+        tm_db_image_get(db, i, &m);
+        int whole = m.clip != TM_DB_NO_CLIP || !strncmp(m.source, "video/", 6);
+        int gl = source_group_len(m.source, whole);
+        uint32_t k = 0;
+        /* the last group first: consecutive images usually share one */
+        if (groups && g[groups - 1].len == gl && !strncmp(g[groups - 1].name, m.source, (size_t)gl))
+            k = groups - 1;
+        else
+            for (; k < groups; k++)
+                if (g[k].len == gl && !strncmp(g[k].name, m.source, (size_t)gl)) break;
+        if (k == groups) g[groups++] = (source_group_t){ m.source, gl, 0, 0 };
+        g[k].images++;
+        g[k].posed += m.pose_known;
+    }
+    for (uint32_t k = 0; k < groups; k++)
+        printf("  source %.*s: %u images%s\n", g[k].len ? g[k].len : 6,
+               g[k].len ? g[k].name : "(none)", g[k].images,
+               g[k].posed == g[k].images ? " (with poses)" : "");
+    free(g);
+}
+
 static int cmd_info(const char *path)
 {
     tm_db_t db;
@@ -218,26 +259,7 @@ static int cmd_info(const char *path)
     }
     printf("images: %u (%u mirrored, %u with a known pose), %llu indexed patches\n",
            n, mirrored, posed, (unsigned long long)patches);
-    /* sources: runs of images sharing a folder prefix */
-    for (uint32_t i = 0; i < n;) {
-        tm_db_image_t m;
-        tm_db_image_get(&db, i, &m);
-        int whole = m.clip != TM_DB_NO_CLIP || !strncmp(m.source, "video/", 6);
-        int gl = source_group_len(m.source, whole);
-        uint32_t j = i + 1, posed_here = m.pose_known;
-        for (; j < n; j++) {
-            tm_db_image_t m2;
-            tm_db_image_get(&db, j, &m2);
-            int w2 = m2.clip != TM_DB_NO_CLIP || !strncmp(m2.source, "video/", 6);
-            if (source_group_len(m2.source, w2) != gl || strncmp(m.source, m2.source, (size_t)gl) ||
-                (gl == 0 && m2.source[0]))
-                break;
-            posed_here += m2.pose_known;
-        }
-        printf("  source %.*s: %u images%s\n", gl ? gl : 6, gl ? m.source : "(none)", j - i,
-               posed_here == j - i ? " (with poses)" : "");
-        i = j;
-    }
+    print_sources(&db, n);
     uint32_t cc = tm_db_clip_count(&db);
     printf("clips: %u, labels:", cc);
     uint32_t nl = tm_db_label_count(&db);

@@ -432,6 +432,24 @@ static void test_mannequin_db(void **state)
 
 /* Stick figures: every pose of a mannequin build also drawn as lines along
  * the bones and a head circle, with the same pose, next to its outline. */
+/* Runs `tracemove-db info FILE` and returns its output (static). */
+static const char *tool_info(const char *db)
+{
+    static char out[1 << 16];
+    const char *build = getenv("BUILD"), *runner = getenv("RUNNER");
+    char cmd[4096];
+    /* under a cross build's RUNNER (qemu) the tool is a board binary */
+    snprintf(cmd, sizeof cmd, "%s '%s/tracemove-db' info '%s' 2>&1", runner ? runner : "",
+             build && *build ? build : "build", db);
+    FILE *p = popen(cmd, "r");
+    assert_non_null(p);
+    size_t n = fread(out, 1, sizeof out - 1, p);
+    out[n] = 0;
+    int rc = pclose(p);
+    if (rc != 0) fail_msg("%s failed: %s", cmd, out);
+    return out;
+}
+
 static void test_stick_figures(void **state)
 {
     (void)state;
@@ -479,6 +497,15 @@ static void test_stick_figures(void **state)
         assert_true(b.patch_count > 5);
     }
     tm_db_close(&db);
+    /* `info` lists each style's figures on one line with their whole count,
+     * though the builder interleaves them (outline, stick, outline, ...) */
+    const char *info = tool_info(out);
+    const char *m = strstr(info, "  source mannequin/"), *st = strstr(info, "  source stick/");
+    assert_non_null(m);
+    assert_non_null(st);
+    assert_non_null(strstr(m, ": 7 images (with poses)\n"));
+    assert_null(strstr(m + 1, "  source mannequin/"));
+    assert_null(strstr(st + 1, "  source stick/"));
 }
 
 /* ---- reproducibility, workers, shards, external sort ------------------------ */
@@ -547,23 +574,6 @@ static void test_shard_merge(void **state)
 
 /* ---- real sources -------------------------------------------------------- */
 
-/* Runs `tracemove-db info FILE` and returns its output (static). */
-static const char *tool_info(const char *db)
-{
-    static char out[1 << 16];
-    const char *build = getenv("BUILD"), *runner = getenv("RUNNER");
-    char cmd[4096];
-    /* under a cross build's RUNNER (qemu) the tool is a board binary */
-    snprintf(cmd, sizeof cmd, "%s '%s/tracemove-db' info '%s' 2>&1", runner ? runner : "",
-             build && *build ? build : "build", db);
-    FILE *p = popen(cmd, "r");
-    assert_non_null(p);
-    size_t n = fread(out, 1, sizeof out - 1, p);
-    out[n] = 0;
-    int rc = pclose(p);
-    if (rc != 0) fail_msg("%s failed: %s", cmd, out);
-    return out;
-}
 
 /* The default database's sources (db.mk DEFAULT_DB_ARGS): Debian's CMU
  * walks, jumps and Boxing_Toes, and the AnimatedDrawings clips of
