@@ -217,6 +217,21 @@
                                         aarch64 instructions)               */
 #endif
 
+/* ---- marking the skeleton (ui/skeleton_ui.c), px at 1280×800, scaled --- */
+#ifndef TM_MARK_TOUCH_PX
+#define TM_MARK_TOUCH_PX 24          /* a joint answers a press this near   */
+#endif
+#ifndef TM_MARK_LIFT_PX
+#define TM_MARK_LIFT_PX 40           /* a dragged joint sits this far above
+                                        the pen tip, clear of tip and hand  */
+#endif
+#ifndef TM_MARK_SLOP_PX
+#define TM_MARK_SLOP_PX 6            /* pen travel that makes a tap a drag  */
+#endif
+#ifndef TM_MARK_JOINT_PX
+#define TM_MARK_JOINT_PX 14          /* a joint's dot (diameter)            */
+#endif
+
 /* ---- fonts ------------------------------------------------------------- */
 #ifndef TM_FONT_PATH
 #define TM_FONT_PATH "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"

@@ -67,7 +67,11 @@ typedef enum {
 /* Pools sized so that undo can hold deleted frames beside the live ones. */
 #define TM_FRAME_SLOTS (TM_MAX_FRAMES + TM_UNDO_DEPTH + 2)
 
-typedef enum { TM_UNDO_CONTENT = 1, TM_UNDO_ORDER } tm_undo_kind_t;
+typedef enum { TM_UNDO_CONTENT = 1, TM_UNDO_ORDER, TM_UNDO_NOTE } tm_undo_kind_t;
+
+/* Exchanges n bytes saved by tm_doc_note_push with the owner's state for
+ * frame frame_index, in place (tm_doc_note_hook). */
+typedef void (*tm_doc_note_swap_fn)(void *ctx, uint32_t frame_index, void *bytes, uint32_t n);
 
 typedef struct {
     uint8_t kind;
@@ -101,6 +105,8 @@ typedef struct {
     tm_undo_entry_t undo[TM_UNDO_DEPTH];
     uint32_t undo_head, n_undo, n_redo;
     int change_open;                   /* a begin_change not yet ended     */
+    tm_doc_note_swap_fn note_swap;     /* NOTE entries' owner (or NULL)     */
+    void *note_ctx;
 
     /* the stroke being drawn (its samples are the arena's last) */
     int drawing;
@@ -220,6 +226,17 @@ tm_doc_status_t tm_doc_redo(tm_doc_t *doc);
 static inline int tm_doc_can_undo(const tm_doc_t *doc) { return doc->n_undo > 0; }
 static inline int tm_doc_can_redo(const tm_doc_t *doc) { return doc->n_redo > 0; }
 void tm_doc_forget_history(tm_doc_t *doc);
+
+/* Edits of state the document does not own (a frame's skeleton) as undo
+ * steps among the others: the owner registers once (kept by
+ * tm_doc_clear, not by tm_doc_init) and pushes its state before each edit;
+ * undoing that step, and redoing it, calls swap with the saved bytes,
+ * which exchanges them with its current state.  A step whose frame was
+ * deleted since is skipped over as a no-op.  At most TM_DOC_NOTE_BYTES
+ * bytes; BAD_ARG beyond, or while a stroke or a change is open. */
+#define TM_DOC_NOTE_BYTES (sizeof(((tm_undo_entry_t *)0)->ids))
+void tm_doc_note_hook(tm_doc_t *doc, tm_doc_note_swap_fn swap, void *ctx);
+tm_doc_status_t tm_doc_note_push(tm_doc_t *doc, uint32_t frame_index, const void *bytes, uint32_t n);
 
 /* ---- accounting (tests, the soak, the on-screen meter) ----------------- */
 typedef struct {

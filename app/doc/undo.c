@@ -1,6 +1,7 @@
 /* undo.c — the document's bounded undo log: a ring of TM_UNDO_DEPTH
- * entries, each a snapshot of one frame's stroke list (CONTENT) or of the
- * animation's frame order (ORDER).  An entry holds references on what it
+ * entries, each a snapshot of one frame's stroke list (CONTENT), of the
+ * animation's frame order (ORDER), or of a frame's state kept by another
+ * module (NOTE: bytes its hook exchanges, e.g. the skeleton).  An entry holds references on what it
  * lists, so undoing swaps handles and copies no samples; when a pool fills,
  * the oldest entries are given up first (doc_undo_drop_oldest).  Undo and
  * redo are the same exchange of the document's state with an entry's.
@@ -108,6 +109,10 @@ static void entry_swap(tm_doc_t *doc, tm_undo_entry_t *e)
         f->version++;
         int idx = frame_index_of(doc, e->frame);
         doc->cur = idx >= 0 ? (uint32_t)idx : cur;
+    } else if (e->kind == TM_UNDO_NOTE) {
+        int idx = frame_index_of(doc, e->frame);
+        if (idx >= 0 && doc->note_swap) doc->note_swap(doc->note_ctx, (uint32_t)idx, e->ids, e->n);
+        doc->cur = idx >= 0 ? (uint32_t)idx : cur;
     } else {
         uint32_t n = doc->n_frames > e->n ? doc->n_frames : e->n;
         for (uint32_t i = 0; i < n; i++) {
@@ -151,6 +156,25 @@ void tm_doc_forget_history(tm_doc_t *doc)
         doc->n_undo--;
     }
     doc->change_open = 0;
+}
+
+/* ---- state kept elsewhere ------------------------------------------------ */
+void tm_doc_note_hook(tm_doc_t *doc, tm_doc_note_swap_fn swap, void *ctx)
+{
+    doc->note_swap = swap;
+    doc->note_ctx = ctx;
+}
+
+tm_doc_status_t tm_doc_note_push(tm_doc_t *doc, uint32_t frame_index, const void *bytes, uint32_t n)
+{
+    if (!bytes || n > TM_DOC_NOTE_BYTES || frame_index >= doc->n_frames || doc->drawing || doc->change_open)
+        return TM_DOC_BAD_ARG;
+    tm_undo_entry_t *e = doc_undo_push(doc);
+    e->kind = TM_UNDO_NOTE;
+    e->frame = doc->order[frame_index];
+    e->n = (uint16_t)n;
+    memcpy(e->ids, bytes, n);
+    return TM_DOC_OK;
 }
 
 /* ---- one frame's edits as one undo step ----------------------------------- */

@@ -171,6 +171,7 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     app->cfg = *cfg;
     err[0] = 0;
     tm_doc_init(&app->doc);
+    tm_doc_note_hook(&app->doc, app_skeleton_note_swap, app);   /* skeleton edits undo with the rest */
     app->pen.onion = TM_ONION_DEFAULT;
     app->pen.tool = TM_UI_TOOL_PEN;
     app->pen.devices_lost = 0;

@@ -158,9 +158,22 @@ typedef struct {
 } tm_app_chooser_t;
 
 /* The moving hint: skeletons, the rig, the next frames (skeleton_ui.c). */
+/* A frame's skeleton as an undo step saves it (tm_doc_note_push). */
+typedef struct {
+    tm_sketch_skeleton_t skel;
+    uint8_t guessed[TM_JOINT_COUNT];
+} tm_app_skel_note_t;
+
 typedef struct {
     tm_animate_t anim;
     int drag_joint;             /* joint being dragged (−1: none)             */
+    /* a press while marking (skeleton_ui.c): where it began and where the
+     * pen is (document units), whether the joint has left the pen tip for
+     * its place above it, the skeleton before the press (one undo step at
+     * release when the press changed it) */
+    float press_at[2], pen_at[2];
+    int lifted;
+    tm_app_skel_note_t before;
     int rig_view;               /* strokes coloured by bone                   */
     int fix_stroke;             /* FIXRIG: chosen stroke position (−1: none)  */
     char motion_label[64], fill_label[32];

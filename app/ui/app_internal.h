@@ -104,9 +104,15 @@ void app_ring_update(tm_app_t *app, const tm_event_t *ev, int show);  /* the era
 /* ---- skeleton_ui.c ---------------------------------------------------------------- */
 int  app_next_joint(const tm_app_t *app);         /* −1: all placed */
 void app_mark_toggle(tm_app_t *app);
-void app_mark_untap(tm_app_t *app);
 void app_mark_press(tm_app_t *app, tm_sample_t s);
 void app_mark_drag(tm_app_t *app, tm_sample_t s);
+void app_mark_release(tm_app_t *app);
+/* The document's undo hook for skeleton edits (tm_doc_note_hook). */
+void app_skeleton_note_swap(void *app, uint32_t frame_index, void *bytes, uint32_t n);
+/* Overlays drawn by compose.c: the skeleton on the canvas, and the figure
+ * naming the next joint (or the Fix rig prompt) in the side panel. */
+void app_skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+void app_joint_figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
 void app_fixrig_press(tm_app_t *app, tm_sample_t s);
 void app_skeleton_guess(tm_app_t *app);
 void app_rig_now(tm_app_t *app, int view);

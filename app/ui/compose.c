@@ -11,8 +11,9 @@
  *
  * Everything on screen is drawn here but the frame strip (strip.c): the
  * buttons, the message, the canvas, and the overlays of the other parts
- * (the skeleton and the figure naming the next joint, the static hint's
- * window, the operator panel), whose checks run for every rectangle. */
+ * (the skeleton and the figure naming the next joint, drawn by
+ * skeleton_ui.c; the static hint's window, the operator panel), whose
+ * checks run for every rectangle. */
 #include "app_internal.h"
 
 #include <math.h>
@@ -140,77 +141,6 @@ static void button_draw(tm_app_t *app, tm_image_t *img, const tm_button_t *b, tm
     tm_text_draw_centred(&app->text, TM_FONT_LABEL, b->label, b->r, tc, img->px, img->stride, clip);
 }
 
-/* The current frame's skeleton over the drawing, while marking, fixing
- * the rig or looking at it. */
-static void skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
-{
-    if (app->pen.mode == TM_MODE_DRAW && !app->moving.rig_view) return;
-    const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
-    if (!sk) return;
-    for (int b = 0; b < TM_BONE_COUNT; b++) {
-        int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
-        if (!sk->placed[j] || !sk->placed[p]) continue;
-        tm_sample_t seg[2] = { { sk->joints[p][0], sk->joints[p][1], 1, 0 }, { sk->joints[j][0], sk->joints[j][1], 1, 0 } };
-        tm_render_stroke(img, app->px.mask, seg, 2, 3.0f, app->layout.to_screen, clip, app_bone_colour(b), 170);
-    }
-    for (int j = 0; j < TM_JOINT_COUNT; j++) {
-        if (!sk->placed[j]) continue;
-        tm_sample_t dot = { sk->joints[j][0], sk->joints[j][1], 1, 0 };
-        /* a joint Guess skeleton could not find on the ink (placed from
-         * the prior) is orange until the visitor moves it */
-        uint32_t col = j == app->moving.drag_joint ? 0xd0452fu : app->moving.guessed[j] ? 0xe8952au : 0x2f5f96u;
-        tm_render_stroke(img, app->px.mask, &dot, 1, app->moving.guessed[j] ? 12.0f : 9.0f, app->layout.to_screen, clip, col, 220);
-    }
-}
-
-/* The next joint to tap, for marking: a small standing figure with that
- * joint lit, and its name. */
-static void figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
-{
-    tm_rect_t box = app->layout.figure_box;
-    if (tm_rect_empty(tm_rect_intersect(box, clip)) || box.h < 60) return;
-    if (app->pen.mode != TM_MODE_MARK) {
-        if (app->pen.mode == TM_MODE_FIXRIG)
-            tm_text_draw_wrapped(&app->text, TM_FONT_PROMPT, app->moving.fix_stroke < 0 ? "Tap a stroke, then the bone it belongs to." : "Now tap the bone for the red stroke.",
-                                 box, COL_TEXT, img->px, img->stride, clip);
-        return;
-    }
-    /* a neutral standing pose, in a 100 × 100 box, y down */
-    static const float pose[TM_JOINT_COUNT][2] = {
-        [TM_JOINT_ROOT] = { 50, 52 }, [TM_JOINT_SPINE] = { 50, 32 }, [TM_JOINT_NECK] = { 50, 22 },
-        [TM_JOINT_HEAD] = { 50, 10 }, [TM_JOINT_L_SHOULDER] = { 60, 24 }, [TM_JOINT_L_ELBOW] = { 66, 38 },
-        [TM_JOINT_L_WRIST] = { 70, 52 }, [TM_JOINT_R_SHOULDER] = { 40, 24 }, [TM_JOINT_R_ELBOW] = { 34, 38 },
-        [TM_JOINT_R_WRIST] = { 30, 52 }, [TM_JOINT_L_HIP] = { 56, 54 }, [TM_JOINT_L_KNEE] = { 58, 74 },
-        [TM_JOINT_L_ANKLE] = { 60, 94 }, [TM_JOINT_R_HIP] = { 44, 54 }, [TM_JOINT_R_KNEE] = { 42, 74 },
-        [TM_JOINT_R_ANKLE] = { 40, 94 },
-    };
-    int nj = app_next_joint(app);
-    int text_h = (int)(64 * app->layout.ui);   /* two lines of the prompt font */
-    int fs = box.h - text_h - 8;
-    if (fs > box.w) fs = box.w;
-    if (fs > (int)(220 * app->layout.ui)) fs = (int)(220 * app->layout.ui);
-    tm_xform_t xf = { (float)fs / 100.0f * TM_DOC_SIZE / TM_DOC_SIZE, (float)(box.x + (box.w - fs) / 2), (float)(box.y + text_h) };
-    tm_rect_t c = tm_rect_intersect(box, clip);
-    for (int b = 0; b < TM_BONE_COUNT; b++) {
-        int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
-        tm_sample_t seg[2] = { { pose[p][0], pose[p][1], 1, 0 }, { pose[j][0], pose[j][1], 1, 0 } };
-        tm_render_stroke(img, app->px.mask, seg, 2, 2.0f, xf, c, 0x8a8780u, 255);
-    }
-    for (int j = 0; j < TM_JOINT_COUNT; j++) {
-        tm_sample_t dot = { pose[j][0], pose[j][1], 1, 0 };
-        tm_render_stroke(img, app->px.mask, &dot, 1, j == nj ? 9.0f : 4.0f, xf, c, j == nj ? 0xd0452fu : 0x5a5750u, 255);
-    }
-    char line[96];
-    if (nj >= 0) {
-        /* the figure faces us: its left is on the screen's right */
-        snprintf(line, sizeof line, "Tap the %s", tm_skeleton_joint_name(nj));
-    } else {
-        snprintf(line, sizeof line, "Skeleton done: drag joints to fix, then tap Rig");
-    }
-    tm_rect_t tb = { box.x, box.y, box.w, text_h };
-    tm_text_draw_wrapped(&app->text, TM_FONT_PROMPT, line, tb, COL_TEXT, img->px, img->stride, clip);
-}
-
 /* The last static hint, small, beside the canvas (not while marking). */
 static void hint_box_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
 {
@@ -333,10 +263,10 @@ static void compose(tm_app_t *app, tm_rect_t r)
             tm_text_draw_centred(&app->text, TM_FONT_TITLE, "Draw a person with the pen", pr, COL_PROMPT,
                                  img.px, img.stride, c);
         }
-        skeleton_draw(app, &img, c);
+        app_skeleton_draw(app, &img, c);
         app_chooser_draw(app, &img, c);
     }
-    figure_draw(app, &img, r);
+    app_joint_figure_draw(app, &img, r);
     hint_box_draw(app, &img, r);
     operator_draw(app, &img, r);
     tm_rect_t border = { app->layout.canvas.x - 1, app->layout.canvas.y - 1, app->layout.canvas.w + 2, app->layout.canvas.h + 2 };

@@ -170,7 +170,6 @@ void app_button_activate(tm_app_t *app, int id)
     case TM_BTN_PEN: app->pen.tool = TM_UI_TOOL_PEN; break;
     case TM_BTN_ERASER: app->pen.tool = TM_UI_TOOL_ERASER; break;
     case TM_BTN_UNDO:
-        if (app->pen.mode == TM_MODE_MARK) { app_mark_untap(app); break; }
         app_report(app, tm_doc_undo(d));
         app_frame_changed(app);
         break;

@@ -177,10 +177,7 @@ void app_pen_up(tm_app_t *app, const tm_event_t *ev)
         tm_doc_erase_end(&app->doc);
         if (app->cfg.hint_live || app->hint.have || app->hint.show) app_hint_request(app, NULL);
         break;
-    case TM_PRESS_MARK:
-        app->moving.drag_joint = -1;
-        app_dirty_add(app, app->layout.canvas);
-        break;
+    case TM_PRESS_MARK: app_mark_release(app); break;
     case TM_PRESS_TITLE:
         /* the hidden operator gesture: the panel opened during the hold
          * (app_operator_hold); a shorter press only clears its progress */

@@ -1,7 +1,14 @@
 /* skeleton_ui.c — the moving hint's interface (design §1): marking the
- * skeleton joint by joint, guessing it from the static hint, the Rig view
- * and fixing a stroke's bone, and the next frames the motion data
- * suggests.  The skeleton and the joint figure are drawn in compose.c. */
+ * skeleton joint by joint, Guess skeleton, the Rig view and fixing a
+ * stroke's bone, and the next frames the motion data suggests; and the
+ * overlays compose.c calls for them (the skeleton on the canvas, the
+ * figure naming the next joint).
+ * Marking is sized for a pen (tm_config.h, px at 1280×800 scaled with the
+ * screen): a press within TM_MARK_TOUCH_PX of a placed joint grabs it; a
+ * drag carries the joint TM_MARK_LIFT_PX above the tip, in sight, with a
+ * line down to the tip; every tap, drag and guess is one undo step on the
+ * document's stack (tm_doc_note_push), so Undo and Redo take skeleton
+ * edits back in turn with strokes and frames. */
 #include "app_internal.h"
 
 #include <math.h>
@@ -19,34 +26,73 @@ int app_next_joint(const tm_app_t *app)
     return -1;
 }
 
-void app_mark_untap(tm_app_t *app)
+/* ---- marking: taps and drags, each one undo step ---------------------------- */
+/* Screen px at 1280×800, scaled with the screen, in document units. */
+static float px_doc(const tm_app_t *app, float px)
 {
-    tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    return px * app->layout.ui / app->layout.to_screen.scale;
+}
+
+/* The undo hook: exchanges a saved skeleton with frame frame_index's
+ * (tm_doc_note_hook; undo and redo alike). */
+void app_skeleton_note_swap(void *ctx, uint32_t frame_index, void *bytes, uint32_t n)
+{
+    tm_app_t *app = ctx;
+    tm_app_skel_note_t *saved = bytes, now;
+    if (n != sizeof *saved) return;
+    tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, frame_index);
+    if (!sk) sk = tm_animate_skeleton_new(&app->moving.anim, &app->doc, frame_index);
     if (!sk) return;
-    for (int k = TM_JOINT_COUNT - 1; k >= 0; k--) {
-        int j = tm_skeleton_tap_order[k];
-        if (sk->placed[j]) { sk->placed[j] = 0; break; }
-    }
-    tm_animate_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
-    app->doc.changes++;   /* skeletons are saved with the session */
-    app_dirty_add(app, app->layout.canvas);
+    now.skel = *sk;
+    memcpy(now.guessed, app->moving.guessed, sizeof now.guessed);
+    *sk = saved->skel;
+    if (frame_index == app->doc.cur) memcpy(app->moving.guessed, saved->guessed, sizeof now.guessed);
+    *saved = now;
+    tm_animate_skeleton_edited(&app->moving.anim, &app->doc, frame_index);
+    app->moving.drag_joint = -1;
+    app_canvas_invalidate(app);
     app_dirty_add(app, app->layout.figure_box);
 }
 
-/* A press while marking: grab the nearest joint, or place the next one. */
+/* The current frame's skeleton and flags, for an undo step. */
+static void note_take(tm_app_t *app, tm_app_skel_note_t *n)
+{
+    memset(n, 0, sizeof *n);
+    const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    if (sk) n->skel = *sk;
+    memcpy(n->guessed, app->moving.guessed, sizeof n->guessed);
+}
+
+/* One undo step holding *before, when the skeleton is no longer that. */
+static void note_push_if_changed(tm_app_t *app, const tm_app_skel_note_t *before)
+{
+    tm_app_skel_note_t now;
+    note_take(app, &now);
+    if (!memcmp(&now, before, sizeof now)) return;
+    tm_doc_status_t st = tm_doc_note_push(&app->doc, app->doc.cur, before, sizeof *before);
+    if (st != TM_DOC_OK) app_report(app, st);
+    app_buttons_invalidate(app);
+}
+
+/* A press while marking: grab the nearest joint within the touch radius,
+ * or place the next one under the pen tip. */
 void app_mark_press(tm_app_t *app, tm_sample_t s)
 {
+    note_take(app, &app->moving.before);
     tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk) {
         sk = tm_animate_skeleton_new(&app->moving.anim, &app->doc, app->doc.cur);
         memset(app->moving.guessed, 0, sizeof app->moving.guessed);
     }
     if (!sk) return;
+    app->moving.press_at[0] = app->moving.pen_at[0] = s.x;
+    app->moving.press_at[1] = app->moving.pen_at[1] = s.y;
+    app->moving.lifted = 0;
     /* While joints are left to place, every press places the next one (in
      * a side view both shoulders sit on the neck, both hips on the
      * pelvis: grabbing the nearest would make them impossible to place);
      * once all are placed, a press grabs the nearest joint to move it. */
-    float best = app_next_joint(app) >= 0 ? 0.0f : 16.0f / app->layout.to_screen.scale;   /* 16 px */
+    float best = app_next_joint(app) >= 0 ? 0.0f : px_doc(app, TM_MARK_TOUCH_PX);
     app->moving.drag_joint = -1;
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
         if (!sk->placed[j]) continue;
@@ -54,28 +100,142 @@ void app_mark_press(tm_app_t *app, tm_sample_t s)
         if (d < best) { best = d; app->moving.drag_joint = j; }
     }
     if (app->moving.drag_joint < 0) {
+        /* a tap places the joint where the pen touched */
         int j = app_next_joint(app);
         if (j < 0) return;
         sk->placed[j] = 1;
         app->moving.drag_joint = j;
+        sk->joints[j][0] = s.x;
+        sk->joints[j][1] = s.y;
+        tm_animate_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
         app_dirty_add(app, app->layout.figure_box);
     }
-    sk->joints[app->moving.drag_joint][0] = s.x;
-    sk->joints[app->moving.drag_joint][1] = s.y;
-    tm_animate_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
+    /* a grabbed joint stays put until the pen moves */
     app->doc.changes++;   /* skeletons are saved with the session */
     app_dirty_add(app, app->layout.canvas);
 }
 
+/* A drag: past the slop the joint leaves the pen tip and follows it
+ * TM_MARK_LIFT_PX above, where the tip and the hand do not hide it; the
+ * release leaves it there. */
 void app_mark_drag(tm_app_t *app, tm_sample_t s)
 {
     tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
     if (!sk || app->moving.drag_joint < 0) return;
-    sk->joints[app->moving.drag_joint][0] = s.x < 0 ? 0 : s.x > TM_DOC_SIZE ? TM_DOC_SIZE : s.x;
-    sk->joints[app->moving.drag_joint][1] = s.y < 0 ? 0 : s.y > TM_DOC_SIZE ? TM_DOC_SIZE : s.y;
+    app->moving.pen_at[0] = s.x;
+    app->moving.pen_at[1] = s.y;
+    if (!app->moving.lifted &&
+        hypotf(s.x - app->moving.press_at[0], s.y - app->moving.press_at[1]) < px_doc(app, TM_MARK_SLOP_PX))
+        return;
+    app->moving.lifted = 1;
+    float x = s.x, y = s.y - px_doc(app, TM_MARK_LIFT_PX);
+    sk->joints[app->moving.drag_joint][0] = x < 0 ? 0 : x > TM_DOC_SIZE ? TM_DOC_SIZE : x;
+    sk->joints[app->moving.drag_joint][1] = y < 0 ? 0 : y > TM_DOC_SIZE ? TM_DOC_SIZE : y;
     app->moving.guessed[app->moving.drag_joint] = 0;
+    tm_animate_skeleton_edited(&app->moving.anim, &app->doc, app->doc.cur);
     app->doc.changes++;
     app_dirty_add(app, app->layout.canvas);
+}
+
+/* The pen lifted: the press is one undo step if it changed anything. */
+void app_mark_release(tm_app_t *app)
+{
+    note_push_if_changed(app, &app->moving.before);
+    app->moving.drag_joint = -1;
+    app->moving.lifted = 0;
+    app_dirty_add(app, app->layout.canvas);
+}
+
+/* A ring of radius r px (screen) round document point p. */
+static void ring_draw(tm_app_t *app, tm_image_t *img, const float p[2], float r, float w, uint32_t col,
+                      tm_rect_t clip)
+{
+    tm_sample_t ring[33];
+    float rd = r / app->layout.to_screen.scale;
+    for (int k = 0; k <= 32; k++) {
+        float a = (float)k * 6.2831853f / 32.0f;
+        ring[k] = (tm_sample_t){ p[0] + rd * cosf(a), p[1] + rd * sinf(a), 1, 0 };
+    }
+    tm_render_stroke(img, app->px.mask, ring, 33, w, app->layout.to_screen, clip, col, 230);
+}
+
+/* The current frame's skeleton over the drawing, while marking, fixing
+ * the rig or looking at it.  Joints are TM_MARK_JOINT_PX dots; one the
+ * guess placed from the prior is orange and larger until it is moved; the
+ * joint being dragged is red, ringed, with a line down to the pen tip. */
+void app_skeleton_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    if (app->pen.mode == TM_MODE_DRAW && !app->moving.rig_view) return;
+    const tm_sketch_skeleton_t *sk = tm_animate_skeleton(&app->moving.anim, &app->doc, app->doc.cur);
+    if (!sk) return;
+    float u = app->layout.ui, sc = app->layout.to_screen.scale;
+    for (int b = 0; b < TM_BONE_COUNT; b++) {
+        int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
+        if (!sk->placed[j] || !sk->placed[p]) continue;
+        tm_sample_t seg[2] = { { sk->joints[p][0], sk->joints[p][1], 1, 0 }, { sk->joints[j][0], sk->joints[j][1], 1, 0 } };
+        tm_render_stroke(img, app->px.mask, seg, 2, 3.0f * u / sc, app->layout.to_screen, clip, app_bone_colour(b), 170);
+    }
+    int dj = app->moving.drag_joint;
+    if (dj >= 0 && app->moving.lifted && sk->placed[dj]) {
+        tm_sample_t seg[2] = { { app->moving.pen_at[0], app->moving.pen_at[1], 1, 0 }, { sk->joints[dj][0], sk->joints[dj][1], 1, 0 } };
+        tm_render_stroke(img, app->px.mask, seg, 2, 1.5f * u / sc, app->layout.to_screen, clip, 0xd0452fu, 200);
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        if (!sk->placed[j]) continue;
+        tm_sample_t dot = { sk->joints[j][0], sk->joints[j][1], 1, 0 };
+        uint32_t col = j == dj ? 0xd0452fu : app->moving.guessed[j] ? 0xe8952au : 0x2f5f96u;
+        float d = (app->moving.guessed[j] ? 1.3f : 1.0f) * TM_MARK_JOINT_PX * u / sc;
+        tm_render_stroke(img, app->px.mask, &dot, 1, d, app->layout.to_screen, clip, col, 220);
+    }
+    if (dj >= 0 && sk->placed[dj]) ring_draw(app, img, sk->joints[dj], 0.5f * TM_MARK_JOINT_PX * u + 5.0f * u, 2.0f * u / sc, 0xd0452fu, clip);
+}
+
+/* The next joint to tap, for marking: its name in the prompt font (22 px
+ * at 1280×800), and a small standing figure with that joint lit. */
+void app_joint_figure_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
+{
+    tm_rect_t box = app->layout.figure_box;
+    if (tm_rect_empty(tm_rect_intersect(box, clip)) || box.h < 60) return;
+    if (app->pen.mode != TM_MODE_MARK) {
+        if (app->pen.mode == TM_MODE_FIXRIG)
+            tm_text_draw_wrapped(&app->text, TM_FONT_PROMPT, app->moving.fix_stroke < 0 ? "Tap a stroke, then the bone it belongs to." : "Now tap the bone for the red stroke.",
+                                 box, COL_TEXT, img->px, img->stride, clip);
+        return;
+    }
+    /* a neutral standing pose, in a 100 × 100 box, y down */
+    static const float pose[TM_JOINT_COUNT][2] = {
+        [TM_JOINT_ROOT] = { 50, 52 }, [TM_JOINT_SPINE] = { 50, 32 }, [TM_JOINT_NECK] = { 50, 22 },
+        [TM_JOINT_HEAD] = { 50, 10 }, [TM_JOINT_L_SHOULDER] = { 60, 24 }, [TM_JOINT_L_ELBOW] = { 66, 38 },
+        [TM_JOINT_L_WRIST] = { 70, 52 }, [TM_JOINT_R_SHOULDER] = { 40, 24 }, [TM_JOINT_R_ELBOW] = { 34, 38 },
+        [TM_JOINT_R_WRIST] = { 30, 52 }, [TM_JOINT_L_HIP] = { 56, 54 }, [TM_JOINT_L_KNEE] = { 58, 74 },
+        [TM_JOINT_L_ANKLE] = { 60, 94 }, [TM_JOINT_R_HIP] = { 44, 54 }, [TM_JOINT_R_KNEE] = { 42, 74 },
+        [TM_JOINT_R_ANKLE] = { 40, 94 },
+    };
+    int nj = app_next_joint(app);
+    int text_h = (int)(64 * app->layout.ui);   /* two lines of the prompt font */
+    int fs = box.h - text_h - 8;
+    if (fs > box.w) fs = box.w;
+    if (fs > (int)(220 * app->layout.ui)) fs = (int)(220 * app->layout.ui);
+    tm_xform_t xf = { (float)fs / 100.0f * TM_DOC_SIZE / TM_DOC_SIZE, (float)(box.x + (box.w - fs) / 2), (float)(box.y + text_h) };
+    tm_rect_t c = tm_rect_intersect(box, clip);
+    for (int b = 0; b < TM_BONE_COUNT; b++) {
+        int j = tm_skeleton_bones[b].child, p = tm_skeleton_bones[b].parent;
+        tm_sample_t seg[2] = { { pose[p][0], pose[p][1], 1, 0 }, { pose[j][0], pose[j][1], 1, 0 } };
+        tm_render_stroke(img, app->px.mask, seg, 2, 2.0f, xf, c, 0x8a8780u, 255);
+    }
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        tm_sample_t dot = { pose[j][0], pose[j][1], 1, 0 };
+        tm_render_stroke(img, app->px.mask, &dot, 1, j == nj ? 12.0f * app->layout.ui / xf.scale : 4.0f, xf, c, j == nj ? 0xd0452fu : 0x5a5750u, 255);
+    }
+    char line[96];
+    if (nj >= 0) {
+        /* the figure faces us: its left is on the screen's right */
+        snprintf(line, sizeof line, "Tap the %s", tm_skeleton_joint_name(nj));
+    } else {
+        snprintf(line, sizeof line, "Skeleton done: drag joints to fix, then tap Rig");
+    }
+    tm_rect_t tb = { box.x, box.y, box.w, text_h };
+    tm_text_draw_wrapped(&app->text, TM_FONT_PROMPT, line, tb, COL_TEXT, img->px, img->stride, clip);
 }
 
 /* Fix rig: the first tap picks the stroke nearest the pen, the second the
@@ -157,6 +317,8 @@ void app_guess_work(tm_app_t *app)
     char msg[300];
     tm_guess_status_t st = tm_guess_result(&mv->guess, &got, msg, sizeof msg);
     if (st == TM_GUESS_EMPTY) { tm_app_say(app, msg); return; }
+    tm_app_skel_note_t before;   /* the guess is one undo step */
+    note_take(app, &before);
     tm_sketch_skeleton_t *sk = tm_animate_skeleton_new(&mv->anim, &app->doc, app->doc.cur);
     if (!sk) return;
     *sk = got;
@@ -164,6 +326,7 @@ void app_guess_work(tm_app_t *app)
         sk->placed[k] = 1;
         mv->guessed[k] = mv->guess.guessed[k];
     }
+    note_push_if_changed(app, &before);
     app->pen.mode = TM_MODE_MARK;
     tm_app_say(app, msg);
     app_canvas_invalidate(app);

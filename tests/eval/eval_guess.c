@@ -15,15 +15,26 @@
  * as % of the figure's height, the share of joints within 5 % of the
  * height, and the share of limbs on the right side (a limb is right when
  * its elbow/knee and wrist/ankle are nearer the true limb of its side than
- * the other side's, or the two true limbs coincide).  A stick figure seen
- * from the back is the mirror image of one seen from the front, and in a
- * side view near and far limbs are drawn alike, so the drawing alone cannot
- * tell left from right there: the "either view" columns score each figure
- * under the better of its labelling and the mirrored one (all pairs
- * swapped together, as a back view instead of a front view), which still
- * counts a guess that mixes the sides of different limbs as wrong.  Then
- * per view for the stick figures, the flags (joints the guess says are
- * from the prior), and the cost (work units of the slices).
+ * the other side's, or the two true limbs coincide).
+ *
+ * Which side is "its side" (the strict columns; README-guess.md): the
+ * character's own left in the view the drawing is read in.  Seen
+ * orthographically, a pose from yaw θ draws the same lines as its mirror
+ * pose (sides swapped) from yaw 180° − θ, and the generated drawings carry
+ * no other cue (no face, feet or occlusion), so every figure has two
+ * readings.  The strict truth is the one facing the viewer, the rule the
+ * guess follows and the moving hint then reads as a front view: a back-view
+ * figure is scored as the front-view figure it draws (its truth with all
+ * pairs swapped); front and three-quarter figures as generated.  A side
+ * view is its own partner (both readings are side views, one with the
+ * left leg forward, one with the right): no rule on the drawing can pick
+ * one, the moving hint reads both as side views and matches either
+ * (mirrored clips), so a side figure is scored under the reading nearer
+ * the guess, all pairs swapped together — a guess that mixes the sides of
+ * different limbs (arms swinging with the legs) still counts wrong.  The
+ * "as generated" columns score every figure against the generator's own
+ * labels.  Then per view for the stick figures, the flags (joints the
+ * guess says are from the prior), and the cost (work units of the slices).
  *
  * Pictures: OUT_DIR/<figure>.png, the drawing (grey), the true skeleton
  * (green), the guess (left side blue, right side red, guessed joints
@@ -57,9 +68,9 @@ static tm_doc_t doc;
 static uint8_t grey[TM_STATIC_HINT_PIXELS];
 
 typedef struct {
-    int n, joints, within, limbs, limbs_right, within_e, limbs_right_e, flagged;
-    int joint_within[TM_JOINT_COUNT];   /* either view */
-    double err, err_e;
+    int n, joints, within, limbs, limbs_right, within_g, limbs_right_g, flagged;
+    int joint_within[TM_JOINT_COUNT];   /* strict */
+    double err, err_g;                  /* strict, as generated */
 } agg_t;
 
 /* Mean error (fraction of height) of guess against truth, joints within
@@ -93,21 +104,43 @@ static float score(const float (*gj)[2], const tm_sketch_skeleton_t *t, float h,
     return sum / TM_JOINT_COUNT;
 }
 
-static void agg_add(agg_t *a, const float (*gj)[2], const uint8_t *flags, const tm_sketch_skeleton_t *t, float h)
+/* How a figure of view v is scored strictly (see the header): 0 as
+ * generated, 1 mirrored (a back view read as the front view it draws), 2
+ * the nearer of the two (a side view). */
+static int reading_of(vf_view_t v)
 {
-    int w, r, we, re;
+    return v == VF_BACK ? 1 : v == VF_SIDE_LEFT || v == VF_SIDE_RIGHT ? 2 : 0;
+}
+
+/* The strict score of a figure of view v; *mir: 1 when its truth was
+ * read mirrored. */
+static float strict_score(const float (*gj)[2], const tm_sketch_skeleton_t *t, float h, vf_view_t v, int *within,
+                          int *right, int *mir)
+{
+    int w, r, wm, rm;
+    float e = score(gj, t, h, 0, &w, &r), em = score(gj, t, h, 1, &wm, &rm);
+    int rd = reading_of(v);
+    *mir = rd == 1 || (rd == 2 && em < e);
+    *within = *mir ? wm : w;
+    *right = *mir ? rm : r;
+    return *mir ? em : e;
+}
+
+static void agg_add(agg_t *a, const float (*gj)[2], const uint8_t *flags, const tm_sketch_skeleton_t *t, float h,
+                    vf_view_t v)
+{
+    int w, r, ws, rs, mir;
     float e = score(gj, t, h, 0, &w, &r);
-    float em = score(gj, t, h, 1, &we, &re);
+    float es = strict_score(gj, t, h, v, &ws, &rs, &mir);
     a->n++;
     a->joints += TM_JOINT_COUNT;
     a->limbs += 4;
-    a->err += e;
-    a->within += w;
-    a->limbs_right += r;
-    /* either view: the labelling with the smaller error */
-    int mir = em < e;
-    if (mir) { a->err_e += em; a->within_e += we; a->limbs_right_e += re; }
-    else { a->err_e += e; a->within_e += w; a->limbs_right_e += r; }
+    a->err_g += e;
+    a->within_g += w;
+    a->limbs_right_g += r;
+    a->err += es;
+    a->within += ws;
+    a->limbs_right += rs;
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
         int k = mir ? (int)tm_skeleton_joint_mirror((tm_joint_t)j) : j;
         a->joint_within[j] += hypotf(gj[k][0] - t->joints[j][0], gj[k][1] - t->joints[j][1]) <= 0.05f * h;
@@ -120,7 +153,7 @@ static void agg_print(const char *label, const agg_t *a)
     if (!a->n) return;
     printf("  %-22s %4d  %6.1f %%  %5.0f %%  %5.0f %%   | %6.1f %%  %5.0f %%  %5.0f %%\n", label, a->n,
            100.0 * a->err / a->n, 100.0 * a->within / a->joints, 100.0 * a->limbs_right / a->limbs,
-           100.0 * a->err_e / a->n, 100.0 * a->within_e / a->joints, 100.0 * a->limbs_right_e / a->limbs);
+           100.0 * a->err_g / a->n, 100.0 * a->within_g / a->joints, 100.0 * a->limbs_right_g / a->limbs);
 }
 
 /* ---- pictures --------------------------------------------------------------- */
@@ -199,7 +232,6 @@ int main(int argc, char **argv)
     if (!have_db) printf("eval_guess: no database %s: today's guess and the hint prior are left out.\n", dbp);
     static agg_t all[M_N][VF_STYLES], per_view[VF_VIEWS][VF_STYLES];
     uint32_t max_slice = 0, slices_max = 0;
-    double units_sum = 0;
     int n_fig = 0, no_hint = 0;
     for (int st = 0; st < VF_STYLES; st++)
         for (int v = 0; v < VF_VIEWS; v++)
@@ -228,7 +260,7 @@ int main(int argc, char **argv)
                             has_hp = tm_static_hint_pose(&hint, hp) > 0;
                         }
                         if (have_db && !has_hp) no_hint++;
-                        if (has_hp) agg_add(&all[M_TODAY][st], (const float (*)[2])hp, NULL, &fig.skel, H);
+                        if (has_hp) agg_add(&all[M_TODAY][st], (const float (*)[2])hp, NULL, &fig.skel, H, sp.view);
                         /* the new guess, with the hint's pose as prior (as the station does) */
                         tm_sketch_skeleton_t sk;
                         char msg[256];
@@ -237,15 +269,15 @@ int main(int argc, char **argv)
                         tm_guess_result(&guess, &sk, msg, sizeof msg);
                         if (guess.max_slice_units > max_slice) max_slice = guess.max_slice_units;
                         if (guess.slices > slices_max) slices_max = guess.slices;
-                        agg_add(&all[M_NEW][st], (const float (*)[2])sk.joints, guess.guessed, &fig.skel, H);
-                        agg_add(&per_view[v][st], (const float (*)[2])sk.joints, guess.guessed, &fig.skel, H);
+                        agg_add(&all[M_NEW][st], (const float (*)[2])sk.joints, guess.guessed, &fig.skel, H, sp.view);
+                        agg_add(&per_view[v][st], (const float (*)[2])sk.joints, guess.guessed, &fig.skel, H, sp.view);
                         char name[160];
                         snprintf(name, sizeof name, "%s-%s-%s-%s-%s", st ? "outline" : "stick", vf_view_name[v],
                                  vf_arms_name[a], vf_legs_name[l], p ? "cartoon" : "adult");
                         picture(out, name, &fig.skel, (const float (*)[2])sk.joints, guess.guessed);
                         if (list) {
-                            int w, r;
-                            float e = score((const float (*)[2])sk.joints, &fig.skel, H, 0, &w, &r);
+                            int w, r, mir;
+                            float e = strict_score((const float (*)[2])sk.joints, &fig.skel, H, sp.view, &w, &r, &mir);
                             printf("%-50s err %5.1f %%  within %2d/16  L/R %d/4  outline %d  pelvis %4.1f %%  %s\n", name,
                                    100 * e, w, r, guess.outline,
                                    100 * hypotf(sk.joints[0][0] - fig.skel.joints[0][0], sk.joints[0][1] - fig.skel.joints[0][1]) / H,
@@ -255,15 +287,14 @@ int main(int argc, char **argv)
                         uint8_t flags[TM_JOINT_COUNT];
                         tm_guess_skeleton(&doc, doc.cur, NULL, &guess, &sk, msg, sizeof msg);
                         memcpy(flags, guess.guessed, sizeof flags);
-                        units_sum += 0;
-                        agg_add(&all[M_NEW_NOHINT][st], (const float (*)[2])sk.joints, flags, &fig.skel, H);
+                        agg_add(&all[M_NEW_NOHINT][st], (const float (*)[2])sk.joints, flags, &fig.skel, H, sp.view);
                     }
     printf("Skeleton guess on %d visitor figures (%s; sticks drawn a stroke a %s); errors in %% of figure height\n",
            n_fig, dbp, joined ? "limb" : "bone");
     if (no_hint) printf("(%d figures had no hint pose: today's guess leaves them out)\n", no_hint);
     static const char *const style_name[VF_STYLES] = { "stick figures", "outlines" };
     for (int st = 0; st < VF_STYLES; st++) {
-        printf("\n%s                     n   mean err  ≤5 %%   L/R ok  | either view: mean  ≤5 %%   L/R ok\n",
+        printf("\n%s (strict)            n   mean err  ≤5 %%   L/R ok  | as generated: mean  ≤5 %%   L/R ok\n",
                style_name[st]);
         for (int m = 0; m < M_N; m++) agg_print(method_name[m], &all[m][st]);
     }
@@ -274,7 +305,7 @@ int main(int argc, char **argv)
         for (int v = 0; v < VF_VIEWS; v++) agg_print(view_label[v], &per_view[v][st]);
     }
     for (int st = 0; st < VF_STYLES; st++) {
-        printf("\nnew guess, hint prior, %s: joints within 5 %% (either view)\n ", style_name[st]);
+        printf("\nnew guess, hint prior, %s: joints within 5 %% (strict)\n ", style_name[st]);
         for (int j = 0; j < TM_JOINT_COUNT; j++)
             printf(" %s %.0f%%", tm_skeleton_joint_id((tm_joint_t)j), 100.0 * all[M_NEW][st].joint_within[j] / all[M_NEW][st].n);
         printf("\n");
