@@ -212,6 +212,10 @@
 #ifndef TM_GUESS_GRID
 #define TM_GUESS_GRID 128            /* mask cells on the ink box's longer side */
 #endif
+#ifndef TM_GUESS_KNEE_BEND
+#define TM_GUESS_KNEE_BEND 0.012f    /* a knee this far (× height) off its
+                                        leg's line is bent: seen from the side */
+#endif
 #ifndef TM_GUESS_SLICE_UNITS
 #define TM_GUESS_SLICE_UNITS 5000    /* default budget of one slice (≈ 5 M
                                         aarch64 instructions)               */

@@ -68,6 +68,21 @@ static void limb_make(tm_guess_t *g, int e, int j, limb_t *L)
     memcpy(L->mid, L->start, sizeof L->mid);
 }
 
+/* 1 when stroke end e is where a limb's two strokes meet: of the stroke
+ * ends there, one's stroke comes from near the limb's start and one's
+ * goes on to its tip (not a joint of a limb beside it). */
+static int joins_limb(const tm_guess_t *g, int e, const limb_t *L)
+{
+    int from = 0, to = 0;
+    for (int q = 0; q < g->n_stroke_ends; q++) {
+        if (tm_guess_dist(g->stroke_ends[q], g->stroke_ends[e]) > 2.0f * g->cell) continue;
+        const float *o = g->stroke_ends[q ^ 1];
+        from |= tm_guess_dist(o, L->start) <= 0.05f * g->height;
+        to |= tm_guess_dist(o, L->tip) <= 2.0f * g->cell;
+    }
+    return from && to;
+}
+
 /* The bend of a limb from start to tip along the axis path (path[0..m)):
  * the farthest point from the chord when clear, else at ratio of its
  * length. */
@@ -107,11 +122,21 @@ static void limb_bend(tm_guess_t *g, limb_t *L, float ratio)
         const float *p = g->stroke_ends[e];
         float px = p[0] - L->start[0], py = p[1] - L->start[1];
         float along = cl > 0 ? (px * cx + py * cy) / cl : 0;
-        if (along < 0.25f * cl || along > 0.8f * cl || fabsf(px * cy - py * cx) / (cl + 1e-6f) > 2.0f * g->cell) continue;
+        if (along < 0.25f * cl || along > 0.8f * cl || fabsf(px * cy - py * cx) / (cl + 1e-6f) > 0.2f * cl) continue;
+        /* on this limb's axis (a bend too slight for the test above):
+         * the bend is the axis point nearest it (an outline's edges
+         * meet off the axis, by the limb's half-width) */
+        int on = -1;
+        float dmin = 2.5f * g->cell;
+        for (int i = 0; i < n; i++) {
+            float di = tm_guess_dist(p, g->path[i]);
+            if (di <= dmin) { dmin = di; on = i; }
+        }
+        if (on < 0 || !joins_limb(g, e, L)) continue;
         float d = fabsf(along - ratio * cl);
         if (d < near) {
             near = d;
-            memcpy(L->mid, p, sizeof L->mid);
+            memcpy(L->mid, L->width <= 4 ? p : g->path[on], sizeof L->mid);
         }
     }
 }
@@ -207,7 +232,7 @@ static int a_is_left(const tm_guess_t *g, const limb_t *A, const limb_t *B, int 
     const float (*P)[2] = (const float (*)[2])g->prior;
     float H = g->height;
     float cdx = A->mid[0] + A->tip[0] - B->mid[0] - B->tip[0];
-    if (!g->has_prior || fabsf(cdx) > 0.05f * H) return cdx >= 0;
+    if (!g->has_prior || fabsf(cdx) > 4.0f * g->cell) return cdx >= 0;
     float ab = tm_guess_dist(A->mid, P[j0 + 1]) + tm_guess_dist(A->tip, P[j0 + 2]) + tm_guess_dist(B->mid, P[j0 + 4]) + tm_guess_dist(B->tip, P[j0 + 5]);
     float ba = tm_guess_dist(B->mid, P[j0 + 1]) + tm_guess_dist(B->tip, P[j0 + 2]) + tm_guess_dist(A->mid, P[j0 + 4]) + tm_guess_dist(A->tip, P[j0 + 5]);
     return ab <= ba;
@@ -603,6 +628,115 @@ static int arm_from_strokes(tm_guess_t *g, const float x[2], const float (*J)[2]
     return best > 0;
 }
 
+/* The chain of strokes drawn end to end from stroke end e0 (at most
+ * three): its far end, the first joint between two of its strokes, its
+ * length.  Returns 1 when the chain has a joint. */
+static int stroke_chain(const tm_guess_t *g, int e0, float far[2], float joint[2], float *len)
+{
+    int cur = e0, has_joint = 0;
+    *len = 0;
+    for (int step = 0; step < 3; step++) {
+        int si = cur / 2, npt = g->stroke_npt[si];
+        const float (*P)[2] = (const float (*)[2])&g->stroke_pts[g->stroke_pt0[si]];
+        for (int q = 1; q < npt; q++) *len += tm_guess_dist(P[q - 1], P[q]);
+        memcpy(far, g->stroke_ends[cur ^ 1], 2 * sizeof far[0]);
+        int next = -1;
+        for (int q = 0; q < g->n_stroke_ends && next < 0; q++)
+            if (q / 2 != si && q / 2 != e0 / 2 && tm_guess_dist(g->stroke_ends[q], far) < 1.5f * g->cell) next = q;
+        if (next < 0) break;
+        if (!has_joint) { memcpy(joint, far, 2 * sizeof joint[0]); has_joint = 1; }
+        cur = next;
+    }
+    return has_joint;
+}
+
+/* Two legs that thinning merged into one line (drawn close together),
+ * read back from their strokes: of the chains of strokes that set off
+ * downwards from near the pelvis x, as long as a leg, the two whose far
+ * ends are farthest apart, when that is more than two cells and they
+ * share no stroke.  Knees where two of a chain's strokes meet, else at
+ * ratio.  1 when found (into L[0], L[1]). */
+static int legs_from_strokes(tm_guess_t *g, const float x[2], float ratio, limb_t L[2])
+{
+    float H = g->height, best = 2.0f * g->cell;
+    float far[TM_GUESS_MAX_ENDS][2], joint[TM_GUESS_MAX_ENDS][2];
+    int e0s[TM_GUESS_MAX_ENDS], has_j[TM_GUESS_MAX_ENDS], n = 0, bi = -1, bj = -1;
+    for (int e0 = 0; e0 < g->n_stroke_ends && n < TM_GUESS_MAX_ENDS; e0++) {
+        if (tm_guess_dist(g->stroke_ends[e0], x) > 0.05f * H || g->stroke_dirs[e0][1] < 0.5f) continue;
+        float len;
+        has_j[n] = stroke_chain(g, e0, far[n], joint[n], &len);
+        if (len < 0.15f * H || len > 0.8f * H || far[n][1] < x[1] + 0.12f * H) continue;
+        e0s[n++] = e0;
+    }
+    for (int i = 0; i < n; i++)
+        for (int j = i + 1; j < n; j++) {
+            float d = tm_guess_dist(far[i], far[j]);
+            if (e0s[i] / 2 != e0s[j] / 2 && d > best) { best = d; bi = i; bj = j; }
+        }
+    if (bi < 0) return 0;
+    const int pick[2] = { bi, bj };
+    for (int k = 0; k < 2; k++) {
+        int i = pick[k];
+        memset(&L[k], 0, sizeof L[k]);
+        memcpy(L[k].start, x, sizeof L[k].start);
+        memcpy(L[k].tip, far[i], sizeof L[k].tip);
+        if (has_j[i] && tm_guess_dist(joint[i], x) > 0.2f * H * 0.3f && tm_guess_dist(joint[i], far[i]) > 0.2f * H * 0.3f) {
+            memcpy(L[k].mid, joint[i], sizeof L[k].mid);
+        } else {
+            L[k].mid[0] = x[0] + ratio * (far[i][0] - x[0]);
+            L[k].mid[1] = x[1] + ratio * (far[i][1] - x[1]);
+        }
+        L[k].sharp = 1;
+    }
+    g->units += (uint32_t)g->n_stroke_ends / 4u;
+    return 1;
+}
+
+/* Signed offset of joint j0 + 1 (a knee) from the line of j0 and j0 + 2,
+ * screen x of the perpendicular, over the height. */
+static float bend_offset(const float (*J)[2], int j0, float h)
+{
+    const float *a = J[j0], *m = J[j0 + 1], *b = J[j0 + 2];
+    float dx = b[0] - a[0], dy = b[1] - a[1], l = sqrtf(dx * dx + dy * dy);
+    if (l < 1e-3f) return 0;
+    float cr = ((m[0] - a[0]) * dy - (m[1] - a[1]) * dx) / l;   /* > 0: the knee on the chord's screen right, legs down */
+    return (dy >= 0 ? cr : -cr) / h;
+}
+
+/* Legs seen from the side: a knee bent clearly (a bend is visible only
+ * across the line of sight; seen from the front the knee bends towards
+ * the viewer), and not both knees bent to opposite sides (a frontal squat
+ * or bow legs, mirror images).  Walking, the arms swing against the
+ * legs: the arm ahead is on the other side from the leg ahead.  So when
+ * the legs show from the side and the arms are apart, the leg on the same
+ * screen side as the left arm is the right leg (either way round is the
+ * same drawing of a walk and of its mirror; the moving hint then reads a
+ * side view from the opposite swings, sketch_view.c).  half_width: the
+ * legs' half-width over the height. */
+static void legs_against_arms(const tm_guess_t *g, tm_guess_fit_t *F, float half_width)
+{
+    float (*J)[2] = F->joints, H = g->height;
+    float b0 = bend_offset((const float (*)[2])J, TM_JOINT_L_HIP, H), b1 = bend_offset((const float (*)[2])J, TM_JOINT_R_HIP, H);
+    /* an outline's axis wavers by about its half-width where the limb
+     * meets the body */
+    const float thr = TM_GUESS_KNEE_BEND > half_width ? TM_GUESS_KNEE_BEND : half_width;
+    int bent0 = fabsf(b0) > thr, bent1 = fabsf(b1) > thr;
+    if (!bent0 && !bent1) return;
+    if (bent0 && bent1 && (b0 > 0) != (b1 > 0)) return;
+    float arm = J[TM_JOINT_L_ELBOW][0] + J[TM_JOINT_L_WRIST][0] - J[TM_JOINT_R_ELBOW][0] - J[TM_JOINT_R_WRIST][0];
+    float leg = J[TM_JOINT_L_KNEE][0] + J[TM_JOINT_L_ANKLE][0] - J[TM_JOINT_R_KNEE][0] - J[TM_JOINT_R_ANKLE][0];
+    if (fabsf(arm) < 0.05f * H || fabsf(leg) < 0.05f * H || (arm > 0) != (leg > 0)) return;
+    for (int j = TM_JOINT_L_HIP; j < TM_JOINT_L_HIP + 3; j++) {
+        float t[2] = { J[j][0], J[j][1] };
+        memcpy(J[j], J[j + 3], sizeof t);
+        memcpy(J[j + 3], t, sizeof t);
+        uint8_t q = F->guessed[j];
+        F->guessed[j] = F->guessed[j + 3];
+        F->guessed[j + 3] = q;
+    }
+    F->left_on_right = 0;
+}
+
 void tm_guess_fit(tm_guess_t *g, int k)
 {
     tm_guess_fit_t *F = &g->fit[k];
@@ -687,6 +821,11 @@ void tm_guess_fit(tm_guess_t *g, int k)
     for (int c = 0; c < 2; c++)
         J[TM_JOINT_SPINE][c] = J[TM_JOINT_NECK][c] + R.spine * (J[TM_JOINT_ROOT][c] - J[TM_JOINT_NECK][c]);
 
+    /* legs thinning merged into one line, from their strokes (the
+     * readings are compared by what their axes found) */
+    F->legs_found = n_legs;
+    if (n_legs == 1 && k == 0 && g->n_stroke_ends && legs_from_strokes(g, J[TM_JOINT_ROOT], R.leg, legs)) n_legs = 2;
+
     /* arms thinning merged with the body, from their strokes (the
      * readings are compared by what their axes found) */
     F->arms_found = n_arms;
@@ -707,7 +846,10 @@ void tm_guess_fit(tm_guess_t *g, int k)
     float s = pl > 1e-3f ? fl / pl : 1.0f;
     put_pair(g, F, TM_JOINT_L_HIP, legs, n_legs, s, PR[TM_JOINT_ROOT], J[TM_JOINT_ROOT]);
     put_pair(g, F, TM_JOINT_L_SHOULDER, arms, n_arms, s, PR[TM_JOINT_NECK], J[TM_JOINT_NECK]);
-    F->legs_found = n_legs;
+    if (n_legs == 2 && n_arms == 2) {
+        int w = legs[0].width > legs[1].width ? legs[0].width : legs[1].width;
+        legs_against_arms(g, F, (float)w / 3.0f * g->cell / g->height);
+    }
     F->ok = 1;
     g->units += g->n_list * 600u / 1000u + 100u;   /* aarch64, measured */
 }
