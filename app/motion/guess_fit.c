@@ -582,52 +582,6 @@ static float seg_dist(const float p[2], const float a[2], const float b[2])
     return tm_guess_dist(p, q);
 }
 
-/* An arm that thinning merged with the body (hanging close to it), read
- * back from the strokes: the longest chain of strokes drawn end to end
- * from near the shoulder point x whose far end is clear of the trunk, the
- * head and the limbs already found (n of them in found[]).  Its bend is
- * where two of its strokes meet, else at ratio.  1 when found. */
-static int arm_from_strokes(tm_guess_t *g, const float x[2], const float (*J)[2], const limb_t *found, int n,
-                            float ratio, limb_t *L)
-{
-    float H = g->height, best = 0;
-    for (int e0 = 0; e0 < g->n_stroke_ends; e0++) {
-        if (tm_guess_dist(g->stroke_ends[e0], x) > 0.05f * H) continue;
-        float far[2], joint[2] = { 0, 0 }, len = 0;
-        int cur = e0, has_joint = 0;
-        for (int step = 0; step < 3; step++) {
-            int si = cur / 2, npt = g->stroke_npt[si];
-            const float (*P)[2] = (const float (*)[2])&g->stroke_pts[g->stroke_pt0[si]];
-            for (int q = 1; q < npt; q++) len += tm_guess_dist(P[q - 1], P[q]);
-            memcpy(far, g->stroke_ends[cur ^ 1], sizeof far);
-            int next = -1;
-            for (int q = 0; q < g->n_stroke_ends && next < 0; q++)
-                if (q / 2 != si && q / 2 != e0 / 2 && tm_guess_dist(g->stroke_ends[q], far) < 1.5f * g->cell) next = q;
-            if (next < 0) break;
-            if (!has_joint) { memcpy(joint, far, sizeof joint); has_joint = 1; }
-            cur = next;
-        }
-        if (len < 0.15f * H || len > 0.7f * H || len <= best) continue;
-        if (tm_guess_dist(far, x) < 0.1f * H || tm_guess_dist(far, J[TM_JOINT_HEAD]) < 0.1f * H) continue;
-        if (seg_dist(far, J[TM_JOINT_NECK], J[TM_JOINT_ROOT]) < 0.04f * H) continue;
-        int clash = 0;
-        for (int i = 0; i < n; i++)
-            if (tm_guess_dist(far, found[i].tip) < 0.05f * H || tm_guess_dist(far, found[i].mid) < 0.05f * H) clash = 1;
-        if (clash) continue;
-        best = len;
-        memcpy(L->start, x, sizeof L->start);
-        memcpy(L->tip, far, sizeof L->tip);
-        if (has_joint && tm_guess_dist(joint, x) > 0.2f * len && tm_guess_dist(joint, far) > 0.2f * len) {
-            memcpy(L->mid, joint, sizeof L->mid);
-        } else {
-            L->mid[0] = x[0] + ratio * (far[0] - x[0]);
-            L->mid[1] = x[1] + ratio * (far[1] - x[1]);
-        }
-        L->sharp = 1;
-    }
-    return best > 0;
-}
-
 /* The chain of strokes drawn end to end from stroke end e0 (at most
  * three): its far end, the first joint between two of its strokes, its
  * length.  Returns 1 when the chain has a joint. */
@@ -648,6 +602,44 @@ static int stroke_chain(const tm_guess_t *g, int e0, float far[2], float joint[2
         cur = next;
     }
     return has_joint;
+}
+
+/* An arm that thinning merged with the body (hanging close to it), read
+ * back from the strokes: the longest chain of strokes drawn end to end
+ * from near the shoulder point x whose far end is clear of the trunk, the
+ * head and the limbs already found (n of them in found[]).  Its bend is
+ * where two of its strokes meet, else at ratio.  1 when found. */
+static int arm_from_strokes(tm_guess_t *g, const float x[2], const float down[2], const float (*J)[2],
+                            const limb_t *found, int n, float ratio, limb_t *L)
+{
+    float H = g->height, best = 0;
+    /* the arms leave the trunk near x, or a little down it (a neck
+     * placed inside a large head circle) */
+    float x2[2] = { x[0] + 0.12f * H * down[0], x[1] + 0.12f * H * down[1] };
+    for (int e0 = 0; e0 < g->n_stroke_ends; e0++) {
+        if (tm_guess_dist(g->stroke_ends[e0], x) > 0.05f * H && seg_dist(g->stroke_ends[e0], x, x2) > 0.02f * H) continue;
+        float far[2], joint[2] = { 0, 0 }, len = 0;
+        int has_joint = stroke_chain(g, e0, far, joint, &len);
+        if (len < 0.15f * H || len > 0.7f * H || len <= best) continue;
+        if (tm_guess_dist(far, x) < 0.1f * H || tm_guess_dist(far, J[TM_JOINT_HEAD]) < 0.1f * H) continue;
+        if (seg_dist(far, J[TM_JOINT_NECK], J[TM_JOINT_ROOT]) < 0.04f * H) continue;
+        int clash = 0;
+        for (int i = 0; i < n; i++)
+            if (tm_guess_dist(far, found[i].tip) < 0.05f * H || tm_guess_dist(far, found[i].mid) < 0.05f * H) clash = 1;
+        if (clash) continue;
+        best = len;
+        memcpy(L->start, g->stroke_ends[e0], sizeof L->start);
+        memcpy(L->tip, far, sizeof L->tip);
+        const float *st = g->stroke_ends[e0];
+        if (has_joint && tm_guess_dist(joint, st) > 0.2f * len && tm_guess_dist(joint, far) > 0.2f * len) {
+            memcpy(L->mid, joint, sizeof L->mid);
+        } else {
+            L->mid[0] = st[0] + ratio * (far[0] - st[0]);
+            L->mid[1] = st[1] + ratio * (far[1] - st[1]);
+        }
+        L->sharp = 1;
+    }
+    return best > 0;
 }
 
 /* Two legs that thinning merged into one line (drawn close together),
@@ -835,8 +827,19 @@ void tm_guess_fit(tm_guess_t *g, int k)
         int m = 0;
         for (int i = 0; i < n_arms; i++) all[m++] = arms[i];
         for (int i = 0; i < n_legs; i++) all[m++] = legs[i];
-        if (!arm_from_strokes(g, x, (const float (*)[2])J, all, m, R.arm, &arms[n_arms])) break;
+        if (!arm_from_strokes(g, x, down, (const float (*)[2])J, all, m, R.arm, &arms[n_arms])) break;
         n_arms++;
+    }
+    /* arms read from strokes drawn from one point below the neck found
+     * (inside a large head circle): the neck is there */
+    if (n_arms == 2 && F->arms_found < 2 && tm_guess_dist(arms[0].start, arms[1].start) < 0.03f * g->height) {
+        float nk[2] = { 0.5f * (arms[0].start[0] + arms[1].start[0]), 0.5f * (arms[0].start[1] + arms[1].start[1]) };
+        float along = (nk[0] - J[TM_JOINT_NECK][0]) * down[0] + (nk[1] - J[TM_JOINT_NECK][1]) * down[1];
+        if (along > 0.02f * g->height && along < 0.12f * g->height) {
+            memcpy(J[TM_JOINT_NECK], nk, sizeof nk);
+            for (int c = 0; c < 2; c++)
+                J[TM_JOINT_SPINE][c] = J[TM_JOINT_NECK][c] + R.spine * (J[TM_JOINT_ROOT][c] - J[TM_JOINT_NECK][c]);
+        }
     }
 
     /* limbs; a missing pair from the prior, scaled by the neck–pelvis
