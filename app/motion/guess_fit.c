@@ -482,14 +482,15 @@ static void sharpen_on_trunk(const tm_guess_t *g, limb_t *A, const float neck[2]
     memcpy(A->start, x, sizeof A->start);
 }
 
-/* Legs drawn as one line (together, or seen from the side) still start
- * where two strokes set off downwards and at most one goes on up (the
- * spine): of such stroke-end clusters on the path (g->pcell, n cells)
- * within 0.15 of the height of the pelvis P placed by proportion, the
- * nearest; returns its path cell, or P. */
-static int legs_fork(tm_guess_t *g, int n, int P)
+/* Legs drawn as one line (together, or seen from the side), or merged
+ * by thinning down to the knees, still start where two strokes set off
+ * downwards and at most one goes on up (the spine): of such stroke-end
+ * clusters on the path (g->pcell, n cells) within range (× height) of
+ * the pelvis P and at least lo (path length) from the head, the nearest;
+ * returns its path cell, or P. */
+static int legs_fork(tm_guess_t *g, int n, int P, float range, float lo)
 {
-    float best = 0.15f * g->height / g->cell;
+    float best = range * g->height / g->cell;
     int bc = P;
     for (int e = 0; e < g->n_stroke_ends; e++) {
         int down = 0, up = 0;
@@ -502,7 +503,7 @@ static int legs_fork(tm_guess_t *g, int n, int P)
         for (int i = 0; i < n; i++) {
             float q[2];
             tm_guess_cell_pos(g, g->pcell[i], q);
-            if (tm_guess_dist(q, g->stroke_ends[e]) > 2.5f * g->cell) continue;
+            if (tm_guess_dist(q, g->stroke_ends[e]) > 2.5f * g->cell || g->dist[g->pcell[i]] < lo) continue;
             float d = fabsf(g->dist[g->pcell[i]] - g->dist[P]);
             if (d < best) { best = d; bc = g->pcell[i]; }
             break;
@@ -583,9 +584,9 @@ static float seg_dist(const float p[2], const float a[2], const float b[2])
 }
 
 /* The chain of strokes drawn end to end from stroke end e0 (at most
- * three): its far end, the first joint between two of its strokes, its
- * length.  Returns 1 when the chain has a joint. */
-static int stroke_chain(const tm_guess_t *g, int e0, float far[2], float joint[2], float *len)
+ * three, each next the nearest end within gap cells): its far end, the first joint between two
+ * of its strokes, its length.  Returns 1 when the chain has a joint. */
+static int stroke_chain(const tm_guess_t *g, int e0, float gap, float far[2], float joint[2], float *len)
 {
     int cur = e0, has_joint = 0;
     *len = 0;
@@ -595,8 +596,12 @@ static int stroke_chain(const tm_guess_t *g, int e0, float far[2], float joint[2
         for (int q = 1; q < npt; q++) *len += tm_guess_dist(P[q - 1], P[q]);
         memcpy(far, g->stroke_ends[cur ^ 1], 2 * sizeof far[0]);
         int next = -1;
-        for (int q = 0; q < g->n_stroke_ends && next < 0; q++)
-            if (q / 2 != si && q / 2 != e0 / 2 && tm_guess_dist(g->stroke_ends[q], far) < 1.5f * g->cell) next = q;
+        float nd = gap * g->cell;
+        for (int q = 0; q < g->n_stroke_ends; q++)
+            if (q / 2 != si && q / 2 != e0 / 2 && tm_guess_dist(g->stroke_ends[q], far) < nd) {
+                nd = tm_guess_dist(g->stroke_ends[q], far);
+                next = q;
+            }
         if (next < 0) break;
         if (!has_joint) { memcpy(joint, far, 2 * sizeof joint[0]); has_joint = 1; }
         cur = next;
@@ -619,7 +624,7 @@ static int arm_from_strokes(tm_guess_t *g, const float x[2], const float down[2]
     for (int e0 = 0; e0 < g->n_stroke_ends; e0++) {
         if (tm_guess_dist(g->stroke_ends[e0], x) > 0.05f * H && seg_dist(g->stroke_ends[e0], x, x2) > 0.02f * H) continue;
         float far[2], joint[2] = { 0, 0 }, len = 0;
-        int has_joint = stroke_chain(g, e0, far, joint, &len);
+        int has_joint = stroke_chain(g, e0, 1.5f, far, joint, &len);
         if (len < 0.15f * H || len > 0.7f * H || len <= best) continue;
         if (tm_guess_dist(far, x) < 0.1f * H || tm_guess_dist(far, J[TM_JOINT_HEAD]) < 0.1f * H) continue;
         if (seg_dist(far, J[TM_JOINT_NECK], J[TM_JOINT_ROOT]) < 0.04f * H) continue;
@@ -644,25 +649,27 @@ static int arm_from_strokes(tm_guess_t *g, const float x[2], const float down[2]
 
 /* Two legs that thinning merged into one line (drawn close together),
  * read back from their strokes: of the chains of strokes that set off
- * downwards from near the pelvis x, as long as a leg, the two whose far
- * ends are farthest apart, when that is more than two cells and they
+ * downwards from near the pelvis x, as long as a leg (and 0.7 of the
+ * longest), the two whose far ends are farthest apart, when that is more than two cells and they
  * share no stroke.  Knees where two of a chain's strokes meet, else at
  * ratio.  1 when found (into L[0], L[1]). */
 static int legs_from_strokes(tm_guess_t *g, const float x[2], float ratio, limb_t L[2])
 {
     float H = g->height, best = 2.0f * g->cell;
-    float far[TM_GUESS_MAX_ENDS][2], joint[TM_GUESS_MAX_ENDS][2];
+    float far[TM_GUESS_MAX_ENDS][2], joint[TM_GUESS_MAX_ENDS][2], lens[TM_GUESS_MAX_ENDS], longest = 0;
     int e0s[TM_GUESS_MAX_ENDS], has_j[TM_GUESS_MAX_ENDS], n = 0, bi = -1, bj = -1;
     for (int e0 = 0; e0 < g->n_stroke_ends && n < TM_GUESS_MAX_ENDS; e0++) {
         if (tm_guess_dist(g->stroke_ends[e0], x) > 0.05f * H || g->stroke_dirs[e0][1] < 0.5f) continue;
-        float len;
-        has_j[n] = stroke_chain(g, e0, far[n], joint[n], &len);
-        if (len < 0.15f * H || len > 0.8f * H || far[n][1] < x[1] + 0.12f * H) continue;
+        has_j[n] = stroke_chain(g, e0, 3.0f, far[n], joint[n], &lens[n]);
+        if (lens[n] < 0.15f * H || lens[n] > 0.8f * H || far[n][1] < x[1] + 0.12f * H) continue;
+        if (lens[n] > longest) longest = lens[n];
         e0s[n++] = e0;
     }
+    /* whole legs, not a thigh whose shin stroke starts apart */
     for (int i = 0; i < n; i++)
         for (int j = i + 1; j < n; j++) {
             float d = tm_guess_dist(far[i], far[j]);
+            if (lens[i] < 0.7f * longest || lens[j] < 0.7f * longest) continue;
             if (e0s[i] / 2 != e0s[j] / 2 && d > best) { best = d; bi = i; bj = j; }
         }
     if (bi < 0) return 0;
@@ -760,13 +767,20 @@ void tm_guess_fit(tm_guess_t *g, int k)
             break;
         }
     }
-    int exit_c = g->pcell[exit_i];
+    int exit_c = g->pcell[exit_i], forked = 0;
     if (la == lb) {
         /* one line for both legs: the pelvis at the prior's share of it */
         float want = g->dist[exit_c] + R.pelvis * (g->dist[la] - g->dist[exit_c]);
         for (int i = 0; i < n; i++)
             if (g->dist[g->pcell[i]] <= want) { P = g->pcell[i]; break; }
-        P = legs_fork(g, n, P);
+        P = legs_fork(g, n, P, 0.15f, 0);
+    } else if (k == 0 && fminf(g->dist[la], g->dist[lb]) - g->dist[P] < 0.8f * (g->dist[P] - g->dist[exit_c])) {
+        /* legs shorter than the trunk: drawn close together, thinning
+         * merged them down to the knees; the pelvis where their strokes
+         * set off, in the lower half of the trunk found */
+        int P0 = P;
+        P = legs_fork(g, n, P, 0.3f, 0.5f * (g->dist[exit_c] + g->dist[P]));
+        forked = P != P0;
     }
     mark_path(g, P, E.head, 2);
     mark_path(g, la, P, 3);
@@ -816,7 +830,8 @@ void tm_guess_fit(tm_guess_t *g, int k)
     /* legs thinning merged into one line, from their strokes (the
      * readings are compared by what their axes found) */
     F->legs_found = n_legs;
-    if (n_legs == 1 && k == 0 && g->n_stroke_ends && legs_from_strokes(g, J[TM_JOINT_ROOT], R.leg, legs)) n_legs = 2;
+    if ((n_legs == 1 || forked) && k == 0 && g->n_stroke_ends && legs_from_strokes(g, J[TM_JOINT_ROOT], R.leg, legs))
+        n_legs = 2;
 
     /* arms thinning merged with the body, from their strokes (the
      * readings are compared by what their axes found) */
