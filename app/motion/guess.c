@@ -497,7 +497,10 @@ static uint32_t next_item_units(const tm_guess_t *g)
     case ST_CLOSE: return cells * 175u / 1000u + 1u;
     case ST_DT: return cells * 60u / 1000u + 1u;
     case ST_THIN: return TM_GUESS_ITEM_MAX_UNITS / 3 + g->n_list * 300u / 1000u + 1u;
-    default: return g->n_list * 600u / 1000u + 200u;
+    /* the fit: its axis work, and joining the axis' pieces and reading
+     * limbs back from strokes, which the axis alone does not tell
+     * (measured: up to 1.5 M instructions on the visitor figures) */
+    default: return g->n_list * 600u / 1000u + 200u + 1500u;
     }
 }
 

@@ -84,15 +84,20 @@ void tm_guess_link(tm_guess_t *g)
     for (uint32_t i = 0; i < g->n_list; i++)
         if (!state[g->mark[g->list[i]]]) g->mask[g->list[i]] = 0;
     while (pending > 0) {
+        /* the joined cells, then the pending ones (the pairs between
+         * them are the search) */
+        uint32_t nm = 0, np = 0;
+        for (uint32_t i = 0; i < g->n_list; i++)
+            if (g->mask[g->list[i]] && state[g->mark[g->list[i]]] == 2) g->hops[nm++] = g->list[i];
+        for (uint32_t i = 0; i < g->n_list; i++)
+            if (g->mask[g->list[i]] && state[g->mark[g->list[i]]] == 1) g->hops[nm + np++] = g->list[i];
         long best = -1;
         int ba = -1, bb = -1;
-        for (uint32_t i = 0; i < g->n_list; i++) {
-            int a = g->list[i];
-            if (!g->mask[a] || state[g->mark[a]] != 1) continue;
-            for (uint32_t j = 0; j < g->n_list; j++) {
-                int b = g->list[j];
-                if (!g->mask[b] || state[g->mark[b]] != 2) continue;
-                long dx = a % S - b % S, dy = a / S - b / S, d = dx * dx + dy * dy;
+        for (uint32_t i = nm; i < nm + np; i++) {
+            int a = g->hops[i], ax = a % S, ay = a / S;
+            for (uint32_t j = 0; j < nm; j++) {
+                int b = g->hops[j];
+                long dx = ax - b % S, dy = ay - b / S, d = dx * dx + dy * dy;
                 if (best < 0 || d < best) { best = d; ba = a; bb = b; }
             }
         }
@@ -103,7 +108,7 @@ void tm_guess_link(tm_guess_t *g)
         state[l] = 2;
         pending--;
         draw_line(g, ba, bb);
-        g->units += (uint32_t)(g->n_list * g->n_list / 4000u);
+        g->units += (uint32_t)((uint64_t)nm * np * 12u / 1000u) + g->n_list * 20u / 1000u;   /* aarch64 */
     }
     tm_guess_collect(g);
 }

@@ -64,8 +64,8 @@ int main(int argc, char **argv)
             tm_guess_begin(&guess, &doc, doc.cur, NULL);
             for (int s = 0; s < upto && !tm_guess_step(&guess, budget); s++) {}
         }
-        printf("figure %d: %u slices, largest %u units, stage %d, grid %dx%d, axis %u cells\n", fig, guess.slices,
-               guess.max_slice_units, guess.stage, guess.gw, guess.gh, guess.n_list);
+        printf("figure %d: %u slices, largest %u units, stage %d, grid %dx%d, axis %u cells, %d stroke ends\n", fig,
+               guess.slices, guess.max_slice_units, guess.stage, guess.gw, guess.gh, guess.n_list, guess.n_stroke_ends);
         return 0;
     }
     static double ms[240];
