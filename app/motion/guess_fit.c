@@ -221,16 +221,17 @@ static void prior_ratios(const float (*P)[2], ratios_t *r)
 
 /* ---- left and right ------------------------------------------------------------ */
 /* 1 when chain A is the character's left one (joints j0..j0+2 of the left
- * side, j0 + 3.. of the right).  Chains clearly apart are read as a front
- * view: the character's left on screen right (a back view looks the same
- * in a drawing; the moving hint then matches the mirrored view, which
- * moves alike).  The hint's pose is a blend of figures and their mirror
- * images, so its sides are not trusted there; chains that overlap (a side
- * view) go to the nearer limbs of the prior. */
+ * side, j0 + 3.. of the right).  Chains apart (by more than 4 cells) are
+ * read as facing the viewer: the character's left on screen right (a back
+ * view draws the same lines as the mirrored pose seen from the front, and
+ * the moving hint reads these labels as a front view, so the two agree;
+ * legs seen from the side are relabelled by legs_against_arms).  The
+ * hint's pose is a blend of figures and their mirror images, so its
+ * sides are not trusted there; chains that overlap go to the nearer limbs
+ * of the prior. */
 static int a_is_left(const tm_guess_t *g, const limb_t *A, const limb_t *B, int j0)
 {
     const float (*P)[2] = (const float (*)[2])g->prior;
-    float H = g->height;
     float cdx = A->mid[0] + A->tip[0] - B->mid[0] - B->tip[0];
     if (!g->has_prior || fabsf(cdx) > 4.0f * g->cell) return cdx >= 0;
     float ab = tm_guess_dist(A->mid, P[j0 + 1]) + tm_guess_dist(A->tip, P[j0 + 2]) + tm_guess_dist(B->mid, P[j0 + 4]) + tm_guess_dist(B->tip, P[j0 + 5]);

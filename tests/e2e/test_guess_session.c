@@ -47,16 +47,35 @@ static void test_guess_striding_figure(void **st)
         if (J[j][1] > bottom) bottom = J[j][1];
     }
     float h = bottom - top;
+    /* a side view: the two limbs of a pair move in one plane and the
+     * drawing does not show which is near, so each pair is scored under
+     * its nearer labelling (as tests/eval/eval_guess.c scores side views;
+     * README-guess.md) */
     double sum = 0;
-    for (int j = 0; j < TM_JOINT_COUNT; j++) sum += dist(sk->joints[j], J[j]);
+    int swapped[2] = { 0, 0 };
+    for (int j = 0; j < TM_JOINT_COUNT; j++)
+        if (j < TM_JOINT_L_SHOULDER) sum += dist(sk->joints[j], J[j]);
+    static const int first[2] = { TM_JOINT_L_SHOULDER, TM_JOINT_L_HIP };
+    for (int p = 0; p < 2; p++) {
+        double own = 0, other = 0;
+        for (int j = first[p]; j < first[p] + 6; j++) {
+            own += dist(sk->joints[j], J[j]);
+            other += dist(sk->joints[tm_skeleton_joint_mirror((tm_joint_t)j)], J[j]);
+        }
+        swapped[p] = other < own;
+        sum += swapped[p] ? other : own;
+    }
     double mean = sum / TM_JOINT_COUNT / h;
-    printf("guess on a striding figure: mean joint error %.1f%% of its height\n", 100 * mean);
-    assert_true(mean < 0.08);
-    /* the feet: each guessed ankle on its own drawn leg, not swapped */
-    assert_true(dist(sk->joints[TM_JOINT_L_ANKLE], J[TM_JOINT_L_ANKLE]) <
-                dist(sk->joints[TM_JOINT_L_ANKLE], J[TM_JOINT_R_ANKLE]) ||
-                dist(sk->joints[TM_JOINT_R_ANKLE], J[TM_JOINT_R_ANKLE]) <
-                dist(sk->joints[TM_JOINT_R_ANKLE], J[TM_JOINT_L_ANKLE]));
+    printf("guess on a striding figure: mean joint error %.1f%% of its height (arms %s, legs %s)\n", 100 * mean,
+           swapped[0] ? "read swapped" : "as drawn", swapped[1] ? "read swapped" : "as drawn");
+    assert_true(mean < 0.06);
+    /* every hand and foot on its own drawn limb, under that reading */
+    static const int ends[4] = { TM_JOINT_L_WRIST, TM_JOINT_R_WRIST, TM_JOINT_L_ANKLE, TM_JOINT_R_ANKLE };
+    for (int k = 0; k < 4; k++) {
+        int e = ends[k], o = tm_skeleton_joint_mirror((tm_joint_t)e);
+        const float *ge = sk->joints[swapped[k / 2] ? o : e];
+        assert_true(dist(ge, J[e]) < dist(ge, J[o]));
+    }
     assert_int_equal(app.pen.mode, TM_MODE_MARK);   /* ready to drag a joint */
 
     rig_golden_check(&r, "guess-skeleton-stride");

@@ -25,14 +25,13 @@
  * readings.  The strict truth is the one facing the viewer, the rule the
  * guess follows and the moving hint then reads as a front view: a back-view
  * figure is scored as the front-view figure it draws (its truth with all
- * pairs swapped); front and three-quarter figures as generated.  A side
- * view is its own partner (both readings are side views, one with the
- * left leg forward, one with the right): no rule on the drawing can pick
- * one, the moving hint reads both as side views and matches either
- * (mirrored clips), so a side figure is scored under the reading nearer
- * the guess, all pairs swapped together — a guess that mixes the sides of
- * different limbs (arms swinging with the legs) still counts wrong.  The
- * "as generated" columns score every figure against the generator's own
+ * pairs swapped); front and three-quarter figures as generated.  Seen
+ * exactly from the side, the two limbs of a pair move in one plane and
+ * the drawing does not show which is near: the left leg ahead and the
+ * right leg ahead draw the same lines, and so for the arms, independently
+ * (real walks swing either way round at some phases).  A side figure is
+ * therefore scored with each pair under its nearer labelling.  The "as
+ * generated" columns score every figure against the generator's own
  * labels.  Then per view for the stick figures, the flags (joints the
  * guess says are from the prior), and the cost (work units of the slices).
  *
@@ -74,8 +73,8 @@ typedef struct {
 } agg_t;
 
 /* Mean error (fraction of height) of guess against truth, joints within
- * 5 %, limbs on their side; mirror: score the guess with its sides
- * swapped. */
+ * 5 %, limbs on their side; mirror: bit 0 scores the guess with its arms
+ * swapped, bit 1 with its legs swapped. */
 static float score(const float (*gj)[2], const tm_sketch_skeleton_t *t, float h, int mirror, int *within,
                    int *right)
 {
@@ -83,7 +82,8 @@ static float score(const float (*gj)[2], const tm_sketch_skeleton_t *t, float h,
     *within = 0;
     *right = 0;
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
-        int k = mirror ? (int)tm_skeleton_joint_mirror((tm_joint_t)j) : j;
+        int leg = j >= TM_JOINT_L_HIP, arm = j >= TM_JOINT_L_SHOULDER && !leg;
+        int k = (arm && (mirror & 1)) || (leg && (mirror & 2)) ? (int)tm_skeleton_joint_mirror((tm_joint_t)j) : j;
         float dx = gj[k][0] - t->joints[j][0], dy = gj[k][1] - t->joints[j][1];
         float e = sqrtf(dx * dx + dy * dy) / h;
         sum += e;
@@ -92,7 +92,7 @@ static float score(const float (*gj)[2], const tm_sketch_skeleton_t *t, float h,
     static const int limb0[4] = { TM_JOINT_L_SHOULDER, TM_JOINT_R_SHOULDER, TM_JOINT_L_HIP, TM_JOINT_R_HIP };
     for (int l = 0; l < 4; l++) {
         int a = limb0[l], o = (int)tm_skeleton_joint_mirror((tm_joint_t)a);
-        int ga = mirror ? o : a;
+        int ga = mirror & (l < 2 ? 1 : 2) ? o : a;
         float own = 0, other = 0, apart = 0;
         for (int q = 1; q <= 2; q++) {
             own += hypotf(gj[ga + q][0] - t->joints[a + q][0], gj[ga + q][1] - t->joints[a + q][1]);
@@ -105,25 +105,33 @@ static float score(const float (*gj)[2], const tm_sketch_skeleton_t *t, float h,
 }
 
 /* How a figure of view v is scored strictly (see the header): 0 as
- * generated, 1 mirrored (a back view read as the front view it draws), 2
- * the nearer of the two (a side view). */
+ * generated, 3 mirrored (a back view read as the front view it draws),
+ * -1 each pair under its nearer labelling (a side view). */
 static int reading_of(vf_view_t v)
 {
-    return v == VF_BACK ? 1 : v == VF_SIDE_LEFT || v == VF_SIDE_RIGHT ? 2 : 0;
+    return v == VF_BACK ? 3 : v == VF_SIDE_LEFT || v == VF_SIDE_RIGHT ? -1 : 0;
 }
 
-/* The strict score of a figure of view v; *mir: 1 when its truth was
- * read mirrored. */
+/* The strict score of a figure of view v; *mir: the labelling its truth
+ * was read in (score's mirror bits). */
 static float strict_score(const float (*gj)[2], const tm_sketch_skeleton_t *t, float h, vf_view_t v, int *within,
                           int *right, int *mir)
 {
-    int w, r, wm, rm;
-    float e = score(gj, t, h, 0, &w, &r), em = score(gj, t, h, 1, &wm, &rm);
     int rd = reading_of(v);
-    *mir = rd == 1 || (rd == 2 && em < e);
-    *within = *mir ? wm : w;
-    *right = *mir ? rm : r;
-    return *mir ? em : e;
+    if (rd >= 0) {
+        *mir = rd;
+        return score(gj, t, h, rd, within, right);
+    }
+    /* a side view: arms and legs each under the nearer labelling (the
+     * error of each part depends on its own pair only) */
+    float best = 1e30f;
+    *mir = 0;
+    for (int m = 0; m < 4; m++) {
+        int w, r;
+        float e = score(gj, t, h, m, &w, &r);
+        if (e < best) { best = e; *mir = m; *within = w; *right = r; }
+    }
+    return best;
 }
 
 static void agg_add(agg_t *a, const float (*gj)[2], const uint8_t *flags, const tm_sketch_skeleton_t *t, float h,
@@ -142,7 +150,8 @@ static void agg_add(agg_t *a, const float (*gj)[2], const uint8_t *flags, const 
     a->within += ws;
     a->limbs_right += rs;
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
-        int k = mir ? (int)tm_skeleton_joint_mirror((tm_joint_t)j) : j;
+        int leg = j >= TM_JOINT_L_HIP, arm = j >= TM_JOINT_L_SHOULDER && !leg;
+        int k = (arm && (mir & 1)) || (leg && (mir & 2)) ? (int)tm_skeleton_joint_mirror((tm_joint_t)j) : j;
         a->joint_within[j] += hypotf(gj[k][0] - t->joints[j][0], gj[k][1] - t->joints[j][1]) <= 0.05f * h;
     }
     for (int j = 0; flags && j < TM_JOINT_COUNT; j++) a->flagged += flags[j];
