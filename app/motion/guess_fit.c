@@ -711,8 +711,12 @@ static float bend_offset(const float (*J)[2], int j0, float h)
  * the legs show from the side and the arms are apart, the leg on the same
  * screen side as the left arm is the right leg (either way round is the
  * same drawing of a walk and of its mirror; the moving hint then reads a
- * side view from the opposite swings, sketch_view.c).  half_width: the
- * legs' half-width over the height. */
+ * side view from the opposite swings, sketch_view.c).  Used on the stick
+ * reading only: a stick figure's legs start at one point and nothing else
+ * tells their sides, an outline's start at two hips, which do.  Real
+ * walks do not always swing against the legs (arms lag; some captures
+ * swing one side together at some phases), so this is a preference, not
+ * a certainty.  half_width: the legs' half-width over the height. */
 static void legs_against_arms(const tm_guess_t *g, tm_guess_fit_t *F, float half_width)
 {
     float (*J)[2] = F->joints, H = g->height;
@@ -865,7 +869,7 @@ void tm_guess_fit(tm_guess_t *g, int k)
     float s = pl > 1e-3f ? fl / pl : 1.0f;
     put_pair(g, F, TM_JOINT_L_HIP, legs, n_legs, s, PR[TM_JOINT_ROOT], J[TM_JOINT_ROOT]);
     put_pair(g, F, TM_JOINT_L_SHOULDER, arms, n_arms, s, PR[TM_JOINT_NECK], J[TM_JOINT_NECK]);
-    if (n_legs == 2 && n_arms == 2) {
+    if (k == 0 && n_legs == 2 && n_arms == 2) {   /* the stick reading */
         int w = legs[0].width > legs[1].width ? legs[0].width : legs[1].width;
         legs_against_arms(g, F, (float)w / 3.0f * g->cell / g->height);
     }
