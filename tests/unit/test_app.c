@@ -433,6 +433,46 @@ static void test_stroke_durable_quickly(void **st)
     assert_true(io.skel.joints[0][5][0] == 105.0f);
 }
 
+/* Marking at 1920×1080: a placed joint answers a press within the touch
+ * radius scaled with the screen (TM_MARK_TOUCH_PX × 1.35 here), not
+ * beyond; a drag carries it TM_MARK_LIFT_PX × 1.35 above the tip. */
+static void test_mark_targets_scale(void **st)
+{
+    (void)st;
+    tm_app_config_t cfg = { .width = 1920, .height = 1080 };
+    char err[1024];
+    assert_int_equal(tm_app_init(&app, &cfg, err, sizeof err), 0);
+    pen_script_t ps;
+    ps_init(&ps, &app, 1000);
+    float u = app.layout.ui, sc = app.layout.to_screen.scale;
+    assert_float_equal(u, 1.35, 1e-4);
+    tm_sketch_skeleton_t *sk = tm_animate_skeleton_new(&app.moving.anim, &app.doc, 0);
+    assert_non_null(sk);
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        sk->joints[j][0] = 300.0f + 60.0f * (float)(j % 4);
+        sk->joints[j][1] = 200.0f + 60.0f * (float)(j / 4);
+        sk->placed[j] = 1;
+    }
+    app.pen.mode = TM_MODE_MARK;
+    const int j = 5;
+    float x = sk->joints[j][0], y = sk->joints[j][1];
+    /* 1.2 × the unscaled radius: beyond 24 px, within 24 × 1.35 */
+    float in = 1.2f * TM_MARK_TOUCH_PX / sc, out = 1.45f * TM_MARK_TOUCH_PX / sc;
+    ps_event(&ps, TM_EV_PEN_DOWN, TM_DEVICE_TOOL_PEN, x + in, y, 0.5f);
+    assert_int_equal(app.moving.drag_joint, j);
+    ps_event(&ps, TM_EV_PEN_MOVE, TM_DEVICE_TOOL_PEN, x + in + 40.0f / sc * u, y + 40.0f / sc * u, 0.5f);
+    ps_event(&ps, TM_EV_PEN_UP, TM_DEVICE_TOOL_PEN, x + in + 40.0f / sc * u, y + 40.0f / sc * u, 0.0f);
+    assert_float_equal(sk->joints[j][0], x + in + 40.0f / sc * u, 0.5);
+    assert_float_equal(sk->joints[j][1], y + 40.0f / sc * u - (float)TM_MARK_LIFT_PX * u / sc, 0.5);
+    /* the same press 1.45 × out grabs nothing */
+    x = sk->joints[j][0];
+    y = sk->joints[j][1];
+    ps_event(&ps, TM_EV_PEN_DOWN, TM_DEVICE_TOOL_PEN, x + out, y, 0.5f);
+    assert_int_equal(app.moving.drag_joint, -1);
+    ps_event(&ps, TM_EV_PEN_UP, TM_DEVICE_TOOL_PEN, x + out, y, 0.0f);
+    tm_app_shutdown(&app);
+}
+
 /* The operator's shadow_strength (percent) reaches the hint engine; 0
  * keeps the engine's default. */
 static void test_shadow_strength_setting(void **st)
@@ -509,6 +549,7 @@ int main(void)
         cmocka_unit_test(test_kiosk_idle_attract_fresh_start),
         cmocka_unit_test(test_kiosk_restarts),
         cmocka_unit_test(test_shadow_strength_setting),
+        cmocka_unit_test(test_mark_targets_scale),
         cmocka_unit_test(test_operator_hold_progress),
     };
     return cmocka_run_group_tests_name("app", tests, NULL, NULL);

@@ -1,6 +1,7 @@
 /* test_doc.c — the document model: pools and their full condition, the
- * Bézier fit's error bound, eraser splits, undo/redo, frames, and every
- * finished stroke bounded to the page plus a margin. */
+ * Bézier fit's error bound, eraser splits, undo/redo (with state kept by
+ * another module: NOTE steps), frames, and every finished stroke bounded
+ * to the page plus a margin. */
 #include "tm_test.h"
 
 #include <math.h>
@@ -54,6 +55,68 @@ static void test_draw_and_undo(void **st)
     draw_line(0, 100, 100, 100, 10);
     assert_null(tm_doc_stroke(&doc, b));
     assert_int_equal(tm_doc_redo(&doc), TM_DOC_NOTHING);
+    check_consistent();
+}
+
+/* The owner of NOTE steps: one int per frame, exchanged in place. */
+static int note_state[8];
+static int note_calls;
+static void note_swap(void *ctx, uint32_t frame_index, void *bytes, uint32_t n)
+{
+    assert_ptr_equal(ctx, &note_state);
+    assert_int_equal(n, sizeof(int));
+    int t;
+    memcpy(&t, bytes, sizeof t);
+    memcpy(bytes, &note_state[frame_index], sizeof t);
+    note_state[frame_index] = t;
+    note_calls++;
+}
+
+static void test_note_undo(void **st)
+{
+    (void)st;
+    memset(note_state, 0, sizeof note_state);
+    note_calls = 0;
+    tm_doc_note_hook(&doc, note_swap, &note_state);
+    draw_line(10, 10, 200, 10, 20);
+    /* two edits of the owner's state, each saved before it is made */
+    int before = note_state[0];
+    assert_int_equal(tm_doc_note_push(&doc, 0, &before, sizeof before), TM_DOC_OK);
+    note_state[0] = 7;
+    before = note_state[0];
+    assert_int_equal(tm_doc_note_push(&doc, 0, &before, sizeof before), TM_DOC_OK);
+    note_state[0] = 9;
+    draw_line(10, 50, 200, 50, 20);
+    /* one stack: the stroke, then the edits, then the first stroke */
+    assert_int_equal(tm_doc_undo(&doc), TM_DOC_OK);
+    assert_int_equal(tm_doc_frame_at(&doc, 0)->n, 1);
+    assert_int_equal(note_state[0], 9);
+    assert_int_equal(tm_doc_undo(&doc), TM_DOC_OK);
+    assert_int_equal(note_state[0], 7);
+    assert_int_equal(tm_doc_undo(&doc), TM_DOC_OK);
+    assert_int_equal(note_state[0], 0);
+    assert_int_equal(tm_doc_frame_at(&doc, 0)->n, 1);
+    assert_int_equal(tm_doc_redo(&doc), TM_DOC_OK);
+    assert_int_equal(note_state[0], 7);
+    assert_int_equal(tm_doc_redo(&doc), TM_DOC_OK);
+    assert_int_equal(note_state[0], 9);
+    assert_int_equal(note_calls, 4);   /* strokes undo without it */
+    /* too large, or while a stroke is open: refused, nothing pushed */
+    uint32_t n_undo = doc.n_undo;
+    static uint8_t big[TM_DOC_NOTE_BYTES + 1];
+    assert_int_equal(tm_doc_note_push(&doc, 0, big, sizeof big), TM_DOC_BAD_ARG);
+    assert_int_equal(tm_doc_note_push(&doc, 5, &before, sizeof before), TM_DOC_BAD_ARG);
+    assert_int_equal(doc.n_undo, n_undo);
+    /* a step whose frame is gone is skipped as a no-op */
+    assert_int_equal(tm_doc_frame_add(&doc), TM_DOC_OK);
+    before = note_state[1];
+    assert_int_equal(tm_doc_note_push(&doc, 1, &before, sizeof before), TM_DOC_OK);
+    note_state[1] = 3;
+    assert_int_equal(tm_doc_frame_delete(&doc), TM_DOC_OK);
+    assert_int_equal(tm_doc_undo(&doc), TM_DOC_OK);   /* the delete */
+    assert_int_equal(tm_doc_undo(&doc), TM_DOC_OK);   /* the note: frame 1 is back */
+    assert_int_equal(note_state[1], 0);
+    tm_doc_note_hook(&doc, NULL, NULL);
     check_consistent();
 }
 
@@ -392,6 +455,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(test_draw_and_undo, setup),
+        cmocka_unit_test_setup(test_note_undo, setup),
         cmocka_unit_test_setup(test_undo_depth_bounded, setup),
         cmocka_unit_test_setup(test_frames, setup),
         cmocka_unit_test_setup(test_eraser_splits, setup),
