@@ -22,20 +22,29 @@
  * limb, else at the prior's length ratio; wrists and ankles at the limb
  * ends.
  *
+ * Strokes also place what the axis merges: a limb's bend where two of its
+ * strokes meet (nearest its axis), legs drawn close together from the
+ * strokes that set off down from the pelvis, arms drawn from below a neck
+ * placed inside a large head circle from theirs.
+ *
  * Prior: the hint's blended pose when there is one, else a default
  * standing figure fitted to the ink's box (a side figure when the box is
- * narrow).  Limbs drawn apart are read as a front view, the character's
- * left on screen right (a back view draws the same); limbs that overlap (a
- * side view) go to the nearer limbs of the prior.  The prior also gives
- * the proportions between found joints and places a limb that is not
+ * narrow).  Limbs drawn apart are read facing the viewer: the character's
+ * left on screen right (a back view draws the same lines as the mirrored
+ * pose from the front, and the moving hint reads these labels as a front
+ * view, so the two agree); on a stick figure, legs seen from the side (a
+ * knee visibly bent) swing against the arms; limbs that overlap go to the
+ * nearer limbs of the prior (tests/eval/README-guess.md).  The prior also
+ * gives the proportions between found joints and places a limb that is not
  * found: such joints are flagged in guessed[] and named in one sentence.
  *
  * Cost: sliced like the static hint (tm_guess_step with a budget in units
  * of about 1000 aarch64 instructions, measured; each item's cost is
  * estimated before it runs, so a slice stays within its budget unless one
  * item alone exceeds it; no item exceeds TM_GUESS_ITEM_MAX_UNITS).
- * Visitor figures: 5–14 M instructions a guess, slices ≤ 5 M at the
- * default budget.  Memory: everything in the caller's tm_guess_t
+ * Visitor figures: 5–14 M instructions a guess (median 7.4 M), slices
+ * ≤ 4.9 M at the default budget (tests/bench/arm-insns-station.sh).
+ * Memory: everything in the caller's tm_guess_t
  * (≈ 0.5 MB with TM_GUESS_GRID 128); no allocation.
  * Limits: one figure per frame (several are joined into one); limbs drawn
  * over the body (a side view's near arm inside the torso) start where they

@@ -36,6 +36,32 @@ int tm_guess_is_spur(tm_guess_t *g, int e, float thr);
  * positions into g->path, e first; returns the count. */
 int tm_guess_path_up(tm_guess_t *g, int e, int stop);
 
+/* ---- guess_fit.c, guess_strokes.c ---- */
+/* A limb found on the axis or read from strokes. */
+typedef struct {
+    int end, junction;          /* cells: limb end, where it leaves        */
+    int sharp;                  /* leaves at a junction (no wider body)    */
+    int bent;                   /* the bend is a clear corner              */
+    int attach;                 /* index of the start on the end→junction path */
+    int width;                  /* median distance value along the limb    */
+    float start[2], mid[2], tip[2];
+    float line[2], out[2];      /* a point and the outward direction near
+                                   the start (for sharpening junctions)   */
+    float len;                  /* path length, cells                      */
+} limb_t;
+/* An arm thinning merged with the body, from its strokes, leaving the
+ * trunk near x or down it (down: the trunk's unit direction); J the
+ * joints so far, found[] the n limbs already found; bend at ratio when no
+ * two strokes meet.  1 when found (into *L). */
+int tm_guess_arm_from_strokes(tm_guess_t *g, const float x[2], const float down[2], const float (*J)[2],
+                              const limb_t *found, int n, float ratio, limb_t *L);
+/* Two legs thinning merged, from their strokes setting off down from the
+ * pelvis x.  1 when found (into L[0], L[1]). */
+int tm_guess_legs_from_strokes(tm_guess_t *g, const float x[2], float ratio, limb_t L[2]);
+/* Legs seen from the side labelled against the arms' swing (F's joints);
+ * half_width: the legs' half-width over the height. */
+void tm_guess_legs_against_arms(const tm_guess_t *g, tm_guess_fit_t *F, float half_width);
+
 /* ---- guess_fit.c ---- */
 /* Reads the thinned mask (g->mask, distances g->dt) as a figure into
  * g->fit[k]; adds its cost to g->units. */

@@ -3,6 +3,7 @@
 # (the static hint's pose); figures, not assertions, about a minute.
 # Included from the top Makefile; `make eval` runs it, `make eval-guess`
 # alone.  GUESS_DB: the database of the hint (default build/default.tmdb).
+# The measures and which side counts as a limb's own: README-guess.md.
 # Pictures go to build/eval/guess/*.png.
 
 EVAL_GUESS := $(BUILD)/eval/eval_guess
