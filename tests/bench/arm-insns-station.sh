@@ -53,5 +53,5 @@ sorted=$(echo $totals | tr ' ' '\n' | sort -t: -k1,1n)
 median=$(echo "$sorted" | sed -n '120p' | cut -d: -f1)
 worst=$(echo "$sorted" | tail -1)
 printf '  %-46s %12s\n' "Guess skeleton, median of 240 visitor figures" "$median"
-printf '  %-46s %12s\n' "Guess skeleton, largest (figure ${worst#*:})" "${worst%%:*}"
-printf '  %-46s %12s\n' "Guess skeleton, largest slice ($max_at)" "$max_slice"
+printf '  %-46s %12s  (figure %s)\n' "Guess skeleton, largest" "${worst%%:*}" "${worst#*:}"
+printf '  %-46s %12s  (%s)\n' "Guess skeleton, largest slice (one a frame)" "$max_slice" "$max_at"
