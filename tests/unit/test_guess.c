@@ -8,7 +8,11 @@
  * character's left on screen right in a front view, the two legs of a
  * stride on the two drawn legs; a figure without arms gets its arms from
  * the prior, flagged and named in the sentence; an empty frame and a lone
- * blob say so; a sliced guess is the one-call guess, within its budget.
+ * blob say so; a sliced guess is the one-call guess, within its budget;
+ * the view the moving hint reads from a guess (sketch_view.c) is the view
+ * the guess labelled: a back-view stick figure (the same lines as the
+ * mirrored front view) reads as a front view, a walk seen from the side
+ * as a side view, so guess and moving hint agree end to end.
  * A figure that fails is drawn to build/test-guess/<figure>.png (the
  * drawing grey, the truth green, the guess black on blue/red limbs). */
 #include "tm_test.h"
@@ -23,6 +27,7 @@
 #include "draw/render.h"
 #include "golden.h"
 #include "motion/guess.h"
+#include "../eval/visitor_figures.h"
 
 static tm_doc_t doc;
 static tm_guess_t g;
@@ -423,6 +428,38 @@ static void test_image(void **state)
     }
 }
 
+/* The view the moving hint reads from the guess of a visitor figure. */
+static tm_moving_hint_sketch_view_t view_of_guess(vf_view_t v, vf_arms_t a, vf_legs_t l, int *left_on_right)
+{
+    vf_spec_t sp = { v, a, l, VF_ADULT, VF_STICK };
+    vf_figure_t fig;
+    vf_make(&sp, 320, 300, 310, &fig);
+    vf_hand = (vf_hand_t){ 0.006f, 0.012f, fig.height, 4242u + (unsigned)v * 31u + (unsigned)a * 7u + (unsigned)l, 0 };
+    tm_doc_init(&doc);
+    assert_int_equal(vf_draw(&doc, &sp, &fig), 0);
+    vf_hand = (vf_hand_t){ 0 };
+    tm_sketch_skeleton_t sk;
+    char msg[200];
+    tm_guess_skeleton(&doc, doc.cur, NULL, &g, &sk, msg, sizeof msg);
+    *left_on_right = sk.joints[TM_JOINT_L_WRIST][0] > sk.joints[TM_JOINT_R_WRIST][0];
+    return tm_moving_hint_sketch_view(&sk).view;
+}
+
+static void test_view_agrees_with_moving_hint(void **st)
+{
+    (void)st;
+    int lr;
+    /* front, and back (the same lines mirrored): both read facing us */
+    assert_int_equal(view_of_guess(VF_FRONT, VF_ARMS_OUT, VF_LEGS_APART, &lr), TM_MOVING_HINT_SKETCH_FRONT);
+    assert_true(lr);
+    assert_int_equal(view_of_guess(VF_BACK, VF_ARMS_OUT, VF_LEGS_APART, &lr), TM_MOVING_HINT_SKETCH_FRONT);
+    assert_true(lr);
+    assert_int_equal(view_of_guess(VF_BACK, VF_ARMS_45, VF_LEGS_APART, &lr), TM_MOVING_HINT_SKETCH_FRONT);
+    /* a walk from the side, either way: the legs swing against the arms */
+    assert_int_equal(view_of_guess(VF_SIDE_LEFT, VF_ARMS_45, VF_LEGS_STRIDE, &lr), TM_MOVING_HINT_SKETCH_SIDE);
+    assert_int_equal(view_of_guess(VF_SIDE_RIGHT, VF_ARMS_OUT, VF_LEGS_STRIDE, &lr), TM_MOVING_HINT_SKETCH_SIDE);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -431,6 +468,7 @@ int main(void)
         cmocka_unit_test(test_outline_front),        cmocka_unit_test(test_outline_side),
         cmocka_unit_test(test_no_arms_flagged),      cmocka_unit_test(test_empty_and_blob),
         cmocka_unit_test(test_sliced),               cmocka_unit_test(test_image),
+        cmocka_unit_test(test_view_agrees_with_moving_hint),
     };
     return cmocka_run_group_tests_name("guess", tests, NULL, NULL);
 }
