@@ -111,8 +111,8 @@ static void entry_swap(tm_doc_t *doc, tm_undo_entry_t *e)
         doc->cur = idx >= 0 ? (uint32_t)idx : cur;
     } else if (e->kind == TM_UNDO_NOTE) {
         int idx = frame_index_of(doc, e->frame);
+        doc->cur = idx >= 0 ? (uint32_t)idx : cur;   /* the owner sees the frame it edited as current */
         if (idx >= 0 && doc->note_swap) doc->note_swap(doc->note_ctx, (uint32_t)idx, e->ids, e->n);
-        doc->cur = idx >= 0 ? (uint32_t)idx : cur;
     } else {
         uint32_t n = doc->n_frames > e->n ? doc->n_frames : e->n;
         for (uint32_t i = 0; i < n; i++) {
