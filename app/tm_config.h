@@ -212,9 +212,28 @@
 #ifndef TM_GUESS_GRID
 #define TM_GUESS_GRID 128            /* mask cells on the ink box's longer side */
 #endif
+#ifndef TM_GUESS_KNEE_BEND
+#define TM_GUESS_KNEE_BEND 0.012f    /* a knee this far (× height) off its
+                                        leg's line is bent: seen from the side */
+#endif
 #ifndef TM_GUESS_SLICE_UNITS
 #define TM_GUESS_SLICE_UNITS 5000    /* default budget of one slice (≈ 5 M
                                         aarch64 instructions)               */
+#endif
+
+/* ---- marking the skeleton (ui/skeleton_ui.c), px at 1280×800, scaled --- */
+#ifndef TM_MARK_TOUCH_PX
+#define TM_MARK_TOUCH_PX 24          /* a joint answers a press this near   */
+#endif
+#ifndef TM_MARK_LIFT_PX
+#define TM_MARK_LIFT_PX 40           /* a dragged joint sits this far above
+                                        the pen tip, clear of tip and hand  */
+#endif
+#ifndef TM_MARK_SLOP_PX
+#define TM_MARK_SLOP_PX 6            /* pen travel that makes a tap a drag  */
+#endif
+#ifndef TM_MARK_JOINT_PX
+#define TM_MARK_JOINT_PX 14          /* a joint's dot (diameter)            */
 #endif
 
 /* ---- fonts ------------------------------------------------------------- */

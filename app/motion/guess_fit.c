@@ -3,7 +3,8 @@
  * the widest blob near the top (or a round blob strokes cross), the tree
  * is rooted there; the legs are the two lowest ends, the pelvis where
  * their paths part; the arms the longest branches that leave the trunk;
- * junctions merged by thinning are sharpened; then every joint is placed
+ * junctions merged by thinning are sharpened; limbs the axis merged are
+ * read from the strokes (guess_strokes.c); then every joint is placed
  * (guess.h) and left and right follow the view.  No allocation; libm. */
 #include <math.h>
 #include <string.h>
@@ -12,17 +13,6 @@
 
 #define S TM_GUESS_GRID
 
-typedef struct {
-    int end, junction;          /* cells: limb end, where it leaves        */
-    int sharp;                  /* leaves at a junction (no wider body)    */
-    int bent;                   /* the bend is a clear corner              */
-    int attach;                 /* index of the start on the end→junction path */
-    int width;                  /* median distance value along the limb    */
-    float start[2], mid[2], tip[2];
-    float line[2], out[2];      /* a point and the outward direction near
-                                   the start (for sharpening junctions)   */
-    float len;                  /* path length, cells                      */
-} limb_t;
 
 /* A limb from end e to the junction j where it leaves the trunk (both
  * cells of the tree).  Its start is where its axis enters a body clearly
@@ -68,6 +58,21 @@ static void limb_make(tm_guess_t *g, int e, int j, limb_t *L)
     memcpy(L->mid, L->start, sizeof L->mid);
 }
 
+/* 1 when stroke end e is where a limb's two strokes meet: of the stroke
+ * ends there, one's stroke comes from near the limb's start and one's
+ * goes on to its tip (not a joint of a limb beside it). */
+static int joins_limb(const tm_guess_t *g, int e, const limb_t *L)
+{
+    int from = 0, to = 0;
+    for (int q = 0; q < g->n_stroke_ends; q++) {
+        if (tm_guess_dist(g->stroke_ends[q], g->stroke_ends[e]) > 2.0f * g->cell) continue;
+        const float *o = g->stroke_ends[q ^ 1];
+        from |= tm_guess_dist(o, L->start) <= 0.05f * g->height;
+        to |= tm_guess_dist(o, L->tip) <= 2.0f * g->cell;
+    }
+    return from && to;
+}
+
 /* The bend of a limb from start to tip along the axis path (path[0..m)):
  * the farthest point from the chord when clear, else at ratio of its
  * length. */
@@ -107,11 +112,21 @@ static void limb_bend(tm_guess_t *g, limb_t *L, float ratio)
         const float *p = g->stroke_ends[e];
         float px = p[0] - L->start[0], py = p[1] - L->start[1];
         float along = cl > 0 ? (px * cx + py * cy) / cl : 0;
-        if (along < 0.25f * cl || along > 0.8f * cl || fabsf(px * cy - py * cx) / (cl + 1e-6f) > 2.0f * g->cell) continue;
+        if (along < 0.25f * cl || along > 0.8f * cl || fabsf(px * cy - py * cx) / (cl + 1e-6f) > 0.2f * cl) continue;
+        /* on this limb's axis (a bend too slight for the test above):
+         * the bend is the axis point nearest it (an outline's edges
+         * meet off the axis, by the limb's half-width) */
+        int on = -1;
+        float dmin = 2.5f * g->cell;
+        for (int i = 0; i < n; i++) {
+            float di = tm_guess_dist(p, g->path[i]);
+            if (di <= dmin) { dmin = di; on = i; }
+        }
+        if (on < 0 || !joins_limb(g, e, L)) continue;
         float d = fabsf(along - ratio * cl);
         if (d < near) {
             near = d;
-            memcpy(L->mid, p, sizeof L->mid);
+            memcpy(L->mid, L->width <= 4 ? p : g->path[on], sizeof L->mid);
         }
     }
 }
@@ -196,18 +211,19 @@ static void prior_ratios(const float (*P)[2], ratios_t *r)
 
 /* ---- left and right ------------------------------------------------------------ */
 /* 1 when chain A is the character's left one (joints j0..j0+2 of the left
- * side, j0 + 3.. of the right).  Chains clearly apart are read as a front
- * view: the character's left on screen right (a back view looks the same
- * in a drawing; the moving hint then matches the mirrored view, which
- * moves alike).  The hint's pose is a blend of figures and their mirror
- * images, so its sides are not trusted there; chains that overlap (a side
- * view) go to the nearer limbs of the prior. */
+ * side, j0 + 3.. of the right).  Chains apart (by more than 4 cells) are
+ * read as facing the viewer: the character's left on screen right (a back
+ * view draws the same lines as the mirrored pose seen from the front, and
+ * the moving hint reads these labels as a front view, so the two agree;
+ * legs seen from the side are relabelled by tm_guess_legs_against_arms).  The
+ * hint's pose is a blend of figures and their mirror images, so its
+ * sides are not trusted there; chains that overlap go to the nearer limbs
+ * of the prior. */
 static int a_is_left(const tm_guess_t *g, const limb_t *A, const limb_t *B, int j0)
 {
     const float (*P)[2] = (const float (*)[2])g->prior;
-    float H = g->height;
     float cdx = A->mid[0] + A->tip[0] - B->mid[0] - B->tip[0];
-    if (!g->has_prior || fabsf(cdx) > 0.05f * H) return cdx >= 0;
+    if (!g->has_prior || fabsf(cdx) > 4.0f * g->cell) return cdx >= 0;
     float ab = tm_guess_dist(A->mid, P[j0 + 1]) + tm_guess_dist(A->tip, P[j0 + 2]) + tm_guess_dist(B->mid, P[j0 + 4]) + tm_guess_dist(B->tip, P[j0 + 5]);
     float ba = tm_guess_dist(B->mid, P[j0 + 1]) + tm_guess_dist(B->tip, P[j0 + 2]) + tm_guess_dist(A->mid, P[j0 + 4]) + tm_guess_dist(A->tip, P[j0 + 5]);
     return ab <= ba;
@@ -457,14 +473,15 @@ static void sharpen_on_trunk(const tm_guess_t *g, limb_t *A, const float neck[2]
     memcpy(A->start, x, sizeof A->start);
 }
 
-/* Legs drawn as one line (together, or seen from the side) still start
- * where two strokes set off downwards and at most one goes on up (the
- * spine): of such stroke-end clusters on the path (g->pcell, n cells)
- * within 0.15 of the height of the pelvis P placed by proportion, the
- * nearest; returns its path cell, or P. */
-static int legs_fork(tm_guess_t *g, int n, int P)
+/* Legs drawn as one line (together, or seen from the side), or merged
+ * by thinning down to the knees, still start where two strokes set off
+ * downwards and at most one goes on up (the spine): of such stroke-end
+ * clusters on the path (g->pcell, n cells) within range (× height) of
+ * the pelvis P and at least lo (path length) from the head, the nearest;
+ * returns its path cell, or P. */
+static int legs_fork(tm_guess_t *g, int n, int P, float range, float lo)
 {
-    float best = 0.15f * g->height / g->cell;
+    float best = range * g->height / g->cell;
     int bc = P;
     for (int e = 0; e < g->n_stroke_ends; e++) {
         int down = 0, up = 0;
@@ -477,7 +494,7 @@ static int legs_fork(tm_guess_t *g, int n, int P)
         for (int i = 0; i < n; i++) {
             float q[2];
             tm_guess_cell_pos(g, g->pcell[i], q);
-            if (tm_guess_dist(q, g->stroke_ends[e]) > 2.5f * g->cell) continue;
+            if (tm_guess_dist(q, g->stroke_ends[e]) > 2.5f * g->cell || g->dist[g->pcell[i]] < lo) continue;
             float d = fabsf(g->dist[g->pcell[i]] - g->dist[P]);
             if (d < best) { best = d; bc = g->pcell[i]; }
             break;
@@ -547,62 +564,6 @@ static void sharpen_arms(tm_guess_t *g, limb_t *arms, int n_arms, const int *arm
             sharpen_on_trunk(g, &arms[i], exit_p, down);
 }
 
-/* Distance from p to the segment a–b. */
-static float seg_dist(const float p[2], const float a[2], const float b[2])
-{
-    float dx = b[0] - a[0], dy = b[1] - a[1], l2 = dx * dx + dy * dy;
-    float t = l2 > 0 ? ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2 : 0;
-    t = t < 0 ? 0 : t > 1 ? 1 : t;
-    float q[2] = { a[0] + t * dx, a[1] + t * dy };
-    return tm_guess_dist(p, q);
-}
-
-/* An arm that thinning merged with the body (hanging close to it), read
- * back from the strokes: the longest chain of strokes drawn end to end
- * from near the shoulder point x whose far end is clear of the trunk, the
- * head and the limbs already found (n of them in found[]).  Its bend is
- * where two of its strokes meet, else at ratio.  1 when found. */
-static int arm_from_strokes(tm_guess_t *g, const float x[2], const float (*J)[2], const limb_t *found, int n,
-                            float ratio, limb_t *L)
-{
-    float H = g->height, best = 0;
-    for (int e0 = 0; e0 < g->n_stroke_ends; e0++) {
-        if (tm_guess_dist(g->stroke_ends[e0], x) > 0.05f * H) continue;
-        float far[2], joint[2] = { 0, 0 }, len = 0;
-        int cur = e0, has_joint = 0;
-        for (int step = 0; step < 3; step++) {
-            int si = cur / 2, npt = g->stroke_npt[si];
-            const float (*P)[2] = (const float (*)[2])&g->stroke_pts[g->stroke_pt0[si]];
-            for (int q = 1; q < npt; q++) len += tm_guess_dist(P[q - 1], P[q]);
-            memcpy(far, g->stroke_ends[cur ^ 1], sizeof far);
-            int next = -1;
-            for (int q = 0; q < g->n_stroke_ends && next < 0; q++)
-                if (q / 2 != si && q / 2 != e0 / 2 && tm_guess_dist(g->stroke_ends[q], far) < 1.5f * g->cell) next = q;
-            if (next < 0) break;
-            if (!has_joint) { memcpy(joint, far, sizeof joint); has_joint = 1; }
-            cur = next;
-        }
-        if (len < 0.15f * H || len > 0.7f * H || len <= best) continue;
-        if (tm_guess_dist(far, x) < 0.1f * H || tm_guess_dist(far, J[TM_JOINT_HEAD]) < 0.1f * H) continue;
-        if (seg_dist(far, J[TM_JOINT_NECK], J[TM_JOINT_ROOT]) < 0.04f * H) continue;
-        int clash = 0;
-        for (int i = 0; i < n; i++)
-            if (tm_guess_dist(far, found[i].tip) < 0.05f * H || tm_guess_dist(far, found[i].mid) < 0.05f * H) clash = 1;
-        if (clash) continue;
-        best = len;
-        memcpy(L->start, x, sizeof L->start);
-        memcpy(L->tip, far, sizeof L->tip);
-        if (has_joint && tm_guess_dist(joint, x) > 0.2f * len && tm_guess_dist(joint, far) > 0.2f * len) {
-            memcpy(L->mid, joint, sizeof L->mid);
-        } else {
-            L->mid[0] = x[0] + ratio * (far[0] - x[0]);
-            L->mid[1] = x[1] + ratio * (far[1] - x[1]);
-        }
-        L->sharp = 1;
-    }
-    return best > 0;
-}
-
 void tm_guess_fit(tm_guess_t *g, int k)
 {
     tm_guess_fit_t *F = &g->fit[k];
@@ -634,13 +595,20 @@ void tm_guess_fit(tm_guess_t *g, int k)
             break;
         }
     }
-    int exit_c = g->pcell[exit_i];
+    int exit_c = g->pcell[exit_i], forked = 0;
     if (la == lb) {
         /* one line for both legs: the pelvis at the prior's share of it */
         float want = g->dist[exit_c] + R.pelvis * (g->dist[la] - g->dist[exit_c]);
         for (int i = 0; i < n; i++)
             if (g->dist[g->pcell[i]] <= want) { P = g->pcell[i]; break; }
-        P = legs_fork(g, n, P);
+        P = legs_fork(g, n, P, 0.15f, 0);
+    } else if (k == 0 && fminf(g->dist[la], g->dist[lb]) - g->dist[P] < 0.8f * (g->dist[P] - g->dist[exit_c])) {
+        /* legs shorter than the trunk: drawn close together, thinning
+         * merged them down to the knees; the pelvis where their strokes
+         * set off, in the lower half of the trunk found */
+        int P0 = P;
+        P = legs_fork(g, n, P, 0.3f, 0.5f * (g->dist[exit_c] + g->dist[P]));
+        forked = P != P0;
     }
     mark_path(g, P, E.head, 2);
     mark_path(g, la, P, 3);
@@ -687,6 +655,12 @@ void tm_guess_fit(tm_guess_t *g, int k)
     for (int c = 0; c < 2; c++)
         J[TM_JOINT_SPINE][c] = J[TM_JOINT_NECK][c] + R.spine * (J[TM_JOINT_ROOT][c] - J[TM_JOINT_NECK][c]);
 
+    /* legs thinning merged into one line, from their strokes (the
+     * readings are compared by what their axes found) */
+    F->legs_found = n_legs;
+    if ((n_legs == 1 || forked) && k == 0 && g->n_stroke_ends && tm_guess_legs_from_strokes(g, J[TM_JOINT_ROOT], R.leg, legs))
+        n_legs = 2;
+
     /* arms thinning merged with the body, from their strokes (the
      * readings are compared by what their axes found) */
     F->arms_found = n_arms;
@@ -696,8 +670,19 @@ void tm_guess_fit(tm_guess_t *g, int k)
         int m = 0;
         for (int i = 0; i < n_arms; i++) all[m++] = arms[i];
         for (int i = 0; i < n_legs; i++) all[m++] = legs[i];
-        if (!arm_from_strokes(g, x, (const float (*)[2])J, all, m, R.arm, &arms[n_arms])) break;
+        if (!tm_guess_arm_from_strokes(g, x, down, (const float (*)[2])J, all, m, R.arm, &arms[n_arms])) break;
         n_arms++;
+    }
+    /* arms read from strokes drawn from one point below the neck found
+     * (inside a large head circle): the neck is there */
+    if (n_arms == 2 && F->arms_found < 2 && tm_guess_dist(arms[0].start, arms[1].start) < 0.03f * g->height) {
+        float nk[2] = { 0.5f * (arms[0].start[0] + arms[1].start[0]), 0.5f * (arms[0].start[1] + arms[1].start[1]) };
+        float along = (nk[0] - J[TM_JOINT_NECK][0]) * down[0] + (nk[1] - J[TM_JOINT_NECK][1]) * down[1];
+        if (along > 0.02f * g->height && along < 0.12f * g->height) {
+            memcpy(J[TM_JOINT_NECK], nk, sizeof nk);
+            for (int c = 0; c < 2; c++)
+                J[TM_JOINT_SPINE][c] = J[TM_JOINT_NECK][c] + R.spine * (J[TM_JOINT_ROOT][c] - J[TM_JOINT_NECK][c]);
+        }
     }
 
     /* limbs; a missing pair from the prior, scaled by the neck–pelvis
@@ -707,7 +692,10 @@ void tm_guess_fit(tm_guess_t *g, int k)
     float s = pl > 1e-3f ? fl / pl : 1.0f;
     put_pair(g, F, TM_JOINT_L_HIP, legs, n_legs, s, PR[TM_JOINT_ROOT], J[TM_JOINT_ROOT]);
     put_pair(g, F, TM_JOINT_L_SHOULDER, arms, n_arms, s, PR[TM_JOINT_NECK], J[TM_JOINT_NECK]);
-    F->legs_found = n_legs;
+    if (k == 0 && n_legs == 2 && n_arms == 2) {   /* the stick reading */
+        int w = legs[0].width > legs[1].width ? legs[0].width : legs[1].width;
+        tm_guess_legs_against_arms(g, F, (float)w / 3.0f * g->cell / g->height);
+    }
     F->ok = 1;
     g->units += g->n_list * 600u / 1000u + 100u;   /* aarch64, measured */
 }
