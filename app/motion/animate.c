@@ -183,7 +183,11 @@ tm_animate_status_t tm_animate_next_frames(tm_animate_t *a, tm_doc_t *doc, int n
         m = e->match;   /* go on along the clip that made this frame */
         t = e->t;
     } else {
-        tm_moving_hint_status_t ms = tm_moving_hint_match(&a->set, label, &e->skel, &m);
+        /* The frame before, when it has a skeleton, gives the figure's
+         * motion: which way and how fast it goes (tm_moving_hint_match2). */
+        tm_animate_frame_t *pe = src > 0 ? entry(a, doc, src - 1, 0) : NULL;
+        const tm_sketch_skeleton_t *prev = pe && tm_sketch_skeleton_complete(&pe->skel) ? &pe->skel : NULL;
+        tm_moving_hint_status_t ms = tm_moving_hint_match2(&a->set, label, &e->skel, prev, &m);
         if (ms != TM_MOVING_HINT_OK) return ms == TM_MOVING_HINT_ERR_NO_MOTION ? TM_ANIMATE_NO_MOTION : TM_ANIMATE_MATCH_FAILED;
         t = m.frame;
     }

@@ -8,7 +8,9 @@
  * the matched clip, view and frame t0, and the motion's progress), and the
  * prediction goes on from that anchor (t0+k+1, …) as long as the visitor
  * leaves that skeleton alone; moving a joint makes the next press match
- * again, with the edited skeleton as the new anchor.  Skeletons are kept
+ * again, with the edited skeleton as the new anchor; a match made anew
+ * takes the previous frame's skeleton too when that frame has one (the
+ * figure's motion into this frame: tm_moving_hint_match2).  Skeletons are kept
  * per frame (by frame handle) and saved in the session file; the cursors
  * are not, so after loading a session the next press matches again from
  * the loaded skeleton.

@@ -407,7 +407,10 @@ static int play_from(const tm_motion_ref_t *c, int loop, int t0, int view)
 #define TM_MOVING_HINT_NEAR_FADE 24
 #endif
 
-static void track_start(const tm_motion_set_t *set, int clip, int view, int frame, tm_moving_hint_track_t *tr)
+/* as_matched: the match saw the figure's motion (the previous frame's
+ * skeleton), so the frame is where it is in the motion: no replay. */
+static void track_start(const tm_motion_set_t *set, int clip, int view, int frame, int as_matched,
+                        tm_moving_hint_track_t *tr)
 {
     tr->clip = clip;
     tr->view = view;
@@ -415,7 +418,7 @@ static void track_start(const tm_motion_set_t *set, int clip, int view, int fram
     const tm_motion_ref_t *c = &set->clips[clip];
     int loop, live_end, label_loops;
     clip_measure(set, clip, &loop, &live_end, &label_loops);
-    tr->t0 = tr->t = play_from(c, loop, frame, view);
+    tr->t0 = tr->t = as_matched ? frame : play_from(c, loop, frame, view);
     tr->live = label_loops ? live_part_end(c, tr->t0) : c->n_frames - 1;
     const float *q = tm_motion_ref_joints(c, tr->t0, view);
     for (int i = 0; i < TM_BONE_COUNT; i++) {
@@ -520,7 +523,7 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
     cur->root[0] = cur->root[1] = 0;
     cur->damp = 1.0f;
-    track_start(set, m->clip, m->view, m->frame, &cur->track[0]);
+    track_start(set, m->clip, m->view, m->frame, m->with_prev, &cur->track[0]);
     cur->weight[0] = 1.0f;
     cur->n_tracks = 1;
     /* the near list counts only when it belongs to this very match (a
@@ -533,7 +536,7 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
         if (!track_usable(set, nr->clip, nr->view, nr->frame)) continue;
         float w = expf(-(nr->cost - c0) / bw);
         if (!(w > TM_MOVING_HINT_NEAR_WMIN)) continue;
-        track_start(set, nr->clip, nr->view, nr->frame, &cur->track[cur->n_tracks]);
+        track_start(set, nr->clip, nr->view, nr->frame, m->with_prev, &cur->track[cur->n_tracks]);
         cur->weight[cur->n_tracks++] = w;
     }
     cursor_agree(set, cur);

@@ -116,16 +116,30 @@ typedef struct {
     float ux[TM_BONE_COUNT], uy[TM_BONE_COUNT];
     float wlen[TM_BONE_COUNT];
     float inv_hsum;
+    int has_vel;                   /* 1: the previous frame's skeleton given */
+    float vel[TM_JOINT_COUNT][2];  /* its root-centred joint motion, × the
+                                    * motion weight                        */
 } match_sketch_t;
+
+/* Weight of the motion term of eq. 2 with the previous frame's skeleton
+ * (tm_moving_hint_match2): the sum over the joints of the distance
+ * between the drawn root-centred motion (scaled to the frame as the bones
+ * are) and the frame's own step into it, in the units of the pose term.
+ * A step is a fraction of a pose's spread, so it weighs more: a figure
+ * drawn on the way down is not matched to the same pose on the way up. */
+#ifndef TM_MOVING_HINT_MOTION_WEIGHT
+#define TM_MOVING_HINT_MOTION_WEIGHT 4.0f
+#endif
 
 /* Eq. 2 for one mocap pose q (root-centred), divided by the frame's 2D
  * height when TM_MOVING_HINT_SCALE_FREE, stopping as soon as the result reaches
- * limit (limit is then returned).  Unrolled
+ * limit (limit is then returned); with step (ms->has_vel) the motion
+ * term follows the pose term.  Unrolled
  * in match_order with constant joint indices, so the chained joints stay in
  * registers: this loop is most of the matcher's cost.  The leg and trunk
  * lengths are taken first: they give this frame's height (hence ρ) and are
  * the chain's first nine bones anyway. */
-static float match_cost(const match_sketch_t *ms, const float *q, float limit)
+static float match_cost(const match_sketch_t *ms, const float *q, long step, float limit)
 {
     float P[TM_JOINT_COUNT * 2];
     float L[TM_BONE_COUNT];
@@ -189,6 +203,21 @@ static float match_cost(const match_sketch_t *ms, const float *q, float limit)
     MH_BONE(14, TM_JOINT_R_WRIST, TM_JOINT_R_ELBOW);
 #undef MH_BONE
 #undef MH_LEN
+    if (step) {
+        /* the step into this frame: step is the floats from the frame
+         * before to this one (negative at a clip's first frame: the step
+         * out of it, turned round) */
+        const float *r = q - step;
+        float sg = step > 0 ? 1.0f : -1.0f;
+        for (int j = 1; j < TM_JOINT_COUNT; j++) {
+            float mx = sg * ((q[2 * j] - q[0]) - (r[2 * j] - r[0]));
+            float my = sg * ((q[2 * j + 1] - q[1]) - (r[2 * j + 1] - r[1]));
+            float dx_ = rho * ms->vel[j][0] - TM_MOVING_HINT_MOTION_WEIGHT * mx;
+            float dy_ = rho * ms->vel[j][1] - TM_MOVING_HINT_MOTION_WEIGHT * my;
+            sum += sqrtf(dx_ * dx_ + dy_ * dy_);
+            if (sum >= lim) return limit;
+        }
+    }
     return sum / hq;
 }
 
@@ -272,43 +301,52 @@ static float view_factor(const tm_moving_hint_view_guess_t *g, float yaw)
     return sym > 0 ? 1.0f + sym * (TM_MOVING_HINT_VIEW_FACTOR_NEAR - 1.0f) : 1.0f;
 }
 
-/* The best frame of each of the TM_MOVING_HINT_NEAR_MAX best clips, best
- * first (tm_moving_near_t), as the matcher finds them.  A candidate of a
- * clip in the list must beat that clip's entry, any other the last entry
- * once the list is full; of equal costs the first found stays first, so
- * e[0] is exactly the single best match. */
+/* The best entries of a search, best first, at most one per key (a clip,
+ * or a clip's view), as the matcher finds them: tm_moving_near_t plus the
+ * view factor.  A candidate of a key in the list must beat that key's
+ * entry, any other the last entry once the list is full; of equal costs
+ * the first found stays first, so e[0] is exactly the single best. */
+#define MATCH_LIST_MAX 32
 typedef struct {
-    tm_moving_near_t e[TM_MOVING_HINT_NEAR_MAX];
-    float fac[TM_MOVING_HINT_NEAR_MAX];
-    int n;
+    tm_moving_near_t e[MATCH_LIST_MAX];
+    float fac[MATCH_LIST_MAX];
+    int key[MATCH_LIST_MAX];
+    int n, cap;
+    float cut_scale;               /* the weight cut-off's reach (below)   */
+    unsigned version;              /* counts the offers: a cached bound is
+                                    * good while it stays                 */
 } near_list_t;
 
-static float near_bound(const near_list_t *nl, int clip)
+/* The bound a candidate of key must beat (a weighted cost). */
+static float near_bound(const near_list_t *nl, int key)
 {
     if (nl->n == 0) return FLT_MAX;
     /* beyond this a match weighs under TM_MOVING_HINT_NEAR_WMIN */
     float c0 = nl->e[0].cost;
-    float cut = c0 - logf(TM_MOVING_HINT_NEAR_WMIN) * (c0 + TM_MOVING_HINT_NEAR_EPS);
-    float b = nl->n < TM_MOVING_HINT_NEAR_MAX ? FLT_MAX : nl->e[nl->n - 1].cost;
+    float cut = c0 - nl->cut_scale * logf(TM_MOVING_HINT_NEAR_WMIN) * (c0 + TM_MOVING_HINT_NEAR_EPS);
+    float b = nl->n < nl->cap ? FLT_MAX : nl->e[nl->n - 1].cost;
     for (int k = 0; k < nl->n; k++)
-        if (nl->e[k].clip == clip) b = nl->e[k].cost;
+        if (nl->key[k] == key) b = nl->e[k].cost;
     return b < cut ? b : cut;
 }
 
-static void near_offer(near_list_t *nl, int clip, int frame, int view, float cost, float fac)
+static void near_offer(near_list_t *nl, int key, int clip, int frame, int view, float cost, float fac)
 {
     int k = 0;
-    while (k < nl->n && nl->e[k].clip != clip) k++;
+    while (k < nl->n && nl->key[k] != key) k++;
     if (k == nl->n) {
-        if (nl->n < TM_MOVING_HINT_NEAR_MAX) nl->n++;
-        k = nl->n - 1;   /* a new clip takes the last place (or a free one) */
+        if (nl->n < nl->cap) nl->n++;
+        k = nl->n - 1;   /* a new key takes the last place (or a free one) */
     }
     /* move up past every entry that costs more */
     while (k > 0 && nl->e[k - 1].cost > cost) {
         nl->e[k] = nl->e[k - 1];
         nl->fac[k] = nl->fac[k - 1];
+        nl->key[k] = nl->key[k - 1];
         k--;
     }
+    nl->version++;
+    nl->key[k] = key;
     nl->e[k].clip = clip;
     nl->e[k].frame = frame;
     nl->e[k].view = view;
@@ -322,10 +360,152 @@ static int match_frames(const tm_motion_ref_t *c)
     return c->n_frames > 1 ? c->n_frames - 1 : c->n_frames;
 }
 
+/* The coarse search of a large label: every TM_MOVING_HINT_COARSE_MAX-th
+ * share of its frames first.  A label of more frames × views than
+ * TM_MOVING_HINT_COARSE_MAX is searched at every s-th frame (s the
+ * smallest stride that keeps it under), keeping the best sampled frame of
+ * each of the TM_MOVING_HINT_COARSE_KEEP best (clip, view) pairs, and
+ * then every frame within s − 1 of those; a smaller label is searched
+ * exactly, frame by frame.  Poses change little from one frame to the
+ * next (12 fps), so the best frame of a good pair lies next to its best
+ * sample; what the coarse pass can miss is a pair whose best pose falls
+ * between two poor samples, which the near list's other clips make up for. */
+#ifndef TM_MOVING_HINT_COARSE_MAX
+#define TM_MOVING_HINT_COARSE_MAX 3584
+#endif
+#ifndef TM_MOVING_HINT_COARSE_KEEP
+#define TM_MOVING_HINT_COARSE_KEEP 12
+#endif
+
+typedef struct {
+    const tm_motion_set_t *set;
+    const char *label;
+    const match_sketch_t *ms;
+    const tm_moving_hint_view_guess_t *guess;
+    int motion;                    /* 0: the pose term only (coarse pass)  */
+    long candidates, evaluated;
+} match_ctx_t;
+
+/* The bound of one key, recomputed only when the list has changed. */
+typedef struct {
+    float lim;
+    unsigned version;
+    int valid;
+} bound_cache_t;
+
+/* One candidate (clip ci, frame f, view v, view factor fac) against the
+ * list under key (the same key for every call with one cache). */
+static void match_try(match_ctx_t *cx, near_list_t *nl, bound_cache_t *bc, int key, int ci, int f, int v,
+                      float fac, int counted)
+{
+    const tm_motion_ref_t *c = &cx->set->clips[ci];
+    long fl = (long)c->n_views * (TM_JOINT_COUNT * 2);
+    long step = !cx->ms->has_vel || !cx->motion || c->n_frames < 2 ? 0 : f > 0 ? fl : -fl;
+    if (!bc->valid || bc->version != nl->version) {
+        float bound = near_bound(nl, key);
+        /* the bound is a weighted cost: this view must beat it / fac */
+        bc->lim = fac == 1.0f ? bound : bound / fac;
+        bc->version = nl->version;
+        bc->valid = 1;
+    }
+    float lim = bc->lim;
+    if (counted) cx->candidates++;
+    float cost = match_cost(cx->ms, tm_motion_ref_joints(c, f, v), step, lim);
+    if (cost < lim) {
+        if (counted) cx->evaluated++;
+        near_offer(nl, key, ci, f, v, cost * fac, fac);
+    }
+}
+
+static float clip_view_factor(const match_ctx_t *cx, const tm_motion_ref_t *c, int v)
+{
+    return view_factor(cx->guess, c->yaw_deg ? c->yaw_deg[v] : 0.0f);
+}
+
+/* Fills nl (keyed by clip) with the best frame of each of the best clips. */
+static void match_search(match_ctx_t *cx, near_list_t *nl)
+{
+    const tm_motion_set_t *set = cx->set;
+    long total = 0;
+    for (int ci = 0; ci < set->n_clips; ci++) {
+        const tm_motion_ref_t *c = &set->clips[ci];
+        if (clip_usable(c) && label_matches(c, cx->label)) total += (long)match_frames(c) * c->n_views;
+    }
+    int s = (int)((total + TM_MOVING_HINT_COARSE_MAX - 1) / TM_MOVING_HINT_COARSE_MAX);
+    if (s <= 1) {
+        /* Exact.  Pass 1 looks at every 4th frame only, to find good
+         * bounds early; pass 2 at every frame, pruned by them. */
+        for (int pass = 0; pass < 2; pass++) {
+            int stride = pass == 0 ? 4 : 1;
+            for (int ci = 0; ci < set->n_clips; ci++) {
+                const tm_motion_ref_t *c = &set->clips[ci];
+                if (!clip_usable(c) || !label_matches(c, cx->label)) continue;
+                int nf = match_frames(c);
+                for (int v = 0; v < c->n_views; v++) {
+                    float fac = clip_view_factor(cx, c, v);
+                    bound_cache_t bc = { 0, 0, 0 };
+                    for (int f = 0; f < nf; f += stride) match_try(cx, nl, &bc, ci, ci, f, v, fac, pass == 1);
+                }
+            }
+        }
+        return;
+    }
+    /* Coarse: the best sample of each of the best (clip, view) pairs; the
+     * weight cut-off reaches twice as far, as a sample is not its pair's
+     * best frame. */
+    near_list_t coarse;
+    coarse.n = 0;
+    coarse.version = 0;
+    coarse.cap = TM_MOVING_HINT_COARSE_KEEP;
+    coarse.cut_scale = 0.5f;
+    /* Two rounds: every 4th sample first, for bounds that prune early,
+     * then the others; the pose alone picks the pairs, the motion term
+     * (with the previous frame) counts in the fine pass. */
+    cx->motion = 0;
+    for (int pass = 0; pass < 2; pass++) {
+        for (int ci = 0; ci < set->n_clips; ci++) {
+            const tm_motion_ref_t *c = &set->clips[ci];
+            if (!clip_usable(c) || !label_matches(c, cx->label)) continue;
+            int nf = match_frames(c);
+            for (int v = 0; v < c->n_views; v++) {
+                float fac = clip_view_factor(cx, c, v);
+                /* a view the sketch surely does not show would have to fit
+                 * several times better than its own: not sampled */
+                if (fac >= TM_MOVING_HINT_VIEW_FACTOR) continue;
+                bound_cache_t bc = { 0, 0, 0 };
+                /* the samples of successive views and clips interleave */
+                int f = (ci * 5 + v * (s / 2 + 1)) % s;
+                for (int n = 0; f < nf; f += s, n++)
+                    if ((n % 4 == 0) == (pass == 0))
+                        match_try(cx, &coarse, &bc, ci * TM_MOTION_MAX_VIEWS + v, ci, f, v, fac, 1);
+            }
+        }
+    }
+    /* Fine: every frame around those samples, into the list of clips. */
+    cx->motion = 1;
+    for (int k = 0; k < coarse.n; k++) {
+        const tm_moving_near_t *e = &coarse.e[k];
+        const tm_motion_ref_t *c = &set->clips[e->clip];
+        int nf = match_frames(c);
+        int f0 = e->frame - (s - 1), f1 = e->frame + (s - 1);
+        if (f0 < 0) f0 = 0;
+        if (f1 > nf - 1) f1 = nf - 1;
+        bound_cache_t bc = { 0, 0, 0 };
+        for (int f = f0; f <= f1; f++) match_try(cx, nl, &bc, e->clip, e->clip, f, e->view, coarse.fac[k], 0);
+    }
+}
+
 tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
                                     const char *label,
                                     const tm_sketch_skeleton_t *sketch,
                                     tm_moving_match_t *out)
+{
+    return tm_moving_hint_match2(set, label, sketch, NULL, out);
+}
+
+tm_moving_hint_status_t tm_moving_hint_match2(const tm_motion_set_t *set, const char *label,
+                                              const tm_sketch_skeleton_t *sketch,
+                                              const tm_sketch_skeleton_t *prev, tm_moving_match_t *out)
 {
     if (!set || !sketch || !out || set->n_clips < 0 ||
         set->n_clips > TM_MOVING_HINT_MAX_CLIPS || (set->n_clips && !set->clips))
@@ -352,40 +532,31 @@ tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
     float hsum = 0.5f * (ms.wlen[1] + ms.wlen[2] + ms.wlen[4] + ms.wlen[5]) +
                  ms.wlen[6] + ms.wlen[7] + ms.wlen[8];
     ms.inv_hsum = hsum > 0 ? TM_MOVING_HINT_LENGTH_WEIGHT / hsum : 0.0f;
+    /* The previous frame's motion, root-centred, in sketch units (the
+     * matcher scales it to each frame by the ratio of the heights). */
+    ms.has_vel = prev && tm_sketch_skeleton_complete(prev);
+    for (int j = 0; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++)
+            ms.vel[j][d] = ms.has_vel ? TM_MOVING_HINT_MOTION_WEIGHT *
+                                            ((sketch->joints[j][d] - sketch->joints[0][d]) -
+                                             (prev->joints[j][d] - prev->joints[0][d]))
+                                      : 0.0f;
 
     tm_moving_hint_view_guess_t guess = tm_moving_hint_sketch_view(sketch);
-    near_list_t nl = { 0 };
-    long candidates = 0, evaluated = 0;
-    /* Pass 1 looks at every 4th frame only, to find good bounds early;
-     * pass 2 looks at every frame, pruned by them.  The result is exact
-     * either way; the first pass only makes pruning bite. */
-    for (int pass = 0; pass < 2; pass++) {
-        int stride = pass == 0 ? 4 : 1;
-        for (int ci = 0; ci < set->n_clips; ci++) {
-            const tm_motion_ref_t *c = &set->clips[ci];
-            if (!clip_usable(c) || !label_matches(c, label)) continue;
-            int nf = match_frames(c);
-            for (int v = 0; v < c->n_views; v++) {
-                float fac = view_factor(&guess, c->yaw_deg ? c->yaw_deg[v] : 0.0f);
-                for (int f = 0; f < nf; f += stride) {
-                    if (pass == 1) candidates++;
-                    /* the bound is a weighted cost: this view must beat it / fac */
-                    float bound = near_bound(&nl, ci);
-                    float lim = fac == 1.0f ? bound : bound / fac;
-                    float cost = match_cost(&ms, tm_motion_ref_joints(c, f, v), lim);
-                    if (cost < lim) {
-                        if (pass == 1) evaluated++;
-                        near_offer(&nl, ci, f, v, cost * fac, fac);
-                    }
-                }
-            }
-        }
-    }
+    near_list_t nl;
+    nl.n = 0;
+    nl.version = 0;
+    nl.cap = TM_MOVING_HINT_NEAR_MAX;
+    nl.cut_scale = 1.0f;
+    match_ctx_t cx = { set, label, &ms, &guess, 1, 0, 0 };
+    match_search(&cx, &nl);
+    long candidates = cx.candidates, evaluated = cx.evaluated;
     if (nl.n == 0) return TM_MOVING_HINT_ERR_NO_MOTION;
     int best_c = nl.e[0].clip, best_f = nl.e[0].frame, best_v = nl.e[0].view;
     float best = nl.e[0].cost, best_fac = nl.fac[0];
     out->n_near = nl.n;
     for (int k = 0; k < nl.n; k++) out->near[k] = nl.e[k];
+    out->with_prev = ms.has_vel;
 
     const tm_motion_ref_t *c = &set->clips[best_c];
     const float *q = tm_motion_ref_joints(c, best_f, best_v);

@@ -221,6 +221,8 @@ typedef struct {
     tm_moving_hint_view_guess_t sketch_view;/* the view read from the skeleton     */
     int view_unsure;               /* 1: say "unsure" — the guess barely
                                     * decides, or no view it allows fitted */
+    int with_prev;                 /* 1: matched with the previous frame's
+                                    * skeleton (tm_moving_hint_match2)    */
     int n_near;                    /* near[0] is (clip, frame, view) above */
     tm_moving_near_t near[TM_MOVING_HINT_NEAR_MAX];
     long candidates;               /* frames × views considered            */
@@ -237,9 +239,10 @@ typedef struct {
  * height (TM_MOVING_HINT_SCALE_FREE in moving_hint.c; 0: in metres, as published),
  * so a frame that projects small (a crouch seen from the front) does not
  * win by its size.  Every view of every clip is tried (mirrored clips are
- * clips of their own in the set).  The search is exact: a candidate is
- * dropped as soon as its partial sum (legs first, which move most) reaches
- * the best full sum so far.  The last frame of a clip is skipped when the
+ * clips of their own in the set).  A candidate is dropped as soon as its
+ * partial sum (legs first, which move most) reaches the bound so far; the
+ * search is exact up to TM_MOVING_HINT_COARSE_MAX frames × views of the
+ * label, coarse to fine beyond (tm_moving_hint_match2).  The last frame of a clip is skipped when the
  * clip has more than one frame, since it has no next frame.
  * Views that disagree with the view read from the sketch skeleton
  * (tm_moving_hint_sketch_view) have eq. 2's cost multiplied (by
@@ -258,6 +261,24 @@ tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
                                     const char *label,
                                     const tm_sketch_skeleton_t *sketch,
                                     tm_moving_match_t *out);
+
+/* The same with the previous frame's skeleton when the visitor's
+ * animation has one (prev; NULL or incomplete: as tm_moving_hint_match):
+ * eq. 2 over a two-frame window, the pose plus the distance between the
+ * drawn root-centred motion prev → sketch (scaled to the frame) and the
+ * frame's own step into it (TM_MOVING_HINT_MOTION_WEIGHT in
+ * moving_hint.c).  One pose says where a figure is in a motion but not
+ * which way it goes nor how fast: an arm rising or falling, a walk
+ * forwards or backwards, a stand before a bow or after it; its motion
+ * does.  The result says so (with_prev), and the default next pose then
+ * goes on from the matched frame as it is (no replay of a clip's start;
+ * see tm_moving_hint_cursor_t).
+ * Both search a label of more than TM_MOVING_HINT_COARSE_MAX frames ×
+ * views coarse to fine (moving_hint.c): the result is then the best of
+ * the frames next to the best samples, not always the exact best. */
+tm_moving_hint_status_t tm_moving_hint_match2(const tm_motion_set_t *set, const char *label,
+                                              const tm_sketch_skeleton_t *sketch,
+                                              const tm_sketch_skeleton_t *prev, tm_moving_match_t *out);
 
 /* The class of a view yaw (degrees; 0 = front, 90 = side). */
 tm_moving_hint_view_class_t tm_moving_hint_view_class(float yaw);
@@ -356,7 +377,10 @@ int tm_moving_hint_predict(const tm_motion_set_t *set,
  * starts instead where the clip's motion begins (two frames before the
  * first whose mean joint speed passes twice TM_MOVING_HINT_LOOP_REST) when the rest
  * before it is near the matched pose, else at the earlier frame nearest
- * the matched pose (t0 moves there), so the motion plays through first. */
+ * the matched pose (t0 moves there), so the motion plays through first —
+ * unless the match saw the figure's motion (with_prev: the previous
+ * frame's skeleton), which tells a stand before a motion from one after
+ * it: the clip then goes on from the matched frame. */
 /* One capture the cursor follows: where it stands in its clip and the
  * change of each bone since its own matched frame t0. */
 typedef struct {

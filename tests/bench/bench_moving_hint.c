@@ -5,10 +5,17 @@
  * frame through the document (tm_rig_deform_frame, replace mode, one undo
  * step each time — the steady state of regenerating a frame).
  *
- * Clips: the walks of ../shared/data when present (CMU 02_01, Bandai walk
- * 001/002, the authors' walk.bvh, each with its mirror, 8 views), else
- * synthetic walkers (8 clips × 8 views × ~100 frames); the line "clips:"
- * says which.  --synthetic forces the synthetic set.
+ * Clips: with --db PATH (or, without it, $BUILD/eval/library.tmdb when it
+ * exists: the clips-only database of the whole shared library that
+ * `make eval-visitor` and `make bench` build) every clip of that database,
+ * taken as the station takes them (tm_animate_init), the match restricted
+ * to walk, the largest label; else the walks of ../shared/data when
+ * present (CMU 02_01, Bandai walk 001/002, the authors' walk.bvh, each
+ * with its mirror, 8 views), else synthetic walkers (8 clips × 8 views ×
+ * ~100 frames); the line "clips:" says which.  --synthetic forces the
+ * synthetic set.  --prev also gives the matcher the previous frame's
+ * skeleton (the sketch one frame earlier), as the station does when the
+ * visitor's animation has one (tm_moving_hint_match2).
  *
  * Prints figures only (median of the timed runs, and what was searched);
  * no assertion on time.  --part match|deform times one half only (for
@@ -23,6 +30,7 @@
 
 #include "io/bvh.h"
 #include "doc/doc.h"
+#include "motion/animate.h"
 #include "io/motion_prep.h"
 #include "motion/moving_hint.h"
 #include "motion/rig.h"
@@ -35,6 +43,8 @@ static tm_doc_t g_doc;
 static tm_rig_t g_rig;
 static tm_clip2d_t g_clips[MAX_CLIPS];
 static tm_motion_ref_t g_refs[MAX_CLIPS];
+static tm_db_t g_db;
+static tm_animate_t g_anim;
 
 /* A stylised walker (cycle, swing amplitude and speed vary per clip). */
 static void walker_pose(double t, double cycle, double amp, float *p)
@@ -124,10 +134,12 @@ static int clips_shared(int *n)
     return 0;
 }
 
-/* A figure of ~1.7 × 300 units: the first walk clip's side view, frame 3. */
-static void sketch_make(tm_sketch_skeleton_t *s, const tm_clip2d_t *c)
+/* A figure of ~1.7 × 300 units: the first walk clip's side view (view 2
+ * of 8), frame f. */
+static void sketch_make(tm_sketch_skeleton_t *s, const tm_motion_ref_t *c, int f)
 {
-    const float *q = tm_clip2d_joints(c, 3 < c->n_frames ? 3 : 0, 2);
+    int v = c->n_views > 2 ? 2 : 0;
+    const float *q = tm_motion_ref_joints(c, f < c->n_frames ? f : 0, v);
     for (int j = 0; j < TM_JOINT_COUNT; j++) {
         /* a little off the mocap pose, as a person's taps would be */
         s->joints[j][0] = 300 * q[2 * j] + 300 + (float)((j * 37) % 7 - 3);
@@ -188,8 +200,9 @@ static int cmp_double(const void *a, const void *b)
 
 int main(int argc, char **argv)
 {
-    int reps = 50, synthetic = 0;
-    const char *part = "all";
+    int reps = 50, synthetic = 0, use_prev = 0;
+    const char *part = "all", *db_path = NULL;
+    char lib_path[512];
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--reps") == 0 && i + 1 < argc) {
             reps = atoi(argv[++i]);
@@ -197,32 +210,70 @@ int main(int argc, char **argv)
             part = argv[++i];
         } else if (strcmp(argv[i], "--synthetic") == 0) {
             synthetic = 1;
+        } else if (strcmp(argv[i], "--db") == 0 && i + 1 < argc) {
+            db_path = argv[++i];
+        } else if (strcmp(argv[i], "--prev") == 0) {
+            use_prev = 1;
         } else {
-            fprintf(stderr, "usage: %s [--reps N] [--part all|match|deform] [--synthetic]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--reps N] [--part all|match|deform] [--synthetic] [--db PATH] [--prev]\n",
+                    argv[0]);
             return 2;
         }
     }
     if (reps < 0 || reps > 100000) reps = 50;
 
+    if (!db_path && !synthetic) {
+        const char *b = getenv("BUILD");
+        snprintf(lib_path, sizeof lib_path, "%s/eval/library.tmdb", b && *b ? b : "build");
+        FILE *f = fopen(lib_path, "rb");
+        if (f) {
+            fclose(f);
+            db_path = lib_path;
+        }
+    }
     int n = 0;
     const char *source = "synthetic walkers";
-    if (!synthetic && tm_test_shared_data()) {
-        source = "../shared/data walks (CMU 02_01, Bandai 001/002, TraceMove walk.bvh; Bandai run)";
-        if (clips_shared(&n)) return 1;
-    } else if (clips_synthetic(&n)) {
-        return 1;
+    tm_motion_set_t set;
+    char source_buf[600];
+    if (db_path && !synthetic) {
+        if (tm_db_open(&g_db, db_path, NULL) != TM_DB_OK) {
+            fprintf(stderr, "bench_moving_hint: %s\n", tm_db_message(&g_db));
+            return 1;
+        }
+        tm_animate_init(&g_anim, &g_db);   /* measures the clips, as the station does */
+        set = g_anim.set;
+        snprintf(source_buf, sizeof source_buf, "database %s (every clip, as the station takes them)", db_path);
+        source = source_buf;
+    } else {
+        if (!synthetic && tm_test_shared_data()) {
+            source = "../shared/data walks (CMU 02_01, Bandai 001/002, TraceMove walk.bvh; Bandai run)";
+            if (clips_shared(&n)) return 1;
+        } else if (clips_synthetic(&n)) {
+            return 1;
+        }
+        for (int i = 0; i < n; i++) tm_motion_ref_from_clip2d(&g_clips[i], &g_refs[i]);
+        set.clips = g_refs;
+        set.n_clips = n;
+        tm_moving_hint_measure_clips(g_refs, n);   /* as tm_animate_init does */
     }
     long walk_frames = 0;
-    for (int i = 0; i < n; i++) {
-        tm_motion_ref_from_clip2d(&g_clips[i], &g_refs[i]);
-        if (strcmp(g_clips[i].label, "walk") == 0)
-            walk_frames += (long)g_clips[i].n_frames * g_clips[i].n_views;
+    int walk_clips = 0, first_walk = -1;
+    for (int i = 0; i < set.n_clips; i++) {
+        const tm_motion_ref_t *r = &set.clips[i];
+        if (r->label && strcmp(r->label, "walk") == 0) {
+            walk_frames += (long)r->n_frames * r->n_views;
+            walk_clips++;
+            if (first_walk < 0) first_walk = i;
+        }
     }
-    tm_motion_set_t set = { g_refs, n };
-    tm_moving_hint_measure_clips(g_refs, n);   /* as tm_animate_init does */
+    if (first_walk < 0) {
+        fprintf(stderr, "bench_moving_hint: no walk clip\n");
+        return 1;
+    }
 
-    tm_sketch_skeleton_t sk, next;
-    sketch_make(&sk, &g_clips[0]);
+    tm_sketch_skeleton_t sk, prev, next;
+    sketch_make(&sk, &set.clips[first_walk], 3);
+    sketch_make(&prev, &set.clips[first_walk], 2);
     uint32_t ns, nc;
     if (drawing_make(&sk, &ns, &nc)) {
         fprintf(stderr, "bench_moving_hint: cannot build the drawing\n");
@@ -230,8 +281,10 @@ int main(int argc, char **argv)
     }
     if (tm_rig_bind_frame(&g_rig, &g_doc, 0, &sk) != TM_RIG_OK) return 1;
 
-    printf("clips: %s; %d clips (with mirrors), %ld walk frames x views\n", source, n,
-           walk_frames);
+    printf("clips: %s; %d clips (with mirrors), %d walk clips, %ld walk frames x views\n", source,
+           set.n_clips, walk_clips, walk_frames);
+    printf("match: %s\n", use_prev ? "with the previous frame's skeleton (tm_moving_hint_match2)"
+                                    : "the drawn pose alone (first frame)");
     printf("drawing: 500 strokes, %u samples, %u control points\n", ns, nc);
 
     static double t_match[100000], t_next[100000], t_deform[100000], t_all[100000];
@@ -240,13 +293,14 @@ int main(int argc, char **argv)
     tm_moving_hint_cursor_t cur;
     int do_match = strcmp(part, "deform") != 0, do_deform = strcmp(part, "match") != 0;
     if (!do_match) {
-        tm_moving_hint_match(&set, "walk", &sk, &m);
+        tm_moving_hint_match2(&set, "walk", &sk, use_prev ? &prev : NULL, &m);
         tm_moving_hint_cursor_start(&set, &m, &sk, &cur);
         tm_moving_hint_cursor_step(&set, &cur, 0, &next);
     }
     for (int r = 0; r < reps; r++) {
         double t0 = now_us();
-        if (do_match && tm_moving_hint_match(&set, "walk", &sk, &m) != TM_MOVING_HINT_OK) return 1;
+        if (do_match && tm_moving_hint_match2(&set, "walk", &sk, use_prev ? &prev : NULL, &m) != TM_MOVING_HINT_OK)
+            return 1;
         double t1 = now_us();
         if (do_match) {
             /* the station's default next pose: a cursor from the drawn
@@ -269,7 +323,7 @@ int main(int argc, char **argv)
         qsort(t_deform, (size_t)reps, sizeof(double), cmp_double);
         qsort(t_all, (size_t)reps, sizeof(double), cmp_double);
         printf("match: clip %d (%s) frame %d view %d (%s%s), %ld candidates, %ld summed in full\n",
-               m.clip, g_clips[m.clip].name, m.frame, m.view,
+               m.clip, set.clips[m.clip].name, m.frame, m.view,
                tm_moving_hint_view_name(m.view_class), m.mirrored ? ", mirrored" : "",
                m.candidates, m.evaluated);
         printf("median of %d runs: match %.1f us, next skeleton %.2f us, deform %.1f us,"
@@ -277,5 +331,6 @@ int main(int argc, char **argv)
                t_deform[reps / 2], t_all[reps / 2]);
     }
     for (int i = 0; i < n; i++) tm_clip2d_free(&g_clips[i]);
+    if (db_path && !synthetic) tm_db_close(&g_db);
     return 0;
 }

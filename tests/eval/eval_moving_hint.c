@@ -189,7 +189,7 @@ static int facing_of(float yaw)
 }
 
 /* ---- statistics ----------------------------------------------------------- */
-enum { M_METHOD, M_STILL, M_VEL, N_METHODS };
+enum { M_METHOD, M_PREV, M_STILL, M_VEL, N_METHODS };
 enum { C_CLEAN, C_JITTER, N_COND };
 enum { H1, H4, N_H };
 static const char *const cond_name[N_COND] = { "clean", "jittered" };
@@ -247,7 +247,7 @@ static int label_cyclic(const char *label)
 /* Whether a row meets the target (clean sketches). */
 static const char *row_verdict(const label_stats_t *s, int cond)
 {
-    double m1 = s->err[cond][H1][M_METHOD], m4 = s->err[cond][H4][M_METHOD];
+    double m1 = s->err[cond][H1][M_PREV], m4 = s->err[cond][H4][M_PREV];
     double b1 = fmin(s->err[cond][H1][M_STILL], s->err[cond][H1][M_VEL]);
     double b4 = fmin(s->err[cond][H4][M_STILL], s->err[cond][H4][M_VEL]);
     if (label_cyclic(s->label)) return m1 < b1 && m4 <= 0.7 * b4 ? "met" : "NOT met";
@@ -328,9 +328,22 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
                            tm_moving_hint_status_text(ms));
                     continue;
                 }
-                tm_sketch_skeleton_t pred[HORIZON];
+                tm_sketch_skeleton_t pred[HORIZON], pred2[HORIZON];
                 tm_moving_hint_options_t opt = { 0, TM_MOVING_HINT_END_STOP, g_method };
                 if (tm_moving_hint_predict(&set, &m, &sk, &opt, HORIZON, pred) != HORIZON)
+                    continue;
+                /* The same with the previous frame's skeleton: what the
+                 * velocity baseline is given too. */
+                tm_sketch_skeleton_t pk;
+                memcpy(pk.joints, prev, sizeof pk.joints);
+                for (int j = 0; j < NJ; j++) pk.placed[j] = 1;
+                tm_moving_match_t m2;
+                clock_gettime(CLOCK_MONOTONIC, &a);
+                ms = tm_moving_hint_match2(&set, hc->label, &sk, &pk, &m2);
+                clock_gettime(CLOCK_MONOTONIC, &b);
+                *match_s += (double)(b.tv_sec - a.tv_sec) + 1e-9 * (double)(b.tv_nsec - a.tv_nsec);
+                (*queries)++;
+                if (ms != TM_MOVING_HINT_OK || tm_moving_hint_predict(&set, &m2, &sk, &opt, HORIZON, pred2) != HORIZON)
                     continue;
                 any = 1;
                 if (cond == C_CLEAN) {
@@ -355,9 +368,10 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
                                         (float)k * (sk.joints[j][d] - prev[j][d]);
                     double e[N_METHODS];
                     e[M_METHOD] = pose_error(pred[k - 1].joints, truth[hz], SKETCH_HEIGHT);
+                    e[M_PREV] = pose_error(pred2[k - 1].joints, truth[hz], SKETCH_HEIGHT);
                     e[M_STILL] = pose_error(sk.joints, truth[hz], SKETCH_HEIGHT);
                     e[M_VEL] = pose_error(vel, truth[hz], SKETCH_HEIGHT);
-                    if (cond == C_CLEAN) clip_err[hz] += e[M_METHOD];
+                    if (cond == C_CLEAN) clip_err[hz] += e[M_PREV];
                     for (int me = 0; me < N_METHODS; me++) {
                         st->err[cond][hz][me] += e[me];
                         st->err_view[vi][cond][hz][me] += e[me];
@@ -412,11 +426,12 @@ static double pct(double sum, long n) { return n ? 100.0 * sum / (double)n : NAN
 static void print_tables(void)
 {
     for (int cond = 0; cond < N_COND; cond++) {
-        printf("\nMean joint error, %% of body height, %s sketches "
-               "(in place; * = method beats both baselines)\n", cond_name[cond]);
-        printf("%-13s %5s %7s | %9s %8s %10s | %9s %8s %10s | %s\n", "motion", "clips",
-               "samples", "method@1", "still@1", "velocity@1", "method@4",
-               "still@4", "velocity@4", cond == C_CLEAN ? "target" : "");
+        printf("\nMean joint error, %% of body height, %s sketches (in place; first = the method "
+               "from the drawn pose alone, prev = with the previous frame's skeleton; "
+               "* = beats both baselines)\n", cond_name[cond]);
+        printf("%-13s %5s %7s | %8s %8s %8s %10s | %8s %8s %8s %10s | %s\n", "motion", "clips",
+               "samples", "first@1", "prev@1", "still@1", "velocity@1", "first@4", "prev@4",
+               "still@4", "velocity@4", cond == C_CLEAN ? "target (prev)" : "");
         for (size_t oi = 0; oi < sizeof label_order / sizeof label_order[0] + MAX_LABELS; oi++) {
             label_stats_t *s = NULL;
             if (oi < sizeof label_order / sizeof label_order[0]) {
@@ -441,9 +456,11 @@ static void print_tables(void)
             printf("%-13s %5d %7ld |", s->label, s->clips, s->samples);
             for (int hz = 0; hz < N_H; hz++) {
                 double m = pct(s->err[cond][hz][M_METHOD], s->samples);
+                double m2 = pct(s->err[cond][hz][M_PREV], s->samples);
                 double a = pct(s->err[cond][hz][M_STILL], s->samples);
                 double b = pct(s->err[cond][hz][M_VEL], s->samples);
-                printf(" %8.2f%c %8.2f %10.2f |", m, (m < a && m < b) ? '*' : ' ', a, b);
+                printf(" %7.2f%c %7.2f%c %8.2f %10.2f |", m, (m < a && m < b) ? '*' : ' ', m2,
+                       (m2 < a && m2 < b) ? '*' : ' ', a, b);
             }
             if (cond == C_CLEAN)
                 printf(" %s (%s)", row_verdict(s, cond), label_cyclic(s->label) ? "cyclic" : "one-shot");

@@ -457,6 +457,44 @@ static void test_match_scale_free(void **state)
     fixture_free(&fx);
 }
 
+/* With the previous frame's skeleton the match tells a pose on its way
+ * forward from the same pose on its way back: a clip that swings
+ * P0 P1 P2 P1 P0 matched with P1 drawn after P0 is at frame 1, after P2
+ * at frame 3; the pose alone cannot tell (the first of equal costs). */
+static void test_match_with_prev(void **state)
+{
+    (void)state;
+    static fixture_t fx;
+    fixture_make(&fx);
+    enum { NJ2 = TM_JOINT_COUNT * 2 };
+    static float swing[5][NJ2];
+    static const int order[5] = { 0, 1, 2, 1, 0 };
+    for (int f = 0; f < 5; f++)
+        memcpy(swing[f], tm_clip2d_joints(&fx.clip[0], 30 + 2 * order[f], 0), sizeof swing[f]);
+    float yaw = 90.0f;
+    tm_motion_ref_t ref = { "swing", "swing", 12, 5, 1, 0, 1.7f, &yaw, &swing[0][0], NULL, 0, 0, 0, 0, 0 };
+    tm_motion_set_t set = { &ref, 1 };
+    tm_sketch_skeleton_t sk, p0, p2;
+    sketch_from_pose(&sk, swing[1], 300, 300, 300);
+    sketch_from_pose(&p0, swing[0], 300, 300, 300);
+    sketch_from_pose(&p2, swing[2], 300, 300, 300);
+    tm_moving_match_t m;
+    assert_int_equal(tm_moving_hint_match2(&set, "swing", &sk, NULL, &m), TM_MOVING_HINT_OK);
+    assert_int_equal(m.frame, 1);
+    assert_int_equal(m.with_prev, 0);
+    assert_int_equal(tm_moving_hint_match2(&set, "swing", &sk, &p0, &m), TM_MOVING_HINT_OK);
+    assert_int_equal(m.frame, 1);
+    assert_int_equal(m.with_prev, 1);
+    assert_int_equal(tm_moving_hint_match2(&set, "swing", &sk, &p2, &m), TM_MOVING_HINT_OK);
+    assert_int_equal(m.frame, 3);
+    /* an incomplete previous skeleton counts as none */
+    p2.placed[TM_JOINT_HEAD] = 0;
+    assert_int_equal(tm_moving_hint_match2(&set, "swing", &sk, &p2, &m), TM_MOVING_HINT_OK);
+    assert_int_equal(m.frame, 1);
+    assert_int_equal(m.with_prev, 0);
+    fixture_free(&fx);
+}
+
 static void test_match_bad_input(void **state)
 {
     (void)state;
@@ -550,6 +588,7 @@ int main(void)
         cmocka_unit_test(test_algorithm1_chain),
         cmocka_unit_test(test_match_finds_scaled_frame),
         cmocka_unit_test(test_match_scale_free),
+        cmocka_unit_test(test_match_with_prev),
         cmocka_unit_test(test_match_bad_input),
         cmocka_unit_test(test_shared_walk_roundtrip),
     };
