@@ -259,7 +259,7 @@ $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(TEST_OBJ)
 # (tests/bench/bench.mk; `make bench-static-hint` runs that part alone).
 eval: eval-moving
 
-bench: $(BENCHES) $(DEFAULT_DB) $(DB_TOOL) $(STATIC_BENCH_DBS)
+bench: $(BENCHES) $(DEFAULT_DB) $(DB_TOOL) $(STATIC_BENCH_DBS) $(MOVING_BENCH_DB)
 	@echo "machine: $$(uname -m), $$(nproc) cores, $$(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -1)"
 	@for b in $(filter-out $(STATIC_BENCH),$(BENCHES)); do echo "== $$b"; BUILD=$(BUILD) $$b || exit 1; done
 	@ARM_BUILD=$(BUILD)/arm64-bench sh tests/bench/arm-insns-station.sh

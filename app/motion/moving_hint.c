@@ -364,9 +364,11 @@ static int match_frames(const tm_motion_ref_t *c)
  * share of its frames first.  A label of more frames × views than
  * TM_MOVING_HINT_COARSE_MAX is searched at every s-th frame (s the
  * smallest stride that keeps it under), keeping the best sampled frame of
- * each of the TM_MOVING_HINT_COARSE_KEEP best (clip, view) pairs, and
- * then every frame within s − 1 of those; a smaller label is searched
- * exactly, frame by frame.  Poses change little from one frame to the
+ * each of the TM_MOVING_HINT_COARSE_KEEP best (clip, view) pairs (views
+ * the sketch surely does not show are not sampled, so an exact copy of a
+ * frame in such a view is no longer sure to be found), and then descends
+ * from each of those to the best frame near it; a smaller label is
+ * searched exactly, frame by frame.  Poses change little from one frame to the
  * next (12 fps), so the best frame of a good pair lies next to its best
  * sample; what the coarse pass can miss is a pair whose best pose falls
  * between two poor samples, which the near list's other clips make up for. */
@@ -374,7 +376,7 @@ static int match_frames(const tm_motion_ref_t *c)
 #define TM_MOVING_HINT_COARSE_MAX 3584
 #endif
 #ifndef TM_MOVING_HINT_COARSE_KEEP
-#define TM_MOVING_HINT_COARSE_KEEP 12
+#define TM_MOVING_HINT_COARSE_KEEP 16
 #endif
 
 typedef struct {
@@ -395,8 +397,8 @@ typedef struct {
 
 /* One candidate (clip ci, frame f, view v, view factor fac) against the
  * list under key (the same key for every call with one cache). */
-static void match_try(match_ctx_t *cx, near_list_t *nl, bound_cache_t *bc, int key, int ci, int f, int v,
-                      float fac, int counted)
+static float match_try(match_ctx_t *cx, near_list_t *nl, bound_cache_t *bc, int key, int ci, int f, int v,
+                       float fac, int counted)
 {
     const tm_motion_ref_t *c = &cx->set->clips[ci];
     long fl = (long)c->n_views * (TM_JOINT_COUNT * 2);
@@ -411,10 +413,10 @@ static void match_try(match_ctx_t *cx, near_list_t *nl, bound_cache_t *bc, int k
     float lim = bc->lim;
     if (counted) cx->candidates++;
     float cost = match_cost(cx->ms, tm_motion_ref_joints(c, f, v), step, lim);
-    if (cost < lim) {
-        if (counted) cx->evaluated++;
-        near_offer(nl, key, ci, f, v, cost * fac, fac);
-    }
+    if (!(cost < lim)) return FLT_MAX;
+    if (counted) cx->evaluated++;
+    near_offer(nl, key, ci, f, v, cost * fac, fac);
+    return cost;
 }
 
 static float clip_view_factor(const match_ctx_t *cx, const tm_motion_ref_t *c, int v)
@@ -481,17 +483,29 @@ static void match_search(match_ctx_t *cx, near_list_t *nl)
             }
         }
     }
-    /* Fine: every frame around those samples, into the list of clips. */
+    /* Fine: from each of those samples a descent to the best frame near
+     * it (steps of s/2, s/4, … 1 frame), into the list of clips. */
     cx->motion = 1;
     for (int k = 0; k < coarse.n; k++) {
         const tm_moving_near_t *e = &coarse.e[k];
         const tm_motion_ref_t *c = &set->clips[e->clip];
         int nf = match_frames(c);
-        int f0 = e->frame - (s - 1), f1 = e->frame + (s - 1);
-        if (f0 < 0) f0 = 0;
-        if (f1 > nf - 1) f1 = nf - 1;
         bound_cache_t bc = { 0, 0, 0 };
-        for (int f = f0; f <= f1; f++) match_try(cx, nl, &bc, e->clip, e->clip, f, e->view, coarse.fac[k], 0);
+        int f = e->frame;
+        float best = match_try(cx, nl, &bc, e->clip, e->clip, f, e->view, coarse.fac[k], 0);
+        for (int h = (s + 1) / 2; h >= 1; h /= 2) {
+            int fb = f;
+            for (int sg = -1; sg <= 1; sg += 2) {
+                int g = f + sg * h;
+                if (g < 0 || g >= nf) continue;
+                float cg = match_try(cx, nl, &bc, e->clip, e->clip, g, e->view, coarse.fac[k], 0);
+                if (cg < best) {
+                    best = cg;
+                    fb = g;
+                }
+            }
+            f = fb;
+        }
     }
 }
 

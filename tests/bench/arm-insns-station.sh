@@ -25,5 +25,12 @@ printf '  %-46s %12s\n' "full redraw, 1280x800" "$(per "$R" full 6 2)"
 printf '  %-46s %12s\n' "full redraw, 1920x1080" "$(per "$R" full1080 6 2)"
 printf '  %-46s %12s\n' "playback: next frame shown, 1280x800" "$(per "$R" play 12 4)"
 M=$ARM_BUILD/bench/bench_moving_hint
-a=$(count "$M" --reps 25); b=$(count "$M" --reps 5)
+# on the clips-only database of the whole shared library when it is built
+# (make eval-visitor / make bench), else on bench_moving_hint's own clips
+LIB=${MOVING_BENCH_DB:-${BUILD:-build}/eval/library.tmdb}
+if [ -f "$LIB" ]; then set -- --db "$LIB"; echo "  (moving hint on $LIB, the match within walk)"; else set --
+  echo "  (moving hint on bench_moving_hint's own clips: $LIB is not built)"; fi
+a=$(count "$M" "$@" --reps 25); b=$(count "$M" "$@" --reps 5)
 printf '  %-46s %12s\n' "moving hint: match + next + deform 500 strokes" "$(( (a - b) / 20 ))"
+a=$(count "$M" "$@" --prev --reps 25); b=$(count "$M" "$@" --prev --reps 5)
+printf '  %-46s %12s\n' "  the same, matched with the previous frame" "$(( (a - b) / 20 ))"

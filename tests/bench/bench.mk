@@ -23,6 +23,11 @@ BENCH_M30K    := $(BENCH_DB_DIR)/mannequins-30k.tmdb
 BENCH_MANNEQUIN_ARGS := --bvh $(DEFAULT_BVH)/01_03.bvh:walk --bvh $(DEFAULT_BVH)/01_01.bvh:jump \
   --views 16 --mannequins --mannequin-step 1 --mannequin-thin 0 --mirror
 STATIC_BENCH := $(BUILD)/bench/bench_static_hint
+# The moving hint's benchmark runs on the clips-only database of the whole
+# shared library (tests/eval/visitor.mk builds it; bench_moving_hint and
+# arm-insns-station.sh take it from $(BUILD)/eval/library.tmdb); without
+# ../shared/data nothing is built and the bench says which clips it used.
+MOVING_BENCH_DB := $(if $(wildcard $(SHARED_DATA)/mocap/index.tsv),$(VISITOR_LIBRARY_DB))
 
 $(BENCH_M3K): $(DB_TOOL) $(DEFAULT_DB_DEPS)
 	@mkdir -p $(dir $@)
