@@ -523,6 +523,8 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
     cur->root[0] = cur->root[1] = 0;
     cur->damp = 1.0f;
+    cur->rate = m->with_prev && m->tempo > 0 ? m->tempo : 1.0f;
+    cur->phase = 0;
     track_start(set, m->clip, m->view, m->frame, m->with_prev, &cur->track[0]);
     cur->weight[0] = 1.0f;
     cur->n_tracks = 1;
@@ -699,6 +701,24 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor
     for (int n = 0; n < cur->n_tracks; n++) {
         const tm_moving_hint_track_t *tr = &cur->track[n];
         if (!track_usable(set, tr->clip, tr->view, tr->t)) return -1;
+    }
+    if (cur->rate != 1.0f) {
+        /* At the visitor's tempo: whole mocap frames, then the pose a
+         * fraction of the way to the next one. */
+        cur->phase += cur->rate;
+        for (; cur->phase >= 1.0f; cur->phase -= 1.0f) cursor_advance(set, cur, travel);
+        cur->k++;
+        cursor_pose(set, cur, out);
+        if (cur->phase > 1e-3f) {
+            tm_moving_hint_cursor_t ahead = *cur;
+            tm_sketch_skeleton_t b;
+            cursor_advance(set, &ahead, travel);
+            cursor_pose(set, &ahead, &b);
+            for (int j = 0; j < TM_JOINT_COUNT; j++)
+                for (int d = 0; d < 2; d++) out->joints[j][d] += cur->phase * (b.joints[j][d] - out->joints[j][d]);
+        }
+        cursor_sync(cur);
+        return cur->t;
     }
     /* A cyclic motion never holds: where the captures move too slowly for
      * the drawn figure to change visibly (a shuffling walk), the clips go

@@ -509,6 +509,36 @@ static void match_search(match_ctx_t *cx, near_list_t *nl)
     }
 }
 
+/* The visitor's tempo against the matched clip's (tm_moving_match_t
+ * tempo): the least-squares factor r of drawn motion ≈ r × the frame's
+ * own step (root-centred, the drawn motion in metres of the frame),
+ * shrunk towards 1 by how much of the drawn motion that explains (R²:
+ * tap noise is no tempo), bounded to [TEMPO_MIN, TEMPO_MAX]. */
+#define TEMPO_MIN 0.5f
+#define TEMPO_MAX 2.0f
+static float match_tempo(const tm_motion_ref_t *c, int f, int v, const tm_sketch_skeleton_t *sk,
+                         const tm_sketch_skeleton_t *prev, float height_ratio)
+{
+    if (c->n_frames < 2 || !(height_ratio > 0)) return 1.0f;
+    int a = f > 0 ? f - 1 : f, b = f > 0 ? f : f + 1;
+    const float *qa = tm_motion_ref_joints(c, a, v), *qb = tm_motion_ref_joints(c, b, v);
+    double om = 0, mm = 0, oo = 0;
+    for (int j = 1; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++) {
+            double m = (qb[2 * j + d] - qb[d]) - (qa[2 * j + d] - qa[d]);
+            double o = ((sk->joints[j][d] - sk->joints[0][d]) - (prev->joints[j][d] - prev->joints[0][d])) /
+                       height_ratio;
+            om += o * m;
+            mm += m * m;
+            oo += o * o;
+        }
+    if (!(mm > 1e-12) || !(oo > 1e-12)) return 1.0f;
+    double r = om / mm;
+    double r2 = om * om / (mm * oo);   /* share of the drawn motion explained */
+    double t = 1.0 + (r - 1.0) * r2;
+    return t < TEMPO_MIN ? TEMPO_MIN : t > TEMPO_MAX ? TEMPO_MAX : (float)t;
+}
+
 tm_moving_hint_status_t tm_moving_hint_match(const tm_motion_set_t *set,
                                     const char *label,
                                     const tm_sketch_skeleton_t *sketch,
@@ -607,6 +637,7 @@ tm_moving_hint_status_t tm_moving_hint_match2(const tm_motion_set_t *set, const 
     } else {
         out->height_ratio = hs / (hm > 0 ? hm : h_ref);
     }
+    out->tempo = ms.has_vel ? match_tempo(c, best_f, best_v, sketch, prev, out->height_ratio) : 1.0f;
     return TM_MOVING_HINT_OK;
 }
 

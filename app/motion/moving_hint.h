@@ -223,6 +223,10 @@ typedef struct {
                                     * decides, or no view it allows fitted */
     int with_prev;                 /* 1: matched with the previous frame's
                                     * skeleton (tm_moving_hint_match2)    */
+    float tempo;                   /* with_prev: the drawn motion's pace
+                                    * over the clip's at the frame (the
+                                    * cursor advances that many mocap
+                                    * frames a frame); 1 otherwise        */
     int n_near;                    /* near[0] is (clip, frame, view) above */
     tm_moving_near_t near[TM_MOVING_HINT_NEAR_MAX];
     long candidates;               /* frames × views considered            */
@@ -423,6 +427,9 @@ typedef struct {
     float lo, hi;                  /* length bounds for the matched view   */
     float height_ratio;            /* sketch height / mocap frame height   */
     float root[2];
+    float rate, phase;             /* mocap frames per output frame (the
+                                    * match's tempo) and the fraction of
+                                    * a frame the pose stands past t     */
     float damp;                    /* one-shot gestures: the share of the
                                     * mean change shown, the agreement of
                                     * the tracks (1: all move alike)     */

@@ -474,7 +474,8 @@ static void print_tables(void)
 static void print_by_view(void)
 {
     static const char *const vname[N_SKETCH_VIEWS] = { "side", "3/4", "front" };
-    printf("\nBy sketch view (clean / jittered), method vs still vs velocity, %% of height\n");
+    printf("\nBy sketch view (clean / jittered), method with the previous frame vs still vs velocity, "
+           "%% of height\n");
     printf("%-11s %-5s %6s | %-22s | %-22s | %-22s | %-22s\n", "motion", "view", "n",
            "clean @1 m/s/v", "clean @4 m/s/v", "jitter @1 m/s/v", "jitter @4 m/s/v");
     for (int i = 0; i < g_n_labels; i++) {
@@ -485,7 +486,7 @@ static void print_by_view(void)
             printf("%-11s %-5s %6ld |", s->label, vname[vi], n);
             for (int cond = 0; cond < N_COND; cond++)
                 for (int hz = 0; hz < N_H; hz++)
-                    printf(" %6.2f %6.2f %6.2f |", pct(s->err_view[vi][cond][hz][M_METHOD], n),
+                    printf(" %6.2f %6.2f %6.2f |", pct(s->err_view[vi][cond][hz][M_PREV], n),
                            pct(s->err_view[vi][cond][hz][M_STILL], n),
                            pct(s->err_view[vi][cond][hz][M_VEL], n));
             printf("\n");
