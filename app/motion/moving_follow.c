@@ -419,7 +419,18 @@ static void track_start(const tm_motion_set_t *set, int clip, int view, int fram
     int loop, live_end, label_loops;
     clip_measure(set, clip, &loop, &live_end, &label_loops);
     tr->t0 = tr->t = as_matched ? frame : play_from(c, loop, frame, view);
-    tr->live = label_loops ? live_part_end(c, tr->t0) : c->n_frames - 1;
+    tr->live = c->n_frames - 1;
+    if (label_loops && !as_matched) {
+        tr->live = live_part_end(c, tr->t0);
+    } else if (label_loops) {
+        /* matched in a stop with the figure's motion seen: the figure is
+         * in that stop too, so the clip plays on through it, up to the end
+         * of the live part after it */
+        int f = tr->t0;
+        float pace = clip_pace(c);
+        while (f < c->n_frames - 1 && pace > 0 && !frame_live(c, f, pace)) f++;
+        tr->live = f < c->n_frames - 1 ? live_part_end(c, f) : c->n_frames - 1;
+    }
     const float *q = tm_motion_ref_joints(c, tr->t0, view);
     for (int i = 0; i < TM_BONE_COUNT; i++) {
         float lr = 0;
@@ -510,6 +521,45 @@ static void cursor_agree(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cu
     }
 }
 
+/* With the figure's motion seen (the match's motion, prev → sketch): how
+ * each track's capture moved into its matched frame agrees with it, as
+ * the cosine of the root-centred joint motions (none below 0).  A capture
+ * that came into the pose another way (an arm on its way down, the figure
+ * on its way up) or at a stand while the figure moves, is in another
+ * phase or timing: its weight is multiplied by the agreement, and the
+ * mean change is shown damped by the tracks' mean agreement (the less any
+ * capture moved like the figure, the nearer the prediction stays to the
+ * drawn pose). */
+static void cursor_agree_seen(const tm_motion_set_t *set, const tm_moving_match_t *m, tm_moving_hint_cursor_t *cur)
+{
+    float oo = 0;
+    for (int j = 1; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++) oo += m->motion[j][d] * m->motion[j][d];
+    if (!(oo > 1e-8f)) return;
+    float wsum = 0, asum = 0;
+    for (int n = 0; n < cur->n_tracks; n++) {
+        const tm_moving_hint_track_t *tr = &cur->track[n];
+        const tm_motion_ref_t *c = &set->clips[tr->clip];
+        if (c->n_frames < 2) continue;
+        int a = tr->t0 > 0 ? tr->t0 - 1 : 0, b = tr->t0 > 0 ? tr->t0 : 1;
+        const float *qa = tm_motion_ref_joints(c, a, tr->view), *qb = tm_motion_ref_joints(c, b, tr->view);
+        float om = 0, mm = 0;
+        for (int j = 1; j < TM_JOINT_COUNT; j++)
+            for (int d = 0; d < 2; d++) {
+                float mv = (qb[2 * j + d] - qb[d]) - (qa[2 * j + d] - qa[d]);
+                om += m->motion[j][d] * mv;
+                mm += mv * mv;
+            }
+        float ag = mm > 1e-12f ? om / sqrtf(oo * mm) : 0;
+        if (ag < 0) ag = 0;
+        wsum += cur->weight[n];
+        asum += cur->weight[n] * ag;
+        /* track 0 keeps a weight: it carries the motion on */
+        if (n > 0) cur->weight[n] *= ag;
+    }
+    if (wsum > 0) cur->damp *= asum / wsum;
+}
+
 int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_match_t *m,
                                 const tm_sketch_skeleton_t *anchor, tm_moving_hint_cursor_t *cur)
 {
@@ -524,6 +574,7 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->root[0] = cur->root[1] = 0;
     cur->damp = 1.0f;
     cur->rate = m->with_prev && m->tempo > 0 ? m->tempo : 1.0f;
+    cur->as_matched = m->with_prev;
     cur->phase = 0;
     track_start(set, m->clip, m->view, m->frame, m->with_prev, &cur->track[0]);
     cur->weight[0] = 1.0f;
@@ -542,6 +593,7 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
         cur->weight[cur->n_tracks++] = w;
     }
     cursor_agree(set, cur);
+    if (m->with_prev) cursor_agree_seen(set, m, cur);
     cursor_sync(cur);
     return 0;
 }
@@ -725,6 +777,9 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor
      * on, up to TM_MOVING_HINT_MIN_STEP_MAX frames more, until it does. */
     int loop, live_end, label_loops;
     clip_measure(set, cur->track[0].clip, &loop, &live_end, &label_loops);
+    /* (not when the match saw the figure's motion: a stop is then the
+     * figure's own) */
+    if (cur->as_matched) label_loops = 0;
     tm_sketch_skeleton_t before;
     if (label_loops) cursor_pose(set, cur, &before);
     cursor_advance(set, cur, travel);

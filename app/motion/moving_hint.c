@@ -601,6 +601,8 @@ tm_moving_hint_status_t tm_moving_hint_match2(const tm_motion_set_t *set, const 
     out->n_near = nl.n;
     for (int k = 0; k < nl.n; k++) out->near[k] = nl.e[k];
     out->with_prev = ms.has_vel;
+    for (int j = 0; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++) out->motion[j][d] = ms.vel[j][d] / TM_MOVING_HINT_MOTION_WEIGHT;
 
     const tm_motion_ref_t *c = &set->clips[best_c];
     const float *q = tm_motion_ref_joints(c, best_f, best_v);

@@ -223,6 +223,8 @@ typedef struct {
                                     * decides, or no view it allows fitted */
     int with_prev;                 /* 1: matched with the previous frame's
                                     * skeleton (tm_moving_hint_match2)    */
+    float motion[TM_JOINT_COUNT][2];/* with_prev: the drawn root-centred
+                                    * motion prev → sketch (document units) */
     float tempo;                   /* with_prev: the drawn motion's pace
                                     * over the clip's at the frame (the
                                     * cursor advances that many mocap
@@ -427,6 +429,10 @@ typedef struct {
     float lo, hi;                  /* length bounds for the matched view   */
     float height_ratio;            /* sketch height / mocap frame height   */
     float root[2];
+    int as_matched;                /* the match saw the figure's motion
+                                    * (with_prev): no replay of a clip's
+                                    * start, a stop in the matched clip
+                                    * plays through, no extra frames     */
     float rate, phase;             /* mocap frames per output frame (the
                                     * match's tempo) and the fraction of
                                     * a frame the pose stands past t     */
