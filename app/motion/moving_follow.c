@@ -262,17 +262,41 @@ static float facing_at(const tm_motion_ref_t *c, int f)
  * the clip slows under its pace or the figure has turned
  * TM_MOVING_HINT_LIVE_TURN from its way at t; t itself when t is in a
  * stop (the gait goes on at once where another clip has its cycle). */
+/* frame_live over successive frames f, each step measured once: the
+ * steps g in [lo, hi) are in ring (at g % TM_MOVING_HINT_LOOP_REST_FRAMES). */
+typedef struct {
+    float ring[TM_MOVING_HINT_LOOP_REST_FRAMES];
+    float sum;
+    int lo, hi;
+} live_window_t;
+
+static int window_live(const tm_motion_ref_t *c, live_window_t *w, int f, float pace)
+{
+    enum { W = TM_MOVING_HINT_LOOP_REST_FRAMES };
+    int f1 = f + W;
+    if (f1 > c->n_frames - 1) f1 = c->n_frames - 1;
+    if (f1 <= f) return 1;
+    if (w->lo < f && w->hi <= f) w->lo = w->hi = f, w->sum = 0;
+    for (; w->lo < f; w->lo++) w->sum -= w->ring[w->lo % W];
+    for (; w->hi < f1; w->hi++) {
+        w->ring[w->hi % W] = posture_step(c, w->hi);
+        w->sum += w->ring[w->hi % W];
+    }
+    return w->sum >= TM_MOVING_HINT_LIVE_SPEED * pace * (float)(f1 - f);
+}
+
 static int live_part_end(const tm_motion_ref_t *c, int t)
 {
     int last = c->n_frames - 1;
     float pace = clip_pace(c);
     if (!(pace > 0)) return last;
     int f = t;
-    if (!frame_live(c, f, pace)) return t;   /* matched in a stop: leave at once */
+    live_window_t w = { { 0 }, 0, t, t };
+    if (!window_live(c, &w, f, pace)) return t;   /* matched in a stop: leave at once */
     int turns = c->n_views >= 4;
     float face = turns ? facing_at(c, f) : 0;
     for (; f < last; f++) {
-        if (!frame_live(c, f, pace)) return f > t ? f : t + 1;
+        if (!window_live(c, &w, f, pace)) return f > t ? f : t + 1;
         if (turns && fabsf(wrap_pi(facing_at(c, f) - face)) > TM_MOVING_HINT_LIVE_TURN) return f > t ? f : t + 1;
     }
     return last;
