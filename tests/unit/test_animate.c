@@ -225,6 +225,7 @@ static void test_next_frames_follow_clip(void **state)
     assert_int_equal(tm_animate_next_frames(&anim, &doc, 1, &ds, &m), TM_ANIMATE_OK);
     assert_int_equal(ds, TM_DOC_OK);
     assert_int_equal(m.frame, 5);
+    assert_int_equal(m.with_prev, 0);   /* frame 0 has no frame before it */
     assert_string_equal(anim.clips[m.clip].label, "walk");
     assert_int_equal(tm_doc_frame_count(&doc), 2);
     assert_int_equal(doc.cur, 1);
@@ -255,6 +256,8 @@ static void test_next_frames_follow_clip(void **state)
     tm_animate_skeleton_edited(&anim, &doc, 4);
     assert_int_equal(anim.frames[doc.order[4] & 0xffffu].predicted, 0);
     assert_int_equal(tm_animate_next_frames(&anim, &doc, 1, &ds, &m), TM_ANIMATE_OK);
+    /* matched anew with the skeleton of the frame before (frame 3) */
+    assert_int_equal(m.with_prev, 1);
     assert_int_equal(tm_doc_frame_count(&doc), 6);
     char why[200];
     assert_int_equal(tm_doc_check(&doc, why, sizeof why), 0);
