@@ -1,7 +1,8 @@
 /* moving_hint.h — the computational core of the moving pose hint (design
  * §4.2): the sketch skeleton, per-bone scale factors (paper eq. 1), the
  * view read from a drawn skeleton, matching the sketch against
- * motion-capture frames over all views and mirrors (eq. 2), and the next
+ * motion-capture frames over all views and mirrors (eq. 2; with the
+ * previous frame's skeleton too, a two-frame window), and the next
  * skeleton — by default each drawn bone turned by the mocap bone's change
  * of angle from the drawn anchor (moving_follow.c), or the paper's
  * Algorithm 1 — in place or travelling, N frames ahead.

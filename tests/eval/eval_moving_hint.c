@@ -10,14 +10,18 @@
  * frames in a side, a three-quarter and a front view, scaled so the body is
  * SKETCH_HEIGHT document units and moved, clean and with every joint
  * jittered like a person's taps.  Each sketch is matched within its own
- * label (the visitor chooses the motion), the default next pose (with
- * --paper: the paper's Algorithm 1) predicts 1 and 4 frames ahead in
- * place, and the root-centred prediction is compared to the held-out
- * clip's true frames t+1 and t+4 in the same view.  Two baselines:
+ * label (the visitor chooses the motion) twice — from the drawn pose alone
+ * ("first", a visitor's first frame) and with the previous frame's
+ * skeleton ("prev", tm_moving_hint_match2: what the velocity baseline is
+ * given) — the default next pose (with --paper: the paper's Algorithm 1)
+ * predicts 1 and 4 frames ahead in place, and the root-centred prediction
+ * is compared to the held-out clip's true frames t+1 and t+4 in the same
+ * view.  Two baselines:
  * "still" (the pose does not change) and "velocity" (the last step
  * repeated, from frame t−1 as it would have been drawn).  Errors are mean
  * joint distances as a fraction of the body height.  Every label with two
- * or more sources gets its row, with the target it meets or not: cyclic
+ * or more sources gets its row, with the target it meets or not (judged
+ * on "prev"; the by-view breakdown shows "prev" too): cyclic
  * motions (walks, runs, dashes, dribbling) lower than both baselines at 1
  * frame and at least 30 % lower at 4; the others lower at 4.
  *
