@@ -561,6 +561,7 @@ static void cursor_agree_seen(const tm_motion_set_t *set, const tm_moving_match_
         for (int d = 0; d < 2; d++) oo += m->motion[j][d] * m->motion[j][d];
     if (!(oo > 1e-8f)) return;
     float wsum = 0, asum = 0;
+    float mean[2 * TM_JOINT_COUNT] = { 0 }, msum = 0;
     for (int n = 0; n < cur->n_tracks; n++) {
         const tm_moving_hint_track_t *tr = &cur->track[n];
         const tm_motion_ref_t *c = &set->clips[tr->clip];
@@ -580,8 +581,31 @@ static void cursor_agree_seen(const tm_motion_set_t *set, const tm_moving_match_
         asum += cur->weight[n] * ag;
         /* track 0 keeps a weight: it carries the motion on */
         if (n > 0) cur->weight[n] *= ag;
+        float h = clip_height(c);
+        if (h > 0 && cur->weight[n] > 0) {
+            for (int j = 1; j < TM_JOINT_COUNT; j++)
+                for (int d = 0; d < 2; d++)
+                    mean[2 * j + d] += cur->weight[n] * ((qb[2 * j + d] - qb[d]) - (qa[2 * j + d] - qa[d])) / h;
+            msum += cur->weight[n];
+        }
     }
     if (wsum > 0) cur->damp *= asum / wsum;
+    /* The tempo against the tracks' mean step (what the prediction moves
+     * at): the least-squares factor of the figure's motion over it (both
+     * in heights), shrunk towards 1 by the share it explains, bounded. */
+    float hs = tm_sketch_skeleton_height(&cur->anchor);
+    if (!(msum > 0) || !(hs > 0)) return;
+    float om = 0, mm = 0;
+    for (int j = 1; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++) {
+            float mv = mean[2 * j + d] / msum, o = m->motion[j][d] / hs;
+            om += o * mv;
+            mm += mv * mv;
+        }
+    if (!(mm > 1e-12f)) return;
+    float r = om / mm, r2 = om * om / (mm * oo / (hs * hs));
+    float t = 1.0f + (r - 1.0f) * r2;
+    cur->rate = t < 0.5f ? 0.5f : t > 2.0f ? 2.0f : t;
 }
 
 int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_match_t *m,
