@@ -158,6 +158,21 @@ static void test_angle_chain(void **state)
     assert_int_equal(cur.settled, 0);
     assert_int_equal(tm_moving_hint_cursor_step(&c.set, &cur, 0, &one), 2);
     assert_int_equal(cur.settled, 1);
+    /* at half the tempo (a match that saw the figure move): a mocap frame
+     * every second frame, the frame between half way there */
+    tm_moving_match_t mh = m;
+    mh.with_prev = 1;
+    mh.tempo = 0.5f;
+    tm_sketch_skeleton_t full[1], halfway;
+    assert_int_equal(tm_moving_hint_predict(&c.set, &m, &sk, &opt, 1, full), 1);
+    assert_int_equal(tm_moving_hint_cursor_start(&c.set, &mh, &sk, &cur), 0);
+    assert_int_equal(tm_moving_hint_cursor_step(&c.set, &cur, 0, &halfway), 0);
+    for (int j = 0; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++)
+            assert_near(halfway.joints[j][d], 0.5 * (sk.joints[j][d] + full[0].joints[j][d]), 1e-3, "half way");
+    assert_int_equal(tm_moving_hint_cursor_step(&c.set, &cur, 0, &one), 1);
+    for (int j = 0; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++) assert_near(one.joints[j][d], full[0].joints[j][d], 1e-3, "a whole frame on");
     m.clip = 3;
     assert_int_equal(tm_moving_hint_cursor_start(&c.set, &m, &sk, &cur), -1);
 }

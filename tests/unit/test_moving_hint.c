@@ -485,6 +485,13 @@ static void test_match_with_prev(void **state)
     assert_int_equal(tm_moving_hint_match2(&set, "swing", &sk, &p0, &m), TM_MOVING_HINT_OK);
     assert_int_equal(m.frame, 1);
     assert_int_equal(m.with_prev, 1);
+    assert_near(m.tempo, 1.0, 0.05, "the figure moves as the clip does");
+    /* half the clip's step (the walker's frame between): half the tempo */
+    tm_sketch_skeleton_t half;
+    sketch_from_pose(&half, tm_clip2d_joints(&fx.clip[0], 31, 0), 300, 300, 300);
+    assert_int_equal(tm_moving_hint_match2(&set, "swing", &sk, &half, &m), TM_MOVING_HINT_OK);
+    assert_int_equal(m.frame, 1);
+    assert_true(m.tempo > 0.4f && m.tempo < 0.7f);
     assert_int_equal(tm_moving_hint_match2(&set, "swing", &sk, &p2, &m), TM_MOVING_HINT_OK);
     assert_int_equal(m.frame, 3);
     /* an incomplete previous skeleton counts as none */
