@@ -227,9 +227,10 @@ typedef struct {
     float motion[TM_JOINT_COUNT][2];/* with_prev: the drawn root-centred
                                     * motion prev → sketch (document units) */
     float tempo;                   /* with_prev: the drawn motion's pace
-                                    * over the clip's at the frame (the
-                                    * cursor advances that many mocap
-                                    * frames a frame); 1 otherwise        */
+                                    * over the matched clip's at the
+                                    * frame; 1 otherwise (the cursor
+                                    * measures its rate against its near
+                                    * matches' mean step)               */
     int n_near;                    /* near[0] is (clip, frame, view) above */
     tm_moving_near_t near[TM_MOVING_HINT_NEAR_MAX];
     long candidates;               /* frames × views considered            */
@@ -435,7 +436,8 @@ typedef struct {
                                     * start, a stop in the matched clip
                                     * plays through, no extra frames     */
     float rate, phase;             /* mocap frames per output frame (the
-                                    * match's tempo) and the fraction of
+                                    * visitor's tempo, with the previous
+                                    * frame; else 1) and the fraction of
                                     * a frame the pose stands past t     */
     float damp;                    /* one-shot gestures: the share of the
                                     * mean change shown, the agreement of
