@@ -262,17 +262,41 @@ static float facing_at(const tm_motion_ref_t *c, int f)
  * the clip slows under its pace or the figure has turned
  * TM_MOVING_HINT_LIVE_TURN from its way at t; t itself when t is in a
  * stop (the gait goes on at once where another clip has its cycle). */
+/* frame_live over successive frames f, each step measured once: the
+ * steps g in [lo, hi) are in ring (at g % TM_MOVING_HINT_LOOP_REST_FRAMES). */
+typedef struct {
+    float ring[TM_MOVING_HINT_LOOP_REST_FRAMES];
+    float sum;
+    int lo, hi;
+} live_window_t;
+
+static int window_live(const tm_motion_ref_t *c, live_window_t *w, int f, float pace)
+{
+    enum { W = TM_MOVING_HINT_LOOP_REST_FRAMES };
+    int f1 = f + W;
+    if (f1 > c->n_frames - 1) f1 = c->n_frames - 1;
+    if (f1 <= f) return 1;
+    if (w->lo < f && w->hi <= f) w->lo = w->hi = f, w->sum = 0;
+    for (; w->lo < f; w->lo++) w->sum -= w->ring[w->lo % W];
+    for (; w->hi < f1; w->hi++) {
+        w->ring[w->hi % W] = posture_step(c, w->hi);
+        w->sum += w->ring[w->hi % W];
+    }
+    return w->sum >= TM_MOVING_HINT_LIVE_SPEED * pace * (float)(f1 - f);
+}
+
 static int live_part_end(const tm_motion_ref_t *c, int t)
 {
     int last = c->n_frames - 1;
     float pace = clip_pace(c);
     if (!(pace > 0)) return last;
     int f = t;
-    if (!frame_live(c, f, pace)) return t;   /* matched in a stop: leave at once */
+    live_window_t w = { { 0 }, 0, t, t };
+    if (!window_live(c, &w, f, pace)) return t;   /* matched in a stop: leave at once */
     int turns = c->n_views >= 4;
     float face = turns ? facing_at(c, f) : 0;
     for (; f < last; f++) {
-        if (!frame_live(c, f, pace)) return f > t ? f : t + 1;
+        if (!window_live(c, &w, f, pace)) return f > t ? f : t + 1;
         if (turns && fabsf(wrap_pi(facing_at(c, f) - face)) > TM_MOVING_HINT_LIVE_TURN) return f > t ? f : t + 1;
     }
     return last;
@@ -407,7 +431,10 @@ static int play_from(const tm_motion_ref_t *c, int loop, int t0, int view)
 #define TM_MOVING_HINT_NEAR_FADE 24
 #endif
 
-static void track_start(const tm_motion_set_t *set, int clip, int view, int frame, tm_moving_hint_track_t *tr)
+/* as_matched: the match saw the figure's motion (the previous frame's
+ * skeleton), so the frame is where it is in the motion: no replay. */
+static void track_start(const tm_motion_set_t *set, int clip, int view, int frame, int as_matched,
+                        tm_moving_hint_track_t *tr)
 {
     tr->clip = clip;
     tr->view = view;
@@ -415,8 +442,19 @@ static void track_start(const tm_motion_set_t *set, int clip, int view, int fram
     const tm_motion_ref_t *c = &set->clips[clip];
     int loop, live_end, label_loops;
     clip_measure(set, clip, &loop, &live_end, &label_loops);
-    tr->t0 = tr->t = play_from(c, loop, frame, view);
-    tr->live = label_loops ? live_part_end(c, tr->t0) : c->n_frames - 1;
+    tr->t0 = tr->t = as_matched ? frame : play_from(c, loop, frame, view);
+    tr->live = c->n_frames - 1;
+    if (label_loops && !as_matched) {
+        tr->live = live_part_end(c, tr->t0);
+    } else if (label_loops) {
+        /* matched in a stop with the figure's motion seen: the figure is
+         * in that stop too, so the clip plays on through it, up to the end
+         * of the live part after it */
+        int f = tr->t0;
+        float pace = clip_pace(c);
+        while (f < c->n_frames - 1 && pace > 0 && !frame_live(c, f, pace)) f++;
+        tr->live = f < c->n_frames - 1 ? live_part_end(c, f) : c->n_frames - 1;
+    }
     const float *q = tm_motion_ref_joints(c, tr->t0, view);
     for (int i = 0; i < TM_BONE_COUNT; i++) {
         float lr = 0;
@@ -507,6 +545,69 @@ static void cursor_agree(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cu
     }
 }
 
+/* With the figure's motion seen (the match's motion, prev → sketch): how
+ * each track's capture moved into its matched frame agrees with it, as
+ * the cosine of the root-centred joint motions (none below 0).  A capture
+ * that came into the pose another way (an arm on its way down, the figure
+ * on its way up) or at a stand while the figure moves, is in another
+ * phase or timing: its weight is multiplied by the agreement, and the
+ * mean change is shown damped by the tracks' mean agreement (the less any
+ * capture moved like the figure, the nearer the prediction stays to the
+ * drawn pose). */
+static void cursor_agree_seen(const tm_motion_set_t *set, const tm_moving_match_t *m, tm_moving_hint_cursor_t *cur)
+{
+    float oo = 0;
+    for (int j = 1; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++) oo += m->motion[j][d] * m->motion[j][d];
+    if (!(oo > 1e-8f)) return;
+    float wsum = 0, asum = 0;
+    float mean[2 * TM_JOINT_COUNT] = { 0 }, msum = 0;
+    for (int n = 0; n < cur->n_tracks; n++) {
+        const tm_moving_hint_track_t *tr = &cur->track[n];
+        const tm_motion_ref_t *c = &set->clips[tr->clip];
+        if (c->n_frames < 2) continue;
+        int a = tr->t0 > 0 ? tr->t0 - 1 : 0, b = tr->t0 > 0 ? tr->t0 : 1;
+        const float *qa = tm_motion_ref_joints(c, a, tr->view), *qb = tm_motion_ref_joints(c, b, tr->view);
+        float om = 0, mm = 0;
+        for (int j = 1; j < TM_JOINT_COUNT; j++)
+            for (int d = 0; d < 2; d++) {
+                float mv = (qb[2 * j + d] - qb[d]) - (qa[2 * j + d] - qa[d]);
+                om += m->motion[j][d] * mv;
+                mm += mv * mv;
+            }
+        float ag = mm > 1e-12f ? om / sqrtf(oo * mm) : 0;
+        if (ag < 0) ag = 0;
+        wsum += cur->weight[n];
+        asum += cur->weight[n] * ag;
+        /* track 0 keeps a weight: it carries the motion on */
+        if (n > 0) cur->weight[n] *= ag;
+        float h = clip_height(c);
+        if (h > 0 && cur->weight[n] > 0) {
+            for (int j = 1; j < TM_JOINT_COUNT; j++)
+                for (int d = 0; d < 2; d++)
+                    mean[2 * j + d] += cur->weight[n] * ((qb[2 * j + d] - qb[d]) - (qa[2 * j + d] - qa[d])) / h;
+            msum += cur->weight[n];
+        }
+    }
+    if (wsum > 0) cur->damp *= asum / wsum;
+    /* The tempo against the tracks' mean step (what the prediction moves
+     * at): the least-squares factor of the figure's motion over it (both
+     * in heights), shrunk towards 1 by the share it explains, bounded. */
+    float hs = tm_sketch_skeleton_height(&cur->anchor);
+    if (!(msum > 0) || !(hs > 0)) return;
+    float om = 0, mm = 0;
+    for (int j = 1; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++) {
+            float mv = mean[2 * j + d] / msum, o = m->motion[j][d] / hs;
+            om += o * mv;
+            mm += mv * mv;
+        }
+    if (!(mm > 1e-12f)) return;
+    float r = om / mm, r2 = om * om / (mm * oo / (hs * hs));
+    float t = 1.0f + (r - 1.0f) * r2;
+    cur->rate = t < 0.5f ? 0.5f : t > 2.0f ? 2.0f : t;
+}
+
 int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_match_t *m,
                                 const tm_sketch_skeleton_t *anchor, tm_moving_hint_cursor_t *cur)
 {
@@ -520,7 +621,10 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->height_ratio = m->height_ratio > 0 ? m->height_ratio : 1.0f;
     cur->root[0] = cur->root[1] = 0;
     cur->damp = 1.0f;
-    track_start(set, m->clip, m->view, m->frame, &cur->track[0]);
+    cur->rate = m->with_prev && m->tempo > 0 ? m->tempo : 1.0f;
+    cur->as_matched = m->with_prev;
+    cur->phase = 0;
+    track_start(set, m->clip, m->view, m->frame, m->with_prev, &cur->track[0]);
     cur->weight[0] = 1.0f;
     cur->n_tracks = 1;
     /* the near list counts only when it belongs to this very match (a
@@ -533,10 +637,11 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
         if (!track_usable(set, nr->clip, nr->view, nr->frame)) continue;
         float w = expf(-(nr->cost - c0) / bw);
         if (!(w > TM_MOVING_HINT_NEAR_WMIN)) continue;
-        track_start(set, nr->clip, nr->view, nr->frame, &cur->track[cur->n_tracks]);
+        track_start(set, nr->clip, nr->view, nr->frame, m->with_prev, &cur->track[cur->n_tracks]);
         cur->weight[cur->n_tracks++] = w;
     }
     cursor_agree(set, cur);
+    if (m->with_prev) cursor_agree_seen(set, m, cur);
     cursor_sync(cur);
     return 0;
 }
@@ -697,11 +802,32 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor
         const tm_moving_hint_track_t *tr = &cur->track[n];
         if (!track_usable(set, tr->clip, tr->view, tr->t)) return -1;
     }
+    if (cur->rate != 1.0f) {
+        /* At the visitor's tempo: whole mocap frames, then the pose a
+         * fraction of the way to the next one. */
+        cur->phase += cur->rate;
+        for (; cur->phase >= 1.0f; cur->phase -= 1.0f) cursor_advance(set, cur, travel);
+        cur->k++;
+        cursor_pose(set, cur, out);
+        if (cur->phase > 1e-3f) {
+            tm_moving_hint_cursor_t ahead = *cur;
+            tm_sketch_skeleton_t b;
+            cursor_advance(set, &ahead, travel);
+            cursor_pose(set, &ahead, &b);
+            for (int j = 0; j < TM_JOINT_COUNT; j++)
+                for (int d = 0; d < 2; d++) out->joints[j][d] += cur->phase * (b.joints[j][d] - out->joints[j][d]);
+        }
+        cursor_sync(cur);
+        return cur->t;
+    }
     /* A cyclic motion never holds: where the captures move too slowly for
      * the drawn figure to change visibly (a shuffling walk), the clips go
      * on, up to TM_MOVING_HINT_MIN_STEP_MAX frames more, until it does. */
     int loop, live_end, label_loops;
     clip_measure(set, cur->track[0].clip, &loop, &live_end, &label_loops);
+    /* (not when the match saw the figure's motion: a stop is then the
+     * figure's own) */
+    if (cur->as_matched) label_loops = 0;
     tm_sketch_skeleton_t before;
     if (label_loops) cursor_pose(set, cur, &before);
     cursor_advance(set, cur, travel);
