@@ -45,7 +45,16 @@ struct tm_db_writer {
     uint32_t *slots;              /* intern hash: offset + 1, 0 = free */
     size_t slot_cap, slot_used;
     tm_db_writer_params_t params;
-    uint8_t rle[2 * TM_EDGE_PIXELS];   /* > worst case (≤ ~1 byte/pixel) */
+    /* edge images: kept as literal run code in `edges` while added, their
+     * run patterns counted (pattern key -> count, open addressing), and
+     * coded with the dictionary of the commonest at finish (FORMAT.md §6) */
+    uint64_t *pat_key, *pat_count;
+    size_t pat_cap, pat_used;
+    int pat_failed;
+    uint8_t rle[3 * TM_EDGE_PIXELS];   /* > worst case (2 bytes/pixel) */
+    uint8_t dark[TM_EDGE_PIXELS];
+    uint32_t *tkeys[TM_MINHASH_N];     /* each table's keys, at finish     */
+    uint32_t tkey_count[TM_MINHASH_N];
     tm_db_status_t err;
     char message[TM_DB_MESSAGE_MAX];
 };
@@ -124,6 +133,9 @@ static void writer_free(tm_db_writer_t *w)
         free(w->buf[t]);
         free(w->run_len[t]);
     }
+    for (int t = 0; t < TM_MINHASH_N; t++) free(w->tkeys[t]);
+    free(w->pat_key);
+    free(w->pat_count);
     free(w->clips);
     free(w->views);
     free(w->str);
@@ -298,6 +310,11 @@ tm_db_status_t tm_db_writer_add_clip_flags(tm_db_writer_t *w, const tm_db_clip_i
     return TM_DB_OK;
 }
 
+static tm_db_status_t image_put(tm_db_writer_t *w, const char *source, uint32_t clip, uint32_t frame,
+                                unsigned view, unsigned mirrored, unsigned pose_known, const float *pose,
+                                const uint8_t *darkness, const uint32_t (*fwd)[TM_MINHASH_N], uint32_t kept,
+                                uint32_t *out_id);
+
 tm_db_status_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t *img,
                                    const uint8_t *darkness,
                                    const tm_db_patch_t *patches, uint32_t patch_count,
@@ -337,25 +354,74 @@ tm_db_status_t tm_db_writer_add_image(tm_db_writer_t *w, const tm_db_image_in_t 
         memcpy(fwd[pt->py * TM_BICE_DB_GRID + pt->px], pt->sketch, sizeof fwd[0]);
         kept++;
     }
+    return image_put(w, img->source, img->clip, img->frame, img->view, img->mirrored, img->pose_known,
+                     &img->pose[0][0], darkness, (const uint32_t (*)[TM_MINHASH_N])fwd, kept, out_id);
+}
+
+/* Counts one run pattern of an edge image (tm_db_edges_encode's note). */
+static void pattern_note(void *ctx, uint64_t key)
+{
+    tm_db_writer_t *w = ctx;
+    if ((w->pat_used + 1) * 2 > w->pat_cap) {
+        size_t ncap = w->pat_cap ? w->pat_cap * 2 : 4096;
+        uint64_t *nk = calloc(ncap, sizeof *nk), *nc = calloc(ncap, sizeof *nc);
+        if (!nk || !nc) { free(nk); free(nc); w->pat_failed = 1; return; }
+        for (size_t i = 0; i < w->pat_cap; i++) {
+            if (!w->pat_key[i]) continue;
+            size_t j = (w->pat_key[i] * 0x9E3779B97F4A7C15ull) >> 20 & (ncap - 1);
+            while (nk[j]) j = (j + 1) & (ncap - 1);
+            nk[j] = w->pat_key[i];
+            nc[j] = w->pat_count[i];
+        }
+        free(w->pat_key);
+        free(w->pat_count);
+        w->pat_key = nk;
+        w->pat_count = nc;
+        w->pat_cap = ncap;
+    }
+    size_t j = (key * 0x9E3779B97F4A7C15ull) >> 20 & (w->pat_cap - 1);   /* keys are never 0 */
+    while (w->pat_key[j] && w->pat_key[j] != key) j = (j + 1) & (w->pat_cap - 1);
+    if (!w->pat_key[j]) { w->pat_key[j] = key; w->pat_used++; }
+    w->pat_count[j]++;
+}
+
+/* The common part of add_image and append_db: the edge image (scratch
+ * copy in literal run code, its patterns counted), the record and the
+ * patch sketches (fwd[81][20], TM_MINHASH_EMPTY where not indexed). */
+static tm_db_status_t image_put(tm_db_writer_t *w, const char *source, uint32_t clip, uint32_t frame,
+                                unsigned view, unsigned mirrored, unsigned pose_known, const float *pose,
+                                const uint8_t *darkness, const uint32_t (*fwd)[TM_MINHASH_N], uint32_t kept,
+                                uint32_t *out_id)
+{
+    uint32_t id = w->image_count;
     uint8_t *rle = w->rle;
-    size_t rle_len = tm_db_rle4_encode(darkness, rle, sizeof w->rle);
+    size_t rle_len = tm_db_edges_encode(darkness, NULL, rle, sizeof w->rle, pattern_note, w);
+    if (w->pat_failed) return w_fail(w, TM_DB_ERR_NOMEM, "no memory to count edge patterns");
     if (rle_len > sizeof w->rle) return w_fail(w, TM_DB_ERR_EDGES, "an edge image does not compress");
     if (w->edges_size + rle_len > UINT32_MAX)
         return w_fail(w, TM_DB_ERR_EDGES, "the edge images exceed 4 GiB");
     tm_db_image_rec_t r;
     memset(&r, 0, sizeof r);
-    if (str_intern(w, img->source, &r.source)) return w_fail(w, TM_DB_ERR_NOMEM, "no memory for strings");
-    r.clip = img->clip;
-    r.frame = img->frame;
-    r.view = (uint16_t)img->view;
-    r.mirrored = (uint8_t)img->mirrored;
-    r.pose_known = (uint8_t)img->pose_known;
+    if (str_intern(w, source, &r.source)) return w_fail(w, TM_DB_ERR_NOMEM, "no memory for strings");
+    r.clip = clip;
+    r.frame = frame;
+    r.view = (uint16_t)view;
+    r.mirrored = (uint8_t)mirrored;
+    r.pose_known = (uint8_t)pose_known;
     r.edge_offset = (uint32_t)w->edges_size;
     r.edge_size = (uint32_t)rle_len;
     r.patch_count = kept;
-    if (img->pose_known) memcpy(r.pose, img->pose, sizeof r.pose);
-    if (tmp_write(w->edges, rle, rle_len) || tmp_write(w->images, &r, sizeof r) ||
-        tmp_write(w->patches, fwd, sizeof fwd))
+    r.patch_first = (uint32_t)w->patch_total;
+    if (pose_known) memcpy(r.pose, pose, sizeof r.pose);
+    int failed = tmp_write(w->edges, rle, rle_len) || tmp_write(w->images, &r, sizeof r);
+    /* scratch patch sketches: the indexed ones, in grid order, 20 values
+     * and the position each */
+    for (int p = 0; p < TM_DB_PATCHES_PER_IMAGE && !failed; p++) {
+        if (fwd[p][0] == TM_MINHASH_EMPTY) continue;
+        uint32_t pos = (uint32_t)p;
+        failed = tmp_write(w->patches, fwd[p], sizeof fwd[p]) || tmp_write(w->patches, &pos, 4);
+    }
+    if (failed)
         return w_fail(w, TM_DB_ERR_WRITE, "the image data cannot be written (%s)", strerror(errno));
     w->edges_size += rle_len;
     w->patch_total += kept;
@@ -444,23 +510,18 @@ tm_db_status_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int
             e = tm_db_writer_add_clip_flags(w, &in, src->clips[c].flags, NULL);
         }
     }
-    /* images and their edge streams */
+    /* images: their edge images decoded and added as a new image's are,
+     * so a merge of shards counts the same run patterns as a direct build */
     uint32_t image_base = w->image_count;
     for (uint32_t i = 0; i < h->image_count && !e; i++) {
-        tm_db_image_rec_t r = src->images[i];
-        if (str_remap(w, src, map, ns, r.source, &r.source)) { e = w_fail(w, TM_DB_ERR_NOMEM, "no memory for strings"); break; }
-        if (r.clip != TM_DB_NO_CLIP) r.clip += clip_base;
-        if (w->edges_size + r.edge_size > UINT32_MAX) { e = w_fail(w, TM_DB_ERR_EDGES, "the edge images exceed 4 GiB"); break; }
-        const uint8_t *stream = src->edges + r.edge_offset;
-        r.edge_offset = (uint32_t)w->edges_size;
-        if (tmp_write(w->edges, stream, r.edge_size) || tmp_write(w->images, &r, sizeof r) ||
-            tmp_write(w->patches, (const uint8_t *)src->patch_sketches + (size_t)i * TM_DB_PATCH_SKETCH_BYTES,
-                      TM_DB_PATCH_SKETCH_BYTES)) {
-            e = w_fail(w, TM_DB_ERR_WRITE, "the image data cannot be written (%s)", strerror(errno));
-            break;
-        }
-        w->edges_size += r.edge_size;
-        w->image_count++;
+        const tm_db_image_rec_t *r = &src->images[i];
+        uint32_t source, fwd[TM_DB_PATCHES_PER_IMAGE][TM_MINHASH_N];
+        if (str_remap(w, src, map, ns, r->source, &source)) { e = w_fail(w, TM_DB_ERR_NOMEM, "no memory for strings"); break; }
+        if (tm_db_image_edges(src, i, w->dark) != 0) { e = w_fail(w, TM_DB_ERR_EDGES, "a shard's edge image %u is damaged", i); break; }
+        for (unsigned p = 0; p < TM_DB_PATCHES_PER_IMAGE; p++) tm_db_patch_sketch(src, i, p, fwd[p]);
+        e = image_put(w, w->str + source, r->clip == TM_DB_NO_CLIP ? r->clip : r->clip + clip_base, r->frame,
+                      r->view, r->mirrored, r->pose_known, &r->pose[0][0], w->dark,
+                      (const uint32_t (*)[TM_MINHASH_N])fwd, r->patch_count, NULL);
     }
     free(map);
     if (e) return e;
@@ -470,20 +531,24 @@ tm_db_status_t tm_db_writer_append_db(tm_db_writer_t *w, const tm_db_t *src, int
         const tm_db_table_t *tb = &src->tables[t];
         uint64_t chunk[1024];
         uint32_t fill = 0;
-        for (uint32_t k = 0; k < tb->key_count; k++)
+        for (uint32_t k = 0; k < tb->key_count; k++) {
+            const uint8_t *l = tb->stream + tb->offs[k];
+            uint32_t prev = 0;
             for (uint32_t p = tb->starts[k]; p < tb->starts[k + 1]; p++) {
-                chunk[fill++] = (uint64_t)tb->keys[k] << 32 | (tb->postings[p] + image_base * TM_DB_PATCHES_PER_IMAGE);
+                uint32_t posting;
+                l = tm_db_postings_next(l, 1, &prev, &posting);
+                chunk[fill++] = (uint64_t)tb->keys[k] << 32 | (posting + image_base * TM_DB_PATCHES_PER_IMAGE);
                 if (fill == 1024) {
                     if (tmp_write(w->pairs[t], chunk, sizeof chunk))
                         return w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be written (%s)", strerror(errno));
                     fill = 0;
                 }
             }
+        }
         if (tmp_write(w->pairs[t], chunk, fill * sizeof *chunk))
             return w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be written (%s)", strerror(errno));
         if (tb->posting_count && run_record(w, t, tb->posting_count)) return w->err;
     }
-    w->patch_total += src->tables[0].posting_count;
     return TM_DB_OK;
 }
 
@@ -580,11 +645,13 @@ static void scratch_reset(FILE *f)
 }
 
 /* One sketch table (FORMAT.md §5.8): k-way merge of its sorted runs into
- * keys, range starts and postings (three scratch files, since the section
- * needs the key count and the directory before the keys), then header,
- * directory, keys, starts, postings.  Memory: one read buffer per run. */
+ * keys, range starts, gap-coded lists and their byte offsets (four
+ * scratch files, since the section needs the key count and the directory
+ * before the keys), then header, directory, keys, starts, offsets, lists.
+ * Memory: one read buffer per run, and the keys (kept for the patch
+ * sketches). */
 static tm_db_status_t table_write(tm_db_writer_t *w, out_stream_t *o, int t, tm_db_section_t *s,
-                               FILE *scratch[3])
+                               FILE *scratch[4])
 {
     uint32_t runs = w->run_count[t];
     qsort(w->buf[t], w->buf_len[t], sizeof *w->buf[t], cmp_u64);
@@ -614,50 +681,68 @@ static tm_db_status_t table_write(tm_db_writer_t *w, out_stream_t *o, int t, tm_
         if (got) heap[hn++] = r;
     }
     for (uint32_t i = hn / 2; i-- > 0;) heap_down(heap, hn, i, cur);
-    for (int k = 0; k < 3; k++) scratch_reset(scratch[k]);
-    uint64_t n = 0;
-    uint32_t keys = 0, prev = 0;
+    for (int k = 0; k < 4; k++) scratch_reset(scratch[k]);
+    uint64_t n = 0, bytes = 0;
+    uint32_t keys = 0, prev = 0, last = 0;
     int failed = 0;
     while (hn) {
         run_cursor_t *c = &cur[heap[0]];
         uint64_t v = c->buf[c->i++];
         uint32_t key = (uint32_t)(v >> 32), posting = (uint32_t)v;
         if (n == 0 || key != prev) {
-            uint32_t start = (uint32_t)n;
-            failed |= tmp_write(scratch[0], &key, 4) | tmp_write(scratch[1], &start, 4);
+            uint32_t start = (uint32_t)n, off = (uint32_t)bytes;
+            failed |= tmp_write(scratch[0], &key, 4) | tmp_write(scratch[1], &start, 4) |
+                      tmp_write(scratch[3], &off, 4);
             keys++;
             prev = key;
+            last = 0;
         }
-        failed |= tmp_write(scratch[2], &posting, 4);
+        /* the list's gaps (the first from 0), LEB128 (FORMAT.md §5.8) */
+        uint8_t gap[TM_DB_POSTING_BYTES];
+        unsigned g = tm_db_posting_gap_put(posting - last, gap);
+        failed |= tmp_write(scratch[2], gap, g);
+        bytes += g;
+        last = posting;
         n++;
         int got = cursor_fill(c);
         if (got < 0) { e = w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be read back"); goto done; }
         if (!got) heap[0] = heap[--hn];
         if (hn) heap_down(heap, hn, 0, cur);
     }
-    uint32_t end = (uint32_t)n;
-    failed |= tmp_write(scratch[1], &end, 4);
+    uint32_t end = (uint32_t)n, bend = (uint32_t)bytes;
+    failed |= tmp_write(scratch[1], &end, 4) | tmp_write(scratch[3], &bend, 4);
     if (failed) { e = w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be written (%s)", strerror(errno)); goto done; }
     if (n != w->patch_total) { e = w_fail(w, TM_DB_ERR_COUNT, "sketch table %d lost postings", t); goto done; }
+    if (keys > TM_DB_MAX_KEYS || bytes > UINT32_MAX) {
+        e = w_fail(w, TM_DB_ERR_TABLE, "sketch table %d has %u distinct values, more than the format's %u", t, keys,
+                   TM_DB_MAX_KEYS);
+        goto done;
+    }
     /* about 8 keys per directory bucket: a short binary search after it */
     uint32_t dbits = 0;
     while (dbits < TM_DB_MAX_DIR_BITS && ((uint64_t)8 << dbits) < keys) dbits++;
     out_begin(o, s, TM_DB_SEC_SKETCH, (uint32_t)t);
     uint32_t hdr[4] = { (uint32_t)t, keys, (uint32_t)n, dbits };
     out_write(o, hdr, sizeof hdr);
+    /* the keys, kept for the patch sketches' key indices */
+    w->tkeys[t] = malloc(((size_t)keys + 1) * 4);
+    w->tkey_count[t] = keys;
+    if (!w->tkeys[t]) { e = w_fail(w, TM_DB_ERR_NOMEM, "no memory for the keys of sketch table %d", t); goto done; }
+    if (fflush(scratch[0]) || fseek(scratch[0], 0, SEEK_SET) || fread(w->tkeys[t], 4, keys, scratch[0]) != keys) {
+        e = w_fail(w, TM_DB_ERR_WRITE, "the postings cannot be read back");
+        goto done;
+    }
     /* directory: dir[b] = first key whose top bits are ≥ b */
-    if (fflush(scratch[0]) || fseek(scratch[0], 0, SEEK_SET)) o->failed = 1;
     uint32_t nb = 1u << dbits, b = 0;
-    for (uint32_t k = 0; k < keys && !o->failed; k++) {
-        uint32_t key;
-        if (fread(&key, 4, 1, scratch[0]) != 1) { o->failed = 1; break; }
-        uint32_t bucket = key >> (SKETCH_KEY_BITS - dbits);
+    for (uint32_t k = 0; k < keys; k++) {
+        uint32_t bucket = w->tkeys[t][k] >> (SKETCH_KEY_BITS - dbits);
         for (; b <= bucket; b++) out_write(o, &k, 4);
     }
     for (; b <= nb; b++) out_write(o, &keys, 4);
-    out_copy(o, scratch[0], (uint64_t)keys * 4);
+    out_write(o, w->tkeys[t], (size_t)keys * 4);
     out_copy(o, scratch[1], ((uint64_t)keys + 1) * 4);
-    out_copy(o, scratch[2], n * 4);
+    out_copy(o, scratch[3], ((uint64_t)keys + 1) * 4);
+    out_copy(o, scratch[2], bytes);
     out_end(o, s);
 done:
     if (cur)
@@ -665,6 +750,109 @@ done:
     free(cur);
     free(heap);
     return e;
+}
+
+/* The edge images' dictionary (FORMAT.md §6): the commonest run patterns
+ * used at least 5 times (a token saves 2 bytes or more a use, an entry
+ * costs 8), by count, ties by key, so the choice depends only on the
+ * images, not on how they were added (shards merge to the same bytes). */
+static int pattern_cmp(const void *a, const void *b)
+{
+    const uint64_t *x = a, *y = b;   /* count, key */
+    if (x[0] != y[0]) return x[0] > y[0] ? -1 : 1;
+    return x[1] < y[1] ? -1 : x[1] > y[1];
+}
+
+static tm_db_status_t edge_dict_pick(tm_db_writer_t *w, tm_db_edge_dict_t *d)
+{
+    uint64_t (*c)[2] = malloc((w->pat_used + 1) * sizeof *c);
+    if (!c) return w_fail(w, TM_DB_ERR_NOMEM, "no memory to pick the edge patterns");
+    size_t n = 0;
+    for (size_t i = 0; i < w->pat_cap; i++)
+        if (w->pat_key[i] && w->pat_count[i] >= 5) {
+            c[n][0] = w->pat_count[i];
+            c[n][1] = w->pat_key[i];
+            n++;
+        }
+    qsort(c, n, sizeof *c, pattern_cmp);
+    if (n > TM_DB_EDGE_DICT_MAX) n = TM_DB_EDGE_DICT_MAX;
+    uint8_t pat[TM_DB_EDGE_DICT_MAX][TM_DB_EDGE_PATTERN];
+    memset(pat, 0, sizeof pat);
+    for (size_t k = 0; k < n; k++) {
+        unsigned len = (unsigned)(c[k][1] >> 32);
+        for (unsigned j = 0; j < len; j++)
+            pat[k][j] = (uint8_t)(c[k][1] >> (4 * (TM_DB_EDGE_PATTERN - 1 - j)) & 15);
+    }
+    free(c);
+    if (tm_db_edge_dict_init(d, (const uint8_t (*)[TM_DB_EDGE_PATTERN])pat, (uint32_t)n))
+        return w_fail(w, TM_DB_ERR_EDGES, "the edge patterns cannot be listed");
+    return TM_DB_OK;
+}
+
+/* Every image's scratch edge stream coded with the dictionary into eout,
+ * and its record, with the new stream's place, into iout. */
+static tm_db_status_t edges_transcode(tm_db_writer_t *w, const tm_db_edge_dict_t *d, FILE *eout, FILE *iout,
+                                      uint64_t *size)
+{
+    if (fflush(w->images) || fseek(w->images, 0, SEEK_SET) || fflush(w->edges) || fseek(w->edges, 0, SEEK_SET))
+        return w_fail(w, TM_DB_ERR_WRITE, "the edge images cannot be read back");
+    uint64_t off = TM_DB_EDGE_HEAD + (uint64_t)d->count * TM_DB_EDGE_PATTERN;
+    for (uint32_t i = 0; i < w->image_count; i++) {
+        tm_db_image_rec_t r;
+        if (fread(&r, sizeof r, 1, w->images) != 1 || r.edge_size > sizeof w->rle ||
+            fread(w->rle, 1, r.edge_size, w->edges) != r.edge_size ||
+            tm_db_edges_decode(NULL, 0, w->rle, r.edge_size, w->dark) != 0)
+            return w_fail(w, TM_DB_ERR_WRITE, "the edge images cannot be read back");
+        size_t len = tm_db_edges_encode(w->dark, d, w->rle, sizeof w->rle, NULL, NULL);
+        if (len > sizeof w->rle || off + len > UINT32_MAX)
+            return w_fail(w, TM_DB_ERR_EDGES, "the edge images exceed 4 GiB");
+        r.edge_offset = (uint32_t)off;
+        r.edge_size = (uint32_t)len;
+        off += len;
+        if (tmp_write(eout, w->rle, len) || tmp_write(iout, &r, sizeof r))
+            return w_fail(w, TM_DB_ERR_WRITE, "the edge images cannot be written (%s)", strerror(errno));
+    }
+    *size = off - TM_DB_EDGE_HEAD - (uint64_t)d->count * TM_DB_EDGE_PATTERN;
+    return TM_DB_OK;
+}
+
+/* The patch sketches section (FORMAT.md §5.9) from the scratch records
+ * (20 values and the position of every indexed patch, in image order):
+ * the values as key indices of their tables, then the positions. */
+static tm_db_status_t patches_write(tm_db_writer_t *w, out_stream_t *o, tm_db_section_t *s)
+{
+    out_begin(o, s, TM_DB_SEC_PATCHES, 0);
+    uint32_t head[2] = { (uint32_t)w->patch_total, 0 };
+    out_write(o, head, sizeof head);
+    for (int pass = 0; pass < 2; pass++) {
+        if (fflush(w->patches) || fseek(w->patches, 0, SEEK_SET))
+            return w_fail(w, TM_DB_ERR_WRITE, "the patch sketches cannot be read back");
+        for (uint64_t p = 0; p < w->patch_total; p++) {
+            uint32_t rec[TM_MINHASH_N + 1];
+            if (fread(rec, sizeof rec, 1, w->patches) != 1)
+                return w_fail(w, TM_DB_ERR_WRITE, "the patch sketches cannot be read back");
+            if (pass == 1) {
+                uint8_t pos = (uint8_t)rec[TM_MINHASH_N];
+                out_write(o, &pos, 1);
+                continue;
+            }
+            uint16_t idx[TM_MINHASH_N];
+            for (int t = 0; t < TM_MINHASH_N; t++) {
+                const uint32_t *k = w->tkeys[t];
+                uint32_t lo = 0, hi = w->tkey_count[t];
+                while (lo < hi) {
+                    uint32_t mid = lo + (hi - lo) / 2;
+                    if (k[mid] < rec[t]) lo = mid + 1; else hi = mid;
+                }
+                if (lo >= w->tkey_count[t] || k[lo] != rec[t])
+                    return w_fail(w, TM_DB_ERR_COUNT, "a patch sketch is missing from sketch table %d", t);
+                idx[t] = (uint16_t)lo;
+            }
+            out_write(o, idx, sizeof idx);
+        }
+    }
+    out_end(o, s);
+    return TM_DB_OK;
 }
 
 /* The fixed header of a finished file: the build parameters, the counts
@@ -683,7 +871,7 @@ static void header_fill(const tm_db_writer_t *w, tm_db_header_t *h, uint32_t cou
     h->desc_orient = TM_BICE_ORIENT; h->desc_set_bits = TM_BICE_SET_BITS;
     h->blank_db_permille = TM_BICE_BLANK_DB_PERMILLE; h->blank_query_permille = TM_BICE_BLANK_QUERY_PERMILLE;
     h->fps = w->params.fps; h->view_count = w->view_count; h->joint_count = TM_DB_POSE_JOINTS;
-    h->image_count = w->image_count; h->clip_count = w->clip_count; h->edge_format = TM_DB_EDGE_RLE4;
+    h->image_count = w->image_count; h->clip_count = w->clip_count; h->edge_format = TM_DB_EDGE_RUNS;
 }
 
 tm_db_status_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
@@ -728,8 +916,18 @@ tm_db_status_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
         out_write(&o, w->str, w->str_len);
         out_end(&o, &sec[2]);
 
+        /* the edge images coded with their dictionary, and the image
+         * records with the new streams' places */
+        tm_db_edge_dict_t *dict = malloc(sizeof *dict);
+        FILE *eout = tmpfile(), *iout = tmpfile();
+        uint64_t edges_size = 0;
+        if (!dict) e = w_fail(w, TM_DB_ERR_NOMEM, "no memory for the edge dictionary");
+        else if (!eout || !iout) e = w_fail(w, TM_DB_ERR_WRITE, "temporary files cannot be created (%s)", strerror(errno));
+        if (e == TM_DB_OK) e = edge_dict_pick(w, dict);
+        if (e == TM_DB_OK) e = edges_transcode(w, dict, eout, iout, &edges_size);
+
         out_begin(&o, &sec[3], TM_DB_SEC_IMAGES, 0);
-        out_copy(&o, w->images, (uint64_t)w->image_count * TM_DB_IMAGE_RECORD);
+        if (e == TM_DB_OK) out_copy(&o, iout, (uint64_t)w->image_count * TM_DB_IMAGE_RECORD);
         out_end(&o, &sec[3]);
 
         out_begin(&o, &sec[4], TM_DB_SEC_CLIPS, 0);
@@ -741,20 +939,26 @@ tm_db_status_t tm_db_writer_finish(tm_db_writer_t *w, char *msg, size_t msg_len)
         out_end(&o, &sec[5]);
 
         out_begin(&o, &sec[6], TM_DB_SEC_EDGES, 0);
-        out_copy(&o, w->edges, w->edges_size);
+        if (e == TM_DB_OK) {
+            uint32_t ehead[2] = { dict->count, 0 };
+            out_write(&o, ehead, sizeof ehead);
+            out_write(&o, dict->pattern, (size_t)dict->count * TM_DB_EDGE_PATTERN);
+            out_copy(&o, eout, edges_size);
+        }
         out_end(&o, &sec[6]);
+        free(dict);
+        if (eout) fclose(eout);
+        if (iout) fclose(iout);
 
-        FILE *scratch[3] = { tmpfile(), tmpfile(), tmpfile() };
-        if (!scratch[0] || !scratch[1] || !scratch[2])
+        FILE *scratch[4] = { tmpfile(), tmpfile(), tmpfile(), tmpfile() };
+        if (!scratch[0] || !scratch[1] || !scratch[2] || !scratch[3])
             e = w_fail(w, TM_DB_ERR_WRITE, "temporary files cannot be created (%s)", strerror(errno));
         for (int t = 0; t < TM_MINHASH_N && e == TM_DB_OK; t++)
             e = table_write(w, &o, t, &sec[7 + t], scratch);
-        for (int k = 0; k < 3; k++)
+        for (int k = 0; k < 4; k++)
             if (scratch[k]) fclose(scratch[k]);
 
-        out_begin(&o, &sec[7 + TM_MINHASH_N], TM_DB_SEC_PATCHES, 0);
-        out_copy(&o, w->patches, (uint64_t)w->image_count * TM_DB_PATCH_SKETCH_BYTES);
-        out_end(&o, &sec[7 + TM_MINHASH_N]);
+        if (e == TM_DB_OK) e = patches_write(w, &o, &sec[7 + TM_MINHASH_N]);
 
         if (e == TM_DB_OK) {
             tm_db_header_t h;

@@ -1,6 +1,6 @@
 /* hint_blend.c — the static hint's alignment and blending (design §4.1).
  * The sketch at half resolution gives the alignment points; each top image
- * is decoded from the database's RLE4 edges, its oriented planes built,
+ * is decoded from the database's edge images, its oriented planes built,
  * its shift searched (±15 px in x, then in y), and it is weighted locally
  * (agreement map) and globally (votes × alignment) into a sum.  The
  * global weight grows with the cube of the votes relative to the best
@@ -90,44 +90,29 @@ void hint_align_prep_run(tm_static_hint_t *h)
     h->sub = 0;
 }
 
-/* The stored edge image of a database figure (RLE4, FORMAT.md §6) decoded
- * straight to half resolution by 2×2 maximum (thin lines survive); runs of
- * paper are skipped, not written.  The stream was validated at open; the
- * bounds are still checked so a bad one cannot write outside. */
+/* The stored edge image of a database figure (FORMAT.md §6) decoded
+ * straight to half resolution by 2×2 maximum (thin lines survive); only
+ * its ink runs are visited (tm_db_edge_reader_next).  The stream was
+ * validated at open: every run ends inside the image. */
 static void edges_decode_half(const tm_db_t *db, uint32_t image, uint8_t *out)
 {
     memset(out, 0, TM_STATIC_HINT_APIX);
-    if (image >= tm_db_image_count(db)) return;
-    const tm_db_image_rec_t *r = &db->images[image];
-    const uint8_t *in = db->edges + r->edge_offset;
-    uint32_t len = r->edge_size, pos = 0;
-    int x = 0, y = 0;
-    /* the stream was checked whole when the database was opened (hintdb.c):
-     * every literal run's bytes are inside it */
-    while (pos < len && y < W) {
-        unsigned c = in[pos++];
-        if (c < 0x80) {
-            x += (int)c + 1;
-            while (x >= W) { x -= W; y++; }
-            continue;
-        }
-        unsigned n = (c & 0x7f) + 1;
-        const uint8_t *nib = in + pos;
-        for (unsigned k = 0; k < n && y < W;) {
-            /* the run's part on this row, two pixels per byte */
-            unsigned seg = (unsigned)(W - x) < n - k ? (unsigned)(W - x) : n - k;
-            uint8_t *row = out + (y >> 1) * AS;
-            for (unsigned e = k + seg; k < e; k++, x++) {
-                unsigned b = nib[k >> 1];
-                unsigned lv = (k & 1) ? (b & 15) : (b >> 4);
-                if (lv) {
-                    uint8_t v = (uint8_t)(17 * lv), *d = row + (x >> 1);
-                    if (v > *d) *d = v;
-                }
+    tm_db_edge_reader_t rd;
+    if (tm_db_edge_reader_begin(db, image, &rd) != 0) return;
+    uint8_t lv[TM_DB_EDGE_RUN_MAX];
+    uint32_t start, n;
+    while ((n = tm_db_edge_reader_next(&rd, &start, lv)) != 0) {
+        uint32_t y = start / W, x = start - y * W;
+        uint8_t *row = out + (y >> 1) * AS;
+        for (uint32_t k = 0; k < n; k++) {
+            uint8_t v = (uint8_t)(17 * lv[k]), *d = row + (x >> 1);
+            if (v > *d) *d = v;
+            if (++x == W) {
+                x = 0;
+                y++;
+                row = out + (y >> 1) * AS;
             }
-            if (x == W) { x = 0; y++; }
         }
-        pos += (n + 1) / 2;
     }
 }
 

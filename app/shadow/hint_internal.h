@@ -47,7 +47,7 @@
 #define COST_HOT_PER        100   /* hot-list entries per unit               */
 #define COST_RESCORE_ITEM    50   /* RESCORE_ITEM candidates at their bin    */
 #define COST_ALIGN_PREP    1250   /* sketch at half resolution, den integral */
-#define COST_DECODE_PER_KB   70   /* per 1,000 RLE4 edge bytes (≈ 55 insns/B) */
+#define COST_DECODE_PER_KB   70   /* per 1,000 edge-image bytes */
 #define COST_PLANES         750   /* oriented planes of one image            */
 #define COST_SEARCH_PER_PT    1   /* per sketch point (62 shifts)            */
 #define COST_AGREE         1000   /* agreement map and accumulation          */

@@ -347,10 +347,20 @@ void hint_rank_run(tm_static_hint_t *h)
  * not depend on the database's size.  The top TM_STATIC_HINT_TOP by the new score
  * go on to alignment. */
 
-/* Sketches a query patch and a database patch share (same table), four
- * tables to a vector compare (NEON on the board, SSE2 on x86). */
-typedef uint32_t sk4_t __attribute__((vector_size(16)));
-static inline sk4_t sk4_load(const uint32_t *p)
+/* Sketches a query patch and a database patch share (same table), compared
+ * as key indices of the tables (hintdb.h: equal indices, equal values),
+ * eight tables to a vector compare (NEON on the board, SSE2 on x86). */
+typedef uint16_t sk8_t __attribute__((vector_size(16)));
+typedef uint16_t sk4_t __attribute__((vector_size(8)));
+typedef int16_t eq8_t __attribute__((vector_size(16)));
+typedef int16_t eq4_t __attribute__((vector_size(8)));
+static inline sk8_t sk8_load(const uint16_t *p)
+{
+    sk8_t v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+static inline sk4_t sk4_load(const uint16_t *p)
 {
     sk4_t v;
     memcpy(&v, p, sizeof v);
@@ -358,16 +368,16 @@ static inline sk4_t sk4_load(const uint32_t *p)
 }
 
 _Static_assert(TM_MINHASH_N == 20, "sketches_shared is unrolled for 20 tables");
-static inline uint32_t sketches_shared(const uint32_t *q, const uint32_t *d)
+static inline uint32_t sketches_shared(const uint16_t *q, const uint16_t *d)
 {
-    /* −1 (all ones) where equal; five independent compares, one sum */
-    sk4_t e0 = (sk4_t)(sk4_load(q) == sk4_load(d)), e1 = (sk4_t)(sk4_load(q + 4) == sk4_load(d + 4));
-    sk4_t e2 = (sk4_t)(sk4_load(q + 8) == sk4_load(d + 8)), e3 = (sk4_t)(sk4_load(q + 12) == sk4_load(d + 12));
-    sk4_t e4 = (sk4_t)(sk4_load(q + 16) == sk4_load(d + 16));
-    sk4_t acc = (e0 + e1) + (e2 + e3) + e4;
+    /* −1 (all ones) where equal; three independent compares, one sum */
+    eq8_t e0 = (eq8_t)(sk8_load(q) == sk8_load(d)), e1 = (eq8_t)(sk8_load(q + 8) == sk8_load(d + 8));
+    eq4_t e2 = (eq4_t)(sk4_load(q + 16) == sk4_load(d + 16));
+    eq8_t a8 = e0 + e1;
+    eq4_t acc = __builtin_shufflevector(a8, a8, 0, 1, 2, 3) + __builtin_shufflevector(a8, a8, 4, 5, 6, 7) + e2;
     acc += __builtin_shufflevector(acc, acc, 2, 3, 0, 1);
     acc += __builtin_shufflevector(acc, acc, 1, 0, 3, 2);
-    return 0u - acc[0];
+    return (uint32_t)-(int32_t)acc[0];
 }
 
 /* Per row of query patches, a bit per valid patch (bit qx). */
@@ -380,12 +390,22 @@ static void query_rows(const tm_static_hint_t *h, uint32_t rows[TM_STATIC_HINT_Q
     }
 }
 
+/* The valid query patches' sketches as key indices (the patch sketches'
+ * form), looked up once per rescoring. */
+static void query_keys(const tm_static_hint_t *h, uint16_t keys[TM_STATIC_HINT_QPATCHES][TM_MINHASH_N])
+{
+    for (int p = 0; p < TM_STATIC_HINT_QPATCHES; p++) {
+        if (!h->sketch_valid[p]) continue;
+        for (int t = 0; t < TM_MINHASH_N; t++) keys[p][t] = (uint16_t)tm_db_key_index(h->db, t, h->sketch[p][t]);
+    }
+}
+
 /* Exact vote of image in bin (bx, by): the database patch (px, py) meets
- * the query patch (2·px + 16 − bx, 2·py + 16 − by) (vote_key_at), so in a
- * row the query patches of one parity take part; only valid ones are
- * visited (rows), and blank database patches cost one load. */
+ * the query patch (2·px + 16 − bx, 2·py + 16 − by) (vote_key_at); the
+ * image's indexed patches are visited, those meeting a valid query patch
+ * (rows) compared. */
 static int32_t rescore_bin(const tm_static_hint_t *h, const uint32_t rows[TM_STATIC_HINT_QGRID],
-                           uint32_t image, int bx, int by)
+                           const uint16_t (*qkeys)[TM_MINHASH_N], uint32_t image, int bx, int by)
 {
     /* a bin out of the voting reach holds no votes (hint_votes.c): the
      * bin is the translation, (b − 16) · 15 px */
@@ -393,30 +413,17 @@ static int32_t rescore_bin(const tm_static_hint_t *h, const uint32_t rows[TM_STA
         ((uint32_t)abs(bx - 16) * TM_STATIC_HINT_BIN_PX > h->params.vote_reach ||
          (uint32_t)abs(by - 16) * TM_STATIC_HINT_BIN_PX > h->params.vote_reach))
         return 0;
-    const uint32_t *d0 = h->patch_sketches + (size_t)image * TM_DB_PATCHES_PER_IMAGE * TM_MINHASH_N;
+    const uint8_t *pos;
+    const uint16_t *keys;
+    uint32_t n = tm_db_image_patches(h->db, image, &pos, &keys);
     const uint32_t lo = h->params.match_min ? h->params.match_min : 1, cap = h->params.match_cap;
-    /* query columns qx = 2·px + 16 − bx for px in 0..8: parity of bx, from
-     * 16 − bx up to 32 − bx */
-    int c0 = 16 - bx;
-    uint32_t cols = 0;
-    for (int px = 0; px < TM_BICE_DB_GRID; px++) {
-        int qx = c0 + 2 * px;
-        if (qx >= 0 && qx < TM_STATIC_HINT_QGRID) cols |= 1u << qx;
-    }
     int32_t score = 0;
-    for (int py = 0; py < TM_BICE_DB_GRID; py++) {
-        int qy = 2 * py + 16 - by;
-        if (qy < 0) continue;
-        if (qy >= TM_STATIC_HINT_QGRID) break;
-        const uint32_t *drow = d0 + (size_t)py * TM_BICE_DB_GRID * TM_MINHASH_N;
-        const uint32_t (*qrow)[TM_MINHASH_N] = h->sketch + qy * TM_STATIC_HINT_QGRID;
-        for (uint32_t m = rows[qy] & cols; m; m &= m - 1) {
-            int qx = __builtin_ctz(m);
-            const uint32_t *d = drow + (size_t)((qx - c0) / 2) * TM_MINHASH_N;
-            if (d[0] == TM_MINHASH_EMPTY) continue;      /* not indexed */
-            uint32_t c = sketches_shared(qrow[qx], d);
-            if (c >= lo) score += (int32_t)(c < cap ? c : cap);
-        }
+    for (uint32_t k = 0; k < n; k++) {
+        unsigned p = pos[k], py = p / TM_BICE_DB_GRID, px = p - py * TM_BICE_DB_GRID;
+        unsigned qx = 2 * px + 16 - (unsigned)bx, qy = 2 * py + 16 - (unsigned)by;
+        if (qx >= TM_STATIC_HINT_QGRID || qy >= TM_STATIC_HINT_QGRID || !(rows[qy] >> qx & 1)) continue;
+        uint32_t c = sketches_shared(qkeys[qy * TM_STATIC_HINT_QGRID + qx], keys + (size_t)k * TM_MINHASH_N);
+        if (c >= lo) score += (int32_t)(c < cap ? c : cap);
     }
     return score;
 }
@@ -425,8 +432,10 @@ int32_t tm_static_hint_rescore_bin(const tm_static_hint_t *h, uint32_t image, in
 {
     if (!h->patch_sketches || image >= h->image_count || bx < 0 || by < 0 || bx >= NB || by >= NB) return 0;
     uint32_t rows[TM_STATIC_HINT_QGRID];
+    static uint16_t keys[TM_STATIC_HINT_QPATCHES][TM_MINHASH_N];   /* tests and eval only */
     query_rows(h, rows);
-    return rescore_bin(h, rows, image, bx, by);
+    query_keys(h, keys);
+    return rescore_bin(h, rows, (const uint16_t (*)[TM_MINHASH_N])keys, image, bx, by);
 }
 
 #define RESCORE_ITEM 8      /* candidates per item */
@@ -435,13 +444,17 @@ void hint_rescore_run(tm_static_hint_t *h)
 {
     int end = h->cursor + RESCORE_ITEM;
     if (end > h->n_rank) end = h->n_rank;
-    if (h->cursor == 0) query_rows(h, h->valid_rows);
+    if (h->cursor == 0) {
+        query_rows(h, h->valid_rows);
+        query_keys(h, h->sketch_key);
+    }
     /* at the voting bin only: searching its neighbours too gave no better
      * top (eval, README-static.md), and alignment refines the translation */
     for (int i = h->cursor; i < end; i++) {
         tm_static_hint_match_t *m = &h->rank[i];
         int bin = match_bin(m);
-        match_set(m, m->image, rescore_bin(h, h->valid_rows, m->image, bin % NB, bin / NB), bin);
+        match_set(m, m->image, rescore_bin(h, h->valid_rows, (const uint16_t (*)[TM_MINHASH_N])h->sketch_key,
+                                           m->image, bin % NB, bin / NB), bin);
     }
     h->stats.candidates_rescored += (uint32_t)(end - h->cursor);
     h->cursor = end;

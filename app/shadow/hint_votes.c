@@ -229,7 +229,7 @@ static int vote_needed(const tm_static_hint_t *h, int p)
 
 /* The lists the current vote item visits; returns total postings. */
 static uint32_t vote_lists(const tm_static_hint_t *h, const uint32_t *sk,
-                           const uint32_t *lists[TM_MINHASH_N], uint32_t lens[TM_MINHASH_N],
+                           const uint8_t *lists[TM_MINHASH_N], uint32_t lens[TM_MINHASH_N],
                            uint32_t *stopped)
 {
     uint32_t total = 0;
@@ -349,20 +349,27 @@ void pair_add(pairs_t *ps, uint32_t e, uint16_t inc, int direct)
     }
 }
 
-/* Counts a whole posting list; direct counters are asked for a few
- * postings ahead (the counter array outgrows the first-level cache, and
- * the postings of a list land on it at random). */
+/* Counts a whole posting list, decoded (hintdb.h) LIST_CHUNK postings at
+ * a time; direct counters are asked for a few postings ahead (the counter
+ * array outgrows the first-level cache, and the postings of a list land
+ * on it at random). */
 #define PAIR_PREFETCH 16
+#define LIST_CHUNK 256
 static inline __attribute__((always_inline))
-void pair_add_list(pairs_t *ps, const uint32_t *l, uint32_t n, uint16_t inc, int direct)
+void pair_add_list(pairs_t *ps, const uint8_t *l, uint32_t n, uint16_t inc, int direct)
 {
-    uint32_t i = 0;
-    if (direct)
-        for (; i + PAIR_PREFETCH < n; i++) {
-            __builtin_prefetch(&ps->pd[direct_index(l[i + PAIR_PREFETCH])], 1);
-            pair_add(ps, l[i], inc, 1);
-        }
-    for (; i < n; i++) pair_add(ps, l[i], inc, direct);
+    uint32_t buf[LIST_CHUNK], prev = 0;
+    while (n) {
+        uint32_t m = n < LIST_CHUNK ? n : LIST_CHUNK, i = 0;
+        l = tm_db_postings_next(l, m, &prev, buf);
+        n -= m;
+        if (direct)
+            for (; i + PAIR_PREFETCH < m; i++) {
+                __builtin_prefetch(&ps->pd[direct_index(buf[i + PAIR_PREFETCH])], 1);
+                pair_add(ps, buf[i], inc, 1);
+            }
+        for (; i < m; i++) pair_add(ps, buf[i], inc, direct);
+    }
 }
 
 /* Adds inc to the count of database patch e only if it is listed. */
@@ -473,7 +480,7 @@ void pairs_vote_any(tm_static_hint_t *h, pairs_t *ps, int bx0, int by0, const ui
 
 /* Capped votes (sign · min(count, cap)) of the postings in lists. */
 static inline __attribute__((always_inline))
-void vote_counted(tm_static_hint_t *h, const uint32_t *const *lists, const uint32_t *lens,
+void vote_counted(tm_static_hint_t *h, const uint8_t *const *lists, const uint32_t *lens,
                   int bx0, int by0, const uint8_t *ok, int sign, int direct)
 {
     pairs_t ps;
@@ -488,7 +495,7 @@ void vote_counted(tm_static_hint_t *h, const uint32_t *const *lists, const uint3
  * matched, capped, in its translation bin). */
 static void vote_patch(tm_static_hint_t *h, int p, int sign)
 {
-    const uint32_t *const *lists;
+    const uint8_t *const *lists;
     const uint32_t *lens;
     uint32_t total;
     if (sign > 0) {
@@ -512,14 +519,19 @@ static void vote_patch(tm_static_hint_t *h, int p, int sign)
         if (!paper) h->stats.pair_overflows++;
         votes_t v;
         votes_begin(&v, h);
-        for (int t = 0; t < TM_MINHASH_N; t++)
+        for (int t = 0; t < TM_MINHASH_N; t++) {
+            const uint8_t *l = lists[t];
+            uint32_t prev = 0;
             for (uint32_t i = 0; i < lens[t]; i++) {
-                uint32_t e = lists[t][i], img = e / TM_DB_PATCHES_PER_IMAGE;
+                uint32_t e;
+                l = tm_db_postings_next(l, 1, &prev, &e);
+                uint32_t img = e / TM_DB_PATCHES_PER_IMAGE;
                 uint32_t patch = e - img * TM_DB_PATCHES_PER_IMAGE;
                 if (!ok[patch]) continue;
                 votes_add(&v, vote_key_at(img, patch, bx0, by0), sign);
                 h->stats.votes_cast++;
             }
+        }
         return;
     }
     /* count, per database patch, the sketches it shares with this patch */
@@ -535,8 +547,8 @@ static void vote_patch(tm_static_hint_t *h, int p, int sign)
  * tables are only probed, for the patches already counted. */
 static inline __attribute__((always_inline))
 void vote_delta_counted(tm_static_hint_t *h,
-                        const uint32_t *const *ol, const uint32_t *olen,
-                        const uint32_t *const *nl, const uint32_t *nlen,
+                        const uint8_t *const *ol, const uint32_t *olen,
+                        const uint8_t *const *nl, const uint32_t *nlen,
                         int bx0, int by0, const uint8_t *ok, int direct)
 {
     pairs_t ps;
@@ -550,7 +562,13 @@ void vote_delta_counted(tm_static_hint_t *h,
     }
     for (int t = 0; t < TM_MINHASH_N; t++) {
         if (!same[t]) continue;
-        for (uint32_t i = 0; i < nlen[t]; i++) pair_bump(&ps, nl[t][i], 1u << 10, direct);
+        const uint8_t *l = nl[t];
+        uint32_t prev = 0;
+        for (uint32_t i = 0; i < nlen[t]; i++) {
+            uint32_t e;
+            l = tm_db_postings_next(l, 1, &prev, &e);
+            pair_bump(&ps, e, 1u << 10, direct);
+        }
     }
     pairs_vote_any(h, &ps, bx0, by0, ok, 0, 1, direct);
 }
@@ -570,7 +588,7 @@ static int vote_patch_delta(tm_static_hint_t *h, int p)
     if (h->params.flags & TM_STATIC_HINT_FLAG_PAPER) return 0;
     vlists_fill(h, p);
     qlists_fill(h, p);
-    const uint32_t *const *ol = h->voted_lists[p], *const *nl = h->lists[p];
+    const uint8_t *const *ol = h->voted_lists[p], *const *nl = h->lists[p];
     const uint32_t *olen = h->voted_list_len[p], *nlen = h->list_len[p];
     uint32_t ot = h->voted_postings[p], nt = h->postings[p], stopped = h->stopped_lists[p];
     if (ot > h->pair_limit || nt > h->pair_limit) return 0;

@@ -3,7 +3,7 @@
  * (header, section table, CRCs, records, tables, postings, edge streams,
  * floats), leaving one sentence and an error code on failure.  It does not
  * allocate; the system calls go through tm_db_ops_t so tests can fail them.
- * The accessors are in hintdb_access.c, the RLE4 codec and the database
+ * The accessors are in hintdb_access.c, the edge and posting codecs and the database
  * side of the descriptor in hintdb_codec.c, the writer in io/hintdb_writer.c.
  *
  * Depends on hintdb_internal.h, zlib (crc32), POSIX open/fstat/mmap. */
@@ -153,7 +153,7 @@ static tm_db_status_t check_header(tm_db_t *db, const char *name)
         { "descriptor variant", h->desc_variant, TM_BICE_ORIENT_BLUR },
         { "min-hash seed", h->minhash_seed, TM_MINHASH_SEED },
         { "pose joints", h->joint_count, TM_DB_POSE_JOINTS },
-        { "edge format", h->edge_format, TM_DB_EDGE_RLE4 },
+        { "edge format", h->edge_format, TM_DB_EDGE_RUNS },
     };
     for (size_t i = 0; i < sizeof p / sizeof p[0]; i++)
         if (p[i].file != p[i].app)
@@ -339,7 +339,15 @@ static tm_db_status_t check_images(tm_db_t *db, const char *name, uint64_t *patc
     if (e) return e;
     db->images = (const tm_db_image_rec_t *)sec_data(db, s);
     db->edges = sec_data(db, db->sec_edges);
+    /* the edge images' dictionary of run patterns, then their streams */
     uint64_t edges_size = db->sec_edges->size, total = 0;
+    uint32_t dict_count = edges_size >= TM_DB_EDGE_HEAD ? ((const uint32_t *)db->edges)[0] : 0;
+    uint64_t streams = TM_DB_EDGE_HEAD + (uint64_t)dict_count * TM_DB_EDGE_PATTERN;
+    if (edges_size < TM_DB_EDGE_HEAD || dict_count > TM_DB_EDGE_DICT_MAX || streams > edges_size ||
+        ((const uint32_t *)db->edges)[1] != 0 || tm_db_edge_dict_check(db->edges + TM_DB_EDGE_HEAD, dict_count))
+        return db_fail(db, name, TM_DB_ERR_EDGES, "its edge images' dictionary is damaged");
+    db->edge_dict = db->edges + TM_DB_EDGE_HEAD;
+    db->edge_dict_count = dict_count;
     for (uint32_t i = 0; i < h->image_count; i++) {
         const tm_db_image_rec_t *r = &db->images[i];
         if (!string_ok(db, r->source))
@@ -347,15 +355,15 @@ static tm_db_status_t check_images(tm_db_t *db, const char *name, uint64_t *patc
         if (r->clip != TM_DB_NO_CLIP && r->clip >= h->clip_count)
             return db_fail(db, name, TM_DB_ERR_IMAGE, "image %u names clip %u of %u", i, r->clip, h->clip_count);
         if ((h->view_count ? r->view >= h->view_count : r->view != 0) || r->mirrored > 1 ||
-            r->pose_known > 1 || r->reserved != 0 ||
+            r->pose_known > 1 || r->patch_first != total ||
             r->patch_count > TM_BICE_DB_GRID * TM_BICE_DB_GRID)
             return db_fail(db, name, TM_DB_ERR_IMAGE, "image %u has a field out of range", i);
         float bad;
         if (r->pose_known && !all_within(&r->pose[0][0], 2 * TM_DB_POSE_JOINTS, TM_DB_POSE_MIN, TM_DB_POSE_MAX, &bad))
             return db_fail(db, name, TM_DB_ERR_VALUE, "image %u's pose has the value %g, outside [%g, %g] pixels",
                            i, (double)bad, (double)TM_DB_POSE_MIN, (double)TM_DB_POSE_MAX);
-        if (r->edge_offset > edges_size || r->edge_size > edges_size - r->edge_offset ||
-            tm_db_rle4_decode(db->edges + r->edge_offset, r->edge_size, NULL) != 0)
+        if (r->edge_offset < streams || r->edge_offset > edges_size || r->edge_size > edges_size - r->edge_offset ||
+            tm_db_edges_decode(db->edge_dict, dict_count, db->edges + r->edge_offset, r->edge_size, NULL) != 0)
             return db_fail(db, name, TM_DB_ERR_EDGES, "image %u's edge image is damaged", i);
         total += r->patch_count;
     }
@@ -376,8 +384,10 @@ static tm_db_status_t check_tables(tm_db_t *db, const char *name, uint64_t patch
         uint32_t idx = w[0], keys = w[1], posts = w[2], dbits = w[3];
         if (idx != t || dbits > TM_DB_MAX_DIR_BITS)
             return db_fail(db, name, TM_DB_ERR_TABLE, "sketch table %u has a bad header", t);
-        uint64_t words = 4 + ((uint64_t)1 << dbits) + 1 + (uint64_t)keys + ((uint64_t)keys + 1) + posts;
-        if (s->size != words * 4)
+        /* header, directory, keys, starts, offsets, then the lists */
+        uint64_t words = 4 + ((uint64_t)1 << dbits) + 1 + (uint64_t)keys + 2 * ((uint64_t)keys + 1);
+        if (keys > TM_DB_MAX_KEYS || s->size < words * 4 ||
+            ((const uint32_t *)sec_data(db, s))[words - 1] != s->size - words * 4)
             return db_fail(db, name, TM_DB_ERR_COUNT, "sketch table %u holds %llu bytes for %u keys and %u postings",
                            t, (unsigned long long)s->size, keys, posts);
         if (posts != patch_total)
@@ -390,15 +400,16 @@ static tm_db_status_t check_tables(tm_db_t *db, const char *name, uint64_t patch
         tb->dir = w + 4;
         tb->keys = tb->dir + ((size_t)1 << dbits) + 1;
         tb->starts = tb->keys + keys;
-        tb->postings = tb->starts + keys + 1;
+        tb->offs = tb->starts + keys + 1;
+        tb->stream = (const uint8_t *)(w + words);
         /* keys strictly increasing sketch values; every key has postings */
         for (uint32_t k = 0; k < keys; k++) {
             if (tb->keys[k] >= SKETCH_VALUE_LIMIT || (k && tb->keys[k] <= tb->keys[k - 1]))
                 return db_fail(db, name, TM_DB_ERR_TABLE, "sketch table %u's keys are not sorted sketch values", t);
-            if (tb->starts[k + 1] <= tb->starts[k])
+            if (tb->starts[k + 1] <= tb->starts[k] || tb->offs[k + 1] <= tb->offs[k])
                 return db_fail(db, name, TM_DB_ERR_TABLE, "sketch table %u's posting ranges are not increasing", t);
         }
-        if (tb->starts[0] != 0 || tb->starts[keys] != posts)
+        if (tb->starts[0] != 0 || tb->starts[keys] != posts || tb->offs[0] != 0)
             return db_fail(db, name, TM_DB_ERR_TABLE, "sketch table %u's posting ranges do not cover its postings", t);
         /* directory: dir[b] = first key whose top dir_bits bits are ≥ b */
         uint32_t nb = 1u << dbits, k = 0;
@@ -407,48 +418,53 @@ static tm_db_status_t check_tables(tm_db_t *db, const char *name, uint64_t patch
             if (tb->dir[b] != (b == nb ? keys : k))
                 return db_fail(db, name, TM_DB_ERR_TABLE, "sketch table %u's directory is inconsistent", t);
         }
-        for (uint32_t k2 = 0; k2 < keys; k2++)
-            for (uint32_t p = tb->starts[k2]; p < tb->starts[k2 + 1]; p++) {
-                uint32_t v = tb->postings[p];
-                if (v >= h->image_count * TM_DB_PATCHES_PER_IMAGE ||
-                    (p > tb->starts[k2] && v <= tb->postings[p - 1]))
-                    return db_fail(db, name, TM_DB_ERR_POSTING,
-                                   "sketch table %u has posting 0x%08x (image count %u, grid %d)",
-                                   t, v, h->image_count, TM_BICE_DB_GRID);
-            }
+        /* every list: its count of gaps in exactly its bytes, increasing,
+         * inside the patch grid of the images */
+        for (uint32_t k2 = 0; k2 < keys; k2++) {
+            uint32_t bad;
+            if (tm_db_postings_check(tb->stream + tb->offs[k2], tb->offs[k2 + 1] - tb->offs[k2],
+                                     tb->starts[k2 + 1] - tb->starts[k2], h->image_count * TM_DB_PATCHES_PER_IMAGE, &bad))
+                return db_fail(db, name, TM_DB_ERR_POSTING,
+                               "sketch table %u has a damaged posting list, or posting 0x%08x (image count %u, grid %d)",
+                               t, bad, h->image_count, TM_BICE_DB_GRID);
+        }
     }
     return TM_DB_OK;
 }
 
-/* The patch sketches (FORMAT.md §5.9): per image 81 patches of 20 sketch
- * values, each patch either indexed (every value a sketch value) or not
- * (every value 0xFFFFFFFF), as many indexed as the image record says.
- * That they agree with the sketch tables is the writer's promise; a file
- * that breaks it gives poorer hints, never a read outside the mapping. */
-static tm_db_status_t check_patches(tm_db_t *db, const char *name)
+/* The patch sketches (FORMAT.md §5.9): the indexed patches of all images
+ * in image order (each image's patch_first and patch_count, checked with
+ * the images), every one its 20 key indices, each inside its table's
+ * keys, and its position, increasing within its image.  That they agree
+ * with the sketch tables is the writer's promise; a file that breaks it
+ * gives poorer hints, never a read outside the mapping. */
+static tm_db_status_t check_patches(tm_db_t *db, const char *name, uint64_t patch_total)
 {
     const tm_db_header_t *h = db->header;
     const tm_db_section_t *s = db->sec_patches;
-    tm_db_status_t e = check_records(db, name, s, h->image_count, TM_DB_PATCH_SKETCH_BYTES, "images");
-    if (e) return e;
-    const uint32_t *v = (const uint32_t *)sec_data(db, s);
+    const uint32_t *w = (const uint32_t *)sec_data(db, s);
+    if (s->size < TM_DB_PATCH_HEAD || w[0] != patch_total || w[1] != 0 ||
+        s->size != TM_DB_PATCH_HEAD + patch_total * TM_DB_PATCH_BYTES)
+        return db_fail(db, name, TM_DB_ERR_COUNT, "its patch sketches hold %llu bytes for %llu indexed patches",
+                       (unsigned long long)s->size, (unsigned long long)patch_total);
+    const uint16_t *keys = (const uint16_t *)(w + 2);
+    const uint8_t *pos = (const uint8_t *)(keys + (size_t)patch_total * TM_MINHASH_N);
+    for (uint64_t p = 0; p < patch_total; p++)
+        for (int t = 0; t < TM_MINHASH_N; t++)
+            if (keys[p * TM_MINHASH_N + t] >= db->tables[t].key_count)
+                return db_fail(db, name, TM_DB_ERR_TABLE, "its patch %llu has a sketch outside table %d",
+                               (unsigned long long)p, t);
     for (uint32_t i = 0; i < h->image_count; i++) {
-        uint32_t indexed = 0;
-        for (int p = 0; p < TM_DB_PATCHES_PER_IMAGE; p++, v += TM_MINHASH_N) {
-            uint32_t empty = 0, bad = 0;
-            for (int t = 0; t < TM_MINHASH_N; t++) {
-                empty += v[t] == TM_MINHASH_EMPTY;
-                bad |= v[t] != TM_MINHASH_EMPTY && v[t] >= SKETCH_VALUE_LIMIT;
-            }
-            if (bad || (empty && empty != TM_MINHASH_N))
-                return db_fail(db, name, TM_DB_ERR_TABLE, "image %u's patch %d has bad sketch values", i, p);
-            indexed += empty == 0;
+        const tm_db_image_rec_t *r = &db->images[i];
+        for (uint32_t k = 0; k < r->patch_count; k++) {
+            uint8_t q = pos[r->patch_first + k];
+            if (q >= TM_DB_PATCHES_PER_IMAGE || (k && q <= pos[r->patch_first + k - 1]))
+                return db_fail(db, name, TM_DB_ERR_TABLE, "image %u's patch positions are out of order or range", i);
         }
-        if (indexed != db->images[i].patch_count)
-            return db_fail(db, name, TM_DB_ERR_COUNT, "image %u has %u patch sketches for %u indexed patches",
-                           i, indexed, db->images[i].patch_count);
     }
-    db->patch_sketches = (const uint32_t *)sec_data(db, s);
+    db->patch_total = (uint32_t)patch_total;
+    db->patch_keys = keys;
+    db->patch_pos = pos;
     return TM_DB_OK;
 }
 
@@ -478,7 +494,7 @@ tm_db_status_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data
     if ((e = check_header(db, name)) || (e = check_sections(db, name)) ||
         (e = check_small_sections(db, name)) || (e = check_clips(db, name)) ||
         (e = check_images(db, name, &patch_total)) || (e = check_tables(db, name, patch_total)) ||
-        (e = check_patches(db, name))) {
+        (e = check_patches(db, name, patch_total))) {
         char msg[TM_DB_MESSAGE_MAX];
         memcpy(msg, db->message, sizeof msg);
         memset(db, 0, sizeof *db);

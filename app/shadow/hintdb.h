@@ -19,7 +19,8 @@
  *
  * The writer (db-builder and tests; it allocates) is io/hintdb_writer.h.
  * Implementation: hintdb.c (loader), hintdb_access.c (accessors),
- * hintdb_codec.c (RLE4, the database side of the descriptor).
+ * hintdb_codec.c (the edge-image run code, posting gaps, the database side
+ * of the descriptor).
  *
  * Depends on bice.h / minhash.h (parameters), zlib (crc32), POSIX mmap. */
 #ifndef TM_HINTDB_H
@@ -35,14 +36,22 @@
 #include "minhash.h"
 
 #define TM_DB_MAGIC          "TMHINTDB"
-#define TM_DB_VERSION        4u   /* 4: the patch sketches section (FORMAT.md §9) */
+#define TM_DB_VERSION        5u   /* 5: compact postings, patch sketches, edge images (FORMAT.md §9) */
 #define TM_DB_BYTE_ORDER     0x01020304u
 #define TM_DB_HEADER_SIZE    128u
 #define TM_DB_SECTION_ENTRY  32u
 #define TM_DB_ALIGN          64u
 #define TM_DB_POSE_JOINTS    16       /* canonical skeleton, motion/skeleton.h */
 #define TM_DB_NO_CLIP        0xFFFFFFFFu
-#define TM_DB_EDGE_RLE4      1u       /* edge image encoding, FORMAT.md §6 */
+#define TM_DB_EDGE_RUNS      2u       /* edge image encoding of the file, FORMAT.md §6 */
+#define TM_DB_EDGE_DICT_MAX  255u     /* run patterns of the edge dictionary */
+#define TM_DB_EDGE_PATTERN   8u       /* pixels of a pattern at most         */
+#define TM_DB_EDGE_LITERAL   255u     /* token of a literal run              */
+#define TM_DB_EDGE_RUN_MAX   255u     /* pixels of a literal run at most     */
+#define TM_DB_EDGE_HEAD      8u       /* dictionary count + reserved         */
+#define TM_DB_MAX_KEYS       65535u   /* keys of a sketch table (u16 key index) */
+#define TM_DB_NO_KEY         0xFFFFu  /* a key index no stored patch holds   */
+#define TM_DB_POSTING_BYTES  5u       /* a posting gap's LEB128 bytes at most */
 #define TM_DB_IMAGE_RECORD   160u
 #define TM_DB_CLIP_RECORD    64u
 #define TM_DB_MAX_IMAGES     (1u << 24)   /* posting: image × 81 + patch < 2³² */
@@ -78,8 +87,10 @@ enum {
 #define TM_DB_POSE_MIN       (-(float)TM_EDGE_SIZE)        /* image pose, pixels */
 #define TM_DB_POSE_MAX       (2.0f * (float)TM_EDGE_SIZE)
 #define TM_DB_MAX_LABELS     256u     /* distinct motion labels               */
-/* Bytes of the patch sketches of one image (FORMAT.md §5.9). */
-#define TM_DB_PATCH_SKETCH_BYTES (TM_BICE_DB_GRID * TM_BICE_DB_GRID * TM_MINHASH_N * 4u)
+/* Bytes of one indexed patch in the patch sketches section (FORMAT.md
+ * §5.9): n u16 key indices and its u8 position. */
+#define TM_DB_PATCH_BYTES (TM_MINHASH_N * 2u + 1u)
+#define TM_DB_PATCH_HEAD  8u          /* patch count + reserved               */
 
 /* Error identifiers (style.md §10): name, and what the user should do. */
 #define TM_DB_ERR_LIST(X)                                                    \
@@ -150,7 +161,7 @@ typedef struct {
     uint8_t mirrored, pose_known;
     uint32_t edge_offset, edge_size;   /* inside the EDGES section          */
     uint32_t patch_count;         /* database patches indexed               */
-    uint32_t reserved;
+    uint32_t patch_first;         /* its first patch in the patch sketches  */
     float pose[TM_DB_POSE_JOINTS][2];  /* image pixels; 0 when not known    */
 } tm_db_image_rec_t;
 
@@ -181,8 +192,9 @@ typedef struct {
     uint32_t key_count, posting_count, dir_bits;
     const uint32_t *dir;          /* (1 << dir_bits) + 1 entries            */
     const uint32_t *keys;         /* key_count, strictly increasing         */
-    const uint32_t *starts;       /* key_count + 1                          */
-    const uint32_t *postings;     /* posting_count                          */
+    const uint32_t *starts;       /* key_count + 1: posting index ranges    */
+    const uint32_t *offs;         /* key_count + 1: byte ranges in stream   */
+    const uint8_t *stream;        /* the lists, gap-coded (FORMAT.md §5.8)  */
 } tm_db_table_t;
 
 typedef struct {
@@ -202,7 +214,11 @@ typedef struct {
     uint32_t joint_count;         /* skeleton section: 0 or 16              */
     const uint32_t *joints;       /* joint_count × (name, parent)           */
     tm_db_table_t tables[TM_MINHASH_N];
-    const uint32_t *patch_sketches;   /* [image][81][20] (FORMAT.md §5.9)   */
+    uint32_t patch_total;             /* indexed patches of all images      */
+    const uint16_t *patch_keys;       /* [patch][20] key indices (§5.9)     */
+    const uint8_t *patch_pos;         /* [patch] y × 9 + x in its image     */
+    uint32_t edge_dict_count;         /* edge run patterns (FORMAT.md §6)   */
+    const uint8_t *edge_dict;         /* [pattern][8] levels                */
     uint32_t label_count;             /* distinct labels, in clip order     */
     uint32_t label_clip[TM_DB_MAX_LABELS];   /* first clip of each label    */
     tm_db_status_t err;
@@ -234,18 +250,54 @@ static inline uint32_t tm_db_posting_image(uint32_t p) { return p / TM_DB_PATCHE
 static inline unsigned tm_db_posting_px(uint32_t p) { return p % TM_DB_PATCHES_PER_IMAGE % TM_BICE_DB_GRID; }
 static inline unsigned tm_db_posting_py(uint32_t p) { return p % TM_DB_PATCHES_PER_IMAGE / TM_BICE_DB_GRID; }
 
-/* The 20 sketches of every database patch, [image][patch][table] with the
- * patch's dense index as in postings; all TM_MINHASH_EMPTY for a patch
- * that is not indexed.  NULL when the file has none. */
-static inline const uint32_t *tm_db_patch_sketches(const tm_db_t *db) { return db->patch_sketches; }
+/* The indexed patches of image i (the forward index, FORMAT.md §5.9):
+ * their count; *pos their positions y × 9 + x, increasing; *keys their
+ * sketches as key indices, [patch][table], keys[k·20 + t] the index of the
+ * patch's value in table t's keys.  0 and NULLs for a bad index. */
+uint32_t tm_db_image_patches(const tm_db_t *db, uint32_t i, const uint8_t **pos,
+                             const uint16_t **keys);
+/* The index of sketch value `key` among table t's keys, TM_DB_NO_KEY when
+ * the table does not hold it (no stored patch has it). */
+uint32_t tm_db_key_index(const tm_db_t *db, int t, uint32_t key);
+/* The 20 sketch values of image i's patch at position pos (y × 9 + x) into
+ * out; 0, or −1 (out all TM_MINHASH_EMPTY) when that patch is not indexed. */
+int tm_db_patch_sketch(const tm_db_t *db, uint32_t i, unsigned pos, uint32_t out[TM_MINHASH_N]);
 
-/* Postings of `key` in table t (count returned; *out NULL when none). */
-uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **out);
+/* A posting list: count postings, strictly increasing, stored as LEB128
+ * gaps from the previous one (the first from 0) starting at a list
+ * pointer.  tm_db_postings_next decodes the next n of them into out from
+ * p (*prev: the last posting decoded, 0 before the first) and returns the
+ * byte after them.  The lists were checked whole at open. */
+static inline const uint8_t *tm_db_postings_next(const uint8_t *p, uint32_t n, uint32_t *prev, uint32_t *out)
+{
+    uint32_t v = *prev;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t b = *p++, g = b & 0x7f;
+        if (b & 0x80) {
+            b = *p++;
+            g |= (b & 0x7f) << 7;
+            for (unsigned s = 14; b & 0x80; s += 7) {
+                b = *p++;
+                g |= (b & 0x7f) << s;
+            }
+        }
+        v += g;
+        out[i] = v;
+    }
+    *prev = v;
+    return p;
+}
+
+/* Postings of `key` in table t: count returned, *out the list (NULL when
+ * none). */
+uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint8_t **out);
+/* The same decoded: count returned, the first min(count, cap) in out. */
+uint32_t tm_db_lookup_postings(const tm_db_t *db, int t, uint32_t key, uint32_t *out, uint32_t cap);
 
 /* The lookups of a descriptor's n sketches, one per table (key[t] in table
  * t; TM_MINHASH_EMPTY finds nothing), as tm_db_lookup gives them. */
 void tm_db_lookup_all(const tm_db_t *db, const uint32_t key[TM_MINHASH_N],
-                      const uint32_t *out[TM_MINHASH_N], uint32_t len[TM_MINHASH_N]);
+                      const uint8_t *out[TM_MINHASH_N], uint32_t len[TM_MINHASH_N]);
 
 /* Image metadata, decoded (source points into the mapping). */
 typedef struct {
@@ -260,6 +312,17 @@ int tm_db_image_get(const tm_db_t *db, uint32_t i, tm_db_image_t *out); /* 0 ok 
 /* Decodes image i's stored edge image (darkness 0 = paper .. 255 = ink,
  * 16 levels) into out[TM_EDGE_PIXELS]; 0 ok, -1 for a bad index. */
 int tm_db_image_edges(const tm_db_t *db, uint32_t i, uint8_t *out);
+
+/* The ink runs of image i's edge image one by one, for decoders that
+ * write pixels their own way (hint_blend.c's half resolution). */
+typedef struct {
+    const uint8_t *p, *end, *dict;
+    uint32_t dict_count, pos;
+} tm_db_edge_reader_t;
+int tm_db_edge_reader_begin(const tm_db_t *db, uint32_t i, tm_db_edge_reader_t *r); /* 0 ok */
+/* The next run: its length (0 at the end), *start its first pixel (row
+ * major; a run may go on into the next row) and lv its levels 1..15. */
+uint32_t tm_db_edge_reader_next(tm_db_edge_reader_t *r, uint32_t *start, uint8_t lv[TM_DB_EDGE_RUN_MAX]);
 
 uint32_t tm_db_view_count(const tm_db_t *db);
 float tm_db_view_yaw(const tm_db_t *db, uint32_t v);
@@ -308,10 +371,37 @@ uint32_t tm_db_describe_image(const tm_edgemap_t *em, tm_bice_work_t *bwork,
                               const tm_minhash_t *mh,
                               tm_db_patch_t out[TM_BICE_DB_GRID * TM_BICE_DB_GRID]);
 
-/* RLE4 codec of edge images (FORMAT.md §6), exposed for tests. */
-size_t tm_db_rle4_encode(const uint8_t *darkness, uint8_t *out, size_t cap);
-int tm_db_rle4_decode(const uint8_t *in, size_t len, uint8_t *out); /* 0 ok;
-                                                  out NULL: check only */
+/* The run codec of edge images (FORMAT.md §6).  A dictionary of run
+ * patterns (levels 1..15, then 0s; as stored in the file) with, for the
+ * encoder, their keys sorted. */
+typedef struct {
+    uint32_t count;
+    uint8_t pattern[TM_DB_EDGE_DICT_MAX][TM_DB_EDGE_PATTERN];
+    uint64_t sorted_key[TM_DB_EDGE_DICT_MAX];
+    uint8_t sorted_token[TM_DB_EDGE_DICT_MAX];
+} tm_db_edge_dict_t;
+/* Key of a run pattern of n (1..8) levels 1..15: n << 32 | the levels as
+ * nibbles, first level highest. */
+uint64_t tm_db_edge_pattern_key(const uint8_t *lv, unsigned n);
+/* Sets up d from count patterns; 0, or −1 for a malformed pattern or count. */
+int tm_db_edge_dict_init(tm_db_edge_dict_t *d, const uint8_t (*pattern)[TM_DB_EDGE_PATTERN], uint32_t count);
+/* Encodes darkness with d (NULL: literal runs only); bytes needed returned
+ * (written up to cap).  note, when not NULL, is told the key of every run
+ * of at most 8 pixels (the builder counts them to pick the dictionary). */
+size_t tm_db_edges_encode(const uint8_t *darkness, const tm_db_edge_dict_t *d, uint8_t *out, size_t cap,
+                          void (*note)(void *ctx, uint64_t key), void *ctx);
+/* Decodes a stream with dict (count patterns, checked) into out
+ * (TM_EDGE_PIXELS darkness), or with out NULL only checks it; 0 ok. */
+int tm_db_edges_decode(const uint8_t *dict, uint32_t count, const uint8_t *in, size_t len, uint8_t *out);
+/* Checks a dictionary as stored: count ≤ 255 patterns of 1..8 levels 1..15
+ * then zeros, no two alike; 0 ok. */
+int tm_db_edge_dict_check(const uint8_t *dict, uint32_t count);
+/* Checks n posting gaps in exactly len bytes: LEB128 without redundant
+ * bytes, postings strictly increasing and below limit; 0 ok, else −1
+ * and *bad the first posting out of order or range. */
+int tm_db_postings_check(const uint8_t *p, size_t len, uint32_t n, uint32_t limit, uint32_t *bad);
+/* Encodes a posting gap (LEB128) into out (5 bytes room); bytes returned. */
+unsigned tm_db_posting_gap_put(uint32_t gap, uint8_t *out);
 
 /* Name of a section kind ("sketch", "images", …). */
 const char *tm_db_section_name(uint32_t kind);

@@ -1,7 +1,7 @@
 /* hintdb_access.c — reading an open hint database (hintdb.h): sketch-table
  * lookups (the static hint's hot path: a descriptor's twenty lookups are
- * interleaved so their cache misses overlap), image, view, skeleton, clip
- * and label records.  Everything points into the mapping, which the loader
+ * interleaved so their cache misses overlap), the forward index of patch
+ * sketches, image, view, skeleton, clip and label records.  Everything points into the mapping, which the loader
  * (hintdb.c) has validated, so nothing here can read outside it.
  *
  * Depends on hintdb.h. */
@@ -11,34 +11,89 @@
 
 /* ---- accessors ------------------------------------------------------------- */
 
-/* Binary search of key among table keys [lo, hi) (the directory's range);
- * its posting count, and *out its postings (left alone when absent). */
-static inline uint32_t table_search(const tm_db_table_t *tb, uint32_t key, uint32_t lo, uint32_t hi,
-                                    const uint32_t **out)
+/* Binary search of key among table keys [lo, hi) (the directory's range):
+ * its index, or UINT32_MAX when absent. */
+static inline uint32_t key_search(const tm_db_table_t *tb, uint32_t key, uint32_t lo, uint32_t hi)
 {
     while (lo < hi) {
         uint32_t mid = lo + (hi - lo) / 2;
         uint32_t k = tb->keys[mid];
-        if (k == key) {
-            *out = tb->postings + tb->starts[mid];
-            return tb->starts[mid + 1] - tb->starts[mid];
-        }
+        if (k == key) return mid;
         if (k < key) lo = mid + 1; else hi = mid;
     }
-    return 0;
+    return UINT32_MAX;
 }
 
-uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **out)
+/* The same, and the key's posting count, *out its list (left alone when
+ * absent). */
+static inline uint32_t table_search(const tm_db_table_t *tb, uint32_t key, uint32_t lo, uint32_t hi,
+                                    const uint8_t **out)
 {
-    *out = NULL;
-    if (!db->header || t < 0 || t >= TM_MINHASH_N || key >= SKETCH_VALUE_LIMIT) return 0;
+    uint32_t k = key_search(tb, key, lo, hi);
+    if (k == UINT32_MAX) return 0;
+    *out = tb->stream + tb->offs[k];
+    return tb->starts[k + 1] - tb->starts[k];
+}
+
+static uint32_t key_find(const tm_db_t *db, int t, uint32_t key)
+{
+    if (!db->header || t < 0 || t >= TM_MINHASH_N || key >= SKETCH_VALUE_LIMIT) return UINT32_MAX;
     const tm_db_table_t *tb = &db->tables[t];
     uint32_t b = key >> (SKETCH_KEY_BITS - tb->dir_bits);
-    return table_search(tb, key, tb->dir[b], tb->dir[b + 1], out);
+    return key_search(tb, key, tb->dir[b], tb->dir[b + 1]);
+}
+
+uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint8_t **out)
+{
+    *out = NULL;
+    uint32_t k = key_find(db, t, key);
+    if (k == UINT32_MAX) return 0;
+    const tm_db_table_t *tb = &db->tables[t];
+    *out = tb->stream + tb->offs[k];
+    return tb->starts[k + 1] - tb->starts[k];
+}
+
+uint32_t tm_db_lookup_postings(const tm_db_t *db, int t, uint32_t key, uint32_t *out, uint32_t cap)
+{
+    const uint8_t *l;
+    uint32_t n = tm_db_lookup(db, t, key, &l), prev = 0;
+    if (n) tm_db_postings_next(l, n < cap ? n : cap, &prev, out);
+    return n;
+}
+
+uint32_t tm_db_key_index(const tm_db_t *db, int t, uint32_t key)
+{
+    uint32_t k = key_find(db, t, key);
+    return k == UINT32_MAX ? TM_DB_NO_KEY : k;
+}
+
+uint32_t tm_db_image_patches(const tm_db_t *db, uint32_t i, const uint8_t **pos, const uint16_t **keys)
+{
+    *pos = NULL;
+    *keys = NULL;
+    if (i >= tm_db_image_count(db) || !db->patch_keys) return 0;
+    const tm_db_image_rec_t *r = &db->images[i];
+    *pos = db->patch_pos + r->patch_first;
+    *keys = db->patch_keys + (size_t)r->patch_first * TM_MINHASH_N;
+    return r->patch_count;
+}
+
+int tm_db_patch_sketch(const tm_db_t *db, uint32_t i, unsigned pos, uint32_t out[TM_MINHASH_N])
+{
+    const uint8_t *ps;
+    const uint16_t *ks;
+    uint32_t n = tm_db_image_patches(db, i, &ps, &ks);
+    for (int t = 0; t < TM_MINHASH_N; t++) out[t] = TM_MINHASH_EMPTY;
+    for (uint32_t k = 0; k < n; k++)
+        if (ps[k] == pos) {
+            for (int t = 0; t < TM_MINHASH_N; t++) out[t] = db->tables[t].keys[ks[k * TM_MINHASH_N + t]];
+            return 0;
+        }
+    return -1;
 }
 
 void tm_db_lookup_all(const tm_db_t *db, const uint32_t key[TM_MINHASH_N],
-                      const uint32_t *out[TM_MINHASH_N], uint32_t len[TM_MINHASH_N])
+                      const uint8_t *out[TM_MINHASH_N], uint32_t len[TM_MINHASH_N])
 {
     /* the twenty searches interleaved: every table's directory entry is
      * asked for first, then every first probe, so their cache misses
@@ -85,7 +140,7 @@ int tm_db_image_edges(const tm_db_t *db, uint32_t i, uint8_t *out)
 {
     if (i >= tm_db_image_count(db)) return -1;
     const tm_db_image_rec_t *r = &db->images[i];
-    return tm_db_rle4_decode(db->edges + r->edge_offset, r->edge_size, out);
+    return tm_db_edges_decode(db->edge_dict, db->edge_dict_count, db->edges + r->edge_offset, r->edge_size, out);
 }
 
 uint32_t tm_db_view_count(const tm_db_t *db) { return db->header ? db->header->view_count : 0; }

@@ -1,84 +1,230 @@
-/* hintdb_codec.c — the hint database's encodings (hintdb.h): the RLE4
- * stream of the stored edge images (FORMAT.md §6), and the database side
- * of the descriptor (the patches of an edge map and their sketches, as the
- * builder indexes them).
+/* hintdb_codec.c — the hint database's encodings (hintdb.h): the run code
+ * of the stored edge images with its dictionary of run patterns (FORMAT.md
+ * §6), the LEB128
+ * gaps of the posting lists (§5.8), and the database side of the
+ * descriptor (the patches of an edge map and their sketches, as the
+ * builder indexes them).  The checkers are what the loader runs on every
+ * stream before it is used; the decoders trust checked streams.
  *
  * Depends on hintdb.h, bice, minhash. */
 #include "hintdb_internal.h"
 
 #include <string.h>
 
-/* ---- RLE4 --------------------------------------------------------------- */
+/* ---- the run code of edge images (FORMAT.md §6) ---------------------------- */
 
-/* Control byte c < 0x80: c + 1 paper pixels (level 0).  c ≥ 0x80:
- * (c & 0x7f) + 1 literal levels follow, two per byte, high nibble first, a
- * final odd nibble padded with 0. */
-size_t tm_db_rle4_encode(const uint8_t *darkness, uint8_t *out, size_t cap)
+static inline unsigned level_of(uint8_t darkness) { return (darkness + 8u) / 17u; }
+
+uint64_t tm_db_edge_pattern_key(const uint8_t *lv, unsigned n)
+{
+    uint64_t k = 0;
+    for (unsigned i = 0; i < n; i++) k = k << 4 | lv[i];
+    return (uint64_t)n << 32 | k << (4 * (TM_DB_EDGE_PATTERN - n));
+}
+
+/* Length of a stored pattern: its leading levels 1..15 (0 when malformed:
+ * no level, a level after a 0). */
+static unsigned pattern_len(const uint8_t *pat)
+{
+    unsigned n = 0;
+    while (n < TM_DB_EDGE_PATTERN && pat[n] >= 1 && pat[n] <= 15) n++;
+    if (n == 0) return 0;
+    for (unsigned i = n; i < TM_DB_EDGE_PATTERN; i++)
+        if (pat[i] != 0) return 0;
+    return n;
+}
+
+int tm_db_edge_dict_check(const uint8_t *dict, uint32_t count)
+{
+    if (count > TM_DB_EDGE_DICT_MAX) return -1;
+    tm_db_edge_dict_t d;
+    return tm_db_edge_dict_init(&d, (const uint8_t (*)[TM_DB_EDGE_PATTERN])dict, count);
+}
+
+int tm_db_edge_dict_init(tm_db_edge_dict_t *d, const uint8_t (*pattern)[TM_DB_EDGE_PATTERN], uint32_t count)
+{
+    if (count > TM_DB_EDGE_DICT_MAX) return -1;
+    d->count = count;
+    for (uint32_t i = 0; i < count; i++) {
+        unsigned n = pattern_len(pattern[i]);
+        if (!n) return -1;
+        memcpy(d->pattern[i], pattern[i], TM_DB_EDGE_PATTERN);
+        /* insertion into the sorted keys (at most 255) */
+        uint64_t k = tm_db_edge_pattern_key(pattern[i], n);
+        uint32_t j = i;
+        while (j > 0 && d->sorted_key[j - 1] > k) {
+            d->sorted_key[j] = d->sorted_key[j - 1];
+            d->sorted_token[j] = d->sorted_token[j - 1];
+            j--;
+        }
+        if (j > 0 && d->sorted_key[j - 1] == k) return -1;   /* two alike */
+        d->sorted_key[j] = k;
+        d->sorted_token[j] = (uint8_t)i;
+    }
+    return 0;
+}
+
+static int dict_find(const tm_db_edge_dict_t *d, uint64_t k)
+{
+    uint32_t lo = 0, hi = d->count;
+    while (lo < hi) {
+        uint32_t mid = lo + (hi - lo) / 2;
+        if (d->sorted_key[mid] == k) return d->sorted_token[mid];
+        if (d->sorted_key[mid] < k) lo = mid + 1; else hi = mid;
+    }
+    return -1;
+}
+
+/* A run token: LEB128 paper pixels before the run, then a dictionary
+ * token, or TM_DB_EDGE_LITERAL, the run length (1..255) and its levels,
+ * two per byte, high nibble first, an odd last one padded with 0.  The
+ * paper after the last run is not coded. */
+size_t tm_db_edges_encode(const uint8_t *darkness, const tm_db_edge_dict_t *d, uint8_t *out, size_t cap,
+                          void (*note)(void *ctx, uint64_t key), void *ctx)
 {
     size_t n = 0;
-    int i = 0;
+    uint32_t i = 0, paper = 0;
 #define PUT(b) do { if (n < cap) out[n] = (uint8_t)(b); n++; } while (0)
     while (i < TM_EDGE_PIXELS) {
-        int q = (darkness[i] + 8) / 17;
-        if (q == 0) {
-            int run = 0;
-            while (i + run < TM_EDGE_PIXELS && run < 128 && (darkness[i + run] + 8) / 17 == 0) run++;
-            PUT(run - 1);
-            i += run;
-            continue;
-        }
-        /* literal: stop before two paper pixels in a row (a zero run is
-         * cheaper from there) or at 128 */
-        int len = 0;
-        while (i + len < TM_EDGE_PIXELS && len < 128) {
-            int a = (darkness[i + len] + 8) / 17;
-            int b = i + len + 1 < TM_EDGE_PIXELS ? (darkness[i + len + 1] + 8) / 17 : 0;
-            if (a == 0 && b == 0) break;
+        if (level_of(darkness[i]) == 0) { paper++; i++; continue; }
+        uint8_t lv[TM_DB_EDGE_RUN_MAX];
+        unsigned len = 0;
+        while (i + len < TM_EDGE_PIXELS && len < TM_DB_EDGE_RUN_MAX && level_of(darkness[i + len]) != 0) {
+            lv[len] = (uint8_t)level_of(darkness[i + len]);
             len++;
         }
-        PUT(0x80 | (len - 1));
-        for (int k = 0; k < len; k += 2) {
-            int hi = (darkness[i + k] + 8) / 17;
-            int lo = k + 1 < len ? (darkness[i + k + 1] + 8) / 17 : 0;
-            PUT(hi << 4 | lo);
+        uint8_t gap[TM_DB_POSTING_BYTES];
+        unsigned g = tm_db_posting_gap_put(paper, gap);
+        for (unsigned k = 0; k < g; k++) PUT(gap[k]);
+        int tok = -1;
+        if (len <= TM_DB_EDGE_PATTERN) {
+            uint64_t key = tm_db_edge_pattern_key(lv, len);
+            if (note) note(ctx, key);
+            if (d) tok = dict_find(d, key);
+        }
+        if (tok >= 0) {
+            PUT(tok);
+        } else {
+            PUT(TM_DB_EDGE_LITERAL);
+            PUT(len);
+            for (unsigned k = 0; k < len; k += 2) PUT(lv[k] << 4 | (k + 1 < len ? lv[k + 1] : 0));
         }
         i += len;
+        paper = 0;
     }
 #undef PUT
     return n;
 }
 
-/* Walks a stream; with out == NULL only checks it.  0: exactly
- * TM_EDGE_PIXELS pixels from exactly len bytes, canonical padding. */
-static int rle4_walk(const uint8_t *in, size_t len, uint8_t *out)
+/* One run of a stream at *pos (bytes end): checked when check, else
+ * trusted.  Its length (0: end of stream; UINT32_MAX: damaged), *start its
+ * first pixel after *px, lv its levels. */
+static uint32_t run_next(const uint8_t *dict, uint32_t count, const uint8_t **pp, const uint8_t *end,
+                         uint32_t *px, uint32_t *start, uint8_t *lv, int check)
 {
-    size_t pos = 0, px = 0;
-    while (pos < len) {
-        unsigned c = in[pos++];
-        if (c < 0x80) {
-            size_t run = c + 1;
-            if (px + run > TM_EDGE_PIXELS) return -1;
-            if (out) memset(out + px, 0, run);
-            px += run;
-        } else {
-            size_t run = (c & 0x7f) + 1, bytes = (run + 1) / 2;
-            if (px + run > TM_EDGE_PIXELS || bytes > len - pos) return -1;
-            if ((run & 1) && (in[pos + bytes - 1] & 15)) return -1;
-            if (out)
-                for (size_t k = 0; k < run; k++) {
-                    unsigned b = in[pos + k / 2];
-                    out[px + k] = (uint8_t)(17 * ((k & 1) ? (b & 15) : (b >> 4)));
-                }
-            pos += bytes;
-            px += run;
+    const uint8_t *p = *pp;
+    if (p >= end) return 0;
+    uint32_t paper = 0, b;
+    unsigned s = 0;
+    do {
+        if (check && (p >= end || s > 14)) return UINT32_MAX;   /* 90,000 < 2^21 */
+        b = *p++;
+        paper |= (b & 0x7f) << s;
+        s += 7;
+    } while (b & 0x80);
+    if (check && (s > 7 && (b & 0x7f) == 0)) return UINT32_MAX;   /* redundant byte */
+    if (check && (p >= end || paper >= TM_EDGE_PIXELS - *px)) return UINT32_MAX;
+    unsigned tok = *p++, n;
+    if (tok == TM_DB_EDGE_LITERAL) {
+        if (check && p >= end) return UINT32_MAX;
+        n = *p++;
+        size_t bytes = (n + 1) / 2;
+        if (check && (n == 0 || bytes > (size_t)(end - p))) return UINT32_MAX;
+        for (unsigned k = 0; k < n; k++) {
+            unsigned v = p[k / 2];
+            lv[k] = (uint8_t)((k & 1) ? (v & 15) : (v >> 4));
+            if (check && lv[k] == 0) return UINT32_MAX;
         }
+        if (check && (n & 1) && (p[bytes - 1] & 15)) return UINT32_MAX;
+        p += bytes;
+    } else {
+        if (check && tok >= count) return UINT32_MAX;
+        const uint8_t *pat = dict + (size_t)tok * TM_DB_EDGE_PATTERN;
+        n = 0;
+        while (n < TM_DB_EDGE_PATTERN && pat[n]) { lv[n] = pat[n]; n++; }
     }
-    return px == TM_EDGE_PIXELS ? 0 : -1;
+    *start = *px + paper;
+    if (check && n > TM_EDGE_PIXELS - *start) return UINT32_MAX;
+    *px = *start + n;
+    *pp = p;
+    return n;
 }
 
-int tm_db_rle4_decode(const uint8_t *in, size_t len, uint8_t *out)
+int tm_db_edges_decode(const uint8_t *dict, uint32_t count, const uint8_t *in, size_t len, uint8_t *out)
 {
-    return rle4_walk(in, len, out);
+    const uint8_t *p = in, *end = in + len;
+    uint32_t px = 0, start, n;
+    uint8_t lv[TM_DB_EDGE_RUN_MAX];
+    if (out) memset(out, 0, TM_EDGE_PIXELS);
+    while ((n = run_next(dict, count, &p, end, &px, &start, lv, 1)) != 0) {
+        if (n == UINT32_MAX) return -1;
+        if (out)
+            for (uint32_t k = 0; k < n; k++) out[start + k] = (uint8_t)(17 * lv[k]);
+    }
+    return 0;
+}
+
+int tm_db_edge_reader_begin(const tm_db_t *db, uint32_t i, tm_db_edge_reader_t *r)
+{
+    memset(r, 0, sizeof *r);
+    if (!db->header || i >= db->header->image_count) return -1;
+    const tm_db_image_rec_t *rec = &db->images[i];
+    r->p = db->edges + rec->edge_offset;
+    r->end = r->p + rec->edge_size;
+    r->dict = db->edge_dict;
+    r->dict_count = db->edge_dict_count;
+    return 0;
+}
+
+uint32_t tm_db_edge_reader_next(tm_db_edge_reader_t *r, uint32_t *start, uint8_t lv[TM_DB_EDGE_RUN_MAX])
+{
+    return run_next(r->dict, r->dict_count, &r->p, r->end, &r->pos, start, lv, 0);
+}
+
+/* ---- posting gaps (FORMAT.md §5.8) ----------------------------------------- */
+
+unsigned tm_db_posting_gap_put(uint32_t gap, uint8_t *out)
+{
+    unsigned n = 0;
+    while (gap >= 0x80) {
+        out[n++] = (uint8_t)(gap | 0x80);
+        gap >>= 7;
+    }
+    out[n++] = (uint8_t)gap;
+    return n;
+}
+
+int tm_db_postings_check(const uint8_t *p, size_t len, uint32_t n, uint32_t limit, uint32_t *bad)
+{
+    const uint8_t *end = p + len;
+    uint64_t v = 0;
+    *bad = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        uint64_t g = 0;
+        unsigned s = 0;
+        uint32_t b;
+        do {
+            if (p >= end || s >= 7 * TM_DB_POSTING_BYTES) return -1;
+            b = *p++;
+            g |= (uint64_t)(b & 0x7f) << s;
+            s += 7;
+        } while (b & 0x80);
+        if (s > 7 && (b & 0x7f) == 0) return -1;          /* redundant byte */
+        if (i > 0 && g == 0) { *bad = (uint32_t)v; return -1; }   /* not increasing */
+        v += g;
+        if (v >= limit) { *bad = v > UINT32_MAX ? UINT32_MAX : (uint32_t)v; return -1; }
+    }
+    return p == end ? 0 : -1;
 }
 
 /* ---- the database side of the descriptor ---------------------------------- */

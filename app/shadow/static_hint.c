@@ -95,7 +95,7 @@ tm_static_hint_status_t tm_static_hint_init(tm_static_hint_t *h, const tm_db_t *
     if (h->image_count > TM_STATIC_HINT_MAX_IMAGES) h->db = NULL;
     /* rescoring needs the database's patch sketches; the paper's variant
      * ranks by its votes alone */
-    h->patch_sketches = h->db ? tm_db_patch_sketches(h->db) : NULL;
+    h->patch_sketches = h->db ? h->db->patch_keys : NULL;
     h->rescore = h->patch_sketches && !(h->params.flags & (TM_STATIC_HINT_FLAG_PAPER | TM_STATIC_HINT_FLAG_NO_RESCORE));
     h->n_keep = h->rescore ? TM_STATIC_HINT_CANDIDATES : TM_STATIC_HINT_TOP;
     h->pair_direct = h->image_count <= TM_STATIC_HINT_DIRECT_IMAGES &&

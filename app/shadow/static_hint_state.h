@@ -62,12 +62,15 @@ typedef struct {
     tm_minhash_t minhash;               /* the builder's min-hash functions    */
     tm_bice_work_t bice_work;           /* BICE tables                         */
     tm_edgemap_work_t edge_work;        /* edge-map scratch                    */
-    const uint32_t *patch_sketches;     /* the database's patch sketches
+    const uint16_t *patch_sketches;     /* the database's patch sketches
                                            (hintdb.h), NULL without them      */
     int rescore;                        /* candidates are rescored from them   */
     int n_keep;                         /* ranking keeps: _CANDIDATES or _TOP  */
     uint32_t valid_rows[TM_STATIC_HINT_QGRID]; /* per row, a bit per valid query
                                            patch (rescoring)                   */
+    /* per valid query patch, its sketches as key indices of the tables
+     * (TM_DB_NO_KEY: not there), as the patch sketches hold them */
+    uint16_t sketch_key[TM_STATIC_HINT_QPATCHES][TM_MINHASH_N];
 
     /* ---- the query (hint_query.c): image, edges, histograms, sketches */
     uint8_t grey[TM_STATIC_HINT_PIXELS];       /* query image, 255 = paper            */
@@ -84,8 +87,8 @@ typedef struct {
     uint32_t voted_postings_tag[TM_STATIC_HINT_QPATCHES]; /* … counted at this tag   */
     /* the posting lists themselves (NULL, 0: no sketch, or stopped), valid
      * under the same tags */
-    const uint32_t *lists[TM_STATIC_HINT_QPATCHES][TM_MINHASH_N];        /* current */
-    const uint32_t *voted_lists[TM_STATIC_HINT_QPATCHES][TM_MINHASH_N];  /* voted   */
+    const uint8_t *lists[TM_STATIC_HINT_QPATCHES][TM_MINHASH_N];         /* current */
+    const uint8_t *voted_lists[TM_STATIC_HINT_QPATCHES][TM_MINHASH_N];   /* voted   */
     uint32_t list_len[TM_STATIC_HINT_QPATCHES][TM_MINHASH_N];            /* current */
     uint32_t voted_list_len[TM_STATIC_HINT_QPATCHES][TM_MINHASH_N];      /* voted   */
     uint16_t stopped_lists[TM_STATIC_HINT_QPATCHES];  /* current lists stop-listed   */

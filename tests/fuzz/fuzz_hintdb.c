@@ -57,14 +57,39 @@ static void db_touch_everything(const tm_db_t *db)
     for (int t = 0; t < TM_MINHASH_N; t++) {
         const tm_db_table_t *tb = &db->tables[t];
         for (uint32_t k = 0; k < tb->key_count; k++) {
-            const uint32_t *post;
-            uint32_t n = tm_db_lookup(db, t, tb->keys[k], &post);
-            if (n == 0) abort();                             /* every key is findable */
-            for (uint32_t p = 0; p < n; p++)
-                if (tm_db_posting_image(post[p]) >= tm_db_image_count(db)) abort();
+            const uint8_t *post;
+            uint32_t n = tm_db_lookup(db, t, tb->keys[k], &post), prev = 0;
+            if (n == 0 || tm_db_key_index(db, t, tb->keys[k]) != k) abort();   /* every key is findable */
+            for (uint32_t p = 0; p < n; p++) {
+                uint32_t e;
+                post = tm_db_postings_next(post, 1, &prev, &e);
+                if (tm_db_posting_image(e) >= tm_db_image_count(db)) abort();
+            }
+            if (post != tb->stream + tb->offs[k + 1]) abort();   /* the list's bytes exactly */
         }
-        const uint32_t *post;
+        const uint8_t *post;
         tm_db_lookup(db, t, 12345, &post);
+    }
+    /* the forward index and the edge runs, as the static hint reads them */
+    for (uint32_t i = 0; i < tm_db_image_count(db); i++) {
+        const uint8_t *pos;
+        const uint16_t *keys;
+        uint32_t n = tm_db_image_patches(db, i, &pos, &keys);
+        for (uint32_t k = 0; k < n; k++) {
+            if (pos[k] >= TM_DB_PATCHES_PER_IMAGE) abort();
+            for (int t = 0; t < TM_MINHASH_N; t++) sink += (float)db->tables[t].keys[keys[k * TM_MINHASH_N + t]];
+        }
+        if (tm_db_image_edges(db, i, g_img) != 0) abort();
+        tm_db_edge_reader_t rd;
+        uint8_t lv[TM_DB_EDGE_RUN_MAX];
+        uint32_t start, len, end = 0;
+        if (tm_db_edge_reader_begin(db, i, &rd) != 0) abort();
+        while ((len = tm_db_edge_reader_next(&rd, &start, lv)) != 0) {
+            if (start < end || start + len > TM_EDGE_PIXELS) abort();
+            for (uint32_t k = 0; k < len; k++)
+                if (lv[k] < 1 || lv[k] > 15 || g_img[start + k] != 17 * lv[k]) abort();
+            end = start + len;
+        }
     }
     (void)sink;
 }

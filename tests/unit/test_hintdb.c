@@ -233,46 +233,131 @@ static void test_roundtrip(void **state)
         /* every patch sketch finds this image's posting in every table */
         for (uint32_t k = 0; k < g_patch_n[i]; k++)
             for (int t = 0; t < TM_MINHASH_N; t++) {
-                const uint32_t *post;
-                uint32_t n = tm_db_lookup(&db, t, g_patches[i][k].sketch[t], &post);
-                assert_true(n > 0);
+                static uint32_t post[SMALL_IMAGES * TM_DB_PATCHES_PER_IMAGE];
+                uint32_t n = tm_db_lookup_postings(&db, t, g_patches[i][k].sketch[t], post,
+                                                   SMALL_IMAGES * TM_DB_PATCHES_PER_IMAGE);
+                assert_true(n > 0 && n <= SMALL_IMAGES * TM_DB_PATCHES_PER_IMAGE);
+                for (uint32_t q = 1; q < n; q++) assert_true(post[q] > post[q - 1]);
                 uint32_t want = tm_db_posting_make(i, g_patches[i][k].px, g_patches[i][k].py);
                 int found = 0;
                 for (uint32_t q = 0; q < n; q++) found |= post[q] == want;
                 assert_true(found);
             }
-        /* the patch sketches hold each indexed patch's 20 sketches at its
-         * dense index, and nothing at the others */
-        const uint32_t *fwd = tm_db_patch_sketches(&db) + (size_t)i * TM_DB_PATCHES_PER_IMAGE * TM_MINHASH_N;
+        /* the patch sketches hold each indexed patch's 20 sketches (as key
+         * indices) at its position, and nothing at the others */
         uint8_t seen[TM_DB_PATCHES_PER_IMAGE] = { 0 };
+        uint32_t sk[TM_MINHASH_N];
         for (uint32_t k = 0; k < g_patch_n[i]; k++) {
             int p = g_patches[i][k].py * TM_BICE_DB_GRID + g_patches[i][k].px;
-            assert_memory_equal(fwd + p * TM_MINHASH_N, g_patches[i][k].sketch, TM_MINHASH_N * 4);
+            assert_int_equal(tm_db_patch_sketch(&db, i, (unsigned)p, sk), 0);
+            assert_memory_equal(sk, g_patches[i][k].sketch, TM_MINHASH_N * 4);
+            for (int t = 0; t < TM_MINHASH_N; t++)
+                assert_int_equal(db.tables[t].keys[tm_db_key_index(&db, t, sk[t])], sk[t]);
             seen[p] = 1;
         }
         for (int p = 0; p < TM_DB_PATCHES_PER_IMAGE; p++)
-            if (!seen[p])
-                for (int t = 0; t < TM_MINHASH_N; t++)
-                    assert_int_equal(fwd[p * TM_MINHASH_N + t], TM_MINHASH_EMPTY);
+            if (!seen[p]) {
+                assert_int_equal(tm_db_patch_sketch(&db, i, (unsigned)p, sk), -1);
+                for (int t = 0; t < TM_MINHASH_N; t++) assert_int_equal(sk[t], TM_MINHASH_EMPTY);
+            }
+        const uint8_t *pos;
+        const uint16_t *keys;
+        assert_int_equal(tm_db_image_patches(&db, i, &pos, &keys), g_patch_n[i]);
     }
     assert_int_equal(tm_db_image_get(&db, SMALL_IMAGES, &(tm_db_image_t){ 0 }), -1);
-    const uint32_t *post;
+    const uint8_t *post;
     assert_int_equal(tm_db_lookup(&db, 0, TM_MINHASH_EMPTY, &post), 0);
     assert_null(post);
     assert_int_equal(tm_db_lookup(&db, 20, 0, &post), 0);
+    assert_int_equal(tm_db_key_index(&db, 0, TM_MINHASH_EMPTY), TM_DB_NO_KEY);
     tm_db_close(&db);
-    /* RLE4 codec on extremes */
-    memset(g_img, 0, sizeof g_img);
-    static uint8_t enc[2 * TM_EDGE_PIXELS];
-    size_t n = tm_db_rle4_encode(g_img, enc, sizeof enc);
-    assert_int_equal(tm_db_rle4_decode(enc, n, dec), 0);
-    assert_true(n < 800);
-    for (int p = 0; p < TM_EDGE_PIXELS; p++) g_img[p] = (uint8_t)(p % 3 ? 0 : 255);
-    n = tm_db_rle4_encode(g_img, enc, sizeof enc);
-    assert_true(n <= TM_EDGE_PIXELS + 64);
-    assert_int_equal(tm_db_rle4_decode(enc, n, dec), 0);
-    assert_memory_equal(dec, g_img, sizeof dec);
-    assert_int_not_equal(tm_db_rle4_decode(enc, n - 1, dec), 0);
+}
+
+/* The edge-image run code (FORMAT.md §6) on extremes and on its damage:
+ * blank, every third pixel, a full image (runs longer than a literal),
+ * with and without a dictionary; every cut and a bad token refused. */
+static void test_edge_codec(void **state)
+{
+    (void)state;
+    static uint8_t img[TM_EDGE_PIXELS], dec[TM_EDGE_PIXELS], enc[3 * TM_EDGE_PIXELS];
+    memset(img, 0, sizeof img);
+    size_t n = tm_db_edges_encode(img, NULL, enc, sizeof enc, NULL, NULL);
+    assert_int_equal(n, 0);                               /* paper: nothing */
+    assert_int_equal(tm_db_edges_decode(NULL, 0, enc, n, dec), 0);
+    assert_memory_equal(dec, img, sizeof img);
+    for (int p = 0; p < TM_EDGE_PIXELS; p++) img[p] = (uint8_t)(p % 3 ? 0 : 255);
+    n = tm_db_edges_encode(img, NULL, enc, sizeof enc, NULL, NULL);
+    assert_true(n <= 4 * (TM_EDGE_PIXELS / 3 + 1));
+    assert_int_equal(tm_db_edges_decode(NULL, 0, enc, n, dec), 0);
+    assert_memory_equal(dec, img, sizeof img);
+    /* a run is 4 bytes here (gap, literal token, length, levels): a cut
+     * inside one is refused, a cut between runs is a shorter image */
+    for (size_t cut = 1; cut < 8; cut++) {
+        int r = tm_db_edges_decode(NULL, 0, enc, n - cut, NULL);
+        if (cut % 4) assert_int_not_equal(r, 0);
+        else assert_int_equal(r, 0);
+    }
+    /* a dictionary of the single-pixel run of level 15 */
+    uint8_t pat[2][TM_DB_EDGE_PATTERN] = { { 15 }, { 3, 7 } };
+    tm_db_edge_dict_t d;
+    assert_int_equal(tm_db_edge_dict_init(&d, (const uint8_t (*)[TM_DB_EDGE_PATTERN])pat, 2), 0);
+    size_t nd = tm_db_edges_encode(img, &d, enc, sizeof enc, NULL, NULL);
+    assert_true(nd < n);
+    assert_int_equal(tm_db_edges_decode(&pat[0][0], 2, enc, nd, dec), 0);
+    assert_memory_equal(dec, img, sizeof img);
+    enc[1] = 2;                                           /* a token past the dictionary */
+    assert_int_not_equal(tm_db_edges_decode(&pat[0][0], 2, enc, nd, NULL), 0);
+    /* malformed dictionaries: a level 0 inside, two alike, too many */
+    uint8_t bad[2][TM_DB_EDGE_PATTERN] = { { 3, 0, 7 }, { 15 } };
+    assert_int_not_equal(tm_db_edge_dict_check(&bad[0][0], 2), 0);
+    uint8_t same[2][TM_DB_EDGE_PATTERN] = { { 15 }, { 15 } };
+    assert_int_not_equal(tm_db_edge_dict_check(&same[0][0], 2), 0);
+    assert_int_not_equal(tm_db_edge_dict_check(&same[0][0], TM_DB_EDGE_DICT_MAX + 1), 0);
+    /* a full image: literal runs of 255 back to back */
+    memset(img, 255, sizeof img);
+    n = tm_db_edges_encode(img, &d, enc, sizeof enc, NULL, NULL);
+    assert_int_equal(tm_db_edges_decode(&pat[0][0], 2, enc, n, dec), 0);
+    assert_memory_equal(dec, img, sizeof img);
+    /* a stream one pixel too long is refused */
+    static uint8_t over[16];
+    size_t o = tm_db_posting_gap_put(TM_EDGE_PIXELS - 1, over);
+    over[o++] = TM_DB_EDGE_LITERAL; over[o++] = 2; over[o++] = 0x11;
+    assert_int_not_equal(tm_db_edges_decode(NULL, 0, over, o, NULL), 0);
+    over[o - 2] = 1; over[o - 1] = 0x10;                 /* the last pixel: fine */
+    assert_int_equal(tm_db_edges_decode(NULL, 0, over, o, NULL), 0);
+    over[o - 1] = 0x11;                                   /* padding not 0 */
+    assert_int_not_equal(tm_db_edges_decode(NULL, 0, over, o, NULL), 0);
+}
+
+/* Posting gaps (FORMAT.md §5.8): LEB128 round trip, and the checker's
+ * refusals: a cut list, a redundant byte, a repeat, a posting past the end. */
+static void test_posting_codec(void **state)
+{
+    (void)state;
+    static const uint32_t list[] = { 0, 1, 127, 128, 16383, 16384, 2097151, 2097152, 1300000000u };
+    uint8_t buf[64];
+    size_t n = 0;
+    uint32_t prev = 0, bad;
+    for (size_t i = 0; i < sizeof list / sizeof list[0]; i++) {
+        n += tm_db_posting_gap_put(list[i] - prev, buf + n);
+        prev = list[i];
+    }
+    const uint32_t cnt = sizeof list / sizeof list[0];
+    assert_int_equal(tm_db_postings_check(buf, n, cnt, 1300000001u, &bad), 0);
+    uint32_t out[16];
+    prev = 0;
+    assert_ptr_equal(tm_db_postings_next(buf, cnt, &prev, out), buf + n);
+    assert_memory_equal(out, list, sizeof list);
+    assert_int_not_equal(tm_db_postings_check(buf, n - 1, cnt, 1300000001u, &bad), 0);
+    assert_int_not_equal(tm_db_postings_check(buf, n, cnt, 1300000000u, &bad), 0);   /* past the end */
+    assert_int_equal(bad, 1300000000u);
+    assert_int_not_equal(tm_db_postings_check(buf, n, cnt - 1, 1300000001u, &bad), 0); /* bytes left over */
+    uint8_t red[3] = { 0x85, 0x00, 0x01 };                /* 5 with a redundant byte, then 6 */
+    assert_int_not_equal(tm_db_postings_check(red, 3, 2, 100, &bad), 0);
+    uint8_t rep2[2] = { 0x05, 0x00 };                     /* 5, 5: not increasing */
+    assert_int_not_equal(tm_db_postings_check(rep2, 2, 2, 100, &bad), 0);
+    uint8_t big[6] = { 0xff, 0xff, 0xff, 0xff, 0xff, 0x01 };   /* more than 5 bytes */
+    assert_int_not_equal(tm_db_postings_check(big, 6, 1, UINT32_MAX, &bad), 0);
 }
 
 static void test_reproducible(void **state)
@@ -470,43 +555,85 @@ static void test_refusals(void **state)
     memcpy(c, b, n); c[40] ^= 1;                      /* no CRC fix */
     assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_HEADER_CRC);
 
-    /* a posting that names an image past the end, CRCs made consistent */
+    /* a posting list whose last posting names an image past the end, a
+     * list cut short, a list whose gap repeats a posting (CRCs made
+     * consistent) */
     tm_db_t db;
     assert_int_equal(tm_db_open_memory(&db, "mem", b, n), TM_DB_OK);
     const tm_db_table_t *tb = &db.tables[5];
-    size_t off = (size_t)((const uint8_t *)&tb->postings[0] - b);
+    uint32_t kl = 0;                                      /* the longest list in bytes */
+    for (uint32_t k = 1; k < tb->key_count; k++)
+        if (tb->offs[k + 1] - tb->offs[k] > tb->offs[kl + 1] - tb->offs[kl]) kl = k;
+    size_t off = (size_t)(tb->stream + tb->offs[kl] - b), len = tb->offs[kl + 1] - tb->offs[kl];
+    size_t offs_at = (size_t)((const uint8_t *)&tb->offs[kl] - b);
+    uint32_t single = tb->starts[kl + 1] - tb->starts[kl] == 1;
+    const uint16_t *pk0 = db.patch_keys;
+    size_t koff = (size_t)((const uint8_t *)pk0 - b), poff = (size_t)(db.patch_pos - b);
+    uint32_t pcount = db.images[0].patch_count, tkeys3 = db.tables[3].key_count;
+    size_t dict_off = (size_t)(db.edges - b);
+    size_t eoff = (size_t)(db.edges + db.images[1].edge_offset - b), elen = db.images[1].edge_size;
     tm_db_close(&db);
     memcpy(c, b, n);
-    uint32_t bad = tm_db_posting_make(7, 1, 1);
-    memcpy(c + off, &bad, 4);
+    memset(c + off, 0xff, len - 1);                       /* a huge gap, ending in range bytes */
+    c[off + len - 1] = 0x7f;
     section_crc_fix(c, n);
     assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_POSTING);
     assert_non_null(strstr(msg, "sketch table 5"));
+    memcpy(c, b, n);
+    c[off + len - 1] |= 0x80;                             /* the last gap runs past its list */
+    section_crc_fix(c, n);
+    assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_POSTING);
+    if (!single) {
+        memcpy(c, b, n);
+        memset(c + off, 0, len);                          /* zero gaps: postings repeat */
+        section_crc_fix(c, n);
+        assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_POSTING);
+    }
+    memcpy(c, b, n);
+    uint32_t ov;
+    memcpy(&ov, c + offs_at, 4);
+    ov += (uint32_t)len;                                  /* the last list starts at the end */
+    memcpy(c + offs_at, &ov, 4);
+    section_crc_fix(c, n);
+    assert_int_not_equal(open_bytes(c, n, msg), TM_DB_OK);
 
-    /* patch sketches: a value that is no sketch value, a patch half empty,
-     * an indexed patch the image record does not count (CRCs consistent) */
-    assert_int_equal(tm_db_open_memory(&db, "mem", b, n), TM_DB_OK);
-    const uint32_t *fwd = tm_db_patch_sketches(&db);
-    int ip = 0;
-    while (ip < TM_DB_PATCHES_PER_IMAGE && fwd[ip * TM_MINHASH_N] == TM_MINHASH_EMPTY) ip++;
-    int ep = 0;
-    while (ep < TM_DB_PATCHES_PER_IMAGE && fwd[ep * TM_MINHASH_N] != TM_MINHASH_EMPTY) ep++;
-    assert_true(ip < TM_DB_PATCHES_PER_IMAGE && ep < TM_DB_PATCHES_PER_IMAGE);
-    size_t foff = (size_t)((const uint8_t *)fwd - b);
-    tm_db_close(&db);
-    uint32_t v = 1u << 27;
-    memcpy(c, b, n); memcpy(c + foff + ((size_t)ip * TM_MINHASH_N + 3) * 4, &v, 4); section_crc_fix(c, n);
+    /* patch sketches: a key index past its table's keys, positions out of
+     * order, a bad count (CRCs consistent) */
+    uint16_t kv = (uint16_t)tkeys3;
+    memcpy(c, b, n); memcpy(c + koff + 3 * 2, &kv, 2); section_crc_fix(c, n);
     assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_TABLE);
     assert_non_null(strstr(msg, "patch"));
-    v = TM_MINHASH_EMPTY;
-    memcpy(c, b, n); memcpy(c + foff + ((size_t)ip * TM_MINHASH_N + 3) * 4, &v, 4); section_crc_fix(c, n);
+    if (pcount >= 2) {
+        memcpy(c, b, n); c[poff + 1] = c[poff]; section_crc_fix(c, n);
+        assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_TABLE);
+        assert_non_null(strstr(msg, "positions"));
+    }
+    memcpy(c, b, n); c[poff] = TM_DB_PATCHES_PER_IMAGE; section_crc_fix(c, n);
     assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_TABLE);
-    v = 5;
-    memcpy(c, b, n);
-    for (int t = 0; t < TM_MINHASH_N; t++) memcpy(c + foff + ((size_t)ep * TM_MINHASH_N + t) * 4, &v, 4);
-    section_crc_fix(c, n);
+    memcpy(c, b, n); c[koff - 8] ^= 1; section_crc_fix(c, n);
     assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_COUNT);
     assert_non_null(strstr(msg, "patch sketches"));
+
+    /* edge images: the dictionary's count past its patterns, a pattern
+     * with a gap, a token past the dictionary in a stream */
+    uint32_t dcount;
+    memcpy(&dcount, b + dict_off, 4);
+    memcpy(c, b, n); { uint32_t big = TM_DB_EDGE_DICT_MAX + 1; memcpy(c + dict_off, &big, 4); } section_crc_fix(c, n);
+    assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_EDGES);
+    assert_non_null(strstr(msg, "dictionary"));
+    if (dcount > 0) {
+        memcpy(c, b, n); c[dict_off + TM_DB_EDGE_HEAD] = 0; c[dict_off + TM_DB_EDGE_HEAD + 1] = 5; section_crc_fix(c, n);
+        assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_EDGES);
+    }
+    if (dcount < TM_DB_EDGE_DICT_MAX && elen >= 2) {
+        memcpy(c, b, n);
+        size_t q = 0;
+        while (q < elen && (c[eoff + q] & 0x80)) q++;     /* past the first run's gap */
+        c[eoff + q + 1] = (uint8_t)dcount;                /* its token: past the patterns */
+        section_crc_fix(c, n);
+        assert_int_equal(open_bytes(c, n, msg), TM_DB_ERR_EDGES);
+        assert_non_null(strstr(msg, "edge image"));
+    }
 
     assert_int_equal(open_bytes(b, 0, msg), TM_DB_ERR_TRUNCATED);
     free(c);
@@ -676,8 +803,8 @@ static void test_shared_build_and_self_query(void **state)
                 if (sk[0] == TM_MINHASH_EMPTY) continue;
                 memset(hits, 0, sizeof hits);
                 for (int t = 0; t < TM_MINHASH_N; t++) {
-                    const uint32_t *post;
-                    uint32_t n = tm_db_lookup(&db, t, sk[t], &post);
+                    static uint32_t post[SHARED_IMAGES * TM_DB_PATCHES_PER_IMAGE];
+                    uint32_t n = tm_db_lookup_postings(&db, t, sk[t], post, SHARED_IMAGES * TM_DB_PATCHES_PER_IMAGE);
                     for (uint32_t k = 0; k < n; k++) {
                         uint32_t img = tm_db_posting_image(post[k]);
                         hits[img * 81 + tm_db_posting_py(post[k]) * 9 + tm_db_posting_px(post[k])]++;
@@ -854,6 +981,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_roundtrip),
+        cmocka_unit_test(test_edge_codec),
+        cmocka_unit_test(test_posting_codec),
         cmocka_unit_test(test_reproducible),
         cmocka_unit_test(test_corruption_truncation),
         cmocka_unit_test(test_corruption_bitflips),
