@@ -268,6 +268,21 @@ static int cmd_info(const char *path)
         printf(" offset %10llu size %10llu crc %08x ok\n", (unsigned long long)sec->offset,
                (unsigned long long)sec->size, sec->crc);
     }
+    /* bytes a figure by kind of section (the sketch tables together) */
+    if (h->image_count) {
+        uint64_t by_kind[TM_DB_SEC_KIND_MAX + 1] = { 0 }, other = 0;
+        for (uint32_t s = 0; s < h->section_count; s++) {
+            const tm_db_section_t *sec = &db.sections[s];
+            if (sec->kind <= TM_DB_SEC_KIND_MAX) by_kind[sec->kind] += sec->size; else other += sec->size;
+        }
+        printf("bytes a figure: %.0f in all;", (double)db.size / h->image_count);
+        for (uint32_t k = 1; k <= TM_DB_SEC_KIND_MAX; k++)
+            if (by_kind[k] * 100 >= db.size)      /* the sections of 1 % or more */
+                printf(" %s %.0f", k == TM_DB_SEC_SKETCH ? "sketch tables" : tm_db_section_name(k),
+                       (double)by_kind[k] / h->image_count);
+        if (other) printf(", optional %.0f", (double)other / h->image_count);
+        printf("\n");
+    }
     printf("all CRCs ok\n");
     tm_db_close(&db);
     return 0;

@@ -519,17 +519,21 @@ static void vote_patch(tm_static_hint_t *h, int p, int sign)
         if (!paper) h->stats.pair_overflows++;
         votes_t v;
         votes_begin(&v, h);
+        uint32_t buf[LIST_CHUNK];
         for (int t = 0; t < TM_MINHASH_N; t++) {
             const uint8_t *l = lists[t];
             uint32_t prev = 0;
-            for (uint32_t i = 0; i < lens[t]; i++) {
-                uint32_t e;
-                l = tm_db_postings_next(l, 1, &prev, &e);
-                uint32_t img = e / TM_DB_PATCHES_PER_IMAGE;
-                uint32_t patch = e - img * TM_DB_PATCHES_PER_IMAGE;
-                if (!ok[patch]) continue;
-                votes_add(&v, vote_key_at(img, patch, bx0, by0), sign);
-                h->stats.votes_cast++;
+            for (uint32_t left = lens[t]; left;) {
+                uint32_t m = left < LIST_CHUNK ? left : LIST_CHUNK;
+                l = tm_db_postings_next(l, m, &prev, buf);
+                left -= m;
+                for (uint32_t i = 0; i < m; i++) {
+                    uint32_t e = buf[i], img = e / TM_DB_PATCHES_PER_IMAGE;
+                    uint32_t patch = e - img * TM_DB_PATCHES_PER_IMAGE;
+                    if (!ok[patch]) continue;
+                    votes_add(&v, vote_key_at(img, patch, bx0, by0), sign);
+                    h->stats.votes_cast++;
+                }
             }
         }
         return;
