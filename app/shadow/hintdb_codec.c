@@ -116,45 +116,71 @@ size_t tm_db_edges_encode(const uint8_t *darkness, const tm_db_edge_dict_t *d, u
     return n;
 }
 
-/* One run of a stream at *pos (bytes end): checked when check, else
- * trusted.  Its length (0: end of stream; UINT32_MAX: damaged), *start its
- * first pixel after *px, lv its levels. */
-static uint32_t run_next(const uint8_t *dict, uint32_t count, const uint8_t **pp, const uint8_t *end,
-                         uint32_t *px, uint32_t *start, uint8_t *lv, int check)
+/* Checks the run at *pp (stream ends at end; the image so far ends at
+ * *px): its length, 0 at the end of the stream, UINT32_MAX when damaged. */
+static uint32_t run_check(uint32_t count, const uint8_t **pp, const uint8_t *end, uint32_t *px)
 {
     const uint8_t *p = *pp;
     if (p >= end) return 0;
     uint32_t paper = 0, b;
     unsigned s = 0;
     do {
-        if (check && (p >= end || s > 14)) return UINT32_MAX;   /* 90,000 < 2^21 */
+        if (p >= end || s > 14) return UINT32_MAX;        /* 90,000 < 2^21 */
         b = *p++;
         paper |= (b & 0x7f) << s;
         s += 7;
     } while (b & 0x80);
-    if (check && (s > 7 && (b & 0x7f) == 0)) return UINT32_MAX;   /* redundant byte */
-    if (check && (p >= end || paper >= TM_EDGE_PIXELS - *px)) return UINT32_MAX;
+    if ((s > 7 && b == 0) || p >= end || paper >= TM_EDGE_PIXELS - *px) return UINT32_MAX;
     unsigned tok = *p++, n;
     if (tok == TM_DB_EDGE_LITERAL) {
-        if (check && p >= end) return UINT32_MAX;
+        if (p >= end) return UINT32_MAX;
         n = *p++;
         size_t bytes = (n + 1) / 2;
-        if (check && (n == 0 || bytes > (size_t)(end - p))) return UINT32_MAX;
-        for (unsigned k = 0; k < n; k++) {
-            unsigned v = p[k / 2];
-            lv[k] = (uint8_t)((k & 1) ? (v & 15) : (v >> 4));
-            if (check && lv[k] == 0) return UINT32_MAX;
-        }
-        if (check && (n & 1) && (p[bytes - 1] & 15)) return UINT32_MAX;
+        if (n == 0 || bytes > (size_t)(end - p)) return UINT32_MAX;
+        /* levels 1..15; an odd last one's padding nibble 0 */
+        for (unsigned k = 0; k < n / 2; k++)
+            if (!(p[k] & 0xf0) || !(p[k] & 0x0f)) return UINT32_MAX;
+        if ((n & 1) && (!(p[bytes - 1] & 0xf0) || (p[bytes - 1] & 0x0f))) return UINT32_MAX;
         p += bytes;
     } else {
-        if (check && tok >= count) return UINT32_MAX;
+        if (tok >= count) return UINT32_MAX;
+        n = 0;                                            /* the caller's checked dictionary */
+    }
+    *pp = p;
+    *px += paper;
+    return tok == TM_DB_EDGE_LITERAL ? n : UINT32_MAX - 1 - tok;   /* pattern: resolved below */
+}
+
+/* Reads the run at *pp of a checked stream: its length (0 at the end),
+ * *start its first pixel, lv its levels. */
+static inline __attribute__((always_inline))
+uint32_t run_read(const uint8_t *dict, const uint8_t **pp, const uint8_t *end, uint32_t *px, uint32_t *start,
+                  uint8_t *lv)
+{
+    const uint8_t *p = *pp;
+    if (p >= end) return 0;
+    uint32_t b = *p++, paper = b & 0x7f;
+    for (unsigned s = 7; b & 0x80; s += 7) {
+        b = *p++;
+        paper |= (b & 0x7f) << s;
+    }
+    unsigned tok = *p++, n;
+    if (tok == TM_DB_EDGE_LITERAL) {
+        n = *p++;
+        unsigned k = 0;
+        for (; k + 1 < n; k += 2) {
+            unsigned v = *p++;
+            lv[k] = (uint8_t)(v >> 4);
+            lv[k + 1] = (uint8_t)(v & 15);
+        }
+        if (n & 1) lv[k] = (uint8_t)(*p++ >> 4);
+    } else {
         const uint8_t *pat = dict + (size_t)tok * TM_DB_EDGE_PATTERN;
+        memcpy(lv, pat, TM_DB_EDGE_PATTERN);
         n = 0;
-        while (n < TM_DB_EDGE_PATTERN && pat[n]) { lv[n] = pat[n]; n++; }
+        while (n < TM_DB_EDGE_PATTERN && pat[n]) n++;
     }
     *start = *px + paper;
-    if (check && n > TM_EDGE_PIXELS - *start) return UINT32_MAX;
     *px = *start + n;
     *pp = p;
     return n;
@@ -163,14 +189,26 @@ static uint32_t run_next(const uint8_t *dict, uint32_t count, const uint8_t **pp
 int tm_db_edges_decode(const uint8_t *dict, uint32_t count, const uint8_t *in, size_t len, uint8_t *out)
 {
     const uint8_t *p = in, *end = in + len;
-    uint32_t px = 0, start, n;
-    uint8_t lv[TM_DB_EDGE_RUN_MAX];
-    if (out) memset(out, 0, TM_EDGE_PIXELS);
-    while ((n = run_next(dict, count, &p, end, &px, &start, lv, 1)) != 0) {
+    uint32_t px = 0, n;
+    while ((n = run_check(count, &p, end, &px)) != 0) {
         if (n == UINT32_MAX) return -1;
-        if (out)
-            for (uint32_t k = 0; k < n; k++) out[start + k] = (uint8_t)(17 * lv[k]);
+        if (n > UINT32_MAX - 1 - TM_DB_EDGE_DICT_MAX) {   /* a pattern */
+            const uint8_t *pat = dict + (size_t)(UINT32_MAX - 1 - n) * TM_DB_EDGE_PATTERN;
+            n = 0;
+            while (n < TM_DB_EDGE_PATTERN && pat[n]) n++;
+        }
+        if (n > TM_EDGE_PIXELS - px) return -1;
+        px += n;
     }
+    if (!out) return 0;
+    /* checked: decoded without checks */
+    uint8_t lv[TM_DB_EDGE_RUN_MAX];
+    uint32_t start;
+    memset(out, 0, TM_EDGE_PIXELS);
+    p = in;
+    px = 0;
+    while ((n = run_read(dict, &p, end, &px, &start, lv)) != 0)
+        for (uint32_t k = 0; k < n; k++) out[start + k] = (uint8_t)(17 * lv[k]);
     return 0;
 }
 
@@ -188,7 +226,7 @@ int tm_db_edge_reader_begin(const tm_db_t *db, uint32_t i, tm_db_edge_reader_t *
 
 uint32_t tm_db_edge_reader_next(tm_db_edge_reader_t *r, uint32_t *start, uint8_t lv[TM_DB_EDGE_RUN_MAX])
 {
-    return run_next(r->dict, r->dict_count, &r->p, r->end, &r->pos, start, lv, 0);
+    return run_read(r->dict, &r->p, r->end, &r->pos, start, lv);
 }
 
 /* ---- posting gaps (FORMAT.md §5.8) ----------------------------------------- */
@@ -210,16 +248,21 @@ int tm_db_postings_check(const uint8_t *p, size_t len, uint32_t n, uint32_t limi
     uint64_t v = 0;
     *bad = 0;
     for (uint32_t i = 0; i < n; i++) {
-        uint64_t g = 0;
-        unsigned s = 0;
-        uint32_t b;
-        do {
-            if (p >= end || s >= 7 * TM_DB_POSTING_BYTES) return -1;
-            b = *p++;
-            g |= (uint64_t)(b & 0x7f) << s;
-            s += 7;
-        } while (b & 0x80);
-        if (s > 7 && (b & 0x7f) == 0) return -1;          /* redundant byte */
+        if (p >= end) return -1;
+        uint64_t g = *p++;
+        if (g & 0x80) {
+            /* a longer gap: at most TM_DB_POSTING_BYTES bytes, the last not 0 */
+            g &= 0x7f;
+            uint32_t b;
+            unsigned s = 7;
+            do {
+                if (p >= end || s >= 7 * TM_DB_POSTING_BYTES) return -1;
+                b = *p++;
+                g |= (uint64_t)(b & 0x7f) << s;
+                s += 7;
+            } while (b & 0x80);
+            if (b == 0) return -1;                        /* redundant byte */
+        }
         if (i > 0 && g == 0) { *bad = (uint32_t)v; return -1; }   /* not increasing */
         v += g;
         if (v >= limit) { *bad = v > UINT32_MAX ? UINT32_MAX : (uint32_t)v; return -1; }
