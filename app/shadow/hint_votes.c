@@ -566,13 +566,12 @@ void vote_delta_counted(tm_static_hint_t *h,
     }
     for (int t = 0; t < TM_MINHASH_N; t++) {
         if (!same[t]) continue;
-        uint32_t buf[LIST_CHUNK], prev = 0;
         const uint8_t *l = nl[t];
-        for (uint32_t left = nlen[t]; left;) {
-            uint32_t m = left < LIST_CHUNK ? left : LIST_CHUNK;
-            l = tm_db_postings_next(l, m, &prev, buf);
-            left -= m;
-            for (uint32_t i = 0; i < m; i++) pair_bump(&ps, buf[i], 1u << 10, direct);
+        uint32_t prev = 0;
+        for (uint32_t i = 0; i < nlen[t]; i++) {
+            uint32_t e;
+            l = tm_db_postings_next(l, 1, &prev, &e);
+            pair_bump(&ps, e, 1u << 10, direct);
         }
     }
     pairs_vote_any(h, &ps, bx0, by0, ok, 0, 1, direct);

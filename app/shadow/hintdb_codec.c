@@ -1,8 +1,7 @@
 /* hintdb_codec.c — the hint database's encodings (hintdb.h): the run code
  * of the stored edge images with its dictionary of run patterns (FORMAT.md
- * §6), the LEB128
- * gaps of the posting lists (§5.8), and the database side of the
- * descriptor (the patches of an edge map and their sketches, as the
+ * §6), the LEB128 gaps of the posting lists (§5.8), and the database side
+ * of the descriptor (the patches of an edge map and their sketches, as the
  * builder indexes them).  The checkers are what the loader runs on every
  * stream before it is used; the decoders trust checked streams.
  *
