@@ -145,10 +145,11 @@
                                           cannot win                          */
 #endif
 #ifndef TM_STATIC_HINT_AGREE_PRIOR
-#define TM_STATIC_HINT_AGREE_PRIOR 8          /* a match's lines with no stroke within
-                                          ~20 px weigh 1/8 of where it agrees
+#define TM_STATIC_HINT_AGREE_PRIOR 12         /* a match's lines with no stroke within
+                                          ~20 px weigh 1/12 of where it agrees
                                           (4: more of the undrawn figure
-                                          shows, and more clutter)           */
+                                          shows, and more clutter; 16+: the
+                                          shadow only retraces the strokes)  */
 #endif
 #ifndef TM_STATIC_HINT_SHADOW_STRENGTH
 #define TM_STATIC_HINT_SHADOW_STRENGTH 255    /* level (0..255) the shadow's strongest

@@ -18,6 +18,7 @@
 #include "png_io.h"
 #include "motion/skeleton.h"
 #ifdef TM_HAVE_OPENCV
+#include "person_cv.h"
 #include "video_cv.h"
 #endif
 
@@ -36,6 +37,7 @@ typedef struct {
     uint32_t frame;
     int clip;                     /* mannequin: index into b->clips       */
     int stick;                    /* mannequin: drawn as a stick figure   */
+    int preloaded;                /* edges: grey is filled on input       */
     int view, view_m;             /* global view index, and mirrored one  */
     float yaw;
     /* outputs */
@@ -65,10 +67,15 @@ typedef struct {
     int c0, c1, c, vi, f;         /* motion: clips [c0, c1), position     */
     float last_pose[TM_JOINT_COUNT][2];
     int have_last_pose;
+    /* distinct poses: the poses kept so far of this source, per view */
+    float (*kept[2 * TM_MOTION_MAX_VIEWS])[TM_JOINT_COUNT][2];
+    int n_kept[2 * TM_MOTION_MAX_VIEWS], cap_kept[2 * TM_MOTION_MAX_VIEWS];
     int stick_pending;            /* the last mannequin's stick figure is next */
     int stick_c, stick_f;         /* … its clip and frame                 */
     float stick_yaw;              /* … and view                           */
     int used;                     /* figures generated from this source   */
+    uint8_t *person;              /* edges, --person-only: every image's
+                                     person edges, in name order          */
     const char *base;             /* edges: folder's last component       */
     int baselen;
 #ifdef TM_HAVE_OPENCV
@@ -101,7 +108,7 @@ typedef struct {
     uint64_t shard_lo, shard_hi;
     float last_thumb[THUMB * THUMB];
     int have_last, thumb_src;
-    uint32_t images, thinned, skipped, pose_thinned;
+    uint32_t images, thinned, skipped, pose_thinned, pose_distinct_skipped;
     uint64_t patches_total;
     uint32_t per_src[TM_BUILD_MAX_SOURCES];
 } build_t;
@@ -251,12 +258,91 @@ static void gen_reset(gen_t *g)
 {
     for (size_t i = 0; i < g->n_names; i++) free(g->names[i]);
     free(g->names);
+    for (int v = 0; v < 2 * TM_MOTION_MAX_VIEWS; v++) free(g->kept[v]);
+    free(g->person);
 #ifdef TM_HAVE_OPENCV
     if (g->video) tm_cv_video_close(g->video);
 #endif
     int src = g->src;
     memset(g, 0, sizeof *g);
     g->src = src;
+}
+
+/* The sequence an image file belongs to and its frame number:
+ * "SUBJECT-SEQ-FRAME.png" → key length up to the last '-' and FRAME; a
+ * name without '-' is a sequence of its own, frame 0. */
+static int seq_key_len(const char *n) { const char *d = strrchr(n, '-'); return d ? (int)(d - n) : (int)strlen(n); }
+static long seq_frame(const char *n) { const char *d = strrchr(n, '-'); return d ? strtol(d + 1, NULL, 10) : 0; }
+
+static const char *const *g_seq_names;   /* for seq_cmp (qsort has no context) */
+static int seq_cmp(const void *a, const void *c)
+{
+    const char *x = g_seq_names[*(const int *)a], *y = g_seq_names[*(const int *)c];
+    int lx = seq_key_len(x), ly = seq_key_len(y);
+    int k = strncmp(x, y, (size_t)(lx < ly ? lx : ly));
+    if (k || lx != ly) return k ? k : lx - ly;
+    long fx = seq_frame(x), fy = seq_frame(y);
+    return fx < fy ? -1 : fx > fy ? 1 : strcmp(x, y);
+}
+
+/* --person-only: reads every image of the folder, groups them into
+ * sequences (seq_key_len) in frame order and keeps each frame's person
+ * edges (person_cv.h).  Memory: 90 kB an image. */
+static int person_preload(build_t *b, gen_t *g, const tm_source_t *src)
+{
+#ifdef TM_HAVE_OPENCV
+    size_t n = g->n_names;
+    g->person = malloc(n * TM_EDGE_PIXELS + 1);
+    int *order = malloc((n + 1) * sizeof *order);
+    const uint8_t **in = malloc((n + 1) * sizeof *in);
+    uint8_t **out = malloc((n + 1) * sizeof *out);
+    int rc = 0;
+    if (!g->person || !order || !in || !out) { fprintf(stderr, "tracemove-db: out of memory for --person-only.\n"); rc = -1; }
+    for (size_t i = 0; i < n && !rc; i++) {
+        char path[4096], err[600];
+        uint8_t *img;
+        int w, h;
+        snprintf(path, sizeof path, "%s/%s", src->path, g->names[i]);
+        if (png_io_read_grey(path, &img, &w, &h, err, sizeof err) != 0) {
+            fprintf(stderr, "tracemove-db: %s\n", err);
+            rc = -1;
+            break;
+        }
+        png_io_fit(img, w, h, g->person + i * TM_EDGE_PIXELS, TM_EDGE_SIZE);
+        free(img);
+        order[i] = (int)i;
+    }
+    if (!rc) {
+        g_seq_names = (const char *const *)g->names;
+        qsort(order, n, sizeof *order, seq_cmp);
+        uint32_t masked = 0;
+        for (size_t s0 = 0; s0 < n && !rc;) {
+            size_t s1 = s0 + 1;
+            const char *k = g->names[order[s0]];
+            while (s1 < n && seq_key_len(g->names[order[s1]]) == seq_key_len(k) &&
+                   !strncmp(g->names[order[s1]], k, (size_t)seq_key_len(k))) s1++;
+            for (size_t i = s0; i < s1; i++) {
+                in[i - s0] = g->person + (size_t)order[i] * TM_EDGE_PIXELS;
+                out[i - s0] = g->person + (size_t)order[i] * TM_EDGE_PIXELS;
+            }
+            char err[600];
+            int r = tm_cv_person_edges(in, out, (int)(s1 - s0), err, sizeof err);
+            if (r < 0) { fprintf(stderr, "tracemove-db: %s: %s\n", src->path, err); rc = -1; }
+            else masked += (uint32_t)r;
+            s0 = s1;
+        }
+        if (!rc && !b->opt->quiet)
+            printf("  %s: the person's edges alone in %u of %zu images\n", src->path, masked, n);
+    }
+    free(order);
+    free(in);
+    free(out);
+    return rc;
+#else
+    (void)b; (void)g;
+    fprintf(stderr, "tracemove-db: %s: --person-only needs OpenCV; install libopencv-dev and rebuild.\n", src->path);
+    return -1;
+#endif
 }
 
 static int gen_start_edges(build_t *b, gen_t *g, const tm_source_t *src)
@@ -287,7 +373,7 @@ static int gen_start_edges(build_t *b, gen_t *g, const tm_source_t *src)
     while (base > src->path && base[-1] != '/') base--;
     g->base = base;
     g->baselen = (int)(end - base);
-    (void)b;
+    if (b->opt->person_only) return person_preload(b, g, src);
     return 0;
 }
 
@@ -314,6 +400,39 @@ static void mannequin_job(build_t *b, job_t *job, int c, int f, float yaw, int s
     job->view = view_index(b, yaw);
     job->view_m = view_index(b, 360.0f - yaw);
     snprintf(job->source, sizeof job->source, "%s/%s", stick ? "stick" : "mannequin", b->clips[c].source);
+}
+
+/* Mean joint distance (px) of two normalised poses, or a value ≥ limit
+ * once the partial sum shows it is (the search only asks "closer than
+ * limit?"). */
+static double pose_distance(const float a[TM_JOINT_COUNT][2], const float c[TM_JOINT_COUNT][2], double limit)
+{
+    double d = 0, stop = limit * TM_JOINT_COUNT;
+    for (int j = 0; j < TM_JOINT_COUNT && d < stop; j++) d += hypot(a[j][0] - c[j][0], a[j][1] - c[j][1]);
+    return d / TM_JOINT_COUNT;
+}
+
+/* Distinct poses (--distinct-poses PX): 1 when pose is within PX of a pose
+ * already kept for this view of this source, else 0 and the pose is kept
+ * (greedy, in generation order: the first of a group of similar poses
+ * stands for it).  The store is per source, so the repeated cycles of a
+ * long clip, the held frames of a slow bow and the same walk captured in
+ * many clips of one index add one figure each.  -1: out of memory. */
+static int pose_seen(build_t *b, gen_t *g, int view, const float pose[TM_JOINT_COUNT][2])
+{
+    const double limit = b->opt->distinct_poses;
+    if (limit <= 0 || view < 0 || view >= 2 * TM_MOTION_MAX_VIEWS) return 0;
+    for (int k = g->n_kept[view] - 1; k >= 0; k--)
+        if (pose_distance(g->kept[view][k], pose, limit) < limit) return 1;
+    if (g->n_kept[view] == g->cap_kept[view]) {
+        int nc = g->cap_kept[view] ? 2 * g->cap_kept[view] : 256;
+        void *nk = realloc(g->kept[view], (size_t)nc * sizeof *g->kept[view]);
+        if (!nk) return -1;
+        g->kept[view] = nk;
+        g->cap_kept[view] = nc;
+    }
+    memcpy(g->kept[view][g->n_kept[view]++], pose, sizeof(float) * TM_JOINT_COUNT * 2);
+    return 0;
 }
 
 /* Next mannequin of a motion source, thinning near-duplicate poses; with
@@ -346,6 +465,9 @@ static int gen_next_mannequin(build_t *b, gen_t *g, job_t *job)
         }
         memcpy(g->last_pose, pose, sizeof pose);
         g->have_last_pose = 1;
+        int seen = pose_seen(b, g, view_index(b, yaw), pose);
+        if (seen < 0) return -1;
+        if (seen) { b->pose_distinct_skipped++; continue; }
         mannequin_job(b, job, g->c, f, yaw, 0);
         if (b->opt->stick_figures) {
             g->stick_pending = 1;
@@ -407,11 +529,16 @@ static int gen_next(build_t *b, job_t *job)
                 snprintf(job->path, sizeof job->path, "%s/%s", src->path, n);
                 snprintf(job->source, sizeof job->source, "%.*s/%s", g->baselen, g->base, n);
                 job->frame = (uint32_t)g->idx;
+                if (g->person) {
+                    job->preloaded = 1;
+                    memcpy(job->grey, g->person + g->idx * TM_EDGE_PIXELS, TM_EDGE_PIXELS);
+                }
                 g->idx++;
                 got = 1;
             }
         } else if (is_motion_kind(src->kind)) {
             if (opt->mannequins) got = gen_next_mannequin(b, g, job);
+            if (got < 0) { fprintf(stderr, "tracemove-db: out of memory for the distinct poses.\n"); return -1; }
         } else if (src->kind == TM_SOURCE_VIDEO) {
 #ifdef TM_HAVE_OPENCV
             char err[512];
@@ -480,7 +607,7 @@ static void job_run(build_t *b, scratch_t *s, job_t *job)
     m->source = job->source;
     m->clip = TM_DB_NO_CLIP;
     m->frame = job->frame;
-    if (job->kind == JOB_EDGES) {
+    if (job->kind == JOB_EDGES && !job->preloaded) {
         uint8_t *img;
         int w, h;
         if (png_io_read_grey(job->path, &img, &w, &h, job->err, sizeof job->err) != 0) {
@@ -633,6 +760,7 @@ static int figures_count(build_t *b, uint64_t *out)
     gen_reset(&b->gen);
     memset(&b->gen, 0, sizeof b->gen);
     b->pose_thinned = 0;
+    b->pose_distinct_skipped = 0;
     *out = n;
     return 0;
 }
@@ -732,8 +860,8 @@ int build_run(const tm_build_options_t *opt)
         for (int s = 0; s < opt->source_count; s++)
             if (b->per_src[s]) printf("  %s: %u figures\n", opt->sources[s].path, b->per_src[s]);
         printf("%s: %d clips (+ mirrored), %u images (%u near-duplicates thinned, %u similar poses skipped, "
-               "%u unreadable skipped), %llu patches indexed, %d workers, %.1f s\n",
-               opt->out_path, b->n_clips, b->images, b->thinned, b->pose_thinned, b->skipped,
+               "%u poses not distinct skipped, %u unreadable skipped), %llu patches indexed, %d workers, %.1f s\n",
+               opt->out_path, b->n_clips, b->images, b->thinned, b->pose_thinned, b->pose_distinct_skipped, b->skipped,
                (unsigned long long)b->patches_total, b->workers, now_s() - t0);
     }
     build_free(b);

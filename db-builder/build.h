@@ -4,7 +4,9 @@
  * queries with) and streamed into the database writer.
  *
  * Sources, in the order given:
- *   TM_SOURCE_EDGES   a folder of edge-image PNGs (fitted to 300×300)
+ *   TM_SOURCE_EDGES   a folder of edge-image PNGs (fitted to 300×300);
+ *                     with person_only, each image's person alone
+ *                     (person_cv.h, sequences by file name)
  *   TM_SOURCE_BVH     a BVH clip "FILE[:LABEL[:T0:T1]]" (mocap.h)
  *   TM_SOURCE_PLANAR  the authors' planar format "FILE[:LABEL]"
  *   TM_SOURCE_CLIPS   a clips file listing BVH/planar clips
@@ -76,6 +78,12 @@ typedef struct {
     double mannequin_thin;        /* drop a frame whose normalised pose moved
                                      less than this (mean joint distance, px)
                                      since the last kept one; 0 = off */
+    double distinct_poses;        /* keep a pose only when its mean joint
+                                     distance (px) to every pose kept so far
+                                     of its source and view is at least
+                                     this; 0 = off */
+    int person_only;              /* image folders: keep only the person's
+                                     edges (person_cv.h; needs OpenCV) */
     int stick_figures;            /* also draw every mannequin pose as a
                                      stick figure (mannequin.h) */
     int video_step;               /* video: every Nth frame (0: default) */

@@ -45,6 +45,10 @@ static void usage(FILE *f)
         "  --mannequin-step N       every Nth animation frame (default 2)\n"
         "  --mannequin-views LIST   yaw degrees, e.g. 90,270 (default: every clip view)\n"
         "  --mannequin-thin PX      skip a frame whose pose moved less than PX pixels (default 2; 0 = off)\n"
+        "  --distinct-poses PX      keep a pose only when it differs by PX pixels (mean joint distance) from\n"
+        "                           every pose kept so far of its source and view (e.g. 6; default 0 = off)\n"
+        "  --person-only            image folders: keep only the person's edges, found against the room in\n"
+        "                           the other frames of its sequence (SUBJECT-SEQ-FRAME.png; needs OpenCV)\n"
         "  --stick-figures          also draw every mannequin pose as a stick figure (bones, head circle)\n"
         "  --mirror                 also index every figure mirrored left-right\n"
         "  --thin T                 drop an image or video figure whose 30x30 thumbnail differs from the\n"
@@ -109,7 +113,9 @@ static int cmd_build(int argc, char **argv)
         else if (!strcmp(a, "--mannequin-step") && more) o.mannequin_step = atoi(argv[++i]);
         else if (!strcmp(a, "--mannequin-views") && more) bad = parse_views(&o, argv[++i]);
         else if (!strcmp(a, "--mannequin-thin") && more) o.mannequin_thin = atof(argv[++i]);
+        else if (!strcmp(a, "--distinct-poses") && more) o.distinct_poses = atof(argv[++i]);
         else if (!strcmp(a, "--stick-figures")) o.stick_figures = 1;
+        else if (!strcmp(a, "--person-only")) o.person_only = 1;
         else if (!strcmp(a, "--mirror")) o.mirror = 1;
         else if (!strcmp(a, "--thin") && more) o.thin = atof(argv[++i]);
         else if (!strcmp(a, "--limit") && more) o.limit = atoi(argv[++i]);

@@ -3,7 +3,7 @@
 #   make -f Makefile -f db-builder/video.mk BUILD=build-cv build-cv/tracemove-cv-probe
 #
 # Uses the Makefile's BUILD, CXX, PKG_CONFIG and OPT.  Defines:
-#   VIDEO_OBJ     $(BUILD)/db-builder/video_cv.o, linked into tracemove-db
+#   VIDEO_OBJ     $(BUILD)/db-builder/video_cv.o and person_cv.o, linked into tracemove-db
 #   VIDEO_LIBS    OpenCV's link line (for tracemove-db's link only)
 #   VIDEO_CFLAGS  -DTM_HAVE_OPENCV=1 (for the db-builder's C files)
 #   CV_PROBE      $(BUILD)/tracemove-cv-probe, the tool tests/unit/test_video_cv.c runs
@@ -19,13 +19,17 @@ VIDEO_HAVE   := $(shell $(PKG_CONFIG) --exists opencv4 2>/dev/null && echo 1)
 ifeq ($(VIDEO_HAVE),1)
   VIDEO_CXXFLAGS := -std=c++17 $(OPT) -Wall -Wextra -Wshadow -Idb-builder \
                     $(shell $(PKG_CONFIG) --cflags opencv4)
-  VIDEO_OBJ    := $(BUILD)/db-builder/video_cv.o
+  VIDEO_OBJ    := $(BUILD)/db-builder/video_cv.o $(BUILD)/db-builder/person_cv.o
   # opencv4.pc names every module (~60 libraries); --as-needed keeps only
   # the few this file calls, so the tool does not load the rest at startup.
   VIDEO_LIBS   := -Wl,--as-needed $(shell $(PKG_CONFIG) --libs opencv4) -Wl,--no-as-needed -lstdc++
   VIDEO_CFLAGS := -DTM_HAVE_OPENCV=1
 
-$(VIDEO_OBJ): db-builder/video_cv.cpp db-builder/video_cv.h
+$(BUILD)/db-builder/video_cv.o: db-builder/video_cv.cpp db-builder/video_cv.h
+	@mkdir -p $(dir $@)
+	$(CXX) $(VIDEO_CXXFLAGS) -c $< -o $@
+
+$(BUILD)/db-builder/person_cv.o: db-builder/person_cv.cpp db-builder/person_cv.h
 	@mkdir -p $(dir $@)
 	$(CXX) $(VIDEO_CXXFLAGS) -c $< -o $@
 

@@ -3,9 +3,9 @@
  * is decoded from the database's RLE4 edges, its oriented planes built,
  * its shift searched (±15 px in x, then in y), and it is weighted locally
  * (agreement map) and globally (votes × alignment) into a sum.  The
- * global weight grows with the cube of the votes relative to the best
- * match, so the consensus of the best matches is dark and the outliers
- * fade; the sum, its contrast normalised (the strongest lines reach the
+ * global weight is the votes relative to the best match, so the lines
+ * several good matches share are dark and a weak match's own lines fade;
+ * the sum, its contrast normalised (the strongest lines reach the
  * shadow strength, traces below a floor dropped, a square-root curve
  * between), upsampled to 300×300, is the shadow.  The paper's variant (and
  * TM_STATIC_HINT_FLAG_PRODUCT_BLEND) weighs linearly and multiplies the sum by
@@ -300,11 +300,13 @@ static void align_agree(tm_static_hint_t *h, int i)
             row[x + 1] = up[x + 1] + rn;
         }
     }
-    /* global weight: the vote score relative to the best match, cubed (a
-     * match with half the best's votes weighs an eighth: the consensus of
-     * the best is dark, the rest fade), times the alignment correlation */
+    /* global weight: the vote score relative to the best match, times the
+     * alignment correlation.  Linear: with a database of distinct poses
+     * the ten matches are ten different figures, and where several of them
+     * agree the shadow is darkest; a steeper weight (the cube was tried)
+     * shows the best match alone, which for a pose the database lacks is
+     * one wrong figure (drawings' chamfer 7.5 against 5.7 px) */
     float g = (float)m->score / (float)(h->top[0].score > 0 ? h->top[0].score : 1);
-    if (!product_blend(h)) g = g * g * g;
     g *= 0.5f + m->align_score;
     m->weight = g;
     const float prior = (h->params.flags & TM_STATIC_HINT_FLAG_PAPER) ? 1.0f : (float)h->params.agree_prior;

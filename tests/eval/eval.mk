@@ -86,12 +86,45 @@ $(EVAL_LOSO_OK): $(DB_TOOL) tests/eval/eval.mk
 	else echo "eval: $(EVAL_PHOTOS) is not here; the held-out photo part is skipped"; fi
 	@touch $@
 
-# ---- drawings against the mannequins (outlines and stick figures) of every
-# clip of the shared library ------------------------------------------------
+# The same with the person's edges alone (db-builder --person-only: the
+# room found in the other frames of each sequence and dropped), and the
+# person-only images themselves as queries (what a visitor tracing the
+# photo draws), from one person-only build of every image, dumped back.
+EVAL_LOSO_P    := $(BUILD)/eval/loso-person
+EVAL_LOSO_P_OK := $(EVAL_LOSO_P)/.built
+EVAL_PHOTOS_P  := $(BUILD)/eval/person-edges
+$(EVAL_LOSO_P_OK): $(DB_TOOL) tests/eval/eval.mk $(EVAL_LOSO_OK)
+	@mkdir -p $(EVAL_LOSO_P) $(EVAL_PHOTOS_P)
+	@if [ -d $(EVAL_PHOTOS) ]; then \
+	  for d in $(EVAL_LOSO)/others-*; do s=$${d##*/others-}; \
+	    $(DB_TOOL) build -q -o $(EVAL_LOSO_P)/$$s.tmdb --edges $$d --person-only || exit 1; \
+	  done; \
+	  $(DB_TOOL) build -q -o $(EVAL_LOSO_P)/all.tmdb --edges $(EVAL_PHOTOS) --person-only || exit 1; \
+	  n=$$(ls $(EVAL_PHOTOS) | grep -c '\.png$$'); i=0; while [ $$i -lt $$n ]; do \
+	    src=$$($(DB_TOOL) dump $(EVAL_LOSO_P)/all.tmdb $$i $(EVAL_PHOTOS_P)/tmp.png | sed 's/.*(\([^,]*\),.*/\1/'); \
+	    mv $(EVAL_PHOTOS_P)/tmp.png $(EVAL_PHOTOS_P)/$${src##*/} || exit 1; i=$$((i+1)); \
+	  done; rm -f $(EVAL_LOSO_P)/all.tmdb; \
+	fi
+	@touch $@
+
+# ---- drawings against the mannequins (outlines and stick figures) of the
+# whole motion library -------------------------------------------------------
+# Every clip of ../shared/data/mocap/index.tsv (walks, runs, bows, waves,
+# kicks, punches, dances, …), distinct poses only (db-builder
+# --distinct-poses: a pose within EVAL_DISTINCT px, mean joint distance, of
+# one already kept for its view is skipped), so the ten matches of a query
+# are ten different figures.  Without the shared data: Debian's clips.
+EVAL_DISTINCT ?= 14
+ifeq ($(EVAL_MQ_SRC),shared)
+EVAL_MQ_ALL_SRC := --mocap-index $(SHARED_MOCAP)/index.tsv
+else
+EVAL_MQ_ALL_SRC := $(EVAL_MQ_KEEP) $(EVAL_MQ_HELD)
+endif
 EVAL_MQ_ALL := $(BUILD)/eval/mq-$(EVAL_MQ_SRC)-all.tmdb
 $(EVAL_MQ_ALL): $(DB_TOOL) tests/eval/eval.mk $(EVAL_MQ_DEPS)
 	@mkdir -p $(dir $@)
-	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_KEEP) $(EVAL_MQ_HELD) $(EVAL_MQ_OPTS) --mirror --stick-figures
+	$(DB_TOOL) build -q -o $@ $(EVAL_MQ_ALL_SRC) $(EVAL_MQ_OPTS) --mirror --stick-figures \
+	  --distinct-poses $(EVAL_DISTINCT)
 
 $(EVAL_EDGES): $(DB_TOOL)
 	@mkdir -p $(dir $@)
@@ -117,7 +150,7 @@ $(EVAL_MQ_SQUERIES): $(DB_TOOL) tests/eval/eval.mk $(EVAL_MQ_DEPS)
 
 .PHONY: eval
 eval: $(EVAL_BIN) $(EVAL_EDGES) $(EVAL_MQ_DB) $(EVAL_MQ_QUERIES) $(EVAL_MQ_SDB) $(EVAL_MQ_SQUERIES) \
-      $(EVAL_LOSO_OK) $(EVAL_MQ_ALL)
+      $(EVAL_LOSO_OK) $(EVAL_LOSO_P_OK) $(EVAL_MQ_ALL)
 	@echo "eval: $(EVAL_MQ_NOTE)"
 	@if [ "$(EVAL_MQ_SRC)" = debian ] && [ "$$TRACEMOVE_REQUIRE_SHARED" = 1 ]; then \
 	  echo "eval: TRACEMOVE_REQUIRE_SHARED=1 and $(SHARED_DATA)/mocap is missing: failing"; exit 1; fi
@@ -125,4 +158,15 @@ eval: $(EVAL_BIN) $(EVAL_EDGES) $(EVAL_MQ_DB) $(EVAL_MQ_QUERIES) $(EVAL_MQ_SDB) 
 	  --mq-db $(EVAL_MQ_DB) --mq-queries $(EVAL_MQ_QUERIES) --mq-step $(EVAL_MQ_STEP) \
 	  --mq-stick-db $(EVAL_MQ_SDB) --mq-stick-queries $(EVAL_MQ_SQUERIES) \
 	  --quickdraw $(SHARED_DATA)/sketches/quickdraw/yoga_15.ndjson \
-	  --loso-edges $(EVAL_PHOTOS) --loso-dbs $(EVAL_LOSO) --qd-db $(EVAL_MQ_ALL) $(EVAL_ARGS)
+	  --loso-edges $(EVAL_PHOTOS) --loso-dbs $(EVAL_LOSO) --qd-db $(EVAL_MQ_ALL) \
+	  --loso-person-edges $(EVAL_PHOTOS_P) --loso-person-dbs $(EVAL_LOSO_P) $(EVAL_ARGS)
+
+# The shadow's fit alone (part 4 of README-static.md: held-out photos and
+# the Quick, Draw! drawings against the whole library), pictures in
+# $(BUILD)/eval/shadow/: a minute or two once the databases are built.
+.PHONY: eval-shadow
+eval-shadow: $(EVAL_BIN) $(EVAL_EDGES) $(EVAL_LOSO_OK) $(EVAL_LOSO_P_OK) $(EVAL_MQ_ALL)
+	$(EVAL_BIN) --only shadow --edges-db $(EVAL_EDGES) --out $(BUILD)/eval \
+	  --quickdraw $(SHARED_DATA)/sketches/quickdraw/yoga_15.ndjson \
+	  --loso-edges $(EVAL_PHOTOS) --loso-dbs $(EVAL_LOSO) --qd-db $(EVAL_MQ_ALL) \
+	  --loso-person-edges $(EVAL_PHOTOS_P) --loso-person-dbs $(EVAL_LOSO_P) $(EVAL_ARGS)

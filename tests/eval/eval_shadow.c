@@ -26,6 +26,7 @@
 #include "shadow_metrics.h"
 
 static tm_static_hint_t g_sh;
+int eval_shadow_each;
 
 typedef struct {
     double cov, clut, cham, ms;
@@ -119,7 +120,7 @@ static void es_subject(const char *name, char *out, size_t cap)
     out[k] = 0;
 }
 
-void eval_shadow_loso(const char *edges_dir, const char *db_dir, const char *outdir,
+void eval_shadow_loso(const char *edges_dir, const char *db_dir, const char *tag, const char *outdir,
                       const unsigned *flags, const char *const *names, int n_variants)
 {
     int n = 0;
@@ -131,7 +132,7 @@ void eval_shadow_loso(const char *edges_dir, const char *db_dir, const char *out
     mkdir(sdir, 0755);
     printf("\n== Shadow on held-out photos: %d edge images of %s, leave one subject out\n"
            "   (each against a database of the other subjects, %s/SUBJECT.tmdb); metrics as\n"
-           "   ../shared/tools/shadow-metrics; pictures %s/photo-NAME.png\n", n, edges_dir, db_dir, sdir);
+           "   ../shared/tools/shadow-metrics; pictures %s/%s-NAME.png\n", n, edges_dir, db_dir, sdir, tag);
     es_header();
     static uint8_t query[TM_STATIC_HINT_PIXELS], shadow[TM_STATIC_HINT_PIXELS];
     static tm_db_t db;
@@ -167,7 +168,7 @@ void eval_shadow_loso(const char *edges_dir, const char *db_dir, const char *out
             es_add(&all, &r, ms, has);
             if (v == 0) {
                 size_t l = strlen(files[i]);
-                snprintf(path, sizeof path, "%s/photo-%.*s.png", sdir, (int)(l - 4), files[i]);
+                snprintf(path, sizeof path, "%s/%s-%.*s.png", sdir, tag, (int)(l - 4), files[i]);
                 es_side_by_side(path, query, shadow);
             }
         }
@@ -230,7 +231,11 @@ void eval_shadow_drawings(const char *ndjson, const char *dbpath, const char *ta
             int has;
             double ms = es_query(query, shadow, &has);
             sm_result_t r;
-            if (sm_metrics(query, shadow, HS_W, HS_W, &r) == 0) es_add(&all, &r, ms, has);
+            if (sm_metrics(query, shadow, HS_W, HS_W, &r) == 0) {
+                es_add(&all, &r, ms, has);
+                if (eval_shadow_each && v == 0)
+                    printf("    %s-%02d %9.3f %8.3f %8.2f\n", tag, k, r.coverage, r.clutter, r.chamfer);
+            }
             if (v == 0) {
                 char path[800];
                 snprintf(path, sizeof path, "%s/%s-%02d.png", sdir, tag, k);

@@ -10,9 +10,11 @@
 #include "shadow/static_hint.h"
 
 /* Leave one subject out over the PNGs of edges_dir: a query's database is
- * db_dir/SUBJECT.tmdb (all subjects but its own). */
-void eval_shadow_loso(const char *edges_dir, const char *db_dir, const char *outdir,
+ * db_dir/SUBJECT.tmdb (all subjects but its own); pictures TAG-NAME.png. */
+void eval_shadow_loso(const char *edges_dir, const char *db_dir, const char *tag, const char *outdir,
                       const unsigned *flags, const char *const *names, int n_variants);
+/* 1: the drawings' part also prints one line per drawing. */
+extern int eval_shadow_each;
 /* The Quick, Draw! drawings of ndjson against dbpath; pictures TAG-NN.png. */
 void eval_shadow_drawings(const char *ndjson, const char *dbpath, const char *tag, const char *outdir,
                           const unsigned *flags, const char *const *names, int n_variants);

@@ -13,8 +13,10 @@
  *                    [--any-offset 1] (1: parts 1–3 with unbounded voting offsets)
  *                    [--quickdraw FILE] [--out DIR]
  *                    [--loso-edges DIR --loso-dbs DIR] [--qd-db FILE] [--only shadow]
+ *                    [--loso-person-edges DIR --loso-person-dbs DIR]
  *                    [--shadow-variants 1] (1: the shadow parts without the
- *                    unbounded-offset variant)
+ *                    unbounded-offset variant) [--shadow-each 1] (a line per
+ *                    drawing)
  *
  * Retrieval is measured on figures with known poses that are NOT in the
  * database.  Error = mean joint distance as a fraction of the query's
@@ -38,7 +40,10 @@
  *    OUT/quickdraw_NN.png: the drawing in black over the faint blue hint.
  * 4. The shadow's fit (eval_shadow.c): coverage, clutter and chamfer on
  *    the photo edges of --loso-edges, leave one subject out (databases in
- *    --loso-dbs), and on the Quick, Draw! drawings against --qd-db (the
+ *    --loso-dbs; with --loso-person-dbs also against databases of the
+ *    person's edges alone, queried with the photos' edges and with the
+ *    person-only edges of --loso-person-edges), and on the Quick, Draw!
+ *    drawings against --qd-db (the
  *    mannequin database of the whole library) and the edge database; the
  *    default engine and the unbounded-offset variant. */
 #include <stdio.h>
@@ -609,6 +614,7 @@ int main(int argc, char **argv)
     const char *edges_db = "/tmp/edges.tmdb", *out = "build/eval";
     const char *mq_sdb = NULL, *mq_squeries = NULL;
     const char *mq_db = NULL, *mq_queries = NULL, *loso_edges = NULL, *loso_dbs = NULL, *qd_db = NULL;
+    const char *loso_p_edges = NULL, *loso_p_dbs = NULL;
     int only_shadow = 0, n_variants = 2;
     const char *qd = "../shared/data/sketches/quickdraw/yoga_15.ndjson";
     for (int i = 1; i + 1 < argc; i += 2) {
@@ -632,6 +638,9 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--loso-edges")) loso_edges = argv[i + 1];
         else if (!strcmp(argv[i], "--loso-dbs")) loso_dbs = argv[i + 1];
         else if (!strcmp(argv[i], "--qd-db")) qd_db = argv[i + 1];
+        else if (!strcmp(argv[i], "--loso-person-edges")) loso_p_edges = argv[i + 1];
+        else if (!strcmp(argv[i], "--loso-person-dbs")) loso_p_dbs = argv[i + 1];
+        else if (!strcmp(argv[i], "--shadow-each")) eval_shadow_each = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "--only")) only_shadow = !strcmp(argv[i + 1], "shadow");
         else if (!strcmp(argv[i], "--shadow-variants")) n_variants = atoi(argv[i + 1]) == 1 ? 1 : 2;
     }
@@ -651,7 +660,13 @@ int main(int argc, char **argv)
     }
     static const unsigned flags[] = { 0, TM_STATIC_HINT_FLAG_ANY_OFFSET };
     static const char *const names[] = { "default", "any-offset" };
-    if (loso_edges && loso_dbs) eval_shadow_loso(loso_edges, loso_dbs, out, flags, names, n_variants);
+    if (loso_edges && loso_dbs) eval_shadow_loso(loso_edges, loso_dbs, "photo", out, flags, names, n_variants);
+    /* the person's edges alone in the databases: the raw photos' edges as
+     * queries, then the person-only edges as queries */
+    if (loso_edges && loso_p_dbs)
+        eval_shadow_loso(loso_edges, loso_p_dbs, "photo-vs-person", out, flags, names, n_variants);
+    if (loso_p_edges && loso_p_dbs)
+        eval_shadow_loso(loso_p_edges, loso_p_dbs, "person", out, flags, names, n_variants);
     if (qd_db) eval_shadow_drawings(qd, qd_db, "quickdraw-mq", out, flags, names, n_variants);
     eval_shadow_drawings(qd, edges_db, "quickdraw-edges", out, flags, names, n_variants);
     return 0;
