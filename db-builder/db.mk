@@ -25,7 +25,7 @@ $(DB_LIB): $(filter-out $(BUILD)/db-builder/main.o,$(DB_OBJ)) $(VIDEO_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && $(AR) rcs $@ $^
 $(BUILD)/tests/test_dbbuild: $(DB_LIB) | $(DB_TOOL)
-$(BUILD)/tests/test_dbbuild: CFLAGS += -Idb-builder
+$(BUILD)/tests/test_dbbuild: CFLAGS += -Idb-builder $(VIDEO_CFLAGS)
 $(BUILD)/tests/test_dbbuild: TEST_LIBS += $(DB_LIB) $(CORE_LIB) $(VIDEO_LIBS) -pthread
 # the motion library's rules and index reader, tests/unit/test_mocap_index.c
 $(BUILD)/tests/test_mocap_index: $(DB_LIB)

@@ -19,19 +19,23 @@ constexpr int kBorder = 8;              /* px: the crop's own frame line, which
                                            moves with the crop, is blanked for
                                            the shift estimate and is never the
                                            person                              */
+constexpr int kBand = 50;               /* half width of the middle band, where
+                                           a crop that follows its walker keeps
+                                           them, also blanked there            */
 constexpr int kNear = 10;               /* neighbours ±kNearSkip..±kNear give
                                            the room (median)                   */
 constexpr int kNearSkip = 2;
 constexpr int kInk = 48;                /* darkness of an edge pixel           */
 constexpr double kExplained = 0.5;      /* a neighbour explains a pixel with at
                                            least half its darkness             */
-constexpr int kClose = 9;               /* px: strokes of one body join        */
-constexpr int kGrow = 4;                /* px: the region around the blobs     */
+constexpr int kClose = 21;              /* px: the strokes of one body join
+                                           into one blob                       */
+constexpr int kGrow = 2;                /* px: around the person's own pixels  */
 constexpr int kMinBlob = 60;            /* px: smaller blobs are noise         */
 
-/* Darkness (255 − grey) as float, the crop's border blanked and a
- * Hanning window applied, for the phase correlation: the room, having
- * more edges than the person, sets the peak. */
+/* Darkness (255 − grey) as float, the crop's border and its middle band
+ * blanked and a Hanning window applied, for the phase correlation: what
+ * is left is mostly the room, which sets the peak. */
 cv::Mat shift_input(const cv::Mat &dark, const cv::Mat &window)
 {
     cv::Mat f;
@@ -39,6 +43,7 @@ cv::Mat shift_input(const cv::Mat &dark, const cv::Mat &window)
     cv::Mat inner = f(cv::Rect(kBorder, kBorder, kSize - 2 * kBorder, kSize - 2 * kBorder)).clone();
     f.setTo(0);
     inner.copyTo(f(cv::Rect(kBorder, kBorder, kSize - 2 * kBorder, kSize - 2 * kBorder)));
+    f(cv::Rect(kSize / 2 - kBand, 0, 2 * kBand, kSize)).setTo(0);
     return f.mul(window);
 }
 
@@ -56,8 +61,7 @@ cv::Mat moved(const cv::Mat &m, cv::Point2d s)
 cv::Mat person_region(const cv::Mat &fg)
 {
     cv::Mat closed, labels, stats, cents;
-    cv::morphologyEx(fg, closed, cv::MORPH_CLOSE,
-                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(kClose, kClose)));
+    cv::dilate(fg, closed, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(kClose, kClose)));
     int n = cv::connectedComponentsWithStats(closed, labels, stats, cents, 8, CV_32S);
     int best = -1;
     double best_score = 0;
@@ -78,9 +82,11 @@ cv::Mat person_region(const cv::Mat &fg)
         cv::Point c((int)cents.at<double>(l, 0), (int)cents.at<double>(l, 1));
         if (l == best || box.contains(c)) region.setTo(255, labels == l);
     }
-    cv::dilate(region, region,
-               cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * kGrow + 1, 2 * kGrow + 1)));
-    return region;
+    /* the person's own pixels within the region, a little widened (the
+     * anti-aliased rims of their lines) */
+    cv::Mat own;
+    cv::dilate(fg, own, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * kGrow + 1, 2 * kGrow + 1)));
+    return region & own;
 }
 
 int person_edges(const uint8_t *const *frames, uint8_t *const *out, int n)

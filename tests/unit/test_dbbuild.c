@@ -5,7 +5,9 @@
  * rebuilds with 1 and 2 workers, shards merged back equal to the direct
  * build, the external sort of the postings, the default database's Debian
  * sources (skipped without assimp-testmodels) and every clip of
- * ../shared/data in one database listed by `tracemove-db info`. */
+ * ../shared/data in one database listed by `tracemove-db info`; distinct
+ * poses (--distinct-poses) and the person's edges alone out of a
+ * synthetic image sequence (--person-only, with OpenCV). */
 #include "tm_test.h"
 
 #include <math.h>
@@ -19,6 +21,7 @@
 #include "mannequin.h"
 #include "mocap.h"
 #include "motion/skeleton.h"
+#include "png_io.h"
 
 #define ASSIMP_BVH "/usr/share/assimp/models/BVH"
 
@@ -695,6 +698,149 @@ static void test_dump_bad_index(void **state)
     }
 }
 
+
+/* ---- distinct poses ------------------------------------------------------- */
+
+static double pose_gap(const float a[TM_JOINT_COUNT][2], const float b[TM_JOINT_COUNT][2])
+{
+    double d = 0;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) d += hypot(a[j][0] - b[j][0], a[j][1] - b[j][1]);
+    return d / TM_JOINT_COUNT;
+}
+
+/* --distinct-poses D: no two kept poses of one view are closer than D, and
+ * every pose of the plain build lies within D of a kept one (the greedy
+ * selection covers the clip); fewer figures than the plain build. */
+static void test_distinct_poses(void **state)
+{
+    (void)state;
+    char spec[1200];
+    snprintf(spec, sizeof spec, "%s:walk", g_bvh);
+    const char *plain = tmp_path("plain.tmdb"), *dist = tmp_path("distinct.tmdb");
+    const double D = 4.0;
+    for (int k = 0; k < 2; k++) {
+        tm_build_options_t o;
+        opts_init(&o, k ? dist : plain);
+        opts_source(&o, TM_SOURCE_BVH, spec);
+        o.mannequins = 1;
+        o.mannequin_step = 1;
+        o.mannequin_views[0] = 90;
+        o.mannequin_views[1] = 0;
+        o.mannequin_view_count = 2;
+        o.distinct_poses = k ? D : 0;
+        assert_int_equal(build_run(&o), 0);
+    }
+    tm_db_t a, b;
+    db_open_ok(&a, plain);
+    db_open_ok(&b, dist);
+    uint32_t na = tm_db_image_count(&a), nb = tm_db_image_count(&b);
+    assert_true(nb > 2 && nb < na);
+    for (uint32_t i = 0; i < nb; i++) {
+        tm_db_image_t mi;
+        tm_db_image_get(&b, i, &mi);
+        for (uint32_t j = i + 1; j < nb; j++) {
+            tm_db_image_t mj;
+            tm_db_image_get(&b, j, &mj);
+            if (mi.view == mj.view) assert_true(pose_gap((const float (*)[2])mi.pose, (const float (*)[2])mj.pose) >= D);
+        }
+    }
+    for (uint32_t i = 0; i < na; i++) {
+        tm_db_image_t m;
+        tm_db_image_get(&a, i, &m);
+        double best = 1e9;
+        for (uint32_t j = 0; j < nb; j++) {
+            tm_db_image_t mj;
+            tm_db_image_get(&b, j, &mj);
+            if (mj.view != m.view) continue;
+            double g = pose_gap((const float (*)[2])m.pose, (const float (*)[2])mj.pose);
+            if (g < best) best = g;
+        }
+        assert_true(best < D);
+    }
+    tm_db_close(&a);
+    tm_db_close(&b);
+}
+
+/* ---- the person's edges alone ------------------------------------------------ */
+
+static void rect_outline(uint8_t *g, int x0, int y0, int x1, int y1)
+{
+    for (int x = x0; x <= x1; x++)
+        for (int t = 0; t < 2; t++) g[(y0 + t) * TM_EDGE_SIZE + x] = g[(y1 - t) * TM_EDGE_SIZE + x] = 0;
+    for (int y = y0; y <= y1; y++)
+        for (int t = 0; t < 2; t++) g[y * TM_EDGE_SIZE + x0 + t] = g[y * TM_EDGE_SIZE + x1 - t] = 0;
+}
+
+/* A sequence of 10 frames: a room (window frames at irregular places and a skirting line)
+ * that slides 6 px a frame, as when the crop follows a walker, and a "person"
+ * (a tall outline with a head box) that stays in the middle with its
+ * legs moving.  --person-only keeps the person's lines and drops the
+ * room's away from the person. */
+static void test_person_only(void **state)
+{
+    (void)state;
+#ifndef TM_HAVE_OPENCV
+    skip();
+#else
+    char dir[1200];
+    snprintf(dir, sizeof dir, "%s/seq", g_dir);
+    char cmd[1300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s'", dir, dir);
+    assert_int_equal(system(cmd), 0);
+    static uint8_t g[TM_EDGE_PIXELS];
+    const int n = 10;
+    for (int f = 0; f < n; f++) {
+        memset(g, 255, sizeof g);
+        int sh = 6 * f;
+        static const int posts[] = { -90, -41, 17, 61, 143, 199, 251 };   /* irregular */
+        for (int w = 0; w < 7; w++) {                                 /* window frames */
+            int x0 = posts[w] + sh, x1 = x0 + 24 + 7 * w;
+            if (x0 >= 12 && x1 < 288) rect_outline(g, x0, 40 + 3 * w, x1, 110);
+        }
+        for (int x = 10; x < 290; x++) g[200 * TM_EDGE_SIZE + x] = g[201 * TM_EDGE_SIZE + x] = 0;  /* skirting */
+        rect_outline(g, 130, 60, 170, 180);                           /* body */
+        rect_outline(g, 140, 30, 160, 56);                            /* head */
+        int leg = (f % 4) * 5;
+        rect_outline(g, 132 + leg, 182, 146 + leg, 260);             /* legs */
+        rect_outline(g, 156 - leg, 182, 168 - leg, 260);
+        char path[1400];
+        snprintf(path, sizeof path, "%s/p-01-%d.png", dir, f);   /* name order = frame order */
+        assert_int_equal(png_io_write_grey(path, g, TM_EDGE_SIZE, TM_EDGE_SIZE), 0);
+    }
+    tm_build_options_t o;
+    const char *out = tmp_path("person.tmdb");
+    opts_init(&o, out);
+    opts_source(&o, TM_SOURCE_EDGES, dir);
+    o.person_only = 1;
+    assert_int_equal(build_run(&o), 0);
+    tm_db_t db;
+    db_open_ok(&db, out);
+    assert_int_equal(tm_db_image_count(&db), n);
+    static uint8_t dark[TM_EDGE_PIXELS];
+    for (uint32_t i = 0; i < (uint32_t)n; i++) {
+        tm_db_image_t m;
+        tm_db_image_get(&db, i, &m);
+        assert_int_equal(tm_db_image_edges(&db, i, dark), 0);
+        /* the body's and the head's sides are kept */
+        assert_true(dark[120 * TM_EDGE_SIZE + 130] > 128);
+        assert_true(dark[120 * TM_EDGE_SIZE + 169] > 128);
+        assert_true(dark[40 * TM_EDGE_SIZE + 140] > 128);
+        /* the skirting line away from the person and the window are gone */
+        assert_true(dark[200 * TM_EDGE_SIZE + 40] < 32);
+        assert_true(dark[200 * TM_EDGE_SIZE + 260] < 32);
+        /* the window frames away from the person: gone where the frames
+         * on both sides show the room (the first and last two frames see
+         * parts of it that no neighbour shows at that place) */
+        int win = 0;
+        for (int y = 40; y <= 110; y++)
+            for (int x = 12; x < 288; x++)
+                if (x < 120 || x > 180) win += dark[y * TM_EDGE_SIZE + x] > 64;
+        if (m.frame >= 2 && m.frame < (uint32_t)n - 2) assert_int_equal(win, 0);
+    }
+    tm_db_close(&db);
+#endif
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -708,6 +854,8 @@ int main(void)
         cmocka_unit_test(test_default_sources),
         cmocka_unit_test(test_shared_clips),
         cmocka_unit_test(test_dump_bad_index),
+        cmocka_unit_test(test_distinct_poses),
+        cmocka_unit_test(test_person_only),
     };
     return cmocka_run_group_tests(tests, setup, NULL);
 }
