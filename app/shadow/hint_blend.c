@@ -428,13 +428,13 @@ static int blend_product(tm_static_hint_t *h, uint8_t *q)
     return 1;
 }
 
-#define BLEND_REF_SHARE  0.005f  /* the reference level: the strongest 0.5 %
+#define BLEND_REF_SHARE  0.004f  /* the reference level: the strongest 0.4 %
                                     of the shadow's non-zero pixels reach
                                     the full strength (enough of them that
                                     the upsampled shadow still does: the
                                     linear weights spread the top levels
                                     over more lines)                         */
-#define BLEND_FLOOR      0.15f   /* traces below this share of it are
+#define BLEND_FLOOR      0.18f   /* traces below this share of it are
                                     dropped (one outlier's stray lines)      */
 #define BLEND_LEVELS     1024    /* histogram levels of the reference       */
 
