@@ -435,7 +435,9 @@ static int blend_product(tm_static_hint_t *h, uint8_t *q)
                                     linear weights spread the top levels
                                     over more lines)                         */
 #define BLEND_FLOOR      0.18f   /* traces below this share of it are
-                                    dropped (one outlier's stray lines)      */
+                                    dropped (one outlier's stray lines; with
+                                    the linear weights more outliers show,
+                                    0.15 left the photos' clutter at 0.111) */
 #define BLEND_LEVELS     1024    /* histogram levels of the reference       */
 
 /* The default blend: the weighted sum, its contrast normalised.  The
