@@ -76,13 +76,16 @@ all: $(DEFAULT_DB)
 # ---- the full database from ../shared/data (tests and evaluation only:
 # Bandai is CC BY-NC and the authors' files have no licence) ---------------
 # Every clip of mocap/index.tsv with its label, each whole from the lead-in
-# rule's start (mocap.h), the authors' edge images and mannequins.
+# rule's start (mocap.h), the authors' edge images (the person's edges
+# alone, --person-only) and mannequins, outlines and stick figures, of
+# distinct poses only (--distinct-poses 14: the evaluation's drawings
+# database, tests/eval/README-static.md).
 SHARED_DATA ?= ../shared/data
 SHARED_DB   := $(BUILD)/shared.tmdb
 SHARED_MOCAP := $(SHARED_DATA)/mocap
 SHARED_DB_ARGS := --mocap-index $(SHARED_MOCAP)/index.tsv \
-  --edges $(SHARED_DATA)/images/tracemove-edges \
-  --mannequins --mannequin-step 3 --mirror
+  --edges $(SHARED_DATA)/images/tracemove-edges --person-only \
+  --mannequins --mannequin-step 3 --mirror --stick-figures --distinct-poses 14
 # A fixed selection of the BVH clips, PATH:LABEL[:T0:T1], for the mannequin
 # retrieval evaluation (tests/eval/eval.mk holds some of them out).
 SHARED_BVH := \
