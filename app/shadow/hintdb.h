@@ -17,8 +17,21 @@
  * tm_db_ops_t so tests can fail them on purpose (style.md §18).  The loader
  * does not allocate.
  *
+ * Lazy open (tm_db_open_ex with TM_DB_OPEN_LAZY, for the station): the
+ * header, parameters and section table are checked at open; the sections
+ * are checked in budgeted steps (tm_db_verify_step: checksum, then the
+ * section's own checks), job by job, each job a fixed group of section
+ * table entries.  A part (TM_DB_PART_*) may be read only once
+ * tm_db_verified says so: until then the accessors of its sections find
+ * nothing, and a damaged section is refused with the same one sentence
+ * before any of its bytes are used.  The checksum pass reads every byte
+ * of every section in order, so it also fills the page cache ahead of the
+ * queries.  CRC-32 is zlib's, or the ARMv8 CRC32 instructions when the
+ * caller says the CPU has them (TM_DB_OPEN_CRC_ARMV8; hintdb_crc.c).
+ *
  * The writer (db-builder and tests; it allocates) is io/hintdb_writer.h.
- * Implementation: hintdb.c (loader), hintdb_access.c (accessors),
+ * Implementation: hintdb.c (loader), hintdb_verify.c (the section
+ * checks, in steps), hintdb_crc.c (CRC-32), hintdb_access.c (accessors),
  * hintdb_codec.c (RLE4, the database side of the descriptor).
  *
  * Depends on bice.h / minhash.h (parameters), zlib (crc32), POSIX mmap. */
@@ -48,6 +61,7 @@
 #define TM_DB_MAX_IMAGES     (1u << 24)   /* posting: image × 81 + patch < 2³² */
 #define TM_DB_MAX_DIR_BITS   16
 #define TM_DB_MESSAGE_MAX    512
+#define TM_DB_NAME_MAX       208   /* the file's name kept for messages */
 #define TM_DB_CLIP_MIRRORED  1u       /* clip flag: left/right swapped      */
 #define TM_DB_CLIP_FLAGS_KNOWN TM_DB_CLIP_MIRRORED
 
@@ -185,6 +199,29 @@ typedef struct {
     const uint32_t *postings;     /* posting_count                          */
 } tm_db_table_t;
 
+/* Parts of the file a user may wait for (tm_db_verified). */
+#define TM_DB_PART_MOTION 1u   /* strings, views, skeleton, clips, clip data */
+#define TM_DB_PART_STATIC 2u   /* strings, images, edges, sketch tables, patch sketches */
+#define TM_DB_PART_ALL    (TM_DB_PART_MOTION | TM_DB_PART_STATIC)
+
+/* tm_db_open_ex flags. */
+#define TM_DB_OPEN_LAZY       1u   /* check the sections later, in steps */
+#define TM_DB_OPEN_CRC_ARMV8  2u   /* the CPU has the ARMv8 CRC32 instructions */
+
+/* Where the checks of a lazy open are (hintdb_verify.c). */
+typedef struct {
+    uint32_t job, sub;            /* the job under way and its stage        */
+    uint32_t crc_sec;             /* its section being checksummed          */
+    uint32_t crc;                 /* running CRC-32 of that section         */
+    uint64_t pos, cursor, cursor2;   /* bytes summed; the check's place     */
+    uint64_t patch_total;         /* database patches the images index      */
+    uint64_t advised;             /* bytes asked of the kernel ahead        */
+    uint32_t flags;               /* TM_DB_OPEN_*                           */
+    uint32_t parts;               /* TM_DB_PART_* verified                  */
+    uint64_t units, steps;        /* work done and steps taken since open   */
+    tm_db_table_t table;          /* the sketch table being checked         */
+} tm_db_verify_t;
+
 typedef struct {
     const uint8_t *map;
     size_t size;
@@ -193,6 +230,7 @@ typedef struct {
     const tm_db_section_t *sections;
     const tm_db_section_t *sec_views, *sec_skeleton, *sec_strings, *sec_images,
                           *sec_clips, *sec_clip_data, *sec_edges, *sec_patches;
+    const tm_db_section_t *sec_tables[TM_MINHASH_N];
     const char *strings;
     const tm_db_image_rec_t *images;
     const tm_db_clip_rec_t *clips;
@@ -205,6 +243,8 @@ typedef struct {
     const uint32_t *patch_sketches;   /* [image][81][20] (FORMAT.md §5.9)   */
     uint32_t label_count;             /* distinct labels, in clip order     */
     uint32_t label_clip[TM_DB_MAX_LABELS];   /* first clip of each label    */
+    tm_db_verify_t verify;
+    char name[TM_DB_NAME_MAX];    /* the file, as messages name it          */
     tm_db_status_t err;
     char message[TM_DB_MESSAGE_MAX];
 } tm_db_t;
@@ -218,6 +258,34 @@ tm_db_status_t tm_db_open(tm_db_t *db, const char *path, const tm_db_ops_t *ops)
  * The buffer must stay alive while db is used; tm_db_close does not free it. */
 tm_db_status_t tm_db_open_memory(tm_db_t *db, const char *name, const void *data,
                               size_t size);
+
+/* tm_db_open / tm_db_open_memory with TM_DB_OPEN_* flags.  Lazy: only
+ * the header, parameters and section table are checked here; the rest is
+ * tm_db_verify_step's.  A lazy open that fails later keeps the mapping
+ * (tm_db_close unmaps it) and reads as verified nothing. */
+tm_db_status_t tm_db_open_ex(tm_db_t *db, const char *path, const tm_db_ops_t *ops, unsigned flags);
+tm_db_status_t tm_db_open_memory_ex(tm_db_t *db, const char *name, const void *data, size_t size,
+                                    unsigned flags);
+
+/* One step of a lazy open's checks: about `budget` units of work (≈ aarch64
+ * instructions, TM_DB_VERIFY_COST_* in tm_config.h), the next bytes of the
+ * file checksummed in order and each section's checks once its bytes are.
+ * TM_DB_OK while the file is fine (finished or not); on damage the error,
+ * with tm_db_message saying which section and what, and every part off. */
+tm_db_status_t tm_db_verify_step(tm_db_t *db, uint64_t budget);
+/* Steps until `parts` are verified (or the file is refused). */
+tm_db_status_t tm_db_verify(tm_db_t *db, unsigned parts);
+/* 1 when every part in `parts` is verified and may be read. */
+int tm_db_verified(const tm_db_t *db, unsigned parts);
+/* 1 when nothing is left to check (verified or refused). */
+int tm_db_verify_done(const tm_db_t *db);
+
+/* CRC-32 (zlib's: polynomial 0xEDB88320 reflected), continuing `crc` over
+ * n bytes; armv8 nonzero: with the ARMv8 CRC32 instructions (the caller
+ * knows the CPU has them; elsewhere the same as zlib). */
+uint32_t tm_db_crc32(uint32_t crc, const void *p, uint64_t n, int armv8);
+/* 1 when this build has the ARMv8 CRC32 path (an aarch64 build). */
+int tm_db_crc32_armv8_built(void);
 
 void tm_db_close(tm_db_t *db);
 const char *tm_db_message(const tm_db_t *db);

@@ -2,7 +2,8 @@
  * lookups (the static hint's hot path: a descriptor's twenty lookups are
  * interleaved so their cache misses overlap), image, view, skeleton, clip
  * and label records.  Everything points into the mapping, which the loader
- * (hintdb.c) has validated, so nothing here can read outside it.
+ * (hintdb.c) has validated, so nothing here can read outside it; the
+ * records of a part a lazy open has not verified yet read as absent.
  *
  * Depends on hintdb.h. */
 #include "hintdb_internal.h"
@@ -33,6 +34,7 @@ uint32_t tm_db_lookup(const tm_db_t *db, int t, uint32_t key, const uint32_t **o
     *out = NULL;
     if (!db->header || t < 0 || t >= TM_MINHASH_N || key >= SKETCH_VALUE_LIMIT) return 0;
     const tm_db_table_t *tb = &db->tables[t];
+    if (!tb->dir) return 0;   /* not verified yet */
     uint32_t b = key >> (SKETCH_KEY_BITS - tb->dir_bits);
     return table_search(tb, key, tb->dir[b], tb->dir[b + 1], out);
 }
@@ -48,12 +50,12 @@ void tm_db_lookup_all(const tm_db_t *db, const uint32_t key[TM_MINHASH_N],
         out[t] = NULL;
         len[t] = 0;
         lo[t] = hi[t] = 0;
-        if (!db->header || key[t] >= SKETCH_VALUE_LIMIT) continue;
+        if (!db->header || key[t] >= SKETCH_VALUE_LIMIT || !db->tables[t].dir) continue;
         const tm_db_table_t *tb = &db->tables[t];
         __builtin_prefetch(&tb->dir[key[t] >> (SKETCH_KEY_BITS - tb->dir_bits)]);
     }
     for (int t = 0; t < TM_MINHASH_N; t++) {
-        if (!db->header || key[t] >= SKETCH_VALUE_LIMIT) continue;
+        if (!db->header || key[t] >= SKETCH_VALUE_LIMIT || !db->tables[t].dir) continue;
         const tm_db_table_t *tb = &db->tables[t];
         uint32_t b = key[t] >> (SKETCH_KEY_BITS - tb->dir_bits);
         lo[t] = tb->dir[b];
@@ -61,14 +63,14 @@ void tm_db_lookup_all(const tm_db_t *db, const uint32_t key[TM_MINHASH_N],
         __builtin_prefetch(&tb->keys[lo[t] + (hi[t] - lo[t]) / 2]);
     }
     for (int t = 0; t < TM_MINHASH_N; t++)
-        len[t] = table_search(&db->tables[t], key[t], lo[t], hi[t], &out[t]);
+        if (hi[t] > lo[t]) len[t] = table_search(&db->tables[t], key[t], lo[t], hi[t], &out[t]);
 }
 
 uint32_t tm_db_image_count(const tm_db_t *db) { return db->header ? db->header->image_count : 0; }
 
 int tm_db_image_get(const tm_db_t *db, uint32_t i, tm_db_image_t *out)
 {
-    if (i >= tm_db_image_count(db)) return -1;
+    if (i >= tm_db_image_count(db) || !db->images || !db->strings) return -1;
     const tm_db_image_rec_t *r = &db->images[i];
     out->source = db->strings + r->source;
     out->clip = r->clip;
@@ -83,7 +85,7 @@ int tm_db_image_get(const tm_db_t *db, uint32_t i, tm_db_image_t *out)
 
 int tm_db_image_edges(const tm_db_t *db, uint32_t i, uint8_t *out)
 {
-    if (i >= tm_db_image_count(db)) return -1;
+    if (i >= tm_db_image_count(db) || !db->images) return -1;
     const tm_db_image_rec_t *r = &db->images[i];
     return tm_db_rle4_decode(db->edges + r->edge_offset, r->edge_size, out);
 }
@@ -92,7 +94,7 @@ uint32_t tm_db_view_count(const tm_db_t *db) { return db->header ? db->header->v
 
 float tm_db_view_yaw(const tm_db_t *db, uint32_t v)
 {
-    return v < tm_db_view_count(db) ? db->views[v] : 0.0f;
+    return v < tm_db_view_count(db) && db->views ? db->views[v] : 0.0f;
 }
 
 uint32_t tm_db_joint_count(const tm_db_t *db) { return db->header ? db->joint_count : 0; }
@@ -114,7 +116,7 @@ uint32_t tm_db_clip_count(const tm_db_t *db) { return db->header ? db->header->c
 
 int tm_db_clip_get(const tm_db_t *db, uint32_t c, tm_db_clip_t *out)
 {
-    if (c >= tm_db_clip_count(db)) return -1;
+    if (c >= tm_db_clip_count(db) || !db->clips || !db->strings) return -1;
     const tm_db_clip_rec_t *r = &db->clips[c];
     out->name = db->strings + r->name;
     out->label = db->strings + r->label;
@@ -133,7 +135,7 @@ int tm_db_clip_get(const tm_db_t *db, uint32_t c, tm_db_clip_t *out)
 
 uint32_t tm_db_clip_flags(const tm_db_t *db, uint32_t c)
 {
-    return c < tm_db_clip_count(db) ? db->clips[c].flags : 0u;
+    return c < tm_db_clip_count(db) && db->clips ? db->clips[c].flags : 0u;
 }
 
 /* The loader lists the distinct labels once (tm_db_t.label_clip). */

@@ -17,6 +17,11 @@
  * second column (hintdb.c). */
 const char *tm_db_status_text(tm_db_status_t e);
 
+/* Records a failure as one sentence, "<file> <what>: <detail>." (the file
+ * is db->name), and returns e (hintdb.c). */
+tm_db_status_t tm_db_fail(tm_db_t *db, tm_db_status_t e, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
 static inline int host_is_little_endian(void)
 {
     const uint16_t one = 1;
