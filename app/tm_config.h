@@ -202,19 +202,19 @@
  * tests/bench/bench_startup, `make bench-startup`), so a step of
  * TM_DB_VERIFY_SLICE_UNITS fits a display frame beside the rest. */
 #ifndef TM_DB_VERIFY_SLICE_UNITS
-#define TM_DB_VERIFY_SLICE_UNITS 3000000      /* one idle slice of checks         */
+#define TM_DB_VERIFY_SLICE_UNITS 3500000      /* one idle slice of checks         */
 #endif
 #ifndef TM_DB_VERIFY_COST_CRC_KB
 #define TM_DB_VERIFY_COST_CRC_KB 2048         /* a KB checksummed with zlib       */
 #endif
 #ifndef TM_DB_VERIFY_COST_CRC_KB_ARMV8
-#define TM_DB_VERIFY_COST_CRC_KB_ARMV8 256    /* a KB with the ARMv8 CRC32 instructions */
+#define TM_DB_VERIFY_COST_CRC_KB_ARMV8 320    /* a KB with the ARMv8 CRC32 instructions */
 #endif
 #define TM_DB_VERIFY_COST_RECORD 64           /* one image or clip record's fields */
-#define TM_DB_VERIFY_COST_EDGE_BYTE 12        /* a byte of an edge image's stream  */
+#define TM_DB_VERIFY_COST_EDGE_BYTE 10        /* a byte of an edge image's stream  */
 #define TM_DB_VERIFY_COST_VALUE 4             /* a float or a sketch value         */
-#define TM_DB_VERIFY_COST_KEY 10              /* a sketch table key or directory entry */
-#define TM_DB_VERIFY_COST_POSTING 6           /* a posting                         */
+#define TM_DB_VERIFY_COST_KEY 22              /* a sketch table key or directory entry */
+#define TM_DB_VERIFY_COST_POSTING 14          /* a posting                         */
 #ifndef TM_DB_VERIFY_READAHEAD
 #define TM_DB_VERIFY_READAHEAD (4u << 20)     /* bytes the kernel is asked to read
                                           ahead of the checksum               */

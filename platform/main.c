@@ -18,6 +18,7 @@
 
 #include "ui/app.h"
 #include "cli.h"
+#include "cpu/cpu_features.h"
 #include "evdev/input_evdev.h"
 #include "platform.h"
 #include "replay/input_replay.h"
@@ -168,7 +169,8 @@ static void app_start(const options_t *o, int w, int h, char *err, size_t errlen
                            .attract_ms = (uint32_t)o->set.attract_s * 1000u,
                            .idle_export = o->set.idle_export, .hint_live = o->set.live_hint,
                            .no_finger_drawing = !o->set.finger_drawing, .log = log_line,
-                           .fps = o->set.fps, .shadow_strength = o->set.shadow_strength };
+                           .fps = o->set.fps, .shadow_strength = o->set.shadow_strength,
+                           .cpu_crc32 = tm_cpu_has_crc32() };
     tm_app_init(&app, &ac, err, errlen);
     /* every start-up problem is told, on stderr and together in the message
      * bar: a refused database, a refused session (err holds the last of

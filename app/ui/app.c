@@ -1,6 +1,7 @@
 /* app.c — the drawing station's entry points: tm_app_init, tm_app_event
  * (each input event to the pen, keys, resize), tm_app_tick (playback, the
- * export job, hint slices, the kiosk, messages, autosave), and what every
+ * export job, the database's checks and hint slices, the kiosk, messages,
+ * autosave), and what every
  * part uses: messages in the bar, frame changes, stopping playback.
  * The rest of the station is split by job over app/ui/ (app_internal.h
  * lists the files).  One thread; nothing allocates after tm_app_init. */
@@ -112,6 +113,50 @@ void tm_app_event(tm_app_t *app, const tm_event_t *ev)
     }
 }
 
+/* The hint database refused after start-up: hints off, the station runs
+ * on, the screen says so in one sentence and the log has the details. */
+static void db_refused(tm_app_t *app)
+{
+    app->db_ok = 0;
+    app->db_checking = 0;
+    app->hint.ready = app->hint.wanted = app->hint.show = app->hint.have = 0;
+    tm_animate_init(&app->moving.anim, NULL);
+    app_chooser_prepare(app);
+    const char *path = app->cfg.db_path ? app->cfg.db_path : "";
+    const char *base = strrchr(path, '/');
+    base = base ? base + 1 : path;
+    snprintf(app->msg.no_db, sizeof app->msg.no_db,
+             "Hints are off: the hint database %.200s is damaged; rebuild it with \"%s\".", base,
+             APP_DB_BUILD_COMMAND);
+    app_log(app, "%s", tm_db_message(&app->db));
+    tm_app_say(app, tm_db_message(&app->db));
+    app_canvas_invalidate(app);
+}
+
+/* The static hint's engine, on a database whose static part is verified. */
+static void db_hint_start(tm_app_t *app)
+{
+    tm_static_hint_params_t hp;
+    tm_static_hint_params_default(&hp);
+    if (app->cfg.shadow_strength > 0) hp.shadow_strength = (uint32_t)app->cfg.shadow_strength * 255u / 100u;
+    app->hint.ready = tm_static_hint_init(&app->hint.engine, &app->db, &hp) == TM_STATIC_HINT_OK;
+}
+
+/* One idle slice of the database's checks (it also reads the file into
+ * the page cache ahead of the queries); none while another slice of work
+ * is due this frame.  The static hint starts when its part is verified. */
+static void db_check_work(tm_app_t *app)
+{
+    if (!app->db_checking || app->hint.wanted || app->moving.guess_pending || app->play.playing) return;
+    app->db_slices++;
+    if (tm_db_verify_step(&app->db, TM_DB_VERIFY_SLICE_UNITS) != TM_DB_OK) {
+        db_refused(app);
+        return;
+    }
+    if (tm_db_verified(&app->db, TM_DB_PART_STATIC) && !app->hint.ready) db_hint_start(app);
+    if (tm_db_verify_done(&app->db)) app->db_checking = 0;
+}
+
 void tm_app_tick(tm_app_t *app, uint32_t now_ms)
 {
     app->now = now_ms;
@@ -123,6 +168,7 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
         app_frame_changed(app);
     }
     app_export_check(app);
+    db_check_work(app);
     app_hint_work(app);
     app_guess_work(app);
     app_chooser_tick(app);
@@ -190,13 +236,26 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     app->msg.no_db[0] = 0;
     app->msg.saves = 0;
     memset(&app->shown, 0, sizeof app->shown);
+    app->db_checking = 0;
+    app->db_slices = 0;
     if (cfg->db_path) {
-        tm_db_status_t de = tm_db_open(&app->db, cfg->db_path, NULL);
+        /* the header and section table now, the moving hint's small part
+         * before it is read here, the rest in idle slices (db_check_work) */
+        tm_db_status_t de = tm_db_open_ex(&app->db, cfg->db_path, NULL,
+                                          TM_DB_OPEN_LAZY | (cfg->cpu_crc32 ? TM_DB_OPEN_CRC_ARMV8 : 0u));
+        if (de == TM_DB_OK) de = tm_db_verify(&app->db, TM_DB_PART_MOTION);
         app->db_ok = de == TM_DB_OK;
+        app->db_checking = app->db_ok && !tm_db_verify_done(&app->db);
         if (!app->db_ok) {
             /* the station runs on without hints: the log has the details,
              * the screen one sentence */
             snprintf(err, errlen, "%s", tm_db_message(&app->db));
+            if (app->db.map) {   /* refused after the open: nothing reads it */
+                tm_db_status_t kept = app->db.err;
+                tm_db_close(&app->db);
+                snprintf(app->db.message, sizeof app->db.message, "%s", err);
+                app->db.err = kept;
+            }
             const char *base = strrchr(cfg->db_path, '/');
             base = base ? base + 1 : cfg->db_path;
             snprintf(app->msg.no_db, sizeof app->msg.no_db,
@@ -213,12 +272,7 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     app->hint.ready = app->hint.wanted = app->hint.show = app->hint.have = 0;
     app->hint.frame = 0;
     app->hint.frame_version = 0;
-    if (app->db_ok) {
-        tm_static_hint_params_t hp;
-        tm_static_hint_params_default(&hp);
-        if (app->cfg.shadow_strength > 0) hp.shadow_strength = (uint32_t)app->cfg.shadow_strength * 255u / 100u;
-        app->hint.ready = tm_static_hint_init(&app->hint.engine, &app->db, &hp) == TM_STATIC_HINT_OK;
-    }
+    if (app->db_ok && tm_db_verified(&app->db, TM_DB_PART_STATIC)) db_hint_start(app);
     tm_app_resize(app, cfg->width, cfg->height);
     if (err[0]) app_log(app, "%s", err);
     if (terr[0]) tm_app_say(app, terr);

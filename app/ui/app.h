@@ -90,6 +90,7 @@ typedef struct {
     void *log_ctx;
     int fps;                    /* frame rate of a new animation (0: TM_DEFAULT_FPS) */
     int shadow_strength;        /* the shadow's strongest lines, percent (0: the engine's default) */
+    int cpu_crc32;              /* 1: the CPU has the ARMv8 CRC32 instructions (the platform asks) */
 } tm_app_config_t;
 
 typedef struct {
@@ -250,6 +251,8 @@ typedef struct {
     tm_session_scratch_t io;
     tm_db_t db;                 /* the hint database, both hints read it      */
     int db_ok;
+    int db_checking;            /* its sections are being checked in idle slices */
+    uint32_t db_slices;         /* idle slices those checks have taken        */
 
     tm_app_layout_t layout;
     tm_app_dirty_t dirty;
