@@ -1,6 +1,7 @@
 /* test_hintdb.c — the hint database file (design §5):
  * round trip, reproducibility, the corruption sweep (truncation and bit
- * flips: every damaged file refused with a message, never a crash), the
+ * flips: every damaged file refused with a message, never a crash, by the
+ * eager open and by the lazy one checked in small steps alike), the
  * version / byte-order / parameter refusals, failing system calls through
  * the ops table, and a real build over 50 of the shared edge images with a
  * self-query (a tiny vote loop, not the query engine of static_hint.h).
@@ -330,12 +331,30 @@ static tm_db_status_t open_bytes(const uint8_t *b, size_t n, char *msg)
     static uint64_t buf[(1 << 20) / 8];
     /* every 16th case goes through a real file and mmap; the rest through
      * the same validation on an 8-byte aligned copy (fast sweeps) */
-    if (g_open_calls++ % 16 == 0 || n > sizeof buf) {
+    int through_file = g_open_calls++ % 16 == 0 || n > sizeof buf;
+    if (through_file) {
         file_write(path, b, n);
         e = tm_db_open(&db, path, NULL);
     } else {
         memcpy(buf, b, n);
         e = tm_db_open_memory(&db, path, buf, n);
+    }
+    /* the lazy open, checked in small steps (resumed inside records,
+     * tables and checksums), refuses the same files with the same words */
+    if (n <= sizeof buf) {
+        static tm_db_t lazy;
+        memcpy(buf, b, n);
+        tm_db_status_t le = tm_db_open_memory_ex(&lazy, path, buf, n, TM_DB_OPEN_LAZY);
+        while (le == TM_DB_OK && !tm_db_verify_done(&lazy)) {
+            assert_false(tm_db_verified(&lazy, TM_DB_PART_STATIC));
+            le = tm_db_verify_step(&lazy, 20000);
+        }
+        /* (a file shorter than the header is refused before its mapping,
+         * in other words) */
+        if (!through_file || n >= TM_DB_HEADER_SIZE) assert_int_equal(le, e);
+        if (e != TM_DB_OK && !through_file) assert_string_equal(tm_db_message(&lazy), tm_db_message(&db));
+        if (e == TM_DB_OK) assert_true(tm_db_verified(&lazy, TM_DB_PART_ALL));
+        tm_db_close(&lazy);
     }
     if (e != TM_DB_OK) {
         assert_non_null(strstr(tm_db_message(&db), path));
