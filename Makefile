@@ -256,14 +256,18 @@ $(BUILD)/bench/%: tests/bench/%.c $(FAKE_OBJ) $(TEST_OBJ)
 # aarch64 instruction counts of the board (when the cross compiler and
 # ../shared/tools/arm-insns are there); the static hint's part comes last,
 # on its own databases, with its summary against the targets
-# (tests/bench/bench.mk; `make bench-static-hint` runs that part alone).
+# (tests/bench/bench.mk; `make bench-static-hint` runs that part alone),
+# and last the board's table, every row against its budget
+# (`make bench-startup` runs the start-up part and the table alone).
 eval: eval-moving
 
 bench: $(BENCHES) $(DEFAULT_DB) $(DB_TOOL) $(STATIC_BENCH_DBS)
 	@echo "machine: $$(uname -m), $$(nproc) cores, $$(sed -n 's/^model name[^:]*: //p' /proc/cpuinfo | head -1)"
-	@for b in $(filter-out $(STATIC_BENCH),$(BENCHES)); do echo "== $$b"; BUILD=$(BUILD) $$b || exit 1; done
-	@ARM_BUILD=$(BUILD)/arm64-bench sh tests/bench/arm-insns-station.sh
+	@for b in $(filter-out $(STATIC_BENCH) $(STARTUP_BENCH),$(BENCHES)); do echo "== $$b"; BUILD=$(BUILD) $$b || exit 1; done
+	@ARM_BUILD=$(BUILD)/arm64-bench sh tests/bench/arm-insns-station.sh > $(STATION_ARM_OUT) || exit 1; cat $(STATION_ARM_OUT)
+	$(startup_bench_steps)
 	$(static_hint_bench_steps)
+	$(board_summary_step)
 
 clean:
 	rm -rf $(BUILD)

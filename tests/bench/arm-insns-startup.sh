@@ -8,8 +8,9 @@
 #   the idle slices until the static hint is available (bench_startup
 #     --only slices), their instructions in all, count(ticks N) −
 #     count(ticks 0), and per slice, count(K) − count(K − 1), for the first
-#     two slices of every checking job and one in its middle: the worst of
-#     those is printed (within a job every slice does the same work).
+#     two slices of every kind of checking job and one in its middle: the
+#     worst of those is printed (within a job every slice does the same
+#     work, and the sketch tables' jobs are alike).
 #   usage: tests/bench/arm-insns-startup.sh DB...
 # Builds into $ARM_BUILD (default $BUILD/arm64-bench) and, for the program
 # with the headless display, $ARM_BUILD-headless.
@@ -50,9 +51,12 @@ for db in "$@"; do
   qemu-aarch64 -L "${QEMU_LD_PREFIX:-/}" "$B" --only slices --db "$db" > "$tmp/map"
   n=$(sed -n 's/^slices //p' "$tmp/map")
   case $n in ''|*[!0-9]*) echo "arm-insns-startup: no slice count for $db" >&2; exit 1;; esac
-  # the slices to cost: the first two and the middle one of every job
-  awk '/^slicemap/ { k = $2; j = $3; if (!(j in first)) first[j] = k; last[j] = k }
-       END { for (j in first) { print first[j]; print first[j] + 1; print int((first[j] + last[j]) / 2) } }' "$tmp/map" |
+  # the slices to cost: the first two and the middle one of every kind of
+  # job (the small sections, the clips, the images, the first and the last
+  # sketch table alike, the patch sketches: jobs 0-3 and the last two)
+  awk '/^slicemap/ { k = $2; j = $3; if (!(j in first)) first[j] = k; last[j] = k; if (j > top) top = j }
+       END { for (j in first) if (j <= 3 || j >= top - 1) {
+               print first[j]; print first[j] + 1; print int((first[j] + last[j]) / 2) } }' "$tmp/map" |
     awk -v n="$n" '$1 >= 1 && $1 <= n' | sort -n -u > "$tmp/ks"
   { echo 0; cat "$tmp/ks"; awk '{ print $1 - 1 }' "$tmp/ks"; echo "$n"; } | sort -n -u > "$tmp/all"
   set -- $(cat "$tmp/all") "--" "$@"

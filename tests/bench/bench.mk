@@ -64,3 +64,33 @@ endef
 .PHONY: bench-static-hint
 bench-static-hint: $(STATIC_BENCH) $(STATIC_BENCH_DBS)
 	$(static_hint_bench_steps)
+
+# The station's start-up and the board table (`make bench`, and
+# `make bench-startup` alone): x86 idle-slice figures and the cold first
+# query (bench_startup), the aarch64 start-up to the first frame and the
+# idle checks until the static hint is on (tests/bench/arm-insns-startup.sh),
+# then every row of the board's table against its budget
+# (tests/bench/board-summary.sh, which also reads the station's per-frame
+# counts arm-insns-station.sh left in $(STATION_ARM_OUT)).
+STARTUP_BENCH   := $(BUILD)/bench/bench_startup
+STARTUP_X86_OUT := $(BUILD)/bench/startup-x86.txt
+STARTUP_ARM_OUT := $(BUILD)/bench/startup-arm.txt
+COLD_OUT        := $(BUILD)/bench/cold-query.txt
+STATION_ARM_OUT := $(BUILD)/bench/station-arm.txt
+STARTUP_DBS     := $(DEFAULT_DB) $(BENCH_M3K) $(BENCH_M30K)
+define startup_bench_steps
+@echo "== $(STARTUP_BENCH)"; \
+$(STARTUP_BENCH) $(addprefix --db ,$(STARTUP_DBS)) > $(STARTUP_X86_OUT) || exit 1; cat $(STARTUP_X86_OUT); \
+$(STARTUP_BENCH) --cold --db $(DEFAULT_DB) --db $(BENCH_M30K) > $(COLD_OUT) || exit 1; cat $(COLD_OUT); \
+(ARM_BUILD=$(BUILD)/arm64-bench sh tests/bench/arm-insns-startup.sh $(STARTUP_DBS) || \
+  echo "arm-insns-startup: FAILED") | tee $(STARTUP_ARM_OUT); \
+! grep -q '^arm-insns-startup: FAILED' $(STARTUP_ARM_OUT) || exit 1
+endef
+define board_summary_step
+@sh tests/bench/board-summary.sh $(STATION_ARM_OUT) $(STARTUP_ARM_OUT) $(COLD_OUT) $(STARTUP_DBS)
+endef
+
+.PHONY: bench-startup
+bench-startup: $(STARTUP_BENCH) $(STARTUP_DBS)
+	$(startup_bench_steps)
+	$(board_summary_step)

@@ -3,6 +3,8 @@
  * tm_db_open opens through an ops table, so the real fstat + mmap path runs;
  * a file that passes validation is then read through every accessor, so a
  * check the loader forgot shows up as an out-of-bounds read under ASan.
+ * The lazy open runs on the same bytes in small steps, the accessors
+ * called between them, and must end as the eager open did.
  * Each input runs twice: as given, and with every CRC recomputed, because
  * random mutations almost never keep the checksums right and would
  * otherwise never reach the structural checks behind them.
@@ -93,6 +95,28 @@ static void crcs_fix(uint8_t *b, size_t n)
     memcpy(b, &h, sizeof h);
 }
 
+/* The lazy open on the same bytes: every accessor may be called between
+ * its steps (an unverified part reads as empty), and it ends where the
+ * eager open ended. */
+static void run_lazy(tm_db_status_t eager)
+{
+    static tm_db_t db;
+    tm_db_status_t e = tm_db_open_ex(&db, "fuzz.tmdb", &fuzz_ops, TM_DB_OPEN_LAZY);
+    int steps = 0;
+    while (e == TM_DB_OK && !tm_db_verify_done(&db)) {
+        if (steps++ % 8 == 0) db_touch_everything(&db);
+        e = tm_db_verify_step(&db, 4000);
+    }
+    if (e != eager) abort();
+    if (e == TM_DB_OK) {
+        if (!tm_db_verified(&db, TM_DB_PART_ALL)) abort();
+        db_touch_everything(&db);
+    } else if (tm_db_message(&db)[0] == 0) {
+        abort();
+    }
+    tm_db_close(&db);
+}
+
 static void run_one(const uint8_t *data, size_t size)
 {
     if (ftruncate(g_fd, 0) != 0 || pwrite(g_fd, data, size, 0) != (ssize_t)size) return;
@@ -104,6 +128,7 @@ static void run_one(const uint8_t *data, size_t size)
     } else if (tm_db_message(&db)[0] == 0) {
         abort();                                  /* every refusal says why */
     }
+    run_lazy(e);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)

@@ -1,0 +1,83 @@
+#!/bin/sh
+# board-summary.sh — the station on the board against its budgets: every
+# row of the frame and start-up table (aarch64 guest instructions, ≈ 1 M a
+# millisecond on a Cortex-A53 at 1.2 GHz, so a 60 Hz frame is ~10–15 M),
+# read from what the bench scripts printed:
+#   usage: board-summary.sh STATION_OUT STARTUP_OUT COLD_OUT DEFAULT_DB DB_3K DB_30K
+# STATION_OUT: tests/bench/arm-insns-station.sh (pen move, full redraws,
+# playback); STARTUP_OUT: tests/bench/arm-insns-startup.sh (start-up to the
+# first frame, the idle checks until the static hint is on); COLD_OUT:
+# bench_startup --cold (x86: the cold first query's major page faults and
+# the image counts).  The database size a figure is the file's size over
+# its images.  Nothing is a stored figure except the budgets; a missing
+# input gives "no figure".  Figures, not assertions: exits 0.
+set -eu
+[ $# -eq 6 ] || { echo "usage: $0 STATION_OUT STARTUP_OUT COLD_OUT DEFAULT_DB DB_3K DB_30K" >&2; exit 2; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+# a missing output reads as an empty one (its rows: no figure)
+for i in 1 2 3; do eval "f=\${$i}"; if [ -f "$f" ]; then cp "$f" "$tmp/in$i"; else : > "$tmp/in$i"; fi; done
+size() { [ -f "$1" ] && stat -c %s "$1" || echo 0; }
+awk -v dflt="$4" -v db3k="$5" -v db30k="$6" -v sdflt="$(size "$4")" -v s3k="$(size "$5")" \
+  -v s30k="$(size "$6")" '
+function fig(v, unit) {
+  if (v == "") return "no figure"
+  if (unit == "KB") return sprintf("%.2f KB", v / 1024)
+  if (unit == "n") return sprintf("%d", v)
+  if (v >= 1e6) return sprintf("%.1f M", v / 1e6)
+  return sprintf("%.1f k", v / 1e3)
+}
+function row(what, v, unit, lim, limtext) {
+  printf "  %-50s %12s   %-22s %s\n", what, fig(v, unit), limtext,
+         v == "" ? "" : (lim == "" ? "" : (v + 0 <= lim ? "met" : "NOT MET"))
+}
+{ file = FILENAME == ARGV[1] ? 1 : FILENAME == ARGV[2] ? 2 : 3 }
+file == 1 && /^  pen move with ink, 1280x800/ { pen = $NF }
+file == 1 && /^  full redraw, 1280x800/        { full800 = $NF }
+file == 1 && /^  full redraw, 1920x1080/       { full1080 = $NF }
+file == 1 && /^  playback: next frame shown/   { play = $NF }
+file == 2 && /^  start-up to the first frame, no database/ { up["none"] = $NF; next }
+file == 2 && /^  start-up to the first frame, / {
+  d = $0; sub(/^  start-up to the first frame, /, "", d); sub(/ +[0-9]+$/, "", d); up[d] = $NF
+}
+file == 2 && /^== aarch64 instructions, the idle checks of / {
+  cur = $0; sub(/^== aarch64 instructions, the idle checks of /, "", cur); sub(/ until the static hint is on$/, "", cur)
+}
+file == 2 && /^  idle slices until the static hint is on/ { slices[cur] = $NF }
+file == 2 && /^  their instructions in all/               { checks[cur] = $NF }
+file == 2 && /^  worst slice sampled/ { s = $0; sub(/^  worst slice sampled +/, "", s); sub(/ .*/, "", s); worst[cur] = s }
+file == 2 && /^  mean slice/ { mean[cur] = $NF }
+file == 3 && /: the cold first query \(/ {
+  cur = $0; sub(/: the cold first query.*/, "", cur)
+  n = $0; sub(/^.*\(/, "", n); sub(/ images.*/, "", n); images[cur] = n + 0
+}
+file == 3 && /^  first query, file.s pages dropped/        { cold[cur] = $(NF - 5) }
+file == 3 && /^  first query, after the station.s checking/ { warm[cur] = $(NF - 5) }
+END {
+  print "== the station on the board: aarch64 instructions against the budgets (~1 M a ms on a Cortex-A53)"
+  printf "  %-50s %12s   %-22s %s\n", "operation", "figure", "budget", ""
+  row("pen move with ink, 1280x800", pen, "", "", "(fine: no budget)")
+  row("full redraw, 1280x800", full800, "", 8e6, "<= 8 M")
+  row("full redraw, 1920x1080", full1080, "", 14e6, "<= 14 M")
+  row("playback, next frame shown", play, "", 6e6, "<= 6 M")
+  row("start-up to the first frame, 30k-figure db", up[db30k], "", 150e6, "<= 150 M")
+  row("start-up to the first frame, default db", up[dflt], "", 60e6, "<= 60 M")
+  row("start-up to the first frame, 3k-figure db", up[db3k], "", 150e6, "<= 150 M (as at 30k)")
+  row("  (the same without a database)", up["none"], "", "", "")
+  if ((dflt in images) && images[dflt] > 0) row("database size a figure, default db", sdflt / images[dflt], "KB", 6 * 1024, "<= 6 KB")
+  else row("database size a figure, default db", "", "KB", "", "<= 6 KB")
+  if ((db30k in images) && images[db30k] > 0) row("database size a figure, 30k-figure db", s30k / images[db30k], "KB", 6 * 1024, "<= 6 KB")
+  else row("database size a figure, 30k-figure db", "", "KB", "", "<= 6 KB")
+  row("cold first query, major page faults, 30k db", cold[db30k], "n", "", "(reported)")
+  row("  after the station'"'"'s checking pass", warm[db30k], "n", 0, "0 (no waits on storage)")
+  row("cold first query, major page faults, default db", cold[dflt], "n", "", "(reported)")
+  row("  after the station'"'"'s checking pass", warm[dflt], "n", 0, "0 (no waits on storage)")
+  print "  after the first frame: the idle checks until the static hint is on (one slice a display frame)"
+  split(dflt " " db3k " " db30k, ds, " ")
+  for (i = 1; i <= 3; i++) {
+    d = ds[i]
+    if (!(d in slices)) { printf "    %s: no figure\n", d; continue }
+    printf "    %s: %d slices, %s in all, mean %s a slice\n", d, slices[d], fig(checks[d], ""), fig(mean[d], "")
+    row("    worst slice sampled", worst[d], "", 4e6, "<= 4 M (fits a frame)")
+  }
+}' "$tmp/in1" "$tmp/in2" "$tmp/in3"
