@@ -216,9 +216,11 @@
 #define TM_DB_VERIFY_COST_KEY 22              /* a sketch table key or directory entry */
 #define TM_DB_VERIFY_COST_POSTING 14          /* a posting                         */
 #ifndef TM_DB_VERIFY_READAHEAD
-#define TM_DB_VERIFY_READAHEAD (4u << 20)     /* bytes the kernel is asked to read
+#define TM_DB_VERIFY_READAHEAD (16u << 20)    /* bytes the kernel is asked to read
                                           ahead of the checksum               */
 #endif
+#define TM_DB_VERIFY_MAX_WAITS 30             /* steps that may find nothing read */
+#define TM_DB_VERIFY_WAIT_READ (256u << 10)   /* then the bytes read anyway       */
 
 /* ---- the moving hint (app/moving_hint.h, app/rig.h) -------------------- */
 #ifndef TM_MOVING_HINT_MAX_CLIPS

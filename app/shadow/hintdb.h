@@ -215,7 +215,9 @@ typedef struct {
     uint32_t crc;                 /* running CRC-32 of that section         */
     uint64_t pos, cursor, cursor2;   /* bytes summed; the check's place     */
     uint64_t patch_total;         /* database patches the images index      */
-    uint64_t advised;             /* bytes asked of the kernel ahead        */
+    uint64_t advised_from, advised;   /* the last read-ahead asked for      */
+    uint32_t waits;               /* steps in a row that found nothing read */
+    uint32_t eager;               /* tm_db_verify: read, do not wait        */
     uint32_t flags;               /* TM_DB_OPEN_*                           */
     uint32_t parts;               /* TM_DB_PART_* verified                  */
     uint64_t units, steps;        /* work done and steps taken since open   */

@@ -17,10 +17,17 @@
  * TM_DB_VERIFY_COST_* in tm_config.h, measured by tests/bench/bench_startup);
  * one clip is the largest piece that is not divided.
  *
- * Depends on hintdb_internal.h, hintdb_crc.c, madvise. */
+ * In a lazy open of a mapped file the checksum takes only what the page
+ * cache holds and asks the kernel (madvise MADV_WILLNEED) for what comes
+ * next, so on slow storage (an SD card) a step never waits on a read: the
+ * pass reads the whole file in order, which is also what fills the page
+ * cache before the first query.
+ *
+ * Depends on hintdb_internal.h, hintdb_crc.c, madvise, mincore. */
 #include "hintdb_internal.h"
 
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include "tm_config.h"
 
@@ -359,23 +366,40 @@ static uint32_t parts_done(uint32_t jobs)
     return (jobs > JOB_CLIPS ? TM_DB_PART_MOTION : 0u) | (jobs >= JOB_COUNT ? TM_DB_PART_STATIC : 0u);
 }
 
-/* Asks the kernel to read the next TM_DB_VERIFY_READAHEAD bytes of a
- * mapped file while this step works: the checksum then finds them in the
- * page cache instead of waiting on the storage.  Advice only: a failure
- * changes nothing. */
+/* Asks the kernel to read [from, from + TM_DB_VERIFY_READAHEAD) of a
+ * mapped file in the background, unless the last request covers most of
+ * it.  Advice only: a failure changes nothing. */
 static void read_ahead(tm_db_t *db, uint64_t from)
 {
     tm_db_verify_t *v = &db->verify;
-    if (!db->ops || from + TM_DB_VERIFY_READAHEAD / 2 < v->advised) return;
-    uint64_t start = from > v->advised ? from : v->advised;
+    if (from >= v->advised_from && from + TM_DB_VERIFY_READAHEAD / 2 < v->advised) return;
+    uint64_t page = (uint64_t)sysconf(_SC_PAGESIZE), a = from & ~(page - 1);
     uint64_t end = from + TM_DB_VERIFY_READAHEAD < db->size ? from + TM_DB_VERIFY_READAHEAD : db->size;
-    if (end <= start) return;
-    uint64_t page = 4096, a = start & ~(page - 1);
+    if (end <= a) return;
     madvise((void *)(db->map + a), (size_t)(end - a), MADV_WILLNEED);
+    v->advised_from = from;
     v->advised = end;
 }
 
-/* Checksums the next bytes of the job's current section. */
+/* Of the n bytes of a mapped file at `from`, how many from the start are
+ * in memory (page granular; all of them when the kernel cannot say). */
+static uint64_t resident_prefix(const tm_db_t *db, uint64_t from, uint64_t n)
+{
+    unsigned char vec[1024];
+    uint64_t page = (uint64_t)sysconf(_SC_PAGESIZE), a = from & ~(page - 1);
+    uint64_t len = from + n - a;
+    if (len > sizeof vec * page) len = sizeof vec * page;
+    if (mincore((void *)(db->map + a), (size_t)len, vec) != 0) return n;
+    uint64_t k = 0, pages = (len + page - 1) / page;
+    while (k < pages && (vec[k] & 1)) k++;
+    uint64_t r = a + k * page > from ? a + k * page - from : 0;
+    return r < n ? r : n;
+}
+
+/* Checksums the next bytes of the job's current section.  In a lazy open
+ * of a mapped file a step takes only bytes the kernel has already read
+ * and asks for the next ones, so it does not wait on slow storage; after
+ * TM_DB_VERIFY_MAX_WAITS steps without any it reads a little anyway. */
 static tm_db_status_t crc_step(tm_db_t *db, const tm_db_section_t *s, uint64_t budget, uint64_t *spent)
 {
     tm_db_verify_t *v = &db->verify;
@@ -384,7 +408,17 @@ static tm_db_status_t crc_step(tm_db_t *db, const tm_db_section_t *s, uint64_t b
     uint64_t room = budget > *spent ? (budget - *spent) / per_kb * 1024 : 0;
     if (room < 4096) room = 4096;
     uint64_t n = s->size - v->pos < room ? s->size - v->pos : room;
-    read_ahead(db, s->offset + v->pos + n);
+    if (db->ops && n && (v->flags & TM_DB_OPEN_LAZY) && !v->eager) {
+        read_ahead(db, s->offset + v->pos);
+        uint64_t r = resident_prefix(db, s->offset + v->pos, n);
+        if (r == 0 && v->waits < TM_DB_VERIFY_MAX_WAITS) {
+            v->waits++;
+            *spent = budget;   /* this step is over: the next one looks again */
+            return TM_DB_OK;
+        }
+        n = r ? r : (n < TM_DB_VERIFY_WAIT_READ ? n : TM_DB_VERIFY_WAIT_READ);
+    }
+    v->waits = 0;
     v->crc = tm_db_crc32(v->crc, db->map + s->offset + v->pos, n, armv8);
     v->pos += n;
     *spent += (n * per_kb + 1023) / 1024 + 1;
@@ -436,7 +470,10 @@ tm_db_status_t tm_db_verify_step(tm_db_t *db, uint64_t budget) { return verify_r
 tm_db_status_t tm_db_verify(tm_db_t *db, unsigned parts)
 {
     if (db->err != TM_DB_OK || tm_db_verified(db, parts)) return db->err;
-    return verify_run(db, UINT64_MAX / 2, parts ? parts : TM_DB_PART_ALL);
+    db->verify.eager = 1;   /* the caller waits: read what is not in memory */
+    tm_db_status_t e = verify_run(db, UINT64_MAX / 2, parts ? parts : TM_DB_PART_ALL);
+    db->verify.eager = 0;
+    return e;
 }
 
 int tm_db_verified(const tm_db_t *db, unsigned parts)

@@ -19,9 +19,10 @@
  *       the cold first query: the file's pages dropped from the page cache
  *       (madvise MADV_DONTNEED on the mapping, posix_fadvise
  *       POSIX_FADV_DONTNEED on the file), then a full static-hint query:
- *       its major page faults (getrusage) and wall time; then the same
- *       after the station's checking pass (a lazy open checked to the end
- *       in slices) has read the file in order.
+ *       its major page faults (getrusage) and wall time; then the
+ *       station's checking pass over the dropped file (a lazy open checked
+ *       to the end, one slice each 8 ms): its faults and its longest
+ *       slice; then the query again, after that pass.
  *
  * The query is the database's middle image, edges above mid darkness as
  * ink (as bench_static_hint). */
@@ -173,11 +174,22 @@ static void bench_cold(const char *path)
     long f0 = major_faults();
     double a = now_ms(CLOCK_MONOTONIC);
     uint32_t slices = 0;
-    if (tm_db_open_ex(&lazy, path, NULL, TM_DB_OPEN_LAZY) == TM_DB_OK)
-        while (!tm_db_verify_done(&lazy) && tm_db_verify_step(&lazy, TM_DB_VERIFY_SLICE_UNITS) == TM_DB_OK) slices++;
+    double worst = 0;
+    /* one slice a display frame, as the station's loop waits for the next */
+    const struct timespec frame = { 0, 8 * 1000 * 1000 };
+    if (tm_db_open_ex(&lazy, path, NULL, TM_DB_OPEN_LAZY | (tm_cpu_has_crc32() ? TM_DB_OPEN_CRC_ARMV8 : 0)) ==
+        TM_DB_OK)
+        while (!tm_db_verify_done(&lazy)) {
+            double s0 = now_ms(CLOCK_MONOTONIC);
+            if (tm_db_verify_step(&lazy, TM_DB_VERIFY_SLICE_UNITS) != TM_DB_OK) break;
+            double s1 = now_ms(CLOCK_MONOTONIC);
+            if (s1 - s0 > worst) worst = s1 - s0;
+            slices++;
+            nanosleep(&frame, NULL);
+        }
     double b = now_ms(CLOCK_MONOTONIC);
-    printf("  the station's checking pass after the drop: %u slices, %ld major faults, %.1f ms wall\n", slices,
-           major_faults() - f0, b - a);
+    printf("  the station's checking pass after the drop: %u slices 8 ms apart, %ld major faults,\n"
+           "    longest slice %.1f ms wall, %.1f s in all\n", slices, major_faults() - f0, worst, (b - a) / 1e3);
     tm_db_close(&lazy);   /* its pages stay in the page cache */
     madvise((void *)db.map, db.size, MADV_DONTNEED);   /* this mapping refaults from the cache */
     query_run("after the station's checking pass:", &h, q);
