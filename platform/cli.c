@@ -33,6 +33,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "cpu/cpu_features.h"
 #include "motion/animate.h"
 #include "motion/guess.h"
 #include "doc/doc.h"
@@ -93,7 +94,7 @@ static char *read_all(const char *path, size_t *n, char *err, size_t errlen)
 static int open_db(const char *path)
 {
     if (!path) { fprintf(stderr, "tracemove: --db FILE is needed.\n"); return -1; }
-    if (tm_db_open(&db, path, NULL) != TM_DB_OK) {
+    if (tm_db_open_ex(&db, path, NULL, tm_cpu_has_crc32() ? TM_DB_OPEN_CRC_ARMV8 : 0u) != TM_DB_OK) {
         fprintf(stderr, "tracemove: %s\n", tm_db_message(&db));
         return -1;
     }

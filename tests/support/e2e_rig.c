@@ -22,6 +22,9 @@ void rig_open(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg, const char *i
     ac.width = RIG_W;
     ac.height = RIG_H;
     assert_int_equal(tm_app_init(app, &ac, err, sizeof err), 0);
+    /* the station a few seconds after power-on: the database's idle checks
+     * have run (at this same time: they do not depend on the clock) */
+    for (uint32_t k = 0; app->db_checking && k < 1000000; k++) tm_app_tick(app, 10000);
     tm_evdev_config_t ec;
     memset(&ec, 0, sizeof ec);
     ec.dir = input_dir ? input_dir : "/nonexistent-input-dir";

@@ -29,7 +29,9 @@ typedef struct {
 
 /* Opens display, app (with cfg; width and height forced to RIG_W×RIG_H)
  * and pen.  With input_dir the fake pen is a node in that folder and the
- * backend finds it (and finds it again after a replug) by itself. */
+ * backend finds it (and finds it again after a replug) by itself.  With a
+ * database it returns once the station's idle checks of it have run (as a
+ * few seconds after power-on), so its hints are available. */
 void rig_open(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg, const char *input_dir);
 /* rig_open with the pen on a descriptor (no input_dir) for a test that
  * needs the database: cfg, or NULL for only db_path = rig_default_db();
