@@ -41,6 +41,10 @@ station() { # db: the program to its first frame
 "$TOOL" "$B" --only ticks --ticks -1 >/dev/null 2>&1 || true   # builds the plugin once, alone
 echo "== aarch64 instructions, the station's start-up (tracemove, headless display)"
 printf '  %-52s %12s\n' "start-up to the first frame, no database" "$(station /nonexistent.tmdb)"
+# The counts are taken on a warm page cache: a step checksums only what
+# the kernel has read (hintdb_verify.c), so on a cold one they would follow
+# the storage's timing.  Cold storage is bench_startup --cold's.
+for db in "$@"; do [ -f "$db" ] && cat "$db" > /dev/null; done
 for db in "$@"; do
   [ -f "$db" ] || { echo "  $db: missing, skipped"; continue; }
   printf '  %-52s %12s\n' "start-up to the first frame, $db" "$(station "$db")"

@@ -66,9 +66,10 @@ bench-static-hint: $(STATIC_BENCH) $(STATIC_BENCH_DBS)
 	$(static_hint_bench_steps)
 
 # The station's start-up and the board table (`make bench`, and
-# `make bench-startup` alone): x86 idle-slice figures and the cold first
-# query (bench_startup), the aarch64 start-up to the first frame and the
-# idle checks until the static hint is on (tests/bench/arm-insns-startup.sh),
+# `make bench-startup` alone): x86 idle-slice figures (bench_startup), the
+# aarch64 start-up to the first frame and the idle checks until the static
+# hint is on (tests/bench/arm-insns-startup.sh), the cold first query
+# (bench_startup --cold, which drops the files' pages: read back after it),
 # then every row of the board's table against its budget
 # (tests/bench/board-summary.sh, which also reads the station's per-frame
 # counts arm-insns-station.sh left in $(STATION_ARM_OUT)).
@@ -81,10 +82,11 @@ STARTUP_DBS     := $(DEFAULT_DB) $(BENCH_M3K) $(BENCH_M30K)
 define startup_bench_steps
 @echo "== $(STARTUP_BENCH)"; \
 $(STARTUP_BENCH) $(addprefix --db ,$(STARTUP_DBS)) > $(STARTUP_X86_OUT) || exit 1; cat $(STARTUP_X86_OUT); \
-$(STARTUP_BENCH) --cold --db $(DEFAULT_DB) --db $(BENCH_M30K) > $(COLD_OUT) || exit 1; cat $(COLD_OUT); \
 (ARM_BUILD=$(BUILD)/arm64-bench sh tests/bench/arm-insns-startup.sh $(STARTUP_DBS) || \
   echo "arm-insns-startup: FAILED") | tee $(STARTUP_ARM_OUT); \
-! grep -q '^arm-insns-startup: FAILED' $(STARTUP_ARM_OUT) || exit 1
+! grep -q '^arm-insns-startup: FAILED' $(STARTUP_ARM_OUT) || exit 1; \
+$(STARTUP_BENCH) --cold --db $(DEFAULT_DB) --db $(BENCH_M30K) > $(COLD_OUT) || exit 1; cat $(COLD_OUT); \
+for db in $(STARTUP_DBS); do cat $$db > /dev/null; done
 endef
 define board_summary_step
 @sh tests/bench/board-summary.sh $(STATION_ARM_OUT) $(STARTUP_ARM_OUT) $(COLD_OUT) $(STARTUP_DBS)
