@@ -385,7 +385,7 @@ static void read_ahead(tm_db_t *db, uint64_t from)
  * in memory (page granular; all of them when the kernel cannot say). */
 static uint64_t resident_prefix(const tm_db_t *db, uint64_t from, uint64_t n)
 {
-    unsigned char vec[1024];
+    unsigned char vec[4096];
     uint64_t page = (uint64_t)sysconf(_SC_PAGESIZE), a = from & ~(page - 1);
     uint64_t len = from + n - a;
     if (len > sizeof vec * page) len = sizeof vec * page;

@@ -12,6 +12,7 @@
  *       features as platform/main.c asks them, the first frame) and K idle
  *       ticks, without output, for ../shared/tools/arm-insns: slice K costs
  *       count(K) − count(K − 1); K = −1 stops before the first frame.
+ *       (With --only the file's pages are locked in the page cache first.)
  *   bench_startup --only slices --db FILE
  *       prints "slices N" (ticks until the static hint is available) and
  *       "slicemap K JOB" lines: the job each slice starts in.
@@ -71,6 +72,21 @@ static int station_tick(uint32_t k)
     tm_app_tick(&app, 2 + 16 * k);
     tm_app_render(&app, rects, TM_MAX_DIRTY);
     return app.db_checking;
+}
+
+/* Locks the file's pages in the page cache for the instruction counts: a
+ * lazy step checksums only what the kernel has read, so with pages evicted
+ * by whatever else the machine does the counts would follow it (cold
+ * storage is --cold's).  The page cache is shared by every mapping of the
+ * file, the station's too. */
+static void pages_lock(const char *path)
+{
+    int fd = open(path, O_RDONLY);
+    if (fd < 0) return;
+    off_t n = lseek(fd, 0, SEEK_END);
+    void *m = n > 0 ? mmap(NULL, (size_t)n, PROT_READ, MAP_SHARED, fd, 0) : MAP_FAILED;
+    close(fd);
+    if (m != MAP_FAILED && mlock(m, (size_t)n) != 0) fprintf(stderr, "bench_startup: cannot lock %s in memory\n", path);
 }
 
 static void only_ticks(const char *db, int ticks)
@@ -211,6 +227,7 @@ int main(int argc, char **argv)
         }
     }
     if (ndb == 0) dbs[ndb++] = "build/default.tmdb";
+    if (only) pages_lock(dbs[0]);
     if (only && !strcmp(only, "ticks")) { only_ticks(dbs[0], ticks); return 0; }
     if (only && !strcmp(only, "slices")) { only_slices(dbs[0]); return 0; }
     for (int i = 0; i < ndb; i++) {
