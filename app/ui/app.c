@@ -144,17 +144,18 @@ static void db_hint_start(tm_app_t *app)
 
 /* One idle slice of the database's checks (it also reads the file into
  * the page cache ahead of the queries); none while another slice of work
- * is due this frame.  The static hint starts when its part is verified. */
+ * is due this frame.  Once the static hint's part is verified its engine
+ * starts, in a slice of its own (its init alone is a slice's worth). */
 static void db_check_work(tm_app_t *app)
 {
     if (!app->db_checking || app->hint.wanted || app->moving.guess_pending || app->play.playing) return;
     app->db_slices++;
-    if (tm_db_verify_step(&app->db, TM_DB_VERIFY_SLICE_UNITS) != TM_DB_OK) {
-        db_refused(app);
+    if (tm_db_verified(&app->db, TM_DB_PART_STATIC)) {
+        db_hint_start(app);
+        app->db_checking = 0;
         return;
     }
-    if (tm_db_verified(&app->db, TM_DB_PART_STATIC) && !app->hint.ready) db_hint_start(app);
-    if (tm_db_verify_done(&app->db)) app->db_checking = 0;
+    if (tm_db_verify_step(&app->db, TM_DB_VERIFY_SLICE_UNITS) != TM_DB_OK) db_refused(app);
 }
 
 void tm_app_tick(tm_app_t *app, uint32_t now_ms)

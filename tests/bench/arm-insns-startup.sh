@@ -60,9 +60,12 @@ for db in "$@"; do
   # sketch table alike, the patch sketches: jobs 0-3 and the last two)
   awk '/^slicemap/ { k = $2; j = $3; if (!(j in first)) first[j] = k; last[j] = k; if (j > top) top = j }
        END { for (j in first) if (j <= 3 || j >= top - 1) {
-               print first[j]; print first[j] + 1; print int((first[j] + last[j]) / 2) } }' "$tmp/map" |
-    awk -v n="$n" '$1 >= 1 && $1 <= n' | sort -n -u > "$tmp/ks"
-  { echo 0; cat "$tmp/ks"; awk '{ print $1 - 1 }' "$tmp/ks"; echo "$n"; } | sort -n -u > "$tmp/all"
+               print first[j] - 1; print first[j]; print first[j] + 1; print int((first[j] + last[j]) / 2) } }' "$tmp/map" |
+    awk -v n="$n" '$1 >= 1 && $1 < n' | sort -n -u > "$tmp/ks"
+  # and the last two: the last checks, the static hint's engine starting
+  { echo $((n - 2)); echo $((n - 1)); } >> "$tmp/ks"
+  sort -n -u -o "$tmp/ks" "$tmp/ks"
+  { echo 0; cat "$tmp/ks"; awk '{ print $1 - 1 }' "$tmp/ks"; echo $((n - 1)); } | sort -n -u > "$tmp/all"
   set -- $(cat "$tmp/all") "--" "$@"
   while [ "$1" != "--" ]; do
     j=0
@@ -78,7 +81,7 @@ for db in "$@"; do
     d=$(( $(cat "$tmp/c$k") - $(cat "$tmp/c$((k - 1))") ))
     [ "$d" -gt "$worst" ] && { worst=$d; wk=$k; }
   done
-  total=$(( $(cat "$tmp/c$n") - $(cat "$tmp/c0") ))
+  total=$(( $(cat "$tmp/c$((n - 1))") - $(cat "$tmp/c0") ))
   printf '  %-52s %12s\n' "idle slices until the static hint is on" "$n"
   printf '  %-52s %12s\n' "their instructions in all" "$total"
   printf '  %-52s %12s (slice %d; %d slices sampled)\n' "worst slice sampled" "$worst" "$wk" "$(wc -l < "$tmp/ks")"
