@@ -84,6 +84,7 @@ for db in "$@"; do
   total=$(( $(cat "$tmp/c$((n - 1))") - $(cat "$tmp/c0") ))
   printf '  %-52s %12s\n' "idle slices until the static hint is on" "$n"
   printf '  %-52s %12s\n' "their instructions in all" "$total"
-  printf '  %-52s %12s (slice %d; %d slices sampled)\n' "worst slice sampled" "$worst" "$wk" "$(wc -l < "$tmp/ks")"
+  printf '  %-52s %12s (slice %d of %d; %d slices sampled)\n' "worst slice sampled" "$worst" "$((wk + 1))" "$n" \
+    "$(wc -l < "$tmp/ks")"
   printf '  %-52s %12s\n' "mean slice" "$((total / n))"
 done

@@ -17,7 +17,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 # a missing output reads as an empty one (its rows: no figure)
 for i in 1 2 3; do eval "f=\${$i}"; if [ -f "$f" ]; then cp "$f" "$tmp/in$i"; else : > "$tmp/in$i"; fi; done
-size() { [ -f "$1" ] && stat -c %s "$1" || echo 0; }
+size() { [ -f "$1" ] && stat -L -c %s "$1" || echo 0; }
 awk -v dflt="$4" -v db3k="$5" -v db30k="$6" -v sdflt="$(size "$4")" -v s3k="$(size "$5")" \
   -v s30k="$(size "$6")" '
 function fig(v, unit) {

@@ -443,11 +443,13 @@ static void test_shadow_strength_setting(void **st)
     char err[1024];
     tm_app_config_t cfg = { .width = 1280, .height = 800, .db_path = db, .shadow_strength = 50 };
     assert_int_equal(tm_app_init(&app2, &cfg, err, sizeof err), 0);
+    while (app2.db_checking) tm_app_tick(&app2, 1000);   /* the database's idle checks */
     if (!app2.hint.ready) { tm_app_shutdown(&app2); skip(); }
     assert_int_equal(app2.hint.engine.params.shadow_strength, 50 * 255 / 100);
     tm_app_shutdown(&app2);
     cfg.shadow_strength = 0;
     assert_int_equal(tm_app_init(&app2, &cfg, err, sizeof err), 0);
+    while (app2.db_checking) tm_app_tick(&app2, 1000);
     assert_int_equal(app2.hint.engine.params.shadow_strength, TM_STATIC_HINT_SHADOW_STRENGTH);
     tm_app_shutdown(&app2);
 }
