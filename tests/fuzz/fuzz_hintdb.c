@@ -104,7 +104,8 @@ static void run_lazy(tm_db_status_t eager)
     tm_db_status_t e = tm_db_open_ex(&db, "fuzz.tmdb", &fuzz_ops, TM_DB_OPEN_LAZY);
     int steps = 0;
     while (e == TM_DB_OK && !tm_db_verify_done(&db)) {
-        if (steps++ % 8 == 0) db_touch_everything(&db);
+        if ((steps & (steps - 1)) == 0) db_touch_everything(&db);   /* at steps 0, 1, 2, 4, 8, ... */
+        steps++;
         e = tm_db_verify_step(&db, 4000);
     }
     if (e != eager) abort();
