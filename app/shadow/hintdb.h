@@ -22,7 +22,7 @@
  * are checked in budgeted steps (tm_db_verify_step: checksum, then the
  * section's own checks), job by job, each job a fixed group of section
  * table entries.  A part (TM_DB_PART_*) may be read only once
- * tm_db_verified says so: until then the accessors of its sections find
+ * tm_db_verified says so: before that the accessors of its sections find
  * nothing, and a damaged section is refused with the same one sentence
  * before any of its bytes are used.  The checksum pass reads every byte
  * of every section in order, so it also fills the page cache ahead of the

@@ -240,7 +240,7 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     app->db_checking = 0;
     app->db_slices = 0;
     if (cfg->db_path) {
-        /* the header and section table now, the moving hint's small part
+        /* the header and section table at once, the moving hint's small part
          * before it is read here, the rest in idle slices (db_check_work) */
         tm_db_status_t de = tm_db_open_ex(&app->db, cfg->db_path, NULL,
                                           TM_DB_OPEN_LAZY | (cfg->cpu_crc32 ? TM_DB_OPEN_CRC_ARMV8 : 0u));
