@@ -241,13 +241,13 @@ unsigned tm_db_posting_gap_put(uint32_t gap, uint8_t *out)
     return n;
 }
 
-int tm_db_postings_check(const uint8_t *p, size_t len, uint32_t n, uint32_t limit, uint32_t *bad)
+const uint8_t *tm_db_postings_check_part(const uint8_t *p, const uint8_t *end, uint32_t n, int first,
+                                         uint64_t *last, uint32_t limit, uint32_t *bad)
 {
-    const uint8_t *end = p + len;
-    uint64_t v = 0;
+    uint64_t v = *last;
     *bad = 0;
     for (uint32_t i = 0; i < n; i++) {
-        if (p >= end) return -1;
+        if (p >= end) return NULL;
         uint64_t g = *p++;
         if (g & 0x80) {
             /* a longer gap: at most TM_DB_POSTING_BYTES bytes, the last not 0 */
@@ -255,18 +255,26 @@ int tm_db_postings_check(const uint8_t *p, size_t len, uint32_t n, uint32_t limi
             uint32_t b;
             unsigned s = 7;
             do {
-                if (p >= end || s >= 7 * TM_DB_POSTING_BYTES) return -1;
+                if (p >= end || s >= 7 * TM_DB_POSTING_BYTES) return NULL;
                 b = *p++;
                 g |= (uint64_t)(b & 0x7f) << s;
                 s += 7;
             } while (b & 0x80);
-            if (b == 0) return -1;                        /* redundant byte */
+            if (b == 0) return NULL;                      /* redundant byte */
         }
-        if (i > 0 && g == 0) { *bad = (uint32_t)v; return -1; }   /* not increasing */
+        if ((i > 0 || !first) && g == 0) { *bad = (uint32_t)v; return NULL; }   /* not increasing */
         v += g;
-        if (v >= limit) { *bad = v > UINT32_MAX ? UINT32_MAX : (uint32_t)v; return -1; }
+        if (v >= limit) { *bad = v > UINT32_MAX ? UINT32_MAX : (uint32_t)v; return NULL; }
     }
-    return p == end ? 0 : -1;
+    *last = v;
+    return p;
+}
+
+int tm_db_postings_check(const uint8_t *p, size_t len, uint32_t n, uint32_t limit, uint32_t *bad)
+{
+    uint64_t last = 0;
+    const uint8_t *end = p + len, *q = tm_db_postings_check_part(p, end, n, 1, &last, limit, bad);
+    return q == end ? 0 : -1;
 }
 
 /* ---- the database side of the descriptor ---------------------------------- */
