@@ -121,6 +121,11 @@
 #ifndef TM_ANIMATE_MAX_LABELS
 #define TM_ANIMATE_MAX_LABELS 40        /* motions offered (walk, jump, ...)   */
 #endif
+#ifndef TM_ANIMATE_MISREAD_MAX
+#define TM_ANIMATE_MISREAD_MAX (1L << 20) /* frames x views read at start-up (a
+                                         * byte each; the whole shared library
+                                         * with mirrors needs ~0.3 M)        */
+#endif
 
 /* ---- the static hint (shadow/static_hint.h) ----------------------------- */
 #ifndef TM_STATIC_HINT_LIST_CAP

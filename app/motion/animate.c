@@ -51,6 +51,7 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
         r->joints = dc.joints;
         /* travel needs the root per view per frame */
         r->root = dc.root_dim == 2 * dc.view_count ? dc.root : NULL;
+        r->misread = NULL;
         /* the clip's height: the mean projected height of its first view
          * (the matcher needs it only as a scale for travel and costs) */
         double h = 0;
@@ -64,6 +65,8 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
     /* which clips loop, where walks that stop should be left (once, here,
      * not at a clip's end) */
     tm_moving_hint_measure_clips(a->clips, a->set.n_clips);
+    /* the poses whose view the sketch reading gets wrong */
+    tm_moving_hint_mark_misread(a->clips, a->set.n_clips, a->misread, (long)sizeof a->misread);
     /* walking first: it is what most visitors try */
     for (int l = 0; l < a->n_labels; l++)
         if (!strcmp(a->labels[l], "walk")) a->label = l;

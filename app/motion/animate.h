@@ -52,6 +52,7 @@ typedef struct {
     tm_animate_frame_t frames[TM_FRAME_SLOTS];
     tm_rig_t rig;
     tm_sketch_skeleton_t scratch[TM_MOVING_HINT_PREDICT_MAX];
+    uint8_t misread[TM_ANIMATE_MISREAD_MAX];   /* tm_moving_hint_mark_misread */
 } tm_animate_t;
 
 typedef enum {

@@ -38,6 +38,7 @@ void tm_motion_ref_from_clip2d(const tm_clip2d_t *clip, tm_motion_ref_t *ref)
     ref->root = clip->root;
     ref->measured = ref->loop = ref->live_end = ref->label_loops = 0;
     ref->pace = 0;
+    ref->misread = NULL;
 }
 
 /* ---- eq. 1 ------------------------------------------------------------------ */
@@ -364,9 +365,11 @@ static int match_frames(const tm_motion_ref_t *c)
  * share of its frames first.  A label of more frames × views than
  * TM_MOVING_HINT_COARSE_MAX is searched at every s-th frame (s the
  * smallest stride that keeps it under), keeping the best sampled frame of
- * each of the TM_MOVING_HINT_COARSE_KEEP best (clip, view) pairs (views
- * the sketch surely does not show are not sampled, so an exact copy of a
- * frame in such a view is no longer sure to be found), and then descends
+ * each of the TM_MOVING_HINT_COARSE_KEEP best (clip, view) pairs (in a
+ * view the sketch surely does not show, only the frames that read as the
+ * sketch does — tm_motion_ref_t misread, every one of them — so a frame
+ * drawn in a view the reading gets wrong is still found; an unmarked clip's
+ * such views are not sampled at all), and then descends
  * from each of those to the best frame near it; a smaller label is
  * searched exactly, frame by frame.  Poses change little from one frame to the
  * next (12 fps), so the best frame of a good pair lies next to its best
@@ -471,10 +474,21 @@ static void match_search(match_ctx_t *cx, near_list_t *nl)
             int nf = match_frames(c);
             for (int v = 0; v < c->n_views; v++) {
                 float fac = clip_view_factor(cx, c, v);
-                /* a view the sketch surely does not show would have to fit
-                 * several times better than its own: not sampled */
-                if (fac >= TM_MOVING_HINT_VIEW_FACTOR) continue;
                 bound_cache_t bc = { 0, 0, 0 };
+                if (fac >= TM_MOVING_HINT_VIEW_FACTOR) {
+                    /* a view the sketch surely does not show would have to
+                     * fit several times better than its own: only its
+                     * frames that read as the sketch reads (misread, so
+                     * the reading cannot rule them out) are tried, every
+                     * one of them, in the first round */
+                    const uint8_t *m = c->misread;
+                    if (!m || pass || !(m[(long)c->n_frames * c->n_views + v] >> cx->guess->view & 1)) continue;
+                    m += (long)v * c->n_frames;
+                    uint8_t want = (uint8_t)(1 + cx->guess->view);
+                    for (int f = 0; f < nf; f++)
+                        if (m[f] == want) match_try(cx, &coarse, &bc, ci * TM_MOTION_MAX_VIEWS + v, ci, f, v, fac, 1);
+                    continue;
+                }
                 /* the samples of successive views and clips interleave */
                 int f = (ci * 5 + v * (s / 2 + 1)) % s;
                 for (int n = 0; f < nf; f += s, n++)

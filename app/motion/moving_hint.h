@@ -89,6 +89,14 @@ typedef struct {
     float pace;                   /* mean step of the clip's faster half
                                    * (moving_follow.c: where a cyclic
                                    * motion stops or turns inside a clip) */
+    /* Filled by tm_moving_hint_mark_misread ([n_views][n_frames], then
+     * [n_views] masks; NULL: not marked): 1 + the view
+     * (tm_moving_hint_sketch_view_t) a frame's own skeleton reads as where
+     * that reading is sure and rules the frame's view out, else 0 — the
+     * poses whose view the reading gets wrong, which the coarse search
+     * samples in views it otherwise skips; a view's mask has bit g set
+     * when some frame of it reads as g so. */
+    const uint8_t *misread;
 } tm_motion_ref_t;
 
 typedef struct {
@@ -179,6 +187,11 @@ tm_moving_hint_view_guess_t tm_moving_hint_sketch_view(const tm_sketch_skeleton_
  * 180°, SIDE every view but the straight front and back; UNSURE all. */
 int tm_moving_hint_view_fits(tm_moving_hint_sketch_view_t guess, float yaw_deg);
 const char *tm_moving_hint_sketch_view_name(tm_moving_hint_sketch_view_t v);
+/* Marks the misread frames of clips[0..n) (tm_motion_ref_t misread) in
+ * pool (cap bytes, one per frame and view and one per view); a clip that does not fit is
+ * left unmarked (misread NULL).  Returns the bytes used.  Start-up work:
+ * one view reading per frame and view. */
+long tm_moving_hint_mark_misread(tm_motion_ref_t *clips, int n, uint8_t *pool, long cap);
 
 /* The matches the default next pose averages over (kNN regression): the
  * best frame of each of up to TM_MOVING_HINT_NEAR_MAX clips of the label, best

@@ -2,7 +2,8 @@
  * bone scale factors (eq. 1) and Algorithm 1 on a three-bone chain with
  * hand-worked numbers; matching (eq. 2) recovers a mocap frame given as a
  * scaled, moved sketch, with its view and mirror, and the prediction is that
- * clip's next frames; labels, bad input, clip ends; real capture from
+ * clip's next frames; labels, bad input, clip ends; a frame in a view the
+ * sketch reading rules out (marked misread) found by the coarse search; real capture from
  * ../shared/data when present.  The skeleton files are test_skelfile.c. */
 #include "tm_test.h"
 
@@ -472,7 +473,7 @@ static void test_match_with_prev(void **state)
     for (int f = 0; f < 5; f++)
         memcpy(swing[f], tm_clip2d_joints(&fx.clip[0], 30 + 2 * order[f], 0), sizeof swing[f]);
     float yaw = 90.0f;
-    tm_motion_ref_t ref = { "swing", "swing", 12, 5, 1, 0, 1.7f, &yaw, &swing[0][0], NULL, 0, 0, 0, 0, 0 };
+    tm_motion_ref_t ref = { "swing", "swing", 12, 5, 1, 0, 1.7f, &yaw, &swing[0][0], NULL, 0, 0, 0, 0, 0, NULL };
     tm_motion_set_t set = { &ref, 1 };
     tm_sketch_skeleton_t sk, p0, p2;
     sketch_from_pose(&sk, swing[1], 300, 300, 300);
@@ -588,6 +589,86 @@ static void test_shared_walk_roundtrip(void **state)
     tm_clip2d_free(&c[1]);
 }
 
+/* ---- a pose whose view the reading gets wrong ------------------------------- */
+/* A front-looking figure (arms out, legs apart: left limbs on screen right)
+ * with arm raise a and leg spread b, in screen units (y down). */
+static void front_pose(float *q, float a, float b)
+{
+    static const float base[TM_JOINT_COUNT][2] = {
+        { 0, 0 }, { 0, -0.25f }, { 0, -0.5f }, { 0, -0.65f },
+        { 0.15f, -0.5f }, { 0.3f, -0.4f }, { 0.45f, -0.3f },
+        { -0.15f, -0.5f }, { -0.3f, -0.4f }, { -0.45f, -0.3f },
+        { 0.1f, 0 }, { 0.15f, 0.25f }, { 0.2f, 0.5f },
+        { -0.1f, 0 }, { -0.15f, 0.25f }, { -0.2f, 0.5f },
+    };
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        q[2 * j] = base[j][0];
+        q[2 * j + 1] = base[j][1];
+    }
+    for (int k = 0; k < 2; k++) {   /* elbows, wrists: raised by a, a·2 */
+        q[2 * (TM_JOINT_L_ELBOW + k) + 1] -= a * (k + 1);
+        q[2 * (TM_JOINT_R_ELBOW + k) + 1] -= a * (k + 1);
+        q[2 * (TM_JOINT_L_KNEE + k)] += b * (k + 1);
+        q[2 * (TM_JOINT_R_KNEE + k)] -= b * (k + 1);
+    }
+}
+
+/* A clip large enough for the coarse search, whose side view (yaw 90)
+ * shows front-looking poses: the reading surely says front there, so the
+ * view is one the coarse pass skips — but those frames are marked misread,
+ * and an exact copy of one of them (between two coarse samples) is found
+ * in its own view. */
+#define MIS_FRAMES 2000
+static float mis_joints[MIS_FRAMES][2][TM_JOINT_COUNT * 2];
+static uint8_t mis_pool[(MIS_FRAMES + 1) * 2];
+
+static void test_match_misread_view(void **state)
+{
+    (void)state;
+    static const float yaw[2] = { 0, 90 };
+    for (int f = 0; f < MIS_FRAMES; f++) {
+        float a = 0.1f * sinf(0.05f * (float)f), b = 0.05f * cosf(0.031f * (float)f);
+        front_pose(mis_joints[f][0], a + 0.3f, b);   /* the front view: arms higher */
+        front_pose(mis_joints[f][1], a, b);
+    }
+    tm_motion_ref_t ref;
+    memset(&ref, 0, sizeof ref);
+    ref.name = "misread";
+    ref.label = "walk";
+    ref.fps = 12;
+    ref.n_frames = MIS_FRAMES;
+    ref.n_views = 2;
+    ref.height = 1.15f;
+    ref.yaw_deg = yaw;
+    ref.joints = &mis_joints[0][0][0];
+    ref.loop = -1;
+    tm_motion_set_t set = { &ref, 1 };
+    int f0 = 777;
+    tm_sketch_skeleton_t sk;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) {
+        sk.joints[j][0] = 400 + 300 * mis_joints[f0][1][2 * j];
+        sk.joints[j][1] = 300 + 300 * mis_joints[f0][1][2 * j + 1];
+        sk.placed[j] = 1;
+    }
+    tm_moving_hint_view_guess_t g = tm_moving_hint_sketch_view(&sk);
+    assert_int_equal(g.view, TM_MOVING_HINT_SKETCH_FRONT);
+    assert_false(g.unsure);
+
+    long used = tm_moving_hint_mark_misread(&ref, 1, mis_pool, (long)sizeof mis_pool);
+    assert_int_equal(used, (long)sizeof mis_pool);
+    assert_non_null(ref.misread);
+    assert_int_equal(ref.misread[f0], 0);                                  /* front view: read right */
+    assert_int_equal(ref.misread[MIS_FRAMES + f0], 1 + TM_MOVING_HINT_SKETCH_FRONT);
+    tm_moving_match_t m;
+    assert_int_equal(tm_moving_hint_match(&set, "walk", &sk, &m), TM_MOVING_HINT_OK);
+    assert_int_equal(m.view, 1);
+    assert_int_equal(m.frame, f0);
+
+    /* a pool too small leaves the clip unmarked */
+    assert_int_equal(tm_moving_hint_mark_misread(&ref, 1, mis_pool, 10), 0);
+    assert_null(ref.misread);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -598,6 +679,7 @@ int main(void)
         cmocka_unit_test(test_match_with_prev),
         cmocka_unit_test(test_match_bad_input),
         cmocka_unit_test(test_shared_walk_roundtrip),
+        cmocka_unit_test(test_match_misread_view),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
