@@ -124,7 +124,7 @@
 #ifndef TM_ANIMATE_MISREAD_MAX
 #define TM_ANIMATE_MISREAD_MAX (1L << 20) /* frames x views read at start-up (a
                                          * byte each; the whole shared library
-                                         * with mirrors needs ~0.3 M)        */
+                                         * with mirrors needs 0.22 M)       */
 #endif
 
 /* ---- the static hint (shadow/static_hint.h) ----------------------------- */

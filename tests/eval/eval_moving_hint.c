@@ -279,7 +279,8 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
     st->clips++;
 
     /* Database: every clip of another source, with its mirror, measured
-     * once as the station does at start-up (tm_animate_init).  Only the
+     * and its misread frames marked once as the station does at start-up
+     * (tm_animate_init).  Only the
      * held-out label's clips: the match, the loops and the continuations
      * look at no other label, so the figures are those of the whole set. */
     int n = 0;
@@ -289,6 +290,8 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
         tm_motion_ref_from_clip2d(&g_clips[i].mirror, &g_refs[n++]);
     }
     tm_moving_hint_measure_clips(g_refs, n);
+    static uint8_t misread[TM_ANIMATE_MISREAD_MAX];
+    tm_moving_hint_mark_misread(g_refs, n, misread, (long)sizeof misread);
     tm_motion_set_t set = { g_refs, n };
 
     float scale = SKETCH_HEIGHT / c->height;            /* units per metre */
