@@ -87,7 +87,7 @@ typedef struct {
                                    * does not)                             */
     int label_loops;              /* 1: some clip of the same label loops */
     float pace;                   /* mean step of the clip's faster half
-                                   * (moving_follow.c: where a cyclic
+                                   * (moving_clips.c: where a cyclic
                                    * motion stops or turns inside a clip) */
     /* Filled by tm_moving_hint_mark_misread ([n_views][n_frames], then
      * [n_views] masks; NULL: not marked): 1 + the view
