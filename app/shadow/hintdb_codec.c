@@ -214,7 +214,7 @@ int tm_db_edges_decode(const uint8_t *dict, uint32_t count, const uint8_t *in, s
 int tm_db_edge_reader_begin(const tm_db_t *db, uint32_t i, tm_db_edge_reader_t *r)
 {
     memset(r, 0, sizeof *r);
-    if (!db->header || i >= db->header->image_count) return -1;
+    if (!db->header || !db->images || i >= db->header->image_count) return -1;   /* images not verified yet */
     const tm_db_image_rec_t *rec = &db->images[i];
     r->p = db->edges + rec->edge_offset;
     r->end = r->p + rec->edge_size;

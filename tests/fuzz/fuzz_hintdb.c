@@ -72,8 +72,14 @@ static void db_touch_everything(const tm_db_t *db)
         const uint8_t *post;
         tm_db_lookup(db, t, 12345, &post);
     }
-    /* the forward index and the edge runs, as the static hint reads them */
+    /* the forward index and the edge runs, as the static hint reads them
+     * (nothing while a lazy open has not verified the images) */
     for (uint32_t i = 0; i < tm_db_image_count(db); i++) {
+        tm_db_edge_reader_t rd;
+        if (!db->images) {
+            if (tm_db_image_edges(db, i, g_img) == 0 || tm_db_edge_reader_begin(db, i, &rd) == 0) abort();
+            continue;
+        }
         const uint8_t *pos;
         const uint16_t *keys;
         uint32_t n = tm_db_image_patches(db, i, &pos, &keys);
@@ -82,7 +88,6 @@ static void db_touch_everything(const tm_db_t *db)
             for (int t = 0; t < TM_MINHASH_N; t++) sink += (float)db->tables[t].keys[keys[k * TM_MINHASH_N + t]];
         }
         if (tm_db_image_edges(db, i, g_img) != 0) abort();
-        tm_db_edge_reader_t rd;
         uint8_t lv[TM_DB_EDGE_RUN_MAX];
         uint32_t start, len, end = 0;
         if (tm_db_edge_reader_begin(db, i, &rd) != 0) abort();
