@@ -122,9 +122,14 @@
 #define TM_ANIMATE_MAX_LABELS 40        /* motions offered (walk, jump, ...)   */
 #endif
 #ifndef TM_ANIMATE_MISREAD_MAX
-#define TM_ANIMATE_MISREAD_MAX (1L << 20) /* frames x views read at start-up (a
+#define TM_ANIMATE_MISREAD_MAX (1L << 20) /* frames x views read by the marking (a
                                          * byte each; the whole shared library
                                          * with mirrors needs 0.22 M)       */
+#endif
+#ifndef TM_ANIMATE_MARK_SLICE
+#define TM_ANIMATE_MARK_SLICE 3000L     /* frames x views the station marks in
+                                         * one idle slice (~0.75 k aarch64
+                                         * instructions each: ~2.3 M)       */
 #endif
 
 /* ---- the static hint (shadow/static_hint.h) ----------------------------- */

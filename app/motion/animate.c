@@ -23,7 +23,7 @@ void tm_animate_forget(tm_animate_t *a)
     memset(a->frames, 0, sizeof a->frames);
 }
 
-void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
+static void animate_setup(tm_animate_t *a, const tm_db_t *db)
 {
     a->db = db;
     a->n_labels = 0;
@@ -32,6 +32,8 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
     a->method = TM_MOVING_HINT_METHOD_ANGLE;
     a->set.clips = a->clips;
     a->set.n_clips = 0;
+    a->mark_next = 0;
+    a->mark_used = 0;
     tm_animate_forget(a);
     if (!db) return;
     uint32_t n = tm_db_clip_count(db);
@@ -65,11 +67,29 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
     /* which clips loop, where walks that stop should be left (once, here,
      * not at a clip's end) */
     tm_moving_hint_measure_clips(a->clips, a->set.n_clips);
-    /* the poses whose view the sketch reading gets wrong */
-    tm_moving_hint_mark_misread(a->clips, a->set.n_clips, a->misread, (long)sizeof a->misread);
     /* walking first: it is what most visitors try */
     for (int l = 0; l < a->n_labels; l++)
         if (!strcmp(a->labels[l], "walk")) a->label = l;
+}
+
+void tm_animate_init_deferred(tm_animate_t *a, const tm_db_t *db) { animate_setup(a, db); }
+
+void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
+{
+    animate_setup(a, db);
+    /* the poses whose view the sketch reading gets wrong */
+    while (tm_animate_mark_step(a, 1L << 30)) {}
+}
+
+int tm_animate_mark_step(tm_animate_t *a, long frame_views)
+{
+    long done = 0;
+    while (a->mark_next < a->set.n_clips && (done == 0 || done < frame_views)) {
+        tm_motion_ref_t *c = &a->clips[a->mark_next++];
+        a->mark_used += tm_moving_hint_mark_clip(c, a->misread + a->mark_used, (long)sizeof a->misread - a->mark_used);
+        done += (long)c->n_frames * c->n_views;
+    }
+    return a->mark_next < a->set.n_clips;
 }
 
 const char *tm_animate_label(const tm_animate_t *a)

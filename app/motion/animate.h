@@ -53,6 +53,8 @@ typedef struct {
     tm_rig_t rig;
     tm_sketch_skeleton_t scratch[TM_MOVING_HINT_PREDICT_MAX];
     uint8_t misread[TM_ANIMATE_MISREAD_MAX];   /* tm_moving_hint_mark_misread */
+    int mark_next;                 /* the next clip to mark (tm_animate_mark_step) */
+    long mark_used;                /* bytes of misread in use               */
 } tm_animate_t;
 
 typedef enum {
@@ -68,6 +70,14 @@ const char *tm_animate_status_text(tm_animate_status_t s);
 
 /* Takes the clips of db (NULL: none) and lists their motion labels. */
 void tm_animate_init(tm_animate_t *a, const tm_db_t *db);
+/* The same, leaving the marking of the poses the sketch reading gets wrong
+ * (tm_moving_hint_mark_misread) to tm_animate_mark_step, for a caller that
+ * must not wait for it (the station at start-up).  Until a clip is marked
+ * the match searches it as an unmarked clip. */
+void tm_animate_init_deferred(tm_animate_t *a, const tm_db_t *db);
+/* Marks clips until about `frame_views` frames × views are read (at least
+ * one clip); 1 while clips are left, 0 when all are marked. */
+int tm_animate_mark_step(tm_animate_t *a, long frame_views);
 const char *tm_animate_label(const tm_animate_t *a);     /* current motion, or "" */
 void tm_animate_next_label(tm_animate_t *a);
 

@@ -192,6 +192,9 @@ const char *tm_moving_hint_sketch_view_name(tm_moving_hint_sketch_view_t v);
  * left unmarked (misread NULL).  Returns the bytes used.  Start-up work:
  * one view reading per frame and view. */
 long tm_moving_hint_mark_misread(tm_motion_ref_t *clips, int n, uint8_t *pool, long cap);
+/* The same for one clip, into pool (cap bytes left): the bytes used, 0
+ * when it does not fit (left unmarked). */
+long tm_moving_hint_mark_clip(tm_motion_ref_t *c, uint8_t *pool, long cap);
 
 /* The matches the default next pose averages over (kNN regression): the
  * best frame of each of up to TM_MOVING_HINT_NEAR_MAX clips of the label, best

@@ -5,7 +5,8 @@
  * a stick figure with arms hanging straight down along the trunk in a
  * front view reads as a side view, and says so only as a lean.
  * tm_moving_hint_mark_misread reads every frame of a clip set the same
- * way, once at start-up, into a pool the caller owns.
+ * way (tm_moving_hint_mark_clip one clip of it) into a pool the caller
+ * owns.
  * No allocation, no state; libm only. */
 #include "moving_hint.h"
 
@@ -89,36 +90,37 @@ int tm_moving_hint_view_fits(tm_moving_hint_sketch_view_t guess, float yaw_deg)
     return 1;
 }
 
+long tm_moving_hint_mark_clip(tm_motion_ref_t *c, uint8_t *pool, long cap)
+{
+    long need = (long)(c->n_frames + 1) * c->n_views;
+    c->misread = NULL;
+    if (!c->joints || c->n_frames < 1 || c->n_views < 1 || need > cap) return 0;
+    tm_sketch_skeleton_t sk;
+    for (int j = 0; j < TM_JOINT_COUNT; j++) sk.placed[j] = 1;
+    uint8_t *any = pool + (long)c->n_frames * c->n_views;
+    for (int v = 0; v < c->n_views; v++) {
+        float yaw = c->yaw_deg ? c->yaw_deg[v] : 0.0f;
+        any[v] = 0;
+        for (int f = 0; f < c->n_frames; f++) {
+            const float *q = tm_motion_ref_joints(c, f, v);
+            for (int j = 0; j < TM_JOINT_COUNT; j++) {
+                /* screen y grows downwards as in a drawing */
+                sk.joints[j][0] = q[2 * j];
+                sk.joints[j][1] = q[2 * j + 1];
+            }
+            tm_moving_hint_view_guess_t g = tm_moving_hint_sketch_view(&sk);
+            int wrong = g.view != TM_MOVING_HINT_SKETCH_UNSURE && !g.unsure && !tm_moving_hint_view_fits(g.view, yaw);
+            pool[(long)v * c->n_frames + f] = wrong ? (uint8_t)(1 + g.view) : 0;
+            if (wrong) any[v] |= (uint8_t)(1u << g.view);
+        }
+    }
+    c->misread = pool;
+    return need;
+}
+
 long tm_moving_hint_mark_misread(tm_motion_ref_t *clips, int n, uint8_t *pool, long cap)
 {
     long used = 0;
-    for (int i = 0; i < n; i++) {
-        tm_motion_ref_t *c = &clips[i];
-        long need = (long)(c->n_frames + 1) * c->n_views;
-        c->misread = NULL;
-        if (!c->joints || c->n_frames < 1 || c->n_views < 1 || need > cap - used) continue;
-        uint8_t *m = pool + used;
-        tm_sketch_skeleton_t sk;
-        for (int j = 0; j < TM_JOINT_COUNT; j++) sk.placed[j] = 1;
-        uint8_t *any = m + (long)c->n_frames * c->n_views;
-        for (int v = 0; v < c->n_views; v++) {
-            float yaw = c->yaw_deg ? c->yaw_deg[v] : 0.0f;
-            any[v] = 0;
-            for (int f = 0; f < c->n_frames; f++) {
-                const float *q = tm_motion_ref_joints(c, f, v);
-                for (int j = 0; j < TM_JOINT_COUNT; j++) {
-                    /* screen y grows downwards as in a drawing */
-                    sk.joints[j][0] = q[2 * j];
-                    sk.joints[j][1] = q[2 * j + 1];
-                }
-                tm_moving_hint_view_guess_t g = tm_moving_hint_sketch_view(&sk);
-                int wrong = g.view != TM_MOVING_HINT_SKETCH_UNSURE && !g.unsure && !tm_moving_hint_view_fits(g.view, yaw);
-                m[(long)v * c->n_frames + f] = wrong ? (uint8_t)(1 + g.view) : 0;
-                if (wrong) any[v] |= (uint8_t)(1u << g.view);
-            }
-        }
-        c->misread = m;
-        used += need;
-    }
+    for (int i = 0; i < n; i++) used += tm_moving_hint_mark_clip(&clips[i], pool + used, cap - used);
     return used;
 }

@@ -142,13 +142,22 @@ static void db_hint_start(tm_app_t *app)
     app->hint.ready = tm_static_hint_init(&app->hint.engine, &app->db, &hp) == TM_STATIC_HINT_OK;
 }
 
-/* One idle slice of the database's checks (it also reads the file into
- * the page cache ahead of the queries); none while another slice of work
- * is due this frame.  Once the static hint's part is verified its engine
- * starts, in a slice of its own (its init alone is a slice's worth). */
+/* One idle slice of the start-up work left for after the first frame;
+ * none while another slice of work is due this frame.  First the moving
+ * hint's marking of the poses the sketch reading gets wrong
+ * (tm_animate_mark_step; until a clip is marked the match searches it
+ * unmarked), then the database's checks (they also read the file into the
+ * page cache ahead of the queries).  Once the static hint's part is
+ * verified its engine starts, in a slice of its own (its init alone is a
+ * slice's worth). */
 static void db_check_work(tm_app_t *app)
 {
-    if (!app->db_checking || app->hint.wanted || app->moving.guess_pending || app->play.playing) return;
+    if (app->hint.wanted || app->moving.guess_pending || app->play.playing) return;
+    if (app->moving.marking) {
+        app->moving.marking = tm_animate_mark_step(&app->moving.anim, TM_ANIMATE_MARK_SLICE);
+        return;
+    }
+    if (!app->db_checking) return;
     app->db_slices++;
     if (tm_db_verified(&app->db, TM_DB_PART_STATIC)) {
         db_hint_start(app);
@@ -269,7 +278,8 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
         snprintf(app->msg.no_db, sizeof app->msg.no_db,
                  "Hints are off: there is no hint database; build it with \"%s\".", APP_DB_BUILD_COMMAND);
     }
-    tm_animate_init(&app->moving.anim, app->db_ok ? &app->db : NULL);
+    tm_animate_init_deferred(&app->moving.anim, app->db_ok ? &app->db : NULL);
+    app->moving.marking = app->moving.anim.set.n_clips > 0;
     app_chooser_prepare(app);
     app->hint.ready = app->hint.wanted = app->hint.show = app->hint.have = 0;
     app->hint.frame = 0;

@@ -186,6 +186,7 @@ typedef struct {
     tm_frame_id_t guess_frame;
     uint32_t guess_version;
     uint8_t guessed[TM_JOINT_COUNT];
+    int marking;                /* misread poses still being marked (idle)   */
 } tm_app_moving_t;
 
 /* The static pose hint: the engine works in slices between frames. */

@@ -181,6 +181,31 @@ static void clip_skeleton(const tm_motion_ref_t *c, int f, int v, tm_sketch_skel
     }
 }
 
+/* The station's deferred marking, a slice at a time, marks what the
+ * all-at-once init marks, and a clip not yet marked reads as unmarked. */
+static void test_deferred_marking_equals_init(void **state)
+{
+    (void)state;
+    if (!open_db()) { print_message("skipped: no default database\n"); skip(); }
+    static tm_animate_t whole;
+    tm_animate_init(&whole, &tdb);
+    tm_animate_init_deferred(&anim, &tdb);
+    assert_int_equal(anim.set.n_clips, whole.set.n_clips);
+    for (int c = 0; c < anim.set.n_clips; c++) assert_null(anim.clips[c].misread);
+    int slices = 0;
+    while (tm_animate_mark_step(&anim, 500)) slices++;
+    assert_true(slices > 2);
+    assert_int_equal(anim.mark_used, whole.mark_used);
+    assert_true(whole.mark_used > 0);
+    for (int c = 0; c < anim.set.n_clips; c++) {
+        assert_int_equal(anim.clips[c].misread == NULL, whole.clips[c].misread == NULL);
+        if (anim.clips[c].misread)
+            assert_int_equal(anim.clips[c].misread - anim.misread, whole.clips[c].misread - whole.misread);
+    }
+    assert_memory_equal(anim.misread, whole.misread, (size_t)whole.mark_used);
+    assert_int_equal(tm_animate_mark_step(&anim, 500), 0);
+}
+
 static void test_labels_walk_first(void **state)
 {
     (void)state;
@@ -272,6 +297,7 @@ int main(void)
         cmocka_unit_test(test_skeleton_per_frame),
         cmocka_unit_test(test_rig_needs_complete_skeleton),
         cmocka_unit_test(test_labels_walk_first),
+        cmocka_unit_test(test_deferred_marking_equals_init),
         cmocka_unit_test(test_next_frames_follow_clip),
     };
     return cmocka_run_group_tests_name("animate", tests, NULL, NULL);
