@@ -24,23 +24,47 @@ void tm_render_fill(tm_image_t *img, tm_rect_t r, uint32_t color)
     }
 }
 
+/* One pixel of a rounded rectangle: coverage from the distance into the
+ * corner circle (0 outside the corner squares). */
+static inline void round_px(uint32_t *px, float cov, uint32_t color)
+{
+    if (cov >= 1.0f) *px = color;
+    else if (cov > 0.0f) *px = tm_render_blend(*px, color, (unsigned)(cov * 255.0f));
+}
+
 void tm_render_round_rect(tm_image_t *img, tm_rect_t r, int radius, uint32_t color,
                           tm_rect_t clip)
 {
     tm_rect_t c = tm_rect_intersect(tm_rect_intersect(r, clip), (tm_rect_t){ 0, 0, img->w, img->h });
+    if (tm_rect_empty(c)) return;
     float rad = (float)radius;
+    float lx = (float)r.x + rad, hx = (float)(r.x + r.w) - rad;
+    float ly = (float)r.y + rad, hy = (float)(r.y + r.h) - rad;
+    /* columns whose centre lies between the corner circles' centres: there
+     * the distance is |dy| alone (hypotf(0, dy) is |dy| exactly), the same
+     * along the row */
+    int xi0 = (int)ceilf(lx - 0.5f), xi1 = (int)floorf(hx - 0.5f) + 1;
+    xi0 = xi0 < c.x ? c.x : xi0 > c.x + c.w ? c.x + c.w : xi0;
+    xi1 = xi1 < xi0 ? xi0 : xi1 > c.x + c.w ? c.x + c.w : xi1;
     for (int y = c.y; y < c.y + c.h; y++) {
         uint32_t *row = img->px + (size_t)y * img->stride;
         float py = (float)y + 0.5f;
-        for (int x = c.x; x < c.x + c.w; x++) {
+        float cy = py < ly ? ly : py > hy ? hy : py;
+        float dy = py - cy;
+        for (int x = c.x; x < xi0; x++) {
             float px = (float)x + 0.5f;
-            /* distance into the corner circle, when in a corner square */
-            float cx = px < r.x + rad ? r.x + rad : px > r.x + r.w - rad ? r.x + r.w - rad : px;
-            float cy = py < r.y + rad ? r.y + rad : py > r.y + r.h - rad ? r.y + r.h - rad : py;
-            float d = hypotf(px - cx, py - cy);
-            float cov = rad + 0.5f - d;
-            if (cov >= 1.0f) row[x] = color;
-            else if (cov > 0.0f) row[x] = tm_render_blend(row[x], color, (unsigned)(cov * 255.0f));
+            float cx = px < lx ? lx : px > hx ? hx : px;
+            float dx = px - cx;
+            round_px(&row[x], rad + 0.5f - (dy == 0.0f ? fabsf(dx) : hypotf(dx, dy)), color);
+        }
+        float cov = rad + 0.5f - fabsf(dy);
+        if (cov >= 1.0f) for (int x = xi0; x < xi1; x++) row[x] = color;
+        else if (cov > 0.0f) for (int x = xi0; x < xi1; x++) round_px(&row[x], cov, color);
+        for (int x = xi1; x < c.x + c.w; x++) {
+            float px = (float)x + 0.5f;
+            float cx = px < lx ? lx : px > hx ? hx : px;
+            float dx = px - cx;
+            round_px(&row[x], rad + 0.5f - (dy == 0.0f ? fabsf(dx) : hypotf(dx, dy)), color);
         }
     }
 }

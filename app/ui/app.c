@@ -123,6 +123,7 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
         app_frame_changed(app);
     }
     app_export_check(app);
+    app_layers_prepare(app);
     app_hint_work(app);
     app_guess_work(app);
     app_chooser_tick(app);

@@ -232,6 +232,23 @@ typedef struct {
     char bar[64];               /* the status line in the message bar        */
 } tm_app_shown_t;
 
+/* One frame's ink as coverage at canvas resolution (layers.c): the
+ * strokes' masks folded in frame order ("over": c + a − c·a/255), once at
+ * full strength (the current frame's ink) and once at the onion skin's
+ * alpha.  ids and rects are the strokes it was drawn from, so a changed
+ * frame redraws only where its stroke list changed. */
+typedef struct {
+    tm_frame_id_t id;           /* 0: empty slot                              */
+    uint32_t version;           /* the frame version the list was taken at    */
+    int side;                   /* canvas side it was drawn at                */
+    uint32_t n, built;          /* strokes listed; folded in so far           */
+    uint32_t used;              /* least recently used goes                   */
+    tm_stroke_id_t ids[TM_MAX_FRAME_STROKES];
+    tm_rect_t rects[TM_MAX_FRAME_STROKES];   /* canvas pixels                  */
+    uint8_t ink[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
+    uint8_t onion[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
+} tm_layer_t;
+
 /* The screen's pixels and the caches behind them (drawn before they are
  * read; tm_app_init leaves them alone). */
 typedef struct {
@@ -241,6 +258,14 @@ typedef struct {
     uint8_t cache_mask[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
     tm_thumb_t thumbs[TM_THUMB_CACHE];
     uint32_t thumb_clock;
+    tm_layer_t layers[TM_CANVAS_LAYERS];
+    uint32_t layer_clock;
+    /* the static hint's shadow at canvas resolution, as blend alpha;
+     * shadow_side 0: to be drawn again */
+    uint8_t shadow[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
+    int shadow_side;
+    uint32_t diff_pos[TM_MAX_STROKES];          /* layers.c scratch, kept clear */
+    tm_stroke_id_t diff_ids[TM_MAX_STROKES];
 } tm_app_pixels_t;
 
 typedef struct {

@@ -7,6 +7,8 @@
  *   layout.c       where things go; the buttons' states and actions, keys
  *   compose.c      dirty rectangles, the canvas cache, the screen's pixels
  *                  (with every overlay; the strip draws itself)
+ *   layers.c       the layers the canvas cache is composed from: each
+ *                  frame's ink as coverage, the shadow
  *   strip.c        the frame strip and its thumbnails
  *   pen.c          the pen: press, move and lift on buttons, strip, canvas
  *   skeleton_ui.c  the moving hint: skeleton marking, the rig, next frames
@@ -82,6 +84,16 @@ void app_canvas_dirty_doc(tm_app_t *app, const float *bb);  /* re-compose a doc 
 void app_strip_invalidate(tm_app_t *app);
 void app_buttons_invalidate(tm_app_t *app);
 
+/* ---- layers.c ------------------------------------------------------------------ */
+void app_layers_flush(tm_app_t *app);               /* the document was replaced */
+void app_shadow_stale(tm_app_t *app);               /* the hint image changed */
+/* The layer of frame index, up to date (drawn now if it must be). */
+const tm_layer_t *app_layer_get(tm_app_t *app, uint32_t index);
+void app_layers_prepare(tm_app_t *app);             /* one idle slice per display frame */
+/* Composes cache pixels r: paper, onion skins, shadow and (with_ink) the
+ * current frame's ink, as the state shows them. */
+void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink);
+
 /* ---- layout.c ------------------------------------------------------------------- */
 void app_buttons_update(tm_app_t *app);             /* enabled/toggled from the state */
 void app_button_activate(tm_app_t *app, int id);
@@ -115,7 +127,8 @@ void app_anim_next(tm_app_t *app, int n);
 /* ---- hint_ui.c -------------------------------------------------------------------- */
 void app_hint_request(tm_app_t *app, const float *bbox);  /* bbox: doc box changed, NULL: all */
 void app_hint_work(tm_app_t *app);                  /* one slice per display frame */
-void app_hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r);
+/* The shadow under the strokes as blend alpha, side × side canvas pixels. */
+void app_hint_shadow(tm_app_t *app, uint8_t *out, int side);
 
 /* ---- kiosk.c -------------------------------------------------------------------- */
 void app_kiosk_tick(tm_app_t *app);

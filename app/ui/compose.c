@@ -45,6 +45,7 @@ void app_dirty_add(tm_app_t *app, tm_rect_t r)
 
 void tm_app_invalidate(tm_app_t *app)
 {
+    app_layers_flush(app);
     app->dirty.n = 0;
     app_dirty_add(app, (tm_rect_t){ 0, 0, app->layout.w, app->layout.h });
     app->dirty.canvas_stale = 1;
@@ -73,20 +74,11 @@ static void canvas_compose(tm_app_t *app, tm_rect_t r)
     tm_image_t img = app_cache_image(app);
     r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, img.w, img.h });
     if (tm_rect_empty(r)) return;
-    tm_render_fill(&img, r, COL_PAPER);
     tm_doc_t *d = &app->doc;
-    if (app->pen.onion && !app->play.playing) {
-        if (d->cur > 0)
-            tm_render_frame_strokes(&img, app->px.cache_mask, d, tm_doc_frame_at(d, d->cur - 1),
-                                    app->layout.to_cache, r, COL_ONION_PREV, ONION_ALPHA);
-        if (d->cur + 1 < d->n_frames)
-            tm_render_frame_strokes(&img, app->px.cache_mask, d, tm_doc_frame_at(d, d->cur + 1),
-                                    app->layout.to_cache, r, COL_ONION_NEXT, ONION_ALPHA);
-    }
-    if (app->hint.show && app->hint.have && !app->play.playing) app_hint_layer(app, &img, r);
     const tm_frame_t *f = tm_doc_frame_at(d, d->cur);
     if (app->moving.rig_view && app->moving.anim.rig.frame_index == d->cur && app->moving.anim.rig.n_strokes) {
         /* the Rig view: each stroke in the colour of the bone that moves it */
+        app_canvas_layers(app, &img, r, 0);
         for (uint32_t i = 0; i < f->n; i++) {
             const tm_stroke_t *st = tm_doc_stroke_c(d, f->strokes[i]);
             int bone = tm_rig_stroke_dominant_bone(&app->moving.anim.rig, i);
@@ -95,7 +87,7 @@ static void canvas_compose(tm_app_t *app, tm_rect_t r)
                              app->layout.to_cache, r, col, 255);
         }
     } else {
-        tm_render_frame_strokes(&img, app->px.cache_mask, d, f, app->layout.to_cache, r, COL_INK, 255);
+        app_canvas_layers(app, &img, r, 1);
     }
 }
 

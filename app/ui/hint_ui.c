@@ -7,19 +7,19 @@
 #include <string.h>
 
 /* The shadow under the strokes: the hint image (300×300) sampled
- * bilinearly at canvas resolution, faint and tinted. */
-void app_hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r)
+ * bilinearly at canvas resolution, faint (blend alpha for the tint). */
+void app_hint_shadow(tm_app_t *app, uint8_t *out, int side)
 {
     const uint8_t *h = app->hint.px;
-    float k = (float)TM_STATIC_HINT_SIZE / (float)img->w;
-    for (int y = r.y; y < r.y + r.h; y++) {
+    float k = (float)TM_STATIC_HINT_SIZE / (float)side;
+    for (int y = 0; y < side; y++) {
         float fy = ((float)y + 0.5f) * k - 0.5f;
         int y0 = (int)fy;
         float wy = fy - (float)y0;
         if (y0 < 0) { y0 = 0; wy = 0; }
         int y1 = y0 + 1 < TM_STATIC_HINT_SIZE ? y0 + 1 : y0;
-        uint32_t *row = img->px + (size_t)y * img->stride;
-        for (int x = r.x; x < r.x + r.w; x++) {
+        uint8_t *row = out + (size_t)y * (size_t)side;
+        for (int x = 0; x < side; x++) {
             float fx = ((float)x + 0.5f) * k - 0.5f;
             int x0 = (int)fx;
             float wx = fx - (float)x0;
@@ -27,8 +27,7 @@ void app_hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r)
             int x1 = x0 + 1 < TM_STATIC_HINT_SIZE ? x0 + 1 : x0;
             float v = (1 - wy) * ((1 - wx) * h[y0 * TM_STATIC_HINT_SIZE + x0] + wx * h[y0 * TM_STATIC_HINT_SIZE + x1]) +
                       wy * ((1 - wx) * h[y1 * TM_STATIC_HINT_SIZE + x0] + wx * h[y1 * TM_STATIC_HINT_SIZE + x1]);
-            unsigned a = (unsigned)(v * 0.55f);   /* faint: the visitor's strokes stay on top */
-            if (a) row[x] = tm_render_blend(row[x], COL_HINT, a);
+            row[x] = (uint8_t)(unsigned)(v * 0.55f);   /* faint: the visitor's strokes stay on top */
         }
     }
 }
@@ -63,6 +62,7 @@ void app_hint_work(tm_app_t *app)
     if (img) memcpy(app->hint.px, img, sizeof app->hint.px);
     else memset(app->hint.px, 0, sizeof app->hint.px);
     app->hint.have = img != NULL;
+    app_shadow_stale(app);
     /* said only about a drawing: an empty frame simply has no shadow */
     if (!img && tm_doc_frame_at(&app->doc, app->doc.cur)->n)
         tm_app_say(app, "No figure in the database looks like this drawing yet; draw a little more.");

@@ -159,13 +159,9 @@ void app_pen_up(tm_app_t *app, const tm_event_t *ev)
         app_report(app, st);
         const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, id);
         if (s) {
-            /* Blend just the new stroke into the cache: it is on top. */
-            tm_image_t img = app_cache_image(app);
-            tm_rect_t all = { 0, 0, img.w, img.h };
-            tm_render_stroke(&img, app->px.cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
-                             s->width, app->layout.to_cache, all, COL_INK, 255);
-            tm_rect_t r = tm_render_doc_rect(s->bbox, app->layout.to_screen, 2);
-            app_dirty_add(app, tm_rect_intersect(r, app->layout.canvas));
+            /* the new stroke is folded on top of the frame's layer and
+             * the cache composed again around it */
+            app_canvas_dirty_doc(app, s->bbox);
             if (app->cfg.hint_live || app->hint.have || app->hint.show) app_hint_request(app, s->bbox);
         } else {
             app_canvas_invalidate(app);
