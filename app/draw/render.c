@@ -85,6 +85,52 @@ tm_rect_t tm_render_doc_rect(const float *bb, tm_xform_t xf, int pad)
     return (tm_rect_t){ x0, y0, x1 - x0, y1 - y0 };
 }
 
+/* The columns of row py (relative to the capsule's start) whose pixel
+ * centres may lie within distance R of the segment (0,0)–(dx,dy): the
+ * row's cut through the stadium, widened by a pixel against rounding.
+ * Pixels outside it get no coverage from the capsule. */
+static int stadium_span(float py, float dx, float dy, float len2, float R, float *xl, float *xr)
+{
+    float lo = 1e30f, hi = -1e30f;
+    if (fabsf(py) < R) {
+        float w = sqrtf(R * R - py * py);
+        lo = -w; hi = w;
+    }
+    float qy = py - dy;
+    if (fabsf(qy) < R) {
+        float w = sqrtf(R * R - qy * qy);
+        if (dx - w < lo) lo = dx - w;
+        if (dx + w > hi) hi = dx + w;
+    }
+    if (len2 > 1e-12f) {
+        /* the band: 0 ≤ t ≤ 1 and distance to the line below R */
+        float len = sqrtf(len2), a = -1e30f, b = 1e30f;
+        if (fabsf(dx) > 1e-6f) {
+            float t0 = -py * dy / dx, t1 = (len2 - py * dy) / dx;
+            a = t0 < t1 ? t0 : t1;
+            b = t0 < t1 ? t1 : t0;
+        } else if (py * dy < 0 || py * dy > len2) {
+            a = 1; b = 0;
+        }
+        if (fabsf(dy) > 1e-6f) {
+            float p0 = (py * dx - R * len) / dy, p1 = (py * dx + R * len) / dy;
+            float q0 = p0 < p1 ? p0 : p1, q1 = p0 < p1 ? p1 : p0;
+            if (q0 > a) a = q0;
+            if (q1 < b) b = q1;
+        } else if (fabsf(py) >= R) {
+            a = 1; b = 0;
+        }
+        if (a <= b) {
+            if (a < lo) lo = a;
+            if (b > hi) hi = b;
+        }
+    }
+    if (lo > hi) return 0;
+    *xl = lo - 0.0625f;
+    *xr = hi + 0.0625f;
+    return 1;
+}
+
 /* Coverage of one tapered capsule from (ax, ay, ra) to (bx, by, rb). */
 static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra,
                          float bx, float by, float rb, tm_rect_t clip)
@@ -97,10 +143,17 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
     float dx = bx - ax, dy = by - ay;
     float len2 = dx * dx + dy * dy;
     float inv = len2 > 1e-12f ? 1.0f / len2 : 0.0f;
+    float R = rmax + 0.5f;
     for (int y = box.y; y < box.y + box.h; y++) {
         uint8_t *row = mask + (size_t)y * stride;
         float py = (float)y + 0.5f - ay;
-        for (int x = box.x; x < box.x + box.w; x++) {
+        float sl, sr;
+        if (!stadium_span(py, dx, dy, len2, R, &sl, &sr)) continue;
+        /* pixel x has px = x + 0.5 − ax */
+        float fl = ceilf(sl + ax - 0.5f), fr = floorf(sr + ax - 0.5f);
+        int xa = fl > (float)box.x ? (int)fl : box.x;
+        int xb = fr < (float)(box.x + box.w - 1) ? (int)fr : box.x + box.w - 1;
+        for (int x = xa; x <= xb; x++) {
             float px = (float)x + 0.5f - ax;
             float t = (px * dx + py * dy) * inv;
             t = t < 0 ? 0 : t > 1 ? 1 : t;

@@ -282,7 +282,15 @@ static void shown_check(tm_app_t *app)
 static void compose(tm_app_t *app, tm_rect_t r)
 {
     tm_image_t img = app_fb_image(app);
-    tm_render_fill(&img, r, COL_BG);
+    /* the background around the canvas (the canvas copy covers the rest) */
+    tm_rect_t cv = tm_rect_intersect(app->layout.canvas, r);
+    if (tm_rect_empty(cv)) tm_render_fill(&img, r, COL_BG);
+    else {
+        tm_render_fill(&img, (tm_rect_t){ r.x, r.y, r.w, cv.y - r.y }, COL_BG);
+        tm_render_fill(&img, (tm_rect_t){ r.x, cv.y + cv.h, r.w, r.y + r.h - cv.y - cv.h }, COL_BG);
+        tm_render_fill(&img, (tm_rect_t){ r.x, cv.y, cv.x - r.x, cv.h }, COL_BG);
+        tm_render_fill(&img, (tm_rect_t){ cv.x + cv.w, cv.y, r.x + r.w - cv.x - cv.w, cv.h }, COL_BG);
+    }
     /* title and message */
     tm_rect_t brand = app_title_rect(app);
     tm_text_draw_centred(&app->text, TM_FONT_TITLE, "TraceMove", brand, COL_TEXT, img.px, img.stride, r);

@@ -237,7 +237,19 @@ void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink
         const uint8_t *a = op ? op + o : zero, *b = on ? on + o : zero;
         const uint8_t *s = sh ? sh + o : zero, *k = ik ? ik + o : zero;
         uint32_t *row = img->px + (size_t)y * img->stride;
-        for (int x = r.x; x < r.x + r.w; x++) {
+        int x = r.x;
+        while (x < r.x + r.w) {
+            /* eight pixels no layer covers at a time */
+            if (x + 8 <= r.x + r.w) {
+                uint64_t wa, wb, ws, wk;
+                memcpy(&wa, a + x, 8); memcpy(&wb, b + x, 8);
+                memcpy(&ws, s + x, 8); memcpy(&wk, k + x, 8);
+                if (!(wa | wb | ws | wk)) {
+                    for (int i = 0; i < 8; i++) row[x + i] = COL_PAPER;
+                    x += 8;
+                    continue;
+                }
+            }
             unsigned pa = a[x], pb = b[x], ps = s[x], pk = k[x];
             uint32_t c = COL_PAPER;
             if (pa | pb | ps | pk) {
@@ -246,7 +258,7 @@ void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink
                 if (ps) c = tm_render_blend(c, COL_HINT, ps);
                 if (pk) c = pk == 255 ? COL_INK : tm_render_blend(c, COL_INK, pk);
             }
-            row[x] = c;
+            row[x++] = c;
         }
     }
 }

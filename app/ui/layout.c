@@ -215,7 +215,9 @@ void app_button_activate(tm_app_t *app, int id)
     case TM_BTN_NEXT: tm_doc_frame_goto(d, d->cur + 1); app_frame_changed(app); break;
     case TM_BTN_COUNT: break;
     }
-    app_buttons_invalidate(app);
+    /* the button itself (its press shown); the others repaint when their
+     * state or label changes (app_buttons_update) */
+    app_dirty_add(app, app->layout.buttons[id].r);
 }
 
 const char *app_button_reason(const tm_app_t *app, int id)

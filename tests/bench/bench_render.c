@@ -215,6 +215,46 @@ static void count_move(int reps)
     }
 }
 
+static void key(int k)
+{
+    tm_event_t ev = { .type = TM_EV_KEY, .key = k };
+    tm_app_event(&app, &ev);
+}
+
+/* n_frames frames of per_frame wavy strokes each (a little apart from
+ * frame to frame, as an animation is), the first frame current. */
+static void draw_frames(int n_frames, int per_frame)
+{
+    uint32_t t = 1000;
+    tm_rect_t rects[TM_MAX_DIRTY];
+    for (int f = 0; f < n_frames; f++) {
+        if (f) key(TM_KEY_ADD_FRAME);
+        for (int s = 0; s < per_frame; s++) {
+            float x0 = 40 + (float)((s * 97) % 500) + (float)f, y0 = 40 + (float)((s * 61) % 500);
+            send(TM_EV_PEN_DOWN, x0, y0, 0.4f, t);
+            for (int i = 1; i < 40; i++)
+                send(TM_EV_PEN_MOVE, x0 + (float)i * 1.5f, y0 + 8 * sinf((float)i * 0.3f + (float)f), 0.4f + 0.015f * (float)i, t += 4);
+            send(TM_EV_PEN_UP, x0 + 60, y0, 0, t += 4);
+        }
+    }
+    while (app.doc.cur > 0) key(TM_KEY_PREV_FRAME);
+    tm_app_render(&app, rects, TM_MAX_DIRTY);
+}
+
+static uint32_t clock_ms = 100000;
+
+/* n display frames at 60 Hz with nothing new from the pen. */
+static void idle(int n)
+{
+    tm_rect_t rects[TM_MAX_DIRTY];
+    for (int i = 0; i < n; i++) {
+        tm_app_tick(&app, clock_ms += 17);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+    }
+}
+
+/* The whole screen from nothing (a new document, a resize): every cache
+ * emptied, the screen drawn again. */
 static void count_full(int reps, int w, int h)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
@@ -226,22 +266,83 @@ static void count_full(int reps, int w, int h)
     }
 }
 
-/* Playback: each step shows the next frame (canvas re-composed, strip). */
-static void count_play(int reps)
+/* A tap on Next (back with Prev at the end) in a 12-frame animation of
+ * 100 strokes a frame, onion skins on, then the four idle display frames
+ * before the next tap (the neighbours' layers are prepared there): per
+ * tap, everything the station does until the next one. */
+static void count_frame(int reps, int w, int h)
+{
+    app_start(w, h);
+    draw_frames(12, 100);
+    idle(40);
+    int dir = 1;
+    for (int i = 0; i < reps; i++) {
+        if (app.doc.cur + 1 >= app.doc.n_frames) dir = -1;
+        if (app.doc.cur == 0) dir = 1;
+        key(dir > 0 ? TM_KEY_NEXT_FRAME : TM_KEY_PREV_FRAME);
+        idle(5);
+    }
+}
+
+/* The worst frame change: a jump three frames on with nothing prepared,
+ * so the new frame and both neighbours are drawn from their strokes
+ * (48 frames of 100 strokes, onion skins on, no idle frames between). */
+static void count_jump(int reps, int w, int h)
+{
+    tm_rect_t rects[TM_MAX_DIRTY];
+    app_start(w, h);
+    draw_frames(48, 100);
+    if (reps > 15) reps = 15;
+    for (int i = 0; i < reps; i++) {
+        key(TM_KEY_NEXT_FRAME);
+        key(TM_KEY_NEXT_FRAME);
+        key(TM_KEY_NEXT_FRAME);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+    }
+}
+
+/* Undo and redo, in turn, of a stroke that crosses the whole canvas, on
+ * the 200-stroke drawing: every stroke under it is drawn again there. */
+static void count_undo(int reps)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
     app_start(1280, 800);
     draw_scene(200);
-    tm_event_t key = { .type = TM_EV_KEY, .key = TM_KEY_PLAY };
-    tm_app_event(&app, &key);
-    uint32_t t = 200000;
-    tm_app_tick(&app, t);
+    uint32_t t = 50000;
+    send(TM_EV_PEN_DOWN, 5, 5, 0.8f, t);
+    for (int i = 1; i <= 400; i++)
+        send(TM_EV_PEN_MOVE, 5 + (float)i * 1.45f, 300 + 290 * sinf((float)i * 0.05f), 0.8f, t += 4);
+    send(TM_EV_PEN_UP, 590, 300, 0, t += 4);
     tm_app_render(&app, rects, TM_MAX_DIRTY);
     for (int i = 0; i < reps; i++) {
-        t += 84;
-        tm_app_tick(&app, t);
+        key(i % 2 ? TM_KEY_REDO : TM_KEY_UNDO);
         tm_app_render(&app, rects, TM_MAX_DIRTY);
     }
+}
+
+/* A mode change: onion skins off and on, in turn. */
+static void count_onion(int reps)
+{
+    tm_rect_t rects[TM_MAX_DIRTY];
+    app_start(1280, 800);
+    draw_scene(200);
+    for (int i = 0; i < reps; i++) {
+        key(TM_KEY_ONION);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+    }
+}
+
+/* Playback at 12 fps on a 60 Hz display: per step the next frame is shown
+ * and four idle display frames follow (where the frame after it is
+ * prepared when it is not kept).  n_frames 0: the 200-stroke drawing. */
+static void count_play(int reps, int n_frames)
+{
+    app_start(1280, 800);
+    if (n_frames) draw_frames(n_frames, 100);
+    else draw_scene(200);
+    key(TM_KEY_PLAY);
+    idle(30);
+    for (int i = 0; i < reps; i++) idle(5);
 }
 
 int main(int argc, char **argv)
@@ -256,7 +357,14 @@ int main(int argc, char **argv)
     if (only && !strcmp(only, "move")) { count_move(reps); return 0; }
     if (only && !strcmp(only, "full")) { count_full(reps, 1280, 800); return 0; }
     if (only && !strcmp(only, "full1080")) { count_full(reps, 1920, 1080); return 0; }
-    if (only && !strcmp(only, "play")) { count_play(reps); return 0; }
+    if (only && !strcmp(only, "frame")) { count_frame(reps, 1280, 800); return 0; }
+    if (only && !strcmp(only, "frame1080")) { count_frame(reps, 1920, 1080); return 0; }
+    if (only && !strcmp(only, "jump")) { count_jump(reps, 1280, 800); return 0; }
+    if (only && !strcmp(only, "jump1080")) { count_jump(reps, 1920, 1080); return 0; }
+    if (only && !strcmp(only, "undo")) { count_undo(reps); return 0; }
+    if (only && !strcmp(only, "onion")) { count_onion(reps); return 0; }
+    if (only && !strcmp(only, "play")) { count_play(reps, 0); return 0; }
+    if (only && !strcmp(only, "play24")) { count_play(reps, 24); return 0; }
     if (!only || !strcmp(only, "latency")) bench_latency(reps ? reps : 5000, quiet);
     if (!only || !strcmp(only, "redraw")) {
         bench_redraw(1280, 800, reps ? reps : 30, quiet);
