@@ -23,12 +23,16 @@ void app_dirty_add(tm_app_t *app, tm_rect_t r)
 {
     r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, app->layout.w, app->layout.h });
     if (tm_rect_empty(r)) return;
-    /* Merge with an overlapping rectangle when the union wastes little. */
+    /* Merge with a rectangle when the union wastes little over the area
+     * the two cover (overlapping ones too: the canvas and the strip that
+     * overlaps its border are not one screen-wide rectangle). */
     for (int i = 0; i < app->dirty.n; i++) {
         tm_rect_t u = tm_rect_union(app->dirty.rects[i], r);
+        tm_rect_t ov = tm_rect_intersect(app->dirty.rects[i], r);
         long area = (long)u.w * u.h;
         long sum = (long)app->dirty.rects[i].w * app->dirty.rects[i].h + (long)r.w * r.h;
-        if (!tm_rect_empty(tm_rect_intersect(app->dirty.rects[i], r)) || area <= sum * 5 / 4) {
+        if (!tm_rect_empty(ov)) sum -= (long)ov.w * ov.h;
+        if (area <= sum * 5 / 4) {
             app->dirty.rects[i] = u;
             return;
         }

@@ -1,0 +1,173 @@
+/* test_layers.c — the canvas's cached layers (app/ui/layers.c) against a
+ * picture drawn from scratch.  Two stations get the same pen events; one
+ * renders incrementally (its layers edited by each stroke, erase, undo,
+ * redo, frame change, onion toggle, shadow change, playback and idle
+ * preparation), the other empties every cache before each render.  After
+ * every step the two screens must be identical, pixel for pixel. */
+#include "tm_test.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#include "ui/app.h"
+#include "ui/app_internal.h"
+#include "pen_script.h"
+
+static tm_app_t inc, ref;
+static pen_script_t pi, pr;
+
+static void start(tm_app_t *a, pen_script_t *ps)
+{
+    tm_app_config_t cfg = { .width = 1280, .height = 800 };
+    char err[1024];
+    assert_int_equal(tm_app_init(a, &cfg, err, sizeof err), 0);
+    ps_init(ps, a, 1000);
+}
+
+static void same(const char *step)
+{
+    ps_render(&pi);
+    tm_app_invalidate(&ref);
+    ps_render(&pr);
+    long n = (long)inc.layout.w * inc.layout.h, differ = 0;
+    for (long i = 0; i < n; i++) differ += inc.px.fb[i] != ref.px.fb[i];
+    if (differ) fail_msg("after %s: %ld pixels differ from the picture drawn from scratch", step, differ);
+}
+
+static void line(float x0, float y0, float x1, float y1)
+{
+    ps_line(&pi, x0, y0, x1, y1);
+    ps_line(&pr, x0, y0, x1, y1);
+}
+
+static void wave(float y, float p)
+{
+    float w[] = { 60, y, 160, y - 60, 260, y + 50, 360, y - 40, 460, y + 60, 560, y };
+    ps_stroke(&pi, TM_DEVICE_TOOL_PEN, w, 6, 2.0f, 0.1f, p);
+    ps_stroke(&pr, TM_DEVICE_TOOL_PEN, w, 6, 2.0f, 0.1f, p);
+}
+
+static void erase(float x0, float y0, float x1, float y1)
+{
+    float cut[4] = { x0, y0, x1, y1 };
+    ps_stroke(&pi, TM_DEVICE_TOOL_ERASER, cut, 2, 2.0f, 1, 1);
+    ps_stroke(&pr, TM_DEVICE_TOOL_ERASER, cut, 2, 2.0f, 1, 1);
+}
+
+static void tap(int button)
+{
+    ps_tap_button(&pi, button);
+    ps_tap_button(&pr, button);
+}
+
+static void advance(uint32_t ms)
+{
+    ps_advance(&pi, ms);
+    ps_advance(&pr, ms);
+}
+
+static void test_edits_match_scratch(void **st)
+{
+    (void)st;
+    start(&inc, &pi);
+    start(&ref, &pr);
+    line(50, 50, 550, 90);
+    wave(300, 1.0f);
+    same("two strokes");
+    line(300, 40, 310, 560);           /* over both: overlapping coverage */
+    same("a crossing stroke");
+    tap(TM_BTN_DUP);
+    same("duplicate frame");
+    wave(420, 0.6f);
+    same("a stroke on the second frame (onion under it)");
+    tap(TM_BTN_ADD);
+    line(100, 500, 500, 520);
+    same("a third frame");
+    advance(200);                      /* neighbours prepared in idle frames */
+    tap(TM_BTN_PREV);
+    same("back one frame (both onion skins)");
+    erase(300, 250, 310, 350);
+    same("erasing across strokes");
+    tap(TM_BTN_UNDO);
+    same("undo of the erase");
+    tap(TM_BTN_UNDO);
+    same("undo of a stroke");
+    tap(TM_BTN_REDO);
+    same("redo");
+    tap(TM_BTN_PREV);
+    same("to the first frame");
+    tap(TM_BTN_ONION);
+    same("onion skins off");
+    tap(TM_BTN_NEXT);
+    tap(TM_BTN_ONION);
+    same("onion skins on, on another frame");
+    tap(TM_BTN_PLAY);
+    advance(100);
+    same("playback");
+    advance(300);
+    same("playback, frames later");
+    tap(TM_BTN_PLAY);
+    same("stopped");
+    tap(TM_BTN_DEL);
+    same("frame deleted");
+}
+
+/* The shadow as the hint engine leaves it: a new image, shown, then off. */
+static void test_shadow_change_matches_scratch(void **st)
+{
+    (void)st;
+    start(&inc, &pi);
+    start(&ref, &pr);
+    wave(300, 1.0f);
+    for (int k = 0; k < 2; k++) {
+        for (tm_app_t *a = &inc; a; a = a == &inc ? &ref : NULL) {
+            for (int i = 0; i < TM_STATIC_HINT_PIXELS; i++) a->hint.px[i] = (uint8_t)((i * (7 + k * 13)) % 251);
+            a->hint.have = a->hint.show = 1;
+            /* what app_hint_work does with a finished hint */
+            app_shadow_stale(a);
+            app_canvas_invalidate(a);
+            app_dirty_add(a, a->layout.hint_box);
+        }
+        same(k ? "a second shadow" : "a shadow");
+        line(100, 100, 500, 500);
+        same("a stroke over the shadow");
+    }
+    tap(TM_BTN_SHOWHINT);
+    same("shadow hidden");
+}
+
+/* More frames than the pool keeps: layers are reused and drawn again. */
+static void test_pool_reuse_matches_scratch(void **st)
+{
+    (void)st;
+    start(&inc, &pi);
+    start(&ref, &pr);
+    int n = TM_CANVAS_LAYERS + 4;
+    for (int f = 0; f < n; f++) {
+        if (f) tap(TM_BTN_ADD);
+        line(50 + 20 * (float)f, 100, 400, 100 + 25 * (float)f);
+    }
+    char what[64];
+    for (int i = 0; i < n; i++) {
+        tap(TM_BTN_PREV);
+        advance(32);
+        snprintf(what, sizeof what, "stepping back to frame %u", inc.doc.cur + 1);
+        same(what);
+    }
+    /* a frame edited while its layer was out of the pool */
+    line(30, 550, 570, 560);
+    for (int i = 0; i < n; i++) tap(TM_BTN_NEXT);
+    advance(64);
+    for (int i = 0; i < n; i++) tap(TM_BTN_PREV);
+    same("back to the edited frame after a trip through all");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_edits_match_scratch),
+        cmocka_unit_test(test_shadow_change_matches_scratch),
+        cmocka_unit_test(test_pool_reuse_matches_scratch),
+    };
+    return cmocka_run_group_tests_name("layers", tests, NULL, NULL);
+}
