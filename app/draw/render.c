@@ -4,17 +4,6 @@
 #include <math.h>
 #include <string.h>
 
-uint32_t tm_render_blend(uint32_t dst, uint32_t src, unsigned a)
-{
-    /* (x·a + y·(255 − a)) / 255 with exact rounding, per channel. */
-    unsigned ia = 255 - a;
-    unsigned rb = ((src & 0xff00ffu) * a + (dst & 0xff00ffu) * ia) + 0x800080u;
-    unsigned g = ((src & 0x00ff00u) * a + (dst & 0x00ff00u) * ia) + 0x008000u;
-    rb = ((rb + ((rb >> 8) & 0xff00ffu)) >> 8) & 0xff00ffu;
-    g = ((g + ((g >> 8) & 0x00ff00u)) >> 8) & 0x00ff00u;
-    return rb | g;
-}
-
 void tm_render_fill(tm_image_t *img, tm_rect_t r, uint32_t color)
 {
     r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, img->w, img->h });
@@ -154,6 +143,7 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
         int xa = fl > (float)box.x ? (int)fl : box.x;
         int xb = fr < (float)(box.x + box.w - 1) ? (int)fr : box.x + box.w - 1;
         for (int x = xa; x <= xb; x++) {
+            if (row[x] == 255) continue;   /* full already: max() cannot raise it */
             float px = (float)x + 0.5f - ax;
             float t = (px * dx + py * dy) * inv;
             t = t < 0 ? 0 : t > 1 ? 1 : t;

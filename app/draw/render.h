@@ -31,8 +31,17 @@ void tm_render_round_rect(tm_image_t *img, tm_rect_t r, int radius, uint32_t col
                           tm_rect_t clip);
 void tm_render_frame_rect(tm_image_t *img, tm_rect_t r, int thickness, uint32_t color,
                           tm_rect_t clip);
-/* Blends color over the image with 8-bit coverage alpha (0..255). */
-uint32_t tm_render_blend(uint32_t dst, uint32_t src, unsigned a);
+/* Blends color over the image with 8-bit coverage alpha (0..255):
+ * (x·a + y·(255 − a)) / 255 with exact rounding, per channel. */
+static inline uint32_t tm_render_blend(uint32_t dst, uint32_t src, unsigned a)
+{
+    unsigned ia = 255 - a;
+    unsigned rb = ((src & 0xff00ffu) * a + (dst & 0xff00ffu) * ia) + 0x800080u;
+    unsigned g = ((src & 0x00ff00u) * a + (dst & 0x00ff00u) * ia) + 0x008000u;
+    rb = ((rb + ((rb >> 8) & 0xff00ffu)) >> 8) & 0xff00ffu;
+    g = ((g + ((g >> 8) & 0x00ff00u)) >> 8) & 0x00ff00u;
+    return rb | g;
+}
 
 /* Pixel bounds of document box bb under xf, grown by pad pixels. */
 tm_rect_t tm_render_doc_rect(const float *bb, tm_xform_t xf, int pad);
