@@ -103,7 +103,7 @@
 #define TM_CANVAS_LAYERS 12
 #endif
 #ifndef TM_LAYER_SLICE_SAMPLES
-#define TM_LAYER_SLICE_SAMPLES 2000
+#define TM_LAYER_SLICE_SAMPLES 1000
 #endif
 #ifndef TM_MAX_EVENTS
 #define TM_MAX_EVENTS 512            /* input events taken per display frame */

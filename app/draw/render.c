@@ -120,6 +120,46 @@ static int stadium_span(float py, float dx, float dy, float len2, float R, float
     return 1;
 }
 
+/* The coverage of pixels [x, x + 8) of one capsule row into row, with
+ * Advanced SIMD on aarch64: the same IEEE operations in the same order as
+ * the scalar loop in capsule() (no fused multiply-add), so the same bytes. */
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#include <arm_neon.h>
+#define CAPSULE_SIMD 1
+static inline uint32x4_t capsule4(int x, float ax, float py, float pdy, float dx, float dy, float inv,
+                                  float ra, float rbra)
+{
+    static const int32_t lane[4] = { 0, 1, 2, 3 };
+    float32x4_t px = vsubq_f32(vaddq_f32(vcvtq_f32_s32(vaddq_s32(vdupq_n_s32(x), vld1q_s32(lane))),
+                                         vdupq_n_f32(0.5f)), vdupq_n_f32(ax));
+    float32x4_t t = vmulq_f32(vaddq_f32(vmulq_f32(px, vdupq_n_f32(dx)), vdupq_n_f32(pdy)), vdupq_n_f32(inv));
+    t = vbslq_f32(vcltq_f32(t, vdupq_n_f32(0.0f)), vdupq_n_f32(0.0f), t);
+    t = vbslq_f32(vcgtq_f32(t, vdupq_n_f32(1.0f)), vdupq_n_f32(1.0f), t);
+    float32x4_t ex = vsubq_f32(px, vmulq_f32(t, vdupq_n_f32(dx)));
+    float32x4_t ey = vsubq_f32(vdupq_n_f32(py), vmulq_f32(t, vdupq_n_f32(dy)));
+    float32x4_t r = vaddq_f32(vdupq_n_f32(ra), vmulq_f32(vdupq_n_f32(rbra), t));
+    float32x4_t d2 = vaddq_f32(vmulq_f32(ex, ex), vmulq_f32(ey, ey));
+    float32x4_t lim = vaddq_f32(r, vdupq_n_f32(0.5f));
+    uint32x4_t in = vcltq_f32(d2, vmulq_f32(lim, lim));
+    float32x4_t cov = vsubq_f32(lim, vsqrtq_f32(d2));
+    float32x4_t full = vbslq_f32(vcltq_f32(r, vdupq_n_f32(0.5f)), vmulq_f32(vdupq_n_f32(2.0f), r), vdupq_n_f32(1.0f));
+    cov = vbslq_f32(vcgtq_f32(cov, full), full, cov);
+    uint32x4_t a = vcvtq_u32_f32(vaddq_f32(vmulq_f32(cov, vdupq_n_f32(255.0f)), vdupq_n_f32(0.5f)));
+    return vandq_u32(a, in);
+}
+
+static inline void capsule8(uint8_t *row, int x, float ax, float py, float pdy, float dx, float dy, float inv,
+                            float ra, float rbra)
+{
+    uint32x4_t lo = capsule4(x, ax, py, pdy, dx, dy, inv, ra, rbra);
+    uint32x4_t hi = capsule4(x + 4, ax, py, pdy, dx, dy, inv, ra, rbra);
+    uint8x8_t a = vmovn_u16(vcombine_u16(vmovn_u32(lo), vmovn_u32(hi)));
+    vst1_u8(row + x, vmax_u8(vld1_u8(row + x), a));
+}
+#else
+#define CAPSULE_SIMD 0
+#endif
+
 /* Coverage of one tapered capsule from (ax, ay, ra) to (bx, by, rb). */
 static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra,
                          float bx, float by, float rb, tm_rect_t clip)
@@ -142,7 +182,11 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
         float fl = ceilf(sl + ax - 0.5f), fr = floorf(sr + ax - 0.5f);
         int xa = fl > (float)box.x ? (int)fl : box.x;
         int xb = fr < (float)(box.x + box.w - 1) ? (int)fr : box.x + box.w - 1;
-        for (int x = xa; x <= xb; x++) {
+        int x = xa;
+#if CAPSULE_SIMD
+        for (float pdy = py * dy; x + 7 <= xb; x += 8) capsule8(row, x, ax, py, pdy, dx, dy, inv, ra, rb - ra);
+#endif
+        for (; x <= xb; x++) {
             if (row[x] == 255) continue;   /* full already: max() cannot raise it */
             float px = (float)x + 0.5f - ax;
             float t = (px * dx + py * dy) * inv;

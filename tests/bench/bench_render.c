@@ -268,13 +268,21 @@ static void count_full(int reps, int w, int h)
 
 /* A tap on Next (back with Prev at the end) in a 12-frame animation of
  * 100 strokes a frame, onion skins on, then the four idle display frames
- * before the next tap (the neighbours' layers are prepared there): per
- * tap, everything the station does until the next one. */
-static void count_frame(int reps, int w, int h)
+ * before the next tap.  first 0: after a sweep through every frame, so
+ * the layers are kept (the tap's own cost: the canvas composed from
+ * them, the strip, the buttons); first 1: the first pass forward through
+ * 48 frames, so each step's idle frames also prepare the layer of the
+ * frame two on (TM_LAYER_SLICE_SAMPLES a display frame). */
+static void count_frame(int reps, int w, int h, int first)
 {
     app_start(w, h);
-    draw_frames(12, 100);
+    draw_frames(first ? 48 : 12, 100);
     idle(40);
+    if (!first)
+        for (int i = 0; i < 2 * 12; i++) {
+            key(i < 12 ? TM_KEY_NEXT_FRAME : TM_KEY_PREV_FRAME);
+            idle(5);
+        }
     int dir = 1;
     for (int i = 0; i < reps; i++) {
         if (app.doc.cur + 1 >= app.doc.n_frames) dir = -1;
@@ -357,8 +365,9 @@ int main(int argc, char **argv)
     if (only && !strcmp(only, "move")) { count_move(reps); return 0; }
     if (only && !strcmp(only, "full")) { count_full(reps, 1280, 800); return 0; }
     if (only && !strcmp(only, "full1080")) { count_full(reps, 1920, 1080); return 0; }
-    if (only && !strcmp(only, "frame")) { count_frame(reps, 1280, 800); return 0; }
-    if (only && !strcmp(only, "frame1080")) { count_frame(reps, 1920, 1080); return 0; }
+    if (only && !strcmp(only, "frame")) { count_frame(reps, 1280, 800, 0); return 0; }
+    if (only && !strcmp(only, "frame1080")) { count_frame(reps, 1920, 1080, 0); return 0; }
+    if (only && !strcmp(only, "framefirst")) { count_frame(reps, 1280, 800, 1); return 0; }
     if (only && !strcmp(only, "jump")) { count_jump(reps, 1280, 800); return 0; }
     if (only && !strcmp(only, "jump1080")) { count_jump(reps, 1920, 1080); return 0; }
     if (only && !strcmp(only, "undo")) { count_undo(reps); return 0; }
