@@ -120,7 +120,7 @@ static int stadium_span(float py, float dx, float dy, float len2, float R, float
     return 1;
 }
 
-/* The coverage of pixels [x, x + 8) of one capsule row into row, with
+/* The coverage of pixels [x, x + 4) of one capsule row, with
  * Advanced SIMD on aarch64: the same IEEE operations in the same order as
  * the scalar loop in capsule() (no fused multiply-add), so the same bytes. */
 #if defined(__aarch64__) && defined(__ARM_NEON)
@@ -148,27 +148,42 @@ static inline uint32x4_t capsule4(int x, float ax, float py, float pdy, float dx
     return vandq_u32(a, in);
 }
 
-static inline void capsule8(uint8_t *row, int x, float ax, float py, float pdy, float dx, float dy, float inv,
-                            float ra, float rbra)
+/* max() of four pixels' coverage into row[x .. x + 3]. */
+static inline void capsule_store4(uint8_t *row, int x, uint32x4_t a)
 {
-    uint32x4_t lo = capsule4(x, ax, py, pdy, dx, dy, inv, ra, rbra);
-    uint32x4_t hi = capsule4(x + 4, ax, py, pdy, dx, dy, inv, ra, rbra);
-    uint8x8_t a = vmovn_u16(vcombine_u16(vmovn_u32(lo), vmovn_u32(hi)));
-    vst1_u8(row + x, vmax_u8(vld1_u8(row + x), a));
+    uint32_t w;
+    memcpy(&w, row + x, 4);
+    uint16x4_t n = vmovn_u32(a);
+    uint8x8_t a8 = vmovn_u16(vcombine_u16(n, n));
+    w = vget_lane_u32(vreinterpret_u32_u8(vmax_u8(vreinterpret_u8_u32(vdup_n_u32(w)), a8)), 0);
+    memcpy(row + x, &w, 4);
 }
 #else
 #define CAPSULE_SIMD 0
 #endif
 
 /* Coverage of one tapered capsule from (ax, ay, ra) to (bx, by, rb). */
+static int tiles_meet(const tm_tiles_t *t, tm_rect_t box)
+{
+    int tx0 = box.x >> t->shift, tx1 = (box.x + box.w - 1) >> t->shift;
+    int ty0 = box.y >> t->shift, ty1 = (box.y + box.h - 1) >> t->shift;
+    if (tx1 >= t->w) tx1 = t->w - 1;
+    if (ty1 >= t->h) ty1 = t->h - 1;
+    for (int ty = ty0 < 0 ? 0 : ty0; ty <= ty1; ty++)
+        for (int tx = tx0 < 0 ? 0 : tx0; tx <= tx1; tx++)
+            if (t->on[ty * t->w + tx]) return 1;
+    return 0;
+}
+
 static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra,
-                         float bx, float by, float rb, tm_rect_t clip)
+                         float bx, float by, float rb, tm_rect_t clip, const tm_tiles_t *tiles)
 {
     float rmax = ra > rb ? ra : rb;
     int x0 = (int)floorf(fminf(ax, bx) - rmax - 1), x1 = (int)ceilf(fmaxf(ax, bx) + rmax + 1);
     int y0 = (int)floorf(fminf(ay, by) - rmax - 1), y1 = (int)ceilf(fmaxf(ay, by) + rmax + 1);
     tm_rect_t box = tm_rect_intersect((tm_rect_t){ x0, y0, x1 - x0, y1 - y0 }, clip);
     if (tm_rect_empty(box)) return box;
+    if (tiles && !tiles_meet(tiles, box)) return (tm_rect_t){ 0, 0, 0, 0 };
     float dx = bx - ax, dy = by - ay;
     float len2 = dx * dx + dy * dy;
     float inv = len2 > 1e-12f ? 1.0f / len2 : 0.0f;
@@ -176,15 +191,27 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
     for (int y = box.y; y < box.y + box.h; y++) {
         uint8_t *row = mask + (size_t)y * stride;
         float py = (float)y + 0.5f - ay;
-        float sl, sr;
-        if (!stadium_span(py, dx, dy, len2, R, &sl, &sr)) continue;
-        /* pixel x has px = x + 0.5 − ax */
-        float fl = ceilf(sl + ax - 0.5f), fr = floorf(sr + ax - 0.5f);
-        int xa = fl > (float)box.x ? (int)fl : box.x;
-        int xb = fr < (float)(box.x + box.w - 1) ? (int)fr : box.x + box.w - 1;
+        int xa = box.x, xb = box.x + box.w - 1;
+        /* a narrow box is quicker evaluated whole, four pixels at a time,
+         * than cut to the stadium first */
+        if (!CAPSULE_SIMD || box.w > 16) {
+            float sl, sr;
+            if (!stadium_span(py, dx, dy, len2, R, &sl, &sr)) continue;
+            /* pixel x has px = x + 0.5 − ax */
+            float fl = ceilf(sl + ax - 0.5f), fr = floorf(sr + ax - 0.5f);
+            if (fl > (float)xa) xa = (int)fl;
+            if (fr < (float)xb) xb = (int)fr;
+        }
         int x = xa;
 #if CAPSULE_SIMD
-        for (float pdy = py * dy; x + 7 <= xb; x += 8) capsule8(row, x, ax, py, pdy, dx, dy, inv, ra, rb - ra);
+        /* four at a time; the last four end at xb, over pixels already
+         * done if need be (max() of the same value changes nothing) */
+        float pdy = py * dy;
+        for (; x + 3 <= xb; x += 4) capsule_store4(row, x, capsule4(x, ax, py, pdy, dx, dy, inv, ra, rb - ra));
+        if (x <= xb && xb - 3 >= box.x) {
+            capsule_store4(row, xb - 3, capsule4(xb - 3, ax, py, pdy, dx, dy, inv, ra, rb - ra));
+            x = xb + 1;
+        }
 #endif
         for (; x <= xb; x++) {
             if (row[x] == 255) continue;   /* full already: max() cannot raise it */
@@ -210,12 +237,18 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
 tm_rect_t tm_render_stroke_mask(uint8_t *mask, int stride, const tm_sample_t *s, uint32_t n,
                                 float width, tm_xform_t xf, tm_rect_t clip)
 {
+    return tm_render_stroke_mask_tiles(mask, stride, s, n, width, xf, clip, NULL);
+}
+
+tm_rect_t tm_render_stroke_mask_tiles(uint8_t *mask, int stride, const tm_sample_t *s, uint32_t n,
+                                      float width, tm_xform_t xf, tm_rect_t clip, const tm_tiles_t *tiles)
+{
     tm_rect_t touched = { 0, 0, 0, 0 };
     if (n == 0) return touched;
     float half = 0.5f * xf.scale;
     float ax = xf.ox + s[0].x * xf.scale, ay = xf.oy + s[0].y * xf.scale;
     float ra = tm_doc_ink_width(width, s[0].p) * half;
-    if (n == 1) return capsule(mask, stride, ax, ay, ra, ax, ay, ra, clip);
+    if (n == 1) return capsule(mask, stride, ax, ay, ra, ax, ay, ra, clip, tiles);
     for (uint32_t i = 1; i < n; i++) {
         float bx = xf.ox + s[i].x * xf.scale, by = xf.oy + s[i].y * xf.scale;
         float rb = tm_doc_ink_width(width, s[i].p) * half;
@@ -223,7 +256,7 @@ tm_rect_t tm_render_stroke_mask(uint8_t *mask, int stride, const tm_sample_t *s,
         float rm = (ra > rb ? ra : rb) + 1.0f;
         if (fmaxf(ax, bx) + rm >= clip.x && fminf(ax, bx) - rm <= clip.x + clip.w &&
             fmaxf(ay, by) + rm >= clip.y && fminf(ay, by) - rm <= clip.y + clip.h)
-            touched = tm_rect_union(touched, capsule(mask, stride, ax, ay, ra, bx, by, rb, clip));
+            touched = tm_rect_union(touched, capsule(mask, stride, ax, ay, ra, bx, by, rb, clip, tiles));
         ax = bx; ay = by; ra = rb;
     }
     return touched;

@@ -51,6 +51,14 @@ tm_rect_t tm_render_doc_rect(const float *bb, tm_xform_t xf, int pad);
  * rectangle.  Widths in doc units (tm_doc_ink_width of each pressure). */
 tm_rect_t tm_render_stroke_mask(uint8_t *mask, int stride, const tm_sample_t *s, uint32_t n,
                                 float width, tm_xform_t xf, tm_rect_t clip);
+/* A grid of tiles (1 << shift pixels square, w × h of them, row-major;
+ * nonzero: on) that limits which capsules a stroke draws. */
+typedef struct { const uint8_t *on; int shift, w, h; } tm_tiles_t;
+/* tm_render_stroke_mask drawing only the capsules whose box meets a tile
+ * that is on: pixels in those tiles get exactly what the whole stroke
+ * gives them; others may get part of it. */
+tm_rect_t tm_render_stroke_mask_tiles(uint8_t *mask, int stride, const tm_sample_t *s, uint32_t n,
+                                      float width, tm_xform_t xf, tm_rect_t clip, const tm_tiles_t *tiles);
 /* Blends mask · alpha/255 of color into img over r and clears the mask there. */
 void tm_render_mask_blend(tm_image_t *img, uint8_t *mask, tm_rect_t r, uint32_t color,
                           unsigned alpha);

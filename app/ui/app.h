@@ -264,7 +264,10 @@ typedef struct {
      * shadow_side 0: to be drawn again */
     uint8_t shadow[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
     int shadow_side;
-    uint32_t diff_pos[TM_MAX_STROKES];          /* layers.c scratch, kept clear */
+    /* layers.c scratch, kept clear: the 16-pixel tiles a layer edit
+     * redraws, and the strokes of the frame's list by slot */
+    uint8_t tiles[((TM_MAX_SCREEN_H + 15) / 16) * ((TM_MAX_SCREEN_H + 15) / 16)];
+    uint32_t diff_pos[TM_MAX_STROKES];
     tm_stroke_id_t diff_ids[TM_MAX_STROKES];
 } tm_app_pixels_t;
 

@@ -22,6 +22,7 @@
  * TM_LAYER_SLICE_SAMPLES pen samples at a time.  No allocation. */
 #include "app_internal.h"
 
+#include <math.h>
 #include <string.h>
 
 _Static_assert(TM_CANVAS_LAYERS >= 4, "the canvas uses three layers at once, and one is prepared");
@@ -36,22 +37,78 @@ void app_shadow_stale(tm_app_t *app) { app->px.shadow_side = 0; }
 
 static int canvas_side(const tm_app_t *app) { return app->layout.canvas.w; }
 
-/* Folds mask over r into the layer (both planes) and clears the mask. */
-static void fold(tm_layer_t *L, uint8_t *mask, tm_rect_t r)
+#define TILE_SHIFT 4
+static int tiles_across(int side) { return (side + (1 << TILE_SHIFT) - 1) >> TILE_SHIFT; }
+
+/* Folds mask pixels [x0, x1) of row y into the layer (both planes) and
+ * clears them in the mask. */
+static void fold_span(tm_layer_t *L, uint8_t *mask, int y, int x0, int x1)
 {
-    for (int y = r.y; y < r.y + r.h; y++) {
-        size_t o = (size_t)y * (size_t)L->side;
-        uint8_t *m = mask + o, *ink = L->ink + o, *on = L->onion + o;
-        for (int x = r.x; x < r.x + r.w; x++) {
-            unsigned a = m[x];
-            if (!a) continue;
-            m[x] = 0;
-            unsigned c = ink[x];
-            ink[x] = (uint8_t)(c + a - (c * a + 127) / 255);
-            unsigned b = (a * ONION_ALPHA + 127) / 255;
-            c = on[x];
-            on[x] = (uint8_t)(c + b - (c * b + 127) / 255);
+    size_t o = (size_t)y * (size_t)L->side;
+    uint8_t *m = mask + o, *ink = L->ink + o, *on = L->onion + o;
+    for (int x = x0; x < x1; x++) {
+        if (x + 8 <= x1) {
+            uint64_t w;
+            memcpy(&w, m + x, 8);
+            if (!w) { x += 7; continue; }
         }
+        unsigned a = m[x];
+        if (!a) continue;
+        m[x] = 0;
+        unsigned c = ink[x];
+        ink[x] = (uint8_t)(c + a - (c * a + 127) / 255);
+        unsigned b = (a * ONION_ALPHA + 127) / 255;
+        c = on[x];
+        on[x] = (uint8_t)(c + b - (c * b + 127) / 255);
+    }
+}
+
+/* Folds mask over r; with tiles, only inside tiles that are on (the mask
+ * is cleared over all of r). */
+static void fold(tm_layer_t *L, uint8_t *mask, tm_rect_t r, const uint8_t *tiles)
+{
+    int tw = tiles_across(L->side);
+    for (int y = r.y; y < r.y + r.h; y++) {
+        if (!tiles) { fold_span(L, mask, y, r.x, r.x + r.w); continue; }
+        const uint8_t *trow = tiles + (size_t)(y >> TILE_SHIFT) * (size_t)tw;
+        for (int x = r.x; x < r.x + r.w;) {
+            int end = ((x >> TILE_SHIFT) + 1) << TILE_SHIFT;
+            if (end > r.x + r.w) end = r.x + r.w;
+            if (trow[x >> TILE_SHIFT]) fold_span(L, mask, y, x, end);
+            else memset(mask + (size_t)y * (size_t)L->side + x, 0, (size_t)(end - x));
+            x = end;
+        }
+    }
+}
+
+/* Turns on the tiles r meets (canvas pixels, clipped). */
+static void tiles_mark(tm_app_t *app, tm_rect_t r)
+{
+    int side = canvas_side(app), tw = tiles_across(side);
+    r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, side, side });
+    if (tm_rect_empty(r)) return;
+    for (int ty = r.y >> TILE_SHIFT; ty <= (r.y + r.h - 1) >> TILE_SHIFT; ty++)
+        memset(app->px.tiles + (size_t)ty * (size_t)tw + (r.x >> TILE_SHIFT), 1,
+               (size_t)(((r.x + r.w - 1) >> TILE_SHIFT) - (r.x >> TILE_SHIFT) + 1));
+}
+
+/* Turns on the tiles a stroke's capsules meet (each capsule's box as
+ * render.c draws it, a pixel wider); a stroke no longer in the document:
+ * its whole rectangle. */
+static void tiles_mark_stroke(tm_app_t *app, const tm_stroke_t *s, tm_rect_t rect)
+{
+    if (!s) { tiles_mark(app, rect); return; }
+    const tm_sample_t *p = tm_doc_stroke_samples(&app->doc, s);
+    tm_xform_t xf = app->layout.to_cache;
+    for (uint32_t i = 0; i < s->n_samples; i++) {
+        uint32_t j = i + 1 < s->n_samples ? i + 1 : i;
+        float ax = xf.ox + p[i].x * xf.scale, ay = xf.oy + p[i].y * xf.scale;
+        float bx = xf.ox + p[j].x * xf.scale, by = xf.oy + p[j].y * xf.scale;
+        float ra = tm_doc_ink_width(s->width, p[i].p), rb = tm_doc_ink_width(s->width, p[j].p);
+        float rm = 0.5f * xf.scale * (ra > rb ? ra : rb) + 2.0f;
+        int x0 = (int)floorf((ax < bx ? ax : bx) - rm), x1 = (int)ceilf((ax > bx ? ax : bx) + rm);
+        int y0 = (int)floorf((ay < by ? ay : by) - rm), y1 = (int)ceilf((ay > by ? ay : by) + rm);
+        tiles_mark(app, (tm_rect_t){ x0, y0, x1 - x0 + 1, y1 - y0 + 1 });
     }
 }
 
@@ -62,14 +119,18 @@ static tm_rect_t stroke_rect(const tm_app_t *app, const tm_stroke_t *s)
     return tm_rect_intersect(tm_render_doc_rect(s->bbox, app->layout.to_cache, 2), all);
 }
 
-/* Draws stroke i of the layer's list into it, clipped; its sample count. */
-static uint32_t draw_stroke(tm_app_t *app, tm_layer_t *L, uint32_t i, tm_rect_t clip)
+/* Draws stroke i of the layer's list into it, clipped (and with tiles,
+ * only inside the tiles that are on); its sample count. */
+static uint32_t draw_stroke(tm_app_t *app, tm_layer_t *L, uint32_t i, tm_rect_t clip, const uint8_t *tiles)
 {
     const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, L->ids[i]);
     if (!s || tm_rect_empty(tm_rect_intersect(L->rects[i], clip))) return 1;
-    tm_rect_t t = tm_render_stroke_mask(app->px.cache_mask, L->side, tm_doc_stroke_samples(&app->doc, s),
-                                        s->n_samples, s->width, app->layout.to_cache, clip);
-    fold(L, app->px.cache_mask, t);
+    int tw = tiles_across(L->side);
+    tm_tiles_t t = { tiles, TILE_SHIFT, tw, tw };
+    tm_rect_t r = tm_render_stroke_mask_tiles(app->px.cache_mask, L->side, tm_doc_stroke_samples(&app->doc, s),
+                                              s->n_samples, s->width, app->layout.to_cache, clip,
+                                              tiles ? &t : NULL);
+    fold(L, app->px.cache_mask, r, tiles);
     return s->n_samples + 1;
 }
 
@@ -84,14 +145,14 @@ static void take_list(tm_app_t *app, tm_layer_t *L, const tm_frame_t *f, uint32_
 }
 
 /* The pixels where the frame's picture may differ from the layer's: the
- * rectangles of the strokes that went or came.  Everywhere else the
+ * tiles the strokes that went or came pass through, turned on in
+ * app->px.tiles.  Everywhere else the
  * strokes over each pixel are the same ones in the same order, as long as
  * the strokes both lists hold kept their order; when they did not, the
  * whole canvas.  app->px.diff_* is scratch indexed by stroke slot, left
  * cleared. */
-static tm_rect_t list_diff(tm_app_t *app, const tm_layer_t *L, const tm_frame_t *f)
+static void list_diff(tm_app_t *app, const tm_layer_t *L, const tm_frame_t *f)
 {
-    tm_rect_t dirty = { 0, 0, 0, 0 };
     uint32_t *pos = app->px.diff_pos;
     tm_stroke_id_t *ids = app->px.diff_ids;
     for (uint32_t j = 0; j < f->n; j++) {
@@ -108,18 +169,42 @@ static tm_rect_t list_diff(tm_app_t *app, const tm_layer_t *L, const tm_frame_t 
             last = pos[k];
             pos[k] |= 0x80000000u;
         } else {
-            dirty = tm_rect_union(dirty, L->rects[i]);
+            tiles_mark_stroke(app, tm_doc_stroke_c(&app->doc, L->ids[i]), L->rects[i]);
         }
     }
     for (uint32_t j = 0; j < f->n; j++) {
         uint32_t k = (f->strokes[j] & 0xffffu) % TM_MAX_STROKES;
-        if (ids[k] != f->strokes[j] || !(pos[k] & 0x80000000u))
-            dirty = tm_rect_union(dirty, stroke_rect(app, tm_doc_stroke_c(&app->doc, f->strokes[j])));
+        if (ids[k] != f->strokes[j] || !(pos[k] & 0x80000000u)) {
+            const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[j]);
+            tiles_mark_stroke(app, s, stroke_rect(app, s));
+        }
         ids[k] = 0;
         pos[k] = 0;
     }
-    if (!ordered) dirty = (tm_rect_t){ 0, 0, L->side, L->side };
-    return dirty;
+    if (!ordered) tiles_mark(app, (tm_rect_t){ 0, 0, L->side, L->side });
+}
+
+/* Clears the layer in the tiles that are on and draws there again every
+ * stroke that meets them, in order; the tiles are left off. */
+static void redraw_tiles(tm_app_t *app, tm_layer_t *L)
+{
+    int side = L->side, tw = tiles_across(side);
+    uint8_t *on = app->px.tiles;
+    tm_rect_t bb = { 0, 0, 0, 0 };   /* the tiles that are on, together */
+    for (int ty = 0; ty < tw; ty++)
+        for (int tx = 0; tx < tw; tx++) {
+            if (!on[ty * tw + tx]) continue;
+            tm_rect_t t = tm_rect_intersect((tm_rect_t){ tx << TILE_SHIFT, ty << TILE_SHIFT, 1 << TILE_SHIFT, 1 << TILE_SHIFT },
+                                            (tm_rect_t){ 0, 0, side, side });
+            bb = tm_rect_union(bb, t);
+            for (int y = t.y; y < t.y + t.h; y++) {
+                memset(L->ink + (size_t)y * (size_t)side + t.x, 0, (size_t)t.w);
+                memset(L->onion + (size_t)y * (size_t)side + t.x, 0, (size_t)t.w);
+            }
+        }
+    if (!tm_rect_empty(bb))
+        for (uint32_t i = 0; i < L->n; i++) draw_stroke(app, L, i, bb, on);
+    memset(on, 0, (size_t)tw * (size_t)tw);
 }
 
 /* Brings L up to date with frame f (id), spending about budget samples on
@@ -143,19 +228,14 @@ static int layer_sync(tm_app_t *app, tm_layer_t *L, const tm_frame_t *f, tm_fram
             take_list(app, L, f, k);
             L->built = k;
         } else {
-            tm_rect_t dirty = list_diff(app, L, f);
+            list_diff(app, L, f);
             take_list(app, L, f, 0);
             L->built = L->n;
-            for (int y = dirty.y; y < dirty.y + dirty.h; y++) {
-                memset(L->ink + (size_t)y * (size_t)side + dirty.x, 0, (size_t)dirty.w);
-                memset(L->onion + (size_t)y * (size_t)side + dirty.x, 0, (size_t)dirty.w);
-            }
-            if (!tm_rect_empty(dirty))
-                for (uint32_t i = 0; i < L->n; i++) draw_stroke(app, L, i, dirty);
+            redraw_tiles(app, L);
         }
     }
     tm_rect_t all = { 0, 0, side, side };
-    while (L->built < L->n && *budget > 0) *budget -= (long)draw_stroke(app, L, L->built++, all);
+    while (L->built < L->n && *budget > 0) *budget -= (long)draw_stroke(app, L, L->built++, all, NULL);
     return L->built == L->n;
 }
 

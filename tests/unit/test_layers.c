@@ -94,6 +94,14 @@ static void test_edits_match_scratch(void **st)
     same("undo of a stroke");
     tap(TM_BTN_REDO);
     same("redo");
+    float big[] = { 20, 20, 580, 120, 30, 300, 570, 420, 40, 580 };
+    ps_stroke(&pi, TM_DEVICE_TOOL_PEN, big, 5, 2.0f, 1.0f, 1.0f);
+    ps_stroke(&pr, TM_DEVICE_TOOL_PEN, big, 5, 2.0f, 1.0f, 1.0f);
+    same("a stroke across the whole canvas");
+    tap(TM_BTN_UNDO);
+    same("its undo (only the tiles it passed through drawn again)");
+    tap(TM_BTN_REDO);
+    same("its redo");
     tap(TM_BTN_PREV);
     same("to the first frame");
     tap(TM_BTN_ONION);
