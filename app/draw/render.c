@@ -207,10 +207,20 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
         /* four at a time; the last four end at xb, over pixels already
          * done if need be (max() of the same value changes nothing) */
         float pdy = py * dy;
-        for (; x + 3 <= xb; x += 4) capsule_store4(row, x, capsule4(x, ax, py, pdy, dx, dy, inv, ra, rb - ra));
-        if (x <= xb && xb - 3 >= box.x) {
-            capsule_store4(row, xb - 3, capsule4(xb - 3, ax, py, pdy, dx, dy, inv, ra, rb - ra));
-            x = xb + 1;
+        if (xb - xa < 3) {
+            /* fewer than four: one four moved inside the clip (pixels
+             * outside the capsule's box get no coverage) */
+            int x4 = xa + 3 < clip.x + clip.w ? xa : clip.x + clip.w - 4;
+            if (x4 >= clip.x && x4 <= xa) {
+                capsule_store4(row, x4, capsule4(x4, ax, py, pdy, dx, dy, inv, ra, rb - ra));
+                x = xb + 1;
+            }
+        } else {
+            for (; x + 3 <= xb; x += 4) capsule_store4(row, x, capsule4(x, ax, py, pdy, dx, dy, inv, ra, rb - ra));
+            if (x <= xb) {
+                capsule_store4(row, xb - 3, capsule4(xb - 3, ax, py, pdy, dx, dy, inv, ra, rb - ra));
+                x = xb + 1;
+            }
         }
 #endif
         for (; x <= xb; x++) {

@@ -95,6 +95,7 @@ typedef struct {
 typedef struct {
     tm_frame_id_t id;
     uint32_t version;
+    uint32_t n, list_hash;      /* the strokes drawn: how many, a hash of their ids */
     int n_frames_seen;          /* thumbnail of a frame is stale if order changed */
     uint32_t px[TM_THUMB_SIZE * TM_THUMB_SIZE];
 } tm_thumb_t;

@@ -29,7 +29,10 @@ _Static_assert(TM_CANVAS_LAYERS >= 4, "the canvas uses three layers at once, and
 
 void app_layers_flush(tm_app_t *app)
 {
+    /* frame and stroke ids start again in a new document: the
+     * thumbnails (strip.c) go too */
     for (int i = 0; i < TM_CANVAS_LAYERS; i++) app->px.layers[i].id = 0;
+    for (int i = 0; i < TM_THUMB_CACHE; i++) app->px.thumbs[i].id = 0;
     app->px.shadow_side = 0;
 }
 

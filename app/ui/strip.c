@@ -1,7 +1,9 @@
 /* strip.c — the frame strip under the canvas: "Frame 3 of 8", then one
  * thumbnail per frame, scrolled to keep the current frame shown.
  * Thumbnails are drawn on demand and cached (TM_THUMB_CACHE, least
- * recently used goes) by frame id and version. */
+ * recently used goes) by frame id and version; strokes appended to a
+ * frame (its earlier strokes unchanged, by a hash of their ids) are drawn
+ * on top of its thumbnail rather than the whole frame again. */
 #include "app_internal.h"
 
 #include <stdio.h>
@@ -36,7 +38,33 @@ void app_strip_scroll(tm_app_t *app)
     }
 }
 
-/* The thumbnail of a frame, drawn on demand and cached by frame version. */
+/* FNV-1a over the first n stroke ids of a frame. */
+static uint32_t list_hash(const tm_frame_t *f, uint32_t n)
+{
+    uint32_t h = 2166136261u;
+    for (uint32_t i = 0; i < n; i++) h = (h ^ f->strokes[i]) * 16777619u;
+    return h;
+}
+
+/* Strokes [from, f->n) of a frame onto its thumbnail, on top. */
+static void thumb_strokes(tm_app_t *app, tm_thumb_t *t, const tm_frame_t *f, uint32_t from)
+{
+    tm_image_t img = { t->px, TM_THUMB_SIZE, TM_THUMB_SIZE, TM_THUMB_SIZE };
+    tm_rect_t all = { 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE };
+    /* strokes at thumbnail scale, a little heavier so they stay visible */
+    tm_xform_t xf = { (float)TM_THUMB_SIZE / TM_DOC_SIZE, 0, 0 };
+    for (uint32_t i = from; i < f->n; i++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+        if (s) tm_render_stroke(&img, app->px.cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
+                                s->width * 2.0f, xf, all, COL_INK, 255);
+    }
+    t->version = f->version;
+    t->n = f->n;
+    t->list_hash = list_hash(f, f->n);
+}
+
+/* The thumbnail of a frame, drawn on demand and cached by frame version;
+ * strokes appended since are drawn on top of it. */
 static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
 {
     tm_frame_t *f = tm_doc_frame_at(&app->doc, index);
@@ -45,26 +73,26 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
     uint32_t oldest = UINT32_MAX;
     for (int i = 0; i < TM_THUMB_CACHE; i++) {
         tm_thumb_t *t = &app->px.thumbs[i];
-        if (t->id == id && t->version == f->version) {
+        if (t->id == id) {
             t->n_frames_seen = (int)++app->px.thumb_clock;
+            if (t->version != f->version) {
+                if (f->n >= t->n && list_hash(f, t->n) == t->list_hash) thumb_strokes(app, t, f, t->n);
+                else {
+                    tm_image_t img = { t->px, TM_THUMB_SIZE, TM_THUMB_SIZE, TM_THUMB_SIZE };
+                    tm_render_fill(&img, (tm_rect_t){ 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE }, COL_PAPER);
+                    thumb_strokes(app, t, f, 0);
+                }
+            }
             return t->px;
         }
         if ((uint32_t)t->n_frames_seen < oldest) { oldest = (uint32_t)t->n_frames_seen; free_slot = t; }
     }
     tm_thumb_t *t = free_slot;
     t->id = id;
-    t->version = f->version;
     t->n_frames_seen = (int)++app->px.thumb_clock;
     tm_image_t img = { t->px, TM_THUMB_SIZE, TM_THUMB_SIZE, TM_THUMB_SIZE };
-    tm_rect_t all = { 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE };
-    tm_render_fill(&img, all, COL_PAPER);
-    /* Strokes at thumbnail scale, a little heavier so they stay visible. */
-    tm_xform_t xf = { (float)TM_THUMB_SIZE / TM_DOC_SIZE, 0, 0 };
-    for (uint32_t i = 0; i < f->n; i++) {
-        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
-        if (s) tm_render_stroke(&img, app->px.cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
-                                s->width * 2.0f, xf, all, COL_INK, 255);
-    }
+    tm_render_fill(&img, (tm_rect_t){ 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE }, COL_PAPER);
+    thumb_strokes(app, t, f, 0);
     return t->px;
 }
 

@@ -2,7 +2,8 @@
  * code they replace (kept here as the reference): a stroke's mask (each
  * capsule visited only along the rows' cuts through it) and a rounded
  * rectangle (straight parts filled without hypotf) give the same bytes,
- * over random strokes, hairlines, dots, axis-aligned segments and clips. */
+ * over random strokes, hairlines, dots, axis-aligned segments, thumbnail
+ * scale and clips (on aarch64, the Advanced SIMD path too). */
 #include "tm_test.h"
 
 #include <math.h>
@@ -112,7 +113,7 @@ static void test_stroke_mask_matches_reference(void **st)
             y += axis == 2 ? step : axis == 1 ? 0 : step * sinf(a);
         }
         float width = rep % 5 == 0 ? 0.3f : frand(0.5f, 30.0f);
-        tm_xform_t xf = { frand(0.3f, 2.0f), frand(-10, 10), frand(-10, 10) };
+        tm_xform_t xf = { rep % 6 == 1 ? 0.12f : frand(0.3f, 2.0f), frand(-10, 10), frand(-10, 10) };
         tm_rect_t clip = rep % 3 ? (tm_rect_t){ 0, 0, W, H }
                                  : (tm_rect_t){ rand() % 60, rand() % 40, 20 + rand() % 100, 20 + rand() % 80 };
         clip = tm_rect_intersect(clip, (tm_rect_t){ 0, 0, W, H });
