@@ -95,7 +95,8 @@ typedef struct {
 typedef struct {
     tm_frame_id_t id;
     uint32_t version;
-    uint32_t n, list_hash;      /* the strokes drawn: how many, a hash of their ids */
+    uint32_t n;                 /* the strokes drawn: how many, which         */
+    tm_stroke_id_t ids[TM_MAX_FRAME_STROKES];
     int n_frames_seen;          /* thumbnail of a frame is stale if order changed */
     uint32_t px[TM_THUMB_SIZE * TM_THUMB_SIZE];
 } tm_thumb_t;

@@ -1,13 +1,13 @@
 /* compose.c — the screen from dirty rectangles (style.md §3).
  *
  * The canvas is composed into a cache (paper, onion skins, the static
- * hint's shadow, the current frame's finished strokes); the framebuffer
- * gets the cache plus the stroke being drawn plus the interface.  A pen
- * move therefore redraws only the rectangle around its new segment.
- * Finishing a stroke blends just that stroke into the cache (pen.c); undo,
- * frame changes and playback re-compose the cache.  Dirty rectangles that
- * overlap, or whose union wastes little, are merged; more than
- * TM_MAX_DIRTY fold into one.
+ * hint's shadow, the current frame's finished strokes) from the layers of
+ * layers.c; the framebuffer gets the cache plus the stroke being drawn
+ * plus the interface.  A pen move therefore redraws only the rectangle
+ * around its new segment.  Finishing a stroke re-composes the cache
+ * around it (its layer folds it on top); undo, frame changes and playback
+ * re-compose the whole cache from the layers.  Dirty rectangles whose
+ * union wastes little are merged; more than TM_MAX_DIRTY fold into one.
  *
  * Everything on screen is drawn here but the frame strip (strip.c): the
  * buttons, the message, the canvas, and the overlays of the other parts

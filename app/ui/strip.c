@@ -1,9 +1,9 @@
 /* strip.c — the frame strip under the canvas: "Frame 3 of 8", then one
  * thumbnail per frame, scrolled to keep the current frame shown.
  * Thumbnails are drawn on demand and cached (TM_THUMB_CACHE, least
- * recently used goes) by frame id and version; strokes appended to a
- * frame (its earlier strokes unchanged, by a hash of their ids) are drawn
- * on top of its thumbnail rather than the whole frame again. */
+ * recently used goes) by frame id and version; a frame's edit draws its
+ * thumbnail again only where the strokes after the unchanged part of its
+ * list lie (strokes appended: just on top). */
 #include "app_internal.h"
 
 #include <stdio.h>
@@ -38,33 +38,75 @@ void app_strip_scroll(tm_app_t *app)
     }
 }
 
-/* FNV-1a over the first n stroke ids of a frame. */
-static uint32_t list_hash(const tm_frame_t *f, uint32_t n)
+static tm_xform_t thumb_xform(void) { return (tm_xform_t){ (float)TM_THUMB_SIZE / TM_DOC_SIZE, 0, 0 }; }
+
+/* Where a stroke can have pixels on a thumbnail: its box, grown by its
+ * width (thumbnails draw it twice as wide), and two pixels. */
+static tm_rect_t thumb_rect(const tm_stroke_t *s)
 {
-    uint32_t h = 2166136261u;
-    for (uint32_t i = 0; i < n; i++) h = (h ^ f->strokes[i]) * 16777619u;
-    return h;
+    float bb[4] = { s->bbox[0] - s->width, s->bbox[1] - s->width, s->bbox[2] + s->width, s->bbox[3] + s->width };
+    return tm_render_doc_rect(bb, thumb_xform(), 2);
 }
 
-/* Strokes [from, f->n) of a frame onto its thumbnail, on top. */
-static void thumb_strokes(tm_app_t *app, tm_thumb_t *t, const tm_frame_t *f, uint32_t from)
+/* The strokes of the frame that meet clip onto its thumbnail, in order,
+ * over paper there: what a thumbnail drawn whole has in clip. */
+static void thumb_draw(tm_app_t *app, tm_thumb_t *t, const tm_frame_t *f, tm_rect_t clip)
 {
     tm_image_t img = { t->px, TM_THUMB_SIZE, TM_THUMB_SIZE, TM_THUMB_SIZE };
-    tm_rect_t all = { 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE };
+    clip = tm_rect_intersect(clip, (tm_rect_t){ 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE });
+    tm_render_fill(&img, clip, COL_PAPER);
     /* strokes at thumbnail scale, a little heavier so they stay visible */
-    tm_xform_t xf = { (float)TM_THUMB_SIZE / TM_DOC_SIZE, 0, 0 };
-    for (uint32_t i = from; i < f->n; i++) {
+    tm_xform_t xf = thumb_xform();
+    for (uint32_t i = 0; i < f->n; i++) {
         const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
-        if (s) tm_render_stroke(&img, app->px.cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
-                                s->width * 2.0f, xf, all, COL_INK, 255);
+        if (s && !tm_rect_empty(tm_rect_intersect(thumb_rect(s), clip)))
+            tm_render_stroke(&img, app->px.cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
+                             s->width * 2.0f, xf, clip, COL_INK, 255);
     }
-    t->version = f->version;
-    t->n = f->n;
-    t->list_hash = list_hash(f, f->n);
 }
 
-/* The thumbnail of a frame, drawn on demand and cached by frame version;
- * strokes appended since are drawn on top of it. */
+/* Brings a thumbnail drawn from an earlier version of the frame up to
+ * date: strokes appended go on top; otherwise the rectangle of the strokes
+ * after the part both lists share is drawn again (everywhere else the
+ * same strokes cover each pixel in the same order). */
+static void thumb_update(tm_app_t *app, tm_thumb_t *t, const tm_frame_t *f)
+{
+    uint32_t k = 0;
+    while (k < t->n && k < f->n && t->ids[k] == f->strokes[k]) k++;
+    tm_xform_t xf = thumb_xform();
+    tm_rect_t dirty = { 0, 0, 0, 0 };
+    int all = 0;
+    for (uint32_t i = k; i < t->n && !all; i++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, t->ids[i]);
+        if (!s) all = 1;
+        else dirty = tm_rect_union(dirty, thumb_rect(s));
+    }
+    if (k == t->n && !all) {
+        tm_image_t img = { t->px, TM_THUMB_SIZE, TM_THUMB_SIZE, TM_THUMB_SIZE };
+        tm_rect_t whole = { 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE };
+        for (uint32_t i = k; i < f->n; i++) {
+            const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+            if (s) tm_render_stroke(&img, app->px.cache_mask, tm_doc_stroke_samples(&app->doc, s), s->n_samples,
+                                    s->width * 2.0f, xf, whole, COL_INK, 255);
+        }
+    } else {
+        for (uint32_t i = k; i < f->n; i++) {
+            const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+            if (s) dirty = tm_rect_union(dirty, thumb_rect(s));
+        }
+        thumb_draw(app, t, f, all ? (tm_rect_t){ 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE } : dirty);
+    }
+}
+
+static void thumb_keep(tm_thumb_t *t, const tm_frame_t *f)
+{
+    t->version = f->version;
+    t->n = f->n;
+    memcpy(t->ids, f->strokes, sizeof t->ids[0] * f->n);
+}
+
+/* The thumbnail of a frame, drawn on demand and cached by frame id and
+ * version; a changed frame's thumbnail is brought up to date. */
 static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
 {
     tm_frame_t *f = tm_doc_frame_at(&app->doc, index);
@@ -76,12 +118,8 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
         if (t->id == id) {
             t->n_frames_seen = (int)++app->px.thumb_clock;
             if (t->version != f->version) {
-                if (f->n >= t->n && list_hash(f, t->n) == t->list_hash) thumb_strokes(app, t, f, t->n);
-                else {
-                    tm_image_t img = { t->px, TM_THUMB_SIZE, TM_THUMB_SIZE, TM_THUMB_SIZE };
-                    tm_render_fill(&img, (tm_rect_t){ 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE }, COL_PAPER);
-                    thumb_strokes(app, t, f, 0);
-                }
+                thumb_update(app, t, f);
+                thumb_keep(t, f);
             }
             return t->px;
         }
@@ -90,9 +128,8 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
     tm_thumb_t *t = free_slot;
     t->id = id;
     t->n_frames_seen = (int)++app->px.thumb_clock;
-    tm_image_t img = { t->px, TM_THUMB_SIZE, TM_THUMB_SIZE, TM_THUMB_SIZE };
-    tm_render_fill(&img, (tm_rect_t){ 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE }, COL_PAPER);
-    thumb_strokes(app, t, f, 0);
+    thumb_draw(app, t, f, (tm_rect_t){ 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE });
+    thumb_keep(t, f);
     return t->px;
 }
 

@@ -19,11 +19,22 @@ per() { # program op N M
   echo $(( (a - b) / ($3 - $4) ))
 }
 R=$ARM_BUILD/bench/bench_render
-echo "== aarch64 instructions per operation (200-stroke drawing, onion skin on)"
-printf '  %-46s %12s\n' "pen move with ink, 1280x800 (event to dirty rects)" "$(per "$R" move 400 100)"
-printf '  %-46s %12s\n' "full redraw, 1280x800" "$(per "$R" full 6 2)"
-printf '  %-46s %12s\n' "full redraw, 1920x1080" "$(per "$R" full1080 6 2)"
-printf '  %-46s %12s\n' "playback: next frame shown, 1280x800" "$(per "$R" play 12 4)"
+echo "== aarch64 instructions per operation (onion skins on; budget beside where there is one)"
+row() { printf '  %-62s %12s %8s\n' "$1" "$2" "$3"; }
+row "pen move with ink, 1280x800 (event to dirty rects)" "$(per "$R" move 400 100)" "~60 k"
+# a tap and the four idle display frames after it (12 fps taps at 60 Hz)
+row "frame change, layers kept, 1280x800 (tap + 4 idle frames)" "$(per "$R" frame 12 4)" "8 M"
+row "frame change, layers kept, 1920x1080" "$(per "$R" frame1080 12 4)" "14 M"
+row "frame change, first pass (+ frame two on prepared in idle)" "$(per "$R" framefirst 12 4)" ""
+row "frame jump, nothing prepared (3 frames drawn), 1280x800" "$(per "$R" jump 6 2)" "8 M"
+row "frame jump, nothing prepared, 1920x1080" "$(per "$R" jump1080 6 2)" "14 M"
+row "undo/redo of a stroke across the canvas, 1280x800" "$(per "$R" undo 6 2)" "8 M"
+row "undo/redo of an ordinary stroke, 1280x800" "$(per "$R" undosmall 6 2)" "8 M"
+row "mode change (onion skins off/on), 1280x800" "$(per "$R" onion 6 2)" "8 M"
+row "playback: next frame shown, frames kept (per 12 fps step)" "$(per "$R" play 12 4)" "6 M"
+row "playback: 24 frames, next prepared in idle (per step, all 5)" "$(per "$R" play24 12 4)" ""
+row "whole screen from nothing (new document, resize), 1280x800" "$(per "$R" full 4 2)" ""
+row "whole screen from nothing, 1920x1080" "$(per "$R" full1080 4 2)" ""
 M=$ARM_BUILD/bench/bench_moving_hint
 a=$(count "$M" --reps 25); b=$(count "$M" --reps 5)
-printf '  %-46s %12s\n' "moving hint: match + next + deform 500 strokes" "$(( (a - b) / 20 ))"
+row "moving hint: match + next + deform 500 strokes" "$(( (a - b) / 20 ))" ""

@@ -5,8 +5,17 @@
  *     1280×800 and 1920×1080, with a 200-stroke drawing and onion skins;
  *   - Bézier fitting throughput.
  * Figures only, never assertions.  `bench_render --only NAME --reps N` runs
- * one part N times with no timing output, for instruction counting
- * (tests/bench/arm-count runs it under ../shared/tools/arm-insns). */
+ * one operation N times with no timing output, for instruction counting
+ * (tests/bench/arm-insns-station.sh runs it under ../shared/tools/arm-insns
+ * and prints what each row measures): move (a pen move with ink), frame /
+ * frame1080 (a tap on Next or Prev with the layers kept), framefirst (the
+ * first pass through 48 frames: each step also prepares a layer), jump /
+ * jump1080 (three frames on with nothing prepared: three layers drawn from
+ * their strokes), undo / undosmall (undo and redo of a stroke across the
+ * canvas / of a stroke like the drawing's),
+ * onion (onion skins off and on), play / play24 (a playback step with the
+ * frames kept / with 24 frames, the next one prepared in idle frames),
+ * full / full1080 (the whole screen with every cache emptied). */
 #include <linux/input.h>
 #include <math.h>
 #include <stdio.h>
@@ -309,18 +318,26 @@ static void count_jump(int reps, int w, int h)
     }
 }
 
-/* Undo and redo, in turn, of a stroke that crosses the whole canvas, on
- * the 200-stroke drawing: every stroke under it is drawn again there. */
-static void count_undo(int reps)
+/* Undo and redo, in turn, on the 200-stroke drawing, of a stroke that
+ * crosses the whole canvas (big 1: every stroke under it is drawn again
+ * where it passed) or of a stroke like the drawing's (big 0). */
+static void count_undo(int reps, int big)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
     app_start(1280, 800);
     draw_scene(200);
     uint32_t t = 50000;
-    send(TM_EV_PEN_DOWN, 5, 5, 0.8f, t);
-    for (int i = 1; i <= 400; i++)
-        send(TM_EV_PEN_MOVE, 5 + (float)i * 1.45f, 300 + 290 * sinf((float)i * 0.05f), 0.8f, t += 4);
-    send(TM_EV_PEN_UP, 590, 300, 0, t += 4);
+    if (big) {
+        send(TM_EV_PEN_DOWN, 5, 5, 0.8f, t);
+        for (int i = 1; i <= 400; i++)
+            send(TM_EV_PEN_MOVE, 5 + (float)i * 1.45f, 300 + 290 * sinf((float)i * 0.05f), 0.8f, t += 4);
+        send(TM_EV_PEN_UP, 590, 300, 0, t += 4);
+    } else {
+        send(TM_EV_PEN_DOWN, 250, 260, 0.4f, t);
+        for (int i = 1; i < 40; i++)
+            send(TM_EV_PEN_MOVE, 250 + (float)i * 1.5f, 260 + 8 * sinf((float)i * 0.3f), 0.4f + 0.015f * (float)i, t += 4);
+        send(TM_EV_PEN_UP, 310, 260, 0, t += 4);
+    }
     tm_app_render(&app, rects, TM_MAX_DIRTY);
     for (int i = 0; i < reps; i++) {
         key(i % 2 ? TM_KEY_REDO : TM_KEY_UNDO);
@@ -370,7 +387,8 @@ int main(int argc, char **argv)
     if (only && !strcmp(only, "framefirst")) { count_frame(reps, 1280, 800, 1); return 0; }
     if (only && !strcmp(only, "jump")) { count_jump(reps, 1280, 800); return 0; }
     if (only && !strcmp(only, "jump1080")) { count_jump(reps, 1920, 1080); return 0; }
-    if (only && !strcmp(only, "undo")) { count_undo(reps); return 0; }
+    if (only && !strcmp(only, "undo")) { count_undo(reps, 1); return 0; }
+    if (only && !strcmp(only, "undosmall")) { count_undo(reps, 0); return 0; }
     if (only && !strcmp(only, "onion")) { count_onion(reps); return 0; }
     if (only && !strcmp(only, "play")) { count_play(reps, 0); return 0; }
     if (only && !strcmp(only, "play24")) { count_play(reps, 24); return 0; }
