@@ -304,6 +304,43 @@ static const uint8_t *shadow_get(tm_app_t *app)
     return app->px.shadow;
 }
 
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#include <arm_neon.h>
+/* tm_render_blend on eight pixels held as 16-bit channels: per channel
+ * (s·a + d·(255 − a) + 128), then (v + (v >> 8)) >> 8, which is what
+ * the packed form computes field by field (and d itself where a is 0). */
+static inline uint16x8_t blend8(uint16x8_t d, uint16x8_t a, uint16x8_t ia, uint16_t s)
+{
+    uint16x8_t v = vaddq_u16(vmlaq_n_u16(vmulq_u16(d, ia), a, s), vdupq_n_u16(128));
+    return vshrq_n_u16(vsraq_n_u16(v, v, 8), 8);
+}
+
+static inline void layer8(uint16x8_t *c, uint8x8_t a8, uint32_t col)
+{
+    uint16x8_t a = vmovl_u8(a8), ia = vsubq_u16(vdupq_n_u16(255), a);
+    c[0] = blend8(c[0], a, ia, (uint16_t)(col & 0xff));
+    c[1] = blend8(c[1], a, ia, (uint16_t)(col >> 8 & 0xff));
+    c[2] = blend8(c[2], a, ia, (uint16_t)(col >> 16 & 0xff));
+}
+
+/* Eight canvas pixels from the four planes, as the scalar loop below
+ * composes them. */
+static inline void compose8(uint32_t *row, const uint8_t *a, const uint8_t *b, const uint8_t *s, const uint8_t *k)
+{
+    uint16x8_t c[3] = { vdupq_n_u16(COL_PAPER & 0xff), vdupq_n_u16(COL_PAPER >> 8 & 0xff),
+                        vdupq_n_u16(COL_PAPER >> 16 & 0xff) };
+    layer8(c, vld1_u8(a), COL_ONION_PREV);
+    layer8(c, vld1_u8(b), COL_ONION_NEXT);
+    layer8(c, vld1_u8(s), COL_HINT);
+    layer8(c, vld1_u8(k), COL_INK);
+    uint8x8x4_t px = { { vmovn_u16(c[0]), vmovn_u16(c[1]), vmovn_u16(c[2]), vdup_n_u8(0) } };
+    vst4_u8((uint8_t *)row, px);
+}
+#define COMPOSE_SIMD 1
+#else
+#define COMPOSE_SIMD 0
+#endif
+
 void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink)
 {
     static const uint8_t zero[TM_MAX_SCREEN_H];
@@ -332,6 +369,11 @@ void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink
                     x += 8;
                     continue;
                 }
+#if COMPOSE_SIMD
+                compose8(row + x, a + x, b + x, s + x, k + x);
+                x += 8;
+                continue;
+#endif
             }
             unsigned pa = a[x], pb = b[x], ps = s[x], pk = k[x];
             uint32_t c = COL_PAPER;

@@ -170,12 +170,52 @@ static void test_pool_reuse_matches_scratch(void **st)
     same("back to the edited frame after a trip through all");
 }
 
+/* The canvas composed from the layers against the same blends done one
+ * pixel at a time with tm_render_blend (on aarch64 the composition takes
+ * eight pixels at a time with Advanced SIMD: run under qemu-aarch64). */
+static void test_compose_matches_blends(void **st)
+{
+    (void)st;
+    start(&inc, &pi);
+    start(&ref, &pr);
+    line(50, 50, 550, 90);
+    wave(300, 1.0f);
+    tap(TM_BTN_DUP);
+    wave(340, 0.7f);
+    line(300, 40, 310, 560);
+    tap(TM_BTN_DUP);
+    wave(380, 0.5f);
+    tap(TM_BTN_PREV);
+    for (int i = 0; i < TM_STATIC_HINT_PIXELS; i++) inc.hint.px[i] = (uint8_t)((i * 7) % 251);
+    inc.hint.have = inc.hint.show = 1;
+    app_shadow_stale(&inc);
+    app_canvas_invalidate(&inc);
+    ps_render(&pi);
+    int side = inc.layout.canvas.w;
+    const uint8_t *ink = app_layer_get(&inc, inc.doc.cur)->ink;
+    const uint8_t *prev = app_layer_get(&inc, inc.doc.cur - 1)->onion;
+    const uint8_t *next = app_layer_get(&inc, inc.doc.cur + 1)->onion;
+    long differ = 0, covered = 0;
+    for (long i = 0; i < (long)side * side; i++) {
+        uint32_t c = COL_PAPER;
+        c = tm_render_blend(c, COL_ONION_PREV, prev[i]);
+        c = tm_render_blend(c, COL_ONION_NEXT, next[i]);
+        c = tm_render_blend(c, COL_HINT, inc.px.shadow[i]);
+        c = tm_render_blend(c, COL_INK, ink[i]);
+        differ += c != inc.px.cache[i];
+        covered += (prev[i] | next[i] | ink[i]) != 0;
+    }
+    assert_true(covered > 1000);
+    if (differ) fail_msg("%ld canvas pixels differ from blending the layers one by one", differ);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_edits_match_scratch),
         cmocka_unit_test(test_shadow_change_matches_scratch),
         cmocka_unit_test(test_pool_reuse_matches_scratch),
+        cmocka_unit_test(test_compose_matches_blends),
     };
     return cmocka_run_group_tests_name("layers", tests, NULL, NULL);
 }
