@@ -126,25 +126,33 @@ static int stadium_span(float py, float dx, float dy, float len2, float R, float
 #if defined(__aarch64__) && defined(__ARM_NEON)
 #include <arm_neon.h>
 #define CAPSULE_SIMD 1
-static inline uint32x4_t capsule4(int x, float ax, float py, float pdy, float dx, float dy, float inv,
-                                  float ra, float rbra)
+/* The capsule's constants as vectors, made once a capsule. */
+typedef struct { float32x4_t ax, dx, dy, inv, ra, rbra, half, one, two, k255; int32x4_t lane; } capsule_v;
+
+static inline capsule_v capsule_vectors(float ax, float dx, float dy, float inv, float ra, float rbra)
 {
     static const int32_t lane[4] = { 0, 1, 2, 3 };
-    float32x4_t px = vsubq_f32(vaddq_f32(vcvtq_f32_s32(vaddq_s32(vdupq_n_s32(x), vld1q_s32(lane))),
-                                         vdupq_n_f32(0.5f)), vdupq_n_f32(ax));
-    float32x4_t t = vmulq_f32(vaddq_f32(vmulq_f32(px, vdupq_n_f32(dx)), vdupq_n_f32(pdy)), vdupq_n_f32(inv));
+    return (capsule_v){ vdupq_n_f32(ax), vdupq_n_f32(dx), vdupq_n_f32(dy), vdupq_n_f32(inv), vdupq_n_f32(ra),
+                        vdupq_n_f32(rbra), vdupq_n_f32(0.5f), vdupq_n_f32(1.0f), vdupq_n_f32(2.0f),
+                        vdupq_n_f32(255.0f), vld1q_s32(lane) };
+}
+
+static inline uint32x4_t capsule4(const capsule_v *v, int x, float32x4_t py, float32x4_t pdy)
+{
+    float32x4_t px = vsubq_f32(vaddq_f32(vcvtq_f32_s32(vaddq_s32(vdupq_n_s32(x), v->lane)), v->half), v->ax);
+    float32x4_t t = vmulq_f32(vaddq_f32(vmulq_f32(px, v->dx), pdy), v->inv);
     t = vbslq_f32(vcltq_f32(t, vdupq_n_f32(0.0f)), vdupq_n_f32(0.0f), t);
-    t = vbslq_f32(vcgtq_f32(t, vdupq_n_f32(1.0f)), vdupq_n_f32(1.0f), t);
-    float32x4_t ex = vsubq_f32(px, vmulq_f32(t, vdupq_n_f32(dx)));
-    float32x4_t ey = vsubq_f32(vdupq_n_f32(py), vmulq_f32(t, vdupq_n_f32(dy)));
-    float32x4_t r = vaddq_f32(vdupq_n_f32(ra), vmulq_f32(vdupq_n_f32(rbra), t));
+    t = vbslq_f32(vcgtq_f32(t, v->one), v->one, t);
+    float32x4_t ex = vsubq_f32(px, vmulq_f32(t, v->dx));
+    float32x4_t ey = vsubq_f32(py, vmulq_f32(t, v->dy));
+    float32x4_t r = vaddq_f32(v->ra, vmulq_f32(v->rbra, t));
     float32x4_t d2 = vaddq_f32(vmulq_f32(ex, ex), vmulq_f32(ey, ey));
-    float32x4_t lim = vaddq_f32(r, vdupq_n_f32(0.5f));
+    float32x4_t lim = vaddq_f32(r, v->half);
     uint32x4_t in = vcltq_f32(d2, vmulq_f32(lim, lim));
     float32x4_t cov = vsubq_f32(lim, vsqrtq_f32(d2));
-    float32x4_t full = vbslq_f32(vcltq_f32(r, vdupq_n_f32(0.5f)), vmulq_f32(vdupq_n_f32(2.0f), r), vdupq_n_f32(1.0f));
+    float32x4_t full = vbslq_f32(vcltq_f32(r, v->half), vmulq_f32(v->two, r), v->one);
     cov = vbslq_f32(vcgtq_f32(cov, full), full, cov);
-    uint32x4_t a = vcvtq_u32_f32(vaddq_f32(vmulq_f32(cov, vdupq_n_f32(255.0f)), vdupq_n_f32(0.5f)));
+    uint32x4_t a = vcvtq_u32_f32(vaddq_f32(vmulq_f32(cov, v->k255), v->half));
     return vandq_u32(a, in);
 }
 
@@ -188,6 +196,9 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
     float len2 = dx * dx + dy * dy;
     float inv = len2 > 1e-12f ? 1.0f / len2 : 0.0f;
     float R = rmax + 0.5f;
+#if CAPSULE_SIMD
+    capsule_v cv = capsule_vectors(ax, dx, dy, inv, ra, rb - ra);
+#endif
     for (int y = box.y; y < box.y + box.h; y++) {
         uint8_t *row = mask + (size_t)y * stride;
         float py = (float)y + 0.5f - ay;
@@ -206,19 +217,19 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
 #if CAPSULE_SIMD
         /* four at a time; the last four end at xb, over pixels already
          * done if need be (max() of the same value changes nothing) */
-        float pdy = py * dy;
+        float32x4_t vpy = vdupq_n_f32(py), vpdy = vdupq_n_f32(py * dy);
         if (xb - xa < 3) {
             /* fewer than four: one four moved inside the clip (pixels
              * outside the capsule's box get no coverage) */
             int x4 = xa + 3 < clip.x + clip.w ? xa : clip.x + clip.w - 4;
             if (x4 >= clip.x && x4 <= xa) {
-                capsule_store4(row, x4, capsule4(x4, ax, py, pdy, dx, dy, inv, ra, rb - ra));
+                capsule_store4(row, x4, capsule4(&cv, x4, vpy, vpdy));
                 x = xb + 1;
             }
         } else {
-            for (; x + 3 <= xb; x += 4) capsule_store4(row, x, capsule4(x, ax, py, pdy, dx, dy, inv, ra, rb - ra));
+            for (; x + 3 <= xb; x += 4) capsule_store4(row, x, capsule4(&cv, x, vpy, vpdy));
             if (x <= xb) {
-                capsule_store4(row, xb - 3, capsule4(xb - 3, ax, py, pdy, dx, dy, inv, ra, rb - ra));
+                capsule_store4(row, xb - 3, capsule4(&cv, xb - 3, vpy, vpdy));
                 x = xb + 1;
             }
         }
