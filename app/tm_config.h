@@ -94,7 +94,7 @@
 /* Coverage layers behind the canvas (app/ui/layers.c): each frame's ink,
  * as two 8-bit planes (ink and onion skin) at canvas resolution, kept for
  * the TM_CANVAS_LAYERS most recently used frames; 2 bytes a canvas pixel a
- * layer (at 1280x800, a 635-pixel canvas: 0.8 MB a layer, 9.7 MB for 12;
+ * layer (at 1280x800, a 632-pixel canvas: 0.8 MB a layer, 9.6 MB for 12;
  * the pool is sized for a TM_MAX_SCREEN_H canvas, 2.9 MB a layer, and only
  * the part a canvas uses is touched).  A layer being prepared in idle
  * time (playback's next frame, the neighbours of the current one) takes

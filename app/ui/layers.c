@@ -6,16 +6,17 @@
  * once at the onion skin's alpha for when the frame is a neighbour.  The
  * static hint's shadow is kept as blend alpha.  The canvas is then one pass
  * over the pixels: paper, the previous frame's onion, the next frame's,
- * the shadow, the ink, each blended where its coverage is not zero.  A
+ * the shadow, the ink, each blended where its coverage is not zero (eight
+ * pixels at a time with Advanced SIMD on aarch64, the same arithmetic).  A
  * pixel one stroke covers is the colour the strokes blended one by one
  * give; where strokes overlap it differs from that by a unit or two of
  * rounding, and is the same whichever way the layer was brought up to date.
  *
  * A layer follows its frame's edits without redrawing the frame: strokes
- * appended are folded on top; otherwise only the pixels of the strokes
- * that came or went are drawn again (all strokes meeting that rectangle,
- * clipped to it, in order), which is what a redraw from scratch gives
- * there.  Layers live in a pool of TM_CANVAS_LAYERS (least recently used
+ * appended are folded on top; otherwise only the 16-pixel tiles the
+ * strokes that came or went pass through are drawn again (every stroke's
+ * capsules that meet them, in order), which is what a redraw from scratch
+ * gives there.  Layers live in a pool of TM_CANVAS_LAYERS (least recently used
  * goes); the pool is emptied when the document is replaced
  * (tm_app_invalidate).  Idle display frames prepare the layers the next
  * step will want (playback's next frame, the current frame's neighbours),
