@@ -102,8 +102,21 @@
 #ifndef TM_CANVAS_LAYERS
 #define TM_CANVAS_LAYERS 12
 #endif
+/* The coverage store (app/ui/layer_store.c): every frame's layer kept
+ * compact, as run-length rows of its covered pixels (2 bytes each and 4 a
+ * run), so a frame not in the pool is copied back instead of drawn from
+ * its strokes.  Filled and kept up to date in idle display frames; when a
+ * frame does not fit, frames not kept yet are drawn from their strokes. */
+#ifndef TM_LAYER_STORE_BYTES
+#define TM_LAYER_STORE_BYTES (32u << 20)
+#endif
 #ifndef TM_LAYER_SLICE_SAMPLES
 #define TM_LAYER_SLICE_SAMPLES 1000
+#endif
+/* A thumbnail edit that would draw more pen samples than this waits for
+ * the next idle display frame (app/ui/strip.c). */
+#ifndef TM_THUMB_NOW_SAMPLES
+#define TM_THUMB_NOW_SAMPLES 2000
 #endif
 #ifndef TM_MAX_EVENTS
 #define TM_MAX_EVENTS 512            /* input events taken per display frame */

@@ -88,8 +88,11 @@ void app_play_stop(tm_app_t *app)
 
 void tm_app_event(tm_app_t *app, const tm_event_t *ev)
 {
-    if (ev->type == TM_EV_PEN_DOWN || ev->type == TM_EV_PEN_MOVE || ev->type == TM_EV_KEY)
+    if (ev->type == TM_EV_PEN_DOWN || ev->type == TM_EV_PEN_MOVE || ev->type == TM_EV_KEY) {
         app->kiosk.last_input_ms = app->now;
+        app->px.input_frame = 1;
+    }
+    if (ev->type == TM_EV_PEN_UP) app->px.input_frame = 1;
     switch (ev->type) {
     case TM_EV_PEN_DOWN: app_pen_down(app, ev); break;
     case TM_EV_PEN_MOVE: app_pen_move(app, ev); break;
@@ -123,7 +126,10 @@ void tm_app_tick(tm_app_t *app, uint32_t now_ms)
         app_frame_changed(app);
     }
     app_export_check(app);
-    app_layers_prepare(app);
+    /* the idle slice only in display frames without input: a tap's own
+     * frame is spent on what the tap shows */
+    if (!app->px.input_frame) app_layers_prepare(app);
+    app->px.input_frame = 0;
     app_hint_work(app);
     app_guess_work(app);
     app_chooser_tick(app);

@@ -251,6 +251,15 @@ typedef struct {
     uint8_t onion[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
 } tm_layer_t;
 
+/* One frame's layer kept in the coverage store (layer_store.c): run-length
+ * rows of its two planes at off in the store's bytes. */
+typedef struct {
+    tm_frame_id_t id;           /* 0: empty                                   */
+    uint32_t version;           /* the frame version it was taken at          */
+    int side;                   /* canvas side                                */
+    uint32_t off, len;          /* bytes in tm_app_pixels_t.store_bytes       */
+} tm_store_entry_t;
+
 /* The screen's pixels and the caches behind them (drawn before they are
  * read; tm_app_init leaves them alone). */
 typedef struct {
@@ -260,8 +269,19 @@ typedef struct {
     uint8_t cache_mask[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
     tm_thumb_t thumbs[TM_THUMB_CACHE];
     uint32_t thumb_clock;
+    int thumb_late;             /* a shown thumbnail waits for an idle frame  */
+    int input_frame;            /* input came since the last tick: no idle slice */
     tm_layer_t layers[TM_CANVAS_LAYERS];
     uint32_t layer_clock;
+    /* every frame's layer, compact (layer_store.c), by frame slot;
+     * store_top: bytes written (live and dropped); store_full: a frame
+     * did not fit, frames not yet kept are not added; store_cap: bytes
+     * the store may use, 0 or more than the pool: all of it (tests lower
+     * it to see a full store) */
+    tm_store_entry_t store[TM_MAX_FRAMES];
+    uint32_t store_top, store_cap;
+    int store_full;
+    uint8_t store_bytes[TM_LAYER_STORE_BYTES];
     /* the static hint's shadow at canvas resolution, as blend alpha;
      * shadow_side 0: to be drawn again */
     uint8_t shadow[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];

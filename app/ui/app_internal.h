@@ -90,6 +90,16 @@ void app_shadow_stale(tm_app_t *app);               /* the hint image changed */
 /* The layer of frame index, up to date (drawn now if it must be). */
 const tm_layer_t *app_layer_get(tm_app_t *app, uint32_t index);
 void app_layers_prepare(tm_app_t *app);             /* one idle slice per display frame */
+/* ---- layer_store.c -------------------------------------------------------------- */
+void app_store_flush(tm_app_t *app);
+/* 1: the store holds frame id at version and side (fresh) */
+int app_store_fresh(const tm_app_t *app, tm_frame_id_t id, uint32_t version, int side);
+/* Copies a fresh stored frame into L's planes; 0: not stored fresh. */
+int app_store_load(const tm_app_t *app, tm_layer_t *L, tm_frame_id_t id, uint32_t version, int side);
+/* Keeps complete layer L; 0: it does not fit (its older copy is dropped). */
+int app_store_put(tm_app_t *app, const tm_layer_t *L);
+int app_store_has(const tm_app_t *app, tm_frame_id_t id);   /* any version */
+uint32_t app_store_live(const tm_app_t *app, uint32_t *frames);  /* bytes kept */
 /* Composes cache pixels r: paper, onion skins, shadow and (with_ink) the
  * current frame's ink, as the state shows them. */
 void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink);
@@ -105,6 +115,9 @@ void app_key_action(tm_app_t *app, int key);
 /* ---- strip.c --------------------------------------------------------------------- */
 void app_strip_scroll(tm_app_t *app);               /* keeps the current frame shown */
 void app_strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+/* One idle slice: draws (at most one) missing or stale thumbnail of the
+ * frames shown in the strip or near them; its cost off budget. */
+void app_strip_prepare(tm_app_t *app, long *budget);
 int  app_strip_hit(const tm_app_t *app, float x, float y);  /* frame index, or −1 */
 
 /* ---- pen.c ---------------------------------------------------------------------- */

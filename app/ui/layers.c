@@ -35,6 +35,7 @@ void app_layers_flush(tm_app_t *app)
     for (int i = 0; i < TM_CANVAS_LAYERS; i++) app->px.layers[i].id = 0;
     for (int i = 0; i < TM_THUMB_CACHE; i++) app->px.thumbs[i].id = 0;
     app->px.shadow_side = 0;
+    app_store_flush(app);
 }
 
 void app_shadow_stale(tm_app_t *app) { app->px.shadow_side = 0; }
@@ -222,8 +223,12 @@ static int layer_sync(tm_app_t *app, tm_layer_t *L, const tm_frame_t *f, tm_fram
         L->side = side;
         L->built = 0;
         take_list(app, L, f, 0);
-        memset(L->ink, 0, (size_t)side * (size_t)side);
-        memset(L->onion, 0, (size_t)side * (size_t)side);
+        if (app_store_load(app, L, id, f->version, side)) {
+            L->built = L->n;
+        } else {
+            memset(L->ink, 0, (size_t)side * (size_t)side);
+            memset(L->onion, 0, (size_t)side * (size_t)side);
+        }
     } else if (L->version != f->version) {
         uint32_t k = 0;
         while (k < L->n && k < f->n && L->ids[k] == f->strokes[k]) k++;
@@ -271,14 +276,53 @@ const tm_layer_t *app_layer_get(tm_app_t *app, uint32_t index)
     return L;
 }
 
+/* The pool's layer of frame id, or NULL. */
+static tm_layer_t *layer_find(tm_app_t *app, tm_frame_id_t id)
+{
+    for (int i = 0; i < TM_CANVAS_LAYERS; i++)
+        if (app->px.layers[i].id == id) return &app->px.layers[i];
+    return NULL;
+}
+
+/* Keeps one frame in the store whose stored copy is missing or stale,
+ * nearest the current frame first: copied from its layer when the pool
+ * holds it complete, else its layer drawn (within budget) in a pool slot
+ * that is given back once kept.  Not while the pen is down (the current
+ * frame changes stroke by stroke). */
+static void store_work(tm_app_t *app, long *budget)
+{
+    tm_doc_t *d = &app->doc;
+    int side = canvas_side(app), n = (int)d->n_frames;
+    if (app->pen.down || side <= 0) return;
+    for (int k = 0; k < 2 * n; k++) {
+        int index = (int)d->cur + (k & 1 ? -(k + 1) / 2 : k / 2);
+        if (index < 0 || index >= n) continue;
+        tm_frame_t *f = tm_doc_frame_at(d, (uint32_t)index);
+        tm_frame_id_t id = d->order[index];
+        if (app_store_fresh(app, id, f->version, side)) continue;
+        if (app->px.store_full && !app_store_has(app, id)) continue;
+        tm_layer_t *L = layer_find(app, id);
+        if (!L || L->side != side || L->version != f->version || L->built < L->n) {
+            L = layer_slot(app, id);
+            if (!layer_sync(app, L, f, id, budget)) return;
+        }
+        app_store_put(app, L);
+        if (index + 2 < (int)d->cur || index > (int)d->cur + 2)
+            L->used = 0;   /* wanted by nothing on screen: goes first */
+        return;
+    }
+}
+
 /* The layers the next step will want, drawn a slice at a time: the next
- * frame while playing, else the current frame's neighbours two deep. */
+ * frame while playing, else the current frame's neighbours two deep; with
+ * what the slice has left, a thumbnail of the strip drawn ahead, then one
+ * frame kept in the store.  A thumbnail shown out of date goes first. */
 void app_layers_prepare(tm_app_t *app)
 {
     tm_doc_t *d = &app->doc;
     uint32_t n = d->n_frames, want[4];
     int k = 0;
-    if (n < 2 || app->kiosk.attract) return;
+    if (app->kiosk.attract) return;
     if (app->play.playing) want[k++] = (d->cur + 1) % n;
     else {
         if (d->cur + 1 < n) want[k++] = d->cur + 1;
@@ -287,12 +331,16 @@ void app_layers_prepare(tm_app_t *app)
         if (d->cur > 1) want[k++] = d->cur - 2;
     }
     long budget = TM_LAYER_SLICE_SAMPLES;
+    if (n < 2) k = 0;
+    if (app->px.thumb_late) app_strip_prepare(app, &budget);   /* shown out of date: first */
     for (int i = 0; i < k && budget > 0; i++) {
         tm_frame_t *f = tm_doc_frame_at(d, want[i]);
         tm_frame_id_t id = d->order[want[i]];
         tm_layer_t *L = layer_slot(app, id);
         layer_sync(app, L, f, id, &budget);
     }
+    if (budget > 0 && !app->pen.down && !app->play.playing) app_strip_prepare(app, &budget);
+    if (budget > 0) store_work(app, &budget);
 }
 
 static const uint8_t *shadow_get(tm_app_t *app)

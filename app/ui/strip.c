@@ -3,7 +3,12 @@
  * Thumbnails are drawn on demand and cached (TM_THUMB_CACHE, least
  * recently used goes) by frame id and version; a frame's edit draws its
  * thumbnail again only where the strokes after the unchanged part of its
- * list lie (strokes appended: just on top). */
+ * list lie (strokes appended: just on top); an edit that would draw more
+ * than TM_THUMB_NOW_SAMPLES pen samples into a thumbnail leaves it as it
+ * was for a display frame (the canvas is right at once, the thumbnail a
+ * frame later).  Idle display frames draw
+ * ahead the thumbnails of the frames on either side of those shown, as
+ * many as the cache holds with the shown ones (app_strip_prepare). */
 #include "app_internal.h"
 
 #include <stdio.h>
@@ -98,6 +103,34 @@ static void thumb_update(tm_app_t *app, tm_thumb_t *t, const tm_frame_t *f)
     }
 }
 
+/* The pen samples thumb_update would draw: the strokes appended, or every
+ * stroke that meets the rectangle drawn again. */
+static long thumb_update_cost(tm_app_t *app, const tm_thumb_t *t, const tm_frame_t *f)
+{
+    uint32_t k = 0;
+    while (k < t->n && k < f->n && t->ids[k] == f->strokes[k]) k++;
+    tm_rect_t dirty = { 0, 0, 0, 0 };
+    int all = 0;
+    for (uint32_t i = k; i < t->n && !all; i++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, t->ids[i]);
+        if (!s) all = 1;
+        else dirty = tm_rect_union(dirty, thumb_rect(s));
+    }
+    int appended = k == t->n && !all;
+    long cost = 0;
+    if (!appended)
+        for (uint32_t i = k; i < f->n; i++) {
+            const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+            if (s) dirty = tm_rect_union(dirty, thumb_rect(s));
+        }
+    for (uint32_t i = appended ? k : 0; i < f->n; i++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+        if (s && (appended || all || !tm_rect_empty(tm_rect_intersect(thumb_rect(s), dirty))))
+            cost += (long)s->n_samples + 1;
+    }
+    return cost;
+}
+
 static void thumb_keep(tm_thumb_t *t, const tm_frame_t *f)
 {
     t->version = f->version;
@@ -106,8 +139,11 @@ static void thumb_keep(tm_thumb_t *t, const tm_frame_t *f)
 }
 
 /* The thumbnail of a frame, drawn on demand and cached by frame id and
- * version; a changed frame's thumbnail is brought up to date. */
-static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
+ * version; a changed frame's thumbnail is brought up to date, unless that
+ * would draw more than limit pen samples: then it is shown as it was and
+ * app->px.thumb_late is set (an idle display frame brings it up to date,
+ * app_strip_prepare). */
+static const uint32_t *thumb_get(tm_app_t *app, uint32_t index, long limit)
 {
     tm_frame_t *f = tm_doc_frame_at(&app->doc, index);
     tm_frame_id_t id = app->doc.order[index];
@@ -118,6 +154,10 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
         if (t->id == id) {
             t->n_frames_seen = (int)++app->px.thumb_clock;
             if (t->version != f->version) {
+                if (thumb_update_cost(app, t, f) > limit) {
+                    app->px.thumb_late = 1;
+                    return t->px;
+                }
                 thumb_update(app, t, f);
                 thumb_keep(t, f);
             }
@@ -133,6 +173,34 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index)
     return t->px;
 }
 
+void app_strip_prepare(tm_app_t *app, long *budget)
+{
+    int slots = strip_slots(app), n = (int)tm_doc_frame_count(&app->doc), first = app->layout.strip_first;
+    int reach = 3 * slots < TM_THUMB_CACHE ? 3 * slots : TM_THUMB_CACHE;
+    int side = (reach - slots) / 2;
+    app->px.thumb_late = 0;
+    /* the shown frames first, then outward */
+    for (int k = 0; k < reach; k++) {
+        int index = k < slots ? first + k : (k - slots) & 1 ? first - 1 - (k - slots) / 2 : first + slots + (k - slots) / 2;
+        if (index < 0 || index >= n || (k >= slots && (k - slots) / 2 >= side)) continue;
+        const tm_frame_t *f = tm_doc_frame_at_c(&app->doc, (uint32_t)index);
+        tm_frame_id_t id = app->doc.order[index];
+        int fresh = 0;
+        for (int i = 0; i < TM_THUMB_CACHE && !fresh; i++)
+            fresh = app->px.thumbs[i].id == id && app->px.thumbs[i].version == f->version;
+        if (fresh) continue;
+        long cost = 1;
+        for (uint32_t i = 0; i < f->n; i++) {
+            const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+            cost += s ? (long)s->n_samples + 1 : 1;
+        }
+        thumb_get(app, (uint32_t)index, 1L << 40);
+        *budget -= cost;
+        if (k < slots) app_strip_invalidate(app);
+        return;
+    }
+}
+
 void app_strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
 {
     tm_rect_t r = tm_rect_intersect(app->layout.strip, clip);
@@ -146,7 +214,7 @@ void app_strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
         tm_rect_t c = strip_cell(app, s);
         tm_rect_t outer = { c.x - 4, c.y - 4, c.w + 8, c.h + 8 };
         if (tm_rect_empty(tm_rect_intersect(outer, clip))) continue;
-        const uint32_t *px = thumb_get(app, index);
+        const uint32_t *px = thumb_get(app, index, TM_THUMB_NOW_SAMPLES);
         tm_rect_t ci = tm_rect_intersect(c, clip);
         for (int y = ci.y; y < ci.y + ci.h; y++)
             memcpy(img->px + (size_t)y * img->stride + ci.x,

@@ -3,6 +3,7 @@
  *     libevdev read included (median, p99);
  *   - a full-screen redraw against a typical dirty-rectangle update, at
  *     1280×800 and 1920×1080, with a 200-stroke drawing and onion skins;
+ *   - the coverage store's size for a 48-frame animation;
  *   - Bézier fitting throughput.
  * Figures only, never assertions.  `bench_render --only NAME --reps N` runs
  * one operation N times with no timing output, for instruction counting
@@ -10,12 +11,16 @@
  * and prints what each row measures): move (a pen move with ink), frame /
  * frame1080 (a tap on Next or Prev with the layers kept), framefirst (the
  * first pass through 48 frames: each step also prepares a layer), jump /
- * jump1080 (three frames on with nothing prepared: three layers drawn from
- * their strokes), undo / undosmall (undo and redo of a stroke across the
- * canvas / of a stroke like the drawing's),
+ * jump1080 (three frames on, ten idle seconds after the drawing was
+ * made), jumpcold / jumpcold1080 (the same with no idle frame before:
+ * three layers drawn from their strokes), undo / undosmall (undo and redo
+ * of a stroke across the canvas / of a stroke like the drawing's: the
+ * tap's display frame), undoidle (undo as undo, and the four idle frames
+ * after it),
  * onion (onion skins off and on), play / play24 (a playback step with the
  * frames kept / with 24 frames, the next one prepared in idle frames),
- * full / full1080 (the whole screen with every cache emptied). */
+ * full / full1080 (the whole screen with every cache emptied), fill (an
+ * idle display frame while the store is filled after a load). */
 #include <linux/input.h>
 #include <math.h>
 #include <stdio.h>
@@ -24,6 +29,7 @@
 #include <time.h>
 
 #include "ui/app.h"
+#include "ui/app_internal.h"
 #include "doc/bezier.h"
 #include "evdev/input_evdev.h"
 #include "fake_evdev.h"
@@ -301,14 +307,22 @@ static void count_frame(int reps, int w, int h, int first)
     }
 }
 
-/* The worst frame change: a jump three frames on with nothing prepared,
- * so the new frame and both neighbours are drawn from their strokes
- * (48 frames of 100 strokes, onion skins on, no idle frames between). */
-static void count_jump(int reps, int w, int h)
+/* The display frames a station is left idle after drawing or loading
+ * before the first tap the cold rows measure: ten seconds at 60 Hz. */
+#define SETTLE_FRAMES 600
+
+/* The worst frame change: a jump three frames on, 48 frames of 100
+ * strokes, onion skins on, no idle frames between the jumps.  settle 1:
+ * after SETTLE_FRAMES idle display frames (the station's idle time keeps
+ * every frame's layer in the store); settle 0: right after the drawing
+ * is made (as right after a session is loaded), so the new frame and both
+ * neighbours are drawn from their strokes. */
+static void count_jump(int reps, int w, int h, int settle)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
     app_start(w, h);
     draw_frames(48, 100);
+    if (settle) idle(SETTLE_FRAMES);
     if (reps > 15) reps = 15;
     for (int i = 0; i < reps; i++) {
         key(TM_KEY_NEXT_FRAME);
@@ -320,8 +334,10 @@ static void count_jump(int reps, int w, int h)
 
 /* Undo and redo, in turn, on the 200-stroke drawing, of a stroke that
  * crosses the whole canvas (big 1: every stroke under it is drawn again
- * where it passed) or of a stroke like the drawing's (big 0). */
-static void count_undo(int reps, int big)
+ * where it passed) or of a stroke like the drawing's (big 0): the tap's
+ * display frame; with_idle 1: and the four idle display frames after it
+ * (where a thumbnail left for later is drawn). */
+static void count_undo(int reps, int big, int with_idle)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
     app_start(1280, 800);
@@ -342,6 +358,7 @@ static void count_undo(int reps, int big)
     for (int i = 0; i < reps; i++) {
         key(i % 2 ? TM_KEY_REDO : TM_KEY_UNDO);
         tm_app_render(&app, rects, TM_MAX_DIRTY);
+        if (with_idle) idle(4);
     }
 }
 
@@ -357,17 +374,40 @@ static void count_onion(int reps)
     }
 }
 
-/* Playback at 12 fps on a 60 Hz display: per step the next frame is shown
- * and four idle display frames follow (where the frame after it is
- * prepared when it is not kept).  n_frames 0: the 200-stroke drawing. */
+/* Playback at 12 fps on a 60 Hz display, started ten idle seconds after
+ * the drawing was made: per step the next frame is shown and four idle
+ * display frames follow (where the frame after it is prepared when it is
+ * not kept).  n_frames 0: the 200-stroke drawing. */
 static void count_play(int reps, int n_frames)
 {
     app_start(1280, 800);
     if (n_frames) draw_frames(n_frames, 100);
     else draw_scene(200);
+    idle(SETTLE_FRAMES);
     key(TM_KEY_PLAY);
     idle(30);
     for (int i = 0; i < reps; i++) idle(5);
+}
+
+/* Idle display frames right after a 48-frame animation was made (or
+ * loaded), while the store is being filled: what one idle frame costs. */
+static void count_fill(int reps)
+{
+    app_start(1280, 800);
+    draw_frames(48, 100);
+    idle(reps);
+}
+
+/* The coverage store's size once the idle frames have kept every frame of
+ * the 48-frame, 100-strokes-a-frame animation. */
+static void bench_store(int w, int h)
+{
+    app_start(w, h);
+    draw_frames(48, 100);
+    idle(SETTLE_FRAMES);
+    uint32_t frames = 0, bytes = app_store_live(&app, &frames);
+    printf("coverage store %dx%d (canvas %d px): %u frames kept in %.1f MB (%.0f KB a frame; pool %.0f MB)\n", w, h,
+           app.layout.canvas.w, frames, bytes / 1e6, frames ? bytes / 1e3 / frames : 0.0, TM_LAYER_STORE_BYTES / 1e6);
 }
 
 int main(int argc, char **argv)
@@ -385,10 +425,14 @@ int main(int argc, char **argv)
     if (only && !strcmp(only, "frame")) { count_frame(reps, 1280, 800, 0); return 0; }
     if (only && !strcmp(only, "frame1080")) { count_frame(reps, 1920, 1080, 0); return 0; }
     if (only && !strcmp(only, "framefirst")) { count_frame(reps, 1280, 800, 1); return 0; }
-    if (only && !strcmp(only, "jump")) { count_jump(reps, 1280, 800); return 0; }
-    if (only && !strcmp(only, "jump1080")) { count_jump(reps, 1920, 1080); return 0; }
-    if (only && !strcmp(only, "undo")) { count_undo(reps, 1); return 0; }
-    if (only && !strcmp(only, "undosmall")) { count_undo(reps, 0); return 0; }
+    if (only && !strcmp(only, "jump")) { count_jump(reps, 1280, 800, 1); return 0; }
+    if (only && !strcmp(only, "jump1080")) { count_jump(reps, 1920, 1080, 1); return 0; }
+    if (only && !strcmp(only, "jumpcold")) { count_jump(reps, 1280, 800, 0); return 0; }
+    if (only && !strcmp(only, "jumpcold1080")) { count_jump(reps, 1920, 1080, 0); return 0; }
+    if (only && !strcmp(only, "undo")) { count_undo(reps, 1, 0); return 0; }
+    if (only && !strcmp(only, "undoidle")) { count_undo(reps, 1, 1); return 0; }
+    if (only && !strcmp(only, "undosmall")) { count_undo(reps, 0, 0); return 0; }
+    if (only && !strcmp(only, "fill")) { count_fill(reps); return 0; }
     if (only && !strcmp(only, "onion")) { count_onion(reps); return 0; }
     if (only && !strcmp(only, "play")) { count_play(reps, 0); return 0; }
     if (only && !strcmp(only, "play24")) { count_play(reps, 24); return 0; }
@@ -396,6 +440,10 @@ int main(int argc, char **argv)
     if (!only || !strcmp(only, "redraw")) {
         bench_redraw(1280, 800, reps ? reps : 30, quiet);
         if (!only) bench_redraw(1920, 1080, 30, quiet);
+    }
+    if (!only || !strcmp(only, "store")) {
+        bench_store(1280, 800);
+        bench_store(1920, 1080);
     }
     if (!only || !strcmp(only, "bezier")) bench_bezier(reps ? reps : 2000, quiet);
     return 0;

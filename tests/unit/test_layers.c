@@ -3,10 +3,13 @@
  * renders incrementally (its layers edited by each stroke, erase, undo,
  * redo, frame change, onion toggle, shadow change, playback and idle
  * preparation), the other empties every cache before each render.  After
- * every step the two screens must be identical, pixel for pixel. */
+ * every step the two screens must be identical, pixel for pixel.  The
+ * coverage store (layer_store.c) likewise: long animations, a full store,
+ * a session loaded, and each stored layer against its strokes. */
 #include "tm_test.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "ui/app.h"
@@ -170,6 +173,189 @@ static void test_pool_reuse_matches_scratch(void **st)
     same("back to the edited frame after a trip through all");
 }
 
+/* Every layer plane of frame index as drawn from its strokes (the store
+ * and the pool emptied first) against the one the station gives now. */
+static void layer_from_store_exact(uint32_t index)
+{
+    static uint8_t ink[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H], onion[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
+    int side = inc.layout.canvas.w;
+    size_t n = (size_t)side * (size_t)side;
+    for (int i = 0; i < TM_CANVAS_LAYERS; i++) inc.px.layers[i].id = 0;   /* the pool only */
+    const tm_layer_t *L = app_layer_get(&inc, index);
+    memcpy(ink, L->ink, n);
+    memcpy(onion, L->onion, n);
+    const tm_frame_t *f = tm_doc_frame_at(&inc.doc, index);
+    assert_true(app_store_fresh(&inc, inc.doc.order[index], f->version, side));
+    /* the same layer drawn from its strokes */
+    for (int i = 0; i < TM_CANVAS_LAYERS; i++) inc.px.layers[i].id = 0;
+    inc.px.store[(inc.doc.order[index] & 0xffffu) % TM_MAX_FRAMES].id = 0;
+    L = app_layer_get(&inc, index);
+    if (memcmp(ink, L->ink, n) || memcmp(onion, L->onion, n))
+        fail_msg("frame %u: the stored layer differs from the one drawn from its strokes", index + 1);
+    app_store_put(&inc, L);
+}
+
+/* A long animation (far more frames than the pool): idle frames keep every
+ * frame in the store; jumps and playback compose from it; an edit to a
+ * kept frame is kept again; each stored layer is the one its strokes give. */
+static void test_store_long_animation(void **st)
+{
+    (void)st;
+    start(&inc, &pi);
+    start(&ref, &pr);
+    int n = 3 * TM_CANVAS_LAYERS;
+    for (int f = 0; f < n; f++) {
+        if (f) tap(TM_BTN_ADD);
+        line(40 + 10 * (float)f, 80, 520 - 5 * (float)f, 120 + 12 * (float)f);
+        if (f % 3 == 0) wave(200 + 8 * (float)f, 0.8f);
+    }
+    advance(4000);   /* idle frames: every frame kept */
+    uint32_t kept = 0;
+    assert_true(app_store_live(&inc, &kept) > 0);
+    assert_int_equal(kept, (uint32_t)n);
+    assert_false(inc.px.store_full);
+    char what[64];
+    for (int i = 0; i < n; i += 3) {
+        tap(TM_BTN_PREV);
+        tap(TM_BTN_PREV);
+        tap(TM_BTN_PREV);
+        snprintf(what, sizeof what, "jumping back to frame %u", inc.doc.cur + 1);
+        same(what);
+    }
+    line(30, 550, 570, 560);                     /* a kept frame edited */
+    advance(200);
+    for (int i = 0; i < 5; i++) tap(TM_BTN_NEXT);
+    same("five frames on");
+    for (int i = 0; i < 5; i++) tap(TM_BTN_PREV);
+    same("back to the edited frame");
+    tap(TM_BTN_PLAY);
+    for (int i = 0; i < n + 2; i++) {
+        advance(84);
+        snprintf(what, sizeof what, "playback step %d", i);
+        same(what);
+    }
+    tap(TM_BTN_PLAY);
+    for (uint32_t i = 0; i < (uint32_t)n; i += 5) layer_from_store_exact(i);
+}
+
+/* A store too small for every frame: the frames kept come from it, the
+ * others are drawn from their strokes; the picture is the same. */
+static void test_store_full_falls_back(void **st)
+{
+    (void)st;
+    start(&inc, &pi);
+    start(&ref, &pr);
+    int n = 2 * TM_CANVAS_LAYERS;
+    for (int f = 0; f < n; f++) {
+        if (f) tap(TM_BTN_ADD);
+        wave(150 + 12 * (float)f, 0.9f);
+        line(60, 60 + 15 * (float)f, 540, 500 - 10 * (float)f);
+    }
+    advance(100);
+    uint32_t some = 0, one = app_store_live(&inc, &some);
+    assert_true(some > 0);
+    one /= some;                                 /* bytes a frame, about */
+    app_store_flush(&inc);
+    inc.px.store_cap = 4 * one;                  /* room for about four frames */
+    advance(4000);
+    uint32_t kept = 0;
+    app_store_live(&inc, &kept);
+    assert_true(inc.px.store_full);
+    assert_true(kept >= 2 && kept < (uint32_t)n);
+    char what[64];
+    for (int i = 0; i < n; i += 2) {
+        tap(TM_BTN_PREV);
+        tap(TM_BTN_PREV);
+        snprintf(what, sizeof what, "a full store, back to frame %u", inc.doc.cur + 1);
+        same(what);
+    }
+    line(100, 300, 500, 320);                    /* edits go on with a full store */
+    tap(TM_BTN_UNDO);
+    advance(500);
+    for (int i = 0; i < n; i++) tap(TM_BTN_NEXT);
+    same("a full store, to the last frame");
+    inc.px.store_cap = 0;
+}
+
+/* A session loaded at start-up: the first frames shown are drawn from the
+ * strokes (nothing kept yet), then idle frames keep every frame. */
+static void test_store_after_session_load(void **st)
+{
+    (void)st;
+    start(&inc, &pi);
+    int n = TM_CANVAS_LAYERS + 6;
+    for (int f = 0; f < n; f++) {
+        if (f) ps_tap_button(&pi, TM_BTN_ADD);
+        ps_line(&pi, 50 + 15 * (float)f, 90, 450, 100 + 20 * (float)f);
+    }
+    char path[256], err[512];
+    snprintf(path, sizeof path, "%s/test_layers_session.tmsession", getenv("BUILD") ? getenv("BUILD") : "build");
+    static tm_session_scratch_t io;
+    assert_int_equal(tm_session_save(path, &inc.doc, &tm_fs_posix, &io, err, sizeof err), TM_SESSION_OK);
+    tm_app_config_t cfg = { .width = 1280, .height = 800, .session_path = path };
+    assert_int_equal(tm_app_init(&inc, &cfg, err, sizeof err), 0);
+    assert_int_equal(tm_app_init(&ref, &cfg, err, sizeof err), 0);
+    uint32_t kept = 1;
+    app_store_live(&inc, &kept);
+    assert_int_equal(kept, 0);                   /* the old document's store went */
+    ps_init(&pi, &inc, 1000);
+    ps_init(&pr, &ref, 1000);
+    assert_int_equal(tm_doc_frame_count(&inc.doc), (uint32_t)n);
+    same("the loaded session");
+    for (int i = 0; i < 4; i++) tap(TM_BTN_NEXT);
+    same("four frames on, nothing kept yet");
+    advance(3000);
+    app_store_live(&inc, &kept);
+    assert_int_equal(kept, (uint32_t)n);
+    for (int i = 0; i < n; i++) tap(TM_BTN_NEXT);
+    same("to the last frame from the store");
+    remove(path);
+}
+
+/* The canvas alone (the strip may wait a display frame). */
+static void same_canvas(const char *step)
+{
+    ps_render(&pi);
+    tm_app_invalidate(&ref);
+    ps_render(&pr);
+    tm_rect_t c = inc.layout.canvas;
+    long differ = 0;
+    for (int y = c.y; y < c.y + c.h; y++)
+        for (int x = c.x; x < c.x + c.w; x++)
+            differ += inc.px.fb[(size_t)y * inc.layout.w + x] != ref.px.fb[(size_t)y * ref.layout.w + x];
+    if (differ) fail_msg("after %s: %ld canvas pixels differ from the picture drawn from scratch", step, differ);
+}
+
+/* A frame whose thumbnail edit is too long for the tap's display frame:
+ * the canvas is right at once, the thumbnail after one idle frame. */
+static void test_late_thumbnail(void **st)
+{
+    (void)st;
+    start(&inc, &pi);
+    start(&ref, &pr);
+    long samples = 0;
+    for (int i = 0; samples <= 2 * TM_THUMB_NOW_SAMPLES; i++) {
+        wave(60 + (float)((i * 37) % 480), 0.5f + 0.1f * (float)(i % 5));
+        const tm_frame_t *f = tm_doc_frame_at(&inc.doc, inc.doc.cur);
+        samples = 0;
+        for (uint32_t k = 0; k < f->n; k++) samples += tm_doc_stroke_c(&inc.doc, f->strokes[k])->n_samples;
+    }
+    float big[] = { 20, 20, 580, 120, 30, 300, 570, 420, 40, 580 };
+    ps_stroke(&pi, TM_DEVICE_TOOL_PEN, big, 5, 2.0f, 1.0f, 1.0f);
+    ps_stroke(&pr, TM_DEVICE_TOOL_PEN, big, 5, 2.0f, 1.0f, 1.0f);
+    same("a stroke over a busy frame (appended: drawn at once)");
+    for (int k = 0; k < 2; k++) {
+        tap(TM_BTN_UNDO);
+        same_canvas("undo over a busy frame");
+        assert_true(inc.px.thumb_late);          /* every stroke under it drawn again */
+        advance(16);
+        assert_false(inc.px.thumb_late);
+        same("the undo's thumbnail a frame later");
+        tap(TM_BTN_REDO);                        /* appended again: on top, at once */
+        same("its redo");
+    }
+}
+
 /* The canvas composed from the layers against the same blends done one
  * pixel at a time with tm_render_blend (on aarch64 the composition takes
  * eight pixels at a time with Advanced SIMD: run under qemu-aarch64). */
@@ -216,6 +402,10 @@ int main(void)
         cmocka_unit_test(test_shadow_change_matches_scratch),
         cmocka_unit_test(test_pool_reuse_matches_scratch),
         cmocka_unit_test(test_compose_matches_blends),
+        cmocka_unit_test(test_store_long_animation),
+        cmocka_unit_test(test_store_full_falls_back),
+        cmocka_unit_test(test_store_after_session_load),
+        cmocka_unit_test(test_late_thumbnail),
     };
     return cmocka_run_group_tests_name("layers", tests, NULL, NULL);
 }
