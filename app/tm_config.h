@@ -107,6 +107,8 @@
  * run), so a frame not in the pool is copied back instead of drawn from
  * its strokes.  Filled and kept up to date in idle display frames; when a
  * frame does not fit, frames not kept yet are drawn from their strokes. */
+/* A frame of 100 ordinary strokes takes about 96 KB at 1280x800 and
+ * 167 KB at 1920x1080 (bench_render --only store). */
 #ifndef TM_LAYER_STORE_BYTES
 #define TM_LAYER_STORE_BYTES (32u << 20)
 #endif

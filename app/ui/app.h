@@ -291,6 +291,16 @@ typedef struct {
     uint8_t tiles[((TM_MAX_SCREEN_H + 15) / 16) * ((TM_MAX_SCREEN_H + 15) / 16)];
     uint32_t diff_pos[TM_MAX_STROKES];
     tm_stroke_id_t diff_ids[TM_MAX_STROKES];
+    /* layers.c: the tiles a stroke appended to a layer was folded into, as
+     * they were before it (both planes, 512 bytes a tile, in tile order;
+     * under_on: which tiles), so its undo puts them back.  under_frame 0:
+     * none; valid while the layer is at under_version. */
+    tm_frame_id_t under_frame;
+    uint32_t under_version;
+    tm_stroke_id_t under_stroke;
+    int under_side;
+    uint8_t under_on[((TM_MAX_SCREEN_H + 15) / 16) * ((TM_MAX_SCREEN_H + 15) / 16)];
+    uint8_t under_px[((TM_MAX_SCREEN_H + 15) / 16) * ((TM_MAX_SCREEN_H + 15) / 16) * 512];
 } tm_app_pixels_t;
 
 typedef struct {

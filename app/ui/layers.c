@@ -16,7 +16,8 @@
  * appended are folded on top; otherwise only the 16-pixel tiles the
  * strokes that came or went pass through are drawn again (every stroke's
  * capsules that meet them, in order), which is what a redraw from scratch
- * gives there.  Layers live in a pool of TM_CANVAS_LAYERS (least recently used
+ * gives there; the undo of the stroke last appended puts back the tiles it
+ * was folded into, kept as they were before it.  Layers live in a pool of TM_CANVAS_LAYERS (least recently used
  * goes); the pool is emptied when the document is replaced
  * (tm_app_invalidate).  Idle display frames prepare the layers the next
  * step will want (playback's next frame, the current frame's neighbours),
@@ -212,6 +213,60 @@ static void redraw_tiles(tm_app_t *app, tm_layer_t *L)
     memset(on, 0, (size_t)tw * (size_t)tw);
 }
 
+/* Copies the tiles that are on between the layer and app->px.under_px
+ * (save 1: into it), in tile order; turns them off. */
+static void under_copy(tm_app_t *app, tm_layer_t *L, const uint8_t *on, int save)
+{
+    int side = L->side, tw = tiles_across(side);
+    uint8_t *buf = app->px.under_px;
+    for (int ty = 0; ty < tw; ty++)
+        for (int tx = 0; tx < tw; tx++) {
+            if (!on[ty * tw + tx]) continue;
+            tm_rect_t t = tm_rect_intersect((tm_rect_t){ tx << TILE_SHIFT, ty << TILE_SHIFT, 1 << TILE_SHIFT, 1 << TILE_SHIFT },
+                                            (tm_rect_t){ 0, 0, side, side });
+            for (int y = t.y; y < t.y + t.h; y++) {
+                size_t o = (size_t)y * (size_t)side + (size_t)t.x;
+                if (save) {
+                    memcpy(buf, L->ink + o, (size_t)t.w);
+                    memcpy(buf + 16, L->onion + o, (size_t)t.w);
+                } else {
+                    memcpy(L->ink + o, buf, (size_t)t.w);
+                    memcpy(L->onion + o, buf + 16, (size_t)t.w);
+                }
+                buf += 32;
+            }
+            buf += (size_t)(16 - t.h) * 32;
+        }
+    memset(app->px.tiles, 0, (size_t)tw * (size_t)tw);
+}
+
+/* Before stroke index of L (the one appended, not folded yet) is folded:
+ * keeps the tiles it will be folded into as they are. */
+static void under_save(tm_app_t *app, tm_layer_t *L, uint32_t index)
+{
+    int tw = tiles_across(L->side);
+    tiles_mark_stroke(app, tm_doc_stroke_c(&app->doc, L->ids[index]), L->rects[index]);
+    memcpy(app->px.under_on, app->px.tiles, (size_t)tw * (size_t)tw);
+    under_copy(app, L, app->px.under_on, 1);
+    app->px.under_frame = L->id;
+    app->px.under_version = L->version;
+    app->px.under_stroke = L->ids[index];
+    app->px.under_side = L->side;
+}
+
+/* 1 when f is L's list without its last stroke, the one under_save kept
+ * the tiles under (and nothing else changed since): those tiles put back. */
+static int under_restore(tm_app_t *app, tm_layer_t *L, const tm_frame_t *f)
+{
+    if (app->px.under_frame != L->id || app->px.under_version != L->version || app->px.under_side != L->side ||
+        L->n != (uint32_t)f->n + 1 || L->ids[f->n] != app->px.under_stroke ||
+        memcmp(L->ids, f->strokes, sizeof L->ids[0] * f->n))
+        return 0;
+    under_copy(app, L, app->px.under_on, 0);
+    app->px.under_frame = 0;
+    return 1;
+}
+
 /* Brings L up to date with frame f (id), spending about budget samples on
  * a layer drawn from the start; a layer that only needs a part redrawn is
  * finished at once.  1: complete. */
@@ -233,9 +288,14 @@ static int layer_sync(tm_app_t *app, tm_layer_t *L, const tm_frame_t *f, tm_fram
         uint32_t k = 0;
         while (k < L->n && k < f->n && L->ids[k] == f->strokes[k]) k++;
         if (k == L->n) {
-            /* strokes appended: they go on top */
+            /* strokes appended: they go on top (one alone: what it covers
+             * kept for its undo) */
             take_list(app, L, f, k);
             L->built = k;
+            if (f->n == k + 1) under_save(app, L, k);
+        } else if (under_restore(app, L, f)) {
+            take_list(app, L, f, 0);
+            L->built = L->n;
         } else {
             list_diff(app, L, f);
             take_list(app, L, f, 0);
