@@ -176,13 +176,13 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index, long limit)
 void app_strip_prepare(tm_app_t *app, long *budget)
 {
     int slots = strip_slots(app), n = (int)tm_doc_frame_count(&app->doc), first = app->layout.strip_first;
-    int reach = 3 * slots < TM_THUMB_CACHE ? 3 * slots : TM_THUMB_CACHE;
-    int side = (reach - slots) / 2;
+    int reach = n < TM_THUMB_CACHE ? n : TM_THUMB_CACHE;
     app->px.thumb_late = 0;
-    /* the shown frames first, then outward */
-    for (int k = 0; k < reach; k++) {
+    /* the shown frames first, then outward, as many as the cache holds */
+    for (int k = 0, seen = 0; seen < reach && k < 2 * n + slots; k++) {
         int index = k < slots ? first + k : (k - slots) & 1 ? first - 1 - (k - slots) / 2 : first + slots + (k - slots) / 2;
-        if (index < 0 || index >= n || (k >= slots && (k - slots) / 2 >= side)) continue;
+        if (index < 0 || index >= n) continue;
+        seen++;
         const tm_frame_t *f = tm_doc_frame_at_c(&app->doc, (uint32_t)index);
         tm_frame_id_t id = app->doc.order[index];
         int fresh = 0;
