@@ -278,7 +278,7 @@ typedef struct {
      * did not fit, frames not yet kept are not added; store_cap: bytes
      * the store may use, 0 or more than the pool: all of it (tests lower
      * it to see a full store) */
-    tm_store_entry_t store[TM_MAX_FRAMES];
+    tm_store_entry_t store[TM_FRAME_SLOTS];
     uint32_t store_top, store_cap;
     int store_full;
     uint8_t store_bytes[TM_LAYER_STORE_BYTES];

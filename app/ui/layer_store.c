@@ -22,17 +22,17 @@
 
 static tm_store_entry_t *entry(tm_app_t *app, tm_frame_id_t id)
 {
-    return &app->px.store[(id & 0xffffu) % TM_MAX_FRAMES];
+    return &app->px.store[(id & 0xffffu) % TM_FRAME_SLOTS];
 }
 
 static const tm_store_entry_t *entry_c(const tm_app_t *app, tm_frame_id_t id)
 {
-    return &app->px.store[(id & 0xffffu) % TM_MAX_FRAMES];
+    return &app->px.store[(id & 0xffffu) % TM_FRAME_SLOTS];
 }
 
 void app_store_flush(tm_app_t *app)
 {
-    for (int i = 0; i < TM_MAX_FRAMES; i++) app->px.store[i].id = 0;
+    for (int i = 0; i < TM_FRAME_SLOTS; i++) app->px.store[i].id = 0;
     app->px.store_top = 0;
     app->px.store_full = 0;
 }
@@ -40,7 +40,7 @@ void app_store_flush(tm_app_t *app)
 uint32_t app_store_live(const tm_app_t *app, uint32_t *frames)
 {
     uint32_t bytes = 0, n = 0;
-    for (int i = 0; i < TM_MAX_FRAMES; i++)
+    for (int i = 0; i < TM_FRAME_SLOTS; i++)
         if (app->px.store[i].id) { bytes += app->px.store[i].len; n++; }
     if (frames) *frames = n;
     return bytes;
@@ -122,7 +122,7 @@ static void compact(tm_app_t *app)
     uint32_t to = 0, from = 0;
     for (;;) {
         tm_store_entry_t *next = NULL;
-        for (int i = 0; i < TM_MAX_FRAMES; i++) {
+        for (int i = 0; i < TM_FRAME_SLOTS; i++) {
             tm_store_entry_t *e = &app->px.store[i];
             if (e->id && e->off >= from && (!next || e->off < next->off)) next = e;
         }

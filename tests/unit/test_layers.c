@@ -188,7 +188,7 @@ static void layer_from_store_exact(uint32_t index)
     assert_true(app_store_fresh(&inc, inc.doc.order[index], f->version, side));
     /* the same layer drawn from its strokes */
     for (int i = 0; i < TM_CANVAS_LAYERS; i++) inc.px.layers[i].id = 0;
-    inc.px.store[(inc.doc.order[index] & 0xffffu) % TM_MAX_FRAMES].id = 0;
+    inc.px.store[(inc.doc.order[index] & 0xffffu) % TM_FRAME_SLOTS].id = 0;
     L = app_layer_get(&inc, index);
     if (memcmp(ink, L->ink, n) || memcmp(onion, L->onion, n))
         fail_msg("frame %u: the stored layer differs from the one drawn from its strokes", index + 1);
@@ -236,6 +236,15 @@ static void test_store_long_animation(void **st)
     }
     tap(TM_BTN_PLAY);
     for (uint32_t i = 0; i < (uint32_t)n; i += 5) layer_from_store_exact(i);
+    tap(TM_BTN_DEL);                             /* frames deleted and brought back */
+    advance(200);
+    same("a kept frame deleted");
+    tap(TM_BTN_UNDO);
+    same("its delete undone");
+    advance(200);
+    for (int i = 0; i < 4; i++) tap(TM_BTN_NEXT);
+    for (int i = 0; i < 4; i++) tap(TM_BTN_PREV);
+    same("back to the frame brought back");
 }
 
 /* A store too small for every frame: the frames kept come from it, the
