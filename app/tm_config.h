@@ -91,6 +91,35 @@
 #ifndef TM_THUMB_SIZE
 #define TM_THUMB_SIZE 72             /* frame-strip thumbnail, pixels       */
 #endif
+/* Coverage layers behind the canvas (app/ui/layers.c): each frame's ink,
+ * as two 8-bit planes (ink and onion skin) at canvas resolution, kept for
+ * the TM_CANVAS_LAYERS most recently used frames; 2 bytes a canvas pixel a
+ * layer (at 1280x800, a 632-pixel canvas: 0.8 MB a layer, 9.6 MB for 12;
+ * the pool is sized for a TM_MAX_SCREEN_H canvas, 2.9 MB a layer, and only
+ * the part a canvas uses is touched).  A layer being prepared in idle
+ * time (playback's next frame, the neighbours of the current one) takes
+ * at most TM_LAYER_SLICE_SAMPLES pen samples a display frame. */
+#ifndef TM_CANVAS_LAYERS
+#define TM_CANVAS_LAYERS 12
+#endif
+/* The coverage store (app/ui/layer_store.c): every frame's layer kept
+ * compact, as run-length rows of its covered pixels (2 bytes each and 4 a
+ * run), so a frame not in the pool is copied back instead of drawn from
+ * its strokes.  Filled and kept up to date in idle display frames; when a
+ * frame does not fit, frames not kept yet are drawn from their strokes. */
+/* A frame of 100 ordinary strokes takes about 96 KB at 1280x800 and
+ * 167 KB at 1920x1080 (bench_render --only store). */
+#ifndef TM_LAYER_STORE_BYTES
+#define TM_LAYER_STORE_BYTES (32u << 20)
+#endif
+#ifndef TM_LAYER_SLICE_SAMPLES
+#define TM_LAYER_SLICE_SAMPLES 1000
+#endif
+/* A thumbnail edit that would draw more pen samples than this waits for
+ * the next idle display frame (app/ui/strip.c). */
+#ifndef TM_THUMB_NOW_SAMPLES
+#define TM_THUMB_NOW_SAMPLES 2000
+#endif
 #ifndef TM_MAX_EVENTS
 #define TM_MAX_EVENTS 512            /* input events taken per display frame */
 #endif

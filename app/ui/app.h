@@ -96,6 +96,8 @@ typedef struct {
 typedef struct {
     tm_frame_id_t id;
     uint32_t version;
+    uint32_t n;                 /* the strokes drawn: how many, which         */
+    tm_stroke_id_t ids[TM_MAX_FRAME_STROKES];
     int n_frames_seen;          /* thumbnail of a frame is stale if order changed */
     uint32_t px[TM_THUMB_SIZE * TM_THUMB_SIZE];
 } tm_thumb_t;
@@ -247,6 +249,32 @@ typedef struct {
     char bar[64];               /* the status line in the message bar        */
 } tm_app_shown_t;
 
+/* One frame's ink as coverage at canvas resolution (layers.c): the
+ * strokes' masks folded in frame order ("over": c + a − c·a/255), once at
+ * full strength (the current frame's ink) and once at the onion skin's
+ * alpha.  ids and rects are the strokes it was drawn from, so a changed
+ * frame redraws only where its stroke list changed. */
+typedef struct {
+    tm_frame_id_t id;           /* 0: empty slot                              */
+    uint32_t version;           /* the frame version the list was taken at    */
+    int side;                   /* canvas side it was drawn at                */
+    uint32_t n, built;          /* strokes listed; folded in so far           */
+    uint32_t used;              /* least recently used goes                   */
+    tm_stroke_id_t ids[TM_MAX_FRAME_STROKES];
+    tm_rect_t rects[TM_MAX_FRAME_STROKES];   /* canvas pixels                  */
+    uint8_t ink[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
+    uint8_t onion[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
+} tm_layer_t;
+
+/* One frame's layer kept in the coverage store (layer_store.c): run-length
+ * rows of its two planes at off in the store's bytes. */
+typedef struct {
+    tm_frame_id_t id;           /* 0: empty                                   */
+    uint32_t version;           /* the frame version it was taken at          */
+    int side;                   /* canvas side                                */
+    uint32_t off, len;          /* bytes in tm_app_pixels_t.store_bytes       */
+} tm_store_entry_t;
+
 /* The screen's pixels and the caches behind them (drawn before they are
  * read; tm_app_init leaves them alone). */
 typedef struct {
@@ -256,6 +284,38 @@ typedef struct {
     uint8_t cache_mask[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
     tm_thumb_t thumbs[TM_THUMB_CACHE];
     uint32_t thumb_clock;
+    int thumb_late;             /* a shown thumbnail waits for an idle frame  */
+    int input_frame;            /* input came since the last tick: no idle slice */
+    tm_layer_t layers[TM_CANVAS_LAYERS];
+    uint32_t layer_clock;
+    /* every frame's layer, compact (layer_store.c), by frame slot;
+     * store_top: bytes written (live and dropped); store_full: a frame
+     * did not fit, frames not yet kept are not added; store_cap: bytes
+     * the store may use, 0 or more than the pool: all of it (tests lower
+     * it to see a full store) */
+    tm_store_entry_t store[TM_FRAME_SLOTS];
+    uint32_t store_top, store_cap;
+    int store_full;
+    uint8_t store_bytes[TM_LAYER_STORE_BYTES];
+    /* the static hint's shadow at canvas resolution, as blend alpha;
+     * shadow_side 0: to be drawn again */
+    uint8_t shadow[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
+    int shadow_side;
+    /* layers.c scratch, kept clear: the 16-pixel tiles a layer edit
+     * redraws, and the strokes of the frame's list by slot */
+    uint8_t tiles[((TM_MAX_SCREEN_H + 15) / 16) * ((TM_MAX_SCREEN_H + 15) / 16)];
+    uint32_t diff_pos[TM_MAX_STROKES];
+    tm_stroke_id_t diff_ids[TM_MAX_STROKES];
+    /* layers.c: the tiles a stroke appended to a layer was folded into, as
+     * they were before it (both planes, 512 bytes a tile, in tile order;
+     * under_on: which tiles), so its undo puts them back.  under_frame 0:
+     * none; valid while the layer is at under_version. */
+    tm_frame_id_t under_frame;
+    uint32_t under_version;
+    tm_stroke_id_t under_stroke;
+    int under_side;
+    uint8_t under_on[((TM_MAX_SCREEN_H + 15) / 16) * ((TM_MAX_SCREEN_H + 15) / 16)];
+    uint8_t under_px[((TM_MAX_SCREEN_H + 15) / 16) * ((TM_MAX_SCREEN_H + 15) / 16) * 512];
 } tm_app_pixels_t;
 
 typedef struct {

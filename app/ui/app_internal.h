@@ -7,6 +7,8 @@
  *   layout.c       where things go; the buttons' states and actions, keys
  *   compose.c      dirty rectangles, the canvas cache, the screen's pixels
  *                  (with every overlay; the strip draws itself)
+ *   layers.c       the layers the canvas cache is composed from: each
+ *                  frame's ink as coverage, the shadow
  *   strip.c        the frame strip and its thumbnails
  *   pen.c          the pen: press, move and lift on buttons, strip, canvas
  *   skeleton_ui.c  the moving hint: skeleton marking, the rig, next frames
@@ -82,6 +84,26 @@ void app_canvas_dirty_doc(tm_app_t *app, const float *bb);  /* re-compose a doc 
 void app_strip_invalidate(tm_app_t *app);
 void app_buttons_invalidate(tm_app_t *app);
 
+/* ---- layers.c ------------------------------------------------------------------ */
+void app_layers_flush(tm_app_t *app);               /* the document was replaced */
+void app_shadow_stale(tm_app_t *app);               /* the hint image changed */
+/* The layer of frame index, up to date (drawn now if it must be). */
+const tm_layer_t *app_layer_get(tm_app_t *app, uint32_t index);
+void app_layers_prepare(tm_app_t *app);             /* one idle slice per display frame */
+/* ---- layer_store.c -------------------------------------------------------------- */
+void app_store_flush(tm_app_t *app);
+/* 1: the store holds frame id at version and side (fresh) */
+int app_store_fresh(const tm_app_t *app, tm_frame_id_t id, uint32_t version, int side);
+/* Copies a fresh stored frame into L's planes; 0: not stored fresh. */
+int app_store_load(const tm_app_t *app, tm_layer_t *L, tm_frame_id_t id, uint32_t version, int side);
+/* Keeps complete layer L; 0: it does not fit (its older copy is dropped). */
+int app_store_put(tm_app_t *app, const tm_layer_t *L);
+int app_store_has(const tm_app_t *app, tm_frame_id_t id);   /* any version */
+uint32_t app_store_live(const tm_app_t *app, uint32_t *frames);  /* bytes kept */
+/* Composes cache pixels r: paper, onion skins, shadow and (with_ink) the
+ * current frame's ink, as the state shows them. */
+void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink);
+
 /* ---- layout.c ------------------------------------------------------------------- */
 void app_buttons_update(tm_app_t *app);             /* enabled/toggled from the state */
 void app_button_activate(tm_app_t *app, int id);
@@ -93,6 +115,9 @@ void app_key_action(tm_app_t *app, int key);
 /* ---- strip.c --------------------------------------------------------------------- */
 void app_strip_scroll(tm_app_t *app);               /* keeps the current frame shown */
 void app_strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip);
+/* One idle slice: draws (at most one) missing or stale thumbnail of the
+ * frames shown in the strip or near them; its cost off budget. */
+void app_strip_prepare(tm_app_t *app, long *budget);
 int  app_strip_hit(const tm_app_t *app, float x, float y);  /* frame index, or −1 */
 
 /* ---- pen.c ---------------------------------------------------------------------- */
@@ -121,7 +146,8 @@ void app_anim_next(tm_app_t *app, int n);
 /* ---- hint_ui.c -------------------------------------------------------------------- */
 void app_hint_request(tm_app_t *app, const float *bbox);  /* bbox: doc box changed, NULL: all */
 void app_hint_work(tm_app_t *app);                  /* one slice per display frame */
-void app_hint_layer(tm_app_t *app, tm_image_t *img, tm_rect_t r);
+/* The shadow under the strokes as blend alpha, side × side canvas pixels. */
+void app_hint_shadow(tm_app_t *app, uint8_t *out, int side);
 
 /* ---- kiosk.c -------------------------------------------------------------------- */
 void app_kiosk_tick(tm_app_t *app);

@@ -1,13 +1,13 @@
 /* compose.c — the screen from dirty rectangles (style.md §3).
  *
  * The canvas is composed into a cache (paper, onion skins, the static
- * hint's shadow, the current frame's finished strokes); the framebuffer
- * gets the cache plus the stroke being drawn plus the interface.  A pen
- * move therefore redraws only the rectangle around its new segment.
- * Finishing a stroke blends just that stroke into the cache (pen.c); undo,
- * frame changes and playback re-compose the cache.  Dirty rectangles that
- * overlap, or whose union wastes little, are merged; more than
- * TM_MAX_DIRTY fold into one.
+ * hint's shadow, the current frame's finished strokes) from the layers of
+ * layers.c; the framebuffer gets the cache plus the stroke being drawn
+ * plus the interface.  A pen move therefore redraws only the rectangle
+ * around its new segment.  Finishing a stroke re-composes the cache
+ * around it (its layer folds it on top); undo, frame changes and playback
+ * re-compose the whole cache from the layers.  Dirty rectangles whose
+ * union wastes little are merged; more than TM_MAX_DIRTY fold into one.
  *
  * Everything on screen is drawn here but the frame strip (strip.c): the
  * buttons, the message, the canvas, and the overlays of the other parts
@@ -24,12 +24,16 @@ void app_dirty_add(tm_app_t *app, tm_rect_t r)
 {
     r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, app->layout.w, app->layout.h });
     if (tm_rect_empty(r)) return;
-    /* Merge with an overlapping rectangle when the union wastes little. */
+    /* Merge with a rectangle when the union wastes little over the area
+     * the two cover (overlapping ones too: the canvas and the strip that
+     * overlaps its border are not one screen-wide rectangle). */
     for (int i = 0; i < app->dirty.n; i++) {
         tm_rect_t u = tm_rect_union(app->dirty.rects[i], r);
+        tm_rect_t ov = tm_rect_intersect(app->dirty.rects[i], r);
         long area = (long)u.w * u.h;
         long sum = (long)app->dirty.rects[i].w * app->dirty.rects[i].h + (long)r.w * r.h;
-        if (!tm_rect_empty(tm_rect_intersect(app->dirty.rects[i], r)) || area <= sum * 5 / 4) {
+        if (!tm_rect_empty(ov)) sum -= (long)ov.w * ov.h;
+        if (area <= sum * 5 / 4) {
             app->dirty.rects[i] = u;
             return;
         }
@@ -46,6 +50,7 @@ void app_dirty_add(tm_app_t *app, tm_rect_t r)
 
 void tm_app_invalidate(tm_app_t *app)
 {
+    app_layers_flush(app);
     app->dirty.n = 0;
     app_dirty_add(app, (tm_rect_t){ 0, 0, app->layout.w, app->layout.h });
     app->dirty.canvas_stale = 1;
@@ -74,20 +79,11 @@ static void canvas_compose(tm_app_t *app, tm_rect_t r)
     tm_image_t img = app_cache_image(app);
     r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, img.w, img.h });
     if (tm_rect_empty(r)) return;
-    tm_render_fill(&img, r, COL_PAPER);
     tm_doc_t *d = &app->doc;
-    if (app->pen.onion && !app->play.playing) {
-        if (d->cur > 0)
-            tm_render_frame_strokes(&img, app->px.cache_mask, d, tm_doc_frame_at(d, d->cur - 1),
-                                    app->layout.to_cache, r, COL_ONION_PREV, ONION_ALPHA);
-        if (d->cur + 1 < d->n_frames)
-            tm_render_frame_strokes(&img, app->px.cache_mask, d, tm_doc_frame_at(d, d->cur + 1),
-                                    app->layout.to_cache, r, COL_ONION_NEXT, ONION_ALPHA);
-    }
-    if (app->hint.show && app->hint.have && !app->play.playing) app_hint_layer(app, &img, r);
     const tm_frame_t *f = tm_doc_frame_at(d, d->cur);
     if (app->moving.rig_view && app->moving.anim.rig.frame_index == d->cur && app->moving.anim.rig.n_strokes) {
         /* the Rig view: each stroke in the colour of the bone that moves it */
+        app_canvas_layers(app, &img, r, 0);
         for (uint32_t i = 0; i < f->n; i++) {
             const tm_stroke_t *st = tm_doc_stroke_c(d, f->strokes[i]);
             int bone = tm_rig_stroke_dominant_bone(&app->moving.anim.rig, i);
@@ -96,7 +92,7 @@ static void canvas_compose(tm_app_t *app, tm_rect_t r)
                              app->layout.to_cache, r, col, 255);
         }
     } else {
-        tm_render_frame_strokes(&img, app->px.cache_mask, d, f, app->layout.to_cache, r, COL_INK, 255);
+        app_canvas_layers(app, &img, r, 1);
     }
 }
 
@@ -220,7 +216,15 @@ static void shown_check(tm_app_t *app)
 static void compose(tm_app_t *app, tm_rect_t r)
 {
     tm_image_t img = app_fb_image(app);
-    tm_render_fill(&img, r, COL_BG);
+    /* the background around the canvas (the canvas copy covers the rest) */
+    tm_rect_t cv = tm_rect_intersect(app->layout.canvas, r);
+    if (tm_rect_empty(cv)) tm_render_fill(&img, r, COL_BG);
+    else {
+        tm_render_fill(&img, (tm_rect_t){ r.x, r.y, r.w, cv.y - r.y }, COL_BG);
+        tm_render_fill(&img, (tm_rect_t){ r.x, cv.y + cv.h, r.w, r.y + r.h - cv.y - cv.h }, COL_BG);
+        tm_render_fill(&img, (tm_rect_t){ r.x, cv.y, cv.x - r.x, cv.h }, COL_BG);
+        tm_render_fill(&img, (tm_rect_t){ cv.x + cv.w, cv.y, r.x + r.w - cv.x - cv.w, cv.h }, COL_BG);
+    }
     /* title and message */
     tm_rect_t brand = app_title_rect(app);
     tm_text_draw_centred(&app->text, TM_FONT_TITLE, "TraceMove", brand, COL_TEXT, img.px, img.stride, r);

@@ -25,11 +25,26 @@ per() { # program op N M
   echo $(( (a - b) / ($3 - $4) ))
 }
 R=$ARM_BUILD/bench/bench_render
-echo "== aarch64 instructions per operation (200-stroke drawing, onion skin on)"
-printf '  %-46s %12s\n' "pen move with ink, 1280x800 (event to dirty rects)" "$(per "$R" move 400 100)"
-printf '  %-46s %12s\n' "full redraw, 1280x800" "$(per "$R" full 6 2)"
-printf '  %-46s %12s\n' "full redraw, 1920x1080" "$(per "$R" full1080 6 2)"
-printf '  %-46s %12s\n' "playback: next frame shown, 1280x800" "$(per "$R" play 12 4)"
+echo "== aarch64 instructions per operation (onion skins on; budget beside where there is one)"
+row() { printf '  %-62s %12s %8s\n' "$1" "$2" "$3"; }
+row "pen move with ink, 1280x800 (event to dirty rects)" "$(per "$R" move 400 100)" "~60 k"
+# a tap and the four idle display frames after it (12 fps taps at 60 Hz)
+row "frame change, layers kept, 1280x800 (tap + 4 idle frames)" "$(per "$R" frame 12 4)" "8 M"
+row "frame change, layers kept, 1920x1080" "$(per "$R" frame1080 12 4)" "14 M"
+row "frame change, first pass (+ frame two on prepared in idle)" "$(per "$R" framefirst 12 4)" ""
+row "frame jump 3 on, 10 s idle after drawing/loading, 1280x800" "$(per "$R" jump 6 2)" "8 M"
+row "frame jump 3 on, 10 s idle after drawing/loading, 1920x1080" "$(per "$R" jump1080 6 2)" "14 M"
+row "frame jump 3 on, right after a load (no idle frame), 1280x800" "$(per "$R" jumpcold 6 2)" ""
+row "frame jump 3 on, right after a load (no idle frame), 1920x1080" "$(per "$R" jumpcold1080 6 2)" ""
+row "undo/redo of a stroke across the canvas, 1280x800 (tap frame)" "$(per "$R" undo 6 2)" "8 M"
+row "undo/redo across the canvas, tap + 4 idle frames (all 5)" "$(per "$R" undoidle 6 2)" ""
+row "undo/redo of an ordinary stroke, 1280x800 (tap frame)" "$(per "$R" undosmall 6 2)" "8 M"
+row "mode change (onion skins off/on), 1280x800" "$(per "$R" onion 6 2)" "8 M"
+row "playback: next frame shown, frames kept (per 12 fps step)" "$(per "$R" play 12 4)" "6 M"
+row "playback: 24 frames, next prepared in idle (per step, all 5)" "$(per "$R" play24 12 4)" ""
+row "idle display frame while the store fills after a load (mean)" "$(per "$R" fill 120 40)" ""
+row "whole screen from nothing (new document, resize), 1280x800" "$(per "$R" full 4 2)" ""
+row "whole screen from nothing, 1920x1080" "$(per "$R" full1080 4 2)" ""
 M=$ARM_BUILD/bench/bench_moving_hint
 # on the clips-only database of the whole shared library when it is built
 # (make eval-visitor / make bench), else on bench_moving_hint's own clips
@@ -37,9 +52,9 @@ LIB=${MOVING_BENCH_DB:-${BUILD:-build}/eval/library.tmdb}
 if [ -f "$LIB" ]; then set -- --db "$LIB"; echo "  (moving hint on $LIB, the match within walk)"; else set --
   echo "  (moving hint on bench_moving_hint's own clips: $LIB is not built)"; fi
 a=$(count "$M" "$@" --reps 25); b=$(count "$M" "$@" --reps 5)
-printf '  %-46s %12s\n' "moving hint: match + next + deform 500 strokes" "$(( (a - b) / 20 ))"
+row "moving hint: match + next + deform 500 strokes" "$(( (a - b) / 20 ))" "3 M"
 a=$(count "$M" "$@" --prev --reps 25); b=$(count "$M" "$@" --prev --reps 5)
-printf '  %-46s %12s\n' "  the same, matched with the previous frame" "$(( (a - b) / 20 ))"
+row "  the same, matched with the previous frame" "$(( (a - b) / 20 ))" "3 M"
 G=$ARM_BUILD/bench/bench_guess
 totals=""; max_slice=0; max_at=""; k=0
 while [ $k -lt 240 ]; do
@@ -59,6 +74,6 @@ done
 sorted=$(echo $totals | tr ' ' '\n' | sort -t: -k1,1n)
 median=$(echo "$sorted" | sed -n '120p' | cut -d: -f1)
 worst=$(echo "$sorted" | tail -1)
-printf '  %-46s %12s\n' "Guess skeleton, median of 240 visitor figures" "$median"
+row "Guess skeleton, median of 240 visitor figures" "$median" ""
 printf '  %-46s %12s  (figure %s)\n' "Guess skeleton, largest" "${worst%%:*}" "${worst#*:}"
 printf '  %-46s %12s  (%s)\n' "Guess skeleton, largest slice (one a frame)" "$max_slice" "$max_at"

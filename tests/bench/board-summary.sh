@@ -4,8 +4,8 @@
 # millisecond on a Cortex-A53 at 1.2 GHz, so a 60 Hz frame is ~10–15 M),
 # read from what the bench scripts printed:
 #   usage: board-summary.sh STATION_OUT STARTUP_OUT COLD_OUT DEFAULT_DB DB_3K DB_30K
-# STATION_OUT: tests/bench/arm-insns-station.sh (pen move, full redraws,
-# playback); STARTUP_OUT: tests/bench/arm-insns-startup.sh (start-up to the
+# STATION_OUT: tests/bench/arm-insns-station.sh (pen move, frame changes,
+# jumps, undo, mode change, whole screen, playback); STARTUP_OUT: tests/bench/arm-insns-startup.sh (start-up to the
 # first frame, the idle checks until the static hint is on); COLD_OUT:
 # bench_startup --cold (x86: the cold first query's major page faults and
 # the image counts).  The database size a figure is the file's size over
@@ -32,10 +32,22 @@ function row(what, v, unit, lim, limtext) {
          v == "" ? "" : (lim == "" ? "" : (v + 0 <= lim ? "met" : "NOT MET"))
 }
 { file = FILENAME == ARGV[1] ? 1 : FILENAME == ARGV[2] ? 2 : 3 }
-file == 1 && /^  pen move with ink, 1280x800/ { pen = $NF }
-file == 1 && /^  full redraw, 1280x800/        { full800 = $NF }
-file == 1 && /^  full redraw, 1920x1080/       { full1080 = $NF }
-file == 1 && /^  playback: next frame shown/   { play = $NF }
+# arm-insns-station.sh rows: a 62-column label, the figure in columns 66-77
+function stv() { v = substr($0, 66, 12); gsub(/ /, "", v); return v == "" ? "" : v + 0 }
+file == 1 && /^  pen move with ink, 1280x800/                  { pen = stv() }
+file == 1 && /^  frame change, layers kept, 1280x800/          { frame800 = stv() }
+file == 1 && /^  frame change, layers kept, 1920x1080/         { frame1080 = stv() }
+file == 1 && /^  frame jump 3 on, 10 s idle .*1280x800/        { jump800 = stv() }
+file == 1 && /^  frame jump 3 on, 10 s idle .*1920x1080/       { jump1080 = stv() }
+file == 1 && /^  frame jump 3 on, right after a load .*1280x800/  { cold800 = stv() }
+file == 1 && /^  frame jump 3 on, right after a load .*1920x1080/ { cold1080 = stv() }
+file == 1 && /^  undo\/redo of a stroke across the canvas/     { undo = stv() }
+file == 1 && /^  undo\/redo of an ordinary stroke/             { undosmall = stv() }
+file == 1 && /^  mode change/                                  { mode = stv() }
+file == 1 && /^  whole screen from nothing .*1280x800/         { whole800 = stv() }
+file == 1 && /^  whole screen from nothing, 1920x1080/         { whole1080 = stv() }
+file == 1 && /^  playback: next frame shown, frames kept/      { play = stv() }
+file == 1 && /^  playback: 24 frames/                          { play24 = stv() }
 file == 2 && /^  start-up to the first frame, no database/ { up["none"] = $NF; next }
 file == 2 && /^  start-up to the first frame, / {
   d = $0; sub(/^  start-up to the first frame, /, "", d); sub(/ +[0-9]+$/, "", d); up[d] = $NF
@@ -57,9 +69,20 @@ END {
   print "== the station on the board: aarch64 instructions against the budgets (~1 M a ms on a Cortex-A53)"
   printf "  %-50s %12s   %-22s %s\n", "operation", "figure", "budget", ""
   row("pen move with ink, 1280x800", pen, "", "", "(fine: no budget)")
-  row("full redraw, 1280x800", full800, "", 8e6, "<= 8 M")
-  row("full redraw, 1920x1080", full1080, "", 14e6, "<= 14 M")
-  row("playback, next frame shown", play, "", 6e6, "<= 6 M")
+  print "  full redraws (the display frame of the tap; with its 4 idle frames for frame changes):"
+  row("  frame change, layers kept, 1280x800", frame800, "", 8e6, "<= 8 M")
+  row("  frame change, layers kept, 1920x1080", frame1080, "", 14e6, "<= 14 M")
+  row("  frame jump 3 on after 10 s idle, 1280x800", jump800, "", 8e6, "<= 8 M")
+  row("  frame jump 3 on after 10 s idle, 1920x1080", jump1080, "", 14e6, "<= 14 M")
+  row("  frame jump 3 on right after a load, 1280x800", cold800, "", 8e6, "<= 8 M")
+  row("  frame jump 3 on right after a load, 1920x1080", cold1080, "", 14e6, "<= 14 M")
+  row("  undo/redo of a stroke across the canvas", undo, "", 8e6, "<= 8 M")
+  row("  undo/redo of an ordinary stroke", undosmall, "", 8e6, "<= 8 M")
+  row("  mode change (onion skins off/on)", mode, "", 8e6, "<= 8 M")
+  row("  whole screen from nothing (resize, new document)", whole800, "", 8e6, "<= 8 M")
+  row("  whole screen from nothing, 1920x1080", whole1080, "", 14e6, "<= 14 M")
+  row("playback, next frame shown (frames kept)", play, "", 6e6, "<= 6 M")
+  row("playback, 24 frames (next prepared in idle)", play24, "", 6e6, "<= 6 M")
   row("start-up to the first frame, 30k-figure db", up[db30k], "", 150e6, "<= 150 M")
   row("start-up to the first frame, default db", up[dflt], "", 60e6, "<= 60 M")
   row("start-up to the first frame, 3k-figure db", up[db3k], "", 150e6, "<= 150 M (as at 30k)")
