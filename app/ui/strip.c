@@ -74,18 +74,29 @@ static void thumb_draw(tm_app_t *app, tm_thumb_t *t, const tm_frame_t *f, tm_rec
  * date: strokes appended go on top; otherwise the rectangle of the strokes
  * after the part both lists share is drawn again (everywhere else the
  * same strokes cover each pixel in the same order). */
+/* How thumbnail t differs from frame f: *k strokes both lists share
+ * first, *dirty where the thumbnail's strokes after them lie; 1 when one
+ * of those is gone from the document (the whole thumbnail is redrawn). */
+static int thumb_diff(tm_app_t *app, const tm_thumb_t *t, const tm_frame_t *f, uint32_t *k, tm_rect_t *dirty)
+{
+    uint32_t n = 0;
+    while (n < t->n && n < f->n && t->ids[n] == f->strokes[n]) n++;
+    *k = n;
+    *dirty = (tm_rect_t){ 0, 0, 0, 0 };
+    for (uint32_t i = n; i < t->n; i++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, t->ids[i]);
+        if (!s) return 1;
+        *dirty = tm_rect_union(*dirty, thumb_rect(s));
+    }
+    return 0;
+}
+
 static void thumb_update(tm_app_t *app, tm_thumb_t *t, const tm_frame_t *f)
 {
-    uint32_t k = 0;
-    while (k < t->n && k < f->n && t->ids[k] == f->strokes[k]) k++;
+    uint32_t k;
+    tm_rect_t dirty;
+    int all = thumb_diff(app, t, f, &k, &dirty);
     tm_xform_t xf = thumb_xform();
-    tm_rect_t dirty = { 0, 0, 0, 0 };
-    int all = 0;
-    for (uint32_t i = k; i < t->n && !all; i++) {
-        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, t->ids[i]);
-        if (!s) all = 1;
-        else dirty = tm_rect_union(dirty, thumb_rect(s));
-    }
     if (k == t->n && !all) {
         tm_image_t img = { t->px, TM_THUMB_SIZE, TM_THUMB_SIZE, TM_THUMB_SIZE };
         tm_rect_t whole = { 0, 0, TM_THUMB_SIZE, TM_THUMB_SIZE };
@@ -107,15 +118,9 @@ static void thumb_update(tm_app_t *app, tm_thumb_t *t, const tm_frame_t *f)
  * stroke that meets the rectangle drawn again. */
 static long thumb_update_cost(tm_app_t *app, const tm_thumb_t *t, const tm_frame_t *f)
 {
-    uint32_t k = 0;
-    while (k < t->n && k < f->n && t->ids[k] == f->strokes[k]) k++;
-    tm_rect_t dirty = { 0, 0, 0, 0 };
-    int all = 0;
-    for (uint32_t i = k; i < t->n && !all; i++) {
-        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, t->ids[i]);
-        if (!s) all = 1;
-        else dirty = tm_rect_union(dirty, thumb_rect(s));
-    }
+    uint32_t k;
+    tm_rect_t dirty;
+    int all = thumb_diff(app, t, f, &k, &dirty);
     int appended = k == t->n && !all;
     long cost = 0;
     if (!appended)

@@ -35,4 +35,10 @@ const char *tm_test_shared_path(const char *rel);
 /* A fresh empty folder under $TMPDIR for one test; returns its path. */
 const char *tm_test_tmpdir(const char *tag);
 
+/* A whole file in a malloc'd buffer (the caller frees it), *size its
+ * length; the test fails when it cannot be read. */
+uint8_t *tm_test_file_read(const char *path, size_t *size);
+/* Writes n bytes of b as the file path; the test fails when it cannot. */
+void tm_test_file_write(const char *path, const uint8_t *b, size_t n);
+
 #endif

@@ -140,28 +140,6 @@ static void small_db_write(const char *path, int images)
     if (e) fail_msg("%s", msg);
 }
 
-static uint8_t *file_read(const char *path, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    assert_non_null(f);
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    uint8_t *b = malloc((size_t)n + 1);
-    assert_int_equal(fread(b, 1, (size_t)n, f), (size_t)n);
-    fclose(f);
-    *size = (size_t)n;
-    return b;
-}
-
-static void file_write(const char *path, const uint8_t *b, size_t n)
-{
-    FILE *f = fopen(path, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(b, 1, n, f), n);
-    fclose(f);
-}
-
 static void test_roundtrip(void **state)
 {
     const char *path = tmp_path("small.tmdb");
@@ -367,7 +345,7 @@ static void test_reproducible(void **state)
     small_db_write(a, SMALL_IMAGES);
     small_db_write(b, SMALL_IMAGES);
     size_t na, nb;
-    uint8_t *da = file_read(a, &na), *db = file_read(b, &nb);
+    uint8_t *da = tm_test_file_read(a, &na), *db = tm_test_file_read(b, &nb);
     assert_int_equal(na, nb);
     assert_memory_equal(da, db, na);
     free(da);
@@ -418,7 +396,7 @@ static tm_db_status_t open_bytes(const uint8_t *b, size_t n, char *msg)
      * the same validation on an 8-byte aligned copy (fast sweeps) */
     int through_file = g_open_calls++ % 16 == 0 || n > sizeof buf;
     if (through_file) {
-        file_write(path, b, n);
+        tm_test_file_write(path, b, n);
         e = tm_db_open(&db, path, NULL);
     } else {
         memcpy(buf, b, n);
@@ -463,7 +441,7 @@ static void test_corruption_truncation(void **state)
     const char *path = tmp_path("trunc-src.tmdb");
     small_db_write(path, SMALL_IMAGES);
     size_t n;
-    uint8_t *b = file_read(path, &n);
+    uint8_t *b = tm_test_file_read(path, &n);
     int tried = 0;
     for (size_t cut = 0; cut < n; cut += cut < 2048 ? 1 : 61) {
         assert_int_not_equal(open_bytes(b, cut, NULL), TM_DB_OK);
@@ -496,7 +474,7 @@ static void test_corruption_bitflips(void **state)
     const char *path = tmp_path("flip-src.tmdb");
     small_db_write(path, SMALL_IMAGES);
     size_t n;
-    uint8_t *b = file_read(path, &n);
+    uint8_t *b = tm_test_file_read(path, &n);
     tm_db_header_t h;
     memcpy(&h, b, sizeof h);
     size_t head = TM_DB_HEADER_SIZE + h.section_count * TM_DB_SECTION_ENTRY;
@@ -541,7 +519,7 @@ static void test_refusals(void **state)
     const char *path = tmp_path("ref-src.tmdb");
     small_db_write(path, 1);
     size_t n;
-    uint8_t *b = file_read(path, &n);
+    uint8_t *b = tm_test_file_read(path, &n);
     uint8_t *c = malloc(n);
     char msg[TM_DB_MESSAGE_MAX];
     tm_db_header_t h;
@@ -718,10 +696,10 @@ static void test_ops_failures(void **state)
 
     /* a damaged file is unmapped again */
     size_t n;
-    uint8_t *b = file_read(path, &n);
+    uint8_t *b = tm_test_file_read(path, &n);
     b[n - 1] ^= 0x40;
     const char *bad = tmp_path("ops-bad.tmdb");
-    file_write(bad, b, n);
+    tm_test_file_write(bad, b, n);
     free(b);
     g_maps = g_unmaps = 0;
     assert_int_equal(tm_db_open(&db, bad, &ok), TM_DB_ERR_SECTION_CRC);
@@ -866,7 +844,7 @@ static void test_values_range_checked(void **state)
     const char *path = tmp_path("values.tmdb");
     small_db_write(path, 2);
     size_t n;
-    uint8_t *b = file_read(path, &n);
+    uint8_t *b = tm_test_file_read(path, &n);
     uint8_t *c = malloc(n);
     char msg[TM_DB_MESSAGE_MAX];
     tm_db_t db;
@@ -915,7 +893,7 @@ static void test_optional_sections_skipped(void **state)
     const char *path = tmp_path("optional.tmdb");
     small_db_write(path, 2);
     size_t n;
-    uint8_t *b = file_read(path, &n);
+    uint8_t *b = tm_test_file_read(path, &n);
     tm_db_header_t h;
     memcpy(&h, b, sizeof h);
     const uint32_t extra = 40, old_count = h.section_count;

@@ -24,28 +24,6 @@ static char g_good[1200], g_bad[1200];
 static uint8_t *g_bytes;
 static size_t g_size;
 
-static uint8_t *file_read(const char *path, size_t *size)
-{
-    FILE *f = fopen(path, "rb");
-    assert_non_null(f);
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    uint8_t *b = malloc((size_t)n + 1);
-    assert_int_equal(fread(b, 1, (size_t)n, f), (size_t)n);
-    fclose(f);
-    *size = (size_t)n;
-    return b;
-}
-
-static void file_write(const char *path, const uint8_t *b, size_t n)
-{
-    FILE *f = fopen(path, "wb");
-    assert_non_null(f);
-    assert_int_equal(fwrite(b, 1, n, f), n);
-    fclose(f);
-}
-
 static int setup(void **state)
 {
     const char *d = tm_test_tmpdir("hintdb-lazy");
@@ -58,7 +36,7 @@ static int setup(void **state)
     fseek(f, 0, SEEK_END);
     g_size = (size_t)ftell(f);
     fclose(f);
-    g_bytes = file_read(g_good, &g_size);
+    g_bytes = tm_test_file_read(g_good, &g_size);
     return 0;
 }
 
@@ -163,7 +141,7 @@ static void test_flip_in_unverified_section_refused_before_use(void **state)
             memcpy(c, g_bytes, g_size);
             uint64_t at = s->offset + (where == 0 ? 0 : where == 1 ? s->size / 2 : s->size - 1);
             c[at] ^= 0x10;
-            file_write(g_bad, c, g_size);
+            tm_test_file_write(g_bad, c, g_size);
             tm_db_t db;
             /* header and table are sound: the open accepts the file */
             assert_int_equal(tm_db_open_ex(&db, g_bad, NULL, TM_DB_OPEN_LAZY), TM_DB_OK);
@@ -269,7 +247,7 @@ static void test_station_turns_hints_off_when_checks_find_damage(void **state)
     memcpy(c, g_bytes, g_size);
     for (uint32_t i = 0; i < h->section_count; i++)
         if (tab[i].kind == TM_DB_SEC_PATCHES) c[tab[i].offset + tab[i].size - 1] ^= 1;
-    file_write(g_bad, c, g_size);
+    tm_test_file_write(g_bad, c, g_size);
     free(c);
     station_run(g_bad, 10000);
     assert_false(g_app.db_ok);
