@@ -19,7 +19,14 @@ if ! command -v aarch64-linux-gnu-gcc >/dev/null || [ ! -x "$TOOL" ]; then
 fi
 make --no-print-directory -s CROSS_COMPILE=aarch64-linux-gnu- BUILD="$ARM_BUILD" \
   "$ARM_BUILD/bench/bench_render" "$ARM_BUILD/bench/bench_moving_hint" "$ARM_BUILD/bench/bench_guess" >/dev/null
-count() { "$TOOL" "$@" | sed -n 's/^guest_insns //p'; }
+# a program that fails, or a count that is not a number, stops the script
+# with the program's message (no made-up difference of two empty counts)
+count() {
+  out=$("$TOOL" "$@" 2>&1) || { echo "arm-insns-station: $* failed: $out" >&2; exit 1; }
+  c=$(echo "$out" | sed -n 's/^guest_insns //p')
+  case $c in ''|*[!0-9]*) echo "arm-insns-station: no count from $*: $out" >&2; exit 1;; esac
+  echo "$c"
+}
 per() { # program op N M
   a=$(count "$1" --only "$2" --reps "$3"); b=$(count "$1" --only "$2" --reps "$4")
   echo $(( (a - b) / ($3 - $4) ))
