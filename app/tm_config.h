@@ -239,10 +239,12 @@
 
 /* ---- the hint database's checks in steps (shadow/hintdb_verify.c) ------ */
 /* The units of work a check costs, ≈ aarch64 instructions (measured by
- * tests/bench/bench_startup, `make bench-startup`), so a step of
+ * tests/bench/bench_startup, `make bench-startup`, on format 5: its edge
+ * runs, gap-coded lists and key indices are checked at about twice the
+ * cost a byte, posting or value of format 4's), so a step of
  * TM_DB_VERIFY_SLICE_UNITS fits a display frame beside the rest. */
 #ifndef TM_DB_VERIFY_SLICE_UNITS
-#define TM_DB_VERIFY_SLICE_UNITS 3500000      /* one idle slice of checks         */
+#define TM_DB_VERIFY_SLICE_UNITS 3300000      /* one idle slice of checks (≤ 4 M)  */
 #endif
 #ifndef TM_DB_VERIFY_COST_CRC_KB
 #define TM_DB_VERIFY_COST_CRC_KB 2048         /* a KB checksummed with zlib       */
@@ -250,11 +252,11 @@
 #ifndef TM_DB_VERIFY_COST_CRC_KB_ARMV8
 #define TM_DB_VERIFY_COST_CRC_KB_ARMV8 320    /* a KB with the ARMv8 CRC32 instructions */
 #endif
-#define TM_DB_VERIFY_COST_RECORD 64           /* one image or clip record's fields */
-#define TM_DB_VERIFY_COST_EDGE_BYTE 10        /* a byte of an edge image's stream  */
-#define TM_DB_VERIFY_COST_VALUE 4             /* a float or a sketch value         */
-#define TM_DB_VERIFY_COST_KEY 22              /* a sketch table key or directory entry */
-#define TM_DB_VERIFY_COST_POSTING 14          /* a posting                         */
+#define TM_DB_VERIFY_COST_RECORD 128          /* one image or clip record's fields */
+#define TM_DB_VERIFY_COST_EDGE_BYTE 20        /* a byte of an edge image's stream  */
+#define TM_DB_VERIFY_COST_VALUE 8             /* a float, or a patch's key index   */
+#define TM_DB_VERIFY_COST_KEY 44              /* a sketch table key or directory entry */
+#define TM_DB_VERIFY_COST_POSTING 28          /* a posting (a gap decoded and checked) */
 #ifndef TM_DB_VERIFY_READAHEAD
 #define TM_DB_VERIFY_READAHEAD (16u << 20)    /* bytes the kernel is asked to read
                                           ahead of the checksum               */
