@@ -237,7 +237,7 @@ test: $(UNIT_TESTS) $(SYSTEM_TESTS) $(E2E_TESTS) $(FUZZERS) $(CV_PROBE) $(TEST_D
 
 # ---- fuzz targets built as plain replay programs over tests/fuzz/corpus ------------
 $(BUILD)/fuzz/%: tests/fuzz/%.c $(FUZZ_MAIN_OBJ) $(TEST_OBJ) | deps-test
-	$(call link_prog,-Itests/support,$(LDLIBS))
+	$(call link_prog,-Itests/support,$(TEST_LIBS))
 
 # ---- the board (aarch64) ----------------------------------------------------------
 ARM_MAKE = $(MAKE) --no-print-directory CROSS_COMPILE=$(ARM_TRIPLET)- BUILD=$(BUILD)/arm64

@@ -236,6 +236,7 @@ static void cursor_agree_seen(const tm_motion_set_t *set, const tm_moving_match_
         }
     if (!(mm > 1e-12f)) return;
     float r = om / mm, r2 = om * om / (mm * oo / (hs * hs));
+    cur->seen_fit = r2;
     float t = 1.0f + (r - 1.0f) * r2;
     cur->rate = t < 0.5f ? 0.5f : t > 2.0f ? 2.0f : t;
 }
@@ -256,6 +257,10 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->rate = m->with_prev && m->tempo > 0 ? m->tempo : 1.0f;
     cur->as_matched = m->with_prev;
     cur->phase = 0;
+    cur->has_seen = m->with_prev;
+    memset(cur->offs, 0, sizeof cur->offs);
+    memcpy(cur->seen, m->motion, sizeof cur->seen);
+    cur->seen_fit = 0;
     track_start(set, m->clip, m->view, m->frame, m->with_prev, &cur->track[0]);
     cur->weight[0] = 1.0f;
     cur->n_tracks = 1;
@@ -425,6 +430,29 @@ static float pose_move(const tm_sketch_skeleton_t *a, const tm_sketch_skeleton_t
     return sqrtf(mv);
 }
 
+/* With the figure's motion seen: the first frame is the mean of the
+ * captures' pose and the seen step carried on one frame (two estimates
+ * of the next pose, each from what the other lacks: the captures know
+ * the motion, the seen step the figure's own pace and path); the
+ * difference goes on to every later frame, so the captures' motion
+ * continues from the blended pose.  Root-centred. */
+#ifndef TM_MOVING_HINT_SEEN_BLEND
+#define TM_MOVING_HINT_SEEN_BLEND 0.5f
+#endif
+static void cursor_blend_seen(tm_moving_hint_cursor_t *cur, tm_sketch_skeleton_t *out)
+{
+    if (!cur->has_seen) return;
+    const tm_sketch_skeleton_t *a = &cur->anchor;
+    if (cur->k == 1)
+        for (int j = 1; j < TM_JOINT_COUNT; j++)
+            for (int d = 0; d < 2; d++)
+                cur->offs[j][d] = TM_MOVING_HINT_SEEN_BLEND * cur->seen_fit * cur->seen_fit * cur->seen_fit *
+                                  ((a->joints[j][d] - a->joints[0][d]) + cur->seen[j][d] -
+                                   (out->joints[j][d] - out->joints[0][d]));
+    for (int j = 1; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++) out->joints[j][d] += cur->offs[j][d];
+}
+
 int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
                                int travel, tm_sketch_skeleton_t *out)
 {
@@ -449,6 +477,7 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor
             for (int j = 0; j < TM_JOINT_COUNT; j++)
                 for (int d = 0; d < 2; d++) out->joints[j][d] += cur->phase * (b.joints[j][d] - out->joints[j][d]);
         }
+        cursor_blend_seen(cur, out);
         cursor_sync(cur);
         return cur->t;
     }
@@ -470,6 +499,7 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor
         cursor_advance(set, cur, travel);
         cursor_pose(set, cur, out);
     }
+    cursor_blend_seen(cur, out);
     cursor_sync(cur);
     return cur->t;
 }

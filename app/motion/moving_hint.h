@@ -458,6 +458,13 @@ typedef struct {
     float damp;                    /* one-shot gestures: the share of the
                                     * mean change shown, the agreement of
                                     * the tracks (1: all move alike)     */
+    int has_seen;                  /* with_prev: seen holds the figure's
+                                    * root-centred motion prev → anchor */
+    float seen[TM_JOINT_COUNT][2];
+    float seen_fit;                /* the share of seen the captures' mean
+                                    * step explains (R^2; 0 unknown)   */
+    float offs[TM_JOINT_COUNT][2]; /* the first frame's blend with the
+                                    * seen step, carried on (root-centred) */
     int n_tracks;
     float weight[TM_MOVING_HINT_NEAR_MAX];
     tm_moving_hint_track_t track[TM_MOVING_HINT_NEAR_MAX];
