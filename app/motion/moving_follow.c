@@ -430,12 +430,14 @@ static float pose_move(const tm_sketch_skeleton_t *a, const tm_sketch_skeleton_t
     return sqrtf(mv);
 }
 
-/* With the figure's motion seen: the first frame is the mean of the
- * captures' pose and the seen step carried on one frame (two estimates
- * of the next pose, each from what the other lacks: the captures know
- * the motion, the seen step the figure's own pace and path); the
- * difference goes on to every later frame, so the captures' motion
- * continues from the blended pose.  Root-centred. */
+/* With the figure's motion seen: the first frame moves towards the seen
+ * step carried on one frame (two estimates of the next pose, each with
+ * what the other lacks: the captures know the motion, the seen step the
+ * figure's own pace and path), by TM_MOVING_HINT_SEEN_BLEND × the cube of
+ * the share of the seen step the captures' mean step explains (seen_fit:
+ * a drawn step that is mostly tap noise, which no capture explains,
+ * counts little).  Frame k keeps 1/k^2 of that correction: further on,
+ * one seen step says less than the captures' motion.  Root-centred. */
 #ifndef TM_MOVING_HINT_SEEN_BLEND
 #define TM_MOVING_HINT_SEEN_BLEND 0.5f
 #endif
@@ -449,8 +451,9 @@ static void cursor_blend_seen(tm_moving_hint_cursor_t *cur, tm_sketch_skeleton_t
                 cur->offs[j][d] = TM_MOVING_HINT_SEEN_BLEND * cur->seen_fit * cur->seen_fit * cur->seen_fit *
                                   ((a->joints[j][d] - a->joints[0][d]) + cur->seen[j][d] -
                                    (out->joints[j][d] - out->joints[0][d]));
+    float f = 1.0f / (float)(cur->k > 1 ? cur->k * cur->k : 1);
     for (int j = 1; j < TM_JOINT_COUNT; j++)
-        for (int d = 0; d < 2; d++) out->joints[j][d] += cur->offs[j][d];
+        for (int d = 0; d < 2; d++) out->joints[j][d] += f * cur->offs[j][d];
 }
 
 int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
