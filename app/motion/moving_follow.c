@@ -128,8 +128,8 @@ static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, i
  * front-view figure lifts first), not about whether it moves: averaged,
  * opposite phases cancel and the figure stands; each other track's
  * weight is multiplied by the cosine of its motion with track 0's (none
- * below 0).  For a one-shot gesture disagreement is the doubt whether and
- * where it moves: the mean change is shown damped by the agreement (the
+ * below 0).  For a one-shot gesture (and off a gait: cursor_gait)
+ * disagreement is the doubt whether and where it moves: the mean change is shown damped by the agreement (the
  * length of the weighted mean motion over the weighted mean length, to
  * the power TM_MOVING_HINT_NEAR_DAMP; 1 when all move alike). */
 #ifndef TM_MOVING_HINT_NEAR_AGREE
@@ -138,6 +138,18 @@ static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, i
 #ifndef TM_MOVING_HINT_NEAR_DAMP
 #define TM_MOVING_HINT_NEAR_DAMP 1
 #endif
+/* 1 when track 0 goes on in a gait: its label loops and, with the
+ * figure's motion seen, the legs keep their pace at the matched frame (a
+ * looping label's clip whose legs hold there, a wave or a punch, is a
+ * gesture at that frame). */
+static int cursor_gait(const tm_motion_set_t *set, const tm_moving_hint_cursor_t *cur, int label_loops)
+{
+    if (!label_loops || !cur->as_matched) return label_loops;
+    const tm_motion_ref_t *c0 = &set->clips[cur->track[0].clip];
+    float pace = tm_moving_clip_pace(c0);
+    return !(pace > 0) || tm_moving_frame_live(c0, cur->track[0].t0, pace);
+}
+
 static void cursor_agree(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur)
 {
     int loop, live_end, label_loops;
@@ -158,7 +170,7 @@ static void cursor_agree(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cu
             nn[n] += d[n][j] * d[n][j];
         }
     }
-    if (!label_loops) {
+    if (!cursor_gait(set, cur, label_loops)) {
         float sum[2 * TM_JOINT_COUNT] = { 0 }, len = 0, res = 0;
         for (int n = 0; n < cur->n_tracks; n++) {
             len += cur->weight[n] * sqrtf(nn[n]);
