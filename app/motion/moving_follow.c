@@ -206,6 +206,9 @@ static void cursor_agree_seen(const tm_motion_set_t *set, const tm_moving_match_
     if (!(oo > 1e-8f)) return;
     float wsum = 0, asum = 0;
     float mean[2 * TM_JOINT_COUNT] = { 0 }, msum = 0;
+    int loop, live_end, label_loops;
+    tm_moving_clip_measure(set, cur->track[0].clip, &loop, &live_end, &label_loops);
+    int gait = cursor_gait(set, cur, label_loops);
     for (int n = 0; n < cur->n_tracks; n++) {
         const tm_moving_hint_track_t *tr = &cur->track[n];
         const tm_motion_ref_t *c = &set->clips[tr->clip];
@@ -223,8 +226,11 @@ static void cursor_agree_seen(const tm_motion_set_t *set, const tm_moving_match_
         if (ag < 0) ag = 0;
         wsum += cur->weight[n];
         asum += cur->weight[n] * ag;
-        /* track 0 keeps a weight: it carries the motion on */
+        /* on a gait track 0 keeps its weight: it carries the motion on;
+         * off one (cursor_gait) its weight too counts its agreement, kept
+         * at 0.05 at least so the weights never all vanish */
         if (n > 0) cur->weight[n] *= ag;
+        else if (!gait) cur->weight[0] *= ag > 0.05f ? ag : 0.05f;
         float h = tm_moving_clip_height(c);
         if (h > 0 && cur->weight[n] > 0) {
             for (int j = 1; j < TM_JOINT_COUNT; j++)
