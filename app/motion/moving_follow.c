@@ -128,8 +128,8 @@ static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, i
  * front-view figure lifts first), not about whether it moves: averaged,
  * opposite phases cancel and the figure stands; each other track's
  * weight is multiplied by the cosine of its motion with track 0's (none
- * below 0).  For a one-shot gesture disagreement is the doubt whether and
- * where it moves: the mean change is shown damped by the agreement (the
+ * below 0).  For a one-shot gesture (and off a gait: cursor_gait)
+ * disagreement is the doubt whether and where it moves: the mean change is shown damped by the agreement (the
  * length of the weighted mean motion over the weighted mean length, to
  * the power TM_MOVING_HINT_NEAR_DAMP; 1 when all move alike). */
 #ifndef TM_MOVING_HINT_NEAR_AGREE
@@ -138,6 +138,18 @@ static void track_step(const tm_motion_set_t *set, tm_moving_hint_track_t *tr, i
 #ifndef TM_MOVING_HINT_NEAR_DAMP
 #define TM_MOVING_HINT_NEAR_DAMP 1
 #endif
+/* 1 when track 0 goes on in a gait: its label loops and, with the
+ * figure's motion seen, the legs keep their pace at the matched frame (a
+ * looping label's clip whose legs hold there, a wave or a punch, is a
+ * gesture at that frame). */
+static int cursor_gait(const tm_motion_set_t *set, const tm_moving_hint_cursor_t *cur, int label_loops)
+{
+    if (!label_loops || !cur->as_matched) return label_loops;
+    const tm_motion_ref_t *c0 = &set->clips[cur->track[0].clip];
+    float pace = tm_moving_clip_pace(c0);
+    return !(pace > 0) || tm_moving_frame_live(c0, cur->track[0].t0, pace);
+}
+
 static void cursor_agree(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur)
 {
     int loop, live_end, label_loops;
@@ -158,7 +170,7 @@ static void cursor_agree(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cu
             nn[n] += d[n][j] * d[n][j];
         }
     }
-    if (!label_loops) {
+    if (!cursor_gait(set, cur, label_loops)) {
         float sum[2 * TM_JOINT_COUNT] = { 0 }, len = 0, res = 0;
         for (int n = 0; n < cur->n_tracks; n++) {
             len += cur->weight[n] * sqrtf(nn[n]);
@@ -194,6 +206,9 @@ static void cursor_agree_seen(const tm_motion_set_t *set, const tm_moving_match_
     if (!(oo > 1e-8f)) return;
     float wsum = 0, asum = 0;
     float mean[2 * TM_JOINT_COUNT] = { 0 }, msum = 0;
+    int loop, live_end, label_loops;
+    tm_moving_clip_measure(set, cur->track[0].clip, &loop, &live_end, &label_loops);
+    int gait = cursor_gait(set, cur, label_loops);
     for (int n = 0; n < cur->n_tracks; n++) {
         const tm_moving_hint_track_t *tr = &cur->track[n];
         const tm_motion_ref_t *c = &set->clips[tr->clip];
@@ -211,8 +226,11 @@ static void cursor_agree_seen(const tm_motion_set_t *set, const tm_moving_match_
         if (ag < 0) ag = 0;
         wsum += cur->weight[n];
         asum += cur->weight[n] * ag;
-        /* track 0 keeps a weight: it carries the motion on */
+        /* on a gait track 0 keeps its weight: it carries the motion on;
+         * off one (cursor_gait) its weight too counts its agreement, kept
+         * at 0.05 at least so the weights never all vanish */
         if (n > 0) cur->weight[n] *= ag;
+        else if (!gait) cur->weight[0] *= ag > 0.05f ? ag : 0.05f;
         float h = tm_moving_clip_height(c);
         if (h > 0 && cur->weight[n] > 0) {
             for (int j = 1; j < TM_JOINT_COUNT; j++)
@@ -236,6 +254,7 @@ static void cursor_agree_seen(const tm_motion_set_t *set, const tm_moving_match_
         }
     if (!(mm > 1e-12f)) return;
     float r = om / mm, r2 = om * om / (mm * oo / (hs * hs));
+    cur->seen_fit = r2;
     float t = 1.0f + (r - 1.0f) * r2;
     cur->rate = t < 0.5f ? 0.5f : t > 2.0f ? 2.0f : t;
 }
@@ -256,6 +275,10 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->rate = m->with_prev && m->tempo > 0 ? m->tempo : 1.0f;
     cur->as_matched = m->with_prev;
     cur->phase = 0;
+    cur->has_seen = m->with_prev;
+    memset(cur->offs, 0, sizeof cur->offs);
+    memcpy(cur->seen, m->motion, sizeof cur->seen);
+    cur->seen_fit = 0;
     track_start(set, m->clip, m->view, m->frame, m->with_prev, &cur->track[0]);
     cur->weight[0] = 1.0f;
     cur->n_tracks = 1;
@@ -425,6 +448,32 @@ static float pose_move(const tm_sketch_skeleton_t *a, const tm_sketch_skeleton_t
     return sqrtf(mv);
 }
 
+/* With the figure's motion seen: the first frame moves towards the seen
+ * step carried on one frame (two estimates of the next pose, each with
+ * what the other lacks: the captures know the motion, the seen step the
+ * figure's own pace and path), by TM_MOVING_HINT_SEEN_BLEND × the cube of
+ * the share of the seen step the captures' mean step explains (seen_fit:
+ * a drawn step that is mostly tap noise, which no capture explains,
+ * counts little).  Frame k keeps 1/k^2 of that correction: further on,
+ * one seen step says less than the captures' motion.  Root-centred. */
+#ifndef TM_MOVING_HINT_SEEN_BLEND
+#define TM_MOVING_HINT_SEEN_BLEND 0.5f
+#endif
+static void cursor_blend_seen(tm_moving_hint_cursor_t *cur, tm_sketch_skeleton_t *out)
+{
+    if (!cur->has_seen) return;
+    const tm_sketch_skeleton_t *a = &cur->anchor;
+    if (cur->k == 1)
+        for (int j = 1; j < TM_JOINT_COUNT; j++)
+            for (int d = 0; d < 2; d++)
+                cur->offs[j][d] = TM_MOVING_HINT_SEEN_BLEND * cur->seen_fit * cur->seen_fit * cur->seen_fit *
+                                  ((a->joints[j][d] - a->joints[0][d]) + cur->seen[j][d] -
+                                   (out->joints[j][d] - out->joints[0][d]));
+    float f = 1.0f / (float)(cur->k > 1 ? cur->k * cur->k : 1);
+    for (int j = 1; j < TM_JOINT_COUNT; j++)
+        for (int d = 0; d < 2; d++) out->joints[j][d] += f * cur->offs[j][d];
+}
+
 int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
                                int travel, tm_sketch_skeleton_t *out)
 {
@@ -449,6 +498,7 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor
             for (int j = 0; j < TM_JOINT_COUNT; j++)
                 for (int d = 0; d < 2; d++) out->joints[j][d] += cur->phase * (b.joints[j][d] - out->joints[j][d]);
         }
+        cursor_blend_seen(cur, out);
         cursor_sync(cur);
         return cur->t;
     }
@@ -470,6 +520,7 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor
         cursor_advance(set, cur, travel);
         cursor_pose(set, cur, out);
     }
+    cursor_blend_seen(cur, out);
     cursor_sync(cur);
     return cur->t;
 }
