@@ -66,7 +66,7 @@ LIBFUZZERS := $(patsubst tests/fuzz/%.c,$(BUILD)/libfuzzer/%,$(wildcard tests/fu
 
 $(BUILD)/libfuzzer/%: tests/fuzz/%.c $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) | deps-test
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -fsanitize=fuzzer -Itests/support -o $@ $< $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) $(LDLIBS)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -fsanitize=fuzzer -Itests/support -o $@ $< $(SUPPORT_OBJ) $(HEADLESS_OBJ) $(INPUT_LIB) $(CORE_LIB) $(TEST_LIBS)
 
 fuzz-libfuzzers: $(LIBFUZZERS)
 
