@@ -33,6 +33,7 @@ static void animate_setup(tm_animate_t *a, const tm_db_t *db)
     a->set.clips = a->clips;
     a->set.n_clips = 0;
     a->mark_next = 0;
+    a->mark_view = 0;
     a->mark_used = 0;
     tm_animate_forget(a);
     if (!db) return;
@@ -83,11 +84,27 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
 
 int tm_animate_mark_step(tm_animate_t *a, long frame_views)
 {
+    /* a view at a time: a clip of many frames and views must not make one
+     * slice long; the clip's marks count once all its views are written */
     long done = 0;
     while (a->mark_next < a->set.n_clips && (done == 0 || done < frame_views)) {
-        tm_motion_ref_t *c = &a->clips[a->mark_next++];
-        a->mark_used += tm_moving_hint_mark_clip(c, a->misread + a->mark_used, (long)sizeof a->misread - a->mark_used);
-        done += (long)c->n_frames * c->n_views;
+        tm_motion_ref_t *c = &a->clips[a->mark_next];
+        long need = tm_moving_hint_mark_clip_size(c);
+        if (need == 0 || need > (long)sizeof a->misread - a->mark_used) {
+            c->misread = NULL;   /* nothing to mark, or it does not fit: unmarked */
+            a->mark_next++;
+            a->mark_view = 0;
+            continue;
+        }
+        uint8_t *pool = a->misread + a->mark_used;
+        tm_moving_hint_mark_views(c, pool, a->mark_view, a->mark_view + 1);
+        done += c->n_frames;
+        if (++a->mark_view == c->n_views) {
+            c->misread = pool;
+            a->mark_used += need;
+            a->mark_next++;
+            a->mark_view = 0;
+        }
     }
     return a->mark_next < a->set.n_clips;
 }

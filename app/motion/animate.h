@@ -53,7 +53,7 @@ typedef struct {
     tm_rig_t rig;
     tm_sketch_skeleton_t scratch[TM_MOVING_HINT_PREDICT_MAX];
     uint8_t misread[TM_ANIMATE_MISREAD_MAX];   /* tm_moving_hint_mark_misread */
-    int mark_next;                 /* the next clip to mark (tm_animate_mark_step) */
+    int mark_next, mark_view;      /* the next clip and view to mark (tm_animate_mark_step) */
     long mark_used;                /* bytes of misread in use               */
 } tm_animate_t;
 

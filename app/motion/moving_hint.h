@@ -195,6 +195,12 @@ long tm_moving_hint_mark_misread(tm_motion_ref_t *clips, int n, uint8_t *pool, l
 /* The same for one clip, into pool (cap bytes left): the bytes used, 0
  * when it does not fit (left unmarked). */
 long tm_moving_hint_mark_clip(tm_motion_ref_t *c, uint8_t *pool, long cap);
+/* Its parts, for a caller that marks a clip a few views at a time: the
+ * bytes a clip's marks take (0: nothing to mark), and views [v0, v1) of
+ * them written into pool (the clip's misread is the caller's to set once
+ * every view is written). */
+long tm_moving_hint_mark_clip_size(const tm_motion_ref_t *c);
+void tm_moving_hint_mark_views(const tm_motion_ref_t *c, uint8_t *pool, int v0, int v1);
 
 /* The matches the default next pose averages over (kNN regression): the
  * best frame of each of up to TM_MOVING_HINT_NEAR_MAX clips of the label, best

@@ -90,15 +90,18 @@ int tm_moving_hint_view_fits(tm_moving_hint_sketch_view_t guess, float yaw_deg)
     return 1;
 }
 
-long tm_moving_hint_mark_clip(tm_motion_ref_t *c, uint8_t *pool, long cap)
+long tm_moving_hint_mark_clip_size(const tm_motion_ref_t *c)
 {
-    long need = (long)(c->n_frames + 1) * c->n_views;
-    c->misread = NULL;
-    if (!c->joints || c->n_frames < 1 || c->n_views < 1 || need > cap) return 0;
+    if (!c->joints || c->n_frames < 1 || c->n_views < 1) return 0;
+    return (long)(c->n_frames + 1) * c->n_views;
+}
+
+void tm_moving_hint_mark_views(const tm_motion_ref_t *c, uint8_t *pool, int v0, int v1)
+{
     tm_sketch_skeleton_t sk;
     for (int j = 0; j < TM_JOINT_COUNT; j++) sk.placed[j] = 1;
     uint8_t *any = pool + (long)c->n_frames * c->n_views;
-    for (int v = 0; v < c->n_views; v++) {
+    for (int v = v0; v < v1 && v < c->n_views; v++) {
         float yaw = c->yaw_deg ? c->yaw_deg[v] : 0.0f;
         any[v] = 0;
         for (int f = 0; f < c->n_frames; f++) {
@@ -114,6 +117,14 @@ long tm_moving_hint_mark_clip(tm_motion_ref_t *c, uint8_t *pool, long cap)
             if (wrong) any[v] |= (uint8_t)(1u << g.view);
         }
     }
+}
+
+long tm_moving_hint_mark_clip(tm_motion_ref_t *c, uint8_t *pool, long cap)
+{
+    long need = tm_moving_hint_mark_clip_size(c);
+    c->misread = NULL;
+    if (need == 0 || need > cap) return 0;
+    tm_moving_hint_mark_views(c, pool, 0, c->n_views);
     c->misread = pool;
     return need;
 }
