@@ -204,6 +204,11 @@ static void test_deferred_marking_equals_init(void **state)
     }
     assert_memory_equal(anim.misread, whole.misread, (size_t)whole.mark_used);
     assert_int_equal(tm_animate_mark_step(&anim, 500), 0);
+    /* and both what the set's own whole-clip marking writes */
+    static uint8_t pool[TM_ANIMATE_MISREAD_MAX];
+    long used = tm_moving_hint_mark_misread(whole.clips, whole.set.n_clips, pool, (long)sizeof pool);
+    assert_int_equal(used, anim.mark_used);
+    assert_memory_equal(pool, anim.misread, (size_t)used);
 }
 
 static void test_labels_walk_first(void **state)

@@ -337,6 +337,21 @@ static void test_posting_codec(void **state)
     assert_int_not_equal(tm_db_postings_check(rep2, 2, 2, 100, &bad), 0);
     uint8_t big[6] = { 0xff, 0xff, 0xff, 0xff, 0xff, 0x01 };   /* more than 5 bytes */
     assert_int_not_equal(tm_db_postings_check(big, 6, 1, UINT32_MAX, &bad), 0);
+    /* in two pieces, split after every posting, as the stepped checks
+     * take long lists: the same verdict as the whole check */
+    for (uint32_t k = 0; k <= cnt; k++) {
+        uint64_t last = 0;
+        const uint8_t *q = tm_db_postings_check_part(buf, buf + n, k, 1, &last, 1300000001u, &bad);
+        assert_non_null(q);
+        assert_int_equal(last, k ? list[k - 1] : 0);
+        assert_ptr_equal(tm_db_postings_check_part(q, buf + n, cnt - k, k == 0, &last, 1300000001u, &bad), buf + n);
+        assert_int_equal(last, list[cnt - 1]);
+    }
+    /* a repeat across the split is refused: 5 | 5 */
+    uint64_t last = 0;
+    const uint8_t *q = tm_db_postings_check_part(rep2, rep2 + 2, 1, 1, &last, 100, &bad);
+    assert_non_null(q);
+    assert_null(tm_db_postings_check_part(q, rep2 + 2, 1, 0, &last, 100, &bad));
 }
 
 static void test_reproducible(void **state)
