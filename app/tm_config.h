@@ -120,6 +120,20 @@
 #ifndef TM_THUMB_NOW_SAMPLES
 #define TM_THUMB_NOW_SAMPLES 2000
 #endif
+/* A display frame draws the current frame's ink from its strokes whatever
+ * it costs; what else it would have to draw from strokes (an onion
+ * neighbour, a thumbnail not drawn yet) it draws only while the total
+ * stays within this many pen samples, and leaves the rest to the idle
+ * frames after it (app/ui/layers.c, strip.c): after a load or a jump the
+ * onion skins and thumbnails come a few frames after the ink. */
+#ifndef TM_RENDER_NOW_SAMPLES
+#define TM_RENDER_NOW_SAMPLES 2000
+#endif
+/* An idle display frame while an onion neighbour shown is left out spends
+ * up to this many pen samples on it (instead of TM_LAYER_SLICE_SAMPLES). */
+#ifndef TM_ONION_LATE_SAMPLES
+#define TM_ONION_LATE_SAMPLES 2500
+#endif
 #ifndef TM_MAX_EVENTS
 #define TM_MAX_EVENTS 512            /* input events taken per display frame */
 #endif

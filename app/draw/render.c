@@ -187,8 +187,11 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
                          float bx, float by, float rb, tm_rect_t clip, const tm_tiles_t *tiles)
 {
     float rmax = ra > rb ? ra : rb;
-    int x0 = (int)floorf(fminf(ax, bx) - rmax - 1), x1 = (int)ceilf(fmaxf(ax, bx) + rmax + 1);
-    int y0 = (int)floorf(fminf(ay, by) - rmax - 1), y1 = (int)ceilf(fmaxf(ay, by) + rmax + 1);
+    /* the pixels whose centre lies within rmax + 0.5 of the segment's box
+     * (a 1/64 pixel more against rounding): no other can get coverage */
+    float m = rmax + 0.5f + 0.015625f;
+    int x0 = (int)ceilf(fminf(ax, bx) - m - 0.5f), x1 = (int)floorf(fmaxf(ax, bx) + m - 0.5f) + 1;
+    int y0 = (int)ceilf(fminf(ay, by) - m - 0.5f), y1 = (int)floorf(fmaxf(ay, by) + m - 0.5f) + 1;
     tm_rect_t box = tm_rect_intersect((tm_rect_t){ x0, y0, x1 - x0, y1 - y0 }, clip);
     if (tm_rect_empty(box)) return box;
     if (tiles && !tiles_meet(tiles, box)) return (tm_rect_t){ 0, 0, 0, 0 };
@@ -227,7 +230,12 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
                 x = xb + 1;
             }
         } else {
-            for (; x + 3 <= xb; x += 4) capsule_store4(row, x, capsule4(&cv, x, vpy, vpdy));
+            for (; x + 3 <= xb; x += 4) {
+                uint32_t w;
+                memcpy(&w, row + x, 4);
+                if (w == 0xffffffffu) continue;   /* full already: max() cannot raise them */
+                capsule_store4(row, x, capsule4(&cv, x, vpy, vpdy));
+            }
             if (x <= xb) {
                 capsule_store4(row, xb - 3, capsule4(&cv, xb - 3, vpy, vpdy));
                 x = xb + 1;

@@ -286,6 +286,10 @@ typedef struct {
     uint32_t thumb_clock;
     int thumb_late;             /* a shown thumbnail waits for an idle frame  */
     int input_frame;            /* input came since the last tick: no idle slice */
+    long now_budget;            /* pen samples this render may still draw
+                                   beyond the current frame's ink            */
+    unsigned onion_late;        /* bit 0 previous, bit 1 next: an onion
+                                   neighbour left out of the canvas shown    */
     tm_layer_t layers[TM_CANVAS_LAYERS];
     uint32_t layer_clock;
     /* every frame's layer, compact (layer_store.c), by frame slot;

@@ -280,6 +280,7 @@ static void compose(tm_app_t *app, tm_rect_t r)
 
 int tm_app_render(tm_app_t *app, tm_rect_t *rects, int max)
 {
+    app->px.now_budget = TM_RENDER_NOW_SAMPLES;
     app_buttons_update(app);
     app_strip_scroll(app);
     shown_check(app);

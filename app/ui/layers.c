@@ -46,12 +46,53 @@ static int canvas_side(const tm_app_t *app) { return app->layout.canvas.w; }
 #define TILE_SHIFT 4
 static int tiles_across(int side) { return (side + (1 << TILE_SHIFT) - 1) >> TILE_SHIFT; }
 
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#include <arm_neon.h>
+#define FOLD_SIMD 1
+/* v / 255 rounded down, for v ≤ 65534: (v + 1 + (v >> 8)) >> 8. */
+static inline uint8x8_t div255(uint16x8_t v)
+{
+    return vshrn_n_u16(vaddq_u16(vaddq_u16(v, vdupq_n_u16(1)), vshrq_n_u16(v, 8)), 8);
+}
+
+/* c + a − (c·a + 127) / 255 of sixteen bytes (the sum may wrap in 8 bits:
+ * the result does not exceed 255, so the wrapped difference is exact). */
+static inline uint8x16_t over16(uint8x16_t c, uint8x16_t a)
+{
+    uint16x8_t k = vdupq_n_u16(127);
+    uint8x8_t lo = div255(vaddq_u16(vmull_u8(vget_low_u8(c), vget_low_u8(a)), k));
+    uint8x8_t hi = div255(vaddq_u16(vmull_u8(vget_high_u8(c), vget_high_u8(a)), k));
+    return vsubq_u8(vaddq_u8(c, a), vcombine_u8(lo, hi));
+}
+
+/* (a · ONION_ALPHA + 127) / 255 of sixteen bytes. */
+static inline uint8x16_t onion16(uint8x16_t a)
+{
+    uint16x8_t k = vdupq_n_u16(127);
+    uint8x8_t al = vdup_n_u8((uint8_t)ONION_ALPHA);
+    return vcombine_u8(div255(vaddq_u16(vmull_u8(vget_low_u8(a), al), k)),
+                       div255(vaddq_u16(vmull_u8(vget_high_u8(a), al), k)));
+}
+#else
+#define FOLD_SIMD 0
+#endif
+
 /* Folds mask pixels [x0, x1) of row y into the layer (both planes) and
- * clears them in the mask. */
+ * clears them in the mask; sixteen at a time with Advanced SIMD (the same
+ * arithmetic as the scalar loop). */
 static void fold_span(tm_layer_t *L, uint8_t *mask, int y, int x0, int x1)
 {
     size_t o = (size_t)y * (size_t)L->side;
     uint8_t *m = mask + o, *ink = L->ink + o, *on = L->onion + o;
+#if FOLD_SIMD
+    for (; x0 + 16 <= x1; x0 += 16) {
+        uint8x16_t a = vld1q_u8(m + x0);
+        if (!vmaxvq_u8(a)) continue;
+        vst1q_u8(ink + x0, over16(vld1q_u8(ink + x0), a));
+        vst1q_u8(on + x0, over16(vld1q_u8(on + x0), onion16(a)));
+        vst1q_u8(m + x0, vdupq_n_u8(0));
+    }
+#endif
     for (int x = x0; x < x1; x++) {
         if (x + 8 <= x1) {
             uint64_t w;
@@ -373,6 +414,25 @@ static void store_work(tm_app_t *app, long *budget)
     }
 }
 
+/* The pen samples L still has to draw to be complete. */
+static long layer_need(const tm_app_t *app, const tm_layer_t *L)
+{
+    long need = 0;
+    for (uint32_t i = L->built; i < L->n; i++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, L->ids[i]);
+        need += s ? (long)s->n_samples + 1 : 1;
+    }
+    return need;
+}
+
+/* 1 when the layer of frame index is complete and up to date. */
+static int layer_ready(tm_app_t *app, uint32_t index)
+{
+    const tm_frame_t *f = tm_doc_frame_at_c(&app->doc, index);
+    const tm_layer_t *L = layer_find(app, app->doc.order[index]);
+    return L && L->side == canvas_side(app) && L->version == f->version && L->built == L->n;
+}
+
 /* The layers the next step will want, drawn a slice at a time: the next
  * frame while playing, else the current frame's neighbours two deep; with
  * what the slice has left, a thumbnail of the strip drawn ahead, then one
@@ -392,6 +452,28 @@ void app_layers_prepare(tm_app_t *app)
     }
     long budget = TM_LAYER_SLICE_SAMPLES;
     if (n < 2) k = 0;
+    if (app->px.onion_late) {
+        /* an onion skin left out of the canvas shown: its layer first
+         * (the next frame's, then the previous one's), and the canvas
+         * composed again once every one left out is ready */
+        budget = TM_ONION_LATE_SAMPLES;
+        for (int i = 0; i < 2 && budget > 0; i++) {
+            unsigned bit = i == 0 ? 2u : 1u;
+            if (!(app->px.onion_late & bit)) continue;
+            uint32_t index = i == 0 ? d->cur + 1 : d->cur - 1;
+            if (index >= n) { app->px.onion_late &= ~bit; continue; }
+            tm_layer_t *L = layer_slot(app, d->order[index]);
+            layer_sync(app, L, tm_doc_frame_at(d, index), d->order[index], &budget);
+        }
+        int ready = 1;
+        if ((app->px.onion_late & 1u) && !layer_ready(app, d->cur - 1)) ready = 0;
+        if ((app->px.onion_late & 2u) && !layer_ready(app, d->cur + 1)) ready = 0;
+        if (ready) {
+            app->px.onion_late = 0;
+            app_canvas_invalidate(app);
+        }
+        if (budget <= 0) return;
+    }
     if (app->px.thumb_late) app_strip_prepare(app, &budget);   /* shown out of date: first */
     for (int i = 0; i < k && budget > 0; i++) {
         tm_frame_t *f = tm_doc_frame_at(d, want[i]);
@@ -450,17 +532,45 @@ static inline void compose8(uint32_t *row, const uint8_t *a, const uint8_t *b, c
 #define COMPOSE_SIMD 0
 #endif
 
+/* The onion plane of neighbour index (bit: its bit in px.onion_late) for
+ * a composition of the whole canvas (whole 1) or of a part of it.  Its
+ * layer is used when it is complete or made so without drawing strokes
+ * (the store, a part redrawn), or when drawing the rest fits in what the
+ * render may still draw (px.now_budget); otherwise the neighbour is left
+ * out and marked late, and the idle frames draw it (app_layers_prepare),
+ * then compose the canvas again.  A part of the canvas leaves out what
+ * the whole canvas shown left out, so the picture stays one picture. */
+static const uint8_t *onion_plane(tm_app_t *app, uint32_t index, unsigned bit, int whole)
+{
+    if (!whole && (app->px.onion_late & bit)) return NULL;
+    tm_frame_t *f = tm_doc_frame_at(&app->doc, index);
+    tm_frame_id_t id = app->doc.order[index];
+    tm_layer_t *L = layer_slot(app, id);
+    long none = 0;
+    if (layer_sync(app, L, f, id, &none)) return L->onion;
+    long need = layer_need(app, L);
+    if (need <= app->px.now_budget) {
+        layer_sync(app, L, f, id, &app->px.now_budget);
+        return L->onion;
+    }
+    app->px.onion_late |= bit;
+    return NULL;
+}
+
 void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink)
 {
     static const uint8_t zero[TM_MAX_SCREEN_H];
     tm_doc_t *d = &app->doc;
     const uint8_t *op = NULL, *on = NULL, *sh = NULL, *ik = NULL;
     int onion = app->pen.onion && !app->play.playing;
-    if (onion && d->cur > 0) op = app_layer_get(app, d->cur - 1)->onion;
-    if (onion && d->cur + 1 < d->n_frames) on = app_layer_get(app, d->cur + 1)->onion;
-    if (app->hint.show && app->hint.have && !app->play.playing) sh = shadow_get(app);
-    if (with_ink) ik = app_layer_get(app, d->cur)->ink;
     int side = canvas_side(app);
+    int whole = r.x == 0 && r.y == 0 && r.w >= side && r.h >= side;
+    if (whole) app->px.onion_late = 0;
+    /* the current frame's ink first: it is drawn whatever it costs */
+    if (with_ink) ik = app_layer_get(app, d->cur)->ink;
+    if (onion && d->cur > 0) op = onion_plane(app, d->cur - 1, 1u, whole);
+    if (onion && d->cur + 1 < d->n_frames) on = onion_plane(app, d->cur + 1, 2u, whole);
+    if (app->hint.show && app->hint.have && !app->play.playing) sh = shadow_get(app);
     for (int y = r.y; y < r.y + r.h; y++) {
         size_t o = (size_t)y * (size_t)side;
         const uint8_t *a = op ? op + o : zero, *b = on ? on + o : zero;

@@ -178,6 +178,17 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index, long limit)
     return t->px;
 }
 
+/* The pen samples a thumbnail of f drawn whole costs. */
+static long frame_cost(const tm_app_t *app, const tm_frame_t *f)
+{
+    long cost = 1;
+    for (uint32_t i = 0; i < f->n; i++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+        cost += s ? (long)s->n_samples + 1 : 1;
+    }
+    return cost;
+}
+
 void app_strip_prepare(tm_app_t *app, long *budget)
 {
     int slots = strip_slots(app), n = (int)tm_doc_frame_count(&app->doc), first = app->layout.strip_first;
@@ -194,16 +205,30 @@ void app_strip_prepare(tm_app_t *app, long *budget)
         for (int i = 0; i < TM_THUMB_CACHE && !fresh; i++)
             fresh = app->px.thumbs[i].id == id && app->px.thumbs[i].version == f->version;
         if (fresh) continue;
-        long cost = 1;
-        for (uint32_t i = 0; i < f->n; i++) {
-            const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
-            cost += s ? (long)s->n_samples + 1 : 1;
-        }
+        long cost = frame_cost(app, f);
         thumb_get(app, (uint32_t)index, 1L << 40);
         *budget -= cost;
         if (k < slots) app_strip_invalidate(app);
         return;
     }
+}
+
+/* The thumbnail to show for frame index, or NULL: it has none yet and
+ * drawing it would take more than the render may still draw
+ * (px.now_budget); then the cell shows paper and an idle frame draws it
+ * (app_strip_prepare). */
+static const uint32_t *thumb_shown(tm_app_t *app, uint32_t index)
+{
+    tm_frame_id_t id = app->doc.order[index];
+    for (int i = 0; i < TM_THUMB_CACHE; i++)
+        if (app->px.thumbs[i].id == id) return thumb_get(app, index, TM_THUMB_NOW_SAMPLES);
+    long cost = frame_cost(app, tm_doc_frame_at_c(&app->doc, index));
+    if (cost > app->px.now_budget) {
+        app->px.thumb_late = 1;
+        return NULL;
+    }
+    app->px.now_budget -= cost;
+    return thumb_get(app, index, TM_THUMB_NOW_SAMPLES);
 }
 
 void app_strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
@@ -219,11 +244,13 @@ void app_strip_draw(tm_app_t *app, tm_image_t *img, tm_rect_t clip)
         tm_rect_t c = strip_cell(app, s);
         tm_rect_t outer = { c.x - 4, c.y - 4, c.w + 8, c.h + 8 };
         if (tm_rect_empty(tm_rect_intersect(outer, clip))) continue;
-        const uint32_t *px = thumb_get(app, index, TM_THUMB_NOW_SAMPLES);
+        const uint32_t *px = thumb_shown(app, index);
         tm_rect_t ci = tm_rect_intersect(c, clip);
-        for (int y = ci.y; y < ci.y + ci.h; y++)
-            memcpy(img->px + (size_t)y * img->stride + ci.x,
-                   px + (size_t)(y - c.y) * TM_THUMB_SIZE + (ci.x - c.x), (size_t)ci.w * 4);
+        if (!px) tm_render_fill(img, ci, COL_PAPER);
+        else
+            for (int y = ci.y; y < ci.y + ci.h; y++)
+                memcpy(img->px + (size_t)y * img->stride + ci.x,
+                       px + (size_t)(y - c.y) * TM_THUMB_SIZE + (ci.x - c.x), (size_t)ci.w * 4);
         int cur = index == app->doc.cur;
         tm_render_frame_rect(img, outer, cur ? 4 : 1, cur ? COL_BUTTON_ON : COL_BORDER, clip);
     }

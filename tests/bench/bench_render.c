@@ -398,6 +398,18 @@ static void count_fill(int reps)
     idle(reps);
 }
 
+/* One frame's layer drawn from its 100 strokes (the pool and the store
+ * emptied first): what the rasteriser and the fold cost a frame. */
+static void count_layer(int reps, int w, int h)
+{
+    app_start(w, h);
+    draw_frames(2, 100);
+    for (int i = 0; i < reps; i++) {
+        app_layers_flush(&app);
+        app_layer_get(&app, 0);
+    }
+}
+
 /* The coverage store's size once the idle frames have kept every frame of
  * the 48-frame, 100-strokes-a-frame animation. */
 static void bench_store(int w, int h)
@@ -432,6 +444,7 @@ int main(int argc, char **argv)
     if (only && !strcmp(only, "undo")) { count_undo(reps, 1, 0); return 0; }
     if (only && !strcmp(only, "undoidle")) { count_undo(reps, 1, 1); return 0; }
     if (only && !strcmp(only, "undosmall")) { count_undo(reps, 0, 0); return 0; }
+    if (only && !strcmp(only, "layer")) { count_layer(reps, 1280, 800); return 0; }
     if (only && !strcmp(only, "fill")) { count_fill(reps); return 0; }
     if (only && !strcmp(only, "onion")) { count_onion(reps); return 0; }
     if (only && !strcmp(only, "play")) { count_play(reps, 0); return 0; }

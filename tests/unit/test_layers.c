@@ -27,11 +27,28 @@ static void start(tm_app_t *a, pen_script_t *ps)
     ps_init(ps, a, 1000);
 }
 
+/* Idle display frames (the clock held) until nothing shown waits for
+ * one: no onion skin left out, no thumbnail late; how many it took. */
+static int settle(pen_script_t *ps)
+{
+    int n = 0;
+    for (; n < 400 && (ps->app->px.onion_late || ps->app->px.thumb_late); n++) {
+        tm_app_tick(ps->app, ps->now);
+        ps_render(ps);
+    }
+    if (ps->app->px.onion_late || ps->app->px.thumb_late) fail_msg("the screen did not settle in %d idle frames", n);
+    return n;
+}
+
+/* The two screens once settled: the incremental one after its idle
+ * frames, the other drawn from scratch and then given its own. */
 static void same(const char *step)
 {
     ps_render(&pi);
+    settle(&pi);
     tm_app_invalidate(&ref);
     ps_render(&pr);
+    settle(&pr);
     long n = (long)inc.layout.w * inc.layout.h, differ = 0;
     for (long i = 0; i < n; i++) differ += inc.px.fb[i] != ref.px.fb[i];
     if (differ) fail_msg("after %s: %ld pixels differ from the picture drawn from scratch", step, differ);
@@ -327,6 +344,7 @@ static void same_canvas(const char *step)
     ps_render(&pi);
     tm_app_invalidate(&ref);
     ps_render(&pr);
+    settle(&pr);
     tm_rect_t c = inc.layout.canvas;
     long differ = 0;
     for (int y = c.y; y < c.y + c.h; y++)
