@@ -4,13 +4,27 @@
 #include <math.h>
 #include <string.h>
 
+/* n pixels of colour c from p, two at a time. */
+static inline void span_fill(uint32_t *p, int n, uint32_t c)
+{
+    uint64_t cc = (uint64_t)c << 32 | c;
+    int i = 0;
+    for (; i + 4 <= n; i += 4) {
+        memcpy(p + i, &cc, 8);
+        memcpy(p + i + 2, &cc, 8);
+    }
+    for (; i < n; i++) p[i] = c;
+}
+
 void tm_render_fill(tm_image_t *img, tm_rect_t r, uint32_t color)
 {
     r = tm_rect_intersect(r, (tm_rect_t){ 0, 0, img->w, img->h });
-    for (int y = r.y; y < r.y + r.h; y++) {
-        uint32_t *row = img->px + (size_t)y * img->stride + r.x;
-        for (int x = 0; x < r.w; x++) row[x] = color;
-    }
+    if (tm_rect_empty(r)) return;
+    /* the first row pixel by pixel, the others copied from it */
+    uint32_t *first = img->px + (size_t)r.y * img->stride + r.x;
+    span_fill(first, r.w, color);
+    for (int y = r.y + 1; y < r.y + r.h; y++)
+        memcpy(img->px + (size_t)y * img->stride + r.x, first, (size_t)r.w * sizeof *first);
 }
 
 /* One pixel of a rounded rectangle: coverage from the distance into the
@@ -47,7 +61,7 @@ void tm_render_round_rect(tm_image_t *img, tm_rect_t r, int radius, uint32_t col
             round_px(&row[x], rad + 0.5f - (dy == 0.0f ? fabsf(dx) : hypotf(dx, dy)), color);
         }
         float cov = rad + 0.5f - fabsf(dy);
-        if (cov >= 1.0f) for (int x = xi0; x < xi1; x++) row[x] = color;
+        if (cov >= 1.0f) span_fill(row + xi0, xi1 - xi0, color);
         else if (cov > 0.0f) for (int x = xi0; x < xi1; x++) round_px(&row[x], cov, color);
         for (int x = xi1; x < c.x + c.w; x++) {
             float px = (float)x + 0.5f;
@@ -137,12 +151,20 @@ static inline capsule_v capsule_vectors(float ax, float dx, float dy, float inv,
                         vdupq_n_f32(255.0f), vld1q_s32(lane) };
 }
 
-static inline uint32x4_t capsule4(const capsule_v *v, int x, float32x4_t py, float32x4_t pdy)
+/* Pixel centres x + lane + 0.5 of four pixels from x (exact in float). */
+static inline float32x4_t capsule_centres(const capsule_v *v, int x)
 {
-    float32x4_t px = vsubq_f32(vaddq_f32(vcvtq_f32_s32(vaddq_s32(vdupq_n_s32(x), v->lane)), v->half), v->ax);
+    return vaddq_f32(vcvtq_f32_s32(vaddq_s32(vdupq_n_s32(x), v->lane)), v->half);
+}
+
+/* cx: the four pixel centres (capsule_centres); min and max give what the
+ * scalar comparisons give (t is never NaN, and a signed zero t changes no
+ * product it enters). */
+static inline uint32x4_t capsule4(const capsule_v *v, float32x4_t cx, float32x4_t py, float32x4_t pdy)
+{
+    float32x4_t px = vsubq_f32(cx, v->ax);
     float32x4_t t = vmulq_f32(vaddq_f32(vmulq_f32(px, v->dx), pdy), v->inv);
-    t = vbslq_f32(vcltq_f32(t, vdupq_n_f32(0.0f)), vdupq_n_f32(0.0f), t);
-    t = vbslq_f32(vcgtq_f32(t, v->one), v->one, t);
+    t = vminq_f32(vmaxq_f32(t, vdupq_n_f32(0.0f)), v->one);
     float32x4_t ex = vsubq_f32(px, vmulq_f32(t, v->dx));
     float32x4_t ey = vsubq_f32(py, vmulq_f32(t, v->dy));
     float32x4_t r = vaddq_f32(v->ra, vmulq_f32(v->rbra, t));
@@ -151,7 +173,7 @@ static inline uint32x4_t capsule4(const capsule_v *v, int x, float32x4_t py, flo
     uint32x4_t in = vcltq_f32(d2, vmulq_f32(lim, lim));
     float32x4_t cov = vsubq_f32(lim, vsqrtq_f32(d2));
     float32x4_t full = vbslq_f32(vcltq_f32(r, v->half), vmulq_f32(v->two, r), v->one);
-    cov = vbslq_f32(vcgtq_f32(cov, full), full, cov);
+    cov = vminq_f32(cov, full);
     uint32x4_t a = vcvtq_u32_f32(vaddq_f32(vmulq_f32(cov, v->k255), v->half));
     return vandq_u32(a, in);
 }
@@ -226,18 +248,20 @@ static tm_rect_t capsule(uint8_t *mask, int stride, float ax, float ay, float ra
              * outside the capsule's box get no coverage) */
             int x4 = xa + 3 < clip.x + clip.w ? xa : clip.x + clip.w - 4;
             if (x4 >= clip.x && x4 <= xa) {
-                capsule_store4(row, x4, capsule4(&cv, x4, vpy, vpdy));
+                capsule_store4(row, x4, capsule4(&cv, capsule_centres(&cv, x4), vpy, vpdy));
                 x = xb + 1;
             }
         } else {
-            for (; x + 3 <= xb; x += 4) {
+            /* the centres step by four, exactly */
+            float32x4_t cx = capsule_centres(&cv, x), four = vdupq_n_f32(4.0f);
+            for (; x + 3 <= xb; x += 4, cx = vaddq_f32(cx, four)) {
                 uint32_t w;
                 memcpy(&w, row + x, 4);
                 if (w == 0xffffffffu) continue;   /* full already: max() cannot raise them */
-                capsule_store4(row, x, capsule4(&cv, x, vpy, vpdy));
+                capsule_store4(row, x, capsule4(&cv, cx, vpy, vpdy));
             }
             if (x <= xb) {
-                capsule_store4(row, xb - 3, capsule4(&cv, xb - 3, vpy, vpdy));
+                capsule_store4(row, xb - 3, capsule4(&cv, capsule_centres(&cv, xb - 3), vpy, vpdy));
                 x = xb + 1;
             }
         }

@@ -115,14 +115,15 @@ void tm_text_draw(const tm_text_t *t, int font, const char *s, int x, int y,
     while (*s) {
         const tm_glyph_t *g = &t->glyphs[font][glyph_index_of(utf8_next(&s))];
         int gx = x + g->left, gy = y - g->top;
-        for (int j = 0; j < g->h; j++) {
-            int py = gy + j;
-            if (py < clip.y || py >= clip.y + clip.h) continue;
-            for (int i = 0; i < g->w; i++) {
-                int pxx = gx + i;
-                if (pxx < clip.x || pxx >= clip.x + clip.w) continue;
-                unsigned a = t->atlas[g->ay + j][g->ax + i];
-                if (a) px[py * stride + pxx] = blend(px[py * stride + pxx], color, a);
+        /* the glyph's box cut to the clip first */
+        int j0 = clip.y - gy > 0 ? clip.y - gy : 0, j1 = clip.y + clip.h - gy < g->h ? clip.y + clip.h - gy : g->h;
+        int i0 = clip.x - gx > 0 ? clip.x - gx : 0, i1 = clip.x + clip.w - gx < g->w ? clip.x + clip.w - gx : g->w;
+        for (int j = j0; j < j1; j++) {
+            const uint8_t *src = &t->atlas[g->ay + j][g->ax];
+            uint32_t *dst = px + (gy + j) * stride + gx;
+            for (int i = i0; i < i1; i++) {
+                unsigned a = src[i];
+                if (a) dst[i] = blend(dst[i], color, a);
             }
         }
         x += g->advance;

@@ -79,6 +79,9 @@ void app_export_saved(tm_app_t *app, const char *folder, char *msg, size_t len);
 
 /* ---- compose.c ---------------------------------------------------------------- */
 void app_dirty_add(tm_app_t *app, tm_rect_t r);     /* screen pixels */
+/* The whole screen repainted from the caches (an overlay opened or
+ * closed; tm_app_invalidate when the document itself was replaced). */
+void app_screen_invalidate(tm_app_t *app);
 void app_canvas_invalidate(tm_app_t *app);          /* re-compose the whole cache */
 void app_canvas_dirty_doc(tm_app_t *app, const float *bb);  /* re-compose a doc box */
 void app_strip_invalidate(tm_app_t *app);

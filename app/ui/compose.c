@@ -57,16 +57,32 @@ void tm_app_invalidate(tm_app_t *app)
     app->dirty.strip_stale = 1;
 }
 
+void app_screen_invalidate(tm_app_t *app)
+{
+    app_dirty_add(app, (tm_rect_t){ 0, 0, app->layout.w, app->layout.h });
+}
+
 void app_canvas_invalidate(tm_app_t *app)
 {
     app->dirty.canvas_stale = 1;
     app_dirty_add(app, app->layout.canvas);
 }
 
+/* What of the strip changes with the frame shown: its label and the
+ * thumbnails (the frame buttons between them repaint themselves when
+ * their state changes, app_buttons_update). */
+static void strip_dirty(tm_app_t *app)
+{
+    tm_rect_t s = app->layout.strip;
+    int x0 = app->layout.strip_thumbs_x - 5;   /* the current frame's 4-pixel outline */
+    app_dirty_add(app, app->layout.strip_label);
+    app_dirty_add(app, (tm_rect_t){ x0, s.y, s.x + s.w - x0, s.h });
+}
+
 void app_strip_invalidate(tm_app_t *app)
 {
     app->dirty.strip_stale = 1;
-    app_dirty_add(app, app->layout.strip);
+    strip_dirty(app);
 }
 
 void app_buttons_invalidate(tm_app_t *app)
@@ -285,7 +301,7 @@ int tm_app_render(tm_app_t *app, tm_rect_t *rects, int max)
     app_strip_scroll(app);
     shown_check(app);
     canvas_update(app);
-    if (app->dirty.strip_stale) { app_dirty_add(app, app->layout.strip); app->dirty.strip_stale = 0; }
+    if (app->dirty.strip_stale) { strip_dirty(app); app->dirty.strip_stale = 0; }
     int n = 0;
     for (int i = 0; i < app->dirty.n; i++) {
         compose(app, app->dirty.rects[i]);

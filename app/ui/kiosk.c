@@ -225,7 +225,7 @@ static void operator_hold_tick(tm_app_t *app)
     app_dirty_add(app, app_title_rect(app));
     if (app->now - app->kiosk.title_down_ms >= TM_OPERATOR_HOLD_MS) {
         app->kiosk.operator_panel = 1;
-        tm_app_invalidate(app);
+        app_screen_invalidate(app);
     }
 }
 
@@ -272,6 +272,6 @@ int app_operator_press(tm_app_t *app, const tm_event_t *ev)
         break;
     }
     app->kiosk.operator_panel = 0;
-    tm_app_invalidate(app);
+    app_screen_invalidate(app);
     return 1;
 }

@@ -545,11 +545,25 @@ static const uint8_t *onion_plane(tm_app_t *app, uint32_t index, unsigned bit, i
     if (!whole && (app->px.onion_late & bit)) return NULL;
     tm_frame_t *f = tm_doc_frame_at(&app->doc, index);
     tm_frame_id_t id = app->doc.order[index];
+    int side = canvas_side(app);
+    const tm_layer_t *K = layer_find(app, id);
+    long need = 0;
+    if (!(K && K->side == side) && !app_store_fresh(app, id, f->version, side)) {
+        /* drawn from the start: no slot is taken (and cleared) for it
+         * unless it is drawn now */
+        for (uint32_t i = 0; i < f->n; i++) {
+            const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
+            need += s ? (long)s->n_samples + 1 : 1;
+        }
+        if (need > app->px.now_budget) {
+            app->px.onion_late |= bit;
+            return NULL;
+        }
+    }
     tm_layer_t *L = layer_slot(app, id);
     long none = 0;
     if (layer_sync(app, L, f, id, &none)) return L->onion;
-    long need = layer_need(app, L);
-    if (need <= app->px.now_budget) {
+    if (layer_need(app, L) <= app->px.now_budget) {
         layer_sync(app, L, f, id, &app->px.now_budget);
         return L->onion;
     }
@@ -578,6 +592,20 @@ void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink
         uint32_t *row = img->px + (size_t)y * img->stride;
         int x = r.x;
         while (x < r.x + r.w) {
+#if COMPOSE_SIMD
+            /* sixteen pixels no layer covers at a time */
+            if (x + 16 <= r.x + r.w) {
+                uint8x16_t any = vorrq_u8(vorrq_u8(vld1q_u8(a + x), vld1q_u8(b + x)),
+                                          vorrq_u8(vld1q_u8(s + x), vld1q_u8(k + x)));
+                if (!vmaxvq_u8(any)) {
+                    uint32x4_t paper = vdupq_n_u32(COL_PAPER);
+                    vst1q_u32(row + x, paper); vst1q_u32(row + x + 4, paper);
+                    vst1q_u32(row + x + 8, paper); vst1q_u32(row + x + 12, paper);
+                    x += 16;
+                    continue;
+                }
+            }
+#endif
             /* eight pixels no layer covers at a time */
             if (x + 8 <= r.x + r.w) {
                 uint64_t wa, wb, ws, wk;

@@ -281,6 +281,18 @@ static void count_full(int reps, int w, int h)
     }
 }
 
+/* The whole screen of a new, empty animation (the next visitor's). */
+static void count_full_new(int reps, int w, int h)
+{
+    tm_rect_t rects[TM_MAX_DIRTY];
+    app_start(w, h);
+    tm_app_render(&app, rects, TM_MAX_DIRTY);
+    for (int i = 0; i < reps; i++) {
+        tm_app_invalidate(&app);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+    }
+}
+
 /* A tap on Next (back with Prev at the end) in a 12-frame animation of
  * 100 strokes a frame, onion skins on, then the four idle display frames
  * before the next tap.  first 0: after a sweep through every frame, so
@@ -317,7 +329,7 @@ static void count_frame(int reps, int w, int h, int first)
  * every frame's layer in the store); settle 0: right after the drawing
  * is made (as right after a session is loaded), so the new frame and both
  * neighbours are drawn from their strokes. */
-static void count_jump(int reps, int w, int h, int settle)
+static void count_jump(int reps, int w, int h, int settle, int after)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
     app_start(w, h);
@@ -329,6 +341,7 @@ static void count_jump(int reps, int w, int h, int settle)
         key(TM_KEY_NEXT_FRAME);
         key(TM_KEY_NEXT_FRAME);
         tm_app_render(&app, rects, TM_MAX_DIRTY);
+        idle(after);
     }
 }
 
@@ -437,10 +450,13 @@ int main(int argc, char **argv)
     if (only && !strcmp(only, "frame")) { count_frame(reps, 1280, 800, 0); return 0; }
     if (only && !strcmp(only, "frame1080")) { count_frame(reps, 1920, 1080, 0); return 0; }
     if (only && !strcmp(only, "framefirst")) { count_frame(reps, 1280, 800, 1); return 0; }
-    if (only && !strcmp(only, "jump")) { count_jump(reps, 1280, 800, 1); return 0; }
-    if (only && !strcmp(only, "jump1080")) { count_jump(reps, 1920, 1080, 1); return 0; }
-    if (only && !strcmp(only, "jumpcold")) { count_jump(reps, 1280, 800, 0); return 0; }
-    if (only && !strcmp(only, "jumpcold1080")) { count_jump(reps, 1920, 1080, 0); return 0; }
+    if (only && !strcmp(only, "jump")) { count_jump(reps, 1280, 800, 1, 0); return 0; }
+    if (only && !strcmp(only, "jump1080")) { count_jump(reps, 1920, 1080, 1, 0); return 0; }
+    if (only && !strcmp(only, "jumpcold")) { count_jump(reps, 1280, 800, 0, 0); return 0; }
+    if (only && !strcmp(only, "jumpcold1080")) { count_jump(reps, 1920, 1080, 0, 0); return 0; }
+    if (only && !strcmp(only, "jumpcoldidle")) { count_jump(reps, 1280, 800, 0, 4); return 0; }
+    if (only && !strcmp(only, "fullnew")) { count_full_new(reps, 1280, 800); return 0; }
+    if (only && !strcmp(only, "fullnew1080")) { count_full_new(reps, 1920, 1080); return 0; }
     if (only && !strcmp(only, "undo")) { count_undo(reps, 1, 0); return 0; }
     if (only && !strcmp(only, "undoidle")) { count_undo(reps, 1, 1); return 0; }
     if (only && !strcmp(only, "undosmall")) { count_undo(reps, 0, 0); return 0; }
