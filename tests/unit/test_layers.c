@@ -353,6 +353,18 @@ static void same_canvas(const char *step)
     if (differ) fail_msg("after %s: %ld canvas pixels differ from the picture drawn from scratch", step, differ);
 }
 
+/* The canvas of inc as rendered now (nothing settled) against ref's. */
+static void same_canvas_now(const char *step)
+{
+    ps_render(&pi);
+    tm_rect_t c = inc.layout.canvas;
+    long differ = 0;
+    for (int y = c.y; y < c.y + c.h; y++)
+        for (int x = c.x; x < c.x + c.w; x++)
+            differ += inc.px.fb[(size_t)y * inc.layout.w + x] != ref.px.fb[(size_t)y * ref.layout.w + x];
+    if (differ) fail_msg("after %s: %ld canvas pixels differ", step, differ);
+}
+
 /* A frame whose thumbnail edit is too long for the tap's display frame:
  * the canvas is right at once, the thumbnail after one idle frame. */
 static void test_late_thumbnail(void **st)
@@ -381,6 +393,52 @@ static void test_late_thumbnail(void **st)
         tap(TM_BTN_REDO);                        /* appended again: on top, at once */
         same("its redo");
     }
+}
+
+/* Pen samples in frame index of a station. */
+static long frame_samples(tm_app_t *a, uint32_t index)
+{
+    const tm_frame_t *f = tm_doc_frame_at(&a->doc, index);
+    long n = 0;
+    for (uint32_t k = 0; k < f->n; k++) n += tm_doc_stroke_c(&a->doc, f->strokes[k])->n_samples;
+    return n;
+}
+
+/* Onion neighbours too long to draw in the display frame that needs them
+ * (every cache emptied, as after a load): that frame shows the current
+ * frame's ink exactly as a station with onion skins off does, a stroke
+ * drawn meanwhile leaves them out too, and a few idle frames later the
+ * screen is the one drawn whole, byte for byte. */
+static void test_deferred_onion_converges(void **st)
+{
+    (void)st;
+    start(&inc, &pi);
+    start(&ref, &pr);
+    for (int f = 0; f < 3; f++) {
+        if (f) tap(TM_BTN_ADD);
+        for (int i = 0; frame_samples(&inc, inc.doc.cur) <= TM_RENDER_NOW_SAMPLES + 200; i++)
+            wave(60 + (float)((i * 37 + f * 11) % 480), 0.5f + 0.1f * (float)(i % 5));
+    }
+    tap(TM_BTN_PREV);                            /* the middle frame: two neighbours */
+    same("three busy frames");
+    ps_tap_button(&pr, TM_BTN_ONION);            /* the other station: onion skins off */
+    ps_render(&pr);
+    settle(&pr);
+    tm_app_invalidate(&inc);
+    ps_render(&pi);
+    assert_int_equal(inc.px.onion_late, 3u);
+    assert_true(inc.px.thumb_late);
+    same_canvas_now("the display frame after every cache was emptied");
+    line(80, 500, 520, 520);                     /* drawn while the onion skins wait */
+    assert_int_equal(inc.px.onion_late, 3u);
+    same_canvas_now("a stroke drawn while the onion skins wait");
+    ps_tap_button(&pr, TM_BTN_ONION);            /* back on: both stations alike */
+    ps_render(&pr);
+    long need = frame_samples(&inc, inc.doc.cur - 1) + frame_samples(&inc, inc.doc.cur + 1);
+    int frames = settle(&pi);
+    assert_true(frames >= 2);
+    assert_true(frames <= 4 + (int)(need / TM_ONION_LATE_SAMPLES) + TM_THUMB_CACHE);
+    same("the idle frames after it");
 }
 
 /* The canvas composed from the layers against the same blends done one
@@ -433,6 +491,7 @@ int main(void)
         cmocka_unit_test(test_store_full_falls_back),
         cmocka_unit_test(test_store_after_session_load),
         cmocka_unit_test(test_late_thumbnail),
+        cmocka_unit_test(test_deferred_onion_converges),
     };
     return cmocka_run_group_tests_name("layers", tests, NULL, NULL);
 }
