@@ -6,7 +6,11 @@
  * an 8-bit mask with max(), so joints do not darken; the mask is then blended
  * once with the ink colour.  Everything is clipped to a rectangle, so the
  * same code redraws a whole screen or one dirty rectangle, pixel for pixel
- * alike.  No allocation: the caller owns every buffer. */
+ * alike.  A capsule visits only the pixels whose centre lies within its
+ * largest radius and a half pixel of its segment's box (and, when wide,
+ * each row's cut through it), four at a time with Advanced SIMD, skipping
+ * four already fully covered.  No allocation: the caller owns every
+ * buffer. */
 #ifndef TM_RENDER_H
 #define TM_RENDER_H
 

@@ -21,7 +21,14 @@
  * goes); the pool is emptied when the document is replaced
  * (tm_app_invalidate).  Idle display frames prepare the layers the next
  * step will want (playback's next frame, the current frame's neighbours),
- * TM_LAYER_SLICE_SAMPLES pen samples at a time.  No allocation. */
+ * TM_LAYER_SLICE_SAMPLES pen samples at a time.  The canvas always shows
+ * the current frame's ink, drawn from its strokes if it must be; an onion
+ * neighbour that would have to be drawn from its strokes beyond what the
+ * render may still draw (px.now_budget, TM_RENDER_NOW_SAMPLES a render) is
+ * left out and marked late: idle frames draw it first
+ * (TM_ONION_LATE_SAMPLES each) and compose the canvas again when every one
+ * left out is ready, so the screen settles on the full redraw.  No
+ * allocation. */
 #include "app_internal.h"
 
 #include <math.h>

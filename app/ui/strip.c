@@ -8,7 +8,10 @@
  * was for a display frame (the canvas is right at once, the thumbnail a
  * frame later).  Idle display frames draw
  * ahead the thumbnails of the frames on either side of those shown, as
- * many as the cache holds with the shown ones (app_strip_prepare). */
+ * many as the cache holds with the shown ones (app_strip_prepare).  A
+ * thumbnail not drawn yet is drawn when the strip is shown only when it
+ * fits in what the render may still draw (px.now_budget); otherwise its
+ * cell shows paper and the next idle frame draws it. */
 #include "app_internal.h"
 
 #include <stdio.h>

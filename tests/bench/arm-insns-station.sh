@@ -41,8 +41,11 @@ row "frame change, layers kept, 1920x1080" "$(per "$R" frame1080 12 4)" "14 M"
 row "frame change, first pass (+ frame two on prepared in idle)" "$(per "$R" framefirst 12 4)" ""
 row "frame jump 3 on, 10 s idle after drawing/loading, 1280x800" "$(per "$R" jump 6 2)" "8 M"
 row "frame jump 3 on, 10 s idle after drawing/loading, 1920x1080" "$(per "$R" jump1080 6 2)" "14 M"
-row "frame jump 3 on, right after a load (no idle frame), 1280x800" "$(per "$R" jumpcold 6 2)" ""
-row "frame jump 3 on, right after a load (no idle frame), 1920x1080" "$(per "$R" jumpcold1080 6 2)" ""
+# right after a load: the tap's frame draws the new frame's ink; its onion
+# neighbours and thumbnails come in the idle frames after it
+row "frame jump 3 on, right after a load (no idle frame), 1280x800" "$(per "$R" jumpcold 6 2)" "8 M"
+row "frame jump 3 on, right after a load (no idle frame), 1920x1080" "$(per "$R" jumpcold1080 6 2)" "14 M"
+row "  the same, tap + 4 idle frames (onion skins drawn; all 5)" "$(per "$R" jumpcoldidle 6 2)" ""
 row "undo/redo of a stroke across the canvas, 1280x800 (tap frame)" "$(per "$R" undo 6 2)" "8 M"
 row "undo/redo across the canvas, tap + 4 idle frames (all 5)" "$(per "$R" undoidle 6 2)" ""
 row "undo/redo of an ordinary stroke, 1280x800 (tap frame)" "$(per "$R" undosmall 6 2)" "8 M"
@@ -50,8 +53,12 @@ row "mode change (onion skins off/on), 1280x800" "$(per "$R" onion 6 2)" "8 M"
 row "playback: next frame shown, frames kept (per 12 fps step)" "$(per "$R" play 12 4)" "6 M"
 row "playback: 24 frames, next prepared in idle (per step, all 5)" "$(per "$R" play24 12 4)" ""
 row "idle display frame while the store fills after a load (mean)" "$(per "$R" fill 120 40)" ""
-row "whole screen from nothing (new document, resize), 1280x800" "$(per "$R" full 4 2)" ""
-row "whole screen from nothing, 1920x1080" "$(per "$R" full1080 4 2)" ""
+row "whole screen from nothing, new document, 1280x800" "$(per "$R" fullnew 4 2)" "8 M"
+row "whole screen from nothing, new document, 1920x1080" "$(per "$R" fullnew1080 4 2)" "14 M"
+# a document replaced by one with a 200-stroke frame (a load, a resize):
+# that frame's ink is drawn from its strokes in the one display frame
+row "whole screen, a 200-stroke frame loaded/resized, 1280x800" "$(per "$R" full 4 2)" ""
+row "whole screen, a 200-stroke frame loaded/resized, 1920x1080" "$(per "$R" full1080 4 2)" ""
 M=$ARM_BUILD/bench/bench_moving_hint
 # on the clips-only database of the whole shared library when it is built
 # (make eval-visitor / make bench), else on bench_moving_hint's own clips

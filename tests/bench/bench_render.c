@@ -13,13 +13,18 @@
  * first pass through 48 frames: each step also prepares a layer), jump /
  * jump1080 (three frames on, ten idle seconds after the drawing was
  * made), jumpcold / jumpcold1080 (the same with no idle frame before:
- * three layers drawn from their strokes), undo / undosmall (undo and redo
+ * the new frame's layer drawn from its strokes, its neighbours' and the
+ * new thumbnails left to the idle frames), jumpcoldidle (that, and the
+ * four idle frames after each jump), layer (one frame's layer of 100
+ * strokes drawn from them), undo / undosmall (undo and redo
  * of a stroke across the canvas / of a stroke like the drawing's: the
  * tap's display frame), undoidle (undo as undo, and the four idle frames
  * after it),
  * onion (onion skins off and on), play / play24 (a playback step with the
  * frames kept / with 24 frames, the next one prepared in idle frames),
- * full / full1080 (the whole screen with every cache emptied), fill (an
+ * full / full1080 (the whole screen with every cache emptied, a
+ * 200-stroke frame current: a load, a resize), fullnew / fullnew1080 (the
+ * same on a new, empty animation), fill (an
  * idle display frame while the store is filled after a load). */
 #include <linux/input.h>
 #include <math.h>
@@ -215,12 +220,27 @@ static void bench_bezier(int reps, int quiet)
                400.0 * reps / dt, (double)TM_BEZIER_TOLERANCE, (double)segs / reps);
 }
 
+static uint32_t clock_ms = 100000;
+
+/* n display frames at 60 Hz with nothing new from the pen. */
+static void idle(int n)
+{
+    tm_rect_t rects[TM_MAX_DIRTY];
+    for (int i = 0; i < n; i++) {
+        tm_app_tick(&app, clock_ms += 17);
+        tm_app_render(&app, rects, TM_MAX_DIRTY);
+    }
+}
+
 /* ---- instruction-count modes: one operation N times, no output ----------- */
+/* Pen moves with ink over the 200-stroke drawing, after a second of idle
+ * frames (the onion neighbour drawn, as on a station). */
 static void count_move(int reps)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
     app_start(1280, 800);
     draw_scene(200);
+    idle(60);
     send(TM_EV_PEN_DOWN, 300, 300, 0.5f, 90000);
     tm_app_render(&app, rects, TM_MAX_DIRTY);
     for (int i = 0; i < reps; i++) {
@@ -254,18 +274,6 @@ static void draw_frames(int n_frames, int per_frame)
     }
     while (app.doc.cur > 0) key(TM_KEY_PREV_FRAME);
     tm_app_render(&app, rects, TM_MAX_DIRTY);
-}
-
-static uint32_t clock_ms = 100000;
-
-/* n display frames at 60 Hz with nothing new from the pen. */
-static void idle(int n)
-{
-    tm_rect_t rects[TM_MAX_DIRTY];
-    for (int i = 0; i < n; i++) {
-        tm_app_tick(&app, clock_ms += 17);
-        tm_app_render(&app, rects, TM_MAX_DIRTY);
-    }
 }
 
 /* The whole screen from nothing (a new document, a resize): every cache
@@ -327,8 +335,9 @@ static void count_frame(int reps, int w, int h, int first)
  * strokes, onion skins on, no idle frames between the jumps.  settle 1:
  * after SETTLE_FRAMES idle display frames (the station's idle time keeps
  * every frame's layer in the store); settle 0: right after the drawing
- * is made (as right after a session is loaded), so the new frame and both
- * neighbours are drawn from their strokes. */
+ * is made (as right after a session is loaded), so the new frame is drawn
+ * from its strokes (its neighbours wait for idle frames: TM_RENDER_NOW_
+ * SAMPLES).  after: idle display frames after each jump. */
 static void count_jump(int reps, int w, int h, int settle, int after)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
@@ -349,12 +358,14 @@ static void count_jump(int reps, int w, int h, int settle, int after)
  * crosses the whole canvas (big 1: every stroke under it is drawn again
  * where it passed) or of a stroke like the drawing's (big 0): the tap's
  * display frame; with_idle 1: and the four idle display frames after it
- * (where a thumbnail left for later is drawn). */
+ * (where a thumbnail left for later is drawn).  A second of idle frames
+ * after the drawing first, as a station has (the onion neighbour drawn). */
 static void count_undo(int reps, int big, int with_idle)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
     app_start(1280, 800);
     draw_scene(200);
+    idle(60);
     uint32_t t = 50000;
     if (big) {
         send(TM_EV_PEN_DOWN, 5, 5, 0.8f, t);
@@ -375,12 +386,14 @@ static void count_undo(int reps, int big, int with_idle)
     }
 }
 
-/* A mode change: onion skins off and on, in turn. */
+/* A mode change: onion skins off and on, in turn (after a second of idle
+ * frames: the neighbour's layer drawn, as on a station). */
 static void count_onion(int reps)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
     app_start(1280, 800);
     draw_scene(200);
+    idle(60);
     for (int i = 0; i < reps; i++) {
         key(TM_KEY_ONION);
         tm_app_render(&app, rects, TM_MAX_DIRTY);

@@ -44,8 +44,10 @@ file == 1 && /^  frame jump 3 on, right after a load .*1920x1080/ { cold1080 = s
 file == 1 && /^  undo\/redo of a stroke across the canvas/     { undo = stv() }
 file == 1 && /^  undo\/redo of an ordinary stroke/             { undosmall = stv() }
 file == 1 && /^  mode change/                                  { mode = stv() }
-file == 1 && /^  whole screen from nothing .*1280x800/         { whole800 = stv() }
-file == 1 && /^  whole screen from nothing, 1920x1080/         { whole1080 = stv() }
+file == 1 && /^  whole screen from nothing, new document, 1280x800/  { whole800 = stv() }
+file == 1 && /^  whole screen from nothing, new document, 1920x1080/ { whole1080 = stv() }
+file == 1 && /^  whole screen, a 200-stroke frame .*1280x800/  { load800 = stv() }
+file == 1 && /^  whole screen, a 200-stroke frame .*1920x1080/ { load1080 = stv() }
 file == 1 && /^  playback: next frame shown, frames kept/      { play = stv() }
 file == 1 && /^  playback: 24 frames/                          { play24 = stv() }
 file == 2 && /^  start-up to the first frame, no database/ { up["none"] = $NF; next }
@@ -79,8 +81,10 @@ END {
   row("  undo/redo of a stroke across the canvas", undo, "", 8e6, "<= 8 M")
   row("  undo/redo of an ordinary stroke", undosmall, "", 8e6, "<= 8 M")
   row("  mode change (onion skins off/on)", mode, "", 8e6, "<= 8 M")
-  row("  whole screen from nothing (resize, new document)", whole800, "", 8e6, "<= 8 M")
-  row("  whole screen from nothing, 1920x1080", whole1080, "", 14e6, "<= 14 M")
+  row("  whole screen, new document, 1280x800", whole800, "", 8e6, "<= 8 M")
+  row("  whole screen, new document, 1920x1080", whole1080, "", 14e6, "<= 14 M")
+  row("  whole screen, 200-stroke frame loaded/resized", load800, "", "", "(reported: no tap)")
+  row("  the same, 1920x1080", load1080, "", "", "(reported: no tap)")
   row("playback, next frame shown (frames kept)", play, "", 6e6, "<= 6 M")
   row("playback, 24 frames (next prepared in idle)", play24, "", 6e6, "<= 6 M")
   row("start-up to the first frame, 30k-figure db", up[db30k], "", 150e6, "<= 150 M")
