@@ -141,14 +141,17 @@ static int stadium_span(float py, float dx, float dy, float len2, float R, float
 #include <arm_neon.h>
 #define CAPSULE_SIMD 1
 /* The capsule's constants as vectors, made once a capsule. */
-typedef struct { float32x4_t ax, dx, dy, inv, ra, rbra, half, one, two, k255; int32x4_t lane; } capsule_v;
+/* thin: a radius along it may be below half a pixel (a hairline's
+ * coverage is capped at twice its radius); else the cap is 1 throughout. */
+typedef struct { float32x4_t ax, dx, dy, inv, ra, rbra, half, one, two, k255; int32x4_t lane; int thin; } capsule_v;
 
 static inline capsule_v capsule_vectors(float ax, float dx, float dy, float inv, float ra, float rbra)
 {
     static const int32_t lane[4] = { 0, 1, 2, 3 };
+    float rmin = rbra < 0 ? ra + rbra : ra;
     return (capsule_v){ vdupq_n_f32(ax), vdupq_n_f32(dx), vdupq_n_f32(dy), vdupq_n_f32(inv), vdupq_n_f32(ra),
                         vdupq_n_f32(rbra), vdupq_n_f32(0.5f), vdupq_n_f32(1.0f), vdupq_n_f32(2.0f),
-                        vdupq_n_f32(255.0f), vld1q_s32(lane) };
+                        vdupq_n_f32(255.0f), vld1q_s32(lane), rmin < 0.5f + 1.0f / 64 };
 }
 
 /* Pixel centres x + lane + 0.5 of four pixels from x (exact in float). */
@@ -159,7 +162,10 @@ static inline float32x4_t capsule_centres(const capsule_v *v, int x)
 
 /* cx: the four pixel centres (capsule_centres); min and max give what the
  * scalar comparisons give (t is never NaN, and a signed zero t changes no
- * product it enters). */
+ * product it enters).  A pixel the scalar test d2 < lim² leaves out gets
+ * 0 without it: there sqrt(d2) is lim within a few units in the last
+ * place, so cov · 255 + 0.5 is below 1, and a negative cov converts to 0
+ * (the conversion saturates). */
 static inline uint32x4_t capsule4(const capsule_v *v, float32x4_t cx, float32x4_t py, float32x4_t pdy)
 {
     float32x4_t px = vsubq_f32(cx, v->ax);
@@ -170,12 +176,10 @@ static inline uint32x4_t capsule4(const capsule_v *v, float32x4_t cx, float32x4_
     float32x4_t r = vaddq_f32(v->ra, vmulq_f32(v->rbra, t));
     float32x4_t d2 = vaddq_f32(vmulq_f32(ex, ex), vmulq_f32(ey, ey));
     float32x4_t lim = vaddq_f32(r, v->half);
-    uint32x4_t in = vcltq_f32(d2, vmulq_f32(lim, lim));
     float32x4_t cov = vsubq_f32(lim, vsqrtq_f32(d2));
-    float32x4_t full = vbslq_f32(vcltq_f32(r, v->half), vmulq_f32(v->two, r), v->one);
-    cov = vminq_f32(cov, full);
-    uint32x4_t a = vcvtq_u32_f32(vaddq_f32(vmulq_f32(cov, v->k255), v->half));
-    return vandq_u32(a, in);
+    if (v->thin) cov = vminq_f32(cov, vbslq_f32(vcltq_f32(r, v->half), vmulq_f32(v->two, r), v->one));
+    else cov = vminq_f32(cov, v->one);
+    return vcvtq_u32_f32(vaddq_f32(vmulq_f32(cov, v->k255), v->half));
 }
 
 /* max() of four pixels' coverage into row[x .. x + 3]. */

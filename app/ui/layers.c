@@ -92,12 +92,18 @@ static void fold_span(tm_layer_t *L, uint8_t *mask, int y, int x0, int x1)
     size_t o = (size_t)y * (size_t)L->side;
     uint8_t *m = mask + o, *ink = L->ink + o, *on = L->onion + o;
 #if FOLD_SIMD
-    for (; x0 + 16 <= x1; x0 += 16) {
-        uint8x16_t a = vld1q_u8(m + x0);
-        if (!vmaxvq_u8(a)) continue;
-        vst1q_u8(ink + x0, over16(vld1q_u8(ink + x0), a));
-        vst1q_u8(on + x0, over16(vld1q_u8(on + x0), onion16(a)));
-        vst1q_u8(m + x0, vdupq_n_u8(0));
+    /* the last sixteen end at x1, over pixels already folded if need be:
+     * their mask is zero by then, and folding zero changes nothing */
+    if (x1 - x0 >= 16) {
+        for (int x = x0, last = x1 - 16;; x = x + 16 < last ? x + 16 : last) {
+            uint8x16_t a = vld1q_u8(m + x);
+            if (vmaxvq_u8(a)) {
+                vst1q_u8(ink + x, over16(vld1q_u8(ink + x), a));
+                vst1q_u8(on + x, over16(vld1q_u8(on + x), onion16(a)));
+                vst1q_u8(m + x, vdupq_n_u8(0));
+            }
+            if (x == last) return;
+        }
     }
 #endif
     for (int x = x0; x < x1; x++) {

@@ -5,7 +5,9 @@
  * preparation), the other empties every cache before each render.  After
  * every step the two screens must be identical, pixel for pixel.  The
  * coverage store (layer_store.c) likewise: long animations, a full store,
- * a session loaded, and each stored layer against its strokes. */
+ * a session loaded, and each stored layer against its strokes.  Also: a
+ * layer against its strokes' masks folded one pixel at a time, and onion
+ * neighbours left for the idle frames (compared once both have settled). */
 #include "tm_test.h"
 
 #include <stdio.h>
@@ -395,6 +397,47 @@ static void test_late_thumbnail(void **st)
     }
 }
 
+/* A layer's two planes against its strokes' masks folded one pixel at a
+ * time with the plain formula (on aarch64 the fold takes sixteen bytes at
+ * a time with Advanced SIMD: run under qemu-aarch64). */
+static void test_layer_matches_plain_fold(void **st)
+{
+    (void)st;
+    static uint8_t mask[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H], ink[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H],
+        onion[TM_MAX_SCREEN_H * TM_MAX_SCREEN_H];
+    start(&inc, &pi);
+    for (int i = 0; i < 12; i++) {
+        ps_line(&pi, 30 + 40 * (float)i, 40, 560 - 30 * (float)i, 560);
+        float w[] = { 40, 100 + 35 * (float)i, 200, 60 + 30 * (float)i, 380, 140 + 32 * (float)i, 570, 90 + 36 * (float)i };
+        ps_stroke(&pi, TM_DEVICE_TOOL_PEN, w, 4, 1.5f, 0.1f + 0.07f * (float)i, 1.0f);
+    }
+    int side = inc.layout.canvas.w;
+    size_t n = (size_t)side * (size_t)side;
+    memset(ink, 0, n);
+    memset(onion, 0, n);
+    const tm_frame_t *f = tm_doc_frame_at(&inc.doc, inc.doc.cur);
+    for (uint32_t k = 0; k < f->n; k++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(&inc.doc, f->strokes[k]);
+        memset(mask, 0, n);
+        tm_render_stroke_mask(mask, side, tm_doc_stroke_samples(&inc.doc, s), s->n_samples, s->width,
+                              inc.layout.to_cache, (tm_rect_t){ 0, 0, side, side });
+        for (size_t i = 0; i < n; i++) {
+            unsigned a = mask[i], c = ink[i], b = (a * ONION_ALPHA + 127) / 255, o = onion[i];
+            ink[i] = (uint8_t)(c + a - (c * a + 127) / 255);
+            onion[i] = (uint8_t)(o + b - (o * b + 127) / 255);
+        }
+    }
+    app_layers_flush(&inc);
+    const tm_layer_t *L = app_layer_get(&inc, inc.doc.cur);
+    long covered = 0, differ = 0;
+    for (size_t i = 0; i < n; i++) {
+        covered += ink[i] != 0;
+        differ += L->ink[i] != ink[i] || L->onion[i] != onion[i];
+    }
+    assert_true(covered > 5000);
+    if (differ) fail_msg("%ld layer pixels differ from the plain fold", differ);
+}
+
 /* Pen samples in frame index of a station. */
 static long frame_samples(tm_app_t *a, uint32_t index)
 {
@@ -492,6 +535,7 @@ int main(void)
         cmocka_unit_test(test_store_after_session_load),
         cmocka_unit_test(test_late_thumbnail),
         cmocka_unit_test(test_deferred_onion_converges),
+        cmocka_unit_test(test_layer_matches_plain_fold),
     };
     return cmocka_run_group_tests_name("layers", tests, NULL, NULL);
 }
