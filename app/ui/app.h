@@ -286,6 +286,7 @@ typedef struct {
     uint32_t thumb_clock;
     int thumb_late;             /* a shown thumbnail waits for an idle frame  */
     int input_frame;            /* input came since the last tick: no idle slice */
+    uint32_t ink_paper[256];    /* ink over paper at each coverage           */
     long now_budget;            /* pen samples this render may still draw
                                    beyond the current frame's ink            */
     unsigned onion_late;        /* bit 0 previous, bit 1 next: an onion

@@ -38,6 +38,9 @@ _Static_assert(TM_CANVAS_LAYERS >= 4, "the canvas uses three layers at once, and
 
 void app_layers_flush(tm_app_t *app)
 {
+    /* ink over paper at each coverage, as the composition blends it */
+    for (unsigned a = 0; a < 256; a++)
+        app->px.ink_paper[a] = a == 0 ? COL_PAPER : a == 255 ? COL_INK : tm_render_blend(COL_PAPER, COL_INK, a);
     /* frame and stroke ids start again in a new document: the
      * thumbnails (strip.c) go too */
     for (int i = 0; i < TM_CANVAS_LAYERS; i++) app->px.layers[i].id = 0;
@@ -584,6 +587,31 @@ static const uint8_t *onion_plane(tm_app_t *app, uint32_t index, unsigned bit, i
     return NULL;
 }
 
+/* The canvas pixels r when the ink is the only layer shown (playback,
+ * onion skins off or not ready, no shadow): each pixel the colour of its
+ * coverage over paper, from a table of the 256 the blend gives. */
+static void ink_only(tm_app_t *app, tm_image_t *img, tm_rect_t r, const uint8_t *ik)
+{
+    const uint32_t *tab = app->px.ink_paper;
+    int side = canvas_side(app);
+    for (int y = r.y; y < r.y + r.h; y++) {
+        const uint8_t *k = ik + (size_t)y * (size_t)side;
+        uint32_t *row = img->px + (size_t)y * img->stride;
+        int x = r.x;
+        for (; x + 16 <= r.x + r.w; x += 16) {
+            uint64_t w0, w1;
+            memcpy(&w0, k + x, 8);
+            memcpy(&w1, k + x + 8, 8);
+            if (!(w0 | w1)) {
+                for (int i = 0; i < 16; i++) row[x + i] = COL_PAPER;
+                continue;
+            }
+            for (int i = 0; i < 16; i++) row[x + i] = tab[k[x + i]];
+        }
+        for (; x < r.x + r.w; x++) row[x] = tab[k[x]];
+    }
+}
+
 void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink)
 {
     static const uint8_t zero[TM_MAX_SCREEN_H];
@@ -598,6 +626,10 @@ void app_canvas_layers(tm_app_t *app, tm_image_t *img, tm_rect_t r, int with_ink
     if (onion && d->cur > 0) op = onion_plane(app, d->cur - 1, 1u, whole);
     if (onion && d->cur + 1 < d->n_frames) on = onion_plane(app, d->cur + 1, 2u, whole);
     if (app->hint.show && app->hint.have && !app->play.playing) sh = shadow_get(app);
+    if (ik && !op && !on && !sh) {
+        ink_only(app, img, r, ik);
+        return;
+    }
     for (int y = r.y; y < r.y + r.h; y++) {
         size_t o = (size_t)y * (size_t)side;
         const uint8_t *a = op ? op + o : zero, *b = on ? on + o : zero;

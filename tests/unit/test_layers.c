@@ -521,6 +521,15 @@ static void test_compose_matches_blends(void **st)
     }
     assert_true(covered > 1000);
     if (differ) fail_msg("%ld canvas pixels differ from blending the layers one by one", differ);
+    /* the ink alone (onion skins off, no shadow): its own path */
+    inc.hint.show = 0;
+    ps_tap_button(&pi, TM_BTN_ONION);
+    ps_render(&pi);
+    assert_false(inc.pen.onion);
+    differ = 0;
+    for (long i = 0; i < (long)side * side; i++)
+        differ += (ink[i] ? tm_render_blend(COL_PAPER, COL_INK, ink[i]) : COL_PAPER) != inc.px.cache[i];
+    if (differ) fail_msg("%ld canvas pixels of the ink alone differ from blending it", differ);
 }
 
 int main(void)
