@@ -15,7 +15,8 @@
  * made), jumpcold / jumpcold1080 (the same with no idle frame before:
  * the new frame's layer drawn from its strokes, its neighbours' and the
  * new thumbnails left to the idle frames), jumpcoldidle (that, and the
- * four idle frames after each jump), layer (one frame's layer of 100
+ * four idle frames after each jump; --after N: N idle frames after each
+ * jump of the jumpcold rows), layer (one frame's layer of 100
  * strokes drawn from them), undo / undosmall (undo and redo
  * of a stroke across the canvas / of a stroke like the drawing's: the
  * tap's display frame), undoidle (undo as undo, and the four idle frames
@@ -451,10 +452,11 @@ static void bench_store(int w, int h)
 int main(int argc, char **argv)
 {
     const char *only = NULL;
-    int reps = 0;
+    int reps = 0, after = 0;   /* --after: idle frames after each cold jump */
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "--only")) only = argv[i + 1];
         else if (!strcmp(argv[i], "--reps")) reps = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "--after")) after = atoi(argv[i + 1]);
     }
     int quiet = only != NULL;
     if (only && !strcmp(only, "move")) { count_move(reps); return 0; }
@@ -465,8 +467,8 @@ int main(int argc, char **argv)
     if (only && !strcmp(only, "framefirst")) { count_frame(reps, 1280, 800, 1); return 0; }
     if (only && !strcmp(only, "jump")) { count_jump(reps, 1280, 800, 1, 0); return 0; }
     if (only && !strcmp(only, "jump1080")) { count_jump(reps, 1920, 1080, 1, 0); return 0; }
-    if (only && !strcmp(only, "jumpcold")) { count_jump(reps, 1280, 800, 0, 0); return 0; }
-    if (only && !strcmp(only, "jumpcold1080")) { count_jump(reps, 1920, 1080, 0, 0); return 0; }
+    if (only && !strcmp(only, "jumpcold")) { count_jump(reps, 1280, 800, 0, after); return 0; }
+    if (only && !strcmp(only, "jumpcold1080")) { count_jump(reps, 1920, 1080, 0, after); return 0; }
     if (only && !strcmp(only, "jumpcoldidle")) { count_jump(reps, 1280, 800, 0, 4); return 0; }
     if (only && !strcmp(only, "fullnew")) { count_full_new(reps, 1280, 800); return 0; }
     if (only && !strcmp(only, "fullnew1080")) { count_full_new(reps, 1920, 1080); return 0; }
