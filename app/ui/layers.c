@@ -554,11 +554,16 @@ static inline void compose8(uint32_t *row, const uint8_t *a, const uint8_t *b, c
  * (the store, a part redrawn), or when drawing the rest fits in what the
  * render may still draw (px.now_budget); otherwise the neighbour is left
  * out and marked late, and the idle frames draw it (app_layers_prepare),
- * then compose the canvas again.  A part of the canvas leaves out what
- * the whole canvas shown left out, so the picture stays one picture. */
+ * then compose the canvas again.  A part of the canvas shows what the
+ * whole canvas shown shows, so the picture stays one picture: it leaves
+ * out a neighbour left out there, and draws one shown there whatever that
+ * costs (its layer gone from the pool and the store meanwhile). */
 static const uint8_t *onion_plane(tm_app_t *app, uint32_t index, unsigned bit, int whole)
 {
-    if (!whole && (app->px.onion_late & bit)) return NULL;
+    if (!whole) {
+        if (app->px.onion_late & bit) return NULL;
+        return app_layer_get(app, index)->onion;
+    }
     tm_frame_t *f = tm_doc_frame_at(&app->doc, index);
     tm_frame_id_t id = app->doc.order[index];
     int side = canvas_side(app);
