@@ -277,8 +277,10 @@ static void draw_frames(int n_frames, int per_frame)
     tm_app_render(&app, rects, TM_MAX_DIRTY);
 }
 
-/* The whole screen from nothing (a new document, a resize): every cache
- * emptied, the screen drawn again. */
+/* The whole screen from nothing with the 200-stroke drawing current (a
+ * session loaded, a resize): every cache emptied, the screen drawn again
+ * (the current frame's ink from its strokes; its onion neighbour and the
+ * thumbnails wait for idle frames, and none come between the reps). */
 static void count_full(int reps, int w, int h)
 {
     tm_rect_t rects[TM_MAX_DIRTY];
