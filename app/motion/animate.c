@@ -35,6 +35,7 @@ static void animate_setup(tm_animate_t *a, const tm_db_t *db)
     a->mark_next = 0;
     a->mark_view = 0;
     a->mark_used = 0;
+    a->fitting = 0;
     tm_animate_forget(a);
     if (!db) return;
     uint32_t n = tm_db_clip_count(db);
@@ -55,6 +56,7 @@ static void animate_setup(tm_animate_t *a, const tm_db_t *db)
         /* travel needs the root per view per frame */
         r->root = dc.root_dim == 2 * dc.view_count ? dc.root : NULL;
         r->misread = NULL;
+        r->blend_n = 0;
         /* the clip's height: the mean projected height of its first view
          * (the matcher needs it only as a scale for travel and costs) */
         double h = 0;
@@ -68,6 +70,9 @@ static void animate_setup(tm_animate_t *a, const tm_db_t *db)
     /* which clips loop, where walks that stop should be left (once, here,
      * not at a clip's end) */
     tm_moving_hint_measure_clips(a->clips, a->set.n_clips);
+    /* the blend is fitted once the clips are marked (tm_animate_mark_step) */
+    tm_moving_blend_fit_begin(&a->fit, a->clips, a->set.n_clips);
+    a->fitting = a->set.n_clips > 0;
     /* walking first: it is what most visitors try */
     for (int l = 0; l < a->n_labels; l++)
         if (!strcmp(a->labels[l], "walk")) a->label = l;
@@ -106,7 +111,12 @@ int tm_animate_mark_step(tm_animate_t *a, long frame_views)
             a->mark_view = 0;
         }
     }
-    return a->mark_next < a->set.n_clips;
+    /* then the blend, a training sketch at a time */
+    while (a->mark_next >= a->set.n_clips && a->fitting && (done == 0 || done < frame_views)) {
+        a->fitting = tm_moving_blend_fit_step(&a->fit);
+        done += TM_ANIMATE_MARK_SLICE;
+    }
+    return a->mark_next < a->set.n_clips || a->fitting;
 }
 
 const char *tm_animate_label(const tm_animate_t *a)

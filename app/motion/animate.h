@@ -55,6 +55,9 @@ typedef struct {
     uint8_t misread[TM_ANIMATE_MISREAD_MAX];   /* tm_moving_hint_mark_misread */
     int mark_next, mark_view;      /* the next clip and view to mark (tm_animate_mark_step) */
     long mark_used;                /* bytes of misread in use               */
+    tm_moving_blend_fit_t fit;     /* the blend of predictors, fitted after
+                                    * the marking (tm_animate_mark_step)  */
+    int fitting;                   /* 1 while the fit has work left       */
 } tm_animate_t;
 
 typedef enum {
@@ -76,7 +79,10 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db);
  * the match searches it as an unmarked clip. */
 void tm_animate_init_deferred(tm_animate_t *a, const tm_db_t *db);
 /* Marks clips until about `frame_views` frames × views are read (at least
- * one clip); 1 while clips are left, 0 when all are marked. */
+ * one clip), then fits the blend of the moving hint's predictors on the
+ * clips (tm_moving_blend_fit_step; a step counts as TM_ANIMATE_MARK_SLICE
+ * frames × views, about as long); 1 while work is left, 0 when all is
+ * done.  Until a label is fitted its prediction is the captures' own. */
 int tm_animate_mark_step(tm_animate_t *a, long frame_views);
 const char *tm_animate_label(const tm_animate_t *a);     /* current motion, or "" */
 void tm_animate_next_label(tm_animate_t *a);

@@ -276,8 +276,10 @@ int tm_moving_hint_cursor_start(const tm_motion_set_t *set, const tm_moving_matc
     cur->as_matched = m->with_prev;
     cur->phase = 0;
     cur->has_seen = m->with_prev;
-    memset(cur->offs, 0, sizeof cur->offs);
     memcpy(cur->seen, m->motion, sizeof cur->seen);
+    const tm_motion_ref_t *mc = &set->clips[m->clip];
+    cur->blend_n = m->with_prev && mc->blend_n > 0 && mc->blend_n <= TM_MOVING_HINT_BLEND_K ? mc->blend_n : 0;
+    memcpy(cur->blend, mc->blend, sizeof cur->blend);
     cur->seen_fit = 0;
     track_start(set, m->clip, m->view, m->frame, m->with_prev, &cur->track[0]);
     cur->weight[0] = 1.0f;
@@ -448,30 +450,35 @@ static float pose_move(const tm_sketch_skeleton_t *a, const tm_sketch_skeleton_t
     return sqrtf(mv);
 }
 
-/* With the figure's motion seen: the first frame moves towards the seen
- * step carried on one frame (two estimates of the next pose, each with
- * what the other lacks: the captures know the motion, the seen step the
- * figure's own pace and path), by TM_MOVING_HINT_SEEN_BLEND × the cube of
- * the share of the seen step the captures' mean step explains (seen_fit:
- * a drawn step that is mostly tap noise, which no capture explains,
- * counts little).  Frame k keeps 1/k^2 of that correction: further on,
- * one seen step says less than the captures' motion.  Root-centred. */
-#ifndef TM_MOVING_HINT_SEEN_BLEND
-#define TM_MOVING_HINT_SEEN_BLEND 0.5f
-#endif
-static void cursor_blend_seen(tm_moving_hint_cursor_t *cur, tm_sketch_skeleton_t *out)
+/* With the figure's motion seen and the label's blend fitted
+ * (tm_moving_blend_fit): frame k is the drawn pose plus a_k × the
+ * captures' change plus b_k × k × the seen step, the seen step counted by
+ * the cube of the share of it the captures' mean step explains (seen_fit:
+ * a drawn step that is mostly tap noise counts little).  Past the fitted
+ * frames the coefficients go back to (1, 0) over TM_MOVING_HINT_NEAR_FADE
+ * frames, the seen step held at its last fitted reach meanwhile: far
+ * ahead the captures carry the motion.  Root-centred. */
+static void cursor_blend(tm_moving_hint_cursor_t *cur, tm_sketch_skeleton_t *out)
 {
-    if (!cur->has_seen) return;
-    const tm_sketch_skeleton_t *a = &cur->anchor;
-    if (cur->k == 1)
-        for (int j = 1; j < TM_JOINT_COUNT; j++)
-            for (int d = 0; d < 2; d++)
-                cur->offs[j][d] = TM_MOVING_HINT_SEEN_BLEND * cur->seen_fit * cur->seen_fit * cur->seen_fit *
-                                  ((a->joints[j][d] - a->joints[0][d]) + cur->seen[j][d] -
-                                   (out->joints[j][d] - out->joints[0][d]));
-    float f = 1.0f / (float)(cur->k > 1 ? cur->k * cur->k : 1);
+    if (!cur->has_seen || cur->blend_n < 1 || cur->k < 1) return;
+    int kk = cur->k <= cur->blend_n ? cur->k : cur->blend_n;
+    float a = cur->blend[kk - 1][0], b = cur->blend[kk - 1][1] * (float)kk;
+    if (cur->k > cur->blend_n) {
+        float f = TM_MOVING_HINT_NEAR_FADE > cur->blend_n
+                      ? (float)(TM_MOVING_HINT_NEAR_FADE - cur->k) / (float)(TM_MOVING_HINT_NEAR_FADE - cur->blend_n)
+                      : 0.0f;
+        if (f < 0) f = 0;
+        a = 1.0f + (a - 1.0f) * f;
+        b *= f;
+    }
+    float g = cur->seen_fit * cur->seen_fit * cur->seen_fit;
+    const tm_sketch_skeleton_t *an = &cur->anchor;
     for (int j = 1; j < TM_JOINT_COUNT; j++)
-        for (int d = 0; d < 2; d++) out->joints[j][d] += f * cur->offs[j][d];
+        for (int d = 0; d < 2; d++) {
+            float s = an->joints[j][d] - an->joints[0][d];
+            float m = out->joints[j][d] - out->joints[0][d];
+            out->joints[j][d] = out->joints[0][d] + s + a * (m - s) + b * g * cur->seen[j][d];
+        }
 }
 
 int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor_t *cur,
@@ -498,7 +505,7 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor
             for (int j = 0; j < TM_JOINT_COUNT; j++)
                 for (int d = 0; d < 2; d++) out->joints[j][d] += cur->phase * (b.joints[j][d] - out->joints[j][d]);
         }
-        cursor_blend_seen(cur, out);
+        cursor_blend(cur, out);
         cursor_sync(cur);
         return cur->t;
     }
@@ -520,7 +527,7 @@ int tm_moving_hint_cursor_step(const tm_motion_set_t *set, tm_moving_hint_cursor
         cursor_advance(set, cur, travel);
         cursor_pose(set, cur, out);
     }
-    cursor_blend_seen(cur, out);
+    cursor_blend(cur, out);
     cursor_sync(cur);
     return cur->t;
 }

@@ -39,6 +39,7 @@ void tm_motion_ref_from_clip2d(const tm_clip2d_t *clip, tm_motion_ref_t *ref)
     ref->measured = ref->loop = ref->live_end = ref->label_loops = 0;
     ref->pace = 0;
     ref->misread = NULL;
+    ref->blend_n = 0;
 }
 
 /* ---- eq. 1 ------------------------------------------------------------------ */

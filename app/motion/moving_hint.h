@@ -66,6 +66,10 @@ int tm_sketch_skeleton_complete(const tm_sketch_skeleton_t *s);
 float tm_sketch_skeleton_height(const tm_sketch_skeleton_t *s);
 
 /* ---- motion set ----------------------------------------------------------- */
+/* Frames ahead the blend of predictors is fitted for (moving_blend.c). */
+#ifndef TM_MOVING_HINT_BLEND_K
+#define TM_MOVING_HINT_BLEND_K 4
+#endif
 /* One clip, read-only.  joints: [n_frames][n_views][TM_JOINT_COUNT][2],
  * root: [n_frames][n_views][2], yaw_deg: [n_views] (motion.h conventions). */
 typedef struct {
@@ -97,6 +101,13 @@ typedef struct {
      * samples in views it otherwise skips; a view's mask has bit g set
      * when some frame of it reads as g so. */
     const uint8_t *misread;
+    /* Filled by the blend's fit (moving_blend.c; blend_n 0: not fitted,
+     * the captures' prediction as it is): frame k's prediction with the
+     * previous frame is the drawn pose + blend[k−1][0] × the captures'
+     * change + blend[k−1][1] × the seen step carried on k frames, the
+     * same for every clip of a label. */
+    int blend_n;
+    float blend[TM_MOVING_HINT_BLEND_K][2];
 } tm_motion_ref_t;
 
 typedef struct {
@@ -469,8 +480,9 @@ typedef struct {
     float seen[TM_JOINT_COUNT][2];
     float seen_fit;                /* the share of seen the captures' mean
                                     * step explains (R^2; 0 unknown)   */
-    float offs[TM_JOINT_COUNT][2]; /* the first frame's blend with the
-                                    * seen step, carried on (root-centred) */
+    int blend_n;                   /* with_prev: the matched label's fitted
+                                    * blend (tm_motion_ref_t blend), else 0 */
+    float blend[TM_MOVING_HINT_BLEND_K][2];
     int n_tracks;
     float weight[TM_MOVING_HINT_NEAR_MAX];
     tm_moving_hint_track_t track[TM_MOVING_HINT_NEAR_MAX];
@@ -502,5 +514,68 @@ int tm_moving_hint_loop_frame(const tm_motion_ref_t *c);
  * for the best-matching frame of the label's other clips, since a walk
  * never stops on its own; a one-shot label's clips play to their rest. */
 void tm_moving_hint_measure_clips(tm_motion_ref_t *clips, int n);
+
+/* ---- the fitted blend of predictors (moving_blend.c) ------------------------
+ * With the previous frame's skeleton three guesses of frame k exist: the
+ * captures' change of pose (the default next pose above), the figure's
+ * own step carried on (the velocity baseline) and no change (still).
+ * Which to trust how much differs by motion and horizon (a steady gait:
+ * the captures; a gesture whose captures move at other times: less of
+ * them, more of the seen step), so the data decide: per label and frame
+ * k ≤ TM_MOVING_HINT_BLEND_K the prediction is
+ *     drawn + a_k · (captures' pose − drawn) + b_k · k · g · (drawn − prev)
+ * (root-centred; g = seen_fit³, the share of the seen step the captures
+ * explain, so a step that is mostly tap noise counts little), with
+ * (a_k, b_k) minimising the mean joint distance to the true frames over
+ * samples of the label's own clips, each matched against the clips of
+ * the other sources (leave one source out; a clip's source is its name
+ * up to the first space: the file it was cut from, mirrors included).
+ * Still and velocity lie inside the span, so in-sample the blend does no
+ * worse than either.  Beyond k = BLEND_K the coefficients return to the
+ * captures' motion over TM_MOVING_HINT_NEAR_FADE frames.  A label with
+ * one source is not fitted. */
+#ifndef TM_MOVING_HINT_BLEND_SAMPLES
+#define TM_MOVING_HINT_BLEND_SAMPLES 256  /* training sketches per label        */
+#endif
+typedef struct {
+    tm_motion_ref_t *clips;
+    int n_clips;
+    int label;                     /* first clip of the label being fitted */
+    int next;                      /* its next sample                       */
+    int n_samples;                 /* samples taken                         */
+    int fold[TM_MOVING_HINT_BLEND_SAMPLES];   /* each sample's source, as a
+                                    * fold of the coefficients' own check */
+    double cv[TM_MOVING_HINT_BLEND_K][3];   /* the models' errors on the folds */
+    float coef[TM_MOVING_HINT_BLEND_K][2];
+    tm_motion_ref_t sub[TM_MOVING_HINT_MAX_CLIPS];  /* the other sources   */
+    /* per frame ahead, a row per sample and non-root joint, in heights */
+    float dm[TM_MOVING_HINT_BLEND_K][TM_MOVING_HINT_BLEND_SAMPLES * (TM_JOINT_COUNT - 1)][2]; /* captures − drawn */
+    float dv[TM_MOVING_HINT_BLEND_K][TM_MOVING_HINT_BLEND_SAMPLES * (TM_JOINT_COUNT - 1)][2]; /* k·g·seen step    */
+    float y[TM_MOVING_HINT_BLEND_K][TM_MOVING_HINT_BLEND_SAMPLES * (TM_JOINT_COUNT - 1)][2];  /* truth − drawn    */
+} tm_moving_blend_fit_t;
+
+/* Starts fitting the blend of clips[0..n) (measured first:
+ * tm_moving_hint_measure_clips); every clip's blend is cleared. */
+void tm_moving_blend_fit_begin(tm_moving_blend_fit_t *fit, tm_motion_ref_t *clips, int n);
+/* One piece of the work: a training sample (a match and 4 frames), or a
+ * piece of a label's solve (one model fitted without one fold).  Which predictors count is decided
+ * by the data too: the captures as they are, a_k alone, or a_k and b_k,
+ * whichever predicts the samples of each source best when fitted on the
+ * other sources' (TM_MOVING_HINT_BLEND_FOLDS groups of sources), so a
+ * coefficient that does not carry over from one capture to another (the
+ * seen step four frames on, for a wave whose pace differs by person) is
+ * left out.  1 while work is left, 0 when every label is fitted. */
+#ifndef TM_MOVING_HINT_BLEND_FOLDS
+#define TM_MOVING_HINT_BLEND_FOLDS 6
+#endif
+int tm_moving_blend_fit_step(tm_moving_blend_fit_t *fit);
+/* Both at once. */
+void tm_moving_blend_fit(tm_moving_blend_fit_t *fit, tm_motion_ref_t *clips, int n);
+/* The coefficients (a, b) minimising sum_i |y_i − a·dm_i − b·dv_i| over n
+ * 2D residuals (iteratively reweighted least squares); (1, 0) when the
+ * data cannot decide.  a is kept ≥ 0 (the captures' motion never runs
+ * backwards). */
+void tm_moving_blend_solve(const float (*dm)[2], const float (*dv)[2], const float (*y)[2], int n,
+                           float *a, float *b);
 
 #endif

@@ -25,7 +25,7 @@
  * motions (walks, runs, dashes, dribbling) lower than both baselines at 1
  * frame and at least 30 % lower at 4; the others lower at 4.
  *
- * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N] [--paper] [--only LABEL]
+ * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N] [--paper] [--no-blend] [--only LABEL]
  *   --data  the shared data folder (default $TRACEMOVE_SHARED_DATA or
  *           ../shared/data, relative to the project root)
  *   --step  sample every K-th frame of each held-out clip (default 1)
@@ -262,6 +262,7 @@ static const char *row_verdict(const label_stats_t *s, int cond)
 static tm_motion_ref_t g_refs[2 * MAX_CLIPS];
 static tm_moving_hint_method_t g_method = TM_MOVING_HINT_METHOD_ANGLE;   /* --paper: Algorithm 1 */
 static const char *g_only;   /* --only LABEL: held-out clips of that label only */
+static int g_no_blend;   /* --no-blend: the captures' prediction as it is */
 
 static int view_index(const tm_clip2d_t *c, float yaw)
 {
@@ -292,6 +293,11 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
     tm_moving_hint_measure_clips(g_refs, n);
     static uint8_t misread[TM_ANIMATE_MISREAD_MAX];
     tm_moving_hint_mark_misread(g_refs, n, misread, (long)sizeof misread);
+    /* the blend of predictors, fitted on the training clips alone (each
+     * of their sketches matched against the other training sources), as
+     * the station fits it on its database at start-up */
+    static tm_moving_blend_fit_t fit;
+    if (!g_no_blend) tm_moving_blend_fit(&fit, g_refs, n);
     tm_motion_set_t set = { g_refs, n };
 
     float scale = SKETCH_HEIGHT / c->height;            /* units per metre */
@@ -560,11 +566,12 @@ int main(int argc, char **argv)
         if (strcmp(argv[i], "--data") == 0 && i + 1 < argc) data = argv[++i];
         else if (strcmp(argv[i], "--step") == 0 && i + 1 < argc) step = atoi(argv[++i]);
         else if (strcmp(argv[i], "--paper") == 0) g_method = TM_MOVING_HINT_METHOD_PAPER;
+        else if (strcmp(argv[i], "--no-blend") == 0) g_no_blend = 1;
         else if (strcmp(argv[i], "--only") == 0 && i + 1 < argc) g_only = argv[++i];
         else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
             g_rng = strtoull(argv[++i], NULL, 0) | 1u;
         else {
-            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N] [--paper] [--only LABEL]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N] [--paper] [--no-blend] [--only LABEL]\n", argv[0]);
             return 2;
         }
     }

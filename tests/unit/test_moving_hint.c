@@ -473,7 +473,7 @@ static void test_match_with_prev(void **state)
     for (int f = 0; f < 5; f++)
         memcpy(swing[f], tm_clip2d_joints(&fx.clip[0], 30 + 2 * order[f], 0), sizeof swing[f]);
     float yaw = 90.0f;
-    tm_motion_ref_t ref = { "swing", "swing", 12, 5, 1, 0, 1.7f, &yaw, &swing[0][0], NULL, 0, 0, 0, 0, 0, NULL };
+    tm_motion_ref_t ref = { "swing", "swing", 12, 5, 1, 0, 1.7f, &yaw, &swing[0][0], NULL, 0, 0, 0, 0, 0, NULL, 0, { { 0 } } };
     tm_motion_set_t set = { &ref, 1 };
     tm_sketch_skeleton_t sk, p0, p2;
     sketch_from_pose(&sk, swing[1], 300, 300, 300);
