@@ -462,7 +462,12 @@ static void cursor_blend(tm_moving_hint_cursor_t *cur, tm_sketch_skeleton_t *out
 {
     if (!cur->has_seen || cur->blend_n < 1 || cur->k < 1) return;
     int kk = cur->k <= cur->blend_n ? cur->k : cur->blend_n;
-    float a = cur->blend[kk - 1][0], b = cur->blend[kk - 1][1] * (float)kk;
+    float g = cur->seen_fit * cur->seen_fit * cur->seen_fit;
+    /* the seen step is carried on no faster than it was drawn (the
+     * velocity baseline's pace), whatever the coefficient */
+    float a = cur->blend[kk - 1][0], w = cur->blend[kk - 1][1] * g;
+    w = w > 1.0f ? 1.0f : w < -1.0f ? -1.0f : w;
+    float b = w * (float)kk;
     if (cur->k > cur->blend_n) {
         float f = TM_MOVING_HINT_NEAR_FADE > cur->blend_n
                       ? (float)(TM_MOVING_HINT_NEAR_FADE - cur->k) / (float)(TM_MOVING_HINT_NEAR_FADE - cur->blend_n)
@@ -471,13 +476,12 @@ static void cursor_blend(tm_moving_hint_cursor_t *cur, tm_sketch_skeleton_t *out
         a = 1.0f + (a - 1.0f) * f;
         b *= f;
     }
-    float g = cur->seen_fit * cur->seen_fit * cur->seen_fit;
     const tm_sketch_skeleton_t *an = &cur->anchor;
     for (int j = 1; j < TM_JOINT_COUNT; j++)
         for (int d = 0; d < 2; d++) {
             float s = an->joints[j][d] - an->joints[0][d];
             float m = out->joints[j][d] - out->joints[0][d];
-            out->joints[j][d] = out->joints[0][d] + s + a * (m - s) + b * g * cur->seen[j][d];
+            out->joints[j][d] = out->joints[0][d] + s + a * (m - s) + b * cur->seen[j][d];
         }
 }
 

@@ -15,11 +15,13 @@
  * ~100 frames); the line "clips:" says which.  --synthetic forces the
  * synthetic set.  --prev also gives the matcher the previous frame's
  * skeleton (the sketch one frame earlier), as the station does when the
- * visitor's animation has one (tm_moving_hint_match2).  --no-fit takes
- * a database's clips without fitting the blend of predictors (the
- * start-up cost of the fit is the difference of two counts at --reps 0);
- * --fit-steps N then takes the fit's first N steps (the cost of step N:
- * the counts at N and N − 1).
+ * visitor's animation has one (tm_moving_hint_match2).  A database's
+ * clips are measured and marked as the station does; the blend of
+ * predictors is applied with the captures' own coefficients (its cost per
+ * frame is the same for any), and fitted as the station fits it only with
+ * --fit (its start-up cost: the counts at --reps 0 with and without);
+ * --fit-steps N takes the fit's first N steps instead (the cost of step
+ * N: the counts at N and N − 1).
  *
  * Prints figures only (median of the timed runs, and what was searched);
  * no assertion on time.  --part match|deform times one half only (for
@@ -204,7 +206,7 @@ static int cmp_double(const void *a, const void *b)
 
 int main(int argc, char **argv)
 {
-    int reps = 50, synthetic = 0, use_prev = 0, no_fit = 0, fit_steps = 0;
+    int reps = 50, synthetic = 0, use_prev = 0, do_fit = 0, fit_steps = 0;
     const char *part = "all", *db_path = NULL;
     char lib_path[512];
     for (int i = 1; i < argc; i++) {
@@ -216,15 +218,14 @@ int main(int argc, char **argv)
             synthetic = 1;
         } else if (strcmp(argv[i], "--db") == 0 && i + 1 < argc) {
             db_path = argv[++i];
-        } else if (strcmp(argv[i], "--no-fit") == 0) {
-            no_fit = 1;
+        } else if (strcmp(argv[i], "--fit") == 0) {
+            do_fit = 1;
         } else if (strcmp(argv[i], "--fit-steps") == 0 && i + 1 < argc) {
-            no_fit = 1;
             fit_steps = atoi(argv[++i]);
         } else if (strcmp(argv[i], "--prev") == 0) {
             use_prev = 1;
         } else {
-            fprintf(stderr, "usage: %s [--reps N] [--part all|match|deform] [--synthetic] [--db PATH] [--prev] [--no-fit] [--fit-steps N]\n",
+            fprintf(stderr, "usage: %s [--reps N] [--part all|match|deform] [--synthetic] [--db PATH] [--prev] [--fit] [--fit-steps N]\n",
                     argv[0]);
             return 2;
         }
@@ -249,17 +250,25 @@ int main(int argc, char **argv)
             fprintf(stderr, "bench_moving_hint: %s\n", tm_db_message(&g_db));
             return 1;
         }
-        if (no_fit) {
-            /* the same without the blend's fit: the difference of the
-             * counts is the fit's start-up cost */
+        if (do_fit && !fit_steps) {
+            tm_animate_init(&g_anim, &g_db);   /* measures, marks and fits, as the station does */
+        } else {
+            /* the same without the blend's fit (its start-up cost is the
+             * difference of the counts at --reps 0 with and without
+             * --fit); the blend is applied all the same, with the
+             * captures' own coefficients (1, 0): its cost is the same
+             * for any */
             tm_animate_init_deferred(&g_anim, &g_db);
             g_anim.fitting = 0;
             while (tm_animate_mark_step(&g_anim, 1L << 30)) {}
             /* --fit-steps N: the fit's first N steps (one step's cost is
              * the difference of the counts at N and N − 1) */
             for (int k = 0; k < fit_steps && tm_moving_blend_fit_step(&g_anim.fit); k++) {}
-        } else {
-            tm_animate_init(&g_anim, &g_db);   /* measures the clips, as the station does */
+            for (int c = 0; c < g_anim.set.n_clips && !fit_steps; c++) {
+                tm_motion_ref_t *r = &g_anim.clips[c];
+                for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++) r->blend[k][0] = 1, r->blend[k][1] = 0;
+                r->blend_n = TM_MOVING_HINT_BLEND_K;
+            }
         }
         set = g_anim.set;
         snprintf(source_buf, sizeof source_buf, "database %s (every clip, as the station takes them)", db_path);

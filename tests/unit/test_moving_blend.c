@@ -6,8 +6,9 @@
  * the fit, on a set of three sources of one walk, gives the captures
  * their full weight where they predict exactly and leaves a label of one
  * source unfitted; the cursor shows the drawn pose for a blend of (0, 0),
- * the captures' own prediction for (1, 0) and past the fitted frames
- * goes back to the captures' prediction. */
+ * the captures' own prediction for (1, 0), carries the seen step on no
+ * faster than it was drawn whatever its coefficient, and past the fitted
+ * frames goes back to the captures' prediction. */
 #include "tm_test.h"
 
 #include <math.h>
@@ -184,6 +185,21 @@ static void test_blend_applied(void **state)
     assert_true(pose_dist(&out[TM_MOVING_HINT_BLEND_K], &sk) > 0.0f);
     if (d_last > 1e-3f) fail_msg("frame %d: %.3f units from the captures' own pose", N, (double)d_last);
     assert_true(d_mid < pose_dist(&raw[12], &sk));
+    /* however large the seen step's coefficient, it is carried on no
+     * faster than it was drawn: frame k within k seen steps of the drawn
+     * pose, joint by joint (the captures' weight 0) */
+    for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++) w.ref[1].blend[k][1] = 1000.0f;
+    assert_int_equal(tm_moving_hint_predict(&set, &m, &sk, NULL, TM_MOVING_HINT_BLEND_K, out), TM_MOVING_HINT_BLEND_K);
+    for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++)
+        for (int j = 1; j < TM_JOINT_COUNT; j++) {
+            float dx = (out[k].joints[j][0] - out[k].joints[0][0]) - (sk.joints[j][0] - sk.joints[0][0]);
+            float dy = (out[k].joints[j][1] - out[k].joints[0][1]) - (sk.joints[j][1] - sk.joints[0][1]);
+            float sx = (sk.joints[j][0] - sk.joints[0][0]) - (pk.joints[j][0] - pk.joints[0][0]);
+            float sy = (sk.joints[j][1] - sk.joints[0][1]) - (pk.joints[j][1] - pk.joints[0][1]);
+            if (hypotf(dx, dy) > (float)(k + 1) * hypotf(sx, sy) + 1e-3f)
+                fail_msg("frame %d joint %d moved %.3f, more than %d seen steps of %.3f", k + 1, j,
+                         (double)hypotf(dx, dy), k + 1, (double)hypotf(sx, sy));
+        }
     /* without the previous frame the blend does not apply */
     tm_moving_match_t m1;
     assert_int_equal(tm_moving_hint_match(&set, "walk", &sk, &m1), TM_MOVING_HINT_OK);
