@@ -4,7 +4,9 @@
  * computed from the drawn anchor (not step on step), averaged over the
  * best-matching frames of several clips (kNN regression: a track per
  * match), following the measured loops, continuations and live parts of
- * cyclic clips (moving_clips.c).  See tm_moving_hint_cursor_t in
+ * cyclic clips (moving_clips.c), and with the previous frame blended
+ * with the figure's own step and its drawn pose by the label's fitted
+ * coefficients (moving_blend.c).  See tm_moving_hint_cursor_t in
  * moving_hint.h.  Limits: up to TM_MOVING_HINT_NEAR_MAX tracks.
  * No allocation, no state beyond the caller's cursor; libm only. */
 #include "moving_hint.h"

@@ -525,7 +525,8 @@ void tm_moving_hint_measure_clips(tm_motion_ref_t *clips, int n);
  * k ≤ TM_MOVING_HINT_BLEND_K the prediction is
  *     drawn + a_k · (captures' pose − drawn) + b_k · k · g · (drawn − prev)
  * (root-centred; g = seen_fit³, the share of the seen step the captures
- * explain, so a step that is mostly tap noise counts little), with
+ * explain, so a step that is mostly tap noise counts little; b_k·g at
+ * most 1: the step is never carried on faster than it was drawn), with
  * (a_k, b_k) minimising the mean joint distance to the true frames over
  * samples of the label's own clips, each matched against the clips of
  * the other sources (leave one source out; a clip's source is its name
