@@ -85,6 +85,8 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
     animate_setup(a, db);
     /* the poses whose view the sketch reading gets wrong */
     while (tm_animate_mark_step(a, 1L << 30)) {}
+    /* then the blend of the moving hint's predictors */
+    while (tm_animate_fit_step(a, 1L << 30)) {}
 }
 
 int tm_animate_mark_step(tm_animate_t *a, long frame_views)
@@ -111,12 +113,19 @@ int tm_animate_mark_step(tm_animate_t *a, long frame_views)
             a->mark_view = 0;
         }
     }
-    /* then the blend, a training sketch at a time */
-    while (a->mark_next >= a->set.n_clips && a->fitting && (done == 0 || done < frame_views)) {
+    return a->mark_next < a->set.n_clips;
+}
+
+int tm_animate_fit_step(tm_animate_t *a, long frame_views)
+{
+    /* a training sketch (or a piece of a solve) at a time, each about a
+     * slice of marking's worth */
+    long done = 0;
+    while (a->fitting && (done == 0 || done < frame_views)) {
         a->fitting = tm_moving_blend_fit_step(&a->fit);
         done += TM_ANIMATE_MARK_SLICE;
     }
-    return a->mark_next < a->set.n_clips || a->fitting;
+    return a->fitting;
 }
 
 const char *tm_animate_label(const tm_animate_t *a)

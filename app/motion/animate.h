@@ -79,11 +79,15 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db);
  * the match searches it as an unmarked clip. */
 void tm_animate_init_deferred(tm_animate_t *a, const tm_db_t *db);
 /* Marks clips until about `frame_views` frames × views are read (at least
- * one clip), then fits the blend of the moving hint's predictors on the
- * clips (tm_moving_blend_fit_step; a step counts as TM_ANIMATE_MARK_SLICE
- * frames × views, about as long); 1 while work is left, 0 when all is
- * done.  Until a label is fitted its prediction is the captures' own. */
+ * one clip); 1 while clips are left, 0 when all are marked. */
 int tm_animate_mark_step(tm_animate_t *a, long frame_views);
+/* Fits the blend of the moving hint's predictors (tm_moving_blend_fit_step,
+ * after the marking: the fit matches as the station will) for about
+ * `frame_views` frames × views' worth of marking (a step counts as
+ * TM_ANIMATE_MARK_SLICE; at least one); 1 while work is left.  Until a
+ * label is fitted its prediction is the captures' own.  tm_animate_init
+ * does it all; tm_animate_init_deferred leaves it to the caller too. */
+int tm_animate_fit_step(tm_animate_t *a, long frame_views);
 const char *tm_animate_label(const tm_animate_t *a);     /* current motion, or "" */
 void tm_animate_next_label(tm_animate_t *a);
 

@@ -150,7 +150,8 @@ static void db_hint_start(tm_app_t *app)
  * hint's marking of the poses the sketch reading gets wrong
  * (tm_animate_mark_step; until a clip is marked the match searches it
  * unmarked), then the database's checks (they also read the file into the
- * page cache ahead of the queries).  Once the static hint's part is
+ * page cache ahead of the queries), then the moving hint's fit of its
+ * blend of predictors.  Once the static hint's part is
  * verified its engine starts, in a slice of its own (its init alone is a
  * slice's worth). */
 static void db_check_work(tm_app_t *app)
@@ -160,7 +161,12 @@ static void db_check_work(tm_app_t *app)
         app->moving.marking = tm_animate_mark_step(&app->moving.anim, TM_ANIMATE_MARK_SLICE);
         return;
     }
-    if (!app->db_checking) return;
+    if (!app->db_checking) {
+        /* last, the moving hint's blend of predictors (tm_animate_fit_step;
+         * until a motion is fitted it predicts as the captures do) */
+        if (app->moving.fitting) app->moving.fitting = tm_animate_fit_step(&app->moving.anim, TM_ANIMATE_MARK_SLICE);
+        return;
+    }
     app->db_slices++;
     if (tm_db_verified(&app->db, TM_DB_PART_STATIC)) {
         db_hint_start(app);
@@ -289,6 +295,7 @@ int tm_app_init(tm_app_t *app, const tm_app_config_t *cfg, char *err, size_t err
     }
     tm_animate_init_deferred(&app->moving.anim, app->db_ok ? &app->db : NULL);
     app->moving.marking = app->moving.anim.set.n_clips > 0;
+    app->moving.fitting = app->moving.marking;
     app_chooser_prepare(app);
     app->hint.ready = app->hint.wanted = app->hint.show = app->hint.have = 0;
     app->hint.frame = 0;

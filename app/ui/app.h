@@ -189,6 +189,8 @@ typedef struct {
     uint32_t guess_version;
     uint8_t guessed[TM_JOINT_COUNT];
     int marking;                /* misread poses still being marked (idle)   */
+    int fitting;                /* the blend of predictors still being fitted
+                                 * (idle, after the database checks)         */
 } tm_app_moving_t;
 
 /* The static pose hint: the engine works in slices between frames. */

@@ -182,7 +182,8 @@ static void clip_skeleton(const tm_motion_ref_t *c, int f, int v, tm_sketch_skel
 }
 
 /* The station's deferred marking, a slice at a time, marks what the
- * all-at-once init marks, and a clip not yet marked reads as unmarked. */
+ * all-at-once init marks, and a clip not yet marked reads as unmarked;
+ * the same for the fit of the blend of predictors after it. */
 static void test_deferred_marking_equals_init(void **state)
 {
     (void)state;
@@ -209,6 +210,20 @@ static void test_deferred_marking_equals_init(void **state)
     long used = tm_moving_hint_mark_misread(whole.clips, whole.set.n_clips, pool, (long)sizeof pool);
     assert_int_equal(used, anim.mark_used);
     assert_memory_equal(pool, anim.misread, (size_t)used);
+    /* the blend's fit, a step a slice, fits what the init fits; before it
+     * nothing is fitted */
+    int fitted = 0;
+    for (int c = 0; c < anim.set.n_clips; c++) assert_int_equal(anim.clips[c].blend_n, 0);
+    for (int c = 0; c < whole.set.n_clips; c++) fitted += whole.clips[c].blend_n > 0;
+    assert_true(fitted > 0);
+    slices = 0;
+    while (tm_animate_fit_step(&anim, 1)) slices++;
+    assert_true(slices > TM_MOVING_HINT_BLEND_SAMPLES);
+    for (int c = 0; c < anim.set.n_clips; c++) {
+        assert_int_equal(anim.clips[c].blend_n, whole.clips[c].blend_n);
+        assert_memory_equal(anim.clips[c].blend, whole.clips[c].blend, sizeof anim.clips[c].blend);
+    }
+    assert_int_equal(tm_animate_fit_step(&anim, 1), 0);
 }
 
 static void test_labels_walk_first(void **state)
