@@ -30,6 +30,9 @@
  *           ../shared/data, relative to the project root)
  *   --step  sample every K-th frame of each held-out clip (default 1)
  *   --only  hold out the clips of one label only (a quicker look)
+ *   --no-blend  without the fitted blend of predictors (by default it is
+ *           fitted for each held-out source on the training clips alone,
+ *           tm_moving_blend_fit, as the station fits it on its database)
  * Without the shared data it says so and exits 0, unless
  * TRACEMOVE_REQUIRE_SHARED=1 (then 1), like the tests. */
 #include <math.h>
