@@ -35,6 +35,7 @@ static void animate_setup(tm_animate_t *a, const tm_db_t *db)
     a->mark_next = 0;
     a->mark_view = 0;
     a->mark_used = 0;
+    a->fitting = 0;
     tm_animate_forget(a);
     if (!db) return;
     uint32_t n = tm_db_clip_count(db);
@@ -55,6 +56,7 @@ static void animate_setup(tm_animate_t *a, const tm_db_t *db)
         /* travel needs the root per view per frame */
         r->root = dc.root_dim == 2 * dc.view_count ? dc.root : NULL;
         r->misread = NULL;
+        r->blend_n = 0;
         /* the clip's height: the mean projected height of its first view
          * (the matcher needs it only as a scale for travel and costs) */
         double h = 0;
@@ -68,6 +70,9 @@ static void animate_setup(tm_animate_t *a, const tm_db_t *db)
     /* which clips loop, where walks that stop should be left (once, here,
      * not at a clip's end) */
     tm_moving_hint_measure_clips(a->clips, a->set.n_clips);
+    /* the blend is fitted once the clips are marked (tm_animate_mark_step) */
+    tm_moving_blend_fit_begin(&a->fit, a->clips, a->set.n_clips);
+    a->fitting = a->set.n_clips > 0;
     /* walking first: it is what most visitors try */
     for (int l = 0; l < a->n_labels; l++)
         if (!strcmp(a->labels[l], "walk")) a->label = l;
@@ -80,6 +85,8 @@ void tm_animate_init(tm_animate_t *a, const tm_db_t *db)
     animate_setup(a, db);
     /* the poses whose view the sketch reading gets wrong */
     while (tm_animate_mark_step(a, 1L << 30)) {}
+    /* then the blend of the moving hint's predictors */
+    while (tm_animate_fit_step(a, 1L << 30)) {}
 }
 
 int tm_animate_mark_step(tm_animate_t *a, long frame_views)
@@ -107,6 +114,18 @@ int tm_animate_mark_step(tm_animate_t *a, long frame_views)
         }
     }
     return a->mark_next < a->set.n_clips;
+}
+
+int tm_animate_fit_step(tm_animate_t *a, long frame_views)
+{
+    /* a training sketch (or a piece of a solve) at a time, each about a
+     * slice of marking's worth */
+    long done = 0;
+    while (a->fitting && (done == 0 || done < frame_views)) {
+        a->fitting = tm_moving_blend_fit_step(&a->fit);
+        done += TM_ANIMATE_MARK_SLICE;
+    }
+    return a->fitting;
 }
 
 const char *tm_animate_label(const tm_animate_t *a)
