@@ -340,6 +340,17 @@ static void test_store_after_session_load(void **st)
     remove(path);
 }
 
+/* The canvas pixels where inc's screen differs from ref's. */
+static long canvas_differ(void)
+{
+    tm_rect_t c = inc.layout.canvas;
+    long differ = 0;
+    for (int y = c.y; y < c.y + c.h; y++)
+        for (int x = c.x; x < c.x + c.w; x++)
+            differ += inc.px.fb[(size_t)y * inc.layout.w + x] != ref.px.fb[(size_t)y * ref.layout.w + x];
+    return differ;
+}
+
 /* The canvas alone (the strip may wait a display frame). */
 static void same_canvas(const char *step)
 {
@@ -347,11 +358,7 @@ static void same_canvas(const char *step)
     tm_app_invalidate(&ref);
     ps_render(&pr);
     settle(&pr);
-    tm_rect_t c = inc.layout.canvas;
-    long differ = 0;
-    for (int y = c.y; y < c.y + c.h; y++)
-        for (int x = c.x; x < c.x + c.w; x++)
-            differ += inc.px.fb[(size_t)y * inc.layout.w + x] != ref.px.fb[(size_t)y * ref.layout.w + x];
+    long differ = canvas_differ();
     if (differ) fail_msg("after %s: %ld canvas pixels differ from the picture drawn from scratch", step, differ);
 }
 
@@ -359,11 +366,7 @@ static void same_canvas(const char *step)
 static void same_canvas_now(const char *step)
 {
     ps_render(&pi);
-    tm_rect_t c = inc.layout.canvas;
-    long differ = 0;
-    for (int y = c.y; y < c.y + c.h; y++)
-        for (int x = c.x; x < c.x + c.w; x++)
-            differ += inc.px.fb[(size_t)y * inc.layout.w + x] != ref.px.fb[(size_t)y * ref.layout.w + x];
+    long differ = canvas_differ();
     if (differ) fail_msg("after %s: %ld canvas pixels differ", step, differ);
 }
 
