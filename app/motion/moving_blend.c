@@ -102,6 +102,12 @@ static void solve_rows(const float (*dm)[2], const float (*dv)[2], const float (
                 na = 0;
                 nb = vy / vv;
             }
+            if (nb < 0) {
+                /* nor the seen step: the captures alone */
+                na = my / mm;
+                nb = 0;
+                if (na < 0) na = 0;
+            }
         } else {
             na = my / mm;
             nb = 0;
@@ -152,6 +158,8 @@ void tm_moving_blend_fit_begin(tm_moving_blend_fit_t *fit, tm_motion_ref_t *clip
     for (int i = 0; i < fit->n_clips; i++) clips[i].blend_n = 0;
     fit->label = next_label(fit, 0);
     fit->next = fit->n_samples = 0;
+    memset(fit->pool_sum, 0, sizeof fit->pool_sum);
+    fit->pool_n = 0;
 }
 
 /* Sample number s of the label starting at clip l: its clip, frame and
@@ -273,16 +281,39 @@ static void solve_piece(tm_moving_blend_fit_t *fit, int k, int r)
     if (model) solve_rows(dm, dv, y, nr, rp, NULL, -1, model == 2, &fit->coef[k][0], &fit->coef[k][1]);
 }
 
-/* The label's coefficients onto every clip of it. */
+/* The label's coefficients onto every clip of it, and into the pool. */
 static void set_label(tm_moving_blend_fit_t *fit)
 {
     const tm_motion_ref_t *l = &fit->clips[fit->label];
+    for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++)
+        for (int d = 0; d < 2; d++) fit->pool_sum[k][d] += fit->coef[k][d];
+    fit->pool_n++;
     for (int i = fit->label; i < fit->n_clips; i++) {
         tm_motion_ref_t *c = &fit->clips[i];
         if (!same_label(c, l)) continue;
         memcpy(c->blend, fit->coef, sizeof c->blend);
         c->blend_n = TM_MOVING_HINT_BLEND_K;
     }
+}
+
+int tm_moving_blend_pool(const tm_moving_blend_fit_t *fit, float pool[TM_MOVING_HINT_BLEND_K][2])
+{
+    for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++)
+        for (int d = 0; d < 2; d++)
+            pool[k][d] = fit->pool_n > 0 ? (float)(fit->pool_sum[k][d] / fit->pool_n) : (d == 0 ? 1.0f : 0.0f);
+    return fit->pool_n;
+}
+
+int tm_moving_blend_lend(tm_motion_ref_t *clips, int n, const float pool[TM_MOVING_HINT_BLEND_K][2])
+{
+    int lent = 0;
+    for (int i = 0; clips && i < n; i++) {
+        if (clips[i].blend_n != 0 || !clips[i].label) continue;
+        memcpy(clips[i].blend, pool, sizeof clips[i].blend);
+        clips[i].blend_n = TM_MOVING_HINT_BLEND_K;
+        lent++;
+    }
+    return lent;
 }
 
 int tm_moving_blend_fit_step(tm_moving_blend_fit_t *fit)
@@ -307,7 +338,14 @@ int tm_moving_blend_fit_step(tm_moving_blend_fit_t *fit)
     }
     fit->label = next_label(fit, fit->label + 1);
     fit->next = fit->n_samples = 0;
-    return fit->label < fit->n_clips;
+    if (fit->label < fit->n_clips) return 1;
+    /* every label done: those that could not be fitted borrow the pool */
+    if (fit->pool_n > 0) {
+        float pool[TM_MOVING_HINT_BLEND_K][2];
+        tm_moving_blend_pool(fit, pool);
+        tm_moving_blend_lend(fit->clips, fit->n_clips, pool);
+    }
+    return 0;
 }
 
 void tm_moving_blend_fit(tm_moving_blend_fit_t *fit, tm_motion_ref_t *clips, int n)

@@ -533,8 +533,12 @@ void tm_moving_hint_measure_clips(tm_motion_ref_t *clips, int n);
  * up to the first space: the file it was cut from, mirrors included).
  * Still and velocity lie inside the span, so in-sample the blend does no
  * worse than either.  Beyond k = BLEND_K the coefficients return to the
- * captures' motion over TM_MOVING_HINT_NEAR_FADE frames.  A label with
- * one source is not fitted. */
+ * captures' motion over TM_MOVING_HINT_NEAR_FADE frames.  Both a_k and
+ * b_k are kept ≥ 0: neither guess is ever taken backwards (a seen step
+ * reversed, like a capture's motion reversed, is a timing that does not
+ * carry over from one capture to another).  A label with one source
+ * cannot be fitted and borrows the pool of the fitted labels
+ * (tm_moving_blend_pool). */
 #ifndef TM_MOVING_HINT_BLEND_SAMPLES
 #define TM_MOVING_HINT_BLEND_SAMPLES 256  /* training sketches per label        */
 #endif
@@ -548,6 +552,8 @@ typedef struct {
                                     * fold of the coefficients' own check */
     double cv[TM_MOVING_HINT_BLEND_K][3];   /* the models' errors on the folds */
     float coef[TM_MOVING_HINT_BLEND_K][2];
+    double pool_sum[TM_MOVING_HINT_BLEND_K][2];  /* fitted labels' coefficients summed */
+    int pool_n;                    /* labels fitted                         */
     tm_motion_ref_t sub[TM_MOVING_HINT_MAX_CLIPS];  /* the other sources   */
     /* per frame ahead, a row per sample and non-root joint, in heights */
     float dm[TM_MOVING_HINT_BLEND_K][TM_MOVING_HINT_BLEND_SAMPLES * (TM_JOINT_COUNT - 1)][2]; /* captures − drawn */
@@ -572,6 +578,16 @@ void tm_moving_blend_fit_begin(tm_moving_blend_fit_t *fit, tm_motion_ref_t *clip
 int tm_moving_blend_fit_step(tm_moving_blend_fit_t *fit);
 /* Both at once. */
 void tm_moving_blend_fit(tm_moving_blend_fit_t *fit, tm_motion_ref_t *clips, int n);
+/* The pool: the mean of the fitted labels' coefficients, each label
+ * counted once (an empirical prior: what a motion's blend is, not knowing
+ * which motion).  A label that cannot be fitted (one source, so no
+ * sketch of it can be matched against another capture) borrows it: the
+ * last step of the fit lends it to every clip left unfitted.  Returns the
+ * number of labels pooled; with none, pool is the captures as they are. */
+int tm_moving_blend_pool(const tm_moving_blend_fit_t *fit, float pool[TM_MOVING_HINT_BLEND_K][2]);
+/* pool onto every clip of clips[0..n) whose blend_n is 0; returns how
+ * many. */
+int tm_moving_blend_lend(tm_motion_ref_t *clips, int n, const float pool[TM_MOVING_HINT_BLEND_K][2]);
 /* The coefficients (a, b) minimising sum_i |y_i − a·dm_i − b·dv_i| over n
  * 2D residuals (iteratively reweighted least squares); (1, 0) when the
  * data cannot decide.  a is kept ≥ 0 (the captures' motion never runs

@@ -267,6 +267,47 @@ static tm_moving_hint_method_t g_method = TM_MOVING_HINT_METHOD_ANGLE;   /* --pa
 static const char *g_only;   /* --only LABEL: held-out clips of that label only */
 static int g_no_blend;   /* --no-blend: the captures' prediction as it is */
 
+/* The fitted labels' coefficients on a database of every clip, fitted
+ * once when first needed: a held-out label left with one source cannot
+ * be fitted and borrows the mean of the other labels' (the station's
+ * pool, tm_moving_blend_pool).  A source belongs to one label, so the
+ * other labels' fits are those of the station on a database without the
+ * held-out source. */
+typedef struct {
+    const char *label;
+    float coef[TM_MOVING_HINT_BLEND_K][2];
+} label_fit_t;
+static label_fit_t g_label_fit[MAX_LABELS];
+static int g_n_label_fit = -1;   /* −1: not fitted yet */
+
+static void fit_every_label(void)
+{
+    static tm_motion_ref_t all[2 * MAX_CLIPS];
+    static uint8_t misread[TM_ANIMATE_MISREAD_MAX];
+    static tm_moving_blend_fit_t fit;
+    int n = 0;
+    for (int i = 0; i < g_n_clips; i++) {
+        tm_motion_ref_from_clip2d(&g_clips[i].clip, &all[n++]);
+        tm_motion_ref_from_clip2d(&g_clips[i].mirror, &all[n++]);
+    }
+    tm_moving_hint_measure_clips(all, n);
+    tm_moving_hint_mark_misread(all, n, misread, (long)sizeof misread);
+    tm_moving_blend_fit(&fit, all, n);
+    float pool[TM_MOVING_HINT_BLEND_K][2];
+    tm_moving_blend_pool(&fit, pool);
+    g_n_label_fit = 0;
+    for (int i = 0; i < n && g_n_label_fit < MAX_LABELS; i++) {
+        int seen = 0;
+        for (int l = 0; l < g_n_label_fit && !seen; l++) seen = !strcmp(g_label_fit[l].label, all[i].label);
+        /* a clip fitted by its label's own samples, not lent the pool:
+         * lent clips carry the pool exactly, fitted ones their label's */
+        if (seen || all[i].blend_n == 0 || !memcmp(all[i].blend, pool, sizeof pool)) continue;
+        label_fit_t *f = &g_label_fit[g_n_label_fit++];
+        f->label = all[i].label;
+        memcpy(f->coef, all[i].blend, sizeof f->coef);
+    }
+}
+
 static int view_index(const tm_clip2d_t *c, float yaw)
 {
     for (int v = 0; v < c->n_views; v++)
@@ -300,7 +341,31 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
      * of their sketches matched against the other training sources), as
      * the station fits it on its database at start-up */
     static tm_moving_blend_fit_t fit;
-    if (!g_no_blend) tm_moving_blend_fit(&fit, g_refs, n);
+    if (!g_no_blend) {
+        tm_moving_blend_fit(&fit, g_refs, n);
+        /* left unfitted (one source left): the other labels' pool */
+        int unfitted = 0;
+        for (int i = 0; i < n; i++) unfitted |= g_refs[i].blend_n == 0;
+        if (unfitted) {
+            if (g_n_label_fit < 0) fit_every_label();
+            float pool[TM_MOVING_HINT_BLEND_K][2] = { { 0 } };
+            int pn = 0;
+            for (int l = 0; l < g_n_label_fit; l++) {
+                if (!strcmp(g_label_fit[l].label, hc->label)) continue;
+                for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++)
+                    for (int d = 0; d < 2; d++) pool[k][d] += g_label_fit[l].coef[k][d];
+                pn++;
+            }
+            if (pn > 0) {
+                for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++)
+                    for (int d = 0; d < 2; d++) pool[k][d] /= (float)pn;
+                tm_moving_blend_lend(g_refs, n, (const float (*)[2])pool);
+                printf("  %s: one source left, not fitted; the pool of %d labels lent:", hc->file, pn);
+                for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++) printf(" (%.2f, %.2f)", pool[k][0], pool[k][1]);
+                printf("\n");
+            }
+        }
+    }
     tm_motion_set_t set = { g_refs, n };
 
     float scale = SKETCH_HEIGHT / c->height;            /* units per metre */

@@ -1,8 +1,8 @@
 /* test_moving_blend.c — the fitted blend of the moving hint's predictors
  * (app/motion/moving_blend.c, applied in moving_follow.c): the solver
  * finds known coefficients in synthetic rows (with outliers, which a
- * least-squares fit would follow), keeps the captures' weight ≥ 0 and
- * falls back to the captures as they are when the data cannot decide;
+ * least-squares fit would follow), keeps the captures' weight and the
+ * seen step's ≥ 0 and falls back to the captures as they are when the data cannot decide;
  * the fit, on a set of three sources of one walk, gives the captures
  * their full weight where they predict exactly and leaves a label of one
  * source unfitted; the cursor shows the drawn pose for a blend of (0, 0),
@@ -49,6 +49,15 @@ static void test_solve_known(void **state)
     tm_moving_blend_solve((const float (*)[2])dm, (const float (*)[2])dv, (const float (*)[2])y, N, &a, &b);
     assert_true(a >= 0.0f);
     if (a > 0.05f || fabsf(b - 0.5f) > 0.1f) fail_msg("backwards: a %.3f b %.3f", (double)a, (double)b);
+
+    /* The truth runs against the seen step: its weight stays 0 and the
+     * captures take what they can (a step reversed does not carry over
+     * from one capture to another). */
+    for (int i = 0; i < N; i++)
+        for (int d = 0; d < 2; d++) y[i][d] = 0.7f * dm[i][d] - 0.4f * dv[i][d];
+    tm_moving_blend_solve((const float (*)[2])dm, (const float (*)[2])dv, (const float (*)[2])y, N, &a, &b);
+    assert_true(b >= 0.0f);
+    if (fabsf(a - 0.7f) > 0.1f || b > 0.05f) fail_msg("step reversed: a %.3f b %.3f", (double)a, (double)b);
 
     /* Nothing moves: the captures as they are. */
     memset(dm, 0, sizeof dm);
