@@ -9,7 +9,9 @@
  * Limits: TM_MOVING_HINT_BLEND_SAMPLES sketches per label, spread evenly
  * over its unmirrored clips' frames and cycling through their views;
  * clips whose names lack a source (no space) are each a source of their
- * own.  No allocation; libm only. */
+ * own.  A label of one source is not fitted: once every label is, it
+ * borrows the mean of the fitted labels' coefficients (the pool; when two
+ * or more are fitted).  No allocation; libm only. */
 #include "moving_hint.h"
 #include "moving_clips.h"
 
@@ -339,8 +341,10 @@ int tm_moving_blend_fit_step(tm_moving_blend_fit_t *fit)
     fit->label = next_label(fit, fit->label + 1);
     fit->next = fit->n_samples = 0;
     if (fit->label < fit->n_clips) return 1;
-    /* every label done: those that could not be fitted borrow the pool */
-    if (fit->pool_n > 0) {
+    /* every label done: those that could not be fitted borrow the pool,
+     * when it is one (the mean of one label is that label, not what
+     * motions have in common) */
+    if (fit->pool_n >= 2) {
         float pool[TM_MOVING_HINT_BLEND_K][2];
         tm_moving_blend_pool(fit, pool);
         tm_moving_blend_lend(fit->clips, fit->n_clips, pool);

@@ -582,7 +582,8 @@ void tm_moving_blend_fit(tm_moving_blend_fit_t *fit, tm_motion_ref_t *clips, int
  * counted once (an empirical prior: what a motion's blend is, not knowing
  * which motion).  A label that cannot be fitted (one source, so no
  * sketch of it can be matched against another capture) borrows it: the
- * last step of the fit lends it to every clip left unfitted.  Returns the
+ * last step of the fit lends it to every clip left unfitted, when two
+ * labels or more are pooled (one label's mean is that label).  Returns the
  * number of labels pooled; with none, pool is the captures as they are. */
 int tm_moving_blend_pool(const tm_moving_blend_fit_t *fit, float pool[TM_MOVING_HINT_BLEND_K][2]);
 /* pool onto every clip of clips[0..n) whose blend_n is 0; returns how

@@ -32,7 +32,9 @@
  *   --only  hold out the clips of one label only (a quicker look)
  *   --no-blend  without the fitted blend of predictors (by default it is
  *           fitted for each held-out source on the training clips alone,
- *           tm_moving_blend_fit, as the station fits it on its database)
+ *           tm_moving_blend_fit, as the station fits it on its database;
+ *           a label left with one source borrows the mean of the other
+ *           labels' fits, the station's pool, from a fit of every label)
  * Without the shared data it says so and exits 0, unless
  * TRACEMOVE_REQUIRE_SHARED=1 (then 1), like the tests. */
 #include <math.h>
@@ -356,7 +358,7 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
                     for (int d = 0; d < 2; d++) pool[k][d] += g_label_fit[l].coef[k][d];
                 pn++;
             }
-            if (pn > 0) {
+            if (pn >= 2) {
                 for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++)
                     for (int d = 0; d < 2; d++) pool[k][d] /= (float)pn;
                 tm_moving_blend_lend(g_refs, n, (const float (*)[2])pool);

@@ -5,7 +5,8 @@
  * seen step's ≥ 0 and falls back to the captures as they are when the data cannot decide;
  * the fit, on a set of three sources of one walk, gives the captures
  * their full weight where they predict exactly and leaves a label of one
- * source unfitted; the cursor shows the drawn pose for a blend of (0, 0),
+ * source unfitted, which borrows the mean of two fitted labels' (the
+ * pool) and nothing from one; the cursor shows the drawn pose for a blend of (0, 0),
  * the captures' own prediction for (1, 0), carries the seen step on no
  * faster than it was drawn whatever its coefficient, and past the fitted
  * frames goes back to the captures' prediction. */
@@ -141,6 +142,60 @@ static void test_fit_sources(void **state)
     assert_int_equal(w.ref[0].blend_n, TM_MOVING_HINT_BLEND_K);
 }
 
+/* Two fitted labels: the label of one source borrows the mean of their
+ * coefficients; one fitted label lends nothing. */
+static void test_pool_lent(void **state)
+{
+    (void)state;
+    static tm_moving_blend_fit_t fit;
+    memset(&fit, 0, sizeof fit);
+    float pool[TM_MOVING_HINT_BLEND_K][2];
+    /* no label fitted: the captures as they are */
+    assert_int_equal(tm_moving_blend_pool(&fit, pool), 0);
+    assert_true(pool[0][0] == 1.0f && pool[0][1] == 0.0f);
+    for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++) {
+        fit.pool_sum[k][0] = 1.0 + 0.4;   /* labels of a 1.0 and 0.4 */
+        fit.pool_sum[k][1] = 0.0 + 0.6;   /* and of b 0.0 and 0.6    */
+    }
+    fit.pool_n = 2;
+    assert_int_equal(tm_moving_blend_pool(&fit, pool), 2);
+    assert_true(fabsf(pool[3][0] - 0.7f) < 1e-6f && fabsf(pool[3][1] - 0.3f) < 1e-6f);
+    static walk_set_t w;
+    walk_set_make(&w);
+    w.ref[1].blend_n = TM_MOVING_HINT_BLEND_K;   /* fitted: left as it is */
+    assert_int_equal(tm_moving_blend_lend(w.ref, 4, (const float (*)[2])pool), 3);
+    assert_int_equal(w.ref[3].blend_n, TM_MOVING_HINT_BLEND_K);
+    assert_true(w.ref[3].blend[2][0] == pool[2][0] && w.ref[3].blend[2][1] == pool[2][1]);
+    assert_true(w.ref[1].blend[0][0] == 0.0f);
+
+    /* the whole fit: walks of three sources and of three more, a jump of
+     * one: the jump borrows the two walks' mean */
+    static walk_set_t v;
+    walk_set_make(&w);
+    walk_set_make(&v);
+    static tm_motion_ref_t refs[7];
+    static const char *const names[3] = { "srcD stroll 0.0s-end", "srcE stroll 0.0s-end", "srcF stroll 0.0s-end" };
+    for (int c = 0; c < 4; c++) refs[c] = w.ref[c];
+    for (int c = 0; c < 3; c++) {
+        /* a slower walk: a cycle of 21 frames */
+        for (int f = 0; f < NF; f++) walker(2.0 * M_PI * f / 21.0, &v.joints[c][f][0][0]);
+        refs[4 + c] = v.ref[c];
+        refs[4 + c].name = names[c];
+        refs[4 + c].label = "stroll";
+    }
+    tm_moving_hint_measure_clips(refs, 7);
+    tm_moving_blend_fit(&fit, refs, 7);
+    assert_int_equal(fit.pool_n, 2);
+    assert_int_equal(refs[3].blend_n, TM_MOVING_HINT_BLEND_K);
+    for (int k = 0; k < TM_MOVING_HINT_BLEND_K; k++)
+        for (int d = 0; d < 2; d++) {
+            float want = 0.5f * (refs[0].blend[k][d] + refs[4].blend[k][d]);
+            if (fabsf(refs[3].blend[k][d] - want) > 1e-5f)
+                fail_msg("lent frame %d coefficient %d: %.4f, want %.4f", k + 1, d, (double)refs[3].blend[k][d],
+                         (double)want);
+        }
+}
+
 /* The sketch of frame t (and t − 1) of clip c, 300 units per metre. */
 static void sketch_of(const walk_set_t *w, int c, int t, tm_sketch_skeleton_t *sk)
 {
@@ -221,6 +276,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_solve_known),
         cmocka_unit_test(test_fit_sources),
+        cmocka_unit_test(test_pool_lent),
         cmocka_unit_test(test_blend_applied),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
