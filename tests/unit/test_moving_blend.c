@@ -108,7 +108,7 @@ static void walk_set_make(walk_set_t *w)
     for (int c = 0; c < 4; c++) {
         for (int f = 0; f < NF; f++) walker(2.0 * M_PI * f / 15.0, &w->joints[c][f][0][0]);
         tm_motion_ref_t r = { names[c], c < 3 ? "walk" : "jump", 12, NF, 1, 0, 1.4f, &w->yaw,
-                              &w->joints[c][0][0][0], &w->root[c][0][0], 0, 0, 0, 0, 0, NULL, 0, { { 0 } } };
+                              &w->joints[c][0][0][0], &w->root[c][0][0], .measured = 0 };
         r.height = tm_skeleton_height(&w->joints[c][0][0][0], 2);
         w->ref[c] = r;
     }

@@ -70,7 +70,7 @@ static void chain_make(chain_t *c, float yaw)
         }
     }
     c->yaw = yaw;
-    tm_motion_ref_t r = { "chain", "test", 12, 3, 1, 0, 1.0f, &c->yaw, &c->joints[0][0][0][0], &c->root[0][0][0], 0, 0, 0, 0 };
+    tm_motion_ref_t r = { "chain", "test", 12, 3, 1, 0, 1.0f, &c->yaw, &c->joints[0][0][0][0], &c->root[0][0][0], .measured = 0 };
     c->ref = r;
     c->set.clips = &c->ref;
     c->set.n_clips = 1;
@@ -215,7 +215,7 @@ static void test_cyclic_continuation(void **state)
         root[f][1] = 0;
     }
     float yaw = 90;
-    tm_motion_ref_t ref = { "walk2d", "walk", 12, N, 1, 0, 1.6f, &yaw, &joints[0][0][0], &root[0][0], 0, 0, 0, 0 };
+    tm_motion_ref_t ref = { "walk2d", "walk", 12, N, 1, 0, 1.6f, &yaw, &joints[0][0][0], &root[0][0], .measured = 0 };
     tm_motion_set_t set = { &ref, 1 };
     int j = tm_moving_hint_loop_frame(&ref);
     if (j < 8 || j > N - 9) fail_msg("loop frame %d: want one at least 8 frames from either end", j);

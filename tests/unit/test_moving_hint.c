@@ -209,7 +209,7 @@ static void test_algorithm1_chain(void **state)
         }
     }
     tm_motion_ref_t ref = { "chain", "test", 12, 2, 1, 0, 1.0f, &yaw,
-                            &joints[0][0][0][0], &root[0][0][0], 0, 0, 0, 0 };
+                            &joints[0][0][0][0], &root[0][0][0], .measured = 0 };
     tm_motion_set_t set = { &ref, 1 };
     tm_moving_match_t m;
     memset(&m, 0, sizeof m);
@@ -431,9 +431,9 @@ static void test_match_scale_free(void **state)
     }
     float yaw = 90.0f;
     tm_motion_ref_t refs[3] = {
-        { "p", "p", 12, 2, 1, 0, 1.7f, &yaw, &only_p[0][0], NULL, 0, 0, 0, 0 },
-        { "q", "q", 12, 2, 1, 0, 1.7f, &yaw, &only_q[0][0], NULL, 0, 0, 0, 0 },
-        { "pq", "pq", 12, 3, 1, 0, 1.7f, &yaw, &both[0][0], NULL, 0, 0, 0, 0 },
+        { "p", "p", 12, 2, 1, 0, 1.7f, &yaw, &only_p[0][0], NULL, .measured = 0 },
+        { "q", "q", 12, 2, 1, 0, 1.7f, &yaw, &only_q[0][0], NULL, .measured = 0 },
+        { "pq", "pq", 12, 3, 1, 0, 1.7f, &yaw, &both[0][0], NULL, .measured = 0 },
     };
     tm_motion_set_t set = { refs, 3 };
     /* The sketch: P, 300 units tall, every joint off by ~3 % of height. */
@@ -473,7 +473,7 @@ static void test_match_with_prev(void **state)
     for (int f = 0; f < 5; f++)
         memcpy(swing[f], tm_clip2d_joints(&fx.clip[0], 30 + 2 * order[f], 0), sizeof swing[f]);
     float yaw = 90.0f;
-    tm_motion_ref_t ref = { "swing", "swing", 12, 5, 1, 0, 1.7f, &yaw, &swing[0][0], NULL, 0, 0, 0, 0, 0, NULL, 0, { { 0 } } };
+    tm_motion_ref_t ref = { "swing", "swing", 12, 5, 1, 0, 1.7f, &yaw, &swing[0][0], NULL, .measured = 0 };
     tm_motion_set_t set = { &ref, 1 };
     tm_sketch_skeleton_t sk, p0, p2;
     sketch_from_pose(&sk, swing[1], 300, 300, 300);
