@@ -25,7 +25,7 @@
  * motions (walks, runs, dashes, dribbling) lower than both baselines at 1
  * frame and at least 30 % lower at 4; the others lower at 4.
  *
- * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N] [--paper] [--no-blend] [--only LABEL]
+ * Usage: eval_moving_hint [--data DIR] [--step K] [--seed N] [--paper] [--no-blend] [--oracle] [--only LABEL]
  *   --data  the shared data folder (default $TRACEMOVE_SHARED_DATA or
  *           ../shared/data, relative to the project root)
  *   --step  sample every K-th frame of each held-out clip (default 1)
@@ -35,6 +35,8 @@
  *           tm_moving_blend_fit, as the station fits it on its database;
  *           a label left with one source borrows the mean of the other
  *           labels' fits, the station's pool, from a fit of every label)
+ *   --oracle  also the diagnostic oracles (below), per held-out clip @4 and
+ *           by view at the end; slow, meant with --only
  * Without the shared data it says so and exits 0, unless
  * TRACEMOVE_REQUIRE_SHARED=1 (then 1), like the tests. */
 #include <math.h>
@@ -49,6 +51,7 @@
 #include "mocap.h"
 #include "io/motion_prep.h"
 #include "motion/moving_hint.h"
+#include "motion/moving_clips.h"
 #include "motion/skeleton.h"
 #include "tm_config.h"
 
@@ -310,6 +313,235 @@ static void fit_every_label(void)
     }
 }
 
+static double pct(double sum, long n) { return n ? 100.0 * sum / (double)n : NAN; }
+/* ---- oracles (diagnostic, --oracle) ----------------------------------------
+ * On clean sketches with the previous frame (prev), what each part of the
+ * default next pose could give at best, chosen in hindsight per sample
+ * against the truth (the lowest error @1 and @4 separately), beside causal
+ * variants that use only what the station has:
+ *   track 0 alone / a single track on average: one near match followed
+ *     (not averaged), the best one, the mean over the near list;
+ *   best single track: the near match whose own prediction is best;
+ *   best tempo: the cursor at the best of rates 0.5, 0.6, … 2.0;
+ *   true view forced: the match over the sketch's true yaw only;
+ *   track best at seen step: the single track whose step into its frame
+ *     explains the figure's seen step best (R², causal);
+ *   mean of tracks, own / common rate: the weighted mean of the tracks
+ *     each followed alone at its own fitted tempo or at the cursor's;
+ *   w x cos again / w x share at rate: those weights times the cosine of
+ *     each track's step with the seen one, or times the share of the seen
+ *     step the track's step explains at the cursor's rate (causal);
+ *   tempo not shrunk by R²: the cursor's rate before its shrink to 1.
+ * Slow (a dozen predictions per sample): use with --only. */
+static int g_oracle;
+/* The true view forced: a copy of the training set whose other views'
+ * joints are NaN (no candidate there can win; the bones' reference
+ * lengths, the loops and the misread marks are those of the real views). */
+static tm_motion_ref_t g_refs_view[N_SKETCH_VIEWS][2 * MAX_CLIPS];
+static float *g_view_joints[N_SKETCH_VIEWS][2 * MAX_CLIPS];
+
+static void oracle_view_sets(const tm_motion_ref_t *refs, int n)
+{
+    for (int vi = 0; vi < N_SKETCH_VIEWS; vi++)
+        for (int i = 0; i < n; i++) {
+            const tm_motion_ref_t *c = &refs[i];
+            long per = (long)c->n_views * NJ * 2, total = (long)c->n_frames * per;
+            free(g_view_joints[vi][i]);
+            float *q = malloc(sizeof *q * (size_t)total);
+            if (!q) { fprintf(stderr, "eval_moving_hint: out of memory\n"); exit(1); }
+            memcpy(q, c->joints, sizeof *q * (size_t)total);
+            for (int v = 0; v < c->n_views; v++) {
+                if (c->yaw_deg && fabsf(c->yaw_deg[v] - sketch_yaws[vi]) < 0.5f) continue;
+                for (int f = 0; f < c->n_frames; f++)
+                    for (int j = 0; j < NJ * 2; j++) q[f * per + (long)v * NJ * 2 + j] = NAN;
+            }
+            g_view_joints[vi][i] = q;
+            g_refs_view[vi][i] = *c;
+            g_refs_view[vi][i].joints = q;
+        }
+}
+enum {
+    O_BASE, O_TRACK0, O_BEST_TRACK, O_BEST_TEMPO, O_TRUE_VIEW, O_SEEN_TRACK,
+    O_PT_OWN, O_PT_COMMON, O_PT_COS2, O_PT_SHARE, O_MEAN_TRACK, O_RATE_RAW, N_ORACLE
+};
+static const char *const oracle_name[N_ORACLE] = {
+    "default (kNN)",           "track 0 alone",           "best single track",
+    "best tempo",              "true view forced",        "track best at seen step",
+    "mean of tracks, own rate", "mean of tracks, common rate", "mean, w x cos (again)",
+    "mean, w x share at rate", "a single track, on average", "tempo not shrunk by R2" };
+static double g_or[N_ORACLE][N_SKETCH_VIEWS][2];
+static long g_or_n[N_SKETCH_VIEWS];
+static double g_or_clip[N_ORACLE];
+static long g_or_clip_n;
+static long g_or_tracks, g_or_near, g_or_cap;   /* tracks followed, near matches, lists full */
+
+static int predict_cur(const tm_motion_set_t *set, const tm_moving_match_t *m, const tm_sketch_skeleton_t *sk,
+                       float rate, tm_sketch_skeleton_t *out)
+{
+    tm_moving_hint_cursor_t cur;
+    if (tm_moving_hint_cursor_start(set, m, sk, &cur) != 0) return -1;
+    if (rate > 0) { cur.rate = rate; }
+    for (int k = 0; k < HORIZON; k++)
+        if (tm_moving_hint_cursor_step(set, &cur, 0, &out[k]) < 0) return -1;
+    return 0;
+}
+
+/* m2 reduced to one of its near matches (no kNN averaging). */
+static tm_moving_match_t single_match(const tm_motion_set_t *set, const tm_moving_match_t *m2, int clip, int frame,
+                                      int view)
+{
+    tm_moving_match_t m = *m2;
+    const tm_motion_ref_t *c = &set->clips[clip];
+    m.clip = clip;
+    m.frame = frame;
+    m.view = view;
+    m.mirrored = c->mirrored;
+    m.yaw_deg = c->yaw_deg ? c->yaw_deg[view] : 0;
+    m.view_class = tm_moving_hint_view_class(m.yaw_deg);
+    m.n_near = 1;
+    m.near[0].clip = clip;
+    m.near[0].frame = frame;
+    m.near[0].view = view;
+    return m;
+}
+
+static void oracle_sample(const tm_motion_set_t *set, const char *label, const tm_sketch_skeleton_t *sk,
+                          const tm_sketch_skeleton_t *pk, const tm_moving_match_t *m2,
+                          float truth[2][NJ][2], int vi)
+{
+    double best[N_ORACLE][2];
+    tm_sketch_skeleton_t pr[HORIZON];
+    for (int o = 0; o < N_ORACLE; o++) best[o][0] = best[o][1] = 1e9;
+#define OR_EVAL(o) do { double e1_ = pose_error(pr[0].joints, truth[0], SKETCH_HEIGHT), \
+                     e4_ = pose_error(pr[HORIZON - 1].joints, truth[1], SKETCH_HEIGHT); \
+                     if (e1_ < best[o][0]) best[o][0] = e1_; \
+                     if (e4_ < best[o][1]) best[o][1] = e4_; } while (0)
+    if (predict_cur(set, m2, sk, 0, pr) == 0) OR_EVAL(O_BASE);
+    /* single tracks */
+    double seen_best = -1e9; int seen_k = 0, n_single = 0;
+    double single_sum[2] = { 0, 0 };
+    for (int k = 0; k < m2->n_near; k++) {
+        const tm_moving_near_t *nr = &m2->near[k];
+        const tm_motion_ref_t *c = &set->clips[nr->clip];
+        tm_moving_match_t m = single_match(set, m2, nr->clip, nr->frame, nr->view);
+        if (predict_cur(set, &m, sk, 0, pr) != 0) continue;
+        if (k == 0) OR_EVAL(O_TRACK0);
+        single_sum[0] += pose_error(pr[0].joints, truth[0], SKETCH_HEIGHT);
+        single_sum[1] += pose_error(pr[HORIZON - 1].joints, truth[1], SKETCH_HEIGHT);
+        n_single++;
+        OR_EVAL(O_BEST_TRACK);
+        /* causal: the track whose step into its frame explains the seen
+         * step best (R² of the least-squares fit seen ≈ r × its step) */
+        if (c->n_frames >= 2) {
+            int a = nr->frame > 0 ? nr->frame - 1 : 0, b = nr->frame > 0 ? nr->frame : 1;
+            const float *qa = tm_motion_ref_joints(c, a, nr->view), *qb = tm_motion_ref_joints(c, b, nr->view);
+            double om = 0, mm = 0, oo = 0;
+            float hr = m2->height_ratio > 0 ? m2->height_ratio : 1;
+            for (int j = 1; j < NJ; j++) for (int d = 0; d < 2; d++) {
+                double mv = ((qb[2*j+d]-qb[d]) - (qa[2*j+d]-qa[d])) * hr, ov = m2->motion[j][d];
+                om += ov * mv; mm += mv * mv; oo += ov * ov; }
+            double sc = mm > 0 && oo > 0 ? om * om / (mm * oo) : 0;
+            if (sc > seen_best) { seen_best = sc; seen_k = k; }
+        }
+    }
+    if (n_single) {
+        const tm_moving_near_t *nr = &m2->near[seen_k];
+        tm_moving_match_t m = single_match(set, m2, nr->clip, nr->frame, nr->view);
+        if (predict_cur(set, &m, sk, 0, pr) == 0) OR_EVAL(O_SEEN_TRACK);
+    }
+    {
+        tm_moving_hint_cursor_t full;
+        if (tm_moving_hint_cursor_start(set, m2, sk, &full) == 0) {
+            float hs = tm_sketch_skeleton_height(sk);
+            g_or_tracks += full.n_tracks;
+            g_or_near += m2->n_near;
+            g_or_cap += m2->n_near == TM_MOVING_HINT_NEAR_MAX;
+            for (int mode = 0; mode < 4; mode++) {
+                float acc[HORIZON][NJ][2] = { { { 0 } } };
+                double wsum[HORIZON] = { 0 };
+                for (int n = 0; n < full.n_tracks; n++) {
+                    const tm_moving_hint_track_t *tr = &full.track[n];
+                    const tm_motion_ref_t *c = &set->clips[tr->clip];
+                    tm_moving_match_t m = single_match(set, m2, tr->clip, tr->t0, tr->view);
+                    if (predict_cur(set, &m, sk, mode == 0 ? 0 : full.rate, pr) != 0) continue;
+                    float wx = 1.0f;
+                    if (mode >= 2 && c->n_frames >= 2) {
+                        int a = tr->t0 > 0 ? tr->t0 - 1 : 0, b = tr->t0 > 0 ? tr->t0 : 1;
+                        const float *qa = tm_motion_ref_joints(c, a, tr->view), *qb = tm_motion_ref_joints(c, b, tr->view);
+                        float h = tm_moving_clip_height(c);
+                        double om = 0, mm = 0, oo = 0, rr = 0;
+                        for (int j = 1; j < NJ; j++) for (int d = 0; d < 2; d++) {
+                            double mv = ((qb[2*j+d]-qb[d]) - (qa[2*j+d]-qa[d])) / h, ov = m2->motion[j][d] / hs;
+                            om += ov * mv; mm += mv * mv; oo += ov * ov;
+                            rr += (ov - full.rate * mv) * (ov - full.rate * mv); }
+                        if (mode == 2) wx = mm > 0 && oo > 0 && om > 0 ? (float)(om / sqrt(mm * oo)) : 0;
+                        else wx = oo > 0 ? (float)(1.0 - rr / oo) : 0;
+                        if (wx < 0) wx = 0;
+                        if (n == 0 && wx < 0.05f) wx = 0.05f;
+                    }
+                    for (int k = 0; k < HORIZON; k++) {
+                        float fade = 1.0f - (float)(k + 1) / 24.0f;
+                        float w = (n == 0 ? full.weight[0] : full.weight[n] * fade) * wx;
+                        if (!(w > 0)) continue;
+                        wsum[k] += w;
+                        for (int j = 0; j < NJ; j++) for (int d = 0; d < 2; d++)
+                            acc[k][j][d] += w * (pr[k].joints[j][d] - pr[k].joints[0][d]);
+                    }
+                }
+                int okk = 1;
+                for (int k = 0; k < HORIZON; k++) {
+                    if (!(wsum[k] > 0)) { okk = 0; break; }
+                    for (int j = 0; j < NJ; j++) for (int d = 0; d < 2; d++) pr[k].joints[j][d] = acc[k][j][d] / (float)wsum[k];
+                }
+                if (okk) OR_EVAL(O_PT_OWN + mode);
+            }
+        }
+    }
+    {
+        tm_moving_hint_cursor_t full;
+        if (tm_moving_hint_cursor_start(set, m2, sk, &full) == 0 && full.seen_fit > 0.05f) {
+            float r = 1.0f + (full.rate - 1.0f) / full.seen_fit;
+            r = r < 0.5f ? 0.5f : r > 2.0f ? 2.0f : r;
+            if (predict_cur(set, m2, sk, r, pr) == 0) OR_EVAL(O_RATE_RAW);
+        } else if (predict_cur(set, m2, sk, 0, pr) == 0) OR_EVAL(O_RATE_RAW);
+    }
+    for (float r = 0.5f; r <= 2.001f; r += 0.1f)
+        if (predict_cur(set, m2, sk, r, pr) == 0) OR_EVAL(O_BEST_TEMPO);
+    tm_moving_match_t mv;
+    tm_motion_set_t vset = { g_refs_view[vi], set->n_clips };
+    if (tm_moving_hint_match2(&vset, label, sk, pk, &mv) == TM_MOVING_HINT_OK &&
+        predict_cur(&vset, &mv, sk, 0, pr) == 0)
+        OR_EVAL(O_TRUE_VIEW);
+#undef OR_EVAL
+    if (n_single) { best[O_MEAN_TRACK][0] = single_sum[0] / n_single; best[O_MEAN_TRACK][1] = single_sum[1] / n_single; }
+    else best[O_MEAN_TRACK][0] = best[O_MEAN_TRACK][1] = 0;
+    for (int o = 0; o < N_ORACLE; o++) {
+        g_or[o][vi][0] += best[o][0];
+        g_or[o][vi][1] += best[o][1];
+        g_or_clip[o] += best[o][1];
+    }
+    g_or_n[vi]++;
+    g_or_clip_n++;
+}
+
+static void oracle_print(void)
+{
+    static const char *const vname[N_SKETCH_VIEWS] = { "side", "3/4", "front" };
+    long n_all = g_or_n[0] + g_or_n[1] + g_or_n[2];
+    printf("\nOracles (clean, prev; %% of height); near matches %.2f a sketch (list full in %.0f%%), "
+           "tracks followed %.2f:\n", n_all ? (double)g_or_near / n_all : 0.0,
+           n_all ? 100.0 * g_or_cap / n_all : 0.0, n_all ? (double)g_or_tracks / n_all : 0.0);
+    for (int o = 0; o < N_ORACLE; o++) {
+        double s1 = 0, s4 = 0; long n = 0;
+        printf("  %-24s", oracle_name[o]);
+        for (int v = 0; v < N_SKETCH_VIEWS; v++) {
+            s1 += g_or[o][v][0]; s4 += g_or[o][v][1]; n += g_or_n[v];
+            printf(" %s @1 %5.2f @4 %5.2f |", vname[v], pct(g_or[o][v][0], g_or_n[v]), pct(g_or[o][v][1], g_or_n[v]));
+        }
+        printf(" all @1 %5.2f @4 %5.2f\n", pct(s1, n), pct(s4, n));
+    }
+}
+
 static int view_index(const tm_clip2d_t *c, float yaw)
 {
     for (int v = 0; v < c->n_views; v++)
@@ -369,6 +601,7 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
         }
     }
     tm_motion_set_t set = { g_refs, n };
+    if (g_oracle) oracle_view_sets(g_refs, n);
 
     float scale = SKETCH_HEIGHT / c->height;            /* units per metre */
     float sigma = JITTER_FRAC * SKETCH_HEIGHT / sqrtf(2.0f);
@@ -429,6 +662,7 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
                 if (ms != TM_MOVING_HINT_OK || tm_moving_hint_predict(&set, &m2, &sk, &opt, HORIZON, pred2) != HORIZON)
                     continue;
                 any = 1;
+                if (g_oracle && cond == C_CLEAN) oracle_sample(&set, hc->label, &sk, &pk, &m2, truth, vi);
                 if (cond == C_CLEAN) {
                     hits[m.clip]++;
                     clip_cost += m.cost_rel;
@@ -493,6 +727,13 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
         }
     }
     if (any) st->clips_evaluated++;
+    if (g_oracle && g_or_clip_n) {
+        printf("  oracles @4 (as listed at the end) %s:", hc->file);
+        for (int o = 0; o < N_ORACLE; o++) printf(" %.2f", pct(g_or_clip[o], g_or_clip_n));
+        printf("\n");
+        memset(g_or_clip, 0, sizeof g_or_clip);
+        g_or_clip_n = 0;
+    }
     if (clip_n) {
         int best = 0;
         for (int i = 1; i < n; i++) if (hits[i] > hits[best]) best = i;
@@ -504,7 +745,6 @@ static void evaluate_clip(int h, int step, long *queries, double *match_s)
 }
 
 /* ---- report ----------------------------------------------------------------- */
-static double pct(double sum, long n) { return n ? 100.0 * sum / (double)n : NAN; }
 
 static void print_tables(void)
 {
@@ -637,11 +877,12 @@ int main(int argc, char **argv)
         else if (strcmp(argv[i], "--step") == 0 && i + 1 < argc) step = atoi(argv[++i]);
         else if (strcmp(argv[i], "--paper") == 0) g_method = TM_MOVING_HINT_METHOD_PAPER;
         else if (strcmp(argv[i], "--no-blend") == 0) g_no_blend = 1;
+        else if (strcmp(argv[i], "--oracle") == 0) g_oracle = 1;
         else if (strcmp(argv[i], "--only") == 0 && i + 1 < argc) g_only = argv[++i];
         else if (strcmp(argv[i], "--seed") == 0 && i + 1 < argc)
             g_rng = strtoull(argv[++i], NULL, 0) | 1u;
         else {
-            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N] [--paper] [--no-blend] [--only LABEL]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--data DIR] [--step K] [--seed N] [--paper] [--no-blend] [--oracle] [--only LABEL]\n", argv[0]);
             return 2;
         }
     }
@@ -697,6 +938,7 @@ int main(int argc, char **argv)
     print_tables();
     print_by_view();
     print_confusion();
+    if (g_oracle) oracle_print();
     clock_gettime(CLOCK_MONOTONIC, &t1);
     printf("\n%ld matches, %.1f us each on average; whole run %.1f s\n", queries,
            queries ? 1e6 * match_s / (double)queries : 0.0,
