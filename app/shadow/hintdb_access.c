@@ -122,7 +122,10 @@ void tm_db_lookup_all(const tm_db_t *db, const uint32_t key[TM_MINHASH_N],
         if (hi[t] > lo[t]) len[t] = table_search(&db->tables[t], key[t], lo[t], hi[t], &out[t]);
 }
 
-uint32_t tm_db_image_count(const tm_db_t *db) { return db->header ? db->header->image_count : 0; }
+/* The header's counts are trusted only once their records are verified:
+ * before that (a lazy open) the images and the clips read as none, so a
+ * loop over a damaged header's count costs nothing. */
+uint32_t tm_db_image_count(const tm_db_t *db) { return db->header && db->images ? db->header->image_count : 0; }
 
 int tm_db_image_get(const tm_db_t *db, uint32_t i, tm_db_image_t *out)
 {
@@ -168,7 +171,7 @@ int tm_db_joint_parent(const tm_db_t *db, uint32_t j)
     return p;
 }
 
-uint32_t tm_db_clip_count(const tm_db_t *db) { return db->header ? db->header->clip_count : 0; }
+uint32_t tm_db_clip_count(const tm_db_t *db) { return db->header && db->clips ? db->header->clip_count : 0; }
 
 int tm_db_clip_get(const tm_db_t *db, uint32_t c, tm_db_clip_t *out)
 {

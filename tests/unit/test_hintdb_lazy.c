@@ -190,9 +190,17 @@ static void test_stepped_equals_eager(void **state)
     assert_int_equal(tm_db_open_ex(&lazy, g_good, NULL, TM_DB_OPEN_LAZY | TM_DB_OPEN_CRC_ARMV8), TM_DB_OK);
     int steps = 0;
     while (!tm_db_verify_done(&lazy)) {
+        /* an unverified part reads as empty: its header count is not
+         * trusted (a damaged count would make a loop over it long) */
+        assert_int_equal(tm_db_image_count(&lazy), lazy.images ? tm_db_image_count(&eager) : 0);
+        assert_int_equal(tm_db_clip_count(&lazy), lazy.clips ? tm_db_clip_count(&eager) : 0);
+        if (steps == 0) assert_int_equal(tm_db_image_count(&lazy), 0);
         assert_int_equal(tm_db_verify_step(&lazy, 3000), TM_DB_OK);
         steps++;
     }
+    assert_true(tm_db_image_count(&eager) > 0);
+    assert_int_equal(tm_db_image_count(&lazy), tm_db_image_count(&eager));
+    assert_int_equal(tm_db_clip_count(&lazy), tm_db_clip_count(&eager));
     assert_true(steps > 20);
     assert_true(tm_db_verified(&lazy, TM_DB_PART_ALL));
     assert_true(lazy.verify.units > 0);
