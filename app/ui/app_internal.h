@@ -93,6 +93,9 @@ void app_shadow_stale(tm_app_t *app);               /* the hint image changed */
 /* The layer of frame index, up to date (drawn now if it must be). */
 const tm_layer_t *app_layer_get(tm_app_t *app, uint32_t index);
 void app_layers_prepare(tm_app_t *app);             /* one idle slice per display frame */
+/* The pen samples drawing strokes ids[from, n) costs (a stroke gone: 1),
+ * the unit of every drawing budget. */
+long app_strokes_cost(const tm_app_t *app, const tm_stroke_id_t *ids, uint32_t from, uint32_t n);
 /* ---- layer_store.c -------------------------------------------------------------- */
 void app_store_flush(tm_app_t *app);
 /* 1: the store holds frame id at version and side (fresh) */

@@ -430,15 +430,14 @@ static void store_work(tm_app_t *app, long *budget)
     }
 }
 
-/* The pen samples L still has to draw to be complete. */
-static long layer_need(const tm_app_t *app, const tm_layer_t *L)
+long app_strokes_cost(const tm_app_t *app, const tm_stroke_id_t *ids, uint32_t from, uint32_t n)
 {
-    long need = 0;
-    for (uint32_t i = L->built; i < L->n; i++) {
-        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, L->ids[i]);
-        need += s ? (long)s->n_samples + 1 : 1;
+    long cost = 0;
+    for (uint32_t i = from; i < n; i++) {
+        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, ids[i]);
+        cost += s ? (long)s->n_samples + 1 : 1;
     }
-    return need;
+    return cost;
 }
 
 /* 1 when the layer of frame index is complete and up to date. */
@@ -568,15 +567,10 @@ static const uint8_t *onion_plane(tm_app_t *app, uint32_t index, unsigned bit, i
     tm_frame_id_t id = app->doc.order[index];
     int side = canvas_side(app);
     const tm_layer_t *K = layer_find(app, id);
-    long need = 0;
     if (!(K && K->side == side) && !app_store_fresh(app, id, f->version, side)) {
         /* drawn from the start: no slot is taken (and cleared) for it
          * unless it is drawn now */
-        for (uint32_t i = 0; i < f->n; i++) {
-            const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
-            need += s ? (long)s->n_samples + 1 : 1;
-        }
-        if (need > app->px.now_budget) {
+        if (app_strokes_cost(app, f->strokes, 0, f->n) > app->px.now_budget) {
             app->px.onion_late |= bit;
             return NULL;
         }
@@ -584,7 +578,7 @@ static const uint8_t *onion_plane(tm_app_t *app, uint32_t index, unsigned bit, i
     tm_layer_t *L = layer_slot(app, id);
     long none = 0;
     if (layer_sync(app, L, f, id, &none)) return L->onion;
-    if (layer_need(app, L) <= app->px.now_budget) {
+    if (app_strokes_cost(app, L->ids, L->built, L->n) <= app->px.now_budget) {
         layer_sync(app, L, f, id, &app->px.now_budget);
         return L->onion;
     }

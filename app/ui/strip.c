@@ -184,12 +184,7 @@ static const uint32_t *thumb_get(tm_app_t *app, uint32_t index, long limit)
 /* The pen samples a thumbnail of f drawn whole costs. */
 static long frame_cost(const tm_app_t *app, const tm_frame_t *f)
 {
-    long cost = 1;
-    for (uint32_t i = 0; i < f->n; i++) {
-        const tm_stroke_t *s = tm_doc_stroke_c(&app->doc, f->strokes[i]);
-        cost += s ? (long)s->n_samples + 1 : 1;
-    }
-    return cost;
+    return 1 + app_strokes_cost(app, f->strokes, 0, f->n);
 }
 
 void app_strip_prepare(tm_app_t *app, long *budget)

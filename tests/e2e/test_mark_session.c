@@ -21,17 +21,7 @@
 
 static tm_app_t app;
 
-/* A tap at a document point; a drag from one screen point to another. */
-static void rec_tap_doc(const rig_t *r, evemu_writer_t *w, float x, float y)
-{
-    float fx = rig_fx(r, x), fy = rig_fy(r, y);
-    evemu_writer_hover_f(w, fx, fy);
-    evemu_writer_down_f(w, fx, fy, 0.5f);
-    evemu_writer_up(w);
-    evemu_writer_leave(w);
-    evemu_writer_wait(w, 60);
-}
-
+/* A drag from one screen point to another. */
 static void rec_drag_px(evemu_writer_t *w, float x0, float y0, float x1, float y1, int up)
 {
     evemu_writer_hover_f(w, x0 / RIG_W, y0 / RIG_H);
@@ -46,6 +36,15 @@ static void rec_drag_px(evemu_writer_t *w, float x0, float y0, float x1, float y
         evemu_writer_leave(w);
         evemu_writer_wait(w, 60);
     }
+}
+
+/* A recording of one tap on a button. */
+static void write_button_tap(const rig_t *r, const char *path, int button)
+{
+    evemu_writer_t *w = evemu_writer_open(path, evemu_desc_pen());
+    evemu_writer_set_frame_ms(w, 5);
+    rec_tap(r, w, button);
+    assert_int_equal(evemu_writer_close(w), 0);
 }
 
 static void play_file(rig_t *r, const char *path)
@@ -74,11 +73,7 @@ static void test_mark_by_hand(void **st)
     evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
     evemu_writer_set_frame_ms(w, 5);
     rec_figure(&r, w, J);
-    rec_tap(&r, w, TM_BTN_SKELETON);
-    for (int k = 0; k < TM_JOINT_COUNT; k++) {
-        int j = tm_skeleton_tap_order[k];
-        rec_tap_doc(&r, w, J[j][0], J[j][1]);
-    }
+    rec_mark_joints(&r, w, J);
     assert_int_equal(evemu_writer_close(w), 0);
     play_file(&r, rec);
 
@@ -105,11 +100,7 @@ static void test_mark_by_hand(void **st)
     rec_drag_px(w, gx, gy, tx, ty, 0);
     assert_int_equal(evemu_writer_close(w), 0);
     rig_load(&r, rec);
-    uint32_t dur = fake_evdev_play_duration(r.fake);
-    for (uint32_t t = 0; t <= dur + 32; t += 16) {
-        fake_evdev_play(r.fake, t);
-        rig_frame(&r);
-    }
+    rig_play_through(&r);
     assert_int_equal(app.moving.drag_joint, wj);
     assert_true(app.moving.lifted);
     float lift = (float)TM_MARK_LIFT_PX / app.layout.to_screen.scale;
@@ -158,10 +149,7 @@ static void test_mark_by_hand(void **st)
     /* Undo takes back the drag, then the last tap; Redo brings the tap back */
     char undo_rec[600];
     snprintf(undo_rec, sizeof undo_rec, "%s/undo.evemu", dir);
-    w = evemu_writer_open(undo_rec, evemu_desc_pen());
-    evemu_writer_set_frame_ms(w, 5);
-    rec_tap(&r, w, TM_BTN_UNDO);
-    assert_int_equal(evemu_writer_close(w), 0);
+    write_button_tap(&r, undo_rec, TM_BTN_UNDO);
     play_file(&r, undo_rec);
     sk = tm_animate_skeleton(&app.moving.anim, d, d->cur);
     assert_float_equal(sk->joints[wj][0], J[wj][0], 1.5);
@@ -176,10 +164,7 @@ static void test_mark_by_hand(void **st)
         if (j != last) assert_true(sk->placed[j]);
 
     snprintf(rec, sizeof rec, "%s/redo.evemu", dir);
-    w = evemu_writer_open(rec, evemu_desc_pen());
-    evemu_writer_set_frame_ms(w, 5);
-    rec_tap(&r, w, TM_BTN_REDO);
-    assert_int_equal(evemu_writer_close(w), 0);
+    write_button_tap(&r, rec, TM_BTN_REDO);
     play_file(&r, rec);
     sk = tm_animate_skeleton(&app.moving.anim, d, d->cur);
     assert_true(sk->placed[last]);

@@ -33,17 +33,7 @@ static void test_mark_rig_fill(void **st)
     evemu_writer_t *w = evemu_writer_open(rec, evemu_desc_pen());
     evemu_writer_set_frame_ms(w, 5);
     rec_figure(&r, w, J);
-    /* Skeleton, then a tap on every joint in the order the screen asks */
-    rec_tap(&r, w, TM_BTN_SKELETON);
-    for (int k = 0; k < TM_JOINT_COUNT; k++) {
-        int j = tm_skeleton_tap_order[k];
-        float fx = rig_fx(&r, J[j][0]), fy = rig_fy(&r, J[j][1]);
-        evemu_writer_hover_f(w, fx, fy);
-        evemu_writer_down_f(w, fx, fy, 0.5f);
-        evemu_writer_up(w);
-        evemu_writer_leave(w);
-        evemu_writer_wait(w, 60);
-    }
+    rec_mark_joints(&r, w, J);
     rec_tap(&r, w, TM_BTN_SKELETON);   /* done marking */
     rec_tap(&r, w, TM_BTN_RIG);
     rec_tap(&r, w, TM_BTN_FILL);

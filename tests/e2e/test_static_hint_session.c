@@ -34,11 +34,7 @@ static void test_hint_shows_a_shadow(void **st)
     assert_int_equal(evemu_writer_close(w), 0);
     rig_load(&r, rec);
     /* play until the Hint tap, then count the display frames the hint takes */
-    uint32_t dur = fake_evdev_play_duration(r.fake);
-    for (uint32_t t = 0; t <= dur + 32; t += 16) {
-        fake_evdev_play(r.fake, t);
-        rig_frame(&r);
-    }
+    rig_play_through(&r);
     int frames = 0;
     while (app.hint.wanted && frames < 600) { rig_frame(&r); frames++; }
     print_message("hint complete %d display frames after the tap\n", frames);

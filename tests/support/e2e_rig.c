@@ -74,13 +74,18 @@ void rig_load(rig_t *r, const char *recording)
     assert_int_equal(fake_evdev_load_recording(r->fake, recording), 0);
 }
 
-void rig_play(rig_t *r)
+void rig_play_through(rig_t *r)
 {
     uint32_t dur = fake_evdev_play_duration(r->fake);
     for (uint32_t t = 0; t <= dur + 32; t += 16) {
         fake_evdev_play(r->fake, t);
         rig_frame(r);
     }
+}
+
+void rig_play(rig_t *r)
+{
+    rig_play_through(r);
     for (int i = 0; i < 200; i++) rig_frame(r);   /* let autosave happen */
 }
 
@@ -115,15 +120,25 @@ void rec_circle(const rig_t *r, evemu_writer_t *w, float cx, float cy, float rad
     rec_poly(r, w, xy, 41, p0, p1);
 }
 
-void rec_tap(const rig_t *r, evemu_writer_t *w, int button)
+/* A tap at (fx, fy) in the recording's 0..1 units, pressure p. */
+static void rec_tap_at(evemu_writer_t *w, float fx, float fy, float p)
 {
-    tm_rect_t b = r->app->layout.buttons[button].r;
-    float fx = ((float)b.x + (float)b.w / 2) / RIG_W, fy = ((float)b.y + (float)b.h / 2) / RIG_H;
     evemu_writer_hover_f(w, fx, fy);
-    evemu_writer_down_f(w, fx, fy, 0.6f);
+    evemu_writer_down_f(w, fx, fy, p);
     evemu_writer_up(w);
     evemu_writer_leave(w);
     evemu_writer_wait(w, 60);
+}
+
+void rec_tap(const rig_t *r, evemu_writer_t *w, int button)
+{
+    tm_rect_t b = r->app->layout.buttons[button].r;
+    rec_tap_at(w, ((float)b.x + (float)b.w / 2) / RIG_W, ((float)b.y + (float)b.h / 2) / RIG_H, 0.6f);
+}
+
+void rec_tap_doc(const rig_t *r, evemu_writer_t *w, float doc_x, float doc_y)
+{
+    rec_tap_at(w, rig_fx(r, doc_x), rig_fy(r, doc_y), 0.5f);
 }
 
 void rec_erase(const rig_t *r, evemu_writer_t *w, const float *xy, int n)
@@ -222,6 +237,15 @@ void rig_draw_figure(rig_t *r, const char *dir, const float J[TM_JOINT_COUNT][2]
     assert_int_equal(evemu_writer_close(w), 0);
     rig_load(r, rec);
     rig_play(r);
+}
+
+void rec_mark_joints(const rig_t *r, evemu_writer_t *w, const float J[TM_JOINT_COUNT][2])
+{
+    rec_tap(r, w, TM_BTN_SKELETON);
+    for (int k = 0; k < TM_JOINT_COUNT; k++) {
+        int j = tm_skeleton_tap_order[k];
+        rec_tap_doc(r, w, J[j][0], J[j][1]);
+    }
 }
 
 void rig_mark_joints(rig_t *r, const float J[TM_JOINT_COUNT][2])

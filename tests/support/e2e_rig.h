@@ -40,7 +40,8 @@ void rig_open_db(rig_t *r, tm_app_t *app, const tm_app_config_t *cfg);
 void rig_close(rig_t *r);
 void rig_frame(rig_t *r);                     /* one display frame */
 void rig_load(rig_t *r, const char *recording);
-void rig_play(rig_t *r);                      /* the whole recording, then 200 idle frames */
+void rig_play_through(rig_t *r);              /* the whole recording, a frame each 16 ms */
+void rig_play(rig_t *r);                      /* the same, then 200 idle frames */
 
 /* Recording helpers in document units of r->app's canvas. */
 float rig_fx(const rig_t *r, float doc_x);
@@ -48,6 +49,7 @@ float rig_fy(const rig_t *r, float doc_y);
 void rec_poly(const rig_t *r, evemu_writer_t *w, const float *xy, int n, float p0, float p1);
 void rec_circle(const rig_t *r, evemu_writer_t *w, float cx, float cy, float radius, float p0, float p1);
 void rec_tap(const rig_t *r, evemu_writer_t *w, int button);
+void rec_tap_doc(const rig_t *r, evemu_writer_t *w, float doc_x, float doc_y);   /* a tap on the canvas */
 void rec_erase(const rig_t *r, evemu_writer_t *w, const float *xy, int n);
 
 /* Helpers for the hint tests: a pose of the database's motion `label`
@@ -58,6 +60,9 @@ void rec_erase(const rig_t *r, evemu_writer_t *w, const float *xy, int n);
 const char *rig_default_db(void);
 void rig_db_pose(const rig_t *r, const char *label, int frame, float yaw, float joints[TM_JOINT_COUNT][2]);
 void rec_figure(const rig_t *r, evemu_writer_t *w, const float joints[TM_JOINT_COUNT][2]);
+/* Skeleton, then a tap on every joint in the order the screen asks
+ * (marking stays on). */
+void rec_mark_joints(const rig_t *r, evemu_writer_t *w, const float joints[TM_JOINT_COUNT][2]);
 
 /* Station steps for the screen tests.  Taps go straight to tm_app_event
  * (pen down and up, no device), then one frame: at a screen point, at a
